@@ -1,0 +1,13 @@
+# The scenario parser is shared by every process (the Scenario topic carries
+# the resolved YAML text).
+add_library(sd_scenario STATIC
+  scenario.c
+  vehicle.c)
+target_include_directories(sd_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sd_scenario PUBLIC PkgConfig::YAML m)
+
+add_executable(swarmdock
+  main.c
+  record.c
+  report.c)
+target_link_libraries(swarmdock PRIVATE sd_dds sd_scenario sd_gnc)

@@ -1,0 +1,135 @@
+/* scenario.h — the scenario file (DESIGN.md section 6) as plain C structs.
+ *
+ * One parser for every process: the orchestrator loads the YAML file, emits
+ * the resolved scenario (defaults filled in) as YAML text, and publishes that
+ * text on the Scenario topic; the world and the agents parse the same text
+ * with the same code.  No DDS header here.
+ *
+ * Errors: every function that reads input fills `err` with exactly one line
+ * "FILE:LINE: KEY: what was expected" and returns a negative scn_ret.
+ */
+#ifndef SD_SCENARIO_H
+#define SD_SCENARIO_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SCN_ERR_LEN 512
+#define SCN_NAME_LEN 64
+#define SCN_MAX_EHS_PORTS 4
+
+typedef enum scn_ret {
+  SCN_OK = 0,
+  SCN_ERR_IO = -1,     /* file missing or unreadable */
+  SCN_ERR_SYNTAX = -2, /* not YAML */
+  SCN_ERR_SCHEMA = -3, /* unknown key, wrong type, out of range, missing key */
+  SCN_ERR_NOMEM = -4
+} scn_ret;
+
+typedef enum scn_nav { SCN_NAV_ESTIMATED = 0, SCN_NAV_TRUTH = 1 } scn_nav;
+typedef enum scn_orbit { SCN_ORBIT_NONE = 0, SCN_ORBIT_CW = 1 } scn_orbit;
+typedef enum scn_profile { SCN_PROFILE_TRAPEZOIDAL = 0, SCN_PROFILE_TRIANGULAR = 1 } scn_profile;
+typedef enum scn_task_kind { SCN_TASK_GOTO = 0 } scn_task_kind;
+
+/* The vehicle: paper Table I plus the actuator models we chose (README). */
+typedef struct scn_vehicle {
+  double bus_mass_kg;         /* 27.7, Table I "total mass (w/o EHS)" */
+  double bus_size_m[3];       /* 0.2463 0.2463 0.454, body x y z */
+  double ehs_mass_kg;         /* 2.41 per EHS, Table I */
+  double ehs_box_m[3];        /* folded box: 0.200 out of the face (body x),
+                                 0.12251 along body y, 0.44454 along body z */
+  double thrust_max_N;        /* 0.1 per body axis, Table I */
+  double torque_max_Nm;       /* 0.2 per body axis (reaction wheels), Table I */
+  double wheel_capacity_Nms;  /* 0.5 per body axis: wheel momentum storage */
+  double isp_s;               /* 65: cold-gas (butane) thrusters */
+  double j1_force_limit_N;    /* 20, Table I "EHS link max. force" */
+  double joint_torque_limit_Nm; /* 0.2, Table I "EHS joint max. torque" (J2, J3) */
+} scn_vehicle;
+
+typedef struct scn_agent {
+  int32_t id;                  /* unique, positive */
+  double pose[6];              /* x y z [m] LVLH, roll pitch yaw [rad] (z-y-x) */
+  double velocity[3];          /* [m/s] LVLH, default 0 */
+  double angular_velocity[3];  /* [rad/s] body rate w.r.t. inertial, body axes */
+  int ehs_ports;               /* 0..4, default 4 */
+  bool free_drift;             /* commands nothing */
+} scn_agent;
+
+typedef struct scn_goto {
+  double pose[6];              /* target, same convention as scn_agent.pose */
+  double duration_s;           /* > 0 */
+  scn_profile profile;         /* default trapezoidal */
+  double tolerance_m;          /* done tolerance, default 0.05 */
+  double tolerance_rad;        /* default 0.01 */
+} scn_goto;
+
+typedef struct scn_task {
+  double t_s;                  /* start time [s] of sim time, >= 0 */
+  int32_t agent;               /* an id of `agents` */
+  scn_task_kind kind;
+  scn_goto go;                 /* kind == SCN_TASK_GOTO */
+} scn_task;
+
+typedef struct scn_timeouts {
+  double startup_s;            /* 60: all agents must join before tick 0 */
+  double tick_s;               /* 10: an agent silent this long (wall clock) is lost */
+  double liveliness_s;         /* 1: DDS liveliness lease of agent writers */
+} scn_timeouts;
+
+typedef struct scn_scenario {
+  char name[SCN_NAME_LEN];     /* [A-Za-z0-9_.-]+ */
+  uint64_t seed;
+  double duration_s;           /* > 0 */
+  uint32_t physics_hz;         /* 200, a multiple of control_hz */
+  uint32_t control_hz;         /* 10 */
+  uint32_t command_latency_ticks; /* 1 (0 or 1) */
+  scn_orbit orbit;             /* none */
+  double altitude_km;          /* with orbit cw */
+  scn_nav navigation;          /* estimated */
+  scn_vehicle vehicle;
+  scn_timeouts timeouts;
+  size_t n_agents;
+  scn_agent *agents;           /* sorted by id */
+  size_t n_tasks;
+  scn_task *tasks;             /* in file order; per agent sorted by t_s */
+  bool success_all_tasks_done; /* default true; `success: {}` makes it false */
+} scn_scenario;
+
+/* Defaults of DESIGN.md section 6 (no agents, no tasks). */
+void scn_defaults(scn_scenario *s);
+void scn_vehicle_defaults(scn_vehicle *v);
+
+/* Parse YAML text; `origin` names the source in error lines. */
+scn_ret scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
+                  char err[SCN_ERR_LEN]);
+/* Load a file (SCN_ERR_IO with "FILE:0: file: ..." when unreadable). */
+scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]);
+/* Resolved scenario as YAML; scn_parse(scn_emit(s)) reproduces s exactly
+ * (doubles are written with 17 significant digits). Returns malloc'd text. */
+char *scn_emit(const scn_scenario *s);
+void scn_free(scn_scenario *s);
+
+const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id);
+size_t scn_agent_index(const scn_scenario *s, int32_t id); /* n_agents if absent */
+size_t scn_count_tasks(const scn_scenario *s, int32_t agent);
+const char *scn_strerror(scn_ret r);
+
+/* Mass properties of one cubesat: bus box + `ehs_ports` folded EHS boxes,
+ * each a uniform cuboid (DESIGN.md section 3 places them).
+ * mass [kg]; com_B [m] from the bus geometric centre in body axes;
+ * I_B [kg m^2] about the COM in body axes (symmetric, full tensor). */
+void scn_mass_properties(const scn_vehicle *v, int ehs_ports, double *mass,
+                         double com_B[3], double I_B[3][3]);
+/* Centre of folded EHS box `port` (0..3) in body axes [m]. */
+void scn_ehs_box_centre(const scn_vehicle *v, int port, double c_B[3]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

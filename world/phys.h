@@ -1,0 +1,71 @@
+/* phys.h — C interface to the Bullet (double precision) multibody world.
+ *
+ * Zero gravity, no damping, no sleeping, one thread: same inputs in the same
+ * order give bit-identical results.  Every cubesat bus is a floating
+ * btMultiBody whose base is its rigid body (bus + folded EHS boxes).  The
+ * base is created in its principal axes at the COM; this module converts to
+ * and from the bus frame (origin at the bus geometric centre, DESIGN.md
+ * section 3), so callers only ever see bus-frame poses.
+ *
+ * Simulation frame: inertial, centred on the swarm (LVLH at t = 0 when there
+ * is no orbit).  All functions return 0 or a negative phys_ret; C++
+ * exceptions never cross this boundary.
+ */
+#ifndef SD_PHYS_H
+#define SD_PHYS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum phys_ret {
+  PHYS_OK = 0,
+  PHYS_ERR_ARG = -1,   /* bad argument (index, non-finite, non-positive mass) */
+  PHYS_ERR_NOMEM = -2,
+  PHYS_ERR_BULLET = -3 /* an exception inside Bullet */
+} phys_ret;
+
+typedef struct phys_world phys_world;
+
+typedef struct phys_body_spec {
+  double mass_kg;
+  double com_B[3];        /* [m] COM from the bus frame origin, body axes */
+  double I_B[3][3];       /* [kg m^2] about the COM, body axes (symmetric) */
+  double half_extents_B[3]; /* [m] bus box half sizes (collider, no contacts yet) */
+  double r[3];            /* [m] bus frame origin, world */
+  double q[4];            /* bus attitude world<-B (w, x, y, z) */
+  double v[3];            /* [m/s] velocity of the bus frame origin, world */
+  double w_B[3];          /* [rad/s] angular velocity, body axes */
+} phys_body_spec;
+
+typedef struct phys_body_state {
+  double r[3], q[4], v[3], w_B[3];   /* as in phys_body_spec, bus frame origin */
+  double r_com[3], v_com[3];         /* [m], [m/s] COM, world */
+} phys_body_state;
+
+/* solver_iterations: Bullet constraint solver iterations (10 is plenty). */
+int phys_create(phys_world **out, double dt_s, int solver_iterations);
+void phys_destroy(phys_world *w);
+/* Add a body; returns its index (0, 1, ... in call order) or a negative error. */
+int phys_add_body(phys_world *w, const phys_body_spec *spec);
+size_t phys_body_count(const phys_world *w);
+/* Wrench for the next step only, applied at the COM: force world frame [N],
+ * torque body axes [N m].  Cleared by phys_step. */
+int phys_set_wrench(phys_world *w, size_t body, const double force_W[3], const double torque_B[3]);
+/* One step of dt_s. */
+int phys_step(phys_world *w);
+int phys_get_state(const phys_world *w, size_t body, phys_body_state *out);
+/* Mass properties as given at creation. */
+int phys_get_mass(const phys_world *w, size_t body, double *mass_kg, double I_B[3][3]);
+/* Append the raw bits of every body's base pose and velocity, in body order,
+ * to a 64-bit FNV-1a hash (the state_digest of DESIGN.md section 5). */
+uint64_t phys_digest(const phys_world *w, uint64_t h);
+const char *phys_strerror(int r);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
