@@ -19,6 +19,8 @@ option(SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 # One build gives bit-identical results on any x86-64 host: no fast-math,
 # no -march=native, no FMA contraction (DESIGN.md section 1).
 add_compile_options(-ffp-contract=off -fno-fast-math)
+# POSIX 2008 (clock_gettime, strdup, posix_spawn) on top of strict C11.
+add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 add_compile_options(-Wall -Wextra -Wshadow)
 add_compile_options($<$<COMPILE_LANGUAGE:C>:-Wconversion> $<$<COMPILE_LANGUAGE:C>:-Wno-sign-conversion>)
 if(WERROR)
@@ -45,6 +47,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 find_library(MATH_LIB m)
+
+# All executables side by side: `swarmdock` finds its world and agents there.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 enable_testing()
 

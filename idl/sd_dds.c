@@ -1,0 +1,172 @@
+/* sd_dds.c — topics, QoS and configuration of the swarmdock wire contract. */
+#include "sd_dds.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+typedef struct topic_desc {
+  const char *name;
+  const dds_topic_descriptor_t *desc;
+  enum { H_LAST1, H_ALL } history;
+  int transient_local;
+  int lease; /* liveliness lease on writers */
+} topic_desc;
+
+/* DESIGN.md section 2, the topic table. */
+static const topic_desc topics[SDD_N_TOPICS] = {
+  [SDD_SCENARIO] = {"swarmdock/Scenario", &swarm_Scenario_desc, H_LAST1, 1, 0},
+  [SDD_PLAN] = {"swarmdock/Plan", &swarm_Plan_desc, H_LAST1, 1, 0},
+  [SDD_SENSORS] = {"swarmdock/Sensors", &swarm_Sensors_desc, H_LAST1, 1, 0},
+  [SDD_COMMAND] = {"swarmdock/Command", &swarm_Command_desc, H_LAST1, 0, 1},
+  [SDD_AGENT_STATUS] = {"swarmdock/AgentStatus", &swarm_AgentStatus_desc, H_LAST1, 0, 1},
+  [SDD_TRUTH] = {"swarmdock/Truth", &swarm_Truth_desc, H_ALL, 0, 0},
+  [SDD_EVENT] = {"swarmdock/Event", &swarm_Event_desc, H_ALL, 0, 0},
+};
+
+const char *sdd_topic_name(sdd_topic_id t) { return topics[t].name; }
+
+/* Loopback only, unicast discovery, up to 120 participants per host
+ * (NOTES.md: the default index limit of 9 and index `none` without
+ * multicast both break discovery). */
+static const char config_fmt[] =
+  "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\">"
+  "<General><Interfaces><NetworkInterface name=\"lo\" multicast=\"false\"/></Interfaces>"
+  "<AllowMulticast>false</AllowMulticast></General>"
+  "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+  "<MaxAutoParticipantIndex>120</MaxAutoParticipantIndex>"
+  "<Peers><Peer address=\"127.0.0.1\"/></Peers>%s</Discovery>"
+  "</Domain></CycloneDDS>";
+
+static int tag_ok(const char *tag) {
+  for (const char *p = tag; *p; p++) {
+    char ch = *p;
+    if (!((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+          ch == '-' || ch == '_' || ch == '.'))
+      return 0;
+  }
+  return strlen(tag) < SDD_TAG_LEN;
+}
+
+int sdd_open(sdd_ctx *c, uint32_t domain, const char *tag, char *why, size_t why_len) {
+  memset(c, 0, sizeof *c);
+  c->liveliness_s = 1.0;
+  if (domain > 232) {
+    snprintf(why, why_len, "--domain: expected 0..232, got %u", domain);
+    return DDS_RETCODE_BAD_PARAMETER;
+  }
+  if (!tag_ok(tag)) {
+    snprintf(why, why_len, "--tag: expected [A-Za-z0-9_.-], under %d characters", SDD_TAG_LEN);
+    return DDS_RETCODE_BAD_PARAMETER;
+  }
+  const char *uri = getenv("CYCLONEDDS_URI");
+  dds_entity_t dom = 0;
+  if (uri == NULL || uri[0] == '\0' || tag[0] != '\0') {
+    /* A tag is part of the configuration: with CYCLONEDDS_URI set too, the
+     * user's files come first and our inline tag last (comma-separated
+     * configurations are merged in order). */
+    char tagxml[SDD_TAG_LEN + 32] = "";
+    if (tag[0] != '\0') snprintf(tagxml, sizeof tagxml, "<Tag>%s</Tag>", tag);
+    char cfg[2048];
+    if (uri != NULL && uri[0] != '\0')
+      snprintf(cfg, sizeof cfg, "%s,<Discovery>%s</Discovery>", uri, tagxml);
+    else
+      snprintf(cfg, sizeof cfg, config_fmt, tagxml);
+    dom = dds_create_domain((dds_domainid_t)domain, cfg);
+    if (dom < 0) {
+      snprintf(why, why_len, "dds_create_domain(%u): %s", domain, dds_strretcode(dom));
+      return dom;
+    }
+  }
+  c->participant = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  if (c->participant < 0) {
+    int r = c->participant;
+    snprintf(why, why_len, "dds_create_participant(%u): %s", domain, dds_strretcode(r));
+    if (dom > 0) dds_delete(dom);
+    c->participant = 0;
+    return r;
+  }
+  for (int t = 0; t < SDD_N_TOPICS; t++) {
+    c->topic[t] = dds_create_topic(c->participant, topics[t].desc, topics[t].name, NULL, NULL);
+    if (c->topic[t] < 0) {
+      int r = c->topic[t];
+      snprintf(why, why_len, "dds_create_topic(%s): %s", topics[t].name, dds_strretcode(r));
+      sdd_close(c);
+      return r;
+    }
+  }
+  return 0;
+}
+
+void sdd_close(sdd_ctx *c) {
+  if (c->participant > 0) {
+    /* Deleting the domain handle (the participant's parent) also works when
+     * the domain was implicit. */
+    dds_entity_t dom = dds_get_parent(c->participant);
+    dds_delete(c->participant);
+    if (dom > 0) dds_delete(dom);
+  }
+  c->participant = 0;
+}
+
+static dds_qos_t *make_qos(const topic_desc *d, int writer, double lease_s) {
+  dds_qos_t *q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_INFINITY);
+  if (d->history == H_ALL) {
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+    dds_qset_resource_limits(q, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  } else {
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  }
+  dds_qset_durability(q, d->transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  if (d->lease && writer)
+    dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, (dds_duration_t)(lease_s * 1e9));
+  /* An unregistered instance reads as NOT_ALIVE_NO_WRITERS, not DISPOSED
+   * (NOTES.md), so a graceful exit and a death look alike to readers. */
+  if (writer) dds_qset_writer_data_lifecycle(q, false);
+  return q;
+}
+
+dds_entity_t sdd_writer(const sdd_ctx *c, sdd_topic_id t) {
+  dds_qos_t *q = make_qos(&topics[t], 1, c->liveliness_s);
+  dds_entity_t w = dds_create_writer(c->participant, c->topic[t], q, NULL);
+  dds_delete_qos(q);
+  return w;
+}
+
+dds_entity_t sdd_reader(const sdd_ctx *c, sdd_topic_id t) {
+  dds_qos_t *q = make_qos(&topics[t], 0, c->liveliness_s);
+  dds_entity_t r = dds_create_reader(c->participant, c->topic[t], q, NULL);
+  dds_delete_qos(q);
+  return r;
+}
+
+uint32_t sdd_wait_matched_readers(dds_entity_t wr, uint32_t n, double timeout_s) {
+  dds_publication_matched_status_t st;
+  struct timespec t0, t1;
+  clock_gettime(CLOCK_MONOTONIC, &t0);
+  for (;;) {
+    if (dds_get_publication_matched_status(wr, &st) < 0) return 0;
+    if (st.current_count >= n) return st.current_count;
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    double dt = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    if (dt >= timeout_s) return st.current_count;
+    dds_sleepfor(DDS_MSECS(5));
+  }
+}
+
+int sdd_event(dds_entity_t wr, int64_t tick, int64_t t_ns, const char *kind, int32_t agent,
+              const char *detail) {
+  swarm_Event e;
+  memset(&e, 0, sizeof e);
+  e.tick = tick;
+  e.t_ns = t_ns;
+  e.kind = (char *)kind;
+  e.agent = agent;
+  e.port = -1;
+  e.peer_agent = 0;
+  e.peer_port = -1;
+  e.detail = (char *)(detail ? detail : "");
+  return dds_write(wr, &e);
+}

@@ -1,0 +1,64 @@
+/* sd_dds.h — the one place where topic names, QoS and the DDS configuration
+ * of swarmdock are decided (DESIGN.md section 2).  Every process uses it.
+ *
+ * Configuration: unless CYCLONEDDS_URI is set, each participant's domain is
+ * created with the loopback-only configuration below (unicast to 127.0.0.1,
+ * participant index auto up to 120 per host, no multicast).  A discovery tag
+ * (may be empty) keeps parallel runs on one domain apart: peers with another
+ * tag never match.
+ */
+#ifndef SD_DDS_H
+#define SD_DDS_H
+
+#include <dds/dds.h>
+
+#include "swarm.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SDD_TAG_LEN 64
+
+typedef enum sdd_topic_id {
+  SDD_SCENARIO = 0,
+  SDD_PLAN,
+  SDD_SENSORS,
+  SDD_COMMAND,
+  SDD_AGENT_STATUS,
+  SDD_TRUTH,
+  SDD_EVENT,
+  SDD_N_TOPICS
+} sdd_topic_id;
+
+typedef struct sdd_ctx {
+  dds_entity_t participant;
+  dds_entity_t topic[SDD_N_TOPICS];
+  double liveliness_s;     /* lease of Command / AgentStatus writers */
+} sdd_ctx;
+
+/* Create the participant on `domain` (0..232) with discovery tag `tag`
+ * ("" for none) and all topics.  Returns 0 or a negative DDS return code;
+ * `why` gets one line on failure. */
+int sdd_open(sdd_ctx *c, uint32_t domain, const char *tag, char *why, size_t why_len);
+/* Deletes the participant and everything in it. */
+void sdd_close(sdd_ctx *c);
+
+/* Reader / writer of a topic with the contract QoS.  Liveliness lease is
+ * c->liveliness_s (default 1 s) on Command and AgentStatus writers. */
+dds_entity_t sdd_writer(const sdd_ctx *c, sdd_topic_id t);
+dds_entity_t sdd_reader(const sdd_ctx *c, sdd_topic_id t);
+const char *sdd_topic_name(sdd_topic_id t);
+
+/* Wait until writer `wr` matches at least `n` readers, or timeout.
+ * Returns the number matched. */
+uint32_t sdd_wait_matched_readers(dds_entity_t wr, uint32_t n, double timeout_s);
+
+/* Publish one Event (kind, detail copied). */
+int sdd_event(dds_entity_t wr, int64_t tick, int64_t t_ns, const char *kind, int32_t agent,
+              const char *detail);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,157 @@
+/* record.c — the recorder's storage and its CSV files. */
+#include "record.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "att.h"
+
+static int grow(void **p, size_t *cap, size_t need, size_t elem) {
+  if (need <= *cap) return 0;
+  size_t c = *cap ? *cap * 2 : 1024;
+  while (c < need) c *= 2;
+  void *q = realloc(*p, c * elem);
+  if (!q) return -ENOMEM;
+  *p = q;
+  *cap = c;
+  return 0;
+}
+
+int rec_add_truth(recorder *r, const swarm_Truth *t) {
+  if (grow((void **)&r->truth, &r->cap_truth, r->n_truth + 1, sizeof *r->truth)) return -ENOMEM;
+  r->truth[r->n_truth++] = *t; /* Truth has no pointers: a plain copy */
+  return 0;
+}
+
+int rec_add_event(recorder *r, const swarm_Event *e) {
+  if (grow((void **)&r->ev, &r->cap_ev, r->n_ev + 1, sizeof *r->ev)) return -ENOMEM;
+  rec_event *d = &r->ev[r->n_ev];
+  d->tick = e->tick;
+  d->t_ns = e->t_ns;
+  d->kind = strdup(e->kind ? e->kind : "");
+  d->detail = strdup(e->detail ? e->detail : "");
+  if (!d->kind || !d->detail) {
+    free(d->kind);
+    free(d->detail);
+    return -ENOMEM;
+  }
+  d->agent = e->agent;
+  d->port = e->port;
+  d->peer_agent = e->peer_agent;
+  d->peer_port = e->peer_port;
+  d->seq = r->n_ev++;
+  return 0;
+}
+
+static int cmp_truth(const void *pa, const void *pb) {
+  const swarm_Truth *a = pa, *b = pb;
+  if (a->tick != b->tick) return a->tick < b->tick ? -1 : 1;
+  return (a->agent > b->agent) - (a->agent < b->agent);
+}
+
+/* Tick order; within a tick, the world's order (arrival) is kept. */
+static int cmp_event(const void *pa, const void *pb) {
+  const rec_event *a = pa, *b = pb;
+  if (a->tick != b->tick) return a->tick < b->tick ? -1 : 1;
+  return (a->seq > b->seq) - (a->seq < b->seq);
+}
+
+void rec_sort(recorder *r) {
+  if (r->n_truth) qsort(r->truth, r->n_truth, sizeof *r->truth, cmp_truth);
+  if (r->n_ev) qsort(r->ev, r->n_ev, sizeof *r->ev, cmp_event);
+}
+
+const swarm_Truth *rec_last_truth(const recorder *r, int32_t agent) {
+  for (size_t i = r->n_truth; i-- > 0;)
+    if (r->truth[i].agent == agent) return &r->truth[i];
+  return NULL;
+}
+
+const rec_event *rec_find_event(const recorder *r, const char *kind) {
+  for (size_t i = 0; i < r->n_ev; i++)
+    if (strcmp(r->ev[i].kind, kind) == 0) return &r->ev[i];
+  return NULL;
+}
+
+static FILE *open_in(const char *dir, const char *name) {
+  char path[4096];
+  snprintf(path, sizeof path, "%s/%s", dir, name);
+  return fopen(path, "w");
+}
+
+/* CSV field: quoted when it holds a comma, quote or newline. */
+static void csv_str(FILE *f, const char *s) {
+  if (strpbrk(s, ",\"\n\r") == NULL) {
+    fputs(s, f);
+    return;
+  }
+  fputc('"', f);
+  for (; *s; s++) {
+    if (*s == '"') fputc('"', f);
+    fputc(*s == '\n' || *s == '\r' ? ' ' : *s, f);
+  }
+  fputc('"', f);
+}
+
+#define G17 "%.17g"
+
+int rec_write_csv(const recorder *r, const char *dir) {
+  FILE *ft = open_in(dir, "truth.csv"), *fa = open_in(dir, "actuators.csv"),
+       *fe = open_in(dir, "events.csv");
+  int ret = 0;
+  if (!ft || !fa || !fe) {
+    ret = -errno;
+    goto out;
+  }
+  fprintf(ft, "t_s,tick,agent,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,wx_radps,wy_radps,"
+              "wz_radps,roll_rad,pitch_rad,yaw_rad,live\n");
+  fprintf(fa, "t_s,tick,agent,fx_B_N,fy_B_N,fz_B_N,tx_B_Nm,ty_B_Nm,tz_B_Nm,fx_LVLH_N,fy_LVLH_N,"
+              "fz_LVLH_N,hx_B_Nms,hy_B_Nms,hz_B_Nms,impulse_x_LVLH_Ns,impulse_y_LVLH_Ns,"
+              "impulse_z_LVLH_Ns,delta_v_mps,propellant_kg,saturated_s\n");
+  for (size_t i = 0; i < r->n_truth; i++) {
+    const swarm_Truth *t = &r->truth[i];
+    const double ts = (double)t->t_ns * 1e-9;
+    double rpy[3];
+    att_euler_from_quat(t->q_LVLH_B, rpy);
+    fprintf(ft, G17 ",%lld,%d", ts, (long long)t->tick, t->agent);
+    for (int k = 0; k < 3; k++) fprintf(ft, "," G17, t->r_LVLH[k]);
+    for (int k = 0; k < 4; k++) fprintf(ft, "," G17, t->q_LVLH_B[k]);
+    for (int k = 0; k < 3; k++) fprintf(ft, "," G17, t->v_LVLH[k]);
+    for (int k = 0; k < 3; k++) fprintf(ft, "," G17, t->omega_B[k]);
+    for (int k = 0; k < 3; k++) fprintf(ft, "," G17, rpy[k]);
+    fprintf(ft, ",%d\n", t->live ? 1 : 0);
+    fprintf(fa, G17 ",%lld,%d", ts, (long long)t->tick, t->agent);
+    for (int k = 0; k < 3; k++) fprintf(fa, "," G17, t->force_B[k]);
+    for (int k = 0; k < 3; k++) fprintf(fa, "," G17, t->torque_B[k]);
+    for (int k = 0; k < 3; k++) fprintf(fa, "," G17, t->force_LVLH[k]);
+    for (int k = 0; k < 3; k++) fprintf(fa, "," G17, t->wheel_h_B[k]);
+    for (int k = 0; k < 3; k++) fprintf(fa, "," G17, t->impulse_LVLH[k]);
+    fprintf(fa, "," G17 "," G17 "," G17 "\n", t->delta_v_mps, t->propellant_kg, t->saturated_s);
+  }
+  fprintf(fe, "t_s,tick,kind,agent,port,peer_agent,peer_port,detail\n");
+  for (size_t i = 0; i < r->n_ev; i++) {
+    const rec_event *e = &r->ev[i];
+    fprintf(fe, G17 ",%lld,", (double)e->t_ns * 1e-9, (long long)e->tick);
+    csv_str(fe, e->kind);
+    fprintf(fe, ",%d,%d,%d,%d,", e->agent, e->port, e->peer_agent, e->peer_port);
+    csv_str(fe, e->detail);
+    fputc('\n', fe);
+  }
+out:
+  if (ft && fclose(ft) && !ret) ret = -errno;
+  if (fa && fclose(fa) && !ret) ret = -errno;
+  if (fe && fclose(fe) && !ret) ret = -errno;
+  return ret;
+}
+
+void rec_free(recorder *r) {
+  for (size_t i = 0; i < r->n_ev; i++) {
+    free(r->ev[i].kind);
+    free(r->ev[i].detail);
+  }
+  free(r->ev);
+  free(r->truth);
+  memset(r, 0, sizeof *r);
+}

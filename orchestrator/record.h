@@ -1,0 +1,37 @@
+/* record.h — the recorder: every Truth and Event sample of a run, kept in
+ * memory (nothing is dropped: the topics are reliable keep-all) and written
+ * as the telemetry CSVs of DESIGN.md section 5. */
+#ifndef SD_RECORD_H
+#define SD_RECORD_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "swarm.h"
+
+typedef struct rec_event {
+  int64_t tick, t_ns;
+  char *kind, *detail;
+  int32_t agent, port, peer_agent, peer_port;
+  size_t seq;              /* arrival order, to keep a stable sort */
+} rec_event;
+
+typedef struct recorder {
+  swarm_Truth *truth;      /* all samples, sorted by (tick, agent) by rec_sort */
+  size_t n_truth, cap_truth;
+  rec_event *ev;           /* sorted by tick by rec_sort */
+  size_t n_ev, cap_ev;
+} recorder;
+
+int rec_add_truth(recorder *r, const swarm_Truth *t);
+int rec_add_event(recorder *r, const swarm_Event *e);
+void rec_sort(recorder *r);
+/* The newest Truth sample of `agent`, NULL if none (after rec_sort). */
+const swarm_Truth *rec_last_truth(const recorder *r, int32_t agent);
+/* First event of `kind` (after rec_sort), NULL if none. */
+const rec_event *rec_find_event(const recorder *r, const char *kind);
+/* telemetry/truth.csv, actuators.csv, events.csv under dir; 0 or -errno. */
+int rec_write_csv(const recorder *r, const char *dir);
+void rec_free(recorder *r);
+
+#endif

@@ -1,0 +1,567 @@
+/* swarmdock-world — owns truth: steps the multibody system and runs the
+ * lockstep tick protocol of DESIGN.md section 2.
+ *
+ *   parse the command line -> open DDS -> receive the Scenario -> build the
+ *   bodies -> wait for the recorder and for every agent -> tick loop ->
+ *   announce the end -> wait for acknowledgements -> close.
+ *
+ * Tick k (lockstep, latency L = command_latency_ticks):
+ *   publish Sensors(k) of every agent;
+ *   L = 0: collect Command(k) from every live agent, step tick k with it;
+ *   L = 1: step tick k with Command(k - 1) (safe at k = 0) while the agents
+ *          compute Command(k), then collect Command(k);
+ *   publish Truth(k + 1).
+ * Sensors(k + 1) is published only once Command(k) is in, so no agent can
+ * miss a tick (Sensors is keep-last 1) and no command is overwritten before
+ * it is applied.  Commands are applied in agent-id order.
+ * An agent is lost when its liveliness lapses or it misses the tick
+ * timeout; it rejoins at the first tick for which its command is on time.
+ */
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "act.h"
+#include "att.h"
+#include "phys.h"
+#include "scenario.h"
+#include "sd_dds.h"
+
+#define EXIT_OK 0
+#define EXIT_USAGE 2
+#define EXIT_FAILED 3
+
+typedef enum slot_state { SLOT_WAITING = 0, SLOT_LIVE, SLOT_LOST } slot_state;
+
+/* Everything the world knows about one agent. */
+typedef struct slot {
+  int32_t id;
+  slot_state state;
+  int ever_lost;
+  int64_t cmd_tick;        /* tick of the newest command received, -2 none */
+  act_cmd cmd;             /* that command */
+  int32_t tasks_done;      /* as reported with it */
+  size_t n_tasks;          /* tasks of this agent in the scenario */
+  double heard_s;          /* wall time of its newest command */
+  act_params ap;
+  act_state as;
+  act_out last_out;        /* actuators over the last physics step */
+  act_cmd applied;         /* command in force this tick (safe when lost) */
+} slot;
+
+typedef struct world {
+  scn_scenario scn;
+  char *scn_text;
+  sdd_ctx dds;
+  dds_entity_t rd_cmd, rd_scn, wr_sens, wr_truth, wr_event;
+  dds_entity_t ws;
+  phys_world *phys;
+  slot *slots;
+  size_t n;
+  int64_t tick;
+  int64_t dt_ctrl_ns;
+  int steps_per_tick;
+  double loop_wall_s, physics_wall_s;
+  int realtime;
+} world;
+
+static volatile sig_atomic_t g_stop;
+static dds_entity_t g_stop_gc;
+
+static void on_signal(int sig) {
+  (void)sig;
+  g_stop = 1;
+  if (g_stop_gc > 0) dds_set_guardcondition(g_stop_gc, true);
+}
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int64_t t_ns_of(const world *w, int64_t tick) { return tick * w->dt_ctrl_ns; }
+
+static void event(world *w, const char *kind, int32_t agent, const char *fmt, ...)
+  __attribute__((format(printf, 4, 5)));
+static void event(world *w, const char *kind, int32_t agent, const char *fmt, ...) {
+  char detail[256];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(detail, sizeof detail, fmt, ap);
+  va_end(ap);
+  sdd_event(w->wr_event, w->tick, t_ns_of(w, w->tick), kind, agent, detail);
+}
+
+static slot *slot_of(world *w, int32_t id) {
+  size_t i = scn_agent_index(&w->scn, id);
+  return i < w->n ? &w->slots[i] : NULL;
+}
+
+static void usage(FILE *f) {
+  fprintf(f,
+          "usage: swarmdock-world [--domain D] [--tag T] [--realtime] [--help]\n"
+          "  Owns truth: waits for the Scenario on DDS domain D (default 0, discovery\n"
+          "  tag T), steps the multibody world in lockstep with the agents (or paced\n"
+          "  to the wall clock with --realtime) and publishes Sensors, Truth and Event.\n"
+          "  Exit: 0 run ended, 2 bad command line, 3 failure (DDS, startup timeout).\n");
+}
+
+/* ---- set-up ------------------------------------------------------------ */
+
+static int receive_scenario(world *w, double timeout_s) {
+  dds_entity_t rc = dds_create_readcondition(w->rd_scn, DDS_ANY_STATE);
+  dds_waitset_attach(w->ws, rc, rc);
+  double t0 = now_s();
+  int ret = -1;
+  while (!g_stop && now_s() - t0 < timeout_s) {
+    dds_waitset_wait(w->ws, NULL, 0, DDS_MSECS(200));
+    void *buf[1] = {NULL};
+    dds_sample_info_t si;
+    if (dds_take(w->rd_scn, buf, &si, 1, 1) > 0) {
+      const swarm_Scenario *m = buf[0];
+      if (si.valid_data && m->version == swarm_SCHEMA_VERSION) {
+        char err[SCN_ERR_LEN];
+        w->scn_text = strdup(m->yaml);
+        if (scn_parse(&w->scn, m->yaml, strlen(m->yaml), "Scenario", err) != SCN_OK) {
+          fprintf(stderr, "swarmdock-world: %s\n", err);
+          ret = -2;
+        } else {
+          ret = 0;
+        }
+      } else if (si.valid_data) {
+        fprintf(stderr, "swarmdock-world: Scenario schema %d, this build speaks %d\n", m->version,
+                swarm_SCHEMA_VERSION);
+        ret = -2;
+      }
+      dds_return_loan(w->rd_scn, buf, 1);
+      if (ret != -1) break;
+    }
+  }
+  dds_waitset_detach(w->ws, rc);
+  dds_delete(rc);
+  if (ret == -1) fprintf(stderr, "swarmdock-world: no Scenario within %.0f s\n", timeout_s);
+  return ret;
+}
+
+static int build_bodies(world *w) {
+  const scn_scenario *s = &w->scn;
+  if (s->orbit != SCN_ORBIT_NONE) {
+    fprintf(stderr, "swarmdock-world: orbit: only `none` is implemented\n");
+    return -1;
+  }
+  w->dt_ctrl_ns = 1000000000LL / s->control_hz;
+  w->steps_per_tick = (int)(s->physics_hz / s->control_hz);
+  int r = phys_create(&w->phys, 1.0 / s->physics_hz, 10);
+  if (r < 0) {
+    fprintf(stderr, "swarmdock-world: physics: %s\n", phys_strerror(r));
+    return -1;
+  }
+  w->n = s->n_agents;
+  w->slots = calloc(w->n, sizeof *w->slots);
+  if (!w->slots) return -1;
+  for (size_t i = 0; i < w->n; i++) {
+    const scn_agent *a = &s->agents[i];
+    slot *sl = &w->slots[i];
+    sl->id = a->id;
+    sl->cmd_tick = -2;
+    sl->n_tasks = scn_count_tasks(s, a->id);
+    phys_body_spec b;
+    memset(&b, 0, sizeof b);
+    scn_mass_properties(&s->vehicle, a->ehs_ports, &b.mass_kg, b.com_B, b.I_B);
+    for (int k = 0; k < 3; k++) {
+      b.half_extents_B[k] = 0.5 * s->vehicle.bus_size_m[k];
+      b.r[k] = a->pose[k];
+      b.v[k] = a->velocity[k];
+      b.w_B[k] = a->angular_velocity[k];
+    }
+    att_quat_from_euler(&a->pose[3], b.q);
+    r = phys_add_body(w->phys, &b);
+    if (r < 0) {
+      fprintf(stderr, "swarmdock-world: agent %d: %s\n", a->id, phys_strerror(r));
+      return -1;
+    }
+    sl->ap.mass_kg = b.mass_kg;
+    sl->ap.thrust_max_N = s->vehicle.thrust_max_N;
+    sl->ap.torque_max_Nm = s->vehicle.torque_max_Nm;
+    sl->ap.wheel_capacity_Nms = s->vehicle.wheel_capacity_Nms;
+    sl->ap.isp_s = s->vehicle.isp_s;
+    act_reset(&sl->as);
+  }
+  return 0;
+}
+
+/* ---- commands ---------------------------------------------------------- */
+
+/* Take every pending Command sample: store the newest per agent, notice
+ * deaths (NOT_ALIVE instance) and strangers. */
+static void take_commands(world *w) {
+  enum { MAXS = 64 };
+  void *buf[MAXS] = {NULL};
+  dds_sample_info_t si[MAXS];
+  int n;
+  while ((n = dds_take(w->rd_cmd, buf, si, MAXS, MAXS)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const swarm_Command *c = buf[i];
+      slot *sl = slot_of(w, c->agent);
+      if (sl == NULL) {
+        if (si[i].valid_data) event(w, "command_rejected", c->agent, "unknown agent id %d", c->agent);
+        continue;
+      }
+      if (!si[i].valid_data) {
+        if (si[i].instance_state != DDS_IST_ALIVE && sl->state == SLOT_LIVE) {
+          sl->state = SLOT_LOST;
+          sl->ever_lost = 1;
+          event(w, "agent_lost", sl->id, "liveliness lost");
+        }
+        continue;
+      }
+      if (c->tick < sl->cmd_tick && c->tick != -1) continue; /* stale duplicate */
+      sl->cmd_tick = c->tick;
+      sl->heard_s = now_s();
+      for (int k = 0; k < 3; k++) {
+        sl->cmd.force_B[k] = c->force_B[k];
+        sl->cmd.torque_B[k] = c->torque_B[k];
+      }
+      sl->tasks_done = c->tasks_done;
+    }
+    dds_return_loan(w->rd_cmd, buf, n);
+  }
+}
+
+/* A lost agent whose command for tick `need` is here rejoins now; it is
+ * never waited for before that. */
+static void promote_rejoined(world *w, int64_t need) {
+  for (size_t i = 0; i < w->n; i++) {
+    slot *sl = &w->slots[i];
+    if (sl->state == SLOT_LOST && sl->cmd_tick == need) {
+      sl->state = SLOT_LIVE;
+      event(w, "agent_rejoined", sl->id, "command for tick %" PRId64, need);
+    }
+  }
+}
+
+static int all_have(const world *w, int64_t need) {
+  for (size_t i = 0; i < w->n; i++)
+    if (w->slots[i].state == SLOT_LIVE && w->slots[i].cmd_tick < need) return 0;
+  return 1;
+}
+
+/* Lockstep: block until every live agent has its command for tick `need`
+ * (or is declared lost). Returns -1 when interrupted. */
+static int collect_lockstep(world *w, int64_t need, double tick_timeout_s) {
+  double t0 = now_s();
+  for (;;) {
+    take_commands(w);
+    promote_rejoined(w, need);
+    if (all_have(w, need)) return 0;
+    if (g_stop) return -1;
+    double waited = now_s() - t0;
+    if (waited >= tick_timeout_s) {
+      for (size_t i = 0; i < w->n; i++) {
+        slot *sl = &w->slots[i];
+        if (sl->state == SLOT_LIVE && sl->cmd_tick < need) {
+          sl->state = SLOT_LOST;
+          sl->ever_lost = 1;
+          event(w, "agent_lost", sl->id, "tick timeout: no command for tick %" PRId64 " in %.1f s",
+                need, tick_timeout_s);
+        }
+      }
+      return 0;
+    }
+    dds_waitset_wait(w->ws, NULL, 0, (dds_duration_t)((tick_timeout_s - waited) * 1e9) + 1);
+  }
+}
+
+/* Realtime: wait until the wall clock reaches `deadline`, keeping the newest
+ * commands; silence longer than the tick timeout loses an agent, and a lost
+ * agent heard again rejoins. */
+static int collect_realtime(world *w, double deadline, double tick_timeout_s) {
+  for (;;) {
+    take_commands(w);
+    double t = now_s();
+    for (size_t i = 0; i < w->n; i++) {
+      slot *sl = &w->slots[i];
+      int silent = t - sl->heard_s > tick_timeout_s;
+      if (sl->state == SLOT_LOST && !silent && sl->cmd_tick >= 0) {
+        sl->state = SLOT_LIVE;
+        event(w, "agent_rejoined", sl->id, "command for tick %" PRId64, sl->cmd_tick);
+      } else if (sl->state == SLOT_LIVE && silent) {
+        sl->state = SLOT_LOST;
+        sl->ever_lost = 1;
+        event(w, "agent_lost", sl->id, "tick timeout: silent for %.1f s", tick_timeout_s);
+      }
+    }
+    if (g_stop) return -1;
+    if (t >= deadline) return 0;
+    dds_waitset_wait(w->ws, NULL, 0, (dds_duration_t)((deadline - t) * 1e9) + 1);
+  }
+}
+
+/* Decide what each actuator gets this tick, in agent-id order: the agent's
+ * command for `need` if live, valid and on time; safe otherwise. */
+static void choose_commands(world *w, int64_t need) {
+  for (size_t i = 0; i < w->n; i++) {
+    slot *sl = &w->slots[i];
+    memset(&sl->applied, 0, sizeof sl->applied);
+    if (sl->state != SLOT_LIVE || need < 0) continue;
+    if (!w->realtime && sl->cmd_tick != need) continue;
+    char why[160];
+    if (act_validate(&sl->ap, &sl->cmd, why, sizeof why) != 0) {
+      event(w, "command_rejected", sl->id, "tick %" PRId64 ": %s", sl->cmd_tick, why);
+      continue;
+    }
+    sl->applied = sl->cmd;
+  }
+}
+
+/* ---- publishing -------------------------------------------------------- */
+
+static void publish_sensors(world *w, uint8_t run_state) {
+  for (size_t i = 0; i < w->n; i++) {
+    phys_body_state st;
+    phys_get_state(w->phys, i, &st);
+    swarm_Sensors m;
+    memset(&m, 0, sizeof m);
+    m.agent = w->slots[i].id;
+    m.tick = w->tick;
+    m.t_ns = t_ns_of(w, w->tick);
+    m.run_state = run_state;
+    /* orbit none: LVLH is the (inertial) simulation frame */
+    memcpy(m.r_LVLH, st.r, sizeof m.r_LVLH);
+    memcpy(m.v_LVLH, st.v, sizeof m.v_LVLH);
+    memcpy(m.q_LVLH_B, st.q, sizeof m.q_LVLH_B);
+    memcpy(m.omega_B, st.w_B, sizeof m.omega_B);
+    dds_write(w->wr_sens, &m);
+  }
+}
+
+static uint64_t state_digest(const world *w) {
+  return phys_digest(w->phys, 1469598103934665603ULL);
+}
+
+static void publish_truth(world *w) {
+  uint64_t digest = state_digest(w);
+  for (size_t i = 0; i < w->n; i++) {
+    const slot *sl = &w->slots[i];
+    phys_body_state st;
+    phys_get_state(w->phys, i, &st);
+    swarm_Truth m;
+    memset(&m, 0, sizeof m);
+    m.agent = sl->id;
+    m.tick = w->tick;
+    m.t_ns = t_ns_of(w, w->tick);
+    m.live = sl->state == SLOT_LIVE;
+    memcpy(m.r_LVLH, st.r, sizeof m.r_LVLH);
+    memcpy(m.v_LVLH, st.v, sizeof m.v_LVLH);
+    memcpy(m.q_LVLH_B, st.q, sizeof m.q_LVLH_B);
+    memcpy(m.omega_B, st.w_B, sizeof m.omega_B);
+    memcpy(m.force_B, sl->last_out.force_B, sizeof m.force_B);
+    memcpy(m.torque_B, sl->last_out.torque_B, sizeof m.torque_B);
+    att_rotate(st.q, sl->last_out.force_B, m.force_LVLH);
+    memcpy(m.wheel_h_B, sl->as.h_B, sizeof m.wheel_h_B);
+    memcpy(m.impulse_LVLH, sl->as.impulse_L, sizeof m.impulse_LVLH);
+    memcpy(m.max_force_LVLH, sl->as.max_force_L, sizeof m.max_force_LVLH);
+    memcpy(m.max_force_B, sl->as.max_force_B, sizeof m.max_force_B);
+    memcpy(m.max_torque_B, sl->as.max_torque_B, sizeof m.max_torque_B);
+    m.delta_v_mps = sl->as.delta_v_mps;
+    m.propellant_kg = sl->as.propellant_kg;
+    m.saturated_s = sl->as.saturated_s;
+    m.state_digest = digest;
+    m.loop_wall_s = w->loop_wall_s;
+    m.physics_wall_s = w->physics_wall_s;
+    dds_write(w->wr_truth, &m);
+  }
+}
+
+/* ---- physics ----------------------------------------------------------- */
+
+static int step_tick(world *w) {
+  const double dt = 1.0 / w->scn.physics_hz;
+  double t0 = now_s();
+  for (int s = 0; s < w->steps_per_tick; s++) {
+    for (size_t i = 0; i < w->n; i++) {
+      slot *sl = &w->slots[i];
+      phys_body_state st;
+      phys_get_state(w->phys, i, &st);
+      act_step(&sl->as, &sl->ap, &sl->applied, st.q, st.w_B, dt, &sl->last_out);
+      double f_W[3], tau_B[3];
+      att_rotate(st.q, sl->last_out.force_B, f_W);
+      for (int k = 0; k < 3; k++) tau_B[k] = sl->last_out.torque_B[k] + sl->last_out.gyro_B[k];
+      phys_set_wrench(w->phys, i, f_W, tau_B);
+    }
+    int r = phys_step(w->phys);
+    if (r < 0) {
+      fprintf(stderr, "swarmdock-world: physics step: %s\n", phys_strerror(r));
+      return -1;
+    }
+  }
+  w->physics_wall_s += now_s() - t0;
+  return 0;
+}
+
+/* ---- the run ----------------------------------------------------------- */
+
+static int success_holds(const world *w) {
+  if (!w->scn.success_all_tasks_done || w->scn.n_tasks == 0) return 0;
+  for (size_t i = 0; i < w->n; i++) {
+    const slot *sl = &w->slots[i];
+    if (sl->state != SLOT_LIVE || sl->tasks_done < (int32_t)sl->n_tasks) return 0;
+  }
+  return 1;
+}
+
+static int wait_for_agents(world *w) {
+  double t0 = now_s();
+  const double timeout = w->scn.timeouts.startup_s;
+  for (;;) {
+    take_commands(w);
+    size_t joined = 0;
+    for (size_t i = 0; i < w->n; i++) {
+      slot *sl = &w->slots[i];
+      if (sl->state == SLOT_WAITING && sl->cmd_tick >= -1) sl->state = SLOT_LIVE;
+      joined += sl->state == SLOT_LIVE;
+    }
+    if (joined == w->n) break;
+    if (g_stop) return -1;
+    if (now_s() - t0 > timeout) {
+      for (size_t i = 0; i < w->n; i++)
+        if (w->slots[i].state != SLOT_LIVE)
+          fprintf(stderr, "swarmdock-world: agent %d did not join within %.0f s\n", w->slots[i].id,
+                  timeout);
+      return -2;
+    }
+    dds_waitset_wait(w->ws, NULL, 0, DDS_MSECS(100));
+  }
+  for (size_t i = 0; i < w->n; i++) event(w, "agent_joined", w->slots[i].id, "tick 0");
+  return 0;
+}
+
+static int run(world *w, const char **reason) {
+  const scn_scenario *s = &w->scn;
+  const int64_t L = s->command_latency_ticks;
+  const int64_t end_tick = (int64_t)llround(s->duration_s * s->control_hz);
+  const double tick_timeout = s->timeouts.tick_s;
+  const double t_loop0 = now_s();
+  for (size_t i = 0; i < w->n; i++) w->slots[i].heard_s = t_loop0;
+  *reason = "duration reached";
+  w->tick = 0;
+  publish_truth(w);
+  for (;;) {
+    publish_sensors(w, 0);
+    int r = 0;
+    if (w->realtime)
+      r = collect_realtime(w, t_loop0 + (double)w->tick / s->control_hz, tick_timeout);
+    else if (L == 0)
+      r = collect_lockstep(w, w->tick, tick_timeout);
+    if (r < 0) break;
+    if (L == 0 && success_holds(w)) {
+      *reason = "success";
+      break;
+    }
+    if (w->tick >= end_tick) break;
+    choose_commands(w, w->tick - L);
+    if (step_tick(w) < 0) {
+      *reason = "physics failure";
+      return -1;
+    }
+    w->tick++;
+    if (!w->realtime && L == 1) r = collect_lockstep(w, w->tick - 1, tick_timeout);
+    w->loop_wall_s = now_s() - t_loop0;
+    publish_truth(w);
+    if (r < 0) break;
+    if (L == 1 && success_holds(w)) {
+      *reason = "success";
+      break;
+    }
+  }
+  if (g_stop) *reason = "interrupted";
+  w->loop_wall_s = now_s() - t_loop0;
+  return 0;
+}
+
+int main(int argc, char **argv) {
+  uint32_t domain = 0;
+  const char *tag = "";
+  world w;
+  memset(&w, 0, sizeof w);
+  for (int i = 1; i < argc; i++) {
+    if (!strcmp(argv[i], "--help")) {
+      usage(stdout);
+      return EXIT_OK;
+    } else if (!strcmp(argv[i], "--domain") && i + 1 < argc) {
+      char *end;
+      errno = 0;
+      unsigned long d = strtoul(argv[++i], &end, 10);
+      if (*end || errno || d > 232) {
+        fprintf(stderr, "swarmdock-world: --domain: expected an integer 0..232, got '%s'\n", argv[i]);
+        return EXIT_USAGE;
+      }
+      domain = (uint32_t)d;
+    } else if (!strcmp(argv[i], "--tag") && i + 1 < argc) {
+      tag = argv[++i];
+    } else if (!strcmp(argv[i], "--realtime")) {
+      w.realtime = 1;
+    } else {
+      fprintf(stderr, "swarmdock-world: %s: unknown or incomplete option (see --help)\n", argv[i]);
+      return EXIT_USAGE;
+    }
+  }
+
+  char why[256];
+  if (sdd_open(&w.dds, domain, tag, why, sizeof why) < 0) {
+    fprintf(stderr, "swarmdock-world: %s\n", why);
+    return EXIT_FAILED;
+  }
+  w.ws = dds_create_waitset(w.dds.participant);
+  g_stop_gc = dds_create_guardcondition(w.dds.participant);
+  dds_waitset_attach(w.ws, g_stop_gc, 0);
+  signal(SIGINT, on_signal);
+  signal(SIGTERM, on_signal);
+  w.rd_scn = sdd_reader(&w.dds, SDD_SCENARIO);
+  w.wr_event = sdd_writer(&w.dds, SDD_EVENT);
+  w.wr_truth = sdd_writer(&w.dds, SDD_TRUTH);
+  w.wr_sens = sdd_writer(&w.dds, SDD_SENSORS);
+  w.rd_cmd = sdd_reader(&w.dds, SDD_COMMAND);
+
+  int code = EXIT_FAILED;
+  const char *reason = "startup failed";
+  int r = receive_scenario(&w, 60.0);
+  if (r == 0 && build_bodies(&w) == 0) {
+    dds_entity_t rc = dds_create_readcondition(w.rd_cmd, DDS_ANY_STATE);
+    dds_waitset_attach(w.ws, rc, rc);
+    /* The recorder must be matched before tick 0 so it loses nothing. */
+    double to = w.scn.timeouts.startup_s;
+    if (sdd_wait_matched_readers(w.wr_truth, 1, to) < 1 ||
+        sdd_wait_matched_readers(w.wr_event, 1, to) < 1) {
+      fprintf(stderr, "swarmdock-world: no recorder matched within %.0f s\n", to);
+    } else if ((r = wait_for_agents(&w)) == 0) {
+      code = run(&w, &reason) == 0 ? EXIT_OK : EXIT_FAILED;
+    } else if (r == -1) {
+      reason = "interrupted";
+      code = EXIT_OK;
+    }
+  }
+  if (w.phys) {
+    /* The end: agents stop, the recorder gets every sample before we go. */
+    publish_sensors(&w, 1);
+    event(&w, "run_end", 0, "%s", reason);
+    dds_wait_for_acks(w.wr_truth, DDS_SECS(10));
+    dds_wait_for_acks(w.wr_event, DDS_SECS(10));
+    dds_wait_for_acks(w.wr_sens, DDS_SECS(2));
+    fprintf(stderr, "swarmdock-world: %s at tick %" PRId64 " (%.3f s of sim time, loop %.3f s wall)\n",
+            reason, w.tick, (double)t_ns_of(&w, w.tick) * 1e-9, w.loop_wall_s);
+  }
+  if (w.phys) phys_destroy(w.phys);
+  free(w.slots);
+  free(w.scn_text);
+  scn_free(&w.scn);
+  sdd_close(&w.dds);
+  return code;
+}
