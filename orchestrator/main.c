@@ -350,6 +350,11 @@ static int cmd_check(const char *path) {
     fprintf(stderr, "%s\n", err);
     return EXIT_USAGE;
   }
+  if (scn_check_runnable(&s, path, err) != SCN_OK) {
+    fprintf(stderr, "%s\n", err);
+    scn_free(&s);
+    return EXIT_USAGE;
+  }
   char *y = scn_emit(&s);
   int ok = y != NULL;
   if (ok) fputs(y, stdout);
@@ -364,6 +369,11 @@ static int cmd_run(const options *o) {
   char err[SCN_ERR_LEN];
   if (scn_load(&s, o->scenario, err) != SCN_OK) {
     fprintf(stderr, "%s\n", err);
+    return EXIT_USAGE;
+  }
+  if (scn_check_runnable(&s, o->scenario, err) != SCN_OK) {
+    fprintf(stderr, "%s\n", err);
+    scn_free(&s);
     return EXIT_USAGE;
   }
   if (o->have_seed) s.seed = o->seed;

@@ -23,6 +23,7 @@ extern "C" {
 #define SCN_ERR_LEN 512
 #define SCN_NAME_LEN 64
 #define SCN_MAX_EHS_PORTS 4
+#define SCN_MAX_DURATION_S 1e7 /* [s] ~116 days of sim time */
 
 typedef enum scn_ret {
   SCN_OK = 0,
@@ -99,6 +100,8 @@ typedef struct scn_scenario {
   size_t n_tasks;
   scn_task *tasks;             /* in file order; per agent sorted by t_s */
   bool success_all_tasks_done; /* default true; `success: {}` makes it false */
+  uint32_t line_orbit, line_navigation; /* source lines of those keys, 0 = absent
+                                           (for scn_check_runnable's errors) */
 } scn_scenario;
 
 /* Defaults of DESIGN.md section 6 (no agents, no tasks). */
@@ -114,6 +117,10 @@ scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]);
  * (doubles are written with 17 significant digits). Returns malloc'd text. */
 char *scn_emit(const scn_scenario *s);
 void scn_free(scn_scenario *s);
+/* What this build can run: the format accepts more than the simulator has
+ * yet (orbit cw, navigation estimated).  Refuses those with one error line
+ * at the key's line (line 1 when the default is the problem). */
+scn_ret scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]);
 
 const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id);
 size_t scn_agent_index(const scn_scenario *s, int32_t id); /* n_agents if absent */

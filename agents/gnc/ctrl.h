@@ -40,7 +40,13 @@ typedef struct ctrl_out {
 } ctrl_out;
 
 /* Default gains for a bus of the given mass and inertia at control rate hz:
- * position bandwidth ~0.05 rad/s, attitude ~0.2 rad/s, critically damped. */
+ * position natural frequency 0.05 rad/s (mass), attitude 0.3 rad/s (largest
+ * diagonal inertia), critically damped, ki = kp wn / 10, |ki integral| <= 20 %
+ * of the limit; the PID's own clamp u_max = sqrt(3) x the per-axis limit (the
+ * direction-keeping vector limit in ctrl_step does the limiting).  Stable with
+ * one tick of command latency at 10 Hz (ctrl.c has the phase-margin argument);
+ * at low control_hz the bandwidth is reduced to keep the delay phase loss
+ * <= 20 deg. */
 void ctrl_default_params(ctrl_params *p, double mass_kg, const double I_B[3][3],
                          double thrust_max_N, double torque_max_Nm, double control_hz);
 void ctrl_reset(ctrl_state *s);

@@ -1,0 +1,216 @@
+/* ctrl.c — pose controller of one cubesat (ctrl.h).
+ *
+ * Position (LVLH axes): F_L,i = PID(e = r_ref - r, e_dot = v_ref - v) + m a_ref,i.
+ *   F_B = R_LVLH<-B^T F_L with the measured attitude.
+ * Attitude (current body axes): dq = q^-1 (x) q_ref is the rotation from the
+ *   current to the reference attitude; e_att = rotvec(dq) [rad], body axes.
+ *   The reference rate and acceleration are given in reference body axes and
+ *   are rotated into current body axes with dq (v_Bcur = dq (x) v_Bref (x) dq*):
+ *   e_dot = dq w_ref - w_B,   tau = PID(e_att, e_dot) + I (dq dw_ref) + w x (I w).
+ *   (The transport term -w x w_ref of d/dt(dq w_ref) vanishes at zero error and
+ *   is left to the feedback.)
+ * Limits: each vector (F_B, tau) is limited per body axis.  When an axis
+ *   exceeds its limit the whole vector is scaled uniformly (direction kept),
+ *   then clamped (against rounding).  While a vector is being scaled the
+ *   integrators of the axes whose output points along their error are frozen
+ *   (conditional integration at the vector level; pid.c does the same for
+ *   its own per-axis clamp).
+ */
+#include "ctrl.h"
+
+#include <assert.h>
+#include <math.h>
+
+#include "att.h"
+
+/* Scale v uniformly so that max_i |v_i| <= lim, then clamp; returns the
+ * scale applied (1 when no limiting was needed). */
+static double ctrl_limit_vec(double v[3], double lim) {
+  const double m = fmax(fabs(v[0]), fmax(fabs(v[1]), fabs(v[2])));
+  double k = 1.0;
+  if (m > lim) {
+    k = lim / m;
+    for (int i = 0; i < 3; i++) {
+      v[i] *= k;
+      if (v[i] > lim) v[i] = lim;
+      if (v[i] < -lim) v[i] = -lim;
+    }
+  }
+  return k;
+}
+
+/* Gain-crossover frequency [rad/s] of the PD loop (kd s + kp) / (I s^2):
+ * |kd j w + kp| = I w^2  =>  w^2 = (kd^2 + sqrt(kd^4 + 4 I^2 kp^2)) / (2 I^2). */
+static double ctrl_crossover(double kp, double kd, double I) {
+  const double kd2 = kd * kd;
+  return sqrt((kd2 + sqrt(kd2 * kd2 + 4.0 * I * I * kp * kp)) / (2.0 * I * I));
+}
+
+/* Critically damped PID for a double integrator of "inertia" Ig:
+ * kp = Ig wn^2, kd = 2 zeta wn Ig, ki = kp wn / 10 (integrator corner a
+ * decade below wn, so it costs ~5 deg of phase at crossover). */
+static void ctrl_pid_gains(pid_params *g, double Ig, double wn, double zeta, double limit) {
+  g->kp = Ig * wn * wn;
+  g->kd = 2.0 * zeta * wn * Ig;
+  g->ki = g->kp * wn / 10.0;
+  g->i_max = 0.2 * limit;
+  /* Per-axis clamp of the PID itself: sqrt(3) x the per-body-axis limit.
+   * For position it is the largest LVLH component a body-limited force can
+   * have; for attitude it leaves the direction-keeping vector scale in
+   * ctrl_step to do the limiting except in gross transients. */
+  g->u_max = sqrt(3.0) * limit;
+}
+
+void ctrl_default_params(ctrl_params *p, double mass_kg, const double I_B[3][3],
+                         double thrust_max_N, double torque_max_Nm, double control_hz) {
+  assert(mass_kg > 0.0 && thrust_max_N > 0.0 && torque_max_Nm > 0.0 && control_hz > 0.0);
+  p->mass_kg = mass_kg;
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) p->I_B[i][j] = I_B[i][j];
+  p->thrust_max_N = thrust_max_N;
+  p->torque_max_Nm = torque_max_Nm;
+
+  /* Attitude gains use the LARGEST diagonal inertia: the axes of smaller
+   * inertia then see a higher natural frequency wn sqrt(Imax/Ii) and a higher
+   * damping zeta sqrt(Imax/Ii) (over-damped), never less than the design. */
+  double I_max = I_B[0][0], I_min = I_B[0][0];
+  for (int i = 1; i < 3; i++) {
+    I_max = fmax(I_max, I_B[i][i]);
+    I_min = fmin(I_min, I_B[i][i]);
+  }
+  assert(I_min > 0.0);
+
+  /* Design: wn_p = 0.05 rad/s, wn_a = 0.3 rad/s, zeta = 1.
+   *
+   * Stability at control_hz = 10 with one tick of command latency: the loop
+   * sees a pure delay of one tick (0.1 s) plus the zero-order hold's half
+   * sample (0.05 s), tau_d = 1.5 / control_hz = 0.15 s, i.e. a phase loss
+   * of w_c tau_d at the crossover w_c.  Without delay the PD on 1/(I s^2)
+   * has w_c = 2.06 wn and atan(2 * 2.06) = 76.3 deg of phase margin; the
+   * integrator a decade below costs ~0-5 deg more.  Numerically, with the
+   * delay (L(s) = (kd s + kp + ki/s) e^(-s tau_d) / (I s^2)):
+   *   position, m = 37.3 kg (bus + 4 EHS): w_c = 0.10 rad/s, delay loss
+   *     0.9 deg, PM = 75 deg;
+   *   attitude, bus + 4 folded EHS, I = 0.82 / 1.29 / 0.84 kg m^2 (gains on
+   *     1.29): w_c = 0.95 / 0.61 / 0.93 rad/s, loss 8 / 5 / 8 deg,
+   *     PM = 73 / 71 / 73 deg;
+   *   attitude, bare bus, I = 0.62 / 0.62 / 0.28 kg m^2: w_c = 0.61 / 0.61 /
+   *     1.32 rad/s, PM = 71 / 71 / 72 deg.
+   * All are far from the 30-45 deg where a delayed loop starts to ring, and
+   * w_c is < 1/20 of the 31 rad/s Nyquist frequency, so the continuous
+   * design holds for the sampled loop.  (Cross-check: the closed-loop test
+   * of tests/gnc with one tick of latency only goes into a limit cycle when
+   * wn_a is raised to ~4 rad/s, where this analysis predicts the margin is
+   * gone.)
+   *
+   * For a low control rate the bandwidth is reduced so that the delay phase
+   * loss at the fastest axis stays <= 0.35 rad (20 deg): w_c scales linearly
+   * with wn at fixed zeta.  At 10 Hz it binds only for Imax/Imin > 3.9
+   * (w_c / wn = sqrt(2 r^2 + r sqrt(4 r^2 + 1)), r = Imax/Imin; bare bus:
+   * r = 2.2, 0.20 rad). */
+  const double zeta = 1.0;
+  const double tau_d = 1.5 / control_hz; /* [s] latency tick + ZOH half-sample */
+  const double max_loss = 0.35;          /* [rad] */
+  double wn_p = 0.05, wn_a = 0.3;        /* [rad/s] */
+
+  const double wc_p = ctrl_crossover(mass_kg * wn_p * wn_p, 2.0 * zeta * wn_p * mass_kg, mass_kg);
+  if (wc_p * tau_d > max_loss) wn_p *= max_loss / (wc_p * tau_d);
+  const double wc_a = ctrl_crossover(I_max * wn_a * wn_a, 2.0 * zeta * wn_a * I_max, I_min);
+  if (wc_a * tau_d > max_loss) wn_a *= max_loss / (wc_a * tau_d);
+
+  ctrl_pid_gains(&p->pos, mass_kg, wn_p, zeta, thrust_max_N);
+  ctrl_pid_gains(&p->att, I_max, wn_a, zeta, torque_max_Nm);
+}
+
+void ctrl_reset(ctrl_state *s) {
+  for (int i = 0; i < 3; i++) {
+    pid_reset(&s->pos[i]);
+    pid_reset(&s->att[i]);
+  }
+}
+
+/* Vector-level anti-windup: after the vector u was found to need a scale
+ * k < 1, freeze the integrator of each axis whose output points along its
+ * error (restore the value before this step) and take that step's integral
+ * contribution back out of u, so the output is the one of a frozen
+ * integrator.  Returns 1 when u changed (it then has to be limited again). */
+static int ctrl_freeze(pid_state pid[3], const pid_params *g, const double saved[3],
+                       const double e[3], double u[3], double k) {
+  if (k >= 1.0) return 0;
+  int changed = 0;
+  for (int i = 0; i < 3; i++) {
+    pid[i].saturated = 1;
+    if (u[i] * e[i] > 0.0 && pid[i].integral != saved[i]) {
+      u[i] -= g->ki * (pid[i].integral - saved[i]);
+      pid[i].integral = saved[i];
+      changed = 1;
+    }
+  }
+  return changed;
+}
+
+#ifndef NDEBUG
+static int ctrl_finite(const double *v, int n) {
+  for (int i = 0; i < n; i++)
+    if (!isfinite(v[i])) return 0;
+  return 1;
+}
+#endif
+
+void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
+               const ctrl_meas *m, double dt, ctrl_out *out) {
+  assert(dt > 0.0);
+  assert(ctrl_finite(m->r, 3) && ctrl_finite(m->v, 3) && ctrl_finite(m->q, 4) &&
+         ctrl_finite(m->w_B, 3));
+  assert(ctrl_finite(ref->p, 3) && ctrl_finite(ref->v, 3) && ctrl_finite(ref->a, 3) &&
+         ctrl_finite(ref->q, 4) && ctrl_finite(ref->w_B, 3) && ctrl_finite(ref->dw_B, 3));
+
+  double q[4] = {m->q[0], m->q[1], m->q[2], m->q[3]};
+  att_quat_normalize(q);
+
+  /* ---- position, LVLH axes ---- */
+  double e_p[3], F_L[3], saved_p[3];
+  for (int i = 0; i < 3; i++) {
+    saved_p[i] = s->pos[i].integral;
+    e_p[i] = ref->p[i] - m->r[i];                         /* [m] */
+    const double ed = ref->v[i] - m->v[i];                /* [m/s] */
+    const double ff = p->mass_kg * ref->a[i];             /* [N] */
+    F_L[i] = pid_step(&s->pos[i], &p->pos, e_p[i], ed, ff, dt);
+  }
+  att_rotate_inv(q, F_L, out->force_B); /* LVLH -> body, measured attitude */
+  /* A uniform scale of F_B is the same uniform scale of F_L, so the sign
+   * test of the freeze can be made on the LVLH components. */
+  const double kf = ctrl_limit_vec(out->force_B, p->thrust_max_N);
+  if (ctrl_freeze(s->pos, &p->pos, saved_p, e_p, F_L, kf)) {
+    att_rotate_inv(q, F_L, out->force_B);
+    (void)ctrl_limit_vec(out->force_B, p->thrust_max_N);
+  }
+
+  /* ---- attitude, current body axes ---- */
+  double qc[4], dq[4], e_a[3], w_ref[3], dw_ref[3];
+  att_quat_conj(q, qc);
+  att_quat_mul(qc, ref->q, dq);          /* current -> reference, body axes */
+  att_rotvec_from_quat(dq, e_a);         /* [rad], shortest arc */
+  att_rotate(dq, ref->w_B, w_ref);       /* reference body -> current body */
+  att_rotate(dq, ref->dw_B, dw_ref);
+
+  double Iw[3], gyro[3], Idw[3];
+  for (int i = 0; i < 3; i++) {
+    Iw[i] = p->I_B[i][0] * m->w_B[0] + p->I_B[i][1] * m->w_B[1] + p->I_B[i][2] * m->w_B[2];
+    Idw[i] = p->I_B[i][0] * dw_ref[0] + p->I_B[i][1] * dw_ref[1] + p->I_B[i][2] * dw_ref[2];
+  }
+  vec_cross(m->w_B, Iw, gyro); /* w x (I w) [N m] */
+
+  double saved_a[3];
+  for (int i = 0; i < 3; i++) {
+    saved_a[i] = s->att[i].integral;
+    const double ed = w_ref[i] - m->w_B[i]; /* [rad/s] */
+    out->torque_B[i] = pid_step(&s->att[i], &p->att, e_a[i], ed, Idw[i] + gyro[i], dt);
+  }
+  double tau[3] = {out->torque_B[0], out->torque_B[1], out->torque_B[2]};
+  const double kt = ctrl_limit_vec(out->torque_B, p->torque_max_Nm);
+  if (ctrl_freeze(s->att, &p->att, saved_a, e_a, tau, kt)) {
+    for (int i = 0; i < 3; i++) out->torque_B[i] = tau[i];
+    (void)ctrl_limit_vec(out->torque_B, p->torque_max_Nm);
+  }
+}

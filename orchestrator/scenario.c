@@ -1,0 +1,1096 @@
+/* scenario.c — the scenario file (DESIGN.md section 6): parse, check, emit.
+ *
+ * libyaml's document API (yaml_parser_load) gives a node graph in which every
+ * node keeps its start mark, so each error names the line of the offending
+ * node.  The walk is driven by the schema, never by the input: it goes at
+ * most four mappings deep, so deep or cyclic input (aliases resolve to shared
+ * nodes; `&a [*a]` is a cycle) cannot make it recurse.  Aliases are resolved;
+ * an error inside an aliased node names the line of its anchor.
+ *
+ * Scalars follow the YAML 1.2 core schema, strictly: a number is a plain
+ * (unquoted) scalar matching [-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?
+ * — no hex, no `1_000`, no `.inf`/`.nan`, no expressions such as pi/8; an
+ * integer is [-+]?[0-9]+; a boolean is true|True|TRUE|false|False|FALSE; a
+ * quoted scalar is always a string.
+ *
+ * Order of checks (which error is reported when there are several): the keys
+ * of a mapping first (unknown, duplicate, non-scalar), then its values in
+ * schema order, then missing required keys, then the cross-field checks
+ * (physics_hz vs control_hz, task agents, task order).
+ */
+#include "scenario.h"
+
+#include <errno.h>
+#include <float.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <yaml.h>
+
+#define SCN_MAX_FILE_BYTES (16u * 1024u * 1024u) /* scn_load refuses larger files */
+#define SCN_PATH_LEN 192                        /* dotted key path in messages */
+#define SCN_SHOW_LEN 48                         /* scalar text quoted in messages */
+
+/* ---- defaults (DESIGN.md section 6, paper Table I) ---------------------- */
+
+void scn_vehicle_defaults(scn_vehicle *v) {
+  memset(v, 0, sizeof *v);
+  v->bus_mass_kg = 27.7;
+  v->bus_size_m[0] = 0.2463;
+  v->bus_size_m[1] = 0.2463;
+  v->bus_size_m[2] = 0.454;
+  v->ehs_mass_kg = 2.41;
+  v->ehs_box_m[0] = 0.200;
+  v->ehs_box_m[1] = 0.12251;
+  v->ehs_box_m[2] = 0.44454;
+  v->thrust_max_N = 0.1;
+  v->torque_max_Nm = 0.2;
+  v->wheel_capacity_Nms = 0.5;
+  v->isp_s = 65.0;
+  v->j1_force_limit_N = 20.0;
+  v->joint_torque_limit_Nm = 0.2;
+}
+
+void scn_defaults(scn_scenario *s) {
+  memset(s, 0, sizeof *s);
+  s->seed = 0;
+  s->duration_s = 0.0; /* required: no default */
+  s->physics_hz = 200;
+  s->control_hz = 10;
+  s->command_latency_ticks = 1;
+  s->orbit = SCN_ORBIT_NONE;
+  s->altitude_km = 500.0;
+  s->navigation = SCN_NAV_ESTIMATED;
+  scn_vehicle_defaults(&s->vehicle);
+  s->timeouts.startup_s = 60.0;
+  s->timeouts.tick_s = 10.0;
+  s->timeouts.liveliness_s = 1.0;
+  s->n_agents = 0;
+  s->agents = NULL;
+  s->n_tasks = 0;
+  s->tasks = NULL;
+  s->success_all_tasks_done = true;
+}
+
+static void agent_defaults(scn_agent *a) {
+  memset(a, 0, sizeof *a);
+  a->ehs_ports = SCN_MAX_EHS_PORTS;
+  a->free_drift = false;
+}
+
+static void goto_defaults(scn_goto *g) {
+  memset(g, 0, sizeof *g);
+  g->profile = SCN_PROFILE_TRAPEZOIDAL;
+  g->tolerance_m = 0.05;
+  g->tolerance_rad = 0.01;
+}
+
+void scn_free(scn_scenario *s) {
+  if (s == NULL) return;
+  free(s->agents);
+  free(s->tasks);
+  s->agents = NULL;
+  s->tasks = NULL;
+  s->n_agents = 0;
+  s->n_tasks = 0;
+}
+
+const char *scn_strerror(scn_ret r) {
+  switch (r) {
+  case SCN_OK: return "ok";
+  case SCN_ERR_IO: return "file missing or unreadable";
+  case SCN_ERR_SYNTAX: return "not valid YAML";
+  case SCN_ERR_SCHEMA: return "not a valid scenario";
+  case SCN_ERR_NOMEM: return "out of memory";
+  }
+  return "unknown scenario error";
+}
+
+const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id) {
+  size_t i = scn_agent_index(s, id);
+  return i < s->n_agents ? &s->agents[i] : NULL;
+}
+
+size_t scn_agent_index(const scn_scenario *s, int32_t id) {
+  /* Linear: a hand-built struct need not be sorted, and swarms are small. */
+  for (size_t i = 0; i < s->n_agents; i++)
+    if (s->agents[i].id == id) return i;
+  return s->n_agents;
+}
+
+size_t scn_count_tasks(const scn_scenario *s, int32_t agent) {
+  size_t n = 0;
+  for (size_t i = 0; i < s->n_tasks; i++)
+    if (s->tasks[i].agent == agent) n++;
+  return n;
+}
+
+/* ---- error lines ---------------------------------------------------------- */
+
+typedef struct ctx {
+  yaml_document_t *doc;
+  const char *origin;
+  char *err; /* SCN_ERR_LEN */
+} ctx;
+
+/* The whole error is one line: control characters (a newline in the origin
+ * or in a quoted key) become spaces. */
+static void one_line(char *s) {
+  for (; *s != '\0'; s++)
+    if ((unsigned char)*s < 0x20 || *s == 0x7f) *s = ' ';
+}
+
+static void set_err(char *err, const char *origin, size_t line, const char *path,
+                    const char *fmt, va_list ap) {
+  int w = snprintf(err, SCN_ERR_LEN, "%s:%zu: %s: ", origin, line, path[0] != '\0' ? path : "(root)");
+  if (w >= 0 && (size_t)w < SCN_ERR_LEN) vsnprintf(err + w, SCN_ERR_LEN - (size_t)w, fmt, ap);
+  one_line(err);
+}
+
+static scn_ret fail_line(ctx *c, size_t line, const char *path, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  set_err(c->err, c->origin, line, path, fmt, ap);
+  va_end(ap);
+  return SCN_ERR_SCHEMA;
+}
+
+static size_t line_of(const yaml_node_t *n) { return n->start_mark.line + 1; }
+
+#define FAIL(c, node, path, ...) fail_line((c), line_of(node), (path), __VA_ARGS__)
+
+static yaml_node_t *node_at(ctx *c, yaml_node_item_t i) {
+  return yaml_document_get_node(c->doc, i);
+}
+
+static bool is_quoted(const yaml_node_t *n) {
+  return n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE &&
+         n->data.scalar.style != YAML_ANY_SCALAR_STYLE;
+}
+
+static bool scalar_is(const yaml_node_t *n, const char *s) {
+  size_t len = strlen(s);
+  return n->type == YAML_SCALAR_NODE && n->data.scalar.length == len &&
+         memcmp(n->data.scalar.value, s, len) == 0;
+}
+
+static bool plain_is(const yaml_node_t *n, const char *s) {
+  return scalar_is(n, s) && !is_quoted(n);
+}
+
+static bool is_null(const yaml_node_t *n) {
+  return n->type == YAML_SCALAR_NODE && !is_quoted(n) &&
+         (n->data.scalar.length == 0 || plain_is(n, "~") || plain_is(n, "null") ||
+          plain_is(n, "Null") || plain_is(n, "NULL"));
+}
+
+/* Copy at most max-1 bytes of scalar text, control bytes as '?', "..." when cut. */
+static void show_text(char *out, size_t max, const unsigned char *t, size_t n) {
+  size_t k = 0;
+  size_t lim = max - 1;
+  bool cut = false;
+  if (n > lim) {
+    n = lim > 3 ? lim - 3 : 0;
+    cut = true;
+  }
+  for (size_t i = 0; i < n; i++) out[k++] = (t[i] < 0x20 || t[i] == 0x7f) ? '?' : (char)t[i];
+  if (cut)
+    for (int i = 0; i < 3 && k < lim; i++) out[k++] = '.';
+  out[k] = '\0';
+}
+
+/* What a node is, for "got ...": a mapping, a sequence, null, or its text. */
+static void describe(const yaml_node_t *n, char out[SCN_SHOW_LEN + 8]) {
+  char t[SCN_SHOW_LEN];
+  switch (n->type) {
+  case YAML_MAPPING_NODE: snprintf(out, SCN_SHOW_LEN + 8, "a mapping"); return;
+  case YAML_SEQUENCE_NODE: snprintf(out, SCN_SHOW_LEN + 8, "a sequence"); return;
+  case YAML_SCALAR_NODE:
+    if (is_null(n)) {
+      snprintf(out, SCN_SHOW_LEN + 8, "null");
+      return;
+    }
+    show_text(t, sizeof t, n->data.scalar.value, n->data.scalar.length);
+    if (is_quoted(n))
+      snprintf(out, SCN_SHOW_LEN + 8, "\"%s\"", t);
+    else
+      snprintf(out, SCN_SHOW_LEN + 8, "%s", t);
+    return;
+  case YAML_NO_NODE: break;
+  }
+  snprintf(out, SCN_SHOW_LEN + 8, "nothing");
+}
+
+#define GOT(node, buf) (describe((node), (buf)), (buf))
+
+/* Paths longer than SCN_PATH_LEN are cut: the message stays one line. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+static void path_fmt(char out[SCN_PATH_LEN], const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(out, SCN_PATH_LEN, fmt, ap);
+  va_end(ap);
+}
+
+static void path_key(char out[SCN_PATH_LEN], const char *prefix, const char *key) {
+  if (prefix[0] == '\0')
+    path_fmt(out, "%s", key);
+  else
+    path_fmt(out, "%s.%s", prefix, key);
+}
+
+static void path_index(char out[SCN_PATH_LEN], const char *prefix, size_t i) {
+  path_fmt(out, "%s[%zu]", prefix, i);
+}
+
+/* ---- mappings ------------------------------------------------------------- */
+
+typedef struct keyset {
+  const char *const *keys; /* schema keys */
+  size_t n;                /* how many */
+  size_t n_listed;         /* the first n_listed are named in "unknown key" */
+} keyset;
+
+/* Check that `n` is a mapping whose keys are distinct scalars of `ks`, and
+ * point vals[i] at the value of ks.keys[i] (NULL when absent). */
+static scn_ret map_keys(ctx *c, const yaml_node_t *n, const char *path, const char *what,
+                        const keyset *ks, yaml_node_t **vals) {
+  char got[SCN_SHOW_LEN + 8];
+  if (n->type != YAML_MAPPING_NODE) return FAIL(c, n, path, "expected %s, got %s", what, GOT(n, got));
+  for (size_t i = 0; i < ks->n; i++) vals[i] = NULL;
+  for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top; p++) {
+    yaml_node_t *k = node_at(c, p->key);
+    yaml_node_t *v = node_at(c, p->value);
+    if (k == NULL || v == NULL) return FAIL(c, n, path, "malformed mapping");
+    if (k->type != YAML_SCALAR_NODE) return FAIL(c, k, path, "expected a plain key, got %s", GOT(k, got));
+    size_t j = 0;
+    while (j < ks->n && !scalar_is(k, ks->keys[j])) j++;
+    char kp[SCN_PATH_LEN];
+    if (j == ks->n) {
+      char list[SCN_ERR_LEN];
+      size_t off = 0;
+      list[0] = '\0';
+      for (size_t q = 0; q < ks->n_listed && off < sizeof list; q++) {
+        int w = snprintf(list + off, sizeof list - off, "%s%s", q ? ", " : "", ks->keys[q]);
+        if (w < 0) break;
+        off += (size_t)w;
+      }
+      char kt[SCN_SHOW_LEN];
+      show_text(kt, sizeof kt, k->data.scalar.value, k->data.scalar.length);
+      path_key(kp, path, kt);
+      return FAIL(c, k, kp, "unknown key (expected one of %s)", list);
+    }
+    path_key(kp, path, ks->keys[j]);
+    if (vals[j] != NULL) return FAIL(c, k, kp, "duplicate key");
+    vals[j] = v;
+  }
+  return SCN_OK;
+}
+
+static scn_ret missing(ctx *c, const yaml_node_t *map, const char *path, const char *key) {
+  char kp[SCN_PATH_LEN];
+  path_key(kp, path, key);
+  return FAIL(c, map, kp, "required key missing");
+}
+
+/* ---- scalars ------------------------------------------------------------- */
+
+/* YAML 1.2 core-schema float or integer syntax (see the file comment). */
+static bool number_syntax(const unsigned char *t, size_t n) {
+  size_t i = 0, digits = 0;
+  if (i < n && (t[i] == '+' || t[i] == '-')) i++;
+  while (i < n && t[i] >= '0' && t[i] <= '9') i++, digits++;
+  if (i < n && t[i] == '.') {
+    i++;
+    while (i < n && t[i] >= '0' && t[i] <= '9') i++, digits++;
+  }
+  if (digits == 0) return false;
+  if (i < n && (t[i] == 'e' || t[i] == 'E')) {
+    size_t ed = 0;
+    i++;
+    if (i < n && (t[i] == '+' || t[i] == '-')) i++;
+    while (i < n && t[i] >= '0' && t[i] <= '9') i++, ed++;
+    if (ed == 0) return false;
+  }
+  return i == n;
+}
+
+/* .inf, -.Inf, .NaN ...: YAML's spellings of non-finite numbers. */
+static bool nonfinite_syntax(const unsigned char *t, size_t n) {
+  static const char *const forms[] = {".inf", ".Inf", ".INF", ".nan", ".NaN", ".NAN"};
+  size_t i = 0;
+  if (n > 0 && (t[0] == '+' || t[0] == '-')) i = 1;
+  for (size_t f = 0; f < sizeof forms / sizeof forms[0]; f++)
+    if (n - i == 4 && memcmp(t + i, forms[f], 4) == 0) return true;
+  return false;
+}
+
+typedef enum num_range { NUM_ANY, NUM_POS, NUM_NONNEG } num_range;
+
+static const char *num_expect(num_range r) {
+  switch (r) {
+  case NUM_POS: return "a number > 0";
+  case NUM_NONNEG: return "a number >= 0";
+  case NUM_ANY: break;
+  }
+  return "a number";
+}
+
+static scn_ret get_num(ctx *c, const yaml_node_t *n, const char *path, num_range r, double *out) {
+  char got[SCN_SHOW_LEN + 8];
+  const char *want = num_expect(r);
+  if (n->type != YAML_SCALAR_NODE || is_quoted(n))
+    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
+  const unsigned char *t = n->data.scalar.value;
+  size_t len = n->data.scalar.length;
+  if (nonfinite_syntax(t, len))
+    return FAIL(c, n, path, "expected a finite number%s, got %s", want + strlen("a number"),
+                GOT(n, got));
+  if (!number_syntax(t, len)) return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
+  char *buf = malloc(len + 1);
+  if (buf == NULL) return SCN_ERR_NOMEM;
+  memcpy(buf, t, len);
+  buf[len] = '\0';
+  char *end = NULL;
+  errno = 0;
+  double v = strtod(buf, &end);
+  bool whole = end == buf + len;
+  free(buf);
+  if (!whole) return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
+  if (!isfinite(v)) return FAIL(c, n, path, "expected %s, got %s (out of range)", want, GOT(n, got));
+  if ((r == NUM_POS && !(v > 0.0)) || (r == NUM_NONNEG && !(v >= 0.0)))
+    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
+  *out = v == 0.0 ? 0.0 : v; /* -0 is 0: keeps emit/parse exact and output tidy */
+  return SCN_OK;
+}
+
+/* An integer in [min, max]; `want` is the "expected ..." text. */
+static scn_ret get_uint(ctx *c, const yaml_node_t *n, const char *path, uint64_t min, uint64_t max,
+                        const char *want, uint64_t *out) {
+  char got[SCN_SHOW_LEN + 8];
+  if (n->type != YAML_SCALAR_NODE || is_quoted(n))
+    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
+  const unsigned char *t = n->data.scalar.value;
+  size_t len = n->data.scalar.length, i = 0;
+  bool neg = false;
+  if (i < len && (t[i] == '+' || t[i] == '-')) neg = t[i++] == '-';
+  if (i == len) return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
+  uint64_t v = 0;
+  bool overflow = false;
+  for (; i < len; i++) {
+    if (t[i] < '0' || t[i] > '9') return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
+    unsigned d = (unsigned)(t[i] - '0');
+    if (v > (UINT64_MAX - d) / 10u)
+      overflow = true;
+    else
+      v = v * 10u + d;
+  }
+  if (overflow) return FAIL(c, n, path, "expected %s, got %s (out of range)", want, GOT(n, got));
+  if ((neg && v != 0) || v < min || v > max)
+    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
+  *out = v;
+  return SCN_OK;
+}
+
+static scn_ret get_bool(ctx *c, const yaml_node_t *n, const char *path, bool *out) {
+  char got[SCN_SHOW_LEN + 8];
+  if (plain_is(n, "true") || plain_is(n, "True") || plain_is(n, "TRUE")) {
+    *out = true;
+    return SCN_OK;
+  }
+  if (plain_is(n, "false") || plain_is(n, "False") || plain_is(n, "FALSE")) {
+    *out = false;
+    return SCN_OK;
+  }
+  return FAIL(c, n, path, "expected true or false, got %s", GOT(n, got));
+}
+
+/* One of `names` (plain or quoted); *out is its index. */
+static scn_ret get_enum(ctx *c, const yaml_node_t *n, const char *path, const char *const *names,
+                        size_t count, int *out) {
+  char got[SCN_SHOW_LEN + 8];
+  if (n->type == YAML_SCALAR_NODE)
+    for (size_t i = 0; i < count; i++)
+      if (scalar_is(n, names[i])) {
+        *out = (int)i;
+        return SCN_OK;
+      }
+  char list[128];
+  size_t off = 0;
+  list[0] = '\0';
+  for (size_t i = 0; i < count && off < sizeof list; i++) {
+    int w = snprintf(list + off, sizeof list - off, "%s%s", i ? ", " : "", names[i]);
+    if (w < 0) break;
+    off += (size_t)w;
+  }
+  return FAIL(c, n, path, "expected one of %s, got %s", list, GOT(n, got));
+}
+
+/* A sequence of exactly `count` numbers. */
+static scn_ret get_vec(ctx *c, const yaml_node_t *n, const char *path, size_t count, double *out) {
+  char got[SCN_SHOW_LEN + 8];
+  if (n->type != YAML_SEQUENCE_NODE)
+    return FAIL(c, n, path, "expected a sequence of %zu numbers, got %s", count, GOT(n, got));
+  size_t have = (size_t)(n->data.sequence.items.top - n->data.sequence.items.start);
+  if (have != count)
+    return FAIL(c, n, path, "expected a sequence of %zu numbers, got %zu", count, have);
+  for (size_t i = 0; i < count; i++) {
+    yaml_node_t *e = node_at(c, n->data.sequence.items.start[i]);
+    char ep[SCN_PATH_LEN];
+    path_index(ep, path, i);
+    if (e == NULL) return FAIL(c, n, ep, "malformed sequence");
+    scn_ret r = get_num(c, e, ep, NUM_ANY, &out[i]);
+    if (r != SCN_OK) return r;
+  }
+  return SCN_OK;
+}
+
+static size_t seq_len(const yaml_node_t *n) {
+  return (size_t)(n->data.sequence.items.top - n->data.sequence.items.start);
+}
+
+/* Sub-key path + optional call, returning on error. */
+#define SUB(kp, prefix, key) path_key((kp), (prefix), (key))
+#define TRY(expr)                                                                                  \
+  do {                                                                                             \
+    scn_ret try_r_ = (expr);                                                                       \
+    if (try_r_ != SCN_OK) return try_r_;                                                           \
+  } while (0)
+
+/* ---- sections ------------------------------------------------------------ */
+
+static scn_ret parse_name(ctx *c, const yaml_node_t *n, char out[SCN_NAME_LEN]) {
+  char got[SCN_SHOW_LEN + 8];
+  const char *want = "expected a name of 1 to 63 characters from A-Z a-z 0-9 _ . -";
+  if (n->type != YAML_SCALAR_NODE || is_null(n)) return FAIL(c, n, "name", "%s, got %s", want, GOT(n, got));
+  size_t len = n->data.scalar.length;
+  const unsigned char *t = n->data.scalar.value;
+  bool ok = len > 0 && len < SCN_NAME_LEN;
+  for (size_t i = 0; ok && i < len; i++) {
+    unsigned char ch = t[i];
+    ok = (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') ||
+         ch == '_' || ch == '.' || ch == '-';
+  }
+  if (!ok) return FAIL(c, n, "name", "%s, got %s", want, GOT(n, got));
+  memcpy(out, t, len);
+  out[len] = '\0';
+  return SCN_OK;
+}
+
+static scn_ret parse_orbit(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+  static const char *const keys[] = {"model", "altitude_km"};
+  static const keyset ks = {keys, 2, 2};
+  static const char *const models[] = {"none", "cw"};
+  const char *want = "none or a mapping {model: cw, altitude_km}";
+  char got[SCN_SHOW_LEN + 8];
+  if (n->type == YAML_SCALAR_NODE) {
+    if (!scalar_is(n, "none")) return FAIL(c, n, "orbit", "expected %s, got %s", want, GOT(n, got));
+    s->orbit = SCN_ORBIT_NONE;
+    return SCN_OK;
+  }
+  yaml_node_t *v[2];
+  char kp[SCN_PATH_LEN];
+  TRY(map_keys(c, n, "orbit", want, &ks, v));
+  if (v[0] == NULL) return missing(c, n, "orbit", "model");
+  int m = 0;
+  TRY(get_enum(c, v[0], "orbit.model", models, 2, &m));
+  s->orbit = m == 1 ? SCN_ORBIT_CW : SCN_ORBIT_NONE;
+  SUB(kp, "orbit", "altitude_km");
+  if (v[1] != NULL) TRY(get_num(c, v[1], kp, NUM_POS, &s->altitude_km));
+  return SCN_OK;
+}
+
+static scn_ret parse_vehicle(ctx *c, const yaml_node_t *n, scn_vehicle *veh) {
+  static const char *const keys[] = {"bus_mass_kg",    "ehs_mass_kg",        "thrust_max_N",
+                                     "torque_max_Nm",  "wheel_capacity_Nms", "isp_s",
+                                     "j1_force_limit_N", "joint_torque_limit_Nm"};
+  static const keyset ks = {keys, 8, 8};
+  double *dst[8] = {&veh->bus_mass_kg,   &veh->ehs_mass_kg,        &veh->thrust_max_N,
+                    &veh->torque_max_Nm, &veh->wheel_capacity_Nms, &veh->isp_s,
+                    &veh->j1_force_limit_N, &veh->joint_torque_limit_Nm};
+  yaml_node_t *v[8];
+  TRY(map_keys(c, n, "vehicle", "a mapping of vehicle parameters", &ks, v));
+  for (size_t i = 0; i < 8; i++) {
+    char kp[SCN_PATH_LEN];
+    SUB(kp, "vehicle", keys[i]);
+    if (v[i] != NULL) TRY(get_num(c, v[i], kp, NUM_POS, dst[i]));
+  }
+  return SCN_OK;
+}
+
+static scn_ret parse_timeouts(ctx *c, const yaml_node_t *n, scn_timeouts *to) {
+  static const char *const keys[] = {"startup_s", "tick_s", "liveliness_s"};
+  static const keyset ks = {keys, 3, 3};
+  double *dst[3] = {&to->startup_s, &to->tick_s, &to->liveliness_s};
+  yaml_node_t *v[3];
+  TRY(map_keys(c, n, "timeouts", "a mapping {startup_s, tick_s, liveliness_s}", &ks, v));
+  for (size_t i = 0; i < 3; i++) {
+    char kp[SCN_PATH_LEN];
+    SUB(kp, "timeouts", keys[i]);
+    if (v[i] != NULL) TRY(get_num(c, v[i], kp, NUM_POS, dst[i]));
+  }
+  return SCN_OK;
+}
+
+static scn_ret parse_agent(ctx *c, const yaml_node_t *n, const char *path, scn_agent *a,
+                           const yaml_node_t **id_node) {
+  static const char *const keys[] = {"id",        "pose",      "velocity", "angular_velocity",
+                                     "ehs_ports", "free_drift"};
+  static const keyset ks = {keys, 6, 6};
+  yaml_node_t *v[6];
+  char kp[SCN_PATH_LEN];
+  uint64_t u = 0;
+  agent_defaults(a);
+  TRY(map_keys(c, n, path, "a mapping {id, pose, ...}", &ks, v));
+  SUB(kp, path, "id");
+  if (v[0] != NULL) {
+    TRY(get_uint(c, v[0], kp, 1, INT32_MAX, "a positive integer (at most 2147483647)", &u));
+    a->id = (int32_t)u;
+  }
+  SUB(kp, path, "pose");
+  if (v[1] != NULL) TRY(get_vec(c, v[1], kp, 6, a->pose));
+  SUB(kp, path, "velocity");
+  if (v[2] != NULL) TRY(get_vec(c, v[2], kp, 3, a->velocity));
+  SUB(kp, path, "angular_velocity");
+  if (v[3] != NULL) TRY(get_vec(c, v[3], kp, 3, a->angular_velocity));
+  SUB(kp, path, "ehs_ports");
+  if (v[4] != NULL) {
+    TRY(get_uint(c, v[4], kp, 0, SCN_MAX_EHS_PORTS, "an integer from 0 to 4", &u));
+    a->ehs_ports = (int)u;
+  }
+  SUB(kp, path, "free_drift");
+  if (v[5] != NULL) TRY(get_bool(c, v[5], kp, &a->free_drift));
+  if (v[0] == NULL) return missing(c, n, path, "id");
+  if (v[1] == NULL) return missing(c, n, path, "pose");
+  *id_node = v[0];
+  return SCN_OK;
+}
+
+static int cmp_agent(const void *pa, const void *pb) {
+  const scn_agent *a = pa, *b = pb;
+  return (a->id > b->id) - (a->id < b->id);
+}
+
+static scn_ret parse_agents(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+  char got[SCN_SHOW_LEN + 8];
+  if (n->type != YAML_SEQUENCE_NODE)
+    return FAIL(c, n, "agents", "expected a non-empty sequence of agents, got %s", GOT(n, got));
+  size_t count = seq_len(n);
+  if (count == 0) return FAIL(c, n, "agents", "expected a non-empty sequence of agents, got an empty one");
+  s->agents = calloc(count, sizeof *s->agents);
+  if (s->agents == NULL) return SCN_ERR_NOMEM;
+  s->n_agents = count;
+  for (size_t i = 0; i < count; i++) {
+    yaml_node_t *e = node_at(c, n->data.sequence.items.start[i]);
+    char ip[SCN_PATH_LEN];
+    const yaml_node_t *id_node = NULL;
+    path_index(ip, "agents", i);
+    if (e == NULL) return FAIL(c, n, ip, "malformed sequence");
+    TRY(parse_agent(c, e, ip, &s->agents[i], &id_node));
+    for (size_t j = 0; j < i; j++)
+      if (s->agents[j].id == s->agents[i].id) {
+        char kp[SCN_PATH_LEN];
+        SUB(kp, ip, "id");
+        return FAIL(c, id_node, kp, "duplicate agent id %d (also agents[%zu])", (int)s->agents[i].id, j);
+      }
+  }
+  qsort(s->agents, count, sizeof *s->agents, cmp_agent);
+  return SCN_OK;
+}
+
+static scn_ret parse_goto(ctx *c, const yaml_node_t *n, const char *path, scn_goto *g) {
+  static const char *const keys[] = {"pose", "duration_s", "profile", "tolerance_m", "tolerance_rad"};
+  static const keyset ks = {keys, 5, 5};
+  static const char *const profiles[] = {"trapezoidal", "triangular"};
+  yaml_node_t *v[5];
+  char kp[SCN_PATH_LEN];
+  goto_defaults(g);
+  TRY(map_keys(c, n, path, "a mapping {pose, duration_s, ...}", &ks, v));
+  SUB(kp, path, "pose");
+  if (v[0] != NULL) TRY(get_vec(c, v[0], kp, 6, g->pose));
+  SUB(kp, path, "duration_s");
+  if (v[1] != NULL) TRY(get_num(c, v[1], kp, NUM_POS, &g->duration_s));
+  SUB(kp, path, "profile");
+  if (v[2] != NULL) {
+    int p = 0;
+    TRY(get_enum(c, v[2], kp, profiles, 2, &p));
+    g->profile = p == 1 ? SCN_PROFILE_TRIANGULAR : SCN_PROFILE_TRAPEZOIDAL;
+  }
+  SUB(kp, path, "tolerance_m");
+  if (v[3] != NULL) TRY(get_num(c, v[3], kp, NUM_POS, &g->tolerance_m));
+  SUB(kp, path, "tolerance_rad");
+  if (v[4] != NULL) TRY(get_num(c, v[4], kp, NUM_POS, &g->tolerance_rad));
+  if (v[0] == NULL) return missing(c, n, path, "pose");
+  if (v[1] == NULL) return missing(c, n, path, "duration_s");
+  return SCN_OK;
+}
+
+/* agent_nodes[i]: the node of tasks[i].agent, for the cross checks. */
+static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_task *tk,
+                          const yaml_node_t **agent_node, const yaml_node_t **t_node) {
+  /* `ehs` is a known key of the format (DESIGN.md section 6) that this build
+   * refuses; it is not listed among the expected keys. */
+  static const char *const keys[] = {"t", "agent", "goto", "ehs"};
+  static const keyset ks = {keys, 4, 3};
+  yaml_node_t *v[4];
+  char kp[SCN_PATH_LEN];
+  uint64_t u = 0;
+  memset(tk, 0, sizeof *tk);
+  tk->kind = SCN_TASK_GOTO;
+  goto_defaults(&tk->go);
+  TRY(map_keys(c, n, path, "a mapping {t, agent, goto}", &ks, v));
+  if (v[3] != NULL) {
+    SUB(kp, path, "ehs");
+    return FAIL(c, v[3], kp, "the EHS task is not available in this build (it arrives with the EHS issue)");
+  }
+  SUB(kp, path, "t");
+  if (v[0] != NULL) TRY(get_num(c, v[0], kp, NUM_NONNEG, &tk->t_s));
+  SUB(kp, path, "agent");
+  if (v[1] != NULL) {
+    TRY(get_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
+    tk->agent = (int32_t)u;
+  }
+  SUB(kp, path, "goto");
+  if (v[2] != NULL) TRY(parse_goto(c, v[2], kp, &tk->go));
+  if (v[1] == NULL) return missing(c, n, path, "agent");
+  if (v[2] == NULL) return FAIL(c, n, path, "expected one action key (goto)");
+  *agent_node = v[1];
+  *t_node = v[0] != NULL ? v[0] : n;
+  return SCN_OK;
+}
+
+static scn_ret parse_success(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+  static const char *const keys[] = {"all_tasks_done"};
+  static const keyset ks = {keys, 1, 1};
+  yaml_node_t *v[1];
+  TRY(map_keys(c, n, "success", "a mapping {all_tasks_done: true|false}", &ks, v));
+  /* `success: {}` : no criteria, the run succeeds when it reaches duration_s. */
+  s->success_all_tasks_done = false;
+  if (v[0] != NULL) TRY(get_bool(c, v[0], "success.all_tasks_done", &s->success_all_tasks_done));
+  return SCN_OK;
+}
+
+/* ---- the whole document --------------------------------------------------- */
+
+enum {
+  K_NAME, K_SEED, K_DURATION, K_PHYSICS_HZ, K_CONTROL_HZ, K_LATENCY, K_ORBIT, K_NAVIGATION,
+  K_VEHICLE, K_TIMEOUTS, K_AGENTS, K_TASKS, K_FORMATION, K_FAULTS, K_SUCCESS, K_COUNT
+};
+
+static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
+  static const char *const keys[K_COUNT] = {
+      "name",      "seed",       "duration_s", "physics_hz", "control_hz",
+      "command_latency_ticks",   "orbit",      "navigation", "vehicle",
+      "timeouts",  "agents",     "tasks",      "formation",  "faults", "success"};
+  static const keyset ks = {keys, K_COUNT, K_COUNT};
+  static const char *const navs[] = {"estimated", "truth"};
+  yaml_node_t *v[K_COUNT];
+  char got[SCN_SHOW_LEN + 8];
+  uint64_t u = 0;
+
+  TRY(map_keys(c, root, "", "a mapping of scenario keys", &ks, v));
+  if (v[K_NAME] != NULL) TRY(parse_name(c, v[K_NAME], s->name));
+  if (v[K_SEED] != NULL) TRY(get_uint(c, v[K_SEED], "seed", 0, UINT64_MAX, "a non-negative integer", &s->seed));
+  if (v[K_DURATION] != NULL) {
+    TRY(get_num(c, v[K_DURATION], "duration_s", NUM_POS, &s->duration_s));
+    /* ticks are 64-bit integers of nanoseconds: keep far from overflow */
+    if (s->duration_s > SCN_MAX_DURATION_S)
+      return FAIL(c, v[K_DURATION], "duration_s", "expected a number > 0 and <= %.0f, got %s",
+                  SCN_MAX_DURATION_S, GOT(v[K_DURATION], got));
+  }
+  if (v[K_PHYSICS_HZ] != NULL) {
+    TRY(get_uint(c, v[K_PHYSICS_HZ], "physics_hz", 1, 100000, "a positive integer (at most 100000)", &u));
+    s->physics_hz = (uint32_t)u;
+  }
+  if (v[K_CONTROL_HZ] != NULL) {
+    TRY(get_uint(c, v[K_CONTROL_HZ], "control_hz", 1, 100000, "a positive integer (at most 100000)", &u));
+    s->control_hz = (uint32_t)u;
+  }
+  if (v[K_LATENCY] != NULL) {
+    TRY(get_uint(c, v[K_LATENCY], "command_latency_ticks", 0, 1, "0 or 1", &u));
+    s->command_latency_ticks = (uint32_t)u;
+  }
+  if (v[K_ORBIT] != NULL) {
+    TRY(parse_orbit(c, v[K_ORBIT], s));
+    s->line_orbit = (uint32_t)v[K_ORBIT]->start_mark.line + 1;
+  }
+  if (v[K_NAVIGATION] != NULL) {
+    int nav = 0;
+    TRY(get_enum(c, v[K_NAVIGATION], "navigation", navs, 2, &nav));
+    s->navigation = nav == 1 ? SCN_NAV_TRUTH : SCN_NAV_ESTIMATED;
+    s->line_navigation = (uint32_t)v[K_NAVIGATION]->start_mark.line + 1;
+  }
+  if (v[K_VEHICLE] != NULL) TRY(parse_vehicle(c, v[K_VEHICLE], &s->vehicle));
+  if (v[K_TIMEOUTS] != NULL) TRY(parse_timeouts(c, v[K_TIMEOUTS], &s->timeouts));
+  if (v[K_AGENTS] != NULL) TRY(parse_agents(c, v[K_AGENTS], s));
+
+  const yaml_node_t **task_agent = NULL, **task_t = NULL;
+  scn_ret r = SCN_OK;
+  if (v[K_TASKS] != NULL) {
+    const yaml_node_t *tn = v[K_TASKS];
+    if (tn->type != YAML_SEQUENCE_NODE)
+      return FAIL(c, tn, "tasks", "expected a sequence of tasks, got %s", GOT(tn, got));
+    size_t count = seq_len(tn);
+    if (count > 0) {
+      s->tasks = calloc(count, sizeof *s->tasks);
+      task_agent = calloc(count, sizeof *task_agent);
+      task_t = calloc(count, sizeof *task_t);
+      if (s->tasks == NULL || task_agent == NULL || task_t == NULL) {
+        r = SCN_ERR_NOMEM;
+        goto out;
+      }
+      s->n_tasks = count;
+    }
+    for (size_t i = 0; i < count && r == SCN_OK; i++) {
+      yaml_node_t *e = node_at(c, tn->data.sequence.items.start[i]);
+      char ip[SCN_PATH_LEN];
+      path_index(ip, "tasks", i);
+      if (e == NULL)
+        r = FAIL(c, tn, ip, "malformed sequence");
+      else
+        r = parse_task(c, e, ip, &s->tasks[i], &task_agent[i], &task_t[i]);
+    }
+    if (r != SCN_OK) goto out;
+  }
+  if (v[K_FORMATION] != NULL && !scalar_is(v[K_FORMATION], "none")) {
+    r = FAIL(c, v[K_FORMATION], "formation", "formations are not supported yet (expected none, got %s)",
+             GOT(v[K_FORMATION], got));
+    goto out;
+  }
+  if (v[K_FAULTS] != NULL) {
+    const yaml_node_t *fn = v[K_FAULTS];
+    if (fn->type != YAML_SEQUENCE_NODE)
+      r = FAIL(c, fn, "faults", "expected a sequence of faults, got %s", GOT(fn, got));
+    else if (seq_len(fn) != 0)
+      r = FAIL(c, fn, "faults", "faults are not supported yet (expected [])");
+    if (r != SCN_OK) goto out;
+  }
+  if (v[K_SUCCESS] != NULL && (r = parse_success(c, v[K_SUCCESS], s)) != SCN_OK) goto out;
+
+  /* Required keys, reported at the line of the top-level mapping. */
+  static const int required[] = {K_NAME, K_SEED, K_DURATION, K_AGENTS};
+  for (size_t i = 0; i < sizeof required / sizeof required[0]; i++)
+    if (v[required[i]] == NULL) {
+      r = missing(c, root, "", keys[required[i]]);
+      goto out;
+    }
+
+  /* Cross-field checks. */
+  if (s->physics_hz % s->control_hz != 0) {
+    if (v[K_PHYSICS_HZ] != NULL)
+      r = FAIL(c, v[K_PHYSICS_HZ], "physics_hz", "expected a positive integer multiple of control_hz (%u), got %u",
+               (unsigned)s->control_hz, (unsigned)s->physics_hz);
+    else
+      r = FAIL(c, v[K_CONTROL_HZ], "control_hz", "expected a divisor of physics_hz (%u), got %u",
+               (unsigned)s->physics_hz, (unsigned)s->control_hz);
+    goto out;
+  }
+  for (size_t i = 0; i < s->n_tasks; i++) {
+    char kp[SCN_PATH_LEN], ip[SCN_PATH_LEN];
+    path_index(ip, "tasks", i);
+    if (scn_agent_index(s, s->tasks[i].agent) == s->n_agents) {
+      SUB(kp, ip, "agent");
+      r = FAIL(c, task_agent[i], kp, "expected the id of an agent in agents, got %d", (int)s->tasks[i].agent);
+      goto out;
+    }
+    /* Per agent, tasks start in order: compare with its previous task. */
+    for (size_t j = i; j-- > 0;)
+      if (s->tasks[j].agent == s->tasks[i].agent) {
+        if (s->tasks[i].t_s < s->tasks[j].t_s) {
+          SUB(kp, ip, "t");
+          r = FAIL(c, task_t[i], kp, "expected t >= %.17g (tasks[%zu], the previous task of agent %d), got %.17g",
+                   s->tasks[j].t_s, j, (int)s->tasks[i].agent, s->tasks[i].t_s);
+          goto out;
+        }
+        break;
+      }
+  }
+out:
+  free(task_agent);
+  free(task_t);
+  return r;
+}
+
+scn_ret scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
+                  char err[SCN_ERR_LEN]) {
+  yaml_parser_t parser;
+  yaml_document_t doc;
+  scn_scenario tmp;
+  scn_ret r = SCN_OK;
+  ctx c = {&doc, origin != NULL ? origin : "scenario", err};
+
+  scn_defaults(&tmp);
+  scn_defaults(s);
+  err[0] = '\0';
+  if (text == NULL) len = 0;
+  if (!yaml_parser_initialize(&parser)) {
+    snprintf(err, SCN_ERR_LEN, "%s:0: yaml: out of memory", c.origin);
+    return SCN_ERR_NOMEM;
+  }
+  yaml_parser_set_input_string(&parser, (const unsigned char *)(text != NULL ? text : ""), len);
+
+  if (!yaml_parser_load(&parser, &doc)) goto yaml_error;
+  yaml_node_t *root = yaml_document_get_root_node(&doc);
+  if (root == NULL) {
+    yaml_document_delete(&doc);
+    fail_line(&c, 1, "", "expected a mapping of scenario keys, got an empty document");
+    yaml_parser_delete(&parser);
+    return SCN_ERR_SCHEMA;
+  }
+  r = parse_root(&c, root, &tmp);
+  yaml_document_delete(&doc);
+  if (r == SCN_OK) {
+    /* Exactly one document: a second one (even `--- {}`) is refused. */
+    yaml_document_t next;
+    if (!yaml_parser_load(&parser, &next)) goto yaml_error;
+    yaml_node_t *second = yaml_document_get_root_node(&next);
+    if (second != NULL) {
+      snprintf(err, SCN_ERR_LEN, "%s:%zu: yaml: expected a single document, found a second one",
+               c.origin, next.start_mark.line + 1);
+      one_line(err);
+      r = SCN_ERR_SYNTAX;
+    }
+    yaml_document_delete(&next);
+  }
+  yaml_parser_delete(&parser);
+  if (r != SCN_OK) {
+    scn_free(&tmp);
+    if (r == SCN_ERR_NOMEM) {
+      snprintf(err, SCN_ERR_LEN, "%s:0: scenario: out of memory", c.origin);
+      one_line(err);
+    }
+    return r;
+  }
+  *s = tmp;
+  return SCN_OK;
+
+yaml_error:
+  scn_free(&tmp);
+  if (parser.error == YAML_MEMORY_ERROR) {
+    snprintf(err, SCN_ERR_LEN, "%s:0: yaml: out of memory", c.origin);
+    r = SCN_ERR_NOMEM;
+  } else {
+    /* Reader errors (bad UTF-8, control characters) carry no mark. */
+    size_t line = parser.error == YAML_READER_ERROR ? parser.mark.line + 1 : parser.problem_mark.line + 1;
+    snprintf(err, SCN_ERR_LEN, "%s:%zu: yaml: %s", c.origin, line,
+             parser.problem != NULL ? parser.problem : "syntax error");
+    r = SCN_ERR_SYNTAX;
+  }
+  one_line(err);
+  yaml_parser_delete(&parser);
+  return r;
+}
+
+scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
+  scn_defaults(s);
+  err[0] = '\0';
+  FILE *f = fopen(path, "rb");
+  if (f == NULL) {
+    snprintf(err, SCN_ERR_LEN, "%s:0: file: cannot read (%s)", path, strerror(errno));
+    one_line(err);
+    return SCN_ERR_IO;
+  }
+  size_t cap = 4096, len = 0;
+  char *buf = malloc(cap);
+  if (buf == NULL) {
+    fclose(f);
+    snprintf(err, SCN_ERR_LEN, "%s:0: file: out of memory", path);
+    one_line(err);
+    return SCN_ERR_NOMEM;
+  }
+  for (;;) {
+    if (len == cap) {
+      if (cap >= SCN_MAX_FILE_BYTES) {
+        free(buf);
+        fclose(f);
+        snprintf(err, SCN_ERR_LEN, "%s:0: file: too large (more than %u bytes)", path, SCN_MAX_FILE_BYTES);
+        one_line(err);
+        return SCN_ERR_IO;
+      }
+      char *nb = realloc(buf, cap * 2);
+      if (nb == NULL) {
+        free(buf);
+        fclose(f);
+        snprintf(err, SCN_ERR_LEN, "%s:0: file: out of memory", path);
+        one_line(err);
+        return SCN_ERR_NOMEM;
+      }
+      buf = nb;
+      cap *= 2;
+    }
+    size_t got = fread(buf + len, 1, cap - len, f);
+    len += got;
+    if (got == 0) break;
+  }
+  if (ferror(f)) {
+    int e = errno;
+    free(buf);
+    fclose(f);
+    snprintf(err, SCN_ERR_LEN, "%s:0: file: cannot read (%s)", path, strerror(e != 0 ? e : EIO));
+    one_line(err);
+    return SCN_ERR_IO;
+  }
+  fclose(f);
+  scn_ret r = scn_parse(s, buf, len, path, err);
+  free(buf);
+  return r;
+}
+
+/* ---- emit ------------------------------------------------------------------ */
+
+typedef struct sbuf {
+  char *p;
+  size_t len, cap;
+  bool bad; /* out of memory: the result is NULL */
+} sbuf;
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+static void put(sbuf *b, const char *fmt, ...) {
+  if (b->bad) return;
+  for (;;) {
+    va_list ap;
+    va_start(ap, fmt);
+    int w = vsnprintf(b->p + b->len, b->cap - b->len, fmt, ap);
+    va_end(ap);
+    if (w < 0) {
+      b->bad = true;
+      return;
+    }
+    if ((size_t)w < b->cap - b->len) {
+      b->len += (size_t)w;
+      return;
+    }
+    size_t ncap = b->cap * 2;
+    while (ncap - b->len <= (size_t)w) ncap *= 2;
+    char *np = realloc(b->p, ncap);
+    if (np == NULL) {
+      b->bad = true;
+      return;
+    }
+    b->p = np;
+    b->cap = ncap;
+  }
+}
+
+/* The shortest of %.15g, %.16g, %.17g that reads back as the same double:
+ * exact like %.17g, but 0.1 stays "0.1". */
+static void fmt_num(char out[40], double v) {
+  if (!isfinite(v)) {
+    snprintf(out, 40, "%s", isnan(v) ? ".nan" : (v > 0 ? ".inf" : "-.inf"));
+    return;
+  }
+  for (int prec = 15; prec <= 17; prec++) {
+    snprintf(out, 40, "%.*g", prec, v);
+    if (strtod(out, NULL) == v) return;
+  }
+}
+
+static void put_num(sbuf *b, double v) {
+  char t[40];
+  fmt_num(t, v);
+  put(b, "%s", t);
+}
+
+static void put_vec(sbuf *b, const double *v, size_t n) {
+  put(b, "[");
+  for (size_t i = 0; i < n; i++) {
+    if (i) put(b, ", ");
+    put_num(b, v[i]);
+  }
+  put(b, "]");
+}
+
+static void put_kv_num(sbuf *b, const char *indent, const char *key, double v) {
+  put(b, "%s%s: ", indent, key);
+  put_num(b, v);
+  put(b, "\n");
+}
+
+char *scn_emit(const scn_scenario *s) {
+  sbuf b = {malloc(2048), 0, 2048, false};
+  if (b.p == NULL) return NULL;
+  b.p[0] = '\0';
+  const scn_vehicle *v = &s->vehicle;
+
+  put(&b, "# resolved scenario (swarmdock schema 1)\n");
+  put(&b, "name: \"%s\"\n", s->name);
+  put(&b, "seed: %llu\n", (unsigned long long)s->seed);
+  put_kv_num(&b, "", "duration_s", s->duration_s);
+  put(&b, "physics_hz: %u\n", (unsigned)s->physics_hz);
+  put(&b, "control_hz: %u\n", (unsigned)s->control_hz);
+  put(&b, "command_latency_ticks: %u\n", (unsigned)s->command_latency_ticks);
+  if (s->orbit == SCN_ORBIT_NONE && s->altitude_km == 500.0) {
+    put(&b, "orbit: none\n");
+  } else {
+    put(&b, "orbit: {model: %s, altitude_km: ", s->orbit == SCN_ORBIT_CW ? "cw" : "none");
+    put_num(&b, s->altitude_km);
+    put(&b, "}\n");
+  }
+  put(&b, "navigation: %s\n", s->navigation == SCN_NAV_TRUTH ? "truth" : "estimated");
+  put(&b, "vehicle:\n");
+  put_kv_num(&b, "  ", "bus_mass_kg", v->bus_mass_kg);
+  put_kv_num(&b, "  ", "ehs_mass_kg", v->ehs_mass_kg);
+  put_kv_num(&b, "  ", "thrust_max_N", v->thrust_max_N);
+  put_kv_num(&b, "  ", "torque_max_Nm", v->torque_max_Nm);
+  put_kv_num(&b, "  ", "wheel_capacity_Nms", v->wheel_capacity_Nms);
+  put_kv_num(&b, "  ", "isp_s", v->isp_s);
+  put_kv_num(&b, "  ", "j1_force_limit_N", v->j1_force_limit_N);
+  put_kv_num(&b, "  ", "joint_torque_limit_Nm", v->joint_torque_limit_Nm);
+  put(&b, "timeouts:\n");
+  put_kv_num(&b, "  ", "startup_s", s->timeouts.startup_s);
+  put_kv_num(&b, "  ", "tick_s", s->timeouts.tick_s);
+  put_kv_num(&b, "  ", "liveliness_s", s->timeouts.liveliness_s);
+  put(&b, "agents:%s\n", s->n_agents == 0 ? " []" : "");
+  for (size_t i = 0; i < s->n_agents; i++) {
+    const scn_agent *a = &s->agents[i];
+    put(&b, "  - id: %d\n    pose: ", (int)a->id);
+    put_vec(&b, a->pose, 6);
+    put(&b, "\n    velocity: ");
+    put_vec(&b, a->velocity, 3);
+    put(&b, "\n    angular_velocity: ");
+    put_vec(&b, a->angular_velocity, 3);
+    put(&b, "\n    ehs_ports: %d\n    free_drift: %s\n", a->ehs_ports, a->free_drift ? "true" : "false");
+  }
+  put(&b, "tasks:%s\n", s->n_tasks == 0 ? " []" : "");
+  for (size_t i = 0; i < s->n_tasks; i++) {
+    const scn_task *t = &s->tasks[i];
+    put(&b, "  - t: ");
+    put_num(&b, t->t_s);
+    put(&b, "\n    agent: %d\n    goto:\n      pose: ", (int)t->agent);
+    put_vec(&b, t->go.pose, 6);
+    put(&b, "\n");
+    put_kv_num(&b, "      ", "duration_s", t->go.duration_s);
+    put(&b, "      profile: %s\n", t->go.profile == SCN_PROFILE_TRIANGULAR ? "triangular" : "trapezoidal");
+    put_kv_num(&b, "      ", "tolerance_m", t->go.tolerance_m);
+    put_kv_num(&b, "      ", "tolerance_rad", t->go.tolerance_rad);
+  }
+  put(&b, "formation: none\n");
+  put(&b, "faults: []\n");
+  put(&b, "success: {all_tasks_done: %s}\n", s->success_all_tasks_done ? "true" : "false");
+  if (b.bad) {
+    free(b.p);
+    return NULL;
+  }
+  return b.p;
+}
+
+scn_ret scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
+  if (s->orbit != SCN_ORBIT_NONE) {
+    snprintf(err, SCN_ERR_LEN, "%s:%u: orbit: expected none (orbital dynamics are not in this build yet)",
+             origin, s->line_orbit ? s->line_orbit : 1);
+    return SCN_ERR_SCHEMA;
+  }
+  if (s->navigation != SCN_NAV_TRUTH) {
+    snprintf(err, SCN_ERR_LEN,
+             "%s:%u: navigation: expected truth (estimated, the default, needs the navigation "
+             "filter, not in this build yet)",
+             origin, s->line_navigation ? s->line_navigation : 1);
+    return SCN_ERR_SCHEMA;
+  }
+  return SCN_OK;
+}

@@ -1,0 +1,32 @@
+# GNC and navigation unit / closed-loop tests (agents/gnc, agents/nav).
+add_executable(test_gnc ${CMAKE_CURRENT_LIST_DIR}/test_gnc.c)
+target_include_directories(test_gnc PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_gnc PRIVATE sd_gnc sd_nav)
+
+# One ctest per case (sd_test.h), each with a timeout.
+set(_gnc_cases
+  att_euler_to_quat
+  att_euler_roundtrip
+  att_rotate_dcm
+  att_rotvec_roundtrip
+  att_error_angle_known
+  traj_trapezoid
+  traj_triangle
+  traj_position
+  traj_attitude
+  pid_pure_p
+  pid_integral
+  pid_antiwindup
+  pid_output_clamp
+  ctrl_gains
+  ctrl_limits
+  ctrl_closed_loop_trapezoid
+  ctrl_closed_loop_triangle
+  ctrl_hold_disturbance
+  ctrl_step_recovery
+  nav_truth_passthrough
+  nav_stale_rejected)
+foreach(_case IN LISTS _gnc_cases)
+  add_test(NAME gnc.${_case} COMMAND test_gnc ${_case})
+  set_tests_properties(gnc.${_case} PROPERTIES TIMEOUT 30)
+endforeach()

@@ -1,0 +1,783 @@
+/* test_scenario.c — the scenario parser (DESIGN.md section 6) and the
+ * cubesat mass properties (section 3).
+ *
+ * Error cases check the exact one-line message "FILE:LINE: KEY: expected".
+ * Mass properties are checked against the uniform-cuboid and parallel-axis
+ * formulas written out here, independently of vehicle.c.
+ */
+#include "scenario.h"
+#include "sd_test.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define ORIGIN "scen.yaml"
+#define PI 3.14159265358979323846 /* M_PI is not C11 */
+
+static scn_ret parse_str(scn_scenario *s, const char *yaml, char err[SCN_ERR_LEN]) {
+  return scn_parse(s, yaml, strlen(yaml), ORIGIN, err);
+}
+
+/* ---- a full scenario -------------------------------------------------- */
+
+static const char full_yaml[] =
+    "# every key given\n"
+    "name: full-test_1.0\n"
+    "seed: 18446744073709551615\n"
+    "duration_s: 123.5\n"
+    "physics_hz: 400\n"
+    "control_hz: 20\n"
+    "command_latency_ticks: 0\n"
+    "orbit: {model: cw, altitude_km: 450}\n"
+    "navigation: truth\n"
+    "vehicle:\n"
+    "  bus_mass_kg: 30\n"
+    "  ehs_mass_kg: 2.5\n"
+    "  thrust_max_N: 0.2\n"
+    "  torque_max_Nm: 0.3\n"
+    "  wheel_capacity_Nms: 0.75\n"
+    "  isp_s: 70\n"
+    "  j1_force_limit_N: 40\n"
+    "  joint_torque_limit_Nm: 0.25\n"
+    "timeouts: {startup_s: 30, tick_s: 5.5, liveliness_s: 0.5}\n"
+    "agents:\n"
+    "  - id: 7\n"
+    "    pose: [1, 2, 3, 0.1, -0.2, 0.3]\n"
+    "    velocity: [0.01, -0.02, 3e-3]\n"
+    "    angular_velocity: [0, 0, 1.5E-2]\n"
+    "    ehs_ports: 2\n"
+    "    free_drift: true\n"
+    "  - {id: 2, pose: [-5, 0, 0, 0, 0, 3.14159]}\n"
+    "  - {id: 40, pose: [0, 10, 0, 0, 0, 0], ehs_ports: 0}\n"
+    "tasks:\n"
+    "  - {t: 5, agent: 2, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 50}}\n"
+    "  - t: 0\n"
+    "    agent: 7\n"
+    "    goto:\n"
+    "      pose: [25, 25, -10, 0.39269908169872414, -0.78539816339744828, 0.39269908169872414]\n"
+    "      duration_s: 500\n"
+    "      profile: triangular\n"
+    "      tolerance_m: 0.1\n"
+    "      tolerance_rad: 0.02\n"
+    "  - {t: 5, agent: 2, goto: {pose: [1, 1, 1, 0, 0, 0], duration_s: 10, profile: trapezoidal}}\n"
+    "formation: none\n"
+    "faults: []\n"
+    "success: {all_tasks_done: false}\n";
+
+static void full_scenario(void) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  scn_ret r = parse_str(&s, full_yaml, err);
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) {
+    fprintf(stderr, "error: %s\n", err);
+    return;
+  }
+  SD_CHECK(strcmp(s.name, "full-test_1.0") == 0);
+  SD_CHECK(s.seed == UINT64_MAX);
+  SD_CHECK(s.duration_s == 123.5);
+  SD_CHECK(s.physics_hz == 400);
+  SD_CHECK(s.control_hz == 20);
+  SD_CHECK(s.command_latency_ticks == 0);
+  SD_CHECK(s.orbit == SCN_ORBIT_CW);
+  SD_CHECK(s.altitude_km == 450.0);
+  SD_CHECK(s.navigation == SCN_NAV_TRUTH);
+  SD_CHECK(s.vehicle.bus_mass_kg == 30.0);
+  SD_CHECK(s.vehicle.ehs_mass_kg == 2.5);
+  SD_CHECK(s.vehicle.thrust_max_N == 0.2);
+  SD_CHECK(s.vehicle.torque_max_Nm == 0.3);
+  SD_CHECK(s.vehicle.wheel_capacity_Nms == 0.75);
+  SD_CHECK(s.vehicle.isp_s == 70.0);
+  SD_CHECK(s.vehicle.j1_force_limit_N == 40.0);
+  SD_CHECK(s.vehicle.joint_torque_limit_Nm == 0.25);
+  SD_CHECK(s.vehicle.bus_size_m[2] == 0.454); /* not a scenario key: default */
+  SD_CHECK(s.vehicle.ehs_box_m[1] == 0.12251);
+  SD_CHECK(s.timeouts.startup_s == 30.0);
+  SD_CHECK(s.timeouts.tick_s == 5.5);
+  SD_CHECK(s.timeouts.liveliness_s == 0.5);
+
+  /* Agents sorted by id. */
+  SD_CHECK(s.n_agents == 3);
+  if (s.n_agents == 3) {
+    SD_CHECK(s.agents[0].id == 2 && s.agents[1].id == 7 && s.agents[2].id == 40);
+    const scn_agent *a = &s.agents[1];
+    const double pose[6] = {1, 2, 3, 0.1, -0.2, 0.3};
+    for (int i = 0; i < 6; i++) SD_CHECK(a->pose[i] == pose[i]);
+    SD_CHECK(a->velocity[0] == 0.01 && a->velocity[1] == -0.02 && a->velocity[2] == 3e-3);
+    SD_CHECK(a->angular_velocity[0] == 0.0 && a->angular_velocity[2] == 1.5e-2);
+    SD_CHECK(a->ehs_ports == 2);
+    SD_CHECK(a->free_drift);
+    SD_CHECK(s.agents[0].pose[0] == -5.0 && s.agents[0].pose[5] == 3.14159);
+    SD_CHECK(s.agents[0].ehs_ports == 4 && !s.agents[0].free_drift);
+    SD_CHECK(s.agents[2].ehs_ports == 0);
+  }
+
+  /* Tasks in file order. */
+  SD_CHECK(s.n_tasks == 3);
+  if (s.n_tasks == 3) {
+    SD_CHECK(s.tasks[0].agent == 2 && s.tasks[0].t_s == 5.0);
+    SD_CHECK(s.tasks[0].kind == SCN_TASK_GOTO);
+    SD_CHECK(s.tasks[0].go.duration_s == 50.0);
+    SD_CHECK(s.tasks[0].go.profile == SCN_PROFILE_TRAPEZOIDAL);
+    SD_CHECK(s.tasks[0].go.tolerance_m == 0.05 && s.tasks[0].go.tolerance_rad == 0.01);
+    const scn_goto *g = &s.tasks[1].go;
+    SD_CHECK(s.tasks[1].agent == 7 && s.tasks[1].t_s == 0.0);
+    SD_CHECK(g->pose[0] == 25.0 && g->pose[1] == 25.0 && g->pose[2] == -10.0);
+    SD_CHECK(g->pose[3] == PI / 8 && g->pose[4] == -PI / 4 && g->pose[5] == PI / 8);
+    SD_CHECK(g->duration_s == 500.0);
+    SD_CHECK(g->profile == SCN_PROFILE_TRIANGULAR);
+    SD_CHECK(g->tolerance_m == 0.1 && g->tolerance_rad == 0.02);
+    SD_CHECK(s.tasks[2].agent == 2 && s.tasks[2].go.pose[0] == 1.0);
+  }
+  SD_CHECK(!s.success_all_tasks_done);
+
+  /* Lookups. */
+  SD_CHECK(scn_find_agent(&s, 7) == &s.agents[1]);
+  SD_CHECK(scn_find_agent(&s, 3) == NULL);
+  SD_CHECK(scn_agent_index(&s, 40) == 2);
+  SD_CHECK(scn_agent_index(&s, 41) == s.n_agents);
+  SD_CHECK(scn_count_tasks(&s, 2) == 2);
+  SD_CHECK(scn_count_tasks(&s, 7) == 1);
+  SD_CHECK(scn_count_tasks(&s, 40) == 0);
+  scn_free(&s);
+  SD_CHECK(s.agents == NULL && s.n_agents == 0 && s.tasks == NULL && s.n_tasks == 0);
+  scn_free(&s); /* twice is harmless */
+}
+
+/* ---- defaults ---------------------------------------------------------- */
+
+static void defaults(void) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  const char *yaml =
+      "name: d\n"
+      "seed: 0\n"
+      "duration_s: 1\n"
+      "agents: [{id: 3, pose: [0, 0, 0, 0, 0, 0]}]\n";
+  scn_ret r = parse_str(&s, yaml, err);
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) {
+    fprintf(stderr, "error: %s\n", err);
+    return;
+  }
+  SD_CHECK(strcmp(s.name, "d") == 0);
+  SD_CHECK(s.seed == 0);
+  SD_CHECK(s.duration_s == 1.0);
+  SD_CHECK(s.physics_hz == 200);
+  SD_CHECK(s.control_hz == 10);
+  SD_CHECK(s.command_latency_ticks == 1);
+  SD_CHECK(s.orbit == SCN_ORBIT_NONE);
+  SD_CHECK(s.altitude_km == 500.0);
+  SD_CHECK(s.navigation == SCN_NAV_ESTIMATED);
+  SD_CHECK(s.vehicle.bus_mass_kg == 27.7);
+  SD_CHECK(s.vehicle.ehs_mass_kg == 2.41);
+  SD_CHECK(s.vehicle.thrust_max_N == 0.1);
+  SD_CHECK(s.vehicle.torque_max_Nm == 0.2);
+  SD_CHECK(s.vehicle.wheel_capacity_Nms == 0.5);
+  SD_CHECK(s.vehicle.isp_s == 65.0);
+  SD_CHECK(s.vehicle.j1_force_limit_N == 20.0);
+  SD_CHECK(s.vehicle.joint_torque_limit_Nm == 0.2);
+  SD_CHECK(s.vehicle.bus_size_m[0] == 0.2463 && s.vehicle.bus_size_m[1] == 0.2463 &&
+           s.vehicle.bus_size_m[2] == 0.454);
+  SD_CHECK(s.vehicle.ehs_box_m[0] == 0.200 && s.vehicle.ehs_box_m[1] == 0.12251 &&
+           s.vehicle.ehs_box_m[2] == 0.44454);
+  SD_CHECK(s.timeouts.startup_s == 60.0);
+  SD_CHECK(s.timeouts.tick_s == 10.0);
+  SD_CHECK(s.timeouts.liveliness_s == 1.0);
+  SD_CHECK(s.n_agents == 1);
+  if (s.n_agents == 1) {
+    const scn_agent *a = &s.agents[0];
+    SD_CHECK(a->id == 3);
+    for (int i = 0; i < 3; i++) SD_CHECK(a->velocity[i] == 0.0 && a->angular_velocity[i] == 0.0);
+    SD_CHECK(a->ehs_ports == 4);
+    SD_CHECK(!a->free_drift);
+  }
+  SD_CHECK(s.n_tasks == 0 && s.tasks == NULL);
+  SD_CHECK(s.success_all_tasks_done);
+  scn_free(&s);
+
+  /* success: {} means no criteria; orbit cw without altitude takes 500 km;
+   * a goto's optional keys take their defaults. */
+  yaml = "name: d\nseed: 0\nduration_s: 1\norbit: {model: cw}\nsuccess: {}\n"
+         "agents: [{id: 3, pose: [0, 0, 0, 0, 0, 0]}]\n"
+         "tasks: [{agent: 3, goto: {pose: [1, 0, 0, 0, 0, 0], duration_s: 2}}]\n";
+  r = parse_str(&s, yaml, err);
+  SD_CHECK(r == SCN_OK);
+  if (r == SCN_OK) {
+    SD_CHECK(!s.success_all_tasks_done);
+    SD_CHECK(s.orbit == SCN_ORBIT_CW && s.altitude_km == 500.0);
+    SD_CHECK(s.n_tasks == 1 && s.tasks[0].t_s == 0.0);
+    SD_CHECK(s.tasks[0].go.profile == SCN_PROFILE_TRAPEZOIDAL);
+    SD_CHECK(s.tasks[0].go.tolerance_m == 0.05 && s.tasks[0].go.tolerance_rad == 0.01);
+  }
+  scn_free(&s);
+
+  /* scn_defaults itself. */
+  scn_defaults(&s);
+  SD_CHECK(s.n_agents == 0 && s.agents == NULL && s.physics_hz == 200 && s.success_all_tasks_done);
+  scn_vehicle v;
+  scn_vehicle_defaults(&v);
+  SD_CHECK(v.bus_mass_kg == 27.7 && v.isp_s == 65.0 && v.ehs_box_m[0] == 0.2);
+}
+
+/* ---- round trip -------------------------------------------------------- */
+
+static int same_vehicle(const scn_vehicle *a, const scn_vehicle *b) {
+  int ok = a->bus_mass_kg == b->bus_mass_kg && a->ehs_mass_kg == b->ehs_mass_kg &&
+           a->thrust_max_N == b->thrust_max_N && a->torque_max_Nm == b->torque_max_Nm &&
+           a->wheel_capacity_Nms == b->wheel_capacity_Nms && a->isp_s == b->isp_s &&
+           a->j1_force_limit_N == b->j1_force_limit_N &&
+           a->joint_torque_limit_Nm == b->joint_torque_limit_Nm;
+  for (int i = 0; i < 3; i++) ok = ok && a->bus_size_m[i] == b->bus_size_m[i] && a->ehs_box_m[i] == b->ehs_box_m[i];
+  return ok;
+}
+
+static int same_scenario(const scn_scenario *a, const scn_scenario *b) {
+  int ok = strcmp(a->name, b->name) == 0 && a->seed == b->seed && a->duration_s == b->duration_s &&
+           a->physics_hz == b->physics_hz && a->control_hz == b->control_hz &&
+           a->command_latency_ticks == b->command_latency_ticks && a->orbit == b->orbit &&
+           a->altitude_km == b->altitude_km && a->navigation == b->navigation &&
+           same_vehicle(&a->vehicle, &b->vehicle) && a->timeouts.startup_s == b->timeouts.startup_s &&
+           a->timeouts.tick_s == b->timeouts.tick_s &&
+           a->timeouts.liveliness_s == b->timeouts.liveliness_s && a->n_agents == b->n_agents &&
+           a->n_tasks == b->n_tasks && a->success_all_tasks_done == b->success_all_tasks_done;
+  for (size_t i = 0; ok && i < a->n_agents; i++) {
+    const scn_agent *x = &a->agents[i], *y = &b->agents[i];
+    ok = x->id == y->id && x->ehs_ports == y->ehs_ports && x->free_drift == y->free_drift;
+    for (int k = 0; k < 6; k++) ok = ok && x->pose[k] == y->pose[k];
+    for (int k = 0; k < 3; k++)
+      ok = ok && x->velocity[k] == y->velocity[k] && x->angular_velocity[k] == y->angular_velocity[k];
+  }
+  for (size_t i = 0; ok && i < a->n_tasks; i++) {
+    const scn_task *x = &a->tasks[i], *y = &b->tasks[i];
+    ok = x->t_s == y->t_s && x->agent == y->agent && x->kind == y->kind &&
+         x->go.duration_s == y->go.duration_s && x->go.profile == y->go.profile &&
+         x->go.tolerance_m == y->go.tolerance_m && x->go.tolerance_rad == y->go.tolerance_rad;
+    for (int k = 0; k < 6; k++) ok = ok && x->go.pose[k] == y->go.pose[k];
+  }
+  return ok;
+}
+
+static void round_trip_one(const char *yaml) {
+  scn_scenario a, b, c;
+  char err[SCN_ERR_LEN];
+  scn_ret r = parse_str(&a, yaml, err);
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) {
+    fprintf(stderr, "error: %s\n", err);
+    return;
+  }
+  char *text = scn_emit(&a);
+  SD_CHECK(text != NULL);
+  if (text == NULL) {
+    scn_free(&a);
+    return;
+  }
+  SD_CHECK(strncmp(text, "# resolved scenario (swarmdock schema 1)\n", 41) == 0);
+  r = scn_parse(&b, text, strlen(text), "emitted", err);
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) fprintf(stderr, "error: %s\n--- emitted:\n%s", err, text);
+  SD_CHECK(same_scenario(&a, &b));
+  /* Emitting again gives the same text: the output is stable. */
+  char *text2 = scn_emit(&b);
+  SD_CHECK(text2 != NULL && strcmp(text, text2) == 0);
+  /* And the emitted text is a fixed point through a third parse. */
+  r = scn_parse(&c, text2 != NULL ? text2 : "", text2 != NULL ? strlen(text2) : 0, "emitted", err);
+  SD_CHECK(r == SCN_OK && same_scenario(&a, &c));
+  free(text);
+  free(text2);
+  scn_free(&a);
+  scn_free(&b);
+  scn_free(&c);
+}
+
+static void round_trip(void) {
+  round_trip_one(full_yaml);
+  round_trip_one("name: d\nseed: 0\nduration_s: 1\nagents: [{id: 3, pose: [0, 0, 0, 0, 0, 0]}]\n");
+  /* Awkward doubles: 17 significant digits, tiny, huge, negative zero. */
+  round_trip_one("name: x\nseed: 42\nduration_s: 0.1\nnavigation: estimated\nsuccess: {}\n"
+                 "orbit: {model: none, altitude_km: 321.123456789}\n"
+                 "agents:\n"
+                 "  - {id: 1, pose: [0.30000000000000004, 1e-300, -1.7976931348623157e308, "
+                 "2.2250738585072014e-308, -0.0, 0.1]}\n"
+                 "  - {id: 2147483647, pose: [1, 2, 3, 4, 5, 6], velocity: [1e-17, 2, 3]}\n"
+                 "tasks:\n"
+                 "  - {t: 1e5, agent: 1, goto: {pose: [1, 2, 3, 4, 5, 6], duration_s: 1e-9}}\n"
+                 "  - {t: 1e5, agent: 1, goto: {pose: [1, 2, 3, 4, 5, 6], duration_s: 3, "
+                 "tolerance_m: 0.123456789012345678, profile: triangular}}\n");
+
+  /* A struct built by hand (not by the parser) also survives. */
+  scn_scenario s, back;
+  char err[SCN_ERR_LEN];
+  scn_agent ag;
+  memset(&ag, 0, sizeof ag);
+  scn_defaults(&s);
+  snprintf(s.name, sizeof s.name, "hand");
+  s.seed = 9;
+  s.duration_s = 1.0 / 3.0;
+  s.orbit = SCN_ORBIT_CW;
+  s.altitude_km = 400.0;
+  s.vehicle.isp_s = 70.123;
+  ag.id = 5;
+  ag.pose[3] = PI / 8;
+  ag.ehs_ports = 3;
+  s.n_agents = 1;
+  s.agents = &ag;
+  char *text = scn_emit(&s);
+  SD_CHECK(text != NULL);
+  if (text != NULL) {
+    scn_ret r = scn_parse(&back, text, strlen(text), "emitted", err);
+    SD_CHECK(r == SCN_OK);
+    if (r != SCN_OK) fprintf(stderr, "error: %s\n%s", err, text);
+    SD_CHECK(same_scenario(&s, &back));
+    scn_free(&back);
+    free(text);
+  }
+}
+
+/* ---- the shipped scenario --------------------------------------------- */
+
+static void paper_trajectory(void) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  scn_ret r = scn_load(&s, SCN_SCENARIO_DIR "/paper-trajectory.yaml", err);
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) {
+    fprintf(stderr, "error: %s\n", err);
+    return;
+  }
+  SD_CHECK(strcmp(s.name, "paper-trajectory") == 0);
+  SD_CHECK(s.seed == 1 && s.duration_s == 600.0 && s.physics_hz == 200 && s.control_hz == 10);
+  SD_CHECK(s.command_latency_ticks == 1 && s.orbit == SCN_ORBIT_NONE && s.navigation == SCN_NAV_TRUTH);
+  SD_CHECK(s.n_agents == 1 && s.n_tasks == 1);
+  if (s.n_agents == 1 && s.n_tasks == 1) {
+    SD_CHECK(s.agents[0].id == 1 && s.agents[0].ehs_ports == 1);
+    const scn_goto *g = &s.tasks[0].go;
+    SD_CHECK(s.tasks[0].agent == 1 && s.tasks[0].t_s == 0.0);
+    SD_CHECK(g->pose[0] == 25.0 && g->pose[1] == 25.0 && g->pose[2] == -10.0);
+    SD_CHECK(g->pose[3] == PI / 8 && g->pose[4] == -PI / 4 && g->pose[5] == PI / 8);
+    SD_CHECK(g->duration_s == 500.0 && g->profile == SCN_PROFILE_TRAPEZOIDAL);
+    /* The paper says "36.7523 m"; the straight line is 36.7423 m (a typo). */
+    SD_CHECK_NEAR(sqrt(g->pose[0] * g->pose[0] + g->pose[1] * g->pose[1] + g->pose[2] * g->pose[2]),
+                  36.7423, 1e-4);
+  }
+  SD_CHECK(s.success_all_tasks_done);
+  scn_free(&s);
+}
+
+/* ---- errors -------------------------------------------------------------- */
+
+typedef struct err_case {
+  const char *yaml;
+  scn_ret ret;
+  const char *err;
+} err_case;
+
+#define HEAD "name: t\nseed: 1\nduration_s: 10\n" /* lines 1-3 */
+#define AGENT1 "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n"
+
+static const err_case schema_cases[] = {
+    /* unknown key, deep */
+    {HEAD AGENT1
+     "tasks:\n"
+     "  - t: 0\n"
+     "    agent: 1\n"
+     "    goto:\n"
+     "      pose: [1, 0, 0, 0, 0, 0]\n"
+     "      duration_s: 5\n"
+     "      colour: red\n",
+     SCN_ERR_SCHEMA,
+     "scen.yaml:12: tasks[0].goto.colour: unknown key (expected one of pose, duration_s, profile, "
+     "tolerance_m, tolerance_rad)"},
+    /* unknown key, top level */
+    {HEAD "speed: 3\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: speed: unknown key (expected one of name, seed, duration_s, physics_hz, control_hz, "
+     "command_latency_ticks, orbit, navigation, vehicle, timeouts, agents, tasks, formation, faults, "
+     "success)"},
+    /* not a scenario key: geometry is fixed */
+    {HEAD "vehicle: {bus_size_m: [1, 1, 1]}\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: vehicle.bus_size_m: unknown key (expected one of bus_mass_kg, ehs_mass_kg, thrust_max_N, "
+     "torque_max_Nm, wheel_capacity_Nms, isp_s, j1_force_limit_N, joint_torque_limit_Nm)"},
+    /* wrong types */
+    {"name: t\nseed: abc\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:2: seed: expected a non-negative integer, got abc"},
+    {"name: t\nseed: 1\nduration_s: \"10\"\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:3: duration_s: expected a number > 0, got \"10\""},
+    {HEAD "agents: {id: 1}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:4: agents: expected a non-empty sequence of agents, got a mapping"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, x, 0, 0, 0]}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:5: agents[0].pose[2]: expected a number, got x"},
+    {HEAD "agents:\n  - {id: 1, pose: {x: 1}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:5: agents[0].pose: expected a sequence of 6 numbers, got a mapping"},
+    {HEAD "physics_hz: 2.5e2\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: physics_hz: expected a positive integer (at most 100000), got 2.5e2"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], free_drift: yes}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:5: agents[0].free_drift: expected true or false, got yes"},
+    {HEAD "timeouts: [1, 2, 3]\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: timeouts: expected a mapping {startup_s, tick_s, liveliness_s}, got a sequence"},
+    {"name: t\nseed:\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:2: seed: expected a non-negative integer, got null"},
+    /* pose with 5 numbers */
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - id: 2\n    pose: [1, 2, 3, 4, 5]\n",
+     SCN_ERR_SCHEMA, "scen.yaml:7: agents[1].pose: expected a sequence of 6 numbers, got 5"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], velocity: [1, 2]}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:5: agents[0].velocity: expected a sequence of 3 numbers, got 2"},
+    /* duplicate id */
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 2, pose: [0, 0, 0, 0, 0, 0]}\n"
+          "  - {pose: [0, 0, 0, 0, 0, 0],\n     id: 1}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:8: agents[2].id: duplicate agent id 1 (also agents[0])"},
+    /* duplicate key */
+    {"name: t\nseed: 1\nseed: 2\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA, "scen.yaml:3: seed: duplicate key"},
+    /* missing required keys */
+    {"name: t\nseed: 1\n" AGENT1, SCN_ERR_SCHEMA, "scen.yaml:1: duration_s: required key missing"},
+    {"# comment\nseed: 1\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA, "scen.yaml:2: name: required key missing"},
+    {HEAD, SCN_ERR_SCHEMA, "scen.yaml:1: agents: required key missing"},
+    {HEAD "agents:\n  - {id: 1}\n", SCN_ERR_SCHEMA, "scen.yaml:5: agents[0].pose: required key missing"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0]}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].goto.duration_s: required key missing"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0]: expected one action key (goto)"},
+    /* out of range */
+    {"name: t\nseed: 1\nduration_s: -5\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:3: duration_s: expected a number > 0, got -5"},
+    {"name: t\nseed: 1\nduration_s: 0\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:3: duration_s: expected a number > 0, got 0"},
+    {HEAD "physics_hz: 125\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: physics_hz: expected a positive integer multiple of control_hz (10), got 125"},
+    {HEAD "control_hz: 30\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: control_hz: expected a divisor of physics_hz (200), got 30"},
+    {HEAD "physics_hz: 200000\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: physics_hz: expected a positive integer (at most 100000), got 200000"},
+    {HEAD "command_latency_ticks: 2\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: command_latency_ticks: expected 0 or 1, got 2"},
+    {HEAD "agents:\n  - {id: 0, pose: [0, 0, 0, 0, 0, 0]}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:5: agents[0].id: expected a positive integer (at most 2147483647), got 0"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 5}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:5: agents[0].ehs_ports: expected an integer from 0 to 4, got 5"},
+    {HEAD "timeouts:\n  tick_s: -1\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:5: timeouts.tick_s: expected a number > 0, got -1"},
+    {HEAD "orbit: {model: cw, altitude_km: 0}\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: orbit.altitude_km: expected a number > 0, got 0"},
+    {HEAD AGENT1 "tasks:\n  - {t: -1, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].t: expected a number >= 0, got -1"},
+    {HEAD "agents: []\n", SCN_ERR_SCHEMA,
+     "scen.yaml:4: agents: expected a non-empty sequence of agents, got an empty one"},
+    {"name: \"my run\"\nseed: 1\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:1: name: expected a name of 1 to 63 characters from A-Z a-z 0-9 _ . -, got \"my run\""},
+    {"name: a234567890123456789012345678901234567890123456789012345678901234\nseed: 1\nduration_s: 10\n" AGENT1,
+     SCN_ERR_SCHEMA,
+     "scen.yaml:1: name: expected a name of 1 to 63 characters from A-Z a-z 0-9 _ . -, got "
+     "a2345678901234567890123456789012345678901234..."},
+    /* non-finite and overflowing numbers */
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, .nan, 0, 0, 0]}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:5: agents[0].pose[2]: expected a finite number, got .nan"},
+    {"name: t\nseed: 1\nduration_s: .inf\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:3: duration_s: expected a finite number > 0, got .inf"},
+    {"name: t\nseed: 1\nduration_s: 1e999\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:3: duration_s: expected a number > 0, got 1e999 (out of range)"},
+    {"name: t\nseed: 18446744073709551616\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:2: seed: expected a non-negative integer, got 18446744073709551616 (out of range)"},
+    {"name: t\nseed: -1\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:2: seed: expected a non-negative integer, got -1"},
+    {HEAD "agents:\n  - {id: 2147483648, pose: [0, 0, 0, 0, 0, 0]}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:5: agents[0].id: expected a positive integer (at most 2147483647), got 2147483648"},
+    /* bad enums */
+    {HEAD "navigation: perfect\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: navigation: expected one of estimated, truth, got perfect"},
+    {HEAD AGENT1 "tasks:\n  - {agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1, profile: cubic}}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].goto.profile: expected one of trapezoidal, triangular, got cubic"},
+    {HEAD "orbit: kepler\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: orbit: expected none or a mapping {model: cw, altitude_km}, got kepler"},
+    {HEAD "orbit: {model: j2}\n" AGENT1, SCN_ERR_SCHEMA,
+     "scen.yaml:4: orbit.model: expected one of none, cw, got j2"},
+    /* tasks */
+    {HEAD AGENT1 "tasks:\n  - {agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n"
+                 "  - {agent: 7, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:8: tasks[1].agent: expected the id of an agent in agents, got 7"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 135, extend_m: 4.5, duration_s: 120}}\n",
+     SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs: the EHS task is not available in this build (it arrives with the EHS issue)"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, dock: {}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].dock: unknown key (expected one of t, agent, goto)"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 2, pose: [0, 0, 0, 0, 0, 0]}\n"
+          "tasks:\n"
+          "  - {t: 10, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n"
+          "  - {t: 5, agent: 2, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n"
+          "  - {t: 9.5, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n",
+     SCN_ERR_SCHEMA,
+     "scen.yaml:10: tasks[2].t: expected t >= 10 (tasks[0], the previous task of agent 1), got 9.5"},
+    {HEAD AGENT1 "tasks: {t: 0}\n", SCN_ERR_SCHEMA, "scen.yaml:6: tasks: expected a sequence of tasks, got a mapping"},
+    /* not supported yet */
+    {HEAD AGENT1 "faults:\n  - {t: 5, kind: kill, agent: 1}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: faults: faults are not supported yet (expected [])"},
+    {HEAD AGENT1 "formation: {kind: hexagon-ring, rings: 1}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:6: formation: formations are not supported yet (expected none, got a mapping)"},
+    {HEAD AGENT1 "success: {all_tasks_done: true, formation_complete: true}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:6: success.formation_complete: unknown key (expected one of all_tasks_done)"},
+    {HEAD AGENT1 "success: true\n", SCN_ERR_SCHEMA,
+     "scen.yaml:6: success: expected a mapping {all_tasks_done: true|false}, got true"},
+    /* aliases resolve: the same agent twice is a duplicate id (at its anchor) */
+    {HEAD "agents:\n  - &a {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - *a\n", SCN_ERR_SCHEMA,
+     "scen.yaml:5: agents[1].id: duplicate agent id 1 (also agents[0])"},
+    /* a cycle through an alias is just a wrong type */
+    {HEAD "agents: &a [*a]\n", SCN_ERR_SCHEMA,
+     "scen.yaml:4: agents[0]: expected a mapping {id, pose, ...}, got a sequence"},
+    /* merge keys are not supported: "<<" is an unknown key */
+    {HEAD "agents:\n  - &a {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {<<: *a, id: 2}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:6: agents[1].<<: unknown key (expected one of id, pose, velocity, angular_velocity, "
+     "ehs_ports, free_drift)"},
+    /* a non-scalar key */
+    {HEAD AGENT1 "? [a, b]\n: 1\n", SCN_ERR_SCHEMA, "scen.yaml:6: (root): expected a plain key, got a sequence"},
+};
+
+static const err_case yaml_cases[] = {
+    /* syntax errors: libyaml's problem and line */
+    {"name: t\nseed: [1, 2\nduration_s: 10\n", SCN_ERR_SYNTAX,
+     "scen.yaml:3: yaml: did not find expected ',' or ']'"},
+    {"name: t\nseed: 1\n  duration_s: 10\n", SCN_ERR_SYNTAX,
+     "scen.yaml:3: yaml: mapping values are not allowed in this context"},
+    {HEAD "agents:\n\t- {id: 1}\n", SCN_ERR_SYNTAX, "scen.yaml:5: yaml: found character that cannot start any token"},
+    {HEAD "agents: *nothing\n", SCN_ERR_SYNTAX, "scen.yaml:4: yaml: found undefined alias"},
+    /* not a mapping at all */
+    {"", SCN_ERR_SCHEMA, "scen.yaml:1: (root): expected a mapping of scenario keys, got an empty document"},
+    {"# only a comment\n", SCN_ERR_SCHEMA,
+     "scen.yaml:1: (root): expected a mapping of scenario keys, got an empty document"},
+    {"hello\n", SCN_ERR_SCHEMA, "scen.yaml:1: (root): expected a mapping of scenario keys, got hello"},
+    {"- 1\n- 2\n", SCN_ERR_SCHEMA, "scen.yaml:1: (root): expected a mapping of scenario keys, got a sequence"},
+    /* a second document */
+    {HEAD AGENT1 "---\nname: u\n", SCN_ERR_SYNTAX, "scen.yaml:6: yaml: expected a single document, found a second one"},
+    {HEAD AGENT1 "---\n", SCN_ERR_SYNTAX, "scen.yaml:6: yaml: expected a single document, found a second one"},
+    /* a newline inside a quoted key stays out of the one-line message */
+    {HEAD AGENT1 "\"bad\\nkey\": 1\n", SCN_ERR_SCHEMA,
+     "scen.yaml:6: bad?key: unknown key (expected one of name, seed, duration_s, physics_hz, control_hz, "
+     "command_latency_ticks, orbit, navigation, vehicle, timeouts, agents, tasks, formation, faults, "
+     "success)"},
+};
+
+static void check_cases(const err_case *cases, size_t n) {
+  for (size_t i = 0; i < n; i++) {
+    scn_scenario s;
+    char err[SCN_ERR_LEN];
+    memset(err, 'X', sizeof err);
+    scn_ret r = parse_str(&s, cases[i].yaml, err);
+    if (r != cases[i].ret || strcmp(err, cases[i].err) != 0) {
+      fprintf(stderr, "case %zu: got %d \"%s\"\n   expected %d \"%s\"\n", i, (int)r, err, (int)cases[i].ret,
+              cases[i].err);
+      sd_test_failed = 1;
+    }
+    /* On error the struct holds no memory and is safe to free. */
+    SD_CHECK(s.agents == NULL && s.tasks == NULL && s.n_agents == 0 && s.n_tasks == 0);
+    scn_free(&s);
+  }
+}
+
+static void errors_schema(void) { check_cases(schema_cases, sizeof schema_cases / sizeof schema_cases[0]); }
+
+static void errors_yaml(void) { check_cases(yaml_cases, sizeof yaml_cases / sizeof yaml_cases[0]); }
+
+static void errors_file(void) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  scn_ret r = scn_load(&s, "no-such-dir/scen.yaml", err);
+  SD_CHECK(r == SCN_ERR_IO);
+  SD_CHECK(strcmp(err, "no-such-dir/scen.yaml:0: file: cannot read (No such file or directory)") == 0);
+  if (strcmp(err, "no-such-dir/scen.yaml:0: file: cannot read (No such file or directory)") != 0)
+    fprintf(stderr, "got \"%s\"\n", err);
+  scn_free(&s);
+
+  r = scn_load(&s, SCN_SCENARIO_DIR, err);
+  SD_CHECK(r == SCN_ERR_IO);
+  SD_CHECK(strcmp(err, SCN_SCENARIO_DIR ":0: file: cannot read (Is a directory)") == 0);
+  scn_free(&s);
+
+  /* Errors from a file name the file. */
+  r = scn_load(&s, SCN_TEST_DATA_DIR "/bad-latency.yaml", err);
+  SD_CHECK(r == SCN_ERR_SCHEMA);
+  SD_CHECK(strcmp(err, SCN_TEST_DATA_DIR "/bad-latency.yaml:6: command_latency_ticks: expected 0 or 1, got 2") == 0);
+  if (r != SCN_ERR_SCHEMA) fprintf(stderr, "got \"%s\"\n", err);
+  scn_free(&s);
+
+  SD_CHECK(strcmp(scn_strerror(SCN_OK), "ok") == 0);
+  SD_CHECK(strlen(scn_strerror(SCN_ERR_IO)) > 0 && strlen(scn_strerror(SCN_ERR_SCHEMA)) > 0);
+  SD_CHECK(strlen(scn_strerror((scn_ret)-99)) > 0);
+}
+
+/* Never crash, always one line: every prefix of a valid scenario, every
+ * single-byte mutation of it, odd bytes, deep nesting. */
+static void one_input(const char *text, size_t len) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  scn_ret r = scn_parse(&s, text, len, ORIGIN, err);
+  if (r == SCN_OK) {
+    SD_CHECK(s.n_agents > 0);
+    char *e = scn_emit(&s);
+    SD_CHECK(e != NULL);
+    free(e);
+  } else {
+    SD_CHECK(strncmp(err, ORIGIN ":", strlen(ORIGIN ":")) == 0);
+    SD_CHECK(strchr(err, '\n') == NULL && strchr(err, '\r') == NULL);
+    SD_CHECK(strlen(err) < SCN_ERR_LEN);
+  }
+  scn_free(&s);
+}
+
+static void robust(void) {
+  size_t n = strlen(full_yaml);
+  char *buf = malloc(n + 1);
+  SD_CHECK(buf != NULL);
+  if (buf == NULL) return;
+  for (size_t len = 0; len <= n; len++) one_input(full_yaml, len);
+  static const char repl[] = {' ', '\n', '\t', ':', '-', '[', ']', '{', '}', ',', '"', '\'', '&', '*',
+                              '!', '#', '0', 'x', '\0', '\x7f', '\xff', '?', '|', '>', '%', '@'};
+  for (size_t i = 0; i < n; i++) {
+    for (size_t k = 0; k < sizeof repl; k++) {
+      memcpy(buf, full_yaml, n + 1);
+      buf[i] = repl[k];
+      one_input(buf, n);
+    }
+  }
+  free(buf);
+
+  /* Deep nesting. */
+  size_t depth = 20000;
+  char *deep = malloc(2 * depth + 32);
+  SD_CHECK(deep != NULL);
+  if (deep != NULL) {
+    size_t k = 0;
+    k += (size_t)sprintf(deep, "agents: ");
+    for (size_t i = 0; i < depth; i++) deep[k++] = '[';
+    for (size_t i = 0; i < depth; i++) deep[k++] = ']';
+    deep[k] = '\0';
+    one_input(deep, k);
+    free(deep);
+  }
+  /* Many aliases of one anchor (no expansion blow-up), NUL bytes, NULL text. */
+#define ONE(lit) one_input((lit), sizeof(lit) - 1)
+  ONE("a: &x [1, 2]\nb: [*x, *x, *x, *x, *x, *x, *x, *x]\n");
+  ONE("name: t\0\nseed: 1\n");
+  one_input(NULL, 0);
+  ONE("\xef\xbb\xbfname: bom\nseed: 1\nduration_s: 1\nagents: [{id: 1, pose: [0,0,0,0,0,0]}]\n");
+  ONE("%YAML 1.1\n---\nname: v\nseed: 1\nduration_s: 1\nagents: [{id: 1, pose: [0,0,0,0,0,0]}]\n");
+#undef ONE
+}
+
+/* ---- mass properties ------------------------------------------------------ */
+
+static const double bus_m = 27.7, ehs_m = 2.41;
+static const double ba = 0.2463, bb = 0.2463, bc = 0.454;      /* bus edges x y z */
+static const double ea = 0.200, eb = 0.12251, ec = 0.44454;     /* EHS box edges x y z */
+
+static void mass_bus_only(void) {
+  scn_vehicle v;
+  double m, com[3], I[3][3];
+  scn_vehicle_defaults(&v);
+  scn_mass_properties(&v, 0, &m, com, I);
+  SD_CHECK_NEAR(m, 27.7, 1e-12);
+  for (int k = 0; k < 3; k++) SD_CHECK_NEAR(com[k], 0.0, 1e-15);
+  SD_CHECK_NEAR(I[0][0], bus_m / 12.0 * (bb * bb + bc * bc), 1e-12);
+  SD_CHECK_NEAR(I[1][1], bus_m / 12.0 * (ba * ba + bc * bc), 1e-12);
+  SD_CHECK_NEAR(I[2][2], bus_m / 12.0 * (ba * ba + bb * bb), 1e-12);
+  SD_CHECK_NEAR(I[0][0], 0.615816451083333, 1e-12); /* 27.7/12 (0.2463^2 + 0.454^2) */
+  SD_CHECK_NEAR(I[2][2], 0.2800640355, 1e-12);      /* 27.7/12 (2 * 0.2463^2) */
+  for (int r = 0; r < 3; r++)
+    for (int k = 0; k < 3; k++)
+      if (r != k) SD_CHECK(I[r][k] == 0.0);
+}
+
+static void ehs_box_centres(void) {
+  scn_vehicle v;
+  double c[3];
+  scn_vehicle_defaults(&v);
+  const double cx = 0.12315 + 0.100, cy = 0.061255;
+  const double want[4][2] = {{cx, cy}, {cx, -cy}, {-cx, cy}, {-cx, -cy}};
+  for (int p = 0; p < 4; p++) {
+    scn_ehs_box_centre(&v, p, c);
+    SD_CHECK_NEAR(c[0], want[p][0], 1e-15);
+    SD_CHECK_NEAR(c[1], want[p][1], 1e-15);
+    SD_CHECK(c[2] == 0.0);
+  }
+  /* From the struct, not literals. */
+  v.bus_size_m[0] = 1.0;
+  v.ehs_box_m[0] = 0.5;
+  v.ehs_box_m[1] = 0.3;
+  scn_ehs_box_centre(&v, 3, c);
+  SD_CHECK_NEAR(c[0], -0.75, 1e-15);
+  SD_CHECK_NEAR(c[1], -0.15, 1e-15);
+}
+
+static void mass_one_ehs(void) {
+  scn_vehicle v;
+  double m, com[3], I[3][3];
+  scn_vehicle_defaults(&v);
+  scn_mass_properties(&v, 1, &m, com, I);
+
+  const double M = bus_m + ehs_m; /* 30.11 */
+  const double px = 0.22315, py = 0.061255; /* port 0 centre */
+  const double cx = ehs_m * px / M, cy = ehs_m * py / M;
+  SD_CHECK_NEAR(m, 30.11, 1e-12);
+  SD_CHECK_NEAR(com[0], 2.41 * 0.22315 / 30.11, 1e-15);
+  SD_CHECK_NEAR(com[1], 2.41 * 0.061255 / 30.11, 1e-15);
+  SD_CHECK_NEAR(com[2], 0.0, 1e-15);
+
+  /* Parallel-axis theorem, written out: bus at d_b = -com, EHS at d_e = p - com.
+   * I_xx = sum I_own,xx + m (dy^2 + dz^2); I_xy = -sum m dx dy. */
+  const double dbx = -cx, dby = -cy;
+  const double dex = px - cx, dey = py - cy;
+  const double Ixx = bus_m / 12.0 * (bb * bb + bc * bc) + bus_m * (dby * dby) +
+                     ehs_m / 12.0 * (eb * eb + ec * ec) + ehs_m * (dey * dey);
+  const double Iyy = bus_m / 12.0 * (ba * ba + bc * bc) + bus_m * (dbx * dbx) +
+                     ehs_m / 12.0 * (ea * ea + ec * ec) + ehs_m * (dex * dex);
+  const double Izz = bus_m / 12.0 * (ba * ba + bb * bb) + bus_m * (dbx * dbx + dby * dby) +
+                     ehs_m / 12.0 * (ea * ea + eb * eb) + ehs_m * (dex * dex + dey * dey);
+  const double Ixy = -(bus_m * dbx * dby + ehs_m * dex * dey);
+  SD_CHECK_NEAR(I[0][0], Ixx, 1e-12);
+  SD_CHECK_NEAR(I[1][1], Iyy, 1e-12);
+  SD_CHECK_NEAR(I[2][2], Izz, 1e-12);
+  SD_CHECK_NEAR(I[0][1], Ixy, 1e-12);
+  SD_CHECK_NEAR(I[1][0], Ixy, 1e-12);
+  /* Reduced-mass form: I_xy = -mu px py, mu = m_b m_e / M; negative, as both
+   * the bus and the box sit on the (-,-) / (+,+) diagonal about the COM. */
+  SD_CHECK_NEAR(Ixy, -(bus_m * ehs_m / M) * px * py, 1e-15);
+  SD_CHECK(I[0][1] < -1e-3);
+  SD_CHECK_NEAR(I[0][2], 0.0, 1e-15);
+  SD_CHECK_NEAR(I[1][2], 0.0, 1e-15);
+  SD_CHECK_NEAR(I[2][0], 0.0, 1e-15);
+  SD_CHECK_NEAR(I[2][1], 0.0, 1e-15);
+}
+
+static void mass_four_ehs(void) {
+  scn_vehicle v;
+  double m, com[3], I[3][3];
+  scn_vehicle_defaults(&v);
+  scn_mass_properties(&v, 4, &m, com, I);
+  SD_CHECK_NEAR(m, 27.7 + 4 * 2.41, 1e-12);
+  for (int k = 0; k < 3; k++) SD_CHECK_NEAR(com[k], 0.0, 1e-15);
+  const double px = 0.22315, py = 0.061255;
+  SD_CHECK_NEAR(I[0][0], bus_m / 12.0 * (bb * bb + bc * bc) + 4 * (ehs_m / 12.0 * (eb * eb + ec * ec) + ehs_m * py * py),
+                1e-12);
+  SD_CHECK_NEAR(I[1][1], bus_m / 12.0 * (ba * ba + bc * bc) + 4 * (ehs_m / 12.0 * (ea * ea + ec * ec) + ehs_m * px * px),
+                1e-12);
+  SD_CHECK_NEAR(I[2][2],
+                bus_m / 12.0 * (ba * ba + bb * bb) +
+                    4 * (ehs_m / 12.0 * (ea * ea + eb * eb) + ehs_m * (px * px + py * py)),
+                1e-12);
+  for (int r = 0; r < 3; r++)
+    for (int k = 0; k < 3; k++)
+      if (r != k) SD_CHECK_NEAR(I[r][k], 0.0, 1e-15);
+
+  /* Two EHS on +x (ports 0, 1): COM on the x axis, Ixy cancels. */
+  scn_mass_properties(&v, 2, &m, com, I);
+  SD_CHECK_NEAR(com[0], 2 * ehs_m * px / (bus_m + 2 * ehs_m), 1e-15);
+  SD_CHECK_NEAR(com[1], 0.0, 1e-15);
+  SD_CHECK_NEAR(I[0][1], 0.0, 1e-15);
+  /* Symmetric tensor for three (no symmetry left in y). */
+  scn_mass_properties(&v, 3, &m, com, I);
+  SD_CHECK(I[0][1] == I[1][0] && I[0][2] == I[2][0] && I[1][2] == I[2][1]);
+  SD_CHECK(fabs(I[0][1]) > 1e-4);
+}
+
+SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(round_trip), SD_CASE(paper_trajectory),
+             SD_CASE(errors_schema), SD_CASE(errors_yaml), SD_CASE(errors_file), SD_CASE(robust),
+             SD_CASE(mass_bus_only), SD_CASE(ehs_box_centres), SD_CASE(mass_one_ehs), SD_CASE(mass_four_ehs))

@@ -1,0 +1,186 @@
+#!/usr/bin/env bash
+# system.sh CASE — multi-process tests of world, agents and orchestrator.
+# Environment: BIN (built executables), DOMAIN (this test's DDS domain),
+# SCENARIOS (the shipped scenarios directory).
+. "$(dirname "$0")/lib.sh"
+SD="$BIN/swarmdock"
+
+run_ok() { # run_ok SCENARIO OUT: a spawned run that must succeed
+  expect_exit 0 "$SD" run "$1" --out "$2" --domain "$DOMAIN" --quiet > /dev/null
+  [ "$(summary .completed "$2")" = true ] || fail "$2: not completed"
+  [ "$(summary .reason "$2")" = success ] || fail "$2: reason $(summary .reason "$2")"
+}
+
+# Start world and agents by hand for a --no-spawn run (so tests can kill,
+# restart or replace agents).  Agent ids in $@; "test:K:ARGS" starts the
+# scripted test_agent instead.
+start_processes() {
+  "$BIN/swarmdock-world" --domain "$DOMAIN" 2>> "$WORK/world.log" &
+  WORLD=$!; PIDS+=("$WORLD")
+  for a in "$@"; do
+    case $a in
+      test:*) IFS=: read -r _ id args <<< "$a"
+              # shellcheck disable=SC2086
+              "$BIN/test_agent" --id "$id" --domain "$DOMAIN" $args 2>> "$WORK/agents.log" & ;;
+      *)      "$BIN/swarmdock-agent" --id "$a" --domain "$DOMAIN" 2>> "$WORK/agents.log" & ;;
+    esac
+    PIDS+=("$!"); eval "AGENT_$(echo "$a" | tr -c '0-9\n' _ | cut -c1-12)=$!"
+  done
+}
+
+case_one_agent() {
+  run_ok "$(scenario one 1 40)" "$WORK/r"
+  [ "$(summary .ticks "$WORK/r")" -gt 100 ] || fail "too few ticks"
+  [ "$(count_events agent_joined "$WORK/r")" -eq 1 ] || fail "agent_joined count"
+  # one Truth row per tick and agent, nothing lost or duplicated
+  local rows; rows=$(($(wc -l < "$WORK/r/telemetry/truth.csv") - 1))
+  [ "$rows" -eq $(($(summary .ticks "$WORK/r") + 1)) ] || fail "truth rows $rows"
+  for f in summary.json scenario.yaml log.txt telemetry/truth.csv telemetry/actuators.csv \
+           telemetry/events.csv plots/forces.png plots/torques.png plots/trajectory.png; do
+    [ -s "$WORK/r/$f" ] || fail "missing output $f"
+  done
+}
+
+case_six_agents() {
+  run_ok "$(scenario six 6 40)" "$WORK/r"
+  [ "$(count_events agent_joined "$WORK/r")" -eq 6 ] || fail "agent_joined count"
+  [ "$(count_events task_done "$WORK/r")" -eq 6 ] || fail "task_done count"
+  local rows; rows=$(($(wc -l < "$WORK/r/telemetry/truth.csv") - 1))
+  [ "$rows" -eq $((6 * ($(summary .ticks "$WORK/r") + 1))) ] || fail "truth rows $rows"
+  for i in 1 2 3 4 5 6; do
+    local e; e=$(jq ".agents[] | select(.id == $i) | .final_position_error_m" "$WORK/r/summary.json")
+    awk -v e="$e" 'BEGIN { exit !(e < 0.05) }' || fail "agent $i final error $e"
+  done
+}
+
+digest_twice() { # digest_twice LATENCY
+  local f; f=$(scenario "det$1" 3 40 "$1")
+  run_ok "$f" "$WORK/a"
+  run_ok "$f" "$WORK/b"
+  local da db; da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
+  [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
+  [ "$(summary .command_latency_ticks "$WORK/a")" -eq "$1" ] || fail "latency not applied"
+  cmp -s "$WORK/a/telemetry/truth.csv" "$WORK/b/telemetry/truth.csv" || fail "truth.csv differs"
+  echo "digest $da (latency $1)"
+}
+case_digest_latency0() { digest_twice 0; }
+case_digest_latency1() {
+  digest_twice 1
+  # the latency changes the dynamics: a different digest than latency 0
+  run_ok "$(scenario det0 3 40 0)" "$WORK/c"
+  [ "$(summary .state_digest "$WORK/c")" != "$(summary .state_digest "$WORK/a")" ] ||
+    fail "latency 0 and 1 give the same digest"
+}
+
+# A paced lockstep run (a test agent sleeps 1 ms per tick) with agents 1, 2.
+paced_run() { # paced_run DURATION: starts the orchestrator in the background
+  local f; f=$(scenario paced 2 "$1")
+  # agent 3 has no task: the run lasts duration_s, paced by agent 3
+  sed -i '/^tasks:/,$d' "$f"; echo "  - {id: 3, pose: [0, 5, 0, 0, 0, 0], ehs_ports: 0}" >> "$f"
+  "$SD" run "$f" --no-spawn --out "$WORK/r" --domain "$DOMAIN" --quiet > /dev/null &
+  ORCH=$!
+  start_processes 1 2 "test:3:--sleep-ms 1"
+}
+
+case_agent_killed() {
+  paced_run 400          # 4000 ticks, >= 4 s of wall time
+  sleep 1.5
+  kill -9 "$AGENT_2"
+  wait "$ORCH"; local code=$?
+  [ "$code" -eq 1 ] || fail "orchestrator exited $code, expected 1"
+  wait "$WORLD" || fail "world exited $?"
+  [ "$(count_events agent_lost "$WORK/r" 2)" -eq 1 ] || fail "agent 2 not declared lost once"
+  [ "$(count_events agent_lost "$WORK/r" 1)" -eq 0 ] || fail "agent 1 declared lost"
+  [ "$(summary .reason "$WORK/r")" = "agent 2 lost" ] || fail "reason $(summary .reason "$WORK/r")"
+  [ "$(summary .sim_time_s "$WORK/r")" = 400 ] || fail "world did not run to the end"
+  grep -q "liveliness lost\|tick timeout" "$WORK/r/telemetry/events.csv" || fail "no loss reason"
+}
+
+case_agent_rejoins() {
+  paced_run 600
+  sleep 1.5
+  kill -9 "$AGENT_2"
+  # wait for the loss (1 s lease), then restart agent 2
+  sleep 2
+  "$BIN/swarmdock-agent" --id 2 --domain "$DOMAIN" 2>> "$WORK/agents.log" & PIDS+=("$!")
+  wait "$ORCH"; local code=$?
+  [ "$code" -eq 1 ] || fail "orchestrator exited $code, expected 1 (an agent was lost)"
+  [ "$(count_events agent_lost "$WORK/r" 2)" -eq 1 ] || fail "agent 2 not lost once"
+  [ "$(count_events agent_rejoined "$WORK/r" 2)" -eq 1 ] || fail "agent 2 did not rejoin"
+  # after rejoining it is live again in the last Truth rows
+  local live; live=$(awk -F, '$3 == 2 { l = $20 } END { print l }' "$WORK/r/telemetry/truth.csv")
+  [ "$live" = 1 ] || fail "agent 2 not live at the end"
+}
+
+case_nan_rejected() {
+  local f; f=$(scenario rogue 1 30)
+  sed -i '/^tasks:/,$d' "$f"; echo "  - {id: 2, pose: [0, 5, 0, 0, 0, 0], ehs_ports: 0}" >> "$f"
+  "$SD" run "$f" --no-spawn --out "$WORK/r" --domain "$DOMAIN" --quiet > /dev/null &
+  ORCH=$!
+  start_processes 1 "test:2:--nan-at-tick 10 --big-at-tick 20"
+  wait "$ORCH"; local code=$?
+  [ "$code" -eq 0 ] || fail "orchestrator exited $code (a rejected command must not lose the agent)"
+  [ "$(count_events command_rejected "$WORK/r" 2)" -eq 2 ] || fail "expected 2 rejections"
+  grep -q "command_rejected,2,.*tick 10: force_B\[1\] is NaN" "$WORK/r/telemetry/events.csv" ||
+    fail "NaN rejection not reported for tick 10"
+  grep -q "command_rejected,2,.*tick 20: torque_B\[2\]" "$WORK/r/telemetry/events.csv" ||
+    fail "20x torque rejection not reported for tick 20"
+  [ "$(count_events agent_lost "$WORK/r")" -eq 0 ] || fail "an agent was lost"
+  # the rogue commands were never applied: agent 2 never moved
+  awk -F, 'NR > 1 && $3 == 2 && ($4 != 0 || $5 != 5 || $6 != 0) { bad = 1 } END { exit bad }' \
+    "$WORK/r/telemetry/truth.csv" || fail "agent 2 moved"
+}
+
+case_malformed() {
+  printf 'name: bad\nseed: 1\nduration_s: 10\nagents:\n  - {id: 1, pose: [0, 0, 0, 0, 0]}\n' > "$WORK/bad.yaml"
+  local out; out=$("$SD" run "$WORK/bad.yaml" --out "$WORK/r" --domain "$DOMAIN" 2>&1 >/dev/null)
+  local code=$?
+  [ "$code" -eq 2 ] || fail "exit $code, expected 2"
+  [ "$(echo "$out" | wc -l)" -eq 1 ] || fail "expected one line, got: $out"
+  echo "$out" | grep -q "^$WORK/bad.yaml:5: agents\[0\].pose: " || fail "unexpected error line: $out"
+  [ ! -e "$WORK/r" ] || fail "a run directory was made for invalid input"
+  out=$("$SD" check "$WORK/missing.yaml" 2>&1); code=$?
+  [ "$code" -eq 2 ] || fail "missing file: exit $code"
+  echo "$out" | grep -q "^$WORK/missing.yaml:0: file: " || fail "missing file: $out"
+  out=$("$SD" run "$WORK/bad.yaml" --domain 999 2>&1); code=$?
+  [ "$code" -eq 2 ] || fail "bad --domain: exit $code"
+  echo "$out" | grep -q -- "--domain: expected an integer 0..232" || fail "bad --domain: $out"
+}
+
+case_parallel_runs() {
+  # same domain, two runs at once: each must see only its own processes,
+  # so each gives the digest it gives alone.
+  local a b
+  a=$(scenario para 2 40); b=$(scenario parb 2 40)
+  sed -i 's/pose: \[\([0-9]*\), 0.1,/pose: [\1, -0.08,/' "$b"
+  run_ok "$a" "$WORK/solo"
+  "$SD" run "$a" --out "$WORK/ra" --domain "$DOMAIN" --quiet > /dev/null & local pa=$!
+  "$SD" run "$b" --out "$WORK/rb" --domain "$DOMAIN" --quiet > /dev/null & local pb=$!
+  wait "$pa" || fail "run a exited $?"
+  wait "$pb" || fail "run b exited $?"
+  [ "$(summary .state_digest "$WORK/ra")" = "$(summary .state_digest "$WORK/solo")" ] ||
+    fail "run a was disturbed by run b"
+  [ "$(summary .state_digest "$WORK/rb")" != "$(summary .state_digest "$WORK/ra")" ] ||
+    fail "runs a and b are not different scenarios"
+  [ "$(count_events agent_joined "$WORK/ra")" -eq 2 ] || fail "run a saw foreign agents"
+}
+
+case_paper_trajectory() {
+  # The Done-when of the foundation issue, on the shipped scenario.
+  run_ok "$SCENARIOS/paper-trajectory.yaml" "$WORK/r"
+  local s="$WORK/r/summary.json"
+  jq -e '.agents[0].final_position_error_m < 0.05' "$s" > /dev/null || fail "position error"
+  jq -e '.agents[0].final_attitude_error_rad < 0.01' "$s" > /dev/null || fail "attitude error"
+  jq -e '[.agents[0].max_force_body_N[] <= 0.1] | all' "$s" > /dev/null || fail "thrust over limit"
+  jq -e '[.agents[0].max_torque_body_Nm[] <= 0.2] | all' "$s" > /dev/null || fail "torque over limit"
+  jq -e '.agents[0].saturated_s == 0' "$s" > /dev/null || fail "actuators saturated"
+  # impulse per LVLH axis in proportion to the displacement 25 : 25 : 10 (1 %)
+  jq -e '.agents[0].impulse_Ns as $i | (($i[0] / $i[1] - 1) | fabs) < 0.01 and
+         (($i[2] / $i[1] - 0.4) | fabs) < 0.004' "$s" > /dev/null || fail "impulse ratio"
+  # rest-to-rest over a 1/3-1/3-1/3 trapezoid: impulse per axis = 2 m v_peak,
+  # v_peak = 1.5 d / T, m = 27.7 + 2.41 kg (within 2 %)
+  jq -e '.agents[0].impulse_Ns[0] as $i | (($i / (2 * 30.11 * 1.5 * 25 / 500) - 1) | fabs) < 0.02' \
+    "$s" > /dev/null || fail "impulse against 2 m v_peak"
+}
+
+"case_$1"
