@@ -79,10 +79,8 @@ static void usage(FILE *f) {
           "  Exit: 0 run ended, 2 bad command line, 3 failure (DDS, no scenario).\n");
 }
 
-/* Keep only this agent's Sensors and Plan samples in the reader caches. */
-static bool mine_sensors(const void *sample, void *arg) {
-  return ((const swarm_Sensors *)sample)->agent == *(const int32_t *)arg;
-}
+/* Keep only this agent's Plan samples in the reader cache (its Sensors
+ * arrive in its own partition). */
 static bool mine_plan(const void *sample, void *arg) {
   return ((const swarm_Plan *)sample)->agent == *(const int32_t *)arg;
 }
@@ -361,11 +359,10 @@ int main(int argc, char **argv) {
   dds_waitset_attach(a.ws, g_stop_gc, 0);
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
-  dds_set_topic_filter_and_arg(a.dds.topic[SDD_SENSORS], mine_sensors, &a.id);
   dds_set_topic_filter_and_arg(a.dds.topic[SDD_PLAN], mine_plan, &a.id);
   a.rd_scn = sdd_reader(&a.dds, SDD_SCENARIO);
   a.rd_plan = sdd_reader(&a.dds, SDD_PLAN);
-  a.rd_sens = sdd_reader(&a.dds, SDD_SENSORS);
+  a.rd_sens = sdd_sensors_reader(&a.dds, a.id);
   a.wr_event = sdd_writer(&a.dds, SDD_EVENT);
 
   int code = EXIT_FAILED;

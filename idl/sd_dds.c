@@ -142,6 +142,41 @@ dds_entity_t sdd_reader(const sdd_ctx *c, sdd_topic_id t) {
   return r;
 }
 
+static void agent_partition(char *buf, size_t len, int32_t agent) {
+  if (agent > 0)
+    snprintf(buf, len, "swarmdock.agent.%d", agent);
+  else
+    snprintf(buf, len, "swarmdock.agent.*");
+}
+
+dds_entity_t sdd_sensors_writer(const sdd_ctx *c, int32_t agent) {
+  char part[48];
+  agent_partition(part, sizeof part, agent);
+  dds_qos_t *pq = dds_create_qos();
+  dds_qset_partition1(pq, part);
+  dds_entity_t pub = dds_create_publisher(c->participant, pq, NULL);
+  dds_delete_qos(pq);
+  if (pub < 0) return pub;
+  dds_qos_t *q = make_qos(&topics[SDD_SENSORS], 1, c->liveliness_s);
+  dds_entity_t w = dds_create_writer(pub, c->topic[SDD_SENSORS], q, NULL);
+  dds_delete_qos(q);
+  return w;
+}
+
+dds_entity_t sdd_sensors_reader(const sdd_ctx *c, int32_t agent) {
+  char part[48];
+  agent_partition(part, sizeof part, agent);
+  dds_qos_t *sq = dds_create_qos();
+  dds_qset_partition1(sq, part);
+  dds_entity_t sub = dds_create_subscriber(c->participant, sq, NULL);
+  dds_delete_qos(sq);
+  if (sub < 0) return sub;
+  dds_qos_t *q = make_qos(&topics[SDD_SENSORS], 0, c->liveliness_s);
+  dds_entity_t r = dds_create_reader(sub, c->topic[SDD_SENSORS], q, NULL);
+  dds_delete_qos(q);
+  return r;
+}
+
 uint32_t sdd_wait_matched_readers(dds_entity_t wr, uint32_t n, double timeout_s) {
   dds_publication_matched_status_t st;
   struct timespec t0, t1;

@@ -50,6 +50,14 @@ dds_entity_t sdd_writer(const sdd_ctx *c, sdd_topic_id t);
 dds_entity_t sdd_reader(const sdd_ctx *c, sdd_topic_id t);
 const char *sdd_topic_name(sdd_topic_id t);
 
+/* Sensors of agent `agent` travel in that agent's own partition
+ * ("swarmdock.agent.<id>"), so each sample goes to its one agent and not to
+ * all N (no N^2 fan-out per tick).  Topic, type, key and QoS are those of
+ * the contract; a reader that wants every agent's Sensors uses agent 0
+ * (partition "swarmdock.agent.*"). */
+dds_entity_t sdd_sensors_writer(const sdd_ctx *c, int32_t agent);
+dds_entity_t sdd_sensors_reader(const sdd_ctx *c, int32_t agent);
+
 /* Wait until writer `wr` matches at least `n` readers, or timeout.
  * Returns the number matched. */
 uint32_t sdd_wait_matched_readers(dds_entity_t wr, uint32_t n, double timeout_s);

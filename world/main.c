@@ -53,13 +53,14 @@ typedef struct slot {
   act_state as;
   act_out last_out;        /* actuators over the last physics step */
   act_cmd applied;         /* command in force this tick (safe when lost) */
+  dds_entity_t wr_sens;    /* Sensors writer in this agent's partition */
 } slot;
 
 typedef struct world {
   scn_scenario scn;
   char *scn_text;
   sdd_ctx dds;
-  dds_entity_t rd_cmd, rd_scn, wr_sens, wr_truth, wr_event;
+  dds_entity_t rd_cmd, rd_scn, wr_truth, wr_event;
   dds_entity_t ws;
   phys_world *phys;
   slot *slots;
@@ -163,9 +164,9 @@ static int build_bodies(world *w) {
     fprintf(stderr, "swarmdock-world: physics: %s\n", phys_strerror(r));
     return -1;
   }
-  w->n = s->n_agents;
-  w->slots = calloc(w->n, sizeof *w->slots);
+  w->slots = calloc(s->n_agents, sizeof *w->slots);
   if (!w->slots) return -1;
+  w->n = s->n_agents;
   for (size_t i = 0; i < w->n; i++) {
     const scn_agent *a = &s->agents[i];
     slot *sl = &w->slots[i];
@@ -193,6 +194,12 @@ static int build_bodies(world *w) {
     sl->ap.wheel_capacity_Nms = s->vehicle.wheel_capacity_Nms;
     sl->ap.isp_s = s->vehicle.isp_s;
     act_reset(&sl->as);
+    sl->wr_sens = sdd_sensors_writer(&w->dds, a->id);
+    if (sl->wr_sens < 0) {
+      fprintf(stderr, "swarmdock-world: agent %d: Sensors writer: %s\n", a->id,
+              dds_strretcode(sl->wr_sens));
+      return -1;
+    }
   }
   return 0;
 }
@@ -338,7 +345,7 @@ static void publish_sensors(world *w, uint8_t run_state) {
     memcpy(m.v_LVLH, st.v, sizeof m.v_LVLH);
     memcpy(m.q_LVLH_B, st.q, sizeof m.q_LVLH_B);
     memcpy(m.omega_B, st.w_B, sizeof m.omega_B);
-    dds_write(w->wr_sens, &m);
+    dds_write(w->slots[i].wr_sens, &m);
   }
 }
 
@@ -527,7 +534,6 @@ int main(int argc, char **argv) {
   w.rd_scn = sdd_reader(&w.dds, SDD_SCENARIO);
   w.wr_event = sdd_writer(&w.dds, SDD_EVENT);
   w.wr_truth = sdd_writer(&w.dds, SDD_TRUTH);
-  w.wr_sens = sdd_writer(&w.dds, SDD_SENSORS);
   w.rd_cmd = sdd_reader(&w.dds, SDD_COMMAND);
 
   int code = EXIT_FAILED;
@@ -554,7 +560,7 @@ int main(int argc, char **argv) {
     event(&w, "run_end", 0, "%s", reason);
     dds_wait_for_acks(w.wr_truth, DDS_SECS(10));
     dds_wait_for_acks(w.wr_event, DDS_SECS(10));
-    dds_wait_for_acks(w.wr_sens, DDS_SECS(2));
+    for (size_t i = 0; i < w.n; i++) dds_wait_for_acks(w.slots[i].wr_sens, DDS_SECS(2));
     fprintf(stderr, "swarmdock-world: %s at tick %" PRId64 " (%.3f s of sim time, loop %.3f s wall)\n",
             reason, w.tick, (double)t_ns_of(&w, w.tick) * 1e-9, w.loop_wall_s);
   }

@@ -20,6 +20,3 @@ foreach(_c IN LISTS _physics_cases)
   set_tests_properties(physics.${_c} PROPERTIES TIMEOUT 60)
 endforeach()
 
-# Cost per phys_step for 1, 6 and 24 bodies; run by deploy/bench.sh, not ctest.
-add_executable(bench_phys bench_phys.c)
-target_link_libraries(bench_phys PRIVATE sd_world)

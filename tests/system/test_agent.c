@@ -15,10 +15,6 @@
 
 #include "sd_dds.h"
 
-static bool mine(const void *sample, void *arg) {
-  return ((const swarm_Sensors *)sample)->agent == *(const int32_t *)arg;
-}
-
 int main(int argc, char **argv) {
   int32_t id = 0;
   unsigned domain = 0;
@@ -46,8 +42,7 @@ int main(int argc, char **argv) {
     fprintf(stderr, "test_agent: %s\n", why);
     return 3;
   }
-  dds_set_topic_filter_and_arg(d.topic[SDD_SENSORS], mine, &id);
-  dds_entity_t rd = sdd_reader(&d, SDD_SENSORS);
+  dds_entity_t rd = sdd_sensors_reader(&d, id);
   dds_entity_t wr = sdd_writer(&d, SDD_COMMAND);
   dds_entity_t ws = dds_create_waitset(d.participant);
   dds_entity_t rc = dds_create_readcondition(rd, DDS_ANY_STATE);

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# deploy/bench.sh — benchmarks, not tests: timing on a shared machine is
+# noisy, so every figure is the median of REPS runs made in this one call.
+#
+#   deploy/bench.sh              all benchmarks, REPS=5
+#   REPS=3 deploy/bench.sh
+#
+# Prints a Markdown table (README quotes it):
+#  * paper-trajectory: real_time_factor as DESIGN.md section 5 defines it
+#    (sim time / wall time of the world's stepping loop);
+#  * N free-flying agents holding their pose (N = 1, 6, 24), lockstep,
+#    200 s of sim time: real-time factor, the world loop per tick, the
+#    physics part of it, the lockstep overhead (loop - physics) and the bare
+#    DDS round trip world -> N agents -> world on the same topics and QoS
+#    (bench_roundtrip), measured in the same call;
+#  * phys_step cost per body count (bench_phys).
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+"$top/deploy/setup.sh" > /dev/null
+bin=$top/build/bin
+reps=${REPS:-5}
+domain=${BENCH_DOMAIN:-210}
+work=$(mktemp -d "${TMPDIR:-/tmp}/swarmdock-bench.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+
+median() { sort -g | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+
+# run_case SCENARIO NAME: REPS runs; sets RTF LOOP PHYS OVER (medians)
+run_case() {
+  local f=$1 name=$2
+  : > "$work/$name.tsv"
+  for i in $(seq 1 "$reps"); do
+    "$bin/swarmdock" run "$f" --out "$work/$name-$i" --domain "$domain" --quiet > /dev/null ||
+      { echo "bench: $name run $i failed (see $work/$name-$i/log.txt)" >&2; exit 1; }
+    jq -r '[.real_time_factor, .loop_us_per_tick, .physics_us_per_tick, .tick_overhead_us] | @tsv' \
+      "$work/$name-$i/summary.json" >> "$work/$name.tsv"
+    rm -rf "$work/$name-$i"
+  done
+  RTF=$(cut -f1 "$work/$name.tsv" | median)
+  LOOP=$(cut -f2 "$work/$name.tsv" | median)
+  PHYS=$(cut -f3 "$work/$name.tsv" | median)
+  OVER=$(cut -f4 "$work/$name.tsv" | median)
+}
+
+flyers() { # flyers N: N cubesats on a 2 m grid holding their pose for 200 s
+  local n=$1 f="$work/flyers-$1.yaml"
+  {
+    echo "name: flyers-$n"; echo "seed: 1"; echo "duration_s: 200"; echo "navigation: truth"
+    echo "agents:"
+    for i in $(seq 1 "$n"); do
+      echo "  - {id: $i, pose: [$((2 * (i % 5))), $((2 * (i / 5))), 0, 0, 0, 0], ehs_ports: 1}"
+    done
+  } > "$f"
+  echo "$f"
+}
+
+echo "swarmdock bench, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, median of $reps runs"
+echo
+echo "| case | real-time factor | world loop [us/tick] | physics [us/tick] | lockstep overhead [us/tick] | bare round trip [us] | overhead / round trip |"
+echo "|---|---|---|---|---|---|---|"
+run_case "$top/orchestrator/scenarios/paper-trajectory.yaml" paper
+printf "| paper-trajectory (1 agent, 500 s) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
+for n in 1 6 24; do
+  run_case "$(flyers "$n")" "flyers-$n"
+  : > "$work/rt-$n"
+  for i in $(seq 1 "$reps"); do
+    "$bin/bench_roundtrip" --agents "$n" --rounds 2000 --domain "$domain" | awk '{ print $6 }' >> "$work/rt-$n"
+  done
+  RT=$(median < "$work/rt-$n")
+  printf "| %d free flyers (200 s) | %.0f | %.1f | %.1f | %.1f | %.1f | %.2f |\n" \
+    "$n" "$RTF" "$LOOP" "$PHYS" "$OVER" "$RT" "$(echo "$OVER $RT" | awk '{ print $1 / $2 }')"
+done
+echo
+echo "phys_step alone (bench_phys, median of 5 x 2000 steps):"
+echo
+"$bin/bench_phys" | sed 's/^/    /'

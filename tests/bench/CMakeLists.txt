@@ -1,0 +1,7 @@
+# Benchmark programs (deploy/bench.sh runs them; they are not tests).
+add_executable(bench_roundtrip bench_roundtrip.c)
+target_link_libraries(bench_roundtrip PRIVATE sd_dds)
+
+# Cost per phys_step for 1, 6 and 24 bodies.
+add_executable(bench_phys bench_phys.c)
+target_link_libraries(bench_phys PRIVATE sd_world)
