@@ -433,10 +433,9 @@ static int cmd_run(const options *o) {
 
   dds_entity_t rd_truth = sdd_reader(&d, SDD_TRUTH);
   dds_entity_t rd_event = sdd_reader(&d, SDD_EVENT);
-  dds_entity_t rc_t = dds_create_readcondition(rd_truth, DDS_ANY_STATE);
-  dds_entity_t rc_e = dds_create_readcondition(rd_event, DDS_ANY_STATE);
-  dds_waitset_attach(ws, rc_t, rc_t);
-  dds_waitset_attach(ws, rc_e, rc_e);
+  /* The recorder polls (every 50 ms) rather than waking on every sample:
+   * the readers are keep-all with unlimited resources, so nothing is lost
+   * or blocked meanwhile, and the world and agents keep the CPU. */
   dds_entity_t wr_scn, wr_plan;
   int failed = publish_setup(&d, &s, yaml, &wr_scn, &wr_plan) != 0;
   if (failed) fprintf(stderr, "swarmdock: cannot publish the scenario\n");
@@ -471,7 +470,7 @@ static int cmd_run(const options *o) {
   void *buf[256] = {NULL};
   dds_sample_info_t si[256];
   while (!failed) {
-    dds_waitset_wait(ws, NULL, 0, DDS_MSECS(100));
+    dds_waitset_wait(ws, NULL, 0, DDS_MSECS(50));
     int n, got = 0;
     while ((n = dds_take(rd_truth, buf, si, 256, 256)) > 0) {
       for (int i = 0; i < n; i++)
@@ -512,6 +511,7 @@ static int cmd_run(const options *o) {
     if (g_stop && !stopping) {
       /* Ctrl-C: the world announces the end and waits for our acks. */
       stopping = 1;
+      dds_set_guardcondition(g_stop_gc, false);
       if (nk) kill(kids[0].pid, SIGTERM);
       else break;
     }

@@ -183,4 +183,35 @@ case_paper_trajectory() {
     "$s" > /dev/null || fail "impulse against 2 m v_peak"
 }
 
+case_interrupted() {
+  # Ctrl-C in the middle: every process stops, the run directory is written
+  local f; f=$(scenario intr 2 4000)
+  "$SD" run "$f" --out "$WORK/r" --domain "$DOMAIN" --realtime --quiet > /dev/null &
+  local orch=$!
+  sleep 3
+  kill -INT "$orch"
+  wait "$orch"; local code=$?
+  [ "$code" -eq 1 ] || fail "interrupted run exited $code, expected 1"
+  [ "$(summary .reason "$WORK/r")" = interrupted ] || fail "reason $(summary .reason "$WORK/r")"
+  [ "$(summary .completed "$WORK/r")" = false ] || fail "completed"
+  [ -s "$WORK/r/telemetry/truth.csv" ] && [ -s "$WORK/r/plots/forces.png" ] || fail "outputs missing"
+  # realtime pacing: about 1 s of sim time per second of wall time
+  local t; t=$(summary .sim_time_s "$WORK/r")
+  awk -v t="$t" 'BEGIN { exit !(t > 1.5 && t < 4.5) }' || fail "realtime: $t s of sim time in ~3 s"
+  sleep 0.5
+  ! pgrep -f -- "--domain $DOMAIN --tag" > /dev/null || fail "processes left behind: $(pgrep -af -- "--domain $DOMAIN --tag")"
+}
+
+case_realtime() {
+  # --realtime paces to the wall clock and still completes the task
+  local f; f=$(scenario rt 1 40)
+  sed -i 's/duration_s: 20}}/duration_s: 3}}/; s/pose: \[2, 0.1, 0, 0, 0, 0.05\]/pose: [2, 0.003, 0, 0, 0, 0.002]/' "$f"
+  local t0; t0=$(date +%s.%N)
+  expect_exit 0 "$SD" run "$f" --out "$WORK/r" --domain "$DOMAIN" --realtime --quiet > /dev/null
+  local wall; wall=$(echo "$(date +%s.%N) $t0" | awk '{ print $1 - $2 }')
+  local sim; sim=$(summary .sim_time_s "$WORK/r")
+  awk -v w="$wall" -v s="$sim" 'BEGIN { exit !(w >= s) }' || fail "realtime: $sim s of sim time in $wall s"
+  [ "$(summary .reason "$WORK/r")" = success ] || fail "reason $(summary .reason "$WORK/r")"
+}
+
 "case_$1"
