@@ -30,6 +30,34 @@ typedef enum phys_ret {
 
 typedef struct phys_world phys_world;
 
+#define PHYS_MAX_EHS 4
+
+/* One EHS as links of its cubesat's multibody (ehs_geom.h has the joint
+ * conventions): J3 revolute about x_M through the box centre C, J2 revolute
+ * about the J3-rotated z_M through C, then the extension along the boom
+ * axis d as `segments` scissor segments and the tip, all prismatic and
+ * coupled so that, with e = x - x_folded, scissor segment i (1..k) moves
+ * (i - 1/2)/k e and the tip e (the scissor's centre of mass moves at half
+ * the tip speed, NOTES.md).  At e = 0 every link's centre of mass lies on
+ * the boom axis inside the folded box. */
+typedef struct phys_ehs_spec {
+  double C_B[3];            /* [m] box centre (joint origin) in the bus frame */
+  double R_BM[3][3];        /* mount axes in bus axes: columns x_M, y_M, z_M */
+  double m_housing, m_head, m_links, m_tip; /* [kg] ehs_geom.h mass split */
+  double x_folded, x_max;   /* [m] extension at the stroke ends (eq. 1) */
+  double L_E;               /* [m] tip offset, for the segments' span (ehs_geom) */
+  int segments;             /* k >= 1 scissor segments (4 is plenty) */
+  double q3_min, q3_max;    /* [rad] J3 limits */
+  double q2_min, q2_max;    /* [rad] J2 limits */
+  double q3, q2, x;         /* initial joint positions [rad, rad, m] */
+} phys_ehs_spec;
+
+typedef struct phys_ehs_state {
+  double q3, q2, x;         /* [rad], [rad], [m] extension (eq. 1's x) */
+  double q3d, q2d, xd;      /* their rates */
+  double tip_W[3];          /* [m] end-effector contact point, world */
+} phys_ehs_state;
+
 typedef struct phys_body_spec {
   double mass_kg;
   double com_B[3];        /* [m] COM from the bus frame origin, body axes */
@@ -39,6 +67,9 @@ typedef struct phys_body_spec {
   double q[4];            /* bus attitude world<-B (w, x, y, z) */
   double v[3];            /* [m/s] velocity of the bus frame origin, world */
   double w_B[3];          /* [rad/s] angular velocity, body axes */
+  int n_ehs;              /* EHS as links (0..4); mass_kg, com_B and I_B then
+                             describe the bus alone, without them */
+  phys_ehs_spec ehs[PHYS_MAX_EHS];
 } phys_body_spec;
 
 typedef struct phys_body_state {
@@ -58,10 +89,20 @@ int phys_set_wrench(phys_world *w, size_t body, const double force_W[3], const d
 /* One step of dt_s. */
 int phys_step(phys_world *w);
 int phys_get_state(const phys_world *w, size_t body, phys_body_state *out);
+/* Joint efforts on EHS `k` of `body` for the next step only: torques about
+ * the J3 and J2 axes [N m] and the force along the extension [N] (the
+ * caller maps the bar force by virtual work).  Internal: applied equal and
+ * opposite to the links and their parents.  Cleared by phys_step. */
+int phys_set_ehs_effort(phys_world *w, size_t body, int k, double tau3, double tau2, double f_x);
+int phys_get_ehs_state(const phys_world *w, size_t body, int k, phys_ehs_state *out);
+/* Total linear momentum [kg m/s] (world) and angular momentum about the
+ * system centre of mass [kg m^2/s] (world) of one cubesat with its links. */
+int phys_get_momentum(const phys_world *w, size_t body, double p_W[3], double L_W[3]);
 /* Mass properties as given at creation. */
 int phys_get_mass(const phys_world *w, size_t body, double *mass_kg, double I_B[3][3]);
-/* Append the raw bits of every body's base pose and velocity, in body order,
- * to a 64-bit FNV-1a hash (the state_digest of DESIGN.md section 5). */
+/* Append the raw bits of every body's base pose and velocity and every
+ * joint position and velocity, in body order, to a 64-bit FNV-1a hash (the
+ * state_digest of DESIGN.md section 5). */
 uint64_t phys_digest(const phys_world *w, uint64_t h);
 const char *phys_strerror(int r);
 

@@ -1,0 +1,68 @@
+/* ehs_act.h — the EHS joint actuators of one port and their accounting.
+ *
+ * J1: the bar drive, force F_y along the bar, |F_y| <= j1_force_limit_N,
+ *     mapped to the extension by virtual work (ehs_geom.h):
+ *     F_x = F_y / (dx/dy); friction -c_y y_dot on the bar (0.01 N s/m),
+ *     i.e. -c_y (dy/dx)^2 x_dot along the extension.
+ * J2, J3: torque |tau| <= joint_torque_limit_Nm, friction -c q_dot
+ *     (0.01 N m s/rad).
+ * Braked (safe, DESIGN.md section 2): the drives hold the joint still with
+ *     the effort they have: tau = clamp(-K q_dot), K chosen stable for the
+ *     physics step (ehs_act_params.brake_*).
+ * Accounting per port: max |F_y|, |tau2|, |tau3|; mechanical power of the
+ *     three drives P = F_y y_dot + tau2 q2_dot + tau3 q3_dot; its peak |P|
+ *     and energy \int |P| dt (what a power budget must supply: braking
+ *     work is not recovered).
+ */
+#ifndef SD_EHS_ACT_H
+#define SD_EHS_ACT_H
+
+#include "ehs_geom.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct ehs_act_params {
+  ehs_geom geom;
+  double f_y_max_N;          /* J1 bar force limit (vehicle.j1_force_limit_N) */
+  double tau_max_Nm;         /* J2/J3 torque limit (vehicle.joint_torque_limit_Nm) */
+  double c_y;                /* [N s/m] 0.01 bar friction */
+  double c_q;                /* [N m s/rad] 0.01 J2/J3 friction */
+  double brake_k_y;          /* [N s/m] brake gain on the bar */
+  double brake_k_q;          /* [N m s/rad] brake gain on J2/J3 */
+} ehs_act_params;
+
+typedef struct ehs_act_state {
+  double max_f_y_N, max_tau2_Nm, max_tau3_Nm;
+  double max_power_W, energy_J;
+  double saturated_s;        /* time with a drive at its limit */
+} ehs_act_state;
+
+typedef struct ehs_act_cmd {
+  int braked;                /* 1: hold the joints (safe) */
+  double f_y_N, tau2_Nm, tau3_Nm; /* requests */
+} ehs_act_cmd;
+
+/* Joint state as the world measures it (phys_ehs_state). */
+typedef struct ehs_act_joint {
+  double q3, q2, x, q3d, q2d, xd;
+} ehs_act_joint;
+
+typedef struct ehs_act_out {
+  double f_y_N, tau2_Nm, tau3_Nm;  /* applied drive efforts (after limits) */
+  double f_x_N;                    /* generalized force along the extension incl. friction */
+  double tau2_total_Nm, tau3_total_Nm; /* drive + friction, to phys_set_ehs_effort */
+  double power_W;                  /* drive mechanical power this step */
+  int saturated;
+} ehs_act_out;
+
+void ehs_act_default_params(ehs_act_params *p, double f_y_max_N, double tau_max_Nm, double dt_s);
+void ehs_act_reset(ehs_act_state *s);
+void ehs_act_step(ehs_act_state *s, const ehs_act_params *p, const ehs_act_cmd *cmd,
+                  const ehs_act_joint *j, double dt, ehs_act_out *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
