@@ -1,15 +1,26 @@
-# GNC algorithms: no DDS here (STYLE.md).
+# GNC algorithms: no DDS here (STYLE.md).  Pure C, shared with the world
+# (attitude helpers, EHS geometry) and the orchestrator (the scenario's
+# EHS limits).
 add_library(sd_gnc STATIC
   gnc/att.c
   gnc/traj.c
   gnc/pid.c
-  gnc/ctrl.c)
+  gnc/ctrl.c
+  gnc/ehs_geom.c
+  gnc/tasks.c)
 target_include_directories(sd_gnc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gnc)
 target_link_libraries(sd_gnc PUBLIC m)
+
+# EHS joint control; its MPC is a C++/Eigen adapter (gnc/ehs_mpc.h).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+add_library(sd_ehs_ctrl STATIC
+  gnc/ehs_ctrl.c
+  gnc/ehs_mpc.cpp)
+target_link_libraries(sd_ehs_ctrl PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 
 add_library(sd_nav STATIC nav/nav.c)
 target_include_directories(sd_nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/nav)
 target_link_libraries(sd_nav PUBLIC sd_gnc)
 
 add_executable(swarmdock-agent main.c)
-target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_nav)
+target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav)

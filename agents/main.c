@@ -5,12 +5,11 @@
  *   -> per Sensors sample: navigation, guidance (the task's reference),
  *   control -> Command and AgentStatus for that tick -> on run end: close.
  *
- * Guidance here is the task list: each goto is a synchronised trapezoidal
- * or triangular profile (traj.h) from the previous target (or the initial
- * pose) to its target, starting at its t.  The reference is a function of
- * sim time and the plan only, so a restarted agent picks up the same
- * reference.  A goto is done when its profile has ended and the pose is
- * within its tolerances; with no task the agent holds its initial pose.
+ * Guidance is the task list (gnc/tasks.h): gotos drive the pose, EHS
+ * tasks the joints of their port; the bus controller (gnc/ctrl.h) holds or
+ * moves the pose while the EHS controllers (gnc/ehs_ctrl.h) move the
+ * joints.  References are functions of the plan and sim time only, so a
+ * restarted agent picks up the same ones.
  */
 #include <errno.h>
 #include <inttypes.h>
@@ -22,20 +21,16 @@
 
 #include "att.h"
 #include "ctrl.h"
+#include "ehs_ctrl.h"
+#include "ehs_geom.h"
 #include "nav.h"
 #include "scenario.h"
 #include "sd_dds.h"
-#include "traj.h"
+#include "tasks.h"
 
 #define EXIT_OK 0
 #define EXIT_USAGE 2
 #define EXIT_FAILED 3
-
-/* One goto of the plan with its precomputed profile. */
-typedef struct leg {
-  traj_params tp;
-  double tol_m, tol_rad;
-} leg;
 
 typedef struct agent {
   int32_t id;
@@ -43,15 +38,15 @@ typedef struct agent {
   const scn_agent *me;
   sdd_ctx dds;
   dds_entity_t ws, rd_scn, rd_plan, rd_sens, wr_cmd, wr_status, wr_event;
-  leg *legs;
-  size_t n_legs;
-  size_t tasks_done;       /* legs [0, tasks_done) are done */
-  long current;            /* leg in progress, -1 none */
-  traj_params hold;        /* reference when no leg has started */
+  tsk_state tasks;
   nav_params np;
   nav_state ns;
   ctrl_params cp;
   ctrl_state cs;
+  ehs_geom geom;
+  int n_ports;
+  ehs_ctrl_params ep[SCN_MAX_EHS_PORTS][3]; /* per port, per J1 controller kind */
+  ehs_ctrl_state es[SCN_MAX_EHS_PORTS][3];
   double dt_s;
 } agent;
 
@@ -129,70 +124,48 @@ static int use_scenario(agent *a, const void *sample) {
 static int use_plan(agent *a, const void *sample) {
   const swarm_Plan *m = sample;
   if (m->agent != a->id) return -1;
-  a->n_legs = m->tasks._length;
-  a->legs = calloc(a->n_legs ? a->n_legs : 1, sizeof *a->legs);
-  if (!a->legs) return -2;
-  /* Each leg starts where the previous one ends (the initial pose first). */
-  double p[3], q[4];
-  memcpy(p, a->me->pose, sizeof p);
-  att_quat_from_euler(&a->me->pose[3], q);
-  for (size_t i = 0; i < a->n_legs; i++) {
-    const swarm_Task *t = &m->tasks._buffer[i];
-    leg *l = &a->legs[i];
-    memcpy(l->tp.p0, p, sizeof p);
-    memcpy(l->tp.q0, q, sizeof q);
-    memcpy(l->tp.p1, t->pose, sizeof l->tp.p1);
-    att_quat_from_euler(&t->pose[3], l->tp.q1);
-    l->tp.t0_ns = t->t_ns;
-    l->tp.T_ns = t->duration_ns;
-    l->tp.profile = t->profile == 1 ? TRAJ_TRIANGULAR : TRAJ_TRAPEZOIDAL;
-    l->tol_m = t->tolerance_m;
-    l->tol_rad = t->tolerance_rad;
-    memcpy(p, l->tp.p1, sizeof p);
-    memcpy(q, l->tp.q1, sizeof q);
+  const size_t n = m->tasks._length;
+  tsk_task *t = calloc(n ? n : 1, sizeof *t);
+  if (!t) return -2;
+  for (size_t i = 0; i < n; i++) {
+    const swarm_Task *w = &m->tasks._buffer[i];
+    t[i].kind = w->kind == 1 ? TSK_EHS : TSK_GOTO;
+    t[i].t0_ns = w->t_ns;
+    t[i].T_ns = w->duration_ns;
+    t[i].tol_m = w->tolerance_m;
+    t[i].tol_rad = w->tolerance_rad;
+    memcpy(t[i].pose, w->pose, sizeof t[i].pose);
+    t[i].profile = w->profile == 1 ? TRAJ_TRIANGULAR : TRAJ_TRAPEZOIDAL;
+    t[i].port = w->port;
+    t[i].joints = (unsigned)w->joints;
+    t[i].j2_rad = w->j2_rad;
+    t[i].j3_rad = w->j3_rad;
+    t[i].x_m = w->extend_m;
+    t[i].ctrl = w->controller == 1 ? EHS_CTRL_PID : w->controller == 2 ? EHS_CTRL_MPC : EHS_CTRL_GAIN_SCHEDULED;
   }
-  memcpy(a->hold.p0, a->me->pose, sizeof a->hold.p0);
-  memcpy(a->hold.p1, a->me->pose, sizeof a->hold.p1);
-  att_quat_from_euler(&a->me->pose[3], a->hold.q0);
-  memcpy(a->hold.q1, a->hold.q0, sizeof a->hold.q1);
-  a->hold.t0_ns = 0;
-  a->hold.T_ns = 1;
-  a->hold.profile = TRAJ_TRAPEZOIDAL;
+  ehs_geom_default(&a->geom);
+  int r = tsk_init(&a->tasks, t, n, a->me->pose, a->me->ehs_ports, ehs_x_folded(&a->geom));
+  free(t);
+  if (r < 0) {
+    fprintf(stderr, "swarmdock-agent %d: Plan has a task on a port this cubesat lacks\n", a->id);
+    return -2;
+  }
   return 0;
 }
 
-static void event(agent *a, const swarm_Sensors *s, const char *kind, const char *fmt, size_t task) {
-  char detail[96];
-  snprintf(detail, sizeof detail, fmt, task);
-  sdd_event(a->wr_event, s->tick, s->t_ns, kind, a->id, detail);
+static void events(agent *a, const swarm_Sensors *s, const tsk_events *ev) {
+  char detail[32];
+  for (int i = 0; i < ev->n_started; i++) {
+    snprintf(detail, sizeof detail, "task %ld", ev->started[i]);
+    sdd_event(a->wr_event, s->tick, s->t_ns, "task_started", a->id, detail);
+  }
+  for (int i = 0; i < ev->n_done; i++) {
+    snprintf(detail, sizeof detail, "task %ld", ev->done[i]);
+    sdd_event(a->wr_event, s->tick, s->t_ns, "task_done", a->id, detail);
+  }
 }
 
-/* Guidance: the leg in force at t (the newest started), its reference, and
- * the done bookkeeping.  Returns the reference parameters to follow. */
-static const traj_params *guidance(agent *a, const swarm_Sensors *s, const nav_estimate *e,
-                                   traj_ref *ref) {
-  long cur = -1;
-  for (size_t i = 0; i < a->n_legs; i++)
-    if (a->legs[i].tp.t0_ns <= s->t_ns) cur = (long)i;
-  if (cur != a->current) {
-    /* A newer leg supersedes the older ones (also after a restart). */
-    for (long i = a->current + 1; i <= cur; i++) {
-      if (i < cur && (size_t)i >= a->tasks_done) a->tasks_done = (size_t)i + 1;
-      event(a, s, "task_started", "task %zu", (size_t)i);
-    }
-    a->current = cur;
-  }
-  const traj_params *tp = cur >= 0 ? &a->legs[cur].tp : &a->hold;
-  traj_eval(tp, s->t_ns, ref);
-  if (cur >= 0 && (size_t)cur >= a->tasks_done && ref->done) {
-    double dp[3] = {ref->p[0] - e->r[0], ref->p[1] - e->r[1], ref->p[2] - e->r[2]};
-    if (vec_norm(dp) <= a->legs[cur].tol_m && att_error_angle(ref->q, e->q) <= a->legs[cur].tol_rad) {
-      a->tasks_done = (size_t)cur + 1;
-      event(a, s, "task_done", "task %zu", (size_t)cur);
-    }
-  }
-  return tp;
-}
+static double clamp(double v, double lim) { return v > lim ? lim : v < -lim ? -lim : v; }
 
 static void tick(agent *a, const swarm_Sensors *s) {
   nav_sample ns;
@@ -211,23 +184,60 @@ static void tick(agent *a, const swarm_Sensors *s) {
   c.agent = a->id;
   c.tick = s->tick;
   c.t_ns = s->t_ns;
-  traj_ref ref;
+  for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) c.ehs_braked[p] = 1;
+  tsk_refs ref;
   memset(&ref, 0, sizeof ref);
   if (nav_ok) {
-    guidance(a, s, &e, &ref);
-    if (!a->me->free_drift) {
+    /* guidance */
+    tsk_meas tm;
+    memset(&tm, 0, sizeof tm);
+    memcpy(tm.r, e.r, sizeof tm.r);
+    memcpy(tm.q, e.q, sizeof tm.q);
+    tm.n_ports = a->n_ports;
+    for (int p = 0; p < a->n_ports; p++) {
+      tm.joint[p][0] = s->ehs_q3_rad[p];
+      tm.joint[p][1] = s->ehs_q2_rad[p];
+      tm.joint[p][2] = ehs_x_of_y(&a->geom, s->ehs_y_m[p]);
+    }
+    tsk_events ev;
+    tsk_step(&a->tasks, s->t_ns, &tm, &ref, &ev);
+    events(a, s, &ev);
+    /* control: each EHS port, then the bus, which also cancels the drives'
+     * known reactions (-tau2 a2, -tau3 a3, -F_x d on the bus) */
+    double ff_f[3] = {0, 0, 0}, ff_t[3] = {0, 0, 0};
+    for (int p = 0; p < a->n_ports && !a->me->free_drift; p++) {
+      const int k = (int)ref.ctrl[p];
+      const ehs_ctrl_meas jm = {s->ehs_q3_rad[p], s->ehs_q2_rad[p], s->ehs_y_m[p],
+                                s->ehs_q3d_radps[p], s->ehs_q2d_radps[p], s->ehs_yd_mps[p]};
+      ehs_ctrl_out jo;
+      if (ehs_ctrl_step(&a->es[p][k], &a->ep[p][k], &ref.joint[p], &jm, a->dt_s, &jo) < 0) continue;
+      c.ehs_braked[p] = 0;
+      c.ehs_f_y_N[p] = jo.f_y_N;
+      c.ehs_tau2_Nm[p] = jo.tau2_Nm;
+      c.ehs_tau3_Nm[p] = jo.tau3_Nm;
+      double a3[3], a2[3], d[3];
+      ehs_axes_B(p, jm.q3, jm.q2, a3, a2, d);
+      const double f_x = ehs_fx_of_fy(&a->geom, jm.y, jo.f_y_N);
+      for (int i = 0; i < 3; i++) {
+        ff_t[i] += jo.tau2_Nm * a2[i] + jo.tau3_Nm * a3[i];
+        ff_f[i] += f_x * d[i];
+      }
+    }
+    if (!a->me->free_drift && !a->me->bus_passive) {
       ctrl_meas m;
       memcpy(m.r, e.r, sizeof m.r);
       memcpy(m.v, e.v, sizeof m.v);
       memcpy(m.q, e.q, sizeof m.q);
       memcpy(m.w_B, e.w_B, sizeof m.w_B);
       ctrl_out o;
-      ctrl_step(&a->cs, &a->cp, &ref, &m, a->dt_s, &o);
-      memcpy(c.force_B, o.force_B, sizeof c.force_B);
-      memcpy(c.torque_B, o.torque_B, sizeof c.torque_B);
+      ctrl_step(&a->cs, &a->cp, &ref.pose, &m, a->dt_s, &o);
+      for (int i = 0; i < 3; i++) {
+        c.force_B[i] = clamp(o.force_B[i] + ff_f[i], a->cp.thrust_max_N);
+        c.torque_B[i] = clamp(o.torque_B[i] + ff_t[i], a->cp.torque_max_Nm);
+      }
     }
   }
-  c.tasks_done = (int32_t)a->tasks_done;
+  c.tasks_done = (int32_t)a->tasks.n_done;
   dds_write(a->wr_cmd, &c);
 
   swarm_AgentStatus st;
@@ -235,18 +245,25 @@ static void tick(agent *a, const swarm_Sensors *s) {
   st.agent = a->id;
   st.tick = s->tick;
   st.t_ns = s->t_ns;
-  st.mode = a->me->free_drift ? 2 : a->current >= 0 ? 1 : 0;
-  st.task_index = (int32_t)a->current;
-  st.tasks_done = (int32_t)a->tasks_done;
+  st.mode = a->me->free_drift ? 2 : ref.cur_pose >= 0 ? 1 : 0;
+  st.task_index = (int32_t)ref.cur_pose;
+  st.tasks_done = (int32_t)a->tasks.n_done;
   if (nav_ok) {
     memcpy(st.r_est_LVLH, e.r, sizeof st.r_est_LVLH);
     memcpy(st.v_est_LVLH, e.v, sizeof st.v_est_LVLH);
     memcpy(st.q_est_LVLH_B, e.q, sizeof st.q_est_LVLH_B);
-    double dp[3] = {ref.p[0] - e.r[0], ref.p[1] - e.r[1], ref.p[2] - e.r[2]};
+    double dp[3] = {ref.pose.p[0] - e.r[0], ref.pose.p[1] - e.r[1], ref.pose.p[2] - e.r[2]};
     st.pos_error_m = vec_norm(dp);
-    st.att_error_rad = att_error_angle(ref.q, e.q);
+    st.att_error_rad = att_error_angle(ref.pose.q, e.q);
   }
   dds_write(a->wr_status, &st);
+}
+
+static int plan_uses(const agent *a, int port, ehs_ctrl_kind k) {
+  for (size_t i = 0; i < a->tasks.n; i++)
+    if (a->tasks.task[i].kind == TSK_EHS && a->tasks.task[i].port == port && a->tasks.task[i].ctrl == k)
+      return 1;
+  return 0;
 }
 
 static int setup_control(agent *a) {
@@ -258,12 +275,21 @@ static int setup_control(agent *a) {
   a->np.mode = NAV_TRUTH;
   if (nav_init(&a->ns, &a->np) < 0) return -1;
   double mass, com[3], I[3][3];
-  scn_mass_properties(&s->vehicle, a->me->ehs_ports, &mass, com, I);
+  scn_mass_properties(&s->vehicle, a->me->ehs_ports, &mass, com, I); /* folded */
   a->dt_s = 1.0 / s->control_hz;
   ctrl_default_params(&a->cp, mass, I, s->vehicle.thrust_max_N, s->vehicle.torque_max_Nm,
                       (double)s->control_hz);
   ctrl_reset(&a->cs);
-  a->current = -1;
+  /* EHS joint controllers: one per port and J1 kind; the MPC's workspace
+   * only where the plan asks for it. */
+  a->n_ports = a->me->ehs_ports;
+  for (int p = 0; p < a->n_ports; p++)
+    for (int k = 0; k < 3; k++) {
+      ehs_ctrl_default_params(&a->ep[p][k], &a->geom, (ehs_ctrl_kind)k, s->vehicle.j1_force_limit_N,
+                              s->vehicle.joint_torque_limit_Nm, (double)s->control_hz);
+      if (k == EHS_CTRL_MPC && !plan_uses(a, p, EHS_CTRL_MPC)) a->ep[p][k].kind = EHS_CTRL_GAIN_SCHEDULED;
+      if (ehs_ctrl_init(&a->es[p][k], &a->ep[p][k]) < 0) return -1;
+    }
   return 0;
 }
 
@@ -380,8 +406,10 @@ int main(int argc, char **argv) {
   } else {
     code = EXIT_OK;
   }
+  for (int p = 0; p < a.n_ports; p++)
+    for (int k = 0; k < 3; k++) ehs_ctrl_fini(&a.es[p][k]);
   nav_fini(&a.ns);
-  free(a.legs);
+  tsk_fini(&a.tasks);
   scn_free(&a.scn);
   sdd_close(&a.dds);
   return code;

@@ -4,7 +4,7 @@ add_library(sd_scenario STATIC
   scenario.c
   vehicle.c)
 target_include_directories(sd_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sd_scenario PUBLIC PkgConfig::YAML m)
+target_link_libraries(sd_scenario PUBLIC PkgConfig::YAML sd_gnc m)
 
 add_executable(swarmdock
   main.c

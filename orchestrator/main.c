@@ -290,16 +290,30 @@ static int publish_setup(const sdd_ctx *d, const scn_scenario *s, char *yaml, dd
     uint32_t n = 0;
     for (size_t j = 0; j < s->n_tasks; j++) {
       const scn_task *t = &s->tasks[j];
-      if (t->agent != id || t->kind != SCN_TASK_GOTO) continue;
+      if (t->agent != id) continue;
       swarm_Task *o = &tasks[n++];
       memset(o, 0, sizeof *o);
-      o->kind = 0;
       o->t_ns = (int64_t)llround(t->t_s * 1e9);
-      memcpy(o->pose, t->go.pose, sizeof o->pose);
-      o->duration_ns = (int64_t)llround(t->go.duration_s * 1e9);
-      o->profile = t->go.profile == SCN_PROFILE_TRIANGULAR ? 1 : 0;
-      o->tolerance_m = t->go.tolerance_m;
-      o->tolerance_rad = t->go.tolerance_rad;
+      if (t->kind == SCN_TASK_GOTO) {
+        o->kind = 0;
+        memcpy(o->pose, t->go.pose, sizeof o->pose);
+        o->duration_ns = (int64_t)llround(t->go.duration_s * 1e9);
+        o->profile = t->go.profile == SCN_PROFILE_TRIANGULAR ? 1 : 0;
+        o->tolerance_m = t->go.tolerance_m;
+        o->tolerance_rad = t->go.tolerance_rad;
+      } else {
+        const scn_ehs *e = &t->ehs;
+        o->kind = 1;
+        o->duration_ns = (int64_t)llround(e->duration_s * 1e9);
+        o->tolerance_m = e->tolerance_m;
+        o->tolerance_rad = e->tolerance_deg * M_PI / 180.0;
+        o->port = e->port;
+        o->joints = (e->has_j2 ? 1 : 0) | (e->has_j3 ? 2 : 0) | (e->has_extend ? 4 : 0);
+        o->j2_rad = e->j2_deg * M_PI / 180.0;
+        o->j3_rad = e->j3_deg * M_PI / 180.0;
+        o->extend_m = e->extend_m;
+        o->controller = e->controller == SCN_EHS_PID ? 1 : e->controller == SCN_EHS_MPC ? 2 : 0;
+      }
     }
     swarm_Plan p;
     memset(&p, 0, sizeof p);
@@ -564,7 +578,7 @@ static int cmd_run(const options *o) {
   if (!end_ev && g_stop) code = EXIT_CRITERIA;
 
   snprintf(path, sizeof path, "%s/telemetry", dir);
-  int wr = rec_write_csv(&rec, path);
+  int wr = rec_write_csv(&rec, path, &s);
   if (wr == 0) wr = report_summary(dir, &s, &rec, &run);
   if (wr != 0) {
     fprintf(stderr, "swarmdock: %s: cannot write outputs (%s)\n", dir, strerror(-wr));

@@ -2,6 +2,7 @@
 #include "record.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -97,11 +98,11 @@ static void csv_str(FILE *f, const char *s) {
 
 #define G17 "%.17g"
 
-int rec_write_csv(const recorder *r, const char *dir) {
+int rec_write_csv(const recorder *r, const char *dir, const scn_scenario *s) {
   FILE *ft = open_in(dir, "truth.csv"), *fa = open_in(dir, "actuators.csv"),
-       *fe = open_in(dir, "events.csv");
+       *fe = open_in(dir, "events.csv"), *fh = open_in(dir, "ehs.csv");
   int ret = 0;
-  if (!ft || !fa || !fe) {
+  if (!ft || !fa || !fe || !fh) {
     ret = -errno;
     goto out;
   }
@@ -110,6 +111,8 @@ int rec_write_csv(const recorder *r, const char *dir) {
   fprintf(fa, "t_s,tick,agent,fx_B_N,fy_B_N,fz_B_N,tx_B_Nm,ty_B_Nm,tz_B_Nm,fx_LVLH_N,fy_LVLH_N,"
               "fz_LVLH_N,hx_B_Nms,hy_B_Nms,hz_B_Nms,impulse_x_LVLH_Ns,impulse_y_LVLH_Ns,"
               "impulse_z_LVLH_Ns,delta_v_mps,propellant_kg,saturated_s\n");
+  fprintf(fh, "t_s,tick,agent,port,j3_deg,j2_deg,x_m,y_m,xd_mps,f_y_N,f_x_N,tau2_Nm,tau3_Nm,"
+              "power_W,energy_J,tip_x_m,tip_y_m,tip_z_m\n");
   for (size_t i = 0; i < r->n_truth; i++) {
     const swarm_Truth *t = &r->truth[i];
     const double ts = (double)t->t_ns * 1e-9;
@@ -129,8 +132,20 @@ int rec_write_csv(const recorder *r, const char *dir) {
     for (int k = 0; k < 3; k++) fprintf(fa, "," G17, t->wheel_h_B[k]);
     for (int k = 0; k < 3; k++) fprintf(fa, "," G17, t->impulse_LVLH[k]);
     fprintf(fa, "," G17 "," G17 "," G17 "\n", t->delta_v_mps, t->propellant_kg, t->saturated_s);
+    const scn_agent *ag = scn_find_agent(s, t->agent);
+    const int np = ag ? ag->ehs_ports : 0;
+    for (int p = 0; p < np; p++) {
+      fprintf(fh, G17 ",%lld,%d,%d", ts, (long long)t->tick, t->agent, p);
+      const double v[] = {t->ehs_q3_rad[p] * 180.0 / M_PI, t->ehs_q2_rad[p] * 180.0 / M_PI, t->ehs_x_m[p],
+                          t->ehs_y_m[p], t->ehs_xd_mps[p], t->ehs_f_y_N[p], t->ehs_f_x_N[p],
+                          t->ehs_tau2_Nm[p], t->ehs_tau3_Nm[p], t->ehs_power_W[p], t->ehs_energy_J[p],
+                          t->ehs_tip_LVLH[p][0], t->ehs_tip_LVLH[p][1], t->ehs_tip_LVLH[p][2]};
+      for (size_t k = 0; k < sizeof v / sizeof v[0]; k++) fprintf(fh, "," G17, v[k]);
+      fputc('\n', fh);
+    }
   }
   fprintf(fe, "t_s,tick,kind,agent,port,peer_agent,peer_port,detail\n");
+
   for (size_t i = 0; i < r->n_ev; i++) {
     const rec_event *e = &r->ev[i];
     fprintf(fe, G17 ",%lld,", (double)e->t_ns * 1e-9, (long long)e->tick);
@@ -143,6 +158,7 @@ out:
   if (ft && fclose(ft) && !ret) ret = -errno;
   if (fa && fclose(fa) && !ret) ret = -errno;
   if (fe && fclose(fe) && !ret) ret = -errno;
+  if (fh && fclose(fh) && !ret) ret = -errno;
   return ret;
 }
 

@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "scenario.h"
 #include "swarm.h"
 
 typedef struct rec_event {
@@ -30,8 +31,9 @@ void rec_sort(recorder *r);
 const swarm_Truth *rec_last_truth(const recorder *r, int32_t agent);
 /* First event of `kind` (after rec_sort), NULL if none. */
 const rec_event *rec_find_event(const recorder *r, const char *kind);
-/* telemetry/truth.csv, actuators.csv, events.csv under dir; 0 or -errno. */
-int rec_write_csv(const recorder *r, const char *dir);
+/* telemetry/truth.csv, actuators.csv, ehs.csv (each agent's ports from
+ * the scenario), events.csv under dir; 0 or -errno. */
+int rec_write_csv(const recorder *r, const char *dir, const scn_scenario *s);
 void rec_free(recorder *r);
 
 #endif

@@ -126,7 +126,27 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
       fprintf(f, ", \"final_attitude_error_rad\": ");
       jnum(f, ea);
     }
-    fprintf(f, ", \"lost\": %s, \"ehs\": []}", agent_was_lost(r, a->id) ? "true" : "false");
+    fprintf(f, ", \"lost\": %s, \"ehs\": [", agent_was_lost(r, a->id) ? "true" : "false");
+    for (int p = 0; t && p < a->ehs_ports; p++) {
+      fprintf(f, "%s\n      {\"port\": %d, \"extension_m\": ", p ? "," : "", p);
+      jnum(f, t->ehs_x_m[p]);
+      fprintf(f, ", \"j2_deg\": ");
+      jnum(f, t->ehs_q2_rad[p] * 180.0 / M_PI);
+      fprintf(f, ", \"j3_deg\": ");
+      jnum(f, t->ehs_q3_rad[p] * 180.0 / M_PI);
+      fprintf(f, ", \"max_j1_force_N\": ");
+      jnum(f, t->ehs_max_f_y_N[p]);
+      fprintf(f, ", \"max_j2_torque_Nm\": ");
+      jnum(f, t->ehs_max_tau2_Nm[p]);
+      fprintf(f, ", \"max_j3_torque_Nm\": ");
+      jnum(f, t->ehs_max_tau3_Nm[p]);
+      fprintf(f, ", \"max_power_W\": ");
+      jnum(f, t->ehs_max_power_W[p]);
+      fprintf(f, ", \"energy_J\": ");
+      jnum(f, t->ehs_energy_J[p]);
+      fputc('}', f);
+    }
+    fprintf(f, "%s]}", t && a->ehs_ports ? "\n    " : "");
   }
   fprintf(f, "\n  ],\n  \"latches\": [],\n  \"formation\": null,\n  \"faults\": []\n}\n");
   return fclose(f) ? -errno : 0;
@@ -193,6 +213,21 @@ int report_plots(const char *dir, const scn_scenario *s, FILE *log) {
           "splot for [id in ids] T skip 1 using 4:5:(sel(id+0, $6)) with lines title 'agent '.id\n"
           "set output\n",
           s->name, ids);
+  int any_ehs = 0;
+  for (size_t i = 0; i < s->n_agents; i++) any_ehs |= s->agents[i].ehs_ports > 0;
+  if (any_ehs)
+    fprintf(f,
+            "H = 'telemetry/ehs.csv'\n"
+            "set output 'plots/ehs.png'\n"
+            "set multiplot layout 2,1 title 'EHS joint efforts (applied; ports overlaid)'\n"
+            "set xlabel 't [s]'\n"
+            "set ylabel 'J1 bar force [N]'\n"
+            "plot for [id in ids] H skip 1 using 1:(sel(id+0, $10)) with lines title 'agent '.id.' J1'\n"
+            "set ylabel 'torque [mN m]'\n"
+            "plot for [id in ids] H skip 1 using 1:(sel(id+0, 1e3*$12)) with lines title 'agent '.id.' J2', \\\n"
+            "     for [id in ids] H skip 1 using 1:(sel(id+0, 1e3*$13)) with lines title 'agent '.id.' J3'\n"
+            "unset multiplot\n"
+            "set output\n");
   if (fclose(f)) return -1;
   return run_gnuplot(dir, log);
 }

@@ -16,9 +16,12 @@
  * Order of checks (which error is reported when there are several): the keys
  * of a mapping first (unknown, duplicate, non-scalar), then its values in
  * schema order, then missing required keys, then the cross-field checks
- * (physics_hz vs control_hz, task agents, task order).
+ * (physics_hz vs control_hz, task agents, EHS ports of the task's agent,
+ * task order).
  */
 #include "scenario.h"
+
+#include "ehs_geom.h"
 
 #include <errno.h>
 #include <float.h>
@@ -31,6 +34,9 @@
 #define SCN_MAX_FILE_BYTES (16u * 1024u * 1024u) /* scn_load refuses larger files */
 #define SCN_PATH_LEN 192                        /* dotted key path in messages */
 #define SCN_SHOW_LEN 48                         /* scalar text quoted in messages */
+/* Slack [m] on the EHS stroke ends: ehs_geom.c solves them from eq. 1, so the
+ * documented 5.026 m and 0.19 m may come back a few ulps inside. */
+#define SCN_EHS_STROKE_SLACK_M 1e-9
 
 /* ---- defaults (DESIGN.md section 6, paper Table I) ---------------------- */
 
@@ -77,6 +83,7 @@ static void agent_defaults(scn_agent *a) {
   memset(a, 0, sizeof *a);
   a->ehs_ports = SCN_MAX_EHS_PORTS;
   a->free_drift = false;
+  a->bus_passive = false;
 }
 
 static void goto_defaults(scn_goto *g) {
@@ -84,6 +91,24 @@ static void goto_defaults(scn_goto *g) {
   g->profile = SCN_PROFILE_TRAPEZOIDAL;
   g->tolerance_m = 0.05;
   g->tolerance_rad = 0.01;
+}
+
+static void ehs_defaults(scn_ehs *e) {
+  memset(e, 0, sizeof *e);
+  e->has_j2 = e->has_j3 = e->has_extend = false;
+  e->controller = SCN_EHS_GAIN_SCHEDULED;
+  e->tolerance_m = 0.02;
+  e->tolerance_deg = 0.5;
+}
+
+/* `controller:` names, in DESIGN.md order, and the kind each one is. */
+static const char *const ehs_ctrl_names[] = {"pid", "gain-scheduled", "mpc"};
+static const scn_ehs_ctrl ehs_ctrl_kinds[] = {SCN_EHS_PID, SCN_EHS_GAIN_SCHEDULED, SCN_EHS_MPC};
+
+static const char *ehs_ctrl_name(scn_ehs_ctrl k) {
+  for (size_t i = 0; i < sizeof ehs_ctrl_kinds / sizeof ehs_ctrl_kinds[0]; i++)
+    if (ehs_ctrl_kinds[i] == k) return ehs_ctrl_names[i];
+  return ehs_ctrl_names[1]; /* not reached for a valid struct */
 }
 
 void scn_free(scn_scenario *s) {
@@ -537,10 +562,10 @@ static scn_ret parse_timeouts(ctx *c, const yaml_node_t *n, scn_timeouts *to) {
 
 static scn_ret parse_agent(ctx *c, const yaml_node_t *n, const char *path, scn_agent *a,
                            const yaml_node_t **id_node) {
-  static const char *const keys[] = {"id",        "pose",      "velocity", "angular_velocity",
-                                     "ehs_ports", "free_drift"};
-  static const keyset ks = {keys, 6, 6};
-  yaml_node_t *v[6];
+  static const char *const keys[] = {"id",        "pose",       "velocity",   "angular_velocity",
+                                     "ehs_ports", "free_drift", "bus_passive"};
+  static const keyset ks = {keys, 7, 7};
+  yaml_node_t *v[7];
   char kp[SCN_PATH_LEN];
   uint64_t u = 0;
   agent_defaults(a);
@@ -563,6 +588,8 @@ static scn_ret parse_agent(ctx *c, const yaml_node_t *n, const char *path, scn_a
   }
   SUB(kp, path, "free_drift");
   if (v[5] != NULL) TRY(get_bool(c, v[5], kp, &a->free_drift));
+  SUB(kp, path, "bus_passive");
+  if (v[6] != NULL) TRY(get_bool(c, v[6], kp, &a->bus_passive));
   if (v[0] == NULL) return missing(c, n, path, "id");
   if (v[1] == NULL) return missing(c, n, path, "pose");
   *id_node = v[0];
@@ -628,24 +655,91 @@ static scn_ret parse_goto(ctx *c, const yaml_node_t *n, const char *path, scn_go
   return SCN_OK;
 }
 
-/* agent_nodes[i]: the node of tasks[i].agent, for the cross checks. */
+/* A joint angle target [deg] within +-limit. */
+static scn_ret get_joint_deg(ctx *c, const yaml_node_t *n, const char *path, double limit, double *out) {
+  char got[SCN_SHOW_LEN + 8];
+  TRY(get_num(c, n, path, NUM_ANY, out));
+  if (fabs(*out) > limit)
+    return FAIL(c, n, path, "expected a number from %g to %g, got %s", -limit, limit, GOT(n, got));
+  return SCN_OK;
+}
+
+/* *port_node: the node of `port`, for the cross check against the agent's
+ * ehs_ports once the agents are known. */
+static scn_ret parse_ehs(ctx *c, const yaml_node_t *n, const char *path, scn_ehs *e,
+                         const yaml_node_t **port_node) {
+  static const char *const keys[] = {"port",       "j2_deg",     "j3_deg",      "extend_m",
+                                     "duration_s", "controller", "tolerance_m", "tolerance_deg"};
+  static const keyset ks = {keys, 8, 8};
+  yaml_node_t *v[8];
+  char kp[SCN_PATH_LEN];
+  char got[SCN_SHOW_LEN + 8];
+  uint64_t u = 0;
+  ehs_defaults(e);
+  TRY(map_keys(c, n, path, "a mapping {port, j2_deg, j3_deg, extend_m, duration_s, ...}", &ks, v));
+  SUB(kp, path, "port");
+  if (v[0] != NULL) {
+    TRY(get_uint(c, v[0], kp, 0, SCN_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
+    e->port = (int)u;
+  }
+  SUB(kp, path, "j2_deg");
+  if (v[1] != NULL) {
+    TRY(get_joint_deg(c, v[1], kp, EHS_J2_LIMIT_DEG, &e->j2_deg));
+    e->has_j2 = true;
+  }
+  SUB(kp, path, "j3_deg");
+  if (v[2] != NULL) {
+    TRY(get_joint_deg(c, v[2], kp, EHS_J3_LIMIT_DEG, &e->j3_deg));
+    e->has_j3 = true;
+  }
+  SUB(kp, path, "extend_m");
+  if (v[3] != NULL) {
+    ehs_geom g;
+    ehs_geom_default(&g);
+    const double reach = ehs_reach(&g), folded = ehs_x_folded(&g);
+    TRY(get_num(c, v[3], kp, NUM_ANY, &e->extend_m));
+    if (e->extend_m > reach + SCN_EHS_STROKE_SLACK_M)
+      return FAIL(c, v[3], kp, "expected at most the reach %g m, got %s", reach, GOT(v[3], got));
+    if (e->extend_m < folded - SCN_EHS_STROKE_SLACK_M)
+      return FAIL(c, v[3], kp, "expected at least the folded extension %g m, got %s", folded, GOT(v[3], got));
+    e->has_extend = true;
+  }
+  SUB(kp, path, "duration_s");
+  if (v[4] != NULL) TRY(get_num(c, v[4], kp, NUM_POS, &e->duration_s));
+  SUB(kp, path, "controller");
+  if (v[5] != NULL) {
+    int k = 0;
+    TRY(get_enum(c, v[5], kp, ehs_ctrl_names, 3, &k));
+    e->controller = ehs_ctrl_kinds[k];
+  }
+  SUB(kp, path, "tolerance_m");
+  if (v[6] != NULL) TRY(get_num(c, v[6], kp, NUM_POS, &e->tolerance_m));
+  SUB(kp, path, "tolerance_deg");
+  if (v[7] != NULL) TRY(get_num(c, v[7], kp, NUM_POS, &e->tolerance_deg));
+  if (v[0] == NULL) return missing(c, n, path, "port");
+  if (v[4] == NULL) return missing(c, n, path, "duration_s");
+  if (!e->has_j2 && !e->has_j3 && !e->has_extend)
+    return FAIL(c, n, path, "expected at least one joint target (j2_deg, j3_deg or extend_m)");
+  *port_node = v[0];
+  return SCN_OK;
+}
+
+/* agent_nodes[i]: the node of tasks[i].agent, for the cross checks;
+ * *port_node: the node of ehs.port (NULL for a goto). */
 static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_task *tk,
-                          const yaml_node_t **agent_node, const yaml_node_t **t_node) {
-  /* `ehs` is a known key of the format (DESIGN.md section 6) that this build
-   * refuses; it is not listed among the expected keys. */
+                          const yaml_node_t **agent_node, const yaml_node_t **t_node,
+                          const yaml_node_t **port_node) {
   static const char *const keys[] = {"t", "agent", "goto", "ehs"};
-  static const keyset ks = {keys, 4, 3};
+  static const keyset ks = {keys, 4, 4};
   yaml_node_t *v[4];
   char kp[SCN_PATH_LEN];
   uint64_t u = 0;
   memset(tk, 0, sizeof *tk);
   tk->kind = SCN_TASK_GOTO;
   goto_defaults(&tk->go);
-  TRY(map_keys(c, n, path, "a mapping {t, agent, goto}", &ks, v));
-  if (v[3] != NULL) {
-    SUB(kp, path, "ehs");
-    return FAIL(c, v[3], kp, "the EHS task is not available in this build (it arrives with the EHS issue)");
-  }
+  ehs_defaults(&tk->ehs);
+  *port_node = NULL;
+  TRY(map_keys(c, n, path, "a mapping {t, agent, goto | ehs}", &ks, v));
   SUB(kp, path, "t");
   if (v[0] != NULL) TRY(get_num(c, v[0], kp, NUM_NONNEG, &tk->t_s));
   SUB(kp, path, "agent");
@@ -655,8 +749,15 @@ static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_ta
   }
   SUB(kp, path, "goto");
   if (v[2] != NULL) TRY(parse_goto(c, v[2], kp, &tk->go));
+  SUB(kp, path, "ehs");
+  if (v[3] != NULL) {
+    TRY(parse_ehs(c, v[3], kp, &tk->ehs, port_node));
+    tk->kind = SCN_TASK_EHS;
+  }
   if (v[1] == NULL) return missing(c, n, path, "agent");
-  if (v[2] == NULL) return FAIL(c, n, path, "expected one action key (goto)");
+  if (v[2] == NULL && v[3] == NULL) return FAIL(c, n, path, "expected one action key (goto or ehs)");
+  if (v[2] != NULL && v[3] != NULL)
+    return FAIL(c, n, path, "expected one action key (goto or ehs), got both");
   *agent_node = v[1];
   *t_node = v[0] != NULL ? v[0] : n;
   return SCN_OK;
@@ -727,7 +828,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
   if (v[K_TIMEOUTS] != NULL) TRY(parse_timeouts(c, v[K_TIMEOUTS], &s->timeouts));
   if (v[K_AGENTS] != NULL) TRY(parse_agents(c, v[K_AGENTS], s));
 
-  const yaml_node_t **task_agent = NULL, **task_t = NULL;
+  const yaml_node_t **task_agent = NULL, **task_t = NULL, **task_port = NULL;
   scn_ret r = SCN_OK;
   if (v[K_TASKS] != NULL) {
     const yaml_node_t *tn = v[K_TASKS];
@@ -738,7 +839,8 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
       s->tasks = calloc(count, sizeof *s->tasks);
       task_agent = calloc(count, sizeof *task_agent);
       task_t = calloc(count, sizeof *task_t);
-      if (s->tasks == NULL || task_agent == NULL || task_t == NULL) {
+      task_port = calloc(count, sizeof *task_port);
+      if (s->tasks == NULL || task_agent == NULL || task_t == NULL || task_port == NULL) {
         r = SCN_ERR_NOMEM;
         goto out;
       }
@@ -751,7 +853,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
       if (e == NULL)
         r = FAIL(c, tn, ip, "malformed sequence");
       else
-        r = parse_task(c, e, ip, &s->tasks[i], &task_agent[i], &task_t[i]);
+        r = parse_task(c, e, ip, &s->tasks[i], &task_agent[i], &task_t[i], &task_port[i]);
     }
     if (r != SCN_OK) goto out;
   }
@@ -791,9 +893,20 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
   for (size_t i = 0; i < s->n_tasks; i++) {
     char kp[SCN_PATH_LEN], ip[SCN_PATH_LEN];
     path_index(ip, "tasks", i);
-    if (scn_agent_index(s, s->tasks[i].agent) == s->n_agents) {
+    const scn_agent *a = scn_find_agent(s, s->tasks[i].agent);
+    if (a == NULL) {
       SUB(kp, ip, "agent");
       r = FAIL(c, task_agent[i], kp, "expected the id of an agent in agents, got %d", (int)s->tasks[i].agent);
+      goto out;
+    }
+    if (s->tasks[i].kind == SCN_TASK_EHS && s->tasks[i].ehs.port >= a->ehs_ports) {
+      SUB(kp, ip, "ehs.port");
+      if (a->ehs_ports == 0)
+        r = FAIL(c, task_port[i], kp, "expected a port of agent %d (it has ehs_ports: 0, no EHS), got %d",
+                 (int)a->id, s->tasks[i].ehs.port);
+      else
+        r = FAIL(c, task_port[i], kp, "expected a port of agent %d (0..%d, it has ehs_ports: %d), got %d",
+                 (int)a->id, a->ehs_ports - 1, a->ehs_ports, s->tasks[i].ehs.port);
       goto out;
     }
     /* Per agent, tasks start in order: compare with its previous task. */
@@ -811,6 +924,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
 out:
   free(task_agent);
   free(task_t);
+  free(task_port);
   return r;
 }
 
@@ -1054,14 +1168,29 @@ char *scn_emit(const scn_scenario *s) {
     put_vec(&b, a->velocity, 3);
     put(&b, "\n    angular_velocity: ");
     put_vec(&b, a->angular_velocity, 3);
-    put(&b, "\n    ehs_ports: %d\n    free_drift: %s\n", a->ehs_ports, a->free_drift ? "true" : "false");
+    put(&b, "\n    ehs_ports: %d\n    free_drift: %s\n    bus_passive: %s\n", a->ehs_ports,
+        a->free_drift ? "true" : "false", a->bus_passive ? "true" : "false");
   }
   put(&b, "tasks:%s\n", s->n_tasks == 0 ? " []" : "");
   for (size_t i = 0; i < s->n_tasks; i++) {
     const scn_task *t = &s->tasks[i];
     put(&b, "  - t: ");
     put_num(&b, t->t_s);
-    put(&b, "\n    agent: %d\n    goto:\n      pose: ", (int)t->agent);
+    put(&b, "\n    agent: %d\n", (int)t->agent);
+    if (t->kind == SCN_TASK_EHS) {
+      /* Only the joints the task moves: a joint left out keeps its position. */
+      const scn_ehs *e = &t->ehs;
+      put(&b, "    ehs:\n      port: %d\n", e->port);
+      if (e->has_j2) put_kv_num(&b, "      ", "j2_deg", e->j2_deg);
+      if (e->has_j3) put_kv_num(&b, "      ", "j3_deg", e->j3_deg);
+      if (e->has_extend) put_kv_num(&b, "      ", "extend_m", e->extend_m);
+      put_kv_num(&b, "      ", "duration_s", e->duration_s);
+      put(&b, "      controller: %s\n", ehs_ctrl_name(e->controller));
+      put_kv_num(&b, "      ", "tolerance_m", e->tolerance_m);
+      put_kv_num(&b, "      ", "tolerance_deg", e->tolerance_deg);
+      continue;
+    }
+    put(&b, "    goto:\n      pose: ");
     put_vec(&b, t->go.pose, 6);
     put(&b, "\n");
     put_kv_num(&b, "      ", "duration_s", t->go.duration_s);

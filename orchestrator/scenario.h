@@ -36,7 +36,12 @@ typedef enum scn_ret {
 typedef enum scn_nav { SCN_NAV_ESTIMATED = 0, SCN_NAV_TRUTH = 1 } scn_nav;
 typedef enum scn_orbit { SCN_ORBIT_NONE = 0, SCN_ORBIT_CW = 1 } scn_orbit;
 typedef enum scn_profile { SCN_PROFILE_TRAPEZOIDAL = 0, SCN_PROFILE_TRIANGULAR = 1 } scn_profile;
-typedef enum scn_task_kind { SCN_TASK_GOTO = 0 } scn_task_kind;
+typedef enum scn_task_kind { SCN_TASK_GOTO = 0, SCN_TASK_EHS = 1 } scn_task_kind;
+typedef enum scn_ehs_ctrl {
+  SCN_EHS_GAIN_SCHEDULED = 0, /* default */
+  SCN_EHS_PID = 1,
+  SCN_EHS_MPC = 2
+} scn_ehs_ctrl;
 
 /* The vehicle: paper Table I plus the actuator models we chose (README). */
 typedef struct scn_vehicle {
@@ -60,6 +65,8 @@ typedef struct scn_agent {
   double angular_velocity[3];  /* [rad/s] body rate w.r.t. inertial, body axes */
   int ehs_ports;               /* 0..4, default 4 */
   bool free_drift;             /* commands nothing */
+  bool bus_passive;            /* no thrust, no wheel torque; EHS joints still
+                                  controlled (default false) */
 } scn_agent;
 
 typedef struct scn_goto {
@@ -70,11 +77,26 @@ typedef struct scn_goto {
   double tolerance_rad;        /* default 0.01 */
 } scn_goto;
 
+/* An EHS task: absolute joint targets of one port, reached together along
+ * trapezoidal profiles; a joint left out keeps its position.  Done when the
+ * profile has ended and every targeted joint is within tolerance. */
+typedef struct scn_ehs {
+  int port;                    /* 0..ehs_ports-1 of the agent */
+  bool has_j2, has_j3, has_extend;
+  double j2_deg, j3_deg;       /* [deg] J2, J3 targets (ehs_geom.h conventions) */
+  double extend_m;             /* [m] extension x of eq. 1, in [x_folded, reach] */
+  double duration_s;           /* > 0 */
+  scn_ehs_ctrl controller;     /* J1 controller */
+  double tolerance_m;          /* 0.02 on the extension */
+  double tolerance_deg;        /* 0.5 on J2 and J3 */
+} scn_ehs;
+
 typedef struct scn_task {
   double t_s;                  /* start time [s] of sim time, >= 0 */
   int32_t agent;               /* an id of `agents` */
   scn_task_kind kind;
   scn_goto go;                 /* kind == SCN_TASK_GOTO */
+  scn_ehs ehs;                 /* kind == SCN_TASK_EHS */
 } scn_task;
 
 typedef struct scn_timeouts {

@@ -1,5 +1,7 @@
 add_subdirectory(gnc)
+add_subdirectory(ehs)
 add_subdirectory(scenario)
 add_subdirectory(physics)
+add_subdirectory(scissor)
 add_subdirectory(system)
 add_subdirectory(bench)

@@ -1,7 +1,8 @@
 # Physics and actuator models: no DDS here (STYLE.md).
 add_library(sd_world STATIC
   phys.cpp
-  act.c)
+  act.c
+  ehs_act.c)
 target_include_directories(sd_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_world PUBLIC PkgConfig::BULLET sd_gnc m)
 

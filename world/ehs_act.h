@@ -59,6 +59,10 @@ typedef struct ehs_act_out {
 
 void ehs_act_default_params(ehs_act_params *p, double f_y_max_N, double tau_max_Nm, double dt_s);
 void ehs_act_reset(ehs_act_state *s);
+/* A request the world must refuse (DESIGN.md section 2): NaN/inf, or beyond
+ * 10x a limit, in any of the n ports' efforts.  0 when acceptable, else a
+ * one-line reason ("ehs[0].f_y_N is NaN") in why[len]. */
+int ehs_act_validate(const ehs_act_params *p, const ehs_act_cmd *cmd, int n, char *why, unsigned len);
 void ehs_act_step(ehs_act_state *s, const ehs_act_params *p, const ehs_act_cmd *cmd,
                   const ehs_act_joint *j, double dt, ehs_act_out *out);
 

@@ -29,6 +29,8 @@
 
 #include "act.h"
 #include "att.h"
+#include "ehs_act.h"
+#include "ehs_geom.h"
 #include "phys.h"
 #include "scenario.h"
 #include "sd_dds.h"
@@ -54,6 +56,11 @@ typedef struct slot {
   act_out last_out;        /* actuators over the last physics step */
   act_cmd applied;         /* command in force this tick (safe when lost) */
   dds_entity_t wr_sens;    /* Sensors writer in this agent's partition */
+  int n_ehs;               /* EHS ports 0 .. n_ehs-1 */
+  ehs_act_cmd ehs_cmd[SCN_MAX_EHS_PORTS];     /* newest request per port */
+  ehs_act_cmd ehs_applied[SCN_MAX_EHS_PORTS]; /* in force this tick (braked when safe) */
+  ehs_act_state ehs_as[SCN_MAX_EHS_PORTS];
+  ehs_act_out ehs_out[SCN_MAX_EHS_PORTS];     /* over the last physics step */
 } slot;
 
 typedef struct world {
@@ -65,6 +72,8 @@ typedef struct world {
   phys_world *phys;
   slot *slots;
   size_t n;
+  ehs_geom geom;
+  ehs_act_params ehs_ap;   /* same drives on every port */
   int64_t tick;
   int64_t dt_ctrl_ns;
   int steps_per_tick;
@@ -151,6 +160,26 @@ static int receive_scenario(world *w, double timeout_s) {
   return ret;
 }
 
+/* One port's links from the geometry (ehs_geom.h has the conventions). */
+static void ehs_spec_of_port(const world *w, int port, phys_ehs_spec *e) {
+  memset(e, 0, sizeof *e);
+  scn_ehs_box_centre(&w->scn.vehicle, port, e->C_B);
+  ehs_mount_axes(port, e->R_BM);
+  e->m_housing = w->geom.m_housing;
+  e->m_head = w->geom.m_head;
+  e->m_links = w->geom.m_links;
+  e->m_tip = w->geom.m_tip;
+  e->x_folded = ehs_x_folded(&w->geom);
+  e->x_max = ehs_reach(&w->geom);
+  e->L_E = w->geom.L_E;
+  e->segments = EHS_SEGMENTS;
+  e->q3_min = -EHS_J3_LIMIT_DEG * M_PI / 180.0;
+  e->q3_max = EHS_J3_LIMIT_DEG * M_PI / 180.0;
+  e->q2_min = -EHS_J2_LIMIT_DEG * M_PI / 180.0;
+  e->q2_max = EHS_J2_LIMIT_DEG * M_PI / 180.0;
+  e->x = e->x_folded;
+}
+
 static int build_bodies(world *w) {
   const scn_scenario *s = &w->scn;
   if (s->orbit != SCN_ORBIT_NONE) {
@@ -159,6 +188,11 @@ static int build_bodies(world *w) {
   }
   w->dt_ctrl_ns = 1000000000LL / s->control_hz;
   w->steps_per_tick = (int)(s->physics_hz / s->control_hz);
+  ehs_geom_default(&w->geom);
+  w->geom.m_housing *= s->vehicle.ehs_mass_kg / ehs_mass(&w->geom);
+  w->geom.m_head *= s->vehicle.ehs_mass_kg / ehs_mass(&w->geom);
+  ehs_act_default_params(&w->ehs_ap, s->vehicle.j1_force_limit_N, s->vehicle.joint_torque_limit_Nm,
+                         1.0 / s->physics_hz);
   int r = phys_create(&w->phys, 1.0 / s->physics_hz, 10);
   if (r < 0) {
     fprintf(stderr, "swarmdock-world: physics: %s\n", phys_strerror(r));
@@ -175,7 +209,11 @@ static int build_bodies(world *w) {
     sl->n_tasks = scn_count_tasks(s, a->id);
     phys_body_spec b;
     memset(&b, 0, sizeof b);
-    scn_mass_properties(&s->vehicle, a->ehs_ports, &b.mass_kg, b.com_B, b.I_B);
+    /* The bus alone: its EHS are links of the multibody. */
+    scn_mass_properties(&s->vehicle, 0, &b.mass_kg, b.com_B, b.I_B);
+    b.n_ehs = a->ehs_ports;
+    for (int p = 0; p < a->ehs_ports; p++) ehs_spec_of_port(w, p, &b.ehs[p]);
+    sl->n_ehs = a->ehs_ports;
     for (int k = 0; k < 3; k++) {
       b.half_extents_B[k] = 0.5 * s->vehicle.bus_size_m[k];
       b.r[k] = a->pose[k];
@@ -188,12 +226,16 @@ static int build_bodies(world *w) {
       fprintf(stderr, "swarmdock-world: agent %d: %s\n", a->id, phys_strerror(r));
       return -1;
     }
-    sl->ap.mass_kg = b.mass_kg;
+    sl->ap.mass_kg = b.mass_kg + a->ehs_ports * ehs_mass(&w->geom);
     sl->ap.thrust_max_N = s->vehicle.thrust_max_N;
     sl->ap.torque_max_Nm = s->vehicle.torque_max_Nm;
     sl->ap.wheel_capacity_Nms = s->vehicle.wheel_capacity_Nms;
     sl->ap.isp_s = s->vehicle.isp_s;
     act_reset(&sl->as);
+    for (int p = 0; p < sl->n_ehs; p++) {
+      ehs_act_reset(&sl->ehs_as[p]);
+      sl->ehs_cmd[p].braked = 1;
+    }
     sl->wr_sens = sdd_sensors_writer(&w->dds, a->id);
     if (sl->wr_sens < 0) {
       fprintf(stderr, "swarmdock-world: agent %d: Sensors writer: %s\n", a->id,
@@ -237,6 +279,12 @@ static void take_commands(world *w) {
         sl->cmd.torque_B[k] = c->torque_B[k];
       }
       sl->tasks_done = c->tasks_done;
+      for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
+        sl->ehs_cmd[p].braked = c->ehs_braked[p] != 0;
+        sl->ehs_cmd[p].f_y_N = c->ehs_f_y_N[p];
+        sl->ehs_cmd[p].tau2_Nm = c->ehs_tau2_Nm[p];
+        sl->ehs_cmd[p].tau3_Nm = c->ehs_tau3_Nm[p];
+      }
     }
     dds_return_loan(w->rd_cmd, buf, n);
   }
@@ -317,14 +365,20 @@ static void choose_commands(world *w, int64_t need) {
   for (size_t i = 0; i < w->n; i++) {
     slot *sl = &w->slots[i];
     memset(&sl->applied, 0, sizeof sl->applied);
+    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
+      memset(&sl->ehs_applied[p], 0, sizeof sl->ehs_applied[p]);
+      sl->ehs_applied[p].braked = 1;
+    }
     if (sl->state != SLOT_LIVE || need < 0) continue;
     if (!w->realtime && sl->cmd_tick != need) continue;
     char why[160];
-    if (act_validate(&sl->ap, &sl->cmd, why, sizeof why) != 0) {
+    if (act_validate(&sl->ap, &sl->cmd, why, sizeof why) != 0 ||
+        ehs_act_validate(&w->ehs_ap, sl->ehs_cmd, SCN_MAX_EHS_PORTS, why, sizeof why) != 0) {
       event(w, "command_rejected", sl->id, "tick %" PRId64 ": %s", sl->cmd_tick, why);
       continue;
     }
     sl->applied = sl->cmd;
+    memcpy(sl->ehs_applied, sl->ehs_cmd, sizeof sl->ehs_applied);
   }
 }
 
@@ -345,6 +399,18 @@ static void publish_sensors(world *w, uint8_t run_state) {
     memcpy(m.v_LVLH, st.v, sizeof m.v_LVLH);
     memcpy(m.q_LVLH_B, st.q, sizeof m.q_LVLH_B);
     memcpy(m.omega_B, st.w_B, sizeof m.omega_B);
+    for (int p = 0; p < w->slots[i].n_ehs; p++) {
+      phys_ehs_state es;
+      phys_get_ehs_state(w->phys, i, p, &es);
+      double y = 0;
+      ehs_y_of_x(&w->geom, es.x, &y);
+      m.ehs_q3_rad[p] = es.q3;
+      m.ehs_q2_rad[p] = es.q2;
+      m.ehs_y_m[p] = y;
+      m.ehs_q3d_radps[p] = es.q3d;
+      m.ehs_q2d_radps[p] = es.q2d;
+      m.ehs_yd_mps[p] = es.xd / ehs_dxdy(&w->geom, y);
+    }
     dds_write(w->slots[i].wr_sens, &m);
   }
 }
@@ -380,6 +446,30 @@ static void publish_truth(world *w) {
     m.delta_v_mps = sl->as.delta_v_mps;
     m.propellant_kg = sl->as.propellant_kg;
     m.saturated_s = sl->as.saturated_s;
+    for (int p = 0; p < sl->n_ehs; p++) {
+      phys_ehs_state es;
+      phys_get_ehs_state(w->phys, i, p, &es);
+      const ehs_act_out *o = &sl->ehs_out[p];
+      const ehs_act_state *as = &sl->ehs_as[p];
+      double y = 0;
+      ehs_y_of_x(&w->geom, es.x, &y);
+      m.ehs_q3_rad[p] = es.q3;
+      m.ehs_q2_rad[p] = es.q2;
+      m.ehs_x_m[p] = es.x;
+      m.ehs_y_m[p] = y;
+      m.ehs_xd_mps[p] = es.xd;
+      memcpy(m.ehs_tip_LVLH[p], es.tip_W, sizeof m.ehs_tip_LVLH[p]);
+      m.ehs_f_y_N[p] = o->f_y_N;
+      m.ehs_f_x_N[p] = o->f_x_N;
+      m.ehs_tau2_Nm[p] = o->tau2_Nm;
+      m.ehs_tau3_Nm[p] = o->tau3_Nm;
+      m.ehs_power_W[p] = o->power_W;
+      m.ehs_max_f_y_N[p] = as->max_f_y_N;
+      m.ehs_max_tau2_Nm[p] = as->max_tau2_Nm;
+      m.ehs_max_tau3_Nm[p] = as->max_tau3_Nm;
+      m.ehs_max_power_W[p] = as->max_power_W;
+      m.ehs_energy_J[p] = as->energy_J;
+    }
     m.state_digest = digest;
     m.loop_wall_s = w->loop_wall_s;
     m.physics_wall_s = w->physics_wall_s;
@@ -402,6 +492,14 @@ static int step_tick(world *w) {
       att_rotate(st.q, sl->last_out.force_B, f_W);
       for (int k = 0; k < 3; k++) tau_B[k] = sl->last_out.torque_B[k] + sl->last_out.gyro_B[k];
       phys_set_wrench(w->phys, i, f_W, tau_B);
+      for (int p = 0; p < sl->n_ehs; p++) {
+        phys_ehs_state es;
+        phys_get_ehs_state(w->phys, i, p, &es);
+        const ehs_act_joint j = {es.q3, es.q2, es.x, es.q3d, es.q2d, es.xd};
+        ehs_act_step(&sl->ehs_as[p], &w->ehs_ap, &sl->ehs_applied[p], &j, dt, &sl->ehs_out[p]);
+        const ehs_act_out *o = &sl->ehs_out[p];
+        phys_set_ehs_effort(w->phys, i, p, o->tau3_total_Nm, o->tau2_total_Nm, o->f_x_N);
+      }
     }
     int r = phys_step(w->phys);
     if (r < 0) {

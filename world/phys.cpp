@@ -24,6 +24,8 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <cmath>
@@ -41,8 +43,28 @@ namespace {
  * metres per second in a swarm-centred frame, so 1e4 is never reached. */
 constexpr double kMaxCoordinateVelocity = 1e4;
 
-/* One cubesat.  Links (EHS joints) will be added to `mb` later; everything
- * about the base frame lives here so the link code only adds members. */
+/* Constraint impulse clamp [N s per step]: far above anything an EHS drive
+ * (20 N bar, 0.2 N m joints) or an end stop hit at deployment speeds needs,
+ * so the gears and limits are never the weak part. */
+constexpr double kMaxConstraintImpulse = 1e3;
+/* Position correction of the gear constraints (fraction of the ratio error
+ * removed per step, Bullet's m_erp).  The velocity rows are exact to the
+ * solver's convergence; this only removes the drift that leaves. */
+constexpr double kGearErp = 0.2;
+constexpr int kMaxSegments = 16;
+
+/* The links of one EHS (phys.h, ehs_geom.h).  Link indices into the body's
+ * btMultiBody; the extension chain is ext0 .. ext0 + n_ext - 1: k scissor
+ * segments then the tip, joint j moving c_j e with c = (1/(2k), 1/k, ...,
+ * 1/k, 1/(2k)). */
+struct EhsLinks {
+  int l3 = -1, l2 = -1, ext0 = -1, n_ext = 0;
+  double x_folded = 0, x_max = 0;
+  double tau3 = 0, tau2 = 0, f_x = 0; /* pending efforts for the next step */
+  double w[kMaxSegments + 1] = {};    /* share of f_x on chain joint j (below) */
+};
+
+/* One cubesat: the base is the bus, the EHS are links. */
 struct Body {
   std::unique_ptr<btMultiBody> mb;
   std::unique_ptr<btBoxShape> box;             /* bus box, in B */
@@ -54,6 +76,10 @@ struct Body {
   btQuaternion q_BP;       /* P -> B */
   btVector3 force_W;       /* pending wrench for the next step */
   btVector3 torque_B;
+  std::vector<EhsLinks> ehs;
+  std::vector<std::unique_ptr<btCollisionShape>> link_shapes;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> link_cols;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
 };
 
 /* Cyclic Jacobi eigen-decomposition of a symmetric 3x3 matrix (Numerical
@@ -162,6 +188,66 @@ void quat_from_bt(const btQuaternion &q, double out[4]) {
   out[3] = q.z();
 }
 
+
+/* ---- EHS links ----------------------------------------------------------- */
+
+/* Folded box edges in mount axes (x_M out of the face, y_M, z_M): DESIGN.md
+ * section 3 (0.200 x 0.12251 x 0.44454 m).  phys_ehs_spec carries no box
+ * size; these only shape the housing/head inertia and colliders. */
+constexpr double kEhsBox_M[3] = {0.200, 0.12251, 0.44454};
+/* Scissor link length 2 L_L (ehs_geom.h, 0.44 m) and a nominal 5 mm radius:
+ * the slender-rod inertia of a segment.  Folded, the links lie across the
+ * boom along z_M (they fit the 0.44454 m box edge), so the rods point along
+ * z_M; deployed, the segments' spread along d (parallel-axis terms) carries
+ * the boom's inertia, the rods' own orientation matters little. */
+constexpr double kLinkLength = 0.44;
+constexpr double kRodRadius = 0.005;
+constexpr double kTipEdge = 0.10; /* end effector: a 10 cm cube */
+
+bool finite_pos(double x) { return std::isfinite(x) && x > 0.0; }
+
+bool valid_ehs(const phys_ehs_spec &e) {
+  if (!finite3(e.C_B)) return false;
+  for (int i = 0; i < 3; i++)
+    if (!finite3(e.R_BM[i])) return false;
+  /* orthonormal and right-handed */
+  for (int a = 0; a < 3; a++)
+    for (int b = 0; b < 3; b++) {
+      double d = 0.0;
+      for (int r = 0; r < 3; r++) d += e.R_BM[r][a] * e.R_BM[r][b];
+      if (std::fabs(d - (a == b ? 1.0 : 0.0)) > 1e-9) return false;
+    }
+  const double (*R)[3] = e.R_BM;
+  const double det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1]) -
+                     R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0]) +
+                     R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
+  if (!(det > 0.0)) return false;
+  if (!finite_pos(e.m_housing) || !finite_pos(e.m_head) || !finite_pos(e.m_links) ||
+      !finite_pos(e.m_tip))
+    return false;
+  if (!finite_pos(e.x_folded) || !std::isfinite(e.x_max) || !(e.x_max > e.x_folded)) return false;
+  if (!std::isfinite(e.L_E) || e.L_E < 0.0) return false;
+  if (e.segments < 1 || e.segments > kMaxSegments) return false;
+  const double lim[6] = {e.q3_min, e.q3_max, e.q2_min, e.q2_max, e.q3, e.q2};
+  for (double v : lim)
+    if (!std::isfinite(v)) return false;
+  if (!(e.q3_min < e.q3_max) || !(e.q2_min < e.q2_max)) return false;
+  if (e.q3 < e.q3_min || e.q3 > e.q3_max || e.q2 < e.q2_min || e.q2 > e.q2_max) return false;
+  if (!std::isfinite(e.x) || e.x < e.x_folded || e.x > e.x_max) return false;
+  return true;
+}
+
+/* Uniform cuboid of mass m, edges a (x) b (y) c (z), about its centre. */
+btVector3 cuboid_inertia(double m, const double edge[3]) {
+  const double a2 = edge[0] * edge[0], b2 = edge[1] * edge[1], c2 = edge[2] * edge[2];
+  return btVector3(m / 12.0 * (b2 + c2), m / 12.0 * (a2 + c2), m / 12.0 * (a2 + b2));
+}
+
+/* Extension chain coefficients: joint j (0..k) moves c_j e, segment l
+ * (1..k) moves r_l e = (l - 1/2)/k e, the tip r = 1. */
+double chain_c(int j, int k) { return (j == 0 || j == k) ? 0.5 / k : 1.0 / k; }
+double seg_r(int l, int k) { return (l - 0.5) / k; }
+
 /* Bus-frame pose and velocity of a body, from Bullet's base state. */
 struct BusState {
   btQuaternion q_WB;
@@ -181,6 +267,182 @@ BusState bus_state(const Body &b) {
   s.v = s.v_com - w_W.cross(com_W);
   s.w_B = quatRotate(s.q_WB.inverse(), w_W);
   return s;
+}
+
+
+/* Links of every EHS of `b` (phys.h).  Per EHS, in this order:
+ *   J3  revolute about x_M through C, mass m_housing at C;
+ *   J2  revolute about the J3-rotated z_M through C, mass m_head at C;
+ *   k segments (m_links / k each) and the tip (m_tip), a chain of prismatic
+ *       joints along the boom axis d (x of the J2 link frame).
+ * Every EHS link frame has the mount axes M at zero joint angles (link 0's
+ * rotParentToThis is q_MP = q_MB q_BP), so the inertias below are diagonal
+ * in their link frames.  At e = 0 segment l's COM is at
+ * C + ((l - 1/2)/k - 1/2) x_folded d and the tip's at C + x_folded/2 d;
+ * the chain offsets between consecutive COMs are x_folded/(2k) (head ->
+ * segment 1: C + (1/(2k) - 1/2) x_folded d, measured from C), x_folded/k,
+ * ..., x_folded/(2k) (segment k -> tip), and the joint coordinates move by
+ * c e with c = (1/(2k), 1/k, ..., 1/k, 1/(2k)), so segment l moves
+ * (l - 1/2)/k e and the tip e (the gears below keep those ratios).
+ *
+ * Inertias (documented choice): housing and head are uniform cuboids of the
+ * folded box (kEhsBox_M) with their masses; segments slender rods of length
+ * 2 L_L along z_M; the tip a 10 cm cube.  Folded, their sum with the
+ * parallel-axis terms is close to the uniform 2.41 kg box of
+ * scn_mass_properties (test ehs_folded_is_rigid reports the difference). */
+void setup_ehs_links(Body &b, const phys_body_spec &spec) {
+  btMultiBody &mb = *b.mb;
+  const btQuaternion q_PB = b.q_BP.inverse();
+  int link = 0;
+  for (int k = 0; k < spec.n_ehs; k++) {
+    const phys_ehs_spec &es = spec.ehs[k];
+    const int nk = es.segments;
+    const btMatrix3x3 R_BM(es.R_BM[0][0], es.R_BM[0][1], es.R_BM[0][2], es.R_BM[1][0],
+                           es.R_BM[1][1], es.R_BM[1][2], es.R_BM[2][0], es.R_BM[2][1],
+                           es.R_BM[2][2]);
+    btQuaternion q_BM;
+    R_BM.getRotation(q_BM);
+    q_BM.normalize();
+    const btQuaternion q_MP = q_BM.inverse() * b.q_BP;
+    const btVector3 zero(0, 0, 0), ex(1, 0, 0), ez(0, 0, 1);
+    const btQuaternion id = btQuaternion::getIdentity();
+
+    EhsLinks e;
+    e.x_folded = es.x_folded;
+    e.x_max = es.x_max;
+    e.l3 = link++;
+    e.l2 = link++;
+    e.ext0 = link;
+    e.n_ext = nk + 1;
+    link += e.n_ext;
+
+    /* J3: pivot at C, from the base COM, in P axes. */
+    const btVector3 C_P = quatRotate(q_PB, to_bt(es.C_B) - b.com_B);
+    mb.setupRevolute(e.l3, es.m_housing, cuboid_inertia(es.m_housing, kEhsBox_M), -1, q_MP, ex,
+                     C_P, zero, true);
+    mb.setupRevolute(e.l2, es.m_head, cuboid_inertia(es.m_head, kEhsBox_M), e.l3, id, ez, zero,
+                     zero, true);
+    const double m_s = es.m_links / nk;
+    const double I_perp = m_s * kLinkLength * kLinkLength / 12.0;
+    const btVector3 I_rod(I_perp, I_perp, 0.5 * m_s * kRodRadius * kRodRadius);
+    const double I_tip = es.m_tip * kTipEdge * kTipEdge / 6.0;
+    for (int j = 0; j < e.n_ext; j++) {
+      const bool tip = j == nk;
+      const int parent = j == 0 ? e.l2 : e.ext0 + j - 1;
+      /* offset from the parent COM to this COM at e = 0, along d */
+      const double off = j == 0 ? (0.5 / nk - 0.5) * es.x_folded
+                                : (tip ? 0.5 / nk : 1.0 / nk) * es.x_folded;
+      mb.setupPrismatic(e.ext0 + j, tip ? es.m_tip : m_s,
+                        tip ? btVector3(I_tip, I_tip, I_tip) : I_rod, parent, id, ex,
+                        btVector3(off, 0, 0), zero, true);
+    }
+    /* Split of the extension force over the chain joints.  The constrained
+     * extension has one coordinate e; chain joint j moves c_j e, so joint
+     * forces f_j do the virtual work sum_j f_j c_j de, and the generalized
+     * force on e is exactly F_x whenever sum_j f_j c_j = F_x.  f_j = F_x for
+     * every j would do (sum c_j = 1: the tip pushed off the head), but then
+     * the unconstrained step accelerates the tip alone and the gears must
+     * carry all the inertia.  Instead f_j = F_x w_j with
+     *   w_j = (sum over the links distal of joint j of m_l r_l) / m_x,
+     *   m_x = sum_l m_l r_l^2   (the extension's own effective mass),
+     * the force each joint must transmit to accelerate its distal links at
+     * r_l a: then sum_j w_j c_j = sum_l m_l r_l sum_{j <= l} c_j / m_x
+     * = sum_l m_l r_l^2 / m_x = 1 (r_l = sum of the c of its proximal
+     * joints), and the free response already nearly satisfies the ratios:
+     * the gears only correct the base/head coupling. */
+    double r[kMaxSegments + 1], m[kMaxSegments + 1], m_x = 0.0;
+    for (int l = 0; l < e.n_ext; l++) {
+      r[l] = l == nk ? 1.0 : seg_r(l + 1, nk);
+      m[l] = l == nk ? es.m_tip : m_s;
+      m_x += m[l] * r[l] * r[l];
+    }
+    for (int j = 0; j < e.n_ext; j++) {
+      double acc = 0.0;
+      for (int l = j; l < e.n_ext; l++) acc += m[l] * r[l];
+      e.w[j] = acc / m_x;
+    }
+    b.ehs.push_back(e);
+  }
+  /* Bullet's per-link damping/friction fields are unused (NOTES.md): keep
+   * them zero; friction is applied by ehs_act. */
+  for (int i = 0; i < mb.getNumLinks(); i++) {
+    mb.getLink(i).m_jointDamping = 0;
+    mb.getLink(i).m_jointFriction = 0;
+  }
+}
+
+/* One collider per link, mask 0 (never in contact until contacts arrive). */
+void make_link_colliders(Body &b) {
+  btMultiBody &mb = *b.mb;
+  const btVector3 half_box(0.5 * kEhsBox_M[0], 0.5 * kEhsBox_M[1], 0.5 * kEhsBox_M[2]);
+  b.link_shapes.push_back(std::make_unique<btBoxShape>(half_box));
+  btCollisionShape *box = b.link_shapes.back().get();
+  b.link_shapes.push_back(
+      std::make_unique<btBoxShape>(btVector3(kRodRadius, kRodRadius, 0.5 * kLinkLength)));
+  btCollisionShape *rod = b.link_shapes.back().get();
+  b.link_shapes.push_back(std::make_unique<btBoxShape>(btVector3(0.5, 0.5, 0.5) * kTipEdge));
+  btCollisionShape *tip = b.link_shapes.back().get();
+  for (const EhsLinks &e : b.ehs) {
+    for (int i = e.l3; i < e.ext0 + e.n_ext; i++) {
+      btCollisionShape *shape = i <= e.l2 ? box : (i == e.ext0 + e.n_ext - 1 ? tip : rod);
+      b.link_cols.push_back(std::make_unique<btMultiBodyLinkCollider>(&mb, i));
+      btMultiBodyLinkCollider &lc = *b.link_cols.back();
+      lc.setCollisionShape(shape);
+      btTransform tr;
+      tr.setIdentity();
+      tr.setOrigin(mb.localPosToWorld(i, btVector3(0, 0, 0)));
+      btMatrix3x3 R;
+      for (int c = 0; c < 3; c++) {
+        btVector3 ax(0, 0, 0);
+        ax[c] = 1.0;
+        const btVector3 col = mb.localDirToWorld(i, ax);
+        for (int rr = 0; rr < 3; rr++) R[rr][c] = col[rr];
+      }
+      tr.setBasis(R);
+      lc.setWorldTransform(tr);
+      lc.setActivationState(DISABLE_DEACTIVATION);
+      mb.getLink(i).m_collider = &lc;
+    }
+  }
+}
+
+/* Gears between consecutive chain joints (one physical extension DOF) and
+ * end stops on the extension, J2 and J3. */
+void make_ehs_constraints(Body &b, const phys_body_spec &spec) {
+  btMultiBody *mb = b.mb.get();
+  const btVector3 zero(0, 0, 0);
+  const btMatrix3x3 I3 = btMatrix3x3::getIdentity();
+  for (size_t k = 0; k < b.ehs.size(); k++) {
+    const EhsLinks &e = b.ehs[k];
+    const phys_ehs_spec &es = spec.ehs[k];
+    const int nk = e.n_ext - 1;
+    for (int j = 1; j < e.n_ext; j++) {
+      /* Bullet's gear row: qd_A + ratio qd_B = 0 (and q_A + ratio q_B -> 0
+       * by m_erp); A = joint j, B = joint j - 1: q_j = (c_j / c_{j-1}) q_{j-1}. */
+      auto g = std::make_unique<btMultiBodyGearConstraint>(mb, e.ext0 + j, mb, e.ext0 + j - 1,
+                                                          zero, zero, I3, I3);
+      g->setGearRatio(-chain_c(j, nk) / chain_c(j - 1, nk));
+      g->setErp(kGearErp);
+      g->setMaxAppliedImpulse(kMaxConstraintImpulse);
+      b.constraints.push_back(std::move(g));
+    }
+    auto add_limit = [&](int link, double lo, double hi) {
+      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(mb, link, lo, hi);
+      c->setMaxAppliedImpulse(kMaxConstraintImpulse);
+      b.constraints.push_back(std::move(c));
+    };
+    /* The extension's end stops e in [0, x_max - x_folded], on every chain
+     * joint (q_j in [0, c_j stroke]): a stop on one joint alone would hold
+     * the others only through the chain of gears, and Bullet's iterative
+     * solver leaves a static load on such a chain unconverged (a 3 N push
+     * into a tip-only stop stretched the k = 4 chain by 0.13 m).  Limit rows
+     * exist only while a joint is at its stop, so this costs nothing in
+     * free motion. */
+    for (int j = 0; j < e.n_ext; j++)
+      add_limit(e.ext0 + j, 0.0, chain_c(j, nk) * (es.x_max - es.x_folded));
+    add_limit(e.l2, es.q2_min, es.q2_max);
+    add_limit(e.l3, es.q3_min, es.q3_max);
+  }
 }
 
 } // namespace
@@ -204,6 +466,8 @@ struct phys_world {
     /* Bullet objects reference each other: detach from the world first. */
     for (auto it = bodies.rbegin(); it != bodies.rend(); ++it) {
       Body &b = **it;
+      for (auto &c : b.constraints) world.removeMultiBodyConstraint(c.get());
+      for (auto &c : b.link_cols) world.removeCollisionObject(c.get());
       if (b.base_col) world.removeCollisionObject(b.base_col.get());
       if (b.mb) world.removeMultiBody(b.mb.get());
     }
@@ -253,6 +517,9 @@ int phys_add_body(phys_world *w, const phys_body_spec *spec) {
   for (int i = 0; i < 3; i++)
     for (int j = i + 1; j < 3; j++)
       if (std::fabs(spec->I_B[i][j] - spec->I_B[j][i]) > 1e-12 * tr) return PHYS_ERR_ARG;
+  if (spec->n_ehs < 0 || spec->n_ehs > PHYS_MAX_EHS) return PHYS_ERR_ARG;
+  for (int k = 0; k < spec->n_ehs; k++)
+    if (!valid_ehs(spec->ehs[k])) return PHYS_ERR_ARG;
   const double qn = std::sqrt(spec->q[0] * spec->q[0] + spec->q[1] * spec->q[1] +
                               spec->q[2] * spec->q[2] + spec->q[3] * spec->q[3]);
   if (!std::isfinite(qn) || std::fabs(qn - 1.0) > 1e-6) return PHYS_ERR_ARG;
@@ -284,11 +551,22 @@ int phys_add_body(phys_world *w, const phys_body_spec *spec) {
     const btVector3 w_W = quatRotate(q_WB, to_bt(spec->w_B));
     const btVector3 com_W = quatRotate(q_WB, b->com_B);
 
-    /* Floating base, 0 links for now; canSleep = false. */
-    b->mb = std::make_unique<btMultiBody>(0, spec->mass_kg, btVector3(lam[0], lam[1], lam[2]),
+    /* Floating base (the bus alone when there are EHS links); canSleep = false. */
+    int n_links = 0;
+    for (int k = 0; k < spec->n_ehs; k++) n_links += 2 + spec->ehs[k].segments + 1;
+    b->mb = std::make_unique<btMultiBody>(n_links, spec->mass_kg, btVector3(lam[0], lam[1], lam[2]),
                                           false, false);
     btMultiBody &mb = *b->mb;
+    if (n_links > 0) setup_ehs_links(*b, *spec);
     mb.finalizeMultiDof();
+    for (const EhsLinks &e : b->ehs) {
+      /* initial joint positions (validated in [min, max], e in [0, stroke]) */
+      const phys_ehs_spec &es = spec->ehs[&e - b->ehs.data()];
+      mb.setJointPos(e.l3, es.q3);
+      mb.setJointPos(e.l2, es.q2);
+      const int kk = e.n_ext - 1;
+      for (int j = 0; j < e.n_ext; j++) mb.setJointPos(e.ext0 + j, chain_c(j, kk) * (es.x - es.x_folded));
+    }
     mb.setBasePos(to_bt(spec->r) + com_W);
     mb.setWorldToBaseRot(q_WP.inverse());
     mb.setBaseVel(to_bt(spec->v) + w_W.cross(com_W));
@@ -314,9 +592,18 @@ int phys_add_body(phys_world *w, const phys_body_spec *spec) {
     col.setActivationState(DISABLE_DEACTIVATION);
     mb.setBaseCollider(&col);
 
+    /* Link colliders (required, NOTES.md: without them some multibody
+     * constraints are silently dropped), mask 0 like the base; placed at the
+     * links' initial poses. */
+    if (n_links > 0) make_link_colliders(*b);
+    if (n_links > 0) make_ehs_constraints(*b, *spec);
+
     w->bodies.push_back(nullptr); /* may throw: before touching the world */
     w->world.addMultiBody(&mb);
     w->world.addCollisionObject(&col, btBroadphaseProxy::DefaultFilter, 0);
+    for (auto &lc : b->link_cols)
+      w->world.addCollisionObject(lc.get(), btBroadphaseProxy::DefaultFilter, 0);
+    for (auto &c : b->constraints) w->world.addMultiBodyConstraint(c.get());
     w->bodies.back() = std::move(b);
     return (int)(w->bodies.size() - 1);
   } catch (const std::bad_alloc &) {
@@ -354,6 +641,14 @@ int phys_step(phys_world *w) {
       b.mb->addBaseTorque(quatRotate(q_WB, b.torque_B));
       b.force_W.setZero();
       b.torque_B.setZero();
+      for (EhsLinks &e : b.ehs) {
+        /* joint efforts are internal: Bullet applies each equal and opposite
+         * to the link and its parent */
+        b.mb->addJointTorque(e.l3, e.tau3);
+        b.mb->addJointTorque(e.l2, e.tau2);
+        for (int j = 0; j < e.n_ext; j++) b.mb->addJointTorque(e.ext0 + j, e.w[j] * e.f_x);
+        e.tau3 = e.tau2 = e.f_x = 0.0;
+      }
     }
     /* maxSubSteps = 0: exactly one internal step of dt (NOTES.md; see
      * btDiscreteDynamicsWorld::stepSimulation, "variable timestep" branch). */
@@ -391,6 +686,86 @@ int phys_get_mass(const phys_world *w, size_t body, double *mass_kg, double I_B[
   return PHYS_OK;
 }
 
+
+int phys_set_ehs_effort(phys_world *w, size_t body, int k, double tau3, double tau2, double f_x) {
+  if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  Body &b = *w->bodies[body];
+  if (k < 0 || (size_t)k >= b.ehs.size()) return PHYS_ERR_ARG;
+  if (!std::isfinite(tau3) || !std::isfinite(tau2) || !std::isfinite(f_x)) return PHYS_ERR_ARG;
+  EhsLinks &e = b.ehs[(size_t)k];
+  e.tau3 = tau3;
+  e.tau2 = tau2;
+  e.f_x = f_x;
+  return PHYS_OK;
+}
+
+int phys_get_ehs_state(const phys_world *w, size_t body, int k, phys_ehs_state *out) {
+  if (!w || !out || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  const Body &b = *w->bodies[body];
+  if (k < 0 || (size_t)k >= b.ehs.size()) return PHYS_ERR_ARG;
+  try {
+    const EhsLinks &e = b.ehs[(size_t)k];
+    const btMultiBody &mb = *b.mb;
+    out->q3 = mb.getJointPos(e.l3);
+    out->q2 = mb.getJointPos(e.l2);
+    out->q3d = mb.getJointVel(e.l3);
+    out->q2d = mb.getJointVel(e.l2);
+    /* e is the tip's displacement: the sum along its joint chain */
+    double ext = 0.0, extd = 0.0;
+    for (int j = 0; j < e.n_ext; j++) {
+      ext += mb.getJointPos(e.ext0 + j);
+      extd += mb.getJointVel(e.ext0 + j);
+    }
+    out->x = e.x_folded + ext;
+    out->xd = extd;
+    /* contact point C + (x - x_folded/2) d = the tip link's COM */
+    from_bt(mb.localPosToWorld(e.ext0 + e.n_ext - 1, btVector3(0, 0, 0)), out->tip_W);
+    return PHYS_OK;
+  } catch (...) {
+    return PHYS_ERR_BULLET;
+  }
+}
+
+int phys_get_momentum(const phys_world *w, size_t body, double p_W[3], double L_W[3]) {
+  if (!w || !p_W || !L_W || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  try {
+    const btMultiBody &mb = *w->bodies[body]->mb;
+    const int n = mb.getNumLinks();
+    /* link-frame spatial velocities (index 0 the base, i + 1 link i) */
+    std::vector<btVector3> omega((size_t)n + 1), vel((size_t)n + 1);
+    mb.compTreeLinkVelocities(omega.data(), vel.data());
+    std::vector<btVector3> r((size_t)n + 1), v((size_t)n + 1), h((size_t)n + 1);
+    std::vector<double> m((size_t)n + 1);
+    double M = 0.0;
+    btVector3 com(0, 0, 0);
+    for (int i = -1; i < n; i++) {
+      const size_t s = (size_t)(i + 1);
+      const btVector3 &I = i < 0 ? mb.getBaseInertia() : mb.getLinkInertia(i);
+      m[s] = i < 0 ? mb.getBaseMass() : mb.getLinkMass(i);
+      r[s] = mb.localPosToWorld(i, btVector3(0, 0, 0));
+      v[s] = mb.localDirToWorld(i, vel[s]);
+      /* R I R^T w = R (I w_local), I diagonal in the link frame */
+      h[s] = mb.localDirToWorld(i, btVector3(I.x() * omega[s].x(), I.y() * omega[s].y(),
+                                             I.z() * omega[s].z()));
+      M += m[s];
+      com += m[s] * r[s];
+    }
+    com /= M;
+    btVector3 p(0, 0, 0), L(0, 0, 0);
+    for (size_t s = 0; s < m.size(); s++) {
+      p += m[s] * v[s];
+      L += (r[s] - com).cross(m[s] * v[s]) + h[s];
+    }
+    from_bt(p, p_W);
+    from_bt(L, L_W);
+    return PHYS_OK;
+  } catch (const std::bad_alloc &) {
+    return PHYS_ERR_NOMEM;
+  } catch (...) {
+    return PHYS_ERR_BULLET;
+  }
+}
+
 uint64_t phys_digest(const phys_world *w, uint64_t h) {
   if (!w) return h;
   const auto mix = [&h](double x) {
@@ -410,6 +785,11 @@ uint64_t phys_digest(const phys_world *w, uint64_t h) {
       for (int i = 0; i < 4; i++) mix(q[i]);
       for (int i = 0; i < 3; i++) mix(s.v[i]);
       for (int i = 0; i < 3; i++) mix(s.w_B[i]);
+      const btMultiBody &mb = *bp->mb;
+      for (int i = 0; i < mb.getNumLinks(); i++) {
+        mix(mb.getJointPos(i));
+        mix(mb.getJointVel(i));
+      }
     }
   } catch (...) {
     /* bus_state allocates nothing; keep the boundary exception-free anyway */

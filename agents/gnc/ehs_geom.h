@@ -31,6 +31,20 @@
 extern "C" {
 #endif
 
+/* Joint ranges: J2 swings the boom up to 170 deg either way from the face
+ * normal (135 deg passes the bus edge, paper section IV-B); J3 turns a full
+ * half-turn either way. */
+#define EHS_J2_LIMIT_DEG 170.0
+#define EHS_J3_LIMIT_DEG 180.0
+
+/* The practical boom's scissor mass in the world: EHS_SEGMENTS segments
+ * (phys_ehs_spec.segments).  1 = one mid-link at half the extension plus the
+ * tip (NOTES.md): its linear momentum is exact, (m_links/2 + m_tip) xdot; its
+ * rotational inertia counts the links as m x^2/4 instead of m x^2/3.  More
+ * segments need gear constraints between them, which the solver keeps only
+ * to ~8 cm against an end stop at 10 iterations (tests/physics). */
+#define EHS_SEGMENTS 1
+
 typedef struct ehs_geom {
   int N;              /* 10: pairs of intermediate links (24 links) */
   double L_L;         /* [m] 0.22: half link length (links 0.44 m fit the 0.44454 m box) */
@@ -61,6 +75,11 @@ double ehs_fx_of_fy(const ehs_geom *g, double y, double f_y);
 double ehs_x_folded(const ehs_geom *g); /* x(y_max) [m] */
 double ehs_reach(const ehs_geom *g);    /* x(y_min) [m], 5.026 */
 double ehs_mass(const ehs_geom *g);     /* [kg] total, 2.41 */
+/* Mount frame of port 0..3 (above): columns x_M, y_M, z_M in bus axes. */
+void ehs_mount_axes(int port, double R_BM[3][3]);
+/* Joint axes and boom direction in bus axes at joint angles q3, q2:
+ * a3 = x_M, a2 = Rx(q3) z_M, d = Rx(q3) (cos q2 x_M + sin q2 y_M). */
+void ehs_axes_B(int port, double q3, double q2, double a3_B[3], double a2_B[3], double d_B[3]);
 
 #ifdef __cplusplus
 }

@@ -30,3 +30,12 @@ foreach(_case IN LISTS _gnc_cases)
   add_test(NAME gnc.${_case} COMMAND test_gnc ${_case})
   set_tests_properties(gnc.${_case} PROPERTIES TIMEOUT 30)
 endforeach()
+
+# The agent's task list (agents/gnc/tasks.h).
+add_executable(test_tasks test_tasks.c)
+target_include_directories(test_tasks PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_tasks PRIVATE sd_gnc)
+foreach(_c gotos_chain goto_tolerance_and_supersede ehs_reference ehs_bad_port)
+  add_test(NAME tasks.${_c} COMMAND test_tasks ${_c})
+  set_tests_properties(tasks.${_c} PROPERTIES TIMEOUT 30)
+endforeach()

@@ -10,8 +10,10 @@ target_compile_definitions(test_scenario PRIVATE
 set(_scenario_cases
   full_scenario
   defaults
+  ehs_tasks
   round_trip
   paper_trajectory
+  paper_ehs_deploy
   errors_schema
   errors_yaml
   errors_file

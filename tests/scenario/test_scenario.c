@@ -193,6 +193,7 @@ static void defaults(void) {
     for (int i = 0; i < 3; i++) SD_CHECK(a->velocity[i] == 0.0 && a->angular_velocity[i] == 0.0);
     SD_CHECK(a->ehs_ports == 4);
     SD_CHECK(!a->free_drift);
+    SD_CHECK(!a->bus_passive);
   }
   SD_CHECK(s.n_tasks == 0 && s.tasks == NULL);
   SD_CHECK(s.success_all_tasks_done);
@@ -222,6 +223,125 @@ static void defaults(void) {
   SD_CHECK(v.bus_mass_kg == 27.7 && v.isp_s == 65.0 && v.ehs_box_m[0] == 0.2);
 }
 
+/* ---- EHS tasks and bus_passive ---------------------------------------- */
+
+static const char ehs_yaml[] =
+    "name: ehs\n"
+    "seed: 2\n"
+    "duration_s: 400\n"
+    "navigation: truth\n"
+    "agents:\n"
+    "  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
+    "  - {id: 2, pose: [3, 0, 0, 0, 0, 0], ehs_ports: 4, bus_passive: true}\n"
+    "tasks:\n"
+    "  # the old refusal case, now valid\n"
+    "  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 135, extend_m: 4.5, duration_s: 120}}\n"
+    "  - t: 10\n"
+    "    agent: 2\n"
+    "    ehs:\n"
+    "      port: 3\n"
+    "      j2_deg: -45.5\n"
+    "      j3_deg: 90\n"
+    "      extend_m: 2.25\n"
+    "      duration_s: 30\n"
+    "      controller: mpc\n"
+    "      tolerance_m: 0.01\n"
+    "      tolerance_deg: 0.25\n"
+    "  - {t: 50, agent: 2, ehs: {port: 1, j3_deg: -180, duration_s: 5, controller: pid}}\n"
+    "  - {t: 60, agent: 2, goto: {pose: [3, 1, 0, 0, 0, 0], duration_s: 20}}\n"
+    "  - {t: 90, agent: 1, ehs: {port: 0, extend_m: 0.19, j2_deg: 170, duration_s: 100, "
+    "controller: gain-scheduled}}\n"
+    "  - {t: 200, agent: 1, ehs: {port: 0, extend_m: 5.026, duration_s: 1}}\n";
+
+static void ehs_tasks(void) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  scn_ret r = parse_str(&s, ehs_yaml, err);
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) {
+    fprintf(stderr, "error: %s\n", err);
+    return;
+  }
+  SD_CHECK(s.n_agents == 2 && s.n_tasks == 6);
+  if (s.n_agents != 2 || s.n_tasks != 6) {
+    scn_free(&s);
+    return;
+  }
+  SD_CHECK(!s.agents[0].bus_passive && s.agents[1].bus_passive);
+  SD_CHECK(!s.agents[1].free_drift);
+
+  /* Defaults: controller gain-scheduled, 2 cm, 0.5 deg; j3 left out. */
+  const scn_ehs *e = &s.tasks[0].ehs;
+  SD_CHECK(s.tasks[0].kind == SCN_TASK_EHS && s.tasks[0].agent == 1 && s.tasks[0].t_s == 0.0);
+  SD_CHECK(e->port == 0);
+  SD_CHECK(e->has_j2 && e->j2_deg == 135.0);
+  SD_CHECK(!e->has_j3 && e->j3_deg == 0.0);
+  SD_CHECK(e->has_extend && e->extend_m == 4.5);
+  SD_CHECK(e->duration_s == 120.0);
+  SD_CHECK(e->controller == SCN_EHS_GAIN_SCHEDULED);
+  SD_CHECK(e->tolerance_m == 0.02 && e->tolerance_deg == 0.5);
+
+  /* Every key given. */
+  e = &s.tasks[1].ehs;
+  SD_CHECK(s.tasks[1].kind == SCN_TASK_EHS && s.tasks[1].agent == 2 && s.tasks[1].t_s == 10.0);
+  SD_CHECK(e->port == 3);
+  SD_CHECK(e->has_j2 && e->j2_deg == -45.5);
+  SD_CHECK(e->has_j3 && e->j3_deg == 90.0);
+  SD_CHECK(e->has_extend && e->extend_m == 2.25);
+  SD_CHECK(e->duration_s == 30.0);
+  SD_CHECK(e->controller == SCN_EHS_MPC);
+  SD_CHECK(e->tolerance_m == 0.01 && e->tolerance_deg == 0.25);
+
+  /* One joint only; the J3 range end. */
+  e = &s.tasks[2].ehs;
+  SD_CHECK(s.tasks[2].kind == SCN_TASK_EHS && e->port == 1);
+  SD_CHECK(!e->has_j2 && !e->has_extend && e->has_j3 && e->j3_deg == -180.0);
+  SD_CHECK(e->controller == SCN_EHS_PID);
+
+  /* A goto between EHS tasks of the same agent. */
+  SD_CHECK(s.tasks[3].kind == SCN_TASK_GOTO && s.tasks[3].go.pose[1] == 1.0);
+  SD_CHECK(s.tasks[3].go.duration_s == 20.0);
+
+  /* Stroke and J2 range ends are accepted. */
+  e = &s.tasks[4].ehs;
+  SD_CHECK(e->has_extend && e->extend_m == 0.19 && e->has_j2 && e->j2_deg == 170.0 && !e->has_j3);
+  SD_CHECK(e->controller == SCN_EHS_GAIN_SCHEDULED);
+  SD_CHECK(s.tasks[5].ehs.has_extend && s.tasks[5].ehs.extend_m == 5.026);
+  SD_CHECK(scn_count_tasks(&s, 1) == 3 && scn_count_tasks(&s, 2) == 3);
+  scn_free(&s);
+
+  /* The emitted text writes only the joints given, and bus_passive on every agent. */
+  r = parse_str(&s, ehs_yaml, err);
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) return;
+  char *text = scn_emit(&s);
+  SD_CHECK(text != NULL);
+  if (text != NULL) {
+    static const char want[] =
+        "tasks:\n"
+        "  - t: 0\n"
+        "    agent: 1\n"
+        "    ehs:\n"
+        "      port: 0\n"
+        "      j2_deg: 135\n"
+        "      extend_m: 4.5\n"
+        "      duration_s: 120\n"
+        "      controller: gain-scheduled\n"
+        "      tolerance_m: 0.02\n"
+        "      tolerance_deg: 0.5\n"
+        "  - t: 10\n";
+    SD_CHECK(strstr(text, want) != NULL);
+    SD_CHECK(strstr(text, "      j3_deg: -180\n      duration_s: 5\n      controller: pid\n") != NULL);
+    size_t n_bp = 0;
+    for (const char *q = text; (q = strstr(q, "    bus_passive: ")) != NULL; q++) n_bp++;
+    SD_CHECK(n_bp == 2);
+    SD_CHECK(strstr(text, "    free_drift: false\n    bus_passive: true\n") != NULL);
+    if (strstr(text, want) == NULL) fprintf(stderr, "--- emitted:\n%s", text);
+    free(text);
+  }
+  scn_free(&s);
+}
+
 /* ---- round trip -------------------------------------------------------- */
 
 static int same_vehicle(const scn_vehicle *a, const scn_vehicle *b) {
@@ -245,17 +365,28 @@ static int same_scenario(const scn_scenario *a, const scn_scenario *b) {
            a->n_tasks == b->n_tasks && a->success_all_tasks_done == b->success_all_tasks_done;
   for (size_t i = 0; ok && i < a->n_agents; i++) {
     const scn_agent *x = &a->agents[i], *y = &b->agents[i];
-    ok = x->id == y->id && x->ehs_ports == y->ehs_ports && x->free_drift == y->free_drift;
+    ok = x->id == y->id && x->ehs_ports == y->ehs_ports && x->free_drift == y->free_drift &&
+         x->bus_passive == y->bus_passive;
     for (int k = 0; k < 6; k++) ok = ok && x->pose[k] == y->pose[k];
     for (int k = 0; k < 3; k++)
       ok = ok && x->velocity[k] == y->velocity[k] && x->angular_velocity[k] == y->angular_velocity[k];
   }
   for (size_t i = 0; ok && i < a->n_tasks; i++) {
     const scn_task *x = &a->tasks[i], *y = &b->tasks[i];
-    ok = x->t_s == y->t_s && x->agent == y->agent && x->kind == y->kind &&
-         x->go.duration_s == y->go.duration_s && x->go.profile == y->go.profile &&
-         x->go.tolerance_m == y->go.tolerance_m && x->go.tolerance_rad == y->go.tolerance_rad;
-    for (int k = 0; k < 6; k++) ok = ok && x->go.pose[k] == y->go.pose[k];
+    ok = x->t_s == y->t_s && x->agent == y->agent && x->kind == y->kind;
+    if (ok && x->kind == SCN_TASK_GOTO) {
+      ok = x->go.duration_s == y->go.duration_s && x->go.profile == y->go.profile &&
+           x->go.tolerance_m == y->go.tolerance_m && x->go.tolerance_rad == y->go.tolerance_rad;
+      for (int k = 0; k < 6; k++) ok = ok && x->go.pose[k] == y->go.pose[k];
+    } else if (ok) {
+      /* A joint left out has no target: its value is not part of the task. */
+      const scn_ehs *e = &x->ehs, *f = &y->ehs;
+      ok = e->port == f->port && e->has_j2 == f->has_j2 && e->has_j3 == f->has_j3 &&
+           e->has_extend == f->has_extend && (!e->has_j2 || e->j2_deg == f->j2_deg) &&
+           (!e->has_j3 || e->j3_deg == f->j3_deg) && (!e->has_extend || e->extend_m == f->extend_m) &&
+           e->duration_s == f->duration_s && e->controller == f->controller &&
+           e->tolerance_m == f->tolerance_m && e->tolerance_deg == f->tolerance_deg;
+    }
   }
   return ok;
 }
@@ -307,6 +438,15 @@ static void round_trip(void) {
                  "  - {t: 1e5, agent: 1, goto: {pose: [1, 2, 3, 4, 5, 6], duration_s: 1e-9}}\n"
                  "  - {t: 1e5, agent: 1, goto: {pose: [1, 2, 3, 4, 5, 6], duration_s: 3, "
                  "tolerance_m: 0.123456789012345678, profile: triangular}}\n");
+  round_trip_one(ehs_yaml);
+  /* EHS targets at the ends of their ranges, awkward doubles, -0. */
+  round_trip_one("name: e\nseed: 3\nduration_s: 10\n"
+                 "agents: [{id: 9, pose: [0, 0, 0, 0, 0, 0], bus_passive: true, free_drift: true}]\n"
+                 "tasks:\n"
+                 "  - {agent: 9, ehs: {port: 3, j2_deg: -170, j3_deg: 180, extend_m: 5.026, duration_s: 1e-3}}\n"
+                 "  - {agent: 9, ehs: {port: 0, j3_deg: -0.0, duration_s: 0.30000000000000004, "
+                 "tolerance_deg: 0.123456789012345678}}\n"
+                 "  - {agent: 9, ehs: {port: 2, extend_m: 0.19, duration_s: 7, controller: mpc}}\n");
 
   /* A struct built by hand (not by the parser) also survives. */
   scn_scenario s, back;
@@ -323,8 +463,27 @@ static void round_trip(void) {
   ag.id = 5;
   ag.pose[3] = PI / 8;
   ag.ehs_ports = 3;
+  ag.bus_passive = true;
   s.n_agents = 1;
   s.agents = &ag;
+  /* An EHS task: the joint without has_* is not written, whatever it holds. */
+  scn_task tk;
+  memset(&tk, 0, sizeof tk);
+  tk.t_s = 2.5;
+  tk.agent = 5;
+  tk.kind = SCN_TASK_EHS;
+  tk.ehs.port = 2;
+  tk.ehs.has_j2 = true;
+  tk.ehs.j2_deg = 180.0 / 7.0;
+  tk.ehs.j3_deg = 99.0; /* no target */
+  tk.ehs.has_extend = true;
+  tk.ehs.extend_m = 1.0 / 3.0;
+  tk.ehs.duration_s = 60.0;
+  tk.ehs.controller = SCN_EHS_PID;
+  tk.ehs.tolerance_m = 0.01;
+  tk.ehs.tolerance_deg = 0.25;
+  s.n_tasks = 1;
+  s.tasks = &tk;
   char *text = scn_emit(&s);
   SD_CHECK(text != NULL);
   if (text != NULL) {
@@ -332,6 +491,11 @@ static void round_trip(void) {
     SD_CHECK(r == SCN_OK);
     if (r != SCN_OK) fprintf(stderr, "error: %s\n%s", err, text);
     SD_CHECK(same_scenario(&s, &back));
+    SD_CHECK(r != SCN_OK || (back.n_tasks == 1 && !back.tasks[0].ehs.has_j3 && back.tasks[0].ehs.j3_deg == 0.0));
+    SD_CHECK(strstr(text, "j3_deg") == NULL);
+    SD_CHECK(strstr(text, "    ehs:\n      port: 2\n") != NULL);
+    SD_CHECK(strstr(text, "      controller: pid\n") != NULL);
+    SD_CHECK(strstr(text, "    bus_passive: true\n") != NULL);
     scn_free(&back);
     free(text);
   }
@@ -362,6 +526,42 @@ static void paper_trajectory(void) {
     /* The paper says "36.7523 m"; the straight line is 36.7423 m (a typo). */
     SD_CHECK_NEAR(sqrt(g->pose[0] * g->pose[0] + g->pose[1] * g->pose[1] + g->pose[2] * g->pose[2]),
                   36.7423, 1e-4);
+  }
+  SD_CHECK(s.success_all_tasks_done);
+  scn_free(&s);
+}
+
+static void paper_ehs_deploy(void) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  scn_ret r = scn_load(&s, SCN_SCENARIO_DIR "/paper-ehs-deploy.yaml", err);
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) {
+    fprintf(stderr, "error: %s\n", err);
+    return;
+  }
+  SD_CHECK(strcmp(s.name, "paper-ehs-deploy") == 0);
+  SD_CHECK(s.seed == 1 && s.duration_s == 300.0 && s.physics_hz == 200 && s.control_hz == 10);
+  SD_CHECK(s.command_latency_ticks == 1 && s.orbit == SCN_ORBIT_NONE && s.navigation == SCN_NAV_TRUTH);
+  SD_CHECK(scn_check_runnable(&s, "paper-ehs-deploy.yaml", err) == SCN_OK);
+  /* The paper's run limited J1 at 40 N; everything else is Table I. */
+  SD_CHECK(s.vehicle.j1_force_limit_N == 40.0);
+  SD_CHECK(s.vehicle.joint_torque_limit_Nm == 0.2 && s.vehicle.bus_mass_kg == 27.7);
+  SD_CHECK(s.n_agents == 1 && s.n_tasks == 1);
+  if (s.n_agents == 1 && s.n_tasks == 1) {
+    const scn_agent *a = &s.agents[0];
+    SD_CHECK(a->id == 1 && a->ehs_ports == 1 && !a->free_drift && !a->bus_passive);
+    for (int k = 0; k < 6; k++) SD_CHECK(a->pose[k] == 0.0);
+    for (int k = 0; k < 3; k++) SD_CHECK(a->velocity[k] == 0.0 && a->angular_velocity[k] == 0.0);
+    const scn_task *t = &s.tasks[0];
+    SD_CHECK(t->kind == SCN_TASK_EHS && t->agent == 1 && t->t_s == 0.0);
+    SD_CHECK(t->ehs.port == 0);
+    SD_CHECK(t->ehs.has_j2 && t->ehs.j2_deg == 135.0);
+    SD_CHECK(t->ehs.has_j3 && t->ehs.j3_deg == 0.0);
+    SD_CHECK(t->ehs.has_extend && t->ehs.extend_m == 4.5);
+    SD_CHECK(t->ehs.duration_s == 120.0 && t->ehs.controller == SCN_EHS_GAIN_SCHEDULED);
+    SD_CHECK(t->ehs.tolerance_m == 0.02 && t->ehs.tolerance_deg == 0.5);
+    SD_CHECK(t->ehs.duration_s < s.duration_s);
   }
   SD_CHECK(s.success_all_tasks_done);
   scn_free(&s);
@@ -438,7 +638,7 @@ static const err_case schema_cases[] = {
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0]}}\n", SCN_ERR_SCHEMA,
      "scen.yaml:7: tasks[0].goto.duration_s: required key missing"},
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1}\n", SCN_ERR_SCHEMA,
-     "scen.yaml:7: tasks[0]: expected one action key (goto)"},
+     "scen.yaml:7: tasks[0]: expected one action key (goto or ehs)"},
     /* out of range */
     {"name: t\nseed: 1\nduration_s: -5\n" AGENT1, SCN_ERR_SCHEMA,
      "scen.yaml:3: duration_s: expected a number > 0, got -5"},
@@ -496,11 +696,60 @@ static const err_case schema_cases[] = {
     {HEAD AGENT1 "tasks:\n  - {agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n"
                  "  - {agent: 7, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n",
      SCN_ERR_SCHEMA, "scen.yaml:8: tasks[1].agent: expected the id of an agent in agents, got 7"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 135, extend_m: 4.5, duration_s: 120}}\n",
-     SCN_ERR_SCHEMA,
-     "scen.yaml:7: tasks[0].ehs: the EHS task is not available in this build (it arrives with the EHS issue)"},
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, dock: {}}\n", SCN_ERR_SCHEMA,
-     "scen.yaml:7: tasks[0].dock: unknown key (expected one of t, agent, goto)"},
+     "scen.yaml:7: tasks[0].dock: unknown key (expected one of t, agent, goto, ehs)"},
+    /* EHS tasks (the valid ones are in ehs_tasks) */
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {j2_deg: 135, extend_m: 4.5, duration_s: 120}}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].ehs.port: required key missing"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
+          "tasks:\n"
+          "  - t: 0\n"
+          "    agent: 1\n"
+          "    ehs: {port: 2, j2_deg: 135, duration_s: 120}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:9: tasks[0].ehs.port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 2"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 5, pose: [1, 0, 0, 0, 0, 0], ehs_ports: 0}\n"
+          "tasks:\n"
+          "  - {t: 0, agent: 1, ehs: {port: 3, j3_deg: 10, duration_s: 1}}\n"
+          "  - {t: 0, agent: 5, ehs: {port: 0, j3_deg: 10, duration_s: 1}}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:9: tasks[1].ehs.port: expected a port of agent 5 (it has ehs_ports: 0, no EHS), got 0"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 4, j2_deg: 135, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs.port: expected a port from 0 to 3, got 4"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: -1, j2_deg: 135, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs.port: expected a port from 0 to 3, got -1"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, extend_m: 5.2, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs.extend_m: expected at most the reach 5.026 m, got 5.2"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, extend_m: 0.1, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs.extend_m: expected at least the folded extension 0.19 m, got 0.1"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 200, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs.j2_deg: expected a number from -170 to 170, got 200"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j3_deg: -180.5, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs.j3_deg: expected a number from -180 to 180, got -180.5"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j3_deg: .inf, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs.j3_deg: expected a finite number, got .inf"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 90, duration_s: 120, controller: lqr}}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].ehs.controller: expected one of pid, gain-scheduled, mpc, got lqr"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, duration_s: 120, controller: pid}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs: expected at least one joint target (j2_deg, j3_deg or extend_m)"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 90}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs.duration_s: required key missing"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 90, duration_s: 0}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs.duration_s: expected a number > 0, got 0"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 90, duration_s: 1, tolerance_deg: -1}}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].ehs.tolerance_deg: expected a number > 0, got -1"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j1_deg: 90, duration_s: 1}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs.j1_deg: unknown key (expected one of port, j2_deg, j3_deg, extend_m, duration_s, "
+     "controller, tolerance_m, tolerance_deg)"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: [0, 135]}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].ehs: expected a mapping {port, j2_deg, j3_deg, extend_m, duration_s, ...}, got a sequence"},
+    {HEAD AGENT1
+     "tasks:\n"
+     "  - t: 0\n"
+     "    agent: 1\n"
+     "    goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}\n"
+     "    ehs: {port: 0, j2_deg: 90, duration_s: 1}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0]: expected one action key (goto or ehs), got both"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], bus_passive: 3}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:5: agents[0].bus_passive: expected true or false, got 3"},
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 2, pose: [0, 0, 0, 0, 0, 0]}\n"
           "tasks:\n"
           "  - {t: 10, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n"
@@ -527,7 +776,7 @@ static const err_case schema_cases[] = {
     /* merge keys are not supported: "<<" is an unknown key */
     {HEAD "agents:\n  - &a {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {<<: *a, id: 2}\n", SCN_ERR_SCHEMA,
      "scen.yaml:6: agents[1].<<: unknown key (expected one of id, pose, velocity, angular_velocity, "
-     "ehs_ports, free_drift)"},
+     "ehs_ports, free_drift, bus_passive)"},
     /* a non-scalar key */
     {HEAD AGENT1 "? [a, b]\n: 1\n", SCN_ERR_SCHEMA, "scen.yaml:6: (root): expected a plain key, got a sequence"},
 };
@@ -623,22 +872,27 @@ static void one_input(const char *text, size_t len) {
   scn_free(&s);
 }
 
-static void robust(void) {
-  size_t n = strlen(full_yaml);
+static void mutate_all(const char *text) {
+  size_t n = strlen(text);
   char *buf = malloc(n + 1);
   SD_CHECK(buf != NULL);
   if (buf == NULL) return;
-  for (size_t len = 0; len <= n; len++) one_input(full_yaml, len);
+  for (size_t len = 0; len <= n; len++) one_input(text, len);
   static const char repl[] = {' ', '\n', '\t', ':', '-', '[', ']', '{', '}', ',', '"', '\'', '&', '*',
                               '!', '#', '0', 'x', '\0', '\x7f', '\xff', '?', '|', '>', '%', '@'};
   for (size_t i = 0; i < n; i++) {
     for (size_t k = 0; k < sizeof repl; k++) {
-      memcpy(buf, full_yaml, n + 1);
+      memcpy(buf, text, n + 1);
       buf[i] = repl[k];
       one_input(buf, n);
     }
   }
   free(buf);
+}
+
+static void robust(void) {
+  mutate_all(full_yaml);
+  mutate_all(ehs_yaml);
 
   /* Deep nesting. */
   size_t depth = 20000;
@@ -778,6 +1032,7 @@ static void mass_four_ehs(void) {
   SD_CHECK(fabs(I[0][1]) > 1e-4);
 }
 
-SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(round_trip), SD_CASE(paper_trajectory),
+SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(ehs_tasks), SD_CASE(round_trip),
+             SD_CASE(paper_trajectory), SD_CASE(paper_ehs_deploy),
              SD_CASE(errors_schema), SD_CASE(errors_yaml), SD_CASE(errors_file), SD_CASE(robust),
              SD_CASE(mass_bus_only), SD_CASE(ehs_box_centres), SD_CASE(mass_one_ehs), SD_CASE(mass_four_ehs))

@@ -214,4 +214,39 @@ case_realtime() {
   [ "$(summary .reason "$WORK/r")" = success ] || fail "reason $(summary .reason "$WORK/r")"
 }
 
+case_paper_ehs_deploy() {
+  # The EHS issue's deployment: extension 4.5 m +- 2 cm, J2 135 +- 0.5 deg,
+  # efforts within their limits, the bus held, and the same digest twice.
+  run_ok "$SCENARIOS/paper-ehs-deploy.yaml" "$WORK/r"
+  local s="$WORK/r/summary.json"
+  jq -e '.agents[0].ehs[0] | (.extension_m - 4.5 | fabs) <= 0.02' "$s" > /dev/null ||
+    fail "extension $(jq '.agents[0].ehs[0].extension_m' "$s")"
+  jq -e '.agents[0].ehs[0] | (.j2_deg - 135 | fabs) <= 0.5' "$s" > /dev/null ||
+    fail "J2 $(jq '.agents[0].ehs[0].j2_deg' "$s")"
+  jq -e '.agents[0].ehs[0] | .max_j1_force_N <= 40 and .max_j2_torque_Nm <= 0.2 and
+         .max_j3_torque_Nm <= 0.2' "$s" > /dev/null || fail "EHS effort over its limit"
+  jq -e '[.agents[0].max_force_body_N[] <= 0.1] + [.agents[0].max_torque_body_Nm[] <= 0.2] | all' \
+    "$s" > /dev/null || fail "bus actuator over its limit"
+  jq -e '.agents[0].final_position_error_m < 0.05 and .agents[0].final_attitude_error_rad < 0.01' \
+    "$s" > /dev/null || fail "the bus did not hold its pose"
+  [ -s "$WORK/r/telemetry/ehs.csv" ] && [ -s "$WORK/r/plots/ehs.png" ] || fail "EHS outputs missing"
+  run_ok "$SCENARIOS/paper-ehs-deploy.yaml" "$WORK/r2"
+  [ "$(summary .state_digest "$WORK/r")" = "$(summary .state_digest "$WORK/r2")" ] || fail "digests differ"
+}
+
+case_ehs_refused() {
+  # a task beyond reach, or on a port the cubesat lacks, is refused at load
+  local f="$WORK/far.yaml" out code
+  sed 's/extend_m: 4.5/extend_m: 5.2/' "$SCENARIOS/paper-ehs-deploy.yaml" > "$f"
+  out=$("$SD" run "$f" --out "$WORK/r" --domain "$DOMAIN" 2>&1 >/dev/null); code=$?
+  [ "$code" -eq 2 ] || fail "beyond reach: exit $code"
+  [ "$(echo "$out" | wc -l)" -eq 1 ] || fail "beyond reach: not one line: $out"
+  echo "$out" | grep -q "^$f:[0-9]*: tasks\[0\].ehs.extend_m: " || fail "beyond reach: $out"
+  sed 's/port: 0/port: 1/' "$SCENARIOS/paper-ehs-deploy.yaml" > "$f"
+  out=$("$SD" check "$f" 2>&1 >/dev/null); code=$?
+  [ "$code" -eq 2 ] || fail "missing port: exit $code"
+  echo "$out" | grep -q "^$f:[0-9]*: tasks\[0\].ehs.port: " || fail "missing port: $out"
+  [ ! -e "$WORK/r" ] || fail "a run directory was made for invalid input"
+}
+
 "case_$1"

@@ -1,0 +1,416 @@
+/* ehs_ctrl.c — joint control of one EHS port (ehs_ctrl.h, paper section III).
+ *
+ * Plant (ehs_ctrl.h): m_x xdd = F_y / (dx/dy) - c_y (dy/dx)^2 xd, x = x(y)
+ * (paper eq. 1).  In the bar coordinate the same plant has the mass
+ * m_y = m_x (dx/dy)^2, which grows from 17 kg at y_min to 7.9e5 kg at y_max
+ * (|dx/dy| 5 ... 1058): a fixed-gain loop on y has a bandwidth that varies
+ * by a factor ~200 along the stroke.  Hence:
+ *
+ * EHS_CTRL_PID (baseline, "cannot cope"): PID on e_y = y(x_ref) - y with
+ *   fixed gains for m_y at mid bar stroke y_mid = (y_min + y_max)/2
+ *   (kp = m_y wn^2, kd = 2 zeta wn m_y, ki = m_y wn^3 / 10), no Jacobian, no
+ *   feed-forward.  Near the folded end the loop is ~60x slower than designed,
+ *   near y_min ~2x faster.
+ *
+ * EHS_CTRL_GAIN_SCHEDULED: feedback linearisation through eq. 1's Jacobian,
+ *   F_x = m_x (xdd_ref + 2 zeta wn (xd_ref - xd) + wn^2 (x_ref - x)) + c_x xd,
+ *   F_y = F_x dx/dy at the measured y; x, xd from y, yd by eq. 1.  The loop
+ *   seen by the error is then the double integrator with the PD above,
+ *   whatever the stroke position.  Margin with wn = 0.5 rad/s, zeta = 0.8:
+ *   L(s) = (2 zeta wn s + wn^2)/s^2 crosses over at w_c = 0.85 rad/s with
+ *   70 deg of phase margin; one tick of command latency (0.1 s) plus the
+ *   zero-order hold (0.05 s) cost w_c 0.15 s = 7.3 deg, leaving ~63 deg; the
+ *   phase reaches -180 deg only near 10 rad/s where |L| ~ 0.08 (gain margin
+ *   ~22 dB), below the 31 rad/s Nyquist rate.  The Jacobian taken one tick
+ *   early is off by |d ln(dx/dy)/dx| xd dt <= 9 /m * 0.05 m/s * 0.1 s = 5 %
+ *   at the folded end, well inside that margin.  pid.h does the clamp with
+ *   the bar limit mapped to the extension, |F_x| <= F_y,max / |dx/dy|.
+ *
+ * EHS_CTRL_MPC: ehs_mpc.h, the QP in the drive acceleration z_j = b_j u_j,
+ *   b_j = 1/(m_x dx/dy): b_0 at the measured y (the input acts now, as in the
+ *   gain-scheduled law), b_j (j >= 1) at y(x_ref_j) along the reference.
+ *   Weights: w_a = 1, w_x = wn^4, w_v = wn^2 (4 zeta^2 - 2), terminal P the
+ *   continuous-time LQR Riccati solution for the double integrator
+ *   (P = w_a [k1 k2, k1; k1, k2], k1 = sqrt(w_x/w_a), k2 = sqrt(2 k1 + w_v/w_a)),
+ *   so the unconstrained MPC is the LQR with the poles of the gain-scheduled
+ *   law (s^2 + 2 zeta wn s + wn^2), and the horizon only has to be long
+ *   enough to see the constraints coming (1.5 s by default).
+ *
+ * J2, J3: PID on the angle, gains per unit of inertia scaled each tick by
+ *   I_j2(x) (I_j3(x, q2)) at the measured state, feed-forward
+ *   I qdd_ref + c_q qd_ref: the error dynamics are s^2 + 2 zeta wn s + wn^2
+ *   (plus the slow integral) at any extension.  wn = 0.5 rad/s, zeta = 0.8:
+ *   same margins as above.
+ */
+#include "ehs_ctrl.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stddef.h>
+
+#include "ehs_mpc.h"
+#include "traj.h"
+
+/* EHS folded box (Table I, 122.51 x 444.54 x 200 mm): the cross-section
+ * about x_M, for the small J3 inertia of housing and head. */
+#define EHS_BOX_W_M 0.12251
+#define EHS_BOX_L_M 0.44454
+
+const char *ehs_ctrl_strerror(int r) {
+  switch (r) {
+    case EHS_CTRL_OK:
+      return "ok";
+#define EHS_CTRL_STR_(name, value, text) \
+  case name:                             \
+    return text;
+      EHS_CTRL_ERRORS(EHS_CTRL_STR_)
+#undef EHS_CTRL_STR_
+    default:
+      return "unknown error";
+  }
+}
+
+static double ehs_clamp(double v, double lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
+
+double ehs_ctrl_x_mass(const ehs_geom *g, int segments) {
+  assert(segments >= 1);
+  const double k = (double)segments;
+  double sum = 0.0;
+  for (int i = 1; i <= segments; i++) {
+    const double f = ((double)i - 0.5) / k;
+    sum += f * f;
+  }
+  return g->m_links * sum / k + g->m_tip;
+}
+
+static double ehs_j2_inertia_k(const ehs_geom *g, double x, int segments) {
+  const double k = (double)segments;
+  const double xf2 = 0.5 * ehs_x_folded(g);
+  double I = g->m_head * xf2 * xf2;
+  for (int i = 1; i <= segments; i++) {
+    const double r = ((double)i - 0.5) / k * x - xf2;
+    I += g->m_links / k * r * r;
+  }
+  const double rt = x - xf2;
+  return I + g->m_tip * rt * rt;
+}
+
+double ehs_ctrl_j2_inertia(const ehs_geom *g, double x) {
+  return ehs_j2_inertia_k(g, x, EHS_SEGMENTS);
+}
+
+static double ehs_j3_inertia_k(const ehs_geom *g, double x, double q2, int segments) {
+  const double s2 = sin(q2);
+  const double box = (g->m_housing + g->m_head) * (EHS_BOX_W_M * EHS_BOX_W_M + EHS_BOX_L_M * EHS_BOX_L_M) / 12.0;
+  return box + s2 * s2 * ehs_j2_inertia_k(g, x, segments);
+}
+
+double ehs_ctrl_j3_inertia(const ehs_geom *g, double x, double q2) {
+  return ehs_j3_inertia_k(g, x, q2, EHS_SEGMENTS);
+}
+
+void ehs_ctrl_ref_eval(const ehs_ctrl_task *task, int64_t t_ns, ehs_ctrl_ref *out) {
+  double s, sd, sdd;
+  traj_profile_eval((traj_profile)task->profile, task->t0_ns, task->T_ns, t_ns, &s, &sd, &sdd);
+  const double d3 = task->q3_1 - task->q3_0, d2 = task->q2_1 - task->q2_0, dx = task->x_1 - task->x_0;
+  out->q3 = task->q3_0 + s * d3;
+  out->q2 = task->q2_0 + s * d2;
+  out->x = task->x_0 + s * dx;
+  out->q3d = sd * d3;
+  out->q2d = sd * d2;
+  out->xd = sd * dx;
+  out->q3dd = sdd * d3;
+  out->q2dd = sdd * d2;
+  out->xdd = sdd * dx;
+}
+
+void ehs_ctrl_default_params(ehs_ctrl_params *p, const ehs_geom *g, ehs_ctrl_kind kind,
+                             double f_y_max_N, double tau_max_Nm, double control_hz) {
+  p->geom = *g;
+  p->kind = kind;
+  p->f_y_max_N = f_y_max_N;
+  p->tau_max_Nm = tau_max_Nm;
+  p->control_hz = control_hz;
+  p->segments = EHS_SEGMENTS;
+  p->c_y = 0.01;
+  p->c_q = 0.01;
+
+  /* x loop: wn = 0.5 rad/s, zeta = 0.8 (margins in the header comment). */
+  p->wn_x = 0.5;
+  p->zeta_x = 0.8;
+  const double wn = p->wn_x, z = p->zeta_x;
+
+  /* Baseline PID on y, fixed gains for the bar-coordinate mass at mid bar
+   * stroke (about 215 kg for the default geometry). */
+  const double y_mid = 0.5 * (g->y_min + g->y_max);
+  const double dxdy_mid = ehs_dxdy(g, y_mid);
+  const double m_y = ehs_ctrl_x_mass(g, p->segments) * dxdy_mid * dxdy_mid;
+  p->j1_pid.kp = m_y * wn * wn;
+  p->j1_pid.kd = 2.0 * z * wn * m_y;
+  p->j1_pid.ki = m_y * wn * wn * wn / 10.0;
+  p->j1_pid.i_max = 0.25 * f_y_max_N;
+  p->j1_pid.u_max = f_y_max_N;
+
+  /* J2/J3: gains PER UNIT OF INERTIA (kp [1/s^2], ki [1/s^3], kd [1/s]),
+   * multiplied by the inertia estimate every tick; i_max, u_max in N m. */
+  const double wq = 0.5, zq = 0.8;
+  p->j2.kp = wq * wq;
+  p->j2.kd = 2.0 * zq * wq;
+  p->j2.ki = wq * wq * wq / 10.0;
+  p->j2.i_max = 0.25 * tau_max_Nm;
+  p->j2.u_max = tau_max_Nm;
+  p->j3 = p->j2;
+
+  /* MPC: 1.5 s horizon, LQR-equivalent weights (header comment). */
+  int h = (int)ceil(1.5 * control_hz - 1e-9);
+  if (h < 1) h = 1;
+  if (h > EHS_CTRL_MPC_MAX_HORIZON) h = EHS_CTRL_MPC_MAX_HORIZON;
+  p->mpc_horizon = h;
+  p->mpc_iterations = 50;
+  p->mpc_w_a = 1.0;
+  p->mpc_w_x = wn * wn * wn * wn;
+  p->mpc_w_v = fmax(0.0, wn * wn * (4.0 * z * z - 2.0));
+}
+
+static int ehs_params_ok(const ehs_ctrl_params *p) {
+  const ehs_geom *g = &p->geom;
+  if (!(p->f_y_max_N > 0.0) || !(p->tau_max_Nm > 0.0) || !(p->control_hz > 0.0)) return 0;
+  if (!isfinite(p->f_y_max_N) || !isfinite(p->tau_max_Nm) || !isfinite(p->control_hz)) return 0;
+  if (p->segments < 1 || g->N < 0 || !(g->L_L > 0.0)) return 0;
+  if (!(g->y_min > 0.0 && g->y_min < g->y_max && g->y_max < g->L_L)) return 0;
+  if (!(p->wn_x > 0.0) || !(p->zeta_x > 0.0)) return 0;
+  if (!(p->j1_pid.u_max > 0.0) || !(p->j1_pid.i_max >= 0.0)) return 0;
+  if (!(p->j2.u_max > 0.0) || !(p->j2.i_max >= 0.0)) return 0;
+  if (!(p->j3.u_max > 0.0) || !(p->j3.i_max >= 0.0)) return 0;
+  if (p->kind != EHS_CTRL_PID && p->kind != EHS_CTRL_GAIN_SCHEDULED && p->kind != EHS_CTRL_MPC)
+    return 0;
+  return 1;
+}
+
+int ehs_ctrl_init(ehs_ctrl_state *s, const ehs_ctrl_params *p) {
+  if (s == NULL || p == NULL) return EHS_CTRL_ERR_ARG;
+  s->mpc = NULL;
+  pid_reset(&s->j1);
+  pid_reset(&s->j2);
+  pid_reset(&s->j3);
+  if (!ehs_params_ok(p)) return EHS_CTRL_ERR_ARG;
+  if (p->kind != EHS_CTRL_MPC) return EHS_CTRL_OK;
+
+  if (p->mpc_horizon > EHS_CTRL_MPC_MAX_HORIZON ||
+      (double)p->mpc_horizon < p->control_hz * (1.0 - 1e-9))
+    return EHS_CTRL_ERR_HORIZON;
+  const double wa = p->mpc_w_a, k1 = sqrt(p->mpc_w_x / wa);
+  const double k2 = sqrt(2.0 * k1 + p->mpc_w_v / wa);
+  ehs_mpc_config cfg = {
+      .horizon = p->mpc_horizon,
+      .iterations = p->mpc_iterations,
+      .dt = 1.0 / p->control_hz,
+      .w_x = p->mpc_w_x,
+      .w_v = p->mpc_w_v,
+      .w_a = wa,
+      .p_xx = wa * k1 * k2,
+      .p_xv = wa * k1,
+      .p_vv = wa * k2,
+  };
+  ehs_mpc *m = NULL;
+  const int r = ehs_mpc_create(&m, &cfg);
+  if (r == EHS_MPC_ERR_NOMEM) return EHS_CTRL_ERR_NOMEM;
+  if (r != EHS_MPC_OK) return r == EHS_MPC_ERR_ARG ? EHS_CTRL_ERR_ARG : EHS_CTRL_ERR_MPC;
+  s->mpc = m;
+  return EHS_CTRL_OK;
+}
+
+void ehs_ctrl_reset(ehs_ctrl_state *s) {
+  pid_reset(&s->j1);
+  pid_reset(&s->j2);
+  pid_reset(&s->j3);
+  if (s->mpc != NULL) ehs_mpc_reset((ehs_mpc *)s->mpc);
+}
+
+void ehs_ctrl_fini(ehs_ctrl_state *s) {
+  if (s == NULL) return;
+  ehs_mpc_destroy((ehs_mpc *)s->mpc);
+  s->mpc = NULL;
+}
+
+static int ehs_ref_ok(const ehs_ctrl_ref *r) {
+  return isfinite(r->q3) && isfinite(r->q2) && isfinite(r->x) && isfinite(r->q3d) &&
+         isfinite(r->q2d) && isfinite(r->xd) && isfinite(r->q3dd) && isfinite(r->q2dd) &&
+         isfinite(r->xdd);
+}
+
+/* Reference of the extension tau seconds ahead of r at constant
+ * acceleration, the velocity held at zero once it would reverse. */
+static void ehs_extrapolate(const ehs_ctrl_ref *r, double tau, double *x, double *xd, double *xdd) {
+  double t = tau, a = r->xdd;
+  if (r->xd * a < 0.0) {
+    const double t_stop = -r->xd / a;
+    if (t > t_stop) {
+      *x = r->x + r->xd * t_stop + 0.5 * a * t_stop * t_stop;
+      *xd = 0.0;
+      *xdd = 0.0;
+      return;
+    }
+  }
+  *x = r->x + r->xd * t + 0.5 * a * t * t;
+  *xd = r->xd + a * t;
+  *xdd = a;
+}
+
+static double ehs_clamp_range(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+/* The MPC's bar force; preview == NULL: extrapolate from ref. */
+static int ehs_j1_mpc(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_ctrl_ref *ref,
+                      const ehs_ctrl_ref *preview, int n_preview, double x, double xd, double dxdy,
+                      double *f_y, double *cost) {
+  const ehs_geom *g = &p->geom;
+  ehs_mpc *mpc = (ehs_mpc *)s->mpc;
+  const int H = p->mpc_horizon;
+  /* params must be the ones given to init (the workspace's horizon) */
+  if (mpc == NULL || ehs_mpc_horizon(mpc) != H || H > EHS_CTRL_MPC_MAX_HORIZON)
+    return EHS_CTRL_ERR_ARG;
+  const double m_x = ehs_ctrl_x_mass(g, p->segments);
+  const double x_lo = ehs_x_folded(g), x_hi = ehs_reach(g);
+  const double h = 1.0 / p->control_hz;
+  double xr[EHS_CTRL_MPC_MAX_HORIZON], vr[EHS_CTRL_MPC_MAX_HORIZON];
+  double ar[EHS_CTRL_MPC_MAX_HORIZON], dd[EHS_CTRL_MPC_MAX_HORIZON], bb[EHS_CTRL_MPC_MAX_HORIZON];
+  for (int j = 0; j <= H; j++) {
+    double rx, rv, ra;
+    if (preview != NULL) {
+      const ehs_ctrl_ref *r = &preview[j < n_preview ? j : n_preview - 1];
+      if (!ehs_ref_ok(r)) return EHS_CTRL_ERR_REF;
+      rx = r->x;
+      rv = r->xd;
+      ra = r->xdd;
+    } else {
+      ehs_extrapolate(ref, j * h, &rx, &rv, &ra);
+    }
+    rx = ehs_clamp_range(rx, x_lo, x_hi);
+    if (j >= 1) {
+      xr[j - 1] = rx;
+      vr[j - 1] = rv;
+    }
+    if (j < H) {
+      double yj = 0.0, dj = dxdy;
+      if (j >= 1) {
+        const int ok = ehs_y_of_x(g, rx, &yj);
+        assert(ok == 0);
+        (void)ok;
+        dj = ehs_dxdy(g, yj);
+      }
+      ar[j] = ra;
+      bb[j] = 1.0 / (m_x * dj);
+      dd[j] = -p->c_y / (dj * dj) * rv / m_x; /* friction at the reference speed */
+    }
+  }
+  const ehs_mpc_problem pb = {
+      .x0 = x, .v0 = xd, .x_ref = xr, .v_ref = vr, .a_ref = ar, .d = dd, .b = bb,
+      .u_max = p->f_y_max_N};
+  ehs_mpc_result res;
+  if (ehs_mpc_solve(mpc, &pb, &res) != EHS_MPC_OK) return EHS_CTRL_ERR_MPC;
+  *f_y = res.u0;
+  *cost = res.cost;
+  return EHS_CTRL_OK;
+}
+
+static int ehs_ctrl_core(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_ctrl_ref *ref,
+                         const ehs_ctrl_ref *preview, int n_preview, const ehs_ctrl_meas *m,
+                         double dt, ehs_ctrl_out *out) {
+  out->f_y_N = 0.0;
+  out->tau2_Nm = 0.0;
+  out->tau3_Nm = 0.0;
+  out->mpc_cost = 0.0;
+  if (s == NULL || p == NULL || ref == NULL || m == NULL) return EHS_CTRL_ERR_ARG;
+  if (!(dt > 0.0) || !isfinite(dt)) return EHS_CTRL_ERR_DT;
+  if (p->kind == EHS_CTRL_MPC) {
+    if (s->mpc == NULL) return EHS_CTRL_ERR_ARG;
+    if (fabs(dt * p->control_hz - 1.0) > 0.01) return EHS_CTRL_ERR_DT;
+  }
+  const ehs_geom *g = &p->geom;
+  if (!isfinite(m->q3) || !isfinite(m->q2) || !isfinite(m->y) || !isfinite(m->q3d) ||
+      !isfinite(m->q2d) || !isfinite(m->yd) || !(m->y > 0.0) || !(m->y < g->L_L))
+    return EHS_CTRL_ERR_MEAS;
+  if (!ehs_ref_ok(ref)) return EHS_CTRL_ERR_REF;
+
+  /* Extension state from the bar encoder (eq. 1 and its Jacobian). */
+  const double x = ehs_x_of_y(g, m->y);
+  const double dxdy = ehs_dxdy(g, m->y);
+  const double xd = dxdy * m->yd;
+  const double m_x = ehs_ctrl_x_mass(g, p->segments);
+  const double x_ref = ehs_clamp_range(ref->x, ehs_x_folded(g), ehs_reach(g));
+  const double fy_max = p->f_y_max_N;
+
+  double f_y = 0.0, cost = 0.0;
+  switch (p->kind) {
+    case EHS_CTRL_PID: {
+      double y_ref = 0.0;
+      const int ok = ehs_y_of_x(g, x_ref, &y_ref);
+      assert(ok == 0);
+      (void)ok;
+      const double yd_ref = ref->xd / ehs_dxdy(g, y_ref);
+      pid_params pp = p->j1_pid;
+      pp.u_max = fmin(pp.u_max, fy_max);
+      f_y = pid_step(&s->j1, &pp, y_ref - m->y, yd_ref - m->yd, 0.0, dt);
+      break;
+    }
+    case EHS_CTRL_GAIN_SCHEDULED: {
+      const double wn = p->wn_x, z = p->zeta_x;
+      const pid_params pp = {.kp = m_x * wn * wn,
+                             .ki = 0.0,
+                             .kd = 2.0 * z * wn * m_x,
+                             .i_max = 0.0,
+                             .u_max = fy_max / fabs(dxdy)};
+      const double ff = m_x * ref->xdd + p->c_y / (dxdy * dxdy) * xd;
+      const double f_x = pid_step(&s->j1, &pp, x_ref - x, ref->xd - xd, ff, dt);
+      f_y = f_x * dxdy;
+      break;
+    }
+    case EHS_CTRL_MPC: {
+      const int r = ehs_j1_mpc(s, p, ref, preview, n_preview, x, xd, dxdy, &f_y, &cost);
+      if (r != EHS_CTRL_OK) return r;
+      break;
+    }
+  }
+
+  /* J2, J3: gains per unit inertia scaled by the estimate (header). */
+  const double tau_max = p->tau_max_Nm;
+  const double I2 = ehs_j2_inertia_k(g, x, p->segments);
+  pid_params p2 = p->j2;
+  p2.kp *= I2;
+  p2.ki *= I2;
+  p2.kd *= I2;
+  p2.u_max = fmin(p2.u_max, tau_max);
+  const double tau2 = pid_step(&s->j2, &p2, ref->q2 - m->q2, ref->q2d - m->q2d,
+                               I2 * ref->q2dd + p->c_q * ref->q2d, dt);
+  const double I3 = ehs_j3_inertia_k(g, x, m->q2, p->segments);
+  pid_params p3 = p->j3;
+  p3.kp *= I3;
+  p3.ki *= I3;
+  p3.kd *= I3;
+  p3.u_max = fmin(p3.u_max, tau_max);
+  const double tau3 = pid_step(&s->j3, &p3, ref->q3 - m->q3, ref->q3d - m->q3d,
+                               I3 * ref->q3dd + p->c_q * ref->q3d, dt);
+
+  out->f_y_N = ehs_clamp(f_y, fy_max);
+  out->tau2_Nm = ehs_clamp(tau2, tau_max);
+  out->tau3_Nm = ehs_clamp(tau3, tau_max);
+  out->mpc_cost = cost;
+  assert(isfinite(out->f_y_N) && isfinite(out->tau2_Nm) && isfinite(out->tau3_Nm));
+  return EHS_CTRL_OK;
+}
+
+int ehs_ctrl_step(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_ctrl_ref *ref,
+                  const ehs_ctrl_meas *m, double dt, ehs_ctrl_out *out) {
+  if (out == NULL) return EHS_CTRL_ERR_ARG;
+  return ehs_ctrl_core(s, p, ref, NULL, 0, m, dt, out);
+}
+
+int ehs_ctrl_step_preview(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_ctrl_ref *preview,
+                          int n_preview, const ehs_ctrl_meas *m, double dt, ehs_ctrl_out *out) {
+  if (out == NULL) return EHS_CTRL_ERR_ARG;
+  if (preview == NULL || n_preview < 1) {
+    out->f_y_N = out->tau2_Nm = out->tau3_Nm = out->mpc_cost = 0.0;
+    return EHS_CTRL_ERR_ARG;
+  }
+  return ehs_ctrl_core(s, p, &preview[0], preview, n_preview, m, dt, out);
+}
