@@ -206,6 +206,7 @@ static void tick(agent *a, const swarm_Sensors *s) {
      * known reactions (-tau2 a2, -tau3 a3, -F_x d on the bus) */
     double ff_f[3] = {0, 0, 0}, ff_t[3] = {0, 0, 0};
     for (int p = 0; p < a->n_ports && !a->me->free_drift; p++) {
+      if (ref.cur_port[p] < 0) continue; /* no task yet: braked */
       const int k = (int)ref.ctrl[p];
       const ehs_ctrl_meas jm = {s->ehs_q3_rad[p], s->ehs_q2_rad[p], s->ehs_y_m[p],
                                 s->ehs_q3d_radps[p], s->ehs_q2d_radps[p], s->ehs_yd_mps[p]};

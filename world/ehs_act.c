@@ -13,26 +13,13 @@
  * so its power F_x x_dot equals the bar's -c_y y_dot^2 exactly.  On J2/J3
  * -c_q q_dot.
  *
- * Brake gains.  Bullet applies joint efforts explicitly (from the state at
- * the start of the step), so a damping effort -K q_dot on a coordinate of
- * effective mass m gives q_dot <- (1 - K dt / m) q_dot per step: stable for
- * K < 2 m / dt, monotone (no sign flip) for K <= m / dt.  We take half the
- * monotone bound against a lower bound of the effective mass:
- *   J2/J3: the boom about C with everything folded and the head/housing
- *          ignored, I_min = m_tip (x_f/2)^2 + m_links x_f^2 / 12 (x_f the
- *          folded extension; about 6.4e-3 kg m^2 for Table I), which bounds
- *          J2's folded inertia from below, and J3 carries more;
- *          K_q = 0.5 I_min / dt  (0.64 N m s/rad at 200 Hz);
- *   J1:    the extension's effective mass m_x = m_tip + m_links
- *          (1/3 - 1/(12 k^2)) >= m_tip + m_links / 4 (k = 1 segments, the
- *          smallest), K_x = 0.5 (m_tip + m_links / 4) / dt along x; the
- *          bar's gain K_y acts on x as K_y (dy/dx)^2, largest where |dx/dy|
- *          is smallest (y_min, deployed), so K_y = K_x (dx/dy)^2 at y_min
- *          keeps K_y (dy/dx)^2 <= K_x along the whole stroke.
- * The bus's reaction lowers each effective mass only by the ratio of boom to
- * bus inertia (a few per cent for a 27.7 kg bus); the factor 0.5 covers it.
- * Near the folded end (dy/dx)^2 ~ 1e-6: the bar cannot brake the extension
- * there (NOTES.md, "almost no extension authority"); the end stop does.
+ * Brake.  Bullet applies joint efforts explicitly (from the state at the
+ * start of the step): a damping effort -K_d q_dot on a coordinate of
+ * effective mass m gives q_dot <- (1 - K_d dt / m) q_dot, monotone for
+ * K_d <= m / dt; we take K_d = 0.5 m / dt with m a lower bound of the
+ * joint's effective mass (below) and K_p = K_d^2 / (4 m), critically damped
+ * at that mass (over-damped above it).  Efforts saturate at the drive
+ * limits, so the hold slips only under a load the drive cannot take.
  */
 #include "ehs_act.h"
 
@@ -61,14 +48,7 @@ void ehs_act_default_params(ehs_act_params *p, double f_y_max_N, double tau_max_
   p->tau_max_Nm = tau_max_Nm;
   p->c_y = 0.01;
   p->c_q = 0.01;
-  const ehs_geom *g = &p->geom;
-  const double xf = ehs_x_folded(g);
-  const double I_min = g->m_tip * 0.25 * xf * xf + g->m_links * xf * xf / 12.0;
-  p->brake_k_q = 0.5 * I_min / dt_s;
-  const double m_x_min = g->m_tip + 0.25 * g->m_links;
-  const double k_x = 0.5 * m_x_min / dt_s;
-  const double dxdy_min = ehs_dxdy(g, g->y_min);
-  p->brake_k_y = k_x * dxdy_min * dxdy_min;
+  p->dt_s = dt_s;
 }
 
 void ehs_act_reset(ehs_act_state *s) { memset(s, 0, sizeof *s); }
@@ -88,10 +68,27 @@ void ehs_act_step(ehs_act_state *s, const ehs_act_params *p, const ehs_act_cmd *
 
   double f_req, t2_req, t3_req;
   if (cmd->braked) {
-    f_req = -p->brake_k_y * y_dot;
-    t2_req = -p->brake_k_q * j->q2d;
-    t3_req = -p->brake_k_q * j->q3d;
+    /* a brake slips until the joint has (nearly) stopped, then sticks
+     * there: the hold point follows a joint still moving faster than
+     * 1 mrad/s (1 mm/s) */
+    const double q[3] = {j->q3, j->q2, x}, qd[3] = {j->q3d, j->q2d, j->xd};
+    for (int i = 0; i < 3; i++)
+      if (!s->holding || fabs(qd[i]) > 1e-3) s->hold[i] = q[i];
+    s->holding = 1;
+    /* lower bounds of the effective mass: the extension's m_x; for J2/J3
+     * the folded boom about C, I_min = m_tip (x_f/2)^2 + m_links x_f^2/12
+     * (the relative coordinate's inertia is the boom's reduced by the
+     * bus's, never more than either, so the extended boom's inertia must
+     * not be used) */
+    const double xf = ehs_x_folded(g);
+    const double mx = ehs_x_mass(g), Iq = g->m_tip * 0.25 * xf * xf + g->m_links * xf * xf / 12.0;
+    const double kdx = 0.5 * mx / p->dt_s, kdq = 0.5 * Iq / p->dt_s;
+    const double kpx = kdx * kdx / (4.0 * mx), kpq = kdq * kdq / (4.0 * Iq);
+    f_req = (-kdx * j->xd - kpx * (x - s->hold[2])) * dxdy; /* F_y = F_x dx/dy */
+    t2_req = -kdq * j->q2d - kpq * (j->q2 - s->hold[1]);
+    t3_req = -kdq * j->q3d - kpq * (j->q3 - s->hold[0]);
   } else {
+    s->holding = 0;
     f_req = cmd->f_y_N;
     t2_req = cmd->tau2_Nm;
     t3_req = cmd->tau3_Nm;

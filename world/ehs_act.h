@@ -6,9 +6,14 @@
  *     i.e. -c_y (dy/dx)^2 x_dot along the extension.
  * J2, J3: torque |tau| <= joint_torque_limit_Nm, friction -c q_dot
  *     (0.01 N m s/rad).
- * Braked (safe, DESIGN.md section 2): the drives hold the joint still with
- *     the effort they have: tau = clamp(-K q_dot), K chosen stable for the
- *     physics step (ehs_act_params.brake_*).
+ * Braked (safe, DESIGN.md section 2): the drives stop the joints and hold
+ *     them where they stopped, with the effort they have: a critically damped
+ *     position hold (-K_p (q - q_hold) - K_d q_dot) on each joint, gains from
+ *     the joint's inertia and the physics step (explicit efforts: K_d <=
+ *     0.5 m / dt), the extension's hold mapped to the bar (F_y = F_x dx/dy)
+ *     and every drive saturated at its limit, so a hold slips only when the
+ *     load beats the drive (near the folded end the bar holds at most
+ *     F_y,max / |dx/dy| ~ 0.02 N along the boom).
  * Accounting per port: max |F_y|, |tau2|, |tau3|; mechanical power of the
  *     three drives P = F_y y_dot + tau2 q2_dot + tau3 q3_dot; its peak |P|
  *     and energy \int |P| dt (what a power budget must supply: braking
@@ -29,11 +34,12 @@ typedef struct ehs_act_params {
   double tau_max_Nm;         /* J2/J3 torque limit (vehicle.joint_torque_limit_Nm) */
   double c_y;                /* [N s/m] 0.01 bar friction */
   double c_q;                /* [N m s/rad] 0.01 J2/J3 friction */
-  double brake_k_y;          /* [N s/m] brake gain on the bar */
-  double brake_k_q;          /* [N m s/rad] brake gain on J2/J3 */
+  double dt_s;               /* physics step the brake gains are made for */
 } ehs_act_params;
 
 typedef struct ehs_act_state {
+  int holding;               /* braked: hold[] is where the joints stopped */
+  double hold[3];            /* q3, q2 [rad], x [m] */
   double max_f_y_N, max_tau2_Nm, max_tau3_Nm;
   double max_power_W, energy_J;
   double saturated_s;        /* time with a drive at its limit */

@@ -56,6 +56,8 @@ typedef struct slot {
   act_out last_out;        /* actuators over the last physics step */
   act_cmd applied;         /* command in force this tick (safe when lost) */
   dds_entity_t wr_sens;    /* Sensors writer in this agent's partition */
+  double thrust_arm_B[3];  /* [m] from the bus body's COM to the thrusters' line of
+                              action: the COM of bus + folded EHS (the design point) */
   int n_ehs;               /* EHS ports 0 .. n_ehs-1 */
   ehs_act_cmd ehs_cmd[SCN_MAX_EHS_PORTS];     /* newest request per port */
   ehs_act_cmd ehs_applied[SCN_MAX_EHS_PORTS]; /* in force this tick (braked when safe) */
@@ -209,8 +211,12 @@ static int build_bodies(world *w) {
     sl->n_tasks = scn_count_tasks(s, a->id);
     phys_body_spec b;
     memset(&b, 0, sizeof b);
-    /* The bus alone: its EHS are links of the multibody. */
+    /* The bus alone: its EHS are links of the multibody.  The thrusters
+     * act through the COM of the folded vehicle. */
+    double m_fold, com_fold[3], I_fold[3][3];
+    scn_mass_properties(&s->vehicle, a->ehs_ports, &m_fold, com_fold, I_fold);
     scn_mass_properties(&s->vehicle, 0, &b.mass_kg, b.com_B, b.I_B);
+    for (int k = 0; k < 3; k++) sl->thrust_arm_B[k] = com_fold[k] - b.com_B[k];
     b.n_ehs = a->ehs_ports;
     for (int p = 0; p < a->ehs_ports; p++) ehs_spec_of_port(w, p, &b.ehs[p]);
     sl->n_ehs = a->ehs_ports;
@@ -490,7 +496,9 @@ static int step_tick(world *w) {
       act_step(&sl->as, &sl->ap, &sl->applied, st.q, st.w_B, dt, &sl->last_out);
       double f_W[3], tau_B[3];
       att_rotate(st.q, sl->last_out.force_B, f_W);
-      for (int k = 0; k < 3; k++) tau_B[k] = sl->last_out.torque_B[k] + sl->last_out.gyro_B[k];
+      double arm[3];
+      vec_cross(sl->thrust_arm_B, sl->last_out.force_B, arm);
+      for (int k = 0; k < 3; k++) tau_B[k] = sl->last_out.torque_B[k] + sl->last_out.gyro_B[k] + arm[k];
       phys_set_wrench(w->phys, i, f_W, tau_B);
       for (int p = 0; p < sl->n_ehs; p++) {
         phys_ehs_state es;

@@ -455,6 +455,7 @@ struct phys_world {
   btMultiBodyConstraintSolver solver;
   btMultiBodyDynamicsWorld world;
   std::vector<std::unique_ptr<Body>> bodies; /* stable addresses for Bullet */
+  bool conserve = false;                     /* momentum projection, phys_set_conserve_momentum */
 
   phys_world(double dt, int iterations)
       : dt_s(dt), dispatcher(&collision_config),
@@ -629,14 +630,113 @@ int phys_set_wrench(phys_world *w, size_t body, const double force_W[3], const d
   return PHYS_OK;
 }
 
+/* Linear momentum p, angular momentum L about the system COM c, total mass
+ * M and the locked inertia about c (I_c) of one multibody, world frame. */
+struct Momentum {
+  btVector3 p, L, c;
+  btMatrix3x3 I_c;
+  double M;
+};
+
+static Momentum momentum_of(const btMultiBody &mb) {
+  const int n = mb.getNumLinks();
+  btVector3 omega[1 + 4 * 8], vel[1 + 4 * 8]; /* base + up to 4 EHS of <= 8 links */
+  std::vector<btVector3> ov, vv;
+  btVector3 *om = omega, *ve = vel;
+  if (n + 1 > (int)(sizeof omega / sizeof omega[0])) {
+    ov.resize((size_t)n + 1);
+    vv.resize((size_t)n + 1);
+    om = ov.data();
+    ve = vv.data();
+  }
+  mb.compTreeLinkVelocities(om, ve);
+  Momentum m;
+  m.p.setZero();
+  m.L.setZero();
+  m.c.setZero();
+  m.M = 0.0;
+  for (int i = -1; i < n; i++) {
+    const double mi = i < 0 ? mb.getBaseMass() : mb.getLinkMass(i);
+    m.M += mi;
+    m.c += mi * mb.localPosToWorld(i, btVector3(0, 0, 0));
+  }
+  m.c /= m.M;
+  m.I_c.setValue(0, 0, 0, 0, 0, 0, 0, 0, 0);
+  for (int i = -1; i < n; i++) {
+    const size_t k = (size_t)(i + 1);
+    const btVector3 &I = i < 0 ? mb.getBaseInertia() : mb.getLinkInertia(i);
+    const double mi = i < 0 ? mb.getBaseMass() : mb.getLinkMass(i);
+    const btVector3 d = mb.localPosToWorld(i, btVector3(0, 0, 0)) - m.c;
+    const btVector3 v = mb.localDirToWorld(i, ve[k]);
+    m.p += mi * v;
+    m.L += d.cross(mi * v) +
+           mb.localDirToWorld(i, btVector3(I.x() * om[k].x(), I.y() * om[k].y(), I.z() * om[k].z()));
+    /* R diag(I) R^T + m (|d|^2 1 - d d^T) */
+    /* the link frame's axes in world, the same way its velocities convert */
+    const btVector3 ex = mb.localDirToWorld(i, btVector3(1, 0, 0)),
+                    ey = mb.localDirToWorld(i, btVector3(0, 1, 0)),
+                    ez = mb.localDirToWorld(i, btVector3(0, 0, 1));
+    const btMatrix3x3 R(ex.x(), ey.x(), ez.x(), ex.y(), ey.y(), ez.y(), ex.z(), ey.z(), ez.z());
+    const btMatrix3x3 Il = R.scaled(I) * R.transpose();
+    const double dd = d.dot(d);
+    for (int r = 0; r < 3; r++)
+      for (int q = 0; q < 3; q++) m.I_c[r][q] += Il[r][q] + mi * ((r == q ? dd : 0.0) - d[r] * d[q]);
+  }
+  return m;
+}
+
+/* Momentum projection.  Bullet integrates the generalized velocities
+ * semi-implicitly: p = J(q) u is conserved by the equations but not by the
+ * step (each step leaves O(dt^2), a first-order drift overall, ~2e-3 kg m/s
+ * in tests/physics' 40 s deployment at 200 Hz).  After each step we restore
+ * the momentum the external impulse implies by changing the base twist
+ * only (joint rates untouched): a base change (dw, dv) moves every link by
+ * dv + dw x (r_i - r_b), so dL = I_c dw and dp = M dv + dw x M (c - r_b).
+ * Exact for an isolated multibody; bodies that touch or latch (later)
+ * must be projected as one group. */
+static void conserve(btMultiBody &mb, const Momentum &m0, const btVector3 &rb0, const btVector3 &F,
+                     const btVector3 &tau, double dt) {
+  const Momentum m1 = momentum_of(mb);
+  const btVector3 rb1 = mb.getBasePos();
+  const btVector3 lever = 0.5 * (rb0 + rb1) - 0.5 * (m0.c + m1.c);
+  const btVector3 dp = m0.p + F * dt - m1.p;
+  const btVector3 dL = m0.L + (lever.cross(F) + tau) * dt - m1.L;
+  const btVector3 dw = m1.I_c.inverse() * dL;
+  const btVector3 dv = (dp - dw.cross(m1.M * (m1.c - rb1))) / m1.M;
+  mb.setBaseOmega(mb.getBaseOmega() + dw);
+  mb.setBaseVel(mb.getBaseVel() + dv);
+}
+
+int phys_set_conserve_momentum(phys_world *w, int on) {
+  if (!w) return PHYS_ERR_ARG;
+  w->conserve = on != 0;
+  return PHYS_OK;
+}
+
 int phys_step(phys_world *w) {
   if (!w) return PHYS_ERR_ARG;
   try {
+    /* What each cubesat's momentum must be after the step: before, plus
+     * the external impulse (the wrench at the bus COM; the torque about the
+     * system COM taken at mid-step positions, below). */
+    std::vector<Momentum> before;
+    std::vector<btVector3> f_ext, tau_ext, rb0;
+    if (w->conserve) {
+      before.reserve(w->bodies.size());
+      for (auto &bp : w->bodies) {
+        before.push_back(momentum_of(*bp->mb));
+        rb0.push_back(bp->mb->getBasePos());
+      }
+    }
     for (auto &bp : w->bodies) {
       Body &b = *bp;
       /* Bullet wants both in world axes at the COM, and clears them after
        * every stepSimulation call. */
       const btQuaternion q_WB = (b.q_BP * b.mb->getWorldToBaseRot()).inverse();
+      if (w->conserve) {
+        f_ext.push_back(b.force_W);
+        tau_ext.push_back(quatRotate(q_WB, b.torque_B));
+      }
       b.mb->addBaseForce(b.force_W);
       b.mb->addBaseTorque(quatRotate(q_WB, b.torque_B));
       b.force_W.setZero();
@@ -654,6 +754,9 @@ int phys_step(phys_world *w) {
      * btDiscreteDynamicsWorld::stepSimulation, "variable timestep" branch). */
     const int n = w->world.stepSimulation(w->dt_s, 0, w->dt_s);
     if (n != 1) return PHYS_ERR_BULLET;
+    if (w->conserve)
+      for (size_t k = 0; k < w->bodies.size(); k++) conserve(*w->bodies[k]->mb, before[k], rb0[k],
+                                                               f_ext[k], tau_ext[k], w->dt_s);
     return PHYS_OK;
   } catch (const std::bad_alloc &) {
     return PHYS_ERR_NOMEM;

@@ -53,8 +53,6 @@
 
 /* EHS folded box (Table I, 122.51 x 444.54 x 200 mm): the cross-section
  * about x_M, for the small J3 inertia of housing and head. */
-#define EHS_BOX_W_M 0.12251
-#define EHS_BOX_L_M 0.44454
 
 const char *ehs_ctrl_strerror(int r) {
   switch (r) {
@@ -101,8 +99,7 @@ double ehs_ctrl_j2_inertia(const ehs_geom *g, double x) {
 
 static double ehs_j3_inertia_k(const ehs_geom *g, double x, double q2, int segments) {
   const double s2 = sin(q2);
-  const double box = (g->m_housing + g->m_head) * (EHS_BOX_W_M * EHS_BOX_W_M + EHS_BOX_L_M * EHS_BOX_L_M) / 12.0;
-  return box + s2 * s2 * ehs_j2_inertia_k(g, x, segments);
+  return ehs_j3_box_inertia(g) + s2 * s2 * ehs_j2_inertia_k(g, x, segments);
 }
 
 double ehs_ctrl_j3_inertia(const ehs_geom *g, double x, double q2) {

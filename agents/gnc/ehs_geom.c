@@ -95,3 +95,32 @@ void ehs_axes_B(int port, double q3, double q2, double a3_B[3], double a2_B[3], 
     d_B[r] = R[r][0] * d[0] + R[r][1] * d[1] + R[r][2] * d[2];
   }
 }
+
+double ehs_x_mass(const ehs_geom *g) {
+  double sum = 0.0;
+  for (int i = 1; i <= EHS_SEGMENTS; i++) {
+    const double f = ((double)i - 0.5) / EHS_SEGMENTS;
+    sum += f * f;
+  }
+  return g->m_links * sum / EHS_SEGMENTS + g->m_tip;
+}
+
+double ehs_j2_inertia(const ehs_geom *g, double x) {
+  const double h = 0.5 * ehs_x_folded(g);
+  double I = g->m_head * h * h + g->m_tip * (x - h) * (x - h);
+  for (int i = 1; i <= EHS_SEGMENTS; i++) {
+    const double r = ((double)i - 0.5) / EHS_SEGMENTS * x - h;
+    I += g->m_links / EHS_SEGMENTS * r * r;
+  }
+  return I;
+}
+
+double ehs_j3_box_inertia(const ehs_geom *g) {
+  const double w = 0.12251, l = 0.44454; /* [m] folded box face, Table I */
+  return (g->m_housing + g->m_head) * (w * w + l * l) / 12.0;
+}
+
+double ehs_j3_inertia(const ehs_geom *g, double x, double q2) {
+  const double s2 = sin(q2);
+  return ehs_j3_box_inertia(g) + s2 * s2 * ehs_j2_inertia(g, x);
+}

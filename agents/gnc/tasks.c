@@ -116,6 +116,7 @@ static void joint_ref(const tsk_state *s, long i, int64_t t_ns, ehs_ctrl_ref *r)
 void tsk_step(tsk_state *s, int64_t t_ns, const tsk_meas *m, tsk_refs *out, tsk_events *ev) {
   memset(ev, 0, sizeof *ev);
   memset(out, 0, sizeof *out);
+  for (int k = 0; k < TSK_MAX_PORTS; k++) out->cur_port[k] = -1;
   long newest_pose = -1, newest_port[TSK_MAX_PORTS] = {-1, -1, -1, -1};
   for (size_t i = 0; i < s->n; i++) {
     if (s->task[i].t0_ns > t_ns) continue;
@@ -140,6 +141,7 @@ void tsk_step(tsk_state *s, int64_t t_ns, const tsk_meas *m, tsk_refs *out, tsk_
   for (int k = 0; k < m->n_ports && k < TSK_MAX_PORTS; k++) {
     const long e = s->cur_port[k];
     ehs_ctrl_ref *r = &out->joint[k];
+    out->cur_port[k] = e;
     if (e < 0) {
       r->q3 = s->q_init[0];
       r->q2 = s->q_init[1];

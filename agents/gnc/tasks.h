@@ -10,8 +10,9 @@
  * the plan and sim time only and a restarted agent picks up the same one.
  * A task is done when its profile has ended and the targeted quantities are
  * within its tolerances; a task superseded by a newer one on its channel
- * counts as done (it handed over).  Without a task a channel holds its
- * start state.
+ * counts as done (it handed over).  Without a task the pose channel holds
+ * its start state; a port without a task has no reference (cur_port -1:
+ * the agent brakes it, so a folded EHS is a rigid part of the bus).
  */
 #ifndef SD_TASKS_H
 #define SD_TASKS_H
@@ -75,6 +76,7 @@ typedef struct tsk_refs {
   ehs_ctrl_ref joint[TSK_MAX_PORTS];  /* joint references */
   ehs_ctrl_kind ctrl[TSK_MAX_PORTS];  /* controller of the task in force */
   long cur_pose;                      /* task in force on the pose, -1 none */
+  long cur_port[TSK_MAX_PORTS];       /* task in force on each port, -1 none */
 } tsk_refs;
 
 /* Copies the tasks (in start order per channel); 0 or -1 (no memory, or a

@@ -163,9 +163,10 @@ typedef struct free_result {
   double dp, dL, dLn, dT, dL_dir, pred_T, pred_L2, meas_T, meas_L2, com_line;
 } free_result;
 
-static free_result free_run(double dt, double t_end) {
+static free_result free_run(double dt, double t_end, int conserve) {
   phys_world *w = NULL;
   SD_CHECK(phys_create(&w, dt, 10) == PHYS_OK);
+  SD_CHECK(phys_set_conserve_momentum(w, conserve) == PHYS_OK);
   phys_body_spec s;
   memset(&s, 0, sizeof s);
   double q_BP[4];
@@ -235,8 +236,17 @@ static free_result free_run(double dt, double t_end) {
 }
 
 static void free_body_conservation(void) {
-  const free_result a = free_run(DT, 50.0);   /* 1e4 steps at 200 Hz */
-  const free_result b = free_run(DT / 2, 50.0); /* same at 400 Hz */
+  /* As the world runs (momentum projection on, phys.h): p and L exact to
+   * rounding; the energy still carries the integrator's first-order term. */
+  const free_result c = free_run(DT, 50.0, 1);
+  printf("projected: max rel |dp| %.3g, |dL| %.3g, dT %.3g\n", c.dp, c.dL, c.dT);
+  SD_CHECK(c.dp <= 1e-12);
+  SD_CHECK(c.dL <= 1e-12);
+  SD_CHECK(c.dT <= 1e-2);
+  SD_CHECK(c.com_line <= 1e-9);
+  /* Raw Bullet (projection off): the drift is the explicit-Euler term. */
+  const free_result a = free_run(DT, 50.0, 0);   /* 1e4 steps at 200 Hz */
+  const free_result b = free_run(DT / 2, 50.0, 0); /* same at 400 Hz */
   printf("free body, 1e4 steps at 200 Hz: max rel |dp| %.3g, |dL| %.3g (|L| %.3g, direction %.3g rad), "
          "dT %.3g, COM line %.3g m\n",
          a.dp, a.dL, a.dLn, a.dL_dir, a.dT, a.com_line);
@@ -895,10 +905,11 @@ typedef struct passive_result {
   double max_p, max_L, max_com, x, q2, yaw, dbus_dot_dboom, dbus, dboom;
 } passive_result;
 
-static passive_result passive_run(double hz) {
+static passive_result passive_run(double hz, int conserve) {
   const double dt = 1.0 / hz;
   phys_world *w = NULL;
   SD_CHECK(phys_create(&w, dt, 10) == PHYS_OK);
+  SD_CHECK(phys_set_conserve_momentum(w, conserve) == PHYS_OK);
   phys_body_spec s = ehs_bus_spec(4, 1);
   SD_CHECK(phys_add_body(w, &s) == 0);
   double com0[3], boom0[3];
@@ -958,7 +969,18 @@ static passive_result passive_run(double hz) {
  * with margin.  The bus recoils: its COM moves against the boom's COM and it
  * yaws against J2. */
 static void ehs_momentum_passive_bus(void) {
-  const passive_result a = passive_run(HZ), b = passive_run(2 * HZ);
+  /* As the world runs (momentum projection on): p and L stay zero to
+   * rounding; the system COM keeps a small position-level drift (positions
+   * follow the generalized coordinates, not p / M), first order in dt. */
+  const passive_result c = passive_run(HZ, 1), d = passive_run(2 * HZ, 1);
+  printf("projected: max |p| %.3g kg m/s, max |L| %.3g kg m^2/s, COM drift %.3g m (400 Hz %.3g m)\n",
+         c.max_p, c.max_L, c.max_com, d.max_com);
+  SD_CHECK(c.max_p <= 1e-9 && c.max_L <= 1e-9);
+  SD_CHECK(c.max_com <= 2e-4);
+  SD_CHECK(c.max_com > d.max_com);
+  SD_CHECK(c.dbus_dot_dboom < -0.8 && c.yaw < -5.0 * K_PI / 180);
+  /* Raw Bullet (projection off): */
+  const passive_result a = passive_run(HZ, 0), b = passive_run(2 * HZ, 0);
   printf("passive bus, 4 EHS, 40 s at 200 Hz: EHS0 x %.3f m, q2 %.1f deg; bus COM moved %.4f m "
          "against the boom's %.4f m (cos %.3f), bus yaw %.2f deg\n",
          a.x, a.q2 * 180 / K_PI, a.dbus, a.dboom, a.dbus_dot_dboom, a.yaw * 180 / K_PI);
@@ -1307,8 +1329,9 @@ static void ehs_act_friction_power(void) {
 }
 
 /* Brake: J2 and J3 spun up and the boom extending at the deployed end, then
- * braked; every rate decays monotonically (no sign flip: the gains are half
- * the deadbeat bound) to nothing. */
+ * braked; every rate decays (sign flips above 1e-4 counted: the hold's
+ * spring is critically damped only at the folded inertia) to nothing, and
+ * the joints then stay where they stopped. */
 static void ehs_act_brake(void) {
   phys_world *w = new_world();
   phys_body_spec s = ehs_bus_spec(1, 1);
@@ -1316,11 +1339,10 @@ static void ehs_act_brake(void) {
   SD_CHECK(phys_add_body(w, &s) == 0);
   ehs_act_params p;
   ehs_act_default_params(&p, 20.0, 0.2, DT);
-  printf("brake gains at 200 Hz: K_q %.4g N m s/rad, K_y %.4g N s/m\n", p.brake_k_q, p.brake_k_y);
   ehs_act_state as;
   ehs_act_reset(&as);
   int flips = 0;
-  double prev[3] = {0, 0, 0}, peak[3] = {0, 0, 0};
+  double prev[3] = {0, 0, 0}, peak[3] = {0, 0, 0}, held[3] = {0, 0, 0};
   phys_ehs_state es;
   for (int k = 0; k < (int)(12.0 * HZ); k++) {
     SD_CHECK(phys_get_ehs_state(w, 0, 0, &es) == PHYS_OK);
@@ -1333,9 +1355,14 @@ static void ehs_act_brake(void) {
     SD_CHECK(phys_step(w) == PHYS_OK);
     SD_CHECK(phys_get_ehs_state(w, 0, 0, &es) == PHYS_OK);
     const double r[3] = {es.q3d, es.q2d, es.xd};
+    if (k == (int)(8.0 * HZ)) {
+      held[0] = es.q3;
+      held[1] = es.q2;
+      held[2] = es.x;
+    }
     for (int i = 0; i < 3; i++) {
       if (!braked) peak[i] = fmax(peak[i], fabs(r[i]));
-      if (braked && k > (int)(2.0 * HZ) && r[i] * prev[i] < 0 && fabs(prev[i]) > 1e-9) flips++;
+      if (braked && k > (int)(2.0 * HZ) && r[i] * prev[i] < 0 && fabs(prev[i]) > 1e-4) flips++;
       prev[i] = r[i];
     }
   }
@@ -1347,6 +1374,11 @@ static void ehs_act_brake(void) {
    * x only as K_y (dy/dx)^2) */
   SD_CHECK(fabs(es.q3d) < 1e-3 && fabs(es.q2d) < 1e-3 && fabs(es.xd) < 1e-3);
   SD_CHECK(flips <= 5);
+  /* a brake holds: from 6 s after braking (stopped) to the end (4 s), the
+   * joints stay where they stopped */
+  printf("brake hold over 4 s: dq3 %.3g rad, dq2 %.3g rad, dx %.3g m\n", es.q3 - held[0],
+         es.q2 - held[1], es.x - held[2]);
+  SD_CHECK(fabs(es.q3 - held[0]) < 1e-4 && fabs(es.q2 - held[1]) < 1e-4 && fabs(es.x - held[2]) < 1e-4);
   /* instability bound: 4x the gain (twice the 2 m/dt stability limit for the
    * lightest case) must blow up on a unit mass ODE, the default must not */
   phys_destroy(w);
