@@ -45,18 +45,20 @@ typedef struct agent {
   ctrl_state cs;
   ehs_geom geom;
   int n_ports;
+  double arm_B[SCN_MAX_EHS_PORTS][3]; /* [m] thrust point (folded COM) to each port's
+                                         joint centre C, body axes */
   ehs_ctrl_params ep[SCN_MAX_EHS_PORTS][3]; /* per port, per J1 controller kind */
   ehs_ctrl_state es[SCN_MAX_EHS_PORTS][3];
   double dt_s;
 } agent;
 
+/* Signals only set the flag (DDS calls are not async-signal-safe); the
+ * waits are short enough to see it promptly. */
 static volatile sig_atomic_t g_stop;
-static dds_entity_t g_stop_gc;
 
 static void on_signal(int sig) {
   (void)sig;
   g_stop = 1;
-  if (g_stop_gc > 0) dds_set_guardcondition(g_stop_gc, true);
 }
 
 static double now_s(void) {
@@ -143,7 +145,7 @@ static int use_plan(agent *a, const void *sample) {
     t[i].x_m = w->extend_m;
     t[i].ctrl = w->controller == 1 ? EHS_CTRL_PID : w->controller == 2 ? EHS_CTRL_MPC : EHS_CTRL_GAIN_SCHEDULED;
   }
-  ehs_geom_default(&a->geom);
+  ehs_geom_for_mass(&a->geom, a->scn.vehicle.ehs_mass_kg);
   int r = tsk_init(&a->tasks, t, n, a->me->pose, a->me->ehs_ports, ehs_x_folded(&a->geom));
   free(t);
   if (r < 0) {
@@ -203,7 +205,9 @@ static void tick(agent *a, const swarm_Sensors *s) {
     tsk_step(&a->tasks, s->t_ns, &tm, &ref, &ev);
     events(a, s, &ev);
     /* control: each EHS port, then the bus, which also cancels the drives'
-     * known reactions (-tau2 a2, -tau3 a3, -F_x d on the bus) */
+     * reactions on it (-tau2 a2, -tau3 a3, -F_x d at C), as commanded (the
+     * world applies them saturated and with friction: the feedback takes
+     * the rest) */
     double ff_f[3] = {0, 0, 0}, ff_t[3] = {0, 0, 0};
     for (int p = 0; p < a->n_ports && !a->me->free_drift; p++) {
       if (ref.cur_port[p] < 0) continue; /* no task yet: braked */
@@ -219,9 +223,11 @@ static void tick(agent *a, const swarm_Sensors *s) {
       double a3[3], a2[3], d[3];
       ehs_axes_B(p, jm.q3, jm.q2, a3, a2, d);
       const double f_x = ehs_fx_of_fy(&a->geom, jm.y, jo.f_y_N);
+      double fd[3] = {f_x * d[0], f_x * d[1], f_x * d[2]}, m_f[3];
+      vec_cross(a->arm_B[p], fd, m_f); /* the reaction -F_x d acts at C, not at the COM */
       for (int i = 0; i < 3; i++) {
-        ff_t[i] += jo.tau2_Nm * a2[i] + jo.tau3_Nm * a3[i];
-        ff_f[i] += f_x * d[i];
+        ff_t[i] += jo.tau2_Nm * a2[i] + jo.tau3_Nm * a3[i] + m_f[i];
+        ff_f[i] += fd[i];
       }
     }
     if (!a->me->free_drift && !a->me->bus_passive) {
@@ -284,6 +290,11 @@ static int setup_control(agent *a) {
   /* EHS joint controllers: one per port and J1 kind; the MPC's workspace
    * only where the plan asks for it. */
   a->n_ports = a->me->ehs_ports;
+  for (int p = 0; p < a->n_ports; p++) {
+    double C[3];
+    scn_ehs_box_centre(&s->vehicle, p, C);
+    for (int i = 0; i < 3; i++) a->arm_B[p][i] = C[i] - com[i];
+  }
   for (int p = 0; p < a->n_ports; p++)
     for (int k = 0; k < 3; k++) {
       ehs_ctrl_default_params(&a->ep[p][k], &a->geom, (ehs_ctrl_kind)k, s->vehicle.j1_force_limit_N,
@@ -311,7 +322,7 @@ static int loop(agent *a) {
       hello.tick = -1;
       dds_write(a->wr_cmd, &hello);
     }
-    dds_waitset_wait(a->ws, NULL, 0, last < 0 ? DDS_MSECS(250) : DDS_SECS(1));
+    dds_waitset_wait(a->ws, NULL, 0, last < 0 ? DDS_MSECS(250) : DDS_MSECS(200));
     void *buf[4] = {NULL};
     dds_sample_info_t si[4];
     int n = dds_take(a->rd_sens, buf, si, 4, 4);
@@ -382,8 +393,6 @@ int main(int argc, char **argv) {
     return EXIT_FAILED;
   }
   a.ws = dds_create_waitset(a.dds.participant);
-  g_stop_gc = dds_create_guardcondition(a.dds.participant);
-  dds_waitset_attach(a.ws, g_stop_gc, 0);
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
   dds_set_topic_filter_and_arg(a.dds.topic[SDD_PLAN], mine_plan, &a.id);

@@ -13,7 +13,10 @@
 #    physics part of it, the lockstep overhead (loop - physics) and the bare
 #    DDS round trip world -> N agents -> world on the same topics and QoS
 #    (bench_roundtrip), measured in the same call;
-#  * phys_step cost per body count (bench_phys).
+#  * paper-ehs-deploy's real-time factor;
+#  * phys_step cost per body count (bench_phys) and per cubesat with four
+#    EHS folded and deployed, beside a bare Bullet loop of the same bodies
+#    (bench_bare).
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/deploy/setup.sh" > /dev/null
@@ -59,7 +62,9 @@ echo
 echo "| case | real-time factor | world loop [us/tick] | physics [us/tick] | lockstep overhead [us/tick] | bare round trip [us] | overhead / round trip |"
 echo "|---|---|---|---|---|---|---|"
 run_case "$top/orchestrator/scenarios/paper-trajectory.yaml" paper
-printf "| paper-trajectory (1 agent, 500 s) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
+printf "| paper-trajectory (1 agent, folded EHS as links, 500 s) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
+run_case "$top/orchestrator/scenarios/paper-ehs-deploy.yaml" ehs
+printf "| paper-ehs-deploy (1 agent, 120 s) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
 for n in 1 6 24; do
   run_case "$(flyers "$n")" "flyers-$n"
   : > "$work/rt-$n"
@@ -71,6 +76,13 @@ for n in 1 6 24; do
     "$n" "$RTF" "$LOOP" "$PHYS" "$OVER" "$RT" "$(echo "$OVER $RT" | awk '{ print $1 / $2 }')"
 done
 echo
-echo "phys_step alone (bench_phys, median of 5 x 2000 steps):"
+echo "phys_step alone (bench_phys, median of 5 x 2000 steps), and the same 6 cubesats with"
+echo "four EHS each stepped by a bare Bullet loop (bench_bare), this call:"
 echo
-"$bin/bench_phys" | sed 's/^/    /'
+"$bin/bench_phys" | tee "$work/phys.txt" | sed 's/^/    /'
+"$bin/bench_bare" | tee "$work/bare.txt" | sed 's/^/    /'
+for st in folded deployed; do
+  w=$(awk -v s="$st" '$1 == "ehs4" && $2 == s { print $4 }' "$work/phys.txt")
+  b=$(awk -v s="$st" '$1 == "bare" && $3 == s { print $5 }' "$work/bare.txt")
+  echo "    world / bare, four EHS $st: $(echo "$w $b" | awk '{ printf "%.2f", $1 / $2 }')"
+done

@@ -51,13 +51,13 @@ typedef struct child {
   int exited;
 } child;
 
+/* Signals only set the flag (DDS calls are not async-signal-safe); the
+ * waits are short enough to see it promptly. */
 static volatile sig_atomic_t g_stop;
-static dds_entity_t g_stop_gc;
 
 static void on_signal(int sig) {
   (void)sig;
   g_stop = 1;
-  if (g_stop_gc > 0) dds_set_guardcondition(g_stop_gc, true);
 }
 
 static double now_s(void) {
@@ -180,10 +180,19 @@ static int make_run_dir(const options *o, const scn_scenario *s, char *dir, size
     }
     snprintf(dir, len, "%s", o->out);
   } else {
+    /* the final mkdir claims the name, so parallel runs never share one */
+    if (mkdir_p("runs") != 0) {
+      fprintf(stderr, "swarmdock: runs: cannot create (%s)\n", strerror(errno));
+      return -1;
+    }
     snprintf(dir, len, "runs/%s-%llu", s->name, (unsigned long long)s->seed);
-    struct stat st;
-    for (int k = 1; stat(dir, &st) == 0; k++)
+    for (int k = 1; mkdir(dir, 0777) != 0; k++) {
+      if (errno != EEXIST) {
+        fprintf(stderr, "swarmdock: %s: cannot create (%s)\n", dir, strerror(errno));
+        return -1;
+      }
       snprintf(dir, len, "runs/%s-%llu-%d", s->name, (unsigned long long)s->seed, k);
+    }
   }
   char sub[PATH_MAX];
   int r = mkdir_p(dir);
@@ -357,6 +366,14 @@ static void show_progress(progress *p, const scn_scenario *s, const swarm_Truth 
   }
 }
 
+/* Truth samples recorded for `tick` (one per agent when it is complete). */
+static size_t truth_at(const recorder *r, int64_t tick) {
+  size_t n = 0;
+  for (size_t i = r->n_truth; i-- > 0;)
+    if (r->truth[i].tick == tick) n++;
+  return n;
+}
+
 static int cmd_check(const char *path) {
   scn_scenario s;
   char err[SCN_ERR_LEN];
@@ -437,8 +454,6 @@ static int cmd_run(const options *o) {
     return EXIT_FAILED;
   }
   dds_entity_t ws = dds_create_waitset(d.participant);
-  g_stop_gc = dds_create_guardcondition(d.participant);
-  dds_waitset_attach(ws, g_stop_gc, 0);
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_signal;
@@ -479,6 +494,8 @@ static int cmd_run(const options *o) {
   const double silence_s = s.timeouts.startup_s + s.timeouts.tick_s + 30.0;
   double heard = now_s(), t_first = -1.0;
   const rec_event *end_ev = NULL;
+  int64_t end_tick = -1; /* tick of run_end, once seen */
+  double end_seen_s = 0.0;
   int world_gone = 0, world_code = -1, stopping = 0;
   size_t live = s.n_agents;
   void *buf[256] = {NULL};
@@ -514,18 +531,26 @@ static int cmd_run(const options *o) {
     if (got) heard = now_s();
     if (rec.n_truth && t_first < 0) t_first = now_s();
     if (rec.n_truth) show_progress(&pg, &s, &rec.truth[rec.n_truth - 1], live, t_start, 0);
-    if (!end_ev) end_ev = rec_find_event(&rec, "run_end");
+    if (end_tick < 0 && (end_ev = rec_find_event(&rec, "run_end")) != NULL) {
+      end_tick = end_ev->tick;
+      end_seen_s = now_s();
+    }
     reap(kids, nk);
     if (nk && kids[0].exited && !world_gone) {
       world_gone = 1;
       world_code = WIFEXITED(kids[0].status) ? WEXITSTATUS(kids[0].status) : -1;
       continue; /* one more pass: the world waited for our acks before exiting */
     }
-    if (world_gone || (o->no_spawn && end_ev)) break;
+    if (world_gone) break;
+    /* --no-spawn: Truth and Event are separate writers, so run_end can
+     * overtake the last Truth samples: wait for the final tick of every
+     * agent (5 s at most). */
+    if (o->no_spawn && end_tick >= 0 &&
+        (truth_at(&rec, end_tick) >= s.n_agents || now_s() - end_seen_s > 5.0))
+      break;
     if (g_stop && !stopping) {
       /* Ctrl-C: the world announces the end and waits for our acks. */
       stopping = 1;
-      dds_set_guardcondition(g_stop_gc, false);
       if (nk) kill(kids[0].pid, SIGTERM);
       else break;
     }
@@ -535,7 +560,7 @@ static int cmd_run(const options *o) {
       failed = 1;
     }
   }
-  /* Drain: in --no-spawn mode the world acked everything before run_end. */
+  /* Drain what is left. */
   int n;
   while ((n = dds_take(rd_truth, buf, si, 256, 256)) > 0) {
     for (int i = 0; i < n; i++)

@@ -52,10 +52,16 @@ static int cmp_truth(const void *pa, const void *pb) {
   return (a->agent > b->agent) - (a->agent < b->agent);
 }
 
-/* Tick order; within a tick, the world's order (arrival) is kept. */
+/* Tick order; within a tick an order that does not depend on arrival
+ * (world and agents publish concurrently): agent, kind, detail, then
+ * arrival only among identical events. */
 static int cmp_event(const void *pa, const void *pb) {
   const rec_event *a = pa, *b = pb;
   if (a->tick != b->tick) return a->tick < b->tick ? -1 : 1;
+  if (a->agent != b->agent) return a->agent < b->agent ? -1 : 1;
+  int c = strcmp(a->kind, b->kind);
+  if (c == 0) c = strcmp(a->detail, b->detail);
+  if (c != 0) return c;
   return (a->seq > b->seq) - (a->seq < b->seq);
 }
 

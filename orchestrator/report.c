@@ -148,7 +148,10 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
     }
     fprintf(f, "%s]}", t && a->ehs_ports ? "\n    " : "");
   }
-  fprintf(f, "\n  ],\n  \"latches\": [],\n  \"formation\": null,\n  \"faults\": []\n}\n");
+  fprintf(f, "\n  ],\n  \"latches\": [],\n"
+             "  \"formation\": {\"kind\": \"none\", \"complete\": false, \"complete_at_s\": null, "
+             "\"edges\": 0, \"max_edge_error_m\": null, \"max_internal_load_N\": null},\n"
+             "  \"faults\": []\n}\n");
   return fclose(f) ? -errno : 0;
 }
 
@@ -164,8 +167,7 @@ static int run_gnuplot(const char *dir, FILE *log) {
     dup2(fd, 2);
     if (chdir(dir) != 0) _exit(126);
     execlp("gnuplot", "gnuplot", "plots/plots.gp", (char *)NULL);
-    fprintf(stderr, "gnuplot: %s\n", strerror(errno));
-    _exit(127);
+    _exit(127); /* only async-signal-safe calls after fork */
   }
   int st;
   while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {

@@ -57,14 +57,10 @@ void ehs_act_step(ehs_act_state *s, const ehs_act_params *p, const ehs_act_cmd *
                   const ehs_act_joint *j, double dt, ehs_act_out *out) {
   const ehs_geom *g = &p->geom;
   /* bar position and Jacobian: x clamped into [x(y_max), x(y_min)] */
-  const double x_lo = ehs_x_of_y(g, g->y_max), x_hi = ehs_x_of_y(g, g->y_min);
-  const double x = j->x < x_lo ? x_lo : (j->x > x_hi ? x_hi : j->x);
-  double y = g->y_max;
-  if (ehs_y_of_x(g, x, &y) != 0) y = g->y_max; /* only for a NaN x */
-  if (y < g->y_min) y = g->y_min;
-  if (y > g->y_max) y = g->y_max;
+  double y, y_dot;
+  ehs_bar_state(g, j->x, j->xd, &y, &y_dot);
+  const double x = ehs_x_of_y(g, y);
   const double dxdy = ehs_dxdy(g, y); /* < 0 inside the stroke */
-  const double y_dot = j->xd / dxdy;
 
   double f_req, t2_req, t3_req;
   if (cmd->braked) {

@@ -51,6 +51,9 @@ typedef struct slot {
   int32_t tasks_done;      /* as reported with it */
   size_t n_tasks;          /* tasks of this agent in the scenario */
   double heard_s;          /* wall time of its newest command */
+  dds_instance_handle_t pub; /* writer of its newest command */
+  dds_instance_handle_t lost_pub; /* writer, and newest tick, when it was lost: */
+  int64_t lost_tick;       /* it rejoins only with a newer writer or tick */
   act_params ap;
   act_state as;
   act_out last_out;        /* actuators over the last physics step */
@@ -77,19 +80,19 @@ typedef struct world {
   ehs_geom geom;
   ehs_act_params ehs_ap;   /* same drives on every port */
   int64_t tick;
-  int64_t dt_ctrl_ns;
   int steps_per_tick;
   double loop_wall_s, physics_wall_s;
   int realtime;
 } world;
 
+/* Signals only set the flag (DDS calls are not async-signal-safe); every
+ * wait below is sliced to WAIT_SLICE so the flag is seen promptly. */
 static volatile sig_atomic_t g_stop;
-static dds_entity_t g_stop_gc;
+#define WAIT_SLICE DDS_MSECS(100)
 
 static void on_signal(int sig) {
   (void)sig;
   g_stop = 1;
-  if (g_stop_gc > 0) dds_set_guardcondition(g_stop_gc, true);
 }
 
 static double now_s(void) {
@@ -98,7 +101,11 @@ static double now_s(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int64_t t_ns_of(const world *w, int64_t tick) { return tick * w->dt_ctrl_ns; }
+/* Sim time of a tick, exact for any control_hz (tick * 1e9 fits int64 for
+ * any duration the scenario allows). */
+static int64_t t_ns_of(const world *w, int64_t tick) {
+  return tick * 1000000000LL / (int64_t)w->scn.control_hz;
+}
 
 static void event(world *w, const char *kind, int32_t agent, const char *fmt, ...)
   __attribute__((format(printf, 4, 5)));
@@ -109,6 +116,20 @@ static void event(world *w, const char *kind, int32_t agent, const char *fmt, ..
   vsnprintf(detail, sizeof detail, fmt, ap);
   va_end(ap);
   sdd_event(w->wr_event, w->tick, t_ns_of(w, w->tick), kind, agent, detail);
+}
+
+static void lose(world *w, slot *sl, const char *why) {
+  sl->state = SLOT_LOST;
+  sl->ever_lost = 1;
+  sl->lost_pub = sl->pub;
+  sl->lost_tick = sl->cmd_tick;
+  event(w, "agent_lost", sl->id, "%s", why);
+}
+
+/* A lost agent may come back: a restarted one (another writer), or one that
+ * was only late (a newer tick from the same writer). */
+static int may_rejoin(const slot *sl) {
+  return sl->state == SLOT_LOST && (sl->pub != sl->lost_pub || sl->cmd_tick > sl->lost_tick);
 }
 
 static slot *slot_of(world *w, int32_t id) {
@@ -188,13 +209,11 @@ static int build_bodies(world *w) {
     fprintf(stderr, "swarmdock-world: orbit: only `none` is implemented\n");
     return -1;
   }
-  w->dt_ctrl_ns = 1000000000LL / s->control_hz;
   w->steps_per_tick = (int)(s->physics_hz / s->control_hz);
-  ehs_geom_default(&w->geom);
-  w->geom.m_housing *= s->vehicle.ehs_mass_kg / ehs_mass(&w->geom);
-  w->geom.m_head *= s->vehicle.ehs_mass_kg / ehs_mass(&w->geom);
+  ehs_geom_for_mass(&w->geom, s->vehicle.ehs_mass_kg);
   ehs_act_default_params(&w->ehs_ap, s->vehicle.j1_force_limit_N, s->vehicle.joint_torque_limit_Nm,
                          1.0 / s->physics_hz);
+  w->ehs_ap.geom = w->geom;
   int r = phys_create(&w->phys, 1.0 / s->physics_hz, 10);
   if (r < 0) {
     fprintf(stderr, "swarmdock-world: physics: %s\n", phys_strerror(r));
@@ -202,8 +221,8 @@ static int build_bodies(world *w) {
   }
   w->slots = calloc(s->n_agents, sizeof *w->slots);
   if (!w->slots) return -1;
-  w->n = s->n_agents;
-  for (size_t i = 0; i < w->n; i++) {
+  /* w->n counts the bodies built, so a failure part-way leaves only those */
+  for (size_t i = 0; i < s->n_agents; i++) {
     const scn_agent *a = &s->agents[i];
     slot *sl = &w->slots[i];
     sl->id = a->id;
@@ -248,6 +267,7 @@ static int build_bodies(world *w) {
               dds_strretcode(sl->wr_sens));
       return -1;
     }
+    w->n = i + 1;
   }
   return 0;
 }
@@ -270,15 +290,13 @@ static void take_commands(world *w) {
         continue;
       }
       if (!si[i].valid_data) {
-        if (si[i].instance_state != DDS_IST_ALIVE && sl->state == SLOT_LIVE) {
-          sl->state = SLOT_LOST;
-          sl->ever_lost = 1;
-          event(w, "agent_lost", sl->id, "liveliness lost");
-        }
+        if (si[i].instance_state != DDS_IST_ALIVE && sl->state == SLOT_LIVE) lose(w, sl, "liveliness lost");
         continue;
       }
-      if (c->tick < sl->cmd_tick && c->tick != -1) continue; /* stale duplicate */
+      if (c->tick < sl->cmd_tick && c->tick != -1 && si[i].publication_handle == sl->pub)
+        continue; /* stale duplicate */
       sl->cmd_tick = c->tick;
+      sl->pub = si[i].publication_handle;
       sl->heard_s = now_s();
       for (int k = 0; k < 3; k++) {
         sl->cmd.force_B[k] = c->force_B[k];
@@ -301,7 +319,7 @@ static void take_commands(world *w) {
 static void promote_rejoined(world *w, int64_t need) {
   for (size_t i = 0; i < w->n; i++) {
     slot *sl = &w->slots[i];
-    if (sl->state == SLOT_LOST && sl->cmd_tick == need) {
+    if (may_rejoin(sl) && sl->cmd_tick == need) {
       sl->state = SLOT_LIVE;
       event(w, "agent_rejoined", sl->id, "command for tick %" PRId64, need);
     }
@@ -328,15 +346,16 @@ static int collect_lockstep(world *w, int64_t need, double tick_timeout_s) {
       for (size_t i = 0; i < w->n; i++) {
         slot *sl = &w->slots[i];
         if (sl->state == SLOT_LIVE && sl->cmd_tick < need) {
-          sl->state = SLOT_LOST;
-          sl->ever_lost = 1;
-          event(w, "agent_lost", sl->id, "tick timeout: no command for tick %" PRId64 " in %.1f s",
-                need, tick_timeout_s);
+          char why[96];
+          snprintf(why, sizeof why, "tick timeout: no command for tick %" PRId64 " in %.1f s", need,
+                   tick_timeout_s);
+          lose(w, sl, why);
         }
       }
       return 0;
     }
-    dds_waitset_wait(w->ws, NULL, 0, (dds_duration_t)((tick_timeout_s - waited) * 1e9) + 1);
+    dds_duration_t left = (dds_duration_t)((tick_timeout_s - waited) * 1e9) + 1;
+    dds_waitset_wait(w->ws, NULL, 0, left < WAIT_SLICE ? left : WAIT_SLICE);
   }
 }
 
@@ -350,18 +369,19 @@ static int collect_realtime(world *w, double deadline, double tick_timeout_s) {
     for (size_t i = 0; i < w->n; i++) {
       slot *sl = &w->slots[i];
       int silent = t - sl->heard_s > tick_timeout_s;
-      if (sl->state == SLOT_LOST && !silent && sl->cmd_tick >= 0) {
+      if (may_rejoin(sl) && !silent && sl->cmd_tick >= 0) {
         sl->state = SLOT_LIVE;
         event(w, "agent_rejoined", sl->id, "command for tick %" PRId64, sl->cmd_tick);
       } else if (sl->state == SLOT_LIVE && silent) {
-        sl->state = SLOT_LOST;
-        sl->ever_lost = 1;
-        event(w, "agent_lost", sl->id, "tick timeout: silent for %.1f s", tick_timeout_s);
+        char why[64];
+        snprintf(why, sizeof why, "tick timeout: silent for %.1f s", tick_timeout_s);
+        lose(w, sl, why);
       }
     }
     if (g_stop) return -1;
     if (t >= deadline) return 0;
-    dds_waitset_wait(w->ws, NULL, 0, (dds_duration_t)((deadline - t) * 1e9) + 1);
+    dds_duration_t left = (dds_duration_t)((deadline - t) * 1e9) + 1;
+    dds_waitset_wait(w->ws, NULL, 0, left < WAIT_SLICE ? left : WAIT_SLICE);
   }
 }
 
@@ -377,6 +397,7 @@ static void choose_commands(world *w, int64_t need) {
     }
     if (sl->state != SLOT_LIVE || need < 0) continue;
     if (!w->realtime && sl->cmd_tick != need) continue;
+    if (w->realtime && sl->cmd_tick < w->tick - 10) continue; /* stale: safe */
     char why[160];
     if (act_validate(&sl->ap, &sl->cmd, why, sizeof why) != 0 ||
         ehs_act_validate(&w->ehs_ap, sl->ehs_cmd, SCN_MAX_EHS_PORTS, why, sizeof why) != 0) {
@@ -408,14 +429,14 @@ static void publish_sensors(world *w, uint8_t run_state) {
     for (int p = 0; p < w->slots[i].n_ehs; p++) {
       phys_ehs_state es;
       phys_get_ehs_state(w->phys, i, p, &es);
-      double y = 0;
-      ehs_y_of_x(&w->geom, es.x, &y);
+      double y, yd;
+      ehs_bar_state(&w->geom, es.x, es.xd, &y, &yd);
       m.ehs_q3_rad[p] = es.q3;
       m.ehs_q2_rad[p] = es.q2;
       m.ehs_y_m[p] = y;
       m.ehs_q3d_radps[p] = es.q3d;
       m.ehs_q2d_radps[p] = es.q2d;
-      m.ehs_yd_mps[p] = es.xd / ehs_dxdy(&w->geom, y);
+      m.ehs_yd_mps[p] = yd;
     }
     dds_write(w->slots[i].wr_sens, &m);
   }
@@ -457,8 +478,8 @@ static void publish_truth(world *w) {
       phys_get_ehs_state(w->phys, i, p, &es);
       const ehs_act_out *o = &sl->ehs_out[p];
       const ehs_act_state *as = &sl->ehs_as[p];
-      double y = 0;
-      ehs_y_of_x(&w->geom, es.x, &y);
+      double y, yd;
+      ehs_bar_state(&w->geom, es.x, es.xd, &y, &yd);
       m.ehs_q3_rad[p] = es.q3;
       m.ehs_q2_rad[p] = es.q2;
       m.ehs_x_m[p] = es.x;
@@ -538,7 +559,7 @@ static int wait_for_agents(world *w) {
     size_t joined = 0;
     for (size_t i = 0; i < w->n; i++) {
       slot *sl = &w->slots[i];
-      if (sl->state == SLOT_WAITING && sl->cmd_tick >= -1) sl->state = SLOT_LIVE;
+      if ((sl->state == SLOT_WAITING || may_rejoin(sl)) && sl->cmd_tick >= -1) sl->state = SLOT_LIVE;
       joined += sl->state == SLOT_LIVE;
     }
     if (joined == w->n) break;
@@ -633,8 +654,6 @@ int main(int argc, char **argv) {
     return EXIT_FAILED;
   }
   w.ws = dds_create_waitset(w.dds.participant);
-  g_stop_gc = dds_create_guardcondition(w.dds.participant);
-  dds_waitset_attach(w.ws, g_stop_gc, 0);
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
   w.rd_scn = sdd_reader(&w.dds, SDD_SCENARIO);

@@ -124,3 +124,23 @@ double ehs_j3_inertia(const ehs_geom *g, double x, double q2) {
   const double s2 = sin(q2);
   return ehs_j3_box_inertia(g) + s2 * s2 * ehs_j2_inertia(g, x);
 }
+
+void ehs_geom_for_mass(ehs_geom *g, double ehs_mass_kg) {
+  ehs_geom_default(g);
+  const double k = ehs_mass_kg / ehs_mass(g);
+  g->m_housing *= k;
+  g->m_head *= k;
+  g->m_links *= k;
+  g->m_tip *= k;
+}
+
+void ehs_bar_state(const ehs_geom *g, double x, double xd, double *y, double *yd) {
+  const double lo = ehs_x_of_y(g, g->y_max), hi = ehs_x_of_y(g, g->y_min);
+  const double xc = !(x >= lo) ? lo : x > hi ? hi : x; /* NaN -> folded */
+  double v = g->y_max;
+  if (ehs_y_of_x(g, xc, &v) != 0) v = g->y_max;
+  if (v < g->y_min) v = g->y_min;
+  if (v > g->y_max) v = g->y_max;
+  *y = v;
+  *yd = isfinite(xd) ? xd / ehs_dxdy(g, v) : 0.0;
+}

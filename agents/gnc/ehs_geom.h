@@ -63,6 +63,12 @@ typedef struct ehs_geom {
 /* The documented parameter set above; y_min and y_max solved from the reach
  * and the folded length. */
 void ehs_geom_default(ehs_geom *g);
+/* The default set with its four masses scaled to total ehs_mass_kg
+ * (vehicle.ehs_mass_kg; 2.41 leaves it as it is). */
+void ehs_geom_for_mass(ehs_geom *g, double ehs_mass_kg);
+/* Bar state from the extension: x clamped into the stroke, y = y(x) and
+ * ydot = xdot / (dx/dy) there (never NaN or infinite). */
+void ehs_bar_state(const ehs_geom *g, double x, double xd, double *y, double *yd);
 /* Paper eq. 1 [m]; y in [0, L_L]. */
 double ehs_x_of_y(const ehs_geom *g, double y);
 /* Inverse of eq. 1 on y in [0, L_L]: y = sqrt(L_L^2 - ((x - L_E - L_B)/(2N+3))^2).

@@ -385,10 +385,16 @@ static void print_row(const char *name, const sim_result *r) {
          r->max_err * 100.0, r->rms_fy, r->max_fy, r->x_end, r->q2_end / DEG);
 }
 
+/* The baseline is expected to track badly (fixed gains on a plant whose
+ * gain changes ~200x along the stroke): it must still converge, to a loose
+ * bound, and J2/J3 (PID on the angle) must be as good as with the others. */
 static void ctrl_deploy_pid(void) {
   sim_result r;
   deploy(EHS_CTRL_PID, 1, 0, &r);
   print_row("PID on y (fixed gains)", &r);
+  SD_CHECK_NEAR(r.x_end, 4.5, 0.2);
+  SD_CHECK_NEAR(r.q2_end, 135.0 * DEG, 0.5 * DEG);
+  SD_CHECK(r.max_err > 0.1); /* the nonlinearity shows: > 10 cm at some point */
 }
 static void ctrl_deploy_gain_scheduled(void) {
   sim_result r;

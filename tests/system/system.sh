@@ -61,6 +61,7 @@ digest_twice() { # digest_twice LATENCY
   [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
   [ "$(summary .command_latency_ticks "$WORK/a")" -eq "$1" ] || fail "latency not applied"
   cmp -s "$WORK/a/telemetry/truth.csv" "$WORK/b/telemetry/truth.csv" || fail "truth.csv differs"
+  cmp -s "$WORK/a/telemetry/events.csv" "$WORK/b/telemetry/events.csv" || fail "events.csv differs"
   echo "digest $da (latency $1)"
 }
 case_digest_latency0() { digest_twice 0; }
@@ -91,6 +92,7 @@ case_agent_killed() {
   wait "$WORLD" || fail "world exited $?"
   [ "$(count_events agent_lost "$WORK/r" 2)" -eq 1 ] || fail "agent 2 not declared lost once"
   [ "$(count_events agent_lost "$WORK/r" 1)" -eq 0 ] || fail "agent 1 declared lost"
+  [ "$(count_events agent_rejoined "$WORK/r")" -eq 0 ] || fail "a dead agent rejoined"
   [ "$(summary .reason "$WORK/r")" = "agent 2 lost" ] || fail "reason $(summary .reason "$WORK/r")"
   [ "$(summary .sim_time_s "$WORK/r")" = 400 ] || fail "world did not run to the end"
   grep -q "liveliness lost\|tick timeout" "$WORK/r/telemetry/events.csv" || fail "no loss reason"
