@@ -453,7 +453,6 @@ static int cmd_run(const options *o) {
     scn_free(&s);
     return EXIT_FAILED;
   }
-  dds_entity_t ws = dds_create_waitset(d.participant);
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_signal;
@@ -501,7 +500,7 @@ static int cmd_run(const options *o) {
   void *buf[256] = {NULL};
   dds_sample_info_t si[256];
   while (!failed) {
-    dds_waitset_wait(ws, NULL, 0, DDS_MSECS(50));
+    dds_sleepfor(DDS_MSECS(50)); /* the recorder polls (above) */
     int n, got = 0;
     while ((n = dds_take(rd_truth, buf, si, 256, 256)) > 0) {
       for (int i = 0; i < n; i++)
