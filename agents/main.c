@@ -52,20 +52,8 @@ typedef struct agent {
   double dt_s;
 } agent;
 
-/* Signals only set the flag (DDS calls are not async-signal-safe); the
- * waits are short enough to see it promptly. */
-static volatile sig_atomic_t g_stop;
 
-static void on_signal(int sig) {
-  (void)sig;
-  g_stop = 1;
-}
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static void usage(FILE *f) {
   fprintf(f,
@@ -87,9 +75,9 @@ static bool mine_plan(const void *sample, void *arg) {
 static int take_one(agent *a, dds_entity_t rd, double timeout_s, int (*use)(agent *, const void *)) {
   dds_entity_t rc = dds_create_readcondition(rd, DDS_ANY_STATE);
   dds_waitset_attach(a->ws, rc, rc);
-  double t0 = now_s();
+  double t0 = sdd_now_s();
   int ret = -1;
-  while (ret == -1 && !g_stop && now_s() - t0 < timeout_s) {
+  while (ret == -1 && !sdd_stop && sdd_now_s() - t0 < timeout_s) {
     dds_waitset_wait(a->ws, NULL, 0, DDS_MSECS(200));
     void *buf[1] = {NULL};
     dds_sample_info_t si;
@@ -311,7 +299,7 @@ static int loop(agent *a) {
   dds_waitset_attach(a->ws, rc, rc);
   int64_t last = -1;
   int ret = 0;
-  while (!g_stop) {
+  while (!sdd_stop) {
     if (last < 0) {
       /* Announce until the first sample: Command is volatile, so a hello
        * written before the world's reader matched would be lost.  The world
@@ -393,8 +381,7 @@ int main(int argc, char **argv) {
     return EXIT_FAILED;
   }
   a.ws = dds_create_waitset(a.dds.participant);
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
+  sdd_catch_stop();
   dds_set_topic_filter_and_arg(a.dds.topic[SDD_PLAN], mine_plan, &a.id);
   a.rd_scn = sdd_reader(&a.dds, SDD_SCENARIO);
   a.rd_plan = sdd_reader(&a.dds, SDD_PLAN);
@@ -411,7 +398,7 @@ int main(int argc, char **argv) {
     a.wr_cmd = sdd_writer(&a.dds, SDD_COMMAND);
     code = loop(&a) == 0 ? EXIT_OK : EXIT_FAILED;
     dds_wait_for_acks(a.wr_event, DDS_SECS(5));
-  } else if (!g_stop) {
+  } else if (!sdd_stop) {
     fprintf(stderr, "swarmdock-agent %d: no usable Scenario/Plan\n", a.id);
   } else {
     code = EXIT_OK;

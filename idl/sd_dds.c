@@ -177,16 +177,34 @@ dds_entity_t sdd_sensors_reader(const sdd_ctx *c, int32_t agent) {
   return r;
 }
 
+volatile sig_atomic_t sdd_stop;
+
+static void on_stop_signal(int sig) {
+  (void)sig;
+  sdd_stop = 1;
+}
+
+void sdd_catch_stop(void) {
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_stop_signal;
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+}
+
+double sdd_now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 uint32_t sdd_wait_matched_readers(dds_entity_t wr, uint32_t n, double timeout_s) {
   dds_publication_matched_status_t st;
-  struct timespec t0, t1;
-  clock_gettime(CLOCK_MONOTONIC, &t0);
+  const double t0 = sdd_now_s();
   for (;;) {
     if (dds_get_publication_matched_status(wr, &st) < 0) return 0;
     if (st.current_count >= n) return st.current_count;
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    double dt = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
-    if (dt >= timeout_s) return st.current_count;
+    if (sdd_now_s() - t0 >= timeout_s || sdd_stop) return st.current_count;
     dds_sleepfor(DDS_MSECS(5));
   }
 }

@@ -11,6 +11,7 @@
 #define SD_DDS_H
 
 #include <dds/dds.h>
+#include <signal.h>
 
 #include "swarm.h"
 
@@ -61,6 +62,13 @@ dds_entity_t sdd_sensors_reader(const sdd_ctx *c, int32_t agent);
 /* Wait until writer `wr` matches at least `n` readers, or timeout.
  * Returns the number matched. */
 uint32_t sdd_wait_matched_readers(dds_entity_t wr, uint32_t n, double timeout_s);
+
+/* Process plumbing shared by the three mains.  sdd_stop is set by SIGINT
+ * and SIGTERM once sdd_catch_stop() ran (the handler only sets the flag:
+ * DDS calls are not async-signal-safe, so every wait is sliced short). */
+extern volatile sig_atomic_t sdd_stop;
+void sdd_catch_stop(void);
+double sdd_now_s(void); /* [s] monotonic wall clock */
 
 /* Publish one Event (kind, detail copied). */
 int sdd_event(dds_entity_t wr, int64_t tick, int64_t t_ns, const char *kind, int32_t agent,

@@ -51,20 +51,8 @@ typedef struct child {
   int exited;
 } child;
 
-/* Signals only set the flag (DDS calls are not async-signal-safe); the
- * waits are short enough to see it promptly. */
-static volatile sig_atomic_t g_stop;
 
-static void on_signal(int sig) {
-  (void)sig;
-  g_stop = 1;
-}
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static void usage(FILE *f) {
   fprintf(f,
@@ -264,13 +252,13 @@ static void reap(child *c, size_t n) {
 static void stop_children(child *c, size_t n, double grace_s) {
   for (size_t i = 0; i < n; i++)
     if (c[i].pid > 0 && !c[i].exited) kill(c[i].pid, SIGTERM);
-  double t0 = now_s();
+  double t0 = sdd_now_s();
   for (;;) {
     reap(c, n);
     size_t alive = 0;
     for (size_t i = 0; i < n; i++) alive += c[i].pid > 0 && !c[i].exited;
     if (alive == 0) return;
-    if (now_s() - t0 > grace_s) break;
+    if (sdd_now_s() - t0 > grace_s) break;
     usleep(20000);
   }
   for (size_t i = 0; i < n; i++)
@@ -350,7 +338,7 @@ static void show_progress(progress *p, const scn_scenario *s, const swarm_Truth 
   if (p->quiet || !t) return;
   const double sim = (double)t->t_ns * 1e-9;
   const double rtf = t->loop_wall_s > 0 ? sim / t->loop_wall_s : 0.0;
-  double now = now_s();
+  double now = sdd_now_s();
   if (p->tty) {
     if (!final && now - p->last_print < 0.2) return;
     p->last_print = now;
@@ -395,7 +383,7 @@ static int cmd_check(const char *path) {
 }
 
 static int cmd_run(const options *o) {
-  const double t_start = now_s();
+  const double t_start = sdd_now_s();
   scn_scenario s;
   char err[SCN_ERR_LEN];
   if (scn_load(&s, o->scenario, err) != SCN_OK) {
@@ -453,11 +441,7 @@ static int cmd_run(const options *o) {
     scn_free(&s);
     return EXIT_FAILED;
   }
-  struct sigaction sa;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = on_signal;
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
+  sdd_catch_stop();
 
   dds_entity_t rd_truth = sdd_reader(&d, SDD_TRUTH);
   dds_entity_t rd_event = sdd_reader(&d, SDD_EVENT);
@@ -491,7 +475,7 @@ static int cmd_run(const options *o) {
   /* Record until the world has ended the run (and, when spawned, exited). */
   progress pg = {.tty = isatty(2), .quiet = o->quiet, .last_print = 0, .last_decile = -1};
   const double silence_s = s.timeouts.startup_s + s.timeouts.tick_s + 30.0;
-  double heard = now_s(), t_first = -1.0;
+  double heard = sdd_now_s(), t_first = -1.0;
   const rec_event *end_ev = NULL;
   int64_t end_tick = -1; /* tick of run_end, once seen */
   double end_seen_s = 0.0;
@@ -527,12 +511,12 @@ static int cmd_run(const options *o) {
       dds_return_loan(rd_event, buf, n);
       got = 1;
     }
-    if (got) heard = now_s();
-    if (rec.n_truth && t_first < 0) t_first = now_s();
+    if (got) heard = sdd_now_s();
+    if (rec.n_truth && t_first < 0) t_first = sdd_now_s();
     if (rec.n_truth) show_progress(&pg, &s, &rec.truth[rec.n_truth - 1], live, t_start, 0);
     if (end_tick < 0 && (end_ev = rec_find_event(&rec, "run_end")) != NULL) {
       end_tick = end_ev->tick;
-      end_seen_s = now_s();
+      end_seen_s = sdd_now_s();
     }
     reap(kids, nk);
     if (nk && kids[0].exited && !world_gone) {
@@ -545,15 +529,15 @@ static int cmd_run(const options *o) {
      * overtake the last Truth samples: wait for the final tick of every
      * agent (5 s at most). */
     if (o->no_spawn && end_tick >= 0 &&
-        (truth_at(&rec, end_tick) >= s.n_agents || now_s() - end_seen_s > 5.0))
+        (truth_at(&rec, end_tick) >= s.n_agents || sdd_now_s() - end_seen_s > 5.0))
       break;
-    if (g_stop && !stopping) {
+    if (sdd_stop && !stopping) {
       /* Ctrl-C: the world announces the end and waits for our acks. */
       stopping = 1;
       if (nk) kill(kids[0].pid, SIGTERM);
       else break;
     }
-    if (now_s() - heard > silence_s) {
+    if (sdd_now_s() - heard > silence_s) {
       fprintf(stderr, "\nswarmdock: no data from the world for %.0f s: giving up\n", silence_s);
       fprintf(log, "no data from the world for %.0f s\n", silence_s);
       failed = 1;
@@ -579,7 +563,7 @@ static int cmd_run(const options *o) {
 
   /* Verdict: the world's reason, overridden by a lost agent. */
   end_ev = rec_find_event(&rec, "run_end");
-  reason = end_ev ? end_ev->detail : g_stop ? "interrupted" : "world ended without run_end";
+  reason = end_ev ? end_ev->detail : sdd_stop ? "interrupted" : "world ended without run_end";
   const rec_event *lost = rec_find_event(&rec, "agent_lost");
   char lost_reason[64];
   if (lost && end_ev && strcmp(reason, "interrupted")) {
@@ -592,14 +576,14 @@ static int cmd_run(const options *o) {
     .reason = reason,
     .completed = world_ok && !lost &&
                  (!strcmp(reason, "success") || (!criteria && !strcmp(reason, "duration reached"))),
-    .wall_time_s = now_s() - t_start,
+    .wall_time_s = sdd_now_s() - t_start,
     .startup_s = t_first > 0 ? t_first - t_start : 0.0,
   };
   if (failed || !world_ok || (end_ev && !strcmp(end_ev->detail, "startup failed")))
-    code = g_stop ? EXIT_CRITERIA : EXIT_FAILED;
+    code = sdd_stop ? EXIT_CRITERIA : EXIT_FAILED;
   else
     code = run.completed ? EXIT_OK : EXIT_CRITERIA;
-  if (!end_ev && g_stop) code = EXIT_CRITERIA;
+  if (!end_ev && sdd_stop) code = EXIT_CRITERIA;
 
   snprintf(path, sizeof path, "%s/telemetry", dir);
   int wr = rec_write_csv(&rec, path, &s);

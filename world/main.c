@@ -85,21 +85,8 @@ typedef struct world {
   int realtime;
 } world;
 
-/* Signals only set the flag (DDS calls are not async-signal-safe); every
- * wait below is sliced to WAIT_SLICE so the flag is seen promptly. */
-static volatile sig_atomic_t g_stop;
-#define WAIT_SLICE DDS_MSECS(100)
+#define WAIT_SLICE DDS_MSECS(100) /* so sdd_stop is seen promptly */
 
-static void on_signal(int sig) {
-  (void)sig;
-  g_stop = 1;
-}
-
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Sim time of a tick, exact for any control_hz (tick * 1e9 fits int64 for
  * any duration the scenario allows). */
@@ -151,9 +138,9 @@ static void usage(FILE *f) {
 static int receive_scenario(world *w, double timeout_s) {
   dds_entity_t rc = dds_create_readcondition(w->rd_scn, DDS_ANY_STATE);
   dds_waitset_attach(w->ws, rc, rc);
-  double t0 = now_s();
+  double t0 = sdd_now_s();
   int ret = -1;
-  while (!g_stop && now_s() - t0 < timeout_s) {
+  while (!sdd_stop && sdd_now_s() - t0 < timeout_s) {
     dds_waitset_wait(w->ws, NULL, 0, DDS_MSECS(200));
     void *buf[1] = {NULL};
     dds_sample_info_t si;
@@ -297,7 +284,7 @@ static void take_commands(world *w) {
         continue; /* stale duplicate */
       sl->cmd_tick = c->tick;
       sl->pub = si[i].publication_handle;
-      sl->heard_s = now_s();
+      sl->heard_s = sdd_now_s();
       for (int k = 0; k < 3; k++) {
         sl->cmd.force_B[k] = c->force_B[k];
         sl->cmd.torque_B[k] = c->torque_B[k];
@@ -335,13 +322,13 @@ static int all_have(const world *w, int64_t need) {
 /* Lockstep: block until every live agent has its command for tick `need`
  * (or is declared lost). Returns -1 when interrupted. */
 static int collect_lockstep(world *w, int64_t need, double tick_timeout_s) {
-  double t0 = now_s();
+  double t0 = sdd_now_s();
   for (;;) {
     take_commands(w);
     promote_rejoined(w, need);
     if (all_have(w, need)) return 0;
-    if (g_stop) return -1;
-    double waited = now_s() - t0;
+    if (sdd_stop) return -1;
+    double waited = sdd_now_s() - t0;
     if (waited >= tick_timeout_s) {
       for (size_t i = 0; i < w->n; i++) {
         slot *sl = &w->slots[i];
@@ -365,7 +352,7 @@ static int collect_lockstep(world *w, int64_t need, double tick_timeout_s) {
 static int collect_realtime(world *w, double deadline, double tick_timeout_s) {
   for (;;) {
     take_commands(w);
-    double t = now_s();
+    double t = sdd_now_s();
     for (size_t i = 0; i < w->n; i++) {
       slot *sl = &w->slots[i];
       int silent = t - sl->heard_s > tick_timeout_s;
@@ -378,7 +365,7 @@ static int collect_realtime(world *w, double deadline, double tick_timeout_s) {
         lose(w, sl, why);
       }
     }
-    if (g_stop) return -1;
+    if (sdd_stop) return -1;
     if (t >= deadline) return 0;
     dds_duration_t left = (dds_duration_t)((deadline - t) * 1e9) + 1;
     dds_waitset_wait(w->ws, NULL, 0, left < WAIT_SLICE ? left : WAIT_SLICE);
@@ -508,7 +495,7 @@ static void publish_truth(world *w) {
 
 static int step_tick(world *w) {
   const double dt = 1.0 / w->scn.physics_hz;
-  double t0 = now_s();
+  double t0 = sdd_now_s();
   for (int s = 0; s < w->steps_per_tick; s++) {
     for (size_t i = 0; i < w->n; i++) {
       slot *sl = &w->slots[i];
@@ -536,7 +523,7 @@ static int step_tick(world *w) {
       return -1;
     }
   }
-  w->physics_wall_s += now_s() - t0;
+  w->physics_wall_s += sdd_now_s() - t0;
   return 0;
 }
 
@@ -552,7 +539,7 @@ static int success_holds(const world *w) {
 }
 
 static int wait_for_agents(world *w) {
-  double t0 = now_s();
+  double t0 = sdd_now_s();
   const double timeout = w->scn.timeouts.startup_s;
   for (;;) {
     take_commands(w);
@@ -563,8 +550,8 @@ static int wait_for_agents(world *w) {
       joined += sl->state == SLOT_LIVE;
     }
     if (joined == w->n) break;
-    if (g_stop) return -1;
-    if (now_s() - t0 > timeout) {
+    if (sdd_stop) return -1;
+    if (sdd_now_s() - t0 > timeout) {
       for (size_t i = 0; i < w->n; i++)
         if (w->slots[i].state != SLOT_LIVE)
           fprintf(stderr, "swarmdock-world: agent %d did not join within %.0f s\n", w->slots[i].id,
@@ -582,7 +569,7 @@ static int run(world *w, const char **reason) {
   const int64_t L = s->command_latency_ticks;
   const int64_t end_tick = (int64_t)llround(s->duration_s * s->control_hz);
   const double tick_timeout = s->timeouts.tick_s;
-  const double t_loop0 = now_s();
+  const double t_loop0 = sdd_now_s();
   for (size_t i = 0; i < w->n; i++) w->slots[i].heard_s = t_loop0;
   *reason = "duration reached";
   w->tick = 0;
@@ -607,7 +594,7 @@ static int run(world *w, const char **reason) {
     }
     w->tick++;
     if (!w->realtime && L == 1) r = collect_lockstep(w, w->tick - 1, tick_timeout);
-    w->loop_wall_s = now_s() - t_loop0;
+    w->loop_wall_s = sdd_now_s() - t_loop0;
     publish_truth(w);
     if (r < 0) break;
     if (L == 1 && success_holds(w)) {
@@ -615,8 +602,8 @@ static int run(world *w, const char **reason) {
       break;
     }
   }
-  if (g_stop) *reason = "interrupted";
-  w->loop_wall_s = now_s() - t_loop0;
+  if (sdd_stop) *reason = "interrupted";
+  w->loop_wall_s = sdd_now_s() - t_loop0;
   return 0;
 }
 
@@ -654,8 +641,7 @@ int main(int argc, char **argv) {
     return EXIT_FAILED;
   }
   w.ws = dds_create_waitset(w.dds.participant);
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
+  sdd_catch_stop();
   w.rd_scn = sdd_reader(&w.dds, SDD_SCENARIO);
   w.wr_event = sdd_writer(&w.dds, SDD_EVENT);
   w.wr_truth = sdd_writer(&w.dds, SDD_TRUTH);

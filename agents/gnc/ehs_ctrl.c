@@ -70,41 +70,13 @@ const char *ehs_ctrl_strerror(int r) {
 
 static double ehs_clamp(double v, double lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
 
-double ehs_ctrl_x_mass(const ehs_geom *g, int segments) {
-  assert(segments >= 1);
-  const double k = (double)segments;
-  double sum = 0.0;
-  for (int i = 1; i <= segments; i++) {
-    const double f = ((double)i - 0.5) / k;
-    sum += f * f;
-  }
-  return g->m_links * sum / k + g->m_tip;
-}
+/* The extension's mass and the joint inertias live with the geometry
+ * (ehs_geom.h); these keep the controller's names. */
+double ehs_ctrl_x_mass(const ehs_geom *g, int segments) { return ehs_x_mass_k(g, segments); }
 
-static double ehs_j2_inertia_k(const ehs_geom *g, double x, int segments) {
-  const double k = (double)segments;
-  const double xf2 = 0.5 * ehs_x_folded(g);
-  double I = g->m_head * xf2 * xf2;
-  for (int i = 1; i <= segments; i++) {
-    const double r = ((double)i - 0.5) / k * x - xf2;
-    I += g->m_links / k * r * r;
-  }
-  const double rt = x - xf2;
-  return I + g->m_tip * rt * rt;
-}
+double ehs_ctrl_j2_inertia(const ehs_geom *g, double x) { return ehs_j2_inertia(g, x); }
 
-double ehs_ctrl_j2_inertia(const ehs_geom *g, double x) {
-  return ehs_j2_inertia_k(g, x, EHS_SEGMENTS);
-}
-
-static double ehs_j3_inertia_k(const ehs_geom *g, double x, double q2, int segments) {
-  const double s2 = sin(q2);
-  return ehs_j3_box_inertia(g) + s2 * s2 * ehs_j2_inertia_k(g, x, segments);
-}
-
-double ehs_ctrl_j3_inertia(const ehs_geom *g, double x, double q2) {
-  return ehs_j3_inertia_k(g, x, q2, EHS_SEGMENTS);
-}
+double ehs_ctrl_j3_inertia(const ehs_geom *g, double x, double q2) { return ehs_j3_inertia(g, x, q2); }
 
 void ehs_ctrl_ref_eval(const ehs_ctrl_task *task, int64_t t_ns, ehs_ctrl_ref *out) {
   double s, sd, sdd;

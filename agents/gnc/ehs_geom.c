@@ -96,33 +96,45 @@ void ehs_axes_B(int port, double q3, double q2, double a3_B[3], double a2_B[3], 
   }
 }
 
-double ehs_x_mass(const ehs_geom *g) {
+double ehs_x_mass_k(const ehs_geom *g, int segments) {
+  assert(segments >= 1);
+  const double k = (double)segments;
   double sum = 0.0;
-  for (int i = 1; i <= EHS_SEGMENTS; i++) {
-    const double f = ((double)i - 0.5) / EHS_SEGMENTS;
+  for (int i = 1; i <= segments; i++) {
+    const double f = ((double)i - 0.5) / k;
     sum += f * f;
   }
-  return g->m_links * sum / EHS_SEGMENTS + g->m_tip;
+  return g->m_links * sum / k + g->m_tip;
 }
 
-double ehs_j2_inertia(const ehs_geom *g, double x) {
+double ehs_x_mass(const ehs_geom *g) { return ehs_x_mass_k(g, EHS_SEGMENTS); }
+
+double ehs_j2_inertia_k(const ehs_geom *g, double x, int segments) {
+  assert(segments >= 1);
+  const double k = (double)segments;
   const double h = 0.5 * ehs_x_folded(g);
   double I = g->m_head * h * h + g->m_tip * (x - h) * (x - h);
-  for (int i = 1; i <= EHS_SEGMENTS; i++) {
-    const double r = ((double)i - 0.5) / EHS_SEGMENTS * x - h;
-    I += g->m_links / EHS_SEGMENTS * r * r;
+  for (int i = 1; i <= segments; i++) {
+    const double r = ((double)i - 0.5) / k * x - h;
+    I += g->m_links / k * r * r;
   }
   return I;
 }
+
+double ehs_j2_inertia(const ehs_geom *g, double x) { return ehs_j2_inertia_k(g, x, EHS_SEGMENTS); }
 
 double ehs_j3_box_inertia(const ehs_geom *g) {
   const double w = 0.12251, l = 0.44454; /* [m] folded box face, Table I */
   return (g->m_housing + g->m_head) * (w * w + l * l) / 12.0;
 }
 
-double ehs_j3_inertia(const ehs_geom *g, double x, double q2) {
+double ehs_j3_inertia_k(const ehs_geom *g, double x, double q2, int segments) {
   const double s2 = sin(q2);
-  return ehs_j3_box_inertia(g) + s2 * s2 * ehs_j2_inertia(g, x);
+  return ehs_j3_box_inertia(g) + s2 * s2 * ehs_j2_inertia_k(g, x, segments);
+}
+
+double ehs_j3_inertia(const ehs_geom *g, double x, double q2) {
+  return ehs_j3_inertia_k(g, x, q2, EHS_SEGMENTS);
 }
 
 void ehs_geom_for_mass(ehs_geom *g, double ehs_mass_kg) {

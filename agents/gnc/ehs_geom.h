@@ -81,15 +81,21 @@ double ehs_fx_of_fy(const ehs_geom *g, double y, double f_y);
 double ehs_x_folded(const ehs_geom *g); /* x(y_max) [m] */
 double ehs_reach(const ehs_geom *g);    /* x(y_min) [m], 5.026 */
 double ehs_mass(const ehs_geom *g);     /* [kg] total, 2.41 */
-/* Inertia [kg m^2] about the J2 axis of the practical boom (EHS_SEGMENTS
- * point segments, the head at the bar, the tip) at extension x. */
+/* Inertia [kg m^2] about the J2 axis of the practical boom (point
+ * segments at (i - 1/2)/k of the extension, the head at the bar, the tip)
+ * at extension x; the _k forms for any segment count k >= 1, the plain
+ * ones for the world's EHS_SEGMENTS. */
+double ehs_j2_inertia_k(const ehs_geom *g, double x, int segments);
 double ehs_j2_inertia(const ehs_geom *g, double x);
 /* J3's own part: housing and head as a cuboid of the folded box's 122.51 x
  * 444.54 mm face (Table I) turning about x_M [kg m^2]. */
 double ehs_j3_box_inertia(const ehs_geom *g);
 /* Inertia about J3 at extension x and J2 angle q2: box + sin^2 q2 I_j2(x). */
+double ehs_j3_inertia_k(const ehs_geom *g, double x, double q2, int segments);
 double ehs_j3_inertia(const ehs_geom *g, double x, double q2);
-/* Effective mass [kg] of the extension coordinate x. */
+/* Effective mass [kg] of the extension coordinate x: m_links sum_i
+ * ((i - 1/2)/k)^2 / k + m_tip. */
+double ehs_x_mass_k(const ehs_geom *g, int segments);
 double ehs_x_mass(const ehs_geom *g);
 /* Mount frame of port 0..3 (above): columns x_M, y_M, z_M in bus axes. */
 void ehs_mount_axes(int port, double R_BM[3][3]);
