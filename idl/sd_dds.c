@@ -128,54 +128,38 @@ static dds_qos_t *make_qos(const topic_desc *d, int writer, double lease_s) {
   return q;
 }
 
-dds_entity_t sdd_writer(const sdd_ctx *c, sdd_topic_id t) {
-  dds_qos_t *q = make_qos(&topics[t], 1, c->liveliness_s);
-  dds_entity_t w = dds_create_writer(c->participant, c->topic[t], q, NULL);
+/* A reader or writer of topic t under `parent` (participant, publisher or
+ * subscriber) with the contract QoS. */
+static dds_entity_t endpoint(const sdd_ctx *c, dds_entity_t parent, sdd_topic_id t, int writer) {
+  dds_qos_t *q = make_qos(&topics[t], writer, c->liveliness_s);
+  dds_entity_t e = writer ? dds_create_writer(parent, c->topic[t], q, NULL)
+                          : dds_create_reader(parent, c->topic[t], q, NULL);
   dds_delete_qos(q);
-  return w;
+  return e;
 }
 
-dds_entity_t sdd_reader(const sdd_ctx *c, sdd_topic_id t) {
-  dds_qos_t *q = make_qos(&topics[t], 0, c->liveliness_s);
-  dds_entity_t r = dds_create_reader(c->participant, c->topic[t], q, NULL);
-  dds_delete_qos(q);
-  return r;
-}
+dds_entity_t sdd_writer(const sdd_ctx *c, sdd_topic_id t) { return endpoint(c, c->participant, t, 1); }
 
-static void agent_partition(char *buf, size_t len, int32_t agent) {
-  if (agent > 0)
-    snprintf(buf, len, "swarmdock.agent.%d", agent);
-  else
-    snprintf(buf, len, "swarmdock.agent.*");
-}
+dds_entity_t sdd_reader(const sdd_ctx *c, sdd_topic_id t) { return endpoint(c, c->participant, t, 0); }
 
-dds_entity_t sdd_sensors_writer(const sdd_ctx *c, int32_t agent) {
+/* Sensors endpoint in agent `agent`'s partition (0: all agents). */
+static dds_entity_t sensors_endpoint(const sdd_ctx *c, int32_t agent, int writer) {
   char part[48];
-  agent_partition(part, sizeof part, agent);
+  if (agent > 0)
+    snprintf(part, sizeof part, "swarmdock.agent.%d", agent);
+  else
+    snprintf(part, sizeof part, "swarmdock.agent.*");
   dds_qos_t *pq = dds_create_qos();
   dds_qset_partition1(pq, part);
-  dds_entity_t pub = dds_create_publisher(c->participant, pq, NULL);
+  dds_entity_t parent = writer ? dds_create_publisher(c->participant, pq, NULL)
+                               : dds_create_subscriber(c->participant, pq, NULL);
   dds_delete_qos(pq);
-  if (pub < 0) return pub;
-  dds_qos_t *q = make_qos(&topics[SDD_SENSORS], 1, c->liveliness_s);
-  dds_entity_t w = dds_create_writer(pub, c->topic[SDD_SENSORS], q, NULL);
-  dds_delete_qos(q);
-  return w;
+  return parent < 0 ? parent : endpoint(c, parent, SDD_SENSORS, writer);
 }
 
-dds_entity_t sdd_sensors_reader(const sdd_ctx *c, int32_t agent) {
-  char part[48];
-  agent_partition(part, sizeof part, agent);
-  dds_qos_t *sq = dds_create_qos();
-  dds_qset_partition1(sq, part);
-  dds_entity_t sub = dds_create_subscriber(c->participant, sq, NULL);
-  dds_delete_qos(sq);
-  if (sub < 0) return sub;
-  dds_qos_t *q = make_qos(&topics[SDD_SENSORS], 0, c->liveliness_s);
-  dds_entity_t r = dds_create_reader(sub, c->topic[SDD_SENSORS], q, NULL);
-  dds_delete_qos(q);
-  return r;
-}
+dds_entity_t sdd_sensors_writer(const sdd_ctx *c, int32_t agent) { return sensors_endpoint(c, agent, 1); }
+
+dds_entity_t sdd_sensors_reader(const sdd_ctx *c, int32_t agent) { return sensors_endpoint(c, agent, 0); }
 
 volatile sig_atomic_t sdd_stop;
 
