@@ -70,6 +70,18 @@ const char *ehs_ctrl_strerror(int r) {
 
 static double ehs_clamp(double v, double lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
 
+/* A revolute joint: PID on the angle with gains per unit inertia scaled by
+ * the inertia estimate I, feed-forward I qdd_ref + c qd_ref (friction). */
+static double joint_pid(pid_state *st, const pid_params *per_unit, double I, double tau_max, double c,
+                        double q_ref, double qd_ref, double qdd_ref, double q, double qd, double dt) {
+  pid_params pp = *per_unit;
+  pp.kp *= I;
+  pp.ki *= I;
+  pp.kd *= I;
+  pp.u_max = fmin(pp.u_max, tau_max);
+  return pid_step(st, &pp, q_ref - q, qd_ref - qd, I * qdd_ref + c * qd_ref, dt);
+}
+
 /* The extension's mass and the joint inertias live with the geometry
  * (ehs_geom.h); these keep the controller's names. */
 double ehs_ctrl_x_mass(const ehs_geom *g, int segments) { return ehs_x_mass_k(g, segments); }
@@ -343,22 +355,10 @@ static int ehs_ctrl_core(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_
 
   /* J2, J3: gains per unit inertia scaled by the estimate (header). */
   const double tau_max = p->tau_max_Nm;
-  const double I2 = ehs_j2_inertia_k(g, x, p->segments);
-  pid_params p2 = p->j2;
-  p2.kp *= I2;
-  p2.ki *= I2;
-  p2.kd *= I2;
-  p2.u_max = fmin(p2.u_max, tau_max);
-  const double tau2 = pid_step(&s->j2, &p2, ref->q2 - m->q2, ref->q2d - m->q2d,
-                               I2 * ref->q2dd + p->c_q * ref->q2d, dt);
-  const double I3 = ehs_j3_inertia_k(g, x, m->q2, p->segments);
-  pid_params p3 = p->j3;
-  p3.kp *= I3;
-  p3.ki *= I3;
-  p3.kd *= I3;
-  p3.u_max = fmin(p3.u_max, tau_max);
-  const double tau3 = pid_step(&s->j3, &p3, ref->q3 - m->q3, ref->q3d - m->q3d,
-                               I3 * ref->q3dd + p->c_q * ref->q3d, dt);
+  const double tau2 = joint_pid(&s->j2, &p->j2, ehs_j2_inertia_k(g, x, p->segments), tau_max, p->c_q,
+                                ref->q2, ref->q2d, ref->q2dd, m->q2, m->q2d, dt);
+  const double tau3 = joint_pid(&s->j3, &p->j3, ehs_j3_inertia_k(g, x, m->q2, p->segments), tau_max,
+                                p->c_q, ref->q3, ref->q3d, ref->q3dd, m->q3, m->q3d, dt);
 
   out->f_y_N = ehs_clamp(f_y, fy_max);
   out->tau2_Nm = ehs_clamp(tau2, tau_max);
