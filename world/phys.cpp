@@ -447,6 +447,14 @@ void make_ehs_constraints(Body &b, const phys_body_spec &spec) {
 
 } // namespace
 
+/* Linear momentum p, angular momentum L about the system COM c, total mass
+ * M and the locked inertia about c (I_c) of one multibody, world frame. */
+struct Momentum {
+  btVector3 p, L, c;
+  btMatrix3x3 I_c;
+  double M;
+};
+
 struct phys_world {
   double dt_s;
   btDefaultCollisionConfiguration collision_config;
@@ -455,7 +463,8 @@ struct phys_world {
   btMultiBodyConstraintSolver solver;
   btMultiBodyDynamicsWorld world;
   std::vector<std::unique_ptr<Body>> bodies; /* stable addresses for Bullet */
-  bool conserve = false;                     /* momentum projection, phys_set_conserve_momentum */
+  bool conserve = true;                      /* momentum projection, phys_set_conserve_momentum */
+  std::vector<Momentum> after;               /* each body's momentum after the last projected step */
 
   phys_world(double dt, int iterations)
       : dt_s(dt), dispatcher(&collision_config),
@@ -630,26 +639,37 @@ int phys_set_wrench(phys_world *w, size_t body, const double force_W[3], const d
   return PHYS_OK;
 }
 
-/* Linear momentum p, angular momentum L about the system COM c, total mass
- * M and the locked inertia about c (I_c) of one multibody, world frame. */
-struct Momentum {
-  btVector3 p, L, c;
-  btMatrix3x3 I_c;
-  double M;
-};
-
 static Momentum momentum_of(const btMultiBody &mb) {
   const int n = mb.getNumLinks();
-  btVector3 omega[1 + 4 * 8], vel[1 + 4 * 8]; /* base + up to 4 EHS of <= 8 links */
-  std::vector<btVector3> ov, vv;
-  btVector3 *om = omega, *ve = vel;
-  if (n + 1 > (int)(sizeof omega / sizeof omega[0])) {
+  constexpr int kStack = 1 + PHYS_MAX_EHS * 8; /* base + up to 4 EHS of <= 8 links */
+  btVector3 omega[kStack], vel[kStack], pos[kStack];
+  btMatrix3x3 rot[kStack];
+  std::vector<btVector3> ov, vv, pv;
+  std::vector<btMatrix3x3> rv;
+  btVector3 *om = omega, *ve = vel, *po = pos;
+  btMatrix3x3 *R = rot;
+  if (n + 1 > kStack) {
     ov.resize((size_t)n + 1);
     vv.resize((size_t)n + 1);
+    pv.resize((size_t)n + 1);
+    rv.resize((size_t)n + 1);
     om = ov.data();
     ve = vv.data();
+    po = pv.data();
+    R = rv.data();
   }
-  mb.compTreeLinkVelocities(om, ve);
+  mb.compTreeLinkVelocities(om, ve); /* in each link's frame, at its COM */
+  /* One forward pass for every link frame in world (what localPosToWorld
+   * and localDirToWorld do link by link, walking the chain each time):
+   * R_Wi = R_Wp R_pi, r_i = r_p + R_Wi rvec_i (Bullet keeps rvec_i, parent
+   * COM to link COM, in the link's frame).  Parents precede children. */
+  R[0] = btMatrix3x3(mb.getWorldToBaseRot().inverse());
+  po[0] = mb.getBasePos();
+  for (int i = 0; i < n; i++) {
+    const int p = mb.getParent(i) + 1;
+    R[i + 1] = R[p] * btMatrix3x3(mb.getParentToLocalRot(i).inverse());
+    po[i + 1] = po[p] + R[i + 1] * mb.getRVector(i);
+  }
   Momentum m;
   m.p.setZero();
   m.L.setZero();
@@ -658,7 +678,7 @@ static Momentum momentum_of(const btMultiBody &mb) {
   for (int i = -1; i < n; i++) {
     const double mi = i < 0 ? mb.getBaseMass() : mb.getLinkMass(i);
     m.M += mi;
-    m.c += mi * mb.localPosToWorld(i, btVector3(0, 0, 0));
+    m.c += mi * po[i + 1];
   }
   m.c /= m.M;
   m.I_c.setValue(0, 0, 0, 0, 0, 0, 0, 0, 0);
@@ -666,18 +686,12 @@ static Momentum momentum_of(const btMultiBody &mb) {
     const size_t k = (size_t)(i + 1);
     const btVector3 &I = i < 0 ? mb.getBaseInertia() : mb.getLinkInertia(i);
     const double mi = i < 0 ? mb.getBaseMass() : mb.getLinkMass(i);
-    const btVector3 d = mb.localPosToWorld(i, btVector3(0, 0, 0)) - m.c;
-    const btVector3 v = mb.localDirToWorld(i, ve[k]);
+    const btVector3 d = po[k] - m.c;
+    const btVector3 v = R[k] * ve[k];
     m.p += mi * v;
-    m.L += d.cross(mi * v) +
-           mb.localDirToWorld(i, btVector3(I.x() * om[k].x(), I.y() * om[k].y(), I.z() * om[k].z()));
+    m.L += d.cross(mi * v) + R[k] * btVector3(I.x() * om[k].x(), I.y() * om[k].y(), I.z() * om[k].z());
     /* R diag(I) R^T + m (|d|^2 1 - d d^T) */
-    /* the link frame's axes in world, the same way its velocities convert */
-    const btVector3 ex = mb.localDirToWorld(i, btVector3(1, 0, 0)),
-                    ey = mb.localDirToWorld(i, btVector3(0, 1, 0)),
-                    ez = mb.localDirToWorld(i, btVector3(0, 0, 1));
-    const btMatrix3x3 R(ex.x(), ey.x(), ez.x(), ex.y(), ey.y(), ez.y(), ex.z(), ey.z(), ez.z());
-    const btMatrix3x3 Il = R.scaled(I) * R.transpose();
+    const btMatrix3x3 Il = R[k].scaled(I) * R[k].transpose();
     const double dd = d.dot(d);
     for (int r = 0; r < 3; r++)
       for (int q = 0; q < 3; q++) m.I_c[r][q] += Il[r][q] + mi * ((r == q ? dd : 0.0) - d[r] * d[q]);
@@ -694,22 +708,34 @@ static Momentum momentum_of(const btMultiBody &mb) {
  * dv + dw x (r_i - r_b), so dL = I_c dw and dp = M dv + dw x M (c - r_b).
  * Exact for an isolated multibody; bodies that touch or latch (later)
  * must be projected as one group. */
-static void conserve(btMultiBody &mb, const Momentum &m0, const btVector3 &rb0, const btVector3 &F,
-                     const btVector3 &tau, double dt) {
-  const Momentum m1 = momentum_of(mb);
+static Momentum conserve(btMultiBody &mb, const Momentum &m0, const btVector3 &rb0,
+                        const btVector3 &F, const btVector3 &tau, double dt) {
+  Momentum m1 = momentum_of(mb);
   const btVector3 rb1 = mb.getBasePos();
-  const btVector3 lever = 0.5 * (rb0 + rb1) - 0.5 * (m0.c + m1.c);
-  const btVector3 dp = m0.p + F * dt - m1.p;
-  const btVector3 dL = m0.L + (lever.cross(F) + tau) * dt - m1.L;
+  /* Bullet holds the wrench over the step at the start configuration: the
+   * moment arm of F about the system COM is the start-of-step one (a
+   * mid-step arm makes a rotating, pushed body drift by |arm| |F| w dt per
+   * step; tests/physics ehs_folded_is_rigid). */
+  const btVector3 lever = rb0 - m0.c;
+  const btVector3 p_target = m0.p + F * dt;
+  const btVector3 L_target = m0.L + (lever.cross(F) + tau) * dt;
+  const btVector3 dp = p_target - m1.p;
+  const btVector3 dL = L_target - m1.L;
   const btVector3 dw = m1.I_c.inverse() * dL;
   const btVector3 dv = (dp - dw.cross(m1.M * (m1.c - rb1))) / m1.M;
   mb.setBaseOmega(mb.getBaseOmega() + dw);
   mb.setBaseVel(mb.getBaseVel() + dv);
+  /* positions are untouched, so c and I_c stand; the momentum is now the
+   * target (to rounding): the next step's "before" */
+  m1.p = p_target;
+  m1.L = L_target;
+  return m1;
 }
 
 int phys_set_conserve_momentum(phys_world *w, int on) {
   if (!w) return PHYS_ERR_ARG;
   w->conserve = on != 0;
+  w->after.clear(); /* measured afresh at the next step */
   return PHYS_OK;
 }
 
@@ -719,14 +745,13 @@ int phys_step(phys_world *w) {
     /* What each cubesat's momentum must be after the step: before, plus
      * the external impulse (the wrench at the bus COM; the torque about the
      * system COM taken at mid-step positions, below). */
-    std::vector<Momentum> before;
     std::vector<btVector3> f_ext, tau_ext, rb0;
     if (w->conserve) {
-      before.reserve(w->bodies.size());
-      for (auto &bp : w->bodies) {
-        before.push_back(momentum_of(*bp->mb));
-        rb0.push_back(bp->mb->getBasePos());
-      }
+      /* bodies added since the last step are measured; the others start
+       * from the momentum the last projection left */
+      for (size_t k = w->after.size(); k < w->bodies.size(); k++)
+        w->after.push_back(momentum_of(*w->bodies[k]->mb));
+      for (auto &bp : w->bodies) rb0.push_back(bp->mb->getBasePos());
     }
     for (auto &bp : w->bodies) {
       Body &b = *bp;
@@ -755,8 +780,8 @@ int phys_step(phys_world *w) {
     const int n = w->world.stepSimulation(w->dt_s, 0, w->dt_s);
     if (n != 1) return PHYS_ERR_BULLET;
     if (w->conserve)
-      for (size_t k = 0; k < w->bodies.size(); k++) conserve(*w->bodies[k]->mb, before[k], rb0[k],
-                                                               f_ext[k], tau_ext[k], w->dt_s);
+      for (size_t k = 0; k < w->bodies.size(); k++)
+        w->after[k] = conserve(*w->bodies[k]->mb, w->after[k], rb0[k], f_ext[k], tau_ext[k], w->dt_s);
     return PHYS_OK;
   } catch (const std::bad_alloc &) {
     return PHYS_ERR_NOMEM;

@@ -88,14 +88,14 @@ size_t phys_body_count(const phys_world *w);
 int phys_set_wrench(phys_world *w, size_t body, const double force_W[3], const double torque_B[3]);
 /* One step of dt_s. */
 int phys_step(phys_world *w);
-/* Momentum projection (default OFF; the world does not enable it yet):
- * after each step every cubesat's linear momentum and angular momentum
- * about its system COM are restored to what the external wrench implies,
- * through its base twist, removing the first-order drift of Bullet's
- * semi-implicit step (phys.cpp; tests/physics: 2e-3 -> 1e-14 kg m/s).  Not
- * on by default: it costs ~3 us per step per cubesat (paper-trajectory
- * would fall below 500x real time) and it has not been validated against
- * the folded-rigid comparison (it moves that agreement from 1e-6 to 1e-4). */
+/* Momentum projection (default ON): after each step every cubesat's
+ * linear momentum and angular momentum about its system COM are restored
+ * to what the external wrench implies (held over the step at the start
+ * configuration, as Bullet holds it), through its base twist only,
+ * removing the first-order drift of Bullet's semi-implicit step with
+ * joints moving (phys.cpp; tests/physics: 2e-3 -> 1e-15 kg m/s).  A
+ * folded, braked cubesat still moves as its rigid composite (1.3e-6 m over
+ * 100 s).  Off gives raw Bullet (for the tests that measure it). */
 int phys_set_conserve_momentum(phys_world *w, int on);
 int phys_get_state(const phys_world *w, size_t body, phys_body_state *out);
 /* Joint efforts on EHS `k` of `body` for the next step only: torques about
