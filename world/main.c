@@ -493,6 +493,38 @@ static void publish_truth(world *w) {
 
 /* ---- physics ----------------------------------------------------------- */
 
+/* The EHS drives of cubesat i for one physics step.  A cubesat whose
+ * brakes all hold (every port braked and at rest) is frozen: stepped as one
+ * rigid body, exact for a braked cubesat and far cheaper than its links
+ * (phys_freeze); any port commanded to move unfreezes it first. */
+#define FREEZE_RATE 1e-5 /* [rad/s], [m/s]: joint rates below which a braked port is at rest */
+static void step_ehs(world *w, size_t i, double dt) {
+  slot *sl = &w->slots[i];
+  if (sl->n_ehs == 0) return;
+  int braked = 1, at_rest = 1;
+  phys_ehs_state es[SCN_MAX_EHS_PORTS];
+  for (int p = 0; p < sl->n_ehs; p++) {
+    phys_get_ehs_state(w->phys, i, p, &es[p]);
+    braked &= sl->ehs_applied[p].braked != 0;
+    at_rest &= fabs(es[p].q3d) < FREEZE_RATE && fabs(es[p].q2d) < FREEZE_RATE &&
+               fabs(es[p].xd) < FREEZE_RATE;
+  }
+  const int r = !braked ? phys_unfreeze(w->phys, i) : (at_rest ? phys_freeze(w->phys, i) : 0);
+  if (r < 0) /* stays as it was, which is exact too, only slower */
+    fprintf(stderr, "swarmdock-world: agent %d: %s links: %s\n", sl->id,
+            braked ? "freezing" : "unfreezing", phys_strerror(r));
+  if (phys_is_frozen(w->phys, i) == 1) {
+    for (int p = 0; p < sl->n_ehs; p++) memset(&sl->ehs_out[p], 0, sizeof sl->ehs_out[p]);
+    return;
+  }
+  for (int p = 0; p < sl->n_ehs; p++) {
+    const ehs_act_joint j = {es[p].q3, es[p].q2, es[p].x, es[p].q3d, es[p].q2d, es[p].xd};
+    ehs_act_step(&sl->ehs_as[p], &w->ehs_ap, &sl->ehs_applied[p], &j, dt, &sl->ehs_out[p]);
+    const ehs_act_out *o = &sl->ehs_out[p];
+    phys_set_ehs_effort(w->phys, i, p, o->tau3_total_Nm, o->tau2_total_Nm, o->f_x_N);
+  }
+}
+
 static int step_tick(world *w) {
   const double dt = 1.0 / w->scn.physics_hz;
   double t0 = sdd_now_s();
@@ -508,14 +540,7 @@ static int step_tick(world *w) {
       vec_cross(sl->thrust_arm_B, sl->last_out.force_B, arm);
       for (int k = 0; k < 3; k++) tau_B[k] = sl->last_out.torque_B[k] + sl->last_out.gyro_B[k] + arm[k];
       phys_set_wrench(w->phys, i, f_W, tau_B);
-      for (int p = 0; p < sl->n_ehs; p++) {
-        phys_ehs_state es;
-        phys_get_ehs_state(w->phys, i, p, &es);
-        const ehs_act_joint j = {es.q3, es.q2, es.x, es.q3d, es.q2d, es.xd};
-        ehs_act_step(&sl->ehs_as[p], &w->ehs_ap, &sl->ehs_applied[p], &j, dt, &sl->ehs_out[p]);
-        const ehs_act_out *o = &sl->ehs_out[p];
-        phys_set_ehs_effort(w->phys, i, p, o->tau3_total_Nm, o->tau2_total_Nm, o->f_x_N);
-      }
+      step_ehs(w, i, dt);
     }
     int r = phys_step(w->phys);
     if (r < 0) {

@@ -80,6 +80,16 @@ struct Body {
   std::vector<std::unique_ptr<btCollisionShape>> link_shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> link_cols;
   std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
+  /* Frozen (phys_freeze): the whole cubesat as one rigid multibody with
+   * the composite mass properties of its configuration at freezing; `mb`
+   * is out of the world and only follows the rigid body (sync_frozen). */
+  bool frozen = false;
+  std::unique_ptr<btMultiBody> rigid;
+  std::unique_ptr<btCompoundShape> rigid_shape;
+  std::unique_ptr<btMultiBodyLinkCollider> rigid_col;
+  btQuaternion q_RP;       /* mb's base frame P in the rigid frame R */
+  btVector3 r_RP;          /* [m] mb's base origin (the bus COM) in R */
+  btMultiBody &active() { return frozen ? *rigid : *mb; }
 };
 
 /* Cyclic Jacobi eigen-decomposition of a symmetric 3x3 matrix (Numerical
@@ -372,6 +382,22 @@ void setup_ehs_links(Body &b, const phys_body_spec &spec) {
 }
 
 /* One collider per link, mask 0 (never in contact until contacts arrive). */
+/* Link i's frame in world (its COM and axes). */
+btTransform link_world_transform(const btMultiBody &mb, int i) {
+  btTransform tr;
+  tr.setIdentity();
+  tr.setOrigin(mb.localPosToWorld(i, btVector3(0, 0, 0)));
+  btMatrix3x3 R;
+  for (int c = 0; c < 3; c++) {
+    btVector3 ax(0, 0, 0);
+    ax[c] = 1.0;
+    const btVector3 col = mb.localDirToWorld(i, ax);
+    for (int rr = 0; rr < 3; rr++) R[rr][c] = col[rr];
+  }
+  tr.setBasis(R);
+  return tr;
+}
+
 void make_link_colliders(Body &b) {
   btMultiBody &mb = *b.mb;
   const btVector3 half_box(0.5 * kEhsBox_M[0], 0.5 * kEhsBox_M[1], 0.5 * kEhsBox_M[2]);
@@ -388,18 +414,7 @@ void make_link_colliders(Body &b) {
       b.link_cols.push_back(std::make_unique<btMultiBodyLinkCollider>(&mb, i));
       btMultiBodyLinkCollider &lc = *b.link_cols.back();
       lc.setCollisionShape(shape);
-      btTransform tr;
-      tr.setIdentity();
-      tr.setOrigin(mb.localPosToWorld(i, btVector3(0, 0, 0)));
-      btMatrix3x3 R;
-      for (int c = 0; c < 3; c++) {
-        btVector3 ax(0, 0, 0);
-        ax[c] = 1.0;
-        const btVector3 col = mb.localDirToWorld(i, ax);
-        for (int rr = 0; rr < 3; rr++) R[rr][c] = col[rr];
-      }
-      tr.setBasis(R);
-      lc.setWorldTransform(tr);
+      lc.setWorldTransform(link_world_transform(mb, i));
       lc.setActivationState(DISABLE_DEACTIVATION);
       mb.getLink(i).m_collider = &lc;
     }
@@ -476,6 +491,11 @@ struct phys_world {
     /* Bullet objects reference each other: detach from the world first. */
     for (auto it = bodies.rbegin(); it != bodies.rend(); ++it) {
       Body &b = **it;
+      if (b.frozen) {
+        world.removeCollisionObject(b.rigid_col.get());
+        world.removeMultiBody(b.rigid.get());
+        continue;
+      }
       for (auto &c : b.constraints) world.removeMultiBodyConstraint(c.get());
       for (auto &c : b.link_cols) world.removeCollisionObject(c.get());
       if (b.base_col) world.removeCollisionObject(b.base_col.get());
@@ -708,15 +728,15 @@ static Momentum momentum_of(const btMultiBody &mb) {
  * dv + dw x (r_i - r_b), so dL = I_c dw and dp = M dv + dw x M (c - r_b).
  * Exact for an isolated multibody; bodies that touch or latch (later)
  * must be projected as one group. */
-static Momentum conserve(btMultiBody &mb, const Momentum &m0, const btVector3 &rb0,
+static Momentum conserve(btMultiBody &mb, const Momentum &m0, const btVector3 &at0,
                         const btVector3 &F, const btVector3 &tau, double dt) {
   Momentum m1 = momentum_of(mb);
   const btVector3 rb1 = mb.getBasePos();
   /* Bullet holds the wrench over the step at the start configuration: the
-   * moment arm of F about the system COM is the start-of-step one (a
-   * mid-step arm makes a rotating, pushed body drift by |arm| |F| w dt per
-   * step; tests/physics ehs_folded_is_rigid). */
-  const btVector3 lever = rb0 - m0.c;
+   * moment arm of F (applied at at0, the bus COM) about the system COM is
+   * the start-of-step one (a mid-step arm makes a rotating, pushed body
+   * drift by |arm| |F| w dt per step; tests/physics ehs_folded_is_rigid). */
+  const btVector3 lever = at0 - m0.c;
   const btVector3 p_target = m0.p + F * dt;
   const btVector3 L_target = m0.L + (lever.cross(F) + tau) * dt;
   const btVector3 dp = p_target - m1.p;
@@ -739,6 +759,117 @@ int phys_set_conserve_momentum(phys_world *w, int on) {
   return PHYS_OK;
 }
 
+/* A frozen body's articulated model follows its rigid twin: base pose and
+ * twist from the rigid body's (the joints keep their positions, rates 0),
+ * so every getter reads `mb` whether frozen or not. */
+static void sync_frozen(Body &b) {
+  const btMultiBody &r = *b.rigid;
+  btMultiBody &mb = *b.mb;
+  const btQuaternion q_WR = r.getWorldToBaseRot().inverse();
+  const btVector3 pos = r.getBasePos() + quatRotate(q_WR, b.r_RP);
+  mb.setWorldToBaseRot((q_WR * b.q_RP).inverse());
+  mb.setBasePos(pos);
+  const btVector3 om = r.getBaseOmega();
+  mb.setBaseOmega(om);
+  mb.setBaseVel(r.getBaseVel() + om.cross(pos - r.getBasePos()));
+}
+
+int phys_freeze(phys_world *w, size_t body) {
+  if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  Body &b = *w->bodies[body];
+  if (b.ehs.empty() || b.frozen) return PHYS_OK;
+  try {
+    btMultiBody &mb = *b.mb;
+    /* momentum first, joint rates included: the lock is momentum-preserving */
+    const Momentum m = momentum_of(mb);
+    double I[3][3], V[3][3], lam[3];
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++) I[r][c] = 0.5 * (m.I_c[r][c] + m.I_c[c][r]);
+    jacobi3(I, V, lam);
+    canonical_axes(V, lam);
+    const btMatrix3x3 R_WR(V[0][0], V[0][1], V[0][2], V[1][0], V[1][1], V[1][2], V[2][0], V[2][1],
+                           V[2][2]);
+    btQuaternion q_WR;
+    R_WR.getRotation(q_WR);
+    q_WR.normalize();
+    auto rigid = std::make_unique<btMultiBody>(0, m.M, btVector3(lam[0], lam[1], lam[2]), false, false);
+    rigid->finalizeMultiDof();
+    rigid->setBasePos(m.c);
+    rigid->setWorldToBaseRot(q_WR.inverse());
+    rigid->setBaseVel(m.p / m.M);
+    rigid->setBaseOmega(m.I_c.inverse() * m.L);
+    rigid->setLinearDamping(0.0);
+    rigid->setAngularDamping(0.0);
+    rigid->setCanSleep(false);
+    rigid->setUseGyroTerm(true);
+    rigid->setMaxCoordinateVelocity(kMaxCoordinateVelocity);
+    /* collider: the bus box, where it is (mask 0 like every collider yet) */
+    const BusState bs = bus_state(b);
+    const btQuaternion q_RW = q_WR.inverse();
+    auto shape = std::make_unique<btCompoundShape>(false, 1);
+    shape->addChildShape(btTransform(q_RW * bs.q_WB, quatRotate(q_RW, bs.r - m.c)), b.box.get());
+    auto col = std::make_unique<btMultiBodyLinkCollider>(rigid.get(), -1);
+    col->setCollisionShape(shape.get());
+    col->setWorldTransform(rigid->getBaseWorldTransform());
+    col->setActivationState(DISABLE_DEACTIVATION);
+    rigid->setBaseCollider(col.get());
+    b.q_RP = q_RW * mb.getWorldToBaseRot().inverse();
+    b.r_RP = quatRotate(q_RW, mb.getBasePos() - m.c);
+    for (int i = 0; i < mb.getNumLinks(); i++) mb.setJointVel(i, 0.0);
+    /* swap: everything allocated, nothing can throw from here on */
+    for (auto &c : b.constraints) w->world.removeMultiBodyConstraint(c.get());
+    for (auto &c : b.link_cols) w->world.removeCollisionObject(c.get());
+    w->world.removeCollisionObject(b.base_col.get());
+    w->world.removeMultiBody(&mb);
+    b.rigid = std::move(rigid);
+    b.rigid_shape = std::move(shape);
+    b.rigid_col = std::move(col);
+    w->world.addMultiBody(b.rigid.get());
+    w->world.addCollisionObject(b.rigid_col.get(), btBroadphaseProxy::DefaultFilter, 0);
+    b.frozen = true;
+    sync_frozen(b);
+    return PHYS_OK;
+  } catch (const std::bad_alloc &) {
+    return PHYS_ERR_NOMEM;
+  } catch (...) {
+    return PHYS_ERR_BULLET;
+  }
+}
+
+int phys_unfreeze(phys_world *w, size_t body) {
+  if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  Body &b = *w->bodies[body];
+  if (!b.frozen) return PHYS_OK;
+  try {
+    sync_frozen(b);
+    btMultiBody &mb = *b.mb;
+    w->world.removeCollisionObject(b.rigid_col.get());
+    w->world.removeMultiBody(b.rigid.get());
+    b.frozen = false;
+    w->world.addMultiBody(&mb);
+    b.base_col->setWorldTransform(mb.getBaseWorldTransform());
+    w->world.addCollisionObject(b.base_col.get(), btBroadphaseProxy::DefaultFilter, 0);
+    for (auto &lc : b.link_cols) {
+      lc->setWorldTransform(link_world_transform(mb, lc->m_link));
+      w->world.addCollisionObject(lc.get(), btBroadphaseProxy::DefaultFilter, 0);
+    }
+    for (auto &c : b.constraints) w->world.addMultiBodyConstraint(c.get());
+    b.rigid_col.reset();
+    b.rigid_shape.reset();
+    b.rigid.reset();
+    return PHYS_OK;
+  } catch (const std::bad_alloc &) {
+    return PHYS_ERR_NOMEM;
+  } catch (...) {
+    return PHYS_ERR_BULLET;
+  }
+}
+
+int phys_is_frozen(const phys_world *w, size_t body) {
+  if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  return w->bodies[body]->frozen ? 1 : 0;
+}
+
 int phys_step(phys_world *w) {
   if (!w) return PHYS_ERR_ARG;
   try {
@@ -756,16 +887,27 @@ int phys_step(phys_world *w) {
     for (auto &bp : w->bodies) {
       Body &b = *bp;
       /* Bullet wants both in world axes at the COM, and clears them after
-       * every stepSimulation call. */
+       * every stepSimulation call.  The wrench acts at the bus COM (mb's
+       * base, which a frozen body keeps in step): a frozen body's rigid
+       * base is the system COM, so it also takes the force's moment. */
       const btQuaternion q_WB = (b.q_BP * b.mb->getWorldToBaseRot()).inverse();
+      const btVector3 tau_W = quatRotate(q_WB, b.torque_B);
       if (w->conserve) {
         f_ext.push_back(b.force_W);
-        tau_ext.push_back(quatRotate(q_WB, b.torque_B));
+        tau_ext.push_back(tau_W);
       }
-      b.mb->addBaseForce(b.force_W);
-      b.mb->addBaseTorque(quatRotate(q_WB, b.torque_B));
+      btMultiBody &mb = b.active();
+      mb.addBaseForce(b.force_W);
+      if (b.frozen)
+        mb.addBaseTorque(tau_W + (b.mb->getBasePos() - mb.getBasePos()).cross(b.force_W));
+      else
+        mb.addBaseTorque(tau_W);
       b.force_W.setZero();
       b.torque_B.setZero();
+      if (b.frozen) { /* the joints are held: efforts do nothing */
+        for (EhsLinks &e : b.ehs) e.tau3 = e.tau2 = e.f_x = 0.0;
+        continue;
+      }
       for (EhsLinks &e : b.ehs) {
         /* joint efforts are internal: Bullet applies each equal and opposite
          * to the link and its parent */
@@ -781,7 +923,10 @@ int phys_step(phys_world *w) {
     if (n != 1) return PHYS_ERR_BULLET;
     if (w->conserve)
       for (size_t k = 0; k < w->bodies.size(); k++)
-        w->after[k] = conserve(*w->bodies[k]->mb, w->after[k], rb0[k], f_ext[k], tau_ext[k], w->dt_s);
+        w->after[k] = conserve(w->bodies[k]->active(), w->after[k], rb0[k], f_ext[k], tau_ext[k],
+                               w->dt_s);
+    for (auto &bp : w->bodies)
+      if (bp->frozen) sync_frozen(*bp);
     return PHYS_OK;
   } catch (const std::bad_alloc &) {
     return PHYS_ERR_NOMEM;
@@ -857,35 +1002,9 @@ int phys_get_ehs_state(const phys_world *w, size_t body, int k, phys_ehs_state *
 int phys_get_momentum(const phys_world *w, size_t body, double p_W[3], double L_W[3]) {
   if (!w || !p_W || !L_W || body >= w->bodies.size()) return PHYS_ERR_ARG;
   try {
-    const btMultiBody &mb = *w->bodies[body]->mb;
-    const int n = mb.getNumLinks();
-    /* link-frame spatial velocities (index 0 the base, i + 1 link i) */
-    std::vector<btVector3> omega((size_t)n + 1), vel((size_t)n + 1);
-    mb.compTreeLinkVelocities(omega.data(), vel.data());
-    std::vector<btVector3> r((size_t)n + 1), v((size_t)n + 1), h((size_t)n + 1);
-    std::vector<double> m((size_t)n + 1);
-    double M = 0.0;
-    btVector3 com(0, 0, 0);
-    for (int i = -1; i < n; i++) {
-      const size_t s = (size_t)(i + 1);
-      const btVector3 &I = i < 0 ? mb.getBaseInertia() : mb.getLinkInertia(i);
-      m[s] = i < 0 ? mb.getBaseMass() : mb.getLinkMass(i);
-      r[s] = mb.localPosToWorld(i, btVector3(0, 0, 0));
-      v[s] = mb.localDirToWorld(i, vel[s]);
-      /* R I R^T w = R (I w_local), I diagonal in the link frame */
-      h[s] = mb.localDirToWorld(i, btVector3(I.x() * omega[s].x(), I.y() * omega[s].y(),
-                                             I.z() * omega[s].z()));
-      M += m[s];
-      com += m[s] * r[s];
-    }
-    com /= M;
-    btVector3 p(0, 0, 0), L(0, 0, 0);
-    for (size_t s = 0; s < m.size(); s++) {
-      p += m[s] * v[s];
-      L += (r[s] - com).cross(m[s] * v[s]) + h[s];
-    }
-    from_bt(p, p_W);
-    from_bt(L, L_W);
+    const Momentum m = momentum_of(*w->bodies[body]->mb);
+    from_bt(m.p, p_W);
+    from_bt(m.L, L_W);
     return PHYS_OK;
   } catch (const std::bad_alloc &) {
     return PHYS_ERR_NOMEM;

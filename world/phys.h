@@ -97,6 +97,20 @@ int phys_step(phys_world *w);
  * folded, braked cubesat still moves as its rigid composite (1.3e-6 m over
  * 100 s).  Off gives raw Bullet (for the tests that measure it). */
 int phys_set_conserve_momentum(phys_world *w, int on);
+/* Freeze: hold every EHS joint of `body` (call when all its brakes hold)
+ * and step the cubesat as one rigid body with the composite mass
+ * properties of its present configuration -- exact for a rigidly braked
+ * cubesat, and a fraction of the cost of the links (bench).  The lock is
+ * momentum-preserving (linear momentum and angular momentum about the
+ * system COM, joint rates included, carry over; the joints' rates become
+ * 0).  While frozen, phys_set_ehs_effort is accepted and does nothing, and
+ * every getter reads as usual (joint rates 0).  Unfreeze returns the links
+ * to the solver at the same pose and twist, joint rates 0.  No-ops on a
+ * body without EHS or already in that state. */
+int phys_freeze(phys_world *w, size_t body);
+int phys_unfreeze(phys_world *w, size_t body);
+/* 1 frozen, 0 not, negative on a bad index. */
+int phys_is_frozen(const phys_world *w, size_t body);
 int phys_get_state(const phys_world *w, size_t body, phys_body_state *out);
 /* Joint efforts on EHS `k` of `body` for the next step only: torques about
  * the J3 and J2 axes [N m] and the force along the extension [N] (the

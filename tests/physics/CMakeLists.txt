@@ -21,6 +21,7 @@ set(_physics_cases
   ehs_momentum_passive_bus
   ehs_mass_distribution
   ehs_folded_is_rigid
+  ehs_frozen_is_exact
   ehs_limits
   ehs_act_saturation
   ehs_act_friction_power

@@ -1209,6 +1209,131 @@ static void ehs_folded_is_rigid(void) {
   phys_destroy(w);
 }
 
+/* (c2) Freezing (phys_freeze): a braked cubesat stepped as one rigid body.
+ * Two identical cubesats, two EHS deployed to 2 m and turned (J2 0.8 rad,
+ * J3 -0.4 rad), the same body-frame wrench for 60 s: one articulated with
+ * its brakes holding (ehs_act), one frozen from the start -- they move
+ * alike to the brakes' compliance.  Then the lock and its release keep the
+ * momentum: a cubesat with a boom still swinging is frozen (p and L carry
+ * over, joint rates 0), coasts, is unfrozen (p, L still) and deploys. */
+static void ehs_frozen_is_exact(void) {
+  phys_world *w = new_world();
+  phys_body_spec s = ehs_bus_spec(2, 1);
+  for (int e = 0; e < 2; e++) {
+    s.ehs[e].x = 2.0;
+    s.ehs[e].q2 = 0.8;
+    s.ehs[e].q3 = -0.4;
+  }
+  SD_CHECK(phys_add_body(w, &s) == 0);
+  s.r[1] = 20.0;
+  SD_CHECK(phys_add_body(w, &s) == 1);
+  SD_CHECK(phys_is_frozen(w, 1) == 0);
+  SD_CHECK(phys_freeze(w, 1) == PHYS_OK);
+  SD_CHECK(phys_is_frozen(w, 1) == 1);
+  SD_CHECK(phys_is_frozen(w, 2) < 0);
+  ehs_act_params ap;
+  ehs_act_default_params(&ap, 20.0, 0.2, DT);
+  ehs_act_state as[2];
+  ehs_act_reset(&as[0]);
+  ehs_act_reset(&as[1]);
+  const double F_B[3] = {0.05, -0.03, 0.02}, tq_B[3] = {1e-4, 2e-4, -1.5e-4};
+  double max_dr = 0, max_dq = 0, max_joint = 0;
+  phys_body_state a, b;
+  for (int k = 0; k < (int)(60.0 * HZ); k++) {
+    for (size_t i = 0; i < 2; i++) {
+      phys_body_state st;
+      SD_CHECK(phys_get_state(w, i, &st) == PHYS_OK);
+      double F_W[3];
+      t_rot(st.q, F_B, F_W);
+      SD_CHECK(phys_set_wrench(w, i, F_W, tq_B) == PHYS_OK);
+    }
+    for (int e = 0; e < 2; e++) {
+      phys_ehs_state es;
+      SD_CHECK(phys_get_ehs_state(w, 0, e, &es) == PHYS_OK);
+      const ehs_act_cmd cmd = {1, 0, 0, 0};
+      const ehs_act_joint j = {es.q3, es.q2, es.x, es.q3d, es.q2d, es.xd};
+      ehs_act_out o;
+      ehs_act_step(&as[e], &ap, &cmd, &j, DT, &o);
+      SD_CHECK(phys_set_ehs_effort(w, 0, e, o.tau3_total_Nm, o.tau2_total_Nm, o.f_x_N) == PHYS_OK);
+      SD_CHECK(phys_set_ehs_effort(w, 1, e, 0.1, 0.1, 5.0) == PHYS_OK); /* ignored: held */
+      max_joint = fmax(max_joint, fmax(fabs(es.q3 + 0.4), fmax(fabs(es.q2 - 0.8), fabs(es.x - 2.0))));
+    }
+    SD_CHECK(phys_step(w) == PHYS_OK);
+    SD_CHECK(phys_get_state(w, 0, &a) == PHYS_OK);
+    SD_CHECK(phys_get_state(w, 1, &b) == PHYS_OK);
+    double d[3];
+    for (int i = 0; i < 3; i++) d[i] = b.r[i] - a.r[i];
+    d[1] -= 20.0;
+    max_dr = fmax(max_dr, t_norm(d));
+    const double dq = fabs(a.q[0] * b.q[0] + a.q[1] * b.q[1] + a.q[2] * b.q[2] + a.q[3] * b.q[3]);
+    max_dq = fmax(max_dq, 2.0 * acos(fmin(1.0, dq)));
+  }
+  phys_ehs_state e1;
+  SD_CHECK(phys_get_ehs_state(w, 1, 0, &e1) == PHYS_OK);
+  printf("60 s, braked links vs frozen: max |dr| %.3g m (travel %.3g m), max attitude diff %.3g "
+         "rad (turned %.3g rad), braked joints' excursion %.3g; frozen joints %.6f %.6f %.6f, "
+         "rates %g %g %g\n",
+         max_dr, t_dist(a.r, s.r), max_dq, 2.0 * acos(fmin(1.0, fabs(a.q[0]))), max_joint, e1.q3,
+         e1.q2, e1.x, e1.q3d, e1.q2d, e1.xd);
+  /* The difference is the brakes' compliance: the braked joints give a
+   * little under the tumble's loads (measured 2.2e-4) and that moves the
+   * 3 kg of boom masses at ~1 m arms against the 32.5 kg composite, so the
+   * attitude and the path differ by less than the excursion itself. */
+  SD_CHECK(max_joint <= 1e-3);
+  SD_CHECK(max_dq <= max_joint);
+  SD_CHECK(max_dr <= max_joint);
+  SD_CHECK(e1.q3 == -0.4 && e1.q2 == 0.8 && fabs(e1.x - 2.0) <= 1e-12);
+  SD_CHECK(e1.q3d == 0.0 && e1.q2d == 0.0 && e1.xd == 0.0);
+  phys_destroy(w);
+
+  /* momentum across freeze and unfreeze, joints moving */
+  w = new_world();
+  phys_body_spec m = ehs_bus_spec(2, 1);
+  SD_CHECK(phys_add_body(w, &m) == 0);
+  for (int k = 0; k < (int)(3.0 * HZ); k++) { /* internal efforts: p, L stay 0 */
+    SD_CHECK(phys_set_ehs_effort(w, 0, 0, 0.01, 0.02, 0.09) == PHYS_OK);
+    SD_CHECK(phys_step(w) == PHYS_OK);
+  }
+  const double F_W[3] = {0.02, 0.01, 0.0}, tq[3] = {0, 0, 1e-3};
+  for (int k = 0; k < (int)(1.0 * HZ); k++) { /* external: p = F t */
+    SD_CHECK(phys_set_wrench(w, 0, F_W, tq) == PHYS_OK);
+    SD_CHECK(phys_step(w) == PHYS_OK);
+  }
+  phys_ehs_state es0;
+  SD_CHECK(phys_get_ehs_state(w, 0, 0, &es0) == PHYS_OK);
+  double p0[3], L0[3], p1[3], L1[3], p2[3], L2[3];
+  SD_CHECK(phys_get_momentum(w, 0, p0, L0) == PHYS_OK);
+  SD_CHECK(phys_freeze(w, 0) == PHYS_OK);
+  SD_CHECK(phys_get_momentum(w, 0, p1, L1) == PHYS_OK);
+  for (int k = 0; k < (int)(2.0 * HZ); k++) SD_CHECK(phys_step(w) == PHYS_OK);
+  SD_CHECK(phys_unfreeze(w, 0) == PHYS_OK);
+  SD_CHECK(phys_is_frozen(w, 0) == 0);
+  SD_CHECK(phys_get_momentum(w, 0, p2, L2) == PHYS_OK);
+  double dp1 = 0, dL1 = 0, dp2 = 0, dL2 = 0;
+  for (int i = 0; i < 3; i++) {
+    dp1 = fmax(dp1, fabs(p1[i] - p0[i]));
+    dL1 = fmax(dL1, fabs(L1[i] - L0[i]));
+    dp2 = fmax(dp2, fabs(p2[i] - p0[i]));
+    dL2 = fmax(dL2, fabs(L2[i] - L0[i]));
+  }
+  printf("freeze with joint rates %.3g rad/s %.3g m/s: p (%.4g %.4g %.4g), L (%.4g %.4g %.4g); "
+         "max change at freeze %.3g / %.3g, after 2 s frozen and unfreeze %.3g / %.3g\n",
+         es0.q2d, es0.xd, p0[0], p0[1], p0[2], L0[0], L0[1], L0[2], dp1, dL1, dp2, dL2);
+  SD_CHECK(fabs(es0.q2d) > 1e-3 && fabs(es0.xd) > 1e-3); /* really moving when frozen */
+  SD_CHECK_NEAR(p0[0], 0.02, 1e-12);
+  SD_CHECK_NEAR(p0[1], 0.01, 1e-12);
+  SD_CHECK(dp1 <= 1e-12 && dL1 <= 1e-12 && dp2 <= 1e-12 && dL2 <= 1e-12);
+  /* the links are back: the boom deploys again */
+  for (int k = 0; k < (int)(2.0 * HZ); k++) {
+    SD_CHECK(phys_set_ehs_effort(w, 0, 0, 0.0, 0.0, 0.09) == PHYS_OK);
+    SD_CHECK(phys_step(w) == PHYS_OK);
+  }
+  phys_ehs_state es2;
+  SD_CHECK(phys_get_ehs_state(w, 0, 0, &es2) == PHYS_OK);
+  SD_CHECK(es2.xd > 0.01 && es2.x > es0.x);
+  phys_destroy(w);
+}
+
 /* (d) End stops: the bar's 20 N at the deployed end (F_x = 20 / |dx/dy|),
  * then a strong push past both extension ends, and 0.2 N m (the J2/J3
  * limit) against tight J2/J3 limits: every joint stays within its limit
@@ -1488,6 +1613,6 @@ SD_TEST_MAIN(SD_CASE(free_body_conservation), SD_CASE(constant_force), SD_CASE(p
              SD_CASE(com_offset_spin), SD_CASE(state_round_trip), SD_CASE(determinism),
              SD_CASE(act_saturation), SD_CASE(act_wheel_capacity), SD_CASE(act_accounting),
              SD_CASE(act_validation), SD_CASE(wheel_momentum), SD_CASE(ehs_momentum_passive_bus),
-             SD_CASE(ehs_mass_distribution), SD_CASE(ehs_folded_is_rigid), SD_CASE(ehs_limits),
+             SD_CASE(ehs_mass_distribution), SD_CASE(ehs_folded_is_rigid), SD_CASE(ehs_frozen_is_exact), SD_CASE(ehs_limits),
              SD_CASE(ehs_act_saturation), SD_CASE(ehs_act_friction_power), SD_CASE(ehs_act_brake),
              SD_CASE(ehs_act_accounting), SD_CASE(ehs_determinism))
