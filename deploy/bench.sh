@@ -86,3 +86,6 @@ for st in folded deployed; do
   b=$(awk -v s="$st" '$1 == "bare" && $3 == s { print $5 }' "$work/bare.txt")
   echo "    world / bare, four EHS $st: $(echo "$w $b" | awk '{ printf "%.2f", $1 / $2 }')"
 done
+w=$(awk '$1 == "ehs4" && $2 == "frozen" { print $4 }' "$work/phys.txt")
+b=$(awk '$1 == "bare" && $3 == "folded" { print $5 }' "$work/bare.txt")
+echo "    frozen (phys_freeze) / bare links, four EHS folded: $(echo "$w $b" | awk '{ printf "%.2f", $1 / $2 }')"

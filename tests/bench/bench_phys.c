@@ -1,6 +1,7 @@
 /* bench_phys.c — wall-clock cost of one phys_step for 1, 6 and 24 bodies,
  * and per cubesat for six cubesats with four EHS links each, folded and
- * deployed ("ehs4 folded|deployed us_per_sat X"; compare bench_bare).
+ * deployed, and folded frozen ("ehs4 folded|deployed|frozen us_per_sat X";
+ * compare bench_bare).
  *
  * Each body is the 1-EHS bus, tumbling, with a fresh wrench every step (as the
  * world does).  For each body count: 5 runs of 2000 steps after 200 warm-up
@@ -60,10 +61,15 @@ static double run(int nbodies, int steps) {
   return us;
 }
 
-/* Six cubesats with four EHS each (k = SEGS env, default 1), folded or
- * deployed (x = 4 m, J2 = 1 rad), with a wrench and all twelve joint
- * efforts set every step as the world does.  Median of 5 runs, per cubesat. */
-static double run_ehs(int deployed, int steps) {
+/* Six cubesats with four EHS each (k = SEGS env, default 1), folded,
+ * deployed (x = 4 m, J2 = 1 rad) or folded and frozen (phys_freeze, as the
+ * world steps a cubesat whose brakes all hold), with a wrench and all
+ * twelve joint efforts set every step as the world does.  Median of 5
+ * runs, per cubesat. */
+enum { EHS_FOLDED, EHS_DEPLOYED, EHS_FROZEN };
+static const char *const k_ehs_mode[] = {"folded", "deployed", "frozen"};
+static double run_ehs(int mode, int steps) {
+  const int deployed = mode == EHS_DEPLOYED;
   phys_world *w = NULL;
   if (phys_create(&w, 1.0 / 200.0, 10) != PHYS_OK) return -1.0;
   const int nb = 6;
@@ -107,6 +113,7 @@ static double run_ehs(int deployed, int steps) {
       e->x = deployed ? 4.0 : e->x_folded;
     }
     if (phys_add_body(w, &s) != b) return -1.0;
+    if (mode == EHS_FROZEN && phys_freeze(w, (size_t)b) != PHYS_OK) return -1.0;
   }
   const double f[3] = {0.01, -0.02, 0.0}, t[3] = {0.001, 0.0, -0.002};
   double t0 = 0.0;
@@ -142,17 +149,17 @@ int main(int argc, char **argv) {
     qsort(r, 5, sizeof r[0], cmp_double);
     printf("bodies %2d  us_per_step %8.3f  us_per_body %7.3f\n", counts[c], r[2], r[2] / counts[c]);
   }
-  for (int dep = 0; dep < 2; dep++) {
+  for (int mode = EHS_FOLDED; mode <= EHS_FROZEN; mode++) {
     double r[5];
     for (int i = 0; i < 5; i++) {
-      r[i] = run_ehs(dep, steps);
+      r[i] = run_ehs(mode, steps);
       if (r[i] < 0.0) {
         fprintf(stderr, "bench_phys: phys error\n");
         return 1;
       }
     }
     qsort(r, 5, sizeof r[0], cmp_double);
-    printf("ehs4 %-8s  us_per_sat %7.3f\n", dep ? "deployed" : "folded", r[2]);
+    printf("ehs4 %-8s  us_per_sat %7.3f\n", k_ehs_mode[mode], r[2]);
   }
   return 0;
 }
