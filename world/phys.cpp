@@ -19,6 +19,7 @@
  * extern "C" entry and returned as PHYS_ERR_NOMEM / PHYS_ERR_BULLET.
  */
 #include "phys.h"
+#include "orbit.h"
 
 #include <btBulletDynamicsCommon.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
@@ -32,6 +33,7 @@
 #include <cstring>
 #include <memory>
 #include <new>
+#include <stdexcept>
 #include <vector>
 
 static_assert(sizeof(btScalar) == 8, "swarmdock needs Bullet built with BT_USE_DOUBLE_PRECISION");
@@ -62,6 +64,8 @@ struct EhsLinks {
   double x_folded = 0, x_max = 0;
   double tau3 = 0, tau2 = 0, f_x = 0; /* pending efforts for the next step */
   double w[kMaxSegments + 1] = {};    /* share of f_x on chain joint j (below) */
+  btVector3 tip_F{0, 0, 0}, tip_tau{0, 0, 0}; /* pending tip wrench (world), phys_add_tip_wrench */
+  bool tip_set = false;
 };
 
 /* One cubesat: the base is the bus, the EHS are links. */
@@ -470,6 +474,14 @@ struct Momentum {
   double M;
 };
 
+/* External load on one cubesat over a step: total force and moment about
+ * the world origin, both held at the start configuration as Bullet holds
+ * them (a mid-step moment arm makes a rotating, pushed body drift by |arm|
+ * |F| w dt per step; tests/physics ehs_folded_is_rigid). */
+struct Load {
+  btVector3 F{0, 0, 0}, M_O{0, 0, 0};
+};
+
 struct phys_world {
   double dt_s;
   btDefaultCollisionConfiguration collision_config;
@@ -480,11 +492,15 @@ struct phys_world {
   std::vector<std::unique_ptr<Body>> bodies; /* stable addresses for Bullet */
   bool conserve = true;                      /* momentum projection, phys_set_conserve_momentum */
   std::vector<Momentum> after;               /* each body's momentum after the last projected step */
+  std::vector<Load> loads;                   /* this step's external loads, per body */
+  orbit_params orbit;                        /* model none unless phys_set_orbit */
+  int64_t steps = 0;                         /* steps taken: time = steps dt */
 
   phys_world(double dt, int iterations)
       : dt_s(dt), dispatcher(&collision_config),
         world(&dispatcher, &broadphase, &solver, &collision_config) {
     world.setGravity(btVector3(0, 0, 0));
+    orbit_default_params(&orbit);
     world.getSolverInfo().m_numIterations = iterations;
   }
   ~phys_world() {
@@ -530,6 +546,8 @@ void phys_destroy(phys_world *w) {
     /* nothing sensible to do while tearing down */
   }
 }
+
+static void orbit_half_kick(phys_world *w, Body &b); /* below */
 
 int phys_add_body(phys_world *w, const phys_body_spec *spec) {
   if (!w || !spec) return PHYS_ERR_ARG;
@@ -635,6 +653,7 @@ int phys_add_body(phys_world *w, const phys_body_spec *spec) {
       w->world.addCollisionObject(lc.get(), btBroadphaseProxy::DefaultFilter, 0);
     for (auto &c : b->constraints) w->world.addMultiBodyConstraint(c.get());
     w->bodies.back() = std::move(b);
+    if (w->orbit.model != ORBIT_NONE) orbit_half_kick(w, *w->bodies.back());
     return (int)(w->bodies.size() - 1);
   } catch (const std::bad_alloc &) {
     if (!w->bodies.empty() && !w->bodies.back()) w->bodies.pop_back();
@@ -659,16 +678,33 @@ int phys_set_wrench(phys_world *w, size_t body, const double force_W[3], const d
   return PHYS_OK;
 }
 
+/* Every link frame of mb in world, index 0 the base and i + 1 link i, in
+ * one forward pass (what localPosToWorld and localDirToWorld do link by
+ * link, walking the chain each time): R_Wi = R_Wp R_pi, r_i = r_p + R_Wi
+ * rvec_i (Bullet keeps rvec_i, parent COM to link COM, in the link's
+ * frame).  Parents precede children.  Caller arrays of n_links + 1. */
+static void link_frames(const btMultiBody &mb, btMatrix3x3 *R, btVector3 *po) {
+  R[0] = btMatrix3x3(mb.getWorldToBaseRot().inverse());
+  po[0] = mb.getBasePos();
+  for (int i = 0; i < mb.getNumLinks(); i++) {
+    const int p = mb.getParent(i) + 1;
+    R[i + 1] = R[p] * btMatrix3x3(mb.getParentToLocalRot(i).inverse());
+    po[i + 1] = po[p] + R[i + 1] * mb.getRVector(i);
+  }
+}
+
+/* Stack room for the links of one cubesat (base + up to 4 EHS of <= 8). */
+constexpr int kStackLinks = 1 + PHYS_MAX_EHS * 8;
+
 static Momentum momentum_of(const btMultiBody &mb) {
   const int n = mb.getNumLinks();
-  constexpr int kStack = 1 + PHYS_MAX_EHS * 8; /* base + up to 4 EHS of <= 8 links */
-  btVector3 omega[kStack], vel[kStack], pos[kStack];
-  btMatrix3x3 rot[kStack];
+  btVector3 omega[kStackLinks], vel[kStackLinks], pos[kStackLinks];
+  btMatrix3x3 rot[kStackLinks];
   std::vector<btVector3> ov, vv, pv;
   std::vector<btMatrix3x3> rv;
   btVector3 *om = omega, *ve = vel, *po = pos;
   btMatrix3x3 *R = rot;
-  if (n + 1 > kStack) {
+  if (n + 1 > kStackLinks) {
     ov.resize((size_t)n + 1);
     vv.resize((size_t)n + 1);
     pv.resize((size_t)n + 1);
@@ -679,17 +715,7 @@ static Momentum momentum_of(const btMultiBody &mb) {
     R = rv.data();
   }
   mb.compTreeLinkVelocities(om, ve); /* in each link's frame, at its COM */
-  /* One forward pass for every link frame in world (what localPosToWorld
-   * and localDirToWorld do link by link, walking the chain each time):
-   * R_Wi = R_Wp R_pi, r_i = r_p + R_Wi rvec_i (Bullet keeps rvec_i, parent
-   * COM to link COM, in the link's frame).  Parents precede children. */
-  R[0] = btMatrix3x3(mb.getWorldToBaseRot().inverse());
-  po[0] = mb.getBasePos();
-  for (int i = 0; i < n; i++) {
-    const int p = mb.getParent(i) + 1;
-    R[i + 1] = R[p] * btMatrix3x3(mb.getParentToLocalRot(i).inverse());
-    po[i + 1] = po[p] + R[i + 1] * mb.getRVector(i);
-  }
+  link_frames(mb, R, po);
   Momentum m;
   m.p.setZero();
   m.L.setZero();
@@ -728,17 +754,11 @@ static Momentum momentum_of(const btMultiBody &mb) {
  * dv + dw x (r_i - r_b), so dL = I_c dw and dp = M dv + dw x M (c - r_b).
  * Exact for an isolated multibody; bodies that touch or latch (later)
  * must be projected as one group. */
-static Momentum conserve(btMultiBody &mb, const Momentum &m0, const btVector3 &at0,
-                        const btVector3 &F, const btVector3 &tau, double dt) {
+static Momentum conserve(btMultiBody &mb, const Momentum &m0, const Load &ld, double dt) {
   Momentum m1 = momentum_of(mb);
   const btVector3 rb1 = mb.getBasePos();
-  /* Bullet holds the wrench over the step at the start configuration: the
-   * moment arm of F (applied at at0, the bus COM) about the system COM is
-   * the start-of-step one (a mid-step arm makes a rotating, pushed body
-   * drift by |arm| |F| w dt per step; tests/physics ehs_folded_is_rigid). */
-  const btVector3 lever = at0 - m0.c;
-  const btVector3 p_target = m0.p + F * dt;
-  const btVector3 L_target = m0.L + (lever.cross(F) + tau) * dt;
+  const btVector3 p_target = m0.p + ld.F * dt;
+  const btVector3 L_target = m0.L + (ld.M_O - m0.c.cross(ld.F)) * dt;
   const btVector3 dp = p_target - m1.p;
   const btVector3 dL = L_target - m1.L;
   const btVector3 dw = m1.I_c.inverse() * dL;
@@ -870,40 +890,99 @@ int phys_is_frozen(const phys_world *w, size_t body) {
   return w->bodies[body]->frozen ? 1 : 0;
 }
 
+/* Apply force F [N] and torque tau [N m] (world) at point at (world) on
+ * link `link` of b (-1 the base; the bus COM for the bus wrench), and
+ * account them in ld.  A frozen body takes everything on its rigid base at
+ * the system COM, with the force's moment. */
+static void apply_load(Body &b, int link, const btVector3 &at, const btVector3 &F,
+                       const btVector3 &tau, Load &ld) {
+  ld.F += F;
+  ld.M_O += at.cross(F) + tau;
+  if (b.frozen) {
+    btMultiBody &r = *b.rigid;
+    r.addBaseForce(F);
+    r.addBaseTorque(tau + (at - r.getBasePos()).cross(F));
+  } else if (link < 0) {
+    b.mb->addBaseForce(F);
+    b.mb->addBaseTorque(tau);
+  } else {
+    b.mb->addLinkForce(link, F);
+    b.mb->addLinkTorque(link, tau);
+  }
+}
+
+/* The orbit's field on every body and link at its COM (a is linear in r,
+ * so a frozen body's composite gets M a(c) and the gravity-gradient torque
+ * of its composite inertia: the same as the sum over its links). */
+static void apply_orbit(const phys_world *w, Body &b, double t, Load &ld) {
+  const auto one = [&](int link, double m, const btMatrix3x3 &R, const btVector3 &I,
+                       const btVector3 &r) {
+    double r_I[3], a_I[3], R_IB[3][3], I_B[3][3] = {{I.x(), 0, 0}, {0, I.y(), 0}, {0, 0, I.z()}},
+                                                   tau_B[3];
+    from_bt(r, r_I);
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++) R_IB[i][j] = R[i][j];
+    if (orbit_accel_I(&w->orbit, t, r_I, a_I) != ORBIT_OK ||
+        orbit_gg_torque_R(&w->orbit, t, R_IB, I_B, tau_B) != ORBIT_OK)
+      throw std::runtime_error("orbit field");
+    apply_load(b, link, r, m * to_bt(a_I), R * to_bt(tau_B), ld);
+  };
+  if (b.frozen) {
+    const btMultiBody &r = *b.rigid;
+    one(-1, r.getBaseMass(), btMatrix3x3(r.getWorldToBaseRot().inverse()), r.getBaseInertia(),
+        r.getBasePos());
+    return;
+  }
+  const btMultiBody &mb = *b.mb;
+  const int n = mb.getNumLinks();
+  btVector3 pos[kStackLinks];
+  btMatrix3x3 rot[kStackLinks];
+  std::vector<btVector3> pv;
+  std::vector<btMatrix3x3> rv;
+  btVector3 *po = pos;
+  btMatrix3x3 *R = rot;
+  if (n + 1 > kStackLinks) {
+    pv.resize((size_t)n + 1);
+    rv.resize((size_t)n + 1);
+    po = pv.data();
+    R = rv.data();
+  }
+  link_frames(mb, R, po);
+  for (int i = -1; i < n; i++)
+    one(i, i < 0 ? mb.getBaseMass() : mb.getLinkMass(i), R[i + 1],
+        i < 0 ? mb.getBaseInertia() : mb.getLinkInertia(i), po[i + 1]);
+}
+
 int phys_step(phys_world *w) {
   if (!w) return PHYS_ERR_ARG;
   try {
-    /* What each cubesat's momentum must be after the step: before, plus
-     * the external impulse (the wrench at the bus COM; the torque about the
-     * system COM taken at mid-step positions, below). */
-    std::vector<btVector3> f_ext, tau_ext, rb0;
-    if (w->conserve) {
-      /* bodies added since the last step are measured; the others start
-       * from the momentum the last projection left */
+    /* What each cubesat's momentum must be after the step: before (the
+     * last projection's target, or measured for a body new since), plus
+     * the external impulse of its Load. */
+    if (w->conserve)
       for (size_t k = w->after.size(); k < w->bodies.size(); k++)
         w->after.push_back(momentum_of(*w->bodies[k]->mb));
-      for (auto &bp : w->bodies) rb0.push_back(bp->mb->getBasePos());
-    }
-    for (auto &bp : w->bodies) {
-      Body &b = *bp;
-      /* Bullet wants both in world axes at the COM, and clears them after
-       * every stepSimulation call.  The wrench acts at the bus COM (mb's
-       * base, which a frozen body keeps in step): a frozen body's rigid
-       * base is the system COM, so it also takes the force's moment. */
+    const double t = (double)w->steps * w->dt_s;
+    w->loads.assign(w->bodies.size(), Load{});
+    for (size_t k = 0; k < w->bodies.size(); k++) {
+      Body &b = *w->bodies[k];
+      Load &ld = w->loads[k];
+      /* Bullet wants forces and torques in world axes at the COM, and
+       * clears them after every stepSimulation call.  The bus wrench acts
+       * at the bus COM (mb's base, which a frozen body keeps in step). */
       const btQuaternion q_WB = (b.q_BP * b.mb->getWorldToBaseRot()).inverse();
-      const btVector3 tau_W = quatRotate(q_WB, b.torque_B);
-      if (w->conserve) {
-        f_ext.push_back(b.force_W);
-        tau_ext.push_back(tau_W);
-      }
-      btMultiBody &mb = b.active();
-      mb.addBaseForce(b.force_W);
-      if (b.frozen)
-        mb.addBaseTorque(tau_W + (b.mb->getBasePos() - mb.getBasePos()).cross(b.force_W));
-      else
-        mb.addBaseTorque(tau_W);
+      apply_load(b, -1, b.mb->getBasePos(), b.force_W, quatRotate(q_WB, b.torque_B), ld);
       b.force_W.setZero();
       b.torque_B.setZero();
+      for (EhsLinks &e : b.ehs) {
+        if (!e.tip_set) continue;
+        const int tip = e.ext0 + e.n_ext - 1;
+        apply_load(b, tip, b.mb->localPosToWorld(tip, btVector3(0, 0, 0)), e.tip_F, e.tip_tau, ld);
+        e.tip_F.setZero();
+        e.tip_tau.setZero();
+        e.tip_set = false;
+      }
+      if (w->orbit.model != ORBIT_NONE) apply_orbit(w, b, t, ld);
       if (b.frozen) { /* the joints are held: efforts do nothing */
         for (EhsLinks &e : b.ehs) e.tau3 = e.tau2 = e.f_x = 0.0;
         continue;
@@ -921,10 +1000,10 @@ int phys_step(phys_world *w) {
      * btDiscreteDynamicsWorld::stepSimulation, "variable timestep" branch). */
     const int n = w->world.stepSimulation(w->dt_s, 0, w->dt_s);
     if (n != 1) return PHYS_ERR_BULLET;
+    w->steps++;
     if (w->conserve)
       for (size_t k = 0; k < w->bodies.size(); k++)
-        w->after[k] = conserve(w->bodies[k]->active(), w->after[k], rb0[k], f_ext[k], tau_ext[k],
-                               w->dt_s);
+        w->after[k] = conserve(w->bodies[k]->active(), w->after[k], w->loads[k], w->dt_s);
     for (auto &bp : w->bodies)
       if (bp->frozen) sync_frozen(*bp);
     return PHYS_OK;
@@ -933,6 +1012,53 @@ int phys_step(phys_world *w) {
   } catch (...) {
     return PHYS_ERR_BULLET;
   }
+}
+
+/* Bullet's step is leapfrog for a position-only field: v(k+1) = v(k) +
+ * a(r(k)) dt, r(k+1) = r(k) + v(k+1) dt, with the stored velocity a
+ * half-step one.  Starting it from the synchronous velocity leaves a
+ * constant a dt/2 offset that drifts along-track (1.1 mm per orbit at 10 m
+ * and 200 Hz, tests/physics orbit_cw_free_drift); the standard start is a
+ * half kick back, v(-1/2) = v(0) - a(r(0)) dt/2 (about 3e-8 m/s here). */
+static void orbit_half_kick(phys_world *w, Body &b) {
+  const double t = (double)w->steps * w->dt_s;
+  btMultiBody &mb = b.active();
+  const Momentum m = momentum_of(*b.mb);
+  double c[3], a[3];
+  from_bt(m.c, c);
+  if (orbit_accel_I(&w->orbit, t, c, a) != ORBIT_OK) throw std::runtime_error("orbit field");
+  mb.setBaseVel(mb.getBaseVel() - 0.5 * w->dt_s * to_bt(a));
+  if (b.frozen) sync_frozen(b);
+}
+
+int phys_set_orbit(phys_world *w, const orbit_params *p) {
+  if (!w || !p) return PHYS_ERR_ARG;
+  if (p->model != ORBIT_NONE && (!std::isfinite(p->n_radps) || p->n_radps <= 0.0)) return PHYS_ERR_ARG;
+  if (w->steps != 0 || w->orbit.model != ORBIT_NONE) return PHYS_ERR_ARG; /* once, before stepping */
+  try {
+    w->orbit = *p;
+    if (p->model != ORBIT_NONE)
+      for (auto &bp : w->bodies) orbit_half_kick(w, *bp);
+    w->after.clear(); /* measured afresh */
+    return PHYS_OK;
+  } catch (...) {
+    return PHYS_ERR_BULLET;
+  }
+}
+
+double phys_time_s(const phys_world *w) { return w ? (double)w->steps * w->dt_s : 0.0; }
+
+int phys_add_tip_wrench(phys_world *w, size_t body, int k, const double F_W[3],
+                        const double tau_W[3]) {
+  if (!w || body >= w->bodies.size() || !F_W || !tau_W) return PHYS_ERR_ARG;
+  Body &b = *w->bodies[body];
+  if (k < 0 || (size_t)k >= b.ehs.size()) return PHYS_ERR_ARG;
+  if (!finite3(F_W) || !finite3(tau_W)) return PHYS_ERR_ARG;
+  EhsLinks &e = b.ehs[(size_t)k];
+  e.tip_F += to_bt(F_W);
+  e.tip_tau += to_bt(tau_W);
+  e.tip_set = true;
+  return PHYS_OK;
 }
 
 int phys_get_state(const phys_world *w, size_t body, phys_body_state *out) {

@@ -17,6 +17,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "orbit.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -88,6 +90,19 @@ size_t phys_body_count(const phys_world *w);
 int phys_set_wrench(phys_world *w, size_t body, const double force_W[3], const double torque_B[3]);
 /* One step of dt_s. */
 int phys_step(phys_world *w);
+/* Orbit (orbit.h): with model cw the world frame is the non-rotating frame
+ * centred on the chief, aligned with LVLH at t = 0, and every step adds the
+ * CW field a = -n^2 [r - 3 (o.r) o] to every body and link at its COM and
+ * the gravity-gradient torque of its inertia (NOTES.md).  Default none
+ * (free space).  Time is steps taken x dt_s from 0 (phys_time_s). */
+int phys_set_orbit(phys_world *w, const orbit_params *p);
+double phys_time_s(const phys_world *w);
+/* A wrench on the end effector (the tip link) of EHS k for the next step:
+ * force [N] at the tip's contact point and torque [N m], world axes (the
+ * magnets).  Adds to what is pending; cleared by phys_step.  Applied to the
+ * rigid body at that point while frozen. */
+int phys_add_tip_wrench(phys_world *w, size_t body, int k, const double F_W[3],
+                        const double tau_W[3]);
 /* Momentum projection (default ON): after each step every cubesat's
  * linear momentum and angular momentum about its system COM are restored
  * to what the external wrench implies (held over the step at the start

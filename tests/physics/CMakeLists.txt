@@ -22,6 +22,7 @@ set(_physics_cases
   ehs_mass_distribution
   ehs_folded_is_rigid
   ehs_frozen_is_exact
+  orbit_cw_free_drift
   ehs_limits
   ehs_act_saturation
   ehs_act_friction_power

@@ -1334,6 +1334,74 @@ static void ehs_frozen_is_exact(void) {
   phys_destroy(w);
 }
 
+/* ---- orbit: Clohessy-Wiltshire in Bullet -------------------------------- */
+
+/* A free-drifting body over one orbit at 500 km (200 Hz, as the world
+ * runs): its LVLH path against the analytic CW solution (orbit.h).  Bullet
+ * steps semi-implicit (symplectic) Euler on a position-only field, so the
+ * error is a phase error of order (n dt)^2 per radian: ~1e-7 m here.  Then
+ * one step of a pitched, asymmetric body: the angular momentum changes by
+ * exactly the gravity-gradient torque (orbit_gg_torque_q) times dt. */
+static void orbit_cw_free_drift(void) {
+  orbit_params op;
+  SD_CHECK(orbit_params_init(&op, ORBIT_CW, 500.0) == ORBIT_OK);
+  const double T = 2.0 * K_PI / op.n_radps;
+  phys_world *w = new_world();
+  SD_CHECK(phys_set_orbit(w, &op) == PHYS_OK);
+  phys_body_spec s;
+  memset(&s, 0, sizeof s);
+  s.mass_kg = 30.0;
+  s.I_B[0][0] = s.I_B[1][1] = s.I_B[2][2] = 0.6;
+  for (int i = 0; i < 3; i++) s.half_extents_B[i] = 0.12;
+  s.q[0] = 1.0;
+  const double x0[6] = {10.0, -20.0, 5.0, 0.01, -0.02, 0.005}; /* LVLH r, v */
+  memcpy(s.r, x0, sizeof s.r);
+  SD_CHECK(orbit_v_I_from_L(&op, 0.0, x0, x0 + 3, s.v) == ORBIT_OK);
+  SD_CHECK(phys_add_body(w, &s) == 0);
+  const int n = (int)(T * HZ + 0.5);
+  double max_err = 0.0, max_r = 0.0;
+  for (int k = 1; k <= n; k++) {
+    SD_CHECK(phys_step(w) == PHYS_OK);
+    if (k % 200 != 0 && k != n) continue;
+    phys_body_state st;
+    SD_CHECK(phys_get_state(w, 0, &st) == PHYS_OK);
+    const double t = phys_time_s(w);
+    double r_L[3], x[6];
+    SD_CHECK(orbit_r_L_from_I(&op, t, st.r, r_L) == ORBIT_OK);
+    SD_CHECK(orbit_cw_propagate(op.n_radps, t, x0, x) == ORBIT_OK);
+    max_err = fmax(max_err, t_dist(r_L, x));
+    max_r = fmax(max_r, t_norm(x));
+  }
+  printf("one orbit (%.1f s, %d steps): max |r_L - CW| %.3g m (|r| up to %.1f m)\n", T, n, max_err,
+         max_r);
+  SD_CHECK(max_err <= 1e-3); /* the bound; measured ~1e-7 */
+  SD_CHECK(max_r > 20.0);    /* it really moved around */
+  phys_destroy(w);
+
+  w = new_world();
+  SD_CHECK(phys_set_orbit(w, &op) == PHYS_OK);
+  s.I_B[0][0] = 0.5;
+  s.I_B[1][1] = 0.9;
+  s.I_B[2][2] = 0.7;
+  const double ax[3] = {0.3, 0.2, 1.0};
+  t_quat_axis_angle(ax, 0.4, s.q);
+  memset(s.v, 0, sizeof s.v);
+  memset(s.w_B, 0, sizeof s.w_B);
+  SD_CHECK(phys_add_body(w, &s) == 0);
+  double p0[3], L0[3], p1[3], L1[3], tau_B[3], tau_W[3];
+  SD_CHECK(phys_get_momentum(w, 0, p0, L0) == PHYS_OK);
+  SD_CHECK(orbit_gg_torque_q(&op, 0.0, s.q, s.I_B, tau_B) == ORBIT_OK);
+  t_rot(s.q, tau_B, tau_W);
+  SD_CHECK(phys_step(w) == PHYS_OK);
+  SD_CHECK(phys_get_momentum(w, 0, p1, L1) == PHYS_OK);
+  double e = 0.0;
+  for (int i = 0; i < 3; i++) e = fmax(e, fabs((L1[i] - L0[i]) - tau_W[i] * DT));
+  printf("gravity gradient: |tau| %.3g N m, one step |dL - tau dt| %.3g\n", t_norm(tau_W), e);
+  SD_CHECK(t_norm(tau_W) > 1e-8);
+  SD_CHECK(e <= 1e-9 * t_norm(tau_W) * DT + 1e-20);
+  phys_destroy(w);
+}
+
 /* (d) End stops: the bar's 20 N at the deployed end (F_x = 20 / |dx/dy|),
  * then a strong push past both extension ends, and 0.2 N m (the J2/J3
  * limit) against tight J2/J3 limits: every joint stays within its limit
@@ -1613,6 +1681,6 @@ SD_TEST_MAIN(SD_CASE(free_body_conservation), SD_CASE(constant_force), SD_CASE(p
              SD_CASE(com_offset_spin), SD_CASE(state_round_trip), SD_CASE(determinism),
              SD_CASE(act_saturation), SD_CASE(act_wheel_capacity), SD_CASE(act_accounting),
              SD_CASE(act_validation), SD_CASE(wheel_momentum), SD_CASE(ehs_momentum_passive_bus),
-             SD_CASE(ehs_mass_distribution), SD_CASE(ehs_folded_is_rigid), SD_CASE(ehs_frozen_is_exact), SD_CASE(ehs_limits),
+             SD_CASE(ehs_mass_distribution), SD_CASE(ehs_folded_is_rigid), SD_CASE(ehs_frozen_is_exact), SD_CASE(orbit_cw_free_drift), SD_CASE(ehs_limits),
              SD_CASE(ehs_act_saturation), SD_CASE(ehs_act_friction_power), SD_CASE(ehs_act_brake),
              SD_CASE(ehs_act_accounting), SD_CASE(ehs_determinism))
