@@ -2,7 +2,8 @@
 add_library(sd_world STATIC
   phys.cpp
   act.c
-  ehs_act.c)
+  ehs_act.c
+  orbit.c)
 target_include_directories(sd_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_world PUBLIC PkgConfig::BULLET sd_gnc m)
 
