@@ -20,6 +20,7 @@
  * task order).
  */
 #include "scenario.h"
+#include "orbit.h" /* ORBIT_ALT_MIN_KM, ORBIT_ALT_MAX_KM (header only) */
 
 #include "ehs_geom.h"
 
@@ -524,7 +525,12 @@ static scn_ret parse_orbit(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   TRY(get_enum(c, v[0], "orbit.model", models, 2, &m));
   s->orbit = m == 1 ? SCN_ORBIT_CW : SCN_ORBIT_NONE;
   SUB(kp, "orbit", "altitude_km");
-  if (v[1] != NULL) TRY(get_num(c, v[1], kp, NUM_POS, &s->altitude_km));
+  if (v[1] != NULL) {
+    TRY(get_num(c, v[1], kp, NUM_POS, &s->altitude_km));
+    if (s->altitude_km < ORBIT_ALT_MIN_KM || s->altitude_km > ORBIT_ALT_MAX_KM)
+      return FAIL(c, v[1], kp, "expected %g..%g km, got %g", ORBIT_ALT_MIN_KM, ORBIT_ALT_MAX_KM,
+                  s->altitude_km);
+  }
   return SCN_OK;
 }
 
@@ -1209,11 +1215,6 @@ char *scn_emit(const scn_scenario *s) {
 }
 
 scn_ret scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
-  if (s->orbit != SCN_ORBIT_NONE) {
-    snprintf(err, SCN_ERR_LEN, "%s:%u: orbit: expected none (orbital dynamics are not in this build yet)",
-             origin, s->line_orbit ? s->line_orbit : 1);
-    return SCN_ERR_SCHEMA;
-  }
   if (s->navigation != SCN_NAV_TRUTH) {
     snprintf(err, SCN_ERR_LEN,
              "%s:%u: navigation: expected truth (estimated, the default, needs the navigation "

@@ -28,6 +28,7 @@
 #include <time.h>
 
 #include "act.h"
+#include "orbit.h"
 #include "att.h"
 #include "ehs_act.h"
 #include "ehs_geom.h"
@@ -75,6 +76,7 @@ typedef struct world {
   dds_entity_t rd_cmd, rd_scn, wr_truth, wr_event;
   dds_entity_t ws;
   phys_world *phys;
+  orbit_params orbit;   /* the scenario's reference orbit (orbit.h) */
   slot *slots;
   size_t n;
   ehs_geom geom;
@@ -192,16 +194,19 @@ static void ehs_spec_of_port(const world *w, int port, phys_ehs_spec *e) {
 
 static int build_bodies(world *w) {
   const scn_scenario *s = &w->scn;
-  if (s->orbit != SCN_ORBIT_NONE) {
-    fprintf(stderr, "swarmdock-world: orbit: only `none` is implemented\n");
-    return -1;
-  }
   w->steps_per_tick = (int)(s->physics_hz / s->control_hz);
   ehs_geom_for_mass(&w->geom, s->vehicle.ehs_mass_kg);
   ehs_act_default_params(&w->ehs_ap, s->vehicle.j1_force_limit_N, s->vehicle.joint_torque_limit_Nm,
                          1.0 / s->physics_hz);
   w->ehs_ap.geom = w->geom;
-  int r = phys_create(&w->phys, 1.0 / s->physics_hz, 10);
+  int r = orbit_params_init(&w->orbit, s->orbit == SCN_ORBIT_CW ? ORBIT_CW : ORBIT_NONE,
+                            s->altitude_km);
+  if (r < 0) {
+    fprintf(stderr, "swarmdock-world: orbit: %s\n", orbit_strerror(r));
+    return -1;
+  }
+  r = phys_create(&w->phys, 1.0 / s->physics_hz, 10);
+  if (r >= 0) r = phys_set_orbit(w->phys, &w->orbit);
   if (r < 0) {
     fprintf(stderr, "swarmdock-world: physics: %s\n", phys_strerror(r));
     return -1;
@@ -228,10 +233,10 @@ static int build_bodies(world *w) {
     sl->n_ehs = a->ehs_ports;
     for (int k = 0; k < 3; k++) {
       b.half_extents_B[k] = 0.5 * s->vehicle.bus_size_m[k];
-      b.r[k] = a->pose[k];
-      b.v[k] = a->velocity[k];
+      b.r[k] = a->pose[k]; /* at t = 0 the simulation frame is LVLH */
       b.w_B[k] = a->angular_velocity[k];
     }
+    orbit_v_I_from_L(&w->orbit, 0.0, a->pose, a->velocity, b.v); /* + w x r */
     att_quat_from_euler(&a->pose[3], b.q);
     r = phys_add_body(w->phys, &b);
     if (r < 0) {
@@ -396,19 +401,39 @@ static void choose_commands(world *w, int64_t need) {
   }
 }
 
+/* ---- frames ------------------------------------------------------------ */
+
+/* Cubesat i's state in LVLH (DESIGN.md section 3) from the simulation
+ * frame (inertial, centred on the chief; LVLH itself with orbit none). */
+static void lvlh_state(const world *w, size_t i, phys_body_state *st) {
+  phys_body_state s;
+  phys_get_state(w->phys, i, &s);
+  const double t = phys_time_s(w->phys);
+  *st = s;
+  orbit_r_L_from_I(&w->orbit, t, s.r, st->r);
+  orbit_v_L_from_I(&w->orbit, t, s.r, s.v, st->v);
+  orbit_q_LB_from_IB(&w->orbit, t, s.q, st->q);
+  orbit_r_L_from_I(&w->orbit, t, s.r_com, st->r_com);
+  orbit_v_L_from_I(&w->orbit, t, s.r_com, s.v_com, st->v_com);
+}
+
+/* A point of the simulation frame in LVLH. */
+static void lvlh_point(const world *w, const double p_I[3], double p_L[3]) {
+  orbit_r_L_from_I(&w->orbit, phys_time_s(w->phys), p_I, p_L);
+}
+
 /* ---- publishing -------------------------------------------------------- */
 
 static void publish_sensors(world *w, uint8_t run_state) {
   for (size_t i = 0; i < w->n; i++) {
     phys_body_state st;
-    phys_get_state(w->phys, i, &st);
+    lvlh_state(w, i, &st);
     swarm_Sensors m;
     memset(&m, 0, sizeof m);
     m.agent = w->slots[i].id;
     m.tick = w->tick;
     m.t_ns = t_ns_of(w, w->tick);
     m.run_state = run_state;
-    /* orbit none: LVLH is the (inertial) simulation frame */
     memcpy(m.r_LVLH, st.r, sizeof m.r_LVLH);
     memcpy(m.v_LVLH, st.v, sizeof m.v_LVLH);
     memcpy(m.q_LVLH_B, st.q, sizeof m.q_LVLH_B);
@@ -438,7 +463,7 @@ static void publish_truth(world *w) {
   for (size_t i = 0; i < w->n; i++) {
     const slot *sl = &w->slots[i];
     phys_body_state st;
-    phys_get_state(w->phys, i, &st);
+    lvlh_state(w, i, &st);
     swarm_Truth m;
     memset(&m, 0, sizeof m);
     m.agent = sl->id;
@@ -472,7 +497,7 @@ static void publish_truth(world *w) {
       m.ehs_x_m[p] = es.x;
       m.ehs_y_m[p] = y;
       m.ehs_xd_mps[p] = es.xd;
-      memcpy(m.ehs_tip_LVLH[p], es.tip_W, sizeof m.ehs_tip_LVLH[p]);
+      lvlh_point(w, es.tip_W, m.ehs_tip_LVLH[p]);
       m.ehs_f_y_N[p] = o->f_y_N;
       m.ehs_f_x_N[p] = o->f_x_N;
       m.ehs_tau2_Nm[p] = o->tau2_Nm;
@@ -531,9 +556,10 @@ static int step_tick(world *w) {
   for (int s = 0; s < w->steps_per_tick; s++) {
     for (size_t i = 0; i < w->n; i++) {
       slot *sl = &w->slots[i];
-      phys_body_state st;
+      phys_body_state st, st_L; /* simulation frame; LVLH for the accounting */
       phys_get_state(w->phys, i, &st);
-      act_step(&sl->as, &sl->ap, &sl->applied, st.q, st.w_B, dt, &sl->last_out);
+      orbit_q_LB_from_IB(&w->orbit, phys_time_s(w->phys), st.q, st_L.q);
+      act_step(&sl->as, &sl->ap, &sl->applied, st_L.q, st.w_B, dt, &sl->last_out);
       double f_W[3], tau_B[3];
       att_rotate(st.q, sl->last_out.force_B, f_W);
       double arm[3];

@@ -133,6 +133,36 @@ case_nan_rejected() {
     "$WORK/r/telemetry/truth.csv" || fail "agent 2 moved"
 }
 
+# Orbit cw (DESIGN.md section 3): a free-drifting cubesat without EHS (COM
+# at the bus origin) against the analytic Clohessy-Wiltshire solution over
+# 600 s, and a cubesat holding its pose 30 m along-track (a natural
+# equilibrium: it needs no thrust to speak of).
+case_cw_free_drift() {
+  cat > "$WORK/cw.yaml" <<'YAML'
+name: cw-free-drift
+seed: 1
+duration_s: 600
+orbit: {model: cw, altitude_km: 500}
+navigation: truth
+agents:
+  - {id: 1, pose: [10, -20, 5, 0, 0, 0], velocity: [0.01, -0.02, 0.005], ehs_ports: 0, free_drift: true}
+  - {id: 2, pose: [0, 30, 0, 0, 0, 0], ehs_ports: 2}
+YAML
+  expect_exit 0 "$SD" run "$WORK/cw.yaml" --out "$WORK/r" --domain "$DOMAIN" --quiet > /dev/null
+  [ "$(summary .completed "$WORK/r")" = true ] || fail "not completed"
+  awk -F, 'NR > 1 && $3 == 1 && $1 + 0 == 600 {
+      n = sqrt(3.986004418e14 / (6378137 + 500e3)^3); t = 600
+      x0 = 10; y0 = -20; z0 = 5; vx = 0.01; vy = -0.02; vz = 0.005; s = sin(n * t); c = cos(n * t)
+      x = (4 - 3 * c) * x0 + s / n * vx + 2 / n * (1 - c) * vy
+      y = 6 * (s - n * t) * x0 + y0 - 2 / n * (1 - c) * vx + (4 * s - 3 * n * t) / n * vy
+      z = z0 * c + vz / n * s
+      e = sqrt(($4 - x)^2 + ($5 - y)^2 + ($6 - z)^2); printf "free drift vs CW at 600 s: %.3g m\n", e
+      found = 1; if (e > 1e-6) exit 1 }
+    END { if (!found) exit 1 }' "$WORK/r/telemetry/truth.csv" || fail "free drift does not follow CW"
+  local err; err=$(jq '.agents[1].final_position_error_m' "$WORK/r/summary.json")
+  awk -v e="$err" 'BEGIN { exit !(e < 1e-3) }' || fail "along-track hold error $err m"
+}
+
 case_malformed() {
   printf 'name: bad\nseed: 1\nduration_s: 10\nagents:\n  - {id: 1, pose: [0, 0, 0, 0, 0]}\n' > "$WORK/bad.yaml"
   local out; out=$("$SD" run "$WORK/bad.yaml" --out "$WORK/r" --domain "$DOMAIN" 2>&1 >/dev/null)
