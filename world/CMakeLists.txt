@@ -3,7 +3,9 @@ add_library(sd_world STATIC
   phys.cpp
   act.c
   ehs_act.c
-  orbit.c)
+  magnet.c
+  orbit.c
+  sensors.c)
 target_include_directories(sd_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_world PUBLIC PkgConfig::BULLET sd_gnc m)
 
