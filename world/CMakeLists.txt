@@ -1,13 +1,18 @@
+# The end-effector magnets (pure C): the world's physics and the agents'
+# coil commands (the cancel current) share it.
+add_library(sd_magnet STATIC magnet.c)
+target_include_directories(sd_magnet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sd_magnet PUBLIC m)
+
 # Physics and actuator models: no DDS here (STYLE.md).
 add_library(sd_world STATIC
   phys.cpp
   act.c
   ehs_act.c
-  magnet.c
   orbit.c
   sensors.c)
 target_include_directories(sd_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sd_world PUBLIC PkgConfig::BULLET sd_gnc m)
+target_link_libraries(sd_world PUBLIC PkgConfig::BULLET sd_gnc sd_magnet m)
 
 add_executable(swarmdock-world main.c)
 target_link_libraries(swarmdock-world PRIVATE sd_dds sd_scenario sd_world)
