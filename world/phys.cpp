@@ -25,10 +25,12 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyFixedConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -216,7 +218,10 @@ constexpr double kEhsBox_M[3] = {0.200, 0.12251, 0.44454};
  * the boom's inertia, the rods' own orientation matters little. */
 constexpr double kLinkLength = 0.44;
 constexpr double kRodRadius = 0.005;
-constexpr double kTipEdge = 0.10; /* end effector: a 10 cm cube */
+constexpr double kTipEdge = 0.10; /* end effector: a 10 cm cube behind its contact face */
+/* With contacts on (phys_set_contacts) every collider collides with every
+ * other cubesat's (its own are excluded by the multibody's self-collision
+ * flag); off, the mask is 0 and nothing touches. */
 
 bool finite_pos(double x) { return std::isfinite(x) && x > 0.0; }
 
@@ -411,7 +416,15 @@ void make_link_colliders(Body &b) {
       std::make_unique<btBoxShape>(btVector3(kRodRadius, kRodRadius, 0.5 * kLinkLength)));
   btCollisionShape *rod = b.link_shapes.back().get();
   b.link_shapes.push_back(std::make_unique<btBoxShape>(btVector3(0.5, 0.5, 0.5) * kTipEdge));
-  btCollisionShape *tip = b.link_shapes.back().get();
+  btCollisionShape *cube = b.link_shapes.back().get();
+  /* the tip link's origin is the contact point on the boom axis (x of the
+   * link frame): the cube sits behind it, its outer face through it, so two
+   * end effectors can meet face to face */
+  auto tip_shape = std::make_unique<btCompoundShape>(false, 1);
+  tip_shape->addChildShape(btTransform(btQuaternion::getIdentity(), btVector3(-0.5 * kTipEdge, 0, 0)),
+                           cube);
+  btCollisionShape *tip = tip_shape.get();
+  b.link_shapes.push_back(std::move(tip_shape));
   for (const EhsLinks &e : b.ehs) {
     for (int i = e.l3; i < e.ext0 + e.n_ext; i++) {
       btCollisionShape *shape = i <= e.l2 ? box : (i == e.ext0 + e.n_ext - 1 ? tip : rod);
@@ -482,6 +495,15 @@ struct Load {
   btVector3 F{0, 0, 0}, M_O{0, 0, 0};
 };
 
+/* A rigid latch between two end effectors (phys_latch). */
+struct Latch {
+  size_t a = 0, b = 0;
+  int ka = -1, kb = -1;
+  double F_hold = 0.0;                             /* [N] */
+  std::unique_ptr<btMultiBodyFixedConstraint> c;   /* null once released */
+  double load_N = 0.0, moment_Nm = 0.0;            /* last step */
+};
+
 struct phys_world {
   double dt_s;
   btDefaultCollisionConfiguration collision_config;
@@ -495,6 +517,9 @@ struct phys_world {
   std::vector<Load> loads;                   /* this step's external loads, per body */
   orbit_params orbit;                        /* model none unless phys_set_orbit */
   int64_t steps = 0;                         /* steps taken: time = steps dt */
+  std::vector<Latch> latches;                /* id = index; released ones stay, empty */
+  std::vector<phys_contact> contacts;        /* the last step's, phys_contacts */
+  int contact_mask = 0;                      /* collision mask of every collider */
 
   phys_world(double dt, int iterations)
       : dt_s(dt), dispatcher(&collision_config),
@@ -505,6 +530,9 @@ struct phys_world {
   }
   ~phys_world() {
     /* Bullet objects reference each other: detach from the world first. */
+    for (auto &l : latches)
+      if (l.c) world.removeMultiBodyConstraint(l.c.get());
+    latches.clear();
     for (auto it = bodies.rbegin(); it != bodies.rend(); ++it) {
       Body &b = **it;
       if (b.frozen) {
@@ -647,10 +675,13 @@ int phys_add_body(phys_world *w, const phys_body_spec *spec) {
     if (n_links > 0) make_ehs_constraints(*b, *spec);
 
     w->bodies.push_back(nullptr); /* may throw: before touching the world */
+    const int index = (int)(w->bodies.size() - 1); /* colliders know their body (contacts) */
+    col.setUserIndex(index);
+    for (auto &lc : b->link_cols) lc->setUserIndex(index);
     w->world.addMultiBody(&mb);
-    w->world.addCollisionObject(&col, btBroadphaseProxy::DefaultFilter, 0);
+    w->world.addCollisionObject(&col, btBroadphaseProxy::DefaultFilter, w->contact_mask);
     for (auto &lc : b->link_cols)
-      w->world.addCollisionObject(lc.get(), btBroadphaseProxy::DefaultFilter, 0);
+      w->world.addCollisionObject(lc.get(), btBroadphaseProxy::DefaultFilter, w->contact_mask);
     for (auto &c : b->constraints) w->world.addMultiBodyConstraint(c.get());
     w->bodies.back() = std::move(b);
     if (w->orbit.model != ORBIT_NONE) orbit_half_kick(w, *w->bodies.back());
@@ -798,6 +829,8 @@ int phys_freeze(phys_world *w, size_t body) {
   if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
   Body &b = *w->bodies[body];
   if (b.ehs.empty() || b.frozen) return PHYS_OK;
+  for (const Latch &l : w->latches)
+    if (l.c && (l.a == body || l.b == body)) return PHYS_ERR_STATE; /* its tips are latched */
   try {
     btMultiBody &mb = *b.mb;
     /* momentum first, joint rates included: the lock is momentum-preserving */
@@ -828,10 +861,15 @@ int phys_freeze(phys_world *w, size_t body) {
     const btQuaternion q_RW = q_WR.inverse();
     auto shape = std::make_unique<btCompoundShape>(false, 1);
     shape->addChildShape(btTransform(q_RW * bs.q_WB, quatRotate(q_RW, bs.r - m.c)), b.box.get());
+    /* and every link's shape where it is: child i + 1 is link_cols[i] */
+    const btTransform T_RW = btTransform(q_WR, m.c).inverse();
+    for (auto &lc : b.link_cols)
+      shape->addChildShape(T_RW * link_world_transform(mb, lc->m_link), lc->getCollisionShape());
     auto col = std::make_unique<btMultiBodyLinkCollider>(rigid.get(), -1);
     col->setCollisionShape(shape.get());
     col->setWorldTransform(rigid->getBaseWorldTransform());
     col->setActivationState(DISABLE_DEACTIVATION);
+    col->setUserIndex((int)body);
     rigid->setBaseCollider(col.get());
     b.q_RP = q_RW * mb.getWorldToBaseRot().inverse();
     b.r_RP = quatRotate(q_RW, mb.getBasePos() - m.c);
@@ -845,7 +883,7 @@ int phys_freeze(phys_world *w, size_t body) {
     b.rigid_shape = std::move(shape);
     b.rigid_col = std::move(col);
     w->world.addMultiBody(b.rigid.get());
-    w->world.addCollisionObject(b.rigid_col.get(), btBroadphaseProxy::DefaultFilter, 0);
+    w->world.addCollisionObject(b.rigid_col.get(), btBroadphaseProxy::DefaultFilter, w->contact_mask);
     b.frozen = true;
     sync_frozen(b);
     return PHYS_OK;
@@ -868,10 +906,10 @@ int phys_unfreeze(phys_world *w, size_t body) {
     b.frozen = false;
     w->world.addMultiBody(&mb);
     b.base_col->setWorldTransform(mb.getBaseWorldTransform());
-    w->world.addCollisionObject(b.base_col.get(), btBroadphaseProxy::DefaultFilter, 0);
+    w->world.addCollisionObject(b.base_col.get(), btBroadphaseProxy::DefaultFilter, w->contact_mask);
     for (auto &lc : b.link_cols) {
       lc->setWorldTransform(link_world_transform(mb, lc->m_link));
-      w->world.addCollisionObject(lc.get(), btBroadphaseProxy::DefaultFilter, 0);
+      w->world.addCollisionObject(lc.get(), btBroadphaseProxy::DefaultFilter, w->contact_mask);
     }
     for (auto &c : b.constraints) w->world.addMultiBodyConstraint(c.get());
     b.rigid_col.reset();
@@ -888,6 +926,137 @@ int phys_unfreeze(phys_world *w, size_t body) {
 int phys_is_frozen(const phys_world *w, size_t body) {
   if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
   return w->bodies[body]->frozen ? 1 : 0;
+}
+
+/* Which cubesat and which part a collider is: user index = body, user
+ * index 2 = the part code below; a frozen body's compound child i > 0 is
+ * link_cols[i - 1]. */
+static void part_of(const phys_world *w, const btCollisionObject *o, int child, size_t *body,
+                    int *port, int *tip) {
+  *body = (size_t)o->getUserIndex();
+  *port = -1;
+  *tip = 0;
+  const Body &b = *w->bodies[*body];
+  int link = -1;
+  if (const auto *lc = btMultiBodyLinkCollider::upcast(o)) {
+    if (lc->m_link >= 0)
+      link = lc->m_link;
+    else if (b.frozen && child > 0 && (size_t)child <= b.link_cols.size())
+      link = b.link_cols[(size_t)child - 1]->m_link;
+  }
+  if (link < 0) return;
+  for (size_t k = 0; k < b.ehs.size(); k++) {
+    const EhsLinks &e = b.ehs[k];
+    if (link >= e.l3 && link < e.ext0 + e.n_ext) {
+      *port = (int)k;
+      *tip = link == e.ext0 + e.n_ext - 1;
+    }
+  }
+}
+
+/* The contacts of the step just taken (Bullet's manifolds: collision
+ * detection runs at the start of each step), deepest point per manifold. */
+static void collect_contacts(phys_world *w) {
+  w->contacts.clear();
+  btDispatcher *d = w->world.getDispatcher();
+  for (int m = 0; m < d->getNumManifolds(); m++) {
+    const btPersistentManifold *mf = d->getManifoldByIndexInternal(m);
+    int best = -1;
+    for (int j = 0; j < mf->getNumContacts(); j++)
+      if (mf->getContactPoint(j).getDistance() <= 0.0 &&
+          (best < 0 || mf->getContactPoint(j).getDistance() < mf->getContactPoint(best).getDistance()))
+        best = j;
+    if (best < 0) continue;
+    const btManifoldPoint &pt = mf->getContactPoint(best);
+    phys_contact c;
+    part_of(w, mf->getBody0(), pt.m_index0, &c.body_a, &c.port_a, &c.tip_a);
+    part_of(w, mf->getBody1(), pt.m_index1, &c.body_b, &c.port_b, &c.tip_b);
+    if (c.body_a == c.body_b) continue;
+    if (c.body_a > c.body_b) { /* canonical order */
+      std::swap(c.body_a, c.body_b);
+      std::swap(c.port_a, c.port_b);
+      std::swap(c.tip_a, c.tip_b);
+    }
+    from_bt(0.5 * (pt.getPositionWorldOnA() + pt.getPositionWorldOnB()), c.p_W);
+    c.depth_m = -pt.getDistance();
+    c.impulse_Ns = pt.getAppliedImpulse();
+    w->contacts.push_back(c);
+  }
+  /* manifold order depends on the broadphase's pair cache: sort for a
+   * deterministic report */
+  std::sort(w->contacts.begin(), w->contacts.end(), [](const phys_contact &x, const phys_contact &y) {
+    if (x.body_a != y.body_a) return x.body_a < y.body_a;
+    if (x.body_b != y.body_b) return x.body_b < y.body_b;
+    if (x.port_a != y.port_a) return x.port_a < y.port_a;
+    if (x.port_b != y.port_b) return x.port_b < y.port_b;
+    return x.depth_m > y.depth_m;
+  });
+}
+
+/* Momentum projection over groups: cubesats joined by a latch or touching
+ * in this step exchange momentum, so each connected group is restored as a
+ * whole (its linear momentum and its angular momentum about the world
+ * origin, H_O, to before + the external impulse) by one rigid twist change
+ * of all its members: every particle gets dv + dw x (r - c_G), so dp = M dv
+ * and dH_O = I_G dw + M c_G x dv, which keeps latches and contacts as they
+ * are.  A lone cubesat is the group of one (conserve). */
+static void conserve_groups(phys_world *w) {
+  const size_t n = w->bodies.size();
+  std::vector<size_t> root(n);
+  for (size_t k = 0; k < n; k++) root[k] = k;
+  const auto find = [&root](size_t k) {
+    while (root[k] != k) k = root[k] = root[root[k]];
+    return k;
+  };
+  const auto join = [&](size_t a, size_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) root[a > b ? a : b] = a < b ? a : b;
+  };
+  for (const Latch &l : w->latches)
+    if (l.c) join(l.a, l.b);
+  for (const phys_contact &c : w->contacts) join(c.body_a, c.body_b);
+  std::vector<size_t> size(n, 0);
+  for (size_t k = 0; k < n; k++) size[find(k)]++;
+  for (size_t k = 0; k < n; k++)
+    if (size[find(k)] == 1)
+      w->after[k] = conserve(w->bodies[k]->active(), w->after[k], w->loads[k], w->dt_s);
+  for (size_t g = 0; g < n; g++) {
+    if (find(g) != g || size[g] < 2) continue;
+    btVector3 p_t(0, 0, 0), H_t(0, 0, 0), p1(0, 0, 0), H1(0, 0, 0), c(0, 0, 0);
+    double M = 0.0;
+    std::vector<Momentum> m1;
+    std::vector<size_t> mem;
+    for (size_t k = 0; k < n; k++) {
+      if (find(k) != g) continue;
+      const Momentum &m0 = w->after[k];
+      p_t += m0.p + w->loads[k].F * w->dt_s;
+      H_t += m0.L + m0.c.cross(m0.p) + w->loads[k].M_O * w->dt_s;
+      m1.push_back(momentum_of(w->bodies[k]->active()));
+      mem.push_back(k);
+      const Momentum &m = m1.back();
+      p1 += m.p;
+      H1 += m.L + m.c.cross(m.p);
+      M += m.M;
+      c += m.M * m.c;
+    }
+    c /= M;
+    btMatrix3x3 I_G(0, 0, 0, 0, 0, 0, 0, 0, 0);
+    for (const Momentum &m : m1) {
+      const btVector3 d = m.c - c;
+      const double dd = d.dot(d);
+      for (int r = 0; r < 3; r++)
+        for (int q = 0; q < 3; q++) I_G[r][q] += m.I_c[r][q] + m.M * ((r == q ? dd : 0.0) - d[r] * d[q]);
+    }
+    const btVector3 dv = (p_t - p1) / M;
+    const btVector3 dw = I_G.inverse() * ((H_t - H1) - M * c.cross(dv));
+    for (size_t k : mem) {
+      btMultiBody &mb = w->bodies[k]->active();
+      mb.setBaseOmega(mb.getBaseOmega() + dw);
+      mb.setBaseVel(mb.getBaseVel() + dv + dw.cross(mb.getBasePos() - c));
+      w->after[k] = momentum_of(mb);
+    }
+  }
 }
 
 /* Apply force F [N] and torque tau [N m] (world) at point at (world) on
@@ -1001,11 +1170,18 @@ int phys_step(phys_world *w) {
     const int n = w->world.stepSimulation(w->dt_s, 0, w->dt_s);
     if (n != 1) return PHYS_ERR_BULLET;
     w->steps++;
-    if (w->conserve)
-      for (size_t k = 0; k < w->bodies.size(); k++)
-        w->after[k] = conserve(w->bodies[k]->active(), w->after[k], w->loads[k], w->dt_s);
+    collect_contacts(w);
+    if (w->conserve) conserve_groups(w);
     for (auto &bp : w->bodies)
       if (bp->frozen) sync_frozen(*bp);
+    for (Latch &l : w->latches) {
+      if (!l.c) continue;
+      btVector3 f(0, 0, 0), m(0, 0, 0);
+      for (int i = 0; i < 3; i++) f[i] = l.c->getAppliedImpulse(i);
+      for (int i = 0; i < 3; i++) m[i] = l.c->getAppliedImpulse(3 + i);
+      l.load_N = f.length() / w->dt_s;
+      l.moment_Nm = m.length() / w->dt_s;
+    }
     return PHYS_OK;
   } catch (const std::bad_alloc &) {
     return PHYS_ERR_NOMEM;
@@ -1058,6 +1234,82 @@ int phys_add_tip_wrench(phys_world *w, size_t body, int k, const double F_W[3],
   e.tip_F += to_bt(F_W);
   e.tip_tau += to_bt(tau_W);
   e.tip_set = true;
+  return PHYS_OK;
+}
+
+int phys_set_contacts(phys_world *w, int on) {
+  if (!w || !w->bodies.empty()) return PHYS_ERR_STATE;
+  w->contact_mask = on ? (int)btBroadphaseProxy::AllFilter : 0;
+  return PHYS_OK;
+}
+
+int phys_latch(phys_world *w, size_t a, int ka, size_t b, int kb, double F_hold_N) {
+  if (!w || a >= w->bodies.size() || b >= w->bodies.size() || a == b) return PHYS_ERR_ARG;
+  Body &A = *w->bodies[a], &B = *w->bodies[b];
+  if (ka < 0 || (size_t)ka >= A.ehs.size() || kb < 0 || (size_t)kb >= B.ehs.size()) return PHYS_ERR_ARG;
+  if (!std::isfinite(F_hold_N) || F_hold_N <= 0.0) return PHYS_ERR_ARG;
+  if (A.frozen || B.frozen) return PHYS_ERR_STATE;
+  for (const Latch &l : w->latches)
+    if (l.c && ((l.a == a && l.ka == ka) || (l.b == a && l.kb == ka) || (l.a == b && l.ka == kb) ||
+                (l.b == b && l.kb == kb)))
+      return PHYS_ERR_STATE; /* a port holds one latch */
+  try {
+    const int la = A.ehs[(size_t)ka].ext0 + A.ehs[(size_t)ka].n_ext - 1;
+    const int lb = B.ehs[(size_t)kb].ext0 + B.ehs[(size_t)kb].n_ext - 1;
+    /* at the present relative pose (no snap): pivot at A's contact point,
+     * frames aligned as they are */
+    const btTransform TA = link_world_transform(*A.mb, la), TB = link_world_transform(*B.mb, lb);
+    const btVector3 pivotB = TB.inverse() * TA.getOrigin();
+    const btMatrix3x3 frameB = TB.getBasis().transpose() * TA.getBasis();
+    Latch l;
+    l.a = a;
+    l.b = b;
+    l.ka = ka;
+    l.kb = kb;
+    l.F_hold = F_hold_N;
+    l.c = std::make_unique<btMultiBodyFixedConstraint>(A.mb.get(), la, B.mb.get(), lb,
+                                                       btVector3(0, 0, 0), pivotB,
+                                                       btMatrix3x3::getIdentity(), frameB);
+    l.c->setMaxAppliedImpulse(F_hold_N * w->dt_s);
+    w->latches.push_back(std::move(l));
+    w->world.addMultiBodyConstraint(w->latches.back().c.get());
+    /* the two end effectors no longer collide with each other */
+    btCollisionObject *ca = A.mb->getLink(la).m_collider, *cb = B.mb->getLink(lb).m_collider;
+    ca->setIgnoreCollisionCheck(cb, true);
+    cb->setIgnoreCollisionCheck(ca, true);
+    return (int)(w->latches.size() - 1);
+  } catch (const std::bad_alloc &) {
+    return PHYS_ERR_NOMEM;
+  } catch (...) {
+    return PHYS_ERR_BULLET;
+  }
+}
+
+int phys_unlatch(phys_world *w, int id) {
+  if (!w || id < 0 || (size_t)id >= w->latches.size() || !w->latches[(size_t)id].c) return PHYS_ERR_ARG;
+  Latch &l = w->latches[(size_t)id];
+  w->world.removeMultiBodyConstraint(l.c.get());
+  l.c.reset();
+  Body &A = *w->bodies[l.a], &B = *w->bodies[l.b];
+  btCollisionObject *ca = A.mb->getLink(A.ehs[(size_t)l.ka].ext0 + A.ehs[(size_t)l.ka].n_ext - 1).m_collider;
+  btCollisionObject *cb = B.mb->getLink(B.ehs[(size_t)l.kb].ext0 + B.ehs[(size_t)l.kb].n_ext - 1).m_collider;
+  ca->setIgnoreCollisionCheck(cb, false);
+  cb->setIgnoreCollisionCheck(ca, false);
+  return PHYS_OK;
+}
+
+int phys_latch_load(const phys_world *w, int id, double *force_N, double *moment_Nm) {
+  if (!w || id < 0 || (size_t)id >= w->latches.size() || !w->latches[(size_t)id].c) return PHYS_ERR_ARG;
+  const Latch &l = w->latches[(size_t)id];
+  if (force_N) *force_N = l.load_N;
+  if (moment_Nm) *moment_Nm = l.moment_Nm;
+  return PHYS_OK;
+}
+
+int phys_contacts(const phys_world *w, const phys_contact **out, size_t *n) {
+  if (!w || !out || !n) return PHYS_ERR_ARG;
+  *out = w->contacts.data();
+  *n = w->contacts.size();
   return PHYS_OK;
 }
 
@@ -1176,6 +1428,7 @@ const char *phys_strerror(int r) {
   case PHYS_ERR_ARG: return "bad argument";
   case PHYS_ERR_NOMEM: return "out of memory";
   case PHYS_ERR_BULLET: return "exception inside Bullet";
+  case PHYS_ERR_STATE: return "not in that state (frozen, latched, or the port is latched)";
   default: return "unknown phys error";
   }
 }

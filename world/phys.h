@@ -27,7 +27,8 @@ typedef enum phys_ret {
   PHYS_OK = 0,
   PHYS_ERR_ARG = -1,   /* bad argument (index, non-finite, non-positive mass) */
   PHYS_ERR_NOMEM = -2,
-  PHYS_ERR_BULLET = -3 /* an exception inside Bullet */
+  PHYS_ERR_BULLET = -3, /* an exception inside Bullet */
+  PHYS_ERR_STATE = -4   /* not in this state: frozen, latched, port already latched */
 } phys_ret;
 
 typedef struct phys_world phys_world;
@@ -122,8 +123,39 @@ int phys_set_conserve_momentum(phys_world *w, int on);
  * every getter reads as usual (joint rates 0).  Unfreeze returns the links
  * to the solver at the same pose and twist, joint rates 0.  No-ops on a
  * body without EHS or already in that state. */
-int phys_freeze(phys_world *w, size_t body);
+int phys_freeze(phys_world *w, size_t body); /* PHYS_ERR_STATE when latched */
 int phys_unfreeze(phys_world *w, size_t body);
+/* Latches (DESIGN.md section 3): a rigid joint between the end effectors of
+ * EHS ka of body a and kb of body b at their present relative pose (a
+ * btMultiBodyFixedConstraint between the two tip links, no snap), carrying
+ * at most F_hold_N (Bullet clamps the constraint impulse: beyond it the
+ * latch slips; read phys_latch_load and unlatch for a breakaway).  The two
+ * end effectors stop colliding with each other.  Both bodies must be
+ * unfrozen (PHYS_ERR_STATE), a port holds one latch.  Returns the latch id
+ * (>= 0).  Latched and touching cubesats are momentum-projected as one
+ * group. */
+int phys_latch(phys_world *w, size_t a, int ka, size_t b, int kb, double F_hold_N);
+int phys_unlatch(phys_world *w, int latch);
+/* Force [N] and moment [N m] the latch carried in the last step. */
+int phys_latch_load(const phys_world *w, int latch, double *force_N, double *moment_Nm);
+
+/* Contacts on or off (default off: bodies pass through each other); before
+ * the first phys_add_body, else PHYS_ERR_STATE. */
+int phys_set_contacts(phys_world *w, int on);
+/* Contacts between different cubesats found in the last step (bus boxes,
+ * EHS boxes, boom links and end effectors all collide; a cubesat's own
+ * parts never), one per touching pair of parts, deepest point, sorted. */
+typedef struct phys_contact {
+  size_t body_a, body_b;   /* body_a < body_b */
+  int port_a, port_b;      /* EHS port of the part, -1 the bus */
+  int tip_a, tip_b;        /* 1: the part is that port's end effector */
+  double p_W[3];           /* [m] contact point, world */
+  double depth_m;          /* [m] penetration (>= 0) */
+  double impulse_Ns;       /* [N s] normal impulse of the step */
+} phys_contact;
+/* The array stays valid until the next phys_step. */
+int phys_contacts(const phys_world *w, const phys_contact **out, size_t *n);
+
 /* 1 frozen, 0 not, negative on a bad index. */
 int phys_is_frozen(const phys_world *w, size_t body);
 int phys_get_state(const phys_world *w, size_t body, phys_body_state *out);

@@ -23,6 +23,9 @@ set(_physics_cases
   ehs_folded_is_rigid
   ehs_frozen_is_exact
   orbit_cw_free_drift
+  latch_rigid_and_conserving
+  latch_slips_when_overloaded
+  contact_tip_to_tip
   ehs_limits
   ehs_act_saturation
   ehs_act_friction_power

@@ -1402,6 +1402,162 @@ static void orbit_cw_free_drift(void) {
   phys_destroy(w);
 }
 
+/* ---- latches and contacts (issue 4) ------------------------------------ */
+
+/* Two cubesats, A's port 0 (+x face) facing B's port 2 (-x face), both
+ * booms out to 2 m; B placed so that the tips touch face to face. */
+static phys_world *facing_pair(double gap_m, double vy_B) {
+  phys_world *w = NULL;
+  SD_CHECK(phys_create(&w, DT, 10) == PHYS_OK);
+  SD_CHECK(phys_set_contacts(w, 1) == PHYS_OK);
+  phys_body_spec a = ehs_bus_spec(1, 1), b = ehs_bus_spec(3, 1);
+  a.ehs[0].x = 2.0;
+  b.ehs[2].x = 2.0;
+  /* tip of A at C_A + (x - x_f/2) d, d = +x; B's at C_B - (x - x_f/2) x */
+  const double reach = 2.0 - 0.5 * a.ehs[0].x_folded;
+  const double tipA = a.ehs[0].C_B[0] + reach, tipB = b.ehs[2].C_B[0] - reach;
+  b.r[0] = tipA - tipB + gap_m;
+  b.v[1] = vy_B;
+  SD_CHECK(phys_add_body(w, &a) == 0);
+  SD_CHECK(phys_add_body(w, &b) == 1);
+  return w;
+}
+
+/* Latched: the pair moves as one; total momentum is kept through the latch
+ * (the group projection), the tips stay where they were latched (no snap,
+ * no drift), and the latch reports the load of stopping B's sideways drift
+ * relative to A. */
+static void latch_rigid_and_conserving(void) {
+  phys_world *w = facing_pair(0.0, 0.002);
+  phys_ehs_state ea, eb;
+  SD_CHECK(phys_get_ehs_state(w, 0, 0, &ea) == PHYS_OK);
+  SD_CHECK(phys_get_ehs_state(w, 1, 2, &eb) == PHYS_OK);
+  printf("tips at latch: |dA-B| %.3g m\n", t_dist(ea.tip_W, eb.tip_W));
+  SD_CHECK(t_dist(ea.tip_W, eb.tip_W) <= 1e-9);
+  const int id = phys_latch(w, 0, 0, 1, 2, 50.0);
+  SD_CHECK(id >= 0);
+  SD_CHECK(phys_latch(w, 0, 0, 1, 2, 50.0) == PHYS_ERR_STATE); /* a port holds one latch */
+  SD_CHECK(phys_freeze(w, 0) == PHYS_ERR_STATE);
+  double P0[3], pa[3], La[3], pb[3], Lb[3];
+  SD_CHECK(phys_get_momentum(w, 0, pa, La) == PHYS_OK);
+  SD_CHECK(phys_get_momentum(w, 1, pb, Lb) == PHYS_OK);
+  for (int i = 0; i < 3; i++) P0[i] = pa[i] + pb[i];
+  double max_gap = 0.0, max_load = 0.0, max_dp = 0.0;
+  for (int k = 0; k < (int)(20.0 * HZ); k++) {
+    /* internal efforts on A's boom and a push on B: the latch carries them */
+    SD_CHECK(phys_set_ehs_effort(w, 0, 0, 0.0, 0.01 * sin(0.5 * k * DT), 0.0) == PHYS_OK);
+    SD_CHECK(phys_step(w) == PHYS_OK);
+    double F = 0, Mm = 0;
+    SD_CHECK(phys_latch_load(w, id, &F, &Mm) == PHYS_OK);
+    max_load = fmax(max_load, F);
+    SD_CHECK(phys_get_ehs_state(w, 0, 0, &ea) == PHYS_OK);
+    SD_CHECK(phys_get_ehs_state(w, 1, 2, &eb) == PHYS_OK);
+    max_gap = fmax(max_gap, t_dist(ea.tip_W, eb.tip_W));
+    SD_CHECK(phys_get_momentum(w, 0, pa, La) == PHYS_OK);
+    SD_CHECK(phys_get_momentum(w, 1, pb, Lb) == PHYS_OK);
+    for (int i = 0; i < 3; i++) max_dp = fmax(max_dp, fabs(pa[i] + pb[i] - P0[i]));
+  }
+  phys_body_state sa, sb;
+  SD_CHECK(phys_get_state(w, 0, &sa) == PHYS_OK);
+  SD_CHECK(phys_get_state(w, 1, &sb) == PHYS_OK);
+  printf("latched 20 s: tip gap max %.3g m, total |dp| max %.3g kg m/s, latch load max %.3g N; "
+         "v_y A %.5f B %.5f m/s (B started at 0.002)\n",
+         max_gap, max_dp, max_load, sa.v_com[1], sb.v_com[1]);
+  SD_CHECK(max_gap <= 1e-4);  /* rigid to Bullet's constraint error */
+  SD_CHECK(max_dp <= 1e-12);  /* momentum kept through the latch */
+  SD_CHECK(max_load > 1e-4);  /* it carried the sideways momentum exchange */
+  SD_CHECK(phys_unlatch(w, id) == PHYS_OK);
+  SD_CHECK(phys_unlatch(w, id) == PHYS_ERR_ARG);
+  SD_CHECK(phys_latch_load(w, id, NULL, NULL) == PHYS_ERR_ARG);
+  phys_destroy(w);
+}
+
+/* A weak latch (0.05 N) with its end effectors pulled apart by 0.1 N each
+ * (tip wrenches; pulling the buses would only extend the free booms): the
+ * load stays at the holding limit and the tips separate (the world then
+ * declares the breakaway and removes it). */
+static void latch_slips_when_overloaded(void) {
+  phys_world *w = facing_pair(0.0, 0.0);
+  const int id = phys_latch(w, 0, 0, 1, 2, 0.05);
+  SD_CHECK(id >= 0);
+  double max_load = 0.0;
+  phys_ehs_state ea, eb;
+  for (int k = 0; k < (int)(5.0 * HZ); k++) {
+    const double fa[3] = {-0.1, 0, 0}, fb[3] = {0.1, 0, 0}, zero[3] = {0, 0, 0};
+    SD_CHECK(phys_add_tip_wrench(w, 0, 0, fa, zero) == PHYS_OK);
+    SD_CHECK(phys_add_tip_wrench(w, 1, 2, fb, zero) == PHYS_OK);
+    SD_CHECK(phys_step(w) == PHYS_OK);
+    double F = 0;
+    SD_CHECK(phys_latch_load(w, id, &F, NULL) == PHYS_OK);
+    max_load = fmax(max_load, F);
+  }
+  SD_CHECK(phys_get_ehs_state(w, 0, 0, &ea) == PHYS_OK);
+  SD_CHECK(phys_get_ehs_state(w, 1, 2, &eb) == PHYS_OK);
+  printf("overloaded latch (hold 0.05 N, pull 0.1 N each way): max load %.4g N, tips apart %.4g m "
+         "after 5 s\n", max_load, t_dist(ea.tip_W, eb.tip_W));
+  SD_CHECK(max_load <= 0.05 * (1.0 + 1e-6));
+  SD_CHECK(max_load >= 0.05 * 0.99);
+  SD_CHECK(t_dist(ea.tip_W, eb.tip_W) > 0.01);
+  phys_destroy(w);
+}
+
+/* Contacts: B drifts into A tip first at 2 cm/s; the end effectors touch
+ * (a contact, reported tip to tip with its ports) and do not pass through
+ * each other (the free booms give way), and the pair's momentum is
+ * unchanged by it; with contacts off the tips pass through. */
+static void contact_tip_to_tip(void) {
+  for (int on = 1; on >= 0; on--) {
+    phys_world *w = NULL;
+    SD_CHECK(phys_create(&w, DT, 10) == PHYS_OK);
+    SD_CHECK(phys_set_contacts(w, on) == PHYS_OK);
+    phys_body_spec a = ehs_bus_spec(1, 1), b = ehs_bus_spec(3, 1);
+    a.ehs[0].x = 2.0;
+    b.ehs[2].x = 2.0;
+    const double reach = 2.0 - 0.5 * a.ehs[0].x_folded;
+    b.r[0] = a.ehs[0].C_B[0] + reach - (b.ehs[2].C_B[0] - reach) + 0.05;
+    b.v[0] = -0.02;
+    SD_CHECK(phys_add_body(w, &a) == 0);
+    SD_CHECK(phys_add_body(w, &b) == 1);
+    SD_CHECK(phys_set_contacts(w, 1) == PHYS_ERR_STATE); /* only before bodies */
+    double pa[3], La[3], pb[3], Lb[3], P0[3];
+    SD_CHECK(phys_get_momentum(w, 0, pa, La) == PHYS_OK);
+    SD_CHECK(phys_get_momentum(w, 1, pb, Lb) == PHYS_OK);
+    for (int i = 0; i < 3; i++) P0[i] = pa[i] + pb[i];
+    int touched = 0, tips = 0;
+    double max_dp = 0.0, min_sep = 1e9;
+    for (int k = 0; k < (int)(6.0 * HZ); k++) {
+      SD_CHECK(phys_step(w) == PHYS_OK);
+      const phys_contact *c;
+      size_t n;
+      SD_CHECK(phys_contacts(w, &c, &n) == PHYS_OK);
+      for (size_t j = 0; j < n; j++) {
+        touched++;
+        if (c[j].body_a == 0 && c[j].body_b == 1 && c[j].port_a == 0 && c[j].port_b == 2 &&
+            c[j].tip_a && c[j].tip_b)
+          tips++;
+      }
+      SD_CHECK(phys_get_momentum(w, 0, pa, La) == PHYS_OK);
+      SD_CHECK(phys_get_momentum(w, 1, pb, Lb) == PHYS_OK);
+      for (int i = 0; i < 3; i++) max_dp = fmax(max_dp, fabs(pa[i] + pb[i] - P0[i]));
+      phys_ehs_state ea, eb;
+      SD_CHECK(phys_get_ehs_state(w, 0, 0, &ea) == PHYS_OK);
+      SD_CHECK(phys_get_ehs_state(w, 1, 2, &eb) == PHYS_OK);
+      min_sep = fmin(min_sep, eb.tip_W[0] - ea.tip_W[0]); /* contact faces along x */
+    }
+    printf("contacts %s: %d contact reports (%d tip to tip), min face separation %.4f m, total "
+           "|dp| max %.3g\n", on ? "on" : "off", touched, tips, min_sep, max_dp);
+    if (on) {
+      SD_CHECK(tips > 0 && tips == touched);
+      SD_CHECK(min_sep > -0.01); /* Bullet's contact slop: millimetres */
+    } else {
+      SD_CHECK(touched == 0);
+      SD_CHECK(min_sep < -0.05); /* passed through */
+    }
+    SD_CHECK(max_dp <= 1e-12);
+    phys_destroy(w);
+  }
+}
+
 /* (d) End stops: the bar's 20 N at the deployed end (F_x = 20 / |dx/dy|),
  * then a strong push past both extension ends, and 0.2 N m (the J2/J3
  * limit) against tight J2/J3 limits: every joint stays within its limit
@@ -1681,6 +1837,7 @@ SD_TEST_MAIN(SD_CASE(free_body_conservation), SD_CASE(constant_force), SD_CASE(p
              SD_CASE(com_offset_spin), SD_CASE(state_round_trip), SD_CASE(determinism),
              SD_CASE(act_saturation), SD_CASE(act_wheel_capacity), SD_CASE(act_accounting),
              SD_CASE(act_validation), SD_CASE(wheel_momentum), SD_CASE(ehs_momentum_passive_bus),
-             SD_CASE(ehs_mass_distribution), SD_CASE(ehs_folded_is_rigid), SD_CASE(ehs_frozen_is_exact), SD_CASE(orbit_cw_free_drift), SD_CASE(ehs_limits),
+             SD_CASE(ehs_mass_distribution), SD_CASE(ehs_folded_is_rigid), SD_CASE(ehs_frozen_is_exact), SD_CASE(orbit_cw_free_drift), SD_CASE(latch_rigid_and_conserving),
+             SD_CASE(latch_slips_when_overloaded), SD_CASE(contact_tip_to_tip), SD_CASE(ehs_limits),
              SD_CASE(ehs_act_saturation), SD_CASE(ehs_act_friction_power), SD_CASE(ehs_act_brake),
              SD_CASE(ehs_act_accounting), SD_CASE(ehs_determinism))
