@@ -18,9 +18,11 @@ add_library(sd_ehs_ctrl STATIC
   gnc/ehs_mpc.cpp)
 target_link_libraries(sd_ehs_ctrl PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 
-add_library(sd_nav STATIC nav/nav.c)
+# Navigation: truth pass-through (nav.c) and the error-state EKF, a
+# C++/Eigen adapter behind a C header (nav/ekf.h).
+add_library(sd_nav STATIC nav/nav.c nav/ekf.cpp)
 target_include_directories(sd_nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/nav)
-target_link_libraries(sd_nav PUBLIC sd_gnc)
+target_link_libraries(sd_nav PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 
 add_executable(swarmdock-agent main.c)
 target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav)

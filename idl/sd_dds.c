@@ -195,15 +195,20 @@ uint32_t sdd_wait_matched_readers(dds_entity_t wr, uint32_t n, double timeout_s)
 
 int sdd_event(dds_entity_t wr, int64_t tick, int64_t t_ns, const char *kind, int32_t agent,
               const char *detail) {
+  return sdd_event_pair(wr, tick, t_ns, kind, agent, -1, 0, -1, detail);
+}
+
+int sdd_event_pair(dds_entity_t wr, int64_t tick, int64_t t_ns, const char *kind, int32_t agent,
+                   int32_t port, int32_t peer_agent, int32_t peer_port, const char *detail) {
   swarm_Event e;
   memset(&e, 0, sizeof e);
   e.tick = tick;
   e.t_ns = t_ns;
   e.kind = (char *)kind;
   e.agent = agent;
-  e.port = -1;
-  e.peer_agent = 0;
-  e.peer_port = -1;
+  e.port = port;
+  e.peer_agent = peer_agent;
+  e.peer_port = peer_port;
   e.detail = (char *)(detail ? detail : "");
   return dds_write(wr, &e);
 }
