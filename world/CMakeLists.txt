@@ -10,6 +10,7 @@ add_library(sd_world STATIC
   act.c
   ehs_act.c
   orbit.c
+  dock.c
   sensors.c)
 target_include_directories(sd_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_world PUBLIC PkgConfig::BULLET sd_gnc sd_magnet m)

@@ -28,7 +28,10 @@
 #include <time.h>
 
 #include "act.h"
+#include "dock.h"
+#include "magnet.h"
 #include "orbit.h"
+#include "sensors.h"
 #include "att.h"
 #include "ehs_act.h"
 #include "ehs_geom.h"
@@ -67,6 +70,18 @@ typedef struct slot {
   ehs_act_cmd ehs_applied[SCN_MAX_EHS_PORTS]; /* in force this tick (braked when safe) */
   ehs_act_state ehs_as[SCN_MAX_EHS_PORTS];
   ehs_act_out ehs_out[SCN_MAX_EHS_PORTS];     /* over the last physics step */
+  /* end effectors (magnet.h, dock.h) */
+  double coil_cmd_A[SCN_MAX_EHS_PORTS];       /* newest request per port */
+  double coil_applied_A[SCN_MAX_EHS_PORTS];   /* in force this tick (0 when safe) */
+  mag_coil_state coil[SCN_MAX_EHS_PORTS];
+  mag_coil_out coil_out[SCN_MAX_EHS_PORTS];
+  double mag_F_W[SCN_MAX_EHS_PORTS][3];       /* [N] magnetic force on the tip, last step */
+  int latch_id[SCN_MAX_EHS_PORTS];            /* phys latch, -1 none */
+  int32_t latch_peer[SCN_MAX_EHS_PORTS];      /* agent id, 0 none */
+  int latch_peer_port[SCN_MAX_EHS_PORTS];
+  double latch_load_N[SCN_MAX_EHS_PORTS], latch_max_N[SCN_MAX_EHS_PORTS];
+  int32_t collisions;      /* contacts with other cubesats that were not captures */
+  sens_state sens;         /* this agent's sensors (seeded by scenario seed and id) */
 } slot;
 
 typedef struct world {
@@ -85,6 +100,23 @@ typedef struct world {
   int steps_per_tick;
   double loop_wall_s, physics_wall_s;
   int realtime;
+  /* magnets, latches and contacts (magnet.h, dock.h) */
+  mag_params mp;
+  mag_coil_params cp;
+  dock_params dp;
+  sens_params sp;
+  mag_grid grid;
+  void *grid_mem;
+  mag_tip *tips;           /* every port of every cubesat, slot order then port */
+  size_t *tip_slot;        /* its slot */
+  int *tip_port;
+  mag_wrench *tip_wr;
+  int n_tips;
+  uint64_t *touching, *touching_next; /* contact keys of the last step (collision events once) */
+  size_t n_touching, n_touching_next, max_touching;
+  sens_target *targets;    /* every bus and tip, LVLH, for the cameras */
+  int n_targets;
+  int64_t sens_tick;       /* tick of the last sensor sample, -1 none */
 } world;
 
 #define WAIT_SLICE DDS_MSECS(100) /* so sdd_stop is seen promptly */
@@ -192,10 +224,51 @@ static void ehs_spec_of_port(const world *w, int port, phys_ehs_spec *e) {
   e->x = e->x_folded;
 }
 
+/* The end effectors of every cubesat as magnets, and the neighbour grid. */
+static int build_magnets(world *w) {
+  int n = 0;
+  for (size_t i = 0; i < w->n; i++) n += w->slots[i].n_ehs;
+  w->n_tips = n;
+  const int cap = n > 0 ? n : 1, max_pairs = 4 * cap;
+  w->tips = calloc((size_t)cap, sizeof *w->tips);
+  w->tip_slot = calloc((size_t)cap, sizeof *w->tip_slot);
+  w->tip_port = calloc((size_t)cap, sizeof *w->tip_port);
+  w->tip_wr = calloc((size_t)cap, sizeof *w->tip_wr);
+  w->max_touching = 64 + 16 * w->n;
+  w->touching = calloc(w->max_touching, sizeof *w->touching);
+  w->touching_next = calloc(w->max_touching, sizeof *w->touching_next);
+  w->targets = calloc(w->n * (1 + SCN_MAX_EHS_PORTS) + 1, sizeof *w->targets);
+  w->sens_tick = -1;
+  const size_t bytes = mag_grid_bytes(cap, max_pairs);
+  w->grid_mem = malloc(bytes);
+  if (!w->tips || !w->tip_slot || !w->tip_port || !w->tip_wr || !w->touching ||
+      !w->touching_next || !w->grid_mem || !w->targets) {
+    fprintf(stderr, "swarmdock-world: out of memory\n");
+    return -1;
+  }
+  int r = mag_grid_init(&w->grid, w->grid_mem, bytes, cap, max_pairs, &w->mp);
+  if (r < 0) {
+    fprintf(stderr, "swarmdock-world: magnets: %s\n", mag_strerror(r));
+    return -1;
+  }
+  int k = 0;
+  for (size_t i = 0; i < w->n; i++)
+    for (int p = 0; p < w->slots[i].n_ehs; p++, k++) {
+      w->tip_slot[k] = i;
+      w->tip_port[k] = p;
+      w->tips[k].owner = w->slots[i].id;
+    }
+  return 0;
+}
+
 static int build_bodies(world *w) {
   const scn_scenario *s = &w->scn;
   w->steps_per_tick = (int)(s->physics_hz / s->control_hz);
   ehs_geom_for_mass(&w->geom, s->vehicle.ehs_mass_kg);
+  mag_default_params(&w->mp);
+  mag_coil_default(&w->cp);
+  dock_default_params(&w->dp);
+  sens_default_params(&w->sp);
   ehs_act_default_params(&w->ehs_ap, s->vehicle.j1_force_limit_N, s->vehicle.joint_torque_limit_Nm,
                          1.0 / s->physics_hz);
   w->ehs_ap.geom = w->geom;
@@ -207,6 +280,7 @@ static int build_bodies(world *w) {
   }
   r = phys_create(&w->phys, 1.0 / s->physics_hz, 10);
   if (r >= 0) r = phys_set_orbit(w->phys, &w->orbit);
+  if (r >= 0) r = phys_set_contacts(w->phys, 1);
   if (r < 0) {
     fprintf(stderr, "swarmdock-world: physics: %s\n", phys_strerror(r));
     return -1;
@@ -253,6 +327,16 @@ static int build_bodies(world *w) {
       ehs_act_reset(&sl->ehs_as[p]);
       sl->ehs_cmd[p].braked = 1;
     }
+    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
+      mag_coil_init(&sl->coil[p], &w->cp, 0);
+      sl->latch_id[p] = -1;
+      sl->latch_peer_port[p] = -1;
+    }
+    r = sens_init(&sl->sens, &w->sp, s->seed, a->id);
+    if (r < 0) {
+      fprintf(stderr, "swarmdock-world: agent %d: sensors: %s\n", a->id, sens_strerror(r));
+      return -1;
+    }
     sl->wr_sens = sdd_sensors_writer(&w->dds, a->id);
     if (sl->wr_sens < 0) {
       fprintf(stderr, "swarmdock-world: agent %d: Sensors writer: %s\n", a->id,
@@ -261,7 +345,7 @@ static int build_bodies(world *w) {
     }
     w->n = i + 1;
   }
-  return 0;
+  return build_magnets(w);
 }
 
 /* ---- commands ---------------------------------------------------------- */
@@ -300,6 +384,7 @@ static void take_commands(world *w) {
         sl->ehs_cmd[p].f_y_N = c->ehs_f_y_N[p];
         sl->ehs_cmd[p].tau2_Nm = c->ehs_tau2_Nm[p];
         sl->ehs_cmd[p].tau3_Nm = c->ehs_tau3_Nm[p];
+        sl->coil_cmd_A[p] = c->coil_i_A[p];
       }
     }
     dds_return_loan(w->rd_cmd, buf, n);
@@ -377,6 +462,18 @@ static int collect_realtime(world *w, double deadline, double tick_timeout_s) {
   }
 }
 
+/* Coil current requests: finite and within 10x i_max (saturated to i_max
+ * when applied). */
+static int coil_validate(const world *w, const double i_A[SCN_MAX_EHS_PORTS], char *why, size_t n) {
+  for (int p = 0; p < SCN_MAX_EHS_PORTS; p++)
+    if (!isfinite(i_A[p]) || fabs(i_A[p]) > 10.0 * w->cp.i_max_A) {
+      snprintf(why, n, "coil_i_A[%d] is %g (limit %g A, rejected beyond 10x)", p, i_A[p],
+               w->cp.i_max_A);
+      return -1;
+    }
+  return 0;
+}
+
 /* Decide what each actuator gets this tick, in agent-id order: the agent's
  * command for `need` if live, valid and on time; safe otherwise. */
 static void choose_commands(world *w, int64_t need) {
@@ -386,18 +483,24 @@ static void choose_commands(world *w, int64_t need) {
     for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
       memset(&sl->ehs_applied[p], 0, sizeof sl->ehs_applied[p]);
       sl->ehs_applied[p].braked = 1;
+      sl->coil_applied_A[p] = 0.0; /* safe: the permanent magnet alone */
     }
     if (sl->state != SLOT_LIVE || need < 0) continue;
     if (!w->realtime && sl->cmd_tick != need) continue;
     if (w->realtime && sl->cmd_tick < w->tick - 10) continue; /* stale: safe */
     char why[160];
     if (act_validate(&sl->ap, &sl->cmd, why, sizeof why) != 0 ||
-        ehs_act_validate(&w->ehs_ap, sl->ehs_cmd, SCN_MAX_EHS_PORTS, why, sizeof why) != 0) {
+        ehs_act_validate(&w->ehs_ap, sl->ehs_cmd, SCN_MAX_EHS_PORTS, why, sizeof why) != 0 ||
+        coil_validate(w, sl->coil_cmd_A, why, sizeof why) != 0) {
       event(w, "command_rejected", sl->id, "tick %" PRId64 ": %s", sl->cmd_tick, why);
       continue;
     }
     sl->applied = sl->cmd;
     memcpy(sl->ehs_applied, sl->ehs_cmd, sizeof sl->ehs_applied);
+    /* like every actuator (DESIGN.md section 2): saturated up to 10x the
+     * limit, rejected beyond (coil_validate) */
+    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++)
+      sl->coil_applied_A[p] = fmax(-w->cp.i_max_A, fmin(w->cp.i_max_A, sl->coil_cmd_A[p]));
   }
 }
 
@@ -424,7 +527,120 @@ static void lvlh_point(const world *w, const double p_I[3], double p_L[3]) {
 
 /* ---- publishing -------------------------------------------------------- */
 
+/* Every bus and end effector in LVLH, what the cameras can see. */
+static void collect_targets(world *w) {
+  int n = 0;
+  for (size_t i = 0; i < w->n; i++) {
+    phys_body_state st;
+    lvlh_state(w, i, &st);
+    sens_target *t = &w->targets[n++];
+    t->owner = w->slots[i].id;
+    t->kind = SENS_TARGET_BUS;
+    t->port = -1;
+    memcpy(t->p_L, st.r, sizeof t->p_L);
+    for (int p = 0; p < w->slots[i].n_ehs; p++) {
+      phys_ehs_state es;
+      phys_get_ehs_state(w->phys, i, p, &es);
+      t = &w->targets[n++];
+      t->owner = w->slots[i].id;
+      t->kind = SENS_TARGET_TIP;
+      t->port = p;
+      lvlh_point(w, es.tip_W, t->p_L);
+    }
+  }
+  w->n_targets = n;
+}
+
+/* Cubesat i's measured sensors this tick (sensors.h) into its sample: the
+ * truth st (LVLH), the magnets' field at its magnetometer, the targets
+ * around, its latch switches, coil currents and tip proximity. */
+static void fill_sensors(world *w, size_t i, const phys_body_state *st, swarm_Sensors *m,
+                         swarm_VisionTarget vis[SENS_VISION_MAX]) {
+  slot *sl = &w->slots[i];
+  const double t = phys_time_s(w->phys);
+  sens_truth in;
+  memset(&in, 0, sizeof in);
+  memcpy(in.r_L, st->r, sizeof in.r_L);
+  memcpy(in.v_L, st->v, sizeof in.v_L);
+  memcpy(in.q_LB, st->q, sizeof in.q_LB);
+  memcpy(in.w_B, st->w_B, sizeof in.w_B);
+  /* the field of every magnet near the magnetometer (own ones included:
+   * the paper's stated drawback), LVLH axes */
+  if (w->n_tips > 0) {
+    phys_body_state si;
+    phys_get_state(w->phys, i, &si);
+    double off_W[3], x_W[3], B_W[3] = {0, 0, 0}, R_LI[3][3];
+    att_rotate(si.q, w->sp.mag.pos_B_m, off_W);
+    for (int k = 0; k < 3; k++) x_W[k] = si.r[k] + off_W[k];
+    mag_field_at(&w->grid, &w->mp, w->tips, w->n_tips, x_W, B_W);
+    orbit_R_LI(&w->orbit, t, R_LI);
+    for (int r = 0; r < 3; r++)
+      in.magnets_L_T[r] = R_LI[r][0] * B_W[0] + R_LI[r][1] * B_W[1] + R_LI[r][2] * B_W[2];
+  }
+  in.n_ehs = sl->n_ehs;
+  for (int p = 0; p < sl->n_ehs; p++) {
+    phys_ehs_state es;
+    phys_get_ehs_state(w->phys, i, p, &es);
+    in.ehs_q3_rad[p] = es.q3;
+    in.ehs_q2_rad[p] = es.q2;
+    in.ehs_x_m[p] = es.x;
+    in.latched[p] = sl->latch_id[p] >= 0;
+  }
+  in.targets = w->targets;
+  in.n_targets = w->n_targets;
+  sens_out o;
+  const int r = sens_step(&sl->sens, &w->sp, &in, &o, t_ns_of(w, w->tick));
+  if (r < 0) {
+    fprintf(stderr, "swarmdock-world: agent %d sensors: %s\n", sl->id, sens_strerror(r));
+    return; /* nothing valid this tick (explicit, never the last value) */
+  }
+  m->gnss_valid = (uint8_t)o.gnss.valid;
+  m->gnss_t_ns = o.gnss.t_ns;
+  memcpy(m->gnss_r_LVLH, o.gnss.r_L, sizeof m->gnss_r_LVLH);
+  memcpy(m->gnss_v_LVLH, o.gnss.v_L, sizeof m->gnss_v_LVLH);
+  m->gyro_valid = (uint8_t)o.gyro.valid;
+  memcpy(m->gyro_B, o.gyro.w_B, sizeof m->gyro_B);
+  m->star_valid = (uint8_t)o.star.valid;
+  memcpy(m->star_q_LVLH_B, o.star.q_LB, sizeof m->star_q_LVLH_B);
+  m->mag_valid = (uint8_t)o.mag.valid;
+  memcpy(m->mag_B_T, o.mag.b_B_T, sizeof m->mag_B_T);
+  const int nv = o.vision.valid ? o.vision.n : 0;
+  for (int k = 0; k < nv; k++) {
+    vis[k].owner = o.vision.m[k].owner;
+    vis[k].kind = o.vision.m[k].kind;
+    vis[k].port = o.vision.m[k].port;
+    vis[k].cam = o.vision.m[k].cam;
+    memcpy(vis[k].p_B, o.vision.m[k].p_B, sizeof vis[k].p_B);
+    vis[k].sigma_m = o.vision.m[k].sigma_m;
+  }
+  m->vision._buffer = vis;
+  m->vision._length = m->vision._maximum = (uint32_t)nv;
+  m->vision._release = false;
+  m->vision_dropped = o.vision.valid ? o.vision.n_dropped : 0;
+  for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
+    m->latched[p] = p < sl->n_ehs && o.latch.valid && o.latch.latched[p];
+    m->latch_peer[p] = sl->latch_peer[p];
+    m->latch_peer_port[p] = sl->latch_peer_port[p];
+    m->coil_i_A[p] = sl->coil[p].i_A;
+    m->tip_dist_m[p] = -1.0;
+  }
+  /* proximity: the nearest foreign tip within 0.5 m of each own tip (the
+   * magnets' neighbour pairs reach 1.25 m) */
+  for (int j = 0; j < w->grid.n_pairs; j++) {
+    const mag_pair *pr = &w->grid.pairs[j];
+    if (pr->d_m > 0.5) continue;
+    const int own = w->tip_slot[pr->i] == i ? pr->i : w->tip_slot[pr->j] == i ? pr->j : -1;
+    if (own < 0) continue;
+    double *d = &m->tip_dist_m[w->tip_port[own]];
+    if (*d < 0.0 || pr->d_m < *d) *d = pr->d_m;
+  }
+}
+
 static void publish_sensors(world *w, uint8_t run_state) {
+  /* the sensors sample once per tick (the run_end sample repeats none) */
+  const int sample = w->tick > w->sens_tick;
+  if (sample) collect_targets(w);
+  w->sens_tick = w->tick;
   for (size_t i = 0; i < w->n; i++) {
     phys_body_state st;
     lvlh_state(w, i, &st);
@@ -449,6 +665,16 @@ static void publish_sensors(world *w, uint8_t run_state) {
       m.ehs_q3d_radps[p] = es.q3d;
       m.ehs_q2d_radps[p] = es.q2d;
       m.ehs_yd_mps[p] = yd;
+    }
+    swarm_VisionTarget vis[SENS_VISION_MAX];
+    if (sample) fill_sensors(w, i, &st, &m, vis);
+    if (w->scn.navigation == SCN_NAV_TRUTH) {
+      m.truth_valid = 1;
+    } else { /* the agent navigates on its sensors */
+      memset(m.r_LVLH, 0, sizeof m.r_LVLH);
+      memset(m.v_LVLH, 0, sizeof m.v_LVLH);
+      memset(m.q_LVLH_B, 0, sizeof m.q_LVLH_B);
+      memset(m.omega_B, 0, sizeof m.omega_B);
     }
     dds_write(w->slots[i].wr_sens, &m);
   }
@@ -508,7 +734,20 @@ static void publish_truth(world *w) {
       m.ehs_max_tau3_Nm[p] = as->max_tau3_Nm;
       m.ehs_max_power_W[p] = as->max_power_W;
       m.ehs_energy_J[p] = as->energy_J;
+      m.coil_i_A[p] = sl->coil[p].i_A;
+      m.coil_energy_J[p] = sl->coil[p].energy_J;
+      double R_LI[3][3];
+      orbit_R_LI(&w->orbit, phys_time_s(w->phys), R_LI);
+      for (int r = 0; r < 3; r++)
+        m.mag_force_LVLH[p][r] = R_LI[r][0] * sl->mag_F_W[p][0] + R_LI[r][1] * sl->mag_F_W[p][1] +
+                                 R_LI[r][2] * sl->mag_F_W[p][2];
+      m.latch_peer[p] = sl->latch_peer[p];
+      m.latch_peer_port[p] = sl->latch_peer_port[p];
+      m.latch_load_N[p] = sl->latch_id[p] >= 0 ? sl->latch_load_N[p] : 0.0;
+      m.latch_max_load_N[p] = sl->latch_max_N[p];
     }
+    for (int p = sl->n_ehs; p < SCN_MAX_EHS_PORTS; p++) m.latch_peer_port[p] = -1;
+    m.collisions = sl->collisions;
     m.state_digest = digest;
     m.loop_wall_s = w->loop_wall_s;
     m.physics_wall_s = w->physics_wall_s;
@@ -534,7 +773,10 @@ static void step_ehs(world *w, size_t i, double dt) {
     at_rest &= fabs(es[p].q3d) < FREEZE_RATE && fabs(es[p].q2d) < FREEZE_RATE &&
                fabs(es[p].xd) < FREEZE_RATE;
   }
-  const int r = !braked ? phys_unfreeze(w->phys, i) : (at_rest ? phys_freeze(w->phys, i) : 0);
+  int latched = 0;
+  for (int p = 0; p < sl->n_ehs; p++) latched |= sl->latch_id[p] >= 0;
+  const int r = !braked ? phys_unfreeze(w->phys, i)
+                        : (at_rest && !latched ? phys_freeze(w->phys, i) : 0);
   if (r < 0) /* stays as it was, which is exact too, only slower */
     fprintf(stderr, "swarmdock-world: agent %d: %s links: %s\n", sl->id,
             braked ? "freezing" : "unfreezing", phys_strerror(r));
@@ -548,6 +790,200 @@ static void step_ehs(world *w, size_t i, double dt) {
     const ehs_act_out *o = &sl->ehs_out[p];
     phys_set_ehs_effort(w->phys, i, p, o->tau3_total_Nm, o->tau2_total_Nm, o->f_x_N);
   }
+}
+
+/* ---- end effectors: magnets, latches, contacts -------------------------- */
+
+/* Tip k of the magnet table as the physics has it now. */
+static void tip_now(world *w, int k, dock_tip *d) {
+  const slot *sl = &w->slots[w->tip_slot[k]];
+  const int p = w->tip_port[k];
+  phys_ehs_state es;
+  phys_get_ehs_state(w->phys, w->tip_slot[k], p, &es);
+  int pol = 1;
+  mag_port_polarity(p, &pol);
+  d->agent = sl->id;
+  d->port = p;
+  memcpy(d->p_W, es.tip_W, sizeof d->p_W);
+  memcpy(d->u_W, es.tip_axis_W, sizeof d->u_W);
+  memcpy(d->v_W, es.tip_v_W, sizeof d->v_W);
+  d->m_Am2 = mag_coil_moment(&w->cp, pol, sl->coil[p].i_A);
+  d->m_perm_Am2 = w->cp.m_perm_Am2;
+}
+
+/* Before a physics step: each coil over the step to t_end_ns, then the
+ * magnets' forces and torques on the tips for the step (held over it, like
+ * every load). */
+static int step_magnets(world *w, int64_t t_end_ns) {
+  for (size_t i = 0; i < w->n; i++) {
+    slot *sl = &w->slots[i];
+    for (int p = 0; p < sl->n_ehs; p++) {
+      const mag_coil_cmd cmd = {1, sl->coil_applied_A[p]};
+      int r = mag_coil_step(&sl->coil[p], &w->cp, &cmd, t_end_ns, &sl->coil_out[p]);
+      if (r < 0) {
+        fprintf(stderr, "swarmdock-world: agent %d port %d coil: %s\n", sl->id, p, mag_strerror(r));
+        return PHYS_ERR_ARG;
+      }
+    }
+  }
+  if (w->n_tips == 0) return 0;
+  for (int k = 0; k < w->n_tips; k++) {
+    dock_tip d;
+    tip_now(w, k, &d);
+    mag_tip *t = &w->tips[k];
+    memcpy(t->p_W, d.p_W, sizeof t->p_W);
+    memcpy(t->u_W, d.u_W, sizeof t->u_W);
+    t->m_Am2 = d.m_Am2;
+  }
+  int r = mag_step(&w->grid, &w->mp, w->tips, w->n_tips, w->tip_wr);
+  if (r < 0) {
+    fprintf(stderr, "swarmdock-world: magnets: %s (tip %d)\n", mag_strerror(r), w->grid.err_tip);
+    return PHYS_ERR_ARG;
+  }
+  for (int k = 0; k < w->n_tips; k++) {
+    slot *sl = &w->slots[w->tip_slot[k]];
+    memcpy(sl->mag_F_W[w->tip_port[k]], w->tip_wr[k].f_W, sizeof sl->mag_F_W[0]);
+    r = phys_add_tip_wrench(w->phys, w->tip_slot[k], w->tip_port[k], w->tip_wr[k].f_W,
+                            w->tip_wr[k].tau_W);
+    if (r < 0) return r;
+  }
+  return 0;
+}
+
+static int tip_index(const world *w, size_t slot_i, int port) {
+  for (int k = 0; k < w->n_tips; k++)
+    if (w->tip_slot[k] == slot_i && w->tip_port[k] == port) return k;
+  return -1;
+}
+
+static void pair_event(world *w, const char *kind, size_t a, int pa, size_t b, int pb,
+                       const char *fmt, ...) __attribute__((format(printf, 7, 8)));
+static void pair_event(world *w, const char *kind, size_t a, int pa, size_t b, int pb,
+                       const char *fmt, ...) {
+  char detail[256];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(detail, sizeof detail, fmt, ap);
+  va_end(ap);
+  sdd_event_pair(w->wr_event, w->tick, t_ns_of(w, w->tick), kind, w->slots[a].id, pa,
+                 w->slots[b].id, pb, detail);
+}
+
+static void drop_latch(world *w, size_t a, int pa) {
+  slot *sa = &w->slots[a];
+  const int32_t peer = sa->latch_peer[pa];
+  const int pp = sa->latch_peer_port[pa];
+  phys_unlatch(w->phys, sa->latch_id[pa]);
+  sa->latch_id[pa] = -1;
+  sa->latch_peer[pa] = 0;
+  sa->latch_peer_port[pa] = -1;
+  slot *sb = slot_of(w, peer);
+  if (sb && pp >= 0) {
+    sb->latch_id[pp] = -1;
+    sb->latch_peer[pp] = 0;
+    sb->latch_peer_port[pp] = -1;
+  }
+}
+
+/* After a physics step: latches that broke away or were released, new
+ * captures, and contacts that were collisions. */
+static int after_step(world *w) {
+  /* latches in force */
+  for (size_t a = 0; a < w->n; a++) {
+    slot *sa = &w->slots[a];
+    for (int pa = 0; pa < sa->n_ehs; pa++) {
+      if (sa->latch_id[pa] < 0) continue;
+      slot *sb = slot_of(w, sa->latch_peer[pa]);
+      const size_t b = (size_t)(sb - w->slots);
+      const int pb = sa->latch_peer_port[pa];
+      if (b < a) continue; /* each latch once, from its lower slot */
+      double F = 0.0, M = 0.0;
+      phys_latch_load(w->phys, sa->latch_id[pa], &F, &M);
+      sa->latch_load_N[pa] = sb->latch_load_N[pb] = F;
+      sa->latch_max_N[pa] = fmax(sa->latch_max_N[pa], F);
+      sb->latch_max_N[pb] = fmax(sb->latch_max_N[pb], F);
+      dock_tip ta, tb;
+      tip_now(w, tip_index(w, a, pa), &ta);
+      tip_now(w, tip_index(w, b, pb), &tb);
+      if (dock_breakaway(&w->dp, F)) {
+        drop_latch(w, a, pa);
+        pair_event(w, "breakaway", a, pa, b, pb, "load %.3g N at the %.3g N holding limit (moment %.3g N m)",
+                   F, w->dp.hold_N, M);
+      } else if (dock_released(&w->dp, &ta, &tb)) {
+        drop_latch(w, a, pa);
+        pair_event(w, "unlatch", a, pa, b, pb, "magnet cancelled (moments %.3g, %.3g A m^2)",
+                   ta.m_Am2, tb.m_Am2);
+      }
+    }
+  }
+  /* captures: tip pairs within the magnets' cutoff (the grid's last build) */
+  const mag_pair *pairs = w->grid.pairs;
+  for (int j = 0; j < w->grid.n_pairs; j++) {
+    const int ka = pairs[j].i, kb = pairs[j].j;
+    const size_t a = w->tip_slot[ka], b = w->tip_slot[kb];
+    const int pa = w->tip_port[ka], pb = w->tip_port[kb];
+    if (w->slots[a].latch_id[pa] >= 0 || w->slots[b].latch_id[pb] >= 0) continue;
+    dock_tip ta, tb;
+    tip_now(w, ka, &ta);
+    tip_now(w, kb, &tb);
+    dock_check c;
+    if (!dock_capture(&w->dp, &ta, &tb, w->tip_wr[kb].f_W, &c)) continue;
+    phys_unfreeze(w->phys, a);
+    phys_unfreeze(w->phys, b);
+    const int id = phys_latch(w->phys, a, pa, b, pb, w->dp.hold_N);
+    if (id < 0) return id;
+    slot *sa = &w->slots[a], *sb = &w->slots[b];
+    sa->latch_id[pa] = sb->latch_id[pb] = id;
+    sa->latch_peer[pa] = sb->id;
+    sb->latch_peer[pb] = sa->id;
+    sa->latch_peer_port[pa] = pb;
+    sb->latch_peer_port[pb] = pa;
+    pair_event(w, "capture", a, pa, b, pb,
+               "distance %.4f m, misalignment %.2f deg, relative speed %.4f m/s", c.dist_m,
+               c.angle_rad * 180.0 / M_PI, c.speed_mps);
+    pair_event(w, "latch", a, pa, b, pb, "holding %.3g N", w->dp.hold_N);
+  }
+  /* contacts: a collision is any touch that is not the two tips of a latch
+   * or of a capture in progress; one event when a pair of parts starts
+   * touching */
+  const phys_contact *ct;
+  size_t nc = 0;
+  phys_contacts(w->phys, &ct, &nc);
+  w->n_touching_next = 0;
+  for (size_t j = 0; j < nc; j++) {
+    const phys_contact *c = &ct[j];
+    if (c->tip_a && c->tip_b) {
+      const slot *sa = &w->slots[c->body_a];
+      if (sa->latch_id[c->port_a] >= 0 && sa->latch_peer[c->port_a] == w->slots[c->body_b].id &&
+          sa->latch_peer_port[c->port_a] == c->port_b)
+        continue;
+      dock_tip ta, tb;
+      const int ka = tip_index(w, c->body_a, c->port_a), kb = tip_index(w, c->body_b, c->port_b);
+      tip_now(w, ka, &ta);
+      tip_now(w, kb, &tb);
+      if (dock_capture_contact(&w->dp, &ta, &tb, w->tip_wr[kb].f_W)) continue;
+    }
+    const uint64_t key = ((uint64_t)c->body_a << 40) | ((uint64_t)(c->port_a + 1) << 32) |
+                         ((uint64_t)c->body_b << 8) | (uint64_t)(c->port_b + 1);
+    int seen = 0, dup = 0;
+    for (size_t q = 0; q < w->n_touching; q++) seen |= w->touching[q] == key;
+    for (size_t q = 0; q < w->n_touching_next; q++) dup |= w->touching_next[q] == key;
+    if (dup) continue; /* another part of the same two (box, head) */
+    if (w->n_touching_next < w->max_touching) w->touching_next[w->n_touching_next++] = key;
+    if (seen) continue;
+    w->slots[c->body_a].collisions++;
+    w->slots[c->body_b].collisions++;
+    pair_event(w, "collision", c->body_a, c->port_a, c->body_b, c->port_b,
+               "%s%s against %s%s at (%.3f, %.3f, %.3f) m, depth %.4f m",
+               c->port_a < 0 ? "bus" : "EHS", c->tip_a ? " end effector" : "",
+               c->port_b < 0 ? "bus" : "EHS", c->tip_b ? " end effector" : "", c->p_W[0],
+               c->p_W[1], c->p_W[2], c->depth_m);
+  }
+  uint64_t *t = w->touching;
+  w->touching = w->touching_next;
+  w->touching_next = t;
+  w->n_touching = w->n_touching_next;
+  return 0;
 }
 
 static int step_tick(world *w) {
@@ -568,7 +1004,12 @@ static int step_tick(world *w) {
       phys_set_wrench(w->phys, i, f_W, tau_B);
       step_ehs(w, i, dt);
     }
-    int r = phys_step(w->phys);
+    const int64_t t_end_ns =
+        t_ns_of(w, w->tick) + (t_ns_of(w, w->tick + 1) - t_ns_of(w, w->tick)) * (s + 1) /
+                                  w->steps_per_tick;
+    int r = step_magnets(w, t_end_ns);
+    if (r == 0) r = phys_step(w->phys);
+    if (r == 0) r = after_step(w);
     if (r < 0) {
       fprintf(stderr, "swarmdock-world: physics step: %s\n", phys_strerror(r));
       return -1;

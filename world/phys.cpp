@@ -1369,8 +1369,23 @@ int phys_get_ehs_state(const phys_world *w, size_t body, int k, phys_ehs_state *
     }
     out->x = e.x_folded + ext;
     out->xd = extd;
-    /* contact point C + (x - x_folded/2) d = the tip link's COM */
-    from_bt(mb.localPosToWorld(e.ext0 + e.n_ext - 1, btVector3(0, 0, 0)), out->tip_W);
+    /* contact point C + (x - x_folded/2) d = the tip link's COM; d is x of
+     * the tip's link frame */
+    const int tip = e.ext0 + e.n_ext - 1;
+    from_bt(mb.localPosToWorld(tip, btVector3(0, 0, 0)), out->tip_W);
+    from_bt(mb.localDirToWorld(tip, btVector3(1, 0, 0)), out->tip_axis_W);
+    const int n = mb.getNumLinks();
+    btVector3 om[kStackLinks], ve[kStackLinks];
+    std::vector<btVector3> ov, vv;
+    btVector3 *o = om, *v = ve;
+    if (n + 1 > kStackLinks) {
+      ov.resize((size_t)n + 1);
+      vv.resize((size_t)n + 1);
+      o = ov.data();
+      v = vv.data();
+    }
+    mb.compTreeLinkVelocities(o, v);
+    from_bt(mb.localDirToWorld(tip, v[tip + 1]), out->tip_v_W);
     return PHYS_OK;
   } catch (...) {
     return PHYS_ERR_BULLET;

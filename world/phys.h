@@ -59,6 +59,8 @@ typedef struct phys_ehs_state {
   double q3, q2, x;         /* [rad], [rad], [m] extension (eq. 1's x) */
   double q3d, q2d, xd;      /* their rates */
   double tip_W[3];          /* [m] end-effector contact point, world */
+  double tip_axis_W[3];     /* boom axis at the tip, outward (unit), world */
+  double tip_v_W[3];        /* [m/s] velocity of the contact point, world */
 } phys_ehs_state;
 
 typedef struct phys_body_spec {
