@@ -570,11 +570,19 @@ static int cmd_run(const options *o) {
     snprintf(lost_reason, sizeof lost_reason, "agent %d lost", lost->agent);
     reason = lost_reason;
   }
+  /* every contact that is not a capture fails the run (DESIGN.md section 3) */
+  const rec_event *col = rec_find_event(&rec, "collision");
+  char col_reason[96];
+  if (col && end_ev && strcmp(reason, "interrupted")) {
+    snprintf(col_reason, sizeof col_reason, "collision: agent %d with agent %d", col->agent,
+             col->peer_agent);
+    reason = col_reason;
+  }
   const int criteria = s.success_all_tasks_done && s.n_tasks > 0;
   const int world_ok = o->no_spawn ? end_ev != NULL : world_code == 0;
   report_run run = {
     .reason = reason,
-    .completed = world_ok && !lost &&
+    .completed = world_ok && !lost && !col &&
                  (!strcmp(reason, "success") || (!criteria && !strcmp(reason, "duration reached"))),
     .wall_time_s = sdd_now_s() - t_start,
     .startup_s = t_first > 0 ? t_first - t_start : 0.0,

@@ -64,6 +64,63 @@ static int agent_was_lost(const recorder *r, int32_t id) {
   return 0;
 }
 
+/* Every latch made in the run, from its capture and latch events: when,
+ * how (the capture's distance, misalignment and relative speed), the peak
+ * load the latch carried (Truth) and how it ended (unlatch, breakaway, or
+ * still latched at the end). */
+static void write_latches(FILE *f, const recorder *r) {
+  int first = 1;
+  for (size_t e = 0; e < r->n_ev; e++) {
+    const rec_event *lv = &r->ev[e];
+    if (strcmp(lv->kind, "latch")) continue;
+    double dist = NAN, ang = NAN, speed = NAN;
+    for (size_t c = e; c-- > 0;) { /* the capture just before it */
+      const rec_event *cv = &r->ev[c];
+      if (!strcmp(cv->kind, "capture") && cv->agent == lv->agent && cv->port == lv->port) {
+        if (sscanf(cv->detail, "distance %lf m, misalignment %lf deg, relative speed %lf m/s", &dist,
+                   &ang, &speed) != 3)
+          dist = ang = speed = NAN;
+        break;
+      }
+    }
+    const rec_event *end = NULL;
+    for (size_t k = e + 1; k < r->n_ev && !end; k++) {
+      const rec_event *x = &r->ev[k];
+      if ((!strcmp(x->kind, "unlatch") || !strcmp(x->kind, "breakaway")) &&
+          ((x->agent == lv->agent && x->port == lv->port) ||
+           (x->peer_agent == lv->agent && x->peer_port == lv->port)))
+        end = x;
+    }
+    double peak = 0.0;
+    for (size_t k = 0; k < r->n_truth; k++) {
+      const swarm_Truth *t = &r->truth[k];
+      if (t->agent != lv->agent || t->tick < lv->tick || (end && t->tick > end->tick)) continue;
+      if (lv->port >= 0 && lv->port < swarm_MAX_EHS) peak = fmax(peak, t->latch_load_N[lv->port]);
+    }
+    fprintf(f, "%s\n    {\"agents\": [%d, %d], \"ports\": [%d, %d], \"capture_t_s\": ", first ? "" : ",",
+            lv->agent, lv->peer_agent, lv->port, lv->peer_port);
+    first = 0;
+    jnum(f, (double)lv->t_ns * 1e-9);
+    fprintf(f, ", \"capture_distance_m\": ");
+    jnum(f, dist);
+    fprintf(f, ", \"capture_misalignment_deg\": ");
+    jnum(f, ang);
+    fprintf(f, ", \"capture_relative_speed_mps\": ");
+    jnum(f, speed);
+    fprintf(f, ", \"peak_load_N\": ");
+    jnum(f, peak);
+    fprintf(f, ", \"ended\": ");
+    if (end)
+      fprintf(f, "\"%s\", \"end_t_s\": ", end->kind);
+    else
+      fprintf(f, "null, \"end_t_s\": ");
+    if (end) jnum(f, (double)end->t_ns * 1e-9);
+    else fprintf(f, "null");
+    fputc('}', f);
+  }
+  if (!first) fprintf(f, "\n  ");
+}
+
 int report_summary(const char *dir, const scn_scenario *s, const recorder *r, const report_run *run) {
   char path[4096];
   snprintf(path, sizeof path, "%s/summary.json", dir);
@@ -126,7 +183,8 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
       fprintf(f, ", \"final_attitude_error_rad\": ");
       jnum(f, ea);
     }
-    fprintf(f, ", \"lost\": %s, \"ehs\": [", agent_was_lost(r, a->id) ? "true" : "false");
+    fprintf(f, ", \"lost\": %s, \"collisions\": %d, \"ehs\": [",
+            agent_was_lost(r, a->id) ? "true" : "false", t ? (int)t->collisions : 0);
     for (int p = 0; t && p < a->ehs_ports; p++) {
       fprintf(f, "%s\n      {\"port\": %d, \"extension_m\": ", p ? "," : "", p);
       jnum(f, t->ehs_x_m[p]);
@@ -144,11 +202,15 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
       jnum(f, t->ehs_max_power_W[p]);
       fprintf(f, ", \"energy_J\": ");
       jnum(f, t->ehs_energy_J[p]);
+      fprintf(f, ", \"coil_energy_J\": ");
+      jnum(f, t->coil_energy_J[p]);
       fputc('}', f);
     }
     fprintf(f, "%s]}", t && a->ehs_ports ? "\n    " : "");
   }
-  fprintf(f, "\n  ],\n  \"latches\": [],\n"
+  fprintf(f, "\n  ],\n  \"latches\": [");
+  write_latches(f, r);
+  fprintf(f, "],\n"
              "  \"formation\": {\"kind\": \"none\", \"complete\": false, \"complete_at_s\": null, "
              "\"edges\": 0, \"max_edge_error_m\": null, \"max_internal_load_N\": null},\n"
              "  \"faults\": []\n}\n");
