@@ -25,4 +25,5 @@ target_include_directories(sd_nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/nav)
 target_link_libraries(sd_nav PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 
 add_executable(swarmdock-agent main.c)
-target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav)
+# sd_magnet: world/magnet.h only (the coil's limits and cancel current).
+target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav sd_magnet)

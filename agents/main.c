@@ -6,10 +6,35 @@
  *   control -> Command and AgentStatus for that tick -> on run end: close.
  *
  * Guidance is the task list (gnc/tasks.h): gotos drive the pose, EHS
- * tasks the joints of their port; the bus controller (gnc/ctrl.h) holds or
- * moves the pose while the EHS controllers (gnc/ehs_ctrl.h) move the
- * joints.  References are functions of the plan and sim time only, so a
- * restarted agent picks up the same ones.
+ * tasks the joints of their port, magnet / capture / release tasks the
+ * port's coil; the bus controller (gnc/ctrl.h) holds or moves the pose
+ * while the EHS controllers (gnc/ehs_ctrl.h) move the joints.  References
+ * are functions of the plan and sim time only, so a restarted agent picks
+ * up the same ones.
+ *
+ * EHS ports, per tick (tasks.h tsk_port_mode):
+ *   braked   no task, or a capture/release ended and not latched: brakes on;
+ *   track    an ehs task: position control with its J1 controller;
+ *   capture, hold, release: COMPLIANT (ehs_ctrl.h compliant mode: J1 force
+ *            control with a 0.02 N preload toward extension and damping,
+ *            J2/J3 soft impedance about the joints at the moment compliance
+ *            started), so the magnets pull the tips together and a latch
+ *            never fights a position loop or a brake.  The anchor is taken
+ *            on entering compliance and kept through capture -> hold.
+ * In every mode the drives' reactions are fed forward to the bus
+ * controller, which keeps holding its pose (goto / hold) as usual.
+ * Coil current per port (Command.coil_i_A) from the magnet / capture /
+ * release tasks (0 A without one: the permanent magnet only); a release
+ * commands mag_coil_cancel_current_A of the coil (world/magnet.h).  A
+ * capture or release that fails sends a task_failed event; it is never
+ * counted in tasks_done, so the run cannot meet `all_tasks_done`.
+ *
+ * AgentStatus.mode: 0 idle / holding the initial pose, 1 goto (a goto in
+ * force, arrived or not), 2 free drift, 3 capture (a port capturing),
+ * 4 hold (a port latched and compliant), 5 release (a port releasing);
+ * when ports differ the first of release, capture, hold wins, and any of
+ * them wins over goto.  task_index: the task behind the mode (the goto for
+ * 0/1, the port's task for 3/4/5, -1 none).
  */
 #include <errno.h>
 #include <inttypes.h>
@@ -23,6 +48,7 @@
 #include "ctrl.h"
 #include "ehs_ctrl.h"
 #include "ehs_geom.h"
+#include "magnet.h"
 #include "nav.h"
 #include "scenario.h"
 #include "sd_dds.h"
@@ -49,6 +75,10 @@ typedef struct agent {
                                          joint centre C, body axes */
   ehs_ctrl_params ep[SCN_MAX_EHS_PORTS][3]; /* per port, per J1 controller kind */
   ehs_ctrl_state es[SCN_MAX_EHS_PORTS][3];
+  ehs_ctrl_comp_params cp_comp;              /* compliant mode (capture, hold, release) */
+  ehs_ctrl_comp_state cs_comp[SCN_MAX_EHS_PORTS];
+  tsk_port_mode port_mode[SCN_MAX_EHS_PORTS]; /* of the previous tick */
+  mag_coil_params coil;                      /* the end effectors' coil (mag_coil_default) */
   double dt_s;
 } agent;
 
@@ -117,9 +147,25 @@ static int use_plan(agent *a, const void *sample) {
   const size_t n = m->tasks._length;
   tsk_task *t = calloc(n ? n : 1, sizeof *t);
   if (!t) return -2;
+  mag_coil_default(&a->coil);
   for (size_t i = 0; i < n; i++) {
     const swarm_Task *w = &m->tasks._buffer[i];
-    t[i].kind = w->kind == 1 ? TSK_EHS : TSK_GOTO;
+    if (w->kind < TSK_GOTO || w->kind > TSK_RELEASE) {
+      fprintf(stderr, "swarmdock-agent %d: Plan task %zu has an unknown kind %d\n", a->id, i, (int)w->kind);
+      free(t);
+      return -2;
+    }
+    if (w->kind == TSK_MAGNET || w->kind == TSK_CAPTURE) {
+      /* the coil's strict limit (magnet.h): the scenario refused this at load */
+      const mag_coil_cmd cc = {.powered = 1, .i_cmd_A = w->current_A};
+      char why[128];
+      if (mag_coil_validate(&a->coil, &cc, why, sizeof why) != MAG_OK) {
+        fprintf(stderr, "swarmdock-agent %d: Plan task %zu: %s\n", a->id, i, why);
+        free(t);
+        return -2;
+      }
+    }
+    t[i].kind = (tsk_kind)w->kind;
     t[i].t0_ns = w->t_ns;
     t[i].T_ns = w->duration_ns;
     t[i].tol_m = w->tolerance_m;
@@ -132,27 +178,82 @@ static int use_plan(agent *a, const void *sample) {
     t[i].j3_rad = w->j3_rad;
     t[i].x_m = w->extend_m;
     t[i].ctrl = w->controller == 1 ? EHS_CTRL_PID : w->controller == 2 ? EHS_CTRL_MPC : EHS_CTRL_GAIN_SCHEDULED;
+    t[i].partner = w->partner;
+    t[i].partner_port = w->partner_port;
+    t[i].current_A = w->current_A;
+    t[i].timeout_ns = w->timeout_ns;
   }
   ehs_geom_for_mass(&a->geom, a->scn.vehicle.ehs_mass_kg);
-  int r = tsk_init(&a->tasks, t, n, a->me->pose, a->me->ehs_ports, ehs_x_folded(&a->geom));
+  tsk_params tp;
+  tsk_default_params(&tp, a->me->ehs_ports, ehs_x_folded(&a->geom), mag_coil_cancel_current_A(&a->coil));
+  int r = tsk_init(&a->tasks, &tp, t, n, a->me->pose);
   free(t);
   if (r < 0) {
-    fprintf(stderr, "swarmdock-agent %d: Plan has a task on a port this cubesat lacks\n", a->id);
+    fprintf(stderr, "swarmdock-agent %d: Plan has a task this cubesat cannot run (a port it lacks, "
+                    "a bad current or timeout)\n", a->id);
     return -2;
   }
   return 0;
 }
 
+/* One task event; a port task names its port (and a capture its partner). */
+static void task_event(agent *a, const swarm_Sensors *s, const char *kind, long i, const char *why) {
+  char detail[96];
+  const tsk_task *t = &a->tasks.task[i];
+  snprintf(detail, sizeof detail, "task %ld%s%s", i, why ? ": " : "", why ? why : "");
+  if (t->kind == TSK_GOTO)
+    sdd_event(a->wr_event, s->tick, s->t_ns, kind, a->id, detail);
+  else if (t->kind == TSK_CAPTURE)
+    sdd_event_pair(a->wr_event, s->tick, s->t_ns, kind, a->id, t->port, t->partner, t->partner_port, detail);
+  else
+    sdd_event_pair(a->wr_event, s->tick, s->t_ns, kind, a->id, t->port, 0, -1, detail);
+}
+
 static void events(agent *a, const swarm_Sensors *s, const tsk_events *ev) {
-  char detail[32];
-  for (int i = 0; i < ev->n_started; i++) {
-    snprintf(detail, sizeof detail, "task %ld", ev->started[i]);
-    sdd_event(a->wr_event, s->tick, s->t_ns, "task_started", a->id, detail);
+  for (int i = 0; i < ev->n_started; i++) task_event(a, s, "task_started", ev->started[i], NULL);
+  for (int i = 0; i < ev->n_done; i++) task_event(a, s, "task_done", ev->done[i], NULL);
+  for (int i = 0; i < ev->n_failed; i++) {
+    const long k = ev->failed[i];
+    const tsk_task *t = &a->tasks.task[k];
+    const int late = t->timeout_ns > 0 && s->t_ns - t->t0_ns >= t->timeout_ns;
+    const char *why = t->kind == TSK_CAPTURE ? (late ? "no latch before the timeout" : "superseded before the latch")
+                                             : (late ? "still latched at the timeout" : "superseded before the unlatch");
+    task_event(a, s, "task_failed", k, why);
   }
-  for (int i = 0; i < ev->n_done; i++) {
-    snprintf(detail, sizeof detail, "task %ld", ev->done[i]);
-    sdd_event(a->wr_event, s->tick, s->t_ns, "task_done", a->id, detail);
+}
+
+static const char *port_mode_name(tsk_port_mode m) {
+  switch (m) {
+  case TSK_PORT_BRAKED: return "braked";
+  case TSK_PORT_TRACK: return "track";
+  case TSK_PORT_CAPTURE: return "capture";
+  case TSK_PORT_HOLD: return "hold";
+  case TSK_PORT_RELEASE: return "release";
   }
+  return "?";
+}
+
+static int is_compliant(tsk_port_mode m) {
+  return m == TSK_PORT_CAPTURE || m == TSK_PORT_HOLD || m == TSK_PORT_RELEASE;
+}
+
+/* AgentStatus.mode and task_index (file comment). */
+static void status_mode(const agent *a, const tsk_refs *ref, int32_t *mode, int32_t *task) {
+  static const tsk_port_mode order[3] = {TSK_PORT_RELEASE, TSK_PORT_CAPTURE, TSK_PORT_HOLD};
+  static const int32_t code[3] = {5, 3, 4};
+  *task = (int32_t)ref->cur_pose;
+  if (a->me->free_drift) {
+    *mode = 2;
+    return;
+  }
+  for (int o = 0; o < 3; o++)
+    for (int p = 0; p < a->n_ports; p++)
+      if (ref->port_mode[p] == order[o]) {
+        *mode = code[o];
+        *task = (int32_t)ref->cur_port[p];
+        return;
+      }
+  *mode = ref->cur_pose >= 0 ? 1 : 0;
 }
 
 static double clamp(double v, double lim) { return v > lim ? lim : v < -lim ? -lim : v; }
@@ -188,22 +289,45 @@ static void tick(agent *a, const swarm_Sensors *s) {
       tm.joint[p][0] = s->ehs_q3_rad[p];
       tm.joint[p][1] = s->ehs_q2_rad[p];
       tm.joint[p][2] = ehs_x_of_y(&a->geom, s->ehs_y_m[p]);
+      tm.latched[p] = s->latched[p] != 0;
+      tm.latch_peer[p] = s->latch_peer[p];
+      tm.latch_peer_port[p] = s->latch_peer_port[p];
+      tm.tip_dist_m[p] = s->tip_dist_m[p];
     }
     tsk_events ev;
     tsk_step(&a->tasks, s->t_ns, &tm, &ref, &ev);
     events(a, s, &ev);
+    for (int p = 0; p < a->n_ports; p++) {
+      if (ref.port_mode[p] != a->port_mode[p]) {
+        char detail[48];
+        snprintf(detail, sizeof detail, "port %d: %s -> %s", p, port_mode_name(a->port_mode[p]),
+                 port_mode_name(ref.port_mode[p]));
+        sdd_event_pair(a->wr_event, s->tick, s->t_ns, "mode_change", a->id, p, 0, -1, detail);
+        /* entering compliance: anchor J2/J3 at the joints of this tick */
+        if (is_compliant(ref.port_mode[p]) && !is_compliant(a->port_mode[p])) ehs_ctrl_comp_reset(&a->cs_comp[p]);
+        /* back to position control after compliance: no integrator left
+         * over from the ehs task before the capture */
+        if (ref.port_mode[p] == TSK_PORT_TRACK && is_compliant(a->port_mode[p]))
+          for (int k = 0; k < 3; k++) ehs_ctrl_reset(&a->es[p][k]);
+      }
+      a->port_mode[p] = ref.port_mode[p];
+      if (!a->me->free_drift) c.coil_i_A[p] = ref.coil_A[p];
+    }
     /* control: each EHS port, then the bus, which also cancels the drives'
      * reactions on it (-tau2 a2, -tau3 a3, -F_x d at C), as commanded (the
      * world applies them saturated and with friction: the feedback takes
      * the rest) */
     double ff_f[3] = {0, 0, 0}, ff_t[3] = {0, 0, 0};
     for (int p = 0; p < a->n_ports && !a->me->free_drift; p++) {
-      if (ref.cur_port[p] < 0) continue; /* no task yet: braked */
+      if (ref.port_mode[p] == TSK_PORT_BRAKED) continue; /* no task, or released: braked */
       const int k = (int)ref.ctrl[p];
       const ehs_ctrl_meas jm = {s->ehs_q3_rad[p], s->ehs_q2_rad[p], s->ehs_y_m[p],
                                 s->ehs_q3d_radps[p], s->ehs_q2d_radps[p], s->ehs_yd_mps[p]};
       ehs_ctrl_out jo;
-      if (ehs_ctrl_step(&a->es[p][k], &a->ep[p][k], &ref.joint[p], &jm, a->dt_s, &jo) < 0) continue;
+      const int jr = is_compliant(ref.port_mode[p])
+                         ? ehs_ctrl_comp_step(&a->cs_comp[p], &a->cp_comp, &jm, a->dt_s, &jo)
+                         : ehs_ctrl_step(&a->es[p][k], &a->ep[p][k], &ref.joint[p], &jm, a->dt_s, &jo);
+      if (jr < 0) continue; /* a bad encoder sample: braked this tick */
       c.ehs_braked[p] = 0;
       c.ehs_f_y_N[p] = jo.f_y_N;
       c.ehs_tau2_Nm[p] = jo.tau2_Nm;
@@ -240,8 +364,7 @@ static void tick(agent *a, const swarm_Sensors *s) {
   st.agent = a->id;
   st.tick = s->tick;
   st.t_ns = s->t_ns;
-  st.mode = a->me->free_drift ? 2 : ref.cur_pose >= 0 ? 1 : 0;
-  st.task_index = (int32_t)ref.cur_pose;
+  status_mode(a, &ref, &st.mode, &st.task_index);
   st.tasks_done = (int32_t)a->tasks.n_done;
   if (nav_ok) {
     memcpy(st.r_est_LVLH, e.r, sizeof st.r_est_LVLH);
@@ -290,6 +413,12 @@ static int setup_control(agent *a) {
       if (k == EHS_CTRL_MPC && !plan_uses(a, p, EHS_CTRL_MPC)) a->ep[p][k].kind = EHS_CTRL_GAIN_SCHEDULED;
       if (ehs_ctrl_init(&a->es[p][k], &a->ep[p][k]) < 0) return -1;
     }
+  ehs_ctrl_comp_default_params(&a->cp_comp, &a->geom, s->vehicle.j1_force_limit_N,
+                               s->vehicle.joint_torque_limit_Nm, (double)s->control_hz);
+  for (int p = 0; p < a->n_ports; p++) {
+    if (ehs_ctrl_comp_init(&a->cs_comp[p], &a->cp_comp) < 0) return -1;
+    a->port_mode[p] = TSK_PORT_BRAKED;
+  }
   return 0;
 }
 

@@ -290,6 +290,7 @@ static int publish_setup(const sdd_ctx *d, const scn_scenario *s, char *yaml, dd
       if (t->agent != id) continue;
       swarm_Task *o = &tasks[n++];
       memset(o, 0, sizeof *o);
+      o->partner_port = -1; /* none / any, except a capture's given port */
       o->t_ns = (int64_t)llround(t->t_s * 1e9);
       if (t->kind == SCN_TASK_GOTO) {
         o->kind = 0;
@@ -298,6 +299,21 @@ static int publish_setup(const sdd_ctx *d, const scn_scenario *s, char *yaml, dd
         o->profile = t->go.profile == SCN_PROFILE_TRIANGULAR ? 1 : 0;
         o->tolerance_m = t->go.tolerance_m;
         o->tolerance_rad = t->go.tolerance_rad;
+      } else if (t->kind == SCN_TASK_MAGNET) {
+        o->kind = 2;
+        o->port = t->mag.port;
+        o->current_A = t->mag.current_A;
+      } else if (t->kind == SCN_TASK_CAPTURE) {
+        o->kind = 3;
+        o->port = t->cap.port;
+        o->partner = t->cap.partner;
+        o->partner_port = t->cap.partner_port;
+        o->current_A = t->cap.current_A;
+        o->timeout_ns = (int64_t)llround(t->cap.timeout_s * 1e9);
+      } else if (t->kind == SCN_TASK_RELEASE) {
+        o->kind = 4;
+        o->port = t->rel.port;
+        o->timeout_ns = (int64_t)llround(t->rel.timeout_s * 1e9);
       } else {
         const scn_ehs *e = &t->ehs;
         o->kind = 1;

@@ -102,6 +102,26 @@ static void ehs_defaults(scn_ehs *e) {
   e->tolerance_deg = 0.5;
 }
 
+static void capture_defaults(scn_capture *c) {
+  memset(c, 0, sizeof *c);
+  c->partner_port = -1;
+  c->current_A = 0.0;
+  c->timeout_s = SCN_CAPTURE_TIMEOUT_S;
+}
+
+static void release_defaults(scn_release *r) {
+  memset(r, 0, sizeof *r);
+  r->timeout_s = SCN_RELEASE_TIMEOUT_S;
+}
+
+double scn_coil_cancel_current_A(void) { return -SCN_COIL_M_PERM_AM2 / SCN_COIL_K_AM2_PER_A; }
+
+int scn_port_polarity(int port) {
+  if (port == 0 || port == 1) return 1;
+  if (port == 2 || port == 3) return -1;
+  return 0;
+}
+
 /* `controller:` names, in DESIGN.md order, and the kind each one is. */
 static const char *const ehs_ctrl_names[] = {"pid", "gain-scheduled", "mpc"};
 static const scn_ehs_ctrl ehs_ctrl_kinds[] = {SCN_EHS_PID, SCN_EHS_GAIN_SCHEDULED, SCN_EHS_MPC};
@@ -730,22 +750,131 @@ static scn_ret parse_ehs(ctx *c, const yaml_node_t *n, const char *path, scn_ehs
   return SCN_OK;
 }
 
-/* agent_nodes[i]: the node of tasks[i].agent, for the cross checks;
- * *port_node: the node of ehs.port (NULL for a goto). */
-static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_task *tk,
-                          const yaml_node_t **agent_node, const yaml_node_t **t_node,
-                          const yaml_node_t **port_node) {
-  static const char *const keys[] = {"t", "agent", "goto", "ehs"};
-  static const keyset ks = {keys, 4, 4};
-  yaml_node_t *v[4];
+/* Source nodes of one task, for the cross checks once the agents are
+ * known (NULL where the task has no such key). */
+typedef struct task_nodes {
+  const yaml_node_t *agent, *t;  /* t: the task's mapping when the key is left out */
+  const yaml_node_t *port;       /* <action>.port of an EHS, magnet, capture or release task */
+  const yaml_node_t *partner, *partner_port; /* capture */
+  const char *action;            /* the action key: "goto", "ehs", ... */
+} task_nodes;
+
+static scn_ret get_port(ctx *c, const yaml_node_t *n, const char *path, int *port) {
+  uint64_t u = 0;
+  TRY(get_uint(c, n, path, 0, SCN_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
+  *port = (int)u;
+  return SCN_OK;
+}
+
+/* A timeout [s]: > 0, within the range of sim time. */
+static scn_ret get_timeout(ctx *c, const yaml_node_t *n, const char *path, double *out) {
+  char got[SCN_SHOW_LEN + 8];
+  TRY(get_num(c, n, path, NUM_POS, out));
+  if (*out > SCN_MAX_DURATION_S)
+    return FAIL(c, n, path, "expected a number > 0 and <= %.0f, got %s", SCN_MAX_DURATION_S, GOT(n, got));
+  return SCN_OK;
+}
+
+static scn_ret parse_magnet(ctx *c, const yaml_node_t *n, const char *path, scn_magnet *mg,
+                            task_nodes *tn) {
+  static const char *const keys[] = {"port", "current_A"};
+  static const keyset ks = {keys, 2, 2};
+  yaml_node_t *v[2];
+  char kp[SCN_PATH_LEN];
+  char got[SCN_SHOW_LEN + 8];
+  memset(mg, 0, sizeof *mg);
+  TRY(map_keys(c, n, path, "a mapping {port, current_A}", &ks, v));
+  SUB(kp, path, "port");
+  if (v[0] != NULL) TRY(get_port(c, v[0], kp, &mg->port));
+  SUB(kp, path, "current_A");
+  if (v[1] != NULL) {
+    TRY(get_num(c, v[1], kp, NUM_ANY, &mg->current_A));
+    if (fabs(mg->current_A) > SCN_COIL_I_MAX_A)
+      return FAIL(c, v[1], kp, "expected a current from %g to %g A (the coil's i_max), got %s",
+                  -SCN_COIL_I_MAX_A, SCN_COIL_I_MAX_A, GOT(v[1], got));
+  }
+  if (v[0] == NULL) return missing(c, n, path, "port");
+  if (v[1] == NULL) return missing(c, n, path, "current_A");
+  tn->port = v[0];
+  return SCN_OK;
+}
+
+static scn_ret parse_capture(ctx *c, const yaml_node_t *n, const char *path, scn_capture *cp,
+                             task_nodes *tn) {
+  static const char *const keys[] = {"port", "partner", "partner_port", "current_A", "timeout_s"};
+  static const keyset ks = {keys, 5, 5};
+  yaml_node_t *v[5];
+  char kp[SCN_PATH_LEN];
+  char got[SCN_SHOW_LEN + 8];
+  uint64_t u = 0;
+  capture_defaults(cp);
+  TRY(map_keys(c, n, path, "a mapping {port, partner, partner_port, current_A, timeout_s}", &ks, v));
+  SUB(kp, path, "port");
+  if (v[0] != NULL) TRY(get_port(c, v[0], kp, &cp->port));
+  SUB(kp, path, "partner");
+  if (v[1] != NULL) {
+    TRY(get_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
+    cp->partner = (int32_t)u;
+  }
+  SUB(kp, path, "partner_port");
+  if (v[2] != NULL) TRY(get_port(c, v[2], kp, &cp->partner_port));
+  SUB(kp, path, "current_A");
+  if (v[3] != NULL) {
+    /* Above the cancel current the tip's moment keeps the sign that makes
+     * the gendered pair attract (world/magnet.h, item 2). */
+    const double cancel = scn_coil_cancel_current_A();
+    TRY(get_num(c, v[3], kp, NUM_ANY, &cp->current_A));
+    if (!(cp->current_A > cancel) || cp->current_A > SCN_COIL_I_MAX_A)
+      return FAIL(c, v[3], kp,
+                  "expected a current above the cancel current %.5g A (which leaves no magnet to "
+                  "capture with) and at most %g A (the coil's i_max), got %s",
+                  cancel, SCN_COIL_I_MAX_A, GOT(v[3], got));
+  }
+  SUB(kp, path, "timeout_s");
+  if (v[4] != NULL) TRY(get_timeout(c, v[4], kp, &cp->timeout_s));
+  if (v[0] == NULL) return missing(c, n, path, "port");
+  if (v[1] == NULL) return missing(c, n, path, "partner");
+  tn->port = v[0];
+  tn->partner = v[1];
+  tn->partner_port = v[2];
+  return SCN_OK;
+}
+
+static scn_ret parse_release(ctx *c, const yaml_node_t *n, const char *path, scn_release *rl,
+                             task_nodes *tn) {
+  static const char *const keys[] = {"port", "timeout_s"};
+  static const keyset ks = {keys, 2, 2};
+  yaml_node_t *v[2];
+  char kp[SCN_PATH_LEN];
+  release_defaults(rl);
+  TRY(map_keys(c, n, path, "a mapping {port, timeout_s}", &ks, v));
+  SUB(kp, path, "port");
+  if (v[0] != NULL) TRY(get_port(c, v[0], kp, &rl->port));
+  SUB(kp, path, "timeout_s");
+  if (v[1] != NULL) TRY(get_timeout(c, v[1], kp, &rl->timeout_s));
+  if (v[0] == NULL) return missing(c, n, path, "port");
+  tn->port = v[0];
+  return SCN_OK;
+}
+
+#define SCN_ACTIONS "goto, ehs, magnet, capture or release"
+
+static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_task *tk, task_nodes *tn) {
+  static const char *const keys[] = {"t", "agent", "goto", "ehs", "magnet", "capture", "release"};
+  static const keyset ks = {keys, 7, 7};
+  static const scn_task_kind kinds[] = {SCN_TASK_GOTO, SCN_TASK_EHS, SCN_TASK_MAGNET, SCN_TASK_CAPTURE,
+                                        SCN_TASK_RELEASE};
+  yaml_node_t *v[7];
   char kp[SCN_PATH_LEN];
   uint64_t u = 0;
   memset(tk, 0, sizeof *tk);
+  memset(tn, 0, sizeof *tn);
   tk->kind = SCN_TASK_GOTO;
   goto_defaults(&tk->go);
   ehs_defaults(&tk->ehs);
-  *port_node = NULL;
-  TRY(map_keys(c, n, path, "a mapping {t, agent, goto | ehs}", &ks, v));
+  capture_defaults(&tk->cap);
+  release_defaults(&tk->rel);
+  TRY(map_keys(c, n, path, "a mapping {t, agent, goto | ehs | magnet | capture | release}", &ks, v));
   SUB(kp, path, "t");
   if (v[0] != NULL) TRY(get_num(c, v[0], kp, NUM_NONNEG, &tk->t_s));
   SUB(kp, path, "agent");
@@ -756,17 +885,85 @@ static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_ta
   SUB(kp, path, "goto");
   if (v[2] != NULL) TRY(parse_goto(c, v[2], kp, &tk->go));
   SUB(kp, path, "ehs");
-  if (v[3] != NULL) {
-    TRY(parse_ehs(c, v[3], kp, &tk->ehs, port_node));
-    tk->kind = SCN_TASK_EHS;
-  }
+  if (v[3] != NULL) TRY(parse_ehs(c, v[3], kp, &tk->ehs, &tn->port));
+  SUB(kp, path, "magnet");
+  if (v[4] != NULL) TRY(parse_magnet(c, v[4], kp, &tk->mag, tn));
+  SUB(kp, path, "capture");
+  if (v[5] != NULL) TRY(parse_capture(c, v[5], kp, &tk->cap, tn));
+  SUB(kp, path, "release");
+  if (v[6] != NULL) TRY(parse_release(c, v[6], kp, &tk->rel, tn));
   if (v[1] == NULL) return missing(c, n, path, "agent");
-  if (v[2] == NULL && v[3] == NULL) return FAIL(c, n, path, "expected one action key (goto or ehs)");
-  if (v[2] != NULL && v[3] != NULL)
-    return FAIL(c, n, path, "expected one action key (goto or ehs), got both");
-  *agent_node = v[1];
-  *t_node = v[0] != NULL ? v[0] : n;
+  size_t n_actions = 0;
+  char given[64];
+  size_t off = 0;
+  given[0] = '\0';
+  for (size_t i = 2; i < 7; i++)
+    if (v[i] != NULL) {
+      int w = snprintf(given + off, sizeof given - off, "%s%s", n_actions ? ", " : "", keys[i]);
+      if (w > 0 && (size_t)w < sizeof given - off) off += (size_t)w;
+      n_actions++;
+      tk->kind = kinds[i - 2];
+      tn->action = keys[i];
+    }
+  if (n_actions == 0) return FAIL(c, n, path, "expected one action key (" SCN_ACTIONS ")");
+  if (n_actions > 1)
+    return FAIL(c, n, path, "expected one action key (" SCN_ACTIONS "), got %zu (%s)", n_actions, given);
+  tn->agent = v[1];
+  tn->t = v[0] != NULL ? v[0] : n;
   return SCN_OK;
+}
+
+/* The port of a task that has one, else -1. */
+static int task_port(const scn_task *t) {
+  switch (t->kind) {
+  case SCN_TASK_EHS: return t->ehs.port;
+  case SCN_TASK_MAGNET: return t->mag.port;
+  case SCN_TASK_CAPTURE: return t->cap.port;
+  case SCN_TASK_RELEASE: return t->rel.port;
+  case SCN_TASK_GOTO: break;
+  }
+  return -1;
+}
+
+/* "expected a port of agent N (...)" for port `port` of agent a. */
+static scn_ret bad_port(ctx *c, const yaml_node_t *node, const char *kp, const scn_agent *a, int port) {
+  if (a->ehs_ports == 0)
+    return FAIL(c, node, kp, "expected a port of agent %d (it has ehs_ports: 0, no EHS), got %d", (int)a->id,
+                port);
+  return FAIL(c, node, kp, "expected a port of agent %d (0..%d, it has ehs_ports: %d), got %d", (int)a->id,
+              a->ehs_ports - 1, a->ehs_ports, port);
+}
+
+/* Capture cross checks: the partner is another agent, its port exists,
+ * and the two tips are of opposite polarity (they attract). */
+static scn_ret check_capture(ctx *c, const scn_scenario *s, const scn_task *t, const task_nodes *tn,
+                             const char *ip) {
+  char kp[SCN_PATH_LEN];
+  const scn_capture *cp = &t->cap;
+  const scn_agent *b = scn_find_agent(s, cp->partner);
+  SUB(kp, ip, "capture.partner");
+  if (cp->partner == t->agent)
+    return FAIL(c, tn->partner, kp, "expected the id of another agent (not the task's own agent %d), got %d",
+                (int)t->agent, (int)cp->partner);
+  if (b == NULL)
+    return FAIL(c, tn->partner, kp, "expected the id of an agent in agents, got %d", (int)cp->partner);
+  const int pol = scn_port_polarity(cp->port);
+  if (cp->partner_port >= 0) {
+    SUB(kp, ip, "capture.partner_port");
+    if (cp->partner_port >= b->ehs_ports) return bad_port(c, tn->partner_port, kp, b, cp->partner_port);
+    if (scn_port_polarity(cp->partner_port) == pol)
+      return FAIL(c, tn->partner_port, kp,
+                  "expected a port of opposite polarity to port %d (ports 0, 1 attract ports 2, 3; "
+                  "like ports repel), got %d",
+                  cp->port, cp->partner_port);
+    return SCN_OK;
+  }
+  for (int q = 0; q < b->ehs_ports; q++)
+    if (scn_port_polarity(q) != pol) return SCN_OK;
+  return FAIL(c, tn->partner, kp,
+              "expected an agent with a port of opposite polarity to port %d (ports 0, 1 attract ports "
+              "2, 3; agent %d has ehs_ports: %d), got %d",
+              cp->port, (int)b->id, b->ehs_ports, (int)cp->partner);
 }
 
 static scn_ret parse_success(ctx *c, const yaml_node_t *n, scn_scenario *s) {
@@ -834,7 +1031,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
   if (v[K_TIMEOUTS] != NULL) TRY(parse_timeouts(c, v[K_TIMEOUTS], &s->timeouts));
   if (v[K_AGENTS] != NULL) TRY(parse_agents(c, v[K_AGENTS], s));
 
-  const yaml_node_t **task_agent = NULL, **task_t = NULL, **task_port = NULL;
+  task_nodes *nodes = NULL;
   scn_ret r = SCN_OK;
   if (v[K_TASKS] != NULL) {
     const yaml_node_t *tn = v[K_TASKS];
@@ -843,10 +1040,8 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
     size_t count = seq_len(tn);
     if (count > 0) {
       s->tasks = calloc(count, sizeof *s->tasks);
-      task_agent = calloc(count, sizeof *task_agent);
-      task_t = calloc(count, sizeof *task_t);
-      task_port = calloc(count, sizeof *task_port);
-      if (s->tasks == NULL || task_agent == NULL || task_t == NULL || task_port == NULL) {
+      nodes = calloc(count, sizeof *nodes);
+      if (s->tasks == NULL || nodes == NULL) {
         r = SCN_ERR_NOMEM;
         goto out;
       }
@@ -859,7 +1054,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
       if (e == NULL)
         r = FAIL(c, tn, ip, "malformed sequence");
       else
-        r = parse_task(c, e, ip, &s->tasks[i], &task_agent[i], &task_t[i], &task_port[i]);
+        r = parse_task(c, e, ip, &s->tasks[i], &nodes[i]);
     }
     if (r != SCN_OK) goto out;
   }
@@ -902,25 +1097,25 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
     const scn_agent *a = scn_find_agent(s, s->tasks[i].agent);
     if (a == NULL) {
       SUB(kp, ip, "agent");
-      r = FAIL(c, task_agent[i], kp, "expected the id of an agent in agents, got %d", (int)s->tasks[i].agent);
+      r = FAIL(c, nodes[i].agent, kp, "expected the id of an agent in agents, got %d", (int)s->tasks[i].agent);
       goto out;
     }
-    if (s->tasks[i].kind == SCN_TASK_EHS && s->tasks[i].ehs.port >= a->ehs_ports) {
-      SUB(kp, ip, "ehs.port");
-      if (a->ehs_ports == 0)
-        r = FAIL(c, task_port[i], kp, "expected a port of agent %d (it has ehs_ports: 0, no EHS), got %d",
-                 (int)a->id, s->tasks[i].ehs.port);
-      else
-        r = FAIL(c, task_port[i], kp, "expected a port of agent %d (0..%d, it has ehs_ports: %d), got %d",
-                 (int)a->id, a->ehs_ports - 1, a->ehs_ports, s->tasks[i].ehs.port);
+    const int port = task_port(&s->tasks[i]);
+    if (port >= a->ehs_ports) {
+      char ap[SCN_PATH_LEN];
+      SUB(ap, ip, nodes[i].action);
+      SUB(kp, ap, "port");
+      r = bad_port(c, nodes[i].port, kp, a, port);
       goto out;
     }
+    if (s->tasks[i].kind == SCN_TASK_CAPTURE && (r = check_capture(c, s, &s->tasks[i], &nodes[i], ip)) != SCN_OK)
+      goto out;
     /* Per agent, tasks start in order: compare with its previous task. */
     for (size_t j = i; j-- > 0;)
       if (s->tasks[j].agent == s->tasks[i].agent) {
         if (s->tasks[i].t_s < s->tasks[j].t_s) {
           SUB(kp, ip, "t");
-          r = FAIL(c, task_t[i], kp, "expected t >= %.17g (tasks[%zu], the previous task of agent %d), got %.17g",
+          r = FAIL(c, nodes[i].t, kp, "expected t >= %.17g (tasks[%zu], the previous task of agent %d), got %.17g",
                    s->tasks[j].t_s, j, (int)s->tasks[i].agent, s->tasks[i].t_s);
           goto out;
         }
@@ -928,9 +1123,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
       }
   }
 out:
-  free(task_agent);
-  free(task_t);
-  free(task_port);
+  free(nodes);
   return r;
 }
 
@@ -1183,6 +1376,25 @@ char *scn_emit(const scn_scenario *s) {
     put(&b, "  - t: ");
     put_num(&b, t->t_s);
     put(&b, "\n    agent: %d\n", (int)t->agent);
+    if (t->kind == SCN_TASK_MAGNET) {
+      put(&b, "    magnet:\n      port: %d\n", t->mag.port);
+      put_kv_num(&b, "      ", "current_A", t->mag.current_A);
+      continue;
+    }
+    if (t->kind == SCN_TASK_CAPTURE) {
+      /* partner_port only when given: left out, any port of the partner */
+      const scn_capture *cp = &t->cap;
+      put(&b, "    capture:\n      port: %d\n      partner: %d\n", cp->port, (int)cp->partner);
+      if (cp->partner_port >= 0) put(&b, "      partner_port: %d\n", cp->partner_port);
+      put_kv_num(&b, "      ", "current_A", cp->current_A);
+      put_kv_num(&b, "      ", "timeout_s", cp->timeout_s);
+      continue;
+    }
+    if (t->kind == SCN_TASK_RELEASE) {
+      put(&b, "    release:\n      port: %d\n", t->rel.port);
+      put_kv_num(&b, "      ", "timeout_s", t->rel.timeout_s);
+      continue;
+    }
     if (t->kind == SCN_TASK_EHS) {
       /* Only the joints the task moves: a joint left out keeps its position. */
       const scn_ehs *e = &t->ehs;

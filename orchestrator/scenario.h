@@ -36,7 +36,28 @@ typedef enum scn_ret {
 typedef enum scn_nav { SCN_NAV_ESTIMATED = 0, SCN_NAV_TRUTH = 1 } scn_nav;
 typedef enum scn_orbit { SCN_ORBIT_NONE = 0, SCN_ORBIT_CW = 1 } scn_orbit;
 typedef enum scn_profile { SCN_PROFILE_TRAPEZOIDAL = 0, SCN_PROFILE_TRIANGULAR = 1 } scn_profile;
-typedef enum scn_task_kind { SCN_TASK_GOTO = 0, SCN_TASK_EHS = 1 } scn_task_kind;
+typedef enum scn_task_kind {
+  SCN_TASK_GOTO = 0,
+  SCN_TASK_EHS = 1,
+  SCN_TASK_MAGNET = 2,
+  SCN_TASK_CAPTURE = 3,
+  SCN_TASK_RELEASE = 4
+} scn_task_kind;
+
+/* The end-effector coil and the magnets' gender, as world/magnet.h has them
+ * (mag_coil_default, mag_port_polarity).  Mirrored here because every
+ * process parses scenarios and not every one links the magnet model;
+ * tests/scenario checks them against magnet.h bit for bit. */
+#define SCN_COIL_I_MAX_A 1.6         /* [A] mag_coil_default i_max_A */
+#define SCN_COIL_M_PERM_AM2 0.8      /* [A m^2] mag_coil_default m_perm_Am2 */
+#define SCN_COIL_K_AM2_PER_A 0.628   /* [A m^2/A] mag_coil_default k_coil_Am2_per_A */
+/* The cancel current -m_perm / k_coil = -1.2739 A (mag_coil_cancel_current_A). */
+double scn_coil_cancel_current_A(void);
+/* Polarity of port 0..3: +1 for ports 0, 1 (+x face), -1 for 2, 3 (-x face);
+ * 0 for any other port.  Two tips attract when their polarities differ. */
+int scn_port_polarity(int port);
+#define SCN_CAPTURE_TIMEOUT_S 60.0   /* default capture.timeout_s */
+#define SCN_RELEASE_TIMEOUT_S 30.0   /* default release.timeout_s */
 typedef enum scn_ehs_ctrl {
   SCN_EHS_GAIN_SCHEDULED = 0, /* default */
   SCN_EHS_PID = 1,
@@ -91,12 +112,43 @@ typedef struct scn_ehs {
   double tolerance_deg;        /* 0.5 on J2 and J3 */
 } scn_ehs;
 
+/* `magnet: {port, current_A}`: set the coil current of a port (done at once;
+ * it holds until the port's next magnet, capture or release task). */
+typedef struct scn_magnet {
+  int port;                    /* 0..ehs_ports-1 of the agent */
+  double current_A;            /* [A] |current_A| <= SCN_COIL_I_MAX_A; + strengthens the
+                                  permanent magnet, the cancel current (-1.27 A) cancels it */
+} scn_magnet;
+
+/* `capture: {port, partner, partner_port, current_A, timeout_s}`: the port
+ * goes compliant with its coil at current_A until it is latched to the
+ * partner (and to partner_port when given); fails after timeout_s. */
+typedef struct scn_capture {
+  int port;                    /* 0..ehs_ports-1 of the agent */
+  int32_t partner;             /* another agent's id (required) */
+  int partner_port;            /* a port of the partner of the opposite polarity; -1 = any
+                                  (the key left out) */
+  double current_A;            /* [A] 0: the permanent magnet only (default); above the cancel
+                                  current, at most SCN_COIL_I_MAX_A */
+  double timeout_s;            /* [s] 60, > 0 */
+} scn_capture;
+
+/* `release: {port, timeout_s}`: the coil to the cancel current until the
+ * port is unlatched; fails after timeout_s. */
+typedef struct scn_release {
+  int port;                    /* 0..ehs_ports-1 of the agent */
+  double timeout_s;            /* [s] 30, > 0 */
+} scn_release;
+
 typedef struct scn_task {
   double t_s;                  /* start time [s] of sim time, >= 0 */
   int32_t agent;               /* an id of `agents` */
   scn_task_kind kind;
   scn_goto go;                 /* kind == SCN_TASK_GOTO */
   scn_ehs ehs;                 /* kind == SCN_TASK_EHS */
+  scn_magnet mag;              /* kind == SCN_TASK_MAGNET */
+  scn_capture cap;             /* kind == SCN_TASK_CAPTURE */
+  scn_release rel;             /* kind == SCN_TASK_RELEASE */
 } scn_task;
 
 typedef struct scn_timeouts {

@@ -383,3 +383,96 @@ int ehs_ctrl_step_preview(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs
   }
   return ehs_ctrl_core(s, p, &preview[0], preview, n_preview, m, dt, out);
 }
+
+/* ---- compliant mode (ehs_ctrl.h) ------------------------------------------
+ *
+ * The numbers behind the defaults (default geometry, EHS_SEGMENTS = 1,
+ * 10 Hz):
+ *   m_x = m_links/4 + m_tip = 0.61 kg, so c_x = (10/4) 0.61 = 1.53 N s/m;
+ *   creep speed without a magnet in reach f_pre / c_x = 0.02 / 1.53 =
+ *   1.3 cm/s.
+ *   Damping with one tick of latency: the command of tick k acts over tick
+ *   k+1, v_{k+1} = v_k - (c dt / m) v_{k-1}; z^2 - z + a = 0 has |z| < 1 for
+ *   a < 1 and a double root z = 1/2 at a = 1/4 (without latency z = 3/4).
+ *   The stiffness adds wn_q^2 dt^2 = 4e-4 to that: negligible.
+ *   J2 at x = 2 m: I = 2.09 kg m^2, k = 0.084 N m/rad, c = 5.2 N m s/rad;
+ *   the tip, L = 1.9 m from the axis, sees k / L^2 = 0.023 N/m (-> 0.61
+ *   wn_q^2 = 0.024 N/m far out): 1.2 mN for 5 cm against the magnets'
+ *   61 mN at 5 cm.  The static deflection under the magnets' full capped
+ *   pull (1 N at the tip, 1.9 N m, beyond tau_max) would be large: the
+ *   tip follows the magnets, which is the point.
+ *   Preload: F_y = 0.02 dx/dy = -0.10 N at full reach, -1.1 N at 2 m,
+ *   -5.5 N at 0.5 m, beyond 20 N within ~0.2 m of folded (clamped).
+ *   Damping through the Jacobian: c_x xd dx/dy, e.g. 21 N at x = 0.5 m and
+ *   5 cm/s: saturated near folded, where compliance is not used. */
+
+void ehs_ctrl_comp_default_params(ehs_ctrl_comp_params *p, const ehs_geom *g, double f_y_max_N,
+                                  double tau_max_Nm, double control_hz) {
+  p->geom = *g;
+  p->segments = EHS_SEGMENTS;
+  p->f_y_max_N = f_y_max_N;
+  p->tau_max_Nm = tau_max_Nm;
+  p->preload_x_N = 0.02;
+  p->c_x_Nspm = 0.25 * control_hz * ehs_x_mass_k(g, p->segments);
+  p->wn_q_radps = 0.2;
+  p->d_q_per_s = 0.25 * control_hz;
+}
+
+int ehs_ctrl_comp_params_validate(const ehs_ctrl_comp_params *p) {
+  if (p == NULL) return EHS_CTRL_ERR_ARG;
+  const ehs_geom *g = &p->geom;
+  const double v[] = {p->f_y_max_N, p->tau_max_Nm, p->preload_x_N, p->c_x_Nspm, p->wn_q_radps,
+                      p->d_q_per_s, g->L_L, g->y_min, g->y_max};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+    if (!isfinite(v[i])) return EHS_CTRL_ERR_ARG;
+  if (!(p->f_y_max_N > 0.0) || !(p->tau_max_Nm > 0.0)) return EHS_CTRL_ERR_ARG;
+  if (p->preload_x_N < 0.0 || p->c_x_Nspm < 0.0 || p->wn_q_radps < 0.0 || p->d_q_per_s < 0.0)
+    return EHS_CTRL_ERR_ARG;
+  if (p->segments < 1 || g->N < 0 || !(g->L_L > 0.0)) return EHS_CTRL_ERR_ARG;
+  if (!(g->y_min > 0.0 && g->y_min < g->y_max && g->y_max < g->L_L)) return EHS_CTRL_ERR_ARG;
+  return EHS_CTRL_OK;
+}
+
+void ehs_ctrl_comp_reset(ehs_ctrl_comp_state *s) {
+  s->anchored = 0;
+  s->q3_anchor_rad = 0.0;
+  s->q2_anchor_rad = 0.0;
+}
+
+int ehs_ctrl_comp_init(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p) {
+  if (s == NULL) return EHS_CTRL_ERR_ARG;
+  ehs_ctrl_comp_reset(s);
+  return ehs_ctrl_comp_params_validate(p);
+}
+
+int ehs_ctrl_comp_step(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p,
+                       const ehs_ctrl_meas *m, double dt, ehs_ctrl_out *out) {
+  if (out == NULL) return EHS_CTRL_ERR_ARG;
+  out->f_y_N = out->tau2_Nm = out->tau3_Nm = out->mpc_cost = 0.0;
+  if (s == NULL || m == NULL || ehs_ctrl_comp_params_validate(p) != EHS_CTRL_OK) return EHS_CTRL_ERR_ARG;
+  if (!(dt > 0.0) || !isfinite(dt)) return EHS_CTRL_ERR_DT;
+  const ehs_geom *g = &p->geom;
+  if (!isfinite(m->q3) || !isfinite(m->q2) || !isfinite(m->y) || !isfinite(m->q3d) ||
+      !isfinite(m->q2d) || !isfinite(m->yd) || !(m->y > 0.0) || !(m->y < g->L_L))
+    return EHS_CTRL_ERR_MEAS;
+  if (!s->anchored) {
+    s->anchored = 1;
+    s->q3_anchor_rad = m->q3;
+    s->q2_anchor_rad = m->q2;
+  }
+  /* J1: force control on x, mapped to the bar by eq. 1's Jacobian. */
+  const double dxdy = ehs_dxdy(g, m->y);
+  const double x = ehs_x_of_y(g, m->y), xd = dxdy * m->yd;
+  const double f_x = p->preload_x_N - p->c_x_Nspm * xd;
+  /* J2, J3: impedance per unit inertia about the anchor. */
+  const double I2 = ehs_j2_inertia_k(g, x, p->segments);
+  const double I3 = ehs_j3_inertia_k(g, x, m->q2, p->segments);
+  const double k = p->wn_q_radps * p->wn_q_radps, d = p->d_q_per_s;
+  const double tau2 = -I2 * (k * (m->q2 - s->q2_anchor_rad) + d * m->q2d);
+  const double tau3 = -I3 * (k * (m->q3 - s->q3_anchor_rad) + d * m->q3d);
+  out->f_y_N = ehs_clamp(f_x * dxdy, p->f_y_max_N);
+  out->tau2_Nm = ehs_clamp(tau2, p->tau_max_Nm);
+  out->tau3_Nm = ehs_clamp(tau3, p->tau_max_Nm);
+  assert(isfinite(out->f_y_N) && isfinite(out->tau2_Nm) && isfinite(out->tau3_Nm));
+  return EHS_CTRL_OK;
+}

@@ -161,6 +161,82 @@ int ehs_ctrl_step_preview(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs
                           int n_preview, const ehs_ctrl_meas *m, double dt, ehs_ctrl_out *out);
 void ehs_ctrl_fini(ehs_ctrl_state *s);
 
+/* ---- compliant mode: capture and hold (DESIGN.md section 3) -------------
+ *
+ * "Joints go compliant (impedance or force control) for capture and hold,
+ * so the closing latch does not fight position loops."  While a capture is
+ * in force, and afterwards while the port is latched, the port is neither
+ * position-controlled nor braked:
+ *
+ *   J1, force control on the extension x (paper eq. 1):
+ *       F_x = f_pre - c_x xd,     F_y = F_x dx/dy  (virtual work, at the
+ *       measured y),  |F_y| <= f_y_max_N  (clamped)
+ *     a small preload toward extension (toward the partner tip ahead of the
+ *     boom) plus damping on the extension rate.  Without a magnet in reach
+ *     the tip creeps out at f_pre / c_x (1.3 cm/s by default: a docking
+ *     probe's approach speed, below the world's ~5 cm/s latch limit).
+ *   J2, J3, impedance about the anchor angles (the joints at the first step
+ *   after ehs_ctrl_comp_reset, i.e. when compliance started):
+ *       tau = -k (q - q_anchor) - c qd,  k = wn_q^2 I(x), c = d_q I(x),
+ *       |tau| <= tau_max_Nm,  I = ehs_j2_inertia_k / ehs_j3_inertia_k at the
+ *     measured x (and q2): the same slow, overdamped dynamics
+ *     (s^2 + d_q s + wn_q^2) at any extension.
+ *
+ * Why these gains (ehs_ctrl.c works the numbers): the magnet pull between
+ * two tips is ~0.06 N at 5 cm (two permanent magnets coaxial) and ~1 N at
+ * 2.5 cm (the near-field cap, world/magnet.h), so
+ *   - the preload (0.02 N) is a third of the pull at 5 cm: within ~4 cm the
+ *     magnets, not the preload, set the motion;
+ *   - the J2 stiffness seen at the tip, k / L^2 -> wn_q^2 (m_links/4 + m_tip)
+ *     = 0.024 N/m (L the lever from J2 to the tip), resists a 5 cm lateral
+ *     offset with <= 1.2 mN, under 1/10 of the magnets' pull at any
+ *     extension;
+ *   - the damping is what a 10 Hz loop with one tick of command latency
+ *     can hold: d dt = 1/4 puts both roots of z^2 - z + d dt at z = 1/2
+ *     (the fastest non-oscillating decay; d dt >= 1 would be unstable).
+ * What 10 Hz cannot do: the capped 1 N pull acts over the last ~1.5 cm in
+ * well under one tick, so the contact speed is set by the magnets' work,
+ * not by this damping (tests/ehs comp_magnet_capture prints it).
+ */
+typedef struct ehs_ctrl_comp_params {
+  ehs_geom geom;             /* the boom (ehs_geom_for_mass) */
+  int segments;              /* k scissor segments of the mass model (EHS_SEGMENTS, as the world) */
+  double f_y_max_N;          /* [N] bar force limit (vehicle.j1_force_limit_N, 20) */
+  double tau_max_Nm;         /* [N m] J2/J3 limit (vehicle.joint_torque_limit_Nm, 0.2) */
+  double preload_x_N;        /* [N] 0.02: force along +extension (toward the tip); 0 for none.
+                                Within ~0.2 m of folded the bar cannot deliver it (|dx/dy| ~ 10^3):
+                                clamped at f_y_max_N */
+  double c_x_Nspm;           /* [N s/m] extension damping: (control_hz / 4) m_x = 1.53 at 10 Hz
+                                (d dt = 1/4, header); lower it for a faster creep, never above
+                                control_hz m_x */
+  double wn_q_radps;         /* [rad/s] 0.2: J2/J3 stiffness per unit inertia, k = wn_q^2 I(x) */
+  double d_q_per_s;          /* [1/s] control_hz / 4 = 2.5: J2/J3 damping per unit inertia,
+                                c = d_q I(x) (d dt = 1/4) */
+} ehs_ctrl_comp_params;
+
+typedef struct ehs_ctrl_comp_state {
+  int anchored;              /* 0 after reset: the next step takes the anchor */
+  double q3_anchor_rad;      /* [rad] J3 when compliance started */
+  double q2_anchor_rad;      /* [rad] J2 when compliance started */
+} ehs_ctrl_comp_state;
+
+/* The defaults above for geometry g, the vehicle's limits and control rate. */
+void ehs_ctrl_comp_default_params(ehs_ctrl_comp_params *p, const ehs_geom *g, double f_y_max_N,
+                                  double tau_max_Nm, double control_hz);
+/* 0 or EHS_CTRL_ERR_ARG: limits not > 0, gains negative or non-finite,
+ * a bad geometry. */
+int ehs_ctrl_comp_params_validate(const ehs_ctrl_comp_params *p);
+/* Validates p, then resets s.  0 or EHS_CTRL_ERR_ARG. */
+int ehs_ctrl_comp_init(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p);
+/* Forget the anchor: the next step anchors at the measured joints. */
+void ehs_ctrl_comp_reset(ehs_ctrl_comp_state *s);
+/* One control tick of the compliant law (header).  dt [s] > 0 (the law is
+ * static; dt is checked like the other modes').  Errors (outputs zero, the
+ * anchor untouched): EHS_CTRL_ERR_ARG, EHS_CTRL_ERR_DT, EHS_CTRL_ERR_MEAS
+ * (non-finite, y outside (0, L_L)).  out->mpc_cost = 0. */
+int ehs_ctrl_comp_step(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p,
+                       const ehs_ctrl_meas *m, double dt, ehs_ctrl_out *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -11,6 +11,7 @@
 #include "ehs_ctrl.h"
 #include "ehs_geom.h"
 #include "ehs_mpc.h"
+#include "magnet.h"
 #include "sd_test.h"
 
 /* ---------------------------------------------------------------- geometry */
@@ -645,6 +646,399 @@ static void ctrl_errors(void) {
   ehs_ctrl_fini(&st);
 }
 
+
+/* ------------------------------------------------------ compliant mode */
+
+/* Default compliance for the default boom, Table I limits, 10 Hz. */
+static void comp_setup(ehs_geom *g, ehs_ctrl_comp_params *p, ehs_ctrl_comp_state *st) {
+  ehs_geom_default(g);
+  ehs_ctrl_comp_default_params(p, g, 20.0, 0.2, 10.0);
+  SD_CHECK(ehs_ctrl_comp_init(st, p) == 0);
+}
+
+static ehs_ctrl_meas meas_at_x(const ehs_geom *g, double x, double xd) {
+  double y = 0.0;
+  SD_CHECK(ehs_y_of_x(g, x, &y) == 0);
+  const ehs_ctrl_meas m = {.y = y, .yd = xd / ehs_dxdy(g, y)};
+  return m;
+}
+
+/* Defaults as documented: 0.02 N preload, c_x = (10/4) m_x, d_q = 10/4,
+ * wn_q = 0.2.  At rest at the anchor the bar force is the preload mapped by
+ * eq. 1's Jacobian, F_y = F_x dx/dy (virtual work F_x dx = F_y dy), toward
+ * extension (F_y < 0), until the bar limit clamps it near folded; no torques.
+ *   bc -l <<< 'y=sqrt(0.22^2-((2-0.08)/23)^2); -0.02*23*y/sqrt(0.22^2-y^2)' -> -1.1216... */
+static void comp_preload_jacobian(void) {
+  ehs_geom g;
+  ehs_ctrl_comp_params p;
+  ehs_ctrl_comp_state st;
+  comp_setup(&g, &p, &st);
+  SD_CHECK(p.preload_x_N == 0.02 && p.wn_q_radps == 0.2 && p.d_q_per_s == 2.5);
+  SD_CHECK_NEAR(p.c_x_Nspm, 2.5 * plant_m_x(&g), 1e-15);
+  SD_CHECK_NEAR(p.c_x_Nspm, 1.525, 1e-12); /* 2.5 (1.2/4 + 0.31) */
+  const double xs[] = {0.5, 1.0, 2.0, 3.0, 4.0, 4.5, ehs_reach(&g)};
+  for (size_t i = 0; i < sizeof xs / sizeof xs[0]; i++) {
+    ehs_ctrl_comp_reset(&st);
+    const ehs_ctrl_meas m = meas_at_x(&g, xs[i], 0.0);
+    ehs_ctrl_out o;
+    SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+    const double dxdy = ehs_dxdy(&g, m.y);
+    SD_CHECK_NEAR(o.f_y_N, 0.02 * dxdy, 1e-15 * fabs(dxdy));
+    SD_CHECK(o.f_y_N < 0.0);
+    SD_CHECK_NEAR(ehs_fx_of_fy(&g, m.y, o.f_y_N), 0.02, 1e-15); /* the documented extension force */
+    SD_CHECK(o.tau2_Nm == 0.0 && o.tau3_Nm == 0.0 && o.mpc_cost == 0.0);
+  }
+  ehs_ctrl_comp_reset(&st);
+  ehs_ctrl_meas m = meas_at_x(&g, 2.0, 0.0);
+  ehs_ctrl_out o;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK_NEAR(o.f_y_N, -1.1216287643732, 1e-12);
+  m = meas_at_x(&g, ehs_reach(&g), 0.0);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK_NEAR(o.f_y_N, -0.02 * 4.966568147779965, 1e-12);
+  /* near folded |dx/dy| ~ 10^3: the bar limit clamps (toward extension) */
+  m.y = g.y_max;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK(0.02 * fabs(ehs_dxdy(&g, g.y_max)) > 20.0);
+  SD_CHECK(o.f_y_N == -20.0);
+  printf("preload 0.02 N on x -> bar force %.4f N at reach, %.4f N at 2 m, clamped at -20 N folded\n",
+         -0.02 * 4.966568147779965, -1.1216287643732);
+}
+
+/* Damping opposes the rates, exactly -c_x xd on x (through the Jacobian)
+ * and -d_q I qd on J2/J3; the stiffness restores toward the anchor,
+ * -wn_q^2 I (q - q_anchor); the drive power of the damping is <= 0. */
+static void comp_damping_stiffness(void) {
+  ehs_geom g;
+  ehs_ctrl_comp_params p;
+  ehs_ctrl_comp_state st;
+  comp_setup(&g, &p, &st);
+  const double x = 3.0;
+  ehs_ctrl_meas m = meas_at_x(&g, x, 0.0);
+  m.q2 = 0.4;
+  m.q3 = -0.3;
+  ehs_ctrl_out o;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0); /* anchors at (q2, q3) = (0.4, -0.3) */
+  SD_CHECK(st.anchored && st.q2_anchor_rad == 0.4 && st.q3_anchor_rad == -0.3);
+  const double I2 = plant_I2(&g, x), I3 = plant_I3(&g, x, 0.4);
+  const double rates[] = {-0.05, -0.01, 0.003, 0.02};
+  for (size_t i = 0; i < 4; i++) {
+    const double xd = rates[i];
+    ehs_ctrl_meas mi = meas_at_x(&g, x, xd);
+    mi.q2 = 0.4;
+    mi.q3 = -0.3;
+    mi.q2d = 0.2 * rates[i]; /* within the 0.2 N m limit: I2(3 m) = 4.99 kg m^2 */
+    mi.q3d = -0.2 * rates[i];
+    SD_CHECK(ehs_ctrl_comp_step(&st, &p, &mi, 0.1, &o) == 0);
+    const double f_x = ehs_fx_of_fy(&g, mi.y, o.f_y_N);
+    SD_CHECK_NEAR(f_x - 0.02, -p.c_x_Nspm * xd, 1e-12);
+    SD_CHECK((f_x - 0.02) * xd < 0.0);
+    /* power into the bar = power into the extension (virtual work) */
+    SD_CHECK_NEAR(o.f_y_N * mi.yd, f_x * xd, 1e-15);
+    SD_CHECK_NEAR(o.tau2_Nm, -2.5 * I2 * mi.q2d, 1e-12);
+    SD_CHECK_NEAR(o.tau3_Nm, -2.5 * I3 * mi.q3d, 1e-12);
+    SD_CHECK(o.tau2_Nm * mi.q2d < 0.0 && o.tau3_Nm * mi.q3d < 0.0);
+  }
+  /* deflected from the anchor, at rest: restoring, wn_q^2 I per radian */
+  m.q2 = 0.4 + 0.05;
+  m.q3 = -0.3 - 0.1;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK_NEAR(o.tau2_Nm, -0.04 * plant_I2(&g, x) * 0.05, 1e-14);
+  SD_CHECK_NEAR(o.tau3_Nm, 0.04 * plant_I3(&g, x, 0.45) * 0.1, 1e-14);
+  /* d dt = 1/4 at 10 Hz for both (header) */
+  SD_CHECK_NEAR(p.c_x_Nspm / plant_m_x(&g) * 0.1, 0.25, 1e-15);
+  SD_CHECK_NEAR(p.d_q_per_s * 0.1, 0.25, 1e-15);
+}
+
+/* Limits hold for any rate and deflection, with the right signs. */
+static void comp_limits(void) {
+  ehs_geom g;
+  ehs_ctrl_comp_params p;
+  ehs_ctrl_comp_state st;
+  comp_setup(&g, &p, &st);
+  const double ys[3] = {g.y_min, 0.5 * (g.y_min + g.y_max), g.y_max};
+  for (int iy = 0; iy < 3; iy++)
+    for (int sgn = -1; sgn <= 1; sgn += 2) {
+      ehs_ctrl_comp_reset(&st);
+      ehs_ctrl_meas m = {.y = ys[iy]};
+      ehs_ctrl_out o;
+      SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0); /* anchor at 0, 0 */
+      m.q2 = sgn * 3.0;
+      m.q3 = -sgn * 3.0;
+      m.q2d = sgn * 2.0;
+      m.q3d = -sgn * 2.0;
+      m.yd = -sgn * 5.0 / fabs(ehs_dxdy(&g, ys[iy])); /* xd = sgn 5 m/s */
+      SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+      SD_CHECK(fabs(o.f_y_N) <= 20.0 && fabs(o.tau2_Nm) <= 0.2 && fabs(o.tau3_Nm) <= 0.2);
+      /* xd = 5 sgn: damping 7.6 N on x beats the preload: F_x has -sgn's sign */
+      SD_CHECK(ehs_fx_of_fy(&g, m.y, o.f_y_N) * sgn < 0.0);
+      /* clamped where the inertia makes the impedance exceed the limit
+       * (not folded: I2(0.19 m) = 0.0055 kg m^2) */
+      const double x = ehs_x_of_y(&g, ys[iy]);
+      const double t2 = -plant_I2(&g, x) * (0.04 * m.q2 + 2.5 * m.q2d);
+      const double t3 = -plant_I3(&g, x, m.q2) * (0.04 * m.q3 + 2.5 * m.q3d);
+      SD_CHECK_NEAR(o.tau2_Nm, sat(t2, 0.2), 1e-12);
+      SD_CHECK_NEAR(o.tau3_Nm, sat(t3, 0.2), 1e-12);
+      if (iy < 2) SD_CHECK(o.tau2_Nm == -sgn * 0.2 && o.tau3_Nm == sgn * 0.2);
+      SD_CHECK(o.tau2_Nm * sgn < 0.0 && o.tau3_Nm * sgn > 0.0);
+    }
+  /* the vehicle's limits are the ones used (40 N, 0.1 N m) */
+  ehs_ctrl_comp_default_params(&p, &g, 40.0, 0.1, 10.0);
+  ehs_ctrl_comp_reset(&st);
+  ehs_ctrl_meas m = {.y = g.y_max, .q2d = 10.0};
+  ehs_ctrl_out o;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK_NEAR(o.f_y_N, 0.02 * ehs_dxdy(&g, g.y_max), 1e-12); /* -21.2 N: within 40 N */
+  SD_CHECK(o.tau2_Nm == -0.1);
+}
+
+/* The anchor is taken at the first step after reset and kept until the
+ * next reset; errors leave it and zero the outputs. */
+static void comp_anchor_errors(void) {
+  ehs_geom g;
+  ehs_ctrl_comp_params p;
+  ehs_ctrl_comp_state st;
+  comp_setup(&g, &p, &st);
+  SD_CHECK(st.anchored == 0);
+  ehs_ctrl_meas m = meas_at_x(&g, 2.0, 0.0);
+  ehs_ctrl_out o = {.f_y_N = 9.0, .tau2_Nm = 9.0, .tau3_Nm = 9.0};
+  /* errors first: nothing anchored */
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.0, &o) == EHS_CTRL_ERR_DT);
+  SD_CHECK(o.f_y_N == 0.0 && o.tau2_Nm == 0.0 && o.tau3_Nm == 0.0 && !st.anchored);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, NAN, &o) == EHS_CTRL_ERR_DT);
+  ehs_ctrl_meas bad = m;
+  bad.q2 = NAN;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_ERR_MEAS && !st.anchored);
+  bad = m;
+  bad.yd = INFINITY;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_ERR_MEAS);
+  bad = m;
+  bad.y = g.L_L;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_ERR_MEAS);
+  bad.y = 0.0;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_ERR_MEAS);
+  SD_CHECK(ehs_ctrl_comp_step(NULL, &p, &m, 0.1, &o) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_step(&st, NULL, &m, 0.1, &o) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, NULL, 0.1, &o) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, NULL) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(!st.anchored);
+  /* anchor, then move: torque from the anchor; reset re-anchors */
+  m.q2 = 0.2;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK(st.anchored && st.q2_anchor_rad == 0.2 && o.tau2_Nm == 0.0);
+  m.q2 = 0.3;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK(st.q2_anchor_rad == 0.2 && o.tau2_Nm < 0.0);
+  bad = m;
+  bad.q3 = NAN;
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_ERR_MEAS && st.q2_anchor_rad == 0.2);
+  ehs_ctrl_comp_reset(&st);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK(st.q2_anchor_rad == 0.3 && o.tau2_Nm == 0.0);
+  /* bad parameters */
+  ehs_ctrl_comp_params q = p;
+  q.c_x_Nspm = -1.0;
+  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_init(&st, &q) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &q, &m, 0.1, &o) == EHS_CTRL_ERR_ARG && o.f_y_N == 0.0);
+  q = p;
+  q.wn_q_radps = NAN;
+  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_ERR_ARG);
+  q = p;
+  q.f_y_max_N = 0.0;
+  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_ERR_ARG);
+  q = p;
+  q.geom.y_min = q.geom.y_max;
+  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_params_validate(NULL) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_init(NULL, &p) == EHS_CTRL_ERR_ARG);
+  q = p;
+  q.preload_x_N = 0.0; /* no preload is allowed */
+  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == 0);
+}
+
+/* One compliant port in closed loop: the test's plant (RK4 at 1 kHz, the
+ * command of tick k applied over tick k+1, as the world with
+ * command_latency_ticks 1), the law at 10 Hz, with an external force F_ext
+ * on the extension and torque tau2_ext on J2 (the magnets' pull). */
+typedef struct comp_sim {
+  double x, xd, q2, q2d;
+} comp_sim;
+
+static void comp_plant(const ehs_geom *g, comp_sim *s, double f_y, double tau2, double F_ext,
+                       double tau2_ext, double h) {
+  /* J1 (x, xd) and J2 (q2, q2d), the x-dependence of I2 frozen over the
+   * 1 ms step (x moves ~1e-5 m). */
+  const double I2 = plant_I2(g, s->x), m_x = plant_m_x(g);
+  double y = 0.0;
+  SD_CHECK(ehs_y_of_x(g, s->x, &y) == 0);
+  const double dydx = 1.0 / ehs_dxdy(g, y);
+  const double a_x0 = (f_y * dydx + F_ext) / m_x, c_x = C_Y * dydx * dydx / m_x;
+  /* exact for constant a0 and linear friction: v' = a0 - c v */
+  const double e = exp(-c_x * h);
+  const double v1 = a_x0 / c_x + (s->xd - a_x0 / c_x) * e;
+  s->x += a_x0 / c_x * h + (s->xd - a_x0 / c_x) * (1.0 - e) / c_x;
+  s->xd = v1;
+  const double a2 = (tau2 + tau2_ext) / I2, c2 = C_Q / I2, e2 = exp(-c2 * h);
+  s->q2 += a2 / c2 * h + (s->q2d - a2 / c2) * (1.0 - e2) / c2;
+  s->q2d = a2 / c2 + (s->q2d - a2 / c2) * e2;
+}
+
+/* Stability with one tick of latency and the analytic steady states:
+ * the extension creeps at f_pre / (c_x + c_y (dy/dx)^2) from any start
+ * (here 0.2 m/s outward, and 0.1 m/s inward); J2 under a constant torque
+ * settles at tau_ext / (wn_q^2 I2(x)) from the anchor, without overshoot
+ * (overdamped, both discrete roots real). */
+static void comp_closed_loop(void) {
+  ehs_geom g;
+  ehs_ctrl_comp_params p;
+  ehs_ctrl_comp_state st;
+  comp_setup(&g, &p, &st);
+  const double starts[2] = {0.2, -0.1};
+  for (int k = 0; k < 2; k++) {
+    comp_sim s = {.x = 2.0, .xd = starts[k]};
+    ehs_ctrl_comp_reset(&st);
+    double applied = 0.0, max_dv = 0.0;
+    for (int tick = 0; tick < 100; tick++) {
+      double y = 0.0;
+      SD_CHECK(ehs_y_of_x(&g, s.x, &y) == 0);
+      const ehs_ctrl_meas m = {.y = y, .yd = s.xd / ehs_dxdy(&g, y)};
+      ehs_ctrl_out o;
+      SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+      for (int i = 0; i < 100; i++) comp_plant(&g, &s, applied, 0.0, 0.0, 0.0, 1e-3);
+      applied = o.f_y_N;
+      if (tick > 0) max_dv = fmax(max_dv, fabs(s.xd));
+    }
+    double y = 0.0;
+    SD_CHECK(ehs_y_of_x(&g, s.x, &y) == 0);
+    const double cf = C_Y / (ehs_dxdy(&g, y) * ehs_dxdy(&g, y));
+    const double v_inf = 0.02 / (p.c_x_Nspm + cf);
+    SD_CHECK_NEAR(s.xd, v_inf, 1e-9);
+    SD_CHECK(max_dv <= fabs(starts[k]) + 1e-12); /* never faster than at the start */
+    printf("extension from %+.2f m/s: creeps at %.6f m/s after 10 s (analytic %.6f)\n", starts[k], s.xd,
+           v_inf);
+  }
+  /* J2 at x = 2 m under 0.05 N m (0.026 N at the 1.9 m lever) */
+  p.preload_x_N = 0.0; /* hold x still for this part */
+  comp_sim s = {.x = 2.0, .q2 = 0.1};
+  ehs_ctrl_comp_reset(&st);
+  const double tau_ext = 0.05;
+  double applied = 0.0, q_max = 0.0;
+  for (int tick = 0; tick < 9000; tick++) {
+    double y = 0.0;
+    SD_CHECK(ehs_y_of_x(&g, s.x, &y) == 0);
+    const ehs_ctrl_meas m = {.y = y, .yd = s.xd / ehs_dxdy(&g, y), .q2 = s.q2, .q2d = s.q2d};
+    ehs_ctrl_out o;
+    SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+    for (int i = 0; i < 100; i++) comp_plant(&g, &s, 0.0, applied, 0.0, tau_ext, 1e-3);
+    applied = o.tau2_Nm;
+    q_max = fmax(q_max, s.q2);
+  }
+  const double defl = tau_ext / (0.04 * plant_I2(&g, 2.0));
+  SD_CHECK_NEAR(s.q2 - 0.1, defl, 1e-5 * defl);
+  SD_CHECK(q_max - 0.1 <= defl * (1.0 + 1e-5)); /* no overshoot */
+  SD_CHECK_NEAR(s.x, 2.0, 1e-12);
+  printf("J2 at 2 m under %.3f N m: deflection %.6f rad after 900 s (analytic %.6f), stiffness %.4f N m/rad\n",
+         tau_ext, s.q2 - 0.1, defl, 0.04 * plant_I2(&g, 2.0));
+}
+
+/* Coaxial pull [N] of two default tips, a permanent (+x face, port 0) and a
+ * partner (-x face, port 2) facing it, centres r apart (world/magnet.h). */
+static double mag_pull(double r, double i_a) {
+  mag_params mp;
+  mag_coil_params cp;
+  mag_default_params(&mp);
+  mag_coil_default(&cp);
+  int pa = 0, pb = 0;
+  SD_CHECK(mag_port_polarity(0, &pa) == 0 && mag_port_polarity(2, &pb) == 0);
+  const mag_tip a = {.owner = 1, .p_W = {0, 0, 0}, .u_W = {1, 0, 0}, .m_Am2 = mag_coil_moment(&cp, pa, i_a)};
+  const mag_tip b = {.owner = 2, .p_W = {r, 0, 0}, .u_W = {-1, 0, 0}, .m_Am2 = mag_coil_moment(&cp, pb, 0.0)};
+  double F_b[3], tau_a[3], tau_b[3];
+  SD_CHECK(mag_pair_wrench(&mp, &a, &b, F_b, tau_a, tau_b) == 0);
+  return -F_b[0]; /* pull on a toward b, > 0 when attracting */
+}
+
+/* The design claim of the gains: against the magnets' pull at 5 cm (the
+ * dipole formula 3 mu0 m^2 / (2 pi r^4) = 61 mN) the preload is at most a
+ * third, and the J2 spring resists a 5 cm lateral tip offset with under a
+ * tenth of it, at any extension (tip lever L = x - x_folded / 2 from J2). */
+static void comp_magnet_dominates(void) {
+  ehs_geom g;
+  ehs_ctrl_comp_params p;
+  ehs_ctrl_comp_state st;
+  comp_setup(&g, &p, &st);
+  const double F5 = mag_pull(0.05, 0.0);
+  SD_CHECK_NEAR(F5, 3.0 * MAG_MU0 * 0.8 * 0.8 / (2.0 * 3.14159265358979323846 * pow(0.05, 4)), 1e-12);
+  SD_CHECK(F5 > 0.06 && F5 < 0.062);
+  SD_CHECK(mag_pull(0.025, 0.0) > 0.95); /* the near-field cap, ~1 N */
+  SD_CHECK(p.preload_x_N <= F5 / 3.0);
+  double worst = 0.0;
+  for (double x = 0.5; x <= ehs_reach(&g) + 1e-9; x += 0.25) {
+    ehs_ctrl_meas m = meas_at_x(&g, x, 0.0);
+    ehs_ctrl_out o0, o1;
+    ehs_ctrl_comp_reset(&st);
+    SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o0) == 0);
+    const double L = x - 0.5 * ehs_x_folded(&g), dq = 0.05 / L; /* 5 cm at the tip */
+    m.q2 += dq;
+    SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o1) == 0);
+    const double f_tip = fabs(o1.tau2_Nm - o0.tau2_Nm) / L;
+    worst = fmax(worst, f_tip);
+    SD_CHECK(f_tip < 0.1 * F5);
+  }
+  printf("magnet pull at 5 cm %.4f N, at 2.5 cm %.4f N; preload %.3f N; J2 spring at 5 cm lateral <= %.5f N\n",
+         F5, mag_pull(0.025, 0.0), p.preload_x_N, worst);
+}
+
+/* A capture along the boom: the tip 8 cm from a fixed partner tip (two
+ * permanent magnets, coaxial), the boom at 2 m, compliant.  The magnets'
+ * work plus the preload's is an upper bound on the kinetic energy at
+ * contact (faces touching: centres one magnet length, 10 mm, apart) --
+ * damping only removes energy; latency could pump it.  The contact speed
+ * is printed: the magnets' last ~1.5 cm at ~1 N take less than one tick. */
+static void comp_magnet_capture(void) {
+  ehs_geom g;
+  ehs_ctrl_comp_params p;
+  ehs_ctrl_comp_state st;
+  comp_setup(&g, &p, &st);
+  const double r0 = 0.08, r_contact = 0.010, x0 = 2.0;
+  /* W = int F dr from contact to r0, composite Simpson (the integrand is
+   * smooth on either side of the 25 mm cap: split there) */
+  double W = 0.0;
+  const double edges[3] = {r_contact, 0.025, r0};
+  for (int seg = 0; seg < 2; seg++) {
+    const int n = 2000;
+    const double a = edges[seg], h = (edges[seg + 1] - a) / n;
+    double sum = mag_pull(a, 0.0) + mag_pull(edges[seg + 1], 0.0);
+    for (int i = 1; i < n; i++) sum += (i % 2 ? 4.0 : 2.0) * mag_pull(a + i * h, 0.0);
+    W += sum * h / 3.0;
+  }
+  const double W_pre = p.preload_x_N * (r0 - r_contact);
+  comp_sim s = {.x = x0};
+  double applied = 0.0, t = 0.0;
+  int contact = 0;
+  for (int tick = 0; tick < 600 && !contact; tick++) {
+    double y = 0.0;
+    SD_CHECK(ehs_y_of_x(&g, s.x, &y) == 0);
+    const ehs_ctrl_meas m = {.y = y, .yd = s.xd / ehs_dxdy(&g, y)};
+    ehs_ctrl_out o;
+    SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+    for (int i = 0; i < 1000 && !contact; i++) {
+      const double r = r0 - (s.x - x0);
+      comp_plant(&g, &s, applied, 0.0, mag_pull(r, 0.0), 0.0, 1e-4);
+      t += 1e-4;
+      if (r0 - (s.x - x0) <= r_contact) contact = 1;
+    }
+    applied = o.f_y_N;
+  }
+  SD_CHECK(contact);
+  const double ke = 0.5 * plant_m_x(&g) * s.xd * s.xd;
+  SD_CHECK(ke <= W + W_pre);
+  SD_CHECK(s.xd > 0.0);
+  printf("capture from 8 cm: contact after %.2f s at %.3f m/s (KE %.4f J <= work %.4f J); "
+         "the world latches below ~0.05 m/s\n",
+         t, s.xd, ke, W + W_pre);
+}
+
 SD_TEST_MAIN(SD_CASE(geom_eq1), SD_CASE(geom_inverse), SD_CASE(geom_jacobian),
              SD_CASE(geom_jacobian_fd), SD_CASE(geom_reach), SD_CASE(geom_folded_fits_box),
              SD_CASE(geom_virtual_work), SD_CASE(geom_mass), SD_CASE(ctrl_model_mass_inertia),
@@ -652,4 +1046,6 @@ SD_TEST_MAIN(SD_CASE(geom_eq1), SD_CASE(geom_inverse), SD_CASE(geom_jacobian),
              SD_CASE(ctrl_deploy_pid), SD_CASE(ctrl_deploy_gain_scheduled),
              SD_CASE(ctrl_deploy_mpc), SD_CASE(ctrl_deploy_mpc_extrapolated),
              SD_CASE(controller_comparison), SD_CASE(mpc_qp_exhaustive),
-             SD_CASE(mpc_constraints_active))
+             SD_CASE(mpc_constraints_active), SD_CASE(comp_preload_jacobian),
+             SD_CASE(comp_damping_stiffness), SD_CASE(comp_limits), SD_CASE(comp_anchor_errors),
+             SD_CASE(comp_closed_loop), SD_CASE(comp_magnet_dominates), SD_CASE(comp_magnet_capture))

@@ -35,7 +35,9 @@ endforeach()
 add_executable(test_tasks test_tasks.c)
 target_include_directories(test_tasks PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_tasks PRIVATE sd_gnc)
-foreach(_c gotos_chain goto_tolerance_and_supersede ehs_reference ehs_bad_port)
+foreach(_c gotos_chain goto_tolerance_and_supersede ehs_reference ehs_bad_port
+           capture_done_on_latch capture_failed_on_timeout release_done_on_unlatch
+           release_failed_on_timeout coil_commands init_refusals)
   add_test(NAME tasks.${_c} COMMAND test_tasks ${_c})
   set_tests_properties(tasks.${_c} PROPERTIES TIMEOUT 30)
 endforeach()

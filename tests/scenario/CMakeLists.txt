@@ -1,7 +1,8 @@
 # Scenario parser and cubesat mass properties (orchestrator/scenario.c,
 # orchestrator/vehicle.c).
 add_executable(test_scenario test_scenario.c)
-target_link_libraries(test_scenario PRIVATE sd_scenario)
+# sd_magnet: the coil constants scenario.h mirrors are checked against magnet.h.
+target_link_libraries(test_scenario PRIVATE sd_scenario sd_magnet)
 target_include_directories(test_scenario PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(test_scenario PRIVATE
   SCN_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/orchestrator/scenarios"
@@ -11,6 +12,8 @@ set(_scenario_cases
   full_scenario
   defaults
   ehs_tasks
+  dock_tasks
+  coil_constants
   round_trip
   paper_trajectory
   paper_ehs_deploy

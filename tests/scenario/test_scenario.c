@@ -5,6 +5,7 @@
  * Mass properties are checked against the uniform-cuboid and parallel-axis
  * formulas written out here, independently of vehicle.c.
  */
+#include "magnet.h"
 #include "scenario.h"
 #include "sd_test.h"
 
@@ -342,6 +343,135 @@ static void ehs_tasks(void) {
   scn_free(&s);
 }
 
+/* ---- magnet, capture, release ----------------------------------------- */
+
+static const char dock_yaml[] =
+    "name: dock\n"
+    "seed: 4\n"
+    "duration_s: 300\n"
+    "navigation: truth\n"
+    "agents:\n"
+    "  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
+    "  - {id: 2, pose: [3, 0, 0, 0, 0, 3.14159], ehs_ports: 3}\n"
+    "  - {id: 5, pose: [0, 3, 0, 0, 0, 0], ehs_ports: 2}\n"
+    "tasks:\n"
+    "  - {t: 0, agent: 1, magnet: {port: 0, current_A: -1.6}}\n"
+    "  - t: 5\n"
+    "    agent: 1\n"
+    "    capture:\n"
+    "      port: 0\n"
+    "      partner: 2\n"
+    "      partner_port: 2\n"
+    "      current_A: 1.6\n"
+    "      timeout_s: 120.5\n"
+    "  - {t: 5, agent: 2, capture: {port: 2, partner: 1}}\n"
+    "  - {t: 200, agent: 1, release: {port: 0}}\n"
+    "  - {t: 200, agent: 2, release: {port: 2, timeout_s: 1e-3}}\n"
+    "  - {t: 210, agent: 5, magnet: {port: 1, current_A: 0.30000000000000004}}\n"
+    "  # just above the cancel current -1.27388...: allowed\n"
+    "  - {t: 210, agent: 5, capture: {port: 1, partner: 2, current_A: -1.2738}}\n";
+
+static void dock_tasks(void) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  scn_ret r = parse_str(&s, dock_yaml, err);
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) {
+    fprintf(stderr, "error: %s\n", err);
+    return;
+  }
+  SD_CHECK(s.n_tasks == 7);
+  if (s.n_tasks != 7) {
+    scn_free(&s);
+    return;
+  }
+  const scn_task *t = s.tasks;
+  SD_CHECK(t[0].kind == SCN_TASK_MAGNET && t[0].agent == 1 && t[0].mag.port == 0 && t[0].mag.current_A == -1.6);
+  SD_CHECK(t[1].kind == SCN_TASK_CAPTURE && t[1].t_s == 5.0 && t[1].cap.port == 0 && t[1].cap.partner == 2);
+  SD_CHECK(t[1].cap.partner_port == 2 && t[1].cap.current_A == 1.6 && t[1].cap.timeout_s == 120.5);
+  /* defaults: any port of the partner, the permanent magnet only, 60 s */
+  SD_CHECK(t[2].kind == SCN_TASK_CAPTURE && t[2].cap.port == 2 && t[2].cap.partner == 1);
+  SD_CHECK(t[2].cap.partner_port == -1 && t[2].cap.current_A == 0.0 && t[2].cap.timeout_s == 60.0);
+  SD_CHECK(t[3].kind == SCN_TASK_RELEASE && t[3].rel.port == 0 && t[3].rel.timeout_s == 30.0);
+  SD_CHECK(t[4].kind == SCN_TASK_RELEASE && t[4].rel.port == 2 && t[4].rel.timeout_s == 1e-3);
+  SD_CHECK(t[5].kind == SCN_TASK_MAGNET && t[5].mag.current_A == 0.30000000000000004);
+  SD_CHECK(t[6].kind == SCN_TASK_CAPTURE && t[6].cap.current_A == -1.2738 && t[6].cap.partner_port == -1);
+  SD_CHECK(scn_count_tasks(&s, 1) == 3 && scn_count_tasks(&s, 2) == 2 && scn_count_tasks(&s, 5) == 2);
+  char *text = scn_emit(&s);
+  SD_CHECK(text != NULL);
+  if (text != NULL) {
+    static const char want[] =
+        "tasks:\n"
+        "  - t: 0\n"
+        "    agent: 1\n"
+        "    magnet:\n"
+        "      port: 0\n"
+        "      current_A: -1.6\n"
+        "  - t: 5\n"
+        "    agent: 1\n"
+        "    capture:\n"
+        "      port: 0\n"
+        "      partner: 2\n"
+        "      partner_port: 2\n"
+        "      current_A: 1.6\n"
+        "      timeout_s: 120.5\n"
+        "  - t: 5\n"
+        "    agent: 2\n"
+        "    capture:\n"
+        "      port: 2\n"
+        "      partner: 1\n"
+        "      current_A: 0\n"
+        "      timeout_s: 60\n"
+        "  - t: 200\n"
+        "    agent: 1\n"
+        "    release:\n"
+        "      port: 0\n"
+        "      timeout_s: 30\n"
+        "  - t: 200\n"
+        "    agent: 2\n"
+        "    release:\n"
+        "      port: 2\n"
+        "      timeout_s: 0.001\n";
+    SD_CHECK(strstr(text, want) != NULL);
+    if (strstr(text, want) == NULL) fprintf(stderr, "--- emitted:\n%s", text);
+    SD_CHECK(strstr(text, "      current_A: 0.30000000000000004\n") != NULL);
+    free(text);
+  }
+  scn_free(&s);
+}
+
+/* The coil constants and the gender mirrored from world/magnet.h, bit for bit. */
+static void coil_constants(void) {
+  mag_coil_params cp;
+  mag_coil_default(&cp);
+  SD_CHECK(SCN_COIL_I_MAX_A == cp.i_max_A);
+  SD_CHECK(SCN_COIL_M_PERM_AM2 == cp.m_perm_Am2);
+  SD_CHECK(SCN_COIL_K_AM2_PER_A == cp.k_coil_Am2_per_A);
+  SD_CHECK(scn_coil_cancel_current_A() == mag_coil_cancel_current_A(&cp));
+  SD_CHECK_NEAR(scn_coil_cancel_current_A(), -1.2738853503184713, 1e-15);
+  for (int port = -1; port <= 4; port++) {
+    int pol = 0;
+    const int r = mag_port_polarity(port, &pol);
+    if (r == 0)
+      SD_CHECK(scn_port_polarity(port) == pol);
+    else
+      SD_CHECK(scn_port_polarity(port) == 0 && r == MAG_EPORT);
+  }
+  /* opposite polarities attract (magnet.h item 2), computed, not assumed */
+  mag_params mp;
+  mag_default_params(&mp);
+  for (int a = 0; a < 4; a++)
+    for (int b = 0; b < 4; b++) {
+      const mag_tip ta = {.owner = 1, .p_W = {0, 0, 0}, .u_W = {1, 0, 0},
+                          .m_Am2 = mag_coil_moment(&cp, scn_port_polarity(a), 0.0)};
+      const mag_tip tb = {.owner = 2, .p_W = {0.1, 0, 0}, .u_W = {-1, 0, 0},
+                          .m_Am2 = mag_coil_moment(&cp, scn_port_polarity(b), 0.0)};
+      double F[3], t1[3], t2[3];
+      SD_CHECK(mag_pair_wrench(&mp, &ta, &tb, F, t1, t2) == 0);
+      SD_CHECK((F[0] < 0.0) == (scn_port_polarity(a) != scn_port_polarity(b))); /* b pulled toward a */
+    }
+}
+
 /* ---- round trip -------------------------------------------------------- */
 
 static int same_vehicle(const scn_vehicle *a, const scn_vehicle *b) {
@@ -378,6 +508,14 @@ static int same_scenario(const scn_scenario *a, const scn_scenario *b) {
       ok = x->go.duration_s == y->go.duration_s && x->go.profile == y->go.profile &&
            x->go.tolerance_m == y->go.tolerance_m && x->go.tolerance_rad == y->go.tolerance_rad;
       for (int k = 0; k < 6; k++) ok = ok && x->go.pose[k] == y->go.pose[k];
+    } else if (ok && x->kind == SCN_TASK_MAGNET) {
+      ok = x->mag.port == y->mag.port && x->mag.current_A == y->mag.current_A;
+    } else if (ok && x->kind == SCN_TASK_CAPTURE) {
+      ok = x->cap.port == y->cap.port && x->cap.partner == y->cap.partner &&
+           x->cap.partner_port == y->cap.partner_port && x->cap.current_A == y->cap.current_A &&
+           x->cap.timeout_s == y->cap.timeout_s;
+    } else if (ok && x->kind == SCN_TASK_RELEASE) {
+      ok = x->rel.port == y->rel.port && x->rel.timeout_s == y->rel.timeout_s;
     } else if (ok) {
       /* A joint left out has no target: its value is not part of the task. */
       const scn_ehs *e = &x->ehs, *f = &y->ehs;
@@ -448,6 +586,8 @@ static void round_trip(void) {
                  "tolerance_deg: 0.123456789012345678}}\n"
                  "  - {agent: 9, ehs: {port: 2, extend_m: 0.19, duration_s: 7, controller: mpc}}\n");
 
+  round_trip_one(dock_yaml);
+
   /* A struct built by hand (not by the parser) also survives. */
   scn_scenario s, back;
   char err[SCN_ERR_LEN];
@@ -482,8 +622,33 @@ static void round_trip(void) {
   tk.ehs.controller = SCN_EHS_PID;
   tk.ehs.tolerance_m = 0.01;
   tk.ehs.tolerance_deg = 0.25;
-  s.n_tasks = 1;
-  s.tasks = &tk;
+  /* and a capture without partner_port, awkward doubles */
+  scn_task tks[3];
+  tks[0] = tk;
+  memset(&tks[1], 0, sizeof tks[1]);
+  tks[1].t_s = 2.5;
+  tks[1].agent = 5;
+  tks[1].kind = SCN_TASK_CAPTURE;
+  tks[1].cap.port = 0;
+  tks[1].cap.partner = 6;
+  tks[1].cap.partner_port = -1;
+  tks[1].cap.current_A = 1.0 / 3.0;
+  tks[1].cap.timeout_s = 0.1;
+  memset(&tks[2], 0, sizeof tks[2]);
+  tks[2].t_s = 1e3 / 7.0;
+  tks[2].agent = 6;
+  tks[2].kind = SCN_TASK_RELEASE;
+  tks[2].rel.port = 3;
+  tks[2].rel.timeout_s = 2.0 / 3.0;
+  scn_agent ags[2];
+  ags[0] = ag;
+  memset(&ags[1], 0, sizeof ags[1]);
+  ags[1].id = 6;
+  ags[1].ehs_ports = 4;
+  s.n_agents = 2;
+  s.agents = ags;
+  s.n_tasks = 3;
+  s.tasks = tks;
   char *text = scn_emit(&s);
   SD_CHECK(text != NULL);
   if (text != NULL) {
@@ -491,8 +656,10 @@ static void round_trip(void) {
     SD_CHECK(r == SCN_OK);
     if (r != SCN_OK) fprintf(stderr, "error: %s\n%s", err, text);
     SD_CHECK(same_scenario(&s, &back));
-    SD_CHECK(r != SCN_OK || (back.n_tasks == 1 && !back.tasks[0].ehs.has_j3 && back.tasks[0].ehs.j3_deg == 0.0));
+    SD_CHECK(r != SCN_OK || (back.n_tasks == 3 && !back.tasks[0].ehs.has_j3 && back.tasks[0].ehs.j3_deg == 0.0));
+    SD_CHECK(r != SCN_OK || back.tasks[1].cap.partner_port == -1);
     SD_CHECK(strstr(text, "j3_deg") == NULL);
+    SD_CHECK(strstr(text, "partner_port") == NULL);
     SD_CHECK(strstr(text, "    ehs:\n      port: 2\n") != NULL);
     SD_CHECK(strstr(text, "      controller: pid\n") != NULL);
     SD_CHECK(strstr(text, "    bus_passive: true\n") != NULL);
@@ -577,6 +744,12 @@ typedef struct err_case {
 
 #define HEAD "name: t\nseed: 1\nduration_s: 10\n" /* lines 1-3 */
 #define AGENT1 "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n"
+/* lines 4-6: agent 1 with port 0 (+x face), agent 2 with ports 0, 1 (+x face only) */
+#define AGENTS2                                                                                    \
+  "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"                                 \
+  "  - {id: 2, pose: [1, 0, 0, 0, 0, 0], ehs_ports: 2}\n"
+/* lines 4-7: the same and agent 3 with all four ports */
+#define AGENTS3 AGENTS2 "  - {id: 3, pose: [2, 0, 0, 0, 0, 0]}\n"
 
 static const err_case schema_cases[] = {
     /* unknown key, deep */
@@ -638,7 +811,7 @@ static const err_case schema_cases[] = {
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0]}}\n", SCN_ERR_SCHEMA,
      "scen.yaml:7: tasks[0].goto.duration_s: required key missing"},
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1}\n", SCN_ERR_SCHEMA,
-     "scen.yaml:7: tasks[0]: expected one action key (goto or ehs)"},
+     "scen.yaml:7: tasks[0]: expected one action key (goto, ehs, magnet, capture or release)"},
     /* out of range */
     {"name: t\nseed: 1\nduration_s: -5\n" AGENT1, SCN_ERR_SCHEMA,
      "scen.yaml:3: duration_s: expected a number > 0, got -5"},
@@ -697,7 +870,7 @@ static const err_case schema_cases[] = {
                  "  - {agent: 7, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n",
      SCN_ERR_SCHEMA, "scen.yaml:8: tasks[1].agent: expected the id of an agent in agents, got 7"},
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, dock: {}}\n", SCN_ERR_SCHEMA,
-     "scen.yaml:7: tasks[0].dock: unknown key (expected one of t, agent, goto, ehs)"},
+     "scen.yaml:7: tasks[0].dock: unknown key (expected one of t, agent, goto, ehs, magnet, capture, release)"},
     /* EHS tasks (the valid ones are in ehs_tasks) */
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {j2_deg: 135, extend_m: 4.5, duration_s: 120}}\n",
      SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].ehs.port: required key missing"},
@@ -747,7 +920,8 @@ static const err_case schema_cases[] = {
      "    agent: 1\n"
      "    goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}\n"
      "    ehs: {port: 0, j2_deg: 90, duration_s: 1}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0]: expected one action key (goto or ehs), got both"},
+     SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0]: expected one action key (goto, ehs, magnet, capture or release), got 2 (goto, ehs)"},
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], bus_passive: 3}\n", SCN_ERR_SCHEMA,
      "scen.yaml:5: agents[0].bus_passive: expected true or false, got 3"},
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 2, pose: [0, 0, 0, 0, 0, 0]}\n"
@@ -779,6 +953,83 @@ static const err_case schema_cases[] = {
      "ehs_ports, free_drift, bus_passive)"},
     /* a non-scalar key */
     {HEAD AGENT1 "? [a, b]\n: 1\n", SCN_ERR_SCHEMA, "scen.yaml:6: (root): expected a plain key, got a sequence"},
+    /* magnet, capture, release (the valid ones are in dock_tasks) */
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: 2}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].magnet.current_A: expected a current from -1.6 to 1.6 A (the coil's i_max), got 2"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: -1.6000001}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].magnet.current_A: expected a current from -1.6 to 1.6 A (the coil's i_max), got "
+     "-1.6000001"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: .nan}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].magnet.current_A: expected a finite number, got .nan"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {current_A: 1}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].magnet.port: required key missing"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].magnet.current_A: required key missing"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: 1, coil: 2}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].magnet.coil: unknown key (expected one of port, current_A)"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 1, current_A: 1}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].magnet.port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 1"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {partner: 2}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].capture.port: required key missing"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].capture.partner: required key missing"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 2, capture: {port: 2, partner: 1}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].capture.port: expected a port of agent 2 (0..1, it has ehs_ports: 2), got 2"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 9}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].capture.partner: expected the id of an agent in agents, got 9"},
+    /* the partner's own line, in a block mapping */
+    {HEAD AGENTS2 "tasks:\n  - t: 0\n    agent: 1\n    capture:\n      port: 0\n      partner: 1\n", SCN_ERR_SCHEMA,
+     "scen.yaml:12: tasks[0].capture.partner: expected the id of another agent (not the task's own agent 1), got 1"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2, partner_port: 2}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].capture.partner_port: expected a port of agent 2 (0..1, it has ehs_ports: 2), got 2"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2, partner_port: 1}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].capture.partner_port: expected a port of opposite polarity to port 0 (ports 0, 1 "
+     "attract ports 2, 3; like ports repel), got 1"},
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 2, capture: {port: 1, partner: 3, partner_port: 0}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:9: tasks[0].capture.partner_port: expected a port of opposite polarity to port 1 (ports 0, 1 "
+     "attract ports 2, 3; like ports repel), got 0"},
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 3, partner: 2, partner_port: 1}}\n"
+                  "  - {t: 0, agent: 2, capture: {port: 0, partner: 3, partner_port: 2}}\n"
+                  "  - {t: 1, agent: 3, capture: {port: 2, partner: 1, partner_port: 0}}\n"
+                  "  - {t: 2, agent: 3, capture: {port: 2, partner: 3}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:12: tasks[3].capture.partner: expected the id of another agent (not the task's own agent 3), got 3"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].capture.partner: expected an agent with a port of opposite polarity to port 0 "
+     "(ports 0, 1 attract ports 2, 3; agent 2 has ehs_ports: 2), got 2"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2, partner_port: 4}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].capture.partner_port: expected a port from 0 to 3, got 4"},
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, current_A: -1.3}}\n",
+     SCN_ERR_SCHEMA,
+     "scen.yaml:9: tasks[0].capture.current_A: expected a current above the cancel current -1.2739 A (which "
+     "leaves no magnet to capture with) and at most 1.6 A (the coil's i_max), got -1.3"},
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, current_A: 1.7}}\n",
+     SCN_ERR_SCHEMA,
+     "scen.yaml:9: tasks[0].capture.current_A: expected a current above the cancel current -1.2739 A (which "
+     "leaves no magnet to capture with) and at most 1.6 A (the coil's i_max), got 1.7"},
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, timeout_s: 0}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:9: tasks[0].capture.timeout_s: expected a number > 0, got 0"},
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, timeout_s: 1e8}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:9: tasks[0].capture.timeout_s: expected a number > 0 and <= 10000000, got 1e8"},
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, speed: 1}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:9: tasks[0].capture.speed: unknown key (expected one of port, partner, partner_port, current_A, "
+     "timeout_s)"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {timeout_s: 3}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].release.port: required key missing"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {port: 1}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].release.port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 1"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {port: 0, timeout_s: -1}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].release.timeout_s: expected a number > 0, got -1"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {port: 0, current_A: 1}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].release.current_A: unknown key (expected one of port, timeout_s)"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: [0]}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0].release: expected a mapping {port, timeout_s}, got a sequence"},
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: 1}, release: {port: 0}}\n",
+     SCN_ERR_SCHEMA,
+     "scen.yaml:8: tasks[0]: expected one action key (goto, ehs, magnet, capture or release), got 2 (magnet, "
+     "release)"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 0}\n"
+          "tasks:\n  - {t: 0, agent: 1, release: {port: 0}}\n",
+     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].release.port: expected a port of agent 1 (it has ehs_ports: 0, no EHS), got 0"},
 };
 
 static const err_case yaml_cases[] = {
@@ -893,6 +1144,7 @@ static void mutate_all(const char *text) {
 static void robust(void) {
   mutate_all(full_yaml);
   mutate_all(ehs_yaml);
+  mutate_all(dock_yaml);
 
   /* Deep nesting. */
   size_t depth = 20000;
@@ -1032,7 +1284,8 @@ static void mass_four_ehs(void) {
   SD_CHECK(fabs(I[0][1]) > 1e-4);
 }
 
-SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(ehs_tasks), SD_CASE(round_trip),
+SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(ehs_tasks), SD_CASE(dock_tasks),
+             SD_CASE(coil_constants), SD_CASE(round_trip),
              SD_CASE(paper_trajectory), SD_CASE(paper_ehs_deploy),
              SD_CASE(errors_schema), SD_CASE(errors_yaml), SD_CASE(errors_file), SD_CASE(robust),
              SD_CASE(mass_bus_only), SD_CASE(ehs_box_centres), SD_CASE(mass_one_ehs), SD_CASE(mass_four_ehs))
