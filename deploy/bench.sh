@@ -62,9 +62,13 @@ echo
 echo "| case | real-time factor | world loop [us/tick] | physics [us/tick] | lockstep overhead [us/tick] | bare round trip [us] | overhead / round trip |"
 echo "|---|---|---|---|---|---|---|"
 run_case "$top/orchestrator/scenarios/paper-trajectory.yaml" paper
-printf "| paper-trajectory (1 agent, folded EHS as links, 500 s) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
+printf "| paper-trajectory (1 agent, folded EHS frozen while braked, 500 s) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
 run_case "$top/orchestrator/scenarios/paper-ehs-deploy.yaml" ehs
 printf "| paper-ehs-deploy (1 agent, 120 s) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
+if [ -f "$top/orchestrator/scenarios/dock-pair.yaml" ]; then
+  run_case "$top/orchestrator/scenarios/dock-pair.yaml" dock
+  printf "| dock-pair (2 agents, orbit cw, capture, hold, undock) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
+fi
 for n in 1 6 24; do
   run_case "$(flyers "$n")" "flyers-$n"
   : > "$work/rt-$n"
@@ -89,3 +93,8 @@ done
 w=$(awk '$1 == "ehs4" && $2 == "frozen" { print $4 }' "$work/phys.txt")
 b=$(awk '$1 == "bare" && $3 == "folded" { print $5 }' "$work/bare.txt")
 echo "    frozen (phys_freeze) / bare links, four EHS folded: $(echo "$w $b" | awk '{ printf "%.2f", $1 / $2 }')"
+echo
+echo "End-effector magnets per physics step (bench_magnet: coils, neighbour grid, dipole pairs),"
+echo "cubesats on a hexagonal lattice at 10 m, four tips each, this call:"
+echo
+"$bin/bench_magnet" | sed 's/^/    /'

@@ -48,7 +48,11 @@ int dock_capture(const dock_params *p, const dock_tip *a, const dock_tip *b,
   c->angle_rad = acos(fmax(-1.0, fmin(1.0, cosang)));
   c->speed_mps = dist3(a->v_W, b->v_W);
   c->attract = attracts(a, b, F_on_b_N);
-  return a->agent != b->agent && c->attract && c->dist_m <= p->capture_dist_m &&
+  /* both magnets must hold: twice the release threshold, so a latch just
+   * released by a cancelled magnet is not captured again at once */
+  const int holding = fabs(a->m_Am2) > 2.0 * p->release_frac * a->m_perm_Am2 &&
+                      fabs(b->m_Am2) > 2.0 * p->release_frac * b->m_perm_Am2;
+  return a->agent != b->agent && holding && c->attract && c->dist_m <= p->capture_dist_m &&
          c->angle_rad <= p->capture_angle_rad && c->speed_mps <= p->capture_speed_mps;
 }
 
@@ -64,6 +68,8 @@ int dock_released(const dock_params *p, const dock_tip *a, const dock_tip *b) {
 
 int dock_capture_contact(const dock_params *p, const dock_tip *a, const dock_tip *b,
                          const double F_on_b_N[3]) {
-  return a->agent != b->agent && attracts(a, b, F_on_b_N) &&
-         dist3(a->p_W, b->p_W) <= p->capture_zone_m;
+  /* attracting (capture in progress), or one magnet cancelled (a release
+   * in progress: the tips part from touching) */
+  return a->agent != b->agent && dist3(a->p_W, b->p_W) <= p->capture_zone_m &&
+         (attracts(a, b, F_on_b_N) || dock_released(p, a, b));
 }

@@ -4,7 +4,8 @@
  * states from the physics and the magnets, asks here, and makes or removes
  * the latch (phys_latch / phys_unlatch).  No Bullet, no DDS.
  *
- * Capture: two tips of different cubesats whose magnets attract, whose
+ * Capture: two tips of different cubesats whose magnets attract (both above
+ * twice the release threshold), whose
  * contact points are within capture_dist_m, whose boom axes face each
  * other within capture_angle_rad and whose contact points move relative to
  * each other slower than capture_speed_mps.  The latch then holds up to
@@ -12,8 +13,9 @@
  * breaks away; a latch one of whose magnets is cancelled (|m| below
  * release_frac of the permanent moment: the electromagnet reversed, the
  * paper's undocking) is released.  Every contact between two cubesats that
- * is not between the two tips of a latch or of a capture in progress
- * (magnets attracting, within capture_zone_m) is a collision.
+ * is not between the two tips of a latch, of a capture in progress
+ * (magnets attracting, within capture_zone_m) or of a release in progress
+ * (one magnet cancelled, within capture_zone_m) is a collision.
  */
 #ifndef SD_DOCK_H
 #define SD_DOCK_H
@@ -67,8 +69,9 @@ int dock_capture(const dock_params *p, const dock_tip *a, const dock_tip *b,
 int dock_breakaway(const dock_params *p, double load_N);
 /* 1: the latch between a and b is released (one magnet cancelled). */
 int dock_released(const dock_params *p, const dock_tip *a, const dock_tip *b);
-/* 1: a contact between tips a and b is part of a capture (they attract and
- * are within capture_zone_m), not a collision. */
+/* 1: a contact between tips a and b within capture_zone_m is part of a
+ * capture (they attract) or of a release (one magnet cancelled), not a
+ * collision. */
 int dock_capture_contact(const dock_params *p, const dock_tip *a, const dock_tip *b,
                          const double F_on_b_N[3]);
 

@@ -850,6 +850,22 @@ static int step_magnets(world *w, int64_t t_end_ns) {
   return 0;
 }
 
+/* The magnetic force of a on b [N, world] where they are now (the step's
+ * wrenches were computed before it). */
+static void pair_force(const world *w, const dock_tip *a, const dock_tip *b, double F_b[3]) {
+  mag_tip ma, mb;
+  ma.owner = a->agent;
+  mb.owner = b->agent;
+  memcpy(ma.p_W, a->p_W, sizeof ma.p_W);
+  memcpy(ma.u_W, a->u_W, sizeof ma.u_W);
+  memcpy(mb.p_W, b->p_W, sizeof mb.p_W);
+  memcpy(mb.u_W, b->u_W, sizeof mb.u_W);
+  ma.m_Am2 = a->m_Am2;
+  mb.m_Am2 = b->m_Am2;
+  double ta[3], tb[3];
+  if (mag_pair_wrench(&w->mp, &ma, &mb, F_b, ta, tb) < 0) F_b[0] = F_b[1] = F_b[2] = 0.0;
+}
+
 static int tip_index(const world *w, size_t slot_i, int port) {
   for (int k = 0; k < w->n_tips; k++)
     if (w->tip_slot[k] == slot_i && w->tip_port[k] == port) return k;
@@ -927,7 +943,9 @@ static int after_step(world *w) {
     tip_now(w, ka, &ta);
     tip_now(w, kb, &tb);
     dock_check c;
-    if (!dock_capture(&w->dp, &ta, &tb, w->tip_wr[kb].f_W, &c)) continue;
+    double F_b[3];
+    pair_force(w, &ta, &tb, F_b);
+    if (!dock_capture(&w->dp, &ta, &tb, F_b, &c)) continue;
     phys_unfreeze(w->phys, a);
     phys_unfreeze(w->phys, b);
     const int id = phys_latch(w->phys, a, pa, b, pb, w->dp.hold_N);
@@ -961,7 +979,9 @@ static int after_step(world *w) {
       const int ka = tip_index(w, c->body_a, c->port_a), kb = tip_index(w, c->body_b, c->port_b);
       tip_now(w, ka, &ta);
       tip_now(w, kb, &tb);
-      if (dock_capture_contact(&w->dp, &ta, &tb, w->tip_wr[kb].f_W)) continue;
+      double F_b[3];
+      pair_force(w, &ta, &tb, F_b);
+      if (dock_capture_contact(&w->dp, &ta, &tb, F_b)) continue;
     }
     const uint64_t key = ((uint64_t)c->body_a << 40) | ((uint64_t)(c->port_a + 1) << 32) |
                          ((uint64_t)c->body_b << 8) | (uint64_t)(c->port_b + 1);

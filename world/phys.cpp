@@ -93,6 +93,7 @@ struct Body {
   std::unique_ptr<btMultiBody> rigid;
   std::unique_ptr<btCompoundShape> rigid_shape;
   std::unique_ptr<btMultiBodyLinkCollider> rigid_col;
+  std::vector<int> rigid_child_link; /* link of each child of rigid_shape, -1 the bus box */
   btQuaternion q_RP;       /* mb's base frame P in the rigid frame R */
   btVector3 r_RP;          /* [m] mb's base origin (the bus COM) in R */
   btMultiBody &active() { return frozen ? *rigid : *mb; }
@@ -861,10 +862,24 @@ int phys_freeze(phys_world *w, size_t body) {
     const btQuaternion q_RW = q_WR.inverse();
     auto shape = std::make_unique<btCompoundShape>(false, 1);
     shape->addChildShape(btTransform(q_RW * bs.q_WB, quatRotate(q_RW, bs.r - m.c)), b.box.get());
-    /* and every link's shape where it is: child i + 1 is link_cols[i] */
+    /* and every link's shape where it is, compounds flattened (a contact
+     * names only the innermost child) */
+    std::vector<int> child_link(1, -1);
     const btTransform T_RW = btTransform(q_WR, m.c).inverse();
-    for (auto &lc : b.link_cols)
-      shape->addChildShape(T_RW * link_world_transform(mb, lc->m_link), lc->getCollisionShape());
+    for (auto &lc : b.link_cols) {
+      const btTransform T = T_RW * link_world_transform(mb, lc->m_link);
+      btCollisionShape *cs = lc->getCollisionShape();
+      if (cs->isCompound()) {
+        auto *cc = static_cast<btCompoundShape *>(cs);
+        for (int c = 0; c < cc->getNumChildShapes(); c++) {
+          shape->addChildShape(T * cc->getChildTransform(c), cc->getChildShape(c));
+          child_link.push_back(lc->m_link);
+        }
+      } else {
+        shape->addChildShape(T, cs);
+        child_link.push_back(lc->m_link);
+      }
+    }
     auto col = std::make_unique<btMultiBodyLinkCollider>(rigid.get(), -1);
     col->setCollisionShape(shape.get());
     col->setWorldTransform(rigid->getBaseWorldTransform());
@@ -882,6 +897,7 @@ int phys_freeze(phys_world *w, size_t body) {
     b.rigid = std::move(rigid);
     b.rigid_shape = std::move(shape);
     b.rigid_col = std::move(col);
+    b.rigid_child_link = std::move(child_link);
     w->world.addMultiBody(b.rigid.get());
     w->world.addCollisionObject(b.rigid_col.get(), btBroadphaseProxy::DefaultFilter, w->contact_mask);
     b.frozen = true;
@@ -928,9 +944,9 @@ int phys_is_frozen(const phys_world *w, size_t body) {
   return w->bodies[body]->frozen ? 1 : 0;
 }
 
-/* Which cubesat and which part a collider is: user index = body, user
- * index 2 = the part code below; a frozen body's compound child i > 0 is
- * link_cols[i - 1]. */
+/* Which cubesat and which part a collider is: user index = body; a link
+ * collider names its link; a frozen body's compound child names it through
+ * rigid_child_link. */
 static void part_of(const phys_world *w, const btCollisionObject *o, int child, size_t *body,
                     int *port, int *tip) {
   *body = (size_t)o->getUserIndex();
@@ -941,8 +957,8 @@ static void part_of(const phys_world *w, const btCollisionObject *o, int child, 
   if (const auto *lc = btMultiBodyLinkCollider::upcast(o)) {
     if (lc->m_link >= 0)
       link = lc->m_link;
-    else if (b.frozen && child > 0 && (size_t)child <= b.link_cols.size())
-      link = b.link_cols[(size_t)child - 1]->m_link;
+    else if (b.frozen && child >= 0 && (size_t)child < b.rigid_child_link.size())
+      link = b.rigid_child_link[(size_t)child];
   }
   if (link < 0) return;
   for (size_t k = 0; k < b.ehs.size(); k++) {

@@ -99,7 +99,8 @@ static void breakaway_and_release(void) {
 }
 
 /* A touch between attracting tips close together is a capture in
- * progress; farther apart, or repelling, it is a collision. */
+ * progress, one with a cancelled magnet a release; farther apart, or
+ * repelling, it is a collision. */
 static void capture_contact_zone(void) {
   dock_params p;
   dock_default_params(&p);
@@ -115,6 +116,16 @@ static void capture_contact_zone(void) {
   b.m_Am2 = -b.m_Am2;
   force_on_b(&a, &b, F);
   SD_CHECK(dock_capture_contact(&p, &a, &b, F) == 0);
+  /* a release in progress: b's magnet cancelled, the tips part */
+  mag_coil_params cp;
+  mag_coil_default(&cp);
+  facing(0.002, 0.0, 0.0, 0.0, &a, &b);
+  b.m_Am2 = mag_coil_moment(&cp, -1, mag_coil_cancel_current_A(&cp));
+  force_on_b(&a, &b, F);
+  SD_CHECK(dock_capture_contact(&p, &a, &b, F) == 1);
+  /* and no capture again right after: the cancelled magnet does not hold */
+  dock_check c;
+  SD_CHECK(dock_capture(&p, &a, &b, F, &c) == 0);
 }
 
 static void params_validate(void) {
