@@ -163,6 +163,44 @@ YAML
   awk -v e="$err" 'BEGIN { exit !(e < 1e-3) }' || fail "along-track hold error $err m"
 }
 
+# Issue 4: the docking scenario end to end, twice: capture, latch, hold,
+# undock by the electromagnet, no collision, the same state digest.
+case_dock_pair() {
+  run_ok "$SCENARIOS/dock-pair.yaml" "$WORK/a"
+  run_ok "$SCENARIOS/dock-pair.yaml" "$WORK/b"
+  for k in capture latch unlatch; do
+    [ "$(count_events "$k" "$WORK/a")" -eq 1 ] || fail "expected one $k event"
+  done
+  [ "$(count_events collision "$WORK/a")" -eq 0 ] || fail "a collision"
+  [ "$(count_events breakaway "$WORK/a")" -eq 0 ] || fail "a breakaway"
+  [ "$(summary '.latches | length' "$WORK/a")" -eq 1 ] || fail "latches in summary"
+  [ "$(summary '.latches[0].ended' "$WORK/a")" = unlatch ] || fail "latch did not end by unlatch"
+  awk -v v="$(summary '.latches[0].capture_relative_speed_mps' "$WORK/a")" 'BEGIN { exit !(v <= 0.05) }' ||
+    fail "capture faster than the 5 cm/s tolerance"
+  local da db; da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
+  [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
+  echo "dock-pair: capture at $(summary '.latches[0].capture_t_s' "$WORK/a") s, $(summary '.latches[0].capture_relative_speed_mps' "$WORK/a") m/s, peak load $(summary '.latches[0].peak_load_N' "$WORK/a") N, digest $da"
+}
+
+# A collision (two buses drifting into each other) is an event and fails
+# the run.
+case_collision_fails() {
+  cat > "$WORK/col.yaml" <<'YAML'
+name: collision
+seed: 1
+duration_s: 30
+navigation: truth
+agents:
+  - {id: 1, pose: [0, 0, 0, 0, 0, 0], velocity: [0.05, 0, 0], ehs_ports: 0, free_drift: true}
+  - {id: 2, pose: [1, 0, 0, 0, 0, 0], ehs_ports: 0, free_drift: true}
+YAML
+  "$SD" run "$WORK/col.yaml" --out "$WORK/r" --domain "$DOMAIN" --quiet > /dev/null; local code=$?
+  [ "$code" -ne 0 ] || fail "a run with a collision exited 0"
+  [ "$(count_events collision "$WORK/r")" -ge 1 ] || fail "no collision event"
+  [ "$(summary .completed "$WORK/r")" = false ] || fail "completed despite a collision"
+  summary .reason "$WORK/r" | grep -q "^collision: agent 1 with agent 2" || fail "reason $(summary .reason "$WORK/r")"
+}
+
 case_malformed() {
   printf 'name: bad\nseed: 1\nduration_s: 10\nagents:\n  - {id: 1, pose: [0, 0, 0, 0, 0]}\n' > "$WORK/bad.yaml"
   local out; out=$("$SD" run "$WORK/bad.yaml" --out "$WORK/r" --domain "$DOMAIN" 2>&1 >/dev/null)
