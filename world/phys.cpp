@@ -1408,6 +1408,16 @@ int phys_get_ehs_state(const phys_world *w, size_t body, int k, phys_ehs_state *
   }
 }
 
+int phys_get_com(const phys_world *w, size_t body, double c_W[3]) {
+  if (!w || !c_W || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  try {
+    from_bt(momentum_of(*w->bodies[body]->mb).c, c_W);
+    return PHYS_OK;
+  } catch (...) {
+    return PHYS_ERR_BULLET;
+  }
+}
+
 int phys_get_momentum(const phys_world *w, size_t body, double p_W[3], double L_W[3]) {
   if (!w || !p_W || !L_W || body >= w->bodies.size()) return PHYS_ERR_ARG;
   try {

@@ -170,6 +170,8 @@ int phys_get_ehs_state(const phys_world *w, size_t body, int k, phys_ehs_state *
 /* Total linear momentum [kg m/s] (world) and angular momentum about the
  * system centre of mass [kg m^2/s] (world) of one cubesat with its links. */
 int phys_get_momentum(const phys_world *w, size_t body, double p_W[3], double L_W[3]);
+/* Centre of mass [m] of one cubesat with its links (system COM), world. */
+int phys_get_com(const phys_world *w, size_t body, double c_W[3]);
 /* Mass properties as given at creation. */
 int phys_get_mass(const phys_world *w, size_t body, double *mass_kg, double I_B[3][3]);
 /* Append the raw bits of every body's base pose and velocity and every

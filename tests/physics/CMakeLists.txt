@@ -25,6 +25,7 @@ set(_physics_cases
   orbit_cw_free_drift
   latch_rigid_and_conserving
   latch_slips_when_overloaded
+  latch_loop_stable
   contact_tip_to_tip
   ehs_limits
   ehs_act_saturation
