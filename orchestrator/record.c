@@ -118,7 +118,8 @@ int rec_write_csv(const recorder *r, const char *dir, const scn_scenario *s) {
               "fz_LVLH_N,hx_B_Nms,hy_B_Nms,hz_B_Nms,impulse_x_LVLH_Ns,impulse_y_LVLH_Ns,"
               "impulse_z_LVLH_Ns,delta_v_mps,propellant_kg,saturated_s\n");
   fprintf(fh, "t_s,tick,agent,port,j3_deg,j2_deg,x_m,y_m,xd_mps,f_y_N,f_x_N,tau2_Nm,tau3_Nm,"
-              "power_W,energy_J,tip_x_m,tip_y_m,tip_z_m\n");
+              "power_W,energy_J,tip_x_m,tip_y_m,tip_z_m,coil_A,coil_energy_J,mag_fx_N,mag_fy_N,"
+              "mag_fz_N,latch_peer,latch_peer_port,latch_load_N\n");
   for (size_t i = 0; i < r->n_truth; i++) {
     const swarm_Truth *t = &r->truth[i];
     const double ts = (double)t->t_ns * 1e-9;
@@ -145,9 +146,11 @@ int rec_write_csv(const recorder *r, const char *dir, const scn_scenario *s) {
       const double v[] = {t->ehs_q3_rad[p] * 180.0 / M_PI, t->ehs_q2_rad[p] * 180.0 / M_PI, t->ehs_x_m[p],
                           t->ehs_y_m[p], t->ehs_xd_mps[p], t->ehs_f_y_N[p], t->ehs_f_x_N[p],
                           t->ehs_tau2_Nm[p], t->ehs_tau3_Nm[p], t->ehs_power_W[p], t->ehs_energy_J[p],
-                          t->ehs_tip_LVLH[p][0], t->ehs_tip_LVLH[p][1], t->ehs_tip_LVLH[p][2]};
+                          t->ehs_tip_LVLH[p][0], t->ehs_tip_LVLH[p][1], t->ehs_tip_LVLH[p][2],
+                          t->coil_i_A[p], t->coil_energy_J[p], t->mag_force_LVLH[p][0],
+                          t->mag_force_LVLH[p][1], t->mag_force_LVLH[p][2]};
       for (size_t k = 0; k < sizeof v / sizeof v[0]; k++) fprintf(fh, "," G17, v[k]);
-      fputc('\n', fh);
+      fprintf(fh, ",%d,%d," G17 "\n", t->latch_peer[p], t->latch_peer_port[p], t->latch_load_N[p]);
     }
   }
   fprintf(fe, "t_s,tick,kind,agent,port,peer_agent,peer_port,detail\n");

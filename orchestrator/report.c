@@ -91,11 +91,14 @@ static void write_latches(FILE *f, const recorder *r) {
            (x->peer_agent == lv->agent && x->peer_port == lv->port)))
         end = x;
     }
-    double peak = 0.0;
+    double peak = 0.0, peak_step = 0.0;
     for (size_t k = 0; k < r->n_truth; k++) {
       const swarm_Truth *t = &r->truth[k];
       if (t->agent != lv->agent || t->tick < lv->tick || (end && t->tick > end->tick)) continue;
-      if (lv->port >= 0 && lv->port < swarm_MAX_EHS) peak = fmax(peak, t->latch_load_N[lv->port]);
+      if (lv->port >= 0 && lv->port < swarm_MAX_EHS) {
+        peak = fmax(peak, t->latch_load_N[lv->port]);
+        peak_step = fmax(peak_step, t->latch_max_load_N[lv->port]);
+      }
     }
     fprintf(f, "%s\n    {\"agents\": [%d, %d], \"ports\": [%d, %d], \"capture_t_s\": ", first ? "" : ",",
             lv->agent, lv->peer_agent, lv->port, lv->peer_port);
@@ -107,8 +110,10 @@ static void write_latches(FILE *f, const recorder *r) {
     jnum(f, ang);
     fprintf(f, ", \"capture_relative_speed_mps\": ");
     jnum(f, speed);
-    fprintf(f, ", \"peak_load_N\": ");
+    fprintf(f, ", \"peak_load_N\": "); /* tick means */
     jnum(f, peak);
+    fprintf(f, ", \"peak_step_load_N\": ");
+    jnum(f, peak_step);
     fprintf(f, ", \"ended\": ");
     if (end)
       fprintf(f, "\"%s\", \"end_t_s\": ", end->kind);

@@ -10,6 +10,7 @@ void dock_default_params(dock_params *p) {
   p->capture_speed_mps = 0.05;
   p->capture_zone_m = 0.10;
   p->hold_N = 20.0;
+  p->slip_s = 0.05;
   p->release_frac = 0.05;
 }
 
@@ -20,6 +21,7 @@ int dock_params_validate(const dock_params *p, const char **bad) {
   else if (!(p->capture_speed_mps > 0.0 && p->capture_speed_mps < 10.0)) b = "capture_speed_mps";
   else if (!(p->capture_zone_m >= p->capture_dist_m && p->capture_zone_m < 10.0)) b = "capture_zone_m";
   else if (!(p->hold_N > 0.0 && isfinite(p->hold_N))) b = "hold_N";
+  else if (!(p->slip_s >= 0.0 && p->slip_s < 10.0)) b = "slip_s";
   else if (!(p->release_frac > 0.0 && p->release_frac < 1.0)) b = "release_frac";
   if (bad) *bad = b;
   return b ? -1 : 0;
@@ -31,8 +33,11 @@ static double dist3(const double a[3], const double b[3]) {
 }
 
 static int attracts(const dock_tip *a, const dock_tip *b, const double F_b[3]) {
-  /* attraction: the force on b has a component toward a */
-  const double r[3] = {a->p_W[0] - b->p_W[0], a->p_W[1] - b->p_W[1], a->p_W[2] - b->p_W[2]};
+  /* attraction: the force on b has a component toward a (magnet centres,
+   * behind the faces: well apart even with the faces touching) */
+  double r[3];
+  for (int i = 0; i < 3; i++)
+    r[i] = (a->p_W[i] - a->depth_m * a->u_W[i]) - (b->p_W[i] - b->depth_m * b->u_W[i]);
   const double along = F_b[0] * r[0] + F_b[1] * r[1] + F_b[2] * r[2];
   if (along != 0.0) return along > 0.0;
   /* coincident points: attraction is facing axes with like signed moments
@@ -56,9 +61,13 @@ int dock_capture(const dock_params *p, const dock_tip *a, const dock_tip *b,
          c->angle_rad <= p->capture_angle_rad && c->speed_mps <= p->capture_speed_mps;
 }
 
-int dock_breakaway(const dock_params *p, double load_N) {
+int dock_breakaway(const dock_params *p, double load_N, double dt_s, double *slip_s) {
   /* Bullet clamps the impulse at hold_N dt: a latch at its limit slips */
-  return load_N >= p->hold_N * (1.0 - 1e-3);
+  if (load_N >= p->hold_N * (1.0 - 1e-3))
+    *slip_s += dt_s;
+  else
+    *slip_s = 0.0;
+  return *slip_s >= p->slip_s * (1.0 - 1e-9);
 }
 
 int dock_released(const dock_params *p, const dock_tip *a, const dock_tip *b) {

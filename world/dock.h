@@ -10,7 +10,7 @@
  * other within capture_angle_rad and whose contact points move relative to
  * each other slower than capture_speed_mps.  The latch then holds up to
  * hold_N; a latch carrying hold_N (it slips: Bullet clamps the impulse)
- * breaks away; a latch one of whose magnets is cancelled (|m| below
+ * for slip_s breaks away; a latch one of whose magnets is cancelled (|m| below
  * release_frac of the permanent moment: the electromagnet reversed, the
  * paper's undocking) is released.  Every contact between two cubesats that
  * is not between the two tips of a latch, of a capture in progress
@@ -34,6 +34,9 @@ typedef struct dock_params {
                                collision */
   double hold_N;            /* [N] 20: latch holding force (a mechanical latch; the
                                magnets' own pull at contact is ~1-5 N, magnet.h) */
+  double slip_s;            /* [s] 0.05: a latch at its holding limit this long breaks
+                               away (the impulse of a capture itself is carried: one
+                               step at the limit is dt-dependent, a sustained load is not) */
   double release_frac;      /* 0.05: a magnet below this fraction of its permanent
                                moment no longer holds the latch */
 } dock_params;
@@ -47,6 +50,7 @@ typedef struct dock_tip {
   int32_t agent;       /* owner */
   int port;            /* 0..3 */
   double p_W[3];       /* [m] contact point, world */
+  double depth_m;      /* [m] magnet centre behind the contact face, along -u */
   double u_W[3];       /* outward boom axis (unit), world */
   double v_W[3];       /* [m/s] velocity of the contact point, world */
   double m_Am2;        /* [A m^2] signed moment along u (magnet.h mag_coil_moment) */
@@ -65,8 +69,10 @@ typedef struct dock_check {
  * force of a on b (magnet.h mag_pair_wrench), world. */
 int dock_capture(const dock_params *p, const dock_tip *a, const dock_tip *b,
                  const double F_on_b_N[3], dock_check *c);
-/* 1: the latch carrying load_N breaks away (it reached the holding limit). */
-int dock_breakaway(const dock_params *p, double load_N);
+/* 1: the latch carrying load_N over a step of dt_s breaks away: it has been
+ * at its holding limit (slipping) for slip_s; *slip_s is the caller's
+ * per-latch accumulator (0 at latching). */
+int dock_breakaway(const dock_params *p, double load_N, double dt_s, double *slip_s);
 /* 1: the latch between a and b is released (one magnet cancelled). */
 int dock_released(const dock_params *p, const dock_tip *a, const dock_tip *b);
 /* 1: a contact between tips a and b within capture_zone_m is part of a

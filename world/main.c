@@ -80,6 +80,8 @@ typedef struct slot {
   int32_t latch_peer[SCN_MAX_EHS_PORTS];      /* agent id, 0 none */
   int latch_peer_port[SCN_MAX_EHS_PORTS];
   double latch_load_N[SCN_MAX_EHS_PORTS], latch_max_N[SCN_MAX_EHS_PORTS];
+  double latch_slip_s[SCN_MAX_EHS_PORTS];     /* [s] time at the holding limit (dock.h) */
+  double latch_impulse_Ns[SCN_MAX_EHS_PORTS]; /* [N s] sum of |load| dt this tick */
   int32_t collisions;      /* contacts with other cubesats that were not captures */
   sens_state sens;         /* this agent's sensors (seeded by scenario seed and id) */
 } slot;
@@ -684,10 +686,10 @@ static uint64_t state_digest(const world *w) {
   return phys_digest(w->phys, 1469598103934665603ULL);
 }
 
-static void publish_truth(world *w) {
+static void publish_truth(world *w) { /* once per tick (it resets the tick's latch impulse) */
   uint64_t digest = state_digest(w);
   for (size_t i = 0; i < w->n; i++) {
-    const slot *sl = &w->slots[i];
+    slot *sl = &w->slots[i];
     phys_body_state st;
     lvlh_state(w, i, &st);
     swarm_Truth m;
@@ -743,7 +745,10 @@ static void publish_truth(world *w) {
                                  R_LI[r][2] * sl->mag_F_W[p][2];
       m.latch_peer[p] = sl->latch_peer[p];
       m.latch_peer_port[p] = sl->latch_peer_port[p];
-      m.latch_load_N[p] = sl->latch_id[p] >= 0 ? sl->latch_load_N[p] : 0.0;
+      /* the tick's mean load: the peak of single steps is the capture's
+       * impulse over dt, which depends on dt (latch_max_load_N) */
+      m.latch_load_N[p] = sl->latch_impulse_Ns[p] * w->scn.control_hz;
+      sl->latch_impulse_Ns[p] = 0.0;
       m.latch_max_load_N[p] = sl->latch_max_N[p];
     }
     for (int p = sl->n_ehs; p < SCN_MAX_EHS_PORTS; p++) m.latch_peer_port[p] = -1;
@@ -794,6 +799,12 @@ static void step_ehs(world *w, size_t i, double dt) {
 
 /* ---- end effectors: magnets, latches, contacts -------------------------- */
 
+/* The magnets sit behind the end effector's contact face: half a magnet
+ * length (magnet.h's 10 mm NdFeB cylinder) plus a 1 mm face, so two
+ * touching faces put the magnet centres 12 mm apart (the dipole model is
+ * capped there anyway, magnet.h r_cap 25 mm). */
+#define MAG_DEPTH_M 0.006
+
 /* Tip k of the magnet table as the physics has it now. */
 static void tip_now(world *w, int k, dock_tip *d) {
   const slot *sl = &w->slots[w->tip_slot[k]];
@@ -806,6 +817,7 @@ static void tip_now(world *w, int k, dock_tip *d) {
   d->port = p;
   memcpy(d->p_W, es.tip_W, sizeof d->p_W);
   memcpy(d->u_W, es.tip_axis_W, sizeof d->u_W);
+  d->depth_m = MAG_DEPTH_M;
   memcpy(d->v_W, es.tip_v_W, sizeof d->v_W);
   d->m_Am2 = mag_coil_moment(&w->cp, pol, sl->coil[p].i_A);
   d->m_perm_Am2 = w->cp.m_perm_Am2;
@@ -831,7 +843,7 @@ static int step_magnets(world *w, int64_t t_end_ns) {
     dock_tip d;
     tip_now(w, k, &d);
     mag_tip *t = &w->tips[k];
-    memcpy(t->p_W, d.p_W, sizeof t->p_W);
+    for (int i = 0; i < 3; i++) t->p_W[i] = d.p_W[i] - d.depth_m * d.u_W[i]; /* magnet centre */
     memcpy(t->u_W, d.u_W, sizeof t->u_W);
     t->m_Am2 = d.m_Am2;
   }
@@ -856,9 +868,11 @@ static void pair_force(const world *w, const dock_tip *a, const dock_tip *b, dou
   mag_tip ma, mb;
   ma.owner = a->agent;
   mb.owner = b->agent;
-  memcpy(ma.p_W, a->p_W, sizeof ma.p_W);
+  for (int i = 0; i < 3; i++) {
+    ma.p_W[i] = a->p_W[i] - a->depth_m * a->u_W[i];
+    mb.p_W[i] = b->p_W[i] - b->depth_m * b->u_W[i];
+  }
   memcpy(ma.u_W, a->u_W, sizeof ma.u_W);
-  memcpy(mb.p_W, b->p_W, sizeof mb.p_W);
   memcpy(mb.u_W, b->u_W, sizeof mb.u_W);
   ma.m_Am2 = a->m_Am2;
   mb.m_Am2 = b->m_Am2;
@@ -916,12 +930,14 @@ static int after_step(world *w) {
       double F = 0.0, M = 0.0;
       phys_latch_load(w->phys, sa->latch_id[pa], &F, &M);
       sa->latch_load_N[pa] = sb->latch_load_N[pb] = F;
+      sa->latch_impulse_Ns[pa] += F / w->scn.physics_hz;
+      sb->latch_impulse_Ns[pb] += F / w->scn.physics_hz;
       sa->latch_max_N[pa] = fmax(sa->latch_max_N[pa], F);
       sb->latch_max_N[pb] = fmax(sb->latch_max_N[pb], F);
       dock_tip ta, tb;
       tip_now(w, tip_index(w, a, pa), &ta);
       tip_now(w, tip_index(w, b, pb), &tb);
-      if (dock_breakaway(&w->dp, F)) {
+      if (dock_breakaway(&w->dp, F, 1.0 / w->scn.physics_hz, &sa->latch_slip_s[pa])) {
         drop_latch(w, a, pa);
         pair_event(w, "breakaway", a, pa, b, pb, "load %.3g N at the %.3g N holding limit (moment %.3g N m)",
                    F, w->dp.hold_N, M);
@@ -956,6 +972,7 @@ static int after_step(world *w) {
     sb->latch_peer[pb] = sa->id;
     sa->latch_peer_port[pa] = pb;
     sb->latch_peer_port[pb] = pa;
+    sa->latch_slip_s[pa] = 0.0;
     pair_event(w, "capture", a, pa, b, pb,
                "distance %.4f m, misalignment %.2f deg, relative speed %.4f m/s", c.dist_m,
                c.angle_rad * 180.0 / M_PI, c.speed_mps);

@@ -32,6 +32,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <new>
@@ -57,6 +58,21 @@ constexpr double kMaxConstraintImpulse = 1e3;
 constexpr double kGearErp = 0.2;
 constexpr int kMaxSegments = 16;
 
+/* A link collider that also honours a list of objects it must not touch
+ * (a latched pair of end effectors): Bullet's btMultiBodyLinkCollider
+ * overrides checkCollideWithOverride for self-collision and so never
+ * consults btCollisionObject's own ignore list -- latched tips kept their
+ * contact, which fought the latch (a load growing as 1/dt). */
+struct LinkCollider : btMultiBodyLinkCollider {
+  std::vector<const btCollisionObject *> ignore;
+  LinkCollider(btMultiBody *mb, int link) : btMultiBodyLinkCollider(mb, link) {}
+  bool checkCollideWithOverride(const btCollisionObject *co) const override {
+    for (const btCollisionObject *o : ignore)
+      if (o == co) return false;
+    return btMultiBodyLinkCollider::checkCollideWithOverride(co);
+  }
+};
+
 /* The links of one EHS (phys.h, ehs_geom.h).  Link indices into the body's
  * btMultiBody; the extension chain is ext0 .. ext0 + n_ext - 1: k scissor
  * segments then the tip, joint j moving c_j e with c = (1/(2k), 1/k, ...,
@@ -75,7 +91,7 @@ struct Body {
   std::unique_ptr<btMultiBody> mb;
   std::unique_ptr<btBoxShape> box;             /* bus box, in B */
   std::unique_ptr<btCompoundShape> base_shape; /* the box placed in P */
-  std::unique_ptr<btMultiBodyLinkCollider> base_col;
+  std::unique_ptr<LinkCollider> base_col;
   double mass_kg = 0;
   double I_B[3][3] = {};   /* as given */
   btVector3 com_B;         /* [m] */
@@ -84,7 +100,7 @@ struct Body {
   btVector3 torque_B;
   std::vector<EhsLinks> ehs;
   std::vector<std::unique_ptr<btCollisionShape>> link_shapes;
-  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> link_cols;
+  std::vector<std::unique_ptr<LinkCollider>> link_cols;
   std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
   /* Frozen (phys_freeze): the whole cubesat as one rigid multibody with
    * the composite mass properties of its configuration at freezing; `mb`
@@ -92,7 +108,7 @@ struct Body {
   bool frozen = false;
   std::unique_ptr<btMultiBody> rigid;
   std::unique_ptr<btCompoundShape> rigid_shape;
-  std::unique_ptr<btMultiBodyLinkCollider> rigid_col;
+  std::unique_ptr<LinkCollider> rigid_col;
   std::vector<int> rigid_child_link; /* link of each child of rigid_shape, -1 the bus box */
   btQuaternion q_RP;       /* mb's base frame P in the rigid frame R */
   btVector3 r_RP;          /* [m] mb's base origin (the bus COM) in R */
@@ -429,8 +445,8 @@ void make_link_colliders(Body &b) {
   for (const EhsLinks &e : b.ehs) {
     for (int i = e.l3; i < e.ext0 + e.n_ext; i++) {
       btCollisionShape *shape = i <= e.l2 ? box : (i == e.ext0 + e.n_ext - 1 ? tip : rod);
-      b.link_cols.push_back(std::make_unique<btMultiBodyLinkCollider>(&mb, i));
-      btMultiBodyLinkCollider &lc = *b.link_cols.back();
+      b.link_cols.push_back(std::make_unique<LinkCollider>(&mb, i));
+      LinkCollider &lc = *b.link_cols.back();
       lc.setCollisionShape(shape);
       lc.setWorldTransform(link_world_transform(mb, i));
       lc.setActivationState(DISABLE_DEACTIVATION);
@@ -662,8 +678,8 @@ int phys_add_body(phys_world *w, const phys_body_spec *spec) {
     b->base_shape = std::make_unique<btCompoundShape>(false, 1);
     const btQuaternion q_PB = b->q_BP.inverse();
     b->base_shape->addChildShape(btTransform(q_PB, quatRotate(q_PB, -b->com_B)), b->box.get());
-    b->base_col = std::make_unique<btMultiBodyLinkCollider>(&mb, -1);
-    btMultiBodyLinkCollider &col = *b->base_col;
+    b->base_col = std::make_unique<LinkCollider>(&mb, -1);
+    LinkCollider &col = *b->base_col;
     col.setCollisionShape(b->base_shape.get());
     col.setWorldTransform(mb.getBaseWorldTransform());
     col.setActivationState(DISABLE_DEACTIVATION);
@@ -880,7 +896,7 @@ int phys_freeze(phys_world *w, size_t body) {
         child_link.push_back(lc->m_link);
       }
     }
-    auto col = std::make_unique<btMultiBodyLinkCollider>(rigid.get(), -1);
+    auto col = std::make_unique<LinkCollider>(rigid.get(), -1);
     col->setCollisionShape(shape.get());
     col->setWorldTransform(rigid->getBaseWorldTransform());
     col->setActivationState(DISABLE_DEACTIVATION);
@@ -1259,6 +1275,20 @@ int phys_set_contacts(phys_world *w, int on) {
   return PHYS_OK;
 }
 
+/* Let two colliders touch or not; dropping their pairs (and so their
+ * contact manifolds) either way. */
+static void set_touch(phys_world *w, LinkCollider &a, LinkCollider &b, bool touch) {
+  for (LinkCollider *c : {&a, &b}) {
+    LinkCollider *o = c == &a ? &b : &a;
+    auto &v = c->ignore;
+    v.erase(std::remove(v.begin(), v.end(), o), v.end());
+    if (!touch) v.push_back(o);
+    if (c->getBroadphaseHandle())
+      w->world.getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(
+          c->getBroadphaseHandle(), w->world.getDispatcher());
+  }
+}
+
 int phys_latch(phys_world *w, size_t a, int ka, size_t b, int kb, double F_hold_N) {
   if (!w || a >= w->bodies.size() || b >= w->bodies.size() || a == b) return PHYS_ERR_ARG;
   Body &A = *w->bodies[a], &B = *w->bodies[b];
@@ -1289,10 +1319,10 @@ int phys_latch(phys_world *w, size_t a, int ka, size_t b, int kb, double F_hold_
     l.c->setMaxAppliedImpulse(F_hold_N * w->dt_s);
     w->latches.push_back(std::move(l));
     w->world.addMultiBodyConstraint(w->latches.back().c.get());
-    /* the two end effectors no longer collide with each other */
-    btCollisionObject *ca = A.mb->getLink(la).m_collider, *cb = B.mb->getLink(lb).m_collider;
-    ca->setIgnoreCollisionCheck(cb, true);
-    cb->setIgnoreCollisionCheck(ca, true);
+    /* the two end effectors no longer collide with each other (and their
+     * contact manifolds go: the pairs come back at the next broadphase) */
+    set_touch(w, *static_cast<LinkCollider *>(A.mb->getLink(la).m_collider),
+              *static_cast<LinkCollider *>(B.mb->getLink(lb).m_collider), false);
     return (int)(w->latches.size() - 1);
   } catch (const std::bad_alloc &) {
     return PHYS_ERR_NOMEM;
@@ -1307,10 +1337,11 @@ int phys_unlatch(phys_world *w, int id) {
   w->world.removeMultiBodyConstraint(l.c.get());
   l.c.reset();
   Body &A = *w->bodies[l.a], &B = *w->bodies[l.b];
-  btCollisionObject *ca = A.mb->getLink(A.ehs[(size_t)l.ka].ext0 + A.ehs[(size_t)l.ka].n_ext - 1).m_collider;
-  btCollisionObject *cb = B.mb->getLink(B.ehs[(size_t)l.kb].ext0 + B.ehs[(size_t)l.kb].n_ext - 1).m_collider;
-  ca->setIgnoreCollisionCheck(cb, false);
-  cb->setIgnoreCollisionCheck(ca, false);
+  auto *ca = static_cast<LinkCollider *>(
+      A.mb->getLink(A.ehs[(size_t)l.ka].ext0 + A.ehs[(size_t)l.ka].n_ext - 1).m_collider);
+  auto *cb = static_cast<LinkCollider *>(
+      B.mb->getLink(B.ehs[(size_t)l.kb].ext0 + B.ehs[(size_t)l.kb].n_ext - 1).m_collider);
+  set_touch(w, *ca, *cb, true);
   return PHYS_OK;
 }
 

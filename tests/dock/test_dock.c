@@ -84,8 +84,15 @@ static void capture_tolerances(void) {
 static void breakaway_and_release(void) {
   dock_params p;
   dock_default_params(&p);
-  SD_CHECK(dock_breakaway(&p, 0.5 * p.hold_N) == 0);
-  SD_CHECK(dock_breakaway(&p, p.hold_N) == 1);
+  double slip = 0.0;
+  SD_CHECK(dock_breakaway(&p, 0.5 * p.hold_N, 0.005, &slip) == 0 && slip == 0.0);
+  /* one step at the limit (a capture's impulse) is carried */
+  SD_CHECK(dock_breakaway(&p, p.hold_N, 0.005, &slip) == 0);
+  SD_CHECK(dock_breakaway(&p, 0.9 * p.hold_N, 0.005, &slip) == 0 && slip == 0.0);
+  /* slip_s at the limit breaks it, at any step */
+  int steps = 0;
+  while (!dock_breakaway(&p, 1.2 * p.hold_N, 0.001, &slip)) steps++;
+  SD_CHECK(steps + 1 == 50);
   mag_coil_params cp;
   mag_coil_default(&cp);
   dock_tip a, b;
