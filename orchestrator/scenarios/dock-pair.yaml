@@ -11,10 +11,17 @@
 # tips meet at x = 4.872 m each; the EHS tasks stop at 4.80 m, 14 cm
 # apart, and the capture tasks' compliant booms let the magnets close the
 # gap (the permanent magnets pull ~1 mN there, ~1 N at 2.5 cm).
+#
+# physics_hz 100 (not the default 200): against the same run at 1 kHz the
+# capture comes at the same tick (163.1 s), the latch's peak tick-mean load
+# is 1.0035 vs 1.0032 N and the propellant 0.0091227 vs 0.0091074 kg
+# (0.17 %); only the relative speed at capture, the last millimetres under
+# the magnets' capped 1 N pull, is coarser (3.9 vs 1.5 cm/s, both inside
+# the 5 cm/s tolerance).  It doubles the real-time factor (README).
 name: dock-pair
 seed: 1
 duration_s: 700
-physics_hz: 200
+physics_hz: 100
 control_hz: 10
 command_latency_ticks: 1
 orbit: {model: cw, altitude_km: 500}
