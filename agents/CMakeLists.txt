@@ -27,3 +27,10 @@ target_link_libraries(sd_nav PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 add_executable(swarmdock-agent main.c)
 # sd_magnet: world/magnet.h only (the coil's limits and cancel current).
 target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav sd_magnet)
+
+# The multi-stage motion planner (FMM over an OctoMap grid, then SLQ
+# unconstrained and constrained): C++ adapters behind gnc/planner.h.
+find_package(octomap REQUIRED)
+add_library(sd_planner STATIC gnc/planner.cpp)
+target_include_directories(sd_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gnc ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(sd_planner PUBLIC sd_gnc PRIVATE Eigen3::Eigen ${OCTOMAP_LIBRARIES})

@@ -13,12 +13,13 @@ build=${BUILD_DIR:-$top/build}
 #   build-essential cmake pkg-config   the C11/C++17 toolchain and build
 #   cyclonedds-dev cyclonedds-tools    DDS (libddsc, CMake package, idlc)
 #   libbullet-dev                      Bullet physics, double precision (bullet-float64)
-#   libeigen3-dev                      the EHS MPC's linear algebra
+#   libeigen3-dev                      the EHS MPC's and the EKF's linear algebra
+#   liboctomap-dev                     the motion planner's map of the swarm (OctoMap)
 #   libyaml-dev                        scenario files
 #   gnuplot-nox                        plots/*.png of every run
 #   jq                                 the multi-process tests read summary.json
 packages=(build-essential cmake pkg-config cyclonedds-dev cyclonedds-tools libbullet-dev
-          libeigen3-dev libyaml-dev gnuplot-nox jq)
+          libeigen3-dev liboctomap-dev libyaml-dev gnuplot-nox jq)
 
 missing=()
 for p in "${packages[@]}"; do

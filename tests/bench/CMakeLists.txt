@@ -8,6 +8,6 @@ target_link_libraries(bench_phys PRIVATE sd_world)
 
 # The same bodies stepped by a bare Bullet loop (compiles phys.cpp in), for
 # the world-versus-bare ratio.
-add_executable(bench_bare bench_bare.cpp ${CMAKE_SOURCE_DIR}/world/orbit.c)
+add_executable(bench_bare bench_bare.cpp)
 target_include_directories(bench_bare PRIVATE ${CMAKE_SOURCE_DIR}/world)
-target_link_libraries(bench_bare PRIVATE PkgConfig::BULLET sd_gnc)
+target_link_libraries(bench_bare PRIVATE PkgConfig::BULLET sd_gnc sd_orbit)
