@@ -1,0 +1,344 @@
+/* formation.h — the formation planner (issue 5, item 1): slots, optimal
+ * agent -> slot assignment, EHS port pairing, docking order, completion.
+ * Pure C11, no DDS, no allocation (every buffer is the caller's).
+ *
+ * Scenario key (DESIGN.md section 6), filled into fm_params by the parser:
+ *   formation: {kind: hexagon-ring, spacing_m: 10, plane: xy, centre: [0, 0, 0]}
+ *   formation: {kind: honeycomb, rings: R, spacing_m: 10, plane: xy, centre: [...]}
+ * spacing_m is bus centre to bus centre along every edge.
+ *
+ * Frames.  L = LVLH.  The formation plane has the orthonormal basis
+ * (e_u, e_v, e_n = e_u x e_v), in L axes:
+ *   xy: e_u = +x_L, e_v = +y_L, e_n = +z_L
+ *   yz: e_u = +y_L, e_v = +z_L, e_n = +x_L
+ *   xz: e_u = +x_L, e_v = +z_L, e_n = -y_L
+ * Every slot's bus has z_B = e_n (the 454 mm axis normal to the plane), so
+ * the four EHS mounts and every boom lie in the plane: J3 = 0 everywhere and
+ * J2 alone points each boom (ehs_geom.h mount frame M: x_M = +-x_B the face
+ * normal, y_M = +-y_B toward the port's side, z_M = x_M x y_M; J2 turns the
+ * boom about z_M, positive from x_M toward y_M).  In the plane that means:
+ * ports 0 and 3 have z_M = +z_B = e_n, positive J2 turns the boom
+ * counter-clockwise about e_n; ports 1 and 2 have z_M = -z_B, positive J2
+ * turns it clockwise.  For either, a positive J2 swings the boom outboard,
+ * toward the side of the face its port sits on.
+ *
+ * Geometry.  The EHS box centre of port p in bus axes (DESIGN.md section 3,
+ * orchestrator/vehicle.c scn_ehs_box_centre):
+ *   C_B = (sx (bus_x/2 + box_x/2), sy box_y/2, 0),  sx = +1 for ports 0, 1,
+ *   sy = +1 for ports 0, 2  ->  (+-0.22315, +-0.061255, 0) m by default.
+ * The end-effector contact point at J3 = 0, J2 = q2, extension x (eq. 1's x):
+ *   tip_B = C_B + (x - x_folded/2) d_B,   d_B = cos q2 x_M + sin q2 y_M.
+ * Every edge joins two slots; both booms meet at the edge's midpoint M (the
+ * midpoint of the two bus centres), so for each end
+ *   q2 = atan2((M_B - C_B).y_M, (M_B - C_B).x_M),
+ *   x  = |M_B - C_B| + x_folded/2,     M_B = R_LB^T (M_L - r_L).
+ * Port choice at a node: an edge whose direction in bus axes has e.x > 0
+ * uses the +x face (ports 0, 1), else the -x face (2, 3); on a face with two
+ * edges the one further toward +y_B takes the +y port (0 or 2); a face's
+ * single edge takes the port on its side (+y port when e.y = 0).
+ * Polarity (world/magnet.h): ports 0/1 are north-outward, 2/3 south-outward,
+ * only opposite polarities attract, so every edge joins a +x-face port to a
+ * -x-face port; the slot attitudes below make that hold on every edge
+ * (fm_build checks it).
+ *
+ * Kinds.
+ *   FM_HEXAGON_RING  6 slots on a circle of radius spacing_m about centre
+ *     (a regular hexagon's side equals its circumradius): slot k at angle
+ *     60k deg from e_u toward e_v, x_B along the counter-clockwise tangent
+ *     (angle 60k + 90 deg), y_B pointing to the centre.  Edge k joins slot k
+ *     (port 0, +x face, J2 ~ +30 deg) to slot k+1 mod 6 (port 2, -x face,
+ *     J2 ~ +30 deg): each slot uses ports 0 and 2, so needs ehs_ports >= 3.
+ *   FM_HONEYCOMB  the vertices of the hexagonal tiling made of the 1, 7, 19
+ *     hexagons within R - 1 hexagon steps of the central one (R = 1, 2, 3):
+ *     6 R^2 = 6, 24, 54 slots, 9 R^2 - 3 R = 6, 30, 72 edges, hexagons with
+ *     two corners on the e_u axis of the central one.  Every slot has the
+ *     same attitude, x_B = e_u (a lattice direction).  The lattice is
+ *     bipartite: a class-A vertex (lattice_class 0) has its neighbours at
+ *     0, 120, 240 deg: +x port 0 along x_B (J2 ~ 0), -x ports 2 (120 deg) and
+ *     3 (240 deg), J2 ~ +60 deg; a class-B vertex (lattice_class 1) at 180,
+ *     300, 60 deg: -x port 2 (J2 ~ 0), +x ports 0 (60 deg) and 1 (300 deg),
+ *     J2 ~ +60 deg.  An inner A vertex needs ehs_ports 4, an inner B vertex
+ *     3; boundary vertices (degree 2) need what their two ports need.
+ *   Slots are numbered by distance from the centre, then by angle from e_u
+ *   (counter-clockwise about e_n) in [0, 360) deg: slot 0 is the one nearest
+ *   the centre (ring: the one on the e_u axis) and is the docking root.
+ *
+ * Feasibility rules (fm_build / fm_validate refuse a plan that breaks one;
+ * the scenario loader turns the message into its exit-2 error line):
+ *   reach     every end: x = |M_B - C_B| + x_folded/2 <= reach - margin_m
+ *             (reach 5.026 m = ehs_reach, x_folded 0.19 m = ehs_x_folded,
+ *             margin 0.02 m): with the default EHS a hexagon-ring bridges at
+ *             most 10.27 m, a honeycomb 10.15 m (plan.max_spacing_m, closed
+ *             form: 2 (e.C + sqrt((e.C)^2 - |C|^2 + L^2)), L = reach -
+ *             margin - x_folded/2, e the edge direction in bus axes);
+ *   fold      every end: x >= x_folded + margin_m (the tip clear of its box);
+ *   footprint spacing_m >= 2 sqrt((bus_x/2 + box_x)^2 + max(bus_y/2, box_y)^2)
+ *             = 0.692 m: the in-plane outlines of bus + folded boxes of two
+ *             neighbours cannot overlap (plan.min_spacing_m is the larger of
+ *             this and the fold rule);
+ *   J2        |q2| <= j2_limit_deg (EHS_J2_LIMIT_DEG 170 deg, ehs_geom.h);
+ *             never binding for these lattices (|q2| <= 61.93 deg at 10 m);
+ *   faces     at most 2 links on a face (construction gives at most 2);
+ *   ports     (fm_validate) slot s needs ports_needed = 1 + its highest
+ *             port (the agent carries ports 0 .. ehs_ports-1): an agent can
+ *             take the slot iff ehs_ports >= ports_needed, and some agent ->
+ *             slot assignment must respect that for every slot (checked per
+ *             threshold t = 4..1: #slots needing >= t <= #agents having >= t,
+ *             Hall's condition for these nested sets);
+ *   count     (fm_validate) n_agents == n_slots.
+ * Not checked: booms of non-adjacent slots or buses crossing (none do in
+ * these lattices), approach paths (the guidance's business).
+ *
+ * Assignment (fm_assign): cost(agent i, slot j) = the two-impulse CW
+ * transfer delta-v |dv0| + |dv1| (orbit_cw_transfer2 over T_s at mean motion
+ * n; n = 0 is free space: straight lines) from the agent's start state to
+ * the slot at rest in LVLH; an agent with too few ports cannot take a slot
+ * (+inf cost).  The total over all agents is minimised exactly by the
+ * Hungarian (Kuhn-Munkres) algorithm, O(n^3), on caller memory; ties are
+ * broken deterministically (fixed index-order scans, strict <), so the
+ * same inputs always give the same assignment.  (Holding a slot off the
+ * along-track axis costs 3 n^2 |x| per unit mass continuously whoever holds
+ * it: the same for every assignment, so it is not part of the cost.)
+ *
+ * Docking order (fm_order): breadth-first from slot 0 over the edges in
+ * index order; each tree edge latches a new slot (joiner) onto one already
+ * in the structure (anchor), so the latched structure grows connected; all
+ * edges that close a cycle follow, ordered by the later discovery of their
+ * two slots (inner cycles first), ties by edge index.  For the ring that is
+ * 5 tree edges and the closing edge (slots 3-4, opposite the root) last.
+ *
+ * Completion (fm_complete): every planned edge latched (the latch joins the
+ * assigned agents' planned ports, either way round) and every edge's
+ * bus-to-bus distance within tol_m of spacing_m (default FM_EDGE_TOL_M =
+ * 5 cm, the goto tolerance of DESIGN.md section 6: the latch is rigid where
+ * the tips met, so a good capture sits within that of the plan).
+ */
+#ifndef SD_FORMATION_H
+#define SD_FORMATION_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Return codes: 0 ok, negative error (one table gives enum and strings). */
+#define FM_ERRNO_MAP(X)                                                                         \
+  X(FM_OK, 0, "ok")                                                                             \
+  X(FM_EINVAL, -1, "invalid argument (null pointer, bad count or index, vehicle geometry)")     \
+  X(FM_EKIND, -2, "formation.kind not hexagon-ring or honeycomb")                               \
+  X(FM_ERINGS, -3, "formation.rings out of range")                                              \
+  X(FM_ESPACING, -4, "formation.spacing_m not finite and > 0")                                  \
+  X(FM_EREACH, -5, "formation.spacing_m outside what the booms can bridge")                     \
+  X(FM_EPLANE, -6, "formation.plane not xy, yz or xz")                                          \
+  X(FM_ECENTRE, -7, "formation.centre not three finite numbers")                                \
+  X(FM_EMARGIN, -8, "formation.margin_m or edge_tol_m not finite and in range")                 \
+  X(FM_EJ2, -9, "a boom needs J2 beyond its limit")                                             \
+  X(FM_EFACE, -10, "more than 2 links on one face")                                             \
+  X(FM_ECOUNT, -11, "the number of agents differs from the number of slots")                    \
+  X(FM_EPORTS, -12, "more links than EHS: no assignment gives every slot the ports it needs")   \
+  X(FM_ENONFINITE, -13, "an input is NaN or infinite")                                          \
+  X(FM_ETRANSFER, -14, "CW transfer failed (T_s not > 0, n < 0, or singular at this T)")        \
+  X(FM_ECAPACITY, -15, "more than FM_MAX_SLOTS agents or slots")
+
+typedef enum fm_err {
+#define FM_ENUM_(name, val, str) name = (val),
+  FM_ERRNO_MAP(FM_ENUM_)
+#undef FM_ENUM_
+} fm_err;
+
+/* Text of a return code; "unknown formation error" for anything else. */
+const char *fm_strerror(int err);
+
+#define FM_MAX_SLOTS 64     /* workspace size: honeycomb R = 3 has 54 slots */
+#define FM_MAX_EDGES 96     /* >= 3 FM_MAX_SLOTS / 2; R = 3 has 72 edges */
+#define FM_MAX_RINGS 3      /* honeycomb rings accepted: 1..3 (R = 4 needs 96 slots) */
+#define FM_PORTS 4          /* EHS ports per cubesat, DESIGN.md section 3 */
+#define FM_SPACING_M 10.0   /* default spacing_m (issue 5) */
+#define FM_MARGIN_M 0.02    /* default margin_m: reach kept in reserve */
+#define FM_EDGE_TOL_M 0.05  /* default edge_tol_m: completion tolerance */
+
+typedef enum fm_kind {
+  FM_NONE = 0,          /* `formation: none` (default): no formation */
+  FM_HEXAGON_RING = 1,  /* `hexagon-ring` */
+  FM_HONEYCOMB = 2      /* `honeycomb` */
+} fm_kind;
+
+typedef enum fm_plane {
+  FM_PLANE_XY = 0,      /* default */
+  FM_PLANE_YZ = 1,
+  FM_PLANE_XZ = 2
+} fm_plane;
+
+/* The `formation:` key.  Read-only, shared. */
+typedef struct fm_params {
+  fm_kind kind;         /* default FM_NONE */
+  int rings;            /* honeycomb rings 1..FM_MAX_RINGS; hexagon-ring: must be 1; default 1 */
+  double spacing_m;     /* [m] bus centre to bus centre on every edge; default 10 */
+  fm_plane plane;       /* LVLH plane of the formation; default xy */
+  double centre_L[3];   /* [m] LVLH, the formation's centre (ring centre / central
+                           hexagon's centre); default 0 0 0 */
+  double margin_m;      /* [m] >= 0, reach and fold margin of the rules; default 0.02.
+                           Raise it to keep extension in reserve for capture. */
+  double edge_tol_m;    /* [m] > 0, completion tolerance on every edge length; default 0.05 */
+} fm_params;
+
+/* The EHS and bus geometry the rules use (scenario-wide: the `vehicle` key
+ * and ehs_geom.h).  fm_vehicle_default gives the Table I / ehs_geom values. */
+typedef struct fm_vehicle {
+  double bus_x_m;       /* [m] 0.2463 bus size along x_B (scn_vehicle.bus_size_m[0]) */
+  double bus_y_m;       /* [m] 0.2463 along y_B (bus_size_m[1]) */
+  double box_x_m;       /* [m] 0.200 folded EHS box out of the face (ehs_box_m[0]) */
+  double box_y_m;       /* [m] 0.12251 box along y_B (ehs_box_m[1]) */
+  double reach_m;       /* [m] 5.026 maximum extension x (ehs_reach) */
+  double x_folded_m;    /* [m] 0.19 folded extension x (ehs_x_folded) */
+  double j2_limit_deg;  /* [deg] 170 (EHS_J2_LIMIT_DEG) */
+} fm_vehicle;
+
+/* One end of an edge: a slot's EHS port and its joints at the meeting. */
+typedef struct fm_end {
+  int slot;             /* slot index */
+  int port;             /* 0..3 */
+  double j2_rad;        /* [rad] J2 (sign convention above) */
+  double j3_rad;        /* [rad] J3, always 0 (booms in the plane) */
+  double extension_m;   /* [m] eq. 1's x: the contact point reaches the meeting point */
+  double dir_B[3];      /* boom direction d (unit), bus axes */
+  double tip_B[3];      /* [m] meeting point, bus axes from the bus centre */
+} fm_end;
+
+typedef struct fm_edge {
+  fm_end a;             /* the +x-face end (port 0 or 1, north-outward) */
+  fm_end b;             /* the -x-face end (port 2 or 3, south-outward) */
+  double meet_L[3];     /* [m] LVLH meeting point = midpoint of the two slots */
+} fm_edge;
+
+typedef struct fm_slot {
+  double r_L[3];        /* [m] bus centre, LVLH */
+  double q_LB[4];       /* attitude, Hamilton scalar first, body -> LVLH */
+  double rpy_rad[3];    /* [rad] the same as scenario pose angles: intrinsic z-y-x,
+                           R_LB = Rz(yaw) Ry(pitch) Rx(roll) (att.h) */
+  int lattice_class;    /* honeycomb: 0 = A, 1 = B; ring: 0 */
+  int degree;           /* 2 or 3 */
+  int ports_needed;     /* 1 + highest port used: the agent needs ehs_ports >= this */
+  int edge_of_port[FM_PORTS]; /* edge index using port p, -1 if unused */
+} fm_slot;
+
+/* One docking of the order. */
+typedef struct fm_step {
+  int edge;             /* edge index */
+  int anchor_slot;      /* a slot already in the structure */
+  int joiner_slot;      /* the slot this latch brings in; -1 when it closes a cycle */
+} fm_step;
+
+typedef struct fm_plan {
+  fm_params params;     /* as given */
+  int n_slots;          /* 6, 24, 54 */
+  int n_edges;          /* 6, 30, 72 */
+  fm_slot slot[FM_MAX_SLOTS];
+  fm_edge edge[FM_MAX_EDGES];
+  fm_step order[FM_MAX_EDGES]; /* fm_order: n_edges steps */
+  int n_tree;           /* order[0 .. n_tree-1] are tree edges, the rest close cycles */
+  double max_spacing_m; /* [m] largest spacing the reach rule allows for this kind */
+  double min_spacing_m; /* [m] smallest spacing the footprint and fold rules allow */
+} fm_plan;
+
+/* Defaults above (kind FM_NONE). */
+void fm_params_default(fm_params *p);
+/* Table I / ehs_geom_default values. */
+void fm_vehicle_default(fm_vehicle *v);
+
+/* Scenario words: "hexagon-ring", "honeycomb", "none"; "xy", "yz", "xz".
+ * Parsers return 0 or FM_EKIND / FM_EPLANE (also for NULL). */
+int fm_kind_parse(const char *s, fm_kind *out);
+int fm_plane_parse(const char *s, fm_plane *out);
+const char *fm_kind_name(fm_kind k);    /* "none" for anything unknown */
+const char *fm_plane_name(fm_plane p);  /* "xy" for anything unknown */
+
+/* Slots, edges, ports, joints and docking order of params on vehicle v,
+ * checking the geometric rules above (not the agents).  err (may be NULL)
+ * gets one line naming the key, e.g.
+ *   "formation.spacing_m: 11 m cannot be bridged: the booms must extend
+ *    5.371 m but each reaches 5.026 m from its mount (rule: |meeting point -
+ *    EHS box centre| + x_folded/2 <= reach - margin = 5.006 m; a
+ *    hexagon-ring bridges at most 10.269 m)".
+ * 0 or FM_EINVAL, FM_EKIND (also FM_NONE), FM_ERINGS, FM_ESPACING, FM_EPLANE,
+ * FM_ECENTRE, FM_EMARGIN, FM_EREACH, FM_EJ2, FM_EFACE.  plan is written
+ * whole on success, unspecified on error. */
+int fm_build(const fm_params *p, const fm_vehicle *v, fm_plan *plan, char err[], size_t err_len);
+
+/* fm_build's checks plus the agents': "formation: the formation has 24
+ * slots but the scenario has 6 agents" (FM_ECOUNT), "formation: more links
+ * than EHS: ..." (FM_EPORTS).  ehs_ports[i] in 0..4 is agent i's (scenario
+ * order).  The one-line message goes to err (may be NULL). */
+int fm_validate(const fm_params *p, const fm_vehicle *v, int n_agents, const int ehs_ports[],
+                char err[], size_t err_len);
+
+/* Docking order of plan's edges (breadth-first from slot 0, cycle-closing
+ * edges last; see above) into order[plan->n_edges]; *n_tree (may be NULL)
+ * the count of tree edges.  fm_build already fills plan->order. 0 or
+ * FM_EINVAL (bad plan, disconnected). */
+int fm_order(const fm_plan *plan, fm_step order[], int *n_tree);
+
+/* ---- assignment ------------------------------------------------------ */
+
+/* Hungarian workspace (caller memory, any content; 1-based internally). */
+typedef struct fm_hungarian_ws {
+  double u[FM_MAX_SLOTS + 1], v[FM_MAX_SLOTS + 1], minv[FM_MAX_SLOTS + 1];
+  int p[FM_MAX_SLOTS + 1], way[FM_MAX_SLOTS + 1];
+  unsigned char used[FM_MAX_SLOTS + 1];
+} fm_hungarian_ws;
+
+/* Minimum-cost perfect matching of rows to columns: cost[i * n + j] (row i,
+ * column j, finite or +inf = forbidden), 1 <= n <= FM_MAX_SLOTS.
+ * col_of_row[i] gets row i's column, *total (may be NULL) the sum of
+ * cost[i * n + col_of_row[i]] in row order.  0, FM_EINVAL, FM_ECAPACITY,
+ * FM_ENONFINITE (NaN or -inf), FM_EPORTS (no matching avoids +inf). */
+int fm_hungarian(int n, const double cost[], fm_hungarian_ws *ws, int col_of_row[],
+                 double *total);
+
+typedef struct fm_workspace {
+  double cost[FM_MAX_SLOTS * FM_MAX_SLOTS]; /* [m/s] agent x slot delta-v */
+  fm_hungarian_ws hungarian;
+} fm_workspace;
+
+/* Optimal assignment: agent i (start r_L[i] [m], v_L[i] [m/s], LVLH, bus
+ * centre; ehs_ports[i]) -> slot_of_agent[i], minimising the total
+ * two-impulse CW delta-v over T_s [s] > 0 at n_radps [rad/s] >= 0 (0: free
+ * space).  n_agents must be plan->n_slots.  *total_dv_mps (may be NULL) the
+ * optimum [m/s].  0, FM_EINVAL, FM_ECOUNT, FM_ECAPACITY, FM_ENONFINITE,
+ * FM_ETRANSFER, FM_EPORTS. */
+int fm_assign(const fm_plan *plan, int n_agents, const int ehs_ports[], const double r_L[][3],
+              const double v_L[][3], double T_s, double n_radps, fm_workspace *ws,
+              int slot_of_agent[], double *total_dv_mps);
+
+/* ---- completion ------------------------------------------------------ */
+
+/* A latch made, between (agent_a, port_a) and (agent_b, port_b), agents by
+ * index 0..n_agents-1 (scenario order), either way round. */
+typedef struct fm_latch {
+  int agent_a, port_a, agent_b, port_b;
+} fm_latch;
+
+typedef struct fm_status {
+  int complete;            /* 1: every edge latched and within tol */
+  int edges;               /* planned edges */
+  int edges_latched;       /* planned edges with their latch made */
+  int edges_in_tol;        /* edges whose length is within tol */
+  double max_edge_error_m; /* [m] max over edges of | |r_a - r_b| - spacing_m | */
+  int worst_edge;          /* its edge index */
+} fm_status;
+
+/* Formation complete?  slot_of_agent as from fm_assign (a permutation),
+ * latches[n_latches] the latches held now (others, not planned, are
+ * ignored), r_L[i] agent i's bus centre [m] LVLH, tol_m > 0 (plan
+ * params.edge_tol_m, default 5 cm).  Returns 1 complete, 0 not, or a
+ * negative error (FM_EINVAL, FM_ECOUNT, FM_ENONFINITE); *out (may be NULL)
+ * the details. */
+int fm_complete(const fm_plan *plan, int n_agents, const int slot_of_agent[],
+                const fm_latch latches[], int n_latches, const double r_L[][3], double tol_m,
+                fm_status *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
