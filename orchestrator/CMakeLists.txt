@@ -15,6 +15,7 @@ target_link_libraries(sd_scenario PUBLIC PkgConfig::YAML sd_gnc m)
 
 add_executable(swarmdock
   main.c
+  assembly.c
   record.c
   report.c)
-target_link_libraries(swarmdock PRIVATE sd_dds sd_scenario sd_gnc)
+target_link_libraries(swarmdock PRIVATE sd_dds sd_scenario sd_formation sd_gnc)

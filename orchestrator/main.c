@@ -23,6 +23,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "assembly.h"
 #include "record.h"
 #include "report.h"
 #include "scenario.h"
@@ -378,6 +379,20 @@ static size_t truth_at(const recorder *r, int64_t tick) {
   return n;
 }
 
+/* Everything a scenario needs before it runs, after --seed: the dispersal
+ * for that seed, the formation planned into tasks (assembly.h), and the
+ * resolved text re-parsed as every other process will parse it. */
+static int prepare(scn_scenario *s, const char *origin, asm_plan *a, char err[SCN_ERR_LEN]) {
+  if (scn_apply_dispersal(s, err) != SCN_OK) return EXIT_USAGE;
+  if (asm_expand(s, origin, a, err) != SCN_OK) return EXIT_USAGE;
+  char *y = scn_emit(s);
+  scn_scenario back;
+  const int ok = y && scn_parse(&back, y, strlen(y), "resolved scenario", err) == SCN_OK;
+  if (ok) scn_free(&back);
+  free(y);
+  return ok ? EXIT_OK : EXIT_FAILED;
+}
+
 static int cmd_check(const char *path) {
   scn_scenario s;
   char err[SCN_ERR_LEN];
@@ -385,10 +400,15 @@ static int cmd_check(const char *path) {
     fprintf(stderr, "%s\n", err);
     return EXIT_USAGE;
   }
-  if (scn_check_runnable(&s, path, err) != SCN_OK) {
+  asm_plan *a = calloc(1, sizeof *a);
+  int pc = a ? EXIT_OK : EXIT_FAILED;
+  if (pc == EXIT_OK && scn_check_runnable(&s, path, err) != SCN_OK) pc = EXIT_USAGE;
+  if (pc == EXIT_OK) pc = prepare(&s, path, a, err);
+  free(a);
+  if (pc != EXIT_OK) {
     fprintf(stderr, "%s\n", err);
     scn_free(&s);
-    return EXIT_USAGE;
+    return pc;
   }
   char *y = scn_emit(&s);
   int ok = y != NULL;
@@ -412,8 +432,17 @@ static int cmd_run(const options *o) {
     return EXIT_USAGE;
   }
   if (o->have_seed) s.seed = o->seed;
+  asm_plan *assembly = calloc(1, sizeof *assembly);
+  int pc = assembly ? prepare(&s, o->scenario, assembly, err) : EXIT_FAILED;
+  if (pc != EXIT_OK) {
+    fprintf(stderr, "%s\n", assembly ? err : "swarmdock: out of memory");
+    free(assembly);
+    scn_free(&s);
+    return pc;
+  }
   char dir[PATH_MAX - 64];
   if (make_run_dir(o, &s, dir, sizeof dir) != 0) {
+    free(assembly);
     scn_free(&s);
     return EXIT_USAGE;
   }
@@ -427,6 +456,7 @@ static int cmd_run(const options *o) {
     fprintf(stderr, "swarmdock: %s: cannot write the run directory (%s)\n", dir, strerror(errno));
     if (log) fclose(log);
     free(yaml);
+    free(assembly);
     scn_free(&s);
     return EXIT_FAILED;
   }
@@ -454,6 +484,7 @@ static int cmd_run(const options *o) {
     fclose(log);
     free(kids);
     free(yaml);
+    free(assembly);
     scn_free(&s);
     return EXIT_FAILED;
   }
@@ -596,7 +627,18 @@ static int cmd_run(const options *o) {
   }
   const int criteria = s.success_all_tasks_done && s.n_tasks > 0;
   const int world_ok = o->no_spawn ? end_ev != NULL : world_code == 0;
+  /* a formation run completes only with the formation complete */
+  asm_status fst;
+  asm_status_of(assembly, &s, &rec, &fst);
+  char fm_reason[96];
+  if (assembly->on && !fst.complete && !strcmp(reason, "success")) {
+    snprintf(fm_reason, sizeof fm_reason, "formation incomplete: %d of %d latches, edge error %.3g m",
+             fst.edges_latched, fst.edges, fst.max_edge_error_m);
+    reason = fm_reason;
+  }
   report_run run = {
+    .assembly = assembly,
+    .formation = &fst,
     .reason = reason,
     .completed = world_ok && !lost && !col &&
                  (!strcmp(reason, "success") || (!criteria && !strcmp(reason, "duration reached"))),
@@ -627,6 +669,7 @@ static int cmd_run(const options *o) {
   fclose(log);
   free(kids);
   free(yaml);
+  free(assembly);
   scn_free(&s);
   return code;
 }

@@ -126,6 +126,34 @@ static void write_latches(FILE *f, const recorder *r) {
   if (!first) fprintf(f, "\n  ");
 }
 
+/* DESIGN section 5's formation block: kind, complete, when, edges, the
+ * worst edge length error, the largest latch load in the closed structure;
+ * and the plan: the agents' slots and the planned delta-v. */
+static void write_formation(FILE *f, const scn_scenario *s, const report_run *run) {
+  const asm_plan *a = run->assembly;
+  const asm_status *st = run->formation;
+  if (!a || !a->on || !st) {
+    fprintf(f, "  \"formation\": {\"kind\": \"none\", \"complete\": false, \"complete_at_s\": null, "
+               "\"edges\": 0, \"max_edge_error_m\": null, \"max_internal_load_N\": null}");
+    return;
+  }
+  fprintf(f, "  \"formation\": {\"kind\": \"%s\", \"complete\": %s, \"complete_at_s\": ",
+          s->formation.kind == SCN_FORMATION_HONEYCOMB ? "honeycomb" : "hexagon-ring",
+          st->complete ? "true" : "false");
+  jnum(f, st->complete_at_s >= 0.0 ? st->complete_at_s : NAN);
+  fprintf(f, ", \"edges\": %d, \"edges_latched\": %d, \"max_edge_error_m\": ", st->edges,
+          st->edges_latched);
+  jnum(f, st->max_edge_error_m);
+  fprintf(f, ", \"max_internal_load_N\": ");
+  jnum(f, st->complete_at_s >= 0.0 ? st->max_internal_load_N : NAN);
+  fprintf(f, ", \"planned_delta_v_mps\": ");
+  jnum(f, a->dv_planned_mps);
+  fprintf(f, ", \"slots\": [");
+  for (size_t i = 0; i < s->n_agents; i++)
+    fprintf(f, "%s{\"agent\": %d, \"slot\": %d}", i ? ", " : "", s->agents[i].id, a->slot_of_agent[i]);
+  fprintf(f, "]}");
+}
+
 int report_summary(const char *dir, const scn_scenario *s, const recorder *r, const report_run *run) {
   char path[4096];
   snprintf(path, sizeof path, "%s/summary.json", dir);
@@ -215,10 +243,9 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
   }
   fprintf(f, "\n  ],\n  \"latches\": [");
   write_latches(f, r);
-  fprintf(f, "],\n"
-             "  \"formation\": {\"kind\": \"none\", \"complete\": false, \"complete_at_s\": null, "
-             "\"edges\": 0, \"max_edge_error_m\": null, \"max_internal_load_N\": null},\n"
-             "  \"faults\": []\n}\n");
+  fprintf(f, "],\n");
+  write_formation(f, s, run);
+  fprintf(f, ",\n  \"faults\": []\n}\n");
   return fclose(f) ? -errno : 0;
 }
 

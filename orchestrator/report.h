@@ -5,7 +5,11 @@
 #include "record.h"
 #include "scenario.h"
 
+#include "assembly.h"
+
 typedef struct report_run {
+  const asm_plan *assembly;     /* the formation plan (on = 0: none) */
+  const asm_status *formation;  /* and its state after the run */
   const char *reason;      /* one line: success, duration reached, agent 2 lost, ... */
   int completed;           /* success criteria held */
   double wall_time_s;      /* the whole run */

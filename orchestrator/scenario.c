@@ -70,6 +70,13 @@ void scn_defaults(scn_scenario *s) {
   s->altitude_km = 500.0;
   s->navigation = SCN_NAV_ESTIMATED;
   scn_vehicle_defaults(&s->vehicle);
+  s->formation.kind = SCN_FORMATION_NONE;
+  s->formation.rings = 1;
+  s->formation.spacing_m = 10.0;
+  s->formation.transit_s = 400.0;
+  s->formation.deploy_s = 150.0;
+  s->formation.capture_timeout_s = 120.0;
+  s->formation.standoff_m = 0.07;
   s->timeouts.startup_s = 60.0;
   s->timeouts.tick_s = 10.0;
   s->timeouts.liveliness_s = 1.0;
@@ -966,6 +973,106 @@ static scn_ret check_capture(ctx *c, const scn_scenario *s, const scn_task *t, c
               cp->port, (int)b->id, b->ehs_ports, (int)cp->partner);
 }
 
+static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
+  static const char *const keys[] = {"kind",     "rings",     "spacing_m",         "plane",
+                                     "centre",   "transit_s", "deploy_s",          "capture_timeout_s",
+                                     "standoff_m", "planned"};
+  static const keyset ks = {keys, 10, 10};
+  static const char *const kinds[] = {"none", "hexagon-ring", "honeycomb"};
+  static const char *const planes[] = {"xy", "yz", "xz"};
+  const char *want = "none or a mapping {kind, spacing_m, plane, centre, ...}";
+  char got[SCN_SHOW_LEN + 8];
+  f->line = (uint32_t)n->start_mark.line + 1;
+  if (n->type == YAML_SCALAR_NODE) {
+    if (!scalar_is(n, "none")) return FAIL(c, n, "formation", "expected %s, got %s", want, GOT(n, got));
+    f->kind = SCN_FORMATION_NONE;
+    return SCN_OK;
+  }
+  yaml_node_t *v[10];
+  char kp[SCN_PATH_LEN];
+  TRY(map_keys(c, n, "formation", want, &ks, v));
+  if (v[0] == NULL) return missing(c, n, "formation", "kind");
+  int k = 0;
+  TRY(get_enum(c, v[0], "formation.kind", kinds, 3, &k));
+  f->kind = (scn_formation_kind)k;
+  if (v[1] != NULL) {
+    uint64_t u = 0;
+    TRY(get_uint(c, v[1], "formation.rings", 1, 3, "an integer 1..3", &u));
+    f->rings = (int)u;
+    if (f->kind != SCN_FORMATION_HONEYCOMB && f->rings != 1)
+      return FAIL(c, v[1], "formation.rings", "expected 1 for a %s (rings is the honeycomb's), got %d",
+                  kinds[k], f->rings);
+  } else if (f->kind == SCN_FORMATION_HONEYCOMB) {
+    return missing(c, n, "formation", "rings");
+  }
+  double *num[] = {&f->spacing_m, &f->transit_s, &f->deploy_s, &f->capture_timeout_s, &f->standoff_m};
+  const int idx[] = {2, 5, 6, 7, 8};
+  for (int i = 0; i < 5; i++) {
+    if (v[idx[i]] == NULL) continue;
+    SUB(kp, "formation", keys[idx[i]]);
+    TRY(get_num(c, v[idx[i]], kp, idx[i] == 8 ? NUM_NONNEG : NUM_POS, num[i]));
+  }
+  if (v[3] != NULL) TRY(get_enum(c, v[3], "formation.plane", planes, 3, &f->plane));
+  if (v[4] != NULL) TRY(get_vec(c, v[4], "formation.centre", 3, f->centre));
+  if (v[9] != NULL) TRY(get_bool(c, v[9], "formation.planned", &f->planned));
+  return SCN_OK;
+}
+
+static scn_ret parse_dispersal(ctx *c, const yaml_node_t *n, scn_dispersal *d) {
+  static const char *const keys[] = {"min_m", "max_m"};
+  static const keyset ks = {keys, 2, 2};
+  yaml_node_t *v[2];
+  TRY(map_keys(c, n, "dispersal", "a mapping {min_m, max_m}", &ks, v));
+  if (v[0] == NULL) return missing(c, n, "dispersal", "min_m");
+  if (v[1] == NULL) return missing(c, n, "dispersal", "max_m");
+  TRY(get_num(c, v[0], "dispersal.min_m", NUM_NONNEG, &d->min_m));
+  TRY(get_num(c, v[1], "dispersal.max_m", NUM_POS, &d->max_m));
+  if (!(d->max_m > d->min_m))
+    return FAIL(c, v[1], "dispersal.max_m", "expected more than min_m (%g), got %g", d->min_m, d->max_m);
+  if (d->max_m > 1e5) return FAIL(c, v[1], "dispersal.max_m", "expected <= 1e5 m, got %g", d->max_m);
+  d->on = true;
+  return SCN_OK;
+}
+
+/* splitmix64 (Steele et al. 2014), the dispersal's only randomness. */
+static uint64_t disp_next(uint64_t *x) {
+  uint64_t z = (*x += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+static double disp_unit(uint64_t *x) { return (double)(disp_next(x) >> 11) * 0x1.0p-53; }
+
+scn_ret scn_apply_dispersal(scn_scenario *s, char err[]) {
+  if (!s->dispersal.on) return SCN_OK;
+  uint64_t x = s->seed ^ 0x6469737065727365ULL; /* "disperse" */
+  const double lo3 = pow(s->dispersal.min_m, 3.0), hi3 = pow(s->dispersal.max_m, 3.0);
+  for (size_t i = 0; i < s->n_agents; i++) {
+    int ok = 0;
+    for (int tries = 0; tries < 10000 && !ok; tries++) {
+      /* uniform in the shell: direction uniform on the sphere, r^3 uniform */
+      const double zc = 2.0 * disp_unit(&x) - 1.0, ph = 2.0 * M_PI * disp_unit(&x);
+      const double r = cbrt(lo3 + (hi3 - lo3) * disp_unit(&x)), rho = sqrt(fmax(0.0, 1.0 - zc * zc));
+      double p[3] = {s->formation.centre[0] + r * rho * cos(ph), s->formation.centre[1] + r * rho * sin(ph),
+                     s->formation.centre[2] + r * zc};
+      ok = 1;
+      for (size_t j = 0; j < i && ok; j++) {
+        const double *q = s->agents[j].pose;
+        const double d2 = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                          (p[2] - q[2]) * (p[2] - q[2]);
+        ok = d2 >= 9.0;
+      }
+      if (ok) memcpy(s->agents[i].pose, p, sizeof p);
+    }
+    if (!ok) {
+      if (err) snprintf(err, SCN_ERR_LEN, "dispersal: %zu agents do not fit 3 m apart in %g..%g m",
+                        s->n_agents, s->dispersal.min_m, s->dispersal.max_m);
+      return SCN_ERR_SCHEMA;
+    }
+  }
+  return SCN_OK;
+}
+
 static scn_ret parse_success(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   static const char *const keys[] = {"all_tasks_done"};
   static const keyset ks = {keys, 1, 1};
@@ -981,14 +1088,16 @@ static scn_ret parse_success(ctx *c, const yaml_node_t *n, scn_scenario *s) {
 
 enum {
   K_NAME, K_SEED, K_DURATION, K_PHYSICS_HZ, K_CONTROL_HZ, K_LATENCY, K_ORBIT, K_NAVIGATION,
-  K_VEHICLE, K_TIMEOUTS, K_AGENTS, K_TASKS, K_FORMATION, K_FAULTS, K_SUCCESS, K_COUNT
+  K_VEHICLE, K_TIMEOUTS, K_AGENTS, K_TASKS, K_FORMATION, K_FAULTS, K_SUCCESS, K_DISPERSAL,
+  K_COUNT
 };
 
 static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
   static const char *const keys[K_COUNT] = {
       "name",      "seed",       "duration_s", "physics_hz", "control_hz",
       "command_latency_ticks",   "orbit",      "navigation", "vehicle",
-      "timeouts",  "agents",     "tasks",      "formation",  "faults", "success"};
+      "timeouts",  "agents",     "tasks",      "formation",  "faults", "success",
+      "dispersal"};
   static const keyset ks = {keys, K_COUNT, K_COUNT};
   static const char *const navs[] = {"estimated", "truth"};
   yaml_node_t *v[K_COUNT];
@@ -1058,11 +1167,10 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
     }
     if (r != SCN_OK) goto out;
   }
-  if (v[K_FORMATION] != NULL && !scalar_is(v[K_FORMATION], "none")) {
-    r = FAIL(c, v[K_FORMATION], "formation", "formations are not supported yet (expected none, got %s)",
-             GOT(v[K_FORMATION], got));
+  if (v[K_FORMATION] != NULL && (r = parse_formation(c, v[K_FORMATION], &s->formation)) != SCN_OK)
     goto out;
-  }
+  if (v[K_DISPERSAL] != NULL && (r = parse_dispersal(c, v[K_DISPERSAL], &s->dispersal)) != SCN_OK)
+    goto out;
   if (v[K_FAULTS] != NULL) {
     const yaml_node_t *fn = v[K_FAULTS];
     if (fn->type != YAML_SEQUENCE_NODE)
@@ -1072,6 +1180,14 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
     if (r != SCN_OK) goto out;
   }
   if (v[K_SUCCESS] != NULL && (r = parse_success(c, v[K_SUCCESS], s)) != SCN_OK) goto out;
+
+  if (v[K_DISPERSAL] != NULL && v[K_AGENTS] != NULL) {
+    char derr[SCN_ERR_LEN];
+    if (scn_apply_dispersal(s, derr) != SCN_OK) {
+      r = FAIL(c, v[K_DISPERSAL], "dispersal", "%s", derr + strlen("dispersal: "));
+      goto out;
+    }
+  }
 
   /* Required keys, reported at the line of the top-level mapping. */
   static const int required[] = {K_NAME, K_SEED, K_DURATION, K_AGENTS};
@@ -1416,7 +1532,28 @@ char *scn_emit(const scn_scenario *s) {
     put_kv_num(&b, "      ", "tolerance_m", t->go.tolerance_m);
     put_kv_num(&b, "      ", "tolerance_rad", t->go.tolerance_rad);
   }
-  put(&b, "formation: none\n");
+  const scn_formation *f = &s->formation;
+  if (f->kind == SCN_FORMATION_NONE) {
+    put(&b, "formation: none\n");
+  } else {
+    static const char *const kinds[] = {"none", "hexagon-ring", "honeycomb"};
+    static const char *const planes[] = {"xy", "yz", "xz"};
+    put(&b, "formation:\n  kind: %s\n  rings: %d\n", kinds[f->kind], f->rings);
+    put_kv_num(&b, "  ", "spacing_m", f->spacing_m);
+    put(&b, "  plane: %s\n  centre: ", planes[f->plane]);
+    put_vec(&b, f->centre, 3);
+    put(&b, "\n");
+    put_kv_num(&b, "  ", "transit_s", f->transit_s);
+    put_kv_num(&b, "  ", "deploy_s", f->deploy_s);
+    put_kv_num(&b, "  ", "capture_timeout_s", f->capture_timeout_s);
+    put_kv_num(&b, "  ", "standoff_m", f->standoff_m);
+    put(&b, "  planned: %s\n", f->planned ? "true" : "false");
+  }
+  if (s->dispersal.on) {
+    put(&b, "dispersal:\n");
+    put_kv_num(&b, "  ", "min_m", s->dispersal.min_m);
+    put_kv_num(&b, "  ", "max_m", s->dispersal.max_m);
+  }
   put(&b, "faults: []\n");
   put(&b, "success: {all_tasks_done: %s}\n", s->success_all_tasks_done ? "true" : "false");
   if (b.bad) {
@@ -1427,12 +1564,11 @@ char *scn_emit(const scn_scenario *s) {
 }
 
 scn_ret scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
-  if (s->navigation != SCN_NAV_TRUTH) {
-    snprintf(err, SCN_ERR_LEN,
-             "%s:%u: navigation: expected truth (estimated, the default, needs the navigation "
-             "filter, not in this build yet)",
-             origin, s->line_navigation ? s->line_navigation : 1);
-    return SCN_ERR_SCHEMA;
-  }
+  /* Everything the format accepts now runs: orbit cw (world/orbit.h) and
+   * navigation estimated (agents/nav/nav.h, the EKF on the measured
+   * sensors) as well as truth. */
+  (void)s;
+  (void)origin;
+  (void)err;
   return SCN_OK;
 }

@@ -157,6 +157,40 @@ typedef struct scn_timeouts {
   double liveliness_s;         /* 1: DDS liveliness lease of agent writers */
 } scn_timeouts;
 
+typedef enum scn_formation_kind {
+  SCN_FORMATION_NONE = 0,
+  SCN_FORMATION_HEXAGON_RING = 1,
+  SCN_FORMATION_HONEYCOMB = 2
+} scn_formation_kind;
+
+/* `formation:` (issue 5; orchestrator/formation.h plans it).  The
+ * orchestrator expands a formation into the agents' tasks (transit gotos,
+ * EHS deployments, captures in the docking order) before it publishes
+ * the scenario, and marks it `planned: true` so nothing expands it twice. */
+typedef struct scn_formation {
+  scn_formation_kind kind;     /* none */
+  int rings;                   /* honeycomb: 1..3 (6, 24, 54 cubesats); ring: 1 */
+  double spacing_m;            /* [m] 10: bus centre to centre */
+  int plane;                   /* 0 xy, 1 yz, 2 xz (LVLH) */
+  double centre[3];            /* [m] LVLH, (0, 0, 0) */
+  double transit_s;            /* [s] 400: time to fly to the slots */
+  double deploy_s;             /* [s] 150: time to deploy the booms toward a partner */
+  double capture_timeout_s;    /* [s] 120 */
+  double standoff_m;           /* [m] 0.07: each boom stops this short of the meeting point;
+                                  the capture closes the gap */
+  bool planned;                /* false: tasks already generated from it */
+  uint32_t line;               /* source line of the key (errors), 0 = absent */
+} scn_formation;
+
+/* `dispersal: {min_m, max_m}`: the agents' initial positions are drawn
+ * (from the seed, deterministic) in the spherical shell min_m..max_m around
+ * the formation centre, at least 3 m apart; their attitudes and velocities
+ * stay as given. */
+typedef struct scn_dispersal {
+  bool on;
+  double min_m, max_m;         /* [m] 0 <= min < max */
+} scn_dispersal;
+
 typedef struct scn_scenario {
   char name[SCN_NAME_LEN];     /* [A-Za-z0-9_.-]+ */
   uint64_t seed;
@@ -174,9 +208,16 @@ typedef struct scn_scenario {
   size_t n_tasks;
   scn_task *tasks;             /* in file order; per agent sorted by t_s */
   bool success_all_tasks_done; /* default true; `success: {}` makes it false */
+  scn_formation formation;
+  scn_dispersal dispersal;
   uint32_t line_orbit, line_navigation; /* source lines of those keys, 0 = absent
                                            (for scn_check_runnable's errors) */
 } scn_scenario;
+
+/* Draw the dispersed initial positions (scn_dispersal) from s->seed; the
+ * parser does it, and the orchestrator again after --seed.  0 or an error
+ * (no room: the agents do not fit 3 m apart). */
+scn_ret scn_apply_dispersal(scn_scenario *s, char err[]);
 
 /* Defaults of DESIGN.md section 6 (no agents, no tasks). */
 void scn_defaults(scn_scenario *s);

@@ -416,17 +416,19 @@ void ehs_ctrl_comp_default_params(ehs_ctrl_comp_params *p, const ehs_geom *g, do
   p->c_x_Nspm = 0.25 * control_hz * ehs_x_mass_k(g, p->segments);
   p->wn_q_radps = 0.2;
   p->d_q_per_s = 0.25 * control_hz;
+  p->hold_inertia_kgm2 = 0.3;
 }
 
 int ehs_ctrl_comp_params_validate(const ehs_ctrl_comp_params *p) {
   if (p == NULL) return EHS_CTRL_ERR_ARG;
   const ehs_geom *g = &p->geom;
   const double v[] = {p->f_y_max_N, p->tau_max_Nm, p->preload_x_N, p->c_x_Nspm, p->wn_q_radps,
-                      p->d_q_per_s, g->L_L, g->y_min, g->y_max};
+                      p->d_q_per_s, p->hold_inertia_kgm2, g->L_L, g->y_min, g->y_max};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
     if (!isfinite(v[i])) return EHS_CTRL_ERR_ARG;
   if (!(p->f_y_max_N > 0.0) || !(p->tau_max_Nm > 0.0)) return EHS_CTRL_ERR_ARG;
-  if (p->preload_x_N < 0.0 || p->c_x_Nspm < 0.0 || p->wn_q_radps < 0.0 || p->d_q_per_s < 0.0)
+  if (p->preload_x_N < 0.0 || p->c_x_Nspm < 0.0 || p->wn_q_radps < 0.0 || p->d_q_per_s < 0.0 ||
+      !(p->hold_inertia_kgm2 > 0.0))
     return EHS_CTRL_ERR_ARG;
   if (p->segments < 1 || g->N < 0 || !(g->L_L > 0.0)) return EHS_CTRL_ERR_ARG;
   if (!(g->y_min > 0.0 && g->y_min < g->y_max && g->y_max < g->L_L)) return EHS_CTRL_ERR_ARG;
@@ -437,6 +439,7 @@ void ehs_ctrl_comp_reset(ehs_ctrl_comp_state *s) {
   s->anchored = 0;
   s->q3_anchor_rad = 0.0;
   s->q2_anchor_rad = 0.0;
+  s->latched = 0;
 }
 
 int ehs_ctrl_comp_init(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p) {
@@ -465,8 +468,12 @@ int ehs_ctrl_comp_step(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p,
   const double x = ehs_x_of_y(g, m->y), xd = dxdy * m->yd;
   const double f_x = p->preload_x_N - p->c_x_Nspm * xd;
   /* J2, J3: impedance per unit inertia about the anchor. */
-  const double I2 = ehs_j2_inertia_k(g, x, p->segments);
-  const double I3 = ehs_j3_inertia_k(g, x, m->q2, p->segments);
+  double I2 = ehs_j2_inertia_k(g, x, p->segments);
+  double I3 = ehs_j3_inertia_k(g, x, m->q2, p->segments);
+  if (s->latched) { /* the joint turns the bus, not the held boom (header) */
+    I2 = fmin(I2, p->hold_inertia_kgm2);
+    I3 = fmin(I3, p->hold_inertia_kgm2);
+  }
   const double k = p->wn_q_radps * p->wn_q_radps, d = p->d_q_per_s;
   const double tau2 = -I2 * (k * (m->q2 - s->q2_anchor_rad) + d * m->q2d);
   const double tau3 = -I3 * (k * (m->q3 - s->q3_anchor_rad) + d * m->q3d);

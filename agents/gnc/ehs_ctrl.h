@@ -212,12 +212,20 @@ typedef struct ehs_ctrl_comp_params {
   double wn_q_radps;         /* [rad/s] 0.2: J2/J3 stiffness per unit inertia, k = wn_q^2 I(x) */
   double d_q_per_s;          /* [1/s] control_hz / 4 = 2.5: J2/J3 damping per unit inertia,
                                 c = d_q I(x) (d dt = 1/4) */
+  double hold_inertia_kgm2;  /* [kg m^2] 0.3: while latched the boom's far end is held, so a J2/J3
+                                torque turns the bus against the boom, not the boom: the joint
+                                sees about the bus's inertia (0.28-0.9 kg m^2 about its axes),
+                                far below the free boom's I(x) (12 kg m^2 at 4.9 m), and gains
+                                scaled by I(x) would be ~40x too high with one tick of latency
+                                (a limit cycle at the 0.2 N m limit).  Latched, I = min(I(x),
+                                this): take the bus's smallest moment */
 } ehs_ctrl_comp_params;
 
 typedef struct ehs_ctrl_comp_state {
   int anchored;              /* 0 after reset: the next step takes the anchor */
   double q3_anchor_rad;      /* [rad] J3 when compliance started */
   double q2_anchor_rad;      /* [rad] J2 when compliance started */
+  int latched;               /* set by the caller: the port's end effector is latched (hold) */
 } ehs_ctrl_comp_state;
 
 /* The defaults above for geometry g, the vehicle's limits and control rate. */

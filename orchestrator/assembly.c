@@ -1,0 +1,221 @@
+/* assembly.c — formation -> plan -> tasks, and completion (assembly.h). */
+#include "assembly.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "orbit.h"
+
+/* Gaps between the phases [s]: settle at the slot before deploying, and
+ * between a deployment's end and its capture. */
+#define SETTLE_S 30.0
+#define CAPTURE_AFTER_S 10.0
+
+static void fm_from_scn(const scn_scenario *s, fm_params *p, fm_vehicle *v) {
+  fm_params_default(p);
+  p->kind = s->formation.kind == SCN_FORMATION_HONEYCOMB ? FM_HONEYCOMB : FM_HEXAGON_RING;
+  p->rings = s->formation.rings;
+  p->spacing_m = s->formation.spacing_m;
+  p->plane = (fm_plane)s->formation.plane;
+  memcpy(p->centre_L, s->formation.centre, sizeof p->centre_L);
+  fm_vehicle_default(v);
+  v->bus_x_m = s->vehicle.bus_size_m[0];
+  v->bus_y_m = s->vehicle.bus_size_m[1];
+  v->box_x_m = s->vehicle.ehs_box_m[0];
+  v->box_y_m = s->vehicle.ehs_box_m[1];
+}
+
+static scn_task *add_task(scn_scenario *s, size_t *cap) {
+  if (s->n_tasks == *cap) {
+    size_t nc = *cap ? 2 * *cap : 16;
+    scn_task *t = realloc(s->tasks, nc * sizeof *t);
+    if (!t) return NULL;
+    s->tasks = t;
+    *cap = nc;
+  }
+  scn_task *t = &s->tasks[s->n_tasks++];
+  memset(t, 0, sizeof *t);
+  return t;
+}
+
+/* Both ends of edge e: deploy at t_dep, capture after it. */
+static int edge_tasks(scn_scenario *s, size_t *cap, const asm_plan *a, const int *agent_of_slot,
+                      const fm_edge *e, double t_dep) {
+  const scn_formation *f = &s->formation;
+  const fm_end *end[2] = {&e->a, &e->b};
+  for (int k = 0; k < 2; k++) {
+    const fm_end *me = end[k], *other = end[1 - k];
+    const scn_agent *ag = &s->agents[agent_of_slot[me->slot]];
+    const scn_agent *peer = &s->agents[agent_of_slot[other->slot]];
+    scn_task *t = add_task(s, cap);
+    if (!t) return -1;
+    t->t_s = t_dep;
+    t->agent = ag->id;
+    t->kind = SCN_TASK_EHS;
+    t->ehs.port = me->port;
+    t->ehs.has_j2 = t->ehs.has_j3 = t->ehs.has_extend = true;
+    t->ehs.j2_deg = me->j2_rad * 180.0 / M_PI;
+    t->ehs.j3_deg = 0.0;
+    /* stop short of the meeting point: the capture closes the gap */
+    t->ehs.extend_m = me->extension_m - f->standoff_m;
+    t->ehs.duration_s = f->deploy_s;
+    t->ehs.controller = SCN_EHS_GAIN_SCHEDULED;
+    t->ehs.tolerance_m = 0.02;
+    t->ehs.tolerance_deg = 0.5;
+    t = add_task(s, cap);
+    if (!t) return -1;
+    t->t_s = t_dep + f->deploy_s + CAPTURE_AFTER_S;
+    t->agent = ag->id;
+    t->kind = SCN_TASK_CAPTURE;
+    t->cap.port = me->port;
+    t->cap.partner = peer->id;
+    t->cap.partner_port = other->port;
+    t->cap.current_A = 0.0;
+    t->cap.timeout_s = f->capture_timeout_s;
+  }
+  (void)a;
+  return 0;
+}
+
+scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]) {
+  memset(out, 0, sizeof *out);
+  if (s->formation.kind == SCN_FORMATION_NONE) return SCN_OK;
+  const unsigned line = s->formation.line ? s->formation.line : 1;
+  fm_params p;
+  fm_vehicle v;
+  fm_from_scn(s, &p, &v);
+  int ports[FM_MAX_SLOTS];
+  const int n = (int)s->n_agents;
+  for (int i = 0; i < n && i < FM_MAX_SLOTS; i++) ports[i] = s->agents[i].ehs_ports;
+  char msg[SCN_ERR_LEN - 64];
+  if (n > FM_MAX_SLOTS || fm_validate(&p, &v, n, ports, msg, sizeof msg) != 0) {
+    if (n > FM_MAX_SLOTS) snprintf(msg, sizeof msg, "formation: more than %d agents", FM_MAX_SLOTS);
+    snprintf(err, SCN_ERR_LEN, "%s:%u: %s", origin, line, msg);
+    return SCN_ERR_SCHEMA;
+  }
+  if (fm_build(&p, &v, &out->plan, msg, sizeof msg) != 0) {
+    snprintf(err, SCN_ERR_LEN, "%s:%u: %s", origin, line, msg);
+    return SCN_ERR_SCHEMA;
+  }
+  double (*r)[3] = calloc((size_t)n, sizeof *r), (*vel)[3] = calloc((size_t)n, sizeof *vel);
+  fm_workspace *ws = malloc(sizeof *ws);
+  if (!r || !vel || !ws) {
+    free(r);
+    free(vel);
+    free(ws);
+    snprintf(err, SCN_ERR_LEN, "%s:%u: formation: out of memory", origin, line);
+    return SCN_ERR_SCHEMA;
+  }
+  for (int i = 0; i < n; i++) {
+    memcpy(r[i], s->agents[i].pose, sizeof r[i]);
+    memcpy(vel[i], s->agents[i].velocity, sizeof vel[i]);
+  }
+  orbit_params op;
+  orbit_default_params(&op);
+  if (s->orbit == SCN_ORBIT_CW) orbit_params_init(&op, ORBIT_CW, s->altitude_km);
+  const int ra = fm_assign(&out->plan, n, ports, (const double(*)[3])r, (const double(*)[3])vel,
+                           s->formation.transit_s, op.n_radps, ws, out->slot_of_agent,
+                           &out->dv_planned_mps);
+  free(r);
+  free(vel);
+  free(ws);
+  if (ra != 0) {
+    snprintf(err, SCN_ERR_LEN, "%s:%u: formation: no assignment (%s)", origin, line, fm_strerror(ra));
+    return SCN_ERR_SCHEMA;
+  }
+  out->on = 1;
+  const scn_formation *f = &s->formation;
+  out->t_tree_s = f->transit_s + SETTLE_S;
+  out->t_close_s = out->t_tree_s + f->deploy_s + CAPTURE_AFTER_S + f->capture_timeout_s;
+  if (f->planned) return SCN_OK;
+
+  int agent_of_slot[FM_MAX_SLOTS];
+  for (int i = 0; i < n; i++) agent_of_slot[out->slot_of_agent[i]] = i;
+  size_t cap = s->n_tasks;
+  for (int i = 0; i < n; i++) { /* transit: straight to the slot, attitude with it */
+    const fm_slot *sl = &out->plan.slot[out->slot_of_agent[i]];
+    scn_task *t = add_task(s, &cap);
+    if (!t) goto nomem;
+    t->t_s = 0.0;
+    t->agent = s->agents[i].id;
+    t->kind = SCN_TASK_GOTO;
+    memcpy(t->go.pose, sl->r_L, 3 * sizeof(double));
+    memcpy(t->go.pose + 3, sl->rpy_rad, 3 * sizeof(double));
+    t->go.duration_s = f->transit_s;
+    t->go.profile = SCN_PROFILE_TRAPEZOIDAL;
+    t->go.tolerance_m = 0.05;
+    t->go.tolerance_rad = 0.01;
+  }
+  /* the tree edges together, then the cycle-closing ones (the ring last) */
+  const size_t first = s->n_tasks;
+  for (int j = 0; j < out->plan.n_edges; j++) {
+    const fm_edge *e = &out->plan.edge[out->plan.order[j].edge];
+    if (edge_tasks(s, &cap, out, agent_of_slot, e, j < out->plan.n_tree ? out->t_tree_s : out->t_close_s))
+      goto nomem;
+  }
+  /* by start time (stable: insertion sort), so every agent's tasks are in
+   * time order as the parser requires */
+  for (size_t k = first + 1; k < s->n_tasks; k++) {
+    const scn_task t = s->tasks[k];
+    size_t m = k;
+    while (m > first && s->tasks[m - 1].t_s > t.t_s) {
+      s->tasks[m] = s->tasks[m - 1];
+      m--;
+    }
+    s->tasks[m] = t;
+  }
+  s->formation.planned = true;
+  return SCN_OK;
+nomem:
+  snprintf(err, SCN_ERR_LEN, "%s:%u: formation: out of memory", origin, line);
+  return SCN_ERR_SCHEMA;
+}
+
+void asm_status_of(const asm_plan *a, const scn_scenario *s, const recorder *r, asm_status *out) {
+  memset(out, 0, sizeof *out);
+  out->complete_at_s = -1.0;
+  if (!a->on) return;
+  const int n = (int)s->n_agents;
+  out->edges = a->plan.n_edges;
+  fm_latch lt[FM_MAX_EDGES * 2];
+  double (*pos)[3] = calloc((size_t)n, sizeof *pos);
+  if (!pos) return;
+  /* walk the ticks (the recorder sorts by tick): the first tick every
+   * planned latch is held with every edge in tolerance; the loads from
+   * then on; the state at the last tick */
+  size_t i = 0;
+  while (i < r->n_truth) {
+    const int64_t tick = r->truth[i].tick;
+    size_t j = i;
+    int nl = 0;
+    double load = 0.0;
+    for (; j < r->n_truth && r->truth[j].tick == tick; j++) {
+      const swarm_Truth *t = &r->truth[j];
+      const size_t ai = scn_agent_index(s, t->agent);
+      if (ai >= s->n_agents) continue;
+      memcpy(pos[ai], t->r_LVLH, sizeof pos[ai]);
+      for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
+        if (t->latch_peer[p] <= 0) continue;
+        const size_t bi = scn_agent_index(s, t->latch_peer[p]);
+        if (bi >= s->n_agents || nl >= FM_MAX_EDGES * 2) continue;
+        lt[nl++] = (fm_latch){(int)ai, p, (int)bi, t->latch_peer_port[p]};
+        load = fmax(load, t->latch_load_N[p]);
+      }
+    }
+    fm_status st;
+    memset(&st, 0, sizeof st);
+    const int c = fm_complete(&a->plan, n, a->slot_of_agent, lt, nl, (const double(*)[3])pos,
+                              a->plan.params.edge_tol_m, &st);
+    if (c == 1 && out->complete_at_s < 0.0) out->complete_at_s = (double)r->truth[i].t_ns * 1e-9;
+    if (out->complete_at_s >= 0.0) out->max_internal_load_N = fmax(out->max_internal_load_N, load);
+    if (j == r->n_truth) { /* the last tick */
+      out->complete = c == 1;
+      out->edges_latched = st.edges_latched;
+      out->max_edge_error_m = st.max_edge_error_m;
+    }
+    i = j;
+  }
+  free(pos);
+}

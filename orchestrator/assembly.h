@@ -1,0 +1,46 @@
+/* assembly.h — a scenario's `formation:` made into a plan and into tasks
+ * (issue 5): the formation planner (formation.h) assigns the agents to
+ * slots, pairs the ports and orders the dockings; this module checks it
+ * against the scenario (one error line, exit 2), appends each agent's
+ * tasks to the scenario (a transit goto to its slot, then per docking, in
+ * the planner's order, both ends' EHS deployments and captures: the tree
+ * edges first, together, the edges that close a cycle after them), and
+ * after the run says whether the formation is complete.  No DDS.
+ *
+ * The tasks are ordinary scenario tasks, written into the resolved
+ * scenario the orchestrator publishes (every process sees them; late
+ * joiners too, Scenario is transient-local), with `formation.planned:
+ * true` so a re-run of that file does not add them again.
+ */
+#ifndef SD_ASSEMBLY_H
+#define SD_ASSEMBLY_H
+
+#include "formation.h"
+#include "record.h"
+#include "scenario.h"
+
+typedef struct asm_plan {
+  int on;                          /* a formation was planned */
+  fm_plan plan;
+  int slot_of_agent[FM_MAX_SLOTS]; /* scenario agent order -> slot */
+  double dv_planned_mps;           /* total two-impulse CW delta-v of the assignment */
+  double t_tree_s, t_close_s;      /* [s] when the tree edges and the closing edges deploy */
+} asm_plan;
+
+/* Plan s->formation (none: out->on = 0) and, unless it is already
+ * planned, append the tasks.  origin names the file in the error line
+ * ("FILE:LINE: formation...: what").  SCN_OK or SCN_ERR_SCHEMA. */
+scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]);
+
+typedef struct asm_status {
+  int complete;               /* every planned latch made, every edge within tolerance */
+  double complete_at_s;       /* [s] first tick it held, < 0 never */
+  int edges, edges_latched;
+  double max_edge_error_m;    /* [m] at the end */
+  double max_internal_load_N; /* [N] largest tick-mean latch load once complete */
+} asm_status;
+
+/* The formation's state from the recorded run (after rec_sort). */
+void asm_status_of(const asm_plan *a, const scn_scenario *s, const recorder *r, asm_status *out);
+
+#endif
