@@ -7,7 +7,8 @@ target_link_libraries(test_agent PRIVATE sd_dds m)
 find_program(JQ jq REQUIRED)
 set(_cases one_agent six_agents digest_latency0 digest_latency1 agent_killed agent_rejoins
     nan_rejected malformed parallel_runs paper_trajectory interrupted realtime paper_ehs_deploy
-    ehs_refused cw_free_drift dock_pair collision_fails)
+    ehs_refused cw_free_drift dock_pair collision_fails hexagon_assembly
+    formation_refused)
 set(_domain 101)
 foreach(_c IN LISTS _cases)
   add_test(NAME system.${_c} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system.sh ${_c})
@@ -15,3 +16,6 @@ foreach(_c IN LISTS _cases)
     ENVIRONMENT "BIN=${CMAKE_BINARY_DIR}/bin;DOMAIN=${_domain};SCENARIOS=${CMAKE_SOURCE_DIR}/orchestrator/scenarios")
   math(EXPR _domain "${_domain} + 1")
 endforeach()
+# The formation runs six cubesats for ~1000 s of sim time (~25 s alone on
+# 2 cores; more when the machine is shared).
+set_tests_properties(system.hexagon_assembly PROPERTIES TIMEOUT 400)

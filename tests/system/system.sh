@@ -201,6 +201,43 @@ YAML
   summary .reason "$WORK/r" | grep -q "^collision: agent 1 with agent 2" || fail "reason $(summary .reason "$WORK/r")"
 }
 
+# Issue 5: six dispersed cubesats assemble the hexagonal ring: every
+# planned latch made (the five tree latches, then the closing one), the
+# edges within 5 cm, no collision.
+case_hexagon_assembly() {
+  run_ok "$SCENARIOS/hexagon-assembly.yaml" "$WORK/r"
+  [ "$(summary .formation.complete "$WORK/r")" = true ] || fail "formation not complete"
+  [ "$(summary .formation.edges_latched "$WORK/r")" -eq 6 ] || fail "latches"
+  [ "$(count_events latch "$WORK/r")" -eq 6 ] || fail "expected 6 latch events"
+  [ "$(count_events collision "$WORK/r")" -eq 0 ] || fail "a collision"
+  awk -v e="$(summary .formation.max_edge_error_m "$WORK/r")" 'BEGIN { exit !(e < 0.05) }' ||
+    fail "edge error"
+  # the closing latch comes after the five tree latches
+  local last; last=$(awk -F, '$3 == "latch" { t = $1 } END { print t }' "$WORK/r/telemetry/events.csv")
+  local fifth; fifth=$(awk -F, '$3 == "latch" { n++; if (n == 5) print $1 }' "$WORK/r/telemetry/events.csv")
+  awk -v a="$fifth" -v b="$last" 'BEGIN { exit !(b > a + 100) }' || fail "ring closed with the tree ($fifth, $last)"
+  echo "hexagon: complete at $(summary .formation.complete_at_s "$WORK/r") s, edge error $(summary .formation.max_edge_error_m "$WORK/r") m"
+}
+
+# An infeasible formation is refused at load with its one line, exit 2.
+case_formation_refused() {
+  sed 's/spacing_m: 10,/spacing_m: 11,/' "$SCENARIOS/hexagon-assembly.yaml" > "$WORK/far.yaml"
+  local out code
+  out=$("$SD" run "$WORK/far.yaml" --out "$WORK/r" --domain "$DOMAIN" 2>&1 >/dev/null); code=$?
+  [ "$code" -eq 2 ] || fail "spacing 11: exit $code"
+  [ "$(echo "$out" | wc -l)" -eq 1 ] || fail "expected one line: $out"
+  echo "$out" | grep -q "^$WORK/far.yaml:[0-9]*: formation.spacing_m: 11 m cannot be bridged" || fail "line: $out"
+  [ ! -e "$WORK/r" ] || fail "a run directory for invalid input"
+  sed 's/ehs_ports: 4}/ehs_ports: 2}/' "$SCENARIOS/hexagon-assembly.yaml" > "$WORK/few.yaml"
+  out=$("$SD" check "$WORK/few.yaml" 2>&1 >/dev/null); code=$?
+  [ "$code" -eq 2 ] || fail "ports: exit $code"
+  echo "$out" | grep -q "formation: more links than EHS" || fail "ports line: $out"
+  sed '/id: 6,/d' "$SCENARIOS/hexagon-assembly.yaml" > "$WORK/five.yaml"
+  out=$("$SD" check "$WORK/five.yaml" 2>&1 >/dev/null); code=$?
+  [ "$code" -eq 2 ] || fail "five agents: exit $code"
+  echo "$out" | grep -q "the formation has 6 slots but the scenario has 5 agents" || fail "count line: $out"
+}
+
 case_malformed() {
   printf 'name: bad\nseed: 1\nduration_s: 10\nagents:\n  - {id: 1, pose: [0, 0, 0, 0, 0]}\n' > "$WORK/bad.yaml"
   local out; out=$("$SD" run "$WORK/bad.yaml" --out "$WORK/r" --domain "$DOMAIN" 2>&1 >/dev/null)
