@@ -5,6 +5,6 @@
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/deploy/setup.sh"
-scenario=${SCENARIO:-$top/orchestrator/scenarios/paper-trajectory.yaml}
+scenario=${SCENARIO:-$top/orchestrator/scenarios/hexagon-assembly.yaml}
 cd "$top"
 exec "$top/build/bin/swarmdock" run "$scenario" "$@"

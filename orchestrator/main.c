@@ -350,24 +350,42 @@ typedef struct progress {
   int last_decile;
 } progress;
 
-static void show_progress(progress *p, const scn_scenario *s, const swarm_Truth *t, size_t live,
-                          double t_start, int final) {
+/* Latches held at the newest tick (each counted once) and, for a
+ * formation, how many it needs. */
+static void latch_count(const recorder *r, char *out, size_t n, const asm_plan *a) {
+  out[0] = 0;
+  if (r->n_truth == 0) return;
+  const int64_t tick = r->truth[r->n_truth - 1].tick;
+  int ports = 0;
+  for (size_t i = r->n_truth; i-- > 0 && r->truth[i].tick == tick;)
+    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) ports += r->truth[i].latch_peer[p] > 0;
+  if (a && a->on)
+    snprintf(out, n, "  latches %d/%d", ports / 2, a->plan.n_edges);
+  else if (ports)
+    snprintf(out, n, "  latches %d", ports / 2);
+}
+
+static void show_progress(progress *p, const scn_scenario *s, const recorder *r, const asm_plan *a,
+                          size_t live, double t_start, int final) {
+  const swarm_Truth *t = r->n_truth ? &r->truth[r->n_truth - 1] : NULL;
   if (p->quiet || !t) return;
+  char lat[48];
+  latch_count(r, lat, sizeof lat, a);
   const double sim = (double)t->t_ns * 1e-9;
   const double rtf = t->loop_wall_s > 0 ? sim / t->loop_wall_s : 0.0;
   double now = sdd_now_s();
   if (p->tty) {
     if (!final && now - p->last_print < 0.2) return;
     p->last_print = now;
-    fprintf(stderr, "\r[swarmdock] t = %7.1f / %.0f s  tick %6lld  agents live %zu/%zu  %6.0fx real time  %5.1f s",
-            sim, s->duration_s, (long long)t->tick, live, s->n_agents, rtf, now - t_start);
+    fprintf(stderr, "\r[swarmdock] t = %7.1f / %.0f s  tick %6lld  agents live %zu/%zu%s  %6.0fx real time  %5.1f s",
+            sim, s->duration_s, (long long)t->tick, live, s->n_agents, lat, rtf, now - t_start);
     if (final) fputc('\n', stderr);
   } else {
     int dec = (int)(10.0 * sim / s->duration_s);
     if (dec <= p->last_decile && !final) return;
     p->last_decile = dec;
-    fprintf(stderr, "[swarmdock] t = %.1f / %.0f s, tick %lld, agents live %zu/%zu, %.0fx real time\n",
-            sim, s->duration_s, (long long)t->tick, live, s->n_agents, rtf);
+    fprintf(stderr, "[swarmdock] t = %.1f / %.0f s, tick %lld, agents live %zu/%zu%s, %.0fx real time\n",
+            sim, s->duration_s, (long long)t->tick, live, s->n_agents, lat, rtf);
   }
 }
 
@@ -560,7 +578,7 @@ static int cmd_run(const options *o) {
     }
     if (got) heard = sdd_now_s();
     if (rec.n_truth && t_first < 0) t_first = sdd_now_s();
-    if (rec.n_truth) show_progress(&pg, &s, &rec.truth[rec.n_truth - 1], live, t_start, 0);
+    show_progress(&pg, &s, &rec, assembly, live, t_start, 0);
     if (end_tick < 0 && (end_ev = rec_find_event(&rec, "run_end")) != NULL) {
       end_tick = end_ev->tick;
       end_seen_s = sdd_now_s();
@@ -606,7 +624,7 @@ static int cmd_run(const options *o) {
   if (nk) stop_children(kids, nk, 3.0);
   if (nk && !world_gone && kids[0].exited)
     world_code = WIFEXITED(kids[0].status) ? WEXITSTATUS(kids[0].status) : -1;
-  if (rec.n_truth) show_progress(&pg, &s, &rec.truth[rec.n_truth - 1], live, t_start, 1);
+  show_progress(&pg, &s, &rec, assembly, live, t_start, 1);
 
   /* Verdict: the world's reason, overridden by a lost agent. */
   end_ev = rec_find_event(&rec, "run_end");

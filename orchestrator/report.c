@@ -324,6 +324,28 @@ int report_plots(const char *dir, const scn_scenario *s, FILE *log) {
             "     for [id in ids] H skip 1 using 1:(sel(id+0, 1e3*$13)) with lines title 'agent '.id.' J3'\n"
             "unset multiplot\n"
             "set output\n");
+  if (s->formation.kind != SCN_FORMATION_NONE) {
+    /* top view of the formation plane: the paths from the dispersal, the
+     * buses at the end and their booms (bus centre to tip) */
+    static const int axes[3][2] = {{4, 5}, {5, 6}, {4, 6}}; /* truth.csv x,y | y,z | x,z */
+    static const int tips[3][2] = {{16, 17}, {17, 18}, {16, 18}}; /* ehs.csv tip x,y,z */
+    static const char *const names[3][2] = {{"x", "y"}, {"y", "z"}, {"x", "z"}};
+    const int pl = s->formation.plane;
+    fprintf(f,
+            "H = 'telemetry/ehs.csv'\n"
+            "stats T skip 1 using 1 nooutput\n"
+            "tend = STATS_max\n"
+            "fin(v) = (abs(column(1) - tend) < 1e-6 ? v : 1/0)\n"
+            "set output 'plots/formation.png'\n"
+            "set size ratio -1\nset title 'Formation, top view (LVLH %s-%s): paths, final buses and booms'\n"
+            "set xlabel '%s [m]'\nset ylabel '%s [m]'\n"
+            "plot for [id in ids] T skip 1 using %d:(sel(id+0, $%d)) with points pt 7 ps 0.25 title 'agent '.id, \\\n"
+            "     T skip 1 using (fin($%d)):%d with points pt 5 ps 2 lc rgb 'black' title 'buses at the end', \\\n"
+            "     H skip 1 using (fin($%d)):%d with points pt 7 ps 1 lc rgb 'red' title 'end effectors at the end'\n"
+            "set size noratio\nset output\n",
+            names[pl][0], names[pl][1], names[pl][0], names[pl][1], axes[pl][0], axes[pl][1],
+            axes[pl][0], axes[pl][1], tips[pl][0], tips[pl][1]);
+  }
   if (fclose(f)) return -1;
   return run_gnuplot(dir, log);
 }
