@@ -11,7 +11,7 @@ target_link_libraries(sd_formation PUBLIC sd_orbit sd_gnc m)
 target_include_directories(sd_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # orbit.h for its altitude range (macros only; no world code is linked)
 target_include_directories(sd_scenario PRIVATE ${CMAKE_SOURCE_DIR}/world)
-target_link_libraries(sd_scenario PUBLIC PkgConfig::YAML sd_gnc m)
+target_link_libraries(sd_scenario PUBLIC PkgConfig::YAML sd_gnc sd_sensors m)
 
 add_executable(swarmdock
   main.c

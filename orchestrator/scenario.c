@@ -21,6 +21,7 @@
  */
 #include "scenario.h"
 #include "orbit.h" /* ORBIT_ALT_MIN_KM, ORBIT_ALT_MAX_KM (header only) */
+#include "sensors.h" /* the `sensors:` names and ranges */
 
 #include "ehs_geom.h"
 
@@ -1018,6 +1019,56 @@ static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
   return SCN_OK;
 }
 
+/* `sensors:` (scn_sensor_key): every name known to world/sensors.h, every
+ * value in its range (the sensor models' own check, on the defaults with
+ * the overrides applied). */
+static scn_ret parse_sensors(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+  char got[SCN_SHOW_LEN + 8];
+  if (n->type != YAML_MAPPING_NODE)
+    return FAIL(c, n, "sensors", "expected a mapping {SENSOR: {FIELD: number}}, got %s", GOT(n, got));
+  sens_params sp;
+  sens_default_params(&sp);
+  for (yaml_node_pair_t *q = n->data.mapping.pairs.start; q < n->data.mapping.pairs.top; q++) {
+    const yaml_node_t *k = node_at(c, q->key), *m = node_at(c, q->value);
+    if (!k || !m || k->type != YAML_SCALAR_NODE) return FAIL(c, n, "sensors", "malformed mapping");
+    char sec[32];
+    snprintf(sec, sizeof sec, "%.*s", (int)k->data.scalar.length, (const char *)k->data.scalar.value);
+    char kp[SCN_PATH_LEN];
+    SUB(kp, "sensors", sec);
+    if (m->type != YAML_MAPPING_NODE)
+      return FAIL(c, m, kp, "expected a mapping {FIELD: number}, got %s", GOT(m, got));
+    for (yaml_node_pair_t *f = m->data.mapping.pairs.start; f < m->data.mapping.pairs.top; f++) {
+      const yaml_node_t *fk = node_at(c, f->key), *fv = node_at(c, f->value);
+      if (!fk || !fv || fk->type != YAML_SCALAR_NODE) return FAIL(c, m, kp, "malformed mapping");
+      char name[64], fp[SCN_PATH_LEN];
+      snprintf(name, sizeof name, "%s.%.*s", sec, (int)fk->data.scalar.length,
+               (const char *)fk->data.scalar.value);
+      snprintf(fp, sizeof fp, "sensors.%s", name);
+      double val = 0.0;
+      TRY(get_num(c, fv, fp, NUM_ANY, &val));
+      if (sens_param_set(&sp, name, val) != SENS_OK) {
+        char known[512] = "";
+        size_t len = 0;
+        for (size_t j = 0; sens_param_name(j) && len + 40 < sizeof known; j++)
+          len += (size_t)snprintf(known + len, sizeof known - len, "%s%s", j ? ", " : "", sens_param_name(j));
+        return FAIL(c, fk, fp, "unknown sensor parameter or not a whole number where one is needed "
+                    "(known: %s)", known);
+      }
+      for (size_t j = 0; j < s->n_sensor_keys; j++)
+        if (!strcmp(s->sensor_keys[j].name, name)) return FAIL(c, fk, fp, "duplicate key");
+      if (s->n_sensor_keys == SCN_MAX_SENSOR_KEYS)
+        return FAIL(c, fk, fp, "more than %d sensor parameters", SCN_MAX_SENSOR_KEYS);
+      scn_sensor_key *sk = &s->sensor_keys[s->n_sensor_keys++];
+      snprintf(sk->name, sizeof sk->name, "%s", name);
+      sk->value = val;
+    }
+  }
+  const char *bad = NULL;
+  if (sens_validate_params(&sp, &bad) != SENS_OK)
+    return FAIL(c, n, "sensors", "%s out of its range (world/sensors.h)", bad ? bad : "a parameter");
+  return SCN_OK;
+}
+
 static scn_ret parse_dispersal(ctx *c, const yaml_node_t *n, scn_dispersal *d) {
   static const char *const keys[] = {"min_m", "max_m"};
   static const keyset ks = {keys, 2, 2};
@@ -1089,7 +1140,7 @@ static scn_ret parse_success(ctx *c, const yaml_node_t *n, scn_scenario *s) {
 enum {
   K_NAME, K_SEED, K_DURATION, K_PHYSICS_HZ, K_CONTROL_HZ, K_LATENCY, K_ORBIT, K_NAVIGATION,
   K_VEHICLE, K_TIMEOUTS, K_AGENTS, K_TASKS, K_FORMATION, K_FAULTS, K_SUCCESS, K_DISPERSAL,
-  K_COUNT
+  K_SENSORS, K_COUNT
 };
 
 static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
@@ -1097,7 +1148,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
       "name",      "seed",       "duration_s", "physics_hz", "control_hz",
       "command_latency_ticks",   "orbit",      "navigation", "vehicle",
       "timeouts",  "agents",     "tasks",      "formation",  "faults", "success",
-      "dispersal"};
+      "dispersal", "sensors"};
   static const keyset ks = {keys, K_COUNT, K_COUNT};
   static const char *const navs[] = {"estimated", "truth"};
   yaml_node_t *v[K_COUNT];
@@ -1171,6 +1222,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
     goto out;
   if (v[K_DISPERSAL] != NULL && (r = parse_dispersal(c, v[K_DISPERSAL], &s->dispersal)) != SCN_OK)
     goto out;
+  if (v[K_SENSORS] != NULL && (r = parse_sensors(c, v[K_SENSORS], s)) != SCN_OK) goto out;
   if (v[K_FAULTS] != NULL) {
     const yaml_node_t *fn = v[K_FAULTS];
     if (fn->type != YAML_SEQUENCE_NODE)
@@ -1548,6 +1600,17 @@ char *scn_emit(const scn_scenario *s) {
     put_kv_num(&b, "  ", "capture_timeout_s", f->capture_timeout_s);
     put_kv_num(&b, "  ", "standoff_m", f->standoff_m);
     put(&b, "  planned: %s\n", f->planned ? "true" : "false");
+  }
+  if (s->n_sensor_keys) {
+    put(&b, "sensors:\n");
+    for (size_t i = 0; i < s->n_sensor_keys; i++) {
+      const char *nm = s->sensor_keys[i].name, *dot = strchr(nm, '.');
+      const int sec = (int)(dot - nm);
+      /* one mapping per sensor: the keys of a section are together */
+      if (i == 0 || strncmp(s->sensor_keys[i - 1].name, nm, (size_t)sec + 1) != 0)
+        put(&b, "  %.*s:\n", sec, nm);
+      put_kv_num(&b, "    ", dot + 1, s->sensor_keys[i].value);
+    }
   }
   if (s->dispersal.on) {
     put(&b, "dispersal:\n");

@@ -191,6 +191,15 @@ typedef struct scn_dispersal {
   double min_m, max_m;         /* [m] 0 <= min < max */
 } scn_dispersal;
 
+/* `sensors: {SENSOR: {FIELD: number}}` overrides of world/sensors.h's
+ * defaults (sens_param_set names, e.g. "gnss.sigma_r_m"), in file order;
+ * checked at load against the sensor models' ranges. */
+#define SCN_MAX_SENSOR_KEYS 48
+typedef struct scn_sensor_key {
+  char name[64];
+  double value;
+} scn_sensor_key;
+
 typedef struct scn_scenario {
   char name[SCN_NAME_LEN];     /* [A-Za-z0-9_.-]+ */
   uint64_t seed;
@@ -210,6 +219,8 @@ typedef struct scn_scenario {
   bool success_all_tasks_done; /* default true; `success: {}` makes it false */
   scn_formation formation;
   scn_dispersal dispersal;
+  size_t n_sensor_keys;
+  scn_sensor_key sensor_keys[SCN_MAX_SENSOR_KEYS];
   uint32_t line_orbit, line_navigation; /* source lines of those keys, 0 = absent
                                            (for scn_check_runnable's errors) */
 } scn_scenario;

@@ -271,6 +271,8 @@ static int build_bodies(world *w) {
   mag_coil_default(&w->cp);
   dock_default_params(&w->dp);
   sens_default_params(&w->sp);
+  for (size_t k = 0; k < s->n_sensor_keys; k++) /* checked at load */
+    sens_param_set(&w->sp, s->sensor_keys[k].name, s->sensor_keys[k].value);
   ehs_act_default_params(&w->ehs_ap, s->vehicle.j1_force_limit_N, s->vehicle.joint_torque_limit_Nm,
                          1.0 / s->physics_hz);
   w->ehs_ap.geom = w->geom;

@@ -528,3 +528,51 @@ int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_ou
   }
   return SENS_OK;
 }
+
+/* ---- scenario keys (sens_param_set) ----------------------------------- */
+
+typedef struct sens_field {
+  const char *name;
+  size_t off;
+  int is_int;
+} sens_field;
+
+#define SF_D(sec, f) {#sec "." #f, offsetof(sens_params, sec.f), 0}
+#define SF_I(sec, f) {#sec "." #f, offsetof(sens_params, sec.f), 1}
+#define SF_DN(name, sec, f) {name "." #f, offsetof(sens_params, sec.f), 0}
+#define SF_IN(name, sec, f) {name "." #f, offsetof(sens_params, sec.f), 1}
+static const sens_field k_fields[] = {
+    SF_I(gnss, enabled), SF_D(gnss, period_s), SF_D(gnss, sigma_r_m), SF_D(gnss, sigma_v_mps),
+    SF_I(gyro, enabled), SF_D(gyro, period_s), SF_D(gyro, sigma_radps),
+    SF_D(gyro, bias0_sigma_radps), SF_D(gyro, bias_rw_radps_rts),
+    SF_IN("star_tracker", star, enabled), SF_DN("star_tracker", star, period_s),
+    SF_DN("star_tracker", star, sigma_rad),
+    SF_I(vision, enabled), SF_D(vision, period_s), SF_D(vision, range_max_m), SF_D(vision, fov_deg),
+    SF_D(vision, cam_x_m), SF_D(vision, sigma_ref_m), SF_D(vision, r_ref_m), SF_D(vision, sigma_exp),
+    SF_I(vision, max_targets),
+    SF_IN("magnetometer", mag, enabled), SF_DN("magnetometer", mag, period_s),
+    SF_DN("magnetometer", mag, sigma_T),
+    SF_IN("encoders", enc, enabled), SF_DN("encoders", enc, period_s), SF_DN("encoders", enc, res_q3_rad),
+    SF_DN("encoders", enc, res_q2_rad), SF_DN("encoders", enc, res_x_m),
+    SF_IN("latches", latch, enabled), SF_DN("latches", latch, period_s),
+};
+
+const char *sens_param_name(size_t i) {
+  return i < sizeof k_fields / sizeof k_fields[0] ? k_fields[i].name : NULL;
+}
+
+int sens_param_set(sens_params *p, const char *name, double value) {
+  if (!p || !name || !isfinite(value)) return SENS_EPARAM;
+  for (size_t i = 0; i < sizeof k_fields / sizeof k_fields[0]; i++) {
+    if (strcmp(k_fields[i].name, name) != 0) continue;
+    char *base = (char *)p + k_fields[i].off;
+    if (k_fields[i].is_int) {
+      if (value != floor(value) || fabs(value) > 1e6) return SENS_EPARAM;
+      *(int *)(void *)base = (int)value;
+    } else {
+      *(double *)(void *)base = value;
+    }
+    return SENS_OK;
+  }
+  return SENS_EPARAM;
+}

@@ -94,6 +94,7 @@
 #ifndef SD_SENSORS_H
 #define SD_SENSORS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -262,6 +263,16 @@ void sens_default_params(sens_params *p);
  * static name of the first bad field, as "gyro.bias_rw_radps_rts" or
  * "mag.earth_L_T" (the scenario key path); SENS_EINVAL for p == NULL. */
 int sens_validate_params(const sens_params *p, const char **bad_field);
+
+/* Scenario key `sensors: {SENSOR: {FIELD: number, ...}, ...}`: set the
+ * field `SENSOR.FIELD` of p (the names of the structs above: gnss,
+ * gyro, star_tracker, vision, magnetometer, encoders, latches, and their
+ * scalar fields, e.g. "gnss.sigma_r_m", "vision.range_max_m",
+ * "gyro.enabled" 0 or 1).  SENS_EPARAM for an unknown name or a value not
+ * representable (an int field given 1.5); ranges are sens_validate_params'. */
+int sens_param_set(sens_params *p, const char *name, double value);
+/* The i-th name sens_param_set knows, NULL past the last (error messages). */
+const char *sens_param_name(size_t i);
 
 /* ---- truth in --------------------------------------------------------------- */
 typedef enum sens_target_kind {

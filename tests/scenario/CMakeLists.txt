@@ -13,6 +13,7 @@ set(_scenario_cases
   defaults
   ehs_tasks
   dock_tasks
+  formation_keys
   coil_constants
   round_trip
   paper_trajectory

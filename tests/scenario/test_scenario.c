@@ -529,6 +529,75 @@ static int same_scenario(const scn_scenario *a, const scn_scenario *b) {
   return ok;
 }
 
+/* ---- formation, dispersal, sensors (issues 4 and 5) -------------------- */
+
+static const char *const k_fds =
+    "name: f\nseed: 3\nduration_s: 100\nnavigation: truth\n"
+    "formation: {kind: hexagon-ring, spacing_m: 9.5, plane: yz, centre: [1, 2, 3]}\n"
+    "dispersal: {min_m: 15, max_m: 40}\n"
+    "sensors:\n  gnss: {sigma_r_m: 0.3, period_s: 2}\n  vision: {range_max_m: 12, max_targets: 8}\n"
+    "agents:\n"
+    "  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 2, pose: [0, 0, 0, 0, 0, 0]}\n"
+    "  - {id: 3, pose: [0, 0, 0, 0, 0, 0]}\n";
+
+static void formation_keys(void) {
+  scn_scenario a, b;
+  char err[SCN_ERR_LEN];
+  SD_CHECK(parse_str(&a, k_fds, err) == SCN_OK);
+  SD_CHECK(a.formation.kind == SCN_FORMATION_HEXAGON_RING && a.formation.spacing_m == 9.5);
+  SD_CHECK(a.formation.plane == 1 && a.formation.centre[2] == 3.0 && !a.formation.planned);
+  SD_CHECK(a.n_sensor_keys == 4 && !strcmp(a.sensor_keys[3].name, "vision.max_targets"));
+  /* dispersal: in the shell around the centre, 3 m apart, from the seed */
+  for (size_t i = 0; i < a.n_agents; i++) {
+    const double *p = a.agents[i].pose;
+    const double r = sqrt((p[0] - 1) * (p[0] - 1) + (p[1] - 2) * (p[1] - 2) + (p[2] - 3) * (p[2] - 3));
+    SD_CHECK(r >= 15.0 && r <= 40.0);
+    for (size_t j = 0; j < i; j++) {
+      const double *q = a.agents[j].pose;
+      SD_CHECK(sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                    (p[2] - q[2]) * (p[2] - q[2])) >= 3.0);
+    }
+  }
+  char *t1 = scn_emit(&a);
+  SD_CHECK(t1 && scn_parse(&b, t1, strlen(t1), "emitted", err) == SCN_OK);
+  char *t2 = t1 ? scn_emit(&b) : NULL;
+  SD_CHECK(t2 && !strcmp(t1, t2)); /* the round trip is a fixed point */
+  SD_CHECK(b.agents[2].pose[0] == a.agents[2].pose[0]); /* same dispersal again */
+  /* another seed, another dispersal */
+  a.seed = 4;
+  SD_CHECK(scn_apply_dispersal(&a, err) == SCN_OK);
+  SD_CHECK(a.agents[0].pose[0] != b.agents[0].pose[0]);
+  free(t1);
+  free(t2);
+  scn_free(&a);
+  scn_free(&b);
+  /* refusals with their lines */
+  static const struct {
+    const char *from, *to, *want;
+  } bad[] = {
+      {"range_max_m: 12", "rang: 12", "t:9: sensors.vision.rang: unknown sensor parameter"},
+      {"range_max_m: 12", "range_max_m: -1", "t:8: sensors: vision.range_max_m out of its range"},
+      {"max_targets: 8", "max_targets: 8.5", "t:9: sensors.vision.max_targets: unknown sensor"},
+      {"kind: hexagon-ring", "kind: ring", "t:5: formation.kind: expected one of"},
+      {"max_m: 40", "max_m: 10", "t:6: dispersal.max_m: expected more than min_m (15), got 10"},
+      {"kind: hexagon-ring,", "kind: honeycomb,", "t:5: formation.rings: required key missing"},
+  };
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    char text[2048];
+    const char *at = strstr(k_fds, bad[k].from);
+    SD_CHECK(at != NULL);
+    if (!at) continue;
+    snprintf(text, sizeof text, "%.*s%s%s", (int)(at - k_fds), k_fds, bad[k].to, at + strlen(bad[k].from));
+    scn_scenario s;
+    const scn_ret r = scn_parse(&s, text, strlen(text), "t", err);
+    SD_CHECK(r == SCN_ERR_SCHEMA);
+    SD_CHECK(strncmp(err, bad[k].want, strlen(bad[k].want)) == 0);
+    if (strncmp(err, bad[k].want, strlen(bad[k].want)) != 0)
+      fprintf(stderr, "case %zu: got \"%s\", want \"%s...\"\n", k, err, bad[k].want);
+    scn_free(&s);
+  }
+}
+
 static void round_trip_one(const char *yaml) {
   scn_scenario a, b, c;
   char err[SCN_ERR_LEN];
@@ -768,7 +837,7 @@ static const err_case schema_cases[] = {
     {HEAD "speed: 3\n" AGENT1, SCN_ERR_SCHEMA,
      "scen.yaml:4: speed: unknown key (expected one of name, seed, duration_s, physics_hz, control_hz, "
      "command_latency_ticks, orbit, navigation, vehicle, timeouts, agents, tasks, formation, faults, "
-     "success)"},
+     "success, dispersal, sensors)"},
     /* not a scenario key: geometry is fixed */
     {HEAD "vehicle: {bus_size_m: [1, 1, 1]}\n" AGENT1, SCN_ERR_SCHEMA,
      "scen.yaml:4: vehicle.bus_size_m: unknown key (expected one of bus_mass_kg, ehs_mass_kg, thrust_max_N, "
@@ -935,8 +1004,8 @@ static const err_case schema_cases[] = {
     /* not supported yet */
     {HEAD AGENT1 "faults:\n  - {t: 5, kind: kill, agent: 1}\n", SCN_ERR_SCHEMA,
      "scen.yaml:7: faults: faults are not supported yet (expected [])"},
-    {HEAD AGENT1 "formation: {kind: hexagon-ring, rings: 1}\n", SCN_ERR_SCHEMA,
-     "scen.yaml:6: formation: formations are not supported yet (expected none, got a mapping)"},
+    {HEAD AGENT1 "formation: {kind: hexagon-ring, rings: 2}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:6: formation.rings: expected 1 for a hexagon-ring (rings is the honeycomb's), got 2"},
     {HEAD AGENT1 "success: {all_tasks_done: true, formation_complete: true}\n", SCN_ERR_SCHEMA,
      "scen.yaml:6: success.formation_complete: unknown key (expected one of all_tasks_done)"},
     {HEAD AGENT1 "success: true\n", SCN_ERR_SCHEMA,
@@ -1053,7 +1122,7 @@ static const err_case yaml_cases[] = {
     {HEAD AGENT1 "\"bad\\nkey\": 1\n", SCN_ERR_SCHEMA,
      "scen.yaml:6: bad?key: unknown key (expected one of name, seed, duration_s, physics_hz, control_hz, "
      "command_latency_ticks, orbit, navigation, vehicle, timeouts, agents, tasks, formation, faults, "
-     "success)"},
+     "success, dispersal, sensors)"},
 };
 
 static void check_cases(const err_case *cases, size_t n) {
@@ -1285,7 +1354,7 @@ static void mass_four_ehs(void) {
 }
 
 SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(ehs_tasks), SD_CASE(dock_tasks),
-             SD_CASE(coil_constants), SD_CASE(round_trip),
+             SD_CASE(coil_constants), SD_CASE(formation_keys), SD_CASE(round_trip),
              SD_CASE(paper_trajectory), SD_CASE(paper_ehs_deploy),
              SD_CASE(errors_schema), SD_CASE(errors_yaml), SD_CASE(errors_file), SD_CASE(robust),
              SD_CASE(mass_bus_only), SD_CASE(ehs_box_centres), SD_CASE(mass_one_ehs), SD_CASE(mass_four_ehs))
