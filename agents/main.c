@@ -29,6 +29,33 @@
  * capture or release that fails sends a task_failed event; it is never
  * counted in tasks_done, so the run cannot meet `all_tasks_done`.
  *
+ * Navigation (nav/nav.h): `navigation: truth` passes the world's truth
+ * through; `navigation: estimated` runs the EKF on the measured sensors, and
+ * guidance, the task logic and the bus controller all run on its estimate
+ * (the joint encoders are read as they are in both modes).  Its inputs
+ * besides the own Sensors sample:
+ *   the commanded thrust acceleration over the last interval: the net bus
+ *     force of the command the world applied then (tick k - 1 - latency:
+ *     the thrust minus the EHS reaction feed-forward, which cancels the
+ *     drives' reaction on the bus) over the folded mass;
+ *   the partners' broadcasts: every other agent's AgentStatus (estimate,
+ *     P_diag, tip_est_LVLH).  For a result that does not depend on
+ *     scheduling, tick k always uses each partner's status of tick k - 1
+ *     (the world publishes Sensors(k) only after every Command(k - 1), and
+ *     no agent waits for a status newer than k - 1, so this wait cannot
+ *     deadlock); the reader keeps the last few ticks per partner (history
+ *     depth, a reader-local choice) and tip velocities come from the
+ *     statuses of k - 1 and k - 2.  A partner whose writer is gone (lost,
+ *     exited) is not waited for; one that misses the tick timeout is marked
+ *     out of step and used as it comes until it catches up.
+ * AgentStatus carries the cubesat's own-sensor estimate (r_est, v_est,
+ * q_est; nav.h: the partners fuse it as information independent of their
+ * own, so it never contains theirs), nav_tier (0 truth, 1 GNSS, 2 vision,
+ * 3 capture), P_diag (all zero: no valid estimate this tick) and
+ * tip_est_LVLH of the ports the cubesat has (from that estimate and the
+ * encoders through ehs_geom: tip at C + (x - x_folded/2) d); pos_error_m
+ * is that of the fused estimate the controller holds.
+ *
  * AgentStatus.mode: 0 idle / holding the initial pose, 1 goto (a goto in
  * force, arrived or not), 2 free drift, 3 capture (a port capturing),
  * 4 hold (a port latched and compliant), 5 release (a port releasing);
@@ -38,6 +65,7 @@
  */
 #include <errno.h>
 #include <inttypes.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -50,6 +78,7 @@
 #include "ehs_geom.h"
 #include "magnet.h"
 #include "nav.h"
+#include "orbit.h"
 #include "scenario.h"
 #include "sd_dds.h"
 #include "tasks.h"
@@ -57,6 +86,26 @@
 #define EXIT_OK 0
 #define EXIT_USAGE 2
 #define EXIT_FAILED 3
+
+/* A partner's AgentStatus of one tick, as nav needs it. */
+typedef struct status_rec {
+  int64_t tick;              /* -1 empty */
+  int64_t t_ns;              /* [ns] */
+  int nav_ok;                /* P_diag of the position > 0: a valid estimate */
+  double r[3], v[3], P_r[3], P_v[3]; /* [m], [m/s], [m^2], [m^2/s^2] LVLH */
+  double tip[SCN_MAX_EHS_PORTS][3]; /* [m] LVLH */
+} status_rec;
+
+#define STATUS_RING 8 /* ticks kept per partner (the reader's history depth too) */
+
+typedef struct partner_track {
+  int32_t id;
+  int n_ports;               /* its EHS ports (scenario) */
+  status_rec ring[STATUS_RING]; /* by tick % STATUS_RING */
+  int64_t newest;            /* newest tick received, -1 none */
+  int alive;                 /* its status writer is alive (or not heard of yet) */
+  int in_step;               /* 0 after it missed the tick timeout, until it catches up */
+} partner_track;
 
 typedef struct agent {
   int32_t id;
@@ -78,8 +127,25 @@ typedef struct agent {
   ehs_ctrl_comp_params cp_comp;              /* compliant mode (capture, hold, release) */
   ehs_ctrl_comp_state cs_comp[SCN_MAX_EHS_PORTS];
   tsk_port_mode port_mode[SCN_MAX_EHS_PORTS]; /* of the previous tick */
+  int was_latched;         /* a port was in hold last tick (position loop off) */
   mag_coil_params coil;                      /* the end effectors' coil (mag_coil_default) */
   double dt_s;
+  double mass_kg;                            /* folded mass (scn_mass_properties) */
+  double box_C_B[SCN_MAX_EHS_PORTS][3];      /* [m] each port's joint centre C from the bus origin */
+  /* estimated navigation */
+  int estimated;
+  dds_entity_t rd_status, ws_status, rc_status;
+  partner_track *partners;                   /* every other agent of the scenario */
+  size_t n_partners;
+  nav_partner *nav_partners;                 /* this tick's broadcasts for nav */
+  nav_sample nav_in;                         /* this tick's navigation input */
+  struct {
+    int64_t tick;                            /* -1 empty */
+    double f_net_B[3];                       /* [N] net commanded bus force */
+  } cmd_hist[4];                             /* by tick % 4 */
+  tsk_refs last_ref;                         /* the previous tick's references */
+  int have_ref;
+  int last_nav_err;                          /* reported once per change */
 } agent;
 
 
@@ -258,17 +324,210 @@ static void status_mode(const agent *a, const tsk_refs *ref, int32_t *mode, int3
 
 static double clamp(double v, double lim) { return v > lim ? lim : v < -lim ? -lim : v; }
 
+/* ---- partners' AgentStatus (estimated navigation) ----------------------- */
+
+static partner_track *partner_of(agent *a, int32_t id) {
+  for (size_t i = 0; i < a->n_partners; i++)
+    if (a->partners[i].id == id) return &a->partners[i];
+  return NULL;
+}
+
+static void store_status(agent *a, const swarm_AgentStatus *m) {
+  partner_track *pt = partner_of(a, m->agent);
+  if (pt == NULL || m->tick < 0) return; /* own echo, or not of this scenario */
+  status_rec *r = &pt->ring[m->tick % STATUS_RING];
+  if (r->tick > m->tick) return; /* older than what the slot holds */
+  r->tick = m->tick;
+  r->t_ns = m->t_ns;
+  r->nav_ok = m->P_diag[0] > 0.0 && m->P_diag[1] > 0.0 && m->P_diag[2] > 0.0;
+  for (int i = 0; i < 3; i++) {
+    r->r[i] = m->r_est_LVLH[i];
+    r->v[i] = m->v_est_LVLH[i];
+    r->P_r[i] = m->P_diag[i];
+    r->P_v[i] = m->P_diag[3 + i];
+  }
+  memcpy(r->tip, m->tip_est_LVLH, sizeof r->tip);
+  if (m->tick > pt->newest) pt->newest = m->tick;
+  pt->alive = 1;
+  pt->in_step = 1;
+}
+
+/* Take everything the status reader holds. */
+static void drain_status(agent *a) {
+  void *buf[16] = {NULL};
+  dds_sample_info_t si[16];
+  int n;
+  while ((n = dds_take(a->rd_status, buf, si, 16, 16)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const swarm_AgentStatus *m = buf[i];
+      if (si[i].valid_data) {
+        store_status(a, m);
+      } else if (si[i].instance_state != DDS_IST_ALIVE) {
+        partner_track *pt = partner_of(a, m->agent); /* invalid samples carry the key */
+        if (pt != NULL) pt->alive = 0;
+      }
+    }
+    dds_return_loan(a->rd_status, buf, n);
+  }
+}
+
+/* Wait until every live, in-step partner's status of tick k - 1 is in (file
+ * comment); a partner silent for the tick timeout goes out of step. */
+static void sync_partners(agent *a, int64_t k) {
+  drain_status(a);
+  if (k < 1) return;
+  const double t0 = sdd_now_s();
+  for (;;) {
+    int waiting = 0;
+    for (size_t i = 0; i < a->n_partners; i++) {
+      const partner_track *pt = &a->partners[i];
+      if (pt->alive && pt->in_step && pt->newest < k - 1) waiting = 1;
+    }
+    if (!waiting || sdd_stop) return;
+    if (sdd_now_s() - t0 > a->scn.timeouts.tick_s) {
+      for (size_t i = 0; i < a->n_partners; i++) {
+        partner_track *pt = &a->partners[i];
+        if (pt->alive && pt->in_step && pt->newest < k - 1) {
+          pt->in_step = 0;
+          fprintf(stderr, "swarmdock-agent %d: tick %" PRId64 ": no AgentStatus of agent %d for tick %" PRId64
+                          " within %g s; using what comes\n", a->id, k, pt->id, k - 1, a->scn.timeouts.tick_s);
+        }
+      }
+      return;
+    }
+    dds_waitset_wait(a->ws_status, NULL, 0, DDS_MSECS(20));
+    drain_status(a);
+  }
+}
+
+static const status_rec *ring_get(const partner_track *pt, int64_t tick) {
+  const status_rec *r = tick >= 0 ? &pt->ring[tick % STATUS_RING] : NULL;
+  return r != NULL && r->tick == tick ? r : NULL;
+}
+
+/* The partners' broadcasts for tick k: each one's status of tick k - 1, else
+ * its newest before k - 1 (nav ages it out when too old). */
+static int gather_partners(agent *a, int64_t k) {
+  int n = 0;
+  for (size_t i = 0; i < a->n_partners && n < NAV_MAX_PARTNERS; i++) {
+    const partner_track *pt = &a->partners[i];
+    const status_rec *r = NULL;
+    for (int64_t t = k - 1; t >= k - STATUS_RING && t >= 0 && r == NULL; t--) r = ring_get(pt, t);
+    if (r == NULL || !r->nav_ok) continue;
+    nav_partner *b = &a->nav_partners[n++];
+    memset(b, 0, sizeof *b);
+    b->id = pt->id;
+    b->t_ns = r->t_ns;
+    memcpy(b->r_L, r->r, sizeof b->r_L);
+    memcpy(b->v_L, r->v, sizeof b->v_L);
+    memcpy(b->P_r_diag, r->P_r, sizeof b->P_r_diag);
+    memcpy(b->P_v_diag, r->P_v, sizeof b->P_v_diag);
+    const status_rec *r0 = ring_get(pt, r->tick - 1); /* for the tips' velocities */
+    const double dt = r0 != NULL ? 1e-9 * (double)(r->t_ns - r0->t_ns) : 0.0;
+    for (int p = 0; p < pt->n_ports && p < NAV_MAX_PORTS; p++) {
+      b->tip_mask |= 1u << p;
+      memcpy(b->tip_L[p], r->tip[p], sizeof b->tip_L[p]);
+      /* the tip's velocity: the bus's plus the rate of the tip's offset from
+       * the bus (smooth, unlike a difference of the tip itself, which jumps
+       * with every GNSS update of the bus estimate) */
+      for (int j = 0; j < 3; j++) b->tip_v_L[p][j] = r->v[j];
+      if (r0 != NULL && r0->nav_ok && dt > 0.0)
+        for (int j = 0; j < 3; j++)
+          b->tip_v_L[p][j] += ((r->tip[p][j] - r->r[j]) - (r0->tip[p][j] - r0->r[j])) / dt;
+    }
+  }
+  return n;
+}
+
+/* Own tip of port p from the bus origin, body axes, from the encoders
+ * (ehs_geom.h: the contact point at C + (x - x_folded/2) d). */
+static void tip_B_of(const agent *a, const swarm_Sensors *s, int p, double tip[3]) {
+  double a3[3], a2[3], d[3];
+  ehs_axes_B(p, s->ehs_q3_rad[p], s->ehs_q2_rad[p], a3, a2, d);
+  const double l = ehs_x_of_y(&a->geom, s->ehs_y_m[p]) - 0.5 * ehs_x_folded(&a->geom);
+  for (int i = 0; i < 3; i++) tip[i] = a->box_C_B[p][i] + l * d[i];
+}
+
+/* The docking port (a compliant port of the previous tick) and its partner. */
+static void dock_target(const agent *a, const swarm_Sensors *s, nav_sample *ns) {
+  ns->dock_port = -1;
+  ns->dock_partner = 0;
+  ns->dock_partner_port = -1;
+  if (!a->have_ref) return;
+  for (int p = 0; p < a->n_ports; p++) {
+    const tsk_port_mode m = a->last_ref.port_mode[p];
+    if (m != TSK_PORT_CAPTURE && m != TSK_PORT_HOLD && m != TSK_PORT_RELEASE) continue;
+    ns->dock_port = p;
+    if (s->latched[p] && s->latch_peer[p] > 0) {
+      ns->dock_partner = s->latch_peer[p];
+      ns->dock_partner_port = s->latch_peer_port[p];
+    } else {
+      const long ti = a->last_ref.cur_port[p];
+      if (ti >= 0 && (size_t)ti < a->tasks.n && a->tasks.task[ti].kind == TSK_CAPTURE) {
+        ns->dock_partner = a->tasks.task[ti].partner;
+        ns->dock_partner_port = a->tasks.task[ti].partner_port;
+      }
+    }
+    return;
+  }
+}
+
+/* The navigation sample of this tick. */
+static void nav_input(agent *a, const swarm_Sensors *s, nav_sample *ns) {
+  memset(ns, 0, sizeof *ns);
+  ns->t_ns = s->t_ns;
+  ns->valid = 1;
+  memcpy(ns->r, s->r_LVLH, sizeof ns->r);
+  memcpy(ns->v, s->v_LVLH, sizeof ns->v);
+  memcpy(ns->q, s->q_LVLH_B, sizeof ns->q);
+  memcpy(ns->w_B, s->omega_B, sizeof ns->w_B);
+  ns->n_ports = a->n_ports;
+  for (int p = 0; p < a->n_ports; p++) tip_B_of(a, s, p, ns->tip_B[p]);
+  if (!a->estimated) return;
+  ns->gnss_valid = s->gnss_valid;
+  ns->gnss_t_ns = s->gnss_t_ns;
+  memcpy(ns->gnss_r, s->gnss_r_LVLH, sizeof ns->gnss_r);
+  memcpy(ns->gnss_v, s->gnss_v_LVLH, sizeof ns->gnss_v);
+  ns->gyro_valid = s->gyro_valid;
+  memcpy(ns->gyro_B, s->gyro_B, sizeof ns->gyro_B);
+  ns->star_valid = s->star_valid;
+  memcpy(ns->star_q, s->star_q_LVLH_B, sizeof ns->star_q);
+  const uint32_t nv = s->vision._length < NAV_MAX_VISION ? s->vision._length : NAV_MAX_VISION;
+  ns->n_vision = (int)nv;
+  for (uint32_t k = 0; k < nv; k++) {
+    const swarm_VisionTarget *t = &s->vision._buffer[k];
+    nav_vision *m = &ns->vision[k];
+    m->owner = t->owner;
+    m->kind = t->kind;
+    m->port = t->port;
+    m->cam = t->cam;
+    memcpy(m->p_B, t->p_B, sizeof m->p_B);
+    m->sigma_m = t->sigma_m;
+  }
+  /* the command the world applied over (k - 1, k]: that of tick k - 1 - latency */
+  const int64_t kc = s->tick - 1 - (int64_t)a->scn.command_latency_ticks;
+  if (kc >= 0 && a->cmd_hist[kc % 4].tick == kc)
+    for (int i = 0; i < 3; i++) ns->a_cmd_B[i] = a->cmd_hist[kc % 4].f_net_B[i] / a->mass_kg;
+  for (int p = 0; p < a->n_ports; p++) {
+    ns->latched[p] = s->latched[p] != 0;
+    ns->latch_peer[p] = s->latch_peer[p];
+    ns->latch_peer_port[p] = s->latch_peer_port[p];
+  }
+  dock_target(a, s, ns);
+  sync_partners(a, s->tick);
+  ns->n_partners = gather_partners(a, s->tick);
+  ns->partners = a->nav_partners;
+}
+
 static void tick(agent *a, const swarm_Sensors *s) {
-  nav_sample ns;
-  memset(&ns, 0, sizeof ns);
-  memcpy(ns.r, s->r_LVLH, sizeof ns.r);
-  memcpy(ns.v, s->v_LVLH, sizeof ns.v);
-  memcpy(ns.q, s->q_LVLH_B, sizeof ns.q);
-  memcpy(ns.w_B, s->omega_B, sizeof ns.w_B);
-  ns.t_ns = s->t_ns;
-  ns.valid = 1;
+  nav_input(a, s, &a->nav_in);
   nav_estimate e;
-  int nav_ok = nav_step(&a->ns, &a->np, &ns, &e, s->t_ns) >= 0 && e.valid;
+  const int nav_rc = nav_step(&a->ns, &a->np, &a->nav_in, &e, s->t_ns);
+  const int nav_ok = nav_rc >= 0 && e.valid;
+  if (nav_rc != a->last_nav_err) {
+    fprintf(stderr, "swarmdock-agent %d: tick %" PRId64 ": navigation: %s\n", a->id, s->tick, nav_strerror(nav_rc));
+    a->last_nav_err = nav_rc;
+  }
 
   swarm_Command c;
   memset(&c, 0, sizeof c);
@@ -324,6 +583,7 @@ static void tick(agent *a, const swarm_Sensors *s) {
       const ehs_ctrl_meas jm = {s->ehs_q3_rad[p], s->ehs_q2_rad[p], s->ehs_y_m[p],
                                 s->ehs_q3d_radps[p], s->ehs_q2d_radps[p], s->ehs_yd_mps[p]};
       ehs_ctrl_out jo;
+      a->cs_comp[p].latched = ref.port_mode[p] == TSK_PORT_HOLD;
       const int jr = is_compliant(ref.port_mode[p])
                          ? ehs_ctrl_comp_step(&a->cs_comp[p], &a->cp_comp, &jm, a->dt_s, &jo)
                          : ehs_ctrl_step(&a->es[p][k], &a->ep[p][k], &ref.joint[p], &jm, a->dt_s, &jo);
@@ -342,6 +602,16 @@ static void tick(agent *a, const swarm_Sensors *s) {
         ff_f[i] += fd[i];
       }
     }
+    double f_net[3] = {0, 0, 0};
+    /* Latched (a port in hold): the cubesat is part of a structure whose
+     * shape the latches keep, so it holds its attitude only -- a position
+     * loop per cubesat would push against the others through the latches
+     * for as long as they hold (the hexagon's buses spent 20 mN each,
+     * forever).  Its position loop restarts clean when the latch goes. */
+    int latched = 0;
+    for (int p = 0; p < a->n_ports; p++) latched |= ref.port_mode[p] == TSK_PORT_HOLD;
+    if (a->was_latched && !latched) ctrl_reset(&a->cs);
+    a->was_latched = latched;
     if (!a->me->free_drift && !a->me->bus_passive) {
       ctrl_meas m;
       memcpy(m.r, e.r, sizeof m.r);
@@ -351,10 +621,15 @@ static void tick(agent *a, const swarm_Sensors *s) {
       ctrl_out o;
       ctrl_step(&a->cs, &a->cp, &ref.pose, &m, a->dt_s, &o);
       for (int i = 0; i < 3; i++) {
-        c.force_B[i] = clamp(o.force_B[i] + ff_f[i], a->cp.thrust_max_N);
+        c.force_B[i] = latched ? 0.0 : clamp(o.force_B[i] + ff_f[i], a->cp.thrust_max_N);
         c.torque_B[i] = clamp(o.torque_B[i] + ff_t[i], a->cp.torque_max_Nm);
+        f_net[i] = latched ? 0.0 : c.force_B[i] - ff_f[i]; /* the feed-forward cancels the drives' reaction */
       }
     }
+    a->cmd_hist[s->tick % 4].tick = s->tick;
+    memcpy(a->cmd_hist[s->tick % 4].f_net_B, f_net, sizeof f_net);
+    a->last_ref = ref;
+    a->have_ref = 1;
   }
   c.tasks_done = (int32_t)a->tasks.n_done;
   dds_write(a->wr_cmd, &c);
@@ -367,13 +642,17 @@ static void tick(agent *a, const swarm_Sensors *s) {
   status_mode(a, &ref, &st.mode, &st.task_index);
   st.tasks_done = (int32_t)a->tasks.n_done;
   if (nav_ok) {
-    memcpy(st.r_est_LVLH, e.r, sizeof st.r_est_LVLH);
-    memcpy(st.v_est_LVLH, e.v, sizeof st.v_est_LVLH);
+    /* the own-sensor estimate (nav.h): what partners can fuse as independent */
+    memcpy(st.r_est_LVLH, e.r_own, sizeof st.r_est_LVLH);
+    memcpy(st.v_est_LVLH, e.v_own, sizeof st.v_est_LVLH);
     memcpy(st.q_est_LVLH_B, e.q, sizeof st.q_est_LVLH_B);
     double dp[3] = {ref.pose.p[0] - e.r[0], ref.pose.p[1] - e.r[1], ref.pose.p[2] - e.r[2]};
     st.pos_error_m = vec_norm(dp);
     st.att_error_rad = att_error_angle(ref.pose.q, e.q);
+    memcpy(st.P_diag, e.P_diag, sizeof st.P_diag);
+    for (int p = 0; p < a->n_ports; p++) memcpy(st.tip_est_LVLH[p], e.tip_L[p], sizeof st.tip_est_LVLH[p]);
   }
+  st.nav_tier = a->estimated ? (nav_ok ? e.tier_code : 1 + (int32_t)a->ns.tier) : NAV_TIER_CODE_TRUTH;
   dds_write(a->wr_status, &st);
 }
 
@@ -386,15 +665,30 @@ static int plan_uses(const agent *a, int port, ehs_ctrl_kind k) {
 
 static int setup_control(agent *a) {
   const scn_scenario *s = &a->scn;
-  if (s->navigation != SCN_NAV_TRUTH) {
-    fprintf(stderr, "swarmdock-agent %d: navigation: only `truth` is implemented\n", a->id);
-    return -1;
-  }
-  a->np.mode = NAV_TRUTH;
-  if (nav_init(&a->ns, &a->np) < 0) return -1;
   double mass, com[3], I[3][3];
   scn_mass_properties(&s->vehicle, a->me->ehs_ports, &mass, com, I); /* folded */
   a->dt_s = 1.0 / s->control_hz;
+  a->mass_kg = mass;
+  /* navigation (file comment) */
+  a->estimated = s->navigation == SCN_NAV_ESTIMATED;
+  double n_radps = 0.0;
+  if (s->orbit == SCN_ORBIT_CW) {
+    const double r_m = ORBIT_R_EARTH_M + 1e3 * s->altitude_km;
+    n_radps = sqrt(ORBIT_MU_M3PS2 / (r_m * r_m * r_m));
+  }
+  nav_params_default(&a->np, a->estimated ? NAV_ESTIMATED : NAV_TRUTH, n_radps, a->dt_s);
+  if (a->estimated) {
+    /* the honest prior: the scenario's initial pose, trusted only to the
+     * filter's initial sigmas (nav.h "init") */
+    a->np.prior.valid = 1;
+    memcpy(a->np.prior.r, a->me->pose, sizeof a->np.prior.r);
+    memcpy(a->np.prior.v, a->me->velocity, sizeof a->np.prior.v);
+    att_quat_from_euler(a->me->pose + 3, a->np.prior.q);
+    a->np.prior.t_ns = 0;
+  }
+  if (nav_init(&a->ns, &a->np) < 0) return -1;
+  a->last_nav_err = 0;
+  for (int k = 0; k < 4; k++) a->cmd_hist[k].tick = -1;
   ctrl_default_params(&a->cp, mass, I, s->vehicle.thrust_max_N, s->vehicle.torque_max_Nm,
                       (double)s->control_hz);
   ctrl_reset(&a->cs);
@@ -404,7 +698,10 @@ static int setup_control(agent *a) {
   for (int p = 0; p < a->n_ports; p++) {
     double C[3];
     scn_ehs_box_centre(&s->vehicle, p, C);
-    for (int i = 0; i < 3; i++) a->arm_B[p][i] = C[i] - com[i];
+    for (int i = 0; i < 3; i++) {
+      a->arm_B[p][i] = C[i] - com[i];
+      a->box_C_B[p][i] = C[i];
+    }
   }
   for (int p = 0; p < a->n_ports; p++)
     for (int k = 0; k < 3; k++) {
@@ -420,6 +717,60 @@ static int setup_control(agent *a) {
     a->port_mode[p] = TSK_PORT_BRAKED;
   }
   return 0;
+}
+
+/* Estimated navigation: the partners' AgentStatus reader (the contract QoS
+ * with a deeper history, so no tick k - 1 is overwritten by k before it is
+ * used) and the partner table; then wait until this agent's status link and
+ * every partner's are matched, so no tick's status is lost to discovery
+ * (AgentStatus is volatile).  0, or -1. */
+static int setup_status_link(agent *a) {
+  if (!a->estimated) return 0;
+  a->n_partners = a->scn.n_agents - 1;
+  a->partners = calloc(a->n_partners ? a->n_partners : 1, sizeof *a->partners);
+  a->nav_partners = calloc(a->n_partners ? a->n_partners : 1, sizeof *a->nav_partners);
+  if (a->partners == NULL || a->nav_partners == NULL) return -1;
+  size_t j = 0;
+  for (size_t i = 0; i < a->scn.n_agents; i++) {
+    const scn_agent *o = &a->scn.agents[i];
+    if (o->id == a->id) continue;
+    partner_track *pt = &a->partners[j++];
+    pt->id = o->id;
+    pt->n_ports = o->ehs_ports;
+    pt->newest = -1;
+    pt->alive = 1;
+    pt->in_step = 1;
+    for (int k = 0; k < STATUS_RING; k++) pt->ring[k].tick = -1;
+  }
+  dds_entity_t tmp = sdd_reader(&a->dds, SDD_AGENT_STATUS);
+  if (tmp < 0) return -1;
+  dds_qos_t *q = dds_create_qos();
+  dds_get_qos(tmp, q);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, STATUS_RING);
+  a->rd_status = dds_create_reader(a->dds.participant, a->dds.topic[SDD_AGENT_STATUS], q, NULL);
+  dds_delete_qos(q);
+  dds_delete(tmp);
+  if (a->rd_status < 0) return -1;
+  a->ws_status = dds_create_waitset(a->dds.participant);
+  a->rc_status = dds_create_readcondition(a->rd_status, DDS_ANY_STATE);
+  dds_waitset_attach(a->ws_status, a->rc_status, a->rc_status);
+  /* every agent's status writer matched here, and this one's writer matched
+   * by every agent's reader (own ones included: local endpoints match too) */
+  const uint32_t want = (uint32_t)a->scn.n_agents;
+  const double t0 = sdd_now_s();
+  for (;;) {
+    dds_subscription_matched_status_t sm;
+    dds_publication_matched_status_t pm;
+    dds_get_subscription_matched_status(a->rd_status, &sm);
+    dds_get_publication_matched_status(a->wr_status, &pm);
+    if (sm.current_count >= want && pm.current_count >= want) return 0;
+    if (sdd_stop || sdd_now_s() - t0 > a->scn.timeouts.startup_s) {
+      fprintf(stderr, "swarmdock-agent %d: AgentStatus link: %u of %u writers and %u of %u readers matched\n",
+              a->id, sm.current_count, want, pm.current_count, want);
+      return -1;
+    }
+    dds_sleepfor(DDS_MSECS(10));
+  }
 }
 
 /* Answer every Sensors sample until the world ends the run. */
@@ -525,7 +876,10 @@ int main(int argc, char **argv) {
     a.dds.liveliness_s = a.scn.timeouts.liveliness_s;
     a.wr_status = sdd_writer(&a.dds, SDD_AGENT_STATUS);
     a.wr_cmd = sdd_writer(&a.dds, SDD_COMMAND);
-    code = loop(&a) == 0 ? EXIT_OK : EXIT_FAILED;
+    if (setup_status_link(&a) == 0)
+      code = loop(&a) == 0 ? EXIT_OK : EXIT_FAILED;
+    else if (sdd_stop)
+      code = EXIT_OK;
     dds_wait_for_acks(a.wr_event, DDS_SECS(5));
   } else if (!sdd_stop) {
     fprintf(stderr, "swarmdock-agent %d: no usable Scenario/Plan\n", a.id);
@@ -535,6 +889,8 @@ int main(int argc, char **argv) {
   for (int p = 0; p < a.n_ports; p++)
     for (int k = 0; k < 3; k++) ehs_ctrl_fini(&a.es[p][k]);
   nav_fini(&a.ns);
+  free(a.partners);
+  free(a.nav_partners);
   tsk_fini(&a.tasks);
   scn_free(&a.scn);
   sdd_close(&a.dds);

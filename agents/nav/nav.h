@@ -1,13 +1,99 @@
 /* nav.h — navigation of one cubesat: turns the sensor sample of a control
  * tick into the state estimate the controller uses (DESIGN.md section 3,
- * "Navigation").  No DDS here (STYLE.md): the agent's main converts the IDL
- * Sensors sample into a nav_sample.
+ * "Navigation"; paper section III).  No DDS here (STYLE.md): the agent's
+ * main converts the IDL Sensors sample and the partners' AgentStatus into a
+ * nav_sample.
  *
  * Modes:
- *   NAV_TRUTH  `navigation: truth` (the paper's own simplification): the
- *              sample is truth and is passed through unchanged.
- * (The estimated mode, relative GNSS / LED vision with a filter, is added by
- * a later issue as another enum value.)
+ *   NAV_TRUTH      `navigation: truth` (the paper's own simplification): the
+ *                  sample's r/v/q/w_B are truth and are passed through bit
+ *                  for bit.
+ *   NAV_ESTIMATED  `navigation: estimated`: the error-state EKF of ekf.h
+ *                  runs on the measured sensors:
+ *     init       at the first accepted sample.  If params.prior.valid and
+ *                the sample is at prior.t_ns (the start of the run) the
+ *                prior (the scenario's initial pose and velocity, bias 0)
+ *                is the mean with ekf_params sigma0_* (0.5 m, 0.05 m/s,
+ *                1e-3 rad, 1e-4 rad/s) and this tick's measurements are
+ *                fused into it.  Otherwise (an agent restarted mid-run)
+ *                the filter starts from the first sample with a fresh
+ *                GNSS fix (gnss_t_ns == t_ns) and a star tracker attitude:
+ *                r, v of the fix, q of the star tracker, bias 0, the same
+ *                sigmas; until then nav_step returns NAV_ENOINIT.
+ *     propagate  every sample, from the filter time to sample.t_ns, with the
+ *                gyro reading of the previous sample held over the interval
+ *                (zero-order hold, ekf.h) and sample.a_cmd_B, the thrust
+ *                acceleration commanded over that interval.  A missing gyro
+ *                reading holds the last one (out->gyro_held = 1) for up to
+ *                params.gyro_max_gap_s; beyond that nav_step still
+ *                propagates (the filter keeps time) but returns NAV_ENOGYRO
+ *                with out->valid = 0.  An interval beyond ekf max_dt_s (a
+ *                long gap) drops the filter: it re-initialises as after a
+ *                restart (NAV_ENOINIT until then).
+ *     fuse       into the EKF only the own sensors, in this order, each
+ *                when present and fresh: GNSS position + velocity
+ *                (gnss_valid and gnss_t_ns == t_ns and newer than the last
+ *                fused fix: a stuck receiver repeating an old stamp is not
+ *                fused, out->gnss_stale = 1); star tracker.  The EKF is the
+ *                cubesat's OWN-SENSOR estimate, independent of every other
+ *                cubesat's; it is what the cubesat broadcasts (out->r_own,
+ *                v_own, P_diag, tip_L).  A measurement it gates (EKF_EGATE)
+ *                or refuses (bad quaternion, ...) is skipped and counted;
+ *                it never fails the step.
+ *     relative   per partner with a usable broadcast (nav_partner), its
+ *                relative filter (nav_rel: the partner's bus origin minus
+ *                the own one, LVLH, constant velocity per axis driven by the
+ *                own commanded acceleration, the partner's unknown one as
+ *                white noise rel_accel_noise) takes every measurement of that
+ *                partner: each vision target (camera-to-target p_B rotated
+ *                into LVLH with the own attitude estimate, plus the camera
+ *                offset params.cam_B[cam], minus the target's offset from
+ *                the partner's bus origin: 0 for its bus, tip_L[port] - r_L
+ *                for a tip, extrapolated to t_ns with tip_v_L - v_L; sigma
+ *                the target's sigma_m) and, for each own port latched to it
+ *                whose peer port's tip it broadcasts, the capture pseudo-
+ *                measurement (own tip R_LB tip_B on that tip, sigma ekf
+ *                sigma_capture_m).  A filter starts at its first
+ *                measurement (velocity: the broadcast minus the own, sigma
+ *                rel_sigma0_v_mps) and restarts after rel_max_gap_s without
+ *                one; a measurement beyond the 3-dof gate (ekf gate_3dof) is
+ *                not fused (counted).  Vision noise is white and independent
+ *                of every estimate, so the relative filters are consistent
+ *                and average it down (mm at 10 m within seconds).
+ *     output     r, v: per LVLH axis the information-weighted mean of the
+ *                own estimate (variance P_diag) and, for every partner whose
+ *                relative filter runs, where that partner's own estimate and
+ *                the relative filter put this cubesat: r_L + v_L (t_ns - t)
+ *                - rho, v_L - rho_dot (variances P_r_diag, P_v_diag + the
+ *                relative filter's).  These inputs are independent (every
+ *                broadcast is an own-sensor estimate), so the mean is
+ *                consistent (out->P_fused_diag); and as every cubesat does
+ *                the same, two cubesats that see each other agree on their
+ *                separation to the relative filters' accuracy, while the
+ *                GNSS errors of both average into their common position.
+ *                Nothing fused is fed back into the EKF: a filter that fuses
+ *                a partner's estimate which is itself built from its own
+ *                counts the same information again every tick ("rumour"
+ *                propagation, the caveat of ekf.h); both covariances shrink
+ *                without bound, GNSS falls outside the gate and the common
+ *                position and velocity drift unobserved (seen: 48 m in 700 s
+ *                in the dock-pair run, ekf_update_vision against the
+ *                broadcast).  The control uses r, v, q and w_B: this
+ *                sample's gyro minus the estimated bias (the held reading's
+ *                when the gyro is missing).
+ *     tier       ekf_tier_select on the range that matters: own tip of
+ *                sample.dock_port to the dock partner's tip (its
+ *                dock_partner_port, or its nearest tip for -1) when a
+ *                capture / hold / release is in force (dock_port >= 0),
+ *                else the nearest partner bus, both from the relative
+ *                filters (from the broadcasts while none runs); vision
+ *                valid = a vision target or a capture fused this step; latch
+ *                closed = any own port latched.  No usable partner: range
+ *                1e9 m (GNSS tier).
+ *   A partner broadcast is usable when 0 <= t_ns - partner.t_ns <=
+ *   params.partner_max_age_s, its fields are finite and P_r_diag, P_v_diag > 0; a
+ *   broken one (NaN, negative variance) comes from another process and is
+ *   skipped (out->n_partner_bad), it never fails the step.
  *
  * Frames: positions and velocities of the bus frame origin in LVLH (velocity
  * relative to the rotating frame, LVLH axes); q Hamilton scalar first,
@@ -16,25 +102,32 @@
  * Staleness is explicit (STYLE.md "Errors"): every accepted sample must be
  * strictly newer than the last accepted one.  A sample that is not newer
  * (older, or the same tick again) is rejected with NAV_ESTALE and the output
- * has valid = 0 — the last value is never silently reused.
+ * has valid = 0 — the last value is never silently reused.  Every error
+ * other than NAV_ENOGYRO (documented above) leaves the state unchanged, but
+ * for the diagnostic nav_state.last_ekf_err.
  */
 #ifndef SD_NAV_H
 #define SD_NAV_H
 
 #include <stdint.h>
 
+#include "ekf.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
 /* Return codes: 0 ok, negative error (one table gives enum and strings). */
-#define NAV_ERRNO_MAP(X)                                                       \
-  X(NAV_OK, 0, "ok")                                                           \
-  X(NAV_EINVAL, -1, "invalid argument (null pointer or params.mode)")          \
-  X(NAV_ESTALE, -2, "stale sample: sample.t_ns not newer than the last one")   \
-  X(NAV_ENOSAMPLE, -3, "sample not valid (sample.valid == 0)")                 \
-  X(NAV_EFUTURE, -4, "sample from the future: sample.t_ns > t_ns")             \
-  X(NAV_ENONFINITE, -5, "sample has a NaN or infinite field")
+#define NAV_ERRNO_MAP(X)                                                                      \
+  X(NAV_OK, 0, "ok")                                                                          \
+  X(NAV_EINVAL, -1, "invalid argument (null pointer, params out of range, or a count)")       \
+  X(NAV_ESTALE, -2, "stale sample: sample.t_ns not newer than the last one")                  \
+  X(NAV_ENOSAMPLE, -3, "sample not valid (sample.valid == 0)")                                \
+  X(NAV_EFUTURE, -4, "sample from the future: sample.t_ns > t_ns")                            \
+  X(NAV_ENONFINITE, -5, "sample has a NaN or infinite field")                                 \
+  X(NAV_ENOINIT, -6, "estimated: no prior at this time and no fresh GNSS + star sample yet")  \
+  X(NAV_ENOGYRO, -7, "estimated: no gyro reading for longer than params.gyro_max_gap_s")      \
+  X(NAV_EFILTER, -8, "estimated: the filter failed (nav_state.last_ekf_err has the reason)")
 
 typedef enum nav_err {
 #define NAV_ENUM_(name, val, str) name = (val),
@@ -46,21 +139,114 @@ typedef enum nav_err {
 const char *nav_strerror(int err);
 
 typedef enum nav_mode {
-  NAV_TRUTH = 0 /* pass truth through (scenario `navigation: truth`) */
+  NAV_TRUTH = 0,    /* pass truth through (scenario `navigation: truth`) */
+  NAV_ESTIMATED = 1 /* EKF on the measured sensors (`navigation: estimated`) */
 } nav_mode;
 
+#define NAV_MAX_PORTS 4   /* EHS ports 0..3 (swarm::MAX_EHS) */
+#define NAV_MAX_VISION 16 /* vision targets per sample (swarm::MAX_VISION) */
+#define NAV_MAX_PARTNERS 64 /* partner broadcasts per sample */
+
+/* AgentStatus.nav_tier codes (idl/swarm.idl): 0 truth, else 1 + nav_tier. */
+#define NAV_TIER_CODE_TRUTH 0
+
+/* The prior of NAV_ESTIMATED (file comment, "init"). */
+typedef struct nav_prior {
+  int valid;       /* 1: use it for a start at t_ns.  Default 0 */
+  double r[3];     /* [m] LVLH (scenario agent pose x y z) */
+  double v[3];     /* [m/s] LVLH (scenario agent velocity) */
+  double q[4];     /* LVLH<-B (scenario pose angles), |q| within 1e-3 of 1 */
+  int64_t t_ns;    /* [ns] time of the prior: 0, the run's start */
+} nav_prior;
+
 typedef struct nav_params {
-  nav_mode mode; /* default NAV_TRUTH */
+  nav_mode mode;            /* default NAV_TRUTH */
+  /* NAV_ESTIMATED only (ignored by NAV_TRUTH): */
+  ekf_params ekf;           /* filter; nav_params_default: ekf_params_default with n_radps
+                               and gyro_noise matched to the world's sensor model */
+  nav_prior prior;          /* default not valid */
+  double cam_B[2][3];       /* [m] camera 0 (+x_B) and 1 (-x_B) from the bus origin:
+                               (+-0.12315, 0, 0), the EHS face centres (world/sensors.h
+                               vision.cam_x_m) */
+  double partner_max_age_s; /* [s] a partner broadcast older than this is not used.
+                               Default 0.5 (5 ticks at 10 Hz); > 0 */
+  double gyro_max_gap_s;    /* [s] longest gyro gap bridged by holding the last reading.
+                               Default 0.5; >= 0 */
+  int use_gnss_velocity;    /* 1: fuse GNSS velocity with the position (6 dof). Default 1 */
+  double rel_accel_noise;   /* [m/s^2/sqrt(Hz)] relative filters: white relative acceleration
+                               density (the partner's thrust, unmodelled forces on both).
+                               Default 2e-3 (twice the EKF's accel_noise); > 0 */
+  double rel_sigma0_v_mps;  /* [m/s] relative filters: initial velocity sigma. Default 0.05
+                               (a GNSS velocity); > 0 */
+  double rel_max_gap_s;     /* [s] a relative filter without a measurement this long restarts.
+                               Default 1.0; > 0 */
 } nav_params;
+
+/* Defaults above for `mode`, with the filter's mean motion n_radps [rad/s]
+ * (0: orbit none) and the gyro density of a gyro sampled every control tick
+ * dt_s [s] with 1e-4 rad/s per sample (world/sensors.h gyro.sigma_radps):
+ * gyro_noise = 1e-4 sqrt(dt_s) rad/s/sqrt(Hz). */
+void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_s);
+
+/* A vision target of the sample (swarm::VisionTarget). */
+typedef struct nav_vision {
+  int32_t owner;   /* agent id of the cubesat seen */
+  int32_t kind;    /* 0 bus (its origin), 1 end-effector tip */
+  int32_t port;    /* tip's port 0..3; -1 for a bus */
+  int32_t cam;     /* 0 the +x_B camera, 1 the -x_B camera */
+  double p_B[3];   /* [m] measured camera-to-target vector, own body axes */
+  double sigma_m;  /* [m] its 1-sigma per axis, > 0 */
+} nav_vision;
+
+/* What a partner broadcast (its AgentStatus) for vision and capture. */
+typedef struct nav_partner {
+  int32_t id;                      /* agent id, > 0 */
+  int64_t t_ns;                    /* [ns] time of its estimate */
+  double r_L[3];                   /* [m] its bus origin estimate, LVLH */
+  double v_L[3];                   /* [m/s] its velocity (extrapolates r_L to the sample) */
+  double P_r_diag[3];              /* [m^2] its position variance per LVLH axis (P_diag[0..2]) */
+  double P_v_diag[3];              /* [m^2/s^2] its velocity variance per axis (P_diag[3..5]) */
+  unsigned tip_mask;               /* bit p: tip_L[p] holds port p's tip */
+  double tip_L[NAV_MAX_PORTS][3];  /* [m] its tip estimates, LVLH */
+  double tip_v_L[NAV_MAX_PORTS][3];/* [m/s] their velocities (0 when unknown) */
+} nav_partner;
 
 /* One sensor sample of one control tick. */
 typedef struct nav_sample {
+  int64_t t_ns;    /* [ns of sim time] when the sample was taken */
+  int valid;       /* 1 when the sample exists, else 0 */
+  /* NAV_TRUTH: truth (ignored by NAV_ESTIMATED) */
   double r[3];     /* [m] position of the bus frame origin, LVLH */
   double v[3];     /* [m/s] d/dt of r relative to LVLH, LVLH axes */
   double q[4];     /* attitude LVLH<-B, Hamilton (w, x, y, z) */
   double w_B[3];   /* [rad/s] body rate w.r.t. inertial, body axes */
-  int64_t t_ns;    /* [ns of sim time] when the sample was taken */
-  int valid;       /* 1 when the fields hold a measurement, else 0 */
+  /* Own EHS (both modes: the broadcast tips come from them) */
+  int n_ports;                      /* 0..NAV_MAX_PORTS */
+  double tip_B[NAV_MAX_PORTS][3];   /* [m] end-effector contact point from the bus origin,
+                                       body axes, from the joint encoders (ehs_geom.h:
+                                       C + (x - x_folded/2) d) */
+  /* NAV_ESTIMATED: the measured sensors (ignored by NAV_TRUTH) */
+  int gnss_valid;
+  int64_t gnss_t_ns;               /* [ns] when the fix was measured */
+  double gnss_r[3];                /* [m] LVLH */
+  double gnss_v[3];                /* [m/s] LVLH */
+  int gyro_valid;
+  double gyro_B[3];                /* [rad/s] body rate + bias + noise */
+  int star_valid;
+  double star_q[4];                /* LVLH<-B */
+  int n_vision;                    /* 0..NAV_MAX_VISION (0 when the cameras did not sample) */
+  nav_vision vision[NAV_MAX_VISION];
+  double a_cmd_B[3];               /* [m/s^2] thrust acceleration commanded over (previous
+                                      sample, this sample], body axes: net force on the bus
+                                      / mass */
+  int latched[NAV_MAX_PORTS];      /* latch switch per port */
+  int32_t latch_peer[NAV_MAX_PORTS];      /* agent latched to, 0 none */
+  int32_t latch_peer_port[NAV_MAX_PORTS]; /* its port, -1 none */
+  int dock_port;                   /* own port of a capture / hold / release in force, -1 none */
+  int32_t dock_partner;            /* its partner agent, 0 none */
+  int32_t dock_partner_port;       /* the partner's port, -1 any */
+  const nav_partner *partners;     /* the partners' broadcasts (may be NULL when 0) */
+  int n_partners;                  /* 0..NAV_MAX_PARTNERS */
 } nav_sample;
 
 /* The estimate handed to guidance and control. */
@@ -68,26 +254,67 @@ typedef struct nav_estimate {
   double r[3];     /* [m] LVLH */
   double v[3];     /* [m/s] LVLH */
   double q[4];     /* LVLH<-B */
-  double w_B[3];   /* [rad/s] body axes */
+  double w_B[3];   /* [rad/s] body axes (estimated: bias-corrected gyro) */
   int64_t t_ns;    /* [ns of sim time] time the estimate refers to */
   int valid;       /* 1 when usable; 0 after any error of nav_step */
+  double P_fused_diag[6];         /* [m^2, m^2/s^2] variances of r, v per axis (0 in truth) */
+  /* For the AgentStatus broadcast: the own-sensor estimate (file comment) */
+  double r_own[3];                /* [m] LVLH (truth: r) */
+  double v_own[3];                /* [m/s] LVLH (truth: v) */
+  int32_t tier_code;              /* AgentStatus.nav_tier: 0 truth, 1 gnss, 2 vision, 3 capture */
+  double P_diag[12];              /* its error-state covariance diagonal (ekf.h order); 0 in truth */
+  double tip_L[NAV_MAX_PORTS][3]; /* [m] own tips r_own + R_LB tip_B, LVLH (ports < n_ports) */
+  /* What this step did (estimated; 0 in truth): */
+  double range_m;                 /* [m] range the tier was chosen on, -1 none */
+  int gnss_fused, star_fused, capture_fused; /* 1 when fused this step */
+  int gnss_stale;                 /* 1: a GNSS fix was flagged valid but not fresh */
+  int n_vision_fused, n_vision_gated; /* vision targets fused / gated by the relative filters */
+  int n_vision_skipped;           /* targets without a usable partner broadcast, or bad fields */
+  int n_rel_used;                 /* partners whose relative filter entered r, v */
+  int n_gated;                    /* measurements of any kind gated (EKF_EGATE) this step */
+  int n_partner_bad;              /* partner broadcasts skipped as broken */
+  int gyro_held;                  /* 1: no gyro this sample, the last reading was held */
 } nav_estimate;
+
+/* The relative filter of one partner (nav.h "fuse"). */
+typedef struct nav_rel {
+  int32_t id;              /* partner agent id; 0 = slot free / filter not running */
+  int64_t t_ns;            /* [ns] time of x */
+  int64_t last_meas_ns;    /* [ns] time of the last fused measurement */
+  double x[3][2];          /* per LVLH axis: relative position [m], velocity [m/s] */
+  double P[3][3];          /* per axis: covariance p00 [m^2], p01 [m^2/s], p11 [m^2/s^2] */
+} nav_rel;
 
 /* Caller-allocated; treat as opaque. */
 typedef struct nav_state {
   int64_t last_t_ns; /* [ns] time of the last accepted sample */
   int have_last;     /* 0 until a sample was accepted */
+  /* NAV_ESTIMATED */
+  ekf_state ekf;
+  int ekf_ready;            /* 1 once initialised */
+  int have_gyro;            /* 1 once a gyro reading was seen */
+  double gyro_B[3];         /* [rad/s] the last gyro reading */
+  int64_t gyro_t_ns;        /* [ns] its time */
+  int64_t gnss_t_ns;        /* [ns] time of the last fused GNSS fix, -1 none */
+  nav_tier tier;            /* tier of the last step */
+  int last_ekf_err;         /* the EKF's code behind the last NAV_EFILTER / skip */
+  uint64_t n_init;          /* filter (re)initialisations */
+  nav_rel rel[NAV_MAX_PARTNERS]; /* relative filters, one per partner in view */
 } nav_state;
 
-/* 0, or NAV_EINVAL for a null pointer or an unsupported params->mode. */
+/* 0, or NAV_EINVAL for a null pointer or bad params (mode unknown; in
+ * estimated mode: ekf_params_check, cameras, ages, prior quaternion). */
 int nav_init(nav_state *s, const nav_params *p);
-/* Forget the sample history (e.g. after a restart); the next valid sample
- * of any time is accepted. */
+/* Forget the sample history and the filter (e.g. after a restart); the next
+ * valid sample of any time is accepted. */
 void nav_reset(nav_state *s);
 /* Estimate at sim time t_ns [ns] from `in`.  Returns 0 and out->valid = 1,
  * or a negative nav_err with out->valid = 0 and the state unchanged:
  * NAV_ENOSAMPLE, NAV_ESTALE (in->t_ns <= last accepted), NAV_EFUTURE
- * (in->t_ns > t_ns), NAV_ENONFINITE, NAV_EINVAL.  No allocation. */
+ * (in->t_ns > t_ns), NAV_ENONFINITE (a field of the own sample; partner
+ * broadcasts are screened instead, file comment), NAV_EINVAL (null, counts
+ * out of range), NAV_ENOINIT, NAV_EFILTER; and NAV_ENOGYRO after
+ * propagating (file comment).  No allocation. */
 int nav_step(nav_state *s, const nav_params *p, const nav_sample *in, nav_estimate *out,
              int64_t t_ns);
 void nav_fini(nav_state *s);

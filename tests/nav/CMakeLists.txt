@@ -21,3 +21,23 @@ foreach(_case IN LISTS _nav_cases)
   add_test(NAME nav.${_case} COMMAND test_ekf ${_case})
   set_tests_properties(nav.${_case} PROPERTIES TIMEOUT 60)
 endforeach()
+
+# Navigation module tests (agents/nav/nav.h): truth pass-through and the
+# estimated mode against a simulated truth.
+add_executable(test_nav ${CMAKE_CURRENT_LIST_DIR}/test_nav.c)
+target_include_directories(test_nav PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_nav PRIVATE sd_nav)
+set(_navmod_cases
+  est_pair_hold
+  est_pair_solo
+  est_pair_latched
+  est_tier_range
+  truth_passthrough
+  est_init_rules
+  est_stale_and_gaps
+  est_bad_inputs
+  est_determinism)
+foreach(_case IN LISTS _navmod_cases)
+  add_test(NAME nav.${_case} COMMAND test_nav ${_case})
+  set_tests_properties(nav.${_case} PROPERTIES TIMEOUT 60)
+endforeach()

@@ -356,4 +356,30 @@ case_ehs_refused() {
   [ ! -e "$WORK/r" ] || fail "a run directory was made for invalid input"
 }
 
+# Navigation estimated (issue 4, item 5): the docking scenario flown on the
+# agents' sensors and each other's AgentStatus, twice: capture, latch, hold,
+# undock, separate, no collision, the same state digest (the agents use the
+# partners' status of tick k - 1 only, so scheduling cannot change it), and
+# the final positions against truth within GNSS-level accuracy (a drift of
+# the pair's common estimate would put them metres off).
+case_dock_pair_estimated() {
+  run_ok "$SCENARIOS/dock-pair-estimated.yaml" "$WORK/a"
+  run_ok "$SCENARIOS/dock-pair-estimated.yaml" "$WORK/b"
+  for k in capture latch unlatch; do
+    [ "$(count_events "$k" "$WORK/a")" -eq 1 ] || fail "expected one $k event"
+  done
+  [ "$(count_events collision "$WORK/a")" -eq 0 ] || fail "a collision"
+  [ "$(count_events breakaway "$WORK/a")" -eq 0 ] || fail "a breakaway"
+  [ "$(count_events task_failed "$WORK/a")" -eq 0 ] || fail "a task failed"
+  [ "$(summary '.latches | length' "$WORK/a")" -eq 1 ] || fail "latches in summary"
+  [ "$(summary '.latches[0].ended' "$WORK/a")" = unlatch ] || fail "latch did not end by unlatch"
+  awk -v v="$(summary '.latches[0].capture_relative_speed_mps' "$WORK/a")" 'BEGIN { exit !(v <= 0.05) }' ||
+    fail "capture faster than the 5 cm/s tolerance"
+  jq -e '[.agents[].final_position_error_m < 0.5] | all' "$WORK/a/summary.json" > /dev/null ||
+    fail "final position errors $(jq -c '[.agents[].final_position_error_m]' "$WORK/a/summary.json") m (truth vs target)"
+  local da db; da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
+  [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
+  echo "dock-pair-estimated: capture at $(summary '.latches[0].capture_t_s' "$WORK/a") s, $(summary '.latches[0].capture_relative_speed_mps' "$WORK/a") m/s, misalignment $(summary '.latches[0].capture_misalignment_deg' "$WORK/a") deg; final position errors $(jq -c '[.agents[].final_position_error_m]' "$WORK/a/summary.json") m; digest $da"
+}
+
 "case_$1"

@@ -1,0 +1,760 @@
+/* test_nav.c — the navigation module (agents/nav/nav.h): truth pass-through
+ * and the estimated mode, tested against a truth simulation written here:
+ * two (or one) cubesats on Clohessy–Wiltshire relative orbits with thrust,
+ * held LVLH-fixed, with the sensors of world/sensors.h (GNSS 0.5 m / 0.05
+ * m/s at 1 Hz, gyro 1e-4 rad/s per 10 Hz sample plus a bias, star tracker
+ * 5e-5 rad at 5 Hz, LED vision 1 cm (r / 5 m)^2 at 10 Hz), each navigating
+ * on its own sensors and the other's broadcast of the previous tick (what
+ * the agent process does with AgentStatus), each holding its pose with a PD
+ * loop on its own estimate.  Checks are against the simulated truth:
+ * relative and absolute errors, normalised estimation error squared (Bar-
+ * Shalom, Li, Kirubarajan 2001, 5.4), the documented init/staleness rules.
+ */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "att.h"
+#include "nav.h"
+#include "sd_test.h"
+
+#define N_ORBIT 1.107e-3  /* [rad/s] mean motion at 500 km (NOTES.md) */
+#define DT_NS 100000000LL /* 10 Hz control tick */
+#define DT_S 0.1
+#define MASS_KG 30.11     /* bus + one folded EHS (Table I) */
+
+/* ------------------------------------------------------------ helpers */
+
+/* splitmix64 (Steele, Lea, Flood 2014) + Box-Muller: seeded, portable. */
+typedef struct rng {
+  uint64_t s;
+  int have;
+  double spare;
+} rng;
+
+static void rng_seed(rng *r, uint64_t seed) {
+  r->s = seed;
+  r->have = 0;
+  r->spare = 0.0;
+}
+
+static uint64_t rng_u64(rng *r) {
+  uint64_t z = (r->s += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+static double rng_unif(rng *r) { return ((double)(rng_u64(r) >> 11) + 0.5) * 0x1.0p-53; }
+
+static double rng_normal(rng *r) {
+  if (r->have) {
+    r->have = 0;
+    return r->spare;
+  }
+  const double u1 = rng_unif(r), u2 = rng_unif(r);
+  const double m = sqrt(-2.0 * log(u1));
+  r->spare = m * sin(2.0 * M_PI * u2);
+  r->have = 1;
+  return m * cos(2.0 * M_PI * u2);
+}
+
+/* x' A^-1 x for a symmetric positive definite 3 x 3 A (Cramer). */
+static double quad3_inv(const double A[3][3], const double x[3]) {
+  const double c00 = A[1][1] * A[2][2] - A[1][2] * A[2][1];
+  const double c01 = A[1][2] * A[2][0] - A[1][0] * A[2][2];
+  const double c02 = A[1][0] * A[2][1] - A[1][1] * A[2][0];
+  const double det = A[0][0] * c00 + A[0][1] * c01 + A[0][2] * c02;
+  const double inv[3][3] = {
+      {c00 / det, (A[0][2] * A[2][1] - A[0][1] * A[2][2]) / det, (A[0][1] * A[1][2] - A[0][2] * A[1][1]) / det},
+      {c01 / det, (A[0][0] * A[2][2] - A[0][2] * A[2][0]) / det, (A[0][2] * A[1][0] - A[0][0] * A[1][2]) / det},
+      {c02 / det, (A[0][1] * A[2][0] - A[0][0] * A[2][1]) / det, (A[0][0] * A[1][1] - A[0][1] * A[1][0]) / det}};
+  double s = 0.0;
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) s += x[i] * inv[i][j] * x[j];
+  return s;
+}
+
+/* ------------------------------------------------- truth simulation */
+
+/* CW acceleration of (r, v) plus a constant a (DESIGN.md section 3). */
+static void cw_deriv(const double x[6], const double a[3], double d[6]) {
+  const double n = N_ORBIT;
+  d[0] = x[3];
+  d[1] = x[4];
+  d[2] = x[5];
+  d[3] = 3.0 * n * n * x[0] + 2.0 * n * x[4] + a[0];
+  d[4] = -2.0 * n * x[3] + a[1];
+  d[5] = -n * n * x[2] + a[2];
+}
+
+static void rk4(double x[6], const double a[3], double h) {
+  double k1[6], k2[6], k3[6], k4[6], t[6];
+  cw_deriv(x, a, k1);
+  for (int i = 0; i < 6; i++) t[i] = x[i] + 0.5 * h * k1[i];
+  cw_deriv(t, a, k2);
+  for (int i = 0; i < 6; i++) t[i] = x[i] + 0.5 * h * k2[i];
+  cw_deriv(t, a, k3);
+  for (int i = 0; i < 6; i++) t[i] = x[i] + h * k3[i];
+  cw_deriv(t, a, k4);
+  for (int i = 0; i < 6; i++) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+
+#define MAX_SATS 3
+
+/* One simulated cubesat: truth, sensors, navigation, a PD hold. */
+typedef struct sat {
+  int32_t id;
+  double x[6];      /* truth r, v (LVLH) */
+  double q[4];      /* truth attitude LVLH<-B: held fixed in LVLH (ideal attitude control) */
+  double b[3];      /* [rad/s] gyro bias */
+  double ref[3];    /* [m] position held */
+  double tip_B[3];  /* [m] one EHS tip, body axes */
+  double f_B[3];    /* [N] command applied over the current tick */
+  double a_prev_B[3]; /* [m/s^2] accel commanded over the tick that just ended */
+  nav_params np;
+  nav_state ns;
+  nav_estimate e;
+  int rc;
+  rng R;
+  int control;      /* 1: PD hold on the estimate, 0: free drift */
+  nav_partner bc;   /* its broadcast of the last tick (AgentStatus) */
+  int bc_valid;
+} sat;
+
+static void sat_init(sat *s, int32_t id, const double pose[6], uint64_t seed, int control) {
+  memset(s, 0, sizeof *s);
+  s->id = id;
+  memcpy(s->x, pose, 3 * sizeof(double));
+  memcpy(s->ref, pose, 3 * sizeof(double));
+  att_quat_from_euler(pose + 3, s->q);
+  rng_seed(&s->R, seed * 1000003u + (uint64_t)id);
+  for (int i = 0; i < 3; i++) s->b[i] = 1e-4 * rng_normal(&s->R); /* sensors.h bias0 */
+  /* the tip of a port-0 EHS extended 4.8 m along +x_B (ehs_geom.h: C at
+   * 0.22315 m, tip at C + (x - x_folded / 2) d) */
+  s->tip_B[0] = 0.22315 + 4.8 - 0.095;
+  s->control = control;
+  nav_params_default(&s->np, NAV_ESTIMATED, N_ORBIT, DT_S);
+  s->np.prior.valid = 1;
+  memcpy(s->np.prior.r, pose, 3 * sizeof(double));
+  memcpy(s->np.prior.q, s->q, sizeof s->q);
+  s->np.prior.t_ns = 0;
+  SD_CHECK(nav_init(&s->ns, &s->np) == NAV_OK);
+}
+
+/* Body rate of a body held fixed in LVLH: the LVLH rate (0, 0, n) in body axes. */
+static void sat_rate_B(const sat *s, double w[3]) {
+  const double wl[3] = {0.0, 0.0, N_ORBIT};
+  att_rotate_inv(s->q, wl, w);
+}
+
+/* Vision of point p_L by camera cam of s: p_B = R_BL (p - (r + R c)) + noise,
+ * sigma 1 cm (rho / 5 m)^2; 1 when in the 60 deg cone within 15 m. */
+static int see(sat *s, const double p_L[3], int cam, nav_vision *m) {
+  const double c_B[3] = {cam == 0 ? 0.12315 : -0.12315, 0.0, 0.0};
+  double c_L[3], d[3], u[3];
+  att_rotate(s->q, c_B, c_L);
+  for (int i = 0; i < 3; i++) d[i] = p_L[i] - (s->x[i] + c_L[i]);
+  att_rotate_inv(s->q, d, u);
+  const double rho = vec_norm(u);
+  const double along = cam == 0 ? u[0] : -u[0];
+  if (!(rho > 0.0 && rho <= 15.0 && along >= cos(M_PI / 6.0) * rho)) return 0;
+  const double sg = 0.01 * (rho / 5.0) * (rho / 5.0);
+  m->cam = cam;
+  m->sigma_m = sg;
+  for (int i = 0; i < 3; i++) m->p_B[i] = u[i] + sg * rng_normal(&s->R);
+  return 1;
+}
+
+/* The sample of tick k of sat i among n (partners' broadcasts of k - 1). */
+static void sat_sample(sat *all, int n, int i, int64_t k, nav_sample *in, nav_partner *pb) {
+  sat *s = &all[i];
+  memset(in, 0, sizeof *in);
+  in->t_ns = k * DT_NS;
+  in->valid = 1;
+  in->n_ports = 1;
+  memcpy(in->tip_B[0], s->tip_B, sizeof s->tip_B);
+  if (k % 10 == 0) {
+    in->gnss_valid = 1;
+    in->gnss_t_ns = in->t_ns;
+    for (int j = 0; j < 3; j++) {
+      in->gnss_r[j] = s->x[j] + 0.5 * rng_normal(&s->R);
+      in->gnss_v[j] = s->x[3 + j] + 0.05 * rng_normal(&s->R);
+    }
+  }
+  double w[3];
+  sat_rate_B(s, w);
+  in->gyro_valid = 1;
+  for (int j = 0; j < 3; j++) in->gyro_B[j] = w[j] + s->b[j] + 1e-4 * rng_normal(&s->R);
+  if (k % 2 == 0) {
+    double nu[3], dq[4];
+    for (int j = 0; j < 3; j++) nu[j] = 5e-5 * rng_normal(&s->R);
+    att_quat_from_rotvec(nu, dq);
+    att_quat_mul(s->q, dq, in->star_q);
+    in->star_valid = 1;
+  }
+  memcpy(in->a_cmd_B, s->a_prev_B, sizeof in->a_cmd_B);
+  in->dock_port = -1;
+  int np = 0;
+  for (int j = 0; j < n; j++) {
+    if (j == i) continue;
+    sat *o = &all[j];
+    /* vision of its bus and its tip, by either camera */
+    double tip_L[3], d[3];
+    att_rotate(o->q, o->tip_B, d);
+    for (int c = 0; c < 3; c++) tip_L[c] = o->x[c] + d[c];
+    for (int cam = 0; cam < 2 && in->n_vision < NAV_MAX_VISION - 1; cam++) {
+      nav_vision *m = &in->vision[in->n_vision];
+      if (see(s, o->x, cam, m)) {
+        m->owner = o->id;
+        m->kind = 0;
+        m->port = -1;
+        in->n_vision++;
+      }
+      m = &in->vision[in->n_vision];
+      if (see(s, tip_L, cam, m)) {
+        m->owner = o->id;
+        m->kind = 1;
+        m->port = 0;
+        in->n_vision++;
+      }
+    }
+    if (o->bc_valid) pb[np++] = o->bc;
+  }
+  in->partners = pb;
+  in->n_partners = np;
+}
+
+/* After nav: the broadcast (AgentStatus) and the PD hold on the estimate
+ * (wn 0.05 rad/s, critically damped: ctrl.c's position design). */
+static void sat_after_nav(sat *s, int64_t k, const nav_partner *prev_bc, int had_prev) {
+  memset(s->f_B, 0, sizeof s->f_B);
+  s->bc_valid = 0;
+  if (s->rc != NAV_OK) return;
+  nav_partner *b = &s->bc;
+  memset(b, 0, sizeof *b);
+  b->id = s->id;
+  b->t_ns = k * DT_NS;
+  for (int j = 0; j < 3; j++) {
+    b->r_L[j] = s->e.r_own[j];
+    b->v_L[j] = s->e.v_own[j];
+    b->P_r_diag[j] = s->e.P_diag[j];
+    b->P_v_diag[j] = s->e.P_diag[3 + j];
+    b->tip_L[0][j] = s->e.tip_L[0][j];
+    /* the tip's velocity: the bus's plus the rate of its offset from the bus
+     * (a finite difference of the offset, smooth, unlike one of the tip
+     * itself, which jumps with every GNSS update of the bus) */
+    b->tip_v_L[0][j] = s->e.v_own[j];
+    if (had_prev) b->tip_v_L[0][j] += ((s->e.tip_L[0][j] - s->e.r_own[j]) - (prev_bc->tip_L[0][j] - prev_bc->r_L[j])) / DT_S;
+  }
+  b->tip_mask = 1u;
+  s->bc_valid = 1;
+  if (!s->control) return;
+  const double wn = 0.05;
+  double F_L[3];
+  for (int j = 0; j < 3; j++) {
+    F_L[j] = MASS_KG * (wn * wn * (s->ref[j] - s->e.r[j]) - 2.0 * wn * s->e.v[j]);
+    F_L[j] = fmax(-0.1, fmin(0.1, F_L[j]));
+  }
+  att_rotate_inv(s->e.q, F_L, s->f_B);
+  for (int j = 0; j < 3; j++) s->f_B[j] = fmax(-0.1, fmin(0.1, s->f_B[j]));
+}
+
+/* Truth over one tick with s->f_B applied (10 substeps). */
+static void sat_truth_step(sat *s) {
+  double a_L[3], a_B[3];
+  for (int j = 0; j < 3; j++) a_B[j] = s->f_B[j] / MASS_KG;
+  att_rotate(s->q, a_B, a_L);
+  for (int m = 0; m < 10; m++) rk4(s->x, a_L, DT_S / 10.0);
+  memcpy(s->a_prev_B, a_B, sizeof a_B);
+  for (int j = 0; j < 3; j++) s->b[j] += 1e-6 * sqrt(DT_S) * rng_normal(&s->R); /* bias walk */
+}
+
+typedef struct pair_opts {
+  double sep_m;      /* [m] bus separation along-track */
+  double T_s;        /* [s] run length */
+  double settle_s;   /* [s] statistics from here on */
+  int control;       /* 1: both hold their poses (PD on the estimate), 0: free drift */
+  int solo;          /* 1: no broadcasts reach the other (own sensors only) */
+  double tip_x_m;    /* [m] tip offset along the boom (|tip_B x|): 4.928 is the 4.80 m boom */
+  int dock;          /* 1: each names its port 0 and the other's port 0 as the dock (capture in force) */
+  int latched;       /* 1: the two tips are latched (needs sep = 2 tip_x, free drift) */
+} pair_opts;
+
+typedef struct pair_stats {
+  double rel_rms, rel_max;  /* [m] |(r2 - r1)_est - (r2 - r1)_true| after settling */
+  double relv_rms;          /* [m/s] the same for the velocity */
+  double tip_rms, tip_max;  /* [m] tip-to-tip relative error of the fused estimates */
+  double abs_max;           /* [m] worst |r_est - r| of either sat, after settling */
+  double abs_rms;
+  double nees_fused;        /* mean NEES of r (3 dof, P_fused_diag) over sats and ticks */
+  double nees_own;          /* mean NEES of the own-sensor EKF position (3 dof, its full P block) */
+  double nees_rel_r, nees_rel_v; /* relative filters: mean NEES per axis (1 = consistent) */
+  double hold_rms;          /* [m] true separation error vs the references' */
+  long n_rel_used, n_gated, n_capture, n_ticks;
+  int tier_last[2];         /* tier codes at the end */
+  int fail;                 /* a nav_step error */
+} pair_stats;
+
+static void tip_true_L(const sat *s, double t[3]) {
+  double d[3];
+  att_rotate(s->q, s->tip_B, d);
+  for (int j = 0; j < 3; j++) t[j] = s->x[j] + d[j];
+}
+
+/* Two sats sep_m apart along-track facing each other (yaw 90 deg: +x_B of
+ * sat 1 and -x_B of sat 2 along the line), each with one tip toward the
+ * other; statistics after settle_s. */
+static void run_pair(uint64_t seed, const pair_opts *o, pair_stats *st) {
+  static sat S[2];
+  const double p1[6] = {0.0, -0.5 * o->sep_m, 0.0, 0.0, 0.0, M_PI / 2};
+  const double p2[6] = {0.0, 0.5 * o->sep_m, 0.0, 0.0, 0.0, M_PI / 2};
+  sat_init(&S[0], 1, p1, seed, o->control);
+  sat_init(&S[1], 2, p2, seed, o->control);
+  S[0].tip_B[0] = o->tip_x_m;
+  S[1].tip_B[0] = -o->tip_x_m; /* an EHS on sat 2's -x face */
+  memset(st, 0, sizeof *st);
+  const int64_t steps = (int64_t)llround(o->T_s / DT_S);
+  double s_rel = 0, s_relv = 0, s_tip = 0, s_abs = 0, s_nf = 0, s_no = 0, s_rr = 0, s_rv = 0, s_hold = 0;
+  long n = 0, nr = 0;
+  for (int64_t k = 0; k < steps; k++) {
+    nav_sample in[2];
+    nav_partner pb[2][2];
+    for (int i = 0; i < 2; i++) {
+      sat_sample(S, 2, i, k, &in[i], pb[i]);
+      if (o->solo) in[i].n_partners = 0;
+      if (o->dock) {
+        in[i].dock_port = 0;
+        in[i].dock_partner = S[1 - i].id;
+        in[i].dock_partner_port = 0;
+      }
+      if (o->latched) {
+        in[i].latched[0] = 1;
+        in[i].latch_peer[0] = S[1 - i].id;
+        in[i].latch_peer_port[0] = 0;
+      }
+    }
+    for (int i = 0; i < 2; i++) {
+      const nav_partner prev = S[i].bc;
+      const int had = S[i].bc_valid;
+      S[i].rc = nav_step(&S[i].ns, &S[i].np, &in[i], &S[i].e, in[i].t_ns);
+      if (S[i].rc != NAV_OK) st->fail = 1;
+      st->n_rel_used += S[i].e.n_rel_used;
+      st->n_gated += S[i].e.n_gated;
+      st->n_capture += S[i].e.capture_fused;
+      st->tier_last[i] = S[i].e.tier_code;
+      sat_after_nav(&S[i], k, &prev, had);
+    }
+    st->n_ticks++;
+    if ((double)k * DT_S >= o->settle_s && S[0].rc == NAV_OK && S[1].rc == NAV_OK) {
+      double er = 0, ev = 0, et = 0, hold = 0, t0[3], t1[3], e0[3], e1[3];
+      tip_true_L(&S[0], t0);
+      tip_true_L(&S[1], t1);
+      att_rotate(S[0].e.q, S[0].tip_B, e0); /* tips on the fused estimates: what the controllers steer */
+      att_rotate(S[1].e.q, S[1].tip_B, e1);
+      for (int j = 0; j < 3; j++) {
+        const double d = (S[1].e.r[j] - S[0].e.r[j]) - (S[1].x[j] - S[0].x[j]);
+        const double dv = (S[1].e.v[j] - S[0].e.v[j]) - (S[1].x[3 + j] - S[0].x[3 + j]);
+        const double dt = ((S[1].e.r[j] + e1[j]) - (S[0].e.r[j] + e0[j])) - (t1[j] - t0[j]);
+        const double dh = (S[1].x[j] - S[0].x[j]) - (S[1].ref[j] - S[0].ref[j]);
+        er += d * d;
+        ev += dv * dv;
+        et += dt * dt;
+        hold += dh * dh;
+      }
+      s_rel += er;
+      s_relv += ev;
+      s_tip += et;
+      s_hold += hold;
+      st->rel_max = fmax(st->rel_max, sqrt(er));
+      st->tip_max = fmax(st->tip_max, sqrt(et));
+      for (int i = 0; i < 2; i++) {
+        const sat *a = &S[i], *b = &S[1 - i];
+        double e[3], eo[3], Pf[3][3], Po[3][3];
+        for (int j = 0; j < 3; j++) {
+          e[j] = a->e.r[j] - a->x[j];
+          eo[j] = a->e.r_own[j] - a->x[j];
+        }
+        for (int r = 0; r < 3; r++)
+          for (int c = 0; c < 3; c++) {
+            Pf[r][c] = r == c ? a->e.P_fused_diag[r] : 0.0;
+            Po[r][c] = a->ns.ekf.P[r * 12 + c];
+          }
+        s_nf += quad3_inv(Pf, e);
+        s_no += quad3_inv(Po, eo);
+        const double ae = vec_norm(e);
+        s_abs += ae * ae;
+        st->abs_max = fmax(st->abs_max, ae);
+        for (int m = 0; m < NAV_MAX_PARTNERS; m++) {
+          const nav_rel *rl = &a->ns.rel[m];
+          if (rl->id != b->id) continue;
+          for (int j = 0; j < 3; j++) {
+            const double d = rl->x[j][0] - (b->x[j] - a->x[j]);
+            const double dv = rl->x[j][1] - (b->x[3 + j] - a->x[3 + j]);
+            s_rr += d * d / rl->P[j][0];
+            s_rv += dv * dv / rl->P[j][2];
+          }
+          nr++;
+        }
+      }
+      n++;
+    }
+    for (int i = 0; i < 2; i++) sat_truth_step(&S[i]);
+  }
+  if (n > 0) {
+    const double dn = (double)n;
+    st->rel_rms = sqrt(s_rel / dn);
+    st->relv_rms = sqrt(s_relv / dn);
+    st->tip_rms = sqrt(s_tip / dn);
+    st->abs_rms = sqrt(s_abs / (2.0 * dn));
+    st->nees_fused = s_nf / (2.0 * dn);
+    st->nees_own = s_no / (2.0 * dn);
+    st->hold_rms = sqrt(s_hold / dn);
+  }
+  if (nr > 0) {
+    st->nees_rel_r = s_rr / (3.0 * (double)nr);
+    st->nees_rel_v = s_rv / (3.0 * (double)nr);
+  }
+}
+
+/* Over seeds 1..n: rms of the rms figures, max of the maxima, mean NEES. */
+static void run_seeds(int seeds, const pair_opts *o, pair_stats *all) {
+  memset(all, 0, sizeof *all);
+  double rel2 = 0, relv2 = 0, tip2 = 0, abs2 = 0, hold2 = 0;
+  for (int sd = 1; sd <= seeds; sd++) {
+    pair_stats st;
+    run_pair((uint64_t)sd, o, &st);
+    all->fail |= st.fail;
+    rel2 += st.rel_rms * st.rel_rms;
+    relv2 += st.relv_rms * st.relv_rms;
+    tip2 += st.tip_rms * st.tip_rms;
+    abs2 += st.abs_rms * st.abs_rms;
+    hold2 += st.hold_rms * st.hold_rms;
+    all->nees_fused += st.nees_fused / seeds;
+    all->nees_own += st.nees_own / seeds;
+    all->nees_rel_r += st.nees_rel_r / seeds;
+    all->nees_rel_v += st.nees_rel_v / seeds;
+    all->rel_max = fmax(all->rel_max, st.rel_max);
+    all->tip_max = fmax(all->tip_max, st.tip_max);
+    all->abs_max = fmax(all->abs_max, st.abs_max);
+    all->n_rel_used += st.n_rel_used;
+    all->n_gated += st.n_gated;
+    all->n_capture += st.n_capture;
+    all->n_ticks += st.n_ticks;
+    all->tier_last[0] = st.tier_last[0];
+    all->tier_last[1] = st.tier_last[1];
+  }
+  all->rel_rms = sqrt(rel2 / seeds);
+  all->relv_rms = sqrt(relv2 / seeds);
+  all->tip_rms = sqrt(tip2 / seeds);
+  all->abs_rms = sqrt(abs2 / seeds);
+  all->hold_rms = sqrt(hold2 / seeds);
+}
+
+static void print_stats(const char *name, const pair_stats *st) {
+  printf("%s: relative error rms %.4f m (max %.4f), velocity rms %.5f m/s; tip-to-tip rms %.4f m (max %.4f); "
+         "absolute error rms %.3f m (max %.3f); mean NEES (3 = consistent): fused %.2f, own EKF %.2f; relative "
+         "filters NEES per axis (1 = consistent): position %.2f, velocity %.2f; true separation vs the "
+         "references rms %.4f m; partner terms %ld, gated %ld of %ld sat-ticks, capture fixes %ld\n",
+         name, st->rel_rms, st->rel_max, st->relv_rms, st->tip_rms, st->tip_max, st->abs_rms, st->abs_max,
+         st->nees_fused, st->nees_own, st->nees_rel_r, st->nees_rel_v, st->hold_rms, st->n_rel_used, st->n_gated,
+         2 * st->n_ticks, st->n_capture);
+}
+
+/* -------------------------------------------------------------- cases */
+
+/* Two cubesats 10 m apart holding their poses on their fused estimates
+ * with their 4.80 m booms out, tips 14 cm apart (the dock-pair geometry
+ * before the capture), 10 seeds of 600 s.  Requirements: the tips'
+ * relative error well inside the ~2 cm the compliant capture forgives and
+ * the approach tier's 5 cm (DESIGN.md; ekf.h); the absolute error at the
+ * GNSS level and consistent (a drift of the pair's common position, the
+ * failure of fusing the partner's estimate into the own filter, would fail
+ * both the bound and the NEES). */
+static void est_pair_hold(void) {
+  const pair_opts o = {10.0, 600.0, 60.0, 1, 0, 4.928, 0, 0};
+  pair_stats all;
+  run_seeds(10, &o, &all);
+  print_stats("est_pair_hold (10 seeds x 600 s, 10 m, holding on the estimate)", &all);
+  SD_CHECK(!all.fail);
+  SD_CHECK(all.tip_rms < 0.01);
+  SD_CHECK(all.tip_max < 0.03);
+  SD_CHECK(all.relv_rms < 0.005);
+  SD_CHECK(all.hold_rms < 0.03);
+  SD_CHECK(all.abs_max < 1.0);
+  /* chi-square(3) mean NEES, 2 sats x 10 seeds of strongly correlated
+   * samples: a consistent filter gives ~3; accept [1.5, 4.5] */
+  SD_CHECK(all.nees_fused > 1.5 && all.nees_fused < 4.5);
+  SD_CHECK(all.nees_own > 1.5 && all.nees_own < 4.5);
+  SD_CHECK(all.nees_rel_r > 0.5 && all.nees_rel_r < 1.5);
+  SD_CHECK(all.nees_rel_v > 0.1 && all.nees_rel_v < 1.5); /* conservative: rel_accel_noise covers a partner thrusting hard */
+  /* ~0.1 % of the vision samples beyond the 99.9 % gate, a few per run */
+  SD_CHECK(all.n_gated < all.n_ticks / 50);
+}
+
+/* The same pair on its own sensors only (no broadcasts): the relative error
+ * is then that of two independent GNSS-level estimates, and each estimate
+ * alone is consistent.  Shows what the relative filters buy. */
+static void est_pair_solo(void) {
+  const pair_opts o = {10.0, 600.0, 60.0, 1, 1, 4.928, 0, 0};
+  pair_stats all;
+  run_seeds(10, &o, &all);
+  print_stats("est_pair_solo (own sensors only)", &all);
+  SD_CHECK(!all.fail);
+  SD_CHECK(all.n_rel_used == 0);
+  SD_CHECK(all.nees_own > 1.5 && all.nees_own < 4.5);
+  SD_CHECK(all.rel_rms > 0.1); /* GNSS-level: ~0.25 m */
+}
+
+/* Latched tips (the capture pseudo-measurement, 1 mm) on two free-drifting
+ * cubesats at the CW along-track equilibrium whose tips coincide: the tip
+ * relative error drops to the millimetre, the tier is CAPTURE. */
+static void est_pair_latched(void) {
+  const pair_opts o = {10.0, 120.0, 20.0, 0, 0, 5.0, 1, 1};
+  pair_stats all;
+  run_seeds(5, &o, &all);
+  print_stats("est_pair_latched (5 seeds x 120 s)", &all);
+  SD_CHECK(!all.fail);
+  SD_CHECK(all.n_capture > 0);
+  SD_CHECK(all.tip_rms < 0.002);
+  SD_CHECK(all.tier_last[0] == 1 + NAV_TIER_CAPTURE && all.tier_last[1] == 1 + NAV_TIER_CAPTURE);
+}
+
+/* Tier on the range that matters: 10 m bus to bus -> GNSS; with a capture
+ * in force the tips 14 cm apart -> VISION. */
+static void est_tier_range(void) {
+  pair_opts o = {10.0, 30.0, 10.0, 0, 0, 4.928, 0, 0};
+  pair_stats st;
+  run_pair(3, &o, &st);
+  SD_CHECK(!st.fail);
+  SD_CHECK(st.tier_last[0] == 1 + NAV_TIER_GNSS && st.tier_last[1] == 1 + NAV_TIER_GNSS);
+  o.dock = 1;
+  run_pair(3, &o, &st);
+  SD_CHECK(!st.fail);
+  SD_CHECK(st.tier_last[0] == 1 + NAV_TIER_VISION && st.tier_last[1] == 1 + NAV_TIER_VISION);
+  printf("est_tier_range: bus range 10 m -> tier %d; capture in force, tips 0.144 m apart -> tier %d\n",
+         1 + NAV_TIER_GNSS, st.tier_last[0]);
+}
+
+/* NAV_TRUTH passes truth through bit for bit; its tips are r + R tip_B;
+ * staleness, future, invalid and non-finite samples are refused. */
+static void truth_passthrough(void) {
+  nav_params p;
+  nav_params_default(&p, NAV_TRUTH, 0.0, DT_S);
+  nav_state s;
+  SD_CHECK(nav_init(&s, &p) == NAV_OK);
+  nav_sample in;
+  memset(&in, 0, sizeof in);
+  const double rpy[3] = {0.1, -0.2, 0.3};
+  att_quat_from_euler(rpy, in.q);
+  const double r[3] = {1.0 / 3.0, -2.5e-7, 7.0}, v[3] = {0.1, -0.2, 1e-9}, w[3] = {1e-3, -2e-3, 3e-3};
+  memcpy(in.r, r, sizeof r);
+  memcpy(in.v, v, sizeof v);
+  memcpy(in.w_B, w, sizeof w);
+  in.n_ports = 1;
+  in.tip_B[0][0] = 5.0;
+  in.tip_B[0][2] = 0.1;
+  in.t_ns = DT_NS;
+  in.valid = 1;
+  nav_estimate e;
+  SD_CHECK(nav_step(&s, &p, &in, &e, DT_NS) == NAV_OK && e.valid);
+  SD_CHECK(memcmp(e.r, in.r, sizeof e.r) == 0 && memcmp(e.v, in.v, sizeof e.v) == 0);
+  SD_CHECK(memcmp(e.q, in.q, sizeof e.q) == 0 && memcmp(e.w_B, in.w_B, sizeof e.w_B) == 0);
+  SD_CHECK(memcmp(e.r_own, in.r, sizeof e.r) == 0 && e.tier_code == NAV_TIER_CODE_TRUTH);
+  double d[3];
+  att_rotate(in.q, in.tip_B[0], d);
+  for (int j = 0; j < 3; j++) SD_CHECK_NEAR(e.tip_L[0][j], r[j] + d[j], 1e-15);
+  for (int j = 0; j < 12; j++) SD_CHECK(e.P_diag[j] == 0.0);
+  SD_CHECK(nav_step(&s, &p, &in, &e, DT_NS) == NAV_ESTALE && !e.valid); /* the same tick again */
+  in.t_ns = 3 * DT_NS;
+  SD_CHECK(nav_step(&s, &p, &in, &e, 2 * DT_NS) == NAV_EFUTURE && !e.valid);
+  in.valid = 0;
+  SD_CHECK(nav_step(&s, &p, &in, &e, 3 * DT_NS) == NAV_ENOSAMPLE);
+  in.valid = 1;
+  in.v[1] = NAN;
+  SD_CHECK(nav_step(&s, &p, &in, &e, 3 * DT_NS) == NAV_ENONFINITE);
+  in.v[1] = v[1];
+  in.tip_B[0][1] = INFINITY;
+  SD_CHECK(nav_step(&s, &p, &in, &e, 3 * DT_NS) == NAV_ENONFINITE);
+  in.tip_B[0][1] = 0.0;
+  SD_CHECK(nav_step(&s, &p, &in, &e, 3 * DT_NS) == NAV_OK && e.valid);
+}
+
+/* One sat's sample at tick k (own sensors, no partner). */
+static void solo_sample(sat *s, int64_t k, nav_sample *in) {
+  nav_partner pb[1];
+  sat_sample(s, 1, 0, k, in, pb);
+}
+
+/* Init: the prior at prior.t_ns (with this tick's GNSS and star fused into
+ * it); after a restart (no prior at that time) nothing until a fresh GNSS
+ * fix and a star attitude, then exactly them. */
+static void est_init_rules(void) {
+  static sat S;
+  const double pose[6] = {1.0, -5.0, 0.5, 0.0, 0.0, M_PI / 2};
+  sat_init(&S, 1, pose, 11, 0);
+  nav_sample in;
+  solo_sample(&S, 0, &in);
+  SD_CHECK(in.gnss_valid && in.star_valid);
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &S.e, 0) == NAV_OK);
+  /* prior mean moved toward the GNSS fix by sigma0^2 / (sigma0^2 + sigma^2) = 1/2 */
+  for (int j = 0; j < 3; j++) SD_CHECK_NEAR(S.e.r_own[j], 0.5 * (pose[j] + in.gnss_r[j]), 1e-9);
+  SD_CHECK(S.e.gnss_fused && S.e.star_fused && S.ns.n_init == 1);
+  /* a restart at 100 s: the prior is of t = 0, not of now */
+  nav_reset(&S.ns);
+  solo_sample(&S, 1001, &in); /* tick 1001: no GNSS (1 Hz) */
+  SD_CHECK(!in.gnss_valid);
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns) == NAV_ENOINIT && !S.e.valid);
+  solo_sample(&S, 1010, &in); /* GNSS and star tracker */
+  SD_CHECK(in.gnss_valid && in.star_valid);
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns) == NAV_OK && S.e.valid);
+  SD_CHECK(memcmp(S.e.r_own, in.gnss_r, sizeof in.gnss_r) == 0 && memcmp(S.e.v_own, in.gnss_v, sizeof in.gnss_v) == 0);
+  SD_CHECK(memcmp(S.e.r, in.gnss_r, sizeof in.gnss_r) == 0);
+  SD_CHECK(!S.e.gnss_fused && !S.e.star_fused); /* they are the mean, not fused again */
+  SD_CHECK_NEAR(S.e.P_diag[0], S.np.ekf.sigma0_r_m * S.np.ekf.sigma0_r_m, 1e-15);
+  SD_CHECK(S.ns.n_init == 1);
+}
+
+/* Stale and missing samples: a GNSS fix with an old stamp (a stuck
+ * receiver) is not fused; a missing gyro holds the last reading up to
+ * gyro_max_gap_s, then NAV_ENOGYRO; a gap beyond max_dt_s restarts the
+ * filter from the next fresh GNSS + star sample. */
+static void est_stale_and_gaps(void) {
+  static sat S;
+  const double pose[6] = {0.0, -5.0, 0.0, 0.0, 0.0, M_PI / 2};
+  sat_init(&S, 1, pose, 5, 0);
+  nav_sample in;
+  int64_t k = 0;
+  for (; k <= 20; k++) {
+    solo_sample(&S, k, &in);
+    SD_CHECK(nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns) == NAV_OK);
+    sat_truth_step(&S);
+  }
+  /* tick 21: a "valid" fix stamped at tick 20 */
+  solo_sample(&S, k, &in);
+  in.gnss_valid = 1;
+  in.gnss_t_ns = 20 * DT_NS;
+  in.gnss_r[0] = 100.0; /* would be gated anyway; must not even be tried */
+  const uint64_t acc = S.ns.ekf.n_accepted[EKF_MEAS_GNSS], rej = S.ns.ekf.n_rejected[EKF_MEAS_GNSS];
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns) == NAV_OK);
+  SD_CHECK(S.e.gnss_stale && !S.e.gnss_fused);
+  SD_CHECK(S.ns.ekf.n_accepted[EKF_MEAS_GNSS] == acc && S.ns.ekf.n_rejected[EKF_MEAS_GNSS] == rej);
+  sat_truth_step(&S);
+  k++;
+  /* gyro dropout: held for 5 ticks (0.5 s), then NAV_ENOGYRO */
+  int held = 0, nogyro = 0;
+  for (int i = 0; i < 8; i++, k++) {
+    solo_sample(&S, k, &in);
+    in.gyro_valid = 0;
+    const int rc = nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns);
+    if (rc == NAV_OK && S.e.valid && S.e.gyro_held) held++;
+    if (rc == NAV_ENOGYRO && !S.e.valid) nogyro++;
+    sat_truth_step(&S);
+  }
+  SD_CHECK(held == 5 && nogyro == 3);
+  solo_sample(&S, k, &in);
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns) == NAV_OK && S.e.valid && !S.e.gyro_held);
+  k++;
+  /* a 2 s gap (beyond max_dt_s = 1 s): restart at the next GNSS + star tick */
+  k += 20;
+  solo_sample(&S, k, &in);
+  const int rc = nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns);
+  if (in.gnss_valid) {
+    SD_CHECK(rc == NAV_OK);
+  } else {
+    SD_CHECK(rc == NAV_ENOINIT);
+    while (!in.gnss_valid) solo_sample(&S, ++k, &in);
+    SD_CHECK(nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns) == NAV_OK);
+  }
+  SD_CHECK(S.ns.n_init == 2);
+  printf("est_stale_and_gaps: stuck GNSS stamp not fused; gyro held %d ticks then %d x ENOGYRO; a 2 s gap "
+         "re-initialised the filter (%llu inits)\n", held, nogyro, (unsigned long long)S.ns.n_init);
+}
+
+/* Bad input at the API: errors, never a crash; the state untouched. */
+static void est_bad_inputs(void) {
+  static sat S, T;
+  const double pose[6] = {0.0, -5.0, 0.0, 0.0, 0.0, M_PI / 2};
+  sat_init(&S, 1, pose, 9, 0);
+  nav_params bad;
+  SD_CHECK(nav_init(NULL, &S.np) == NAV_EINVAL && nav_init(&S.ns, NULL) == NAV_EINVAL);
+  bad = S.np;
+  bad.mode = (nav_mode)7;
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+  bad = S.np;
+  bad.cam_B[1][2] = NAN;
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+  bad = S.np;
+  bad.prior.q[0] = 2.0;
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+  bad = S.np;
+  bad.rel_accel_noise = 0.0;
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+  bad = S.np;
+  bad.ekf.sigma_gnss_r_m = -1.0;
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+
+  nav_sample in;
+  nav_estimate e;
+  for (int64_t k = 0; k < 5; k++) {
+    solo_sample(&S, k, &in);
+    SD_CHECK(nav_step(&S.ns, &S.np, &in, &e, in.t_ns) == NAV_OK);
+  }
+  solo_sample(&S, 10, &in);
+  SD_CHECK(nav_step(NULL, &S.np, &in, &e, in.t_ns) == NAV_EINVAL);
+  SD_CHECK(nav_step(&S.ns, &S.np, NULL, &e, in.t_ns) == NAV_EINVAL);
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, NULL, in.t_ns) == NAV_EINVAL);
+  const nav_state before = S.ns;
+  const nav_sample good = in;
+  in.gnss_r[1] = NAN;
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &e, in.t_ns) == NAV_ENONFINITE && !e.valid);
+  in = good;
+  in.vision[0].p_B[0] = INFINITY;
+  in.n_vision = 1;
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &e, in.t_ns) == NAV_ENONFINITE);
+  in = good;
+  in.a_cmd_B[2] = NAN;
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &e, in.t_ns) == NAV_ENONFINITE);
+  in = good;
+  in.n_vision = NAV_MAX_VISION + 1;
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &e, in.t_ns) == NAV_EINVAL);
+  in = good;
+  in.n_partners = 1;
+  in.partners = NULL;
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &e, in.t_ns) == NAV_EINVAL);
+  in = good;
+  in.n_ports = 5;
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &e, in.t_ns) == NAV_EINVAL);
+  SD_CHECK(memcmp(&before, &S.ns, sizeof before) == 0); /* untouched by every refusal */
+  /* broken partner broadcasts (from another process) are skipped, not fatal */
+  nav_partner pb[2];
+  memset(pb, 0, sizeof pb);
+  pb[0].id = 2;
+  pb[0].t_ns = good.t_ns - DT_NS;
+  pb[0].r_L[1] = NAN;
+  pb[0].P_r_diag[0] = pb[0].P_r_diag[1] = pb[0].P_r_diag[2] = 0.01;
+  pb[0].P_v_diag[0] = pb[0].P_v_diag[1] = pb[0].P_v_diag[2] = 1e-4;
+  pb[1] = pb[0];
+  pb[1].id = 3;
+  pb[1].r_L[1] = 5.0;
+  pb[1].P_r_diag[2] = -1.0;
+  in = good;
+  in.partners = pb;
+  in.n_partners = 2;
+  SD_CHECK(nav_step(&S.ns, &S.np, &in, &e, in.t_ns) == NAV_OK && e.valid);
+  SD_CHECK(e.n_partner_bad == 2 && e.n_rel_used == 0);
+}
+
+/* Same seed -> bit-identical estimates. */
+static void est_determinism(void) {
+  const pair_opts o = {10.0, 60.0, 0.0, 1, 0, 4.928, 0, 0};
+  pair_stats a, b;
+  run_pair(42, &o, &a);
+  run_pair(42, &o, &b);
+  SD_CHECK(memcmp(&a, &b, sizeof a) == 0);
+}
+
+SD_TEST_MAIN(SD_CASE(est_pair_hold), SD_CASE(est_pair_solo), SD_CASE(est_pair_latched), SD_CASE(est_tier_range),
+             SD_CASE(truth_passthrough), SD_CASE(est_init_rules), SD_CASE(est_stale_and_gaps), SD_CASE(est_bad_inputs),
+             SD_CASE(est_determinism))
