@@ -127,7 +127,6 @@ typedef struct agent {
   ehs_ctrl_comp_params cp_comp;              /* compliant mode (capture, hold, release) */
   ehs_ctrl_comp_state cs_comp[SCN_MAX_EHS_PORTS];
   tsk_port_mode port_mode[SCN_MAX_EHS_PORTS]; /* of the previous tick */
-  int was_latched;         /* a port was in hold last tick (position loop off) */
   mag_coil_params coil;                      /* the end effectors' coil (mag_coil_default) */
   double dt_s;
   double mass_kg;                            /* folded mass (scn_mass_properties) */
@@ -603,15 +602,6 @@ static void tick(agent *a, const swarm_Sensors *s) {
       }
     }
     double f_net[3] = {0, 0, 0};
-    /* Latched (a port in hold): the cubesat is part of a structure whose
-     * shape the latches keep, so it holds its attitude only -- a position
-     * loop per cubesat would push against the others through the latches
-     * for as long as they hold (the hexagon's buses spent 20 mN each,
-     * forever).  Its position loop restarts clean when the latch goes. */
-    int latched = 0;
-    for (int p = 0; p < a->n_ports; p++) latched |= ref.port_mode[p] == TSK_PORT_HOLD;
-    if (a->was_latched && !latched) ctrl_reset(&a->cs);
-    a->was_latched = latched;
     if (!a->me->free_drift && !a->me->bus_passive) {
       ctrl_meas m;
       memcpy(m.r, e.r, sizeof m.r);
@@ -621,9 +611,9 @@ static void tick(agent *a, const swarm_Sensors *s) {
       ctrl_out o;
       ctrl_step(&a->cs, &a->cp, &ref.pose, &m, a->dt_s, &o);
       for (int i = 0; i < 3; i++) {
-        c.force_B[i] = latched ? 0.0 : clamp(o.force_B[i] + ff_f[i], a->cp.thrust_max_N);
+        c.force_B[i] = clamp(o.force_B[i] + ff_f[i], a->cp.thrust_max_N);
         c.torque_B[i] = clamp(o.torque_B[i] + ff_t[i], a->cp.torque_max_Nm);
-        f_net[i] = latched ? 0.0 : c.force_B[i] - ff_f[i]; /* the feed-forward cancels the drives' reaction */
+        f_net[i] = c.force_B[i] - ff_f[i]; /* the feed-forward cancels the drives' reaction */
       }
     }
     a->cmd_hist[s->tick % 4].tick = s->tick;

@@ -134,6 +134,8 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   int agent_of_slot[FM_MAX_SLOTS];
   for (int i = 0; i < n; i++) agent_of_slot[out->slot_of_agent[i]] = i;
   size_t cap = s->n_tasks;
+  /* thruster-only: the same slots drawn in to contact_m spacing */
+  const double scale = f->thruster_only ? f->contact_m / f->spacing_m : 1.0;
   for (int i = 0; i < n; i++) { /* transit: straight to the slot, attitude with it */
     const fm_slot *sl = &out->plan.slot[out->slot_of_agent[i]];
     scn_task *t = add_task(s, &cap);
@@ -141,12 +143,16 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
     t->t_s = 0.0;
     t->agent = s->agents[i].id;
     t->kind = SCN_TASK_GOTO;
-    memcpy(t->go.pose, sl->r_L, 3 * sizeof(double));
+    for (int k = 0; k < 3; k++) t->go.pose[k] = f->centre[k] + scale * (sl->r_L[k] - f->centre[k]);
     memcpy(t->go.pose + 3, sl->rpy_rad, 3 * sizeof(double));
     t->go.duration_s = f->transit_s;
     t->go.profile = SCN_PROFILE_TRAPEZOIDAL;
     t->go.tolerance_m = 0.05;
     t->go.tolerance_rad = 0.01;
+  }
+  if (f->thruster_only) {
+    s->formation.planned = true;
+    return SCN_OK;
   }
   /* the tree edges together, then the cycle-closing ones (the ring last) */
   const size_t first = s->n_tasks;
@@ -173,10 +179,49 @@ nomem:
   return SCN_ERR_SCHEMA;
 }
 
+/* Thruster-only: complete when every bus is within the edge tolerance of
+ * its contact slot (no latches to make). */
+static void thruster_only_status(const asm_plan *a, const scn_scenario *s, const recorder *r,
+                                 asm_status *out) {
+  const scn_formation *f = &s->formation;
+  const double scale = f->contact_m / f->spacing_m, tol = a->plan.params.edge_tol_m;
+  out->edges = 0;
+  size_t i = 0;
+  while (i < r->n_truth) {
+    const int64_t tick = r->truth[i].tick;
+    size_t j = i;
+    double worst = 0.0;
+    size_t seen = 0;
+    for (; j < r->n_truth && r->truth[j].tick == tick; j++) {
+      const size_t ai = scn_agent_index(s, r->truth[j].agent);
+      if (ai >= s->n_agents) continue;
+      const fm_slot *sl = &a->plan.slot[a->slot_of_agent[ai]];
+      double d2 = 0.0;
+      for (int k = 0; k < 3; k++) {
+        const double e = r->truth[j].r_LVLH[k] - (f->centre[k] + scale * (sl->r_L[k] - f->centre[k]));
+        d2 += e * e;
+      }
+      worst = fmax(worst, sqrt(d2));
+      seen++;
+    }
+    const int c = seen == s->n_agents && worst <= tol;
+    if (c && out->complete_at_s < 0.0) out->complete_at_s = (double)r->truth[i].t_ns * 1e-9;
+    if (j == r->n_truth) {
+      out->complete = c;
+      out->max_edge_error_m = worst;
+    }
+    i = j;
+  }
+}
+
 void asm_status_of(const asm_plan *a, const scn_scenario *s, const recorder *r, asm_status *out) {
   memset(out, 0, sizeof *out);
   out->complete_at_s = -1.0;
   if (!a->on) return;
+  if (s->formation.thruster_only) {
+    thruster_only_status(a, s, r, out);
+    return;
+  }
   const int n = (int)s->n_agents;
   out->edges = a->plan.n_edges;
   fm_latch lt[FM_MAX_EDGES * 2];

@@ -78,6 +78,7 @@ void scn_defaults(scn_scenario *s) {
   s->formation.deploy_s = 150.0;
   s->formation.capture_timeout_s = 120.0;
   s->formation.standoff_m = 0.07;
+  s->formation.contact_m = 1.0;
   s->timeouts.startup_s = 60.0;
   s->timeouts.tick_s = 10.0;
   s->timeouts.liveliness_s = 1.0;
@@ -975,10 +976,10 @@ static scn_ret check_capture(ctx *c, const scn_scenario *s, const scn_task *t, c
 }
 
 static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
-  static const char *const keys[] = {"kind",     "rings",     "spacing_m",         "plane",
-                                     "centre",   "transit_s", "deploy_s",          "capture_timeout_s",
-                                     "standoff_m", "planned"};
-  static const keyset ks = {keys, 10, 10};
+  static const char *const keys[] = {"kind",       "rings",     "spacing_m",         "plane",
+                                     "centre",     "transit_s", "deploy_s",          "capture_timeout_s",
+                                     "standoff_m", "planned",   "thruster_only",     "contact_m"};
+  static const keyset ks = {keys, 12, 12};
   static const char *const kinds[] = {"none", "hexagon-ring", "honeycomb"};
   static const char *const planes[] = {"xy", "yz", "xz"};
   const char *want = "none or a mapping {kind, spacing_m, plane, centre, ...}";
@@ -989,7 +990,7 @@ static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
     f->kind = SCN_FORMATION_NONE;
     return SCN_OK;
   }
-  yaml_node_t *v[10];
+  yaml_node_t *v[12];
   char kp[SCN_PATH_LEN];
   TRY(map_keys(c, n, "formation", want, &ks, v));
   if (v[0] == NULL) return missing(c, n, "formation", "kind");
@@ -1016,6 +1017,8 @@ static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
   if (v[3] != NULL) TRY(get_enum(c, v[3], "formation.plane", planes, 3, &f->plane));
   if (v[4] != NULL) TRY(get_vec(c, v[4], "formation.centre", 3, f->centre));
   if (v[9] != NULL) TRY(get_bool(c, v[9], "formation.planned", &f->planned));
+  if (v[10] != NULL) TRY(get_bool(c, v[10], "formation.thruster_only", &f->thruster_only));
+  if (v[11] != NULL) TRY(get_num(c, v[11], "formation.contact_m", NUM_POS, &f->contact_m));
   return SCN_OK;
 }
 
@@ -1599,6 +1602,8 @@ char *scn_emit(const scn_scenario *s) {
     put_kv_num(&b, "  ", "deploy_s", f->deploy_s);
     put_kv_num(&b, "  ", "capture_timeout_s", f->capture_timeout_s);
     put_kv_num(&b, "  ", "standoff_m", f->standoff_m);
+    put(&b, "  thruster_only: %s\n", f->thruster_only ? "true" : "false");
+    put_kv_num(&b, "  ", "contact_m", f->contact_m);
     put(&b, "  planned: %s\n", f->planned ? "true" : "false");
   }
   if (s->n_sensor_keys) {

@@ -178,6 +178,12 @@ typedef struct scn_formation {
   double capture_timeout_s;    /* [s] 120 */
   double standoff_m;           /* [m] 0.07: each boom stops this short of the meeting point;
                                   the capture closes the gap */
+  bool thruster_only;          /* false; true: the comparison case of issue 5 -- the same slots
+                                  scaled to bus-to-bus contact (contact_m), flown by thrusters
+                                  alone with the booms folded: gotos only, no latches */
+  double contact_m;            /* [m] 1.0: that ring's spacing, the closest the folded cubesats
+                                  hold without touching (at 0.75 m two neighbours' folded EHS
+                                  boxes touched; the planner's footprint bound is 0.692 m) */
   bool planned;                /* false: tasks already generated from it */
   uint32_t line;               /* source line of the key (errors), 0 = absent */
 } scn_formation;

@@ -231,7 +231,10 @@ static int build_magnets(world *w) {
   int n = 0;
   for (size_t i = 0; i < w->n; i++) n += w->slots[i].n_ehs;
   w->n_tips = n;
-  const int cap = n > 0 ? n : 1, max_pairs = 4 * cap;
+  /* every pair of foreign tips may be within the cutoff when the swarm is
+   * packed (a thruster-only ring at contact: 276 pairs of 24 tips); up to
+   * 256 tips all pairs, beyond that 64 per tip (the grid reports ENOSPC) */
+  const int cap = n > 0 ? n : 1, max_pairs = cap <= 256 ? cap * (cap - 1) / 2 + 1 : 64 * cap;
   w->tips = calloc((size_t)cap, sizeof *w->tips);
   w->tip_slot = calloc((size_t)cap, sizeof *w->tip_slot);
   w->tip_port = calloc((size_t)cap, sizeof *w->tip_port);
