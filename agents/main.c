@@ -602,6 +602,15 @@ static void tick(agent *a, const swarm_Sensors *s) {
       }
     }
     double f_net[3] = {0, 0, 0};
+    /* Latched (a port in hold): the latches, not the thrusters, remove
+     * steady position errors -- with integral action the buses of a ring
+     * pushed against each other through the latches at the integrators'
+     * clamp (20 mN each) for as long as they held.  The P-D loops stay (an
+     * unfinished chain still needs them against the CW tides). */
+    int latched = 0;
+    for (int p = 0; p < a->n_ports; p++) latched |= ref.port_mode[p] == TSK_PORT_HOLD;
+    if (latched)
+      for (int i = 0; i < 3; i++) pid_reset(&a->cs.pos[i]);
     if (!a->me->free_drift && !a->me->bus_passive) {
       ctrl_meas m;
       memcpy(m.r, e.r, sizeof m.r);

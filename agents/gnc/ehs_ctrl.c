@@ -466,7 +466,10 @@ int ehs_ctrl_comp_step(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p,
   /* J1: force control on x, mapped to the bar by eq. 1's Jacobian. */
   const double dxdy = ehs_dxdy(g, m->y);
   const double x = ehs_x_of_y(g, m->y), xd = dxdy * m->yd;
-  const double f_x = p->preload_x_N - p->c_x_Nspm * xd;
+  /* latched, no preload: it would only push the two buses apart through
+   * the latch, and the bus's thrusters (feeding the drive's reaction
+   * forward) would push back, 20 mN each for as long as the latch holds */
+  const double f_x = (s->latched ? 0.0 : p->preload_x_N) - p->c_x_Nspm * xd;
   /* J2, J3: impedance per unit inertia about the anchor. */
   double I2 = ehs_j2_inertia_k(g, x, p->segments);
   double I3 = ehs_j3_inertia_k(g, x, m->q2, p->segments);

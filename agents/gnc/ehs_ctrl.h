@@ -225,7 +225,8 @@ typedef struct ehs_ctrl_comp_state {
   int anchored;              /* 0 after reset: the next step takes the anchor */
   double q3_anchor_rad;      /* [rad] J3 when compliance started */
   double q2_anchor_rad;      /* [rad] J2 when compliance started */
-  int latched;               /* set by the caller: the port's end effector is latched (hold) */
+  int latched;               /* set by the caller: the port's end effector is latched (hold):
+                                no J1 preload, J2/J3 gains on hold_inertia_kgm2 */
 } ehs_ctrl_comp_state;
 
 /* The defaults above for geometry g, the vehicle's limits and control rate. */
