@@ -249,9 +249,11 @@ scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]);
  * (doubles are written with 17 significant digits). Returns malloc'd text. */
 char *scn_emit(const scn_scenario *s);
 void scn_free(scn_scenario *s);
-/* What this build can run: the format accepts more than the simulator has
- * yet (orbit cw, navigation estimated).  Refuses those with one error line
- * at the key's line (line 1 when the default is the problem). */
+/* What this build can run beyond what the format accepts: everything the
+ * parser accepts runs now (orbit cw, navigation estimated and truth); kept
+ * as the one place a future build refuses a key it cannot run yet, with
+ * one error line at the key's line (line 1 when the default is the
+ * problem).  Faults are still refused by the parser itself. */
 scn_ret scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]);
 
 const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id);
