@@ -1,0 +1,556 @@
+/* guid.c — formation guidance mode machine (guid.h).
+ *
+ * Invariants kept here:
+ *   - a dock takes at most one measurement-driven transition per step, and
+ *     a dock moved by the undock trigger takes none in that step, so at most
+ *     one action per dock and step (plus one pose action): GD_MAX_ACTIONS and
+ *     GD_MAX_EVENTS are never reached (asserted by the bounds in note_*);
+ *   - HOLD means "latched to the partner at this step's measurement": every
+ *     step in HOLD re-checks the latch (breakaway);
+ *   - a port task report is used only for the dock's newest action (seq), so
+ *     an old task's DONE never completes a new one.
+ */
+#include "guid.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+const char *gd_strerror(int err) {
+  switch (err) {
+#define GD_STR_(name, val, str) \
+  case (val):                   \
+    return (str);
+    GD_ERRNO_MAP(GD_STR_)
+#undef GD_STR_
+  default:
+    return "unknown guid error";
+  }
+}
+
+void gd_default_params(gd_params *p) {
+  p->settle_s = 20.0;
+  p->station_tol_m = 0.05;
+  p->station_tol_mps = 0.005;
+  p->approach_s = 120.0;
+  p->min_transit_s = 60.0;
+  p->max_retries = 1;
+}
+
+static int all_finite(const double *v, int n) {
+  for (int i = 0; i < n; i++)
+    if (!isfinite(v[i])) return 0;
+  return 1;
+}
+
+static int pos_finite(double x) { return isfinite(x) && x > 0.0; }
+
+static int params_ok(const gd_params *p) {
+  return isfinite(p->settle_s) && p->settle_s >= 0.0 && p->settle_s <= 1e6 && pos_finite(p->station_tol_m) &&
+         pos_finite(p->station_tol_mps) && pos_finite(p->approach_s) && pos_finite(p->min_transit_s) &&
+         p->max_retries >= 0 && p->max_retries <= 1000;
+}
+
+static int role_check(const gd_role *r) {
+  if (r->id <= 0 || (r->root != 0 && r->root != 1) || (r->keep != 0 && r->keep != 1)) return GD_EFLAG;
+  if (r->t0_ns < 0 || !(r->undock_ns == -1 || r->undock_ns >= r->t0_ns)) return GD_ETIME;
+  if (!all_finite(r->slot, 6)) return GD_ESLOT;
+  if (!all_finite(r->approach_dir, 3)) return GD_EDIR;
+  const double n = sqrt(r->approach_dir[0] * r->approach_dir[0] + r->approach_dir[1] * r->approach_dir[1] +
+                        r->approach_dir[2] * r->approach_dir[2]);
+  if (!(fabs(n - 1.0) <= 1e-6)) return GD_EDIR;
+  if (!isfinite(r->approach_m) || r->approach_m < 0.0 || !pos_finite(r->transit_s)) return GD_ERANGE;
+  if (r->n_docks < 0 || r->n_docks > GD_MAX_DOCKS) return GD_ENDOCKS;
+  int n_child = 0;
+  for (int i = 0; i < r->n_docks; i++) {
+    const gd_dock *d = &r->docks[i];
+    if (d->port < 0 || d->port >= GD_MAX_PORTS) return GD_EPORT;
+    for (int j = 0; j < i; j++)
+      if (r->docks[j].port == d->port) return GD_EDUPPORT;
+    if (d->partner_id <= 0 || d->partner_id == r->id || d->partner_port < 0 || d->partner_port >= GD_MAX_PORTS)
+      return GD_EPARTNER;
+    for (int j = 0; j < i; j++)
+      if (r->docks[j].partner_id == d->partner_id && r->docks[j].partner_port == d->partner_port)
+        return GD_EPARTNER;
+    if (d->type != GD_EDGE_TREE_CHILD && d->type != GD_EDGE_TREE_PARENT && d->type != GD_EDGE_CLOSING)
+      return GD_ETYPE;
+    if (!isfinite(d->j2_rad) || !isfinite(d->current_A) || !pos_finite(d->x_m) || !pos_finite(d->deploy_s) ||
+        !pos_finite(d->capture_timeout_s))
+      return GD_EDOCK;
+    n_child += d->type == GD_EDGE_TREE_CHILD;
+  }
+  if (r->root ? n_child != 0 : (r->n_docks > 0 && n_child != 1)) return GD_ETREE;
+  return GD_OK;
+}
+
+void gd_reset(gd_state *s) {
+  if (s == NULL) return;
+  s->mode = GD_IDLE;
+  s->joined = s->has_role && s->role.root;
+  s->undocking = 0;
+  s->stepped = 0;
+  s->last_t_ns = 0;
+  s->settle_t0_ns = -1;
+  s->seq = 0;
+  for (int i = 0; i < GD_MAX_DOCKS; i++) {
+    s->dock[i].state = GD_DOCK_WAIT;
+    s->dock[i].retry = 0;
+    s->dock[i].failures = 0;
+    s->dock[i].seq = 0;
+  }
+}
+
+int gd_init(gd_state *s, const gd_params *p, const gd_role *role) {
+  if (s == NULL) return GD_EINVAL;
+  memset(s, 0, sizeof *s);
+  int e = GD_OK;
+  if (p == NULL)
+    e = GD_EINVAL;
+  else if (!params_ok(p))
+    e = GD_EPARAMS;
+  else if (role != NULL)
+    e = role_check(role);
+  if (e != GD_OK) {
+    gd_reset(s);
+    return e;
+  }
+  /* member by member, so the padding at the end of gd_params stays the zero
+   * of the memset (gd_state: memcmp-comparable) */
+  s->p.settle_s = p->settle_s;
+  s->p.station_tol_m = p->station_tol_m;
+  s->p.station_tol_mps = p->station_tol_mps;
+  s->p.approach_s = p->approach_s;
+  s->p.min_transit_s = p->min_transit_s;
+  s->p.max_retries = p->max_retries;
+  if (role != NULL) {
+    s->role = *role;
+    s->has_role = 1;
+  }
+  s->settle_ns = llround(p->settle_s * 1e9);
+  gd_reset(s);
+  return GD_OK;
+}
+
+int gd_joined(const gd_state *s) { return s != NULL && s->joined; }
+
+/* ---- one step ------------------------------------------------------------ */
+
+typedef struct step_ctx {
+  gd_state *s;
+  const gd_meas *m;
+  gd_out *o;
+  gd_action sink; /* where an action beyond GD_MAX_ACTIONS would go (never: file comment) */
+} step_ctx;
+
+static void note_mode(step_ctx *c, int to) {
+  if (c->s->mode == to) return;
+  assert(c->o->n_events < GD_MAX_EVENTS);
+  if (c->o->n_events < GD_MAX_EVENTS) {
+    gd_event *e = &c->o->events[c->o->n_events++];
+    e->kind = GD_EV_MODE;
+    e->from = c->s->mode;
+    e->to = to;
+    e->dock = -1;
+    e->port = -1;
+    e->partner = 0;
+    e->t_ns = c->m->t_ns;
+  }
+  c->s->mode = to;
+}
+
+static void set_dock(step_ctx *c, int i, int to) {
+  gd_dock_rt *d = &c->s->dock[i];
+  if (d->state == to) return;
+  assert(c->o->n_events < GD_MAX_EVENTS);
+  if (c->o->n_events < GD_MAX_EVENTS) {
+    gd_event *e = &c->o->events[c->o->n_events++];
+    e->kind = GD_EV_DOCK;
+    e->from = d->state;
+    e->to = to;
+    e->dock = i;
+    e->port = c->s->role.docks[i].port;
+    e->partner = c->s->role.docks[i].partner_id;
+    e->t_ns = c->m->t_ns;
+  }
+  d->state = to;
+}
+
+/* A new action, numbered; dock -1 for the pose actions. */
+static gd_action *note_action(step_ctx *c, int kind, int dock) {
+  assert(c->o->n_actions < GD_MAX_ACTIONS);
+  if (c->o->n_actions >= GD_MAX_ACTIONS) return &c->sink;
+  gd_action *a = &c->o->actions[c->o->n_actions++];
+  if (++c->s->seq == 0) c->s->seq = 1;
+  a->kind = kind;
+  a->seq = c->s->seq;
+  a->dock = dock;
+  a->port = -1;
+  a->partner_port = -1;
+  if (dock >= 0) {
+    const gd_dock *g = &c->s->role.docks[dock];
+    a->port = g->port;
+    c->s->dock[dock].seq = a->seq;
+  }
+  return a;
+}
+
+static void act_extend(step_ctx *c, int i) {
+  const gd_dock *g = &c->s->role.docks[i];
+  gd_action *a = note_action(c, GD_ACT_EXTEND, i);
+  a->j2_rad = g->j2_rad;
+  a->x_m = g->x_m;
+  a->T_s = g->deploy_s;
+}
+
+static void act_capture(step_ctx *c, int i) {
+  const gd_dock *g = &c->s->role.docks[i];
+  gd_action *a = note_action(c, GD_ACT_CAPTURE, i);
+  a->partner = g->partner_id;
+  a->partner_port = g->partner_port;
+  a->current_A = g->current_A;
+  a->timeout_s = g->capture_timeout_s;
+}
+
+static void act_release(step_ctx *c, int i) {
+  gd_action *a = note_action(c, GD_ACT_RELEASE, i);
+  a->timeout_s = c->s->role.docks[i].capture_timeout_s;
+}
+
+static void act_retract(step_ctx *c, int i) {
+  gd_action *a = note_action(c, GD_ACT_RETRACT, i);
+  a->T_s = c->s->role.docks[i].deploy_s; /* j2_rad = x_m = 0: folded */
+}
+
+/* The status of the task behind dock i's newest action (file comment). */
+static int task_of(const step_ctx *c, int i) {
+  const gd_dock_rt *d = &c->s->dock[i];
+  const int p = c->s->role.docks[i].port;
+  if (d->seq == 0 || c->m->port_seq[p] != d->seq) return GD_TASK_RUNNING;
+  return c->m->port_task[p] == GD_TASK_NONE ? GD_TASK_RUNNING : c->m->port_task[p];
+}
+
+/* One failed capture (timeout, or latched to someone else). */
+static void capture_failed(step_ctx *c, int i, int wrong_latch) {
+  gd_dock_rt *d = &c->s->dock[i];
+  if (++d->failures > c->s->p.max_retries) {
+    set_dock(c, i, GD_DOCK_FAILED);
+    return;
+  }
+  d->retry = 1;
+  if (wrong_latch) {
+    set_dock(c, i, GD_DOCK_RELEASE);
+    act_release(c, i);
+  } else {
+    set_dock(c, i, GD_DOCK_RETRACT);
+    act_retract(c, i);
+  }
+}
+
+/* A latch lost without a release: capture again (the boom is still out). */
+static void latch_lost(step_ctx *c, int i) {
+  gd_dock_rt *d = &c->s->dock[i];
+  if (++d->failures > c->s->p.max_retries) {
+    set_dock(c, i, GD_DOCK_FAILED);
+    return;
+  }
+  set_dock(c, i, GD_DOCK_CAPTURE);
+  act_capture(c, i);
+}
+
+static void dock_measure(step_ctx *c, int i) {
+  const gd_dock *g = &c->s->role.docks[i];
+  gd_dock_rt *d = &c->s->dock[i];
+  const int p = g->port;
+  const int latched = c->m->latched[p] != 0;
+  const int right = latched && c->m->latch_peer[p] == g->partner_id && c->m->latch_peer_port[p] == g->partner_port;
+  const int task = task_of(c, i);
+  switch (d->state) {
+  case GD_DOCK_EXTEND:
+    if (latched || task == GD_TASK_DONE) {
+      set_dock(c, i, GD_DOCK_CAPTURE);
+      act_capture(c, i);
+    } else if (task == GD_TASK_FAILED) {
+      set_dock(c, i, GD_DOCK_FAILED);
+    }
+    break;
+  case GD_DOCK_CAPTURE:
+    if (right)
+      set_dock(c, i, GD_DOCK_HOLD);
+    else if (latched)
+      capture_failed(c, i, 1);
+    else if (task == GD_TASK_FAILED)
+      capture_failed(c, i, 0);
+    else if (task == GD_TASK_DONE)
+      latch_lost(c, i); /* latched and lost again between two steps */
+    break;
+  case GD_DOCK_HOLD:
+    if (!latched) latch_lost(c, i);
+    break;
+  case GD_DOCK_RELEASE:
+    if (!latched) {
+      set_dock(c, i, GD_DOCK_RETRACT);
+      act_retract(c, i);
+    } else if (task == GD_TASK_FAILED) {
+      set_dock(c, i, GD_DOCK_FAILED);
+    }
+    break;
+  case GD_DOCK_RETRACT:
+    if (task == GD_TASK_DONE) {
+      set_dock(c, i, d->retry ? GD_DOCK_WAIT : GD_DOCK_DONE);
+      d->retry = 0;
+    } else if (task == GD_TASK_FAILED) {
+      set_dock(c, i, GD_DOCK_FAILED);
+    }
+    break;
+  default: /* WAIT, DONE, FAILED: nothing measured moves them */
+    break;
+  }
+}
+
+/* The undock trigger; touched[i] = 1 for the docks it moved. */
+static void undock(step_ctx *c, int touched[GD_MAX_DOCKS]) {
+  c->s->undocking = 1;
+  for (int i = 0; i < c->s->role.n_docks; i++) {
+    gd_dock_rt *d = &c->s->dock[i];
+    switch (d->state) {
+    case GD_DOCK_HOLD:
+      set_dock(c, i, GD_DOCK_RELEASE);
+      act_release(c, i);
+      touched[i] = 1;
+      break;
+    case GD_DOCK_EXTEND:
+    case GD_DOCK_CAPTURE:
+      set_dock(c, i, GD_DOCK_RETRACT);
+      act_retract(c, i);
+      touched[i] = 1;
+      break;
+    case GD_DOCK_WAIT:
+      set_dock(c, i, GD_DOCK_DONE);
+      touched[i] = 1;
+      break;
+    case GD_DOCK_RELEASE:
+    case GD_DOCK_RETRACT:
+      d->retry = 0; /* the retry becomes the undock: on to DONE */
+      break;
+    default:
+      break;
+    }
+  }
+}
+
+static const gd_partner *find_partner(const gd_meas *m, int32_t id) {
+  for (int i = 0; i < m->n_partners; i++)
+    if (m->partners[i].id == id) return &m->partners[i];
+  return NULL;
+}
+
+/* A mode of a cubesat at its slot, not undocking nor failed. */
+static int at_slot(int mode) {
+  return mode == GD_STATION || mode == GD_EXTEND || mode == GD_CAPTURE || mode == GD_HOLD || mode == GD_KEEP;
+}
+
+static int compute_joined(const gd_state *s) {
+  if (!s->has_role) return 0;
+  if (s->role.root) return 1;
+  for (int i = 0; i < s->role.n_docks; i++)
+    if (s->role.docks[i].type == GD_EDGE_TREE_CHILD && s->dock[i].state == GD_DOCK_HOLD) return 1;
+  return 0;
+}
+
+static int turn(const step_ctx *c, int i) {
+  const gd_dock *g = &c->s->role.docks[i];
+  const gd_partner *pa = find_partner(c->m, g->partner_id);
+  if (pa == NULL || !pa->valid || !at_slot(pa->mode)) return 0;
+  const int pj = pa->joined != 0;
+  switch (g->type) {
+  case GD_EDGE_TREE_CHILD: return pj;
+  case GD_EDGE_TREE_PARENT: return c->s->joined;
+  case GD_EDGE_CLOSING: return c->s->joined && pj;
+  default: return 0;
+  }
+}
+
+static int summary(const step_ctx *c) {
+  const gd_state *s = c->s;
+  const int n = s->role.n_docks;
+  int n_ext = 0, n_cap = 0, n_und = 0, n_hold = 0;
+  for (int i = 0; i < n; i++) {
+    const gd_dock_rt *d = &s->dock[i];
+    switch (d->state) {
+    case GD_DOCK_FAILED: return GD_FAILED;
+    case GD_DOCK_EXTEND: n_ext++; break;
+    case GD_DOCK_CAPTURE: n_cap++; break;
+    case GD_DOCK_RELEASE:
+    case GD_DOCK_RETRACT:
+      if (d->retry)
+        n_cap++;
+      else
+        n_und++;
+      break;
+    case GD_DOCK_HOLD: n_hold++; break;
+    default: break; /* WAIT, DONE */
+    }
+  }
+  if (n_ext) return GD_EXTEND;
+  if (n_cap) return GD_CAPTURE;
+  if (n_und) return GD_UNDOCK;
+  if (n > 0 && n_hold == n) {
+    if (!s->role.keep || !c->m->structure_complete) return GD_HOLD;
+    for (int i = 0; i < n; i++) {
+      const gd_partner *pa = find_partner(c->m, s->role.docks[i].partner_id);
+      if (pa == NULL || !pa->valid || !pa->joined) return GD_HOLD;
+    }
+    return GD_KEEP;
+  }
+  if (n_hold) return GD_HOLD;
+  return GD_STATION;
+}
+
+static int meas_ok(const gd_meas *m) {
+  if (!all_finite(m->r, 3) || !all_finite(m->v, 3)) return 0;
+  if (m->n_partners < 0 || m->n_partners > GD_MAX_PARTNERS) return 0;
+  for (int p = 0; p < GD_MAX_PORTS; p++)
+    if (m->port_task[p] < GD_TASK_NONE || m->port_task[p] > GD_TASK_FAILED) return 0;
+  return 1;
+}
+
+static void fill_out(const gd_state *s, gd_out *o) {
+  o->mode = s->mode;
+  o->joined = s->joined;
+  for (int i = 0; i < GD_MAX_DOCKS; i++) o->dock[i] = i < s->role.n_docks ? s->dock[i].state : GD_DOCK_WAIT;
+}
+
+static void pose_phase(step_ctx *c) {
+  gd_state *s = c->s;
+  const gd_role *r = &s->role;
+  const gd_meas *m = c->m;
+  switch (s->mode) {
+  case GD_IDLE:
+    if (m->t_ns >= r->t0_ns) {
+      note_mode(c, GD_TRANSIT);
+      gd_action *a = note_action(c, GD_ACT_TRANSIT, -1);
+      for (int k = 0; k < 3; k++) {
+        a->pose[k] = r->slot[k] + r->approach_m * r->approach_dir[k];
+        a->pose[3 + k] = r->slot[3 + k];
+      }
+      const double late_s = (double)(m->t_ns - r->t0_ns) * 1e-9;
+      a->T_s = fmax(r->transit_s - late_s, s->p.min_transit_s);
+    }
+    break;
+  case GD_TRANSIT:
+    if (m->transit_done) {
+      note_mode(c, GD_APPROACH);
+      gd_action *a = note_action(c, GD_ACT_APPROACH, -1);
+      memcpy(a->pose, r->slot, sizeof a->pose);
+      a->T_s = s->p.approach_s;
+    }
+    break;
+  case GD_APPROACH: {
+    double dr2 = 0.0, v2 = 0.0;
+    for (int k = 0; k < 3; k++) {
+      const double d = m->r[k] - r->slot[k];
+      dr2 += d * d;
+      v2 += m->v[k] * m->v[k];
+    }
+    const int in_tol = sqrt(dr2) <= s->p.station_tol_m && sqrt(v2) <= s->p.station_tol_mps;
+    if (!m->approach_done || !in_tol) {
+      s->settle_t0_ns = -1;
+      break;
+    }
+    if (s->settle_t0_ns < 0) s->settle_t0_ns = m->t_ns;
+    if (m->t_ns - s->settle_t0_ns >= s->settle_ns) note_mode(c, GD_STATION);
+    break;
+  }
+  default: break;
+  }
+}
+
+static void dock_phase(step_ctx *c) {
+  gd_state *s = c->s;
+  const gd_role *r = &s->role;
+  int touched[GD_MAX_DOCKS] = {0};
+  if (!s->undocking && r->undock_ns >= 0 && c->m->t_ns >= r->undock_ns) undock(c, touched);
+  for (int i = 0; i < r->n_docks; i++)
+    if (!touched[i]) dock_measure(c, i);
+  s->joined = compute_joined(s);
+  if (!s->undocking && at_slot(s->mode))
+    for (int i = 0; i < r->n_docks; i++)
+      if (s->dock[i].state == GD_DOCK_WAIT && turn(c, i)) {
+        set_dock(c, i, GD_DOCK_EXTEND);
+        act_extend(c, i);
+      }
+  note_mode(c, summary(c));
+}
+
+int gd_step(gd_state *s, const gd_meas *m, gd_out *out) {
+  if (s == NULL || m == NULL || out == NULL) return GD_EINVAL;
+  memset(out, 0, sizeof *out);
+  fill_out(s, out);
+  if (!meas_ok(m)) return GD_EMEAS;
+  if (s->stepped && m->t_ns <= s->last_t_ns) return GD_ESTALE;
+  s->stepped = 1;
+  s->last_t_ns = m->t_ns;
+  if (!s->has_role || s->mode == GD_FAILED) return GD_OK;
+  step_ctx c;
+  memset(&c, 0, sizeof c);
+  c.s = s;
+  c.m = m;
+  c.o = out;
+  pose_phase(&c);
+  if (s->mode != GD_IDLE && s->mode != GD_TRANSIT && s->mode != GD_APPROACH) dock_phase(&c);
+  fill_out(s, out);
+  return GD_OK;
+}
+
+/* ---- names ------------------------------------------------------------- */
+
+const char *gd_mode_name(int mode) {
+  switch (mode) {
+  case GD_IDLE: return "idle";
+  case GD_CAPTURE: return "capture";
+  case GD_HOLD: return "hold";
+  case GD_UNDOCK: return "undock";
+  case GD_TRANSIT: return "transit";
+  case GD_APPROACH: return "approach";
+  case GD_STATION: return "station";
+  case GD_EXTEND: return "extend";
+  case GD_FAILED: return "failed";
+  case GD_KEEP: return "keep";
+  default: return "?";
+  }
+}
+
+const char *gd_dock_state_name(int st) {
+  switch (st) {
+  case GD_DOCK_WAIT: return "wait";
+  case GD_DOCK_EXTEND: return "extend";
+  case GD_DOCK_CAPTURE: return "capture";
+  case GD_DOCK_HOLD: return "hold";
+  case GD_DOCK_RELEASE: return "release";
+  case GD_DOCK_RETRACT: return "retract";
+  case GD_DOCK_DONE: return "done";
+  case GD_DOCK_FAILED: return "failed";
+  default: return "?";
+  }
+}
+
+const char *gd_action_name(int kind) {
+  switch (kind) {
+  case GD_ACT_TRANSIT: return "transit";
+  case GD_ACT_APPROACH: return "approach";
+  case GD_ACT_EXTEND: return "extend";
+  case GD_ACT_CAPTURE: return "capture";
+  case GD_ACT_RELEASE: return "release";
+  case GD_ACT_RETRACT: return "retract";
+  default: return "?";
+  }
+}
+
+int gd_event_text(const gd_event *e, char *buf, size_t len) {
+  if (e == NULL || (buf == NULL && len > 0)) return GD_EINVAL;
+  if (e->kind == GD_EV_DOCK)
+    return snprintf(buf, len, "dock %d port %d partner %d: %s -> %s", e->dock, e->port, (int)e->partner,
+                    gd_dock_state_name(e->from), gd_dock_state_name(e->to));
+  return snprintf(buf, len, "%s -> %s", gd_mode_name(e->from), gd_mode_name(e->to));
+}

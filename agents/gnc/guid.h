@@ -1,0 +1,396 @@
+/* guid.h — formation guidance of one cubesat: the event-driven mode machine
+ * that runs its part in a formation assembly (issue 5 item 2).
+ *
+ * guid DECIDES, the agent EXECUTES: each tick gd_step takes the cubesat's
+ * measurements and its partners' last broadcasts and returns ACTIONS (start
+ * a transit, an approach goto, an EHS deployment, a capture, a release, a
+ * retraction) and EVENTS (every mode and every dock state transition).  It
+ * never computes a reference: the agent main turns actions into planner
+ * calls or tasks (tasks.h) and reports back how they went.  No DDS and no
+ * malloc here (STYLE.md); gd_step is a pure function of the state and its
+ * inputs, so the same inputs give bit-identical outputs.
+ *
+ * ROLE (from the orchestrator, gd_role): the cubesat's slot (target pose,
+ * transit time, approach standoff and direction, whether it is the root of
+ * the docking tree, whether to keep the structure, when to undock) and its
+ * DOCKS, one per formation edge at this cubesat (gd_dock), each with its edge
+ * type: TREE_CHILD (the partner is my parent in the docking tree),
+ * TREE_PARENT (I am the partner's parent) or CLOSING (an edge that closes a
+ * cycle).  Both ends of an edge have a dock for it with the matching types.
+ *
+ * MODES (gd_mode; the values are the AgentStatus.mode codes, idl/swarm.idl):
+ *   IDLE -> TRANSIT   at the first step with t >= t0: action GD_ACT_TRANSIT,
+ *                     goal = the approach point slot + approach_m approach_dir
+ *                     with the slot's attitude, at rest, duration
+ *                     max(transit_s - (t - t0), min_transit_s).
+ *   TRANSIT -> APPROACH when meas.transit_done (the transit's plan time is
+ *                     over): action GD_ACT_APPROACH, goal = the slot pose, at
+ *                     rest, duration approach_s.
+ *   APPROACH -> STATION once |r - slot| <= station_tol_m and |v| <=
+ *                     station_tol_mps have held at every step for settle_s,
+ *                     counted only from meas.approach_done (the approach
+ *                     goto's time is over) on; one sample out of tolerance
+ *                     restarts the count.  STATION is never left back to
+ *                     APPROACH.
+ *   From STATION on the mode is the SUMMARY of the docks, re-evaluated every
+ *   step after the docks have moved, first rule that applies:
+ *     a dock FAILED                      -> FAILED (final: gd_step does
+ *                                           nothing more, no action, no event)
+ *     a dock EXTEND                      -> EXTEND
+ *     a dock CAPTURE, or RELEASE/RETRACT of a retry (below)  -> CAPTURE
+ *     a dock RELEASE or RETRACT (undock) -> UNDOCK
+ *     all docks HOLD                     -> KEEP if role.keep, every dock's
+ *                                           partner broadcasts joined and
+ *                                           meas.structure_complete (the agent
+ *                                           knows the whole structure complete:
+ *                                           from every cubesat's broadcast, all
+ *                                           joined and as many latches as the
+ *                                           formation has edges -- a cubesat
+ *                                           whose own docks hold cannot tell
+ *                                           that a ring elsewhere is still
+ *                                           open), else HOLD
+ *     some HOLD, the rest WAIT or DONE   -> HOLD
+ *     otherwise (all WAIT or DONE, or no docks) -> STATION.
+ *   A role without docks (thruster-only or keeping comparisons) ends in
+ *   STATION (never KEEP).  A retry's retraction is reported as CAPTURE, not
+ *   UNDOCK: the cubesat is still trying to dock, and "capture -> undock"
+ *   would tell the log it is leaving (a deviation from the literal brief of
+ *   issue 5, which lists every RELEASE/RETRACT under UNDOCK).
+ *
+ * DOCKS (gd_dock_state), each dock on its own port:
+ *   WAIT -> EXTEND (action GD_ACT_EXTEND: port, j2_rad, x_m, T_s = deploy_s)
+ *     at its TURN: this cubesat is in STATION, EXTEND, CAPTURE, HOLD or KEEP
+ *     (at its slot, not undocking), the partner's broadcast is valid with a
+ *     mode of STATION, EXTEND, CAPTURE, HOLD or KEEP (it is at its slot), and
+ *       TREE_CHILD:  the partner (my parent) broadcasts joined;
+ *       TREE_PARENT: I am joined;
+ *       CLOSING:     I am joined and the partner broadcasts joined.
+ *     JOINED (this cubesat is part of the structure): role.root, or a
+ *     TREE_CHILD dock of mine is HOLD (latched to my parent); gd_joined(),
+ *     published in AgentStatus.joined.
+ *     Why this rule: a tree edge extends only once its parent end is in the
+ *     structure, so the structure grows connected, outward from the root,
+ *     and every latch joins one new cubesat to it (never two free ones to
+ *     each other); a closing edge extends only when both of its
+ *     ends are connected to the root, so a cycle closes after its whole tree
+ *     path has latched, onto ends whose positions the structure already fixes
+ *     (no latch closes a loop of free bodies).
+ *   EXTEND -> CAPTURE when the deployment reports DONE, or the port is
+ *     already latched (the tips met early): action GD_ACT_CAPTURE (port,
+ *     partner, partner_port, current_A, timeout_s = capture_timeout_s).
+ *     A deployment that FAILED -> FAILED (no retry).
+ *   CAPTURE -> HOLD when meas.latched[p] with latch_peer == partner and
+ *     latch_peer_port == partner_port.
+ *   A FAILED CAPTURE is: the capture task FAILED (its timeout), or the port
+ *     latched to someone else (another cubesat or another port).  It counts
+ *     one failure; with failures <= max_retries the dock RETRIES:
+ *       CAPTURE -> RETRACT (action GD_ACT_RETRACT: fold the boom, T_s =
+ *       deploy_s) -> WAIT on the retraction's DONE, where the turn rule
+ *       applies again (a retry starts from the folded boom, exactly as the
+ *       first attempt did);  latched to someone else it first releases:
+ *       CAPTURE -> RELEASE (action GD_ACT_RELEASE) -> RETRACT when unlatched
+ *       -> WAIT.
+ *     With failures > max_retries: CAPTURE -> FAILED, no action (the capture
+ *     task has ended: tasks.h brakes the joints and turns the coil off).
+ *   HOLD -> CAPTURE when the latch is lost without a release (a breakaway):
+ *     action GD_ACT_CAPTURE again, counted as a failure (FAILED when the
+ *     retries are exhausted).  So is a capture task reporting DONE while the
+ *     port is not latched (a latch lost between two steps): a new
+ *     GD_ACT_CAPTURE, the dock stays CAPTURE (no event: no state changed).
+ *   UNDOCK: at the first step at or after role.undock_ns (>= 0) with the
+ *     cubesat in STATION or later, once: HOLD -> RELEASE (action
+ *     GD_ACT_RELEASE), EXTEND/CAPTURE -> RETRACT (action GD_ACT_RETRACT: the
+ *     boom is out, the attempt is abandoned), WAIT -> DONE, a retry in
+ *     RELEASE/RETRACT goes on as an undock (to DONE, not WAIT).  Then
+ *     RELEASE -> RETRACT when unlatched (action GD_ACT_RETRACT), RETRACT ->
+ *     DONE on the retraction's DONE; all DONE -> STATION, where the cubesat
+ *     stays (no dock ever starts again).  A release or retraction that
+ *     FAILED -> FAILED.  Give every role of a formation the same undock_ns:
+ *     a partner still in HOLD sees the unlatch as a breakaway.
+ *   At most one measurement-driven transition per dock and step (a dock that
+ *   went back to WAIT may take its turn in the same step).
+ *
+ * Step order (deterministic): validate; IDLE/TRANSIT/APPROACH; then, from
+ * STATION on: the undock trigger, each dock's measurement-driven transition
+ * (dock index order), joined, each WAIT dock's turn (index order), the
+ * summary.  Events come out in that order; each names the transition.
+ *
+ * Port task reports (meas.port_task, port_seq): every action carries a seq
+ * (1, 2, ... per gd_init/gd_reset).  The agent reports for each port the
+ * status of the task it started for the newest action on that port and
+ * that action's seq; guid reads port_task[p] only when port_seq[p] is the
+ * seq of its own newest action on port p (else the report is of an older
+ * task, or the action has not been executed yet: RUNNING; so does
+ * GD_TASK_NONE with the right seq).  A stale report is thus explicit,
+ * never mistaken for the new task's result.
+ *
+ * Frames and units: positions LVLH [m] of the bus frame origin, velocities
+ * relative to the rotating LVLH frame [m/s], pose angles intrinsic z-y-x
+ * roll pitch yaw [rad] (DESIGN.md section 3), times integer sim ns in, s in
+ * durations.
+ */
+#ifndef SD_GUID_H
+#define SD_GUID_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define GD_MAX_DOCKS 4     /* docks per role (one per EHS port) */
+#define GD_MAX_PORTS 4     /* EHS ports 0..3 (swarm::MAX_EHS) */
+#define GD_MAX_PARTNERS 64 /* partner broadcasts per gd_meas */
+#define GD_MAX_ACTIONS 8   /* per step; at most 1 pose + 1 per dock happen */
+#define GD_MAX_EVENTS 16   /* per step; at most 2 mode + 2 per dock happen */
+
+/* Return codes: 0 ok, negative error (one table gives enum and strings). */
+#define GD_ERRNO_MAP(X)                                                                            \
+  X(GD_OK, 0, "ok")                                                                                \
+  X(GD_EINVAL, -1, "invalid argument (null pointer)")                                              \
+  X(GD_EPARAMS, -2, "params out of range (settle_s, tolerances, approach_s, min_transit_s, "       \
+                    "max_retries)")                                                                \
+  X(GD_ETIME, -3, "role times: t0_ns < 0, or undock_ns neither -1 nor >= t0_ns")                   \
+  X(GD_ESLOT, -4, "role slot pose not finite")                                                     \
+  X(GD_EDIR, -5, "role approach_dir not finite or not a unit vector")                              \
+  X(GD_ERANGE, -6, "role approach_m (finite, >= 0) or transit_s (finite, > 0) out of range")       \
+  X(GD_EFLAG, -7, "role id <= 0, or root / keep not 0 or 1")                                       \
+  X(GD_ENDOCKS, -8, "role n_docks not in 0..GD_MAX_DOCKS")                                         \
+  X(GD_EPORT, -9, "dock port not in 0..GD_MAX_PORTS-1")                                            \
+  X(GD_EDUPPORT, -10, "two docks on the same port")                                                \
+  X(GD_EPARTNER, -11, "dock partner: id <= 0 or own id, partner_port not in 0..3, or the same "    \
+                      "partner port twice")                                                        \
+  X(GD_ETYPE, -12, "dock type not TREE_CHILD, TREE_PARENT or CLOSING")                             \
+  X(GD_EDOCK, -13, "dock numbers: j2_rad, current_A not finite, or x_m, deploy_s, "                \
+                   "capture_timeout_s not finite and > 0")                                         \
+  X(GD_ETREE, -14, "docking tree: a root with a TREE_CHILD dock, or a non-root with docks but "    \
+                   "not exactly one TREE_CHILD dock (it could never join)")                        \
+  X(GD_EMEAS, -15, "meas: r or v not finite, n_partners out of range, or a port_task code "        \
+                   "unknown")                                                                      \
+  X(GD_ESTALE, -16, "meas.t_ns not newer than the previous step's")
+
+typedef enum gd_err {
+#define GD_ENUM_(name, val, str) name = (val),
+  GD_ERRNO_MAP(GD_ENUM_)
+#undef GD_ENUM_
+} gd_err;
+
+/* Text of a return code; "unknown guid error" for anything else. */
+const char *gd_strerror(int err);
+
+/* Agent modes; the values are the AgentStatus.mode codes (1 goto and 2 free
+ * drift belong to task-driven agents and are never produced here). */
+typedef enum gd_mode {
+  GD_IDLE = 0,     /* before the role starts (t < t0), or no role */
+  GD_CAPTURE = 3,  /* a dock capturing (or between two attempts) */
+  GD_HOLD = 4,     /* docks latched, the structure not (known) complete */
+  GD_UNDOCK = 5,   /* releasing / retracting for good */
+  GD_TRANSIT = 6,  /* flying to the approach point */
+  GD_APPROACH = 7, /* approach goto to the slot, then settling */
+  GD_STATION = 8,  /* at the slot, no dock started (or all done) */
+  GD_EXTEND = 9,   /* a dock deploying its EHS */
+  GD_FAILED = 10,  /* a dock failed for good (final) */
+  GD_KEEP = 11     /* the structure complete, flown as one body (role.keep) */
+} gd_mode;
+
+typedef enum gd_dock_state {
+  GD_DOCK_WAIT = 0,    /* waiting for its turn */
+  GD_DOCK_EXTEND = 1,  /* EHS deployment toward the meeting point */
+  GD_DOCK_CAPTURE = 2, /* compliant, coil on, until latched to the partner */
+  GD_DOCK_HOLD = 3,    /* latched to the partner */
+  GD_DOCK_RELEASE = 4, /* cancel current until unlatched */
+  GD_DOCK_RETRACT = 5, /* folding the boom */
+  GD_DOCK_DONE = 6,    /* undocked and folded */
+  GD_DOCK_FAILED = 7   /* failed for good */
+} gd_dock_state;
+
+/* Formation edge type at this end; the values are swarm::Task.edge_type. */
+typedef enum gd_edge_type {
+  GD_EDGE_TREE_CHILD = 0,  /* tree edge, the partner is my parent */
+  GD_EDGE_TREE_PARENT = 1, /* tree edge, I am the partner's parent */
+  GD_EDGE_CLOSING = 2      /* an edge closing a cycle of the formation graph */
+} gd_edge_type;
+
+/* Status of the task behind a port's newest action (from tasks.h). */
+typedef enum gd_task_status {
+  GD_TASK_NONE = 0,    /* no task started for it yet */
+  GD_TASK_RUNNING = 1, /* started, not ended (tsk_status PENDING) */
+  GD_TASK_DONE = 2,    /* tsk_status DONE */
+  GD_TASK_FAILED = 3   /* tsk_status FAILED */
+} gd_task_status;
+
+typedef enum gd_action_kind {
+  GD_ACT_TRANSIT = 1,  /* fly to pose[] (at rest) in T_s: the transit planner */
+  GD_ACT_APPROACH = 2, /* goto pose[] (at rest) in T_s */
+  GD_ACT_EXTEND = 3,   /* ehs task on port: J2 to j2_rad, extension to x_m, in T_s (J3 kept) */
+  GD_ACT_CAPTURE = 4,  /* capture task on port: partner/partner_port, coil current_A,
+                          fails after timeout_s */
+  GD_ACT_RELEASE = 5,  /* release task on port, fails after timeout_s (the dock's
+                          capture_timeout_s) */
+  GD_ACT_RETRACT = 6   /* ehs task on port: fold the boom (J2 = J3 = 0, the folded
+                          extension, which the agent knows: ehs_x_folded) in T_s */
+} gd_action_kind;
+
+typedef enum gd_event_kind {
+  GD_EV_MODE = 1, /* from/to are gd_mode */
+  GD_EV_DOCK = 2  /* from/to are gd_dock_state */
+} gd_event_kind;
+
+typedef struct gd_params {
+  double settle_s;        /* [s] time in tolerance after the approach before STATION.
+                             Default 20 (issue 5; 200 ticks at 10 Hz).  Raise it when a
+                             bus still rings through the tolerance after the approach;
+                             0..1e6 */
+  double station_tol_m;   /* [m] |r - slot| for STATION.  Default 0.05 (issue 5; the goto
+                             done tolerance of DESIGN.md section 6); > 0 */
+  double station_tol_mps; /* [m/s] |v| for STATION.  Default 0.005 (issue 5: < 0.1 m of drift
+                             over settle_s); > 0 */
+  double approach_s;      /* [s] approach goto duration.  Default 120 (issue 5; the paper's
+                             deployments take 120 s too); > 0 */
+  double min_transit_s;   /* [s] shortest transit when the role starts late.  Default 60 (issue 5);
+                             > 0 */
+  int max_retries;        /* capture retries (failed captures and breakaways) before FAILED.
+                             Default 1 (issue 5): two
+                             attempts per dock; 0..1000 */
+} gd_params;
+
+void gd_default_params(gd_params *p);
+
+/* One formation edge at this cubesat. */
+typedef struct gd_dock {
+  int port;                /* own EHS port 0..3 */
+  int32_t partner_id;      /* the other end's agent id, > 0, not own */
+  int partner_port;        /* the other end's port 0..3 */
+  int type;                /* gd_edge_type */
+  double j2_rad;           /* J2 toward the meeting point [rad] */
+  double x_m;              /* boom extension (eq. 1 x) toward the meeting point [m], > 0 */
+  double deploy_s;         /* deployment (and retraction) duration [s], > 0 */
+  double capture_timeout_s;/* capture (and release) timeout [s], > 0 */
+  double current_A;        /* capture coil current [A] (the agent checks the coil limit) */
+} gd_dock;
+
+typedef struct gd_role {
+  /* (fields ordered so the struct has no padding: equal roles are equal bytes) */
+  int64_t t0_ns;           /* [ns] sim time the role starts, >= 0 */
+  int64_t undock_ns;       /* [ns] sim time to undock, -1 never; else >= t0_ns */
+  double slot[6];          /* slot pose: x y z [m] LVLH, roll pitch yaw [rad] */
+  double approach_dir[3];  /* unit vector LVLH (|n| within 1e-6 of 1): outward from the
+                              formation centre in its plane; the approach point is
+                              slot + approach_m approach_dir */
+  double approach_m;       /* [m] approach standoff, >= 0 */
+  double transit_s;        /* [s] transit duration when started on time, > 0 */
+  int32_t id;              /* this cubesat's agent id, > 0 */
+  int root;                /* 1: the docking tree's root (joined from the start), else 0 */
+  int keep;                /* 1: report KEEP once the structure is complete, else 0 */
+  int n_docks;             /* 0..GD_MAX_DOCKS */
+  gd_dock docks[GD_MAX_DOCKS];
+} gd_role;
+
+/* A partner's last broadcast (AgentStatus of the previous tick). */
+typedef struct gd_partner {
+  int32_t id;              /* agent id; the first entry with a dock's partner id is used */
+  int valid;               /* nonzero: a usable broadcast (fresh, from a live agent) */
+  int mode;                /* AgentStatus.mode (unknown codes: not at its slot) */
+  int joined;              /* AgentStatus.joined */
+} gd_partner;
+
+typedef struct gd_meas {
+  int64_t t_ns;                        /* [ns] sim time of this tick, newer than the last */
+  double r[3], v[3];                   /* [m], [m/s] navigation estimate, LVLH */
+  int transit_done;                    /* nonzero: the transit's plan time is over */
+  int approach_done;                   /* nonzero: the approach goto's time is over */
+  int latched[GD_MAX_PORTS];           /* nonzero: port p's end effector latched */
+  int32_t latch_peer[GD_MAX_PORTS];    /* agent id it is latched to (0 none) */
+  int latch_peer_port[GD_MAX_PORTS];   /* that agent's port (-1 none) */
+  int port_task[GD_MAX_PORTS];         /* gd_task_status of port p's task (file comment) */
+  uint32_t port_seq[GD_MAX_PORTS];     /* seq of the action that task was started for, 0 none */
+  int structure_complete;              /* nonzero: the whole structure is complete (KEEP needs it;
+                                          file comment) */
+  int n_partners;                      /* 0..GD_MAX_PARTNERS */
+  gd_partner partners[GD_MAX_PARTNERS];
+} gd_meas;
+
+typedef struct gd_action {
+  int kind;                /* gd_action_kind */
+  uint32_t seq;            /* 1, 2, ...: echo it in gd_meas.port_seq */
+  int dock;                /* index into role.docks, -1 for TRANSIT/APPROACH */
+  int port;                /* EHS port, -1 for TRANSIT/APPROACH */
+  double pose[6];          /* TRANSIT/APPROACH goal: x y z [m] LVLH, roll pitch yaw [rad] */
+  double T_s;              /* [s] duration (TRANSIT, APPROACH, EXTEND, RETRACT) */
+  double j2_rad, x_m;      /* EXTEND targets (RETRACT: 0, 0 = folded) */
+  int32_t partner;         /* CAPTURE: partner id */
+  int partner_port;        /* CAPTURE: partner's port */
+  double current_A;        /* CAPTURE: coil current [A] */
+  double timeout_s;        /* CAPTURE, RELEASE: [s] the task fails after this */
+} gd_action;
+
+typedef struct gd_event {
+  int kind;                /* gd_event_kind */
+  int from, to;            /* gd_mode (GD_EV_MODE) or gd_dock_state (GD_EV_DOCK) */
+  int dock, port;          /* GD_EV_DOCK: dock index and port; -1 for a mode event */
+  int32_t partner;         /* GD_EV_DOCK: partner id; 0 for a mode event */
+  int64_t t_ns;            /* [ns] the step's time */
+} gd_event;
+
+typedef struct gd_out {
+  int mode;                /* gd_mode after this step (AgentStatus.mode) */
+  int joined;              /* part of the structure (AgentStatus.joined) */
+  int dock[GD_MAX_DOCKS];  /* gd_dock_state of each dock after this step */
+  int n_actions;           /* actions[0 .. n_actions-1] */
+  int n_events;            /* events[0 .. n_events-1] */
+  gd_action actions[GD_MAX_ACTIONS]; /* in the order to execute */
+  gd_event events[GD_MAX_EVENTS];    /* in the order they happened */
+} gd_out;
+
+/* Per dock run-time state. */
+typedef struct gd_dock_rt {
+  int state;               /* gd_dock_state */
+  int retry;               /* the RELEASE/RETRACT is a retry: back to WAIT after */
+  int failures;            /* failed captures and breakaways so far */
+  uint32_t seq;            /* seq of the newest action on this dock's port, 0 none */
+} gd_dock_rt;
+
+/* Caller-allocated; fields readable, written only by gd_*.  No padding but
+ * gd_params' tail, which gd_init zeroes: two states in the same situation
+ * compare equal with memcmp. */
+typedef struct gd_state {
+  gd_params p;
+  gd_role role;
+  int64_t last_t_ns;       /* [ns] time of the last accepted step */
+  int64_t settle_ns;       /* [ns] settle_s */
+  int64_t settle_t0_ns;    /* [ns] first sample of the current in-tolerance run, -1 none */
+  int has_role;            /* 0: no role, IDLE forever */
+  int mode;                /* gd_mode */
+  int joined;
+  int undocking;           /* the undock has been triggered */
+  int stepped;             /* a step has been accepted (last_t_ns valid) */
+  uint32_t seq;            /* last action seq issued */
+  gd_dock_rt dock[GD_MAX_DOCKS];
+} gd_state;
+
+/* Checks and copies params and role (role NULL: no role, the cubesat stays
+ * IDLE); state IDLE.  0 or a negative gd_err (state then zeroed, IDLE). */
+int gd_init(gd_state *s, const gd_params *p, const gd_role *role);
+/* Back to the state right after gd_init (same params and role). */
+void gd_reset(gd_state *s);
+/* One tick (file comment).  0, or GD_EINVAL / GD_EMEAS / GD_ESTALE with the
+ * state unchanged and out holding the current mode, no action, no event. */
+int gd_step(gd_state *s, const gd_meas *m, gd_out *out);
+
+/* Part of the structure (file comment, JOINED); 0 for NULL. */
+int gd_joined(const gd_state *s);
+
+/* Names: "idle", "transit", ... ; "wait", "extend", ... ; "transit", "extend",
+ * ...; "?" for an unknown value. */
+const char *gd_mode_name(int mode);
+const char *gd_dock_state_name(int st);
+const char *gd_action_name(int kind);
+/* Event text: "transit -> approach", or "dock 1 port 2 partner 5: wait ->
+ * extend".  Returns snprintf's count, GD_EINVAL for a null event or buffer. */
+int gd_event_text(const gd_event *e, char *buf, size_t len);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
