@@ -7,7 +7,8 @@ add_library(sd_gnc STATIC
   gnc/pid.c
   gnc/ctrl.c
   gnc/ehs_geom.c
-  gnc/tasks.c)
+  gnc/tasks.c
+  gnc/guid.c)
 target_include_directories(sd_gnc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gnc)
 target_link_libraries(sd_gnc PUBLIC m)
 
@@ -26,7 +27,7 @@ target_link_libraries(sd_nav PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 
 add_executable(swarmdock-agent main.c)
 # sd_magnet: world/magnet.h only (the coil's limits and cancel current).
-target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav sd_magnet)
+target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav sd_magnet sd_transit)
 
 # The multi-stage motion planner (FMM over an OctoMap grid, then SLQ
 # unconstrained and constrained): C++ adapters behind gnc/planner.h.
@@ -34,3 +35,8 @@ find_package(octomap REQUIRED)
 add_library(sd_planner STATIC gnc/planner.cpp)
 target_include_directories(sd_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gnc ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(sd_planner PUBLIC sd_gnc PRIVATE Eigen3::Eigen ${OCTOMAP_LIBRARIES})
+
+# Planner-flown transits (gnc/transit.h): the planner's plans as the bus
+# controller's reference, replanned when the map of the swarm changes.
+add_library(sd_transit STATIC gnc/transit.c)
+target_link_libraries(sd_transit PUBLIC sd_planner sd_gnc)

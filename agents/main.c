@@ -76,12 +76,14 @@
 #include "ctrl.h"
 #include "ehs_ctrl.h"
 #include "ehs_geom.h"
+#include "guid.h"
 #include "magnet.h"
 #include "nav.h"
 #include "orbit.h"
 #include "scenario.h"
 #include "sd_dds.h"
 #include "tasks.h"
+#include "transit.h"
 
 #define EXIT_OK 0
 #define EXIT_USAGE 2
@@ -93,7 +95,11 @@ typedef struct status_rec {
   int64_t t_ns;              /* [ns] */
   int nav_ok;                /* P_diag of the position > 0: a valid estimate */
   double r[3], v[3], P_r[3], P_v[3]; /* [m], [m/s], [m^2], [m^2/s^2] LVLH */
+  double q[4];               /* attitude estimate LVLH<-B */
   double tip[SCN_MAX_EHS_PORTS][3]; /* [m] LVLH */
+  int mode;                  /* AgentStatus.mode */
+  int joined;                /* AgentStatus.joined */
+  int32_t latched_mask;      /* AgentStatus.latched_mask */
 } status_rec;
 
 #define STATUS_RING 8 /* ticks kept per partner (the reader's history depth too) */
@@ -101,6 +107,7 @@ typedef struct status_rec {
 typedef struct partner_track {
   int32_t id;
   int n_ports;               /* its EHS ports (scenario) */
+  double mass_kg;            /* its folded mass (scenario) */
   status_rec ring[STATUS_RING]; /* by tick % STATUS_RING */
   int64_t newest;            /* newest tick received, -1 none */
   int alive;                 /* its status writer is alive (or not heard of yet) */
@@ -142,6 +149,27 @@ typedef struct agent {
     int64_t tick;                            /* -1 empty */
     double f_net_B[3];                       /* [N] net commanded bus force */
   } cmd_hist[4];                             /* by tick % 4 */
+  /* formation role (guid.h): the guidance decides, the tasks and the
+   * transit execute */
+  int has_role;
+  gd_role role;
+  gd_params gp;
+  gd_state gs;
+  gd_out go;                                 /* this tick's guidance output */
+  int structure_edges;                       /* docks of the whole scenario / 2 */
+  tr_params trp;
+  tr_state tr;
+  int tr_ready;                              /* tr_init done */
+  int transit_on;                            /* the transit's plan is the pose reference */
+  double transit_goal[6];                    /* its goal pose (the approach goto's start) */
+  long approach_task;                        /* tsk index of the approach goto, -1 none */
+  long port_task[SCN_MAX_EHS_PORTS];         /* tsk index of the task of guid's newest action per port */
+  uint32_t port_seq[SCN_MAX_EHS_PORTS];      /* that action's seq */
+  int station_reached;                       /* STATION seen once (the slot task done) */
+  ctrl_keep_params kp;
+  int keep_on;                               /* flying the structure as one body */
+  double keep_ref[3];                        /* [m] LVLH its centre of mass's reference */
+  int32_t latched_mask;                      /* this tick's latch switches */
   tsk_refs last_ref;                         /* the previous tick's references */
   int have_ref;
   int last_nav_err;                          /* reported once per change */
@@ -206,15 +234,84 @@ static int use_scenario(agent *a, const void *sample) {
   return 0;
 }
 
+#define ROLE_SLOT 5 /* swarm::Task kinds of a formation role (idl/swarm.idl) */
+#define ROLE_DOCK 6
+
+/* The formation role in the Plan (slot and dock tasks) into a->role; no
+ * slot: no role.  A role agent takes no other tasks (its guidance appends
+ * them).  0, or -1 with the error line. */
+static int use_role(agent *a, const swarm_Plan *m) {
+  gd_role *r = &a->role;
+  memset(r, 0, sizeof *r);
+  r->id = a->id;
+  r->undock_ns = -1;
+  int slots = 0, others = 0;
+  for (uint32_t i = 0; i < m->tasks._length; i++) {
+    const swarm_Task *w = &m->tasks._buffer[i];
+    if (w->kind == ROLE_SLOT) {
+      slots++;
+      r->t0_ns = w->t_ns;
+      memcpy(r->slot, w->pose, sizeof r->slot);
+      memcpy(r->approach_dir, w->approach_dir, sizeof r->approach_dir);
+      r->approach_m = w->tolerance_m;
+      r->transit_s = 1e-9 * (double)w->duration_ns;
+      r->root = (w->flags & 1) != 0;
+      r->keep = (w->flags & 2) != 0;
+      r->undock_ns = w->undock_ns;
+    } else if (w->kind == ROLE_DOCK) {
+      if (r->n_docks == GD_MAX_DOCKS) {
+        fprintf(stderr, "swarmdock-agent %d: Plan has more than %d dock tasks\n", a->id, GD_MAX_DOCKS);
+        return -1;
+      }
+      gd_dock *d = &r->docks[r->n_docks++];
+      d->port = w->port;
+      d->partner_id = w->partner;
+      d->partner_port = w->partner_port;
+      d->type = w->edge_type;
+      d->j2_rad = w->j2_rad;
+      d->x_m = w->extend_m;
+      d->deploy_s = 1e-9 * (double)w->duration_ns;
+      d->capture_timeout_s = 1e-9 * (double)w->timeout_ns;
+      d->current_A = w->current_A;
+    } else {
+      others++;
+    }
+  }
+  if (slots == 0 && r->n_docks == 0) return 0;
+  if (slots != 1 || others > 0) {
+    fprintf(stderr, "swarmdock-agent %d: Plan: a formation role needs exactly one slot task and no other "
+                    "tasks than docks (got %d slots, %d others)\n", a->id, slots, others);
+    return -1;
+  }
+  gd_default_params(&a->gp);
+  const int rc = gd_init(&a->gs, &a->gp, r);
+  if (rc < 0) {
+    fprintf(stderr, "swarmdock-agent %d: Plan: formation role: %s\n", a->id, gd_strerror(rc));
+    return -1;
+  }
+  a->has_role = 1;
+  /* the whole structure's edges: every dock of the resolved scenario is one end */
+  size_t ends = 0;
+  for (size_t i = 0; i < a->scn.n_tasks; i++) ends += a->scn.tasks[i].kind == SCN_TASK_DOCK;
+  a->structure_edges = (int)(ends / 2);
+  return 0;
+}
+
 static int use_plan(agent *a, const void *sample) {
   const swarm_Plan *m = sample;
   if (m->agent != a->id) return -1;
-  const size_t n = m->tasks._length;
-  tsk_task *t = calloc(n ? n : 1, sizeof *t);
+  const size_t n_all = m->tasks._length;
+  tsk_task *t = calloc(n_all ? n_all : 1, sizeof *t);
   if (!t) return -2;
   mag_coil_default(&a->coil);
-  for (size_t i = 0; i < n; i++) {
+  if (use_role(a, m) < 0) {
+    free(t);
+    return -2;
+  }
+  size_t n = 0;
+  for (size_t i = 0; i < n_all; i++) {
     const swarm_Task *w = &m->tasks._buffer[i];
+    if (w->kind == ROLE_SLOT || w->kind == ROLE_DOCK) continue; /* the role's (use_role) */
     if (w->kind < TSK_GOTO || w->kind > TSK_RELEASE) {
       fprintf(stderr, "swarmdock-agent %d: Plan task %zu has an unknown kind %d\n", a->id, i, (int)w->kind);
       free(t);
@@ -230,23 +327,24 @@ static int use_plan(agent *a, const void *sample) {
         return -2;
       }
     }
-    t[i].kind = (tsk_kind)w->kind;
-    t[i].t0_ns = w->t_ns;
-    t[i].T_ns = w->duration_ns;
-    t[i].tol_m = w->tolerance_m;
-    t[i].tol_rad = w->tolerance_rad;
-    memcpy(t[i].pose, w->pose, sizeof t[i].pose);
-    t[i].profile = w->profile == 1 ? TRAJ_TRIANGULAR : TRAJ_TRAPEZOIDAL;
-    t[i].port = w->port;
-    t[i].joints = (unsigned)w->joints;
-    t[i].j2_rad = w->j2_rad;
-    t[i].j3_rad = w->j3_rad;
-    t[i].x_m = w->extend_m;
-    t[i].ctrl = w->controller == 1 ? EHS_CTRL_PID : w->controller == 2 ? EHS_CTRL_MPC : EHS_CTRL_GAIN_SCHEDULED;
-    t[i].partner = w->partner;
-    t[i].partner_port = w->partner_port;
-    t[i].current_A = w->current_A;
-    t[i].timeout_ns = w->timeout_ns;
+    t[n].kind = (tsk_kind)w->kind;
+    t[n].t0_ns = w->t_ns;
+    t[n].T_ns = w->duration_ns;
+    t[n].tol_m = w->tolerance_m;
+    t[n].tol_rad = w->tolerance_rad;
+    memcpy(t[n].pose, w->pose, sizeof t[n].pose);
+    t[n].profile = w->profile == 1 ? TRAJ_TRIANGULAR : TRAJ_TRAPEZOIDAL;
+    t[n].port = w->port;
+    t[n].joints = (unsigned)w->joints;
+    t[n].j2_rad = w->j2_rad;
+    t[n].j3_rad = w->j3_rad;
+    t[n].x_m = w->extend_m;
+    t[n].ctrl = w->controller == 1 ? EHS_CTRL_PID : w->controller == 2 ? EHS_CTRL_MPC : EHS_CTRL_GAIN_SCHEDULED;
+    t[n].partner = w->partner;
+    t[n].partner_port = w->partner_port;
+    t[n].current_A = w->current_A;
+    t[n].timeout_ns = w->timeout_ns;
+    n++;
   }
   ehs_geom_for_mass(&a->geom, a->scn.vehicle.ehs_mass_kg);
   tsk_params tp;
@@ -338,14 +436,19 @@ static void store_status(agent *a, const swarm_AgentStatus *m) {
   if (r->tick > m->tick) return; /* older than what the slot holds */
   r->tick = m->tick;
   r->t_ns = m->t_ns;
-  r->nav_ok = m->P_diag[0] > 0.0 && m->P_diag[1] > 0.0 && m->P_diag[2] > 0.0;
+  /* a valid estimate: a covariance, or the truth (navigation: truth) */
+  r->nav_ok = m->nav_tier == NAV_TIER_CODE_TRUTH || (m->P_diag[0] > 0.0 && m->P_diag[1] > 0.0 && m->P_diag[2] > 0.0);
   for (int i = 0; i < 3; i++) {
     r->r[i] = m->r_est_LVLH[i];
     r->v[i] = m->v_est_LVLH[i];
     r->P_r[i] = m->P_diag[i];
     r->P_v[i] = m->P_diag[3 + i];
   }
+  memcpy(r->q, m->q_est_LVLH_B, sizeof r->q);
   memcpy(r->tip, m->tip_est_LVLH, sizeof r->tip);
+  r->mode = m->mode;
+  r->joined = m->joined;
+  r->latched_mask = m->latched_mask;
   if (m->tick > pt->newest) pt->newest = m->tick;
   pt->alive = 1;
   pt->in_step = 1;
@@ -518,8 +621,262 @@ static void nav_input(agent *a, const swarm_Sensors *s, nav_sample *ns) {
   ns->partners = a->nav_partners;
 }
 
+/* ---- formation role (guid.h; transit.h) ------------------------------- */
+
+/* A partner's broadcast for tick k: of tick k - 1, else its newest before
+ * (as gather_partners); NULL none or gone. */
+static const status_rec *partner_status(const partner_track *pt, int64_t k) {
+  if (!pt->alive) return NULL;
+  for (int64_t t = k - 1; t >= k - STATUS_RING && t >= 0; t--) {
+    const status_rec *r = ring_get(pt, t);
+    if (r != NULL) return r;
+  }
+  return NULL;
+}
+
+/* The others as obstacles of the transit (transit.h tr_obstacles_from),
+ * nearest first: as many as the map holds (PL_MAX_OBSTACLES; a far one
+ * left out is replanned around when it comes near). */
+static int role_obstacles(agent *a, int64_t k, const double me[3], pl_obstacle *obs, int *n_obs) {
+  tr_partner tp[GD_MAX_PARTNERS];
+  double d2[GD_MAX_PARTNERS];
+  int n = 0;
+  for (size_t i = 0; i < a->n_partners && n < GD_MAX_PARTNERS; i++) {
+    const status_rec *r = partner_status(&a->partners[i], k);
+    if (r == NULL || !r->nav_ok) continue;
+    tr_partner o;
+    memset(&o, 0, sizeof o);
+    o.valid = 1;
+    memcpy(o.r_LVLH, r->r, sizeof o.r_LVLH);
+    memcpy(o.q_LVLH_B, r->q, sizeof o.q_LVLH_B);
+    o.n_ports = a->partners[i].n_ports;
+    memcpy(o.tip_LVLH, r->tip, sizeof o.tip_LVLH);
+    const double dd = (r->r[0] - me[0]) * (r->r[0] - me[0]) + (r->r[1] - me[1]) * (r->r[1] - me[1]) +
+                      (r->r[2] - me[2]) * (r->r[2] - me[2]);
+    int j = n++; /* insertion by distance (ties: agent order) */
+    while (j > 0 && d2[j - 1] > dd) {
+      tp[j] = tp[j - 1];
+      d2[j] = d2[j - 1];
+      j--;
+    }
+    tp[j] = o;
+    d2[j] = dd;
+  }
+  int rc;
+  while ((rc = tr_obstacles_from(&a->trp, tp, n, obs, PL_MAX_OBSTACLES, n_obs)) == TR_ETOOMANY && n > 0) n--;
+  return rc;
+}
+
+/* The centre of mass of the whole formation (every agent's broadcast of
+ * tick k - 1 and the own estimate) and whether the structure is complete:
+ * every agent joined and latched, and as many latches as the formation
+ * has edges.  0, or -1 when an agent's broadcast is missing. */
+static int structure_state(agent *a, int64_t k, const nav_estimate *e, double c[3], double cd[3], int *complete) {
+  double m = a->mass_kg;
+  int ports = 0, joined = gd_joined(&a->gs);
+  for (int i = 0; i < 3; i++) {
+    c[i] = a->mass_kg * e->r[i];
+    cd[i] = a->mass_kg * e->v[i];
+  }
+  for (int p = 0; p < a->n_ports; p++) ports += (a->latched_mask >> p) & 1;
+  for (size_t j = 0; j < a->n_partners; j++) {
+    const partner_track *pt = &a->partners[j];
+    const status_rec *r = partner_status(pt, k);
+    if (r == NULL || !r->nav_ok) return -1;
+    for (int i = 0; i < 3; i++) {
+      c[i] += pt->mass_kg * r->r[i];
+      cd[i] += pt->mass_kg * r->v[i];
+    }
+    m += pt->mass_kg;
+    joined &= r->joined != 0;
+    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) ports += (r->latched_mask >> p) & 1;
+  }
+  for (int i = 0; i < 3; i++) {
+    c[i] /= m;
+    cd[i] /= m;
+  }
+  *complete = joined && a->structure_edges > 0 && ports == 2 * a->structure_edges;
+  return 0;
+}
+
+static gd_task_status port_task_status(const agent *a, int p) {
+  const long i = a->port_task[p];
+  if (i < 0) return GD_TASK_NONE;
+  switch (a->tasks.status[i]) {
+  case TSK_DONE: return GD_TASK_DONE;
+  case TSK_FAILED: return GD_TASK_FAILED;
+  default: return GD_TASK_RUNNING;
+  }
+}
+
+static void role_plan_event(agent *a, const swarm_Sensors *s, int rc, int n_obs) {
+  tr_info ti;
+  tr_get_info(&a->tr, &ti);
+  char d[160];
+  /* no wall time here: the events of a seed are the same in every run */
+  snprintf(d, sizeof d, "%s: %s, %d steps over %.0f s, %d obstacles, clearance %.2f m, goal error %.3g m%s%s",
+           rc == 1 || rc == 0 ? "planned" : tr_strerror(rc),
+           ti.fallback == TR_FB_NONE ? "three-stage" : ti.fallback == TR_FB_UNCONVERGED ? "unconverged stage 3 (fallback)" : "free-space fallback",
+           ti.n_steps, ti.T_s, n_obs, -ti.keepout_violation_m, ti.goal_err_m,
+           ti.pl_err ? ", planner: " : "", ti.pl_err ? pl_strerror(ti.pl_err) : "");
+  sdd_event(a->wr_event, s->tick, s->t_ns, "plan", a->id, d);
+}
+
+/* Append one task for a guidance action at this tick; its index or -1. */
+static long role_task(agent *a, const swarm_Sensors *s, const gd_action *ac) {
+  tsk_task t;
+  memset(&t, 0, sizeof t);
+  t.t0_ns = s->t_ns;
+  t.port = ac->port;
+  t.partner_port = -1;
+  switch (ac->kind) {
+  case GD_ACT_APPROACH:
+    t.kind = TSK_GOTO;
+    t.T_ns = (int64_t)llround(ac->T_s * 1e9);
+    memcpy(t.pose, ac->pose, sizeof t.pose);
+    t.profile = TRAJ_TRAPEZOIDAL;
+    t.tol_m = a->gp.station_tol_m;
+    t.tol_rad = 0.01;
+    t.port = 0;
+    return tsk_append(&a->tasks, &t, a->transit_goal);
+  case GD_ACT_EXTEND:
+  case GD_ACT_RETRACT:
+    t.kind = TSK_EHS;
+    t.T_ns = (int64_t)llround(ac->T_s * 1e9);
+    t.joints = TSK_J2 | TSK_J3 | TSK_X;
+    t.j2_rad = ac->kind == GD_ACT_EXTEND ? ac->j2_rad : 0.0;
+    t.x_m = ac->kind == GD_ACT_EXTEND ? ac->x_m : ehs_x_folded(&a->geom);
+    t.ctrl = EHS_CTRL_GAIN_SCHEDULED;
+    t.tol_m = 0.02;
+    t.tol_rad = 0.5 * M_PI / 180.0;
+    return tsk_append(&a->tasks, &t, NULL);
+  case GD_ACT_CAPTURE:
+    t.kind = TSK_CAPTURE;
+    t.partner = ac->partner;
+    t.partner_port = ac->partner_port;
+    t.current_A = ac->current_A;
+    t.timeout_ns = (int64_t)llround(ac->timeout_s * 1e9);
+    return tsk_append(&a->tasks, &t, NULL);
+  case GD_ACT_RELEASE:
+    t.kind = TSK_RELEASE;
+    t.timeout_ns = (int64_t)llround(ac->timeout_s * 1e9);
+    return tsk_append(&a->tasks, &t, NULL);
+  default: return -1;
+  }
+}
+
+/* The guidance of this tick: measurements and partners in, actions
+ * executed (a transit planned, tasks appended), events out. */
+static void role_step(agent *a, const swarm_Sensors *s, const nav_estimate *e) {
+  static gd_meas gm; /* large (the partners); one agent per process */
+  memset(&gm, 0, sizeof gm);
+  gm.t_ns = s->t_ns;
+  memcpy(gm.r, e->r, sizeof gm.r);
+  memcpy(gm.v, e->v, sizeof gm.v);
+  if (a->transit_on) {
+    traj_ref tref;
+    gm.transit_done = tr_ref(&a->tr, s->t_ns, &tref) == 0 && tref.done;
+  }
+  if (a->approach_task >= 0) {
+    const tsk_task *g = &a->tasks.task[a->approach_task];
+    gm.approach_done = s->t_ns >= g->t0_ns + g->T_ns;
+  }
+  for (int p = 0; p < a->n_ports && p < GD_MAX_PORTS; p++) {
+    gm.latched[p] = s->latched[p] != 0;
+    gm.latch_peer[p] = s->latch_peer[p];
+    gm.latch_peer_port[p] = s->latch_peer_port[p];
+    gm.port_task[p] = port_task_status(a, p);
+    gm.port_seq[p] = a->port_seq[p];
+  }
+  for (size_t i = 0; i < a->n_partners && gm.n_partners < GD_MAX_PARTNERS; i++) {
+    const status_rec *r = partner_status(&a->partners[i], s->tick);
+    gd_partner *g = &gm.partners[gm.n_partners++];
+    g->id = a->partners[i].id;
+    g->valid = r != NULL;
+    g->mode = r != NULL ? r->mode : 0;
+    g->joined = r != NULL && r->joined;
+  }
+  if (a->role.keep) {
+    double c[3], cd[3];
+    int complete = 0;
+    gm.structure_complete = structure_state(a, s->tick, e, c, cd, &complete) == 0 && complete;
+  }
+  gd_out *go = &a->go;
+  const int rc = gd_step(&a->gs, &gm, go);
+  if (rc < 0) {
+    fprintf(stderr, "swarmdock-agent %d: tick %" PRId64 ": guidance: %s\n", a->id, s->tick, gd_strerror(rc));
+    return;
+  }
+  for (int i = 0; i < go->n_events; i++) {
+    const gd_event *ev = &go->events[i];
+    char d[96];
+    gd_event_text(ev, d, sizeof d);
+    if (ev->kind == GD_EV_DOCK)
+      sdd_event_pair(a->wr_event, s->tick, s->t_ns, "mode_change", a->id, ev->port, ev->partner, -1, d);
+    else
+      sdd_event(a->wr_event, s->tick, s->t_ns, "mode_change", a->id, d);
+  }
+  if (go->mode == GD_STATION) a->station_reached = 1;
+  for (int i = 0; i < go->n_actions; i++) {
+    const gd_action *ac = &go->actions[i];
+    if (ac->kind == GD_ACT_TRANSIT) {
+      pl_obstacle obs[PL_MAX_OBSTACLES];
+      int n_obs = 0;
+      if (role_obstacles(a, s->tick, e->r, obs, &n_obs) < 0) n_obs = 0;
+      const double x0[6] = {e->r[0], e->r[1], e->r[2], e->v[0], e->v[1], e->v[2]};
+      const double goal[6] = {ac->pose[0], ac->pose[1], ac->pose[2], 0, 0, 0};
+      double q[4];
+      att_quat_from_euler(ac->pose + 3, q);
+      const int tr = tr_start(&a->tr, &a->trp, s->t_ns, x0, goal, ac->T_s, q, obs, n_obs);
+      memcpy(a->transit_goal, ac->pose, sizeof a->transit_goal);
+      a->transit_on = tr == 0 || tr == TR_EFALLBACK;
+      role_plan_event(a, s, tr, n_obs);
+      if (!a->transit_on) { /* no plan at all: straight to the approach point */
+        gd_action g = *ac;
+        g.kind = GD_ACT_APPROACH;
+        memcpy(a->transit_goal, a->me->pose, sizeof a->transit_goal);
+        a->approach_task = role_task(a, s, &g);
+        memcpy(a->transit_goal, ac->pose, sizeof a->transit_goal);
+      }
+      continue;
+    }
+    const long ti = role_task(a, s, ac);
+    if (ti < 0) {
+      fprintf(stderr, "swarmdock-agent %d: tick %" PRId64 ": guidance %s: the task list refused it\n", a->id,
+              s->tick, gd_action_name(ac->kind));
+      continue;
+    }
+    if (ac->kind == GD_ACT_APPROACH) {
+      a->transit_on = 0;
+      a->approach_task = ti;
+    } else if (ac->port >= 0 && ac->port < SCN_MAX_EHS_PORTS) {
+      a->port_task[ac->port] = ti;
+      a->port_seq[ac->port] = ac->seq;
+    }
+  }
+  /* the transit follows the swarm: replanned when the map changes */
+  if (a->transit_on) {
+    pl_obstacle obs[PL_MAX_OBSTACLES];
+    int n_obs = 0;
+    const double x[6] = {e->r[0], e->r[1], e->r[2], e->v[0], e->v[1], e->v[2]};
+    if (role_obstacles(a, s->tick, e->r, obs, &n_obs) == 0) {
+      const int ur = tr_update(&a->tr, &a->trp, s->t_ns, x, obs, n_obs);
+      if (ur == 1 || ur == TR_EFALLBACK || ur == TR_EBUDGET) role_plan_event(a, s, ur, n_obs);
+    }
+  }
+}
+
+/* Tasks done of a role: the slot once at station, each dock latched. */
+static int32_t role_tasks_done(const agent *a) {
+  int32_t n = a->station_reached;
+  for (int d = 0; d < a->role.n_docks; d++)
+    n += a->go.dock[d] == GD_DOCK_HOLD || a->go.dock[d] == GD_DOCK_DONE;
+  return n;
+}
+
 static void tick(agent *a, const swarm_Sensors *s) {
   nav_input(a, s, &a->nav_in);
+  if (a->has_role && !a->estimated) sync_partners(a, s->tick); /* the guidance's partners */
   nav_estimate e;
   const int nav_rc = nav_step(&a->ns, &a->np, &a->nav_in, &e, s->t_ns);
   const int nav_ok = nav_rc >= 0 && e.valid;
@@ -552,9 +909,16 @@ static void tick(agent *a, const swarm_Sensors *s) {
       tm.latch_peer_port[p] = s->latch_peer_port[p];
       tm.tip_dist_m[p] = s->tip_dist_m[p];
     }
+    a->latched_mask = 0;
+    for (int p = 0; p < a->n_ports; p++) a->latched_mask |= (s->latched[p] != 0) << p;
+    if (a->has_role) role_step(a, s, &e);
     tsk_events ev;
     tsk_step(&a->tasks, s->t_ns, &tm, &ref, &ev);
     events(a, s, &ev);
+    if (a->transit_on) { /* the transit's plan is the pose reference */
+      traj_ref tref;
+      if (tr_ref(&a->tr, s->t_ns, &tref) == 0) ref.pose = tref;
+    }
     for (int p = 0; p < a->n_ports; p++) {
       if (ref.port_mode[p] != a->port_mode[p]) {
         char detail[48];
@@ -611,6 +975,29 @@ static void tick(agent *a, const swarm_Sensors *s) {
     for (int p = 0; p < a->n_ports; p++) latched |= ref.port_mode[p] == TSK_PORT_HOLD;
     if (latched)
       for (int i = 0; i < 3; i++) pid_reset(&a->cs.pos[i]);
+    /* Formation keeping (guid KEEP, the structure complete): the structure
+     * is flown as one body -- every member the same thrust acceleration
+     * for the centre of mass (ctrl_keep_accel), each its own attitude. */
+    double keep_f_B[3];
+    int keep = 0;
+    if (a->has_role && a->go.mode == GD_KEEP) {
+      double com[3], comd[3];
+      int complete = 0;
+      if (structure_state(a, s->tick, &e, com, comd, &complete) == 0 && complete) {
+        if (!a->keep_on) {
+          memcpy(a->keep_ref, com, sizeof a->keep_ref);
+          char d[96];
+          snprintf(d, sizeof d, "keeping the structure: centre of mass held at (%.3f, %.3f, %.3f) m", com[0], com[1],
+                   com[2]);
+          sdd_event(a->wr_event, s->tick, s->t_ns, "mode_change", a->id, d);
+        }
+        a->keep_on = keep = 1;
+        double acc[3], f_L[3];
+        ctrl_keep_accel(&a->kp, com, comd, a->keep_ref, acc);
+        for (int i = 0; i < 3; i++) f_L[i] = a->mass_kg * acc[i];
+        att_rotate_inv(e.q, f_L, keep_f_B);
+      }
+    }
     if (!a->me->free_drift && !a->me->bus_passive) {
       ctrl_meas m;
       memcpy(m.r, e.r, sizeof m.r);
@@ -619,6 +1006,7 @@ static void tick(agent *a, const swarm_Sensors *s) {
       memcpy(m.w_B, e.w_B, sizeof m.w_B);
       ctrl_out o;
       ctrl_step(&a->cs, &a->cp, &ref.pose, &m, a->dt_s, &o);
+      if (keep) memcpy(o.force_B, keep_f_B, sizeof o.force_B);
       for (int i = 0; i < 3; i++) {
         c.force_B[i] = clamp(o.force_B[i] + ff_f[i], a->cp.thrust_max_N);
         c.torque_B[i] = clamp(o.torque_B[i] + ff_t[i], a->cp.torque_max_Nm);
@@ -630,7 +1018,7 @@ static void tick(agent *a, const swarm_Sensors *s) {
     a->last_ref = ref;
     a->have_ref = 1;
   }
-  c.tasks_done = (int32_t)a->tasks.n_done;
+  c.tasks_done = a->has_role ? role_tasks_done(a) : (int32_t)a->tasks.n_done;
   dds_write(a->wr_cmd, &c);
 
   swarm_AgentStatus st;
@@ -639,7 +1027,12 @@ static void tick(agent *a, const swarm_Sensors *s) {
   st.tick = s->tick;
   st.t_ns = s->t_ns;
   status_mode(a, &ref, &st.mode, &st.task_index);
-  st.tasks_done = (int32_t)a->tasks.n_done;
+  st.tasks_done = c.tasks_done;
+  st.latched_mask = a->latched_mask;
+  if (a->has_role) {
+    st.mode = a->go.mode;
+    st.joined = gd_joined(&a->gs) != 0;
+  }
   if (nav_ok) {
     /* the own-sensor estimate (nav.h): what partners can fuse as independent */
     memcpy(st.r_est_LVLH, e.r_own, sizeof st.r_est_LVLH);
@@ -686,6 +1079,17 @@ static int setup_control(agent *a) {
     a->np.prior.t_ns = 0;
   }
   if (nav_init(&a->ns, &a->np) < 0) return -1;
+  /* formation role: the transit planner and the keeping law */
+  a->approach_task = -1;
+  for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) a->port_task[p] = -1;
+  ctrl_keep_default_params(&a->kp, n_radps);
+  if (a->has_role) {
+    /* half the per-axis thrust: the body axes are not LVLH's, and the
+     * feedback needs the rest */
+    tr_default_params(&a->trp, n_radps, 0.5 * s->vehicle.thrust_max_N / mass);
+    if (tr_init(&a->tr, &a->trp) < 0) return -1;
+    a->tr_ready = 1;
+  }
   a->last_nav_err = 0;
   for (int k = 0; k < 4; k++) a->cmd_hist[k].tick = -1;
   ctrl_default_params(&a->cp, mass, I, s->vehicle.thrust_max_N, s->vehicle.torque_max_Nm,
@@ -724,7 +1128,7 @@ static int setup_control(agent *a) {
  * every partner's are matched, so no tick's status is lost to discovery
  * (AgentStatus is volatile).  0, or -1. */
 static int setup_status_link(agent *a) {
-  if (!a->estimated) return 0;
+  if (!a->estimated && !a->has_role) return 0;
   a->n_partners = a->scn.n_agents - 1;
   a->partners = calloc(a->n_partners ? a->n_partners : 1, sizeof *a->partners);
   a->nav_partners = calloc(a->n_partners ? a->n_partners : 1, sizeof *a->nav_partners);
@@ -736,6 +1140,8 @@ static int setup_status_link(agent *a) {
     partner_track *pt = &a->partners[j++];
     pt->id = o->id;
     pt->n_ports = o->ehs_ports;
+    double com[3], I[3][3];
+    scn_mass_properties(&a->scn.vehicle, o->ehs_ports, &pt->mass_kg, com, I);
     pt->newest = -1;
     pt->alive = 1;
     pt->in_step = 1;
@@ -888,6 +1294,7 @@ int main(int argc, char **argv) {
   for (int p = 0; p < a.n_ports; p++)
     for (int k = 0; k < 3; k++) ehs_ctrl_fini(&a.es[p][k]);
   nav_fini(&a.ns);
+  if (a.tr_ready) tr_fini(&a.tr);
   free(a.partners);
   free(a.nav_partners);
   tsk_fini(&a.tasks);

@@ -8,10 +8,9 @@
 
 #include "orbit.h"
 
-/* Gaps between the phases [s]: settle at the slot before deploying, and
- * between a deployment's end and its capture. */
-#define SETTLE_S 30.0
-#define CAPTURE_AFTER_S 10.0
+/* The approach point's standoff from the slot [m] (guid.h: the transit
+ * ends there, the approach flies the rest straight in). */
+#define APPROACH_M 3.0
 
 static void fm_from_scn(const scn_scenario *s, fm_params *p, fm_vehicle *v) {
   fm_params_default(p);
@@ -40,10 +39,13 @@ static scn_task *add_task(scn_scenario *s, size_t *cap) {
   return t;
 }
 
-/* Both ends of edge e: deploy at t_dep, capture after it. */
+/* Both ends of the docking of order step st: one dock task each (guid.h
+ * makes it when its turn comes: the tree edges as the structure reaches
+ * them, the closing edges once both ends are in the structure). */
 static int edge_tasks(scn_scenario *s, size_t *cap, const asm_plan *a, const int *agent_of_slot,
-                      const fm_edge *e, double t_dep) {
+                      const fm_step *st) {
   const scn_formation *f = &s->formation;
+  const fm_edge *e = &a->plan.edge[st->edge];
   const fm_end *end[2] = {&e->a, &e->b};
   for (int k = 0; k < 2; k++) {
     const fm_end *me = end[k], *other = end[1 - k];
@@ -51,31 +53,22 @@ static int edge_tasks(scn_scenario *s, size_t *cap, const asm_plan *a, const int
     const scn_agent *peer = &s->agents[agent_of_slot[other->slot]];
     scn_task *t = add_task(s, cap);
     if (!t) return -1;
-    t->t_s = t_dep;
+    t->t_s = 0.0;
     t->agent = ag->id;
-    t->kind = SCN_TASK_EHS;
-    t->ehs.port = me->port;
-    t->ehs.has_j2 = t->ehs.has_j3 = t->ehs.has_extend = true;
-    t->ehs.j2_deg = me->j2_rad * 180.0 / M_PI;
-    t->ehs.j3_deg = 0.0;
+    t->kind = SCN_TASK_DOCK;
+    t->dock.port = me->port;
+    t->dock.partner = peer->id;
+    t->dock.partner_port = other->port;
+    t->dock.type = st->joiner_slot < 0         ? SCN_DOCK_CLOSING
+                   : st->joiner_slot == me->slot ? SCN_DOCK_TREE_CHILD
+                                                 : SCN_DOCK_TREE_PARENT;
+    t->dock.j2_deg = me->j2_rad * 180.0 / M_PI;
     /* stop short of the meeting point: the capture closes the gap */
-    t->ehs.extend_m = me->extension_m - f->standoff_m;
-    t->ehs.duration_s = f->deploy_s;
-    t->ehs.controller = SCN_EHS_GAIN_SCHEDULED;
-    t->ehs.tolerance_m = 0.02;
-    t->ehs.tolerance_deg = 0.5;
-    t = add_task(s, cap);
-    if (!t) return -1;
-    t->t_s = t_dep + f->deploy_s + CAPTURE_AFTER_S;
-    t->agent = ag->id;
-    t->kind = SCN_TASK_CAPTURE;
-    t->cap.port = me->port;
-    t->cap.partner = peer->id;
-    t->cap.partner_port = other->port;
-    t->cap.current_A = 0.0;
-    t->cap.timeout_s = f->capture_timeout_s;
+    t->dock.extend_m = me->extension_m - f->standoff_m;
+    t->dock.deploy_s = f->deploy_s;
+    t->dock.timeout_s = f->capture_timeout_s;
+    t->dock.current_A = 0.0;
   }
-  (void)a;
   return 0;
 }
 
@@ -127,8 +120,6 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   }
   out->on = 1;
   const scn_formation *f = &s->formation;
-  out->t_tree_s = f->transit_s + SETTLE_S;
-  out->t_close_s = out->t_tree_s + f->deploy_s + CAPTURE_AFTER_S + f->capture_timeout_s;
   if (f->planned) return SCN_OK;
 
   int agent_of_slot[FM_MAX_SLOTS];
@@ -136,42 +127,38 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   size_t cap = s->n_tasks;
   /* thruster-only: the same slots drawn in to contact_m spacing */
   const double scale = f->thruster_only ? f->contact_m / f->spacing_m : 1.0;
-  for (int i = 0; i < n; i++) { /* transit: straight to the slot, attitude with it */
+  const int root = out->plan.n_edges > 0 ? out->plan.order[0].anchor_slot : -1;
+  for (int i = 0; i < n; i++) { /* the slot: transit, approach, station (guid.h) */
     const fm_slot *sl = &out->plan.slot[out->slot_of_agent[i]];
     scn_task *t = add_task(s, &cap);
     if (!t) goto nomem;
     t->t_s = 0.0;
     t->agent = s->agents[i].id;
-    t->kind = SCN_TASK_GOTO;
-    for (int k = 0; k < 3; k++) t->go.pose[k] = f->centre[k] + scale * (sl->r_L[k] - f->centre[k]);
-    memcpy(t->go.pose + 3, sl->rpy_rad, 3 * sizeof(double));
-    t->go.duration_s = f->transit_s;
-    t->go.profile = SCN_PROFILE_TRAPEZOIDAL;
-    t->go.tolerance_m = 0.05;
-    t->go.tolerance_rad = 0.01;
-  }
-  if (f->thruster_only) {
-    s->formation.planned = true;
-    return SCN_OK;
-  }
-  /* the tree edges together, then the cycle-closing ones (the ring last) */
-  const size_t first = s->n_tasks;
-  for (int j = 0; j < out->plan.n_edges; j++) {
-    const fm_edge *e = &out->plan.edge[out->plan.order[j].edge];
-    if (edge_tasks(s, &cap, out, agent_of_slot, e, j < out->plan.n_tree ? out->t_tree_s : out->t_close_s))
-      goto nomem;
-  }
-  /* by start time (stable: insertion sort), so every agent's tasks are in
-   * time order as the parser requires */
-  for (size_t k = first + 1; k < s->n_tasks; k++) {
-    const scn_task t = s->tasks[k];
-    size_t m = k;
-    while (m > first && s->tasks[m - 1].t_s > t.t_s) {
-      s->tasks[m] = s->tasks[m - 1];
-      m--;
+    t->kind = SCN_TASK_SLOT;
+    double out_dir[3], l = 0.0;
+    for (int k = 0; k < 3; k++) {
+      t->slot.pose[k] = f->centre[k] + scale * (sl->r_L[k] - f->centre[k]);
+      out_dir[k] = sl->r_L[k] - f->centre[k];
+      l += out_dir[k] * out_dir[k];
     }
-    s->tasks[m] = t;
+    memcpy(t->slot.pose + 3, sl->rpy_rad, 3 * sizeof(double));
+    t->slot.transit_s = f->transit_s;
+    t->slot.approach_m = APPROACH_M;
+    l = sqrt(l);
+    for (int k = 0; k < 3; k++) t->slot.approach_dir[k] = l > 1e-9 ? out_dir[k] / l : (k == 0 ? 1.0 : 0.0);
+    if (l > 1e-9) { /* exactly unit, as the parser checks */
+      const double m = sqrt(t->slot.approach_dir[0] * t->slot.approach_dir[0] +
+                            t->slot.approach_dir[1] * t->slot.approach_dir[1] +
+                            t->slot.approach_dir[2] * t->slot.approach_dir[2]);
+      for (int k = 0; k < 3; k++) t->slot.approach_dir[k] /= m;
+    }
+    t->slot.root = !f->thruster_only && out->slot_of_agent[i] == root;
+    t->slot.keep = !f->thruster_only && f->keep;
+    t->slot.undock_t_s = -1.0;
   }
+  if (!f->thruster_only)
+    for (int j = 0; j < out->plan.n_edges; j++)
+      if (edge_tasks(s, &cap, out, agent_of_slot, &out->plan.order[j])) goto nomem;
   s->formation.planned = true;
   return SCN_OK;
 nomem:

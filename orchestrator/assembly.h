@@ -2,10 +2,13 @@
  * (issue 5): the formation planner (formation.h) assigns the agents to
  * slots, pairs the ports and orders the dockings; this module checks it
  * against the scenario (one error line, exit 2), appends each agent's
- * tasks to the scenario (a transit goto to its slot, then per docking, in
- * the planner's order, both ends' EHS deployments and captures: the tree
- * edges first, together, the edges that close a cycle after them), and
- * after the run says whether the formation is complete.  No DDS.
+ * role to the scenario (a slot task: its slot, transit time, approach
+ * point, whether it is the docking tree's root; a dock task per edge at
+ * one of its ports, with the edge's place in the docking tree: tree-child,
+ * tree-parent or closing), which the agent's guidance runs as a mode
+ * machine (agents/gnc/guid.h: the structure grows connected from the root,
+ * every cycle closes last), and after the run says whether the formation
+ * is complete.  No DDS.
  *
  * The tasks are ordinary scenario tasks, written into the resolved
  * scenario the orchestrator publishes (every process sees them; late
@@ -24,7 +27,6 @@ typedef struct asm_plan {
   fm_plan plan;
   int slot_of_agent[FM_MAX_SLOTS]; /* scenario agent order -> slot */
   double dv_planned_mps;           /* total two-impulse CW delta-v of the assignment */
-  double t_tree_s, t_close_s;      /* [s] when the tree edges and the closing edges deploy */
 } asm_plan;
 
 /* Plan s->formation (none: out->on = 0) and, unless it is already

@@ -315,6 +315,27 @@ static int publish_setup(const sdd_ctx *d, const scn_scenario *s, char *yaml, dd
         o->kind = 4;
         o->port = t->rel.port;
         o->timeout_ns = (int64_t)llround(t->rel.timeout_s * 1e9);
+      } else if (t->kind == SCN_TASK_SLOT) {
+        const scn_slot *sl = &t->slot;
+        o->kind = 5;
+        memcpy(o->pose, sl->pose, sizeof o->pose);
+        o->duration_ns = (int64_t)llround(sl->transit_s * 1e9);
+        o->tolerance_m = sl->approach_m;
+        memcpy(o->approach_dir, sl->approach_dir, sizeof o->approach_dir);
+        o->flags = (sl->root ? 1 : 0) | (sl->keep ? 2 : 0);
+        o->undock_ns = sl->undock_t_s >= 0.0 ? (int64_t)llround(sl->undock_t_s * 1e9) : -1;
+      } else if (t->kind == SCN_TASK_DOCK) {
+        const scn_dock *dk = &t->dock;
+        o->kind = 6;
+        o->port = dk->port;
+        o->partner = dk->partner;
+        o->partner_port = dk->partner_port;
+        o->edge_type = (int32_t)dk->type;
+        o->j2_rad = dk->j2_deg * M_PI / 180.0;
+        o->extend_m = dk->extend_m;
+        o->duration_ns = (int64_t)llround(dk->deploy_s * 1e9);
+        o->timeout_ns = (int64_t)llround(dk->timeout_s * 1e9);
+        o->current_A = dk->current_A;
       } else {
         const scn_ehs *e = &t->ehs;
         o->kind = 1;
@@ -365,12 +386,42 @@ static void latch_count(const recorder *r, char *out, size_t n, const asm_plan *
     snprintf(out, n, "  latches %d", ports / 2);
 }
 
+/* The agents' guidance modes (the newest "A -> B" mode_change of each,
+ * guid.h), counted: "  modes 4 station 2 extend"; empty without any. */
+static void mode_count(const recorder *r, const scn_scenario *s, char *out, size_t n) {
+  static const char *const names[] = {"transit", "approach", "station", "extend", "capture",
+                                      "hold",    "keep",     "undock",  "failed"};
+  enum { N_NAMES = sizeof names / sizeof names[0] };
+  int count[N_NAMES] = {0};
+  out[0] = 0;
+  for (size_t i = 0; i < s->n_agents; i++) {
+    for (size_t k = r->n_ev; k-- > 0;) {
+      const rec_event *e = &r->ev[k];
+      const char *arrow;
+      if (e->agent != s->agents[i].id || strcmp(e->kind, "mode_change") || !e->detail ||
+          !strncmp(e->detail, "dock", 4) || !strncmp(e->detail, "port", 4) || !(arrow = strstr(e->detail, " -> ")))
+        continue;
+      for (int m = 0; m < N_NAMES; m++)
+        if (!strcmp(arrow + 4, names[m])) count[m]++;
+      break;
+    }
+  }
+  size_t off = 0;
+  for (int m = 0; m < N_NAMES && off < n; m++) {
+    if (!count[m]) continue;
+    const int w = snprintf(out + off, n - off, "%s%d %s", off ? " " : "  modes ", count[m], names[m]);
+    if (w < 0) break;
+    off += (size_t)w;
+  }
+}
+
 static void show_progress(progress *p, const scn_scenario *s, const recorder *r, const asm_plan *a,
                           size_t live, double t_start, int final) {
   const swarm_Truth *t = r->n_truth ? &r->truth[r->n_truth - 1] : NULL;
   if (p->quiet || !t) return;
-  char lat[48];
+  char lat[160];
   latch_count(r, lat, sizeof lat, a);
+  if (a && a->on) mode_count(r, s, lat + strlen(lat), sizeof lat - strlen(lat));
   const double sim = (double)t->t_ns * 1e-9;
   const double rtf = t->loop_wall_s > 0 ? sim / t->loop_wall_s : 0.0;
   double now = sdd_now_s();

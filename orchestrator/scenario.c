@@ -79,6 +79,7 @@ void scn_defaults(scn_scenario *s) {
   s->formation.capture_timeout_s = 120.0;
   s->formation.standoff_m = 0.07;
   s->formation.contact_m = 1.0;
+  s->formation.keep = true;
   s->timeouts.startup_s = 60.0;
   s->timeouts.tick_s = 10.0;
   s->timeouts.liveliness_s = 1.0;
@@ -866,14 +867,111 @@ static scn_ret parse_release(ctx *c, const yaml_node_t *n, const char *path, scn
   return SCN_OK;
 }
 
-#define SCN_ACTIONS "goto, ehs, magnet, capture or release"
+static scn_ret parse_slot(ctx *c, const yaml_node_t *n, const char *path, scn_slot *sl) {
+  static const char *const keys[] = {"pose", "transit_s", "approach_m", "approach_dir", "root", "keep", "undock_t"};
+  static const keyset ks = {keys, 7, 7};
+  yaml_node_t *v[7];
+  char kp[SCN_PATH_LEN];
+  memset(sl, 0, sizeof *sl);
+  sl->approach_m = 3.0;
+  sl->approach_dir[0] = 1.0;
+  sl->undock_t_s = -1.0;
+  TRY(map_keys(c, n, path, "a mapping {pose, transit_s, approach_m, approach_dir, root, keep, undock_t}", &ks, v));
+  SUB(kp, path, "pose");
+  if (v[0] != NULL) TRY(get_vec(c, v[0], kp, 6, sl->pose));
+  SUB(kp, path, "transit_s");
+  if (v[1] != NULL) TRY(get_timeout(c, v[1], kp, &sl->transit_s));
+  SUB(kp, path, "approach_m");
+  if (v[2] != NULL) TRY(get_num(c, v[2], kp, NUM_NONNEG, &sl->approach_m));
+  SUB(kp, path, "approach_dir");
+  if (v[3] != NULL) {
+    TRY(get_vec(c, v[3], kp, 3, sl->approach_dir));
+    const double l = sqrt(sl->approach_dir[0] * sl->approach_dir[0] + sl->approach_dir[1] * sl->approach_dir[1] +
+                          sl->approach_dir[2] * sl->approach_dir[2]);
+    if (fabs(l - 1.0) > 1e-6) return FAIL(c, v[3], kp, "expected a unit vector, got one of length %.9g", l);
+  }
+  SUB(kp, path, "root");
+  if (v[4] != NULL) TRY(get_bool(c, v[4], kp, &sl->root));
+  SUB(kp, path, "keep");
+  if (v[5] != NULL) TRY(get_bool(c, v[5], kp, &sl->keep));
+  SUB(kp, path, "undock_t");
+  if (v[6] != NULL) TRY(get_num(c, v[6], kp, NUM_NONNEG, &sl->undock_t_s));
+  if (v[0] == NULL) return missing(c, n, path, "pose");
+  if (v[1] == NULL) return missing(c, n, path, "transit_s");
+  return SCN_OK;
+}
+
+static scn_ret parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_dock *d, task_nodes *tn) {
+  static const char *const keys[] = {"port",     "partner",  "partner_port", "type",     "j2_deg",
+                                     "extend_m", "deploy_s", "timeout_s",    "current_A"};
+  static const keyset ks = {keys, 9, 9};
+  static const char *const types[] = {"tree-child", "tree-parent", "closing"};
+  yaml_node_t *v[9];
+  char kp[SCN_PATH_LEN];
+  char got[SCN_SHOW_LEN + 8];
+  uint64_t u = 0;
+  memset(d, 0, sizeof *d);
+  d->timeout_s = SCN_CAPTURE_TIMEOUT_S;
+  TRY(map_keys(c, n, path, "a mapping {port, partner, partner_port, type, j2_deg, extend_m, deploy_s, ...}", &ks, v));
+  SUB(kp, path, "port");
+  if (v[0] != NULL) TRY(get_port(c, v[0], kp, &d->port));
+  SUB(kp, path, "partner");
+  if (v[1] != NULL) {
+    TRY(get_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
+    d->partner = (int32_t)u;
+  }
+  SUB(kp, path, "partner_port");
+  if (v[2] != NULL) TRY(get_port(c, v[2], kp, &d->partner_port));
+  SUB(kp, path, "type");
+  if (v[3] != NULL) {
+    int k = 0;
+    TRY(get_enum(c, v[3], kp, types, 3, &k));
+    d->type = (scn_dock_type)k;
+  }
+  SUB(kp, path, "j2_deg");
+  if (v[4] != NULL) TRY(get_joint_deg(c, v[4], kp, EHS_J2_LIMIT_DEG, &d->j2_deg));
+  SUB(kp, path, "extend_m");
+  if (v[5] != NULL) {
+    ehs_geom g;
+    ehs_geom_default(&g);
+    const double reach = ehs_reach(&g), folded = ehs_x_folded(&g);
+    TRY(get_num(c, v[5], kp, NUM_ANY, &d->extend_m));
+    if (d->extend_m > reach + SCN_EHS_STROKE_SLACK_M || d->extend_m < folded - SCN_EHS_STROKE_SLACK_M)
+      return FAIL(c, v[5], kp, "expected an extension from the folded %g m to the reach %g m, got %s", folded,
+                  reach, GOT(v[5], got));
+  }
+  SUB(kp, path, "deploy_s");
+  if (v[6] != NULL) TRY(get_timeout(c, v[6], kp, &d->deploy_s));
+  SUB(kp, path, "timeout_s");
+  if (v[7] != NULL) TRY(get_timeout(c, v[7], kp, &d->timeout_s));
+  SUB(kp, path, "current_A");
+  if (v[8] != NULL) {
+    const double cancel = scn_coil_cancel_current_A();
+    TRY(get_num(c, v[8], kp, NUM_ANY, &d->current_A));
+    if (!(d->current_A > cancel) || d->current_A > SCN_COIL_I_MAX_A)
+      return FAIL(c, v[8], kp, "expected a current above the cancel current %.5g A and at most %g A, got %s",
+                  cancel, SCN_COIL_I_MAX_A, GOT(v[8], got));
+  }
+  if (v[0] == NULL) return missing(c, n, path, "port");
+  if (v[1] == NULL) return missing(c, n, path, "partner");
+  if (v[2] == NULL) return missing(c, n, path, "partner_port");
+  if (v[3] == NULL) return missing(c, n, path, "type");
+  if (v[5] == NULL) return missing(c, n, path, "extend_m");
+  if (v[6] == NULL) return missing(c, n, path, "deploy_s");
+  tn->port = v[0];
+  tn->partner = v[1];
+  tn->partner_port = v[2];
+  return SCN_OK;
+}
+
+#define SCN_ACTIONS "goto, ehs, magnet, capture, release, slot or dock"
 
 static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_task *tk, task_nodes *tn) {
-  static const char *const keys[] = {"t", "agent", "goto", "ehs", "magnet", "capture", "release"};
-  static const keyset ks = {keys, 7, 7};
-  static const scn_task_kind kinds[] = {SCN_TASK_GOTO, SCN_TASK_EHS, SCN_TASK_MAGNET, SCN_TASK_CAPTURE,
-                                        SCN_TASK_RELEASE};
-  yaml_node_t *v[7];
+  static const char *const keys[] = {"t", "agent", "goto", "ehs", "magnet", "capture", "release", "slot", "dock"};
+  static const keyset ks = {keys, 9, 9};
+  static const scn_task_kind kinds[] = {SCN_TASK_GOTO,    SCN_TASK_EHS,     SCN_TASK_MAGNET, SCN_TASK_CAPTURE,
+                                        SCN_TASK_RELEASE, SCN_TASK_SLOT, SCN_TASK_DOCK};
+  yaml_node_t *v[9];
   char kp[SCN_PATH_LEN];
   uint64_t u = 0;
   memset(tk, 0, sizeof *tk);
@@ -883,7 +981,7 @@ static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_ta
   ehs_defaults(&tk->ehs);
   capture_defaults(&tk->cap);
   release_defaults(&tk->rel);
-  TRY(map_keys(c, n, path, "a mapping {t, agent, goto | ehs | magnet | capture | release}", &ks, v));
+  TRY(map_keys(c, n, path, "a mapping {t, agent, goto | ehs | magnet | capture | release | slot | dock}", &ks, v));
   SUB(kp, path, "t");
   if (v[0] != NULL) TRY(get_num(c, v[0], kp, NUM_NONNEG, &tk->t_s));
   SUB(kp, path, "agent");
@@ -901,12 +999,16 @@ static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_ta
   if (v[5] != NULL) TRY(parse_capture(c, v[5], kp, &tk->cap, tn));
   SUB(kp, path, "release");
   if (v[6] != NULL) TRY(parse_release(c, v[6], kp, &tk->rel, tn));
+  SUB(kp, path, "slot");
+  if (v[7] != NULL) TRY(parse_slot(c, v[7], kp, &tk->slot));
+  SUB(kp, path, "dock");
+  if (v[8] != NULL) TRY(parse_dock(c, v[8], kp, &tk->dock, tn));
   if (v[1] == NULL) return missing(c, n, path, "agent");
   size_t n_actions = 0;
   char given[64];
   size_t off = 0;
   given[0] = '\0';
-  for (size_t i = 2; i < 7; i++)
+  for (size_t i = 2; i < 9; i++)
     if (v[i] != NULL) {
       int w = snprintf(given + off, sizeof given - off, "%s%s", n_actions ? ", " : "", keys[i]);
       if (w > 0 && (size_t)w < sizeof given - off) off += (size_t)w;
@@ -929,7 +1031,9 @@ static int task_port(const scn_task *t) {
   case SCN_TASK_MAGNET: return t->mag.port;
   case SCN_TASK_CAPTURE: return t->cap.port;
   case SCN_TASK_RELEASE: return t->rel.port;
-  case SCN_TASK_GOTO: break;
+  case SCN_TASK_DOCK: return t->dock.port;
+  case SCN_TASK_GOTO:
+  case SCN_TASK_SLOT: break;
   }
   return -1;
 }
@@ -943,28 +1047,28 @@ static scn_ret bad_port(ctx *c, const yaml_node_t *node, const char *kp, const s
               a->ehs_ports - 1, a->ehs_ports, port);
 }
 
-/* Capture cross checks: the partner is another agent, its port exists,
- * and the two tips are of opposite polarity (they attract). */
-static scn_ret check_capture(ctx *c, const scn_scenario *s, const scn_task *t, const task_nodes *tn,
-                             const char *ip) {
-  char kp[SCN_PATH_LEN];
-  const scn_capture *cp = &t->cap;
-  const scn_agent *b = scn_find_agent(s, cp->partner);
-  SUB(kp, ip, "capture.partner");
-  if (cp->partner == t->agent)
+/* Capture and dock cross checks (action "capture" or "dock"): the partner
+ * is another agent, its port exists, and the two tips are of opposite
+ * polarity (they attract). */
+static scn_ret check_partner(ctx *c, const scn_scenario *s, const scn_task *t, const task_nodes *tn,
+                             const char *ip, const char *action, int port, int32_t partner, int partner_port) {
+  char kp[SCN_PATH_LEN], ap[SCN_PATH_LEN];
+  const scn_agent *b = scn_find_agent(s, partner);
+  SUB(ap, ip, action);
+  SUB(kp, ap, "partner");
+  if (partner == t->agent)
     return FAIL(c, tn->partner, kp, "expected the id of another agent (not the task's own agent %d), got %d",
-                (int)t->agent, (int)cp->partner);
-  if (b == NULL)
-    return FAIL(c, tn->partner, kp, "expected the id of an agent in agents, got %d", (int)cp->partner);
-  const int pol = scn_port_polarity(cp->port);
-  if (cp->partner_port >= 0) {
-    SUB(kp, ip, "capture.partner_port");
-    if (cp->partner_port >= b->ehs_ports) return bad_port(c, tn->partner_port, kp, b, cp->partner_port);
-    if (scn_port_polarity(cp->partner_port) == pol)
+                (int)t->agent, (int)partner);
+  if (b == NULL) return FAIL(c, tn->partner, kp, "expected the id of an agent in agents, got %d", (int)partner);
+  const int pol = scn_port_polarity(port);
+  if (partner_port >= 0) {
+    SUB(kp, ap, "partner_port");
+    if (partner_port >= b->ehs_ports) return bad_port(c, tn->partner_port, kp, b, partner_port);
+    if (scn_port_polarity(partner_port) == pol)
       return FAIL(c, tn->partner_port, kp,
                   "expected a port of opposite polarity to port %d (ports 0, 1 attract ports 2, 3; "
                   "like ports repel), got %d",
-                  cp->port, cp->partner_port);
+                  port, partner_port);
     return SCN_OK;
   }
   for (int q = 0; q < b->ehs_ports; q++)
@@ -972,14 +1076,15 @@ static scn_ret check_capture(ctx *c, const scn_scenario *s, const scn_task *t, c
   return FAIL(c, tn->partner, kp,
               "expected an agent with a port of opposite polarity to port %d (ports 0, 1 attract ports "
               "2, 3; agent %d has ehs_ports: %d), got %d",
-              cp->port, (int)b->id, b->ehs_ports, (int)cp->partner);
+              port, (int)b->id, b->ehs_ports, (int)partner);
 }
 
 static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
   static const char *const keys[] = {"kind",       "rings",     "spacing_m",         "plane",
                                      "centre",     "transit_s", "deploy_s",          "capture_timeout_s",
-                                     "standoff_m", "planned",   "thruster_only",     "contact_m"};
-  static const keyset ks = {keys, 12, 12};
+                                     "standoff_m", "planned",   "thruster_only",     "contact_m",
+                                     "keep"};
+  static const keyset ks = {keys, 13, 13};
   static const char *const kinds[] = {"none", "hexagon-ring", "honeycomb"};
   static const char *const planes[] = {"xy", "yz", "xz"};
   const char *want = "none or a mapping {kind, spacing_m, plane, centre, ...}";
@@ -990,7 +1095,7 @@ static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
     f->kind = SCN_FORMATION_NONE;
     return SCN_OK;
   }
-  yaml_node_t *v[12];
+  yaml_node_t *v[13];
   char kp[SCN_PATH_LEN];
   TRY(map_keys(c, n, "formation", want, &ks, v));
   if (v[0] == NULL) return missing(c, n, "formation", "kind");
@@ -1019,6 +1124,7 @@ static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
   if (v[9] != NULL) TRY(get_bool(c, v[9], "formation.planned", &f->planned));
   if (v[10] != NULL) TRY(get_bool(c, v[10], "formation.thruster_only", &f->thruster_only));
   if (v[11] != NULL) TRY(get_num(c, v[11], "formation.contact_m", NUM_POS, &f->contact_m));
+  if (v[12] != NULL) TRY(get_bool(c, v[12], "formation.keep", &f->keep));
   return SCN_OK;
 }
 
@@ -1279,7 +1385,14 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
       r = bad_port(c, nodes[i].port, kp, a, port);
       goto out;
     }
-    if (s->tasks[i].kind == SCN_TASK_CAPTURE && (r = check_capture(c, s, &s->tasks[i], &nodes[i], ip)) != SCN_OK)
+    const scn_task *ti = &s->tasks[i];
+    if (ti->kind == SCN_TASK_CAPTURE &&
+        (r = check_partner(c, s, ti, &nodes[i], ip, "capture", ti->cap.port, ti->cap.partner,
+                           ti->cap.partner_port)) != SCN_OK)
+      goto out;
+    if (ti->kind == SCN_TASK_DOCK &&
+        (r = check_partner(c, s, ti, &nodes[i], ip, "dock", ti->dock.port, ti->dock.partner,
+                           ti->dock.partner_port)) != SCN_OK)
       goto out;
     /* Per agent, tasks start in order: compare with its previous task. */
     for (size_t j = i; j-- > 0;)
@@ -1561,6 +1674,31 @@ char *scn_emit(const scn_scenario *s) {
       put_kv_num(&b, "      ", "timeout_s", cp->timeout_s);
       continue;
     }
+    if (t->kind == SCN_TASK_SLOT) {
+      const scn_slot *sl = &t->slot;
+      put(&b, "    slot:\n      pose: ");
+      put_vec(&b, sl->pose, 6);
+      put(&b, "\n");
+      put_kv_num(&b, "      ", "transit_s", sl->transit_s);
+      put_kv_num(&b, "      ", "approach_m", sl->approach_m);
+      put(&b, "      approach_dir: ");
+      put_vec(&b, sl->approach_dir, 3);
+      put(&b, "\n      root: %s\n      keep: %s\n", sl->root ? "true" : "false", sl->keep ? "true" : "false");
+      if (sl->undock_t_s >= 0.0) put_kv_num(&b, "      ", "undock_t", sl->undock_t_s);
+      continue;
+    }
+    if (t->kind == SCN_TASK_DOCK) {
+      static const char *const types[] = {"tree-child", "tree-parent", "closing"};
+      const scn_dock *d = &t->dock;
+      put(&b, "    dock:\n      port: %d\n      partner: %d\n      partner_port: %d\n      type: %s\n", d->port,
+          (int)d->partner, d->partner_port, types[d->type]);
+      put_kv_num(&b, "      ", "j2_deg", d->j2_deg);
+      put_kv_num(&b, "      ", "extend_m", d->extend_m);
+      put_kv_num(&b, "      ", "deploy_s", d->deploy_s);
+      put_kv_num(&b, "      ", "timeout_s", d->timeout_s);
+      put_kv_num(&b, "      ", "current_A", d->current_A);
+      continue;
+    }
     if (t->kind == SCN_TASK_RELEASE) {
       put(&b, "    release:\n      port: %d\n", t->rel.port);
       put_kv_num(&b, "      ", "timeout_s", t->rel.timeout_s);
@@ -1604,6 +1742,7 @@ char *scn_emit(const scn_scenario *s) {
     put_kv_num(&b, "  ", "standoff_m", f->standoff_m);
     put(&b, "  thruster_only: %s\n", f->thruster_only ? "true" : "false");
     put_kv_num(&b, "  ", "contact_m", f->contact_m);
+    put(&b, "  keep: %s\n", f->keep ? "true" : "false");
     put(&b, "  planned: %s\n", f->planned ? "true" : "false");
   }
   if (s->n_sensor_keys) {

@@ -41,7 +41,9 @@ typedef enum scn_task_kind {
   SCN_TASK_EHS = 1,
   SCN_TASK_MAGNET = 2,
   SCN_TASK_CAPTURE = 3,
-  SCN_TASK_RELEASE = 4
+  SCN_TASK_RELEASE = 4,
+  SCN_TASK_SLOT = 5,           /* a formation role (agents/gnc/guid.h): the slot */
+  SCN_TASK_DOCK = 6            /* a formation role: one edge at one of the agent's ports */
 } scn_task_kind;
 
 /* The end-effector coil and the magnets' gender, as world/magnet.h has them
@@ -140,6 +142,43 @@ typedef struct scn_release {
   double timeout_s;            /* [s] 30, > 0 */
 } scn_release;
 
+/* `slot: {pose, transit_s, approach_m, approach_dir, root, keep, undock_t}`:
+ * the agent's place in a formation, flown by its guidance (agents/gnc/guid.h):
+ * transit on the motion planner's plan to the approach point (approach_m
+ * out along approach_dir from the slot), approach, station keeping, then
+ * its docks; the orchestrator writes these from `formation:`. */
+typedef struct scn_slot {
+  double pose[6];              /* [m, rad] LVLH x y z, roll pitch yaw of the slot */
+  double transit_s;            /* [s] > 0: the transit's time */
+  double approach_m;           /* [m] >= 0: 3, the standoff of the approach point */
+  double approach_dir[3];      /* unit vector LVLH (1, 0, 0) */
+  bool root;                   /* false: the docking tree's root (joined from the start) */
+  bool keep;                   /* false: fly the structure as one body once complete */
+  double undock_t_s;           /* [s] sim time to undock, -1 never (the key left out) */
+} scn_slot;
+
+typedef enum scn_dock_type {
+  SCN_DOCK_TREE_CHILD = 0,     /* tree-child: the partner is my parent in the docking tree */
+  SCN_DOCK_TREE_PARENT = 1,    /* tree-parent: I am the partner's parent */
+  SCN_DOCK_CLOSING = 2         /* closing: the edge closes a cycle */
+} scn_dock_type;
+
+/* `dock: {port, partner, partner_port, type, j2_deg, extend_m, deploy_s,
+ * timeout_s, current_A}`: one formation edge at `port`, made by the guidance
+ * when its turn comes (guid.h): deploy toward the meeting point, capture. */
+typedef struct scn_dock {
+  int port;                    /* 0..ehs_ports-1 */
+  int32_t partner;             /* another agent's id */
+  int partner_port;            /* its port, of opposite polarity */
+  scn_dock_type type;
+  double j2_deg;               /* [deg] J2 toward the partner */
+  double extend_m;             /* [m] extension of the deployment (stops short of the meeting
+                                  point by the formation's standoff) */
+  double deploy_s;             /* [s] > 0 */
+  double timeout_s;            /* [s] > 0 the capture's timeout */
+  double current_A;            /* [A] the capture's coil current, 0 */
+} scn_dock;
+
 typedef struct scn_task {
   double t_s;                  /* start time [s] of sim time, >= 0 */
   int32_t agent;               /* an id of `agents` */
@@ -149,6 +188,8 @@ typedef struct scn_task {
   scn_magnet mag;              /* kind == SCN_TASK_MAGNET */
   scn_capture cap;             /* kind == SCN_TASK_CAPTURE */
   scn_release rel;             /* kind == SCN_TASK_RELEASE */
+  scn_slot slot;               /* kind == SCN_TASK_SLOT */
+  scn_dock dock;               /* kind == SCN_TASK_DOCK */
 } scn_task;
 
 typedef struct scn_timeouts {
@@ -180,7 +221,12 @@ typedef struct scn_formation {
                                   the capture closes the gap */
   bool thruster_only;          /* false; true: the comparison case of issue 5 -- the same slots
                                   scaled to bus-to-bus contact (contact_m), flown by thrusters
-                                  alone with the booms folded: gotos only, no latches */
+                                  alone with the booms folded: slots only, no docks (with
+                                  contact_m = spacing_m: the unlatched hexagon held on its
+                                  slots by thrusters, the formation-keeping comparison) */
+  bool keep;                   /* true: once complete the structure is flown as one body
+                                  (guid.h keep: attitude control and the structure's centre of
+                                  mass); false: every bus keeps holding its slot on thrusters */
   double contact_m;            /* [m] 1.0: that ring's spacing, the closest the folded cubesats
                                   hold without touching (at 0.75 m two neighbours' folded EHS
                                   boxes touched; the planner's footprint bound is 0.692 m) */

@@ -214,3 +214,16 @@ void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
     (void)ctrl_limit_vec(out->torque_B, p->torque_max_Nm);
   }
 }
+
+void ctrl_keep_default_params(ctrl_keep_params *p, double n_radps) {
+  p->w_radps = 2.0 * M_PI / 600.0;
+  p->zeta = 1.0;
+  p->n_radps = n_radps;
+}
+
+void ctrl_keep_accel(const ctrl_keep_params *p, const double c[3], const double cd[3], const double c_ref[3],
+                     double a_L[3]) {
+  const double w2 = p->w_radps * p->w_radps, d = 2.0 * p->zeta * p->w_radps, n = p->n_radps;
+  const double cw[3] = {3.0 * n * n * c[0] + 2.0 * n * cd[1], -2.0 * n * cd[0], -n * n * c[2]};
+  for (int i = 0; i < 3; i++) a_L[i] = -w2 * (c[i] - c_ref[i]) - d * cd[i] - cw[i];
+}

@@ -53,6 +53,29 @@ void ctrl_reset(ctrl_state *s);
 void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
                const ctrl_meas *m, double dt, ctrl_out *out);
 
+/* Formation keeping of a latched structure flown as one body (issue 5,
+ * item 4b; guid.h KEEP): every member applies its own mass times the same
+ * thrust acceleration, so the latches carry no load from it and the
+ * structure's centre of mass c [m] LVLH (velocity cd [m/s]) is held at
+ * c_ref at rest in Clohessy-Wiltshire relative motion (DESIGN.md section 3):
+ *     a = -w^2 (c - c_ref) - 2 zeta w cd - (3 n^2 c_x + 2 n cd_y, -2 n cd_x, -n^2 c_z)
+ * the last term cancelling the CW terms of c (zero at an along-track
+ * c_ref at rest: no thrust at all there once settled).  The members' own
+ * position errors are not fed back: the latches hold the shape.  Attitude
+ * stays with each member's own controller. */
+typedef struct ctrl_keep_params {
+  double w_radps;  /* [rad/s] natural frequency of the centre's loop.  Default 2 pi / 600 s
+                      (a tenth of the orbit rate's period at 500 km: slow, so the thrusters
+                      only take out what the assembly left in the centre's motion) */
+  double zeta;     /* damping ratio.  Default 1 */
+  double n_radps;  /* [rad/s] mean motion of the reference orbit, >= 0 (0: free space) */
+} ctrl_keep_params;
+
+void ctrl_keep_default_params(ctrl_keep_params *p, double n_radps);
+/* a_L [m/s^2] LVLH, the thrust acceleration every member applies (above). */
+void ctrl_keep_accel(const ctrl_keep_params *p, const double c[3], const double cd[3], const double c_ref[3],
+                     double a_L[3]);
+
 #ifdef __cplusplus
 }
 #endif

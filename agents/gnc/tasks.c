@@ -102,6 +102,54 @@ int tsk_init(tsk_state *s, const tsk_params *p, const tsk_task *tasks, size_t n,
   return 0;
 }
 
+int tsk_append(tsk_state *s, const tsk_task *t, const double start_pose[6]) {
+  if (s == NULL || t == NULL || s->task == NULL || !task_ok(t, s->p.n_ports)) return -1;
+  if (t->kind == TSK_GOTO && start_pose == NULL) return -1;
+  for (size_t i = 0; i < s->n; i++) /* plan order is start order */
+    if (s->task[i].t0_ns > t->t0_ns) return -1;
+  const size_t m = s->n + 1;
+  tsk_task *task = realloc(s->task, m * sizeof *task);
+  if (task) s->task = task;
+  traj_params *tp = realloc(s->tp, m * sizeof *tp);
+  if (tp) s->tp = tp;
+  double(*q0)[3] = realloc(s->q0, m * sizeof *q0);
+  if (q0) s->q0 = q0;
+  unsigned char *status = realloc(s->status, m);
+  if (status) s->status = status;
+  unsigned char *cleared = realloc(s->cleared, m);
+  if (cleared) s->cleared = cleared;
+  if (!task || !tp || !q0 || !status || !cleared) return -1; /* the list is unchanged */
+  const size_t i = s->n;
+  s->task[i] = *t;
+  memset(&s->tp[i], 0, sizeof s->tp[i]);
+  s->status[i] = TSK_PENDING;
+  s->cleared[i] = 0;
+  if (t->kind == TSK_GOTO) {
+    traj_params *g = &s->tp[i];
+    memcpy(g->p0, start_pose, sizeof g->p0);
+    att_quat_from_euler(&start_pose[3], g->q0);
+    memcpy(g->p1, t->pose, sizeof g->p1);
+    att_quat_from_euler(&t->pose[3], g->q1);
+    g->t0_ns = t->t0_ns;
+    g->T_ns = t->T_ns;
+    g->profile = t->profile;
+  } else {
+    /* the port's joint chain: where its last ehs task ends */
+    memcpy(s->q0[i], s->q_init, sizeof s->q0[i]);
+    for (size_t k = i; k-- > 0;)
+      if (s->task[k].kind == TSK_EHS && s->task[k].port == t->port) {
+        const tsk_task *e = &s->task[k];
+        memcpy(s->q0[i], s->q0[k], sizeof s->q0[i]);
+        if (e->joints & TSK_J3) s->q0[i][0] = e->j3_rad;
+        if (e->joints & TSK_J2) s->q0[i][1] = e->j2_rad;
+        if (e->joints & TSK_X) s->q0[i][2] = e->x_m;
+        break;
+      }
+  }
+  s->n = m;
+  return (int)i;
+}
+
 void tsk_fini(tsk_state *s) {
   free(s->task);
   free(s->tp);

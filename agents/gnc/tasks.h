@@ -155,6 +155,15 @@ typedef struct tsk_refs {
 /* Copies the tasks; 0 or -1 (no memory, bad params, an unknown kind, a
  * task on a port >= n_ports, a non-finite current, a negative timeout). */
 int tsk_init(tsk_state *s, const tsk_params *p, const tsk_task *tasks, size_t n, const double pose0[6]);
+/* Append one task (the guidance's, guid.h) after those of the plan: its
+ * t0_ns must not be before any listed task's start (plan order is start
+ * order).  A goto starts from start_pose (x y z [m] LVLH, roll pitch yaw
+ * [rad]; required for a goto, ignored otherwise: the guidance knows where
+ * the pose is, e.g. at the end of a planner-flown transit); an ehs task
+ * from where the port's last ehs task ends (else the folded chain).
+ * Returns the new task's index, or -1 (bad task, out of order, no memory:
+ * the list is unchanged).  Allocates: a planning call, not one per tick. */
+int tsk_append(tsk_state *s, const tsk_task *t, const double start_pose[6]);
 void tsk_fini(tsk_state *s);
 void tsk_step(tsk_state *s, int64_t t_ns, const tsk_meas *m, tsk_refs *out, tsk_events *ev);
 

@@ -9,7 +9,7 @@
 # is within 5 cm of 10 m.
 name: hexagon-assembly
 seed: 1
-duration_s: 1500
+duration_s: 2500
 physics_hz: 100
 control_hz: 10
 orbit: {model: cw, altitude_km: 500}

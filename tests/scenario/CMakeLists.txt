@@ -14,6 +14,7 @@ set(_scenario_cases
   ehs_tasks
   dock_tasks
   formation_keys
+  role_tasks
   coil_constants
   round_trip
   paper_trajectory

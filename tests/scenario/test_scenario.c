@@ -598,6 +598,69 @@ static void formation_keys(void) {
   }
 }
 
+/* The formation role tasks (slot, dock): parsed, emitted, re-parsed to a
+ * fixed point, and refused with their lines. */
+static const char *const k_roles =
+    "name: r\nseed: 1\nduration_s: 100\n"
+    "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 4}\n  - {id: 2, pose: [5, 0, 0, 0, 0, 0], ehs_ports: 4}\n"
+    "tasks:\n"
+    "  - {t: 0, agent: 1, slot: {pose: [1, 2, 3, 0, 0, 0.5], transit_s: 300, approach_dir: [0, 1, 0], root: true}}\n"
+    "  - {t: 0, agent: 1, dock: {port: 0, partner: 2, partner_port: 2, type: tree-parent, j2_deg: 10, extend_m: 2.0, deploy_s: 100}}\n"
+    "  - {t: 0, agent: 2, slot: {pose: [4, 2, 3, 0, 0, 0], transit_s: 300, keep: true, undock_t: 900}}\n"
+    "  - {t: 0, agent: 2, dock: {port: 2, partner: 1, partner_port: 0, type: tree-child, j2_deg: -10, extend_m: 2.0, deploy_s: 100, timeout_s: 80}}\n";
+
+static void role_tasks(void) {
+  scn_scenario a, b;
+  char err[SCN_ERR_LEN];
+  SD_CHECK(parse_str(&a, k_roles, err) == SCN_OK);
+  if (a.n_tasks != 4) {
+    fprintf(stderr, "%s\n", err);
+    SD_CHECK(a.n_tasks == 4);
+    return;
+  }
+  SD_CHECK(a.n_tasks == 4 && a.tasks[0].kind == SCN_TASK_SLOT && a.tasks[1].kind == SCN_TASK_DOCK);
+  SD_CHECK(a.tasks[0].slot.root && !a.tasks[0].slot.keep && a.tasks[0].slot.undock_t_s == -1.0);
+  SD_CHECK(a.tasks[0].slot.approach_m == 3.0 && a.tasks[0].slot.approach_dir[1] == 1.0);
+  SD_CHECK(a.tasks[2].slot.keep && a.tasks[2].slot.undock_t_s == 900.0 && a.tasks[2].slot.approach_dir[0] == 1.0);
+  SD_CHECK(a.tasks[1].dock.type == SCN_DOCK_TREE_PARENT && a.tasks[1].dock.partner == 2 &&
+           a.tasks[1].dock.timeout_s == SCN_CAPTURE_TIMEOUT_S);
+  SD_CHECK(a.tasks[3].dock.type == SCN_DOCK_TREE_CHILD && a.tasks[3].dock.timeout_s == 80.0);
+  char *t1 = scn_emit(&a);
+  SD_CHECK(t1 && scn_parse(&b, t1, strlen(t1), "emitted", err) == SCN_OK);
+  char *t2 = t1 ? scn_emit(&b) : NULL;
+  SD_CHECK(t2 && !strcmp(t1, t2));
+  free(t1);
+  free(t2);
+  scn_free(&a);
+  scn_free(&b);
+  static const struct {
+    const char *from, *to, *want;
+  } bad[] = {
+      {"approach_dir: [0, 1, 0]", "approach_dir: [0, 2, 0]", "t:8: tasks[0].slot.approach_dir: expected a unit vector"},
+      {"transit_s: 300, approach", "approach", "t:8: tasks[0].slot.transit_s: required key missing"},
+      {"partner: 2, partner_port: 2", "partner: 2, partner_port: 1", "t:9: tasks[1].dock.partner_port: expected a port of opposite polarity"},
+      {"partner: 2, partner_port: 2", "partner: 7, partner_port: 2", "t:9: tasks[1].dock.partner: expected the id of an agent"},
+      {"type: tree-parent", "type: parent", "t:9: tasks[1].dock.type: expected one of tree-child, tree-parent, closing"},
+      {"extend_m: 2.0, deploy_s: 100}}\n  - {t: 0, agent: 2, slot", "extend_m: 9, deploy_s: 100}}\n  - {t: 0, agent: 2, slot",
+       "t:9: tasks[1].dock.extend_m: expected an extension from the folded"},
+      {"dock: {port: 0,", "dock: {port: 3,", "t:9: tasks[1].dock.partner_port: expected a port of opposite polarity"},
+  };
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    char text[2048];
+    const char *at = strstr(k_roles, bad[k].from);
+    SD_CHECK(at != NULL);
+    if (!at) continue;
+    snprintf(text, sizeof text, "%.*s%s%s", (int)(at - k_roles), k_roles, bad[k].to, at + strlen(bad[k].from));
+    scn_scenario s;
+    const scn_ret r = scn_parse(&s, text, strlen(text), "t", err);
+    SD_CHECK(r == SCN_ERR_SCHEMA);
+    SD_CHECK(strncmp(err, bad[k].want, strlen(bad[k].want)) == 0);
+    if (strncmp(err, bad[k].want, strlen(bad[k].want)) != 0)
+      fprintf(stderr, "case %zu: got \"%s\", want \"%s...\"\n", k, err, bad[k].want);
+    scn_free(&s);
+  }
+}
+
 static void round_trip_one(const char *yaml) {
   scn_scenario a, b, c;
   char err[SCN_ERR_LEN];
@@ -880,7 +943,7 @@ static const err_case schema_cases[] = {
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0]}}\n", SCN_ERR_SCHEMA,
      "scen.yaml:7: tasks[0].goto.duration_s: required key missing"},
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1}\n", SCN_ERR_SCHEMA,
-     "scen.yaml:7: tasks[0]: expected one action key (goto, ehs, magnet, capture or release)"},
+     "scen.yaml:7: tasks[0]: expected one action key (goto, ehs, magnet, capture, release, slot or dock)"},
     /* out of range */
     {"name: t\nseed: 1\nduration_s: -5\n" AGENT1, SCN_ERR_SCHEMA,
      "scen.yaml:3: duration_s: expected a number > 0, got -5"},
@@ -938,8 +1001,10 @@ static const err_case schema_cases[] = {
     {HEAD AGENT1 "tasks:\n  - {agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n"
                  "  - {agent: 7, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n",
      SCN_ERR_SCHEMA, "scen.yaml:8: tasks[1].agent: expected the id of an agent in agents, got 7"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, docking: {}}\n", SCN_ERR_SCHEMA,
+     "scen.yaml:7: tasks[0].docking: unknown key (expected one of t, agent, goto, ehs, magnet, capture, release, slot, dock)"},
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, dock: {}}\n", SCN_ERR_SCHEMA,
-     "scen.yaml:7: tasks[0].dock: unknown key (expected one of t, agent, goto, ehs, magnet, capture, release)"},
+     "scen.yaml:7: tasks[0].dock.port: required key missing"},
     /* EHS tasks (the valid ones are in ehs_tasks) */
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {j2_deg: 135, extend_m: 4.5, duration_s: 120}}\n",
      SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].ehs.port: required key missing"},
@@ -990,7 +1055,7 @@ static const err_case schema_cases[] = {
      "    goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}\n"
      "    ehs: {port: 0, j2_deg: 90, duration_s: 1}\n",
      SCN_ERR_SCHEMA,
-     "scen.yaml:7: tasks[0]: expected one action key (goto, ehs, magnet, capture or release), got 2 (goto, ehs)"},
+     "scen.yaml:7: tasks[0]: expected one action key (goto, ehs, magnet, capture, release, slot or dock), got 2 (goto, ehs)"},
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], bus_passive: 3}\n", SCN_ERR_SCHEMA,
      "scen.yaml:5: agents[0].bus_passive: expected true or false, got 3"},
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 2, pose: [0, 0, 0, 0, 0, 0]}\n"
@@ -1094,7 +1159,7 @@ static const err_case schema_cases[] = {
      "scen.yaml:8: tasks[0].release: expected a mapping {port, timeout_s}, got a sequence"},
     {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: 1}, release: {port: 0}}\n",
      SCN_ERR_SCHEMA,
-     "scen.yaml:8: tasks[0]: expected one action key (goto, ehs, magnet, capture or release), got 2 (magnet, "
+     "scen.yaml:8: tasks[0]: expected one action key (goto, ehs, magnet, capture, release, slot or dock), got 2 (magnet, "
      "release)"},
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 0}\n"
           "tasks:\n  - {t: 0, agent: 1, release: {port: 0}}\n",
@@ -1354,7 +1419,7 @@ static void mass_four_ehs(void) {
 }
 
 SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(ehs_tasks), SD_CASE(dock_tasks),
-             SD_CASE(coil_constants), SD_CASE(formation_keys), SD_CASE(round_trip),
+             SD_CASE(coil_constants), SD_CASE(formation_keys), SD_CASE(role_tasks), SD_CASE(round_trip),
              SD_CASE(paper_trajectory), SD_CASE(paper_ehs_deploy),
              SD_CASE(errors_schema), SD_CASE(errors_yaml), SD_CASE(errors_file), SD_CASE(robust),
              SD_CASE(mass_bus_only), SD_CASE(ehs_box_centres), SD_CASE(mass_one_ehs), SD_CASE(mass_four_ehs))

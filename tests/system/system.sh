@@ -216,7 +216,24 @@ case_hexagon_assembly() {
   local last; last=$(awk -F, '$3 == "latch" { t = $1 } END { print t }' "$WORK/r/telemetry/events.csv")
   local fifth; fifth=$(awk -F, '$3 == "latch" { n++; if (n == 5) print $1 }' "$WORK/r/telemetry/events.csv")
   awk -v a="$fifth" -v b="$last" 'BEGIN { exit !(b > a + 100) }' || fail "ring closed with the tree ($fifth, $last)"
-  echo "hexagon: complete at $(summary .formation.complete_at_s "$WORK/r") s, edge error $(summary .formation.max_edge_error_m "$WORK/r") m"
+  # the structure grows connected: every latch has an end already in it
+  # (the first joins two), the last one closes the ring (both ends in)
+  awk -F, '$3 == "latch" { n++; a = $4; b = $6
+      if (n > 1 && !(a in s) && !(b in s)) { print "latch " n " joins two free cubesats " a ", " b; bad = 1 }
+      closing = (a in s) && (b in s); s[a] = 1; s[b] = 1 }
+    END { if (!closing) { print "the last latch does not close a cycle"; bad = 1 } exit bad }' \
+    "$WORK/r/telemetry/events.csv" || fail "docking order"
+  # the guidance: every cubesat through transit, approach, station; each
+  # transit on a plan of the three-stage planner, no fallback
+  for m in "idle -> transit" "transit -> approach" "approach -> station"; do
+    [ "$(grep -c ",mode_change,.*,$m\$" "$WORK/r/telemetry/events.csv")" -eq 6 ] || fail "6 x '$m'"
+  done
+  grep -q ',plan,.*fallback' "$WORK/r/telemetry/events.csv" && fail "a transit flew a fallback"
+  [ "$(grep -c ',plan,.*planned: three-stage' "$WORK/r/telemetry/events.csv")" -ge 6 ] || fail "plans"
+  # deterministic: the same digest again
+  run_ok "$SCENARIOS/hexagon-assembly.yaml" "$WORK/r2"
+  [ "$(summary .state_digest "$WORK/r")" = "$(summary .state_digest "$WORK/r2")" ] || fail "digest differs"
+  echo "hexagon: complete at $(summary .formation.complete_at_s "$WORK/r") s, edge error $(summary .formation.max_edge_error_m "$WORK/r") m, digest $(summary .state_digest "$WORK/r")"
 }
 
 # An infeasible formation is refused at load with its one line, exit 2.

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# deploy/keeping.sh — issue 5, item 4b: formation keeping for one orbit.
+# The latched ring (orchestrator/scenarios/hexagon-keeping.yaml: assembled
+# with the EHS, then flown as one body -- attitude control, the thrusters
+# only on the structure's centre of mass) against the same hexagon flown
+# unlatched (hexagon-unlatched-keeping.yaml: the same cubesats on the same
+# slots, booms folded, each held on its slot by thrusters), over SEEDS
+# seeds (default 10).  The window is one orbit from the moment the
+# formation is complete (summary.json formation.complete_at_s); delta-v
+# and propellant are the actuators' cumulative figures
+# (telemetry/actuators.csv) at the window's ends.  Prints a Markdown table
+# per seed and the mean per cubesat.
+#
+#   deploy/keeping.sh            # 10 seeds
+#   SEEDS=2 deploy/keeping.sh
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+"$top/deploy/setup.sh" > /dev/null
+bin=$top/build/bin
+seeds=${SEEDS:-10}
+domain=${KEEPING_DOMAIN:-212}
+work=$(mktemp -d "${TMPDIR:-/tmp}/swarmdock-keeping.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+# one orbit at the scenarios' 500 km (world/orbit.h constants, WGS 84)
+T=$(awk 'BEGIN { r = 6378137.0 + 500e3; printf "%.3f", 2 * 3.141592653589793 * sqrt(r * r * r / 3.986004418e14) }')
+
+echo "swarmdock formation keeping over one orbit ($T s), $(date -u +%Y-%m-%dT%H:%MZ), $seeds seeds"
+echo
+echo "| seed | latched ring: complete at [s] | delta-v [m/s] | propellant [g] | edge error at the end [m] | unlatched: on station at [s] | delta-v [m/s] | propellant [g] | slot error at the end [m] |"
+echo "|---|---|---|---|---|---|---|---|---|"
+: > "$work/sums"
+for seed in $(seq 1 "$seeds"); do
+  row="| $seed"
+  for case in hexagon-keeping hexagon-unlatched-keeping; do
+    out="$work/$case-$seed"
+    "$bin/swarmdock" run "$top/orchestrator/scenarios/$case.yaml" --seed "$seed" --out "$out" \
+      --domain "$domain" --quiet > /dev/null ||
+      { echo "keeping: $case seed $seed did not complete (see $out/log.txt)" >&2; exit 1; }
+    at=$(jq -r '.formation.complete_at_s' "$out/summary.json")
+    [ "$(jq -r '.formation.complete' "$out/summary.json")" = true ] ||
+      { echo "keeping: $case seed $seed: formation not complete at the end" >&2; exit 1; }
+    end=$(jq -r '.sim_time_s' "$out/summary.json")
+    awk -v a="$at" -v t="$T" -v e="$end" 'BEGIN { exit !(a + t <= e + 1e-6) }' ||
+      { echo "keeping: $case seed $seed: complete at $at s leaves less than one orbit before $end s" >&2; exit 1; }
+    # per agent: cumulative delta-v and propellant at the window's ends
+    read -r dv kg < <(awk -F, -v a="$at" -v b="$(awk -v a="$at" -v t="$T" 'BEGIN { printf "%.6f", a + t }')" '
+      NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+      { t = $1; ag = $3
+        if (t <= a + 1e-9) { dv0[ag] = $col["delta_v_mps"]; kg0[ag] = $col["propellant_kg"] }
+        if (t <= b + 1e-9) { dv1[ag] = $col["delta_v_mps"]; kg1[ag] = $col["propellant_kg"] } }
+      END { for (ag in dv1) { dv += dv1[ag] - dv0[ag]; kg += kg1[ag] - kg0[ag] } printf "%.6f %.9f\n", dv, kg }' \
+      "$out/telemetry/actuators.csv")
+    err=$(jq -r '.formation.max_edge_error_m' "$out/summary.json")
+    row="$row | $(printf '%.1f' "$at") | $(printf '%.4f' "$dv") | $(printf '%.2f' "$(echo "$kg" | awk '{ print $1 * 1e3 }')") | $(printf '%.3f' "$err")"
+    echo "$case $dv $kg" >> "$work/sums"
+    rm -rf "$out"
+  done
+  echo "$row |"
+done
+echo
+awk -v n="$seeds" '{ dv[$1] += $2; kg[$1] += $3 }
+  END {
+    a = "hexagon-keeping"; b = "hexagon-unlatched-keeping"
+    printf "mean over %d seeds, per cubesat over one orbit: latched ring %.4f m/s, %.3f g; unlatched %.4f m/s, %.3f g; ratio %.3f\n",
+      n, dv[a] / n / 6, kg[a] / n / 6 * 1e3, dv[b] / n / 6, kg[b] / n / 6 * 1e3, (dv[b] > 0 ? dv[a] / dv[b] : 0)
+  }' "$work/sums"
