@@ -169,7 +169,10 @@ typedef struct agent {
   ctrl_keep_params kp;
   int keep_on;                               /* flying the structure as one body */
   double keep_ref[3];                        /* [m] LVLH its centre of mass's reference */
+  double keep_d[3];                          /* [m] LVLH this bus from that centre when keeping began */
   int32_t latched_mask;                      /* this tick's latch switches */
+  int32_t anchor_mask;                       /* the latches the attitude anchor was taken with */
+  double anchor_q[4];                        /* attitude reference while latched (LVLH<-B) */
   tsk_refs last_ref;                         /* the previous tick's references */
   int have_ref;
   int last_nav_err;                          /* reported once per change */
@@ -935,6 +938,40 @@ static void tick(agent *a, const swarm_Sensors *s) {
       a->port_mode[p] = ref.port_mode[p];
       if (!a->me->free_drift) c.coil_i_A[p] = ref.coil_A[p];
     }
+    /* Formation keeping (guid KEEP, the structure complete): the structure
+     * is flown as one body -- its latched booms braked (a rigid structure:
+     * no drive pushes through a latch, nothing for the thrusters to feed
+     * forward), every member the same thrust acceleration for the centre of
+     * mass (ctrl_keep_accel), each its own attitude. */
+    double keep_f_B[3];
+    int keep = 0;
+    if (a->has_role && a->go.mode == GD_KEEP) {
+      double com[3], comd[3];
+      int complete = 0;
+      if (structure_state(a, s->tick, &e, com, comd, &complete) == 0 && complete) {
+        if (!a->keep_on) {
+          memcpy(a->keep_ref, com, sizeof a->keep_ref);
+          for (int i = 0; i < 3; i++) a->keep_d[i] = e.r[i] - com[i];
+          char d[96];
+          snprintf(d, sizeof d, "keeping the structure: centre of mass held at (%.3f, %.3f, %.3f) m", com[0], com[1],
+                   com[2]);
+          sdd_event(a->wr_event, s->tick, s->t_ns, "mode_change", a->id, d);
+        }
+        a->keep_on = keep = 1;
+        double acc[3], f_L[3];
+        ctrl_keep_accel(&a->kp, com, comd, a->keep_ref, acc);
+        /* and the structure's orientation: each member back toward its
+         * place in the structure as it was when keeping began (a rigid
+         * template about the centre of mass, fixed in LVLH) -- forces with
+         * the structure's lever arms, where a bus's wheels alone are too
+         * weak for its inertia */
+        const double w2 = a->kp.w_radps * a->kp.w_radps, kd = 2.0 * a->kp.zeta * a->kp.w_radps;
+        for (int i = 0; i < 3; i++)
+          acc[i] += w2 * (com[i] + a->keep_d[i] - e.r[i]) + kd * (comd[i] - e.v[i]);
+        for (int i = 0; i < 3; i++) f_L[i] = a->mass_kg * acc[i];
+        att_rotate_inv(e.q, f_L, keep_f_B);
+      }
+    }
     /* control: each EHS port, then the bus, which also cancels the drives'
      * reactions on it (-tau2 a2, -tau3 a3, -F_x d at C), as commanded (the
      * world applies them saturated and with friction: the feedback takes
@@ -942,6 +979,7 @@ static void tick(agent *a, const swarm_Sensors *s) {
     double ff_f[3] = {0, 0, 0}, ff_t[3] = {0, 0, 0};
     for (int p = 0; p < a->n_ports && !a->me->free_drift; p++) {
       if (ref.port_mode[p] == TSK_PORT_BRAKED) continue; /* no task, or released: braked */
+      if (keep && ref.port_mode[p] == TSK_PORT_HOLD) continue; /* the structure kept rigid */
       const int k = (int)ref.ctrl[p];
       const ehs_ctrl_meas jm = {s->ehs_q3_rad[p], s->ehs_q2_rad[p], s->ehs_y_m[p],
                                 s->ehs_q3d_radps[p], s->ehs_q2d_radps[p], s->ehs_yd_mps[p]};
@@ -975,28 +1013,25 @@ static void tick(agent *a, const swarm_Sensors *s) {
     for (int p = 0; p < a->n_ports; p++) latched |= ref.port_mode[p] == TSK_PORT_HOLD;
     if (latched)
       for (int i = 0; i < 3; i++) pid_reset(&a->cs.pos[i]);
-    /* Formation keeping (guid KEEP, the structure complete): the structure
-     * is flown as one body -- every member the same thrust acceleration
-     * for the centre of mass (ctrl_keep_accel), each its own attitude. */
-    double keep_f_B[3];
-    int keep = 0;
-    if (a->has_role && a->go.mode == GD_KEEP) {
-      double com[3], comd[3];
-      int complete = 0;
-      if (structure_state(a, s->tick, &e, com, comd, &complete) == 0 && complete) {
-        if (!a->keep_on) {
-          memcpy(a->keep_ref, com, sizeof a->keep_ref);
-          char d[96];
-          snprintf(d, sizeof d, "keeping the structure: centre of mass held at (%.3f, %.3f, %.3f) m", com[0], com[1],
-                   com[2]);
-          sdd_event(a->wr_event, s->tick, s->t_ns, "mode_change", a->id, d);
-        }
-        a->keep_on = keep = 1;
-        double acc[3], f_L[3];
-        ctrl_keep_accel(&a->kp, com, comd, a->keep_ref, acc);
-        for (int i = 0; i < 3; i++) f_L[i] = a->mass_kg * acc[i];
-        att_rotate_inv(e.q, f_L, keep_f_B);
+    /* Latched, the attitude too: a latch fixes the tips' relative attitude
+     * and the boom is torsionally rigid, so two latched buses holding
+     * slightly different references (the capture latches at the pose it
+     * finds) fought through it -- the integrators ramping up until the
+     * wheels saturated (0.5 N m s in ~150 s) and the ring tumbled.  So the
+     * reference is re-anchored at the attitude of the moment a latch is
+     * made (consistent with the structure as latched) and held without
+     * integral action. */
+    if (latched) {
+      if (a->latched_mask != a->anchor_mask) {
+        memcpy(a->anchor_q, e.q, sizeof a->anchor_q);
+        a->anchor_mask = a->latched_mask;
       }
+      memcpy(ref.pose.q, a->anchor_q, sizeof ref.pose.q);
+      memset(ref.pose.w_B, 0, sizeof ref.pose.w_B);
+      memset(ref.pose.dw_B, 0, sizeof ref.pose.dw_B);
+      for (int i = 0; i < 3; i++) pid_reset(&a->cs.att[i]);
+    } else {
+      a->anchor_mask = 0;
     }
     if (!a->me->free_drift && !a->me->bus_passive) {
       ctrl_meas m;
@@ -1094,6 +1129,7 @@ static int setup_control(agent *a) {
   for (int k = 0; k < 4; k++) a->cmd_hist[k].tick = -1;
   ctrl_default_params(&a->cp, mass, I, s->vehicle.thrust_max_N, s->vehicle.torque_max_Nm,
                       (double)s->control_hz);
+  a->cp.n_radps = n_radps; /* the attitude reference turns with LVLH */
   ctrl_reset(&a->cs);
   /* EHS joint controllers: one per port and J1 kind; the MPC's workspace
    * only where the plan asks for it. */

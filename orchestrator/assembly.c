@@ -8,9 +8,13 @@
 
 #include "orbit.h"
 
-/* The approach point's standoff from the slot [m] (guid.h: the transit
- * ends there, the approach flies the rest straight in). */
-#define APPROACH_M 3.0
+/* The transits end at the approach points (guid.h: slot + approach_m
+ * outward; the approach flies the rest straight in): the planner keeps
+ * every bus ~1.2 m clear of every other (transit.h: folded radius +
+ * margin), so neighbouring approach points need about twice that between
+ * them.  At the 10 m spacing the slots themselves are (approach_m 0); the
+ * thruster-only ring at 1 m needs them drawn 3 m out. */
+#define APPROACH_CLEAR_M 4.0
 
 static void fm_from_scn(const scn_scenario *s, fm_params *p, fm_vehicle *v) {
   fm_params_default(p);
@@ -143,7 +147,7 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
     }
     memcpy(t->slot.pose + 3, sl->rpy_rad, 3 * sizeof(double));
     t->slot.transit_s = f->transit_s;
-    t->slot.approach_m = APPROACH_M;
+    t->slot.approach_m = fmax(0.0, APPROACH_CLEAR_M - scale * f->spacing_m);
     l = sqrt(l);
     for (int k = 0; k < 3; k++) t->slot.approach_dir[k] = l > 1e-9 ? out_dir[k] / l : (k == 0 ? 1.0 : 0.0);
     if (l > 1e-9) { /* exactly unit, as the parser checks */

@@ -726,7 +726,7 @@ static int cmd_run(const options *o) {
   if (wr != 0) {
     fprintf(stderr, "swarmdock: %s: cannot write outputs (%s)\n", dir, strerror(-wr));
     code = EXIT_FAILED;
-  } else if (rec.n_truth && report_plots(dir, &s, log) != 0) {
+  } else if (rec.n_truth && report_plots(dir, &s, &rec, log) != 0) {
     fprintf(stderr, "swarmdock: plots failed (see %s/log.txt)\n", dir);
   }
   fprintf(log, "reason: %s; completed: %s; exit %d\n", reason, run.completed ? "true" : "false", code);

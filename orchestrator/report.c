@@ -269,82 +269,274 @@ static int run_gnuplot(const char *dir, FILE *log) {
   return WIFEXITED(st) && WEXITSTATUS(st) == 0 ? 0 : -1;
 }
 
-int report_plots(const char *dir, const scn_scenario *s, FILE *log) {
+/* The plot data.  gnuplot reading the telemetry CSVs once per agent and
+ * axis is O(agents^2 x ticks) (minutes for 24 agents), so report_plots
+ * writes small files under plots/ instead: one data block per agent, in
+ * the scenario's order (gnuplot's `index i-1` is the i-th word of `ids`),
+ * blocks separated by two blank lines; an agent without samples gets one
+ * NaN row so the indices stay aligned.  Each series is cut to at most
+ * PLOT_ROWS rows: when longer, into PLOT_ROWS / (2 ncol) buckets of
+ * consecutive ticks, each bucket keeping the samples where each of its
+ * ncol quantities is smallest and largest (first such sample), in tick
+ * order, plus the series' first and last sample.  Every row is a recorded
+ * sample, and a one-tick spike (a capture's load, a thrust pulse) survives,
+ * which taking every k-th tick would drop. */
+enum { PLOT_ROWS = 2000, PLOT_MAX_COL = 3 };
+
+typedef struct plot_kind {
+  const char *file;     /* under plots/ */
+  const char *what;     /* header comment: the quantity */
+  const char *columns;  /* header comment: the columns after t_s */
+  int per_port;         /* one sub-block (one blank line apart) per EHS port */
+  void (*get)(const swarm_Truth *t, int port, double v[PLOT_MAX_COL]);
+} plot_kind;
+
+static void get_force(const swarm_Truth *t, int port, double v[PLOT_MAX_COL]) {
+  (void)port;
+  for (int k = 0; k < 3; k++) v[k] = t->force_LVLH[k];
+}
+static void get_torque(const swarm_Truth *t, int port, double v[PLOT_MAX_COL]) {
+  (void)port;
+  for (int k = 0; k < 3; k++) v[k] = t->torque_B[k];
+}
+static void get_attitude(const swarm_Truth *t, int port, double v[PLOT_MAX_COL]) {
+  (void)port;
+  att_euler_from_quat(t->q_LVLH_B, v); /* as truth.csv's roll, pitch, yaw */
+}
+static void get_position(const swarm_Truth *t, int port, double v[PLOT_MAX_COL]) {
+  (void)port;
+  for (int k = 0; k < 3; k++) v[k] = t->r_LVLH[k];
+}
+static void get_ehs(const swarm_Truth *t, int port, double v[PLOT_MAX_COL]) {
+  v[0] = t->ehs_f_y_N[port];
+  v[1] = t->ehs_tau2_Nm[port];
+  v[2] = t->ehs_tau3_Nm[port];
+}
+
+static const plot_kind plot_forces = {"forces.dat", "thrust force (applied), LVLH",
+                                      "fx_LVLH_N fy_LVLH_N fz_LVLH_N", 0, get_force};
+static const plot_kind plot_torques = {"torques.dat", "reaction-wheel torque on the bus (applied), body",
+                                       "tx_B_Nm ty_B_Nm tz_B_Nm", 0, get_torque};
+static const plot_kind plot_attitude = {"attitude.dat", "attitude, intrinsic z-y-x Euler angles",
+                                        "roll_rad pitch_rad yaw_rad", 0, get_attitude};
+static const plot_kind plot_trajectory = {"trajectory.dat", "bus frame origin, LVLH",
+                                          "x_m y_m z_m", 0, get_position};
+static const plot_kind plot_ehs = {"ehs.dat", "EHS joint efforts (applied), one sub-block per port",
+                                   "j1_f_y_N j2_tau_Nm j3_tau_Nm", 1, get_ehs};
+
+static void plot_row(FILE *f, const swarm_Truth *t, const double v[PLOT_MAX_COL]) {
+  fprintf(f, "%.9g", (double)t->t_ns * 1e-9);
+  for (int k = 0; k < PLOT_MAX_COL; k++) fprintf(f, " %.9g", v[k]);
+  fputc('\n', f);
+}
+
+/* One series: the n samples truth[idx[0..n)] (tick order), port `port`. */
+static void plot_series(FILE *f, const recorder *r, const size_t *idx, size_t n, const plot_kind *k,
+                        int port) {
+  double v[PLOT_MAX_COL];
+  if (n <= PLOT_ROWS) {
+    for (size_t i = 0; i < n; i++) {
+      k->get(&r->truth[idx[i]], port, v);
+      plot_row(f, &r->truth[idx[i]], v);
+    }
+    return;
+  }
+  const size_t buckets = PLOT_ROWS / (2 * PLOT_MAX_COL);
+  const size_t len = (n + buckets - 1) / buckets;
+  size_t last = 0; /* rows are emitted in increasing i; `last` is the next allowed */
+  for (size_t b0 = 0; b0 < n; b0 += len) {
+    const size_t b1 = b0 + len < n ? b0 + len : n;
+    size_t pick[2 * PLOT_MAX_COL + 2];
+    size_t np = 0;
+    double lo[PLOT_MAX_COL] = {0}, hi[PLOT_MAX_COL] = {0};
+    size_t ilo[PLOT_MAX_COL] = {0}, ihi[PLOT_MAX_COL] = {0};
+    for (size_t i = b0; i < b1; i++) {
+      k->get(&r->truth[idx[i]], port, v);
+      for (int c = 0; c < PLOT_MAX_COL; c++) {
+        if (i == b0 || v[c] < lo[c] || (isnan(lo[c]) && !isnan(v[c]))) lo[c] = v[c], ilo[c] = i;
+        if (i == b0 || v[c] > hi[c] || (isnan(hi[c]) && !isnan(v[c]))) hi[c] = v[c], ihi[c] = i;
+      }
+    }
+    for (int c = 0; c < PLOT_MAX_COL; c++) pick[np++] = ilo[c], pick[np++] = ihi[c];
+    if (b0 == 0) pick[np++] = 0;
+    if (b1 == n) pick[np++] = n - 1;
+    for (size_t a = 1; a < np; a++) /* insertion sort of at most 8 */
+      for (size_t j = a; j > 0 && pick[j - 1] > pick[j]; j--) {
+        const size_t tmp = pick[j];
+        pick[j] = pick[j - 1];
+        pick[j - 1] = tmp;
+      }
+    for (size_t j = 0; j < np; j++) {
+      if (pick[j] < last) continue; /* a duplicate */
+      last = pick[j] + 1;
+      k->get(&r->truth[idx[pick[j]]], port, v);
+      plot_row(f, &r->truth[idx[pick[j]]], v);
+    }
+  }
+}
+
+/* plots/<k->file>: per agent (by[a0[i]..a0[i+1]) are agent i's samples) a
+ * block; 0 or -1. */
+static int plot_file(const char *dir, const scn_scenario *s, const recorder *r, const size_t *by,
+                     const size_t *a0, const plot_kind *k) {
+  char path[4096];
+  snprintf(path, sizeof path, "%s/plots/%s", dir, k->file);
+  FILE *f = fopen(path, "w");
+  if (!f) return -1;
+  fprintf(f, "# plots/%s of swarmdock run %s: %s.\n"
+             "# One block per agent (two blank lines apart, in the order of plots.gp's ids),\n"
+             "# at most %d rows per series (see report.c).  Columns: t_s %s\n",
+          k->file, s->name, k->what, PLOT_ROWS, k->columns);
+  for (size_t i = 0; i < s->n_agents; i++) {
+    const size_t n = a0[i + 1] - a0[i];
+    const int ports = k->per_port ? s->agents[i].ehs_ports : 1;
+    fprintf(f, "%s# agent %d\n", i ? "\n\n" : "", s->agents[i].id);
+    if (n == 0 || ports <= 0) fputs("NaN NaN NaN NaN\n", f);
+    for (int p = 0; n && p < ports && p < swarm_MAX_EHS; p++) {
+      if (p) fprintf(f, "\n# agent %d port %d\n", s->agents[i].id, p);
+      plot_series(f, r, by + a0[i], n, k, p);
+    }
+  }
+  return fclose(f) ? -1 : 0;
+}
+
+/* plots/final.dat: the newest tick's buses (block 0: x y z id) and booms
+ * (block 1: bus x y z, tip x y z, id, port), LVLH; 0 or -1. */
+static int plot_final(const char *dir, const scn_scenario *s, const recorder *r) {
+  char path[4096];
+  snprintf(path, sizeof path, "%s/plots/final.dat", dir);
+  FILE *f = fopen(path, "w");
+  if (!f) return -1;
+  const int64_t tick = r->truth[r->n_truth - 1].tick; /* sorted by (tick, agent) */
+  size_t first = r->n_truth;
+  while (first > 0 && r->truth[first - 1].tick == tick) first--;
+  fprintf(f, "# plots/final.dat of swarmdock run %s: at the newest tick (%lld), LVLH.\n"
+             "# Block 0, the buses: x_m y_m z_m agent\n",
+          s->name, (long long)tick);
+  for (size_t i = first; i < r->n_truth; i++) {
+    const swarm_Truth *t = &r->truth[i];
+    fprintf(f, "%.9g %.9g %.9g %d\n", t->r_LVLH[0], t->r_LVLH[1], t->r_LVLH[2], t->agent);
+  }
+  fprintf(f, "\n\n# Block 1, the booms: bus x_m y_m z_m, tip x_m y_m z_m, agent, port\n");
+  int rows = 0;
+  for (size_t i = first; i < r->n_truth; i++) {
+    const swarm_Truth *t = &r->truth[i];
+    const scn_agent *a = scn_find_agent(s, t->agent);
+    for (int p = 0; a && p < a->ehs_ports && p < swarm_MAX_EHS; p++, rows++)
+      fprintf(f, "%.9g %.9g %.9g %.9g %.9g %.9g %d %d\n", t->r_LVLH[0], t->r_LVLH[1], t->r_LVLH[2],
+              t->ehs_tip_LVLH[p][0], t->ehs_tip_LVLH[p][1], t->ehs_tip_LVLH[p][2], t->agent, p);
+  }
+  if (!rows) fputs("NaN NaN NaN NaN NaN NaN 0 0\n", f);
+  return fclose(f) ? -1 : 0;
+}
+
+/* The data files; 0 or -1. */
+static int plot_data(const char *dir, const scn_scenario *s, const recorder *r, int any_ehs) {
+  /* by[a0[i] .. a0[i+1]): agent i's samples in tick order (a counting sort
+   * of the (tick, agent)-sorted recorder by scenario position) */
+  size_t *a0 = calloc(s->n_agents + 1, sizeof *a0);
+  size_t *by = malloc((r->n_truth ? r->n_truth : 1) * sizeof *by);
+  size_t *pos = malloc((s->n_agents ? s->n_agents : 1) * sizeof *pos);
+  int ret = -1;
+  if (!a0 || !by || !pos) goto out;
+  for (size_t k = 0; k < r->n_truth; k++) {
+    const scn_agent *a = scn_find_agent(s, r->truth[k].agent);
+    if (a) a0[(size_t)(a - s->agents) + 1]++;
+  }
+  for (size_t i = 0; i < s->n_agents; i++) a0[i + 1] += a0[i], pos[i] = a0[i];
+  for (size_t k = 0; k < r->n_truth; k++) {
+    const scn_agent *a = scn_find_agent(s, r->truth[k].agent);
+    if (a) by[pos[a - s->agents]++] = k;
+  }
+  ret = plot_file(dir, s, r, by, a0, &plot_forces) | plot_file(dir, s, r, by, a0, &plot_torques) |
+        plot_file(dir, s, r, by, a0, &plot_attitude) | plot_file(dir, s, r, by, a0, &plot_trajectory);
+  if (any_ehs) ret |= plot_file(dir, s, r, by, a0, &plot_ehs);
+  if (s->formation.kind != SCN_FORMATION_NONE) ret |= plot_final(dir, s, r);
+out:
+  free(a0);
+  free(by);
+  free(pos);
+  return ret ? -1 : 0;
+}
+
+int report_plots(const char *dir, const scn_scenario *s, const recorder *r, FILE *log) {
+  if (!dir || !s || !r || !log || !r->n_truth) return -1;
+  int any_ehs = 0;
+  for (size_t i = 0; i < s->n_agents; i++) any_ehs |= s->agents[i].ehs_ports > 0;
+  if (plot_data(dir, s, r, any_ehs)) return -1;
   char gp[4096];
   snprintf(gp, sizeof gp, "%s/plots/plots.gp", dir);
   FILE *f = fopen(gp, "w");
   if (!f) return -1;
-  char ids[2048] = "";
-  size_t len = 0;
-  for (size_t i = 0; i < s->n_agents && len + 16 < sizeof ids; i++)
-    len += (size_t)snprintf(ids + len, sizeof ids - len, "%s%d", i ? " " : "", s->agents[i].id);
-  /* Columns: see the headers of telemetry/actuators.csv and truth.csv. */
+  /* Columns: see the headers of the plots/ *.dat files. */
   fprintf(f,
           "# swarmdock plots of run %s; run from the run directory: gnuplot plots/plots.gp\n"
-          "set datafile separator ','\n"
+          "# Data: plots/*.dat (from the run's Truth samples), one block per agent of ids.\n"
           "set terminal pngcairo size 1200,800 noenhanced font 'sans,11'\n"
-          "A = 'telemetry/actuators.csv'\n"
-          "T = 'telemetry/truth.csv'\n"
-          "ids = '%s'\n"
+          "ids = '",
+          s->name);
+  for (size_t i = 0; i < s->n_agents; i++) fprintf(f, "%s%d", i ? " " : "", s->agents[i].id);
+  fprintf(f,
+          "'\n"
+          "n = words(ids)\n"
           "set grid\nset key outside right top\nset xlabel 't [s]'\n"
-          "sel(id, v) = (column(3) == id ? v : 1/0)\n"
           "set output 'plots/forces.png'\n"
           "set title 'Thrust force per LVLH axis (applied)'\nset ylabel 'F [mN]'\n"
-          "plot for [id in ids] A skip 1 using 1:(sel(id+0, 1e3*$10)) with lines title 'agent '.id.' X', \\\n"
-          "     for [id in ids] A skip 1 using 1:(sel(id+0, 1e3*$11)) with lines title 'agent '.id.' Y', \\\n"
-          "     for [id in ids] A skip 1 using 1:(sel(id+0, 1e3*$12)) with lines title 'agent '.id.' Z'\n"
+          "D = 'plots/forces.dat'\n"
+          "plot for [i=1:n] D index i-1 using 1:(1e3*$2) with lines title 'agent '.word(ids, i).' X', \\\n"
+          "     for [i=1:n] D index i-1 using 1:(1e3*$3) with lines title 'agent '.word(ids, i).' Y', \\\n"
+          "     for [i=1:n] D index i-1 using 1:(1e3*$4) with lines title 'agent '.word(ids, i).' Z'\n"
           "set output 'plots/torques.png'\n"
           "set title 'Reaction-wheel torque on the bus per body axis (applied)'\nset ylabel 'tau [uN m]'\n"
-          "plot for [id in ids] A skip 1 using 1:(sel(id+0, 1e6*$7)) with lines title 'agent '.id.' X', \\\n"
-          "     for [id in ids] A skip 1 using 1:(sel(id+0, 1e6*$8)) with lines title 'agent '.id.' Y', \\\n"
-          "     for [id in ids] A skip 1 using 1:(sel(id+0, 1e6*$9)) with lines title 'agent '.id.' Z'\n"
+          "D = 'plots/torques.dat'\n"
+          "plot for [i=1:n] D index i-1 using 1:(1e6*$2) with lines title 'agent '.word(ids, i).' X', \\\n"
+          "     for [i=1:n] D index i-1 using 1:(1e6*$3) with lines title 'agent '.word(ids, i).' Y', \\\n"
+          "     for [i=1:n] D index i-1 using 1:(1e6*$4) with lines title 'agent '.word(ids, i).' Z'\n"
           "set output 'plots/attitude.png'\n"
           "set title 'Attitude (roll, pitch, yaw; intrinsic z-y-x)'\nset ylabel 'angle [deg]'\n"
-          "plot for [id in ids] T skip 1 using 1:(sel(id+0, $17*180/pi)) with lines title 'agent '.id.' roll', \\\n"
-          "     for [id in ids] T skip 1 using 1:(sel(id+0, $18*180/pi)) with lines title 'agent '.id.' pitch', \\\n"
-          "     for [id in ids] T skip 1 using 1:(sel(id+0, $19*180/pi)) with lines title 'agent '.id.' yaw'\n"
+          "D = 'plots/attitude.dat'\n"
+          "plot for [i=1:n] D index i-1 using 1:($2*180/pi) with lines title 'agent '.word(ids, i).' roll', \\\n"
+          "     for [i=1:n] D index i-1 using 1:($3*180/pi) with lines title 'agent '.word(ids, i).' pitch', \\\n"
+          "     for [i=1:n] D index i-1 using 1:($4*180/pi) with lines title 'agent '.word(ids, i).' yaw'\n"
           "set output 'plots/trajectory.png'\n"
           "set title 'Trajectory of the bus frame origin (LVLH)'\n"
           "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]'\nset ticslevel 0\n"
-          "splot for [id in ids] T skip 1 using 4:5:(sel(id+0, $6)) with lines title 'agent '.id\n"
-          "set output\n",
-          s->name, ids);
-  int any_ehs = 0;
-  for (size_t i = 0; i < s->n_agents; i++) any_ehs |= s->agents[i].ehs_ports > 0;
+          "P = 'plots/trajectory.dat'\n"
+          "splot for [i=1:n] P index i-1 using 2:3:4 with lines title 'agent '.word(ids, i)\n"
+          "set output\n");
   if (any_ehs)
     fprintf(f,
-            "H = 'telemetry/ehs.csv'\n"
             "set output 'plots/ehs.png'\n"
             "set multiplot layout 2,1 title 'EHS joint efforts (applied; ports overlaid)'\n"
-            "set xlabel 't [s]'\n"
+            "unset title\nset xlabel 't [s]'\n"
+            "D = 'plots/ehs.dat'\n"
             "set ylabel 'J1 bar force [N]'\n"
-            "plot for [id in ids] H skip 1 using 1:(sel(id+0, $10)) with lines title 'agent '.id.' J1'\n"
+            "plot for [i=1:n] D index i-1 using 1:2 with lines title 'agent '.word(ids, i).' J1'\n"
             "set ylabel 'torque [mN m]'\n"
-            "plot for [id in ids] H skip 1 using 1:(sel(id+0, 1e3*$12)) with lines title 'agent '.id.' J2', \\\n"
-            "     for [id in ids] H skip 1 using 1:(sel(id+0, 1e3*$13)) with lines title 'agent '.id.' J3'\n"
+            "plot for [i=1:n] D index i-1 using 1:(1e3*$3) with lines title 'agent '.word(ids, i).' J2', \\\n"
+            "     for [i=1:n] D index i-1 using 1:(1e3*$4) with lines title 'agent '.word(ids, i).' J3'\n"
             "unset multiplot\n"
             "set output\n");
   if (s->formation.kind != SCN_FORMATION_NONE) {
     /* top view of the formation plane: the paths from the dispersal, the
      * buses at the end and their booms (bus centre to tip) */
-    static const int axes[3][2] = {{4, 5}, {5, 6}, {4, 6}}; /* truth.csv x,y | y,z | x,z */
-    static const int tips[3][2] = {{16, 17}, {17, 18}, {16, 18}}; /* ehs.csv tip x,y,z */
+    static const int path[3][2] = {{2, 3}, {3, 4}, {2, 4}}; /* trajectory.dat x,y | y,z | x,z */
+    static const int bus[3][2] = {{1, 2}, {2, 3}, {1, 3}};  /* final.dat bus, then tip +3 */
     static const char *const names[3][2] = {{"x", "y"}, {"y", "z"}, {"x", "z"}};
     const int pl = s->formation.plane;
+    const int bx = bus[pl][0], by = bus[pl][1];
     fprintf(f,
-            "H = 'telemetry/ehs.csv'\n"
-            "stats T skip 1 using 1 nooutput\n"
-            "tend = STATS_max\n"
-            "fin(v) = (abs(column(1) - tend) < 1e-6 ? v : 1/0)\n"
             "set output 'plots/formation.png'\n"
             "set size ratio -1\nset title 'Formation, top view (LVLH %s-%s): paths, final buses and booms'\n"
             "set xlabel '%s [m]'\nset ylabel '%s [m]'\n"
-            "plot for [id in ids] T skip 1 using %d:(sel(id+0, $%d)) with points pt 7 ps 0.25 title 'agent '.id, \\\n"
-            "     T skip 1 using (fin($%d)):%d with points pt 5 ps 2 lc rgb 'black' title 'buses at the end', \\\n"
-            "     H skip 1 using (fin($%d)):%d with points pt 7 ps 1 lc rgb 'red' title 'end effectors at the end'\n"
+            "F = 'plots/final.dat'\n"
+            "plot for [i=1:n] P index i-1 using %d:%d with points pt 7 ps 0.25 title 'agent '.word(ids, i), \\\n"
+            "     F index 0 using %d:%d with points pt 5 ps 2 lc rgb 'black' title 'buses at the end', \\\n"
+            "     F index 1 using %d:%d:($%d-$%d):($%d-$%d) with vectors nohead lw 2 lc rgb 'red' title 'booms at the end', \\\n"
+            "     F index 1 using %d:%d with points pt 7 ps 1 lc rgb 'red' title 'end effectors at the end'\n"
             "set size noratio\nset output\n",
-            names[pl][0], names[pl][1], names[pl][0], names[pl][1], axes[pl][0], axes[pl][1],
-            axes[pl][0], axes[pl][1], tips[pl][0], tips[pl][1]);
+            names[pl][0], names[pl][1], names[pl][0], names[pl][1], path[pl][0], path[pl][1], bx, by,
+            bx, by, bx + 3, bx, by + 3, by, bx + 3, by + 3);
   }
   if (fclose(f)) return -1;
   return run_gnuplot(dir, log);

@@ -69,6 +69,7 @@ void ctrl_default_params(ctrl_params *p, double mass_kg, const double I_B[3][3],
     for (int j = 0; j < 3; j++) p->I_B[i][j] = I_B[i][j];
   p->thrust_max_N = thrust_max_N;
   p->torque_max_Nm = torque_max_Nm;
+  p->n_radps = 0.0;
 
   /* Attitude gains use the LARGEST diagonal inertia: the axes of smaller
    * inertia then see a higher natural frequency wn sqrt(Imax/Ii) and a higher
@@ -191,7 +192,14 @@ void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
   att_quat_conj(q, qc);
   att_quat_mul(qc, ref->q, dq);          /* current -> reference, body axes */
   att_rotvec_from_quat(dq, e_a);         /* [rad], shortest arc */
-  att_rotate(dq, ref->w_B, w_ref);       /* reference body -> current body */
+  double w_rel[3] = {ref->w_B[0], ref->w_B[1], ref->w_B[2]};
+  if (p->n_radps != 0.0) { /* + the LVLH frame's rate, in the reference's body axes */
+    const double wL[3] = {0.0, 0.0, p->n_radps};
+    double wB[3];
+    att_rotate_inv(ref->q, wL, wB);
+    for (int i = 0; i < 3; i++) w_rel[i] += wB[i];
+  }
+  att_rotate(dq, w_rel, w_ref);          /* reference body -> current body */
   att_rotate(dq, ref->dw_B, dw_ref);
 
   double Iw[3], gyro[3], Idw[3];

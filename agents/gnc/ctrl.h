@@ -21,6 +21,12 @@ typedef struct ctrl_params {
   double torque_max_Nm;      /* per body axis */
   pid_params pos;            /* gains per LVLH axis, u in [N] */
   pid_params att;            /* gains per body axis, u in [N m] */
+  double n_radps;            /* [rad/s] rate of the LVLH frame about its z (the orbit's mean
+                                motion; 0 default, no orbit): the attitude reference is
+                                LVLH-relative, the measured rate inertial, so the reference
+                                rate gets R_BL (0, 0, n) -- without it the rate loop pulled
+                                every bus toward inertial rest, a steady torque kd n that a
+                                latched structure's huge inertia turned into wheel momentum */
 } ctrl_params;
 
 typedef struct ctrl_state {

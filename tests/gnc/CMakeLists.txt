@@ -24,6 +24,8 @@ set(_gnc_cases
   ctrl_closed_loop_triangle
   ctrl_hold_disturbance
   ctrl_step_recovery
+  ctrl_lvlh_rate
+  ctrl_keep_cw
   nav_truth_passthrough
   nav_stale_rejected)
 foreach(_case IN LISTS _gnc_cases)

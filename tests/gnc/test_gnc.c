@@ -925,6 +925,95 @@ static void ctrl_hold_disturbance(void) {
   }
 }
 
+/* The attitude reference is LVLH-relative, the measured rate inertial: a
+ * bus exactly at its reference attitude and turning with the LVLH frame
+ * (w_B = R_BL (0, 0, n), the orbit rate) needs no torque but the
+ * gyroscopic feed-forward w x I w.  With n_radps left 0 the rate loop sees
+ * an error n and asks for the steady torque kd n that drained a latched
+ * ring's wheels (agents/main.c). */
+static void ctrl_lvlh_rate(void) {
+  double m, I[3][3];
+  bus_inertia(&m, I);
+  ctrl_params p;
+  ctrl_default_params(&p, m, I, 0.1, 0.2, 10.0);
+  const double n = 1.107e-3, rpy[3] = {0.1, -0.2, 0.5236};
+  traj_ref ref;
+  memset(&ref, 0, sizeof ref);
+  att_quat_from_euler(rpy, ref.q);
+  ctrl_meas me;
+  memset(&me, 0, sizeof me);
+  memcpy(me.q, ref.q, sizeof me.q);
+  const double wL[3] = {0.0, 0.0, n};
+  att_rotate_inv(ref.q, wL, me.w_B);
+  double Iw[3], gyro[3];
+  for (int i = 0; i < 3; i++) Iw[i] = I[i][0] * me.w_B[0] + I[i][1] * me.w_B[1] + I[i][2] * me.w_B[2];
+  vec_cross(me.w_B, Iw, gyro);
+  ctrl_state s;
+  ctrl_out o;
+  p.n_radps = n;
+  ctrl_reset(&s);
+  ctrl_step(&s, &p, &ref, &me, 0.1, &o);
+  double err = 0.0, bias = 0.0;
+  for (int i = 0; i < 3; i++) err = fmax(err, fabs(o.torque_B[i] - gyro[i]));
+  p.n_radps = 0.0;
+  ctrl_reset(&s);
+  ctrl_step(&s, &p, &ref, &me, 0.1, &o);
+  for (int i = 0; i < 3; i++) bias = fmax(bias, fabs(o.torque_B[i] - gyro[i]));
+  printf("LVLH-fixed hold: torque beyond w x Iw %.3e N m with the frame rate, %.3e N m without (kd n = %.3e)\n",
+         err, bias, p.att.kd * n);
+  SD_CHECK(err < 1e-15);
+  SD_CHECK(bias > 0.5 * p.att.kd * n); /* the bias the frame rate removes */
+}
+
+/* The structure-keeping law (ctrl_keep_accel) in Clohessy-Wiltshire
+ * motion: at rest on its reference the thrust exactly cancels the CW terms
+ * (none on the along-track axis); from an offset and a drift the closed
+ * loop (CW integrated by RK4 with the law's acceleration) settles on the
+ * reference, a second-order loop of natural frequency w and damping zeta. */
+static void cw_rhs(const ctrl_keep_params *kp, const double ref[3], const double x[6], double dx[6]) {
+  double a[3];
+  ctrl_keep_accel(kp, x, x + 3, ref, a);
+  const double n = kp->n_radps;
+  dx[0] = x[3];
+  dx[1] = x[4];
+  dx[2] = x[5];
+  dx[3] = 3 * n * n * x[0] + 2 * n * x[4] + a[0];
+  dx[4] = -2 * n * x[3] + a[1];
+  dx[5] = -n * n * x[2] + a[2];
+}
+
+static void ctrl_keep_cw(void) {
+  ctrl_keep_params kp;
+  const double n = 1.107e-3;
+  ctrl_keep_default_params(&kp, n);
+  const double c_y[3] = {0, 7, 0}, c_x[3] = {4, 0, -2}, zero[3] = {0, 0, 0};
+  double a[3];
+  ctrl_keep_accel(&kp, c_y, zero, c_y, a);
+  SD_CHECK(a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0);
+  ctrl_keep_accel(&kp, c_x, zero, c_x, a);
+  SD_CHECK_NEAR(a[0], -3 * n * n * 4, 1e-18);
+  SD_CHECK_NEAR(a[2], n * n * -2, 1e-18);
+  double x[6] = {1.0, -2.0, 0.5, 1e-3, -2e-3, 5e-4};
+  const double ref[3] = {0.3, 0.2, -0.1}, h = 1.0;
+  for (int k = 0; k < 6000; k++) {
+    double k1[6], k2[6], k3[6], k4[6], t[6];
+    cw_rhs(&kp, ref, x, k1);
+    for (int i = 0; i < 6; i++) t[i] = x[i] + 0.5 * h * k1[i];
+    cw_rhs(&kp, ref, t, k2);
+    for (int i = 0; i < 6; i++) t[i] = x[i] + 0.5 * h * k2[i];
+    cw_rhs(&kp, ref, t, k3);
+    for (int i = 0; i < 6; i++) t[i] = x[i] + h * k3[i];
+    cw_rhs(&kp, ref, t, k4);
+    for (int i = 0; i < 6; i++) x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  }
+  const double e = sqrt((x[0] - ref[0]) * (x[0] - ref[0]) + (x[1] - ref[1]) * (x[1] - ref[1]) +
+                        (x[2] - ref[2]) * (x[2] - ref[2]));
+  /* a critically damped loop from ~2.3 m decays as (1 + w t) e^(-w t):
+   * after 6000 s (w t = 62.8) far below a micrometre */
+  printf("keep law: error %.3e m, speed %.3e m/s after 6000 s\n", e, sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]));
+  SD_CHECK(e < 1e-6);
+}
+
 /* Recovery from an initial pose error with a tumble, with one tick of
  * latency: the loop must settle, without exceeding the limits.  The
  * 0.25 rad/s initial rate needs more than 0.2 N m to stop quickly, so the
@@ -1055,5 +1144,5 @@ SD_TEST_MAIN(SD_CASE(att_euler_to_quat), SD_CASE(att_euler_roundtrip), SD_CASE(a
              SD_CASE(pid_antiwindup), SD_CASE(pid_output_clamp), SD_CASE(ctrl_gains),
              SD_CASE(ctrl_limits), SD_CASE(ctrl_closed_loop_trapezoid),
              SD_CASE(ctrl_closed_loop_triangle), SD_CASE(ctrl_hold_disturbance),
-             SD_CASE(ctrl_step_recovery),
+             SD_CASE(ctrl_step_recovery), SD_CASE(ctrl_lvlh_rate), SD_CASE(ctrl_keep_cw),
              SD_CASE(nav_truth_passthrough), SD_CASE(nav_stale_rejected))
