@@ -941,8 +941,8 @@ static void tick(agent *a, const swarm_Sensors *s) {
     /* Formation keeping (guid KEEP, the structure complete): the structure
      * is flown as one body -- its latched booms braked (a rigid structure:
      * no drive pushes through a latch, nothing for the thrusters to feed
-     * forward), every member the same thrust acceleration for the centre of
-     * mass (ctrl_keep_accel), each its own attitude. */
+     * forward), the thrusters on its centre of mass and orientation
+     * (ctrl_keep_member_accel), each bus its attitude as it was then. */
     double keep_f_B[3];
     int keep = 0;
     if (a->has_role && a->go.mode == GD_KEEP) {
@@ -952,6 +952,10 @@ static void tick(agent *a, const swarm_Sensors *s) {
         if (!a->keep_on) {
           memcpy(a->keep_ref, com, sizeof a->keep_ref);
           for (int i = 0; i < 3; i++) a->keep_d[i] = e.r[i] - com[i];
+          /* the attitude anchored at the same instant as the template: the
+           * wheels and the thrusters then agree on where the structure is */
+          memcpy(a->anchor_q, e.q, sizeof a->anchor_q);
+          memcpy(ref.pose.q, e.q, sizeof ref.pose.q);
           char d[96];
           snprintf(d, sizeof d, "keeping the structure: centre of mass held at (%.3f, %.3f, %.3f) m", com[0], com[1],
                    com[2]);
@@ -959,15 +963,7 @@ static void tick(agent *a, const swarm_Sensors *s) {
         }
         a->keep_on = keep = 1;
         double acc[3], f_L[3];
-        ctrl_keep_accel(&a->kp, com, comd, a->keep_ref, acc);
-        /* and the structure's orientation: each member back toward its
-         * place in the structure as it was when keeping began (a rigid
-         * template about the centre of mass, fixed in LVLH) -- forces with
-         * the structure's lever arms, where a bus's wheels alone are too
-         * weak for its inertia */
-        const double w2 = a->kp.w_radps * a->kp.w_radps, kd = 2.0 * a->kp.zeta * a->kp.w_radps;
-        for (int i = 0; i < 3; i++)
-          acc[i] += w2 * (com[i] + a->keep_d[i] - e.r[i]) + kd * (comd[i] - e.v[i]);
+        ctrl_keep_member_accel(&a->kp, com, comd, a->keep_ref, e.r, e.v, a->keep_d, acc);
         for (int i = 0; i < 3; i++) f_L[i] = a->mass_kg * acc[i];
         att_rotate_inv(e.q, f_L, keep_f_B);
       }

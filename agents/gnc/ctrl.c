@@ -223,6 +223,7 @@ void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
   }
 }
 
+/* Formation keeping (ctrl.h). */
 void ctrl_keep_default_params(ctrl_keep_params *p, double n_radps) {
   p->w_radps = 2.0 * M_PI / 600.0;
   p->zeta = 1.0;
@@ -234,4 +235,12 @@ void ctrl_keep_accel(const ctrl_keep_params *p, const double c[3], const double 
   const double w2 = p->w_radps * p->w_radps, d = 2.0 * p->zeta * p->w_radps, n = p->n_radps;
   const double cw[3] = {3.0 * n * n * c[0] + 2.0 * n * cd[1], -2.0 * n * cd[0], -n * n * c[2]};
   for (int i = 0; i < 3; i++) a_L[i] = -w2 * (c[i] - c_ref[i]) - d * cd[i] - cw[i];
+}
+
+void ctrl_keep_member_accel(const ctrl_keep_params *p, const double c[3], const double cd[3],
+                            const double c_ref[3], const double r[3], const double v[3], const double d[3],
+                            double a_L[3]) {
+  const double w2 = p->w_radps * p->w_radps, kd = 2.0 * p->zeta * p->w_radps;
+  ctrl_keep_accel(p, c, cd, c_ref, a_L);
+  for (int i = 0; i < 3; i++) a_L[i] += w2 * (c[i] + d[i] - r[i]) + kd * (cd[i] - v[i]);
 }

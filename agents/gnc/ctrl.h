@@ -60,27 +60,37 @@ void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
                const ctrl_meas *m, double dt, ctrl_out *out);
 
 /* Formation keeping of a latched structure flown as one body (issue 5,
- * item 4b; guid.h KEEP): every member applies its own mass times the same
- * thrust acceleration, so the latches carry no load from it and the
- * structure's centre of mass c [m] LVLH (velocity cd [m/s]) is held at
- * c_ref at rest in Clohessy-Wiltshire relative motion (DESIGN.md section 3):
- *     a = -w^2 (c - c_ref) - 2 zeta w cd - (3 n^2 c_x + 2 n cd_y, -2 n cd_x, -n^2 c_z)
- * the last term cancelling the CW terms of c (zero at an along-track
- * c_ref at rest: no thrust at all there once settled).  The members' own
- * position errors are not fed back: the latches hold the shape.  Attitude
- * stays with each member's own controller. */
+ * item 4b; guid.h KEEP).  Every member i applies its own mass times
+ *     a_i = a_c + w^2 (c + d_i - r_i) + 2 zeta w (cd - v_i)
+ *     a_c = -w^2 (c - c_ref) - 2 zeta w cd - (3 n^2 c_x + 2 n cd_y, -2 n cd_x, -n^2 c_z)
+ * with c, cd the structure's centre of mass [m, m/s LVLH] (all members'
+ * broadcasts), r_i, v_i the member's own estimate and d_i = r_i - c when
+ * keeping began.  a_c is the same for every member, so the latches carry
+ * no load from it: it holds the centre at c_ref at rest in
+ * Clohessy-Wiltshire relative motion (DESIGN.md section 3), its last term
+ * cancelling the CW terms of c (none at an along-track c_ref at rest).
+ * The second and third terms sum to zero over the members (sum m_i d_i =
+ * 0): a pure torque with the structure's lever arms, holding its
+ * orientation in LVLH as it was when keeping began -- a bus's wheels are
+ * designed for the bus's inertia, 10^4 times smaller than a 10 m ring's.
+ * For a rigid structure on its template both vanish. */
 typedef struct ctrl_keep_params {
-  double w_radps;  /* [rad/s] natural frequency of the centre's loop.  Default 2 pi / 600 s
-                      (a tenth of the orbit rate's period at 500 km: slow, so the thrusters
-                      only take out what the assembly left in the centre's motion) */
+  double w_radps;  /* [rad/s] natural frequency of both loops.  Default 2 pi / 600 s (a tenth
+                      of the orbit's period at 500 km: slow, so the thrusters only take out
+                      what the assembly left in the structure's motion) */
   double zeta;     /* damping ratio.  Default 1 */
   double n_radps;  /* [rad/s] mean motion of the reference orbit, >= 0 (0: free space) */
 } ctrl_keep_params;
 
 void ctrl_keep_default_params(ctrl_keep_params *p, double n_radps);
-/* a_L [m/s^2] LVLH, the thrust acceleration every member applies (above). */
+/* The centre's thrust acceleration a_c [m/s^2] LVLH (above). */
 void ctrl_keep_accel(const ctrl_keep_params *p, const double c[3], const double cd[3], const double c_ref[3],
                      double a_L[3]);
+/* A member's thrust acceleration a_i [m/s^2] LVLH (above): a_c plus the
+ * template terms for its estimate r, v [m, m/s] and its place d [m]. */
+void ctrl_keep_member_accel(const ctrl_keep_params *p, const double c[3], const double cd[3],
+                            const double c_ref[3], const double r[3], const double v[3], const double d[3],
+                            double a_L[3]);
 
 #ifdef __cplusplus
 }

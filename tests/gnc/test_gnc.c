@@ -1012,6 +1012,22 @@ static void ctrl_keep_cw(void) {
    * after 6000 s (w t = 62.8) far below a micrometre */
   printf("keep law: error %.3e m, speed %.3e m/s after 6000 s\n", e, sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]));
   SD_CHECK(e < 1e-6);
+  /* the members' template terms: no net force, a torque against a turn of
+   * the structure (three equal members of a triangle turned 0.01 rad about z) */
+  const double d[3][3] = {{10, 0, 0}, {-5, 8.660254037844386, 0}, {-5, -8.660254037844386, 0}};
+  const double cc[3] = {0, 0, 0}, th = 0.01;
+  double F[3] = {0, 0, 0}, Tz = 0.0, a_c[3];
+  ctrl_keep_accel(&kp, cc, zero, cc, a_c);
+  for (int i = 0; i < 3; i++) {
+    const double r[3] = {cos(th) * d[i][0] - sin(th) * d[i][1], sin(th) * d[i][0] + cos(th) * d[i][1], 0};
+    double ai[3];
+    ctrl_keep_member_accel(&kp, cc, zero, cc, r, zero, d[i], ai);
+    for (int j = 0; j < 3; j++) F[j] += ai[j] - a_c[j];
+    Tz += r[0] * ai[1] - r[1] * ai[0];
+  }
+  SD_CHECK(fabs(F[0]) < 1e-15 && fabs(F[1]) < 1e-15 && fabs(F[2]) < 1e-15);
+  /* small-angle torque per unit mass: -w^2 th sum |d|^2 */
+  SD_CHECK_NEAR(Tz, -kp.w_radps * kp.w_radps * th * 300.0, 1e-3 * kp.w_radps * kp.w_radps * th * 300.0);
 }
 
 /* Recovery from an initial pose error with a tumble, with one tick of
