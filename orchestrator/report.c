@@ -274,14 +274,18 @@ static int run_gnuplot(const char *dir, FILE *log) {
  * writes small files under plots/ instead: one data block per agent, in
  * the scenario's order (gnuplot's `index i-1` is the i-th word of `ids`),
  * blocks separated by two blank lines; an agent without samples gets one
- * NaN row so the indices stay aligned.  Each series is cut to at most
- * PLOT_ROWS rows: when longer, into PLOT_ROWS / (2 ncol) buckets of
- * consecutive ticks, each bucket keeping the samples where each of its
- * ncol quantities is smallest and largest (first such sample), in tick
- * order, plus the series' first and last sample.  Every row is a recorded
- * sample, and a one-tick spike (a capture's load, a thrust pulse) survives,
- * which taking every k-th tick would drop. */
-enum { PLOT_ROWS = 2000, PLOT_MAX_COL = 3 };
+ * NaN row so the indices stay aligned.  Each series (an agent, or an
+ * agent's port) is cut to at most PLOT_ROWS rows: when longer, into
+ * buckets of consecutive ticks, each keeping the samples at which each of
+ * the PLOT_MAX_COL quantities is smallest and largest (the first such), in
+ * tick order, plus the series' first and last sample; as many buckets as
+ * stay within PLOT_ROWS (about 1000 for smooth signals, at least 333).
+ * Every row is a recorded sample, and a one-tick spike (a capture's load,
+ * a thrust pulse) survives, which taking every k-th tick would drop. */
+enum {
+  PLOT_ROWS = 2000,  /* per series: gnuplot's time is about agents x rows; a figure is ~1000 px wide */
+  PLOT_MAX_COL = 3   /* the quantities of a series (all kinds have three) */
+};
 
 typedef struct plot_kind {
   const char *file;     /* under plots/ */
@@ -324,26 +328,13 @@ static const plot_kind plot_trajectory = {"trajectory.dat", "bus frame origin, L
 static const plot_kind plot_ehs = {"ehs.dat", "EHS joint efforts (applied), one sub-block per port",
                                    "j1_f_y_N j2_tau_Nm j3_tau_Nm", 1, get_ehs};
 
-static void plot_row(FILE *f, const swarm_Truth *t, const double v[PLOT_MAX_COL]) {
-  fprintf(f, "%.9g", (double)t->t_ns * 1e-9);
-  for (int k = 0; k < PLOT_MAX_COL; k++) fprintf(f, " %.9g", v[k]);
-  fputc('\n', f);
-}
-
-/* One series: the n samples truth[idx[0..n)] (tick order), port `port`. */
-static void plot_series(FILE *f, const recorder *r, const size_t *idx, size_t n, const plot_kind *k,
-                        int port) {
+/* The rows of one series, the n samples truth[idx[0..n)] (tick order) at
+ * port `port`, cut into buckets of `len` samples; written to f unless f is
+ * NULL; the number of rows. */
+static size_t plot_buckets(FILE *f, const recorder *r, const size_t *idx, size_t n,
+                           const plot_kind *k, int port, size_t len) {
   double v[PLOT_MAX_COL];
-  if (n <= PLOT_ROWS) {
-    for (size_t i = 0; i < n; i++) {
-      k->get(&r->truth[idx[i]], port, v);
-      plot_row(f, &r->truth[idx[i]], v);
-    }
-    return;
-  }
-  const size_t buckets = PLOT_ROWS / (2 * PLOT_MAX_COL);
-  const size_t len = (n + buckets - 1) / buckets;
-  size_t last = 0; /* rows are emitted in increasing i; `last` is the next allowed */
+  size_t rows = 0, next = 0; /* rows go out in increasing i; `next` is the lowest allowed */
   for (size_t b0 = 0; b0 < n; b0 += len) {
     const size_t b1 = b0 + len < n ? b0 + len : n;
     size_t pick[2 * PLOT_MAX_COL + 2];
@@ -352,7 +343,7 @@ static void plot_series(FILE *f, const recorder *r, const size_t *idx, size_t n,
     size_t ilo[PLOT_MAX_COL] = {0}, ihi[PLOT_MAX_COL] = {0};
     for (size_t i = b0; i < b1; i++) {
       k->get(&r->truth[idx[i]], port, v);
-      for (int c = 0; c < PLOT_MAX_COL; c++) {
+      for (int c = 0; c < PLOT_MAX_COL; c++) { /* the first extreme; a NaN only if all are */
         if (i == b0 || v[c] < lo[c] || (isnan(lo[c]) && !isnan(v[c]))) lo[c] = v[c], ilo[c] = i;
         if (i == b0 || v[c] > hi[c] || (isnan(hi[c]) && !isnan(v[c]))) hi[c] = v[c], ihi[c] = i;
       }
@@ -367,12 +358,37 @@ static void plot_series(FILE *f, const recorder *r, const size_t *idx, size_t n,
         pick[j - 1] = tmp;
       }
     for (size_t j = 0; j < np; j++) {
-      if (pick[j] < last) continue; /* a duplicate */
-      last = pick[j] + 1;
-      k->get(&r->truth[idx[pick[j]]], port, v);
-      plot_row(f, &r->truth[idx[pick[j]]], v);
+      if (pick[j] < next) continue; /* a duplicate */
+      next = pick[j] + 1;
+      rows++;
+      if (!f) continue;
+      const swarm_Truth *t = &r->truth[idx[pick[j]]];
+      k->get(t, port, v);
+      fprintf(f, "%.9g", (double)t->t_ns * 1e-9);
+      for (int c = 0; c < PLOT_MAX_COL; c++) fprintf(f, " %.9g", v[c]);
+      fputc('\n', f);
     }
   }
+  return rows;
+}
+
+/* One series, at most PLOT_ROWS rows: all of it when short enough, else in
+ * the most buckets (from PLOT_ROWS / 2 down) that stay within PLOT_ROWS;
+ * (PLOT_ROWS - 2) / (2 PLOT_MAX_COL) buckets always do. */
+static void plot_series(FILE *f, const recorder *r, const size_t *idx, size_t n, const plot_kind *k,
+                        int port) {
+  if (n <= PLOT_ROWS) {
+    plot_buckets(f, r, idx, n, k, port, 1);
+    return;
+  }
+  const size_t least = (PLOT_ROWS - 2) / (2 * PLOT_MAX_COL);
+  size_t buckets = PLOT_ROWS / 2, len = 1;
+  for (;; buckets = buckets * 3 / 4) {
+    if (buckets < least) buckets = least;
+    len = (n + buckets - 1) / buckets;
+    if (buckets == least || plot_buckets(NULL, r, idx, n, k, port, len) <= PLOT_ROWS) break;
+  }
+  plot_buckets(f, r, idx, n, k, port, len);
 }
 
 /* plots/<k->file>: per agent (by[a0[i]..a0[i+1]) are agent i's samples) a
@@ -440,13 +456,13 @@ static int plot_data(const char *dir, const scn_scenario *s, const recorder *r, 
   int ret = -1;
   if (!a0 || !by || !pos) goto out;
   for (size_t k = 0; k < r->n_truth; k++) {
-    const scn_agent *a = scn_find_agent(s, r->truth[k].agent);
-    if (a) a0[(size_t)(a - s->agents) + 1]++;
+    const size_t i = scn_agent_index(s, r->truth[k].agent);
+    if (i < s->n_agents) a0[i + 1]++;
   }
   for (size_t i = 0; i < s->n_agents; i++) a0[i + 1] += a0[i], pos[i] = a0[i];
   for (size_t k = 0; k < r->n_truth; k++) {
-    const scn_agent *a = scn_find_agent(s, r->truth[k].agent);
-    if (a) by[pos[a - s->agents]++] = k;
+    const size_t i = scn_agent_index(s, r->truth[k].agent);
+    if (i < s->n_agents) by[pos[i]++] = k;
   }
   ret = plot_file(dir, s, r, by, a0, &plot_forces) | plot_file(dir, s, r, by, a0, &plot_torques) |
         plot_file(dir, s, r, by, a0, &plot_attitude) | plot_file(dir, s, r, by, a0, &plot_trajectory);
