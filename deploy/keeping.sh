@@ -11,25 +11,27 @@
 # (telemetry/actuators.csv) at the window's ends.  Prints a Markdown table
 # per seed and the mean per cubesat.
 #
-#   deploy/keeping.sh            # 10 seeds
+#   deploy/keeping.sh                      # seeds 1..10
 #   SEEDS=2 deploy/keeping.sh
+#   FIRST_SEED=6 SEEDS=5 deploy/keeping.sh  # seeds 6..10 (run halves side by side)
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/deploy/setup.sh" > /dev/null
 bin=$top/build/bin
 seeds=${SEEDS:-10}
+first=${FIRST_SEED:-1}
 domain=${KEEPING_DOMAIN:-212}
 work=$(mktemp -d "${TMPDIR:-/tmp}/swarmdock-keeping.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 # one orbit at the scenarios' 500 km (world/orbit.h constants, WGS 84)
 T=$(awk 'BEGIN { r = 6378137.0 + 500e3; printf "%.3f", 2 * 3.141592653589793 * sqrt(r * r * r / 3.986004418e14) }')
 
-echo "swarmdock formation keeping over one orbit ($T s), $(date -u +%Y-%m-%dT%H:%MZ), $seeds seeds"
+echo "swarmdock formation keeping over one orbit ($T s), $(date -u +%Y-%m-%dT%H:%MZ), seeds $first..$((first + seeds - 1))"
 echo
 echo "| seed | latched ring: complete at [s] | delta-v [m/s] | propellant [g] | edge error at the end [m] | unlatched: on station at [s] | delta-v [m/s] | propellant [g] | slot error at the end [m] |"
 echo "|---|---|---|---|---|---|---|---|---|"
 : > "$work/sums"
-for seed in $(seq 1 "$seeds"); do
+for seed in $(seq "$first" $((first + seeds - 1))); do
   row="| $seed"
   for case in hexagon-keeping hexagon-unlatched-keeping; do
     out="$work/$case-$seed"
