@@ -161,6 +161,8 @@ typedef struct agent {
   tr_state tr;
   int tr_ready;                              /* tr_init done */
   int transit_on;                            /* the transit's plan is the pose reference */
+  int64_t transit_goto_end_ns;               /* [ns] no plan at all: when the straight goto
+                                                standing in for the transit ends (0 none) */
   double transit_goal[6];                    /* its goal pose (the approach goto's start) */
   long approach_task;                        /* tsk index of the approach goto, -1 none */
   long port_task[SCN_MAX_EHS_PORTS];         /* tsk index of the task of guid's newest action per port */
@@ -779,6 +781,8 @@ static void role_step(agent *a, const swarm_Sensors *s, const nav_estimate *e) {
   if (a->transit_on) {
     traj_ref tref;
     gm.transit_done = tr_ref(&a->tr, s->t_ns, &tref) == 0 && tref.done;
+  } else if (a->transit_goto_end_ns > 0) { /* the straight goto instead of a plan */
+    gm.transit_done = s->t_ns >= a->transit_goto_end_ns;
   }
   if (a->approach_task >= 0) {
     const tsk_task *g = &a->tasks.task[a->approach_task];
@@ -834,12 +838,14 @@ static void role_step(agent *a, const swarm_Sensors *s, const nav_estimate *e) {
       memcpy(a->transit_goal, ac->pose, sizeof a->transit_goal);
       a->transit_on = tr == 0 || tr == TR_EFALLBACK;
       role_plan_event(a, s, tr, n_obs);
-      if (!a->transit_on) { /* no plan at all: straight to the approach point */
+      if (!a->transit_on) { /* no plan at all: a straight goto to the approach point, from
+                               the hold reference (the initial pose), as the transit */
         gd_action g = *ac;
         g.kind = GD_ACT_APPROACH;
         memcpy(a->transit_goal, a->me->pose, sizeof a->transit_goal);
         a->approach_task = role_task(a, s, &g);
         memcpy(a->transit_goal, ac->pose, sizeof a->transit_goal);
+        a->transit_goto_end_ns = s->t_ns + (int64_t)llround(ac->T_s * 1e9);
       }
       continue;
     }
@@ -851,6 +857,7 @@ static void role_step(agent *a, const swarm_Sensors *s, const nav_estimate *e) {
     }
     if (ac->kind == GD_ACT_APPROACH) {
       a->transit_on = 0;
+      a->transit_goto_end_ns = 0;
       a->approach_task = ti;
     } else if (ac->port >= 0 && ac->port < SCN_MAX_EHS_PORTS) {
       a->port_task[ac->port] = ti;
