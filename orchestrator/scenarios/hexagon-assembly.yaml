@@ -1,12 +1,14 @@
 # hexagon-assembly — issue 5's headline: six cubesats with four EHS each,
 # dispersed (from the seed) 15-40 m around the formation centre in a 500 km
-# orbit, fly to the slots of a hexagonal ring of 10 m sides in the orbital
-# plane (LVLH xy) that the orchestrator's formation planner assigns them
-# (optimal on the CW two-impulse delta-v), deploy their booms toward their
-# neighbours (+x-face ports to -x-face ports: the magnets' polarity) and
-# capture: the five tree latches together, then the one that closes the
-# ring.  The formation is complete when all six latches hold and every edge
-# is within 5 cm of 10 m.
+# orbit, fly (each on its motion planner's plans, around the others) to the
+# slots of a hexagonal ring of 10 m sides in the orbital plane (LVLH xy)
+# that the orchestrator's formation planner assigns them (optimal on the CW
+# two-impulse delta-v), deploy their booms toward their neighbours (+x-face
+# ports to -x-face ports: the magnets' polarity) and capture, their
+# guidance growing the structure from the docking tree's root level by
+# level, the edge that closes the ring last.  The formation is complete
+# when all six latches hold and every edge is within 5 cm of 10 m; the run
+# ends there (success: all tasks done).
 name: hexagon-assembly
 seed: 1
 duration_s: 2500
