@@ -61,6 +61,10 @@ int dock_capture(const dock_params *p, const dock_tip *a, const dock_tip *b,
          c->angle_rad <= p->capture_angle_rad && c->speed_mps <= p->capture_speed_mps;
 }
 
+int dock_in_range(const dock_params *p, const dock_tip *a, const dock_tip *b) {
+  return dist3(a->p_W, b->p_W) <= p->capture_dist_m;
+}
+
 int dock_breakaway(const dock_params *p, double load_N, double dt_s, double *slip_s) {
   /* Bullet clamps the impulse at hold_N dt: a latch at its limit slips */
   if (load_N >= p->hold_N * (1.0 - 1e-3))

@@ -69,6 +69,10 @@ typedef struct dock_check {
  * force of a on b (magnet.h mag_pair_wrench), world. */
 int dock_capture(const dock_params *p, const dock_tip *a, const dock_tip *b,
                  const double F_on_b_N[3], dock_check *c);
+/* 1 when a and b are within capture_dist_m of each other (dock_capture's
+ * distance test, the same arithmetic): a pair out of range cannot capture,
+ * whatever its velocities (the caller may skip computing them). */
+int dock_in_range(const dock_params *p, const dock_tip *a, const dock_tip *b);
 /* 1: the latch carrying load_N over a step of dt_s breaks away: it has been
  * at its holding limit (slipping) for slip_s; *slip_s is the caller's
  * per-latch accumulator (0 at latching). */

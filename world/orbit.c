@@ -230,6 +230,50 @@ int orbit_gg_torque_R(const orbit_params *p, double t_s, const double R_IB[3][3]
   return ORBIT_OK;
 }
 
+int orbit_field_at(const orbit_params *p, double t_s, orbit_field *f) {
+  int r = check_params(p);
+  if (r) return r;
+  if (f == NULL) return ORBIT_EINVAL;
+  if (!isfinite(t_s)) return ORBIT_ENONFINITE;
+  f->cw = p->model == ORBIT_CW;
+  f->n_radps = p->n_radps;
+  /* as orbit_accel_I and orbit_gg_torque_R compute it */
+  double th = p->n_radps * t_s;
+  f->o_I[0] = cos(th);
+  f->o_I[1] = sin(th);
+  f->o_I[2] = 0.0;
+  return ORBIT_OK;
+}
+
+void orbit_field_accel(const orbit_field *f, const double r_I[3], double a_I[3]) {
+  if (!f->cw) {
+    a_I[0] = a_I[1] = a_I[2] = 0.0;
+    return;
+  }
+  /* orbit_accel_I's arithmetic, term for term */
+  const double *o = f->o_I;
+  double n2 = f->n_radps * f->n_radps;
+  double k = 3.0 * (o[0] * r_I[0] + o[1] * r_I[1]); /* 3 (o.r) */
+  double a0 = -n2 * (r_I[0] - k * o[0]);
+  double a1 = -n2 * (r_I[1] - k * o[1]);
+  double a2 = -n2 * r_I[2];
+  a_I[0] = a0;
+  a_I[1] = a1;
+  a_I[2] = a2;
+}
+
+void orbit_field_gg_torque(const orbit_field *f, const double R_IB[3][3], const double I_B[3][3],
+                           double tau_B[3]) {
+  if (!f->cw) {
+    tau_B[0] = tau_B[1] = tau_B[2] = 0.0;
+    return;
+  }
+  const double *o_I = f->o_I;
+  double o_B[3];
+  for (int i = 0; i < 3; i++) o_B[i] = R_IB[0][i] * o_I[0] + R_IB[1][i] * o_I[1] + R_IB[2][i] * o_I[2];
+  gg(f->n_radps, o_B, I_B, tau_B);
+}
+
 int orbit_gg_torque_q(const orbit_params *p, double t_s, const double q_IB[4],
                       const double I_B[3][3], double tau_B[3]) {
   int r = check_params(p);

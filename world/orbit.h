@@ -132,6 +132,22 @@ int orbit_gg_torque_q(const orbit_params *p, double t_s, const double q_IB[4],
 int orbit_gg_torque_R(const orbit_params *p, double t_s, const double R_IB[3][3],
                       const double I_B[3][3], double tau_B[3]);
 
+/* The field at one time for many bodies (the world's every link, every
+ * step): orbit_field_at evaluates o_I(t) once; orbit_field_accel and
+ * orbit_field_gg_torque then give bit for bit what orbit_accel_I and
+ * orbit_gg_torque_R give at that time (zero for model none), without the
+ * per-call cos/sin and argument checks -- the caller's inputs must be
+ * finite, R_IB a rotation and I_B symmetric (what those check). */
+typedef struct orbit_field {
+  int cw;            /* 1: model cw; 0: none (zero field) */
+  double n_radps;    /* [rad/s] mean motion */
+  double o_I[3];     /* the chief's radial unit vector in I at t */
+} orbit_field;
+int orbit_field_at(const orbit_params *p, double t_s, orbit_field *f);
+void orbit_field_accel(const orbit_field *f, const double r_I[3], double a_I[3]);
+void orbit_field_gg_torque(const orbit_field *f, const double R_IB[3][3], const double I_B[3][3],
+                           double tau_B[3]);
+
 /* I -> L and back.  Velocity conversions need the position too. */
 int orbit_r_L_from_I(const orbit_params *p, double t_s, const double r_I[3], double r_L[3]);
 int orbit_v_L_from_I(const orbit_params *p, double t_s, const double r_I[3], const double v_I[3],

@@ -79,11 +79,22 @@ struct LinkCollider : btMultiBodyLinkCollider {
  * 1/k, 1/(2k)). */
 struct EhsLinks {
   int l3 = -1, l2 = -1, ext0 = -1, n_ext = 0;
+  /* The port's J3 link in the multibody in the world (the port's links are
+   * a3, a3 + 1 and a3 + 2 .. a3 + 1 + n_ext there, as l3, l2, ext0 .. are
+   * in mb): l3 while mb is in the world, its index in Body::red while
+   * another port is frozen, -1 while this one is (phys_freeze_port). */
+  int a3 = -1;
   double x_folded = 0, x_max = 0;
   double tau3 = 0, tau2 = 0, f_x = 0; /* pending efforts for the next step */
   double w[kMaxSegments + 1] = {};    /* share of f_x on chain joint j (below) */
   btVector3 tip_F{0, 0, 0}, tip_tau{0, 0, 0}; /* pending tip wrench (world), phys_add_tip_wrench */
   bool tip_set = false;
+};
+
+/* Bus-frame pose and velocity of a body, from Bullet's base state. */
+struct BusState {
+  btQuaternion q_WB;
+  btVector3 r, v, w_B, r_com, v_com;
 };
 
 /* One cubesat: the base is the bus, the EHS are links. */
@@ -102,17 +113,37 @@ struct Body {
   std::vector<std::unique_ptr<btCollisionShape>> link_shapes;
   std::vector<std::unique_ptr<LinkCollider>> link_cols;
   std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
-  /* Frozen (phys_freeze): the whole cubesat as one rigid multibody with
-   * the composite mass properties of its configuration at freezing; `mb`
-   * is out of the world and only follows the rigid body (sync_frozen). */
-  bool frozen = false;
-  std::unique_ptr<btMultiBody> rigid;
-  std::unique_ptr<btCompoundShape> rigid_shape;
-  std::unique_ptr<LinkCollider> rigid_col;
-  std::vector<int> rigid_child_link; /* link of each child of rigid_shape, -1 the bus box */
-  btQuaternion q_RP;       /* mb's base frame P in the rigid frame R */
+  /* Frozen ports (phys_freeze_ports): while any port is frozen the cubesat
+   * is stepped as `red`, a multibody whose base is the bus with the frozen
+   * EHS as one rigid composite (the composite mass properties of their
+   * configuration at freezing) and whose links are the other ports' own;
+   * `mb` is out of the world and follows red (sync_reduced), so every
+   * getter reads mb either way.  With every port frozen red is one rigid
+   * body without links (phys_freeze). */
+  unsigned frozen_mask = 0;                     /* bit k: port k frozen */
+  std::unique_ptr<btMultiBody> red;
+  std::unique_ptr<btCompoundShape> red_shape;   /* bus box + frozen ports' parts, in R */
+  std::unique_ptr<LinkCollider> red_col;
+  std::vector<std::unique_ptr<LinkCollider>> red_link_cols;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> red_constraints;
+  std::vector<int> red_child_link; /* mb link of each child of red_shape, -1 the bus box */
+  std::vector<int> red_to_mb;      /* mb link of each red link */
+  btQuaternion q_RP;       /* mb's base frame P in red's base frame R */
   btVector3 r_RP;          /* [m] mb's base origin (the bus COM) in R */
-  btMultiBody &active() { return frozen ? *rigid : *mb; }
+  std::vector<phys_ehs_spec> specs; /* as given: red's links are built from them */
+  btMultiBody &active() { return red ? *red : *mb; }
+  const btMultiBody &active() const { return red ? *red : *mb; }
+  bool all_frozen() const { return red && !ehs.empty() && frozen_mask == (1u << ehs.size()) - 1u; }
+  /* What phys_get_state and phys_get_ehs_state return, kept while the
+   * world's state version (phys_world::ver) is the one they were computed
+   * at: the world reads every port several times per step (drives,
+   * magnets, captures, Sensors, Truth), and each read walked the chain and
+   * computed every link's velocity.  Same function of the same state, so
+   * bit-identical to recomputing. */
+  mutable uint64_t bus_ver = 0, ehs_ver = 0, ehs_v_ver = 0; /* 0: never valid; ehs_v_ver
+                                                  for the tips' velocities */
+  mutable BusState bus_cache;
+  mutable std::vector<phys_ehs_state> ehs_cache;
 };
 
 /* Cyclic Jacobi eigen-decomposition of a symmetric 3x3 matrix (Numerical
@@ -284,12 +315,6 @@ btVector3 cuboid_inertia(double m, const double edge[3]) {
 double chain_c(int j, int k) { return (j == 0 || j == k) ? 0.5 / k : 1.0 / k; }
 double seg_r(int l, int k) { return (l - 0.5) / k; }
 
-/* Bus-frame pose and velocity of a body, from Bullet's base state. */
-struct BusState {
-  btQuaternion q_WB;
-  btVector3 r, v, w_B, r_com, v_com;
-};
-
 BusState bus_state(const Body &b) {
   const btMultiBody &mb = *b.mb;
   BusState s;
@@ -305,6 +330,44 @@ BusState bus_state(const Body &b) {
   return s;
 }
 
+
+/* The links of one EHS on m from link l3 on (J3, J2, the extension chain),
+ * J3's parent the base: q_MA rotates the base frame's vectors into the
+ * mount frame M, C_A is the box centre C from the base COM in base axes. */
+void setup_port_links(btMultiBody &m, int l3, const phys_ehs_spec &es, const btQuaternion &q_MA,
+                      const btVector3 &C_A) {
+  const int nk = es.segments;
+  const btVector3 zero(0, 0, 0), ex(1, 0, 0), ez(0, 0, 1);
+  const btQuaternion id = btQuaternion::getIdentity();
+  const int l2 = l3 + 1, ext0 = l3 + 2, n_ext = nk + 1;
+  m.setupRevolute(l3, es.m_housing, cuboid_inertia(es.m_housing, kEhsBox_M), -1, q_MA, ex, C_A,
+                  zero, true);
+  m.setupRevolute(l2, es.m_head, cuboid_inertia(es.m_head, kEhsBox_M), l3, id, ez, zero, zero, true);
+  const double m_s = es.m_links / nk;
+  const double I_perp = m_s * kLinkLength * kLinkLength / 12.0;
+  const btVector3 I_rod(I_perp, I_perp, 0.5 * m_s * kRodRadius * kRodRadius);
+  const double I_tip = es.m_tip * kTipEdge * kTipEdge / 6.0;
+  for (int j = 0; j < n_ext; j++) {
+    const bool tip = j == nk;
+    const int parent = j == 0 ? l2 : ext0 + j - 1;
+    /* offset from the parent COM to this COM at e = 0, along d */
+    const double off = j == 0 ? (0.5 / nk - 0.5) * es.x_folded : (tip ? 0.5 / nk : 1.0 / nk) * es.x_folded;
+    m.setupPrismatic(ext0 + j, tip ? es.m_tip : m_s, tip ? btVector3(I_tip, I_tip, I_tip) : I_rod,
+                     parent, id, ex, btVector3(off, 0, 0), zero, true);
+  }
+}
+
+/* The mount frame of es from the base frame P of b (q_MP) and its box
+ * centre from the bus COM in P axes (C_P). */
+void port_mount(const Body &b, const phys_ehs_spec &es, btQuaternion *q_MP, btVector3 *C_P) {
+  const btMatrix3x3 R_BM(es.R_BM[0][0], es.R_BM[0][1], es.R_BM[0][2], es.R_BM[1][0], es.R_BM[1][1],
+                         es.R_BM[1][2], es.R_BM[2][0], es.R_BM[2][1], es.R_BM[2][2]);
+  btQuaternion q_BM;
+  R_BM.getRotation(q_BM);
+  q_BM.normalize();
+  *q_MP = q_BM.inverse() * b.q_BP;
+  *C_P = quatRotate(b.q_BP.inverse(), to_bt(es.C_B) - b.com_B);
+}
 
 /* Links of every EHS of `b` (phys.h).  Per EHS, in this order:
  *   J3  revolute about x_M through C, mass m_housing at C;
@@ -328,20 +391,13 @@ BusState bus_state(const Body &b) {
  * scn_mass_properties (test ehs_folded_is_rigid reports the difference). */
 void setup_ehs_links(Body &b, const phys_body_spec &spec) {
   btMultiBody &mb = *b.mb;
-  const btQuaternion q_PB = b.q_BP.inverse();
   int link = 0;
   for (int k = 0; k < spec.n_ehs; k++) {
     const phys_ehs_spec &es = spec.ehs[k];
     const int nk = es.segments;
-    const btMatrix3x3 R_BM(es.R_BM[0][0], es.R_BM[0][1], es.R_BM[0][2], es.R_BM[1][0],
-                           es.R_BM[1][1], es.R_BM[1][2], es.R_BM[2][0], es.R_BM[2][1],
-                           es.R_BM[2][2]);
-    btQuaternion q_BM;
-    R_BM.getRotation(q_BM);
-    q_BM.normalize();
-    const btQuaternion q_MP = q_BM.inverse() * b.q_BP;
-    const btVector3 zero(0, 0, 0), ex(1, 0, 0), ez(0, 0, 1);
-    const btQuaternion id = btQuaternion::getIdentity();
+    btQuaternion q_MP;
+    btVector3 C_P;
+    port_mount(b, es, &q_MP, &C_P);
 
     EhsLinks e;
     e.x_folded = es.x_folded;
@@ -350,28 +406,9 @@ void setup_ehs_links(Body &b, const phys_body_spec &spec) {
     e.l2 = link++;
     e.ext0 = link;
     e.n_ext = nk + 1;
+    e.a3 = e.l3;
     link += e.n_ext;
-
-    /* J3: pivot at C, from the base COM, in P axes. */
-    const btVector3 C_P = quatRotate(q_PB, to_bt(es.C_B) - b.com_B);
-    mb.setupRevolute(e.l3, es.m_housing, cuboid_inertia(es.m_housing, kEhsBox_M), -1, q_MP, ex,
-                     C_P, zero, true);
-    mb.setupRevolute(e.l2, es.m_head, cuboid_inertia(es.m_head, kEhsBox_M), e.l3, id, ez, zero,
-                     zero, true);
-    const double m_s = es.m_links / nk;
-    const double I_perp = m_s * kLinkLength * kLinkLength / 12.0;
-    const btVector3 I_rod(I_perp, I_perp, 0.5 * m_s * kRodRadius * kRodRadius);
-    const double I_tip = es.m_tip * kTipEdge * kTipEdge / 6.0;
-    for (int j = 0; j < e.n_ext; j++) {
-      const bool tip = j == nk;
-      const int parent = j == 0 ? e.l2 : e.ext0 + j - 1;
-      /* offset from the parent COM to this COM at e = 0, along d */
-      const double off = j == 0 ? (0.5 / nk - 0.5) * es.x_folded
-                                : (tip ? 0.5 / nk : 1.0 / nk) * es.x_folded;
-      mb.setupPrismatic(e.ext0 + j, tip ? es.m_tip : m_s,
-                        tip ? btVector3(I_tip, I_tip, I_tip) : I_rod, parent, id, ex,
-                        btVector3(off, 0, 0), zero, true);
-    }
+    setup_port_links(mb, e.l3, es, q_MP, C_P);
     /* Split of the extension force over the chain joints.  The constrained
      * extension has one coordinate e; chain joint j moves c_j e, so joint
      * forces f_j do the virtual work sum_j f_j c_j de, and the generalized
@@ -386,6 +423,7 @@ void setup_ehs_links(Body &b, const phys_body_spec &spec) {
      * = sum_l m_l r_l^2 / m_x = 1 (r_l = sum of the c of its proximal
      * joints), and the free response already nearly satisfies the ratios:
      * the gears only correct the base/head coupling. */
+    const double m_s = es.m_links / nk;
     double r[kMaxSegments + 1], m[kMaxSegments + 1], m_x = 0.0;
     for (int l = 0; l < e.n_ext; l++) {
       r[l] = l == nk ? 1.0 : seg_r(l + 1, nk);
@@ -456,42 +494,43 @@ void make_link_colliders(Body &b) {
 }
 
 /* Gears between consecutive chain joints (one physical extension DOF) and
- * end stops on the extension, J2 and J3. */
-void make_ehs_constraints(Body &b, const phys_body_spec &spec) {
-  btMultiBody *mb = b.mb.get();
+ * end stops on the extension, J2 and J3, for the port whose J3 link is l3
+ * on m (its links l3, l3 + 1, l3 + 2 .. l3 + 1 + n_ext). */
+void make_port_constraints(btMultiBody *mb, int l3, int n_ext, const phys_ehs_spec &es,
+                           std::vector<std::unique_ptr<btMultiBodyConstraint>> &out) {
   const btVector3 zero(0, 0, 0);
   const btMatrix3x3 I3 = btMatrix3x3::getIdentity();
-  for (size_t k = 0; k < b.ehs.size(); k++) {
-    const EhsLinks &e = b.ehs[k];
-    const phys_ehs_spec &es = spec.ehs[k];
-    const int nk = e.n_ext - 1;
-    for (int j = 1; j < e.n_ext; j++) {
-      /* Bullet's gear row: qd_A + ratio qd_B = 0 (and q_A + ratio q_B -> 0
-       * by m_erp); A = joint j, B = joint j - 1: q_j = (c_j / c_{j-1}) q_{j-1}. */
-      auto g = std::make_unique<btMultiBodyGearConstraint>(mb, e.ext0 + j, mb, e.ext0 + j - 1,
-                                                          zero, zero, I3, I3);
-      g->setGearRatio(-chain_c(j, nk) / chain_c(j - 1, nk));
-      g->setErp(kGearErp);
-      g->setMaxAppliedImpulse(kMaxConstraintImpulse);
-      b.constraints.push_back(std::move(g));
-    }
-    auto add_limit = [&](int link, double lo, double hi) {
-      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(mb, link, lo, hi);
-      c->setMaxAppliedImpulse(kMaxConstraintImpulse);
-      b.constraints.push_back(std::move(c));
-    };
-    /* The extension's end stops e in [0, x_max - x_folded], on every chain
-     * joint (q_j in [0, c_j stroke]): a stop on one joint alone would hold
-     * the others only through the chain of gears, and Bullet's iterative
-     * solver leaves a static load on such a chain unconverged (a 3 N push
-     * into a tip-only stop stretched the k = 4 chain by 0.13 m).  Limit rows
-     * exist only while a joint is at its stop, so this costs nothing in
-     * free motion. */
-    for (int j = 0; j < e.n_ext; j++)
-      add_limit(e.ext0 + j, 0.0, chain_c(j, nk) * (es.x_max - es.x_folded));
-    add_limit(e.l2, es.q2_min, es.q2_max);
-    add_limit(e.l3, es.q3_min, es.q3_max);
+  const int l2 = l3 + 1, ext0 = l3 + 2, nk = n_ext - 1;
+  for (int j = 1; j < n_ext; j++) {
+    /* Bullet's gear row: qd_A + ratio qd_B = 0 (and q_A + ratio q_B -> 0
+     * by m_erp); A = joint j, B = joint j - 1: q_j = (c_j / c_{j-1}) q_{j-1}. */
+    auto g = std::make_unique<btMultiBodyGearConstraint>(mb, ext0 + j, mb, ext0 + j - 1, zero, zero,
+                                                        I3, I3);
+    g->setGearRatio(-chain_c(j, nk) / chain_c(j - 1, nk));
+    g->setErp(kGearErp);
+    g->setMaxAppliedImpulse(kMaxConstraintImpulse);
+    out.push_back(std::move(g));
   }
+  auto add_limit = [&](int link, double lo, double hi) {
+    auto c = std::make_unique<btMultiBodyJointLimitConstraint>(mb, link, lo, hi);
+    c->setMaxAppliedImpulse(kMaxConstraintImpulse);
+    out.push_back(std::move(c));
+  };
+  /* The extension's end stops e in [0, x_max - x_folded], on every chain
+   * joint (q_j in [0, c_j stroke]): a stop on one joint alone would hold
+   * the others only through the chain of gears, and Bullet's iterative
+   * solver leaves a static load on such a chain unconverged (a 3 N push
+   * into a tip-only stop stretched the k = 4 chain by 0.13 m).  Limit rows
+   * exist only while a joint is at its stop, so this costs nothing in
+   * free motion. */
+  for (int j = 0; j < n_ext; j++) add_limit(ext0 + j, 0.0, chain_c(j, nk) * (es.x_max - es.x_folded));
+  add_limit(l2, es.q2_min, es.q2_max);
+  add_limit(l3, es.q3_min, es.q3_max);
+}
+
+void make_ehs_constraints(Body &b, const phys_body_spec &spec) {
+  for (size_t k = 0; k < b.ehs.size(); k++)
+    make_port_constraints(b.mb.get(), b.ehs[k].l3, b.ehs[k].n_ext, spec.ehs[k], b.constraints);
 }
 
 } // namespace
@@ -518,6 +557,8 @@ struct Latch {
   int ka = -1, kb = -1;
   double F_hold = 0.0;                             /* [N] */
   std::unique_ptr<btMultiBodyFixedConstraint> c;   /* null once released */
+  btVector3 pivot_b;                               /* in b's tip link frame (a's: its origin) */
+  btMatrix3x3 frame_b;                             /* a's tip axes in b's tip link frame */
   double load_N = 0.0, moment_Nm = 0.0;            /* last step */
 };
 
@@ -537,6 +578,8 @@ struct phys_world {
   std::vector<Latch> latches;                /* id = index; released ones stay, empty */
   std::vector<phys_contact> contacts;        /* the last step's, phys_contacts */
   int contact_mask = 0;                      /* collision mask of every collider */
+  uint64_t ver = 1;                          /* state version: bumped by every change of any
+                                                body's pose, twist or joints (Body caches) */
 
   phys_world(double dt, int iterations)
       : dt_s(dt), dispatcher(&collision_config),
@@ -552,9 +595,11 @@ struct phys_world {
     latches.clear();
     for (auto it = bodies.rbegin(); it != bodies.rend(); ++it) {
       Body &b = **it;
-      if (b.frozen) {
-        world.removeCollisionObject(b.rigid_col.get());
-        world.removeMultiBody(b.rigid.get());
+      if (b.red) {
+        for (auto &c : b.red_constraints) world.removeMultiBodyConstraint(c.get());
+        for (auto &c : b.red_link_cols) world.removeCollisionObject(c.get());
+        world.removeCollisionObject(b.red_col.get());
+        world.removeMultiBody(b.red.get());
         continue;
       }
       for (auto &c : b.constraints) world.removeMultiBodyConstraint(c.get());
@@ -690,6 +735,8 @@ int phys_add_body(phys_world *w, const phys_body_spec *spec) {
      * links' initial poses. */
     if (n_links > 0) make_link_colliders(*b);
     if (n_links > 0) make_ehs_constraints(*b, *spec);
+    b->specs.assign(spec->ehs, spec->ehs + spec->n_ehs);
+    b->ehs_cache.resize(b->ehs.size());
 
     w->bodies.push_back(nullptr); /* may throw: before touching the world */
     const int index = (int)(w->bodies.size() - 1); /* colliders know their body (contacts) */
@@ -702,6 +749,7 @@ int phys_add_body(phys_world *w, const phys_body_spec *spec) {
     for (auto &c : b->constraints) w->world.addMultiBodyConstraint(c.get());
     w->bodies.back() = std::move(b);
     if (w->orbit.model != ORBIT_NONE) orbit_half_kick(w, *w->bodies.back());
+    w->ver++;
     return (int)(w->bodies.size() - 1);
   } catch (const std::bad_alloc &) {
     if (!w->bodies.empty() && !w->bodies.back()) w->bodies.pop_back();
@@ -744,7 +792,9 @@ static void link_frames(const btMultiBody &mb, btMatrix3x3 *R, btVector3 *po) {
 /* Stack room for the links of one cubesat (base + up to 4 EHS of <= 8). */
 constexpr int kStackLinks = 1 + PHYS_MAX_EHS * 8;
 
-static Momentum momentum_of(const btMultiBody &mb) {
+/* With `in`, only the base and the links i with in[i] (a composite's mass
+ * properties and momentum); without, the whole multibody. */
+static Momentum momentum_of(const btMultiBody &mb, const std::vector<char> *in = nullptr) {
   const int n = mb.getNumLinks();
   btVector3 omega[kStackLinks], vel[kStackLinks], pos[kStackLinks];
   btMatrix3x3 rot[kStackLinks];
@@ -770,6 +820,7 @@ static Momentum momentum_of(const btMultiBody &mb) {
   m.c.setZero();
   m.M = 0.0;
   for (int i = -1; i < n; i++) {
+    if (in && i >= 0 && !(*in)[(size_t)i]) continue;
     const double mi = i < 0 ? mb.getBaseMass() : mb.getLinkMass(i);
     m.M += mi;
     m.c += mi * po[i + 1];
@@ -777,6 +828,7 @@ static Momentum momentum_of(const btMultiBody &mb) {
   m.c /= m.M;
   m.I_c.setValue(0, 0, 0, 0, 0, 0, 0, 0, 0);
   for (int i = -1; i < n; i++) {
+    if (in && i >= 0 && !(*in)[(size_t)i]) continue;
     const size_t k = (size_t)(i + 1);
     const btVector3 &I = i < 0 ? mb.getBaseInertia() : mb.getLinkInertia(i);
     const double mi = i < 0 ? mb.getBaseMass() : mb.getLinkMass(i);
@@ -827,11 +879,12 @@ int phys_set_conserve_momentum(phys_world *w, int on) {
   return PHYS_OK;
 }
 
-/* A frozen body's articulated model follows its rigid twin: base pose and
- * twist from the rigid body's (the joints keep their positions, rates 0),
- * so every getter reads `mb` whether frozen or not. */
-static void sync_frozen(Body &b) {
-  const btMultiBody &r = *b.rigid;
+/* A cubesat with frozen ports: its articulated model follows red.  Base
+ * pose and twist from red's base (the frozen joints keep their positions,
+ * rates 0), the other ports' joints from their links in red, so every
+ * getter reads `mb` whether ports are frozen or not. */
+static void sync_reduced(Body &b) {
+  const btMultiBody &r = *b.red;
   btMultiBody &mb = *b.mb;
   const btQuaternion q_WR = r.getWorldToBaseRot().inverse();
   const btVector3 pos = r.getBasePos() + quatRotate(q_WR, b.r_RP);
@@ -840,102 +893,240 @@ static void sync_frozen(Body &b) {
   const btVector3 om = r.getBaseOmega();
   mb.setBaseOmega(om);
   mb.setBaseVel(r.getBaseVel() + om.cross(pos - r.getBasePos()));
+  for (int i = 0; i < r.getNumLinks(); i++) {
+    mb.setJointPos(b.red_to_mb[(size_t)i], r.getJointPos(i));
+    mb.setJointVel(b.red_to_mb[(size_t)i], r.getJointVel(i));
+  }
 }
 
-int phys_freeze(phys_world *w, size_t body) {
-  if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
+/* The tip link of port e in a model whose J3 link for it is a3. */
+static int tip_of(const EhsLinks &e, int a3) { return a3 + 1 + e.n_ext; }
+
+/* The collider of port k's end effector in the model in the world (the
+ * port must not be frozen). */
+static LinkCollider *tip_collider(Body &b, size_t k) {
+  const EhsLinks &e = b.ehs[k];
+  return static_cast<LinkCollider *>(b.active().getLink(tip_of(e, e.a3)).m_collider);
+}
+
+/* A latch's constraint between the end effectors' links la of A and lb of
+ * B, at the relative pose it was made at (the tip link frames are the same
+ * physical frames in mb and in red). */
+static std::unique_ptr<btMultiBodyFixedConstraint> latch_constraint(btMultiBody *A, int la,
+                                                                     btMultiBody *B, int lb,
+                                                                     const Latch &l, double dt) {
+  auto c = std::make_unique<btMultiBodyFixedConstraint>(A, la, B, lb, btVector3(0, 0, 0), l.pivot_b,
+                                                       btMatrix3x3::getIdentity(), l.frame_b);
+  c->setMaxAppliedImpulse(l.F_hold * dt);
+  return c;
+}
+
+static void set_touch(phys_world *w, LinkCollider &a, LinkCollider &b, bool touch); /* below */
+
+/* A reduced model of one cubesat (Body::red) for the frozen ports of a
+ * mask, built from mb's present state: allocations only, the world is
+ * not touched. */
+struct Reduced {
+  std::unique_ptr<btMultiBody> mb;
+  std::unique_ptr<btCompoundShape> shape;
+  std::unique_ptr<LinkCollider> col;
+  std::vector<std::unique_ptr<LinkCollider>> link_cols;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
+  std::vector<int> child_link, to_mb, a3;
+  btQuaternion q_RP;
+  btVector3 r_RP;
+};
+
+/* Base: the bus and the frozen ports' links as one rigid body in the
+ * principal axes R of their composite inertia, at its COM; links: the
+ * other ports', as in mb (setup_port_links from R), at mb's joint
+ * positions and rates.  The lock is momentum-preserving: the whole
+ * cubesat's linear momentum and angular momentum about its COM, frozen
+ * joints' rates included, carry over (through the base twist; with every
+ * port frozen, directly: v = p / M, w = I^-1 L). */
+static void build_reduced(const phys_world *w, size_t body, unsigned mask, Reduced &r) {
+  const Body &b = *w->bodies[body];
+  const btMultiBody &mb = *b.mb;
+  const int n = mb.getNumLinks();
+  std::vector<char> in((size_t)n, 0); /* link i frozen */
+  int n_active = 0;
+  for (size_t k = 0; k < b.ehs.size(); k++) {
+    const EhsLinks &e = b.ehs[k];
+    const bool fr = ((mask >> k) & 1u) != 0;
+    for (int i = e.l3; i < e.ext0 + e.n_ext; i++) in[(size_t)i] = fr;
+    if (!fr) n_active += 2 + e.n_ext;
+  }
+  const Momentum m = momentum_of(mb); /* joint rates included */
+  const Momentum c = n_active == 0 ? m : momentum_of(mb, &in);
+  double I[3][3], V[3][3], lam[3];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) I[i][j] = 0.5 * (c.I_c[i][j] + c.I_c[j][i]);
+  jacobi3(I, V, lam);
+  canonical_axes(V, lam);
+  const btMatrix3x3 R_WR(V[0][0], V[0][1], V[0][2], V[1][0], V[1][1], V[1][2], V[2][0], V[2][1],
+                         V[2][2]);
+  btQuaternion q_WR;
+  R_WR.getRotation(q_WR);
+  q_WR.normalize();
+  const btQuaternion q_RW = q_WR.inverse();
+  r.q_RP = q_RW * mb.getWorldToBaseRot().inverse();
+  r.r_RP = quatRotate(q_RW, mb.getBasePos() - c.c);
+  r.mb = std::make_unique<btMultiBody>(n_active, c.M, btVector3(lam[0], lam[1], lam[2]), false, false);
+  btMultiBody &red = *r.mb;
+  r.a3.assign(b.ehs.size(), -1);
+  int link = 0;
+  for (size_t k = 0; k < b.ehs.size(); k++) {
+    const EhsLinks &e = b.ehs[k];
+    if ((mask >> k) & 1u) continue;
+    btQuaternion q_MP;
+    btVector3 C_P;
+    port_mount(b, b.specs[k], &q_MP, &C_P);
+    setup_port_links(red, link, b.specs[k], q_MP * r.q_RP.inverse(), quatRotate(r.q_RP, C_P) + r.r_RP);
+    r.a3[k] = link;
+    for (int j = 0; j < 2 + e.n_ext; j++) r.to_mb.push_back(e.l3 + j);
+    link += 2 + e.n_ext;
+  }
+  red.finalizeMultiDof();
+  for (int i = 0; i < n_active; i++) {
+    red.setJointPos(i, mb.getJointPos(r.to_mb[(size_t)i]));
+    red.setJointVel(i, mb.getJointVel(r.to_mb[(size_t)i]));
+    red.getLink(i).m_jointDamping = 0;
+    red.getLink(i).m_jointFriction = 0;
+  }
+  red.setBasePos(c.c);
+  red.setWorldToBaseRot(q_WR.inverse());
+  if (n_active == 0) {
+    red.setBaseVel(m.p / m.M);
+    red.setBaseOmega(m.I_c.inverse() * m.L);
+  } else {
+    /* the bus's twist, then the frozen joints' share of the momentum
+     * through the base (as conserve() does) */
+    const btVector3 om = mb.getBaseOmega();
+    const btVector3 v = mb.getBaseVel() + om.cross(c.c - mb.getBasePos());
+    red.setBaseOmega(om);
+    red.setBaseVel(v);
+    const Momentum m1 = momentum_of(red);
+    const btVector3 dw = m1.I_c.inverse() * (m.L - m1.L);
+    const btVector3 dv = ((m.p - m1.p) - dw.cross(m1.M * (m1.c - c.c))) / m1.M;
+    red.setBaseOmega(om + dw);
+    red.setBaseVel(v + dv);
+    red.setHasSelfCollision(false);
+  }
+  red.setLinearDamping(0.0);
+  red.setAngularDamping(0.0);
+  red.setCanSleep(false);
+  red.setUseGyroTerm(true);
+  red.setMaxCoordinateVelocity(kMaxCoordinateVelocity);
+  /* base collider: the bus box, where it is, and every frozen link's
+   * shape where it is, compounds flattened (a contact names only the
+   * innermost child) */
+  const BusState bs = bus_state(b);
+  r.shape = std::make_unique<btCompoundShape>(false, 1);
+  r.shape->addChildShape(btTransform(q_RW * bs.q_WB, quatRotate(q_RW, bs.r - c.c)), b.box.get());
+  r.child_link.assign(1, -1);
+  const btTransform T_RW = btTransform(q_WR, c.c).inverse();
+  for (const auto &lc : b.link_cols) {
+    if (!in[(size_t)lc->m_link]) continue;
+    const btTransform T = T_RW * link_world_transform(mb, lc->m_link);
+    btCollisionShape *cs = lc->getCollisionShape();
+    if (cs->isCompound()) {
+      auto *cc = static_cast<btCompoundShape *>(cs);
+      for (int ch = 0; ch < cc->getNumChildShapes(); ch++) {
+        r.shape->addChildShape(T * cc->getChildTransform(ch), cc->getChildShape(ch));
+        r.child_link.push_back(lc->m_link);
+      }
+    } else {
+      r.shape->addChildShape(T, cs);
+      r.child_link.push_back(lc->m_link);
+    }
+  }
+  r.col = std::make_unique<LinkCollider>(&red, -1);
+  r.col->setCollisionShape(r.shape.get());
+  r.col->setWorldTransform(red.getBaseWorldTransform());
+  r.col->setActivationState(DISABLE_DEACTIVATION);
+  r.col->setUserIndex((int)body);
+  red.setBaseCollider(r.col.get());
+  /* the other ports' links collide as in mb */
+  for (int i = 0; i < n_active; i++) {
+    r.link_cols.push_back(std::make_unique<LinkCollider>(&red, i));
+    LinkCollider &lc = *r.link_cols.back();
+    lc.setCollisionShape(mb.getLink(r.to_mb[(size_t)i]).m_collider->getCollisionShape());
+    lc.setWorldTransform(link_world_transform(red, i));
+    lc.setActivationState(DISABLE_DEACTIVATION);
+    lc.setUserIndex((int)body);
+    red.getLink(i).m_collider = &lc;
+  }
+  for (size_t k = 0; k < b.ehs.size(); k++)
+    if (r.a3[k] >= 0) make_port_constraints(&red, r.a3[k], b.ehs[k].n_ext, b.specs[k], r.constraints);
+}
+
+/* Put r (null: mb itself) in the world in place of the cubesat's present
+ * model, with `mask` its frozen ports; the latches on it follow. */
+static void swap_model(phys_world *w, size_t body, Reduced *r, unsigned mask) {
   Body &b = *w->bodies[body];
-  if (b.ehs.empty() || b.frozen) return PHYS_OK;
-  for (const Latch &l : w->latches)
-    if (l.c && (l.a == body || l.b == body)) return PHYS_ERR_STATE; /* its tips are latched */
-  try {
-    btMultiBody &mb = *b.mb;
-    /* momentum first, joint rates included: the lock is momentum-preserving */
-    const Momentum m = momentum_of(mb);
-    double I[3][3], V[3][3], lam[3];
-    for (int r = 0; r < 3; r++)
-      for (int c = 0; c < 3; c++) I[r][c] = 0.5 * (m.I_c[r][c] + m.I_c[c][r]);
-    jacobi3(I, V, lam);
-    canonical_axes(V, lam);
-    const btMatrix3x3 R_WR(V[0][0], V[0][1], V[0][2], V[1][0], V[1][1], V[1][2], V[2][0], V[2][1],
-                           V[2][2]);
-    btQuaternion q_WR;
-    R_WR.getRotation(q_WR);
-    q_WR.normalize();
-    auto rigid = std::make_unique<btMultiBody>(0, m.M, btVector3(lam[0], lam[1], lam[2]), false, false);
-    rigid->finalizeMultiDof();
-    rigid->setBasePos(m.c);
-    rigid->setWorldToBaseRot(q_WR.inverse());
-    rigid->setBaseVel(m.p / m.M);
-    rigid->setBaseOmega(m.I_c.inverse() * m.L);
-    rigid->setLinearDamping(0.0);
-    rigid->setAngularDamping(0.0);
-    rigid->setCanSleep(false);
-    rigid->setUseGyroTerm(true);
-    rigid->setMaxCoordinateVelocity(kMaxCoordinateVelocity);
-    /* collider: the bus box, where it is (mask 0 like every collider yet) */
-    const BusState bs = bus_state(b);
-    const btQuaternion q_RW = q_WR.inverse();
-    auto shape = std::make_unique<btCompoundShape>(false, 1);
-    shape->addChildShape(btTransform(q_RW * bs.q_WB, quatRotate(q_RW, bs.r - m.c)), b.box.get());
-    /* and every link's shape where it is, compounds flattened (a contact
-     * names only the innermost child) */
-    std::vector<int> child_link(1, -1);
-    const btTransform T_RW = btTransform(q_WR, m.c).inverse();
-    for (auto &lc : b.link_cols) {
-      const btTransform T = T_RW * link_world_transform(mb, lc->m_link);
-      btCollisionShape *cs = lc->getCollisionShape();
-      if (cs->isCompound()) {
-        auto *cc = static_cast<btCompoundShape *>(cs);
-        for (int c = 0; c < cc->getNumChildShapes(); c++) {
-          shape->addChildShape(T * cc->getChildTransform(c), cc->getChildShape(c));
-          child_link.push_back(lc->m_link);
-        }
+  /* the latches' new constraints first: allocating, before the world changes */
+  std::vector<size_t> ls;
+  std::vector<std::unique_ptr<btMultiBodyFixedConstraint>> nc;
+  for (size_t i = 0; i < w->latches.size(); i++) {
+    const Latch &l = w->latches[i];
+    if (!l.c || (l.a != body && l.b != body)) continue;
+    btMultiBody *m[2];
+    int tip[2];
+    for (int s = 0; s < 2; s++) {
+      const size_t bi = s == 0 ? l.a : l.b;
+      const size_t k = (size_t)(s == 0 ? l.ka : l.kb);
+      Body &x = *w->bodies[bi];
+      const EhsLinks &e = x.ehs[k];
+      if (bi == body) {
+        m[s] = r ? r->mb.get() : x.mb.get();
+        tip[s] = tip_of(e, r ? r->a3[k] : e.l3);
       } else {
-        shape->addChildShape(T, cs);
-        child_link.push_back(lc->m_link);
+        m[s] = &x.active();
+        tip[s] = tip_of(e, e.a3);
       }
     }
-    auto col = std::make_unique<LinkCollider>(rigid.get(), -1);
-    col->setCollisionShape(shape.get());
-    col->setWorldTransform(rigid->getBaseWorldTransform());
-    col->setActivationState(DISABLE_DEACTIVATION);
-    col->setUserIndex((int)body);
-    rigid->setBaseCollider(col.get());
-    b.q_RP = q_RW * mb.getWorldToBaseRot().inverse();
-    b.r_RP = quatRotate(q_RW, mb.getBasePos() - m.c);
-    for (int i = 0; i < mb.getNumLinks(); i++) mb.setJointVel(i, 0.0);
-    /* swap: everything allocated, nothing can throw from here on */
+    nc.push_back(latch_constraint(m[0], tip[0], m[1], tip[1], l, w->dt_s));
+    ls.push_back(i);
+  }
+  for (size_t i : ls) {
+    Latch &l = w->latches[i];
+    w->world.removeMultiBodyConstraint(l.c.get());
+    set_touch(w, *tip_collider(*w->bodies[l.a], (size_t)l.ka), *tip_collider(*w->bodies[l.b], (size_t)l.kb),
+              true);
+  }
+  btMultiBody &mb = *b.mb;
+  if (b.red) {
+    for (auto &c : b.red_constraints) w->world.removeMultiBodyConstraint(c.get());
+    for (auto &c : b.red_link_cols) w->world.removeCollisionObject(c.get());
+    w->world.removeCollisionObject(b.red_col.get());
+    w->world.removeMultiBody(b.red.get());
+  } else {
     for (auto &c : b.constraints) w->world.removeMultiBodyConstraint(c.get());
     for (auto &c : b.link_cols) w->world.removeCollisionObject(c.get());
     w->world.removeCollisionObject(b.base_col.get());
     w->world.removeMultiBody(&mb);
-    b.rigid = std::move(rigid);
-    b.rigid_shape = std::move(shape);
-    b.rigid_col = std::move(col);
-    b.rigid_child_link = std::move(child_link);
-    w->world.addMultiBody(b.rigid.get());
-    w->world.addCollisionObject(b.rigid_col.get(), btBroadphaseProxy::DefaultFilter, w->contact_mask);
-    b.frozen = true;
-    sync_frozen(b);
-    return PHYS_OK;
-  } catch (const std::bad_alloc &) {
-    return PHYS_ERR_NOMEM;
-  } catch (...) {
-    return PHYS_ERR_BULLET;
   }
-}
-
-int phys_unfreeze(phys_world *w, size_t body) {
-  if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
-  Body &b = *w->bodies[body];
-  if (!b.frozen) return PHYS_OK;
-  try {
-    sync_frozen(b);
-    btMultiBody &mb = *b.mb;
-    w->world.removeCollisionObject(b.rigid_col.get());
-    w->world.removeMultiBody(b.rigid.get());
-    b.frozen = false;
+  /* the frozen ports' joints stop (their momentum went to red's base) */
+  for (size_t k = 0; k < b.ehs.size(); k++)
+    if ((mask >> k) & 1u)
+      for (int i = b.ehs[k].l3; i < b.ehs[k].ext0 + b.ehs[k].n_ext; i++) mb.setJointVel(i, 0.0);
+  if (r) {
+    b.red = std::move(r->mb);
+    b.red_shape = std::move(r->shape);
+    b.red_col = std::move(r->col);
+    b.red_link_cols = std::move(r->link_cols);
+    b.red_constraints = std::move(r->constraints);
+    b.red_child_link = std::move(r->child_link);
+    b.red_to_mb = std::move(r->to_mb);
+    b.q_RP = r->q_RP;
+    b.r_RP = r->r_RP;
+    w->world.addMultiBody(b.red.get());
+    w->world.addCollisionObject(b.red_col.get(), btBroadphaseProxy::DefaultFilter, w->contact_mask);
+    for (auto &lc : b.red_link_cols)
+      w->world.addCollisionObject(lc.get(), btBroadphaseProxy::DefaultFilter, w->contact_mask);
+    for (auto &c : b.red_constraints) w->world.addMultiBodyConstraint(c.get());
+    for (size_t k = 0; k < b.ehs.size(); k++) b.ehs[k].a3 = r->a3[k];
+  } else {
     w->world.addMultiBody(&mb);
     b.base_col->setWorldTransform(mb.getBaseWorldTransform());
     w->world.addCollisionObject(b.base_col.get(), btBroadphaseProxy::DefaultFilter, w->contact_mask);
@@ -944,9 +1135,47 @@ int phys_unfreeze(phys_world *w, size_t body) {
       w->world.addCollisionObject(lc.get(), btBroadphaseProxy::DefaultFilter, w->contact_mask);
     }
     for (auto &c : b.constraints) w->world.addMultiBodyConstraint(c.get());
-    b.rigid_col.reset();
-    b.rigid_shape.reset();
-    b.rigid.reset();
+    b.red_constraints.clear();
+    b.red_link_cols.clear();
+    b.red_col.reset();
+    b.red_shape.reset();
+    b.red.reset();
+    b.red_child_link.clear();
+    b.red_to_mb.clear();
+    for (EhsLinks &e : b.ehs) e.a3 = e.l3;
+  }
+  b.frozen_mask = mask;
+  if (b.red) sync_reduced(b);
+  for (size_t j = 0; j < ls.size(); j++) {
+    Latch &l = w->latches[ls[j]];
+    l.c = std::move(nc[j]);
+    w->world.addMultiBodyConstraint(l.c.get());
+    set_touch(w, *tip_collider(*w->bodies[l.a], (size_t)l.ka), *tip_collider(*w->bodies[l.b], (size_t)l.kb),
+              false);
+  }
+  w->ver++;
+}
+
+/* Freeze exactly the ports of `mask` (phys_freeze_ports). */
+static int set_frozen(phys_world *w, size_t body, unsigned mask) {
+  Body &b = *w->bodies[body];
+  if (b.ehs.empty()) return PHYS_OK;
+  mask &= (1u << b.ehs.size()) - 1u;
+  if (mask == b.frozen_mask) return PHYS_OK;
+  for (const Latch &l : w->latches)
+    if (l.c && ((l.a == body && ((mask >> l.ka) & 1u)) || (l.b == body && ((mask >> l.kb) & 1u))))
+      return PHYS_ERR_STATE; /* a latched tip cannot freeze */
+  try {
+    if (b.red) {
+      sync_reduced(b);
+      w->ver++;
+    }
+    std::unique_ptr<Reduced> r;
+    if (mask != 0) {
+      r = std::make_unique<Reduced>();
+      build_reduced(w, body, mask, *r);
+    }
+    swap_model(w, body, r.get(), mask);
     return PHYS_OK;
   } catch (const std::bad_alloc &) {
     return PHYS_ERR_NOMEM;
@@ -955,14 +1184,36 @@ int phys_unfreeze(phys_world *w, size_t body) {
   }
 }
 
+int phys_freeze(phys_world *w, size_t body) {
+  if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  return set_frozen(w, body, ~0u);
+}
+
+int phys_unfreeze(phys_world *w, size_t body) {
+  if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  return set_frozen(w, body, 0u);
+}
+
+int phys_freeze_ports(phys_world *w, size_t body, unsigned mask) {
+  if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  if (mask >> w->bodies[body]->ehs.size()) return PHYS_ERR_ARG;
+  return set_frozen(w, body, mask);
+}
+
+int phys_frozen_ports(const phys_world *w, size_t body, unsigned *mask) {
+  if (!w || !mask || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  *mask = w->bodies[body]->frozen_mask;
+  return PHYS_OK;
+}
+
 int phys_is_frozen(const phys_world *w, size_t body) {
   if (!w || body >= w->bodies.size()) return PHYS_ERR_ARG;
-  return w->bodies[body]->frozen ? 1 : 0;
+  return w->bodies[body]->all_frozen() ? 1 : 0;
 }
 
 /* Which cubesat and which part a collider is: user index = body; a link
- * collider names its link; a frozen body's compound child names it through
- * rigid_child_link. */
+ * collider names its link (red's through red_to_mb); a child of red's base
+ * compound names it through red_child_link. */
 static void part_of(const phys_world *w, const btCollisionObject *o, int child, size_t *body,
                     int *port, int *tip) {
   *body = (size_t)o->getUserIndex();
@@ -972,9 +1223,9 @@ static void part_of(const phys_world *w, const btCollisionObject *o, int child, 
   int link = -1;
   if (const auto *lc = btMultiBodyLinkCollider::upcast(o)) {
     if (lc->m_link >= 0)
-      link = lc->m_link;
-    else if (b.frozen && child >= 0 && (size_t)child < b.rigid_child_link.size())
-      link = b.rigid_child_link[(size_t)child];
+      link = b.red && lc->m_multiBody == b.red.get() ? b.red_to_mb[(size_t)lc->m_link] : lc->m_link;
+    else if (b.red && child >= 0 && (size_t)child < b.red_child_link.size())
+      link = b.red_child_link[(size_t)child];
   }
   if (link < 0) return;
   for (size_t k = 0; k < b.ehs.size(); k++) {
@@ -1092,17 +1343,23 @@ static void conserve_groups(phys_world *w) {
 }
 
 /* Apply force F [N] and torque tau [N m] (world) at point at (world) on
- * link `link` of b (-1 the base; the bus COM for the bus wrench), and
- * account them in ld.  A frozen body takes everything on its rigid base at
- * the system COM, with the force's moment. */
+ * link `link` of the model in the world (-1 the base; the bus COM for the
+ * bus wrench), and account them in ld.  With frozen ports, a load on the
+ * base (or on a frozen port: link -1) goes to red's base at its COM with
+ * the force's moment. */
 static void apply_load(Body &b, int link, const btVector3 &at, const btVector3 &F,
                        const btVector3 &tau, Load &ld) {
   ld.F += F;
   ld.M_O += at.cross(F) + tau;
-  if (b.frozen) {
-    btMultiBody &r = *b.rigid;
-    r.addBaseForce(F);
-    r.addBaseTorque(tau + (at - r.getBasePos()).cross(F));
+  if (b.red) {
+    btMultiBody &r = *b.red;
+    if (link < 0) {
+      r.addBaseForce(F);
+      r.addBaseTorque(tau + (at - r.getBasePos()).cross(F));
+    } else {
+      r.addLinkForce(link, F);
+      r.addLinkTorque(link, tau);
+    }
   } else if (link < 0) {
     b.mb->addBaseForce(F);
     b.mb->addBaseTorque(tau);
@@ -1112,29 +1369,26 @@ static void apply_load(Body &b, int link, const btVector3 &at, const btVector3 &
   }
 }
 
-/* The orbit's field on every body and link at its COM (a is linear in r,
- * so a frozen body's composite gets M a(c) and the gravity-gradient torque
- * of its composite inertia: the same as the sum over its links). */
-static void apply_orbit(const phys_world *w, Body &b, double t, Load &ld) {
+/* The orbit's field on every body and link of the model in the world at
+ * its COM (a is linear in r, so red's base, a rigid composite, gets M a(c)
+ * and the gravity-gradient torque of its composite inertia: the same as
+ * the sum over its parts). */
+static void apply_orbit(const orbit_field &f, Body &b, Load &ld) {
   const auto one = [&](int link, double m, const btMatrix3x3 &R, const btVector3 &I,
                        const btVector3 &r) {
     double r_I[3], a_I[3], R_IB[3][3], I_B[3][3] = {{I.x(), 0, 0}, {0, I.y(), 0}, {0, 0, I.z()}},
                                                    tau_B[3];
     from_bt(r, r_I);
+    if (!finite3(r_I)) throw std::runtime_error("orbit field: position not finite");
     for (int i = 0; i < 3; i++)
       for (int j = 0; j < 3; j++) R_IB[i][j] = R[i][j];
-    if (orbit_accel_I(&w->orbit, t, r_I, a_I) != ORBIT_OK ||
-        orbit_gg_torque_R(&w->orbit, t, R_IB, I_B, tau_B) != ORBIT_OK)
-      throw std::runtime_error("orbit field");
+    /* orbit_accel_I and orbit_gg_torque_R bit for bit (the field's
+     * direction once per step); Bullet's rotations are orthonormal */
+    orbit_field_accel(&f, r_I, a_I);
+    orbit_field_gg_torque(&f, R_IB, I_B, tau_B);
     apply_load(b, link, r, m * to_bt(a_I), R * to_bt(tau_B), ld);
   };
-  if (b.frozen) {
-    const btMultiBody &r = *b.rigid;
-    one(-1, r.getBaseMass(), btMatrix3x3(r.getWorldToBaseRot().inverse()), r.getBaseInertia(),
-        r.getBasePos());
-    return;
-  }
-  const btMultiBody &mb = *b.mb;
+  const btMultiBody &mb = b.active();
   const int n = mb.getNumLinks();
   btVector3 pos[kStackLinks];
   btMatrix3x3 rot[kStackLinks];
@@ -1156,6 +1410,7 @@ static void apply_orbit(const phys_world *w, Body &b, double t, Load &ld) {
 
 int phys_step(phys_world *w) {
   if (!w) return PHYS_ERR_ARG;
+  w->ver++; /* every cached state goes stale, whatever happens below */
   try {
     /* What each cubesat's momentum must be after the step: before (the
      * last projection's target, or measured for a body new since), plus
@@ -1164,13 +1419,16 @@ int phys_step(phys_world *w) {
       for (size_t k = w->after.size(); k < w->bodies.size(); k++)
         w->after.push_back(momentum_of(*w->bodies[k]->mb));
     const double t = (double)w->steps * w->dt_s;
+    orbit_field field;
+    if (w->orbit.model != ORBIT_NONE && orbit_field_at(&w->orbit, t, &field) != ORBIT_OK)
+      throw std::runtime_error("orbit field");
     w->loads.assign(w->bodies.size(), Load{});
     for (size_t k = 0; k < w->bodies.size(); k++) {
       Body &b = *w->bodies[k];
       Load &ld = w->loads[k];
       /* Bullet wants forces and torques in world axes at the COM, and
        * clears them after every stepSimulation call.  The bus wrench acts
-       * at the bus COM (mb's base, which a frozen body keeps in step). */
+       * at the bus COM (mb's base, which sync_reduced keeps in step). */
       const btQuaternion q_WB = (b.q_BP * b.mb->getWorldToBaseRot()).inverse();
       apply_load(b, -1, b.mb->getBasePos(), b.force_W, quatRotate(q_WB, b.torque_B), ld);
       b.force_W.setZero();
@@ -1178,22 +1436,23 @@ int phys_step(phys_world *w) {
       for (EhsLinks &e : b.ehs) {
         if (!e.tip_set) continue;
         const int tip = e.ext0 + e.n_ext - 1;
-        apply_load(b, tip, b.mb->localPosToWorld(tip, btVector3(0, 0, 0)), e.tip_F, e.tip_tau, ld);
+        apply_load(b, e.a3 < 0 ? -1 : tip_of(e, e.a3), b.mb->localPosToWorld(tip, btVector3(0, 0, 0)),
+                   e.tip_F, e.tip_tau, ld);
         e.tip_F.setZero();
         e.tip_tau.setZero();
         e.tip_set = false;
       }
-      if (w->orbit.model != ORBIT_NONE) apply_orbit(w, b, t, ld);
-      if (b.frozen) { /* the joints are held: efforts do nothing */
-        for (EhsLinks &e : b.ehs) e.tau3 = e.tau2 = e.f_x = 0.0;
-        continue;
-      }
+      if (w->orbit.model != ORBIT_NONE) apply_orbit(field, b, ld);
+      btMultiBody &am = b.active();
       for (EhsLinks &e : b.ehs) {
         /* joint efforts are internal: Bullet applies each equal and opposite
-         * to the link and its parent */
-        b.mb->addJointTorque(e.l3, e.tau3);
-        b.mb->addJointTorque(e.l2, e.tau2);
-        for (int j = 0; j < e.n_ext; j++) b.mb->addJointTorque(e.ext0 + j, e.w[j] * e.f_x);
+         * to the link and its parent; a frozen port's joints are held, its
+         * efforts do nothing */
+        if (e.a3 >= 0) {
+          am.addJointTorque(e.a3, e.tau3);
+          am.addJointTorque(e.a3 + 1, e.tau2);
+          for (int j = 0; j < e.n_ext; j++) am.addJointTorque(e.a3 + 2 + j, e.w[j] * e.f_x);
+        }
         e.tau3 = e.tau2 = e.f_x = 0.0;
       }
     }
@@ -1205,7 +1464,7 @@ int phys_step(phys_world *w) {
     collect_contacts(w);
     if (w->conserve) conserve_groups(w);
     for (auto &bp : w->bodies)
-      if (bp->frozen) sync_frozen(*bp);
+      if (bp->red) sync_reduced(*bp);
     for (Latch &l : w->latches) {
       if (!l.c) continue;
       btVector3 f(0, 0, 0), m(0, 0, 0);
@@ -1214,6 +1473,7 @@ int phys_step(phys_world *w) {
       l.load_N = f.length() / w->dt_s;
       l.moment_Nm = m.length() / w->dt_s;
     }
+    w->ver++;
     return PHYS_OK;
   } catch (const std::bad_alloc &) {
     return PHYS_ERR_NOMEM;
@@ -1236,7 +1496,7 @@ static void orbit_half_kick(phys_world *w, Body &b) {
   from_bt(m.c, c);
   if (orbit_accel_I(&w->orbit, t, c, a) != ORBIT_OK) throw std::runtime_error("orbit field");
   mb.setBaseVel(mb.getBaseVel() - 0.5 * w->dt_s * to_bt(a));
-  if (b.frozen) sync_frozen(b);
+  if (b.red) sync_reduced(b);
 }
 
 int phys_set_orbit(phys_world *w, const orbit_params *p) {
@@ -1245,8 +1505,10 @@ int phys_set_orbit(phys_world *w, const orbit_params *p) {
   if (w->steps != 0 || w->orbit.model != ORBIT_NONE) return PHYS_ERR_ARG; /* once, before stepping */
   try {
     w->orbit = *p;
+    w->ver++;
     if (p->model != ORBIT_NONE)
       for (auto &bp : w->bodies) orbit_half_kick(w, *bp);
+    w->ver++;
     w->after.clear(); /* measured afresh */
     return PHYS_OK;
   } catch (...) {
@@ -1294,35 +1556,33 @@ int phys_latch(phys_world *w, size_t a, int ka, size_t b, int kb, double F_hold_
   Body &A = *w->bodies[a], &B = *w->bodies[b];
   if (ka < 0 || (size_t)ka >= A.ehs.size() || kb < 0 || (size_t)kb >= B.ehs.size()) return PHYS_ERR_ARG;
   if (!std::isfinite(F_hold_N) || F_hold_N <= 0.0) return PHYS_ERR_ARG;
-  if (A.frozen || B.frozen) return PHYS_ERR_STATE;
+  if (A.ehs[(size_t)ka].a3 < 0 || B.ehs[(size_t)kb].a3 < 0) return PHYS_ERR_STATE; /* port frozen */
   for (const Latch &l : w->latches)
     if (l.c && ((l.a == a && l.ka == ka) || (l.b == a && l.kb == ka) || (l.a == b && l.ka == kb) ||
                 (l.b == b && l.kb == kb)))
       return PHYS_ERR_STATE; /* a port holds one latch */
   try {
-    const int la = A.ehs[(size_t)ka].ext0 + A.ehs[(size_t)ka].n_ext - 1;
-    const int lb = B.ehs[(size_t)kb].ext0 + B.ehs[(size_t)kb].n_ext - 1;
+    /* the tips' links in the models in the world (mb, or red while other
+     * ports are frozen) */
+    const EhsLinks &ea = A.ehs[(size_t)ka], &eb = B.ehs[(size_t)kb];
+    const int la = tip_of(ea, ea.a3), lb = tip_of(eb, eb.a3);
     /* at the present relative pose (no snap): pivot at A's contact point,
      * frames aligned as they are */
-    const btTransform TA = link_world_transform(*A.mb, la), TB = link_world_transform(*B.mb, lb);
-    const btVector3 pivotB = TB.inverse() * TA.getOrigin();
-    const btMatrix3x3 frameB = TB.getBasis().transpose() * TA.getBasis();
+    const btTransform TA = link_world_transform(A.active(), la), TB = link_world_transform(B.active(), lb);
     Latch l;
     l.a = a;
     l.b = b;
     l.ka = ka;
     l.kb = kb;
     l.F_hold = F_hold_N;
-    l.c = std::make_unique<btMultiBodyFixedConstraint>(A.mb.get(), la, B.mb.get(), lb,
-                                                       btVector3(0, 0, 0), pivotB,
-                                                       btMatrix3x3::getIdentity(), frameB);
-    l.c->setMaxAppliedImpulse(F_hold_N * w->dt_s);
+    l.pivot_b = TB.inverse() * TA.getOrigin();
+    l.frame_b = TB.getBasis().transpose() * TA.getBasis();
+    l.c = latch_constraint(&A.active(), la, &B.active(), lb, l, w->dt_s);
     w->latches.push_back(std::move(l));
     w->world.addMultiBodyConstraint(w->latches.back().c.get());
     /* the two end effectors no longer collide with each other (and their
      * contact manifolds go: the pairs come back at the next broadphase) */
-    set_touch(w, *static_cast<LinkCollider *>(A.mb->getLink(la).m_collider),
-              *static_cast<LinkCollider *>(B.mb->getLink(lb).m_collider), false);
+    set_touch(w, *tip_collider(A, (size_t)ka), *tip_collider(B, (size_t)kb), false);
     return (int)(w->latches.size() - 1);
   } catch (const std::bad_alloc &) {
     return PHYS_ERR_NOMEM;
@@ -1336,12 +1596,8 @@ int phys_unlatch(phys_world *w, int id) {
   Latch &l = w->latches[(size_t)id];
   w->world.removeMultiBodyConstraint(l.c.get());
   l.c.reset();
-  Body &A = *w->bodies[l.a], &B = *w->bodies[l.b];
-  auto *ca = static_cast<LinkCollider *>(
-      A.mb->getLink(A.ehs[(size_t)l.ka].ext0 + A.ehs[(size_t)l.ka].n_ext - 1).m_collider);
-  auto *cb = static_cast<LinkCollider *>(
-      B.mb->getLink(B.ehs[(size_t)l.kb].ext0 + B.ehs[(size_t)l.kb].n_ext - 1).m_collider);
-  set_touch(w, *ca, *cb, true);
+  set_touch(w, *tip_collider(*w->bodies[l.a], (size_t)l.ka), *tip_collider(*w->bodies[l.b], (size_t)l.kb),
+            true);
   return PHYS_OK;
 }
 
@@ -1363,7 +1619,12 @@ int phys_contacts(const phys_world *w, const phys_contact **out, size_t *n) {
 int phys_get_state(const phys_world *w, size_t body, phys_body_state *out) {
   if (!w || !out || body >= w->bodies.size()) return PHYS_ERR_ARG;
   try {
-    const BusState s = bus_state(*w->bodies[body]);
+    const Body &b = *w->bodies[body];
+    if (b.bus_ver != w->ver) {
+      b.bus_cache = bus_state(b);
+      b.bus_ver = w->ver;
+    }
+    const BusState &s = b.bus_cache;
     from_bt(s.r, out->r);
     quat_from_bt(s.q_WB, out->q);
     from_bt(s.v, out->v);
@@ -1397,13 +1658,15 @@ int phys_set_ehs_effort(phys_world *w, size_t body, int k, double tau3, double t
   return PHYS_OK;
 }
 
-int phys_get_ehs_state(const phys_world *w, size_t body, int k, phys_ehs_state *out) {
-  if (!w || !out || body >= w->bodies.size()) return PHYS_ERR_ARG;
-  const Body &b = *w->bodies[body];
-  if (k < 0 || (size_t)k >= b.ehs.size()) return PHYS_ERR_ARG;
-  try {
-    const EhsLinks &e = b.ehs[(size_t)k];
-    const btMultiBody &mb = *b.mb;
+/* Every port's phys_ehs_state of b into b.ehs_cache, without (ehs_pose)
+ * and with (ehs_vel, the links' velocities once for all ports) the tips'
+ * velocities: the drives, the magnets and the telemetry need only the
+ * first, the capture checks the second. */
+static void ehs_pose(const Body &b) {
+  const btMultiBody &mb = *b.mb;
+  for (size_t k = 0; k < b.ehs.size(); k++) {
+    const EhsLinks &e = b.ehs[k];
+    phys_ehs_state *out = &b.ehs_cache[k];
     out->q3 = mb.getJointPos(e.l3);
     out->q2 = mb.getJointPos(e.l2);
     out->q3d = mb.getJointVel(e.l3);
@@ -1421,22 +1684,58 @@ int phys_get_ehs_state(const phys_world *w, size_t body, int k, phys_ehs_state *
     const int tip = e.ext0 + e.n_ext - 1;
     from_bt(mb.localPosToWorld(tip, btVector3(0, 0, 0)), out->tip_W);
     from_bt(mb.localDirToWorld(tip, btVector3(1, 0, 0)), out->tip_axis_W);
-    const int n = mb.getNumLinks();
-    btVector3 om[kStackLinks], ve[kStackLinks];
-    std::vector<btVector3> ov, vv;
-    btVector3 *o = om, *v = ve;
-    if (n + 1 > kStackLinks) {
-      ov.resize((size_t)n + 1);
-      vv.resize((size_t)n + 1);
-      o = ov.data();
-      v = vv.data();
+  }
+}
+
+static void ehs_vel(const Body &b) {
+  const btMultiBody &mb = *b.mb;
+  const int n = mb.getNumLinks();
+  btVector3 om[kStackLinks], ve[kStackLinks];
+  std::vector<btVector3> ov, vv;
+  btVector3 *o = om, *v = ve;
+  if (n + 1 > kStackLinks) {
+    ov.resize((size_t)n + 1);
+    vv.resize((size_t)n + 1);
+    o = ov.data();
+    v = vv.data();
+  }
+  mb.compTreeLinkVelocities(o, v);
+  for (size_t k = 0; k < b.ehs.size(); k++) {
+    const EhsLinks &e = b.ehs[k];
+    const int tip = e.ext0 + e.n_ext - 1;
+    from_bt(mb.localDirToWorld(tip, v[tip + 1]), b.ehs_cache[k].tip_v_W);
+  }
+}
+
+/* The cached state of port k, with the tip's velocity or (with_v 0) with
+ * tip_v_W zero. */
+static int ehs_get(const phys_world *w, size_t body, int k, phys_ehs_state *out, bool with_v) {
+  if (!w || !out || body >= w->bodies.size()) return PHYS_ERR_ARG;
+  const Body &b = *w->bodies[body];
+  if (k < 0 || (size_t)k >= b.ehs.size()) return PHYS_ERR_ARG;
+  try {
+    if (b.ehs_ver != w->ver) {
+      ehs_pose(b);
+      b.ehs_ver = w->ver;
     }
-    mb.compTreeLinkVelocities(o, v);
-    from_bt(mb.localDirToWorld(tip, v[tip + 1]), out->tip_v_W);
+    if (with_v && b.ehs_v_ver != w->ver) {
+      ehs_vel(b);
+      b.ehs_v_ver = w->ver;
+    }
+    *out = b.ehs_cache[(size_t)k];
+    if (!with_v) out->tip_v_W[0] = out->tip_v_W[1] = out->tip_v_W[2] = 0.0;
     return PHYS_OK;
   } catch (...) {
     return PHYS_ERR_BULLET;
   }
+}
+
+int phys_get_ehs_state(const phys_world *w, size_t body, int k, phys_ehs_state *out) {
+  return ehs_get(w, body, k, out, true);
+}
+
+int phys_get_ehs_pose(const phys_world *w, size_t body, int k, phys_ehs_state *out) {
+  return ehs_get(w, body, k, out, false);
 }
 
 int phys_get_com(const phys_world *w, size_t body, double c_W[3]) {

@@ -115,26 +115,37 @@ int phys_add_tip_wrench(phys_world *w, size_t body, int k, const double F_W[3],
  * folded, braked cubesat still moves as its rigid composite (1.3e-6 m over
  * 100 s).  Off gives raw Bullet (for the tests that measure it). */
 int phys_set_conserve_momentum(phys_world *w, int on);
-/* Freeze: hold every EHS joint of `body` (call when all its brakes hold)
- * and step the cubesat as one rigid body with the composite mass
- * properties of its present configuration -- exact for a rigidly braked
- * cubesat, and a fraction of the cost of the links (bench).  The lock is
- * momentum-preserving (linear momentum and angular momentum about the
- * system COM, joint rates included, carry over; the joints' rates become
- * 0).  While frozen, phys_set_ehs_effort is accepted and does nothing, and
- * every getter reads as usual (joint rates 0).  Unfreeze returns the links
- * to the solver at the same pose and twist, joint rates 0.  No-ops on a
- * body without EHS or already in that state. */
-int phys_freeze(phys_world *w, size_t body); /* PHYS_ERR_STATE when latched */
+/* Freezing (the braked EHS as rigid parts).  phys_freeze_ports holds every
+ * joint of the ports in `mask` (bit k: port k; call when their brakes hold)
+ * and steps them as one rigid body with the bus, with the composite mass
+ * properties of their present configuration -- exact for rigidly braked
+ * ports, and their links leave the solver: the cubesat is stepped as a
+ * multibody of the bus and frozen ports as its base and the other ports'
+ * links (a fraction of the cost of all links, bench; with every port
+ * frozen, one rigid body).  The lock is momentum-preserving (linear
+ * momentum and angular momentum about the system COM, the frozen joints'
+ * rates included, carry over; those rates become 0).  While frozen, a
+ * port's phys_set_ehs_effort is accepted and does nothing, a tip wrench
+ * goes to the rigid part at the tip, and every getter reads as usual (the
+ * frozen joints' rates 0).  Unfreezing returns the links to the solver at
+ * the same pose and twist, joint rates 0.  A latched port cannot freeze
+ * (PHYS_ERR_STATE); the other ports of a latched cubesat can.  A mask with
+ * bits beyond the body's ports is PHYS_ERR_ARG; no-op on a body without
+ * EHS.  phys_freeze / phys_unfreeze are the mask of every port / none
+ * (phys_freeze: PHYS_ERR_STATE when any port is latched). */
+int phys_freeze_ports(phys_world *w, size_t body, unsigned mask);
+int phys_frozen_ports(const phys_world *w, size_t body, unsigned *mask);
+int phys_freeze(phys_world *w, size_t body);
 int phys_unfreeze(phys_world *w, size_t body);
 /* Latches (DESIGN.md section 3): a rigid joint between the end effectors of
  * EHS ka of body a and kb of body b at their present relative pose (a
  * btMultiBodyFixedConstraint between the two tip links, no snap), carrying
  * at most F_hold_N (Bullet clamps the constraint impulse: beyond it the
  * latch slips; read phys_latch_load and unlatch for a breakaway).  The two
- * end effectors stop colliding with each other.  Both bodies must be
- * unfrozen (PHYS_ERR_STATE), a port holds one latch.  Returns the latch id
- * (>= 0).  Latched and touching cubesats are momentum-projected as one
+ * end effectors stop colliding with each other.  Both ports must be
+ * unfrozen (PHYS_ERR_STATE; the other ports may be frozen, and may freeze
+ * and unfreeze while it holds), a port holds one latch.  Returns the latch
+ * id (>= 0).  Latched and touching cubesats are momentum-projected as one
  * group. */
 int phys_latch(phys_world *w, size_t a, int ka, size_t b, int kb, double F_hold_N);
 int phys_unlatch(phys_world *w, int latch);
@@ -158,7 +169,7 @@ typedef struct phys_contact {
 /* The array stays valid until the next phys_step. */
 int phys_contacts(const phys_world *w, const phys_contact **out, size_t *n);
 
-/* 1 frozen, 0 not, negative on a bad index. */
+/* 1 frozen (every port: phys_freeze), 0 not, negative on a bad index. */
 int phys_is_frozen(const phys_world *w, size_t body);
 int phys_get_state(const phys_world *w, size_t body, phys_body_state *out);
 /* Joint efforts on EHS `k` of `body` for the next step only: torques about
@@ -167,6 +178,12 @@ int phys_get_state(const phys_world *w, size_t body, phys_body_state *out);
  * opposite to the links and their parents.  Cleared by phys_step. */
 int phys_set_ehs_effort(phys_world *w, size_t body, int k, double tau3, double tau2, double f_x);
 int phys_get_ehs_state(const phys_world *w, size_t body, int k, phys_ehs_state *out);
+/* The same without the tip's velocity (tip_v_W reads 0): the joints and the
+ * tip's pose, without computing every link's velocity -- what the drives,
+ * the magnets and the telemetry need, at about half the cost.  Both read a
+ * cache kept until the state next changes (a step, freezing), so repeated
+ * reads cost a copy. */
+int phys_get_ehs_pose(const phys_world *w, size_t body, int k, phys_ehs_state *out);
 /* Total linear momentum [kg m/s] (world) and angular momentum about the
  * system centre of mass [kg m^2/s] (world) of one cubesat with its links. */
 int phys_get_momentum(const phys_world *w, size_t body, double p_W[3], double L_W[3]);

@@ -19,6 +19,7 @@ set(_orbit_cases
   gg_torque_aligned
   gg_torque_pitch
   gg_torque_brute_force
+  field_cached_is_exact
   transfer_hand
   transfer_lands
   errors)

@@ -626,6 +626,55 @@ static void gg_torque_pitch(void) {
          1.5 * n * n * fabs(Ix - Iy));
 }
 
+/* orbit_field_at + orbit_field_accel / orbit_field_gg_torque (the world's
+ * per-step field, evaluated once for every link) are the same arithmetic
+ * as orbit_accel_I / orbit_gg_torque_R: bit for bit, over many times,
+ * positions and attitudes; zero for model none. */
+static void field_cached_is_exact(void) {
+  orbit_params p = cw500();
+  const double I[3][3] = {{0.9, 0.02, -0.01}, {0.02, 0.8, 0.03}, {-0.01, 0.03, 0.5}};
+  uint64_t x = 0x9e3779b97f4a7c15ULL;
+  int n = 0;
+  for (int k = 0; k < 200; k++) {
+    const double t = 37.3 * k - 500.0;
+    orbit_field f;
+    SD_CHECK(orbit_field_at(&p, t, &f) == ORBIT_OK);
+    for (int j = 0; j < 20; j++) {
+      double r[3], ax[3], q[4], R[3][3];
+      for (int i = 0; i < 3; i++) {
+        x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+        r[i] = 200.0 * ((double)(x >> 11) / 9007199254740992.0 - 0.5);
+        ax[i] = r[i] + 0.1;
+      }
+      const double nax = nrm3(ax);
+      for (int i = 0; i < 3; i++) ax[i] /= nax;
+      axis_angle(ax, 0.37 * j + 0.01 * k, q);
+      dcm(q, R);
+      double a1[3], a2[3], t1[3], t2[3];
+      SD_CHECK(orbit_accel_I(&p, t, r, a1) == ORBIT_OK);
+      orbit_field_accel(&f, r, a2);
+      SD_CHECK(orbit_gg_torque_R(&p, t, R, I, t1) == ORBIT_OK);
+      orbit_field_gg_torque(&f, R, I, t2);
+      for (int i = 0; i < 3; i++) SD_CHECK(a1[i] == a2[i] && t1[i] == t2[i]);
+      n++;
+    }
+  }
+  orbit_params z = p;
+  z.model = ORBIT_NONE;
+  orbit_field f0;
+  SD_CHECK(orbit_field_at(&z, 10.0, &f0) == ORBIT_OK);
+  const double r1[3] = {5, -3, 2};
+  const double R1[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  double a[3], tq[3];
+  orbit_field_accel(&f0, r1, a);
+  orbit_field_gg_torque(&f0, R1, I, tq);
+  SD_CHECK(a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0 && tq[0] == 0.0 && tq[1] == 0.0 && tq[2] == 0.0);
+  SD_CHECK(orbit_field_at(&p, NAN, &f0) == ORBIT_ENONFINITE);
+  SD_CHECK(orbit_field_at(&p, 0.0, NULL) == ORBIT_EINVAL);
+  SD_CHECK(orbit_field_at(NULL, 0.0, &f0) == ORBIT_EINVAL);
+  printf("cached field: %d cases bit-identical to orbit_accel_I and orbit_gg_torque_R\n", n);
+}
+
 /* Brute force: a rigid cloud of point masses (COM at the origin, full
  * inertia tensor with products), torque sum rho_i x m_i g(R + rho_i) with
  * (a) exact inverse-square gravity: agrees to O(|rho|/a) ~ 1e-6, and (b)
@@ -865,5 +914,5 @@ static void errors(void) {
 SD_TEST_MAIN(SD_CASE(mean_motion_500km), SD_CASE(params_errors), SD_CASE(rk4_vs_cw),
              SD_CASE(cw_ode_fd), SD_CASE(cw_invariants), SD_CASE(cw_special_cases),
              SD_CASE(frames_roundtrip), SD_CASE(frames_kinematics), SD_CASE(field_vs_gravity),
-             SD_CASE(gg_torque_aligned), SD_CASE(gg_torque_pitch), SD_CASE(gg_torque_brute_force),
+             SD_CASE(gg_torque_aligned), SD_CASE(gg_torque_pitch), SD_CASE(gg_torque_brute_force), SD_CASE(field_cached_is_exact),
              SD_CASE(transfer_hand), SD_CASE(transfer_lands), SD_CASE(errors))

@@ -22,6 +22,12 @@ set(_physics_cases
   ehs_mass_distribution
   ehs_folded_is_rigid
   ehs_frozen_is_exact
+  ehs_port_frozen_is_exact
+  ehs_freeze_ports_momentum
+  ehs_freeze_ports_latched
+  ehs_freeze_ports_args
+  ehs_freeze_ports_determinism
+  ehs_freeze_ports_contacts
   orbit_cw_free_drift
   latch_rigid_and_conserving
   latch_slips_when_overloaded
