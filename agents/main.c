@@ -39,15 +39,17 @@
  *     the thrust minus the EHS reaction feed-forward, which cancels the
  *     drives' reaction on the bus) over the folded mass;
  *   the partners' broadcasts: every other agent's AgentStatus (estimate,
- *     P_diag, tip_est_LVLH).  For a result that does not depend on
- *     scheduling, tick k always uses each partner's status of tick k - 1
- *     (the world publishes Sensors(k) only after every Command(k - 1), and
- *     no agent waits for a status newer than k - 1, so this wait cannot
- *     deadlock); the reader keeps the last few ticks per partner (history
- *     depth, a reader-local choice) and tip velocities come from the
- *     statuses of k - 1 and k - 2.  A partner whose writer is gone (lost,
- *     exited) is not waited for; one that misses the tick timeout is marked
- *     out of step and used as it comes until it catches up.
+ *     P_diag, tip_est_LVLH), relayed by the world in one Link sample (the
+ *     inter-satellite link: idl/swarm.idl) -- N messages a tick instead of
+ *     every agent's status to every other.  For a result that does not
+ *     depend on scheduling, tick k always uses each partner's status of
+ *     tick k - 1: each agent writes its status of k - 1 before its command,
+ *     the world waits for both and writes Link(k - 1) before Sensors(k),
+ *     and the agent waits for that Link (it cannot deadlock: it is written
+ *     before the Sensors the agent is answering).  The agent keeps the last
+ *     few ticks per partner and tip velocities come from the statuses of
+ *     k - 1 and k - 2.  A partner absent from the newest Link (lost, or its
+ *     status late) is not used until it is back.
  * AgentStatus carries the cubesat's own-sensor estimate (r_est, v_est,
  * q_est; nav.h: the partners fuse it as information independent of their
  * own, so it never contains theirs), nav_tier (0 truth, 1 GNSS, 2 vision,
@@ -109,9 +111,7 @@ typedef struct partner_track {
   int n_ports;               /* its EHS ports (scenario) */
   double mass_kg;            /* its folded mass (scenario) */
   status_rec ring[STATUS_RING]; /* by tick % STATUS_RING */
-  int64_t newest;            /* newest tick received, -1 none */
-  int alive;                 /* its status writer is alive (or not heard of yet) */
-  int in_step;               /* 0 after it missed the tick timeout, until it catches up */
+  int alive;                 /* in the newest Link (or none received yet) */
 } partner_track;
 
 typedef struct agent {
@@ -140,7 +140,8 @@ typedef struct agent {
   double box_C_B[SCN_MAX_EHS_PORTS][3];      /* [m] each port's joint centre C from the bus origin */
   /* estimated navigation */
   int estimated;
-  dds_entity_t rd_status, ws_status, rc_status;
+  dds_entity_t rd_link, ws_link, rc_link; /* the world's Link (the partners' statuses) */
+  int64_t link_tick;                      /* tick of the newest Link taken, -1 none */
   partner_track *partners;                   /* every other agent of the scenario */
   size_t n_partners;
   nav_partner *nav_partners;                 /* this tick's broadcasts for nav */
@@ -454,56 +455,47 @@ static void store_status(agent *a, const swarm_AgentStatus *m) {
   r->mode = m->mode;
   r->joined = m->joined;
   r->latched_mask = m->latched_mask;
-  if (m->tick > pt->newest) pt->newest = m->tick;
-  pt->alive = 1;
-  pt->in_step = 1;
 }
 
-/* Take everything the status reader holds. */
-static void drain_status(agent *a) {
-  void *buf[16] = {NULL};
-  dds_sample_info_t si[16];
+/* Take every Link sample the reader holds: its statuses into the partners'
+ * rings; a partner absent from the newest Link is gone (lost, or its
+ * status was late) until it reappears. */
+static void drain_link(agent *a) {
+  void *buf[8] = {NULL};
+  dds_sample_info_t si[8];
   int n;
-  while ((n = dds_take(a->rd_status, buf, si, 16, 16)) > 0) {
+  while ((n = dds_take(a->rd_link, buf, si, 8, 8)) > 0) {
     for (int i = 0; i < n; i++) {
-      const swarm_AgentStatus *m = buf[i];
-      if (si[i].valid_data) {
-        store_status(a, m);
-      } else if (si[i].instance_state != DDS_IST_ALIVE) {
-        partner_track *pt = partner_of(a, m->agent); /* invalid samples carry the key */
-        if (pt != NULL) pt->alive = 0;
+      const swarm_Link *m = buf[i];
+      if (!si[i].valid_data || m->tick <= a->link_tick) continue;
+      a->link_tick = m->tick;
+      for (size_t k = 0; k < a->n_partners; k++) a->partners[k].alive = 0;
+      for (uint32_t k = 0; k < m->status._length; k++) {
+        partner_track *pt = partner_of(a, m->status._buffer[k].agent);
+        if (pt == NULL) continue; /* the own echo */
+        store_status(a, &m->status._buffer[k]);
+        pt->alive = 1;
       }
     }
-    dds_return_loan(a->rd_status, buf, n);
+    dds_return_loan(a->rd_link, buf, n);
   }
 }
 
-/* Wait until every live, in-step partner's status of tick k - 1 is in (file
- * comment); a partner silent for the tick timeout goes out of step. */
+/* Wait for the world's Link of tick k - 1 (written before Sensors of k, so
+ * it is all but always in already); after the tick timeout, go on with
+ * what there is. */
 static void sync_partners(agent *a, int64_t k) {
-  drain_status(a);
-  if (k < 1) return;
+  drain_link(a);
+  if (k < 1 || a->link_tick >= k - 1) return;
   const double t0 = sdd_now_s();
-  for (;;) {
-    int waiting = 0;
-    for (size_t i = 0; i < a->n_partners; i++) {
-      const partner_track *pt = &a->partners[i];
-      if (pt->alive && pt->in_step && pt->newest < k - 1) waiting = 1;
-    }
-    if (!waiting || sdd_stop) return;
+  while (a->link_tick < k - 1 && !sdd_stop) {
     if (sdd_now_s() - t0 > a->scn.timeouts.tick_s) {
-      for (size_t i = 0; i < a->n_partners; i++) {
-        partner_track *pt = &a->partners[i];
-        if (pt->alive && pt->in_step && pt->newest < k - 1) {
-          pt->in_step = 0;
-          fprintf(stderr, "swarmdock-agent %d: tick %" PRId64 ": no AgentStatus of agent %d for tick %" PRId64
-                          " within %g s; using what comes\n", a->id, k, pt->id, k - 1, a->scn.timeouts.tick_s);
-        }
-      }
+      fprintf(stderr, "swarmdock-agent %d: tick %" PRId64 ": no Link of tick %" PRId64 " within %g s; using what came\n",
+              a->id, k, k - 1, a->scn.timeouts.tick_s);
       return;
     }
-    dds_waitset_wait(a->ws_status, NULL, 0, DDS_MSECS(20));
-    drain_status(a);
+    dds_waitset_wait(a->ws_link, NULL, 0, DDS_MSECS(20));
+    drain_link(a);
   }
 }
 
@@ -1057,7 +1049,6 @@ static void tick(agent *a, const swarm_Sensors *s) {
     a->have_ref = 1;
   }
   c.tasks_done = a->has_role ? role_tasks_done(a) : (int32_t)a->tasks.n_done;
-  dds_write(a->wr_cmd, &c);
 
   swarm_AgentStatus st;
   memset(&st, 0, sizeof st);
@@ -1083,7 +1074,10 @@ static void tick(agent *a, const swarm_Sensors *s) {
     for (int p = 0; p < a->n_ports; p++) memcpy(st.tip_est_LVLH[p], e.tip_L[p], sizeof st.tip_est_LVLH[p]);
   }
   st.nav_tier = a->estimated ? (nav_ok ? e.tier_code : 1 + (int32_t)a->ns.tier) : NAV_TIER_CODE_TRUTH;
+  /* the status first: the world relays it in the Link before the next
+   * Sensors, and waits for both */
   dds_write(a->wr_status, &st);
+  dds_write(a->wr_cmd, &c);
 }
 
 static int plan_uses(const agent *a, int port, ehs_ctrl_kind k) {
@@ -1161,11 +1155,9 @@ static int setup_control(agent *a) {
   return 0;
 }
 
-/* Estimated navigation: the partners' AgentStatus reader (the contract QoS
- * with a deeper history, so no tick k - 1 is overwritten by k before it is
- * used) and the partner table; then wait until this agent's status link and
- * every partner's are matched, so no tick's status is lost to discovery
- * (AgentStatus is volatile).  0, or -1. */
+/* Estimated navigation or a formation role: the partner table and the
+ * Link reader (the partners' statuses, relayed by the world).  Link is
+ * transient-local: a reader matched late still gets the newest.  0, or -1. */
 static int setup_status_link(agent *a) {
   if (!a->estimated && !a->has_role) return 0;
   a->n_partners = a->scn.n_agents - 1;
@@ -1181,40 +1173,16 @@ static int setup_status_link(agent *a) {
     pt->n_ports = o->ehs_ports;
     double com[3], I[3][3];
     scn_mass_properties(&a->scn.vehicle, o->ehs_ports, &pt->mass_kg, com, I);
-    pt->newest = -1;
     pt->alive = 1;
-    pt->in_step = 1;
     for (int k = 0; k < STATUS_RING; k++) pt->ring[k].tick = -1;
   }
-  dds_entity_t tmp = sdd_reader(&a->dds, SDD_AGENT_STATUS);
-  if (tmp < 0) return -1;
-  dds_qos_t *q = dds_create_qos();
-  dds_get_qos(tmp, q);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, STATUS_RING);
-  a->rd_status = dds_create_reader(a->dds.participant, a->dds.topic[SDD_AGENT_STATUS], q, NULL);
-  dds_delete_qos(q);
-  dds_delete(tmp);
-  if (a->rd_status < 0) return -1;
-  a->ws_status = dds_create_waitset(a->dds.participant);
-  a->rc_status = dds_create_readcondition(a->rd_status, DDS_ANY_STATE);
-  dds_waitset_attach(a->ws_status, a->rc_status, a->rc_status);
-  /* every agent's status writer matched here, and this one's writer matched
-   * by every agent's reader (own ones included: local endpoints match too) */
-  const uint32_t want = (uint32_t)a->scn.n_agents;
-  const double t0 = sdd_now_s();
-  for (;;) {
-    dds_subscription_matched_status_t sm;
-    dds_publication_matched_status_t pm;
-    dds_get_subscription_matched_status(a->rd_status, &sm);
-    dds_get_publication_matched_status(a->wr_status, &pm);
-    if (sm.current_count >= want && pm.current_count >= want) return 0;
-    if (sdd_stop || sdd_now_s() - t0 > a->scn.timeouts.startup_s) {
-      fprintf(stderr, "swarmdock-agent %d: AgentStatus link: %u of %u writers and %u of %u readers matched\n",
-              a->id, sm.current_count, want, pm.current_count, want);
-      return -1;
-    }
-    dds_sleepfor(DDS_MSECS(10));
-  }
+  a->link_tick = -1;
+  a->rd_link = sdd_reader(&a->dds, SDD_LINK);
+  if (a->rd_link < 0) return -1;
+  a->ws_link = dds_create_waitset(a->dds.participant);
+  a->rc_link = dds_create_readcondition(a->rd_link, DDS_ANY_STATE);
+  dds_waitset_attach(a->ws_link, a->rc_link, a->rc_link);
+  return 0;
 }
 
 /* Answer every Sensors sample until the world ends the run. */

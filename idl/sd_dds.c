@@ -23,6 +23,7 @@ static const topic_desc topics[SDD_N_TOPICS] = {
   [SDD_AGENT_STATUS] = {"swarmdock/AgentStatus", &swarm_AgentStatus_desc, H_LAST1, 0, 1},
   [SDD_TRUTH] = {"swarmdock/Truth", &swarm_Truth_desc, H_ALL, 0, 0},
   [SDD_EVENT] = {"swarmdock/Event", &swarm_Event_desc, H_ALL, 0, 0},
+  [SDD_LINK] = {"swarmdock/Link", &swarm_Link_desc, H_LAST1, 1, 0},
 };
 
 const char *sdd_topic_name(sdd_topic_id t) { return topics[t].name; }

@@ -29,6 +29,7 @@ typedef enum sdd_topic_id {
   SDD_AGENT_STATUS,
   SDD_TRUTH,
   SDD_EVENT,
+  SDD_LINK,
   SDD_N_TOPICS
 } sdd_topic_id;
 

@@ -6,10 +6,12 @@
  *   announce the end -> wait for acknowledgements -> close.
  *
  * Tick k (lockstep, latency L = command_latency_ticks):
- *   publish Sensors(k) of every agent;
- *   L = 0: collect Command(k) from every live agent, step tick k with it;
+ *   publish Link(k - 1) (k > 0: every live agent's AgentStatus of k - 1,
+ *   the inter-satellite link relayed), then Sensors(k) of every agent;
+ *   L = 0: collect Command(k) and AgentStatus(k) from every live agent,
+ *          step tick k with the commands;
  *   L = 1: step tick k with Command(k - 1) (safe at k = 0) while the agents
- *          compute Command(k), then collect Command(k);
+ *          compute Command(k), then collect Command(k) and AgentStatus(k);
  *   publish Truth(k + 1).
  * Sensors(k + 1) is published only once Command(k) is in, so no agent can
  * miss a tick (Sensors is keep-last 1) and no command is overwritten before
@@ -84,6 +86,8 @@ typedef struct slot {
   double latch_impulse_Ns[SCN_MAX_EHS_PORTS]; /* [N s] sum of |load| dt this tick */
   int32_t collisions;      /* contacts with other cubesats that were not captures */
   sens_state sens;         /* this agent's sensors (seeded by scenario seed and id) */
+  swarm_AgentStatus status; /* its newest AgentStatus (relayed in Link) */
+  int64_t status_tick;     /* its tick, -2 none */
 } slot;
 
 typedef struct world {
@@ -91,6 +95,8 @@ typedef struct world {
   char *scn_text;
   sdd_ctx dds;
   dds_entity_t rd_cmd, rd_scn, wr_truth, wr_event;
+  dds_entity_t rd_status, wr_link; /* the inter-satellite link: AgentStatus in, Link out */
+  swarm_AgentStatus *link_buf;     /* n entries: the Link sample's sequence */
   dds_entity_t ws;
   phys_world *phys;
   orbit_params orbit;   /* the scenario's reference orbit (orbit.h) */
@@ -101,6 +107,12 @@ typedef struct world {
   int64_t tick;
   int steps_per_tick;
   double loop_wall_s, physics_wall_s;
+  /* where the stepping loop's wall time went [s] (the log's last line):
+   * physics_wall_s split into the actuators and EHS drives, the magnets,
+   * phys_step and after_step; the rest of the loop into Sensors (sampling
+   * and writes), waiting for and taking Commands, and Truth */
+  double wall_act_s, wall_mag_s, wall_phys_s, wall_after_s;
+  double wall_sensors_s, wall_collect_s, wall_truth_s;
   int realtime;
   /* magnets, latches and contacts (magnet.h, dock.h) */
   mag_params mp;
@@ -293,13 +305,15 @@ static int build_bodies(world *w) {
     return -1;
   }
   w->slots = calloc(s->n_agents, sizeof *w->slots);
-  if (!w->slots) return -1;
+  w->link_buf = calloc(s->n_agents ? s->n_agents : 1, sizeof *w->link_buf);
+  if (!w->slots || !w->link_buf) return -1;
   /* w->n counts the bodies built, so a failure part-way leaves only those */
   for (size_t i = 0; i < s->n_agents; i++) {
     const scn_agent *a = &s->agents[i];
     slot *sl = &w->slots[i];
     sl->id = a->id;
     sl->cmd_tick = -2;
+    sl->status_tick = -2;
     sl->n_tasks = scn_count_tasks(s, a->id);
     phys_body_spec b;
     memset(&b, 0, sizeof b);
@@ -398,6 +412,47 @@ static void take_commands(world *w) {
   }
 }
 
+/* Take every pending AgentStatus: the newest per agent (for Link). */
+static void take_statuses(world *w) {
+  enum { MAXS = 64 };
+  void *buf[MAXS] = {NULL};
+  dds_sample_info_t si[MAXS];
+  int n;
+  while ((n = dds_take(w->rd_status, buf, si, MAXS, MAXS)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const swarm_AgentStatus *m = buf[i];
+      slot *sl = slot_of(w, m->agent);
+      if (sl == NULL || !si[i].valid_data || m->tick < 0) continue;
+      if (m->tick <= sl->status_tick) continue; /* not newer (a restarted agent goes on) */
+      sl->status = *m;
+      sl->status_tick = m->tick;
+    }
+    dds_return_loan(w->rd_status, buf, n);
+  }
+}
+
+/* Link of tick k (before Sensors of k + 1): every live agent's status of
+ * tick k, in agent-id order (idl/swarm.idl); in realtime mode each one's
+ * newest instead (the agents' ticks lag as they may). */
+static void publish_link(world *w, int64_t k) {
+  take_statuses(w);
+  swarm_Link m;
+  memset(&m, 0, sizeof m);
+  m.tick = k;
+  m.t_ns = t_ns_of(w, k);
+  uint32_t n = 0;
+  for (size_t i = 0; i < w->n; i++) {
+    const slot *sl = &w->slots[i];
+    if (sl->state == SLOT_LIVE && (sl->status_tick == k || (w->realtime && sl->status_tick >= 0)))
+      w->link_buf[n++] = sl->status;
+  }
+  m.status._buffer = w->link_buf;
+  m.status._length = n;
+  m.status._maximum = n;
+  m.status._release = false;
+  dds_write(w->wr_link, &m);
+}
+
 /* A lost agent whose command for tick `need` is here rejoins now; it is
  * never waited for before that. */
 static void promote_rejoined(world *w, int64_t need) {
@@ -410,9 +465,14 @@ static void promote_rejoined(world *w, int64_t need) {
   }
 }
 
+/* Every live agent's command for `need` is here, and its status (which it
+ * writes before the command: the Link waits for it as long as for the
+ * command, no longer). */
 static int all_have(const world *w, int64_t need) {
-  for (size_t i = 0; i < w->n; i++)
-    if (w->slots[i].state == SLOT_LIVE && w->slots[i].cmd_tick < need) return 0;
+  for (size_t i = 0; i < w->n; i++) {
+    const slot *sl = &w->slots[i];
+    if (sl->state == SLOT_LIVE && (sl->cmd_tick < need || sl->status_tick < need)) return 0;
+  }
   return 1;
 }
 
@@ -422,6 +482,7 @@ static int collect_lockstep(world *w, int64_t need, double tick_timeout_s) {
   double t0 = sdd_now_s();
   for (;;) {
     take_commands(w);
+    take_statuses(w);
     promote_rejoined(w, need);
     if (all_have(w, need)) return 0;
     if (sdd_stop) return -1;
@@ -547,7 +608,7 @@ static void collect_targets(world *w) {
     memcpy(t->p_L, st.r, sizeof t->p_L);
     for (int p = 0; p < w->slots[i].n_ehs; p++) {
       phys_ehs_state es;
-      phys_get_ehs_state(w->phys, i, p, &es);
+      phys_get_ehs_pose(w->phys, i, p, &es);
       t = &w->targets[n++];
       t->owner = w->slots[i].id;
       t->kind = SENS_TARGET_TIP;
@@ -587,7 +648,7 @@ static void fill_sensors(world *w, size_t i, const phys_body_state *st, swarm_Se
   in.n_ehs = sl->n_ehs;
   for (int p = 0; p < sl->n_ehs; p++) {
     phys_ehs_state es;
-    phys_get_ehs_state(w->phys, i, p, &es);
+    phys_get_ehs_pose(w->phys, i, p, &es);
     in.ehs_q3_rad[p] = es.q3;
     in.ehs_q2_rad[p] = es.q2;
     in.ehs_x_m[p] = es.x;
@@ -663,7 +724,7 @@ static void publish_sensors(world *w, uint8_t run_state) {
     memcpy(m.omega_B, st.w_B, sizeof m.omega_B);
     for (int p = 0; p < w->slots[i].n_ehs; p++) {
       phys_ehs_state es;
-      phys_get_ehs_state(w->phys, i, p, &es);
+      phys_get_ehs_pose(w->phys, i, p, &es);
       double y, yd;
       ehs_bar_state(&w->geom, es.x, es.xd, &y, &yd);
       m.ehs_q3_rad[p] = es.q3;
@@ -720,7 +781,7 @@ static void publish_truth(world *w) { /* once per tick (it resets the tick's lat
     m.saturated_s = sl->as.saturated_s;
     for (int p = 0; p < sl->n_ehs; p++) {
       phys_ehs_state es;
-      phys_get_ehs_state(w->phys, i, p, &es);
+      phys_get_ehs_pose(w->phys, i, p, &es);
       const ehs_act_out *o = &sl->ehs_out[p];
       const ehs_act_state *as = &sl->ehs_as[p];
       double y, yd;
@@ -767,34 +828,37 @@ static void publish_truth(world *w) { /* once per tick (it resets the tick's lat
 
 /* ---- physics ----------------------------------------------------------- */
 
-/* The EHS drives of cubesat i for one physics step.  A cubesat whose
- * brakes all hold (every port braked and at rest) is frozen: stepped as one
- * rigid body, exact for a braked cubesat and far cheaper than its links
- * (phys_freeze); any port commanded to move unfreezes it first. */
+/* The EHS drives of cubesat i for one physics step.  A port whose brake
+ * holds (braked and at rest) and that is not latched is frozen: stepped
+ * as a rigid part of the bus, exact for a braked port and far cheaper than
+ * its links (phys_freeze_ports); a port commanded to move is unfrozen
+ * first.  All ports frozen, the cubesat is one rigid body. */
 #define FREEZE_RATE 1e-5 /* [rad/s], [m/s]: joint rates below which a braked port is at rest */
 static void step_ehs(world *w, size_t i, double dt) {
   slot *sl = &w->slots[i];
   if (sl->n_ehs == 0) return;
-  int braked = 1, at_rest = 1;
   phys_ehs_state es[SCN_MAX_EHS_PORTS];
+  unsigned want = 0, was = 0;
+  phys_frozen_ports(w->phys, i, &was);
   for (int p = 0; p < sl->n_ehs; p++) {
-    phys_get_ehs_state(w->phys, i, p, &es[p]);
-    braked &= sl->ehs_applied[p].braked != 0;
-    at_rest &= fabs(es[p].q3d) < FREEZE_RATE && fabs(es[p].q2d) < FREEZE_RATE &&
-               fabs(es[p].xd) < FREEZE_RATE;
+    phys_get_ehs_pose(w->phys, i, p, &es[p]);
+    const int at_rest = fabs(es[p].q3d) < FREEZE_RATE && fabs(es[p].q2d) < FREEZE_RATE &&
+                        fabs(es[p].xd) < FREEZE_RATE;
+    if (sl->ehs_applied[p].braked && at_rest && sl->latch_id[p] < 0) want |= 1u << p;
   }
-  int latched = 0;
-  for (int p = 0; p < sl->n_ehs; p++) latched |= sl->latch_id[p] >= 0;
-  const int r = !braked ? phys_unfreeze(w->phys, i)
-                        : (at_rest && !latched ? phys_freeze(w->phys, i) : 0);
-  if (r < 0) /* stays as it was, which is exact too, only slower */
-    fprintf(stderr, "swarmdock-world: agent %d: %s links: %s\n", sl->id,
-            braked ? "freezing" : "unfreezing", phys_strerror(r));
-  if (phys_is_frozen(w->phys, i) == 1) {
-    for (int p = 0; p < sl->n_ehs; p++) memset(&sl->ehs_out[p], 0, sizeof sl->ehs_out[p]);
-    return;
+  if (want != was) {
+    const int r = phys_freeze_ports(w->phys, i, want);
+    if (r < 0) /* stays as it was, which is exact too, only slower */
+      fprintf(stderr, "swarmdock-world: agent %d: freezing ports 0x%x: %s\n", sl->id, want,
+              phys_strerror(r));
+    phys_frozen_ports(w->phys, i, &was); /* the joints read as before: a port unfrozen
+                                            starts at rest, the others keep their rates */
   }
   for (int p = 0; p < sl->n_ehs; p++) {
+    if ((was >> p) & 1u) { /* held: no drive acts */
+      memset(&sl->ehs_out[p], 0, sizeof sl->ehs_out[p]);
+      continue;
+    }
     const ehs_act_joint j = {es[p].q3, es[p].q2, es[p].x, es[p].q3d, es[p].q2d, es[p].xd};
     ehs_act_step(&sl->ehs_as[p], &w->ehs_ap, &sl->ehs_applied[p], &j, dt, &sl->ehs_out[p]);
     const ehs_act_out *o = &sl->ehs_out[p];
@@ -810,12 +874,17 @@ static void step_ehs(world *w, size_t i, double dt) {
  * capped there anyway, magnet.h r_cap 25 mm). */
 #define MAG_DEPTH_M 0.006
 
-/* Tip k of the magnet table as the physics has it now. */
-static void tip_now(world *w, int k, dock_tip *d) {
+/* Tip k of the magnet table as the physics has it now; with_v 0 leaves
+ * its velocity v_W zero (only a capture check reads it, and it costs every
+ * link's velocity). */
+static void tip_now(world *w, int k, dock_tip *d, int with_v) {
   const slot *sl = &w->slots[w->tip_slot[k]];
   const int p = w->tip_port[k];
   phys_ehs_state es;
-  phys_get_ehs_state(w->phys, w->tip_slot[k], p, &es);
+  if (with_v)
+    phys_get_ehs_state(w->phys, w->tip_slot[k], p, &es);
+  else
+    phys_get_ehs_pose(w->phys, w->tip_slot[k], p, &es);
   int pol = 1;
   mag_port_polarity(p, &pol);
   d->agent = sl->id;
@@ -846,7 +915,7 @@ static int step_magnets(world *w, int64_t t_end_ns) {
   if (w->n_tips == 0) return 0;
   for (int k = 0; k < w->n_tips; k++) {
     dock_tip d;
-    tip_now(w, k, &d);
+    tip_now(w, k, &d, 0);
     mag_tip *t = &w->tips[k];
     for (int i = 0; i < 3; i++) t->p_W[i] = d.p_W[i] - d.depth_m * d.u_W[i]; /* magnet centre */
     memcpy(t->u_W, d.u_W, sizeof t->u_W);
@@ -859,9 +928,14 @@ static int step_magnets(world *w, int64_t t_end_ns) {
   }
   for (int k = 0; k < w->n_tips; k++) {
     slot *sl = &w->slots[w->tip_slot[k]];
-    memcpy(sl->mag_F_W[w->tip_port[k]], w->tip_wr[k].f_W, sizeof sl->mag_F_W[0]);
-    r = phys_add_tip_wrench(w->phys, w->tip_slot[k], w->tip_port[k], w->tip_wr[k].f_W,
-                            w->tip_wr[k].tau_W);
+    const mag_wrench *wr = &w->tip_wr[k];
+    memcpy(sl->mag_F_W[w->tip_port[k]], wr->f_W, sizeof sl->mag_F_W[0]);
+    /* most tips have no foreign tip within the cutoff: an exact zero adds
+     * nothing (and costs a walk down the boom) */
+    if (wr->f_W[0] == 0.0 && wr->f_W[1] == 0.0 && wr->f_W[2] == 0.0 && wr->tau_W[0] == 0.0 &&
+        wr->tau_W[1] == 0.0 && wr->tau_W[2] == 0.0)
+      continue;
+    r = phys_add_tip_wrench(w->phys, w->tip_slot[k], w->tip_port[k], wr->f_W, wr->tau_W);
     if (r < 0) return r;
   }
   return 0;
@@ -940,8 +1014,8 @@ static int after_step(world *w) {
       sa->latch_max_N[pa] = fmax(sa->latch_max_N[pa], F);
       sb->latch_max_N[pb] = fmax(sb->latch_max_N[pb], F);
       dock_tip ta, tb;
-      tip_now(w, tip_index(w, a, pa), &ta);
-      tip_now(w, tip_index(w, b, pb), &tb);
+      tip_now(w, tip_index(w, a, pa), &ta, 0);
+      tip_now(w, tip_index(w, b, pb), &tb, 0);
       if (dock_breakaway(&w->dp, F, 1.0 / w->scn.physics_hz, &sa->latch_slip_s[pa])) {
         drop_latch(w, a, pa);
         pair_event(w, "breakaway", a, pa, b, pb, "load %.3g N at the %.3g N holding limit (moment %.3g N m)",
@@ -961,14 +1035,20 @@ static int after_step(world *w) {
     const int pa = w->tip_port[ka], pb = w->tip_port[kb];
     if (w->slots[a].latch_id[pa] >= 0 || w->slots[b].latch_id[pb] >= 0) continue;
     dock_tip ta, tb;
-    tip_now(w, ka, &ta);
-    tip_now(w, kb, &tb);
+    tip_now(w, ka, &ta, 0);
+    tip_now(w, kb, &tb, 0);
+    if (!dock_in_range(&w->dp, &ta, &tb)) continue; /* dock_capture's first test */
+    tip_now(w, ka, &ta, 1);
+    tip_now(w, kb, &tb, 1);
     dock_check c;
     double F_b[3];
     pair_force(w, &ta, &tb, F_b);
     if (!dock_capture(&w->dp, &ta, &tb, F_b, &c)) continue;
-    phys_unfreeze(w->phys, a);
-    phys_unfreeze(w->phys, b);
+    unsigned fa = 0, fb = 0; /* the latching ports may not be frozen */
+    phys_frozen_ports(w->phys, a, &fa);
+    phys_frozen_ports(w->phys, b, &fb);
+    if ((fa >> pa) & 1u) phys_freeze_ports(w->phys, a, fa & ~(1u << pa));
+    if ((fb >> pb) & 1u) phys_freeze_ports(w->phys, b, fb & ~(1u << pb));
     const int id = phys_latch(w->phys, a, pa, b, pb, w->dp.hold_N);
     if (id < 0) return id;
     slot *sa = &w->slots[a], *sb = &w->slots[b];
@@ -999,8 +1079,8 @@ static int after_step(world *w) {
         continue;
       dock_tip ta, tb;
       const int ka = tip_index(w, c->body_a, c->port_a), kb = tip_index(w, c->body_b, c->port_b);
-      tip_now(w, ka, &ta);
-      tip_now(w, kb, &tb);
+      tip_now(w, ka, &ta, 0);
+      tip_now(w, kb, &tb, 0);
       double F_b[3];
       pair_force(w, &ta, &tb, F_b);
       if (dock_capture_contact(&w->dp, &ta, &tb, F_b)) continue;
@@ -1030,7 +1110,7 @@ static int after_step(world *w) {
 
 static int step_tick(world *w) {
   const double dt = 1.0 / w->scn.physics_hz;
-  double t0 = sdd_now_s();
+  double t0 = sdd_now_s(), ta = t0;
   for (int s = 0; s < w->steps_per_tick; s++) {
     for (size_t i = 0; i < w->n; i++) {
       slot *sl = &w->slots[i];
@@ -1049,19 +1129,35 @@ static int step_tick(world *w) {
     const int64_t t_end_ns =
         t_ns_of(w, w->tick) + (t_ns_of(w, w->tick + 1) - t_ns_of(w, w->tick)) * (s + 1) /
                                   w->steps_per_tick;
+    double tb = sdd_now_s();
+    w->wall_act_s += tb - ta;
     int r = step_magnets(w, t_end_ns);
+    ta = sdd_now_s();
+    w->wall_mag_s += ta - tb;
     if (r == 0) r = phys_step(w->phys);
+    tb = sdd_now_s();
+    w->wall_phys_s += tb - ta;
     if (r == 0) r = after_step(w);
+    ta = sdd_now_s();
+    w->wall_after_s += ta - tb;
     if (r < 0) {
       fprintf(stderr, "swarmdock-world: physics step: %s\n", phys_strerror(r));
       return -1;
     }
   }
-  w->physics_wall_s += sdd_now_s() - t0;
+  w->physics_wall_s += ta - t0;
   return 0;
 }
 
 /* ---- the run ----------------------------------------------------------- */
+
+/* [s] CPU time of this process so far, every thread (DDS's included): what
+ * the world costs, whatever else shares the cores. */
+static double cpu_s(void) {
+  struct timespec ts;
+  if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) != 0) return 0.0;
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static int success_holds(const world *w) {
   if (!w->scn.success_all_tasks_done || w->scn.n_tasks == 0) return 0;
@@ -1083,13 +1179,20 @@ static int wait_for_agents(world *w) {
       if ((sl->state == SLOT_WAITING || may_rejoin(sl)) && sl->cmd_tick >= -1) sl->state = SLOT_LIVE;
       joined += sl->state == SLOT_LIVE;
     }
-    if (joined == w->n) break;
+    /* and every agent's status writer matched (AgentStatus is volatile: a
+     * status written before would be lost to the Link) */
+    dds_subscription_matched_status_t sm;
+    dds_get_subscription_matched_status(w->rd_status, &sm);
+    if (joined == w->n && sm.current_count >= w->n) break;
     if (sdd_stop) return -1;
     if (sdd_now_s() - t0 > timeout) {
       for (size_t i = 0; i < w->n; i++)
         if (w->slots[i].state != SLOT_LIVE)
           fprintf(stderr, "swarmdock-world: agent %d did not join within %.0f s\n", w->slots[i].id,
                   timeout);
+      if (joined == w->n)
+        fprintf(stderr, "swarmdock-world: %u of %zu agents' AgentStatus writers matched within %.0f s\n",
+                sm.current_count, w->n, timeout);
       return -2;
     }
     dds_waitset_wait(w->ws, NULL, 0, DDS_MSECS(100));
@@ -1109,12 +1212,17 @@ static int run(world *w, const char **reason) {
   w->tick = 0;
   publish_truth(w);
   for (;;) {
+    double tp = sdd_now_s();
+    if (w->tick > 0) publish_link(w, w->tick - 1);
     publish_sensors(w, 0);
+    double tq = sdd_now_s();
+    w->wall_sensors_s += tq - tp;
     int r = 0;
     if (w->realtime)
       r = collect_realtime(w, t_loop0 + (double)w->tick / s->control_hz, tick_timeout);
     else if (L == 0)
       r = collect_lockstep(w, w->tick, tick_timeout);
+    w->wall_collect_s += sdd_now_s() - tq;
     if (r < 0) break;
     if (L == 0 && success_holds(w)) {
       *reason = "success";
@@ -1127,9 +1235,13 @@ static int run(world *w, const char **reason) {
       return -1;
     }
     w->tick++;
+    tq = sdd_now_s();
     if (!w->realtime && L == 1) r = collect_lockstep(w, w->tick - 1, tick_timeout);
-    w->loop_wall_s = sdd_now_s() - t_loop0;
+    tp = sdd_now_s();
+    w->wall_collect_s += tp - tq;
+    w->loop_wall_s = tp - t_loop0;
     publish_truth(w);
+    w->wall_truth_s += sdd_now_s() - tp;
     if (r < 0) break;
     if (L == 1 && success_holds(w)) {
       *reason = "success";
@@ -1180,6 +1292,8 @@ int main(int argc, char **argv) {
   w.wr_event = sdd_writer(&w.dds, SDD_EVENT);
   w.wr_truth = sdd_writer(&w.dds, SDD_TRUTH);
   w.rd_cmd = sdd_reader(&w.dds, SDD_COMMAND);
+  w.rd_status = sdd_reader(&w.dds, SDD_AGENT_STATUS);
+  w.wr_link = sdd_writer(&w.dds, SDD_LINK);
 
   int code = EXIT_FAILED;
   const char *reason = "startup failed";
@@ -1187,6 +1301,8 @@ int main(int argc, char **argv) {
   if (r == 0 && build_bodies(&w) == 0) {
     dds_entity_t rc = dds_create_readcondition(w.rd_cmd, DDS_ANY_STATE);
     dds_waitset_attach(w.ws, rc, rc);
+    dds_entity_t rcs = dds_create_readcondition(w.rd_status, DDS_ANY_STATE);
+    dds_waitset_attach(w.ws, rcs, rcs);
     /* The recorder must be matched before tick 0 so it loses nothing. */
     double to = w.scn.timeouts.startup_s;
     if (sdd_wait_matched_readers(w.wr_truth, 1, to) < 1 ||
@@ -1208,9 +1324,23 @@ int main(int argc, char **argv) {
     for (size_t i = 0; i < w.n; i++) dds_wait_for_acks(w.slots[i].wr_sens, DDS_SECS(2));
     fprintf(stderr, "swarmdock-world: %s at tick %" PRId64 " (%.3f s of sim time, loop %.3f s wall)\n",
             reason, w.tick, (double)t_ns_of(&w, w.tick) * 1e-9, w.loop_wall_s);
+    if (w.tick > 0) {
+      const double us = 1e6 / (double)w.tick;
+      fprintf(stderr,
+              "swarmdock-world: loop per tick [us]: %.1f = physics %.1f (actuators %.1f, magnets %.1f, "
+              "phys_step %.1f, after_step %.1f) + sensors %.1f + commands %.1f + truth %.1f + other %.1f; "
+              "process CPU %.1f\n",
+              w.loop_wall_s * us, w.physics_wall_s * us, w.wall_act_s * us, w.wall_mag_s * us,
+              w.wall_phys_s * us, w.wall_after_s * us, w.wall_sensors_s * us, w.wall_collect_s * us,
+              w.wall_truth_s * us,
+              (w.loop_wall_s - w.physics_wall_s - w.wall_sensors_s - w.wall_collect_s - w.wall_truth_s) *
+                  us,
+              cpu_s() * us);
+    }
   }
   if (w.phys) phys_destroy(w.phys);
   free(w.slots);
+  free(w.link_buf);
   free(w.scn_text);
   scn_free(&w.scn);
   sdd_close(&w.dds);

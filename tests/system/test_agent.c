@@ -1,6 +1,7 @@
 /* test_agent — a scripted stand-in for swarmdock-agent in multi-process
  * tests: it joins like an agent, answers every Sensors sample with a zero
- * command, and can misbehave on purpose.
+ * command (after its AgentStatus of the tick, as every agent writes it:
+ * the world waits for both), and can misbehave on purpose.
  *
  *   test_agent --id K [--domain D] [--tag T] [--sleep-ms M] [--nan-at-tick N]
  *              [--big-at-tick N]
@@ -44,6 +45,7 @@ int main(int argc, char **argv) {
   }
   dds_entity_t rd = sdd_sensors_reader(&d, id);
   dds_entity_t wr = sdd_writer(&d, SDD_COMMAND);
+  dds_entity_t wr_st = sdd_writer(&d, SDD_AGENT_STATUS);
   dds_entity_t ws = dds_create_waitset(d.participant);
   dds_entity_t rc = dds_create_readcondition(rd, DDS_ANY_STATE);
   dds_waitset_attach(ws, rc, rc);
@@ -67,6 +69,14 @@ int main(int argc, char **argv) {
       if (s->tick <= last) continue;
       last = s->tick;
       if (sleep_ms > 0) dds_sleepfor(DDS_MSECS(sleep_ms));
+      swarm_AgentStatus st;
+      memset(&st, 0, sizeof st);
+      st.agent = id;
+      st.tick = s->tick;
+      st.t_ns = s->t_ns;
+      st.task_index = -1;
+      st.q_est_LVLH_B[0] = 1.0;
+      dds_write(wr_st, &st);
       swarm_Command c;
       memset(&c, 0, sizeof c);
       c.agent = id;
