@@ -371,19 +371,33 @@ typedef struct progress {
   int last_decile;
 } progress;
 
-/* Latches held at the newest tick (each counted once) and, for a
- * formation, how many it needs. */
-static void latch_count(const recorder *r, char *out, size_t n, const asm_plan *a) {
+/* Latches held, from each agent's newest Truth (rows arrive per agent, not
+ * in tick order across agents, until the recorder sorts them at the end),
+ * each latch counted once (on its lower-id end) and, for a formation, how
+ * many it needs. */
+static void latch_count(const recorder *r, const scn_scenario *s, char *out, size_t n,
+                        const asm_plan *a) {
   out[0] = 0;
-  if (r->n_truth == 0) return;
-  const int64_t tick = r->truth[r->n_truth - 1].tick;
-  int ports = 0;
-  for (size_t i = r->n_truth; i-- > 0 && r->truth[i].tick == tick;)
-    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) ports += r->truth[i].latch_peer[p] > 0;
+  if (r->n_truth == 0 || s->n_agents == 0) return;
+  unsigned char *seen = calloc(s->n_agents, 1);
+  if (!seen) return;
+  size_t n_seen = 0;
+  int latches = 0;
+  /* a lost agent has no recent row: look no further back than 64 ticks' worth */
+  const size_t stop = r->n_truth > 64 * s->n_agents ? r->n_truth - 64 * s->n_agents : 0;
+  for (size_t i = r->n_truth; i-- > stop && n_seen < s->n_agents;) {
+    const swarm_Truth *t = &r->truth[i];
+    const size_t ai = scn_agent_index(s, t->agent);
+    if (ai >= s->n_agents || seen[ai]) continue;
+    seen[ai] = 1;
+    n_seen++;
+    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) latches += t->latch_peer[p] > t->agent;
+  }
+  free(seen);
   if (a && a->on)
-    snprintf(out, n, "  latches %d/%d", ports / 2, a->plan.n_edges);
-  else if (ports)
-    snprintf(out, n, "  latches %d", ports / 2);
+    snprintf(out, n, "  latches %d/%d", latches, a->plan.n_edges);
+  else if (latches)
+    snprintf(out, n, "  latches %d", latches);
 }
 
 /* The agents' guidance modes (the newest "A -> B" mode_change of each,
@@ -420,7 +434,7 @@ static void show_progress(progress *p, const scn_scenario *s, const recorder *r,
   const swarm_Truth *t = r->n_truth ? &r->truth[r->n_truth - 1] : NULL;
   if (p->quiet || !t) return;
   char lat[160];
-  latch_count(r, lat, sizeof lat, a);
+  latch_count(r, s, lat, sizeof lat, a);
   if (a && a->on) mode_count(r, s, lat + strlen(lat), sizeof lat - strlen(lat));
   const double sim = (double)t->t_ns * 1e-9;
   const double rtf = t->loop_wall_s > 0 ? sim / t->loop_wall_s : 0.0;
