@@ -14,6 +14,9 @@
 #    DDS round trip world -> N agents -> world on the same topics and QoS
 #    (bench_roundtrip), measured in the same call;
 #  * paper-ehs-deploy's real-time factor;
+#  * the formation scenarios: hexagon-assembly (6 agents), honeycomb-24 and
+#    honeycomb-54 (24 and 54 agent processes with the world on this
+#    machine's cores), real-time factor and where the world loop went;
 #  * phys_step cost per body count (bench_phys) and per cubesat with four
 #    EHS folded and deployed, beside a bare Bullet loop of the same bodies
 #    (bench_bare).
@@ -25,6 +28,12 @@ reps=${REPS:-5}
 domain=${BENCH_DOMAIN:-210}
 work=$(mktemp -d "${TMPDIR:-/tmp}/swarmdock-bench.XXXXXX")
 trap 'rm -rf "$work"' EXIT
+# no figures: a bench reads summary.json only, and gnuplot over 24 or 54
+# agents' telemetry takes longer than the run (after the timed loop, but
+# it would load the machine for the next run)
+mkdir -p "$work/stub"
+printf '#!/bin/sh\nexit 0\n' > "$work/stub/gnuplot"
+chmod +x "$work/stub/gnuplot"
 
 median() { sort -g | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 
@@ -33,7 +42,7 @@ run_case() {
   local f=$1 name=$2
   : > "$work/$name.tsv"
   for i in $(seq 1 "$reps"); do
-    "$bin/swarmdock" run "$f" --out "$work/$name-$i" --domain "$domain" --quiet > /dev/null ||
+    PATH=$work/stub:$PATH "$bin/swarmdock" run "$f" --out "$work/$name-$i" --domain "$domain" --quiet > /dev/null ||
       { echo "bench: $name run $i failed (see $work/$name-$i/log.txt)" >&2; exit 1; }
     jq -r '[.real_time_factor, .loop_us_per_tick, .physics_us_per_tick, .tick_overhead_us] | @tsv' \
       "$work/$name-$i/summary.json" >> "$work/$name.tsv"
@@ -69,6 +78,12 @@ if [ -f "$top/orchestrator/scenarios/dock-pair.yaml" ]; then
   run_case "$top/orchestrator/scenarios/dock-pair.yaml" dock
   printf "| dock-pair (2 agents, orbit cw, capture, hold, undock) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
 fi
+run_case "$top/orchestrator/scenarios/hexagon-assembly.yaml" hexagon
+printf "| hexagon-assembly (6 agents, transit, deploy, 6 latches, 100 Hz) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
+run_case "$top/orchestrator/scenarios/honeycomb-24.yaml" honeycomb-24
+printf "| honeycomb-24 (24 agents, 30 latches, 100 Hz) | %.1f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
+run_case "$top/orchestrator/scenarios/honeycomb-54.yaml" honeycomb-54
+printf "| honeycomb-54 (54 agents, 72 latches, 100 Hz) | %.2f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
 for n in 1 6 24; do
   run_case "$(flyers "$n")" "flyers-$n"
   : > "$work/rt-$n"

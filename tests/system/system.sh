@@ -236,6 +236,30 @@ case_hexagon_assembly() {
   echo "hexagon: complete at $(summary .formation.complete_at_s "$WORK/r") s, edge error $(summary .formation.max_edge_error_m "$WORK/r") m, digest $(summary .state_digest "$WORK/r")"
 }
 
+# The two-ring honeycomb: 24 agent processes assemble 30 edges, the
+# structure growing connected from the root (every latch has an end already
+# in it), every cubesat through transit, approach and station on plans of
+# the three-stage planner, no collision.  One run (about two minutes).
+case_honeycomb_24() {
+  run_ok "$SCENARIOS/honeycomb-24.yaml" "$WORK/r"
+  [ "$(summary .formation.complete "$WORK/r")" = true ] || fail "formation not complete"
+  [ "$(summary .formation.edges_latched "$WORK/r")" -eq 30 ] || fail "latches"
+  [ "$(count_events latch "$WORK/r")" -eq 30 ] || fail "expected 30 latch events"
+  [ "$(count_events collision "$WORK/r")" -eq 0 ] || fail "a collision"
+  [ "$(count_events agent_lost "$WORK/r")" -eq 0 ] || fail "an agent lost"
+  awk -v e="$(summary .formation.max_edge_error_m "$WORK/r")" 'BEGIN { exit !(e < 0.05) }' ||
+    fail "edge error"
+  awk -F, '$3 == "latch" { n++; a = $4; b = $6
+      if (n > 1 && !(a in s) && !(b in s)) { print "latch " n " joins two free cubesats " a ", " b; bad = 1 }
+      s[a] = 1; s[b] = 1 }
+    END { exit bad }' "$WORK/r/telemetry/events.csv" || fail "docking order"
+  for m in "idle -> transit" "transit -> approach" "approach -> station"; do
+    [ "$(grep -c ",mode_change,.*,$m\$" "$WORK/r/telemetry/events.csv")" -eq 24 ] || fail "24 x '$m'"
+  done
+  grep -q ',plan,.*fallback' "$WORK/r/telemetry/events.csv" && fail "a transit flew a fallback"
+  echo "honeycomb-24: complete at $(summary .formation.complete_at_s "$WORK/r") s, edge error $(summary .formation.max_edge_error_m "$WORK/r") m, real time x$(summary .real_time_factor "$WORK/r")"
+}
+
 # An infeasible formation is refused at load with its one line, exit 2.
 case_formation_refused() {
   sed 's/spacing_m: 10,/spacing_m: 11,/' "$SCENARIOS/hexagon-assembly.yaml" > "$WORK/far.yaml"
