@@ -7,7 +7,8 @@
  *
  * Tick k (lockstep, latency L = command_latency_ticks):
  *   publish Link(k - 1) (k > 0: every live agent's AgentStatus of k - 1,
- *   the inter-satellite link relayed), then Sensors(k) of every agent;
+ *   the inter-satellite link relayed; only when the scenario's agents read
+ *   it, link_needed), then Sensors(k) of every agent;
  *   L = 0: collect Command(k) and AgentStatus(k) from every live agent,
  *          step tick k with the commands;
  *   L = 1: step tick k with Command(k - 1) (safe at k = 0) while the agents
@@ -95,6 +96,8 @@ typedef struct world {
   char *scn_text;
   sdd_ctx dds;
   dds_entity_t rd_cmd, rd_scn, wr_truth, wr_event;
+  int link_on;                     /* the agents read the Link: estimated navigation or
+                                      a formation role in the scenario (link_needed) */
   dds_entity_t rd_status, wr_link; /* the inter-satellite link: AgentStatus in, Link out */
   swarm_AgentStatus *link_buf;     /* n entries: the Link sample's sequence */
   dds_entity_t ws;
@@ -412,8 +415,19 @@ static void take_commands(world *w) {
   }
 }
 
+/* Agents read their partners' statuses (agents/main.c) when they navigate
+ * on their sensors or fly a formation role (a slot task): only then does
+ * the world relay them, and wait for them. */
+static int link_needed(const scn_scenario *s) {
+  if (s->navigation == SCN_NAV_ESTIMATED) return 1;
+  for (size_t i = 0; i < s->n_tasks; i++)
+    if (s->tasks[i].kind == SCN_TASK_SLOT) return 1;
+  return 0;
+}
+
 /* Take every pending AgentStatus: the newest per agent (for Link). */
 static void take_statuses(world *w) {
+  if (!w->link_on) return;
   enum { MAXS = 64 };
   void *buf[MAXS] = {NULL};
   dds_sample_info_t si[MAXS];
@@ -435,6 +449,7 @@ static void take_statuses(world *w) {
  * tick k, in agent-id order (idl/swarm.idl); in realtime mode each one's
  * newest instead (the agents' ticks lag as they may). */
 static void publish_link(world *w, int64_t k) {
+  if (!w->link_on) return;
   take_statuses(w);
   swarm_Link m;
   memset(&m, 0, sizeof m);
@@ -471,7 +486,7 @@ static void promote_rejoined(world *w, int64_t need) {
 static int all_have(const world *w, int64_t need) {
   for (size_t i = 0; i < w->n; i++) {
     const slot *sl = &w->slots[i];
-    if (sl->state == SLOT_LIVE && (sl->cmd_tick < need || sl->status_tick < need)) return 0;
+    if (sl->state == SLOT_LIVE && (sl->cmd_tick < need || (w->link_on && sl->status_tick < need))) return 0;
   }
   return 1;
 }
@@ -1181,16 +1196,16 @@ static int wait_for_agents(world *w) {
     }
     /* and every agent's status writer matched (AgentStatus is volatile: a
      * status written before would be lost to the Link) */
-    dds_subscription_matched_status_t sm;
-    dds_get_subscription_matched_status(w->rd_status, &sm);
-    if (joined == w->n && sm.current_count >= w->n) break;
+    dds_subscription_matched_status_t sm = {0};
+    if (w->link_on) dds_get_subscription_matched_status(w->rd_status, &sm);
+    if (joined == w->n && (!w->link_on || sm.current_count >= w->n)) break;
     if (sdd_stop) return -1;
     if (sdd_now_s() - t0 > timeout) {
       for (size_t i = 0; i < w->n; i++)
         if (w->slots[i].state != SLOT_LIVE)
           fprintf(stderr, "swarmdock-world: agent %d did not join within %.0f s\n", w->slots[i].id,
                   timeout);
-      if (joined == w->n)
+      if (joined == w->n && w->link_on)
         fprintf(stderr, "swarmdock-world: %u of %zu agents' AgentStatus writers matched within %.0f s\n",
                 sm.current_count, w->n, timeout);
       return -2;
@@ -1292,8 +1307,6 @@ int main(int argc, char **argv) {
   w.wr_event = sdd_writer(&w.dds, SDD_EVENT);
   w.wr_truth = sdd_writer(&w.dds, SDD_TRUTH);
   w.rd_cmd = sdd_reader(&w.dds, SDD_COMMAND);
-  w.rd_status = sdd_reader(&w.dds, SDD_AGENT_STATUS);
-  w.wr_link = sdd_writer(&w.dds, SDD_LINK);
 
   int code = EXIT_FAILED;
   const char *reason = "startup failed";
@@ -1301,8 +1314,13 @@ int main(int argc, char **argv) {
   if (r == 0 && build_bodies(&w) == 0) {
     dds_entity_t rc = dds_create_readcondition(w.rd_cmd, DDS_ANY_STATE);
     dds_waitset_attach(w.ws, rc, rc);
-    dds_entity_t rcs = dds_create_readcondition(w.rd_status, DDS_ANY_STATE);
-    dds_waitset_attach(w.ws, rcs, rcs);
+    w.link_on = link_needed(&w.scn);
+    if (w.link_on) {
+      w.rd_status = sdd_reader(&w.dds, SDD_AGENT_STATUS);
+      w.wr_link = sdd_writer(&w.dds, SDD_LINK);
+      dds_entity_t rcs = dds_create_readcondition(w.rd_status, DDS_ANY_STATE);
+      dds_waitset_attach(w.ws, rcs, rcs);
+    }
     /* The recorder must be matched before tick 0 so it loses nothing. */
     double to = w.scn.timeouts.startup_s;
     if (sdd_wait_matched_readers(w.wr_truth, 1, to) < 1 ||
