@@ -48,8 +48,9 @@
  *     and the agent waits for that Link (it cannot deadlock: it is written
  *     before the Sensors the agent is answering).  The agent keeps the last
  *     few ticks per partner and tip velocities come from the statuses of
- *     k - 1 and k - 2.  A partner absent from the newest Link (lost, or its
- *     status late) is not used until it is back.
+ *     k - 1 and k - 2.  A partner absent from the newest Link (lost) is not
+ *     used by the guidance until it is back; navigation takes its newest
+ *     status of the last STATUS_RING ticks and ages it out itself.
  * AgentStatus carries the cubesat's own-sensor estimate (r_est, v_est,
  * q_est; nav.h: the partners fuse it as information independent of their
  * own, so it never contains theirs), nav_tier (0 truth, 1 GNSS, 2 vision,
@@ -104,7 +105,7 @@ typedef struct status_rec {
   int32_t latched_mask;      /* AgentStatus.latched_mask */
 } status_rec;
 
-#define STATUS_RING 8 /* ticks kept per partner (the reader's history depth too) */
+#define STATUS_RING 8 /* ticks kept per partner */
 
 typedef struct partner_track {
   int32_t id;
@@ -1200,6 +1201,16 @@ static int loop(agent *a) {
       memset(&hello, 0, sizeof hello);
       hello.agent = a->id;
       hello.tick = -1;
+      /* and an AgentStatus of tick -1: the world relaying the Link starts
+       * only once it has one from every agent (then no status is lost to
+       * discovery) */
+      swarm_AgentStatus st;
+      memset(&st, 0, sizeof st);
+      st.agent = a->id;
+      st.tick = -1;
+      st.task_index = -1;
+      st.q_est_LVLH_B[0] = 1.0;
+      dds_write(a->wr_status, &st);
       dds_write(a->wr_cmd, &hello);
     }
     dds_waitset_wait(a->ws, NULL, 0, last < 0 ? DDS_MSECS(250) : DDS_MSECS(200));

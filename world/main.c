@@ -436,7 +436,7 @@ static void take_statuses(world *w) {
     for (int i = 0; i < n; i++) {
       const swarm_AgentStatus *m = buf[i];
       slot *sl = slot_of(w, m->agent);
-      if (sl == NULL || !si[i].valid_data || m->tick < 0) continue;
+      if (sl == NULL || !si[i].valid_data || m->tick < -1) continue; /* -1: the hello */
       if (m->tick <= sl->status_tick) continue; /* not newer (a restarted agent goes on) */
       sl->status = *m;
       sl->status_tick = m->tick;
@@ -510,6 +510,12 @@ static int collect_lockstep(world *w, int64_t need, double tick_timeout_s) {
           snprintf(why, sizeof why, "tick timeout: no command for tick %" PRId64 " in %.1f s", need,
                    tick_timeout_s);
           lose(w, sl, why);
+        } else if (sl->state == SLOT_LIVE && w->link_on && sl->status_tick < need) {
+          /* its partners would miss it from the Link: as good as silent */
+          char why[96];
+          snprintf(why, sizeof why, "tick timeout: no AgentStatus for tick %" PRId64 " in %.1f s", need,
+                   tick_timeout_s);
+          lose(w, sl, why);
         }
       }
       return 0;
@@ -525,6 +531,7 @@ static int collect_lockstep(world *w, int64_t need, double tick_timeout_s) {
 static int collect_realtime(world *w, double deadline, double tick_timeout_s) {
   for (;;) {
     take_commands(w);
+    take_statuses(w); /* (else their read condition keeps the wait from waiting) */
     double t = sdd_now_s();
     for (size_t i = 0; i < w->n; i++) {
       slot *sl = &w->slots[i];
@@ -1188,17 +1195,19 @@ static int wait_for_agents(world *w) {
   const double timeout = w->scn.timeouts.startup_s;
   for (;;) {
     take_commands(w);
-    size_t joined = 0;
+    take_statuses(w);
+    size_t joined = 0, heard = 0;
     for (size_t i = 0; i < w->n; i++) {
       slot *sl = &w->slots[i];
       if ((sl->state == SLOT_WAITING || may_rejoin(sl)) && sl->cmd_tick >= -1) sl->state = SLOT_LIVE;
       joined += sl->state == SLOT_LIVE;
+      heard += sl->status_tick >= -1;
     }
-    /* and every agent's status writer matched (AgentStatus is volatile: a
-     * status written before would be lost to the Link) */
-    dds_subscription_matched_status_t sm = {0};
-    if (w->link_on) dds_get_subscription_matched_status(w->rd_status, &sm);
-    if (joined == w->n && (!w->link_on || sm.current_count >= w->n)) break;
+    /* and, for the Link, every agent's hello AgentStatus (tick -1, written
+     * with each hello command): its status writer delivers to this reader,
+     * so no status of tick 0 on is lost to discovery (AgentStatus is
+     * volatile) */
+    if (joined == w->n && (!w->link_on || heard == w->n)) break;
     if (sdd_stop) return -1;
     if (sdd_now_s() - t0 > timeout) {
       for (size_t i = 0; i < w->n; i++)
@@ -1206,8 +1215,10 @@ static int wait_for_agents(world *w) {
           fprintf(stderr, "swarmdock-world: agent %d did not join within %.0f s\n", w->slots[i].id,
                   timeout);
       if (joined == w->n && w->link_on)
-        fprintf(stderr, "swarmdock-world: %u of %zu agents' AgentStatus writers matched within %.0f s\n",
-                sm.current_count, w->n, timeout);
+        for (size_t i = 0; i < w->n; i++)
+          if (w->slots[i].status_tick < -1)
+            fprintf(stderr, "swarmdock-world: agent %d: no AgentStatus within %.0f s\n", w->slots[i].id,
+                    timeout);
       return -2;
     }
     dds_waitset_wait(w->ws, NULL, 0, DDS_MSECS(100));

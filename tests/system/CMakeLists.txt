@@ -8,7 +8,7 @@ find_program(JQ jq REQUIRED)
 set(_cases one_agent six_agents digest_latency0 digest_latency1 agent_killed agent_rejoins
     nan_rejected malformed parallel_runs paper_trajectory interrupted realtime paper_ehs_deploy
     ehs_refused cw_free_drift dock_pair collision_fails hexagon_assembly
-    formation_refused dock_pair_estimated honeycomb_24)
+    formation_refused dock_pair_estimated honeycomb_24 agent_rejoins_link)
 set(_domain 101)
 foreach(_c IN LISTS _cases)
   add_test(NAME system.${_c} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system.sh ${_c})

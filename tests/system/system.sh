@@ -74,8 +74,9 @@ case_digest_latency1() {
 }
 
 # A paced lockstep run (a test agent sleeps 1 ms per tick) with agents 1, 2.
-paced_run() { # paced_run DURATION: starts the orchestrator in the background
+paced_run() { # paced_run DURATION [NAV]: starts the orchestrator in the background
   local f; f=$(scenario paced 2 "$1")
+  [ -n "${2:-}" ] && sed -i "s/^navigation: truth/navigation: $2/" "$f"
   # agent 3 has no task: the run lasts duration_s, paced by agent 3
   sed -i '/^tasks:/,$d' "$f"; echo "  - {id: 3, pose: [0, 5, 0, 0, 0, 0], ehs_ports: 0}" >> "$f"
   "$SD" run "$f" --no-spawn --out "$WORK/r" --domain "$DOMAIN" --quiet > /dev/null &
@@ -112,6 +113,28 @@ case_agent_rejoins() {
   # after rejoining it is live again in the last Truth rows
   local live; live=$(awk -F, '$3 == 2 { l = $20 } END { print l }' "$WORK/r/telemetry/truth.csv")
   [ "$live" = 1 ] || fail "agent 2 not live at the end"
+}
+
+# The same with estimated navigation, so the world relays the Link (the
+# partners' statuses): the lost agent drops out of it, the run goes on at
+# every tick (no status wait stalls it), and it rejoins, its statuses back.
+case_agent_rejoins_link() {
+  paced_run 600 estimated
+  sleep 1.5
+  kill -9 "$AGENT_2"
+  sleep 2
+  "$BIN/swarmdock-agent" --id 2 --domain "$DOMAIN" 2>> "$WORK/agents.log" & PIDS+=("$!")
+  wait "$ORCH"; local code=$?
+  [ "$code" -eq 1 ] || fail "orchestrator exited $code, expected 1 (an agent was lost)"
+  [ "$(count_events agent_lost "$WORK/r" 2)" -eq 1 ] || fail "agent 2 not lost once"
+  [ "$(count_events agent_lost "$WORK/r" 1)" -eq 0 ] || fail "agent 1 lost"
+  [ "$(count_events agent_rejoined "$WORK/r" 2)" -eq 1 ] || fail "agent 2 did not rejoin"
+  [ "$(summary .sim_time_s "$WORK/r")" = 600 ] || fail "world did not run to the end"
+  local live; live=$(awk -F, '$3 == 2 { l = $20 } END { print l }' "$WORK/r/telemetry/truth.csv")
+  [ "$live" = 1 ] || fail "agent 2 not live at the end"
+  grep -q "no Link of tick" "$WORK/agents.log" && fail "an agent waited out a Link"
+  grep -q "no AgentStatus" "$WORK/r/telemetry/events.csv" && fail "a status missed its tick"
+  return 0
 }
 
 case_nan_rejected() {

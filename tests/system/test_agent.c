@@ -54,6 +54,8 @@ int main(int argc, char **argv) {
   while (!done) {
     if (last < 0) {
       swarm_Command hello = {.agent = id, .tick = -1};
+      swarm_AgentStatus hs = {.agent = id, .tick = -1, .task_index = -1, .q_est_LVLH_B = {1.0, 0.0, 0.0, 0.0}};
+      dds_write(wr_st, &hs);
       dds_write(wr, &hello);
     }
     dds_waitset_wait(ws, NULL, 0, DDS_MSECS(250));
