@@ -130,8 +130,8 @@ int phys_set_conserve_momentum(phys_world *w, int on);
  * frozen joints' rates 0).  Unfreezing returns the links to the solver at
  * the same pose and twist, joint rates 0.  A latched port cannot freeze
  * (PHYS_ERR_STATE); the other ports of a latched cubesat can.  A mask with
- * bits beyond the body's ports is PHYS_ERR_ARG; no-op on a body without
- * EHS.  phys_freeze / phys_unfreeze are the mask of every port / none
+ * bits beyond the body's ports is PHYS_ERR_ARG (on a body without EHS,
+ * any mask but 0; mask 0 there is a no-op).  phys_freeze / phys_unfreeze are the mask of every port / none
  * (phys_freeze: PHYS_ERR_STATE when any port is latched). */
 int phys_freeze_ports(phys_world *w, size_t body, unsigned mask);
 int phys_frozen_ports(const phys_world *w, size_t body, unsigned *mask);
