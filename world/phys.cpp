@@ -1064,6 +1064,8 @@ static void build_reduced(const phys_world *w, size_t body, unsigned mask, Reduc
  * model, with `mask` its frozen ports; the latches on it follow. */
 static void swap_model(phys_world *w, size_t body, Reduced *r, unsigned mask) {
   Body &b = *w->bodies[body];
+  w->ver++; /* every cached state goes stale, whatever happens below (an
+               allocation failure part-way included) */
   /* the latches' new constraints first: allocating, before the world changes */
   std::vector<size_t> ls;
   std::vector<std::unique_ptr<btMultiBodyFixedConstraint>> nc;
