@@ -23,6 +23,7 @@ set(_physics_cases
   ehs_folded_is_rigid
   ehs_frozen_is_exact
   ehs_port_frozen_is_exact
+  ehs_port_frozen_in_orbit
   ehs_freeze_ports_momentum
   ehs_freeze_ports_latched
   ehs_freeze_ports_args

@@ -1930,6 +1930,95 @@ static void ehs_port_frozen_is_exact(void) {
   phys_destroy(w);
 }
 
+/* (c3b) The same in orbit (CW at 500 km, the field and gravity-gradient
+ * torque on every part): two identical 4-EHS cubesats at the SAME place,
+ * 30 m radial, 10 m along-track, 5 m out of plane (contacts are off: they
+ * pass through each other), so the field they feel differs only by what
+ * the freezing changes; no external wrench.  Port 0 deploys and turns as
+ * above; ports 1..3 held, in A by their brakes, in B frozen, in A4 by
+ * brakes 4x stiffer.  The field
+ * moves both by ~0.5 m over the run (checked); the bus paths, attitudes
+ * and port 0's joints agree to within the braked joints' own excursion,
+ * and less with the stiffer brakes, as in free space: the frozen
+ * composite's field force and torque are those of its parts (the field is
+ * linear). */
+static void ehs_port_frozen_in_orbit(void) {
+  enum { A = 0, B = 1, A4 = 2, NB = 3 };
+  orbit_params op;
+  SD_CHECK(orbit_params_init(&op, ORBIT_CW, 500.0) == ORBIT_OK);
+  phys_world *w = new_world();
+  SD_CHECK(phys_set_orbit(w, &op) == PHYS_OK);
+  phys_body_spec s = four_port_spec();
+  s.r[0] = 30.0;
+  s.r[1] = 10.0;
+  s.r[2] = 5.0;
+  for (int i = 0; i < NB; i++) SD_CHECK(phys_add_body(w, &s) == i);
+  SD_CHECK(phys_freeze_ports(w, B, 0xEu) == PHYS_OK);
+  ehs_act_params ap, ap4;
+  ehs_act_default_params(&ap, 20.0, 0.2, DT);
+  ehs_act_default_params(&ap4, 20.0, 0.2, DT / 2.0); /* brakes 4x stiffer */
+  ehs_act_state as[NB][4];
+  for (int i = 0; i < NB; i++)
+    for (int k = 0; k < 4; k++) ehs_act_reset(&as[i][k]);
+  const double T_END = 120.0;
+  double max_dr[2] = {0, 0}, max_dq[2] = {0, 0}, max_dj[2] = {0, 0}, max_exc[2] = {0, 0}, max_rate = 0;
+  int frozen_exact = 1;
+  phys_body_state st[NB];
+  for (int step = 0; step < (int)(T_END * HZ); step++) {
+    const double t = step * DT;
+    for (size_t i = 0; i < NB; i++) {
+      phys_ehs_state e0;
+      SD_CHECK(phys_get_ehs_pose(w, i, 0, &e0) == PHYS_OK);
+      const ehs_act_cmd c0 = port0_cmd(&ap.geom, t, &e0), held = {1, 0, 0, 0};
+      drive_port(w, i, 0, &as[i][0], &ap, &c0);
+      for (int k = 1; k < 4; k++) drive_port(w, i, k, &as[i][k], i == A4 ? &ap4 : &ap, &held); /* B: ignored */
+    }
+    SD_CHECK(phys_step(w) == PHYS_OK);
+    for (size_t i = 0; i < NB; i++) SD_CHECK(phys_get_state(w, i, &st[i]) == PHYS_OK);
+    phys_ehs_state ea, eb;
+    SD_CHECK(phys_get_ehs_state(w, B, 0, &eb) == PHYS_OK);
+    for (int c = 0; c < 2; c++) {
+      const size_t i = c ? A4 : A;
+      max_dr[c] = fmax(max_dr[c], t_dist(st[i].r, st[B].r));
+      max_dq[c] = fmax(max_dq[c], t_angle(st[i].q, st[B].q));
+      SD_CHECK(phys_get_ehs_state(w, i, 0, &ea) == PHYS_OK);
+      max_dj[c] = fmax(max_dj[c], fmax(fabs(ea.q3 - eb.q3), fmax(fabs(ea.q2 - eb.q2), fabs(ea.x - eb.x))));
+      for (int k = 1; k < 4; k++) {
+        SD_CHECK(phys_get_ehs_state(w, i, k, &ea) == PHYS_OK);
+        max_rate = fmax(max_rate, fmax(fabs(ea.q3d), fmax(fabs(ea.q2d), fabs(ea.xd))));
+        max_exc[c] = fmax(max_exc[c], fmax(fabs(ea.q3 - s.ehs[k].q3),
+                                           fmax(fabs(ea.q2 - s.ehs[k].q2), fabs(ea.x - s.ehs[k].x))));
+      }
+    }
+    for (int k = 1; k < 4; k++) {
+      SD_CHECK(phys_get_ehs_state(w, B, k, &eb) == PHYS_OK);
+      if (!(eb.q3 == s.ehs[k].q3 && eb.q2 == s.ehs[k].q2 && fabs(eb.x - s.ehs[k].x) <= 1e-12 && eb.q3d == 0.0 &&
+            eb.q2d == 0.0 && eb.xd == 0.0))
+        frozen_exact = 0;
+    }
+  }
+  const double moved = t_dist(st[A].r, s.r);
+  phys_ehs_state ea;
+  SD_CHECK(phys_get_ehs_state(w, A, 0, &ea) == PHYS_OK);
+  printf("per-port freeze in orbit, %.0f s: the field moved the buses %.3f m; port 0 at %.3f m, J2 %.3f rad; "
+         "frozen joints exact %d; braked joints' max rate %.3g\n",
+         T_END, moved, ea.x, ea.q2, frozen_exact, max_rate);
+  for (int c = 0; c < 2; c++)
+    printf("  braked %s vs frozen: max |dr| %.3g m, attitude %.3g rad, port 0 joints %.3g; braked joints' "
+           "excursion %.3g\n",
+           c ? "(4x stiff)" : "(1x)      ", max_dr[c], max_dq[c], max_dj[c], max_exc[c]);
+  SD_CHECK(moved > 0.2);                    /* the field acts (~0.5 m: n^2 (60, -10, -5) m t^2 / 2) */
+  SD_CHECK(ea.x > 1.9 && fabs(ea.q2) > 0.7); /* a real motion */
+  SD_CHECK(max_rate < 1e-3);                /* the brakes held throughout */
+  SD_CHECK(max_exc[0] > 0.0 && max_exc[0] <= 1e-3 && max_exc[1] <= 0.5 * max_exc[0]);
+  SD_CHECK(max_dr[0] <= max_exc[0] && max_dq[0] <= max_exc[0] && max_dj[0] <= max_exc[0]);
+  /* the differences are the brakes' compliance, not the frozen composite's
+   * field: they shrink with stiffer brakes as the give does */
+  SD_CHECK(max_dr[1] <= 0.5 * max_dr[0] && max_dq[1] <= 0.5 * max_dq[0] && max_dj[1] <= 0.5 * max_dj[0]);
+  SD_CHECK(frozen_exact);
+  phys_destroy(w);
+}
+
 /* (c4) Per-port freezing keeps the momentum: linear momentum and angular
  * momentum about the system COM are what the external impulses made them,
  * through freezing a subset while its joints and another port move,
@@ -2932,7 +3021,7 @@ SD_TEST_MAIN(SD_CASE(free_body_conservation), SD_CASE(constant_force), SD_CASE(p
              SD_CASE(act_saturation), SD_CASE(act_wheel_capacity), SD_CASE(act_accounting),
              SD_CASE(act_validation), SD_CASE(wheel_momentum), SD_CASE(ehs_momentum_passive_bus),
              SD_CASE(ehs_mass_distribution), SD_CASE(ehs_folded_is_rigid), SD_CASE(ehs_frozen_is_exact),
-             SD_CASE(ehs_port_frozen_is_exact), SD_CASE(ehs_freeze_ports_momentum),
+             SD_CASE(ehs_port_frozen_is_exact), SD_CASE(ehs_port_frozen_in_orbit), SD_CASE(ehs_freeze_ports_momentum),
              SD_CASE(ehs_freeze_ports_latched), SD_CASE(ehs_freeze_ports_args),
              SD_CASE(ehs_freeze_ports_determinism), SD_CASE(ehs_freeze_ports_contacts),
              SD_CASE(orbit_cw_free_drift), SD_CASE(latch_rigid_and_conserving),
