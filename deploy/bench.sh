@@ -28,12 +28,6 @@ reps=${REPS:-5}
 domain=${BENCH_DOMAIN:-210}
 work=$(mktemp -d "${TMPDIR:-/tmp}/swarmdock-bench.XXXXXX")
 trap 'rm -rf "$work"' EXIT
-# no figures: a bench reads summary.json only, and gnuplot over 24 or 54
-# agents' telemetry takes longer than the run (after the timed loop, but
-# it would load the machine for the next run)
-mkdir -p "$work/stub"
-printf '#!/bin/sh\nexit 0\n' > "$work/stub/gnuplot"
-chmod +x "$work/stub/gnuplot"
 
 median() { sort -g | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 
@@ -42,7 +36,9 @@ run_case() {
   local f=$1 name=$2
   : > "$work/$name.tsv"
   for i in $(seq 1 "$reps"); do
-    PATH=$work/stub:$PATH "$bin/swarmdock" run "$f" --out "$work/$name-$i" --domain "$domain" --quiet > /dev/null ||
+    # --no-plots: a bench reads summary.json only (figures of 24 or 54
+    # agents would load the machine for the next run)
+    "$bin/swarmdock" run "$f" --out "$work/$name-$i" --domain "$domain" --quiet --no-plots > /dev/null ||
       { echo "bench: $name run $i failed (see $work/$name-$i/log.txt)" >&2; exit 1; }
     jq -r '[.real_time_factor, .loop_us_per_tick, .physics_us_per_tick, .tick_overhead_us] | @tsv' \
       "$work/$name-$i/summary.json" >> "$work/$name.tsv"

@@ -15,7 +15,7 @@
 #                                                 # (e.g. two builds), A as "run"
 #
 # Environment: RATE_DOMAIN (DDS domain, default 213), KEEP=DIR keeps both run
-# directories under DIR, BIN=DIR the binaries (default build/bin).  Figures are not drawn (a stub gnuplot on PATH):
+# directories under DIR, BIN=DIR the binaries (default build/bin).  Figures are not drawn (--no-plots):
 # plotting many agents' telemetry takes longer than the runs.
 set -euo pipefail
 export LC_ALL=C
@@ -101,9 +101,6 @@ ref=${2:-1000}
 [ -f "$src" ] || { echo "rate-compare: $src: no such file" >&2; exit 2; }
 [ -n "${BIN:-}" ] || "$top/deploy/setup.sh" > /dev/null
 domain=${RATE_DOMAIN:-213}
-mkdir -p "$work/stub"
-printf '#!/bin/sh\nexit 0\n' > "$work/stub/gnuplot"
-chmod +x "$work/stub/gnuplot"
 out=${KEEP:-$work}
 mkdir -p "$out"
 name=$(basename "$src" .yaml)
@@ -122,7 +119,7 @@ for case in "$hz" "$ref"; do
   f=$src
   [ "$case" = "$hz" ] || f=$work/$name-$ref.yaml
   rm -rf "$out/$name-$case"
-  PATH=$work/stub:$PATH "$bin/swarmdock" run "$f" --out "$out/$name-$case" --force --domain "$domain" --quiet > /dev/null ||
+  "$bin/swarmdock" run "$f" --out "$out/$name-$case" --force --domain "$domain" --quiet --no-plots > /dev/null ||
     echo "rate-compare: the $case Hz run did not complete (see $out/$name-$case/log.txt)" >&2
 done
 compare "$out/$name-$hz" "$out/$name-$ref" "$hz Hz" "$ref Hz"

@@ -39,7 +39,7 @@ extern char **environ;
 typedef struct options {
   const char *scenario;
   const char *out;
-  int force, no_spawn, realtime, quiet;
+  int force, no_spawn, realtime, quiet, no_plots;
   int have_seed;
   uint64_t seed;
   uint32_t domain;
@@ -58,7 +58,7 @@ typedef struct child {
 static void usage(FILE *f) {
   fprintf(f,
           "usage: swarmdock run SCENARIO.yaml [--out DIR] [--force] [--seed S] [--domain D]\n"
-          "                     [--no-spawn] [--realtime] [--quiet]\n"
+          "                     [--no-spawn] [--realtime] [--quiet] [--no-plots]\n"
           "       swarmdock check SCENARIO.yaml\n"
           "       swarmdock --help\n"
           "\n"
@@ -68,6 +68,8 @@ static void usage(FILE *f) {
           "       with --no-spawn it waits for a world and agents started elsewhere on\n"
           "       domain D (no tag).  Writes DIR (default runs/<name>-<seed>/, with a\n"
           "       numeric suffix when taken; an existing non-empty --out needs --force).\n"
+          "       --no-plots: telemetry and summary only, no figures (benches: gnuplot\n"
+          "       over 54 agents takes seconds).\n"
           "check  validates the scenario and prints it resolved (defaults filled in).\n"
           "\n"
           "exit:  0 success criteria held, 1 ran but criteria failed (or interrupted),\n"
@@ -113,6 +115,8 @@ static int parse_options(int argc, char **argv, options *o) {
       o->realtime = 1;
     } else if (!strcmp(a, "--quiet")) {
       o->quiet = 1;
+    } else if (!strcmp(a, "--no-plots")) {
+      o->no_plots = 1;
     } else if (a[0] == '-') {
       fprintf(stderr, "swarmdock: %s: unknown or incomplete option (see --help)\n", a);
       return -1;
@@ -740,7 +744,7 @@ static int cmd_run(const options *o) {
   if (wr != 0) {
     fprintf(stderr, "swarmdock: %s: cannot write outputs (%s)\n", dir, strerror(-wr));
     code = EXIT_FAILED;
-  } else if (rec.n_truth && report_plots(dir, &s, &rec, log) != 0) {
+  } else if (!o->no_plots && rec.n_truth && report_plots(dir, &s, &rec, log) != 0) {
     fprintf(stderr, "swarmdock: plots failed (see %s/log.txt)\n", dir);
   }
   fprintf(log, "reason: %s; completed: %s; exit %d\n", reason, run.completed ? "true" : "false", code);

@@ -39,6 +39,11 @@ case_one_agent() {
            telemetry/events.csv plots/forces.png plots/torques.png plots/trajectory.png; do
     [ -s "$WORK/r/$f" ] || fail "missing output $f"
   done
+  # --no-plots: the same outputs without figures
+  expect_exit 0 "$SD" run "$(scenario one 1 40)" --out "$WORK/np" --domain "$DOMAIN" --quiet --no-plots > /dev/null
+  [ -s "$WORK/np/summary.json" ] && [ -s "$WORK/np/telemetry/truth.csv" ] || fail "--no-plots: outputs missing"
+  ls "$WORK/np/plots/"*.png > /dev/null 2>&1 && fail "--no-plots drew figures"
+  return 0
 }
 
 case_six_agents() {
