@@ -161,19 +161,9 @@ int orbit_accel_I(const orbit_params *p, double t_s, const double r_I[3], double
   if (r) return r;
   if (r_I == NULL || a_I == NULL) return ORBIT_EINVAL;
   if (!isfinite(t_s) || !finite3(r_I)) return ORBIT_ENONFINITE;
-  if (p->model == ORBIT_NONE) {
-    a_I[0] = a_I[1] = a_I[2] = 0.0;
-    return ORBIT_OK;
-  }
-  double th = p->n_radps * t_s, o[3] = {cos(th), sin(th), 0.0};
-  double n2 = p->n_radps * p->n_radps;
-  double k = 3.0 * (o[0] * r_I[0] + o[1] * r_I[1]); /* 3 (o.r) */
-  double a0 = -n2 * (r_I[0] - k * o[0]);
-  double a1 = -n2 * (r_I[1] - k * o[1]);
-  double a2 = -n2 * r_I[2];
-  a_I[0] = a0;
-  a_I[1] = a1;
-  a_I[2] = a2;
+  orbit_field f;
+  orbit_field_at(p, t_s, &f);
+  orbit_field_accel(&f, r_I, a_I);
   return ORBIT_OK;
 }
 
@@ -220,13 +210,9 @@ int orbit_gg_torque_R(const orbit_params *p, double t_s, const double R_IB[3][3]
   double c01[3];
   cross3(col0, col1, c01);
   if (c01[0] * R_IB[0][2] + c01[1] * R_IB[1][2] + c01[2] * R_IB[2][2] < 0.0) return ORBIT_EQUAT;
-  if (p->model == ORBIT_NONE) {
-    tau_B[0] = tau_B[1] = tau_B[2] = 0.0;
-    return ORBIT_OK;
-  }
-  double th = p->n_radps * t_s, o_I[3] = {cos(th), sin(th), 0.0}, o_B[3];
-  for (int i = 0; i < 3; i++) o_B[i] = R_IB[0][i] * o_I[0] + R_IB[1][i] * o_I[1] + R_IB[2][i] * o_I[2];
-  gg(p->n_radps, o_B, I_B, tau_B);
+  orbit_field f;
+  orbit_field_at(p, t_s, &f);
+  orbit_field_gg_torque(&f, R_IB, I_B, tau_B);
   return ORBIT_OK;
 }
 
@@ -237,7 +223,6 @@ int orbit_field_at(const orbit_params *p, double t_s, orbit_field *f) {
   if (!isfinite(t_s)) return ORBIT_ENONFINITE;
   f->cw = p->model == ORBIT_CW;
   f->n_radps = p->n_radps;
-  /* as orbit_accel_I and orbit_gg_torque_R compute it */
   double th = p->n_radps * t_s;
   f->o_I[0] = cos(th);
   f->o_I[1] = sin(th);
@@ -250,7 +235,7 @@ void orbit_field_accel(const orbit_field *f, const double r_I[3], double a_I[3])
     a_I[0] = a_I[1] = a_I[2] = 0.0;
     return;
   }
-  /* orbit_accel_I's arithmetic, term for term */
+  /* a = -n^2 [r - 3 (o.r) o] in the orbit plane, -n^2 z out of it */
   const double *o = f->o_I;
   double n2 = f->n_radps * f->n_radps;
   double k = 3.0 * (o[0] * r_I[0] + o[1] * r_I[1]); /* 3 (o.r) */

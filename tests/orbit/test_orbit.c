@@ -627,9 +627,11 @@ static void gg_torque_pitch(void) {
 }
 
 /* orbit_field_at + orbit_field_accel / orbit_field_gg_torque (the world's
- * per-step field, evaluated once for every link) are the same arithmetic
- * as orbit_accel_I / orbit_gg_torque_R: bit for bit, over many times,
- * positions and attitudes; zero for model none. */
+ * per-step field, evaluated once for every link; orbit_accel_I and
+ * orbit_gg_torque_R are their checked wrappers, so the physics cases above
+ * test this arithmetic): bit for bit with the wrappers over many times,
+ * positions and attitudes (a guard against the two paths drifting apart),
+ * zero for model none, argument errors. */
 static void field_cached_is_exact(void) {
   orbit_params p = cw500();
   const double I[3][3] = {{0.9, 0.02, -0.01}, {0.02, 0.8, 0.03}, {-0.01, 0.03, 0.5}};
