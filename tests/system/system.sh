@@ -104,8 +104,10 @@ case_agent_killed() {
   grep -q "liveliness lost\|tick timeout" "$WORK/r/telemetry/events.csv" || fail "no loss reason"
 }
 
-case_agent_rejoins() {
-  paced_run 600
+# rejoin_run [NAV]: agent 2 killed mid-run, restarted, and live again at the
+# end; agent 1 never lost; the world runs to the end.
+rejoin_run() {
+  paced_run 600 "${1:-}"
   sleep 1.5
   kill -9 "$AGENT_2"
   # wait for the loss (1 s lease), then restart agent 2
@@ -114,29 +116,21 @@ case_agent_rejoins() {
   wait "$ORCH"; local code=$?
   [ "$code" -eq 1 ] || fail "orchestrator exited $code, expected 1 (an agent was lost)"
   [ "$(count_events agent_lost "$WORK/r" 2)" -eq 1 ] || fail "agent 2 not lost once"
+  [ "$(count_events agent_lost "$WORK/r" 1)" -eq 0 ] || fail "agent 1 lost"
   [ "$(count_events agent_rejoined "$WORK/r" 2)" -eq 1 ] || fail "agent 2 did not rejoin"
+  [ "$(summary .sim_time_s "$WORK/r")" = 600 ] || fail "world did not run to the end"
   # after rejoining it is live again in the last Truth rows
   local live; live=$(awk -F, '$3 == 2 { l = $20 } END { print l }' "$WORK/r/telemetry/truth.csv")
   [ "$live" = 1 ] || fail "agent 2 not live at the end"
 }
 
+case_agent_rejoins() { rejoin_run; }
+
 # The same with estimated navigation, so the world relays the Link (the
 # partners' statuses): the lost agent drops out of it, the run goes on at
 # every tick (no status wait stalls it), and it rejoins, its statuses back.
 case_agent_rejoins_link() {
-  paced_run 600 estimated
-  sleep 1.5
-  kill -9 "$AGENT_2"
-  sleep 2
-  "$BIN/swarmdock-agent" --id 2 --domain "$DOMAIN" 2>> "$WORK/agents.log" & PIDS+=("$!")
-  wait "$ORCH"; local code=$?
-  [ "$code" -eq 1 ] || fail "orchestrator exited $code, expected 1 (an agent was lost)"
-  [ "$(count_events agent_lost "$WORK/r" 2)" -eq 1 ] || fail "agent 2 not lost once"
-  [ "$(count_events agent_lost "$WORK/r" 1)" -eq 0 ] || fail "agent 1 lost"
-  [ "$(count_events agent_rejoined "$WORK/r" 2)" -eq 1 ] || fail "agent 2 did not rejoin"
-  [ "$(summary .sim_time_s "$WORK/r")" = 600 ] || fail "world did not run to the end"
-  local live; live=$(awk -F, '$3 == 2 { l = $20 } END { print l }' "$WORK/r/telemetry/truth.csv")
-  [ "$live" = 1 ] || fail "agent 2 not live at the end"
+  rejoin_run estimated
   grep -q "no Link of tick" "$WORK/agents.log" && fail "an agent waited out a Link"
   grep -q "no AgentStatus" "$WORK/r/telemetry/events.csv" && fail "a status missed its tick"
   return 0
