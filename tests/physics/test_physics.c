@@ -1594,23 +1594,31 @@ static void latch_slips_when_overloaded(void) {
   phys_destroy(w);
 }
 
+/* Two cubesats on the x axis, boom 0 of a (a_ports EHS) and boom 2 of b
+ * (three EHS) deployed to 2 m toward each other, the tips 5 cm apart and
+ * closing at 2 cm/s; contacts on or off. */
+static phys_world *tip_to_tip_pair(int contacts, int a_ports) {
+  phys_world *w = NULL;
+  SD_CHECK(phys_create(&w, DT, 10) == PHYS_OK);
+  SD_CHECK(phys_set_contacts(w, contacts) == PHYS_OK);
+  phys_body_spec a = ehs_bus_spec(a_ports, 1), b = ehs_bus_spec(3, 1);
+  a.ehs[0].x = 2.0;
+  b.ehs[2].x = 2.0;
+  const double reach = 2.0 - 0.5 * a.ehs[0].x_folded;
+  b.r[0] = a.ehs[0].C_B[0] + reach - (b.ehs[2].C_B[0] - reach) + 0.05;
+  b.v[0] = -0.02;
+  SD_CHECK(phys_add_body(w, &a) == 0);
+  SD_CHECK(phys_add_body(w, &b) == 1);
+  return w;
+}
+
 /* Contacts: B drifts into A tip first at 2 cm/s; the end effectors touch
  * (a contact, reported tip to tip with its ports) and do not pass through
  * each other (the free booms give way), and the pair's momentum is
  * unchanged by it; with contacts off the tips pass through. */
 static void contact_tip_to_tip(void) {
   for (int on = 1; on >= 0; on--) {
-    phys_world *w = NULL;
-    SD_CHECK(phys_create(&w, DT, 10) == PHYS_OK);
-    SD_CHECK(phys_set_contacts(w, on) == PHYS_OK);
-    phys_body_spec a = ehs_bus_spec(1, 1), b = ehs_bus_spec(3, 1);
-    a.ehs[0].x = 2.0;
-    b.ehs[2].x = 2.0;
-    const double reach = 2.0 - 0.5 * a.ehs[0].x_folded;
-    b.r[0] = a.ehs[0].C_B[0] + reach - (b.ehs[2].C_B[0] - reach) + 0.05;
-    b.v[0] = -0.02;
-    SD_CHECK(phys_add_body(w, &a) == 0);
-    SD_CHECK(phys_add_body(w, &b) == 1);
+    phys_world *w = tip_to_tip_pair(on, 1);
     SD_CHECK(phys_set_contacts(w, 1) == PHYS_ERR_STATE); /* only before bodies */
     double pa[3], La[3], pb[3], Lb[3], P0[3];
     SD_CHECK(phys_get_momentum(w, 0, pa, La) == PHYS_OK);
@@ -2688,17 +2696,7 @@ static void ehs_freeze_ports_determinism(void) {
  * unchanged by the contact (the group projection), and the frozen boom
  * does not give way (its joints stay as frozen). */
 static void ehs_freeze_ports_contacts(void) {
-  phys_world *w = NULL;
-  SD_CHECK(phys_create(&w, DT, 10) == PHYS_OK);
-  SD_CHECK(phys_set_contacts(w, 1) == PHYS_OK);
-  phys_body_spec a = ehs_bus_spec(2, 1), b = ehs_bus_spec(3, 1);
-  a.ehs[0].x = 2.0;
-  b.ehs[2].x = 2.0;
-  const double reach = 2.0 - 0.5 * a.ehs[0].x_folded;
-  b.r[0] = a.ehs[0].C_B[0] + reach - (b.ehs[2].C_B[0] - reach) + 0.05;
-  b.v[0] = -0.02;
-  SD_CHECK(phys_add_body(w, &a) == 0);
-  SD_CHECK(phys_add_body(w, &b) == 1);
+  phys_world *w = tip_to_tip_pair(1, 2);
   SD_CHECK(phys_freeze_ports(w, 0, 0x1u) == PHYS_OK);
   SD_CHECK(phys_freeze_ports(w, 1, 0x1u) == PHYS_OK);
   phys_ehs_state fa;
