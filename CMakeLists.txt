@@ -53,8 +53,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 enable_testing()
 
+# Dependency order: the shared models, the wire contract, then the processes.
+add_subdirectory(model)
 add_subdirectory(idl)
-add_subdirectory(agents)
 add_subdirectory(world)
+add_subdirectory(agents)
 add_subdirectory(orchestrator)
 add_subdirectory(tests)

@@ -1,16 +1,12 @@
-# GNC algorithms: no DDS here (STYLE.md).  Pure C, shared with the world
-# (attitude helpers, EHS geometry) and the orchestrator (the scenario's
-# EHS limits).
+# The agent's GNC algorithms: no DDS here.
 add_library(sd_gnc STATIC
-  gnc/att.c
   gnc/traj.c
   gnc/pid.c
   gnc/ctrl.c
-  gnc/ehs_geom.c
   gnc/tasks.c
   gnc/guid.c)
 target_include_directories(sd_gnc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gnc)
-target_link_libraries(sd_gnc PUBLIC m)
+target_link_libraries(sd_gnc PUBLIC sd_math sd_vehicle m)
 
 # EHS joint control; its MPC is a C++/Eigen adapter (gnc/ehs_mpc.h).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -26,8 +22,8 @@ target_include_directories(sd_nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/nav)
 target_link_libraries(sd_nav PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 
 add_executable(swarmdock-agent main.c)
-# sd_magnet: world/magnet.h only (the coil's limits and cancel current).
-target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav sd_magnet sd_transit)
+target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav sd_magnet
+  sd_orbit sd_transit)
 
 # The multi-stage motion planner (FMM over an OctoMap grid, then SLQ
 # unconstrained and constrained): C++ adapters behind gnc/planner.h.

@@ -99,7 +99,7 @@ typedef struct status_rec {
   int nav_ok;                /* P_diag of the position > 0: a valid estimate */
   double r[3], v[3], P_r[3], P_v[3]; /* [m], [m/s], [m^2], [m^2/s^2] LVLH */
   double q[4];               /* attitude estimate LVLH<-B */
-  double tip[SCN_MAX_EHS_PORTS][3]; /* [m] LVLH */
+  double tip[VEH_MAX_EHS_PORTS][3]; /* [m] LVLH */
   int mode;                  /* AgentStatus.mode */
   int joined;                /* AgentStatus.joined */
   int32_t latched_mask;      /* AgentStatus.latched_mask */
@@ -128,17 +128,17 @@ typedef struct agent {
   ctrl_state cs;
   ehs_geom geom;
   int n_ports;
-  double arm_B[SCN_MAX_EHS_PORTS][3]; /* [m] thrust point (folded COM) to each port's
+  double arm_B[VEH_MAX_EHS_PORTS][3]; /* [m] thrust point (folded COM) to each port's
                                          joint centre C, body axes */
-  ehs_ctrl_params ep[SCN_MAX_EHS_PORTS][3]; /* per port, per J1 controller kind */
-  ehs_ctrl_state es[SCN_MAX_EHS_PORTS][3];
+  ehs_ctrl_params ep[VEH_MAX_EHS_PORTS][3]; /* per port, per J1 controller kind */
+  ehs_ctrl_state es[VEH_MAX_EHS_PORTS][3];
   ehs_ctrl_comp_params cp_comp;              /* compliant mode (capture, hold, release) */
-  ehs_ctrl_comp_state cs_comp[SCN_MAX_EHS_PORTS];
-  tsk_port_mode port_mode[SCN_MAX_EHS_PORTS]; /* of the previous tick */
+  ehs_ctrl_comp_state cs_comp[VEH_MAX_EHS_PORTS];
+  tsk_port_mode port_mode[VEH_MAX_EHS_PORTS]; /* of the previous tick */
   mag_coil_params coil;                      /* the end effectors' coil (mag_coil_default) */
   double dt_s;
-  double mass_kg;                            /* folded mass (scn_mass_properties) */
-  double box_C_B[SCN_MAX_EHS_PORTS][3];      /* [m] each port's joint centre C from the bus origin */
+  double mass_kg;                            /* folded mass (veh_mass_properties) */
+  double box_C_B[VEH_MAX_EHS_PORTS][3];      /* [m] each port's joint centre C from the bus origin */
   /* estimated navigation */
   int estimated;
   dds_entity_t rd_link, ws_link, rc_link; /* the world's Link (the partners' statuses) */
@@ -167,8 +167,8 @@ typedef struct agent {
                                                 standing in for the transit ends (0 none) */
   double transit_goal[6];                    /* its goal pose (the approach goto's start) */
   long approach_task;                        /* tsk index of the approach goto, -1 none */
-  long port_task[SCN_MAX_EHS_PORTS];         /* tsk index of the task of guid's newest action per port */
-  uint32_t port_seq[SCN_MAX_EHS_PORTS];      /* that action's seq */
+  long port_task[VEH_MAX_EHS_PORTS];         /* tsk index of the task of guid's newest action per port */
+  uint32_t port_seq[VEH_MAX_EHS_PORTS];      /* that action's seq */
   int station_reached;                       /* STATION seen once (the slot task done) */
   ctrl_keep_params kp;
   int keep_on;                               /* flying the structure as one body */
@@ -687,7 +687,7 @@ static int structure_state(agent *a, int64_t k, const nav_estimate *e, double c[
     }
     m += pt->mass_kg;
     joined &= r->joined != 0;
-    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) ports += (r->latched_mask >> p) & 1;
+    for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) ports += (r->latched_mask >> p) & 1;
   }
   for (int i = 0; i < 3; i++) {
     c[i] /= m;
@@ -852,7 +852,7 @@ static void role_step(agent *a, const swarm_Sensors *s, const nav_estimate *e) {
       a->transit_on = 0;
       a->transit_goto_end_ns = 0;
       a->approach_task = ti;
-    } else if (ac->port >= 0 && ac->port < SCN_MAX_EHS_PORTS) {
+    } else if (ac->port >= 0 && ac->port < VEH_MAX_EHS_PORTS) {
       a->port_task[ac->port] = ti;
       a->port_seq[ac->port] = ac->seq;
     }
@@ -893,7 +893,7 @@ static void tick(agent *a, const swarm_Sensors *s) {
   c.agent = a->id;
   c.tick = s->tick;
   c.t_ns = s->t_ns;
-  for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) c.ehs_braked[p] = 1;
+  for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) c.ehs_braked[p] = 1;
   tsk_refs ref;
   memset(&ref, 0, sizeof ref);
   if (nav_ok) {
@@ -1091,7 +1091,7 @@ static int plan_uses(const agent *a, int port, ehs_ctrl_kind k) {
 static int setup_control(agent *a) {
   const scn_scenario *s = &a->scn;
   double mass, com[3], I[3][3];
-  scn_mass_properties(&s->vehicle, a->me->ehs_ports, &mass, com, I); /* folded */
+  veh_mass_properties(&s->vehicle, a->me->ehs_ports, &mass, com, I); /* folded */
   a->dt_s = 1.0 / s->control_hz;
   a->mass_kg = mass;
   /* navigation (file comment) */
@@ -1114,7 +1114,7 @@ static int setup_control(agent *a) {
   if (nav_init(&a->ns, &a->np) < 0) return -1;
   /* formation role: the transit planner and the keeping law */
   a->approach_task = -1;
-  for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) a->port_task[p] = -1;
+  for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) a->port_task[p] = -1;
   ctrl_keep_default_params(&a->kp, n_radps);
   if (a->has_role) {
     /* half the per-axis thrust: the body axes are not LVLH's, and the
@@ -1134,7 +1134,7 @@ static int setup_control(agent *a) {
   a->n_ports = a->me->ehs_ports;
   for (int p = 0; p < a->n_ports; p++) {
     double C[3];
-    scn_ehs_box_centre(&s->vehicle, p, C);
+    veh_ehs_box_centre(&s->vehicle, p, C);
     for (int i = 0; i < 3; i++) {
       a->arm_B[p][i] = C[i] - com[i];
       a->box_C_B[p][i] = C[i];
@@ -1173,7 +1173,7 @@ static int setup_status_link(agent *a) {
     pt->id = o->id;
     pt->n_ports = o->ehs_ports;
     double com[3], I[3][3];
-    scn_mass_properties(&a->scn.vehicle, o->ehs_ports, &pt->mass_kg, com, I);
+    veh_mass_properties(&a->scn.vehicle, o->ehs_ports, &pt->mass_kg, com, I);
     pt->alive = 1;
     for (int k = 0; k < STATUS_RING; k++) pt->ring[k].tick = -1;
   }

@@ -232,7 +232,7 @@ void asm_status_of(const asm_plan *a, const scn_scenario *s, const recorder *r, 
       const size_t ai = scn_agent_index(s, t->agent);
       if (ai >= s->n_agents) continue;
       memcpy(pos[ai], t->r_LVLH, sizeof pos[ai]);
-      for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
+      for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) {
         if (t->latch_peer[p] <= 0) continue;
         const size_t bi = scn_agent_index(s, t->latch_peer[p]);
         if (bi >= s->n_agents || nl >= FM_MAX_EDGES * 2) continue;

@@ -395,7 +395,7 @@ static void latch_count(const recorder *r, const scn_scenario *s, char *out, siz
     if (ai >= s->n_agents || seen[ai]) continue;
     seen[ai] = 1;
     n_seen++;
-    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) latches += t->latch_peer[p] > t->agent;
+    for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) latches += t->latch_peer[p] > t->agent;
   }
   free(seen);
   if (a && a->on)

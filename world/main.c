@@ -69,22 +69,22 @@ typedef struct slot {
   double thrust_arm_B[3];  /* [m] from the bus body's COM to the thrusters' line of
                               action: the COM of bus + folded EHS (the design point) */
   int n_ehs;               /* EHS ports 0 .. n_ehs-1 */
-  ehs_act_cmd ehs_cmd[SCN_MAX_EHS_PORTS];     /* newest request per port */
-  ehs_act_cmd ehs_applied[SCN_MAX_EHS_PORTS]; /* in force this tick (braked when safe) */
-  ehs_act_state ehs_as[SCN_MAX_EHS_PORTS];
-  ehs_act_out ehs_out[SCN_MAX_EHS_PORTS];     /* over the last physics step */
+  ehs_act_cmd ehs_cmd[VEH_MAX_EHS_PORTS];     /* newest request per port */
+  ehs_act_cmd ehs_applied[VEH_MAX_EHS_PORTS]; /* in force this tick (braked when safe) */
+  ehs_act_state ehs_as[VEH_MAX_EHS_PORTS];
+  ehs_act_out ehs_out[VEH_MAX_EHS_PORTS];     /* over the last physics step */
   /* end effectors (magnet.h, dock.h) */
-  double coil_cmd_A[SCN_MAX_EHS_PORTS];       /* newest request per port */
-  double coil_applied_A[SCN_MAX_EHS_PORTS];   /* in force this tick (0 when safe) */
-  mag_coil_state coil[SCN_MAX_EHS_PORTS];
-  mag_coil_out coil_out[SCN_MAX_EHS_PORTS];
-  double mag_F_W[SCN_MAX_EHS_PORTS][3];       /* [N] magnetic force on the tip, last step */
-  int latch_id[SCN_MAX_EHS_PORTS];            /* phys latch, -1 none */
-  int32_t latch_peer[SCN_MAX_EHS_PORTS];      /* agent id, 0 none */
-  int latch_peer_port[SCN_MAX_EHS_PORTS];
-  double latch_load_N[SCN_MAX_EHS_PORTS], latch_max_N[SCN_MAX_EHS_PORTS];
-  double latch_slip_s[SCN_MAX_EHS_PORTS];     /* [s] time at the holding limit (dock.h) */
-  double latch_impulse_Ns[SCN_MAX_EHS_PORTS]; /* [N s] sum of |load| dt this tick */
+  double coil_cmd_A[VEH_MAX_EHS_PORTS];       /* newest request per port */
+  double coil_applied_A[VEH_MAX_EHS_PORTS];   /* in force this tick (0 when safe) */
+  mag_coil_state coil[VEH_MAX_EHS_PORTS];
+  mag_coil_out coil_out[VEH_MAX_EHS_PORTS];
+  double mag_F_W[VEH_MAX_EHS_PORTS][3];       /* [N] magnetic force on the tip, last step */
+  int latch_id[VEH_MAX_EHS_PORTS];            /* phys latch, -1 none */
+  int32_t latch_peer[VEH_MAX_EHS_PORTS];      /* agent id, 0 none */
+  int latch_peer_port[VEH_MAX_EHS_PORTS];
+  double latch_load_N[VEH_MAX_EHS_PORTS], latch_max_N[VEH_MAX_EHS_PORTS];
+  double latch_slip_s[VEH_MAX_EHS_PORTS];     /* [s] time at the holding limit (dock.h) */
+  double latch_impulse_Ns[VEH_MAX_EHS_PORTS]; /* [N s] sum of |load| dt this tick */
   int32_t collisions;      /* contacts with other cubesats that were not captures */
   sens_state sens;         /* this agent's sensors (seeded by scenario seed and id) */
   swarm_AgentStatus status; /* its newest AgentStatus (relayed in Link) */
@@ -224,7 +224,7 @@ static int receive_scenario(world *w, double timeout_s) {
 /* One port's links from the geometry (ehs_geom.h has the conventions). */
 static void ehs_spec_of_port(const world *w, int port, phys_ehs_spec *e) {
   memset(e, 0, sizeof *e);
-  scn_ehs_box_centre(&w->scn.vehicle, port, e->C_B);
+  veh_ehs_box_centre(&w->scn.vehicle, port, e->C_B);
   ehs_mount_axes(port, e->R_BM);
   e->m_housing = w->geom.m_housing;
   e->m_head = w->geom.m_head;
@@ -257,7 +257,7 @@ static int build_magnets(world *w) {
   w->max_touching = 64 + 16 * w->n;
   w->touching = calloc(w->max_touching, sizeof *w->touching);
   w->touching_next = calloc(w->max_touching, sizeof *w->touching_next);
-  w->targets = calloc(w->n * (1 + SCN_MAX_EHS_PORTS) + 1, sizeof *w->targets);
+  w->targets = calloc(w->n * (1 + VEH_MAX_EHS_PORTS) + 1, sizeof *w->targets);
   w->sens_tick = -1;
   const size_t bytes = mag_grid_bytes(cap, max_pairs);
   w->grid_mem = malloc(bytes);
@@ -323,8 +323,8 @@ static int build_bodies(world *w) {
     /* The bus alone: its EHS are links of the multibody.  The thrusters
      * act through the COM of the folded vehicle. */
     double m_fold, com_fold[3], I_fold[3][3];
-    scn_mass_properties(&s->vehicle, a->ehs_ports, &m_fold, com_fold, I_fold);
-    scn_mass_properties(&s->vehicle, 0, &b.mass_kg, b.com_B, b.I_B);
+    veh_mass_properties(&s->vehicle, a->ehs_ports, &m_fold, com_fold, I_fold);
+    veh_mass_properties(&s->vehicle, 0, &b.mass_kg, b.com_B, b.I_B);
     for (int k = 0; k < 3; k++) sl->thrust_arm_B[k] = com_fold[k] - b.com_B[k];
     b.n_ehs = a->ehs_ports;
     for (int p = 0; p < a->ehs_ports; p++) ehs_spec_of_port(w, p, &b.ehs[p]);
@@ -351,7 +351,7 @@ static int build_bodies(world *w) {
       ehs_act_reset(&sl->ehs_as[p]);
       sl->ehs_cmd[p].braked = 1;
     }
-    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
+    for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) {
       mag_coil_init(&sl->coil[p], &w->cp, 0);
       sl->latch_id[p] = -1;
       sl->latch_peer_port[p] = -1;
@@ -403,7 +403,7 @@ static void take_commands(world *w) {
         sl->cmd.torque_B[k] = c->torque_B[k];
       }
       sl->tasks_done = c->tasks_done;
-      for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
+      for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) {
         sl->ehs_cmd[p].braked = c->ehs_braked[p] != 0;
         sl->ehs_cmd[p].f_y_N = c->ehs_f_y_N[p];
         sl->ehs_cmd[p].tau2_Nm = c->ehs_tau2_Nm[p];
@@ -554,8 +554,8 @@ static int collect_realtime(world *w, double deadline, double tick_timeout_s) {
 
 /* Coil current requests: finite and within 10x i_max (saturated to i_max
  * when applied). */
-static int coil_validate(const world *w, const double i_A[SCN_MAX_EHS_PORTS], char *why, size_t n) {
-  for (int p = 0; p < SCN_MAX_EHS_PORTS; p++)
+static int coil_validate(const world *w, const double i_A[VEH_MAX_EHS_PORTS], char *why, size_t n) {
+  for (int p = 0; p < VEH_MAX_EHS_PORTS; p++)
     if (!isfinite(i_A[p]) || fabs(i_A[p]) > 10.0 * w->cp.i_max_A) {
       snprintf(why, n, "coil_i_A[%d] is %g (limit %g A, rejected beyond 10x)", p, i_A[p],
                w->cp.i_max_A);
@@ -570,7 +570,7 @@ static void choose_commands(world *w, int64_t need) {
   for (size_t i = 0; i < w->n; i++) {
     slot *sl = &w->slots[i];
     memset(&sl->applied, 0, sizeof sl->applied);
-    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
+    for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) {
       memset(&sl->ehs_applied[p], 0, sizeof sl->ehs_applied[p]);
       sl->ehs_applied[p].braked = 1;
       sl->coil_applied_A[p] = 0.0; /* safe: the permanent magnet alone */
@@ -580,7 +580,7 @@ static void choose_commands(world *w, int64_t need) {
     if (w->realtime && sl->cmd_tick < w->tick - 10) continue; /* stale: safe */
     char why[160];
     if (act_validate(&sl->ap, &sl->cmd, why, sizeof why) != 0 ||
-        ehs_act_validate(&w->ehs_ap, sl->ehs_cmd, SCN_MAX_EHS_PORTS, why, sizeof why) != 0 ||
+        ehs_act_validate(&w->ehs_ap, sl->ehs_cmd, VEH_MAX_EHS_PORTS, why, sizeof why) != 0 ||
         coil_validate(w, sl->coil_cmd_A, why, sizeof why) != 0) {
       event(w, "command_rejected", sl->id, "tick %" PRId64 ": %s", sl->cmd_tick, why);
       continue;
@@ -589,7 +589,7 @@ static void choose_commands(world *w, int64_t need) {
     memcpy(sl->ehs_applied, sl->ehs_cmd, sizeof sl->ehs_applied);
     /* like every actuator (DESIGN.md section 2): saturated up to 10x the
      * limit, rejected beyond (coil_validate) */
-    for (int p = 0; p < SCN_MAX_EHS_PORTS; p++)
+    for (int p = 0; p < VEH_MAX_EHS_PORTS; p++)
       sl->coil_applied_A[p] = fmax(-w->cp.i_max_A, fmin(w->cp.i_max_A, sl->coil_cmd_A[p]));
   }
 }
@@ -707,7 +707,7 @@ static void fill_sensors(world *w, size_t i, const phys_body_state *st, swarm_Se
   m->vision._length = m->vision._maximum = (uint32_t)nv;
   m->vision._release = false;
   m->vision_dropped = o.vision.valid ? o.vision.n_dropped : 0;
-  for (int p = 0; p < SCN_MAX_EHS_PORTS; p++) {
+  for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) {
     m->latched[p] = p < sl->n_ehs && o.latch.valid && o.latch.latched[p];
     m->latch_peer[p] = sl->latch_peer[p];
     m->latch_peer_port[p] = sl->latch_peer_port[p];
@@ -839,7 +839,7 @@ static void publish_truth(world *w) { /* once per tick (it resets the tick's lat
       sl->latch_impulse_Ns[p] = 0.0;
       m.latch_max_load_N[p] = sl->latch_max_N[p];
     }
-    for (int p = sl->n_ehs; p < SCN_MAX_EHS_PORTS; p++) m.latch_peer_port[p] = -1;
+    for (int p = sl->n_ehs; p < VEH_MAX_EHS_PORTS; p++) m.latch_peer_port[p] = -1;
     m.collisions = sl->collisions;
     m.state_digest = digest;
     m.loop_wall_s = w->loop_wall_s;
@@ -859,7 +859,7 @@ static void publish_truth(world *w) { /* once per tick (it resets the tick's lat
 static void step_ehs(world *w, size_t i, double dt) {
   slot *sl = &w->slots[i];
   if (sl->n_ehs == 0) return;
-  phys_ehs_state es[SCN_MAX_EHS_PORTS];
+  phys_ehs_state es[VEH_MAX_EHS_PORTS];
   unsigned want = 0, was = 0;
   phys_frozen_ports(w->phys, i, &was);
   for (int p = 0; p < sl->n_ehs; p++) {

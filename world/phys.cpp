@@ -388,7 +388,7 @@ void port_mount(const Body &b, const phys_ehs_spec &es, btQuaternion *q_MP, btVe
  * folded box (kEhsBox_M) with their masses; segments slender rods of length
  * 2 L_L along z_M; the tip a 10 cm cube.  Folded, their sum with the
  * parallel-axis terms is close to the uniform 2.41 kg box of
- * scn_mass_properties (test ehs_folded_is_rigid reports the difference). */
+ * veh_mass_properties (test ehs_folded_is_rigid reports the difference). */
 void setup_ehs_links(Body &b, const phys_body_spec &spec) {
   btMultiBody &mb = *b.mb;
   int link = 0;

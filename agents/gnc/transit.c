@@ -45,7 +45,7 @@ void tr_default_params(tr_params *p, double n_radps, double u_max_mps2) {
   p->min_T_s = 30.0;
   /* Folded tip (ehs_geom.h: the contact point at C + (x - x_folded/2) d with
    * x = x_folded, d = x_M): C + x_folded/2 x_M.  C as the orchestrator's
-   * scn_ehs_box_centre with the Table I sizes (bus 246.3 mm along x, box
+   * veh_ehs_box_centre with the Table I sizes (bus 246.3 mm along x, box
    * 200 mm out of the face, 122.51 mm along y). */
   ehs_geom g;
   ehs_geom_default(&g);

@@ -10,4 +10,4 @@ target_link_libraries(bench_phys PRIVATE sd_world)
 # the world-versus-bare ratio.
 add_executable(bench_bare bench_bare.cpp)
 target_include_directories(bench_bare PRIVATE ${CMAKE_SOURCE_DIR}/world)
-target_link_libraries(bench_bare PRIVATE PkgConfig::BULLET sd_gnc sd_orbit)
+target_link_libraries(bench_bare PRIVATE PkgConfig::BULLET sd_vehicle sd_orbit sd_math)

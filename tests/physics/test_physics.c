@@ -801,7 +801,7 @@ static void wheel_momentum(void) {
 /* The 27.7 kg bus of DESIGN.md section 3 (a uniform 0.2463 x 0.2463 x 0.454 m
  * box) with `n` EHS on ports 0 .. n-1, spec built from ehs_geom_default and
  * the mount frames of ehs_geom.h (x_M the face normal, y_M toward the port's
- * side, z_M = x_M x y_M), box centres as scn_ehs_box_centre. */
+ * side, z_M = x_M x y_M), box centres as veh_ehs_box_centre. */
 static const double k_bus_m = 27.7, k_bus_size[3] = {0.2463, 0.2463, 0.454};
 static const double k_box[3] = {0.200, 0.12251, 0.44454};
 
@@ -1137,8 +1137,8 @@ static void ehs_folded_is_rigid(void) {
   r.q[0] = 1.0;
   SD_CHECK(phys_add_body(w, &r) == 1);
 
-  /* the composite against scn_mass_properties (uniform 2.41 kg boxes) */
-  scn_vehicle v; /* the Table I values scn_vehicle_defaults gives */
+  /* the composite against veh_mass_properties (uniform 2.41 kg boxes) */
+  veh_params v; /* the Table I values scn_vehicle_defaults gives */
   memset(&v, 0, sizeof v);
   v.bus_mass_kg = k_bus_m;
   v.ehs_mass_kg = 2.41;
@@ -1147,7 +1147,7 @@ static void ehs_folded_is_rigid(void) {
     v.ehs_box_m[i] = k_box[i];
   }
   double m_scn, com_scn[3], I_scn[3][3];
-  scn_mass_properties(&v, 2, &m_scn, com_scn, I_scn);
+  veh_mass_properties(&v, 2, &m_scn, com_scn, I_scn);
   double dI = 0.0, nI = 0.0;
   for (int i = 0; i < 3; i++)
     for (int j = 0; j < 3; j++) {

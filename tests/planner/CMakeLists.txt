@@ -3,24 +3,7 @@ add_executable(test_planner ${CMAKE_CURRENT_LIST_DIR}/test_planner.c)
 target_include_directories(test_planner PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_planner PRIVATE sd_planner m)
 
-# One ctest per case (sd_test.h), each with a timeout.
-set(_planner_cases
-  fmm_free_space
-  fmm_sphere_geodesic
-  lq_gramian
-  thrust_limit
-  keepout_sphere_on_line
-  random_swarm_paths_clean
-  map_inflation
-  map_version
-  replan_on_map_change
-  check_detects
-  determinism
-  bad_inputs)
-foreach(_case IN LISTS _planner_cases)
-  add_test(NAME planner.${_case} COMMAND test_planner ${_case})
-  set_tests_properties(planner.${_case} PROPERTIES TIMEOUT 60)
-endforeach()
+sd_register_cases(test_planner planner TIMEOUT 60)
 
 # The bench (warm three-stage vs cold stage 3 over seeded random swarms);
 # run it by hand: bench_planner [--cases N] [--seed S].  The ctest is a

@@ -8,28 +8,4 @@ target_compile_definitions(test_scenario PRIVATE
   SCN_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/orchestrator/scenarios"
   SCN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
-set(_scenario_cases
-  full_scenario
-  defaults
-  ehs_tasks
-  dock_tasks
-  formation_keys
-  role_tasks
-  coil_constants
-  round_trip
-  paper_trajectory
-  paper_ehs_deploy
-  errors_schema
-  errors_yaml
-  errors_file
-  robust
-  mass_bus_only
-  ehs_box_centres
-  mass_one_ehs
-  mass_four_ehs)
-foreach(_case IN LISTS _scenario_cases)
-  add_test(NAME scenario.${_case} COMMAND test_scenario ${_case})
-  set_tests_properties(scenario.${_case} PROPERTIES
-    TIMEOUT 30
-    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-endforeach()
+sd_register_cases(test_scenario scenario TIMEOUT 30 PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

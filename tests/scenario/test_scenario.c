@@ -219,7 +219,7 @@ static void defaults(void) {
   /* scn_defaults itself. */
   scn_defaults(&s);
   SD_CHECK(s.n_agents == 0 && s.agents == NULL && s.physics_hz == 200 && s.success_all_tasks_done);
-  scn_vehicle v;
+  veh_params v;
   scn_vehicle_defaults(&v);
   SD_CHECK(v.bus_mass_kg == 27.7 && v.isp_s == 65.0 && v.ehs_box_m[0] == 0.2);
 }
@@ -440,41 +440,39 @@ static void dock_tasks(void) {
   scn_free(&s);
 }
 
-/* The coil constants and the gender mirrored from world/magnet.h, bit for bit. */
+/* The coil the scenario's current limits come from (magnet.h, the one
+ * definition; the limits themselves are checked by the error cases): the
+ * cancel current is -m_perm / k_coil; opposite polarities attract. */
+static int pol_of(int port) {
+  int pol = 0;
+  SD_CHECK(mag_port_polarity(port, &pol) == MAG_OK);
+  return pol;
+}
+
 static void coil_constants(void) {
   mag_coil_params cp;
   mag_coil_default(&cp);
-  SD_CHECK(SCN_COIL_I_MAX_A == cp.i_max_A);
-  SD_CHECK(SCN_COIL_M_PERM_AM2 == cp.m_perm_Am2);
-  SD_CHECK(SCN_COIL_K_AM2_PER_A == cp.k_coil_Am2_per_A);
-  SD_CHECK(scn_coil_cancel_current_A() == mag_coil_cancel_current_A(&cp));
-  SD_CHECK_NEAR(scn_coil_cancel_current_A(), -1.2738853503184713, 1e-15);
-  for (int port = -1; port <= 4; port++) {
-    int pol = 0;
-    const int r = mag_port_polarity(port, &pol);
-    if (r == 0)
-      SD_CHECK(scn_port_polarity(port) == pol);
-    else
-      SD_CHECK(scn_port_polarity(port) == 0 && r == MAG_EPORT);
-  }
-  /* opposite polarities attract (magnet.h item 2), computed, not assumed */
+  SD_CHECK_NEAR(mag_coil_cancel_current_A(&cp), -1.2738853503184713, 1e-15);
+  int pol = 0;
+  SD_CHECK(mag_port_polarity(-1, &pol) == MAG_EPORT);
+  SD_CHECK(mag_port_polarity(4, &pol) == MAG_EPORT);
   mag_params mp;
   mag_default_params(&mp);
   for (int a = 0; a < 4; a++)
     for (int b = 0; b < 4; b++) {
       const mag_tip ta = {.owner = 1, .p_W = {0, 0, 0}, .u_W = {1, 0, 0},
-                          .m_Am2 = mag_coil_moment(&cp, scn_port_polarity(a), 0.0)};
+                          .m_Am2 = mag_coil_moment(&cp, pol_of(a), 0.0)};
       const mag_tip tb = {.owner = 2, .p_W = {0.1, 0, 0}, .u_W = {-1, 0, 0},
-                          .m_Am2 = mag_coil_moment(&cp, scn_port_polarity(b), 0.0)};
+                          .m_Am2 = mag_coil_moment(&cp, pol_of(b), 0.0)};
       double F[3], t1[3], t2[3];
       SD_CHECK(mag_pair_wrench(&mp, &ta, &tb, F, t1, t2) == 0);
-      SD_CHECK((F[0] < 0.0) == (scn_port_polarity(a) != scn_port_polarity(b))); /* b pulled toward a */
+      SD_CHECK((F[0] < 0.0) == (pol_of(a) != pol_of(b))); /* b pulled toward a */
     }
 }
 
 /* ---- round trip -------------------------------------------------------- */
 
-static int same_vehicle(const scn_vehicle *a, const scn_vehicle *b) {
+static int same_vehicle(const veh_params *a, const veh_params *b) {
   int ok = a->bus_mass_kg == b->bus_mass_kg && a->ehs_mass_kg == b->ehs_mass_kg &&
            a->thrust_max_N == b->thrust_max_N && a->torque_max_Nm == b->torque_max_Nm &&
            a->wheel_capacity_Nms == b->wheel_capacity_Nms && a->isp_s == b->isp_s &&
@@ -1310,10 +1308,10 @@ static const double ba = 0.2463, bb = 0.2463, bc = 0.454;      /* bus edges x y 
 static const double ea = 0.200, eb = 0.12251, ec = 0.44454;     /* EHS box edges x y z */
 
 static void mass_bus_only(void) {
-  scn_vehicle v;
+  veh_params v;
   double m, com[3], I[3][3];
   scn_vehicle_defaults(&v);
-  scn_mass_properties(&v, 0, &m, com, I);
+  veh_mass_properties(&v, 0, &m, com, I);
   SD_CHECK_NEAR(m, 27.7, 1e-12);
   for (int k = 0; k < 3; k++) SD_CHECK_NEAR(com[k], 0.0, 1e-15);
   SD_CHECK_NEAR(I[0][0], bus_m / 12.0 * (bb * bb + bc * bc), 1e-12);
@@ -1327,13 +1325,13 @@ static void mass_bus_only(void) {
 }
 
 static void ehs_box_centres(void) {
-  scn_vehicle v;
+  veh_params v;
   double c[3];
   scn_vehicle_defaults(&v);
   const double cx = 0.12315 + 0.100, cy = 0.061255;
   const double want[4][2] = {{cx, cy}, {cx, -cy}, {-cx, cy}, {-cx, -cy}};
   for (int p = 0; p < 4; p++) {
-    scn_ehs_box_centre(&v, p, c);
+    veh_ehs_box_centre(&v, p, c);
     SD_CHECK_NEAR(c[0], want[p][0], 1e-15);
     SD_CHECK_NEAR(c[1], want[p][1], 1e-15);
     SD_CHECK(c[2] == 0.0);
@@ -1342,16 +1340,16 @@ static void ehs_box_centres(void) {
   v.bus_size_m[0] = 1.0;
   v.ehs_box_m[0] = 0.5;
   v.ehs_box_m[1] = 0.3;
-  scn_ehs_box_centre(&v, 3, c);
+  veh_ehs_box_centre(&v, 3, c);
   SD_CHECK_NEAR(c[0], -0.75, 1e-15);
   SD_CHECK_NEAR(c[1], -0.15, 1e-15);
 }
 
 static void mass_one_ehs(void) {
-  scn_vehicle v;
+  veh_params v;
   double m, com[3], I[3][3];
   scn_vehicle_defaults(&v);
-  scn_mass_properties(&v, 1, &m, com, I);
+  veh_mass_properties(&v, 1, &m, com, I);
 
   const double M = bus_m + ehs_m; /* 30.11 */
   const double px = 0.22315, py = 0.061255; /* port 0 centre */
@@ -1388,10 +1386,10 @@ static void mass_one_ehs(void) {
 }
 
 static void mass_four_ehs(void) {
-  scn_vehicle v;
+  veh_params v;
   double m, com[3], I[3][3];
   scn_vehicle_defaults(&v);
-  scn_mass_properties(&v, 4, &m, com, I);
+  veh_mass_properties(&v, 4, &m, com, I);
   SD_CHECK_NEAR(m, 27.7 + 4 * 2.41, 1e-12);
   for (int k = 0; k < 3; k++) SD_CHECK_NEAR(com[k], 0.0, 1e-15);
   const double px = 0.22315, py = 0.061255;
@@ -1408,12 +1406,12 @@ static void mass_four_ehs(void) {
       if (r != k) SD_CHECK_NEAR(I[r][k], 0.0, 1e-15);
 
   /* Two EHS on +x (ports 0, 1): COM on the x axis, Ixy cancels. */
-  scn_mass_properties(&v, 2, &m, com, I);
+  veh_mass_properties(&v, 2, &m, com, I);
   SD_CHECK_NEAR(com[0], 2 * ehs_m * px / (bus_m + 2 * ehs_m), 1e-15);
   SD_CHECK_NEAR(com[1], 0.0, 1e-15);
   SD_CHECK_NEAR(I[0][1], 0.0, 1e-15);
   /* Symmetric tensor for three (no symmetry left in y). */
-  scn_mass_properties(&v, 3, &m, com, I);
+  veh_mass_properties(&v, 3, &m, com, I);
   SD_CHECK(I[0][1] == I[1][0] && I[0][2] == I[2][0] && I[1][2] == I[2][1]);
   SD_CHECK(fabs(I[0][1]) > 1e-4);
 }

@@ -1496,7 +1496,7 @@ static void reset_repeats(void) {
   sens_fini(&s);
 }
 
-SD_TEST_MAIN(SD_CASE(rng_reference), SD_CASE(rng_gauss), SD_CASE(determinism), SD_CASE(digest_print),
+SD_TEST_MAIN(SD_CASE(rng_reference), SD_CASE(rng_gauss), SD_CASE(determinism), SD_HELPER(digest_print),
              SD_CASE(determinism_processes), SD_CASE(gnss_stats), SD_CASE(gyro_stats),
              SD_CASE(gyro_bias_walk), SD_CASE(star_stats), SD_CASE(rates), SD_CASE(time_errors),
              SD_CASE(vision_range), SD_CASE(vision_cone), SD_CASE(vision_sigma_law),

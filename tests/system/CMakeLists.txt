@@ -5,19 +5,25 @@ add_executable(test_agent test_agent.c)
 target_link_libraries(test_agent PRIVATE sd_dds m)
 
 find_program(JQ jq REQUIRED)
-set(_cases one_agent six_agents digest_latency0 digest_latency1 agent_killed agent_rejoins
-    nan_rejected malformed parallel_runs paper_trajectory interrupted realtime paper_ehs_deploy
-    ehs_refused cw_free_drift dock_pair collision_fails hexagon_assembly
-    formation_refused dock_pair_estimated honeycomb_24 agent_rejoins_link)
+# The cases are system.sh's case_* functions: `system.sh --list` names them
+# (with their timeouts); CMake re-runs when system.sh changes.
+set(_sh ${CMAKE_CURRENT_SOURCE_DIR}/system.sh)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_sh})
+execute_process(COMMAND ${_sh} --list OUTPUT_VARIABLE _out RESULT_VARIABLE _rc)
+if(NOT _rc EQUAL 0)
+  message(FATAL_ERROR "system.sh --list exited with ${_rc}")
+endif()
+string(REPLACE "\n" ";" _lines "${_out}")
 set(_domain 101)
-foreach(_c IN LISTS _cases)
-  add_test(NAME system.${_c} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system.sh ${_c})
-  set_tests_properties(system.${_c} PROPERTIES TIMEOUT 120
+foreach(_line IN LISTS _lines)
+  if(_line STREQUAL "")
+    continue()
+  endif()
+  separate_arguments(_f UNIX_COMMAND "${_line}")
+  list(GET _f 0 _c)
+  list(GET _f 1 _t)
+  add_test(NAME system.${_c} COMMAND ${_sh} ${_c})
+  set_tests_properties(system.${_c} PROPERTIES TIMEOUT ${_t}
     ENVIRONMENT "BIN=${CMAKE_BINARY_DIR}/bin;DOMAIN=${_domain};SCENARIOS=${CMAKE_SOURCE_DIR}/orchestrator/scenarios")
   math(EXPR _domain "${_domain} + 1")
 endforeach()
-# The formation runs six cubesats for ~1000 s of sim time (~25 s alone on
-# 2 cores; more when the machine is shared).
-set_tests_properties(system.hexagon_assembly PROPERTIES TIMEOUT 400)
-# 24 agent processes for ~1560 s of sim time (~2 min alone on 2 cores).
-set_tests_properties(system.honeycomb_24 PROPERTIES TIMEOUT 900)

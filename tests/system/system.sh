@@ -1,14 +1,22 @@
 #!/usr/bin/env bash
 # system.sh CASE — multi-process tests of world, agents and orchestrator.
+#                 system.sh --list prints "case timeout_s" for CMake
 # Environment: BIN (built executables), DOMAIN (this test's DDS domain),
 # SCENARIOS (the shipped scenarios directory).
-. "$(dirname "$0")/lib.sh"
-SD="$BIN/swarmdock"
 
 run_ok() { # run_ok SCENARIO OUT: a spawned run that must succeed
   expect_exit 0 "$SD" run "$1" --out "$2" --domain "$DOMAIN" --quiet > /dev/null
   [ "$(summary .completed "$2")" = true ] || fail "$2: not completed"
   [ "$(summary .reason "$2")" = success ] || fail "$2: reason $(summary .reason "$2")"
+}
+
+# The shipped scenarios' state digests at their own seeds.  A change of any
+# is a change of behaviour: made on purpose, in its own commit, and named.
+declare -A golden_digest=([paper-trajectory]=fcfefca56682babc [paper-ehs-deploy]=4243407368389c9c
+  [dock-pair]=f32c651f3fc77a2b [hexagon-assembly]=36746eebbe1367f3 [honeycomb-24]=d1dc2a0a4cb12b47)
+expect_digest() { # expect_digest SCENARIO_NAME RUN_DIR
+  local d; d=$(summary .state_digest "$2")
+  [ "$d" = "${golden_digest[$1]}" ] || fail "$1: state digest $d, expected ${golden_digest[$1]}"
 }
 
 # Start world and agents by hand for a --no-spawn run (so tests can kill,
@@ -189,6 +197,7 @@ YAML
 # undock by the electromagnet, no collision, the same state digest.
 case_dock_pair() {
   run_ok "$SCENARIOS/dock-pair.yaml" "$WORK/a"
+  expect_digest dock-pair "$WORK/a"
   run_ok "$SCENARIOS/dock-pair.yaml" "$WORK/b"
   for k in capture latch unlatch; do
     [ "$(count_events "$k" "$WORK/a")" -eq 1 ] || fail "expected one $k event"
@@ -228,6 +237,7 @@ YAML
 # edges within 5 cm, no collision.
 case_hexagon_assembly() {
   run_ok "$SCENARIOS/hexagon-assembly.yaml" "$WORK/r"
+  expect_digest hexagon-assembly "$WORK/r"
   [ "$(summary .formation.complete "$WORK/r")" = true ] || fail "formation not complete"
   [ "$(summary .formation.edges_latched "$WORK/r")" -eq 6 ] || fail "latches"
   [ "$(count_events latch "$WORK/r")" -eq 6 ] || fail "expected 6 latch events"
@@ -264,6 +274,7 @@ case_hexagon_assembly() {
 # the three-stage planner, no collision.  One run (about two minutes).
 case_honeycomb_24() {
   run_ok "$SCENARIOS/honeycomb-24.yaml" "$WORK/r"
+  expect_digest honeycomb-24 "$WORK/r"
   [ "$(summary .formation.complete "$WORK/r")" = true ] || fail "formation not complete"
   [ "$(summary .formation.edges_latched "$WORK/r")" -eq 30 ] || fail "latches"
   [ "$(count_events latch "$WORK/r")" -eq 30 ] || fail "expected 30 latch events"
@@ -338,6 +349,7 @@ case_parallel_runs() {
 case_paper_trajectory() {
   # The Done-when of the foundation issue, on the shipped scenario.
   run_ok "$SCENARIOS/paper-trajectory.yaml" "$WORK/r"
+  expect_digest paper-trajectory "$WORK/r"
   local s="$WORK/r/summary.json"
   jq -e '.agents[0].final_position_error_m < 0.05' "$s" > /dev/null || fail "position error"
   jq -e '.agents[0].final_attitude_error_rad < 0.01' "$s" > /dev/null || fail "attitude error"
@@ -388,6 +400,7 @@ case_paper_ehs_deploy() {
   # The EHS issue's deployment: extension 4.5 m +- 2 cm, J2 135 +- 0.5 deg,
   # efforts within their limits, the bus held, and the same digest twice.
   run_ok "$SCENARIOS/paper-ehs-deploy.yaml" "$WORK/r"
+  expect_digest paper-ehs-deploy "$WORK/r"
   local s="$WORK/r/summary.json"
   jq -e '.agents[0].ehs[0] | (.extension_m - 4.5 | fabs) <= 0.02' "$s" > /dev/null ||
     fail "extension $(jq '.agents[0].ehs[0].extension_m' "$s")"
@@ -445,4 +458,14 @@ case_dock_pair_estimated() {
   echo "dock-pair-estimated: capture at $(summary '.latches[0].capture_t_s' "$WORK/a") s, $(summary '.latches[0].capture_relative_speed_mps' "$WORK/a") m/s, misalignment $(summary '.latches[0].capture_misalignment_deg' "$WORK/a") deg; final position errors $(jq -c '[.agents[].final_position_error_m]' "$WORK/a/summary.json") m; digest $da"
 }
 
+# The cases are the case_* functions above (the one list): --list prints
+# them with their timeouts for CMake to register one ctest each.
+declare -A case_timeout_s=([hexagon_assembly]=400 [honeycomb_24]=900)
+if [ "${1:-}" = --list ]; then
+  declare -F | awk '$3 ~ /^case_/ { print substr($3, 6) }' |
+    while read -r c; do echo "$c ${case_timeout_s[$c]:-120}"; done
+  exit 0
+fi
+. "$(dirname "$0")/lib.sh"
+SD="$BIN/swarmdock"
 "case_$1"

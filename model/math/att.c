@@ -1,4 +1,4 @@
-/* att.c — attitude and small vector helpers.
+/* att.c — attitude helpers.
  *
  * Conventions (DESIGN.md section 3): Hamilton quaternions, scalar first,
  * q = (w, x, y, z), rotating body vectors into LVLH (v_L = q (x) v_B (x) q*);
@@ -8,21 +8,6 @@
 #include "att.h"
 
 #include <math.h>
-
-double vec_dot(const double a[3], const double b[3]) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-void vec_cross(const double a[3], const double b[3], double out[3]) {
-  const double x = a[1] * b[2] - a[2] * b[1];
-  const double y = a[2] * b[0] - a[0] * b[2];
-  const double z = a[0] * b[1] - a[1] * b[0];
-  out[0] = x; /* temporaries: out may alias a or b */
-  out[1] = y;
-  out[2] = z;
-}
-
-double vec_norm(const double a[3]) { return sqrt(vec_dot(a, a)); }
 
 void att_quat_mul(const double a[4], const double b[4], double out[4]) {
   /* Hamilton product: (a0 b0 - av.bv, a0 bv + b0 av + av x bv). */

@@ -16,12 +16,12 @@
  * COM is the sum over boxes of the box's own inertia plus the parallel-axis
  * term m (|d|^2 E - d d^T), d = box centre - COM, products included.
  */
-#include "scenario.h"
+#include "vehicle.h"
 
 #include <string.h>
 
-void scn_ehs_box_centre(const scn_vehicle *v, int port, double c_B[3]) {
-  if (port < 0 || port >= SCN_MAX_EHS_PORTS) {
+void veh_ehs_box_centre(const veh_params *v, int port, double c_B[3]) {
+  if (port < 0 || port >= VEH_MAX_EHS_PORTS) {
     c_B[0] = c_B[1] = c_B[2] = 0.0; /* no such port: documented as the origin */
     return;
   }
@@ -41,15 +41,15 @@ static void cuboid_inertia(double m, const double e[3], double I[3][3]) {
   I[2][2] = m / 12.0 * (e[0] * e[0] + e[1] * e[1]);
 }
 
-void scn_mass_properties(const scn_vehicle *v, int ehs_ports, double *mass, double com_B[3],
+void veh_mass_properties(const veh_params *v, int ehs_ports, double *mass, double com_B[3],
                          double I_B[3][3]) {
-  enum { MAX_BODIES = 1 + SCN_MAX_EHS_PORTS };
+  enum { MAX_BODIES = 1 + VEH_MAX_EHS_PORTS };
   double m[MAX_BODIES], c[MAX_BODIES][3];
   double Ic[MAX_BODIES][3][3];
   int n = 0;
 
   if (ehs_ports < 0) ehs_ports = 0;
-  if (ehs_ports > SCN_MAX_EHS_PORTS) ehs_ports = SCN_MAX_EHS_PORTS;
+  if (ehs_ports > VEH_MAX_EHS_PORTS) ehs_ports = VEH_MAX_EHS_PORTS;
 
   m[n] = v->bus_mass_kg;
   c[n][0] = c[n][1] = c[n][2] = 0.0;
@@ -57,7 +57,7 @@ void scn_mass_properties(const scn_vehicle *v, int ehs_ports, double *mass, doub
   n++;
   for (int p = 0; p < ehs_ports; p++, n++) {
     m[n] = v->ehs_mass_kg;
-    scn_ehs_box_centre(v, p, c[n]);
+    veh_ehs_box_centre(v, p, c[n]);
     cuboid_inertia(v->ehs_mass_kg, v->ehs_box_m, Ic[n]);
   }
 

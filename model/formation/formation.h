@@ -23,7 +23,7 @@
  * toward the side of the face its port sits on.
  *
  * Geometry.  The EHS box centre of port p in bus axes (DESIGN.md section 3,
- * orchestrator/vehicle.c scn_ehs_box_centre):
+ * orchestrator/vehicle.c veh_ehs_box_centre):
  *   C_B = (sx (bus_x/2 + box_x/2), sy box_y/2, 0),  sx = +1 for ports 0, 1,
  *   sy = +1 for ports 0, 2  ->  (+-0.22315, +-0.061255, 0) m by default.
  * The end-effector contact point at J3 = 0, J2 = q2, extension x (eq. 1's x):
@@ -186,7 +186,7 @@ typedef struct fm_params {
 /* The EHS and bus geometry the rules use (scenario-wide: the `vehicle` key
  * and ehs_geom.h).  fm_vehicle_default gives the Table I / ehs_geom values. */
 typedef struct fm_vehicle {
-  double bus_x_m;       /* [m] 0.2463 bus size along x_B (scn_vehicle.bus_size_m[0]) */
+  double bus_x_m;       /* [m] 0.2463 bus size along x_B (veh_params.bus_size_m[0]) */
   double bus_y_m;       /* [m] 0.2463 along y_B (bus_size_m[1]) */
   double box_x_m;       /* [m] 0.200 folded EHS box out of the face (ehs_box_m[0]) */
   double box_y_m;       /* [m] 0.12251 box along y_B (ehs_box_m[1]) */

@@ -1,4 +1,4 @@
-/* att.h — attitude and small vector helpers (DESIGN.md section 3 conventions).
+/* att.h — attitude helpers (quaternions, Euler angles, rotation vectors) (DESIGN.md section 3 conventions).
  *
  * Quaternions are Hamilton, scalar first, q = (w, x, y, z), and rotate body
  * vectors into LVLH: v_L = q (x) v_B (x) q*.  Euler angles are [roll, pitch,
@@ -7,6 +7,8 @@
  */
 #ifndef SD_ATT_H
 #define SD_ATT_H
+
+#include "vec.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -29,10 +31,6 @@ void att_rotvec_from_quat(const double q[4], double rv[3]);
 void att_quat_from_rotvec(const double rv[3], double q[4]);
 /* Attitude error angle [rad] in [0, pi]: rotation angle of q_target^-1 (x) q. */
 double att_error_angle(const double q_target[4], const double q[4]);
-
-double vec_dot(const double a[3], const double b[3]);
-void vec_cross(const double a[3], const double b[3], double out[3]);
-double vec_norm(const double a[3]);
 
 #ifdef __cplusplus
 }

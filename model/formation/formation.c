@@ -158,7 +158,7 @@ static void set_attitude(fm_slot *s, const double xb[3], const double en[3]) {
   att_euler_from_quat(s->q_LB, s->rpy_rad);
 }
 
-/* EHS box centre of port p in bus axes (formation.h, scn_ehs_box_centre). */
+/* EHS box centre of port p in bus axes (formation.h, veh_ehs_box_centre). */
 static void box_centre_B(const fm_vehicle *v, int port, double c[3]) {
   const double sx = port < 2 ? 1.0 : -1.0, sy = (port % 2) == 0 ? 1.0 : -1.0;
   c[0] = sx * (0.5 * v->bus_x_m + 0.5 * v->box_x_m);

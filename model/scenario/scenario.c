@@ -24,6 +24,7 @@
 #include "sensors.h" /* the `sensors:` names and ranges */
 
 #include "ehs_geom.h"
+#include "magnet.h"
 
 #include <errno.h>
 #include <float.h>
@@ -42,7 +43,7 @@
 
 /* ---- defaults (DESIGN.md section 6, paper Table I) ---------------------- */
 
-void scn_vehicle_defaults(scn_vehicle *v) {
+void scn_vehicle_defaults(veh_params *v) {
   memset(v, 0, sizeof *v);
   v->bus_mass_kg = 27.7;
   v->bus_size_m[0] = 0.2463;
@@ -92,7 +93,7 @@ void scn_defaults(scn_scenario *s) {
 
 static void agent_defaults(scn_agent *a) {
   memset(a, 0, sizeof *a);
-  a->ehs_ports = SCN_MAX_EHS_PORTS;
+  a->ehs_ports = VEH_MAX_EHS_PORTS;
   a->free_drift = false;
   a->bus_passive = false;
 }
@@ -124,12 +125,23 @@ static void release_defaults(scn_release *r) {
   r->timeout_s = SCN_RELEASE_TIMEOUT_S;
 }
 
-double scn_coil_cancel_current_A(void) { return -SCN_COIL_M_PERM_AM2 / SCN_COIL_K_AM2_PER_A; }
+/* The default coil's limits (magnet.h): the one definition of the coil. */
+static double coil_i_max_A(void) {
+  mag_coil_params cp;
+  mag_coil_default(&cp);
+  return cp.i_max_A;
+}
 
-int scn_port_polarity(int port) {
-  if (port == 0 || port == 1) return 1;
-  if (port == 2 || port == 3) return -1;
-  return 0;
+static double coil_cancel_current_A(void) {
+  mag_coil_params cp;
+  mag_coil_default(&cp);
+  return mag_coil_cancel_current_A(&cp);
+}
+
+/* +1 (+x face), -1 (-x face), 0 for no such port. */
+static int port_polarity(int port) {
+  int pol = 0;
+  return mag_port_polarity(port, &pol) == MAG_OK ? pol : 0;
 }
 
 /* `controller:` names, in DESIGN.md order, and the kind each one is. */
@@ -564,7 +576,7 @@ static scn_ret parse_orbit(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   return SCN_OK;
 }
 
-static scn_ret parse_vehicle(ctx *c, const yaml_node_t *n, scn_vehicle *veh) {
+static scn_ret parse_vehicle(ctx *c, const yaml_node_t *n, veh_params *veh) {
   static const char *const keys[] = {"bus_mass_kg",    "ehs_mass_kg",        "thrust_max_N",
                                      "torque_max_Nm",  "wheel_capacity_Nms", "isp_s",
                                      "j1_force_limit_N", "joint_torque_limit_Nm"};
@@ -619,7 +631,7 @@ static scn_ret parse_agent(ctx *c, const yaml_node_t *n, const char *path, scn_a
   if (v[3] != NULL) TRY(get_vec(c, v[3], kp, 3, a->angular_velocity));
   SUB(kp, path, "ehs_ports");
   if (v[4] != NULL) {
-    TRY(get_uint(c, v[4], kp, 0, SCN_MAX_EHS_PORTS, "an integer from 0 to 4", &u));
+    TRY(get_uint(c, v[4], kp, 0, VEH_MAX_EHS_PORTS, "an integer from 0 to 4", &u));
     a->ehs_ports = (int)u;
   }
   SUB(kp, path, "free_drift");
@@ -715,7 +727,7 @@ static scn_ret parse_ehs(ctx *c, const yaml_node_t *n, const char *path, scn_ehs
   TRY(map_keys(c, n, path, "a mapping {port, j2_deg, j3_deg, extend_m, duration_s, ...}", &ks, v));
   SUB(kp, path, "port");
   if (v[0] != NULL) {
-    TRY(get_uint(c, v[0], kp, 0, SCN_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
+    TRY(get_uint(c, v[0], kp, 0, VEH_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
     e->port = (int)u;
   }
   SUB(kp, path, "j2_deg");
@@ -771,7 +783,7 @@ typedef struct task_nodes {
 
 static scn_ret get_port(ctx *c, const yaml_node_t *n, const char *path, int *port) {
   uint64_t u = 0;
-  TRY(get_uint(c, n, path, 0, SCN_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
+  TRY(get_uint(c, n, path, 0, VEH_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
   *port = (int)u;
   return SCN_OK;
 }
@@ -799,9 +811,9 @@ static scn_ret parse_magnet(ctx *c, const yaml_node_t *n, const char *path, scn_
   SUB(kp, path, "current_A");
   if (v[1] != NULL) {
     TRY(get_num(c, v[1], kp, NUM_ANY, &mg->current_A));
-    if (fabs(mg->current_A) > SCN_COIL_I_MAX_A)
+    if (fabs(mg->current_A) > coil_i_max_A())
       return FAIL(c, v[1], kp, "expected a current from %g to %g A (the coil's i_max), got %s",
-                  -SCN_COIL_I_MAX_A, SCN_COIL_I_MAX_A, GOT(v[1], got));
+                  -coil_i_max_A(), coil_i_max_A(), GOT(v[1], got));
   }
   if (v[0] == NULL) return missing(c, n, path, "port");
   if (v[1] == NULL) return missing(c, n, path, "current_A");
@@ -832,13 +844,13 @@ static scn_ret parse_capture(ctx *c, const yaml_node_t *n, const char *path, scn
   if (v[3] != NULL) {
     /* Above the cancel current the tip's moment keeps the sign that makes
      * the gendered pair attract (world/magnet.h, item 2). */
-    const double cancel = scn_coil_cancel_current_A();
+    const double cancel = coil_cancel_current_A();
     TRY(get_num(c, v[3], kp, NUM_ANY, &cp->current_A));
-    if (!(cp->current_A > cancel) || cp->current_A > SCN_COIL_I_MAX_A)
+    if (!(cp->current_A > cancel) || cp->current_A > coil_i_max_A())
       return FAIL(c, v[3], kp,
                   "expected a current above the cancel current %.5g A (which leaves no magnet to "
                   "capture with) and at most %g A (the coil's i_max), got %s",
-                  cancel, SCN_COIL_I_MAX_A, GOT(v[3], got));
+                  cancel, coil_i_max_A(), GOT(v[3], got));
   }
   SUB(kp, path, "timeout_s");
   if (v[4] != NULL) TRY(get_timeout(c, v[4], kp, &cp->timeout_s));
@@ -946,11 +958,11 @@ static scn_ret parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_do
   if (v[7] != NULL) TRY(get_timeout(c, v[7], kp, &d->timeout_s));
   SUB(kp, path, "current_A");
   if (v[8] != NULL) {
-    const double cancel = scn_coil_cancel_current_A();
+    const double cancel = coil_cancel_current_A();
     TRY(get_num(c, v[8], kp, NUM_ANY, &d->current_A));
-    if (!(d->current_A > cancel) || d->current_A > SCN_COIL_I_MAX_A)
+    if (!(d->current_A > cancel) || d->current_A > coil_i_max_A())
       return FAIL(c, v[8], kp, "expected a current above the cancel current %.5g A and at most %g A, got %s",
-                  cancel, SCN_COIL_I_MAX_A, GOT(v[8], got));
+                  cancel, coil_i_max_A(), GOT(v[8], got));
   }
   if (v[0] == NULL) return missing(c, n, path, "port");
   if (v[1] == NULL) return missing(c, n, path, "partner");
@@ -1060,11 +1072,11 @@ static scn_ret check_partner(ctx *c, const scn_scenario *s, const scn_task *t, c
     return FAIL(c, tn->partner, kp, "expected the id of another agent (not the task's own agent %d), got %d",
                 (int)t->agent, (int)partner);
   if (b == NULL) return FAIL(c, tn->partner, kp, "expected the id of an agent in agents, got %d", (int)partner);
-  const int pol = scn_port_polarity(port);
+  const int pol = port_polarity(port);
   if (partner_port >= 0) {
     SUB(kp, ap, "partner_port");
     if (partner_port >= b->ehs_ports) return bad_port(c, tn->partner_port, kp, b, partner_port);
-    if (scn_port_polarity(partner_port) == pol)
+    if (port_polarity(partner_port) == pol)
       return FAIL(c, tn->partner_port, kp,
                   "expected a port of opposite polarity to port %d (ports 0, 1 attract ports 2, 3; "
                   "like ports repel), got %d",
@@ -1072,7 +1084,7 @@ static scn_ret check_partner(ctx *c, const scn_scenario *s, const scn_task *t, c
     return SCN_OK;
   }
   for (int q = 0; q < b->ehs_ports; q++)
-    if (scn_port_polarity(q) != pol) return SCN_OK;
+    if (port_polarity(q) != pol) return SCN_OK;
   return FAIL(c, tn->partner, kp,
               "expected an agent with a port of opposite polarity to port %d (ports 0, 1 attract ports "
               "2, 3; agent %d has ehs_ports: %d), got %d",
@@ -1612,7 +1624,7 @@ char *scn_emit(const scn_scenario *s) {
   sbuf b = {malloc(2048), 0, 2048, false};
   if (b.p == NULL) return NULL;
   b.p[0] = '\0';
-  const scn_vehicle *v = &s->vehicle;
+  const veh_params *v = &s->vehicle;
 
   put(&b, "# resolved scenario (swarmdock schema 1)\n");
   put(&b, "name: \"%s\"\n", s->name);

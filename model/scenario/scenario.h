@@ -16,13 +16,14 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "vehicle.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
 #define SCN_ERR_LEN 512
 #define SCN_NAME_LEN 64
-#define SCN_MAX_EHS_PORTS 4
 #define SCN_MAX_DURATION_S 1e7 /* [s] ~116 days of sim time */
 
 typedef enum scn_ret {
@@ -46,18 +47,6 @@ typedef enum scn_task_kind {
   SCN_TASK_DOCK = 6            /* a formation role: one edge at one of the agent's ports */
 } scn_task_kind;
 
-/* The end-effector coil and the magnets' gender, as world/magnet.h has them
- * (mag_coil_default, mag_port_polarity).  Mirrored here because every
- * process parses scenarios and not every one links the magnet model;
- * tests/scenario checks them against magnet.h bit for bit. */
-#define SCN_COIL_I_MAX_A 1.6         /* [A] mag_coil_default i_max_A */
-#define SCN_COIL_M_PERM_AM2 0.8      /* [A m^2] mag_coil_default m_perm_Am2 */
-#define SCN_COIL_K_AM2_PER_A 0.628   /* [A m^2/A] mag_coil_default k_coil_Am2_per_A */
-/* The cancel current -m_perm / k_coil = -1.2739 A (mag_coil_cancel_current_A). */
-double scn_coil_cancel_current_A(void);
-/* Polarity of port 0..3: +1 for ports 0, 1 (+x face), -1 for 2, 3 (-x face);
- * 0 for any other port.  Two tips attract when their polarities differ. */
-int scn_port_polarity(int port);
 #define SCN_CAPTURE_TIMEOUT_S 60.0   /* default capture.timeout_s */
 #define SCN_RELEASE_TIMEOUT_S 30.0   /* default release.timeout_s */
 typedef enum scn_ehs_ctrl {
@@ -66,20 +55,6 @@ typedef enum scn_ehs_ctrl {
   SCN_EHS_MPC = 2
 } scn_ehs_ctrl;
 
-/* The vehicle: paper Table I plus the actuator models we chose (README). */
-typedef struct scn_vehicle {
-  double bus_mass_kg;         /* 27.7, Table I "total mass (w/o EHS)" */
-  double bus_size_m[3];       /* 0.2463 0.2463 0.454, body x y z */
-  double ehs_mass_kg;         /* 2.41 per EHS, Table I */
-  double ehs_box_m[3];        /* folded box: 0.200 out of the face (body x),
-                                 0.12251 along body y, 0.44454 along body z */
-  double thrust_max_N;        /* 0.1 per body axis, Table I */
-  double torque_max_Nm;       /* 0.2 per body axis (reaction wheels), Table I */
-  double wheel_capacity_Nms;  /* 0.5 per body axis: wheel momentum storage */
-  double isp_s;               /* 65: cold-gas (butane) thrusters */
-  double j1_force_limit_N;    /* 20, Table I "EHS link max. force" */
-  double joint_torque_limit_Nm; /* 0.2, Table I "EHS joint max. torque" (J2, J3) */
-} scn_vehicle;
 
 typedef struct scn_agent {
   int32_t id;                  /* unique, positive */
@@ -262,7 +237,7 @@ typedef struct scn_scenario {
   scn_orbit orbit;             /* none */
   double altitude_km;          /* with orbit cw */
   scn_nav navigation;          /* estimated */
-  scn_vehicle vehicle;
+  veh_params vehicle;
   scn_timeouts timeouts;
   size_t n_agents;
   scn_agent *agents;           /* sorted by id */
@@ -284,7 +259,7 @@ scn_ret scn_apply_dispersal(scn_scenario *s, char err[]);
 
 /* Defaults of DESIGN.md section 6 (no agents, no tasks). */
 void scn_defaults(scn_scenario *s);
-void scn_vehicle_defaults(scn_vehicle *v);
+void scn_vehicle_defaults(veh_params *v);
 
 /* Parse YAML text; `origin` names the source in error lines. */
 scn_ret scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
@@ -307,14 +282,6 @@ size_t scn_agent_index(const scn_scenario *s, int32_t id); /* n_agents if absent
 size_t scn_count_tasks(const scn_scenario *s, int32_t agent);
 const char *scn_strerror(scn_ret r);
 
-/* Mass properties of one cubesat: bus box + `ehs_ports` folded EHS boxes,
- * each a uniform cuboid (DESIGN.md section 3 places them).
- * mass [kg]; com_B [m] from the bus geometric centre in body axes;
- * I_B [kg m^2] about the COM in body axes (symmetric, full tensor). */
-void scn_mass_properties(const scn_vehicle *v, int ehs_ports, double *mass,
-                         double com_B[3], double I_B[3][3]);
-/* Centre of folded EHS box `port` (0..3) in body axes [m]. */
-void scn_ehs_box_centre(const scn_vehicle *v, int port, double c_B[3]);
 
 #ifdef __cplusplus
 }
