@@ -211,5 +211,24 @@ int sdd_event_pair(dds_entity_t wr, int64_t tick, int64_t t_ns, const char *kind
   e.peer_agent = peer_agent;
   e.peer_port = peer_port;
   e.detail = (char *)(detail ? detail : "");
+  e.mode_from = swarm_MODE_NONE;
+  e.mode_to = swarm_MODE_NONE;
+  return dds_write(wr, &e);
+}
+
+int sdd_event_mode(dds_entity_t wr, int64_t tick, int64_t t_ns, int32_t agent, int32_t mode_from,
+                   int32_t mode_to, const char *detail) {
+  swarm_Event e;
+  memset(&e, 0, sizeof e);
+  e.tick = tick;
+  e.t_ns = t_ns;
+  e.kind = (char *)"mode_change";
+  e.agent = agent;
+  e.port = -1;
+  e.peer_agent = 0;
+  e.peer_port = -1;
+  e.detail = (char *)(detail ? detail : "");
+  e.mode_from = mode_from;
+  e.mode_to = mode_to;
   return dds_write(wr, &e);
 }

@@ -71,13 +71,16 @@ extern volatile sig_atomic_t sdd_stop;
 void sdd_catch_stop(void);
 double sdd_now_s(void); /* [s] monotonic wall clock */
 
-/* Publish one Event (kind, detail copied). */
+/* Publish one Event (kind, detail copied; mode_from / mode_to MODE_NONE). */
 int sdd_event(dds_entity_t wr, int64_t tick, int64_t t_ns, const char *kind, int32_t agent,
               const char *detail);
 /* The same with the EHS port and a peer (capture, latch, collision, ...):
  * port / peer_port -1 and peer_agent 0 for none. */
 int sdd_event_pair(dds_entity_t wr, int64_t tick, int64_t t_ns, const char *kind, int32_t agent,
                    int32_t port, int32_t peer_agent, int32_t peer_port, const char *detail);
+/* A mode_change of the agent's guidance mode: from, to are MODE_* codes. */
+int sdd_event_mode(dds_entity_t wr, int64_t tick, int64_t t_ns, int32_t agent, int32_t mode_from,
+                   int32_t mode_to, const char *detail);
 
 #ifdef __cplusplus
 }
