@@ -4,9 +4,13 @@
 #
 #   deploy/bench.sh              all benchmarks, REPS=5
 #   REPS=3 deploy/bench.sh
+#   BENCH_BIN=dir deploy/bench.sh   the executables of another build (to
+#                                   compare two builds in one call)
+#   BENCH_SKIP=honeycomb-54 deploy/bench.sh   leave out cases (names below,
+#                                   space-separated)
 #
-# Prints a Markdown table (README quotes it):
-#  * paper-trajectory: real_time_factor as DESIGN.md section 5 defines it
+# Prints a Markdown table (docs/benchmarks.md quotes it):
+#  * paper-trajectory: real_time_factor as docs/outputs.md defines it
 #    (sim time / wall time of the world's stepping loop);
 #  * N free-flying agents holding their pose (N = 1, 6, 24), lockstep,
 #    200 s of sim time: real-time factor, the world loop per tick, the
@@ -23,7 +27,8 @@
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/deploy/setup.sh" > /dev/null
-bin=$top/build/bin
+bin=${BENCH_BIN:-$top/build/bin}
+skip=" ${BENCH_SKIP:-} "
 reps=${REPS:-5}
 domain=${BENCH_DOMAIN:-210}
 work=$(mktemp -d "${TMPDIR:-/tmp}/swarmdock-bench.XXXXXX")
@@ -34,6 +39,8 @@ median() { sort -g | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]
 # run_case SCENARIO NAME: REPS runs; sets RTF LOOP PHYS OVER (medians)
 run_case() {
   local f=$1 name=$2
+  RTF=nan LOOP=nan PHYS=nan OVER=nan
+  case $skip in *" $name "*) return 0 ;; esac
   : > "$work/$name.tsv"
   for i in $(seq 1 "$reps"); do
     # --no-plots: a bench reads summary.json only (figures of 24 or 54
@@ -62,7 +69,7 @@ flyers() { # flyers N: N cubesats on a 2 m grid holding their pose for 200 s
   echo "$f"
 }
 
-echo "swarmdock bench, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, median of $reps runs"
+echo "swarmdock bench, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, median of $reps runs, $bin"
 echo
 echo "| case | real-time factor | world loop [us/tick] | physics [us/tick] | lockstep overhead [us/tick] | bare round trip [us] | overhead / round trip |"
 echo "|---|---|---|---|---|---|---|"
