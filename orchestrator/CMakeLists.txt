@@ -1,6 +1,13 @@
-add_executable(swarmdock
-  main.c
+# The orchestrator's modules (no DDS participant of their own: the unit
+# tests in tests/orchestrator link them without a network), and the
+# executable that wires them to DDS.
+add_library(sd_orch STATIC
   assembly.c
+  codec.c
   record.c
   report.c)
-target_link_libraries(swarmdock PRIVATE sd_dds sd_scenario sd_formation sd_orbit sd_math)
+target_include_directories(sd_orch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sd_orch PUBLIC sd_idl sd_scenario sd_formation sd_orbit sd_math)
+
+add_executable(swarmdock main.c)
+target_link_libraries(swarmdock PRIVATE sd_orch sd_dds)

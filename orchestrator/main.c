@@ -12,7 +12,6 @@
 #include <fcntl.h>
 #include <inttypes.h>
 #include <limits.h>
-#include <math.h>
 #include <signal.h>
 #include <spawn.h>
 #include <stdio.h>
@@ -24,6 +23,7 @@
 #include <unistd.h>
 
 #include "assembly.h"
+#include "codec.h"
 #include "record.h"
 #include "report.h"
 #include "scenario.h"
@@ -288,82 +288,14 @@ static int publish_setup(const sdd_ctx *d, const scn_scenario *s, char *yaml, dd
   if (!tasks) return -1;
   int ret = 0;
   for (size_t i = 0; i < s->n_agents && ret == 0; i++) {
-    const int32_t id = s->agents[i].id;
-    uint32_t n = 0;
-    for (size_t j = 0; j < s->n_tasks; j++) {
-      const scn_task *t = &s->tasks[j];
-      if (t->agent != id) continue;
-      swarm_Task *o = &tasks[n++];
-      memset(o, 0, sizeof *o);
-      o->partner_port = -1; /* none / any, except a capture's given port */
-      o->t_ns = (int64_t)llround(t->t_s * 1e9);
-      if (t->kind == SCN_TASK_GOTO) {
-        o->kind = 0;
-        memcpy(o->pose, t->go.pose, sizeof o->pose);
-        o->duration_ns = (int64_t)llround(t->go.duration_s * 1e9);
-        o->profile = t->go.profile == SCN_PROFILE_TRIANGULAR ? 1 : 0;
-        o->tolerance_m = t->go.tolerance_m;
-        o->tolerance_rad = t->go.tolerance_rad;
-      } else if (t->kind == SCN_TASK_MAGNET) {
-        o->kind = 2;
-        o->port = t->mag.port;
-        o->current_A = t->mag.current_A;
-      } else if (t->kind == SCN_TASK_CAPTURE) {
-        o->kind = 3;
-        o->port = t->cap.port;
-        o->partner = t->cap.partner;
-        o->partner_port = t->cap.partner_port;
-        o->current_A = t->cap.current_A;
-        o->timeout_ns = (int64_t)llround(t->cap.timeout_s * 1e9);
-      } else if (t->kind == SCN_TASK_RELEASE) {
-        o->kind = 4;
-        o->port = t->rel.port;
-        o->timeout_ns = (int64_t)llround(t->rel.timeout_s * 1e9);
-      } else if (t->kind == SCN_TASK_SLOT) {
-        const scn_slot *sl = &t->slot;
-        o->kind = 5;
-        memcpy(o->pose, sl->pose, sizeof o->pose);
-        o->duration_ns = (int64_t)llround(sl->transit_s * 1e9);
-        o->tolerance_m = sl->approach_m;
-        memcpy(o->approach_dir, sl->approach_dir, sizeof o->approach_dir);
-        o->flags = (sl->root ? 1 : 0) | (sl->keep ? 2 : 0);
-        o->undock_ns = sl->undock_t_s >= 0.0 ? (int64_t)llround(sl->undock_t_s * 1e9) : -1;
-      } else if (t->kind == SCN_TASK_DOCK) {
-        const scn_dock *dk = &t->dock;
-        o->kind = 6;
-        o->port = dk->port;
-        o->partner = dk->partner;
-        o->partner_port = dk->partner_port;
-        o->edge_type = (int32_t)dk->type;
-        o->j2_rad = dk->j2_deg * M_PI / 180.0;
-        o->extend_m = dk->extend_m;
-        o->duration_ns = (int64_t)llround(dk->deploy_s * 1e9);
-        o->timeout_ns = (int64_t)llround(dk->timeout_s * 1e9);
-        o->current_A = dk->current_A;
-      } else {
-        const scn_ehs *e = &t->ehs;
-        o->kind = 1;
-        o->duration_ns = (int64_t)llround(e->duration_s * 1e9);
-        o->tolerance_m = e->tolerance_m;
-        o->tolerance_rad = e->tolerance_deg * M_PI / 180.0;
-        o->port = e->port;
-        o->joints = (e->has_j2 ? 1 : 0) | (e->has_j3 ? 2 : 0) | (e->has_extend ? 4 : 0);
-        o->j2_rad = e->j2_deg * M_PI / 180.0;
-        o->j3_rad = e->j3_deg * M_PI / 180.0;
-        o->extend_m = e->extend_m;
-        o->controller = e->controller == SCN_EHS_PID ? 1 : e->controller == SCN_EHS_MPC ? 2 : 0;
-      }
-    }
     swarm_Plan p;
-    memset(&p, 0, sizeof p);
-    p.agent = id;
-    p.version = swarm_SCHEMA_VERSION;
-    p.tick = -1;
-    p.tasks._buffer = tasks;
-    p.tasks._length = n;
-    p.tasks._maximum = n;
-    p.tasks._release = false;
-    if (dds_write(*wr_plan, &p) < 0) ret = -1;
+    const int r = codec_plan(s, s->agents[i].id, tasks, s->n_tasks, &p);
+    if (r != CODEC_OK) {
+      fprintf(stderr, "swarmdock: agent %d's plan: %s\n", s->agents[i].id, codec_strerror(r));
+      ret = -1;
+    } else if (dds_write(*wr_plan, &p) < 0) {
+      ret = -1;
+    }
   }
   free(tasks);
   return ret;
