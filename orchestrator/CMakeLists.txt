@@ -4,6 +4,7 @@
 add_library(sd_orch STATIC
   assembly.c
   codec.c
+  progress.c
   record.c
   report.c)
 target_include_directories(sd_orch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

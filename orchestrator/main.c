@@ -24,6 +24,7 @@
 
 #include "assembly.h"
 #include "codec.h"
+#include "progress.h"
 #include "record.h"
 #include "report.h"
 #include "scenario.h"
@@ -301,93 +302,10 @@ static int publish_setup(const sdd_ctx *d, const scn_scenario *s, char *yaml, dd
   return ret;
 }
 
-typedef struct progress {
-  int tty, quiet;
-  double last_print;
-  int last_decile;
-} progress;
-
-/* Latches held, from each agent's newest Truth (rows arrive per agent, not
- * in tick order across agents, until the recorder sorts them at the end),
- * each latch counted once (on its lower-id end) and, for a formation, how
- * many it needs. */
-static void latch_count(const recorder *r, const scn_scenario *s, char *out, size_t n,
-                        const asm_plan *a) {
-  out[0] = 0;
-  if (r->n_truth == 0 || s->n_agents == 0) return;
-  unsigned char *seen = calloc(s->n_agents, 1);
-  if (!seen) return;
-  size_t n_seen = 0;
-  int latches = 0;
-  /* a lost agent has no recent row: look no further back than 64 ticks' worth */
-  const size_t stop = r->n_truth > 64 * s->n_agents ? r->n_truth - 64 * s->n_agents : 0;
-  for (size_t i = r->n_truth; i-- > stop && n_seen < s->n_agents;) {
-    const swarm_Truth *t = &r->truth[i];
-    const size_t ai = scn_agent_index(s, t->agent);
-    if (ai >= s->n_agents || seen[ai]) continue;
-    seen[ai] = 1;
-    n_seen++;
-    for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) latches += t->latch_peer[p] > t->agent;
-  }
-  free(seen);
-  if (a && a->on)
-    snprintf(out, n, "  latches %d/%d", latches, a->plan.n_edges);
-  else if (latches)
-    snprintf(out, n, "  latches %d", latches);
-}
-
-/* The agents' guidance modes (the newest "A -> B" mode_change of each,
- * guid.h), counted: "  modes 4 station 2 extend"; empty without any. */
-static void mode_count(const recorder *r, const scn_scenario *s, char *out, size_t n) {
-  static const char *const names[] = {"transit", "approach", "station", "extend", "capture",
-                                      "hold",    "keep",     "undock",  "failed"};
-  enum { N_NAMES = sizeof names / sizeof names[0] };
-  int count[N_NAMES] = {0};
-  out[0] = 0;
-  for (size_t i = 0; i < s->n_agents; i++) {
-    for (size_t k = r->n_ev; k-- > 0;) {
-      const rec_event *e = &r->ev[k];
-      const char *arrow;
-      if (e->agent != s->agents[i].id || strcmp(e->kind, "mode_change") || !e->detail ||
-          !strncmp(e->detail, "dock", 4) || !strncmp(e->detail, "port", 4) || !(arrow = strstr(e->detail, " -> ")))
-        continue;
-      for (int m = 0; m < N_NAMES; m++)
-        if (!strcmp(arrow + 4, names[m])) count[m]++;
-      break;
-    }
-  }
-  size_t off = 0;
-  for (int m = 0; m < N_NAMES && off < n; m++) {
-    if (!count[m]) continue;
-    const int w = snprintf(out + off, n - off, "%s%d %s", off ? " " : "  modes ", count[m], names[m]);
-    if (w < 0) break;
-    off += (size_t)w;
-  }
-}
-
-static void show_progress(progress *p, const scn_scenario *s, const recorder *r, const asm_plan *a,
-                          size_t live, double t_start, int final) {
-  const swarm_Truth *t = r->n_truth ? &r->truth[r->n_truth - 1] : NULL;
-  if (p->quiet || !t) return;
-  char lat[160];
-  latch_count(r, s, lat, sizeof lat, a);
-  if (a && a->on) mode_count(r, s, lat + strlen(lat), sizeof lat - strlen(lat));
-  const double sim = (double)t->t_ns * 1e-9;
-  const double rtf = t->loop_wall_s > 0 ? sim / t->loop_wall_s : 0.0;
-  double now = sdd_now_s();
-  if (p->tty) {
-    if (!final && now - p->last_print < 0.2) return;
-    p->last_print = now;
-    fprintf(stderr, "\r[swarmdock] t = %7.1f / %.0f s  tick %6lld  agents live %zu/%zu%s  %6.0fx real time  %5.1f s",
-            sim, s->duration_s, (long long)t->tick, live, s->n_agents, lat, rtf, now - t_start);
-    if (final) fputc('\n', stderr);
-  } else {
-    int dec = (int)(10.0 * sim / s->duration_s);
-    if (dec <= p->last_decile && !final) return;
-    p->last_decile = dec;
-    fprintf(stderr, "[swarmdock] t = %.1f / %.0f s, tick %lld, agents live %zu/%zu%s, %.0fx real time\n",
-            sim, s->duration_s, (long long)t->tick, live, s->n_agents, lat, rtf);
-  }
+static void show_progress(progress_state *pg, const progress_params *pp, const scn_scenario *s,
+                          const recorder *r, const asm_plan *a, double t_start, int final) {
+  const progress_in in = {.s = s, .r = r, .a = a, .wall_s = sdd_now_s(), .t_start_wall_s = t_start, .final = final};
+  progress_step(pg, pp, &in);
 }
 
 /* Truth samples recorded for `tick` (one per agent when it is complete). */
@@ -491,16 +409,20 @@ static int cmd_run(const options *o) {
     snprintf(tag, sizeof tag, "sd-%d-%lx", (int)getpid(), (unsigned long)ts.tv_nsec);
   }
   sdd_ctx d;
-  char why[256];
+  char why[256] = "out of memory";
   int code = EXIT_FAILED;
   const char *reason = "run failed";
   child *kids = calloc(s.n_agents + 1, sizeof *kids);
   recorder rec;
   memset(&rec, 0, sizeof rec);
-  if (!kids || sdd_open(&d, o->domain, tag, why, sizeof why) < 0) {
-    fprintf(stderr, "swarmdock: %s\n", kids ? why : "out of memory");
+  const progress_params pp = {.out = stderr, .tty = isatty(2), .quiet = o->quiet};
+  progress_state pg;
+  memset(&pg, 0, sizeof pg);
+  if (!kids || progress_init(&pg, &pp, &s) != PROGRESS_OK || sdd_open(&d, o->domain, tag, why, sizeof why) < 0) {
+    fprintf(stderr, "swarmdock: %s\n", why);
     fprintf(log, "%s\n", why);
     fclose(log);
+    progress_fini(&pg);
     free(kids);
     free(yaml);
     free(assembly);
@@ -539,14 +461,12 @@ static int cmd_run(const options *o) {
   }
 
   /* Record until the world has ended the run (and, when spawned, exited). */
-  progress pg = {.tty = isatty(2), .quiet = o->quiet, .last_print = 0, .last_decile = -1};
   const double silence_s = s.timeouts.startup_s + s.timeouts.tick_s + 30.0;
   double heard = sdd_now_s(), t_first = -1.0;
   const rec_event *end_ev = NULL;
   int64_t end_tick = -1; /* tick of run_end, once seen */
   double end_seen_s = 0.0;
   int world_gone = 0, world_code = -1, stopping = 0;
-  size_t live = s.n_agents;
   void *buf[256] = {NULL};
   dds_sample_info_t si[256];
   while (!failed) {
@@ -563,14 +483,7 @@ static int cmd_run(const options *o) {
         if (!si[i].valid_data) continue;
         const swarm_Event *e = buf[i];
         if (rec_add_event(&rec, e) != 0) failed = 1;
-        if (!strcmp(e->kind, "agent_lost") && live > 0) live--;
-        if (!strcmp(e->kind, "agent_rejoined")) live++;
-        if (!o->quiet && (!strcmp(e->kind, "agent_lost") || !strcmp(e->kind, "agent_rejoined") ||
-                          !strcmp(e->kind, "command_rejected"))) {
-          if (pg.tty) fputc('\n', stderr);
-          fprintf(stderr, "[swarmdock] t = %.1f s: %s agent %d: %s\n", (double)e->t_ns * 1e-9, e->kind,
-                  e->agent, e->detail);
-        }
+        progress_event(&pg, &pp, e);
         fprintf(log, "event t=%.3f tick=%lld %s agent=%d %s\n", (double)e->t_ns * 1e-9,
                 (long long)e->tick, e->kind, e->agent, e->detail);
       }
@@ -579,7 +492,7 @@ static int cmd_run(const options *o) {
     }
     if (got) heard = sdd_now_s();
     if (rec.n_truth && t_first < 0) t_first = sdd_now_s();
-    show_progress(&pg, &s, &rec, assembly, live, t_start, 0);
+    show_progress(&pg, &pp, &s, &rec, assembly, t_start, 0);
     if (end_tick < 0 && (end_ev = rec_find_event(&rec, "run_end")) != NULL) {
       end_tick = end_ev->tick;
       end_seen_s = sdd_now_s();
@@ -625,7 +538,7 @@ static int cmd_run(const options *o) {
   if (nk) stop_children(kids, nk, 3.0);
   if (nk && !world_gone && kids[0].exited)
     world_code = WIFEXITED(kids[0].status) ? WEXITSTATUS(kids[0].status) : -1;
-  show_progress(&pg, &s, &rec, assembly, live, t_start, 1);
+  show_progress(&pg, &pp, &s, &rec, assembly, t_start, 1);
 
   /* Verdict: the world's reason, overridden by a lost agent. */
   end_ev = rec_find_event(&rec, "run_end");
@@ -683,6 +596,7 @@ static int cmd_run(const options *o) {
   if (!o->quiet) fprintf(stderr, "[swarmdock] %s: %s\n", reason, run.completed ? "completed" : "not completed");
   printf("%s\n", dir);
 
+  progress_fini(&pg);
   rec_free(&rec);
   sdd_close(&d);
   fclose(log);

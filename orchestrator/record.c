@@ -42,6 +42,8 @@ int rec_add_event(recorder *r, const swarm_Event *e) {
   d->port = e->port;
   d->peer_agent = e->peer_agent;
   d->peer_port = e->peer_port;
+  d->mode_from = e->mode_from;
+  d->mode_to = e->mode_to;
   d->seq = r->n_ev++;
   return 0;
 }

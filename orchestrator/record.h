@@ -1,6 +1,6 @@
 /* record.h — the recorder: every Truth and Event sample of a run, kept in
  * memory (nothing is dropped: the topics are reliable keep-all) and written
- * as the telemetry CSVs of DESIGN.md section 5. */
+ * as the telemetry CSVs (docs/outputs.md, "Telemetry"). */
 #ifndef SD_RECORD_H
 #define SD_RECORD_H
 
@@ -14,6 +14,8 @@ typedef struct rec_event {
   int64_t tick, t_ns;
   char *kind, *detail;
   int32_t agent, port, peer_agent, peer_port;
+  int32_t mode_from, mode_to; /* a guidance mode change: MODE_* codes, else MODE_NONE;
+                                 kept for the progress display, not written out */
   size_t seq;              /* arrival order, to keep a stable sort */
 } rec_event;
 

@@ -1,0 +1,134 @@
+/* progress.c — the progress display (progress.h). */
+#include "progress.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "codec.h"
+#include "vehicle.h"
+
+const char *progress_strerror(int err) {
+  switch (err) {
+#define PROGRESS_STR_(name, val, str) \
+  case (val):                         \
+    return (str);
+    PROGRESS_ERRNO_MAP(PROGRESS_STR_)
+#undef PROGRESS_STR_
+  default:
+    return "unknown progress error";
+  }
+}
+
+int progress_init(progress_state *p, const progress_params *pp, const scn_scenario *s) {
+  if (!p || !pp || !s) return PROGRESS_EINVAL;
+  memset(p, 0, sizeof *p);
+  p->last_decile = -1;
+  p->live = p->n_agents = s->n_agents;
+  p->seen = calloc(s->n_agents ? s->n_agents : 1, 1);
+  return p->seen ? PROGRESS_OK : PROGRESS_ENOMEM;
+}
+
+void progress_fini(progress_state *p) {
+  if (!p) return;
+  free(p->seen);
+  p->seen = NULL;
+}
+
+void progress_event(progress_state *p, const progress_params *pp, const swarm_Event *e) {
+  if (!strcmp(e->kind, "agent_lost") && p->live > 0) p->live--;
+  if (!strcmp(e->kind, "agent_rejoined")) p->live++;
+  if (!pp->quiet && (!strcmp(e->kind, "agent_lost") || !strcmp(e->kind, "agent_rejoined") ||
+                     !strcmp(e->kind, "command_rejected"))) {
+    if (pp->tty) fputc('\n', pp->out);
+    fprintf(pp->out, "[swarmdock] t = %.1f s: %s agent %d: %s\n", (double)e->t_ns * 1e-9, e->kind, e->agent,
+            e->detail);
+  }
+}
+
+/* Latches held, from each agent's newest Truth (rows arrive per agent, not
+ * in tick order across agents, until the recorder sorts them at the end),
+ * each latch counted once (on its lower-id end) and, for a formation, how
+ * many it needs. */
+static void latch_count(progress_state *p, const progress_in *in, char *out, size_t n) {
+  const recorder *r = in->r;
+  const scn_scenario *s = in->s;
+  out[0] = 0;
+  if (r->n_truth == 0 || s->n_agents == 0 || s->n_agents > p->n_agents) return;
+  unsigned char *seen = p->seen;
+  memset(seen, 0, s->n_agents);
+  size_t n_seen = 0;
+  int latches = 0;
+  /* a lost agent has no recent row: look no further back than 64 ticks' worth */
+  const size_t stop = r->n_truth > 64 * s->n_agents ? r->n_truth - 64 * s->n_agents : 0;
+  for (size_t i = r->n_truth; i-- > stop && n_seen < s->n_agents;) {
+    const swarm_Truth *t = &r->truth[i];
+    const size_t ai = scn_agent_index(s, t->agent);
+    if (ai >= s->n_agents || seen[ai]) continue;
+    seen[ai] = 1;
+    n_seen++;
+    for (int k = 0; k < VEH_MAX_EHS_PORTS; k++) latches += t->latch_peer[k] > t->agent;
+  }
+  if (in->a && in->a->on)
+    snprintf(out, n, "  latches %d/%d", latches, in->a->plan.n_edges);
+  else if (latches)
+    snprintf(out, n, "  latches %d", latches);
+}
+
+/* The agents' guidance modes (each agent's newest mode change), counted:
+ * "  modes 4 station 2 extend"; empty without any. */
+static void mode_count(const progress_in *in, char *out, size_t n) {
+  const recorder *r = in->r;
+  const scn_scenario *s = in->s;
+  int count[CODEC_N_SHOWN_MODES] = {0};
+  out[0] = 0;
+  for (size_t i = 0; i < s->n_agents; i++) {
+    for (size_t k = r->n_ev; k-- > 0;) {
+      const rec_event *e = &r->ev[k];
+      if (e->agent != s->agents[i].id || e->mode_to == swarm_MODE_NONE || strcmp(e->kind, "mode_change"))
+        continue;
+      for (int m = 0; m < CODEC_N_SHOWN_MODES; m++)
+        if (e->mode_to == codec_shown_modes[m]) count[m]++;
+      break;
+    }
+  }
+  size_t off = 0;
+  for (int m = 0; m < CODEC_N_SHOWN_MODES && off < n; m++) {
+    if (!count[m]) continue;
+    const int w = snprintf(out + off, n - off, "%s%d %s", off ? " " : "  modes ", count[m],
+                           codec_mode_name(codec_shown_modes[m]));
+    if (w < 0) break;
+    off += (size_t)w;
+  }
+}
+
+void progress_detail(progress_state *p, const progress_in *in, char *out, size_t len) {
+  latch_count(p, in, out, len);
+  const size_t used = strlen(out);
+  if (in->a && in->a->on) mode_count(in, out + used, len - used);
+}
+
+void progress_step(progress_state *p, const progress_params *pp, const progress_in *in) {
+  const recorder *r = in->r;
+  const scn_scenario *s = in->s;
+  const swarm_Truth *t = r->n_truth ? &r->truth[r->n_truth - 1] : NULL;
+  if (pp->quiet || !t) return;
+  char lat[160];
+  progress_detail(p, in, lat, sizeof lat);
+  const double sim = (double)t->t_ns * 1e-9;
+  const double rtf = t->loop_wall_s > 0 ? sim / t->loop_wall_s : 0.0;
+  const double now = in->wall_s;
+  if (pp->tty) {
+    if (!in->final && now - p->last_print_s < 0.2) return;
+    p->last_print_s = now;
+    fprintf(pp->out,
+            "\r[swarmdock] t = %7.1f / %.0f s  tick %6lld  agents live %zu/%zu%s  %6.0fx real time  %5.1f s", sim,
+            s->duration_s, (long long)t->tick, p->live, s->n_agents, lat, rtf, now - in->t_start_wall_s);
+    if (in->final) fputc('\n', pp->out);
+  } else {
+    int dec = (int)(10.0 * sim / s->duration_s);
+    if (dec <= p->last_decile && !in->final) return;
+    p->last_decile = dec;
+    fprintf(pp->out, "[swarmdock] t = %.1f / %.0f s, tick %lld, agents live %zu/%zu%s, %.0fx real time\n", sim,
+            s->duration_s, (long long)t->tick, p->live, s->n_agents, lat, rtf);
+  }
+}
