@@ -4,9 +4,11 @@
 add_library(sd_orch STATIC
   assembly.c
   codec.c
+  procs.c
   progress.c
   record.c
-  report.c)
+  report.c
+  rundir.c)
 target_include_directories(sd_orch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_orch PUBLIC sd_idl sd_scenario sd_formation sd_orbit sd_math)
 

@@ -27,6 +27,34 @@ int report_final_errors(const scn_scenario *s, const recorder *r, int32_t agent,
   return 0;
 }
 
+void report_verdict_of(const scn_scenario *s, const recorder *r, const asm_plan *a, const asm_status *fm,
+                       const report_end *end, report_verdict *out) {
+  char *reason = out->reason;
+  const size_t len = sizeof out->reason;
+  const rec_event *end_ev = rec_find_event(r, "run_end");
+  snprintf(reason, len, "%s", end_ev ? end_ev->detail : end->interrupted ? "interrupted" : "world ended without run_end");
+  const rec_event *lost = rec_find_event(r, "agent_lost");
+  if (lost && end_ev && strcmp(reason, "interrupted"))
+    snprintf(reason, len, "agent %d lost", lost->agent);
+  /* every contact that is not a capture fails the run */
+  const rec_event *col = rec_find_event(r, "collision");
+  if (col && end_ev && strcmp(reason, "interrupted"))
+    snprintf(reason, len, "collision: agent %d with agent %d", col->agent, col->peer_agent);
+  const int criteria = s->success_all_tasks_done && s->n_tasks > 0;
+  const int world_ok = end->no_spawn ? end_ev != NULL : end->world_exit == 0;
+  /* a formation run completes only with the formation complete */
+  if (a && a->on && fm && !fm->complete && !strcmp(reason, "success"))
+    snprintf(reason, len, "formation incomplete: %d of %d latches, edge error %.3g m", fm->edges_latched,
+             fm->edges, fm->max_edge_error_m);
+  out->completed = world_ok && !lost && !col &&
+                   (!strcmp(reason, "success") || (!criteria && !strcmp(reason, "duration reached")));
+  if (end->run_failed || !world_ok || (end_ev && !strcmp(end_ev->detail, "startup failed")))
+    out->exit_code = end->interrupted ? REPORT_EXIT_CRITERIA : REPORT_EXIT_FAILED;
+  else
+    out->exit_code = out->completed ? REPORT_EXIT_OK : REPORT_EXIT_CRITERIA;
+  if (!end_ev && end->interrupted) out->exit_code = REPORT_EXIT_CRITERIA;
+}
+
 /* JSON number: full precision; NaN and infinities are not JSON: null. */
 static void jnum(FILE *f, double v) {
   if (isfinite(v))
@@ -126,9 +154,10 @@ static void write_latches(FILE *f, const recorder *r) {
   if (!first) fprintf(f, "\n  ");
 }
 
-/* DESIGN section 5's formation block: kind, complete, when, edges, the
- * worst edge length error, the largest latch load in the closed structure;
- * and the plan: the agents' slots and the planned delta-v. */
+/* The summary's formation block (docs/outputs.md, "Summary"): kind,
+ * complete, when, edges, the worst edge length error, the largest latch
+ * load in the closed structure; and the plan: the agents' slots and the
+ * planned delta-v. */
 static void write_formation(FILE *f, const scn_scenario *s, const report_run *run) {
   const asm_plan *a = run->assembly;
   const asm_status *st = run->formation;

@@ -1,4 +1,5 @@
-/* report.h — the run directory's summary.json and plots (DESIGN.md section 5). */
+/* report.h — a run's verdict and exit code, and the run directory's
+ * summary.json and plots (docs/outputs.md, "Summary" and "Exit codes"). */
 #ifndef SD_REPORT_H
 #define SD_REPORT_H
 
@@ -6,6 +7,44 @@
 #include "scenario.h"
 
 #include "assembly.h"
+
+/* The process's exit codes. */
+typedef enum report_exit {
+  REPORT_EXIT_OK = 0,       /* the run's success criteria held */
+  REPORT_EXIT_CRITERIA = 1, /* it ran, but the criteria failed (or it was interrupted) */
+  REPORT_EXIT_USAGE = 2,    /* invalid input: one line FILE:LINE: KEY: what was expected */
+  REPORT_EXIT_FAILED = 3    /* the run itself failed: world died, DDS error, startup timeout */
+} report_exit;
+
+/* How the run ended, besides what was recorded. */
+typedef struct report_end {
+  int interrupted;  /* stopped by SIGINT / SIGTERM */
+  int run_failed;   /* the orchestrator's own failure: publishing, spawning, memory, no data */
+  int no_spawn;     /* world and agents started elsewhere: the world's exit is unknown */
+  int world_exit;   /* the spawned world's exit code, -1 unknown (running, killed) */
+} report_end;
+
+#define REPORT_REASON_LEN 160
+
+typedef struct report_verdict {
+  char reason[REPORT_REASON_LEN]; /* summary.json "reason" */
+  int completed;                  /* summary.json "completed" */
+  int exit_code;                  /* report_exit */
+} report_verdict;
+
+/* The verdict from the recorder's contents (after rec_sort).  The reason
+ * is the world's run_end ("success", "duration reached", "interrupted",
+ * "startup failed", "physics failure"), or "interrupted" / "world ended
+ * without run_end" without one; unless interrupted, a lost agent makes it
+ * "agent N lost" and then a collision "collision: agent N with agent M"; a
+ * formation that is not complete turns "success" into "formation
+ * incomplete: ...".  Completed: the world ended well, no agent lost, no
+ * collision, and the reason is success (or duration reached when the
+ * scenario has no success criteria).  Exit code: FAILED when the run
+ * failed, the world did not end well or the startup failed (CRITERIA when
+ * interrupted), else OK when completed, else CRITERIA. */
+void report_verdict_of(const scn_scenario *s, const recorder *r, const asm_plan *a, const asm_status *fm,
+                       const report_end *end, report_verdict *out);
 
 typedef struct report_run {
   const asm_plan *assembly;     /* the formation plan (on = 0: none) */
