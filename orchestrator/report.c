@@ -32,7 +32,8 @@ void report_verdict_of(const scn_scenario *s, const recorder *r, const asm_plan 
   char *reason = out->reason;
   const size_t len = sizeof out->reason;
   const rec_event *end_ev = rec_find_event(r, "run_end");
-  snprintf(reason, len, "%s", end_ev ? end_ev->detail : end->interrupted ? "interrupted" : "world ended without run_end");
+  snprintf(reason, len, "%s",
+           end_ev ? end_ev->detail : end->interrupted ? "interrupted" : "world ended without run_end");
   const rec_event *lost = rec_find_event(r, "agent_lost");
   if (lost && end_ev && strcmp(reason, "interrupted"))
     snprintf(reason, len, "agent %d lost", lost->agent);
@@ -50,9 +51,8 @@ void report_verdict_of(const scn_scenario *s, const recorder *r, const asm_plan 
                    (!strcmp(reason, "success") || (!criteria && !strcmp(reason, "duration reached")));
   if (end->run_failed || !world_ok || (end_ev && !strcmp(end_ev->detail, "startup failed")))
     out->exit_code = end->interrupted ? REPORT_EXIT_CRITERIA : REPORT_EXIT_FAILED;
-  else
+  else /* interrupted without run_end lands here too: the reason is then "interrupted" */
     out->exit_code = out->completed ? REPORT_EXIT_OK : REPORT_EXIT_CRITERIA;
-  if (!end_ev && end->interrupted) out->exit_code = REPORT_EXIT_CRITERIA;
 }
 
 /* JSON number: full precision; NaN and infinities are not JSON: null. */

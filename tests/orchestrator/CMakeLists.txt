@@ -1,0 +1,7 @@
+# The orchestrator's modules without DDS (orchestrator/): the verdict and
+# exit-code rules (report.h), the progress display (progress.h) and the
+# scenario -> wire encoding (codec.h), on scripted recorder contents.
+add_executable(test_orchestrator test_orchestrator.c)
+target_include_directories(test_orchestrator PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_orchestrator PRIVATE sd_orch)
+sd_register_cases(test_orchestrator orchestrator TIMEOUT 30)
