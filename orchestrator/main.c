@@ -131,9 +131,9 @@ static int prepare(scn_scenario *s, const char *origin, asm_plan *a, char err[SC
   return ok ? REPORT_EXIT_OK : REPORT_EXIT_FAILED;
 }
 
-/* Load, check and prepare the scenario of o (a seed given overrides its
- * own): an exit code, the error line printed. */
-static int load(const options *o, int seed, scn_scenario *s, asm_plan **a) {
+/* Load, check and prepare the scenario of o (with apply_seed, --seed
+ * overrides its own): an exit code, the error line printed. */
+static int load(const options *o, int apply_seed, scn_scenario *s, asm_plan **a) {
   char err[SCN_ERR_LEN];
   *a = NULL;
   if (scn_load(s, o->scenario, err) != SCN_OK) {
@@ -141,7 +141,7 @@ static int load(const options *o, int seed, scn_scenario *s, asm_plan **a) {
     return REPORT_EXIT_USAGE;
   }
   int pc = scn_check_runnable(s, o->scenario, err) == SCN_OK ? REPORT_EXIT_OK : REPORT_EXIT_USAGE;
-  if (pc == REPORT_EXIT_OK && seed && o->have_seed) s->seed = o->seed;
+  if (pc == REPORT_EXIT_OK && apply_seed && o->have_seed) s->seed = o->seed;
   if (pc == REPORT_EXIT_OK && !(*a = calloc(1, sizeof **a))) {
     snprintf(err, sizeof err, "swarmdock: out of memory");
     pc = REPORT_EXIT_FAILED;
@@ -178,18 +178,18 @@ typedef struct run {
   asm_plan *assembly;
   char dir[PATH_MAX - 64];
   FILE *log;
-  char *yaml;                 /* the resolved scenario as published */
-  char tag[SDD_TAG_LEN];       /* the run's discovery tag, "" with --no-spawn */
+  char *yaml;                   /* the resolved scenario as published */
+  char tag[SDD_TAG_LEN];        /* the run's discovery tag, "" with --no-spawn */
   sdd_ctx dds;
   int dds_open;
   dds_entity_t rd_truth, rd_event;
-  procs_set kids;             /* kids.c[0] the world, once spawned */
+  procs_set kids;               /* kids.c[0] the world, once spawned */
   recorder rec;
   progress_params pp;
   progress_state pg;
-  double t_start_s, t_first_s; /* [s] wall clock at the start, at the first Truth (< 0 none) */
-  int failed;                 /* the run itself failed (publish, spawn, memory, silence) */
-  int world_code;             /* the world's exit code, -1 unknown */
+  double t_start_s, t_first_s;  /* [s] wall clock at the start, at the first Truth (< 0 none) */
+  int failed;                   /* the run itself failed (publish, spawn, memory, silence) */
+  int world_code;               /* the world's exit code, -1 unknown */
 } run;
 
 /* Scenario (transient-local: late joiners get it) and each agent's Plan. */
