@@ -76,7 +76,7 @@ static int edge_tasks(scn_scenario *s, size_t *cap, const asm_plan *a, const int
   return 0;
 }
 
-scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]) {
+scn_err asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]) {
   memset(out, 0, sizeof *out);
   if (s->formation.kind == SCN_FORMATION_NONE) return SCN_OK;
   const unsigned line = s->formation.line ? s->formation.line : 1;
@@ -90,11 +90,11 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   if (n > FM_MAX_SLOTS || fm_validate(&p, &v, n, ports, msg, sizeof msg) != 0) {
     if (n > FM_MAX_SLOTS) snprintf(msg, sizeof msg, "formation: more than %d agents", FM_MAX_SLOTS);
     snprintf(err, SCN_ERR_LEN, "%s:%u: %s", origin, line, msg);
-    return SCN_ERR_SCHEMA;
+    return SCN_ESCHEMA;
   }
   if (fm_build(&p, &v, &out->plan, msg, sizeof msg) != 0) {
     snprintf(err, SCN_ERR_LEN, "%s:%u: %s", origin, line, msg);
-    return SCN_ERR_SCHEMA;
+    return SCN_ESCHEMA;
   }
   double (*r)[3] = calloc((size_t)n, sizeof *r), (*vel)[3] = calloc((size_t)n, sizeof *vel);
   fm_workspace *ws = malloc(sizeof *ws);
@@ -103,7 +103,7 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
     free(vel);
     free(ws);
     snprintf(err, SCN_ERR_LEN, "%s:%u: formation: out of memory", origin, line);
-    return SCN_ERR_SCHEMA;
+    return SCN_ESCHEMA;
   }
   for (int i = 0; i < n; i++) {
     memcpy(r[i], s->agents[i].pose, sizeof r[i]);
@@ -120,7 +120,7 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   free(ws);
   if (ra != 0) {
     snprintf(err, SCN_ERR_LEN, "%s:%u: formation: no assignment (%s)", origin, line, fm_strerror(ra));
-    return SCN_ERR_SCHEMA;
+    return SCN_ESCHEMA;
   }
   out->on = 1;
   const scn_formation *f = &s->formation;
@@ -167,7 +167,7 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   return SCN_OK;
 nomem:
   snprintf(err, SCN_ERR_LEN, "%s:%u: formation: out of memory", origin, line);
-  return SCN_ERR_SCHEMA;
+  return SCN_ESCHEMA;
 }
 
 /* Thruster-only: complete when every bus is within the edge tolerance of

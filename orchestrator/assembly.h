@@ -31,8 +31,8 @@ typedef struct asm_plan {
 
 /* Plan s->formation (none: out->on = 0) and, unless it is already
  * planned, append the tasks.  origin names the file in the error line
- * ("FILE:LINE: formation...: what").  SCN_OK or SCN_ERR_SCHEMA. */
-scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]);
+ * ("FILE:LINE: formation...: what").  SCN_OK or SCN_ESCHEMA. */
+scn_err asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]);
 
 typedef struct asm_status {
   int complete;               /* every planned latch made, every edge within tolerance */

@@ -164,15 +164,16 @@ void scn_free(scn_scenario *s) {
   s->n_tasks = 0;
 }
 
-const char *scn_strerror(scn_ret r) {
-  switch (r) {
-  case SCN_OK: return "ok";
-  case SCN_ERR_IO: return "file missing or unreadable";
-  case SCN_ERR_SYNTAX: return "not valid YAML";
-  case SCN_ERR_SCHEMA: return "not a valid scenario";
-  case SCN_ERR_NOMEM: return "out of memory";
+const char *scn_strerror(int err) {
+  switch (err) {
+#define SCN_STR_(name, val, str) \
+  case (val):                    \
+    return (str);
+    SCN_ERRNO_MAP(SCN_STR_)
+#undef SCN_STR_
+  default:
+    return "unknown scenario error";
   }
-  return "unknown scenario error";
 }
 
 const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id) {
@@ -216,12 +217,12 @@ static void set_err(char *err, const char *origin, size_t line, const char *path
   one_line(err);
 }
 
-static scn_ret fail_line(ctx *c, size_t line, const char *path, const char *fmt, ...) {
+static scn_err fail_line(ctx *c, size_t line, const char *path, const char *fmt, ...) {
   va_list ap;
   va_start(ap, fmt);
   set_err(c->err, c->origin, line, path, fmt, ap);
   va_end(ap);
-  return SCN_ERR_SCHEMA;
+  return SCN_ESCHEMA;
 }
 
 static size_t line_of(const yaml_node_t *n) { return n->start_mark.line + 1; }
@@ -324,7 +325,7 @@ typedef struct keyset {
 
 /* Check that `n` is a mapping whose keys are distinct scalars of `ks`, and
  * point vals[i] at the value of ks.keys[i] (NULL when absent). */
-static scn_ret map_keys(ctx *c, const yaml_node_t *n, const char *path, const char *what,
+static scn_err map_keys(ctx *c, const yaml_node_t *n, const char *path, const char *what,
                         const keyset *ks, yaml_node_t **vals) {
   char got[SCN_SHOW_LEN + 8];
   if (n->type != YAML_MAPPING_NODE) return FAIL(c, n, path, "expected %s, got %s", what, GOT(n, got));
@@ -358,7 +359,7 @@ static scn_ret map_keys(ctx *c, const yaml_node_t *n, const char *path, const ch
   return SCN_OK;
 }
 
-static scn_ret missing(ctx *c, const yaml_node_t *map, const char *path, const char *key) {
+static scn_err missing(ctx *c, const yaml_node_t *map, const char *path, const char *key) {
   char kp[SCN_PATH_LEN];
   path_key(kp, path, key);
   return FAIL(c, map, kp, "required key missing");
@@ -407,7 +408,7 @@ static const char *num_expect(num_range r) {
   return "a number";
 }
 
-static scn_ret get_num(ctx *c, const yaml_node_t *n, const char *path, num_range r, double *out) {
+static scn_err get_num(ctx *c, const yaml_node_t *n, const char *path, num_range r, double *out) {
   char got[SCN_SHOW_LEN + 8];
   const char *want = num_expect(r);
   if (n->type != YAML_SCALAR_NODE || is_quoted(n))
@@ -419,7 +420,7 @@ static scn_ret get_num(ctx *c, const yaml_node_t *n, const char *path, num_range
                 GOT(n, got));
   if (!number_syntax(t, len)) return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
   char *buf = malloc(len + 1);
-  if (buf == NULL) return SCN_ERR_NOMEM;
+  if (buf == NULL) return SCN_ENOMEM;
   memcpy(buf, t, len);
   buf[len] = '\0';
   char *end = NULL;
@@ -436,7 +437,7 @@ static scn_ret get_num(ctx *c, const yaml_node_t *n, const char *path, num_range
 }
 
 /* An integer in [min, max]; `want` is the "expected ..." text. */
-static scn_ret get_uint(ctx *c, const yaml_node_t *n, const char *path, uint64_t min, uint64_t max,
+static scn_err get_uint(ctx *c, const yaml_node_t *n, const char *path, uint64_t min, uint64_t max,
                         const char *want, uint64_t *out) {
   char got[SCN_SHOW_LEN + 8];
   if (n->type != YAML_SCALAR_NODE || is_quoted(n))
@@ -463,7 +464,7 @@ static scn_ret get_uint(ctx *c, const yaml_node_t *n, const char *path, uint64_t
   return SCN_OK;
 }
 
-static scn_ret get_bool(ctx *c, const yaml_node_t *n, const char *path, bool *out) {
+static scn_err get_bool(ctx *c, const yaml_node_t *n, const char *path, bool *out) {
   char got[SCN_SHOW_LEN + 8];
   if (plain_is(n, "true") || plain_is(n, "True") || plain_is(n, "TRUE")) {
     *out = true;
@@ -477,7 +478,7 @@ static scn_ret get_bool(ctx *c, const yaml_node_t *n, const char *path, bool *ou
 }
 
 /* One of `names` (plain or quoted); *out is its index. */
-static scn_ret get_enum(ctx *c, const yaml_node_t *n, const char *path, const char *const *names,
+static scn_err get_enum(ctx *c, const yaml_node_t *n, const char *path, const char *const *names,
                         size_t count, int *out) {
   char got[SCN_SHOW_LEN + 8];
   if (n->type == YAML_SCALAR_NODE)
@@ -498,7 +499,7 @@ static scn_ret get_enum(ctx *c, const yaml_node_t *n, const char *path, const ch
 }
 
 /* A sequence of exactly `count` numbers. */
-static scn_ret get_vec(ctx *c, const yaml_node_t *n, const char *path, size_t count, double *out) {
+static scn_err get_vec(ctx *c, const yaml_node_t *n, const char *path, size_t count, double *out) {
   char got[SCN_SHOW_LEN + 8];
   if (n->type != YAML_SEQUENCE_NODE)
     return FAIL(c, n, path, "expected a sequence of %zu numbers, got %s", count, GOT(n, got));
@@ -510,7 +511,7 @@ static scn_ret get_vec(ctx *c, const yaml_node_t *n, const char *path, size_t co
     char ep[SCN_PATH_LEN];
     path_index(ep, path, i);
     if (e == NULL) return FAIL(c, n, ep, "malformed sequence");
-    scn_ret r = get_num(c, e, ep, NUM_ANY, &out[i]);
+    scn_err r = get_num(c, e, ep, NUM_ANY, &out[i]);
     if (r != SCN_OK) return r;
   }
   return SCN_OK;
@@ -524,13 +525,13 @@ static size_t seq_len(const yaml_node_t *n) {
 #define SUB(kp, prefix, key) path_key((kp), (prefix), (key))
 #define TRY(expr)                                                                                  \
   do {                                                                                             \
-    scn_ret try_r_ = (expr);                                                                       \
+    scn_err try_r_ = (expr);                                                                       \
     if (try_r_ != SCN_OK) return try_r_;                                                           \
   } while (0)
 
 /* ---- sections ------------------------------------------------------------ */
 
-static scn_ret parse_name(ctx *c, const yaml_node_t *n, char out[SCN_NAME_LEN]) {
+static scn_err parse_name(ctx *c, const yaml_node_t *n, char out[SCN_NAME_LEN]) {
   char got[SCN_SHOW_LEN + 8];
   const char *want = "expected a name of 1 to 63 characters from A-Z a-z 0-9 _ . -";
   if (n->type != YAML_SCALAR_NODE || is_null(n)) return FAIL(c, n, "name", "%s, got %s", want, GOT(n, got));
@@ -548,7 +549,7 @@ static scn_ret parse_name(ctx *c, const yaml_node_t *n, char out[SCN_NAME_LEN]) 
   return SCN_OK;
 }
 
-static scn_ret parse_orbit(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+static scn_err parse_orbit(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   static const char *const keys[] = {"model", "altitude_km"};
   static const keyset ks = {keys, 2, 2};
   static const char *const models[] = {"none", "cw"};
@@ -576,7 +577,7 @@ static scn_ret parse_orbit(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   return SCN_OK;
 }
 
-static scn_ret parse_vehicle(ctx *c, const yaml_node_t *n, veh_params *veh) {
+static scn_err parse_vehicle(ctx *c, const yaml_node_t *n, veh_params *veh) {
   static const char *const keys[] = {"bus_mass_kg",    "ehs_mass_kg",        "thrust_max_N",
                                      "torque_max_Nm",  "wheel_capacity_Nms", "isp_s",
                                      "j1_force_limit_N", "joint_torque_limit_Nm"};
@@ -594,7 +595,7 @@ static scn_ret parse_vehicle(ctx *c, const yaml_node_t *n, veh_params *veh) {
   return SCN_OK;
 }
 
-static scn_ret parse_timeouts(ctx *c, const yaml_node_t *n, scn_timeouts *to) {
+static scn_err parse_timeouts(ctx *c, const yaml_node_t *n, scn_timeouts *to) {
   static const char *const keys[] = {"startup_s", "tick_s", "liveliness_s"};
   static const keyset ks = {keys, 3, 3};
   double *dst[3] = {&to->startup_s, &to->tick_s, &to->liveliness_s};
@@ -608,7 +609,7 @@ static scn_ret parse_timeouts(ctx *c, const yaml_node_t *n, scn_timeouts *to) {
   return SCN_OK;
 }
 
-static scn_ret parse_agent(ctx *c, const yaml_node_t *n, const char *path, scn_agent *a,
+static scn_err parse_agent(ctx *c, const yaml_node_t *n, const char *path, scn_agent *a,
                            const yaml_node_t **id_node) {
   static const char *const keys[] = {"id",        "pose",       "velocity",   "angular_velocity",
                                      "ehs_ports", "free_drift", "bus_passive"};
@@ -649,14 +650,14 @@ static int cmp_agent(const void *pa, const void *pb) {
   return (a->id > b->id) - (a->id < b->id);
 }
 
-static scn_ret parse_agents(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+static scn_err parse_agents(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   char got[SCN_SHOW_LEN + 8];
   if (n->type != YAML_SEQUENCE_NODE)
     return FAIL(c, n, "agents", "expected a non-empty sequence of agents, got %s", GOT(n, got));
   size_t count = seq_len(n);
   if (count == 0) return FAIL(c, n, "agents", "expected a non-empty sequence of agents, got an empty one");
   s->agents = calloc(count, sizeof *s->agents);
-  if (s->agents == NULL) return SCN_ERR_NOMEM;
+  if (s->agents == NULL) return SCN_ENOMEM;
   s->n_agents = count;
   for (size_t i = 0; i < count; i++) {
     yaml_node_t *e = node_at(c, n->data.sequence.items.start[i]);
@@ -676,7 +677,7 @@ static scn_ret parse_agents(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   return SCN_OK;
 }
 
-static scn_ret parse_goto(ctx *c, const yaml_node_t *n, const char *path, scn_goto *g) {
+static scn_err parse_goto(ctx *c, const yaml_node_t *n, const char *path, scn_goto *g) {
   static const char *const keys[] = {"pose", "duration_s", "profile", "tolerance_m", "tolerance_rad"};
   static const keyset ks = {keys, 5, 5};
   static const char *const profiles[] = {"trapezoidal", "triangular"};
@@ -704,7 +705,7 @@ static scn_ret parse_goto(ctx *c, const yaml_node_t *n, const char *path, scn_go
 }
 
 /* A joint angle target [deg] within +-limit. */
-static scn_ret get_joint_deg(ctx *c, const yaml_node_t *n, const char *path, double limit, double *out) {
+static scn_err get_joint_deg(ctx *c, const yaml_node_t *n, const char *path, double limit, double *out) {
   char got[SCN_SHOW_LEN + 8];
   TRY(get_num(c, n, path, NUM_ANY, out));
   if (fabs(*out) > limit)
@@ -714,7 +715,7 @@ static scn_ret get_joint_deg(ctx *c, const yaml_node_t *n, const char *path, dou
 
 /* *port_node: the node of `port`, for the cross check against the agent's
  * ehs_ports once the agents are known. */
-static scn_ret parse_ehs(ctx *c, const yaml_node_t *n, const char *path, scn_ehs *e,
+static scn_err parse_ehs(ctx *c, const yaml_node_t *n, const char *path, scn_ehs *e,
                          const yaml_node_t **port_node) {
   static const char *const keys[] = {"port",       "j2_deg",     "j3_deg",      "extend_m",
                                      "duration_s", "controller", "tolerance_m", "tolerance_deg"};
@@ -781,7 +782,7 @@ typedef struct task_nodes {
   const char *action;            /* the action key: "goto", "ehs", ... */
 } task_nodes;
 
-static scn_ret get_port(ctx *c, const yaml_node_t *n, const char *path, int *port) {
+static scn_err get_port(ctx *c, const yaml_node_t *n, const char *path, int *port) {
   uint64_t u = 0;
   TRY(get_uint(c, n, path, 0, VEH_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
   *port = (int)u;
@@ -789,7 +790,7 @@ static scn_ret get_port(ctx *c, const yaml_node_t *n, const char *path, int *por
 }
 
 /* A timeout [s]: > 0, within the range of sim time. */
-static scn_ret get_timeout(ctx *c, const yaml_node_t *n, const char *path, double *out) {
+static scn_err get_timeout(ctx *c, const yaml_node_t *n, const char *path, double *out) {
   char got[SCN_SHOW_LEN + 8];
   TRY(get_num(c, n, path, NUM_POS, out));
   if (*out > SCN_MAX_DURATION_S)
@@ -797,7 +798,7 @@ static scn_ret get_timeout(ctx *c, const yaml_node_t *n, const char *path, doubl
   return SCN_OK;
 }
 
-static scn_ret parse_magnet(ctx *c, const yaml_node_t *n, const char *path, scn_magnet *mg,
+static scn_err parse_magnet(ctx *c, const yaml_node_t *n, const char *path, scn_magnet *mg,
                             task_nodes *tn) {
   static const char *const keys[] = {"port", "current_A"};
   static const keyset ks = {keys, 2, 2};
@@ -821,7 +822,7 @@ static scn_ret parse_magnet(ctx *c, const yaml_node_t *n, const char *path, scn_
   return SCN_OK;
 }
 
-static scn_ret parse_capture(ctx *c, const yaml_node_t *n, const char *path, scn_capture *cp,
+static scn_err parse_capture(ctx *c, const yaml_node_t *n, const char *path, scn_capture *cp,
                              task_nodes *tn) {
   static const char *const keys[] = {"port", "partner", "partner_port", "current_A", "timeout_s"};
   static const keyset ks = {keys, 5, 5};
@@ -862,7 +863,7 @@ static scn_ret parse_capture(ctx *c, const yaml_node_t *n, const char *path, scn
   return SCN_OK;
 }
 
-static scn_ret parse_release(ctx *c, const yaml_node_t *n, const char *path, scn_release *rl,
+static scn_err parse_release(ctx *c, const yaml_node_t *n, const char *path, scn_release *rl,
                              task_nodes *tn) {
   static const char *const keys[] = {"port", "timeout_s"};
   static const keyset ks = {keys, 2, 2};
@@ -879,7 +880,7 @@ static scn_ret parse_release(ctx *c, const yaml_node_t *n, const char *path, scn
   return SCN_OK;
 }
 
-static scn_ret parse_slot(ctx *c, const yaml_node_t *n, const char *path, scn_slot *sl) {
+static scn_err parse_slot(ctx *c, const yaml_node_t *n, const char *path, scn_slot *sl) {
   static const char *const keys[] = {"pose", "transit_s", "approach_m", "approach_dir", "root", "keep", "undock_t"};
   static const keyset ks = {keys, 7, 7};
   yaml_node_t *v[7];
@@ -913,7 +914,7 @@ static scn_ret parse_slot(ctx *c, const yaml_node_t *n, const char *path, scn_sl
   return SCN_OK;
 }
 
-static scn_ret parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_dock *d, task_nodes *tn) {
+static scn_err parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_dock *d, task_nodes *tn) {
   static const char *const keys[] = {"port",     "partner",  "partner_port", "type",     "j2_deg",
                                      "extend_m", "deploy_s", "timeout_s",    "current_A"};
   static const keyset ks = {keys, 9, 9};
@@ -978,7 +979,7 @@ static scn_ret parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_do
 
 #define SCN_ACTIONS "goto, ehs, magnet, capture, release, slot or dock"
 
-static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_task *tk, task_nodes *tn) {
+static scn_err parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_task *tk, task_nodes *tn) {
   static const char *const keys[] = {"t", "agent", "goto", "ehs", "magnet", "capture", "release", "slot", "dock"};
   static const keyset ks = {keys, 9, 9};
   static const scn_task_kind kinds[] = {SCN_TASK_GOTO,    SCN_TASK_EHS,     SCN_TASK_MAGNET, SCN_TASK_CAPTURE,
@@ -1051,7 +1052,7 @@ static int task_port(const scn_task *t) {
 }
 
 /* "expected a port of agent N (...)" for port `port` of agent a. */
-static scn_ret bad_port(ctx *c, const yaml_node_t *node, const char *kp, const scn_agent *a, int port) {
+static scn_err bad_port(ctx *c, const yaml_node_t *node, const char *kp, const scn_agent *a, int port) {
   if (a->ehs_ports == 0)
     return FAIL(c, node, kp, "expected a port of agent %d (it has ehs_ports: 0, no EHS), got %d", (int)a->id,
                 port);
@@ -1062,7 +1063,7 @@ static scn_ret bad_port(ctx *c, const yaml_node_t *node, const char *kp, const s
 /* Capture and dock cross checks (action "capture" or "dock"): the partner
  * is another agent, its port exists, and the two tips are of opposite
  * polarity (they attract). */
-static scn_ret check_partner(ctx *c, const scn_scenario *s, const scn_task *t, const task_nodes *tn,
+static scn_err check_partner(ctx *c, const scn_scenario *s, const scn_task *t, const task_nodes *tn,
                              const char *ip, const char *action, int port, int32_t partner, int partner_port) {
   char kp[SCN_PATH_LEN], ap[SCN_PATH_LEN];
   const scn_agent *b = scn_find_agent(s, partner);
@@ -1091,7 +1092,7 @@ static scn_ret check_partner(ctx *c, const scn_scenario *s, const scn_task *t, c
               port, (int)b->id, b->ehs_ports, (int)partner);
 }
 
-static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
+static scn_err parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
   static const char *const keys[] = {"kind",       "rings",     "spacing_m",         "plane",
                                      "centre",     "transit_s", "deploy_s",          "capture_timeout_s",
                                      "standoff_m", "planned",   "thruster_only",     "contact_m",
@@ -1143,7 +1144,7 @@ static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
 /* `sensors:` (scn_sensor_key): every name known to world/sensors.h, every
  * value in its range (the sensor models' own check, on the defaults with
  * the overrides applied). */
-static scn_ret parse_sensors(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+static scn_err parse_sensors(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   char got[SCN_SHOW_LEN + 8];
   if (n->type != YAML_MAPPING_NODE)
     return FAIL(c, n, "sensors", "expected a mapping {SENSOR: {FIELD: number}}, got %s", GOT(n, got));
@@ -1190,7 +1191,7 @@ static scn_ret parse_sensors(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   return SCN_OK;
 }
 
-static scn_ret parse_dispersal(ctx *c, const yaml_node_t *n, scn_dispersal *d) {
+static scn_err parse_dispersal(ctx *c, const yaml_node_t *n, scn_dispersal *d) {
   static const char *const keys[] = {"min_m", "max_m"};
   static const keyset ks = {keys, 2, 2};
   yaml_node_t *v[2];
@@ -1215,7 +1216,7 @@ static uint64_t disp_next(uint64_t *x) {
 }
 static double disp_unit(uint64_t *x) { return (double)(disp_next(x) >> 11) * 0x1.0p-53; }
 
-scn_ret scn_apply_dispersal(scn_scenario *s, char err[]) {
+scn_err scn_apply_dispersal(scn_scenario *s, char err[]) {
   if (!s->dispersal.on) return SCN_OK;
   uint64_t x = s->seed ^ 0x6469737065727365ULL; /* "disperse" */
   const double lo3 = pow(s->dispersal.min_m, 3.0), hi3 = pow(s->dispersal.max_m, 3.0);
@@ -1239,13 +1240,13 @@ scn_ret scn_apply_dispersal(scn_scenario *s, char err[]) {
     if (!ok) {
       if (err) snprintf(err, SCN_ERR_LEN, "dispersal: %zu agents do not fit 3 m apart in %g..%g m",
                         s->n_agents, s->dispersal.min_m, s->dispersal.max_m);
-      return SCN_ERR_SCHEMA;
+      return SCN_ESCHEMA;
     }
   }
   return SCN_OK;
 }
 
-static scn_ret parse_success(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+static scn_err parse_success(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   static const char *const keys[] = {"all_tasks_done"};
   static const keyset ks = {keys, 1, 1};
   yaml_node_t *v[1];
@@ -1264,7 +1265,7 @@ enum {
   K_SENSORS, K_COUNT
 };
 
-static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
+static scn_err parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
   static const char *const keys[K_COUNT] = {
       "name",      "seed",       "duration_s", "physics_hz", "control_hz",
       "command_latency_ticks",   "orbit",      "navigation", "vehicle",
@@ -1313,7 +1314,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
   if (v[K_AGENTS] != NULL) TRY(parse_agents(c, v[K_AGENTS], s));
 
   task_nodes *nodes = NULL;
-  scn_ret r = SCN_OK;
+  scn_err r = SCN_OK;
   if (v[K_TASKS] != NULL) {
     const yaml_node_t *tn = v[K_TASKS];
     if (tn->type != YAML_SEQUENCE_NODE)
@@ -1323,7 +1324,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
       s->tasks = calloc(count, sizeof *s->tasks);
       nodes = calloc(count, sizeof *nodes);
       if (s->tasks == NULL || nodes == NULL) {
-        r = SCN_ERR_NOMEM;
+        r = SCN_ENOMEM;
         goto out;
       }
       s->n_tasks = count;
@@ -1423,12 +1424,12 @@ out:
   return r;
 }
 
-scn_ret scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
+scn_err scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
                   char err[SCN_ERR_LEN]) {
   yaml_parser_t parser;
   yaml_document_t doc;
   scn_scenario tmp;
-  scn_ret r = SCN_OK;
+  scn_err r = SCN_OK;
   ctx c = {&doc, origin != NULL ? origin : "scenario", err};
 
   scn_defaults(&tmp);
@@ -1437,7 +1438,7 @@ scn_ret scn_parse(scn_scenario *s, const char *text, size_t len, const char *ori
   if (text == NULL) len = 0;
   if (!yaml_parser_initialize(&parser)) {
     snprintf(err, SCN_ERR_LEN, "%s:0: yaml: out of memory", c.origin);
-    return SCN_ERR_NOMEM;
+    return SCN_ENOMEM;
   }
   yaml_parser_set_input_string(&parser, (const unsigned char *)(text != NULL ? text : ""), len);
 
@@ -1447,7 +1448,7 @@ scn_ret scn_parse(scn_scenario *s, const char *text, size_t len, const char *ori
     yaml_document_delete(&doc);
     fail_line(&c, 1, "", "expected a mapping of scenario keys, got an empty document");
     yaml_parser_delete(&parser);
-    return SCN_ERR_SCHEMA;
+    return SCN_ESCHEMA;
   }
   r = parse_root(&c, root, &tmp);
   yaml_document_delete(&doc);
@@ -1460,14 +1461,14 @@ scn_ret scn_parse(scn_scenario *s, const char *text, size_t len, const char *ori
       snprintf(err, SCN_ERR_LEN, "%s:%zu: yaml: expected a single document, found a second one",
                c.origin, next.start_mark.line + 1);
       one_line(err);
-      r = SCN_ERR_SYNTAX;
+      r = SCN_ESYNTAX;
     }
     yaml_document_delete(&next);
   }
   yaml_parser_delete(&parser);
   if (r != SCN_OK) {
     scn_free(&tmp);
-    if (r == SCN_ERR_NOMEM) {
+    if (r == SCN_ENOMEM) {
       snprintf(err, SCN_ERR_LEN, "%s:0: scenario: out of memory", c.origin);
       one_line(err);
     }
@@ -1480,27 +1481,27 @@ yaml_error:
   scn_free(&tmp);
   if (parser.error == YAML_MEMORY_ERROR) {
     snprintf(err, SCN_ERR_LEN, "%s:0: yaml: out of memory", c.origin);
-    r = SCN_ERR_NOMEM;
+    r = SCN_ENOMEM;
   } else {
     /* Reader errors (bad UTF-8, control characters) carry no mark. */
     size_t line = parser.error == YAML_READER_ERROR ? parser.mark.line + 1 : parser.problem_mark.line + 1;
     snprintf(err, SCN_ERR_LEN, "%s:%zu: yaml: %s", c.origin, line,
              parser.problem != NULL ? parser.problem : "syntax error");
-    r = SCN_ERR_SYNTAX;
+    r = SCN_ESYNTAX;
   }
   one_line(err);
   yaml_parser_delete(&parser);
   return r;
 }
 
-scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
+scn_err scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
   scn_defaults(s);
   err[0] = '\0';
   FILE *f = fopen(path, "rb");
   if (f == NULL) {
     snprintf(err, SCN_ERR_LEN, "%s:0: file: cannot read (%s)", path, strerror(errno));
     one_line(err);
-    return SCN_ERR_IO;
+    return SCN_EIO;
   }
   size_t cap = 4096, len = 0;
   char *buf = malloc(cap);
@@ -1508,7 +1509,7 @@ scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
     fclose(f);
     snprintf(err, SCN_ERR_LEN, "%s:0: file: out of memory", path);
     one_line(err);
-    return SCN_ERR_NOMEM;
+    return SCN_ENOMEM;
   }
   for (;;) {
     if (len == cap) {
@@ -1517,7 +1518,7 @@ scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
         fclose(f);
         snprintf(err, SCN_ERR_LEN, "%s:0: file: too large (more than %u bytes)", path, SCN_MAX_FILE_BYTES);
         one_line(err);
-        return SCN_ERR_IO;
+        return SCN_EIO;
       }
       char *nb = realloc(buf, cap * 2);
       if (nb == NULL) {
@@ -1525,7 +1526,7 @@ scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
         fclose(f);
         snprintf(err, SCN_ERR_LEN, "%s:0: file: out of memory", path);
         one_line(err);
-        return SCN_ERR_NOMEM;
+        return SCN_ENOMEM;
       }
       buf = nb;
       cap *= 2;
@@ -1540,10 +1541,10 @@ scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
     fclose(f);
     snprintf(err, SCN_ERR_LEN, "%s:0: file: cannot read (%s)", path, strerror(e != 0 ? e : EIO));
     one_line(err);
-    return SCN_ERR_IO;
+    return SCN_EIO;
   }
   fclose(f);
-  scn_ret r = scn_parse(s, buf, len, path, err);
+  scn_err r = scn_parse(s, buf, len, path, err);
   free(buf);
   return r;
 }
@@ -1782,7 +1783,7 @@ char *scn_emit(const scn_scenario *s) {
   return b.p;
 }
 
-scn_ret scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
+scn_err scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
   /* Everything the format accepts now runs: orbit cw (world/orbit.h) and
    * navigation estimated (agents/nav/nav.h, the EKF on the measured
    * sensors) as well as truth. */

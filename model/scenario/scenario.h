@@ -6,7 +6,7 @@
  * with the same code.  No DDS header here.
  *
  * Errors: every function that reads input fills `err` with exactly one line
- * "FILE:LINE: KEY: what was expected" and returns a negative scn_ret.
+ * "FILE:LINE: KEY: what was expected" and returns a negative scn_err.
  */
 #ifndef SD_SCENARIO_H
 #define SD_SCENARIO_H
@@ -26,13 +26,21 @@ extern "C" {
 #define SCN_NAME_LEN 64
 #define SCN_MAX_DURATION_S 1e7 /* [s] ~116 days of sim time */
 
-typedef enum scn_ret {
-  SCN_OK = 0,
-  SCN_ERR_IO = -1,     /* file missing or unreadable */
-  SCN_ERR_SYNTAX = -2, /* not YAML */
-  SCN_ERR_SCHEMA = -3, /* unknown key, wrong type, out of range, missing key */
-  SCN_ERR_NOMEM = -4
-} scn_ret;
+/* Return codes: 0 ok, negative error (one table gives enum and strings).
+ * SCN_ESCHEMA: an unknown, duplicate or missing key, a wrong type, a value
+ * out of range, a failed cross check. */
+#define SCN_ERRNO_MAP(X)                                                            \
+  X(SCN_OK, 0, "ok")                                                                \
+  X(SCN_EIO, -1, "file missing or unreadable")                                      \
+  X(SCN_ESYNTAX, -2, "not valid YAML")                                              \
+  X(SCN_ESCHEMA, -3, "not a valid scenario")                                        \
+  X(SCN_ENOMEM, -4, "out of memory")
+
+typedef enum scn_err {
+#define SCN_ENUM_(name, val, str) name = (val),
+  SCN_ERRNO_MAP(SCN_ENUM_)
+#undef SCN_ENUM_
+} scn_err;
 
 typedef enum scn_nav { SCN_NAV_ESTIMATED = 0, SCN_NAV_TRUTH = 1 } scn_nav;
 typedef enum scn_orbit { SCN_ORBIT_NONE = 0, SCN_ORBIT_CW = 1 } scn_orbit;
@@ -255,17 +263,17 @@ typedef struct scn_scenario {
 /* Draw the dispersed initial positions (scn_dispersal) from s->seed; the
  * parser does it, and the orchestrator again after --seed.  0 or an error
  * (no room: the agents do not fit 3 m apart). */
-scn_ret scn_apply_dispersal(scn_scenario *s, char err[]);
+scn_err scn_apply_dispersal(scn_scenario *s, char err[]);
 
 /* Defaults of DESIGN.md section 6 (no agents, no tasks). */
 void scn_defaults(scn_scenario *s);
 void scn_vehicle_defaults(veh_params *v);
 
 /* Parse YAML text; `origin` names the source in error lines. */
-scn_ret scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
+scn_err scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
                   char err[SCN_ERR_LEN]);
-/* Load a file (SCN_ERR_IO with "FILE:0: file: ..." when unreadable). */
-scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]);
+/* Load a file (SCN_EIO with "FILE:0: file: ..." when unreadable). */
+scn_err scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]);
 /* Resolved scenario as YAML; scn_parse(scn_emit(s)) reproduces s exactly
  * (doubles are written with 17 significant digits). Returns malloc'd text. */
 char *scn_emit(const scn_scenario *s);
@@ -275,12 +283,13 @@ void scn_free(scn_scenario *s);
  * as the one place a future build refuses a key it cannot run yet, with
  * one error line at the key's line (line 1 when the default is the
  * problem).  Faults are still refused by the parser itself. */
-scn_ret scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]);
+scn_err scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]);
 
 const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id);
 size_t scn_agent_index(const scn_scenario *s, int32_t id); /* n_agents if absent */
 size_t scn_count_tasks(const scn_scenario *s, int32_t agent);
-const char *scn_strerror(scn_ret r);
+/* Text of a return code; "unknown scenario error" for anything else. */
+const char *scn_strerror(int err);
 
 
 #ifdef __cplusplus

@@ -17,7 +17,7 @@
 #define ORIGIN "scen.yaml"
 #define PI 3.14159265358979323846 /* M_PI is not C11 */
 
-static scn_ret parse_str(scn_scenario *s, const char *yaml, char err[SCN_ERR_LEN]) {
+static scn_err parse_str(scn_scenario *s, const char *yaml, char err[SCN_ERR_LEN]) {
   return scn_parse(s, yaml, strlen(yaml), ORIGIN, err);
 }
 
@@ -70,7 +70,7 @@ static const char full_yaml[] =
 static void full_scenario(void) {
   scn_scenario s;
   char err[SCN_ERR_LEN];
-  scn_ret r = parse_str(&s, full_yaml, err);
+  scn_err r = parse_str(&s, full_yaml, err);
   SD_CHECK(r == SCN_OK);
   if (r != SCN_OK) {
     fprintf(stderr, "error: %s\n", err);
@@ -157,7 +157,7 @@ static void defaults(void) {
       "seed: 0\n"
       "duration_s: 1\n"
       "agents: [{id: 3, pose: [0, 0, 0, 0, 0, 0]}]\n";
-  scn_ret r = parse_str(&s, yaml, err);
+  scn_err r = parse_str(&s, yaml, err);
   SD_CHECK(r == SCN_OK);
   if (r != SCN_OK) {
     fprintf(stderr, "error: %s\n", err);
@@ -257,7 +257,7 @@ static const char ehs_yaml[] =
 static void ehs_tasks(void) {
   scn_scenario s;
   char err[SCN_ERR_LEN];
-  scn_ret r = parse_str(&s, ehs_yaml, err);
+  scn_err r = parse_str(&s, ehs_yaml, err);
   SD_CHECK(r == SCN_OK);
   if (r != SCN_OK) {
     fprintf(stderr, "error: %s\n", err);
@@ -374,7 +374,7 @@ static const char dock_yaml[] =
 static void dock_tasks(void) {
   scn_scenario s;
   char err[SCN_ERR_LEN];
-  scn_ret r = parse_str(&s, dock_yaml, err);
+  scn_err r = parse_str(&s, dock_yaml, err);
   SD_CHECK(r == SCN_OK);
   if (r != SCN_OK) {
     fprintf(stderr, "error: %s\n", err);
@@ -587,8 +587,8 @@ static void formation_keys(void) {
     if (!at) continue;
     snprintf(text, sizeof text, "%.*s%s%s", (int)(at - k_fds), k_fds, bad[k].to, at + strlen(bad[k].from));
     scn_scenario s;
-    const scn_ret r = scn_parse(&s, text, strlen(text), "t", err);
-    SD_CHECK(r == SCN_ERR_SCHEMA);
+    const scn_err r = scn_parse(&s, text, strlen(text), "t", err);
+    SD_CHECK(r == SCN_ESCHEMA);
     SD_CHECK(strncmp(err, bad[k].want, strlen(bad[k].want)) == 0);
     if (strncmp(err, bad[k].want, strlen(bad[k].want)) != 0)
       fprintf(stderr, "case %zu: got \"%s\", want \"%s...\"\n", k, err, bad[k].want);
@@ -650,8 +650,8 @@ static void role_tasks(void) {
     if (!at) continue;
     snprintf(text, sizeof text, "%.*s%s%s", (int)(at - k_roles), k_roles, bad[k].to, at + strlen(bad[k].from));
     scn_scenario s;
-    const scn_ret r = scn_parse(&s, text, strlen(text), "t", err);
-    SD_CHECK(r == SCN_ERR_SCHEMA);
+    const scn_err r = scn_parse(&s, text, strlen(text), "t", err);
+    SD_CHECK(r == SCN_ESCHEMA);
     SD_CHECK(strncmp(err, bad[k].want, strlen(bad[k].want)) == 0);
     if (strncmp(err, bad[k].want, strlen(bad[k].want)) != 0)
       fprintf(stderr, "case %zu: got \"%s\", want \"%s...\"\n", k, err, bad[k].want);
@@ -662,7 +662,7 @@ static void role_tasks(void) {
 static void round_trip_one(const char *yaml) {
   scn_scenario a, b, c;
   char err[SCN_ERR_LEN];
-  scn_ret r = parse_str(&a, yaml, err);
+  scn_err r = parse_str(&a, yaml, err);
   SD_CHECK(r == SCN_OK);
   if (r != SCN_OK) {
     fprintf(stderr, "error: %s\n", err);
@@ -782,7 +782,7 @@ static void round_trip(void) {
   char *text = scn_emit(&s);
   SD_CHECK(text != NULL);
   if (text != NULL) {
-    scn_ret r = scn_parse(&back, text, strlen(text), "emitted", err);
+    scn_err r = scn_parse(&back, text, strlen(text), "emitted", err);
     SD_CHECK(r == SCN_OK);
     if (r != SCN_OK) fprintf(stderr, "error: %s\n%s", err, text);
     SD_CHECK(same_scenario(&s, &back));
@@ -803,7 +803,7 @@ static void round_trip(void) {
 static void paper_trajectory(void) {
   scn_scenario s;
   char err[SCN_ERR_LEN];
-  scn_ret r = scn_load(&s, SCN_SCENARIO_DIR "/paper-trajectory.yaml", err);
+  scn_err r = scn_load(&s, SCN_SCENARIO_DIR "/paper-trajectory.yaml", err);
   SD_CHECK(r == SCN_OK);
   if (r != SCN_OK) {
     fprintf(stderr, "error: %s\n", err);
@@ -831,7 +831,7 @@ static void paper_trajectory(void) {
 static void paper_ehs_deploy(void) {
   scn_scenario s;
   char err[SCN_ERR_LEN];
-  scn_ret r = scn_load(&s, SCN_SCENARIO_DIR "/paper-ehs-deploy.yaml", err);
+  scn_err r = scn_load(&s, SCN_SCENARIO_DIR "/paper-ehs-deploy.yaml", err);
   SD_CHECK(r == SCN_OK);
   if (r != SCN_OK) {
     fprintf(stderr, "error: %s\n", err);
@@ -868,7 +868,7 @@ static void paper_ehs_deploy(void) {
 
 typedef struct err_case {
   const char *yaml;
-  scn_ret ret;
+  scn_err ret;
   const char *err;
 } err_case;
 
@@ -891,160 +891,160 @@ static const err_case schema_cases[] = {
      "      pose: [1, 0, 0, 0, 0, 0]\n"
      "      duration_s: 5\n"
      "      colour: red\n",
-     SCN_ERR_SCHEMA,
+     SCN_ESCHEMA,
      "scen.yaml:12: tasks[0].goto.colour: unknown key (expected one of pose, duration_s, profile, "
      "tolerance_m, tolerance_rad)"},
     /* unknown key, top level */
-    {HEAD "speed: 3\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "speed: 3\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: speed: unknown key (expected one of name, seed, duration_s, physics_hz, control_hz, "
      "command_latency_ticks, orbit, navigation, vehicle, timeouts, agents, tasks, formation, faults, "
      "success, dispersal, sensors)"},
     /* not a scenario key: geometry is fixed */
-    {HEAD "vehicle: {bus_size_m: [1, 1, 1]}\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "vehicle: {bus_size_m: [1, 1, 1]}\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: vehicle.bus_size_m: unknown key (expected one of bus_mass_kg, ehs_mass_kg, thrust_max_N, "
      "torque_max_Nm, wheel_capacity_Nms, isp_s, j1_force_limit_N, joint_torque_limit_Nm)"},
     /* wrong types */
-    {"name: t\nseed: abc\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA,
+    {"name: t\nseed: abc\nduration_s: 10\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:2: seed: expected a non-negative integer, got abc"},
-    {"name: t\nseed: 1\nduration_s: \"10\"\n" AGENT1, SCN_ERR_SCHEMA,
+    {"name: t\nseed: 1\nduration_s: \"10\"\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:3: duration_s: expected a number > 0, got \"10\""},
-    {HEAD "agents: {id: 1}\n", SCN_ERR_SCHEMA,
+    {HEAD "agents: {id: 1}\n", SCN_ESCHEMA,
      "scen.yaml:4: agents: expected a non-empty sequence of agents, got a mapping"},
-    {HEAD "agents:\n  - {id: 1, pose: [0, 0, x, 0, 0, 0]}\n", SCN_ERR_SCHEMA,
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, x, 0, 0, 0]}\n", SCN_ESCHEMA,
      "scen.yaml:5: agents[0].pose[2]: expected a number, got x"},
-    {HEAD "agents:\n  - {id: 1, pose: {x: 1}}\n", SCN_ERR_SCHEMA,
+    {HEAD "agents:\n  - {id: 1, pose: {x: 1}}\n", SCN_ESCHEMA,
      "scen.yaml:5: agents[0].pose: expected a sequence of 6 numbers, got a mapping"},
-    {HEAD "physics_hz: 2.5e2\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "physics_hz: 2.5e2\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: physics_hz: expected a positive integer (at most 100000), got 2.5e2"},
-    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], free_drift: yes}\n", SCN_ERR_SCHEMA,
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], free_drift: yes}\n", SCN_ESCHEMA,
      "scen.yaml:5: agents[0].free_drift: expected true or false, got yes"},
-    {HEAD "timeouts: [1, 2, 3]\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "timeouts: [1, 2, 3]\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: timeouts: expected a mapping {startup_s, tick_s, liveliness_s}, got a sequence"},
-    {"name: t\nseed:\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA,
+    {"name: t\nseed:\nduration_s: 10\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:2: seed: expected a non-negative integer, got null"},
     /* pose with 5 numbers */
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - id: 2\n    pose: [1, 2, 3, 4, 5]\n",
-     SCN_ERR_SCHEMA, "scen.yaml:7: agents[1].pose: expected a sequence of 6 numbers, got 5"},
-    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], velocity: [1, 2]}\n", SCN_ERR_SCHEMA,
+     SCN_ESCHEMA, "scen.yaml:7: agents[1].pose: expected a sequence of 6 numbers, got 5"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], velocity: [1, 2]}\n", SCN_ESCHEMA,
      "scen.yaml:5: agents[0].velocity: expected a sequence of 3 numbers, got 2"},
     /* duplicate id */
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 2, pose: [0, 0, 0, 0, 0, 0]}\n"
           "  - {pose: [0, 0, 0, 0, 0, 0],\n     id: 1}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:8: agents[2].id: duplicate agent id 1 (also agents[0])"},
+     SCN_ESCHEMA, "scen.yaml:8: agents[2].id: duplicate agent id 1 (also agents[0])"},
     /* duplicate key */
-    {"name: t\nseed: 1\nseed: 2\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA, "scen.yaml:3: seed: duplicate key"},
+    {"name: t\nseed: 1\nseed: 2\nduration_s: 10\n" AGENT1, SCN_ESCHEMA, "scen.yaml:3: seed: duplicate key"},
     /* missing required keys */
-    {"name: t\nseed: 1\n" AGENT1, SCN_ERR_SCHEMA, "scen.yaml:1: duration_s: required key missing"},
-    {"# comment\nseed: 1\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA, "scen.yaml:2: name: required key missing"},
-    {HEAD, SCN_ERR_SCHEMA, "scen.yaml:1: agents: required key missing"},
-    {HEAD "agents:\n  - {id: 1}\n", SCN_ERR_SCHEMA, "scen.yaml:5: agents[0].pose: required key missing"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0]}}\n", SCN_ERR_SCHEMA,
+    {"name: t\nseed: 1\n" AGENT1, SCN_ESCHEMA, "scen.yaml:1: duration_s: required key missing"},
+    {"# comment\nseed: 1\nduration_s: 10\n" AGENT1, SCN_ESCHEMA, "scen.yaml:2: name: required key missing"},
+    {HEAD, SCN_ESCHEMA, "scen.yaml:1: agents: required key missing"},
+    {HEAD "agents:\n  - {id: 1}\n", SCN_ESCHEMA, "scen.yaml:5: agents[0].pose: required key missing"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0]}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].goto.duration_s: required key missing"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0]: expected one action key (goto, ehs, magnet, capture, release, slot or dock)"},
     /* out of range */
-    {"name: t\nseed: 1\nduration_s: -5\n" AGENT1, SCN_ERR_SCHEMA,
+    {"name: t\nseed: 1\nduration_s: -5\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:3: duration_s: expected a number > 0, got -5"},
-    {"name: t\nseed: 1\nduration_s: 0\n" AGENT1, SCN_ERR_SCHEMA,
+    {"name: t\nseed: 1\nduration_s: 0\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:3: duration_s: expected a number > 0, got 0"},
-    {HEAD "physics_hz: 125\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "physics_hz: 125\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: physics_hz: expected a positive integer multiple of control_hz (10), got 125"},
-    {HEAD "control_hz: 30\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "control_hz: 30\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: control_hz: expected a divisor of physics_hz (200), got 30"},
-    {HEAD "physics_hz: 200000\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "physics_hz: 200000\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: physics_hz: expected a positive integer (at most 100000), got 200000"},
-    {HEAD "command_latency_ticks: 2\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "command_latency_ticks: 2\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: command_latency_ticks: expected 0 or 1, got 2"},
-    {HEAD "agents:\n  - {id: 0, pose: [0, 0, 0, 0, 0, 0]}\n", SCN_ERR_SCHEMA,
+    {HEAD "agents:\n  - {id: 0, pose: [0, 0, 0, 0, 0, 0]}\n", SCN_ESCHEMA,
      "scen.yaml:5: agents[0].id: expected a positive integer (at most 2147483647), got 0"},
-    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 5}\n", SCN_ERR_SCHEMA,
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 5}\n", SCN_ESCHEMA,
      "scen.yaml:5: agents[0].ehs_ports: expected an integer from 0 to 4, got 5"},
-    {HEAD "timeouts:\n  tick_s: -1\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "timeouts:\n  tick_s: -1\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:5: timeouts.tick_s: expected a number > 0, got -1"},
-    {HEAD "orbit: {model: cw, altitude_km: 0}\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "orbit: {model: cw, altitude_km: 0}\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: orbit.altitude_km: expected a number > 0, got 0"},
     {HEAD AGENT1 "tasks:\n  - {t: -1, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].t: expected a number >= 0, got -1"},
-    {HEAD "agents: []\n", SCN_ERR_SCHEMA,
+     SCN_ESCHEMA, "scen.yaml:7: tasks[0].t: expected a number >= 0, got -1"},
+    {HEAD "agents: []\n", SCN_ESCHEMA,
      "scen.yaml:4: agents: expected a non-empty sequence of agents, got an empty one"},
-    {"name: \"my run\"\nseed: 1\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA,
+    {"name: \"my run\"\nseed: 1\nduration_s: 10\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:1: name: expected a name of 1 to 63 characters from A-Z a-z 0-9 _ . -, got \"my run\""},
     {"name: a234567890123456789012345678901234567890123456789012345678901234\nseed: 1\nduration_s: 10\n" AGENT1,
-     SCN_ERR_SCHEMA,
+     SCN_ESCHEMA,
      "scen.yaml:1: name: expected a name of 1 to 63 characters from A-Z a-z 0-9 _ . -, got "
      "a2345678901234567890123456789012345678901234..."},
     /* non-finite and overflowing numbers */
-    {HEAD "agents:\n  - {id: 1, pose: [0, 0, .nan, 0, 0, 0]}\n", SCN_ERR_SCHEMA,
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, .nan, 0, 0, 0]}\n", SCN_ESCHEMA,
      "scen.yaml:5: agents[0].pose[2]: expected a finite number, got .nan"},
-    {"name: t\nseed: 1\nduration_s: .inf\n" AGENT1, SCN_ERR_SCHEMA,
+    {"name: t\nseed: 1\nduration_s: .inf\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:3: duration_s: expected a finite number > 0, got .inf"},
-    {"name: t\nseed: 1\nduration_s: 1e999\n" AGENT1, SCN_ERR_SCHEMA,
+    {"name: t\nseed: 1\nduration_s: 1e999\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:3: duration_s: expected a number > 0, got 1e999 (out of range)"},
-    {"name: t\nseed: 18446744073709551616\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA,
+    {"name: t\nseed: 18446744073709551616\nduration_s: 10\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:2: seed: expected a non-negative integer, got 18446744073709551616 (out of range)"},
-    {"name: t\nseed: -1\nduration_s: 10\n" AGENT1, SCN_ERR_SCHEMA,
+    {"name: t\nseed: -1\nduration_s: 10\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:2: seed: expected a non-negative integer, got -1"},
-    {HEAD "agents:\n  - {id: 2147483648, pose: [0, 0, 0, 0, 0, 0]}\n", SCN_ERR_SCHEMA,
+    {HEAD "agents:\n  - {id: 2147483648, pose: [0, 0, 0, 0, 0, 0]}\n", SCN_ESCHEMA,
      "scen.yaml:5: agents[0].id: expected a positive integer (at most 2147483647), got 2147483648"},
     /* bad enums */
-    {HEAD "navigation: perfect\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "navigation: perfect\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: navigation: expected one of estimated, truth, got perfect"},
     {HEAD AGENT1 "tasks:\n  - {agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1, profile: cubic}}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].goto.profile: expected one of trapezoidal, triangular, got cubic"},
-    {HEAD "orbit: kepler\n" AGENT1, SCN_ERR_SCHEMA,
+     SCN_ESCHEMA, "scen.yaml:7: tasks[0].goto.profile: expected one of trapezoidal, triangular, got cubic"},
+    {HEAD "orbit: kepler\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: orbit: expected none or a mapping {model: cw, altitude_km}, got kepler"},
-    {HEAD "orbit: {model: j2}\n" AGENT1, SCN_ERR_SCHEMA,
+    {HEAD "orbit: {model: j2}\n" AGENT1, SCN_ESCHEMA,
      "scen.yaml:4: orbit.model: expected one of none, cw, got j2"},
     /* tasks */
     {HEAD AGENT1 "tasks:\n  - {agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n"
                  "  - {agent: 7, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:8: tasks[1].agent: expected the id of an agent in agents, got 7"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, docking: {}}\n", SCN_ERR_SCHEMA,
+     SCN_ESCHEMA, "scen.yaml:8: tasks[1].agent: expected the id of an agent in agents, got 7"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, docking: {}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].docking: unknown key (expected one of t, agent, goto, ehs, magnet, capture, release, slot, dock)"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, dock: {}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, dock: {}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].dock.port: required key missing"},
     /* EHS tasks (the valid ones are in ehs_tasks) */
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {j2_deg: 135, extend_m: 4.5, duration_s: 120}}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].ehs.port: required key missing"},
+     SCN_ESCHEMA, "scen.yaml:7: tasks[0].ehs.port: required key missing"},
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
           "tasks:\n"
           "  - t: 0\n"
           "    agent: 1\n"
           "    ehs: {port: 2, j2_deg: 135, duration_s: 120}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:9: tasks[0].ehs.port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 2"},
+     SCN_ESCHEMA, "scen.yaml:9: tasks[0].ehs.port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 2"},
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 5, pose: [1, 0, 0, 0, 0, 0], ehs_ports: 0}\n"
           "tasks:\n"
           "  - {t: 0, agent: 1, ehs: {port: 3, j3_deg: 10, duration_s: 1}}\n"
           "  - {t: 0, agent: 5, ehs: {port: 0, j3_deg: 10, duration_s: 1}}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:9: tasks[1].ehs.port: expected a port of agent 5 (it has ehs_ports: 0, no EHS), got 0"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 4, j2_deg: 135, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+     SCN_ESCHEMA, "scen.yaml:9: tasks[1].ehs.port: expected a port of agent 5 (it has ehs_ports: 0, no EHS), got 0"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 4, j2_deg: 135, duration_s: 120}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs.port: expected a port from 0 to 3, got 4"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: -1, j2_deg: 135, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: -1, j2_deg: 135, duration_s: 120}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs.port: expected a port from 0 to 3, got -1"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, extend_m: 5.2, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, extend_m: 5.2, duration_s: 120}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs.extend_m: expected at most the reach 5.026 m, got 5.2"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, extend_m: 0.1, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, extend_m: 0.1, duration_s: 120}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs.extend_m: expected at least the folded extension 0.19 m, got 0.1"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 200, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 200, duration_s: 120}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs.j2_deg: expected a number from -170 to 170, got 200"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j3_deg: -180.5, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j3_deg: -180.5, duration_s: 120}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs.j3_deg: expected a number from -180 to 180, got -180.5"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j3_deg: .inf, duration_s: 120}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j3_deg: .inf, duration_s: 120}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs.j3_deg: expected a finite number, got .inf"},
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 90, duration_s: 120, controller: lqr}}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].ehs.controller: expected one of pid, gain-scheduled, mpc, got lqr"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, duration_s: 120, controller: pid}}\n", SCN_ERR_SCHEMA,
+     SCN_ESCHEMA, "scen.yaml:7: tasks[0].ehs.controller: expected one of pid, gain-scheduled, mpc, got lqr"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, duration_s: 120, controller: pid}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs: expected at least one joint target (j2_deg, j3_deg or extend_m)"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 90}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 90}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs.duration_s: required key missing"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 90, duration_s: 0}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 90, duration_s: 0}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs.duration_s: expected a number > 0, got 0"},
     {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 90, duration_s: 1, tolerance_deg: -1}}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].ehs.tolerance_deg: expected a number > 0, got -1"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j1_deg: 90, duration_s: 1}}\n", SCN_ERR_SCHEMA,
+     SCN_ESCHEMA, "scen.yaml:7: tasks[0].ehs.tolerance_deg: expected a number > 0, got -1"},
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: {port: 0, j1_deg: 90, duration_s: 1}}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs.j1_deg: unknown key (expected one of port, j2_deg, j3_deg, extend_m, duration_s, "
      "controller, tolerance_m, tolerance_deg)"},
-    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: [0, 135]}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "tasks:\n  - {t: 0, agent: 1, ehs: [0, 135]}\n", SCN_ESCHEMA,
      "scen.yaml:7: tasks[0].ehs: expected a mapping {port, j2_deg, j3_deg, extend_m, duration_s, ...}, got a sequence"},
     {HEAD AGENT1
      "tasks:\n"
@@ -1052,137 +1052,137 @@ static const err_case schema_cases[] = {
      "    agent: 1\n"
      "    goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}\n"
      "    ehs: {port: 0, j2_deg: 90, duration_s: 1}\n",
-     SCN_ERR_SCHEMA,
+     SCN_ESCHEMA,
      "scen.yaml:7: tasks[0]: expected one action key (goto, ehs, magnet, capture, release, slot or dock), got 2 (goto, ehs)"},
-    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], bus_passive: 3}\n", SCN_ERR_SCHEMA,
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], bus_passive: 3}\n", SCN_ESCHEMA,
      "scen.yaml:5: agents[0].bus_passive: expected true or false, got 3"},
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 2, pose: [0, 0, 0, 0, 0, 0]}\n"
           "tasks:\n"
           "  - {t: 10, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n"
           "  - {t: 5, agent: 2, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n"
           "  - {t: 9.5, agent: 1, goto: {pose: [0, 0, 0, 0, 0, 0], duration_s: 1}}\n",
-     SCN_ERR_SCHEMA,
+     SCN_ESCHEMA,
      "scen.yaml:10: tasks[2].t: expected t >= 10 (tasks[0], the previous task of agent 1), got 9.5"},
-    {HEAD AGENT1 "tasks: {t: 0}\n", SCN_ERR_SCHEMA, "scen.yaml:6: tasks: expected a sequence of tasks, got a mapping"},
+    {HEAD AGENT1 "tasks: {t: 0}\n", SCN_ESCHEMA, "scen.yaml:6: tasks: expected a sequence of tasks, got a mapping"},
     /* not supported yet */
-    {HEAD AGENT1 "faults:\n  - {t: 5, kind: kill, agent: 1}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "faults:\n  - {t: 5, kind: kill, agent: 1}\n", SCN_ESCHEMA,
      "scen.yaml:7: faults: faults are not supported yet (expected [])"},
-    {HEAD AGENT1 "formation: {kind: hexagon-ring, rings: 2}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "formation: {kind: hexagon-ring, rings: 2}\n", SCN_ESCHEMA,
      "scen.yaml:6: formation.rings: expected 1 for a hexagon-ring (rings is the honeycomb's), got 2"},
-    {HEAD AGENT1 "success: {all_tasks_done: true, formation_complete: true}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "success: {all_tasks_done: true, formation_complete: true}\n", SCN_ESCHEMA,
      "scen.yaml:6: success.formation_complete: unknown key (expected one of all_tasks_done)"},
-    {HEAD AGENT1 "success: true\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "success: true\n", SCN_ESCHEMA,
      "scen.yaml:6: success: expected a mapping {all_tasks_done: true|false}, got true"},
     /* aliases resolve: the same agent twice is a duplicate id (at its anchor) */
-    {HEAD "agents:\n  - &a {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - *a\n", SCN_ERR_SCHEMA,
+    {HEAD "agents:\n  - &a {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - *a\n", SCN_ESCHEMA,
      "scen.yaml:5: agents[1].id: duplicate agent id 1 (also agents[0])"},
     /* a cycle through an alias is just a wrong type */
-    {HEAD "agents: &a [*a]\n", SCN_ERR_SCHEMA,
+    {HEAD "agents: &a [*a]\n", SCN_ESCHEMA,
      "scen.yaml:4: agents[0]: expected a mapping {id, pose, ...}, got a sequence"},
     /* merge keys are not supported: "<<" is an unknown key */
-    {HEAD "agents:\n  - &a {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {<<: *a, id: 2}\n", SCN_ERR_SCHEMA,
+    {HEAD "agents:\n  - &a {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {<<: *a, id: 2}\n", SCN_ESCHEMA,
      "scen.yaml:6: agents[1].<<: unknown key (expected one of id, pose, velocity, angular_velocity, "
      "ehs_ports, free_drift, bus_passive)"},
     /* a non-scalar key */
-    {HEAD AGENT1 "? [a, b]\n: 1\n", SCN_ERR_SCHEMA, "scen.yaml:6: (root): expected a plain key, got a sequence"},
+    {HEAD AGENT1 "? [a, b]\n: 1\n", SCN_ESCHEMA, "scen.yaml:6: (root): expected a plain key, got a sequence"},
     /* magnet, capture, release (the valid ones are in dock_tasks) */
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: 2}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: 2}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].magnet.current_A: expected a current from -1.6 to 1.6 A (the coil's i_max), got 2"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: -1.6000001}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: -1.6000001}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].magnet.current_A: expected a current from -1.6 to 1.6 A (the coil's i_max), got "
      "-1.6000001"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: .nan}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: .nan}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].magnet.current_A: expected a finite number, got .nan"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {current_A: 1}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {current_A: 1}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].magnet.port: required key missing"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].magnet.current_A: required key missing"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: 1, coil: 2}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: 1, coil: 2}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].magnet.coil: unknown key (expected one of port, current_A)"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 1, current_A: 1}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 1, current_A: 1}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].magnet.port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 1"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {partner: 2}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {partner: 2}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].capture.port: required key missing"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].capture.partner: required key missing"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 2, capture: {port: 2, partner: 1}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 2, capture: {port: 2, partner: 1}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].capture.port: expected a port of agent 2 (0..1, it has ehs_ports: 2), got 2"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 9}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 9}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].capture.partner: expected the id of an agent in agents, got 9"},
     /* the partner's own line, in a block mapping */
-    {HEAD AGENTS2 "tasks:\n  - t: 0\n    agent: 1\n    capture:\n      port: 0\n      partner: 1\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - t: 0\n    agent: 1\n    capture:\n      port: 0\n      partner: 1\n", SCN_ESCHEMA,
      "scen.yaml:12: tasks[0].capture.partner: expected the id of another agent (not the task's own agent 1), got 1"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2, partner_port: 2}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2, partner_port: 2}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].capture.partner_port: expected a port of agent 2 (0..1, it has ehs_ports: 2), got 2"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2, partner_port: 1}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2, partner_port: 1}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].capture.partner_port: expected a port of opposite polarity to port 0 (ports 0, 1 "
      "attract ports 2, 3; like ports repel), got 1"},
-    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 2, capture: {port: 1, partner: 3, partner_port: 0}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 2, capture: {port: 1, partner: 3, partner_port: 0}}\n", SCN_ESCHEMA,
      "scen.yaml:9: tasks[0].capture.partner_port: expected a port of opposite polarity to port 1 (ports 0, 1 "
      "attract ports 2, 3; like ports repel), got 0"},
     {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 3, partner: 2, partner_port: 1}}\n"
                   "  - {t: 0, agent: 2, capture: {port: 0, partner: 3, partner_port: 2}}\n"
                   "  - {t: 1, agent: 3, capture: {port: 2, partner: 1, partner_port: 0}}\n"
-                  "  - {t: 2, agent: 3, capture: {port: 2, partner: 3}}\n", SCN_ERR_SCHEMA,
+                  "  - {t: 2, agent: 3, capture: {port: 2, partner: 3}}\n", SCN_ESCHEMA,
      "scen.yaml:12: tasks[3].capture.partner: expected the id of another agent (not the task's own agent 3), got 3"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].capture.partner: expected an agent with a port of opposite polarity to port 0 "
      "(ports 0, 1 attract ports 2, 3; agent 2 has ehs_ports: 2), got 2"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2, partner_port: 4}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, capture: {port: 0, partner: 2, partner_port: 4}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].capture.partner_port: expected a port from 0 to 3, got 4"},
     {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, current_A: -1.3}}\n",
-     SCN_ERR_SCHEMA,
+     SCN_ESCHEMA,
      "scen.yaml:9: tasks[0].capture.current_A: expected a current above the cancel current -1.2739 A (which "
      "leaves no magnet to capture with) and at most 1.6 A (the coil's i_max), got -1.3"},
     {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, current_A: 1.7}}\n",
-     SCN_ERR_SCHEMA,
+     SCN_ESCHEMA,
      "scen.yaml:9: tasks[0].capture.current_A: expected a current above the cancel current -1.2739 A (which "
      "leaves no magnet to capture with) and at most 1.6 A (the coil's i_max), got 1.7"},
-    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, timeout_s: 0}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, timeout_s: 0}}\n", SCN_ESCHEMA,
      "scen.yaml:9: tasks[0].capture.timeout_s: expected a number > 0, got 0"},
-    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, timeout_s: 1e8}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, timeout_s: 1e8}}\n", SCN_ESCHEMA,
      "scen.yaml:9: tasks[0].capture.timeout_s: expected a number > 0 and <= 10000000, got 1e8"},
-    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, speed: 1}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS3 "tasks:\n  - {t: 0, agent: 3, capture: {port: 0, partner: 2, speed: 1}}\n", SCN_ESCHEMA,
      "scen.yaml:9: tasks[0].capture.speed: unknown key (expected one of port, partner, partner_port, current_A, "
      "timeout_s)"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {timeout_s: 3}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {timeout_s: 3}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].release.port: required key missing"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {port: 1}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {port: 1}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].release.port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 1"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {port: 0, timeout_s: -1}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {port: 0, timeout_s: -1}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].release.timeout_s: expected a number > 0, got -1"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {port: 0, current_A: 1}}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: {port: 0, current_A: 1}}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].release.current_A: unknown key (expected one of port, timeout_s)"},
-    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: [0]}\n", SCN_ERR_SCHEMA,
+    {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, release: [0]}\n", SCN_ESCHEMA,
      "scen.yaml:8: tasks[0].release: expected a mapping {port, timeout_s}, got a sequence"},
     {HEAD AGENTS2 "tasks:\n  - {t: 0, agent: 1, magnet: {port: 0, current_A: 1}, release: {port: 0}}\n",
-     SCN_ERR_SCHEMA,
+     SCN_ESCHEMA,
      "scen.yaml:8: tasks[0]: expected one action key (goto, ehs, magnet, capture, release, slot or dock), got 2 (magnet, "
      "release)"},
     {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 0}\n"
           "tasks:\n  - {t: 0, agent: 1, release: {port: 0}}\n",
-     SCN_ERR_SCHEMA, "scen.yaml:7: tasks[0].release.port: expected a port of agent 1 (it has ehs_ports: 0, no EHS), got 0"},
+     SCN_ESCHEMA, "scen.yaml:7: tasks[0].release.port: expected a port of agent 1 (it has ehs_ports: 0, no EHS), got 0"},
 };
 
 static const err_case yaml_cases[] = {
     /* syntax errors: libyaml's problem and line */
-    {"name: t\nseed: [1, 2\nduration_s: 10\n", SCN_ERR_SYNTAX,
+    {"name: t\nseed: [1, 2\nduration_s: 10\n", SCN_ESYNTAX,
      "scen.yaml:3: yaml: did not find expected ',' or ']'"},
-    {"name: t\nseed: 1\n  duration_s: 10\n", SCN_ERR_SYNTAX,
+    {"name: t\nseed: 1\n  duration_s: 10\n", SCN_ESYNTAX,
      "scen.yaml:3: yaml: mapping values are not allowed in this context"},
-    {HEAD "agents:\n\t- {id: 1}\n", SCN_ERR_SYNTAX, "scen.yaml:5: yaml: found character that cannot start any token"},
-    {HEAD "agents: *nothing\n", SCN_ERR_SYNTAX, "scen.yaml:4: yaml: found undefined alias"},
+    {HEAD "agents:\n\t- {id: 1}\n", SCN_ESYNTAX, "scen.yaml:5: yaml: found character that cannot start any token"},
+    {HEAD "agents: *nothing\n", SCN_ESYNTAX, "scen.yaml:4: yaml: found undefined alias"},
     /* not a mapping at all */
-    {"", SCN_ERR_SCHEMA, "scen.yaml:1: (root): expected a mapping of scenario keys, got an empty document"},
-    {"# only a comment\n", SCN_ERR_SCHEMA,
+    {"", SCN_ESCHEMA, "scen.yaml:1: (root): expected a mapping of scenario keys, got an empty document"},
+    {"# only a comment\n", SCN_ESCHEMA,
      "scen.yaml:1: (root): expected a mapping of scenario keys, got an empty document"},
-    {"hello\n", SCN_ERR_SCHEMA, "scen.yaml:1: (root): expected a mapping of scenario keys, got hello"},
-    {"- 1\n- 2\n", SCN_ERR_SCHEMA, "scen.yaml:1: (root): expected a mapping of scenario keys, got a sequence"},
+    {"hello\n", SCN_ESCHEMA, "scen.yaml:1: (root): expected a mapping of scenario keys, got hello"},
+    {"- 1\n- 2\n", SCN_ESCHEMA, "scen.yaml:1: (root): expected a mapping of scenario keys, got a sequence"},
     /* a second document */
-    {HEAD AGENT1 "---\nname: u\n", SCN_ERR_SYNTAX, "scen.yaml:6: yaml: expected a single document, found a second one"},
-    {HEAD AGENT1 "---\n", SCN_ERR_SYNTAX, "scen.yaml:6: yaml: expected a single document, found a second one"},
+    {HEAD AGENT1 "---\nname: u\n", SCN_ESYNTAX, "scen.yaml:6: yaml: expected a single document, found a second one"},
+    {HEAD AGENT1 "---\n", SCN_ESYNTAX, "scen.yaml:6: yaml: expected a single document, found a second one"},
     /* a newline inside a quoted key stays out of the one-line message */
-    {HEAD AGENT1 "\"bad\\nkey\": 1\n", SCN_ERR_SCHEMA,
+    {HEAD AGENT1 "\"bad\\nkey\": 1\n", SCN_ESCHEMA,
      "scen.yaml:6: bad?key: unknown key (expected one of name, seed, duration_s, physics_hz, control_hz, "
      "command_latency_ticks, orbit, navigation, vehicle, timeouts, agents, tasks, formation, faults, "
      "success, dispersal, sensors)"},
@@ -1193,7 +1193,7 @@ static void check_cases(const err_case *cases, size_t n) {
     scn_scenario s;
     char err[SCN_ERR_LEN];
     memset(err, 'X', sizeof err);
-    scn_ret r = parse_str(&s, cases[i].yaml, err);
+    scn_err r = parse_str(&s, cases[i].yaml, err);
     if (r != cases[i].ret || strcmp(err, cases[i].err) != 0) {
       fprintf(stderr, "case %zu: got %d \"%s\"\n   expected %d \"%s\"\n", i, (int)r, err, (int)cases[i].ret,
               cases[i].err);
@@ -1212,28 +1212,29 @@ static void errors_yaml(void) { check_cases(yaml_cases, sizeof yaml_cases / size
 static void errors_file(void) {
   scn_scenario s;
   char err[SCN_ERR_LEN];
-  scn_ret r = scn_load(&s, "no-such-dir/scen.yaml", err);
-  SD_CHECK(r == SCN_ERR_IO);
+  scn_err r = scn_load(&s, "no-such-dir/scen.yaml", err);
+  SD_CHECK(r == SCN_EIO);
   SD_CHECK(strcmp(err, "no-such-dir/scen.yaml:0: file: cannot read (No such file or directory)") == 0);
   if (strcmp(err, "no-such-dir/scen.yaml:0: file: cannot read (No such file or directory)") != 0)
     fprintf(stderr, "got \"%s\"\n", err);
   scn_free(&s);
 
   r = scn_load(&s, SCN_SCENARIO_DIR, err);
-  SD_CHECK(r == SCN_ERR_IO);
+  SD_CHECK(r == SCN_EIO);
   SD_CHECK(strcmp(err, SCN_SCENARIO_DIR ":0: file: cannot read (Is a directory)") == 0);
   scn_free(&s);
 
   /* Errors from a file name the file. */
   r = scn_load(&s, SCN_TEST_DATA_DIR "/bad-latency.yaml", err);
-  SD_CHECK(r == SCN_ERR_SCHEMA);
+  SD_CHECK(r == SCN_ESCHEMA);
   SD_CHECK(strcmp(err, SCN_TEST_DATA_DIR "/bad-latency.yaml:6: command_latency_ticks: expected 0 or 1, got 2") == 0);
-  if (r != SCN_ERR_SCHEMA) fprintf(stderr, "got \"%s\"\n", err);
+  if (r != SCN_ESCHEMA) fprintf(stderr, "got \"%s\"\n", err);
   scn_free(&s);
 
   SD_CHECK(strcmp(scn_strerror(SCN_OK), "ok") == 0);
-  SD_CHECK(strlen(scn_strerror(SCN_ERR_IO)) > 0 && strlen(scn_strerror(SCN_ERR_SCHEMA)) > 0);
-  SD_CHECK(strlen(scn_strerror((scn_ret)-99)) > 0);
+  SD_CHECK(strlen(scn_strerror(SCN_EIO)) > 0 && strlen(scn_strerror(SCN_ESCHEMA)) > 0);
+  SD_CHECK(strcmp(scn_strerror(-99), "unknown scenario error") == 0);
+  SD_CHECK(strcmp(scn_strerror(SCN_ESYNTAX), "not valid YAML") == 0 && strcmp(scn_strerror(SCN_ENOMEM), "out of memory") == 0);
 }
 
 /* Never crash, always one line: every prefix of a valid scenario, every
@@ -1241,7 +1242,7 @@ static void errors_file(void) {
 static void one_input(const char *text, size_t len) {
   scn_scenario s;
   char err[SCN_ERR_LEN];
-  scn_ret r = scn_parse(&s, text, len, ORIGIN, err);
+  scn_err r = scn_parse(&s, text, len, ORIGIN, err);
   if (r == SCN_OK) {
     SD_CHECK(s.n_agents > 0);
     char *e = scn_emit(&s);
