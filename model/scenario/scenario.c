@@ -1,17 +1,8 @@
-/* scenario.c — the scenario file (DESIGN.md section 6): parse, check, emit.
+/* scenario.c — the scenario file's sections (scenario.h): defaults, the
+ * section parsers on the typed reader (scn__yaml.h), scn_parse, scn_load.
  *
- * libyaml's document API (yaml_parser_load) gives a node graph in which every
- * node keeps its start mark, so each error names the line of the offending
- * node.  The walk is driven by the schema, never by the input: it goes at
- * most four mappings deep, so deep or cyclic input (aliases resolve to shared
- * nodes; `&a [*a]` is a cycle) cannot make it recurse.  Aliases are resolved;
- * an error inside an aliased node names the line of its anchor.
- *
- * Scalars follow the YAML 1.2 core schema, strictly: a number is a plain
- * (unquoted) scalar matching [-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?
- * — no hex, no `1_000`, no `.inf`/`.nan`, no expressions such as pi/8; an
- * integer is [-+]?[0-9]+; a boolean is true|True|TRUE|false|False|FALSE; a
- * quoted scalar is always a string.
+ * The walk is driven by the schema, never by the input: it goes at most four
+ * mappings deep, so deep or cyclic input cannot make it recurse.
  *
  * Order of checks (which error is reported when there are several): the keys
  * of a mapping first (unknown, duplicate, non-scalar), then its values in
@@ -20,23 +11,19 @@
  * task order).
  */
 #include "scenario.h"
-#include "orbit.h" /* ORBIT_ALT_MIN_KM, ORBIT_ALT_MAX_KM (header only) */
-#include "sensors.h" /* the `sensors:` names and ranges */
+#include "scn__yaml.h"
 
 #include "ehs_geom.h"
 #include "magnet.h"
+#include "orbit.h"   /* ORBIT_ALT_MIN_KM, ORBIT_ALT_MAX_KM */
+#include "sensors.h" /* the `sensors:` names and ranges */
 
-#include <errno.h>
-#include <float.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <yaml.h>
 
-#define SCN_MAX_FILE_BYTES (16u * 1024u * 1024u) /* scn_load refuses larger files */
-#define SCN_PATH_LEN 192                        /* dotted key path in messages */
-#define SCN_SHOW_LEN 48                         /* scalar text quoted in messages */
 /* Slack [m] on the EHS stroke ends: ehs_geom.c solves them from eq. 1, so the
  * documented 5.026 m and 0.19 m may come back a few ulps inside. */
 #define SCN_EHS_STROKE_SLACK_M 1e-9
@@ -195,334 +182,11 @@ size_t scn_count_tasks(const scn_scenario *s, int32_t agent) {
   return n;
 }
 
-/* ---- error lines ---------------------------------------------------------- */
-
-typedef struct ctx {
-  yaml_document_t *doc;
-  const char *origin;
-  char *err; /* SCN_ERR_LEN */
-} ctx;
-
-/* The whole error is one line: control characters (a newline in the origin
- * or in a quoted key) become spaces. */
-static void one_line(char *s) {
-  for (; *s != '\0'; s++)
-    if ((unsigned char)*s < 0x20 || *s == 0x7f) *s = ' ';
-}
-
-static void set_err(char *err, const char *origin, size_t line, const char *path,
-                    const char *fmt, va_list ap) {
-  int w = snprintf(err, SCN_ERR_LEN, "%s:%zu: %s: ", origin, line, path[0] != '\0' ? path : "(root)");
-  if (w >= 0 && (size_t)w < SCN_ERR_LEN) vsnprintf(err + w, SCN_ERR_LEN - (size_t)w, fmt, ap);
-  one_line(err);
-}
-
-static scn_err fail_line(ctx *c, size_t line, const char *path, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  set_err(c->err, c->origin, line, path, fmt, ap);
-  va_end(ap);
-  return SCN_ESCHEMA;
-}
-
-static size_t line_of(const yaml_node_t *n) { return n->start_mark.line + 1; }
-
-#define FAIL(c, node, path, ...) fail_line((c), line_of(node), (path), __VA_ARGS__)
-
-static yaml_node_t *node_at(ctx *c, yaml_node_item_t i) {
-  return yaml_document_get_node(c->doc, i);
-}
-
-static bool is_quoted(const yaml_node_t *n) {
-  return n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE &&
-         n->data.scalar.style != YAML_ANY_SCALAR_STYLE;
-}
-
-static bool scalar_is(const yaml_node_t *n, const char *s) {
-  size_t len = strlen(s);
-  return n->type == YAML_SCALAR_NODE && n->data.scalar.length == len &&
-         memcmp(n->data.scalar.value, s, len) == 0;
-}
-
-static bool plain_is(const yaml_node_t *n, const char *s) {
-  return scalar_is(n, s) && !is_quoted(n);
-}
-
-static bool is_null(const yaml_node_t *n) {
-  return n->type == YAML_SCALAR_NODE && !is_quoted(n) &&
-         (n->data.scalar.length == 0 || plain_is(n, "~") || plain_is(n, "null") ||
-          plain_is(n, "Null") || plain_is(n, "NULL"));
-}
-
-/* Copy at most max-1 bytes of scalar text, control bytes as '?', "..." when cut. */
-static void show_text(char *out, size_t max, const unsigned char *t, size_t n) {
-  size_t k = 0;
-  size_t lim = max - 1;
-  bool cut = false;
-  if (n > lim) {
-    n = lim > 3 ? lim - 3 : 0;
-    cut = true;
-  }
-  for (size_t i = 0; i < n; i++) out[k++] = (t[i] < 0x20 || t[i] == 0x7f) ? '?' : (char)t[i];
-  if (cut)
-    for (int i = 0; i < 3 && k < lim; i++) out[k++] = '.';
-  out[k] = '\0';
-}
-
-/* What a node is, for "got ...": a mapping, a sequence, null, or its text. */
-static void describe(const yaml_node_t *n, char out[SCN_SHOW_LEN + 8]) {
-  char t[SCN_SHOW_LEN];
-  switch (n->type) {
-  case YAML_MAPPING_NODE: snprintf(out, SCN_SHOW_LEN + 8, "a mapping"); return;
-  case YAML_SEQUENCE_NODE: snprintf(out, SCN_SHOW_LEN + 8, "a sequence"); return;
-  case YAML_SCALAR_NODE:
-    if (is_null(n)) {
-      snprintf(out, SCN_SHOW_LEN + 8, "null");
-      return;
-    }
-    show_text(t, sizeof t, n->data.scalar.value, n->data.scalar.length);
-    if (is_quoted(n))
-      snprintf(out, SCN_SHOW_LEN + 8, "\"%s\"", t);
-    else
-      snprintf(out, SCN_SHOW_LEN + 8, "%s", t);
-    return;
-  case YAML_NO_NODE: break;
-  }
-  snprintf(out, SCN_SHOW_LEN + 8, "nothing");
-}
-
-#define GOT(node, buf) (describe((node), (buf)), (buf))
-
-/* Paths longer than SCN_PATH_LEN are cut: the message stays one line. */
-#if defined(__GNUC__)
-__attribute__((format(printf, 2, 3)))
-#endif
-static void path_fmt(char out[SCN_PATH_LEN], const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(out, SCN_PATH_LEN, fmt, ap);
-  va_end(ap);
-}
-
-static void path_key(char out[SCN_PATH_LEN], const char *prefix, const char *key) {
-  if (prefix[0] == '\0')
-    path_fmt(out, "%s", key);
-  else
-    path_fmt(out, "%s.%s", prefix, key);
-}
-
-static void path_index(char out[SCN_PATH_LEN], const char *prefix, size_t i) {
-  path_fmt(out, "%s[%zu]", prefix, i);
-}
-
-/* ---- mappings ------------------------------------------------------------- */
-
-typedef struct keyset {
-  const char *const *keys; /* schema keys */
-  size_t n;                /* how many */
-  size_t n_listed;         /* the first n_listed are named in "unknown key" */
-} keyset;
-
-/* Check that `n` is a mapping whose keys are distinct scalars of `ks`, and
- * point vals[i] at the value of ks.keys[i] (NULL when absent). */
-static scn_err map_keys(ctx *c, const yaml_node_t *n, const char *path, const char *what,
-                        const keyset *ks, yaml_node_t **vals) {
-  char got[SCN_SHOW_LEN + 8];
-  if (n->type != YAML_MAPPING_NODE) return FAIL(c, n, path, "expected %s, got %s", what, GOT(n, got));
-  for (size_t i = 0; i < ks->n; i++) vals[i] = NULL;
-  for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top; p++) {
-    yaml_node_t *k = node_at(c, p->key);
-    yaml_node_t *v = node_at(c, p->value);
-    if (k == NULL || v == NULL) return FAIL(c, n, path, "malformed mapping");
-    if (k->type != YAML_SCALAR_NODE) return FAIL(c, k, path, "expected a plain key, got %s", GOT(k, got));
-    size_t j = 0;
-    while (j < ks->n && !scalar_is(k, ks->keys[j])) j++;
-    char kp[SCN_PATH_LEN];
-    if (j == ks->n) {
-      char list[SCN_ERR_LEN];
-      size_t off = 0;
-      list[0] = '\0';
-      for (size_t q = 0; q < ks->n_listed && off < sizeof list; q++) {
-        int w = snprintf(list + off, sizeof list - off, "%s%s", q ? ", " : "", ks->keys[q]);
-        if (w < 0) break;
-        off += (size_t)w;
-      }
-      char kt[SCN_SHOW_LEN];
-      show_text(kt, sizeof kt, k->data.scalar.value, k->data.scalar.length);
-      path_key(kp, path, kt);
-      return FAIL(c, k, kp, "unknown key (expected one of %s)", list);
-    }
-    path_key(kp, path, ks->keys[j]);
-    if (vals[j] != NULL) return FAIL(c, k, kp, "duplicate key");
-    vals[j] = v;
-  }
-  return SCN_OK;
-}
-
-static scn_err missing(ctx *c, const yaml_node_t *map, const char *path, const char *key) {
-  char kp[SCN_PATH_LEN];
-  path_key(kp, path, key);
-  return FAIL(c, map, kp, "required key missing");
-}
-
-/* ---- scalars ------------------------------------------------------------- */
-
-/* YAML 1.2 core-schema float or integer syntax (see the file comment). */
-static bool number_syntax(const unsigned char *t, size_t n) {
-  size_t i = 0, digits = 0;
-  if (i < n && (t[i] == '+' || t[i] == '-')) i++;
-  while (i < n && t[i] >= '0' && t[i] <= '9') i++, digits++;
-  if (i < n && t[i] == '.') {
-    i++;
-    while (i < n && t[i] >= '0' && t[i] <= '9') i++, digits++;
-  }
-  if (digits == 0) return false;
-  if (i < n && (t[i] == 'e' || t[i] == 'E')) {
-    size_t ed = 0;
-    i++;
-    if (i < n && (t[i] == '+' || t[i] == '-')) i++;
-    while (i < n && t[i] >= '0' && t[i] <= '9') i++, ed++;
-    if (ed == 0) return false;
-  }
-  return i == n;
-}
-
-/* .inf, -.Inf, .NaN ...: YAML's spellings of non-finite numbers. */
-static bool nonfinite_syntax(const unsigned char *t, size_t n) {
-  static const char *const forms[] = {".inf", ".Inf", ".INF", ".nan", ".NaN", ".NAN"};
-  size_t i = 0;
-  if (n > 0 && (t[0] == '+' || t[0] == '-')) i = 1;
-  for (size_t f = 0; f < sizeof forms / sizeof forms[0]; f++)
-    if (n - i == 4 && memcmp(t + i, forms[f], 4) == 0) return true;
-  return false;
-}
-
-typedef enum num_range { NUM_ANY, NUM_POS, NUM_NONNEG } num_range;
-
-static const char *num_expect(num_range r) {
-  switch (r) {
-  case NUM_POS: return "a number > 0";
-  case NUM_NONNEG: return "a number >= 0";
-  case NUM_ANY: break;
-  }
-  return "a number";
-}
-
-static scn_err get_num(ctx *c, const yaml_node_t *n, const char *path, num_range r, double *out) {
-  char got[SCN_SHOW_LEN + 8];
-  const char *want = num_expect(r);
-  if (n->type != YAML_SCALAR_NODE || is_quoted(n))
-    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  const unsigned char *t = n->data.scalar.value;
-  size_t len = n->data.scalar.length;
-  if (nonfinite_syntax(t, len))
-    return FAIL(c, n, path, "expected a finite number%s, got %s", want + strlen("a number"),
-                GOT(n, got));
-  if (!number_syntax(t, len)) return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  char *buf = malloc(len + 1);
-  if (buf == NULL) return SCN_ENOMEM;
-  memcpy(buf, t, len);
-  buf[len] = '\0';
-  char *end = NULL;
-  errno = 0;
-  double v = strtod(buf, &end);
-  bool whole = end == buf + len;
-  free(buf);
-  if (!whole) return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  if (!isfinite(v)) return FAIL(c, n, path, "expected %s, got %s (out of range)", want, GOT(n, got));
-  if ((r == NUM_POS && !(v > 0.0)) || (r == NUM_NONNEG && !(v >= 0.0)))
-    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  *out = v == 0.0 ? 0.0 : v; /* -0 is 0: keeps emit/parse exact and output tidy */
-  return SCN_OK;
-}
-
-/* An integer in [min, max]; `want` is the "expected ..." text. */
-static scn_err get_uint(ctx *c, const yaml_node_t *n, const char *path, uint64_t min, uint64_t max,
-                        const char *want, uint64_t *out) {
-  char got[SCN_SHOW_LEN + 8];
-  if (n->type != YAML_SCALAR_NODE || is_quoted(n))
-    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  const unsigned char *t = n->data.scalar.value;
-  size_t len = n->data.scalar.length, i = 0;
-  bool neg = false;
-  if (i < len && (t[i] == '+' || t[i] == '-')) neg = t[i++] == '-';
-  if (i == len) return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  uint64_t v = 0;
-  bool overflow = false;
-  for (; i < len; i++) {
-    if (t[i] < '0' || t[i] > '9') return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-    unsigned d = (unsigned)(t[i] - '0');
-    if (v > (UINT64_MAX - d) / 10u)
-      overflow = true;
-    else
-      v = v * 10u + d;
-  }
-  if (overflow) return FAIL(c, n, path, "expected %s, got %s (out of range)", want, GOT(n, got));
-  if ((neg && v != 0) || v < min || v > max)
-    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  *out = v;
-  return SCN_OK;
-}
-
-static scn_err get_bool(ctx *c, const yaml_node_t *n, const char *path, bool *out) {
-  char got[SCN_SHOW_LEN + 8];
-  if (plain_is(n, "true") || plain_is(n, "True") || plain_is(n, "TRUE")) {
-    *out = true;
-    return SCN_OK;
-  }
-  if (plain_is(n, "false") || plain_is(n, "False") || plain_is(n, "FALSE")) {
-    *out = false;
-    return SCN_OK;
-  }
-  return FAIL(c, n, path, "expected true or false, got %s", GOT(n, got));
-}
-
-/* One of `names` (plain or quoted); *out is its index. */
-static scn_err get_enum(ctx *c, const yaml_node_t *n, const char *path, const char *const *names,
-                        size_t count, int *out) {
-  char got[SCN_SHOW_LEN + 8];
-  if (n->type == YAML_SCALAR_NODE)
-    for (size_t i = 0; i < count; i++)
-      if (scalar_is(n, names[i])) {
-        *out = (int)i;
-        return SCN_OK;
-      }
-  char list[128];
-  size_t off = 0;
-  list[0] = '\0';
-  for (size_t i = 0; i < count && off < sizeof list; i++) {
-    int w = snprintf(list + off, sizeof list - off, "%s%s", i ? ", " : "", names[i]);
-    if (w < 0) break;
-    off += (size_t)w;
-  }
-  return FAIL(c, n, path, "expected one of %s, got %s", list, GOT(n, got));
-}
-
-/* A sequence of exactly `count` numbers. */
-static scn_err get_vec(ctx *c, const yaml_node_t *n, const char *path, size_t count, double *out) {
-  char got[SCN_SHOW_LEN + 8];
-  if (n->type != YAML_SEQUENCE_NODE)
-    return FAIL(c, n, path, "expected a sequence of %zu numbers, got %s", count, GOT(n, got));
-  size_t have = (size_t)(n->data.sequence.items.top - n->data.sequence.items.start);
-  if (have != count)
-    return FAIL(c, n, path, "expected a sequence of %zu numbers, got %zu", count, have);
-  for (size_t i = 0; i < count; i++) {
-    yaml_node_t *e = node_at(c, n->data.sequence.items.start[i]);
-    char ep[SCN_PATH_LEN];
-    path_index(ep, path, i);
-    if (e == NULL) return FAIL(c, n, ep, "malformed sequence");
-    scn_err r = get_num(c, e, ep, NUM_ANY, &out[i]);
-    if (r != SCN_OK) return r;
-  }
-  return SCN_OK;
-}
-
-static size_t seq_len(const yaml_node_t *n) {
-  return (size_t)(n->data.sequence.items.top - n->data.sequence.items.start);
-}
-
-/* Sub-key path + optional call, returning on error. */
-#define SUB(kp, prefix, key) path_key((kp), (prefix), (key))
+/* Shorthands: the reader's error line and "got ..." (scn__yaml.h), a
+ * sub-key path, and a call returning on error. */
+#define FAIL SCN_YAML_FAIL
+#define GOT SCN_YAML_GOT
+#define SUB(kp, prefix, key) scn_yaml_path_key((kp), (prefix), (key))
 #define TRY(expr)                                                                                  \
   do {                                                                                             \
     scn_err try_r_ = (expr);                                                                       \
@@ -531,10 +195,10 @@ static size_t seq_len(const yaml_node_t *n) {
 
 /* ---- sections ------------------------------------------------------------ */
 
-static scn_err parse_name(ctx *c, const yaml_node_t *n, char out[SCN_NAME_LEN]) {
-  char got[SCN_SHOW_LEN + 8];
+static scn_err parse_name(scn_yaml *c, const yaml_node_t *n, char out[SCN_NAME_LEN]) {
+  char got[SCN_YAML_GOT_LEN];
   const char *want = "expected a name of 1 to 63 characters from A-Z a-z 0-9 _ . -";
-  if (n->type != YAML_SCALAR_NODE || is_null(n)) return FAIL(c, n, "name", "%s, got %s", want, GOT(n, got));
+  if (n->type != YAML_SCALAR_NODE || scn_yaml_is_null(n)) return FAIL(c, n, "name", "%s, got %s", want, GOT(n, got));
   size_t len = n->data.scalar.length;
   const unsigned char *t = n->data.scalar.value;
   bool ok = len > 0 && len < SCN_NAME_LEN;
@@ -549,27 +213,27 @@ static scn_err parse_name(ctx *c, const yaml_node_t *n, char out[SCN_NAME_LEN]) 
   return SCN_OK;
 }
 
-static scn_err parse_orbit(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+static scn_err parse_orbit(scn_yaml *c, const yaml_node_t *n, scn_scenario *s) {
   static const char *const keys[] = {"model", "altitude_km"};
-  static const keyset ks = {keys, 2, 2};
+  static const scn_yaml_keyset ks = {keys, 2, 2};
   static const char *const models[] = {"none", "cw"};
   const char *want = "none or a mapping {model: cw, altitude_km}";
-  char got[SCN_SHOW_LEN + 8];
+  char got[SCN_YAML_GOT_LEN];
   if (n->type == YAML_SCALAR_NODE) {
-    if (!scalar_is(n, "none")) return FAIL(c, n, "orbit", "expected %s, got %s", want, GOT(n, got));
+    if (!scn_yaml_scalar_is(n, "none")) return FAIL(c, n, "orbit", "expected %s, got %s", want, GOT(n, got));
     s->orbit = SCN_ORBIT_NONE;
     return SCN_OK;
   }
   yaml_node_t *v[2];
-  char kp[SCN_PATH_LEN];
-  TRY(map_keys(c, n, "orbit", want, &ks, v));
-  if (v[0] == NULL) return missing(c, n, "orbit", "model");
+  char kp[SCN_YAML_PATH_LEN];
+  TRY(scn_yaml_keys(c, n, "orbit", want, &ks, v));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, "orbit", "model");
   int m = 0;
-  TRY(get_enum(c, v[0], "orbit.model", models, 2, &m));
+  TRY(scn_yaml_enum(c, v[0], "orbit.model", models, 2, &m));
   s->orbit = m == 1 ? SCN_ORBIT_CW : SCN_ORBIT_NONE;
   SUB(kp, "orbit", "altitude_km");
   if (v[1] != NULL) {
-    TRY(get_num(c, v[1], kp, NUM_POS, &s->altitude_km));
+    TRY(scn_yaml_num(c, v[1], kp, SCN_YAML_POS, &s->altitude_km));
     if (s->altitude_km < ORBIT_ALT_MIN_KM || s->altitude_km > ORBIT_ALT_MAX_KM)
       return FAIL(c, v[1], kp, "expected %g..%g km, got %g", ORBIT_ALT_MIN_KM, ORBIT_ALT_MAX_KM,
                   s->altitude_km);
@@ -577,70 +241,70 @@ static scn_err parse_orbit(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   return SCN_OK;
 }
 
-static scn_err parse_vehicle(ctx *c, const yaml_node_t *n, veh_params *veh) {
+static scn_err parse_vehicle(scn_yaml *c, const yaml_node_t *n, veh_params *veh) {
   static const char *const keys[] = {"bus_mass_kg",    "ehs_mass_kg",        "thrust_max_N",
                                      "torque_max_Nm",  "wheel_capacity_Nms", "isp_s",
                                      "j1_force_limit_N", "joint_torque_limit_Nm"};
-  static const keyset ks = {keys, 8, 8};
+  static const scn_yaml_keyset ks = {keys, 8, 8};
   double *dst[8] = {&veh->bus_mass_kg,   &veh->ehs_mass_kg,        &veh->thrust_max_N,
                     &veh->torque_max_Nm, &veh->wheel_capacity_Nms, &veh->isp_s,
                     &veh->j1_force_limit_N, &veh->joint_torque_limit_Nm};
   yaml_node_t *v[8];
-  TRY(map_keys(c, n, "vehicle", "a mapping of vehicle parameters", &ks, v));
+  TRY(scn_yaml_keys(c, n, "vehicle", "a mapping of vehicle parameters", &ks, v));
   for (size_t i = 0; i < 8; i++) {
-    char kp[SCN_PATH_LEN];
+    char kp[SCN_YAML_PATH_LEN];
     SUB(kp, "vehicle", keys[i]);
-    if (v[i] != NULL) TRY(get_num(c, v[i], kp, NUM_POS, dst[i]));
+    if (v[i] != NULL) TRY(scn_yaml_num(c, v[i], kp, SCN_YAML_POS, dst[i]));
   }
   return SCN_OK;
 }
 
-static scn_err parse_timeouts(ctx *c, const yaml_node_t *n, scn_timeouts *to) {
+static scn_err parse_timeouts(scn_yaml *c, const yaml_node_t *n, scn_timeouts *to) {
   static const char *const keys[] = {"startup_s", "tick_s", "liveliness_s"};
-  static const keyset ks = {keys, 3, 3};
+  static const scn_yaml_keyset ks = {keys, 3, 3};
   double *dst[3] = {&to->startup_s, &to->tick_s, &to->liveliness_s};
   yaml_node_t *v[3];
-  TRY(map_keys(c, n, "timeouts", "a mapping {startup_s, tick_s, liveliness_s}", &ks, v));
+  TRY(scn_yaml_keys(c, n, "timeouts", "a mapping {startup_s, tick_s, liveliness_s}", &ks, v));
   for (size_t i = 0; i < 3; i++) {
-    char kp[SCN_PATH_LEN];
+    char kp[SCN_YAML_PATH_LEN];
     SUB(kp, "timeouts", keys[i]);
-    if (v[i] != NULL) TRY(get_num(c, v[i], kp, NUM_POS, dst[i]));
+    if (v[i] != NULL) TRY(scn_yaml_num(c, v[i], kp, SCN_YAML_POS, dst[i]));
   }
   return SCN_OK;
 }
 
-static scn_err parse_agent(ctx *c, const yaml_node_t *n, const char *path, scn_agent *a,
+static scn_err parse_agent(scn_yaml *c, const yaml_node_t *n, const char *path, scn_agent *a,
                            const yaml_node_t **id_node) {
   static const char *const keys[] = {"id",        "pose",       "velocity",   "angular_velocity",
                                      "ehs_ports", "free_drift", "bus_passive"};
-  static const keyset ks = {keys, 7, 7};
+  static const scn_yaml_keyset ks = {keys, 7, 7};
   yaml_node_t *v[7];
-  char kp[SCN_PATH_LEN];
+  char kp[SCN_YAML_PATH_LEN];
   uint64_t u = 0;
   agent_defaults(a);
-  TRY(map_keys(c, n, path, "a mapping {id, pose, ...}", &ks, v));
+  TRY(scn_yaml_keys(c, n, path, "a mapping {id, pose, ...}", &ks, v));
   SUB(kp, path, "id");
   if (v[0] != NULL) {
-    TRY(get_uint(c, v[0], kp, 1, INT32_MAX, "a positive integer (at most 2147483647)", &u));
+    TRY(scn_yaml_uint(c, v[0], kp, 1, INT32_MAX, "a positive integer (at most 2147483647)", &u));
     a->id = (int32_t)u;
   }
   SUB(kp, path, "pose");
-  if (v[1] != NULL) TRY(get_vec(c, v[1], kp, 6, a->pose));
+  if (v[1] != NULL) TRY(scn_yaml_vec(c, v[1], kp, 6, a->pose));
   SUB(kp, path, "velocity");
-  if (v[2] != NULL) TRY(get_vec(c, v[2], kp, 3, a->velocity));
+  if (v[2] != NULL) TRY(scn_yaml_vec(c, v[2], kp, 3, a->velocity));
   SUB(kp, path, "angular_velocity");
-  if (v[3] != NULL) TRY(get_vec(c, v[3], kp, 3, a->angular_velocity));
+  if (v[3] != NULL) TRY(scn_yaml_vec(c, v[3], kp, 3, a->angular_velocity));
   SUB(kp, path, "ehs_ports");
   if (v[4] != NULL) {
-    TRY(get_uint(c, v[4], kp, 0, VEH_MAX_EHS_PORTS, "an integer from 0 to 4", &u));
+    TRY(scn_yaml_uint(c, v[4], kp, 0, VEH_MAX_EHS_PORTS, "an integer from 0 to 4", &u));
     a->ehs_ports = (int)u;
   }
   SUB(kp, path, "free_drift");
-  if (v[5] != NULL) TRY(get_bool(c, v[5], kp, &a->free_drift));
+  if (v[5] != NULL) TRY(scn_yaml_bool(c, v[5], kp, &a->free_drift));
   SUB(kp, path, "bus_passive");
-  if (v[6] != NULL) TRY(get_bool(c, v[6], kp, &a->bus_passive));
-  if (v[0] == NULL) return missing(c, n, path, "id");
-  if (v[1] == NULL) return missing(c, n, path, "pose");
+  if (v[6] != NULL) TRY(scn_yaml_bool(c, v[6], kp, &a->bus_passive));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, path, "id");
+  if (v[1] == NULL) return scn_yaml_missing(c, n, path, "pose");
   *id_node = v[0];
   return SCN_OK;
 }
@@ -650,25 +314,25 @@ static int cmp_agent(const void *pa, const void *pb) {
   return (a->id > b->id) - (a->id < b->id);
 }
 
-static scn_err parse_agents(ctx *c, const yaml_node_t *n, scn_scenario *s) {
-  char got[SCN_SHOW_LEN + 8];
+static scn_err parse_agents(scn_yaml *c, const yaml_node_t *n, scn_scenario *s) {
+  char got[SCN_YAML_GOT_LEN];
   if (n->type != YAML_SEQUENCE_NODE)
     return FAIL(c, n, "agents", "expected a non-empty sequence of agents, got %s", GOT(n, got));
-  size_t count = seq_len(n);
+  size_t count = scn_yaml_seq_len(n);
   if (count == 0) return FAIL(c, n, "agents", "expected a non-empty sequence of agents, got an empty one");
   s->agents = calloc(count, sizeof *s->agents);
   if (s->agents == NULL) return SCN_ENOMEM;
   s->n_agents = count;
   for (size_t i = 0; i < count; i++) {
-    yaml_node_t *e = node_at(c, n->data.sequence.items.start[i]);
-    char ip[SCN_PATH_LEN];
+    yaml_node_t *e = scn_yaml_node(c, n->data.sequence.items.start[i]);
+    char ip[SCN_YAML_PATH_LEN];
     const yaml_node_t *id_node = NULL;
-    path_index(ip, "agents", i);
+    scn_yaml_path_index(ip, "agents", i);
     if (e == NULL) return FAIL(c, n, ip, "malformed sequence");
     TRY(parse_agent(c, e, ip, &s->agents[i], &id_node));
     for (size_t j = 0; j < i; j++)
       if (s->agents[j].id == s->agents[i].id) {
-        char kp[SCN_PATH_LEN];
+        char kp[SCN_YAML_PATH_LEN];
         SUB(kp, ip, "id");
         return FAIL(c, id_node, kp, "duplicate agent id %d (also agents[%zu])", (int)s->agents[i].id, j);
       }
@@ -677,37 +341,37 @@ static scn_err parse_agents(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   return SCN_OK;
 }
 
-static scn_err parse_goto(ctx *c, const yaml_node_t *n, const char *path, scn_goto *g) {
+static scn_err parse_goto(scn_yaml *c, const yaml_node_t *n, const char *path, scn_goto *g) {
   static const char *const keys[] = {"pose", "duration_s", "profile", "tolerance_m", "tolerance_rad"};
-  static const keyset ks = {keys, 5, 5};
+  static const scn_yaml_keyset ks = {keys, 5, 5};
   static const char *const profiles[] = {"trapezoidal", "triangular"};
   yaml_node_t *v[5];
-  char kp[SCN_PATH_LEN];
+  char kp[SCN_YAML_PATH_LEN];
   goto_defaults(g);
-  TRY(map_keys(c, n, path, "a mapping {pose, duration_s, ...}", &ks, v));
+  TRY(scn_yaml_keys(c, n, path, "a mapping {pose, duration_s, ...}", &ks, v));
   SUB(kp, path, "pose");
-  if (v[0] != NULL) TRY(get_vec(c, v[0], kp, 6, g->pose));
+  if (v[0] != NULL) TRY(scn_yaml_vec(c, v[0], kp, 6, g->pose));
   SUB(kp, path, "duration_s");
-  if (v[1] != NULL) TRY(get_num(c, v[1], kp, NUM_POS, &g->duration_s));
+  if (v[1] != NULL) TRY(scn_yaml_num(c, v[1], kp, SCN_YAML_POS, &g->duration_s));
   SUB(kp, path, "profile");
   if (v[2] != NULL) {
     int p = 0;
-    TRY(get_enum(c, v[2], kp, profiles, 2, &p));
+    TRY(scn_yaml_enum(c, v[2], kp, profiles, 2, &p));
     g->profile = p == 1 ? SCN_PROFILE_TRIANGULAR : SCN_PROFILE_TRAPEZOIDAL;
   }
   SUB(kp, path, "tolerance_m");
-  if (v[3] != NULL) TRY(get_num(c, v[3], kp, NUM_POS, &g->tolerance_m));
+  if (v[3] != NULL) TRY(scn_yaml_num(c, v[3], kp, SCN_YAML_POS, &g->tolerance_m));
   SUB(kp, path, "tolerance_rad");
-  if (v[4] != NULL) TRY(get_num(c, v[4], kp, NUM_POS, &g->tolerance_rad));
-  if (v[0] == NULL) return missing(c, n, path, "pose");
-  if (v[1] == NULL) return missing(c, n, path, "duration_s");
+  if (v[4] != NULL) TRY(scn_yaml_num(c, v[4], kp, SCN_YAML_POS, &g->tolerance_rad));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, path, "pose");
+  if (v[1] == NULL) return scn_yaml_missing(c, n, path, "duration_s");
   return SCN_OK;
 }
 
 /* A joint angle target [deg] within +-limit. */
-static scn_err get_joint_deg(ctx *c, const yaml_node_t *n, const char *path, double limit, double *out) {
-  char got[SCN_SHOW_LEN + 8];
-  TRY(get_num(c, n, path, NUM_ANY, out));
+static scn_err get_joint_deg(scn_yaml *c, const yaml_node_t *n, const char *path, double limit, double *out) {
+  char got[SCN_YAML_GOT_LEN];
+  TRY(scn_yaml_num(c, n, path, SCN_YAML_ANY, out));
   if (fabs(*out) > limit)
     return FAIL(c, n, path, "expected a number from %g to %g, got %s", -limit, limit, GOT(n, got));
   return SCN_OK;
@@ -715,20 +379,20 @@ static scn_err get_joint_deg(ctx *c, const yaml_node_t *n, const char *path, dou
 
 /* *port_node: the node of `port`, for the cross check against the agent's
  * ehs_ports once the agents are known. */
-static scn_err parse_ehs(ctx *c, const yaml_node_t *n, const char *path, scn_ehs *e,
+static scn_err parse_ehs(scn_yaml *c, const yaml_node_t *n, const char *path, scn_ehs *e,
                          const yaml_node_t **port_node) {
   static const char *const keys[] = {"port",       "j2_deg",     "j3_deg",      "extend_m",
                                      "duration_s", "controller", "tolerance_m", "tolerance_deg"};
-  static const keyset ks = {keys, 8, 8};
+  static const scn_yaml_keyset ks = {keys, 8, 8};
   yaml_node_t *v[8];
-  char kp[SCN_PATH_LEN];
-  char got[SCN_SHOW_LEN + 8];
+  char kp[SCN_YAML_PATH_LEN];
+  char got[SCN_YAML_GOT_LEN];
   uint64_t u = 0;
   ehs_defaults(e);
-  TRY(map_keys(c, n, path, "a mapping {port, j2_deg, j3_deg, extend_m, duration_s, ...}", &ks, v));
+  TRY(scn_yaml_keys(c, n, path, "a mapping {port, j2_deg, j3_deg, extend_m, duration_s, ...}", &ks, v));
   SUB(kp, path, "port");
   if (v[0] != NULL) {
-    TRY(get_uint(c, v[0], kp, 0, VEH_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
+    TRY(scn_yaml_uint(c, v[0], kp, 0, VEH_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
     e->port = (int)u;
   }
   SUB(kp, path, "j2_deg");
@@ -746,7 +410,7 @@ static scn_err parse_ehs(ctx *c, const yaml_node_t *n, const char *path, scn_ehs
     ehs_geom g;
     ehs_geom_default(&g);
     const double reach = ehs_reach(&g), folded = ehs_x_folded(&g);
-    TRY(get_num(c, v[3], kp, NUM_ANY, &e->extend_m));
+    TRY(scn_yaml_num(c, v[3], kp, SCN_YAML_ANY, &e->extend_m));
     if (e->extend_m > reach + SCN_EHS_STROKE_SLACK_M)
       return FAIL(c, v[3], kp, "expected at most the reach %g m, got %s", reach, GOT(v[3], got));
     if (e->extend_m < folded - SCN_EHS_STROKE_SLACK_M)
@@ -754,19 +418,19 @@ static scn_err parse_ehs(ctx *c, const yaml_node_t *n, const char *path, scn_ehs
     e->has_extend = true;
   }
   SUB(kp, path, "duration_s");
-  if (v[4] != NULL) TRY(get_num(c, v[4], kp, NUM_POS, &e->duration_s));
+  if (v[4] != NULL) TRY(scn_yaml_num(c, v[4], kp, SCN_YAML_POS, &e->duration_s));
   SUB(kp, path, "controller");
   if (v[5] != NULL) {
     int k = 0;
-    TRY(get_enum(c, v[5], kp, ehs_ctrl_names, 3, &k));
+    TRY(scn_yaml_enum(c, v[5], kp, ehs_ctrl_names, 3, &k));
     e->controller = ehs_ctrl_kinds[k];
   }
   SUB(kp, path, "tolerance_m");
-  if (v[6] != NULL) TRY(get_num(c, v[6], kp, NUM_POS, &e->tolerance_m));
+  if (v[6] != NULL) TRY(scn_yaml_num(c, v[6], kp, SCN_YAML_POS, &e->tolerance_m));
   SUB(kp, path, "tolerance_deg");
-  if (v[7] != NULL) TRY(get_num(c, v[7], kp, NUM_POS, &e->tolerance_deg));
-  if (v[0] == NULL) return missing(c, n, path, "port");
-  if (v[4] == NULL) return missing(c, n, path, "duration_s");
+  if (v[7] != NULL) TRY(scn_yaml_num(c, v[7], kp, SCN_YAML_POS, &e->tolerance_deg));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, path, "port");
+  if (v[4] == NULL) return scn_yaml_missing(c, n, path, "duration_s");
   if (!e->has_j2 && !e->has_j3 && !e->has_extend)
     return FAIL(c, n, path, "expected at least one joint target (j2_deg, j3_deg or extend_m)");
   *port_node = v[0];
@@ -782,61 +446,61 @@ typedef struct task_nodes {
   const char *action;            /* the action key: "goto", "ehs", ... */
 } task_nodes;
 
-static scn_err get_port(ctx *c, const yaml_node_t *n, const char *path, int *port) {
+static scn_err get_port(scn_yaml *c, const yaml_node_t *n, const char *path, int *port) {
   uint64_t u = 0;
-  TRY(get_uint(c, n, path, 0, VEH_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
+  TRY(scn_yaml_uint(c, n, path, 0, VEH_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
   *port = (int)u;
   return SCN_OK;
 }
 
 /* A timeout [s]: > 0, within the range of sim time. */
-static scn_err get_timeout(ctx *c, const yaml_node_t *n, const char *path, double *out) {
-  char got[SCN_SHOW_LEN + 8];
-  TRY(get_num(c, n, path, NUM_POS, out));
+static scn_err get_timeout(scn_yaml *c, const yaml_node_t *n, const char *path, double *out) {
+  char got[SCN_YAML_GOT_LEN];
+  TRY(scn_yaml_num(c, n, path, SCN_YAML_POS, out));
   if (*out > SCN_MAX_DURATION_S)
     return FAIL(c, n, path, "expected a number > 0 and <= %.0f, got %s", SCN_MAX_DURATION_S, GOT(n, got));
   return SCN_OK;
 }
 
-static scn_err parse_magnet(ctx *c, const yaml_node_t *n, const char *path, scn_magnet *mg,
+static scn_err parse_magnet(scn_yaml *c, const yaml_node_t *n, const char *path, scn_magnet *mg,
                             task_nodes *tn) {
   static const char *const keys[] = {"port", "current_A"};
-  static const keyset ks = {keys, 2, 2};
+  static const scn_yaml_keyset ks = {keys, 2, 2};
   yaml_node_t *v[2];
-  char kp[SCN_PATH_LEN];
-  char got[SCN_SHOW_LEN + 8];
+  char kp[SCN_YAML_PATH_LEN];
+  char got[SCN_YAML_GOT_LEN];
   memset(mg, 0, sizeof *mg);
-  TRY(map_keys(c, n, path, "a mapping {port, current_A}", &ks, v));
+  TRY(scn_yaml_keys(c, n, path, "a mapping {port, current_A}", &ks, v));
   SUB(kp, path, "port");
   if (v[0] != NULL) TRY(get_port(c, v[0], kp, &mg->port));
   SUB(kp, path, "current_A");
   if (v[1] != NULL) {
-    TRY(get_num(c, v[1], kp, NUM_ANY, &mg->current_A));
+    TRY(scn_yaml_num(c, v[1], kp, SCN_YAML_ANY, &mg->current_A));
     if (fabs(mg->current_A) > coil_i_max_A())
       return FAIL(c, v[1], kp, "expected a current from %g to %g A (the coil's i_max), got %s",
                   -coil_i_max_A(), coil_i_max_A(), GOT(v[1], got));
   }
-  if (v[0] == NULL) return missing(c, n, path, "port");
-  if (v[1] == NULL) return missing(c, n, path, "current_A");
+  if (v[0] == NULL) return scn_yaml_missing(c, n, path, "port");
+  if (v[1] == NULL) return scn_yaml_missing(c, n, path, "current_A");
   tn->port = v[0];
   return SCN_OK;
 }
 
-static scn_err parse_capture(ctx *c, const yaml_node_t *n, const char *path, scn_capture *cp,
+static scn_err parse_capture(scn_yaml *c, const yaml_node_t *n, const char *path, scn_capture *cp,
                              task_nodes *tn) {
   static const char *const keys[] = {"port", "partner", "partner_port", "current_A", "timeout_s"};
-  static const keyset ks = {keys, 5, 5};
+  static const scn_yaml_keyset ks = {keys, 5, 5};
   yaml_node_t *v[5];
-  char kp[SCN_PATH_LEN];
-  char got[SCN_SHOW_LEN + 8];
+  char kp[SCN_YAML_PATH_LEN];
+  char got[SCN_YAML_GOT_LEN];
   uint64_t u = 0;
   capture_defaults(cp);
-  TRY(map_keys(c, n, path, "a mapping {port, partner, partner_port, current_A, timeout_s}", &ks, v));
+  TRY(scn_yaml_keys(c, n, path, "a mapping {port, partner, partner_port, current_A, timeout_s}", &ks, v));
   SUB(kp, path, "port");
   if (v[0] != NULL) TRY(get_port(c, v[0], kp, &cp->port));
   SUB(kp, path, "partner");
   if (v[1] != NULL) {
-    TRY(get_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
+    TRY(scn_yaml_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
     cp->partner = (int32_t)u;
   }
   SUB(kp, path, "partner_port");
@@ -846,7 +510,7 @@ static scn_err parse_capture(ctx *c, const yaml_node_t *n, const char *path, scn
     /* Above the cancel current the tip's moment keeps the sign that makes
      * the gendered pair attract (world/magnet.h, item 2). */
     const double cancel = coil_cancel_current_A();
-    TRY(get_num(c, v[3], kp, NUM_ANY, &cp->current_A));
+    TRY(scn_yaml_num(c, v[3], kp, SCN_YAML_ANY, &cp->current_A));
     if (!(cp->current_A > cancel) || cp->current_A > coil_i_max_A())
       return FAIL(c, v[3], kp,
                   "expected a current above the cancel current %.5g A (which leaves no magnet to "
@@ -855,82 +519,84 @@ static scn_err parse_capture(ctx *c, const yaml_node_t *n, const char *path, scn
   }
   SUB(kp, path, "timeout_s");
   if (v[4] != NULL) TRY(get_timeout(c, v[4], kp, &cp->timeout_s));
-  if (v[0] == NULL) return missing(c, n, path, "port");
-  if (v[1] == NULL) return missing(c, n, path, "partner");
+  if (v[0] == NULL) return scn_yaml_missing(c, n, path, "port");
+  if (v[1] == NULL) return scn_yaml_missing(c, n, path, "partner");
   tn->port = v[0];
   tn->partner = v[1];
   tn->partner_port = v[2];
   return SCN_OK;
 }
 
-static scn_err parse_release(ctx *c, const yaml_node_t *n, const char *path, scn_release *rl,
+static scn_err parse_release(scn_yaml *c, const yaml_node_t *n, const char *path, scn_release *rl,
                              task_nodes *tn) {
   static const char *const keys[] = {"port", "timeout_s"};
-  static const keyset ks = {keys, 2, 2};
+  static const scn_yaml_keyset ks = {keys, 2, 2};
   yaml_node_t *v[2];
-  char kp[SCN_PATH_LEN];
+  char kp[SCN_YAML_PATH_LEN];
   release_defaults(rl);
-  TRY(map_keys(c, n, path, "a mapping {port, timeout_s}", &ks, v));
+  TRY(scn_yaml_keys(c, n, path, "a mapping {port, timeout_s}", &ks, v));
   SUB(kp, path, "port");
   if (v[0] != NULL) TRY(get_port(c, v[0], kp, &rl->port));
   SUB(kp, path, "timeout_s");
   if (v[1] != NULL) TRY(get_timeout(c, v[1], kp, &rl->timeout_s));
-  if (v[0] == NULL) return missing(c, n, path, "port");
+  if (v[0] == NULL) return scn_yaml_missing(c, n, path, "port");
   tn->port = v[0];
   return SCN_OK;
 }
 
-static scn_err parse_slot(ctx *c, const yaml_node_t *n, const char *path, scn_slot *sl) {
+static scn_err parse_slot(scn_yaml *c, const yaml_node_t *n, const char *path, scn_slot *sl) {
   static const char *const keys[] = {"pose", "transit_s", "approach_m", "approach_dir", "root", "keep", "undock_t"};
-  static const keyset ks = {keys, 7, 7};
+  static const scn_yaml_keyset ks = {keys, 7, 7};
   yaml_node_t *v[7];
-  char kp[SCN_PATH_LEN];
+  char kp[SCN_YAML_PATH_LEN];
   memset(sl, 0, sizeof *sl);
   sl->approach_m = 3.0;
   sl->approach_dir[0] = 1.0;
   sl->undock_t_s = -1.0;
-  TRY(map_keys(c, n, path, "a mapping {pose, transit_s, approach_m, approach_dir, root, keep, undock_t}", &ks, v));
+  TRY(scn_yaml_keys(c, n, path,
+                    "a mapping {pose, transit_s, approach_m, approach_dir, root, keep, undock_t}", &ks, v));
   SUB(kp, path, "pose");
-  if (v[0] != NULL) TRY(get_vec(c, v[0], kp, 6, sl->pose));
+  if (v[0] != NULL) TRY(scn_yaml_vec(c, v[0], kp, 6, sl->pose));
   SUB(kp, path, "transit_s");
   if (v[1] != NULL) TRY(get_timeout(c, v[1], kp, &sl->transit_s));
   SUB(kp, path, "approach_m");
-  if (v[2] != NULL) TRY(get_num(c, v[2], kp, NUM_NONNEG, &sl->approach_m));
+  if (v[2] != NULL) TRY(scn_yaml_num(c, v[2], kp, SCN_YAML_NONNEG, &sl->approach_m));
   SUB(kp, path, "approach_dir");
   if (v[3] != NULL) {
-    TRY(get_vec(c, v[3], kp, 3, sl->approach_dir));
+    TRY(scn_yaml_vec(c, v[3], kp, 3, sl->approach_dir));
     const double l = sqrt(sl->approach_dir[0] * sl->approach_dir[0] + sl->approach_dir[1] * sl->approach_dir[1] +
                           sl->approach_dir[2] * sl->approach_dir[2]);
     if (fabs(l - 1.0) > 1e-6) return FAIL(c, v[3], kp, "expected a unit vector, got one of length %.9g", l);
   }
   SUB(kp, path, "root");
-  if (v[4] != NULL) TRY(get_bool(c, v[4], kp, &sl->root));
+  if (v[4] != NULL) TRY(scn_yaml_bool(c, v[4], kp, &sl->root));
   SUB(kp, path, "keep");
-  if (v[5] != NULL) TRY(get_bool(c, v[5], kp, &sl->keep));
+  if (v[5] != NULL) TRY(scn_yaml_bool(c, v[5], kp, &sl->keep));
   SUB(kp, path, "undock_t");
-  if (v[6] != NULL) TRY(get_num(c, v[6], kp, NUM_NONNEG, &sl->undock_t_s));
-  if (v[0] == NULL) return missing(c, n, path, "pose");
-  if (v[1] == NULL) return missing(c, n, path, "transit_s");
+  if (v[6] != NULL) TRY(scn_yaml_num(c, v[6], kp, SCN_YAML_NONNEG, &sl->undock_t_s));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, path, "pose");
+  if (v[1] == NULL) return scn_yaml_missing(c, n, path, "transit_s");
   return SCN_OK;
 }
 
-static scn_err parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_dock *d, task_nodes *tn) {
+static scn_err parse_dock(scn_yaml *c, const yaml_node_t *n, const char *path, scn_dock *d, task_nodes *tn) {
   static const char *const keys[] = {"port",     "partner",  "partner_port", "type",     "j2_deg",
                                      "extend_m", "deploy_s", "timeout_s",    "current_A"};
-  static const keyset ks = {keys, 9, 9};
+  static const scn_yaml_keyset ks = {keys, 9, 9};
   static const char *const types[] = {"tree-child", "tree-parent", "closing"};
   yaml_node_t *v[9];
-  char kp[SCN_PATH_LEN];
-  char got[SCN_SHOW_LEN + 8];
+  char kp[SCN_YAML_PATH_LEN];
+  char got[SCN_YAML_GOT_LEN];
   uint64_t u = 0;
   memset(d, 0, sizeof *d);
   d->timeout_s = SCN_CAPTURE_TIMEOUT_S;
-  TRY(map_keys(c, n, path, "a mapping {port, partner, partner_port, type, j2_deg, extend_m, deploy_s, ...}", &ks, v));
+  TRY(scn_yaml_keys(c, n, path,
+                    "a mapping {port, partner, partner_port, type, j2_deg, extend_m, deploy_s, ...}", &ks, v));
   SUB(kp, path, "port");
   if (v[0] != NULL) TRY(get_port(c, v[0], kp, &d->port));
   SUB(kp, path, "partner");
   if (v[1] != NULL) {
-    TRY(get_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
+    TRY(scn_yaml_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
     d->partner = (int32_t)u;
   }
   SUB(kp, path, "partner_port");
@@ -938,7 +604,7 @@ static scn_err parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_do
   SUB(kp, path, "type");
   if (v[3] != NULL) {
     int k = 0;
-    TRY(get_enum(c, v[3], kp, types, 3, &k));
+    TRY(scn_yaml_enum(c, v[3], kp, types, 3, &k));
     d->type = (scn_dock_type)k;
   }
   SUB(kp, path, "j2_deg");
@@ -948,7 +614,7 @@ static scn_err parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_do
     ehs_geom g;
     ehs_geom_default(&g);
     const double reach = ehs_reach(&g), folded = ehs_x_folded(&g);
-    TRY(get_num(c, v[5], kp, NUM_ANY, &d->extend_m));
+    TRY(scn_yaml_num(c, v[5], kp, SCN_YAML_ANY, &d->extend_m));
     if (d->extend_m > reach + SCN_EHS_STROKE_SLACK_M || d->extend_m < folded - SCN_EHS_STROKE_SLACK_M)
       return FAIL(c, v[5], kp, "expected an extension from the folded %g m to the reach %g m, got %s", folded,
                   reach, GOT(v[5], got));
@@ -960,17 +626,17 @@ static scn_err parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_do
   SUB(kp, path, "current_A");
   if (v[8] != NULL) {
     const double cancel = coil_cancel_current_A();
-    TRY(get_num(c, v[8], kp, NUM_ANY, &d->current_A));
+    TRY(scn_yaml_num(c, v[8], kp, SCN_YAML_ANY, &d->current_A));
     if (!(d->current_A > cancel) || d->current_A > coil_i_max_A())
       return FAIL(c, v[8], kp, "expected a current above the cancel current %.5g A and at most %g A, got %s",
                   cancel, coil_i_max_A(), GOT(v[8], got));
   }
-  if (v[0] == NULL) return missing(c, n, path, "port");
-  if (v[1] == NULL) return missing(c, n, path, "partner");
-  if (v[2] == NULL) return missing(c, n, path, "partner_port");
-  if (v[3] == NULL) return missing(c, n, path, "type");
-  if (v[5] == NULL) return missing(c, n, path, "extend_m");
-  if (v[6] == NULL) return missing(c, n, path, "deploy_s");
+  if (v[0] == NULL) return scn_yaml_missing(c, n, path, "port");
+  if (v[1] == NULL) return scn_yaml_missing(c, n, path, "partner");
+  if (v[2] == NULL) return scn_yaml_missing(c, n, path, "partner_port");
+  if (v[3] == NULL) return scn_yaml_missing(c, n, path, "type");
+  if (v[5] == NULL) return scn_yaml_missing(c, n, path, "extend_m");
+  if (v[6] == NULL) return scn_yaml_missing(c, n, path, "deploy_s");
   tn->port = v[0];
   tn->partner = v[1];
   tn->partner_port = v[2];
@@ -979,13 +645,13 @@ static scn_err parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_do
 
 #define SCN_ACTIONS "goto, ehs, magnet, capture, release, slot or dock"
 
-static scn_err parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_task *tk, task_nodes *tn) {
+static scn_err parse_task(scn_yaml *c, const yaml_node_t *n, const char *path, scn_task *tk, task_nodes *tn) {
   static const char *const keys[] = {"t", "agent", "goto", "ehs", "magnet", "capture", "release", "slot", "dock"};
-  static const keyset ks = {keys, 9, 9};
+  static const scn_yaml_keyset ks = {keys, 9, 9};
   static const scn_task_kind kinds[] = {SCN_TASK_GOTO,    SCN_TASK_EHS,     SCN_TASK_MAGNET, SCN_TASK_CAPTURE,
                                         SCN_TASK_RELEASE, SCN_TASK_SLOT, SCN_TASK_DOCK};
   yaml_node_t *v[9];
-  char kp[SCN_PATH_LEN];
+  char kp[SCN_YAML_PATH_LEN];
   uint64_t u = 0;
   memset(tk, 0, sizeof *tk);
   memset(tn, 0, sizeof *tn);
@@ -994,12 +660,13 @@ static scn_err parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_ta
   ehs_defaults(&tk->ehs);
   capture_defaults(&tk->cap);
   release_defaults(&tk->rel);
-  TRY(map_keys(c, n, path, "a mapping {t, agent, goto | ehs | magnet | capture | release | slot | dock}", &ks, v));
+  TRY(scn_yaml_keys(c, n, path,
+                    "a mapping {t, agent, goto | ehs | magnet | capture | release | slot | dock}", &ks, v));
   SUB(kp, path, "t");
-  if (v[0] != NULL) TRY(get_num(c, v[0], kp, NUM_NONNEG, &tk->t_s));
+  if (v[0] != NULL) TRY(scn_yaml_num(c, v[0], kp, SCN_YAML_NONNEG, &tk->t_s));
   SUB(kp, path, "agent");
   if (v[1] != NULL) {
-    TRY(get_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
+    TRY(scn_yaml_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
     tk->agent = (int32_t)u;
   }
   SUB(kp, path, "goto");
@@ -1016,7 +683,7 @@ static scn_err parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_ta
   if (v[7] != NULL) TRY(parse_slot(c, v[7], kp, &tk->slot));
   SUB(kp, path, "dock");
   if (v[8] != NULL) TRY(parse_dock(c, v[8], kp, &tk->dock, tn));
-  if (v[1] == NULL) return missing(c, n, path, "agent");
+  if (v[1] == NULL) return scn_yaml_missing(c, n, path, "agent");
   size_t n_actions = 0;
   char given[64];
   size_t off = 0;
@@ -1052,7 +719,7 @@ static int task_port(const scn_task *t) {
 }
 
 /* "expected a port of agent N (...)" for port `port` of agent a. */
-static scn_err bad_port(ctx *c, const yaml_node_t *node, const char *kp, const scn_agent *a, int port) {
+static scn_err bad_port(scn_yaml *c, const yaml_node_t *node, const char *kp, const scn_agent *a, int port) {
   if (a->ehs_ports == 0)
     return FAIL(c, node, kp, "expected a port of agent %d (it has ehs_ports: 0, no EHS), got %d", (int)a->id,
                 port);
@@ -1063,9 +730,9 @@ static scn_err bad_port(ctx *c, const yaml_node_t *node, const char *kp, const s
 /* Capture and dock cross checks (action "capture" or "dock"): the partner
  * is another agent, its port exists, and the two tips are of opposite
  * polarity (they attract). */
-static scn_err check_partner(ctx *c, const scn_scenario *s, const scn_task *t, const task_nodes *tn,
+static scn_err check_partner(scn_yaml *c, const scn_scenario *s, const scn_task *t, const task_nodes *tn,
                              const char *ip, const char *action, int port, int32_t partner, int partner_port) {
-  char kp[SCN_PATH_LEN], ap[SCN_PATH_LEN];
+  char kp[SCN_YAML_PATH_LEN], ap[SCN_YAML_PATH_LEN];
   const scn_agent *b = scn_find_agent(s, partner);
   SUB(ap, ip, action);
   SUB(kp, ap, "partner");
@@ -1092,82 +759,82 @@ static scn_err check_partner(ctx *c, const scn_scenario *s, const scn_task *t, c
               port, (int)b->id, b->ehs_ports, (int)partner);
 }
 
-static scn_err parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
+static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, scn_formation *f) {
   static const char *const keys[] = {"kind",       "rings",     "spacing_m",         "plane",
                                      "centre",     "transit_s", "deploy_s",          "capture_timeout_s",
                                      "standoff_m", "planned",   "thruster_only",     "contact_m",
                                      "keep"};
-  static const keyset ks = {keys, 13, 13};
+  static const scn_yaml_keyset ks = {keys, 13, 13};
   static const char *const kinds[] = {"none", "hexagon-ring", "honeycomb"};
   static const char *const planes[] = {"xy", "yz", "xz"};
   const char *want = "none or a mapping {kind, spacing_m, plane, centre, ...}";
-  char got[SCN_SHOW_LEN + 8];
+  char got[SCN_YAML_GOT_LEN];
   f->line = (uint32_t)n->start_mark.line + 1;
   if (n->type == YAML_SCALAR_NODE) {
-    if (!scalar_is(n, "none")) return FAIL(c, n, "formation", "expected %s, got %s", want, GOT(n, got));
+    if (!scn_yaml_scalar_is(n, "none")) return FAIL(c, n, "formation", "expected %s, got %s", want, GOT(n, got));
     f->kind = SCN_FORMATION_NONE;
     return SCN_OK;
   }
   yaml_node_t *v[13];
-  char kp[SCN_PATH_LEN];
-  TRY(map_keys(c, n, "formation", want, &ks, v));
-  if (v[0] == NULL) return missing(c, n, "formation", "kind");
+  char kp[SCN_YAML_PATH_LEN];
+  TRY(scn_yaml_keys(c, n, "formation", want, &ks, v));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, "formation", "kind");
   int k = 0;
-  TRY(get_enum(c, v[0], "formation.kind", kinds, 3, &k));
+  TRY(scn_yaml_enum(c, v[0], "formation.kind", kinds, 3, &k));
   f->kind = (scn_formation_kind)k;
   if (v[1] != NULL) {
     uint64_t u = 0;
-    TRY(get_uint(c, v[1], "formation.rings", 1, 3, "an integer 1..3", &u));
+    TRY(scn_yaml_uint(c, v[1], "formation.rings", 1, 3, "an integer 1..3", &u));
     f->rings = (int)u;
     if (f->kind != SCN_FORMATION_HONEYCOMB && f->rings != 1)
       return FAIL(c, v[1], "formation.rings", "expected 1 for a %s (rings is the honeycomb's), got %d",
                   kinds[k], f->rings);
   } else if (f->kind == SCN_FORMATION_HONEYCOMB) {
-    return missing(c, n, "formation", "rings");
+    return scn_yaml_missing(c, n, "formation", "rings");
   }
   double *num[] = {&f->spacing_m, &f->transit_s, &f->deploy_s, &f->capture_timeout_s, &f->standoff_m};
   const int idx[] = {2, 5, 6, 7, 8};
   for (int i = 0; i < 5; i++) {
     if (v[idx[i]] == NULL) continue;
     SUB(kp, "formation", keys[idx[i]]);
-    TRY(get_num(c, v[idx[i]], kp, idx[i] == 8 ? NUM_NONNEG : NUM_POS, num[i]));
+    TRY(scn_yaml_num(c, v[idx[i]], kp, idx[i] == 8 ? SCN_YAML_NONNEG : SCN_YAML_POS, num[i]));
   }
-  if (v[3] != NULL) TRY(get_enum(c, v[3], "formation.plane", planes, 3, &f->plane));
-  if (v[4] != NULL) TRY(get_vec(c, v[4], "formation.centre", 3, f->centre));
-  if (v[9] != NULL) TRY(get_bool(c, v[9], "formation.planned", &f->planned));
-  if (v[10] != NULL) TRY(get_bool(c, v[10], "formation.thruster_only", &f->thruster_only));
-  if (v[11] != NULL) TRY(get_num(c, v[11], "formation.contact_m", NUM_POS, &f->contact_m));
-  if (v[12] != NULL) TRY(get_bool(c, v[12], "formation.keep", &f->keep));
+  if (v[3] != NULL) TRY(scn_yaml_enum(c, v[3], "formation.plane", planes, 3, &f->plane));
+  if (v[4] != NULL) TRY(scn_yaml_vec(c, v[4], "formation.centre", 3, f->centre));
+  if (v[9] != NULL) TRY(scn_yaml_bool(c, v[9], "formation.planned", &f->planned));
+  if (v[10] != NULL) TRY(scn_yaml_bool(c, v[10], "formation.thruster_only", &f->thruster_only));
+  if (v[11] != NULL) TRY(scn_yaml_num(c, v[11], "formation.contact_m", SCN_YAML_POS, &f->contact_m));
+  if (v[12] != NULL) TRY(scn_yaml_bool(c, v[12], "formation.keep", &f->keep));
   return SCN_OK;
 }
 
 /* `sensors:` (scn_sensor_key): every name known to world/sensors.h, every
  * value in its range (the sensor models' own check, on the defaults with
  * the overrides applied). */
-static scn_err parse_sensors(ctx *c, const yaml_node_t *n, scn_scenario *s) {
-  char got[SCN_SHOW_LEN + 8];
+static scn_err parse_sensors(scn_yaml *c, const yaml_node_t *n, scn_scenario *s) {
+  char got[SCN_YAML_GOT_LEN];
   if (n->type != YAML_MAPPING_NODE)
     return FAIL(c, n, "sensors", "expected a mapping {SENSOR: {FIELD: number}}, got %s", GOT(n, got));
   sens_params sp;
   sens_default_params(&sp);
   for (yaml_node_pair_t *q = n->data.mapping.pairs.start; q < n->data.mapping.pairs.top; q++) {
-    const yaml_node_t *k = node_at(c, q->key), *m = node_at(c, q->value);
+    const yaml_node_t *k = scn_yaml_node(c, q->key), *m = scn_yaml_node(c, q->value);
     if (!k || !m || k->type != YAML_SCALAR_NODE) return FAIL(c, n, "sensors", "malformed mapping");
     char sec[32];
     snprintf(sec, sizeof sec, "%.*s", (int)k->data.scalar.length, (const char *)k->data.scalar.value);
-    char kp[SCN_PATH_LEN];
+    char kp[SCN_YAML_PATH_LEN];
     SUB(kp, "sensors", sec);
     if (m->type != YAML_MAPPING_NODE)
       return FAIL(c, m, kp, "expected a mapping {FIELD: number}, got %s", GOT(m, got));
     for (yaml_node_pair_t *f = m->data.mapping.pairs.start; f < m->data.mapping.pairs.top; f++) {
-      const yaml_node_t *fk = node_at(c, f->key), *fv = node_at(c, f->value);
+      const yaml_node_t *fk = scn_yaml_node(c, f->key), *fv = scn_yaml_node(c, f->value);
       if (!fk || !fv || fk->type != YAML_SCALAR_NODE) return FAIL(c, m, kp, "malformed mapping");
-      char name[64], fp[SCN_PATH_LEN];
+      char name[64], fp[SCN_YAML_PATH_LEN];
       snprintf(name, sizeof name, "%s.%.*s", sec, (int)fk->data.scalar.length,
                (const char *)fk->data.scalar.value);
       snprintf(fp, sizeof fp, "sensors.%s", name);
       double val = 0.0;
-      TRY(get_num(c, fv, fp, NUM_ANY, &val));
+      TRY(scn_yaml_num(c, fv, fp, SCN_YAML_ANY, &val));
       if (sens_param_set(&sp, name, val) != SENS_OK) {
         char known[512] = "";
         size_t len = 0;
@@ -1191,15 +858,15 @@ static scn_err parse_sensors(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   return SCN_OK;
 }
 
-static scn_err parse_dispersal(ctx *c, const yaml_node_t *n, scn_dispersal *d) {
+static scn_err parse_dispersal(scn_yaml *c, const yaml_node_t *n, scn_dispersal *d) {
   static const char *const keys[] = {"min_m", "max_m"};
-  static const keyset ks = {keys, 2, 2};
+  static const scn_yaml_keyset ks = {keys, 2, 2};
   yaml_node_t *v[2];
-  TRY(map_keys(c, n, "dispersal", "a mapping {min_m, max_m}", &ks, v));
-  if (v[0] == NULL) return missing(c, n, "dispersal", "min_m");
-  if (v[1] == NULL) return missing(c, n, "dispersal", "max_m");
-  TRY(get_num(c, v[0], "dispersal.min_m", NUM_NONNEG, &d->min_m));
-  TRY(get_num(c, v[1], "dispersal.max_m", NUM_POS, &d->max_m));
+  TRY(scn_yaml_keys(c, n, "dispersal", "a mapping {min_m, max_m}", &ks, v));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, "dispersal", "min_m");
+  if (v[1] == NULL) return scn_yaml_missing(c, n, "dispersal", "max_m");
+  TRY(scn_yaml_num(c, v[0], "dispersal.min_m", SCN_YAML_NONNEG, &d->min_m));
+  TRY(scn_yaml_num(c, v[1], "dispersal.max_m", SCN_YAML_POS, &d->max_m));
   if (!(d->max_m > d->min_m))
     return FAIL(c, v[1], "dispersal.max_m", "expected more than min_m (%g), got %g", d->min_m, d->max_m);
   if (d->max_m > 1e5) return FAIL(c, v[1], "dispersal.max_m", "expected <= 1e5 m, got %g", d->max_m);
@@ -1246,14 +913,14 @@ scn_err scn_apply_dispersal(scn_scenario *s, char err[]) {
   return SCN_OK;
 }
 
-static scn_err parse_success(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+static scn_err parse_success(scn_yaml *c, const yaml_node_t *n, scn_scenario *s) {
   static const char *const keys[] = {"all_tasks_done"};
-  static const keyset ks = {keys, 1, 1};
+  static const scn_yaml_keyset ks = {keys, 1, 1};
   yaml_node_t *v[1];
-  TRY(map_keys(c, n, "success", "a mapping {all_tasks_done: true|false}", &ks, v));
+  TRY(scn_yaml_keys(c, n, "success", "a mapping {all_tasks_done: true|false}", &ks, v));
   /* `success: {}` : no criteria, the run succeeds when it reaches duration_s. */
   s->success_all_tasks_done = false;
-  if (v[0] != NULL) TRY(get_bool(c, v[0], "success.all_tasks_done", &s->success_all_tasks_done));
+  if (v[0] != NULL) TRY(scn_yaml_bool(c, v[0], "success.all_tasks_done", &s->success_all_tasks_done));
   return SCN_OK;
 }
 
@@ -1265,38 +932,38 @@ enum {
   K_SENSORS, K_COUNT
 };
 
-static scn_err parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
+static scn_err parse_root(scn_yaml *c, const yaml_node_t *root, scn_scenario *s) {
   static const char *const keys[K_COUNT] = {
       "name",      "seed",       "duration_s", "physics_hz", "control_hz",
       "command_latency_ticks",   "orbit",      "navigation", "vehicle",
       "timeouts",  "agents",     "tasks",      "formation",  "faults", "success",
       "dispersal", "sensors"};
-  static const keyset ks = {keys, K_COUNT, K_COUNT};
+  static const scn_yaml_keyset ks = {keys, K_COUNT, K_COUNT};
   static const char *const navs[] = {"estimated", "truth"};
   yaml_node_t *v[K_COUNT];
-  char got[SCN_SHOW_LEN + 8];
+  char got[SCN_YAML_GOT_LEN];
   uint64_t u = 0;
 
-  TRY(map_keys(c, root, "", "a mapping of scenario keys", &ks, v));
+  TRY(scn_yaml_keys(c, root, "", "a mapping of scenario keys", &ks, v));
   if (v[K_NAME] != NULL) TRY(parse_name(c, v[K_NAME], s->name));
-  if (v[K_SEED] != NULL) TRY(get_uint(c, v[K_SEED], "seed", 0, UINT64_MAX, "a non-negative integer", &s->seed));
+  if (v[K_SEED] != NULL) TRY(scn_yaml_uint(c, v[K_SEED], "seed", 0, UINT64_MAX, "a non-negative integer", &s->seed));
   if (v[K_DURATION] != NULL) {
-    TRY(get_num(c, v[K_DURATION], "duration_s", NUM_POS, &s->duration_s));
+    TRY(scn_yaml_num(c, v[K_DURATION], "duration_s", SCN_YAML_POS, &s->duration_s));
     /* ticks are 64-bit integers of nanoseconds: keep far from overflow */
     if (s->duration_s > SCN_MAX_DURATION_S)
       return FAIL(c, v[K_DURATION], "duration_s", "expected a number > 0 and <= %.0f, got %s",
                   SCN_MAX_DURATION_S, GOT(v[K_DURATION], got));
   }
   if (v[K_PHYSICS_HZ] != NULL) {
-    TRY(get_uint(c, v[K_PHYSICS_HZ], "physics_hz", 1, 100000, "a positive integer (at most 100000)", &u));
+    TRY(scn_yaml_uint(c, v[K_PHYSICS_HZ], "physics_hz", 1, 100000, "a positive integer (at most 100000)", &u));
     s->physics_hz = (uint32_t)u;
   }
   if (v[K_CONTROL_HZ] != NULL) {
-    TRY(get_uint(c, v[K_CONTROL_HZ], "control_hz", 1, 100000, "a positive integer (at most 100000)", &u));
+    TRY(scn_yaml_uint(c, v[K_CONTROL_HZ], "control_hz", 1, 100000, "a positive integer (at most 100000)", &u));
     s->control_hz = (uint32_t)u;
   }
   if (v[K_LATENCY] != NULL) {
-    TRY(get_uint(c, v[K_LATENCY], "command_latency_ticks", 0, 1, "0 or 1", &u));
+    TRY(scn_yaml_uint(c, v[K_LATENCY], "command_latency_ticks", 0, 1, "0 or 1", &u));
     s->command_latency_ticks = (uint32_t)u;
   }
   if (v[K_ORBIT] != NULL) {
@@ -1305,7 +972,7 @@ static scn_err parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
   }
   if (v[K_NAVIGATION] != NULL) {
     int nav = 0;
-    TRY(get_enum(c, v[K_NAVIGATION], "navigation", navs, 2, &nav));
+    TRY(scn_yaml_enum(c, v[K_NAVIGATION], "navigation", navs, 2, &nav));
     s->navigation = nav == 1 ? SCN_NAV_TRUTH : SCN_NAV_ESTIMATED;
     s->line_navigation = (uint32_t)v[K_NAVIGATION]->start_mark.line + 1;
   }
@@ -1319,7 +986,7 @@ static scn_err parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
     const yaml_node_t *tn = v[K_TASKS];
     if (tn->type != YAML_SEQUENCE_NODE)
       return FAIL(c, tn, "tasks", "expected a sequence of tasks, got %s", GOT(tn, got));
-    size_t count = seq_len(tn);
+    size_t count = scn_yaml_seq_len(tn);
     if (count > 0) {
       s->tasks = calloc(count, sizeof *s->tasks);
       nodes = calloc(count, sizeof *nodes);
@@ -1330,9 +997,9 @@ static scn_err parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
       s->n_tasks = count;
     }
     for (size_t i = 0; i < count && r == SCN_OK; i++) {
-      yaml_node_t *e = node_at(c, tn->data.sequence.items.start[i]);
-      char ip[SCN_PATH_LEN];
-      path_index(ip, "tasks", i);
+      yaml_node_t *e = scn_yaml_node(c, tn->data.sequence.items.start[i]);
+      char ip[SCN_YAML_PATH_LEN];
+      scn_yaml_path_index(ip, "tasks", i);
       if (e == NULL)
         r = FAIL(c, tn, ip, "malformed sequence");
       else
@@ -1349,7 +1016,7 @@ static scn_err parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
     const yaml_node_t *fn = v[K_FAULTS];
     if (fn->type != YAML_SEQUENCE_NODE)
       r = FAIL(c, fn, "faults", "expected a sequence of faults, got %s", GOT(fn, got));
-    else if (seq_len(fn) != 0)
+    else if (scn_yaml_seq_len(fn) != 0)
       r = FAIL(c, fn, "faults", "faults are not supported yet (expected [])");
     if (r != SCN_OK) goto out;
   }
@@ -1367,7 +1034,7 @@ static scn_err parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
   static const int required[] = {K_NAME, K_SEED, K_DURATION, K_AGENTS};
   for (size_t i = 0; i < sizeof required / sizeof required[0]; i++)
     if (v[required[i]] == NULL) {
-      r = missing(c, root, "", keys[required[i]]);
+      r = scn_yaml_missing(c, root, "", keys[required[i]]);
       goto out;
     }
 
@@ -1382,8 +1049,8 @@ static scn_err parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
     goto out;
   }
   for (size_t i = 0; i < s->n_tasks; i++) {
-    char kp[SCN_PATH_LEN], ip[SCN_PATH_LEN];
-    path_index(ip, "tasks", i);
+    char kp[SCN_YAML_PATH_LEN], ip[SCN_YAML_PATH_LEN];
+    scn_yaml_path_index(ip, "tasks", i);
     const scn_agent *a = scn_find_agent(s, s->tasks[i].agent);
     if (a == NULL) {
       SUB(kp, ip, "agent");
@@ -1392,7 +1059,7 @@ static scn_err parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
     }
     const int port = task_port(&s->tasks[i]);
     if (port >= a->ehs_ports) {
-      char ap[SCN_PATH_LEN];
+      char ap[SCN_YAML_PATH_LEN];
       SUB(ap, ip, nodes[i].action);
       SUB(kp, ap, "port");
       r = bad_port(c, nodes[i].port, kp, a, port);
@@ -1426,126 +1093,41 @@ out:
 
 scn_err scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
                   char err[SCN_ERR_LEN]) {
-  yaml_parser_t parser;
-  yaml_document_t doc;
   scn_scenario tmp;
-  scn_err r = SCN_OK;
-  ctx c = {&doc, origin != NULL ? origin : "scenario", err};
+  scn_yaml_doc d;
+  yaml_node_t *root = NULL;
 
   scn_defaults(&tmp);
   scn_defaults(s);
   err[0] = '\0';
-  if (text == NULL) len = 0;
-  if (!yaml_parser_initialize(&parser)) {
-    snprintf(err, SCN_ERR_LEN, "%s:0: yaml: out of memory", c.origin);
-    return SCN_ENOMEM;
+  scn_err r = scn_yaml_open(&d, text, len, origin != NULL ? origin : "scenario", err, &root);
+  if (r != SCN_OK) return r;
+  if (root == NULL)
+    r = scn_yaml_fail(&d.y, 1, "", "expected a mapping of scenario keys, got an empty document");
+  else
+    r = parse_root(&d.y, root, &tmp);
+  if (r == SCN_ENOMEM) {
+    snprintf(err, SCN_ERR_LEN, "%s:0: scenario: out of memory", d.y.origin);
+    scn_yaml_one_line(err);
   }
-  yaml_parser_set_input_string(&parser, (const unsigned char *)(text != NULL ? text : ""), len);
-
-  if (!yaml_parser_load(&parser, &doc)) goto yaml_error;
-  yaml_node_t *root = yaml_document_get_root_node(&doc);
-  if (root == NULL) {
-    yaml_document_delete(&doc);
-    fail_line(&c, 1, "", "expected a mapping of scenario keys, got an empty document");
-    yaml_parser_delete(&parser);
-    return SCN_ESCHEMA;
-  }
-  r = parse_root(&c, root, &tmp);
-  yaml_document_delete(&doc);
-  if (r == SCN_OK) {
-    /* Exactly one document: a second one (even `--- {}`) is refused. */
-    yaml_document_t next;
-    if (!yaml_parser_load(&parser, &next)) goto yaml_error;
-    yaml_node_t *second = yaml_document_get_root_node(&next);
-    if (second != NULL) {
-      snprintf(err, SCN_ERR_LEN, "%s:%zu: yaml: expected a single document, found a second one",
-               c.origin, next.start_mark.line + 1);
-      one_line(err);
-      r = SCN_ESYNTAX;
-    }
-    yaml_document_delete(&next);
-  }
-  yaml_parser_delete(&parser);
+  r = scn_yaml_close(&d, r);
   if (r != SCN_OK) {
     scn_free(&tmp);
-    if (r == SCN_ENOMEM) {
-      snprintf(err, SCN_ERR_LEN, "%s:0: scenario: out of memory", c.origin);
-      one_line(err);
-    }
     return r;
   }
   *s = tmp;
   return SCN_OK;
-
-yaml_error:
-  scn_free(&tmp);
-  if (parser.error == YAML_MEMORY_ERROR) {
-    snprintf(err, SCN_ERR_LEN, "%s:0: yaml: out of memory", c.origin);
-    r = SCN_ENOMEM;
-  } else {
-    /* Reader errors (bad UTF-8, control characters) carry no mark. */
-    size_t line = parser.error == YAML_READER_ERROR ? parser.mark.line + 1 : parser.problem_mark.line + 1;
-    snprintf(err, SCN_ERR_LEN, "%s:%zu: yaml: %s", c.origin, line,
-             parser.problem != NULL ? parser.problem : "syntax error");
-    r = SCN_ESYNTAX;
-  }
-  one_line(err);
-  yaml_parser_delete(&parser);
-  return r;
 }
 
 scn_err scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
   scn_defaults(s);
   err[0] = '\0';
-  FILE *f = fopen(path, "rb");
-  if (f == NULL) {
-    snprintf(err, SCN_ERR_LEN, "%s:0: file: cannot read (%s)", path, strerror(errno));
-    one_line(err);
-    return SCN_EIO;
-  }
-  size_t cap = 4096, len = 0;
-  char *buf = malloc(cap);
-  if (buf == NULL) {
-    fclose(f);
-    snprintf(err, SCN_ERR_LEN, "%s:0: file: out of memory", path);
-    one_line(err);
-    return SCN_ENOMEM;
-  }
-  for (;;) {
-    if (len == cap) {
-      if (cap >= SCN_MAX_FILE_BYTES) {
-        free(buf);
-        fclose(f);
-        snprintf(err, SCN_ERR_LEN, "%s:0: file: too large (more than %u bytes)", path, SCN_MAX_FILE_BYTES);
-        one_line(err);
-        return SCN_EIO;
-      }
-      char *nb = realloc(buf, cap * 2);
-      if (nb == NULL) {
-        free(buf);
-        fclose(f);
-        snprintf(err, SCN_ERR_LEN, "%s:0: file: out of memory", path);
-        one_line(err);
-        return SCN_ENOMEM;
-      }
-      buf = nb;
-      cap *= 2;
-    }
-    size_t got = fread(buf + len, 1, cap - len, f);
-    len += got;
-    if (got == 0) break;
-  }
-  if (ferror(f)) {
-    int e = errno;
-    free(buf);
-    fclose(f);
-    snprintf(err, SCN_ERR_LEN, "%s:0: file: cannot read (%s)", path, strerror(e != 0 ? e : EIO));
-    one_line(err);
-    return SCN_EIO;
-  }
-  fclose(f);
-  scn_err r = scn_parse(s, buf, len, path, err);
-  free(buf);
+  char *text = NULL;
+  size_t len = 0;
+  scn_err r = scn_yaml_read_file(path, &text, &len, err);
+  if (r != SCN_OK) return r;
+  r = scn_parse(s, text, len, path, err);
+  free(text);
   return r;
 }
 
