@@ -11,6 +11,7 @@
  * task order).
  */
 #include "scenario.h"
+#include "scn__names.h"
 #include "scn__yaml.h"
 
 #include "ehs_geom.h"
@@ -19,7 +20,6 @@
 #include "sensors.h" /* the `sensors:` names and ranges */
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -131,14 +131,18 @@ static int port_polarity(int port) {
   return mag_port_polarity(port, &pol) == MAG_OK ? pol : 0;
 }
 
-/* `controller:` names, in DESIGN.md order, and the kind each one is. */
-static const char *const ehs_ctrl_names[] = {"pid", "gain-scheduled", "mpc"};
-static const scn_ehs_ctrl ehs_ctrl_kinds[] = {SCN_EHS_PID, SCN_EHS_GAIN_SCHEDULED, SCN_EHS_MPC};
+/* ---- spellings (scn__names.h) ---------------------------------------------- */
 
-static const char *ehs_ctrl_name(scn_ehs_ctrl k) {
-  for (size_t i = 0; i < sizeof ehs_ctrl_kinds / sizeof ehs_ctrl_kinds[0]; i++)
-    if (ehs_ctrl_kinds[i] == k) return ehs_ctrl_names[i];
-  return ehs_ctrl_names[1]; /* not reached for a valid struct */
+const char *const scn_dock_type_names[3] = {"tree-child", "tree-parent", "closing"};
+const char *const scn_formation_kind_names[3] = {"none", "hexagon-ring", "honeycomb"};
+const char *const scn_plane_names[3] = {"xy", "yz", "xz"};
+const char *const scn_ehs_ctrl_names[3] = {"pid", "gain-scheduled", "mpc"};
+const scn_ehs_ctrl scn_ehs_ctrl_kinds[3] = {SCN_EHS_PID, SCN_EHS_GAIN_SCHEDULED, SCN_EHS_MPC};
+
+const char *scn_ehs_ctrl_name(scn_ehs_ctrl k) {
+  for (size_t i = 0; i < sizeof scn_ehs_ctrl_kinds / sizeof scn_ehs_ctrl_kinds[0]; i++)
+    if (scn_ehs_ctrl_kinds[i] == k) return scn_ehs_ctrl_names[i];
+  return scn_ehs_ctrl_names[1]; /* not reached for a valid struct */
 }
 
 void scn_free(scn_scenario *s) {
@@ -422,8 +426,8 @@ static scn_err parse_ehs(scn_yaml *c, const yaml_node_t *n, const char *path, sc
   SUB(kp, path, "controller");
   if (v[5] != NULL) {
     int k = 0;
-    TRY(scn_yaml_enum(c, v[5], kp, ehs_ctrl_names, 3, &k));
-    e->controller = ehs_ctrl_kinds[k];
+    TRY(scn_yaml_enum(c, v[5], kp, scn_ehs_ctrl_names, 3, &k));
+    e->controller = scn_ehs_ctrl_kinds[k];
   }
   SUB(kp, path, "tolerance_m");
   if (v[6] != NULL) TRY(scn_yaml_num(c, v[6], kp, SCN_YAML_POS, &e->tolerance_m));
@@ -583,7 +587,6 @@ static scn_err parse_dock(scn_yaml *c, const yaml_node_t *n, const char *path, s
   static const char *const keys[] = {"port",     "partner",  "partner_port", "type",     "j2_deg",
                                      "extend_m", "deploy_s", "timeout_s",    "current_A"};
   static const scn_yaml_keyset ks = {keys, 9, 9};
-  static const char *const types[] = {"tree-child", "tree-parent", "closing"};
   yaml_node_t *v[9];
   char kp[SCN_YAML_PATH_LEN];
   char got[SCN_YAML_GOT_LEN];
@@ -604,7 +607,7 @@ static scn_err parse_dock(scn_yaml *c, const yaml_node_t *n, const char *path, s
   SUB(kp, path, "type");
   if (v[3] != NULL) {
     int k = 0;
-    TRY(scn_yaml_enum(c, v[3], kp, types, 3, &k));
+    TRY(scn_yaml_enum(c, v[3], kp, scn_dock_type_names, 3, &k));
     d->type = (scn_dock_type)k;
   }
   SUB(kp, path, "j2_deg");
@@ -765,8 +768,6 @@ static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, scn_formation 
                                      "standoff_m", "planned",   "thruster_only",     "contact_m",
                                      "keep"};
   static const scn_yaml_keyset ks = {keys, 13, 13};
-  static const char *const kinds[] = {"none", "hexagon-ring", "honeycomb"};
-  static const char *const planes[] = {"xy", "yz", "xz"};
   const char *want = "none or a mapping {kind, spacing_m, plane, centre, ...}";
   char got[SCN_YAML_GOT_LEN];
   f->line = (uint32_t)n->start_mark.line + 1;
@@ -780,7 +781,7 @@ static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, scn_formation 
   TRY(scn_yaml_keys(c, n, "formation", want, &ks, v));
   if (v[0] == NULL) return scn_yaml_missing(c, n, "formation", "kind");
   int k = 0;
-  TRY(scn_yaml_enum(c, v[0], "formation.kind", kinds, 3, &k));
+  TRY(scn_yaml_enum(c, v[0], "formation.kind", scn_formation_kind_names, 3, &k));
   f->kind = (scn_formation_kind)k;
   if (v[1] != NULL) {
     uint64_t u = 0;
@@ -788,7 +789,7 @@ static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, scn_formation 
     f->rings = (int)u;
     if (f->kind != SCN_FORMATION_HONEYCOMB && f->rings != 1)
       return FAIL(c, v[1], "formation.rings", "expected 1 for a %s (rings is the honeycomb's), got %d",
-                  kinds[k], f->rings);
+                  scn_formation_kind_names[k], f->rings);
   } else if (f->kind == SCN_FORMATION_HONEYCOMB) {
     return scn_yaml_missing(c, n, "formation", "rings");
   }
@@ -799,7 +800,7 @@ static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, scn_formation 
     SUB(kp, "formation", keys[idx[i]]);
     TRY(scn_yaml_num(c, v[idx[i]], kp, idx[i] == 8 ? SCN_YAML_NONNEG : SCN_YAML_POS, num[i]));
   }
-  if (v[3] != NULL) TRY(scn_yaml_enum(c, v[3], "formation.plane", planes, 3, &f->plane));
+  if (v[3] != NULL) TRY(scn_yaml_enum(c, v[3], "formation.plane", scn_plane_names, 3, &f->plane));
   if (v[4] != NULL) TRY(scn_yaml_vec(c, v[4], "formation.centre", 3, f->centre));
   if (v[9] != NULL) TRY(scn_yaml_bool(c, v[9], "formation.planned", &f->planned));
   if (v[10] != NULL) TRY(scn_yaml_bool(c, v[10], "formation.thruster_only", &f->thruster_only));
@@ -1129,240 +1130,6 @@ scn_err scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
   r = scn_parse(s, text, len, path, err);
   free(text);
   return r;
-}
-
-/* ---- emit ------------------------------------------------------------------ */
-
-typedef struct sbuf {
-  char *p;
-  size_t len, cap;
-  bool bad; /* out of memory: the result is NULL */
-} sbuf;
-
-#if defined(__GNUC__)
-__attribute__((format(printf, 2, 3)))
-#endif
-static void put(sbuf *b, const char *fmt, ...) {
-  if (b->bad) return;
-  for (;;) {
-    va_list ap;
-    va_start(ap, fmt);
-    int w = vsnprintf(b->p + b->len, b->cap - b->len, fmt, ap);
-    va_end(ap);
-    if (w < 0) {
-      b->bad = true;
-      return;
-    }
-    if ((size_t)w < b->cap - b->len) {
-      b->len += (size_t)w;
-      return;
-    }
-    size_t ncap = b->cap * 2;
-    while (ncap - b->len <= (size_t)w) ncap *= 2;
-    char *np = realloc(b->p, ncap);
-    if (np == NULL) {
-      b->bad = true;
-      return;
-    }
-    b->p = np;
-    b->cap = ncap;
-  }
-}
-
-/* The shortest of %.15g, %.16g, %.17g that reads back as the same double:
- * exact like %.17g, but 0.1 stays "0.1". */
-static void fmt_num(char out[40], double v) {
-  if (!isfinite(v)) {
-    snprintf(out, 40, "%s", isnan(v) ? ".nan" : (v > 0 ? ".inf" : "-.inf"));
-    return;
-  }
-  for (int prec = 15; prec <= 17; prec++) {
-    snprintf(out, 40, "%.*g", prec, v);
-    if (strtod(out, NULL) == v) return;
-  }
-}
-
-static void put_num(sbuf *b, double v) {
-  char t[40];
-  fmt_num(t, v);
-  put(b, "%s", t);
-}
-
-static void put_vec(sbuf *b, const double *v, size_t n) {
-  put(b, "[");
-  for (size_t i = 0; i < n; i++) {
-    if (i) put(b, ", ");
-    put_num(b, v[i]);
-  }
-  put(b, "]");
-}
-
-static void put_kv_num(sbuf *b, const char *indent, const char *key, double v) {
-  put(b, "%s%s: ", indent, key);
-  put_num(b, v);
-  put(b, "\n");
-}
-
-char *scn_emit(const scn_scenario *s) {
-  sbuf b = {malloc(2048), 0, 2048, false};
-  if (b.p == NULL) return NULL;
-  b.p[0] = '\0';
-  const veh_params *v = &s->vehicle;
-
-  put(&b, "# resolved scenario (swarmdock schema 1)\n");
-  put(&b, "name: \"%s\"\n", s->name);
-  put(&b, "seed: %llu\n", (unsigned long long)s->seed);
-  put_kv_num(&b, "", "duration_s", s->duration_s);
-  put(&b, "physics_hz: %u\n", (unsigned)s->physics_hz);
-  put(&b, "control_hz: %u\n", (unsigned)s->control_hz);
-  put(&b, "command_latency_ticks: %u\n", (unsigned)s->command_latency_ticks);
-  if (s->orbit == SCN_ORBIT_NONE && s->altitude_km == 500.0) {
-    put(&b, "orbit: none\n");
-  } else {
-    put(&b, "orbit: {model: %s, altitude_km: ", s->orbit == SCN_ORBIT_CW ? "cw" : "none");
-    put_num(&b, s->altitude_km);
-    put(&b, "}\n");
-  }
-  put(&b, "navigation: %s\n", s->navigation == SCN_NAV_TRUTH ? "truth" : "estimated");
-  put(&b, "vehicle:\n");
-  put_kv_num(&b, "  ", "bus_mass_kg", v->bus_mass_kg);
-  put_kv_num(&b, "  ", "ehs_mass_kg", v->ehs_mass_kg);
-  put_kv_num(&b, "  ", "thrust_max_N", v->thrust_max_N);
-  put_kv_num(&b, "  ", "torque_max_Nm", v->torque_max_Nm);
-  put_kv_num(&b, "  ", "wheel_capacity_Nms", v->wheel_capacity_Nms);
-  put_kv_num(&b, "  ", "isp_s", v->isp_s);
-  put_kv_num(&b, "  ", "j1_force_limit_N", v->j1_force_limit_N);
-  put_kv_num(&b, "  ", "joint_torque_limit_Nm", v->joint_torque_limit_Nm);
-  put(&b, "timeouts:\n");
-  put_kv_num(&b, "  ", "startup_s", s->timeouts.startup_s);
-  put_kv_num(&b, "  ", "tick_s", s->timeouts.tick_s);
-  put_kv_num(&b, "  ", "liveliness_s", s->timeouts.liveliness_s);
-  put(&b, "agents:%s\n", s->n_agents == 0 ? " []" : "");
-  for (size_t i = 0; i < s->n_agents; i++) {
-    const scn_agent *a = &s->agents[i];
-    put(&b, "  - id: %d\n    pose: ", (int)a->id);
-    put_vec(&b, a->pose, 6);
-    put(&b, "\n    velocity: ");
-    put_vec(&b, a->velocity, 3);
-    put(&b, "\n    angular_velocity: ");
-    put_vec(&b, a->angular_velocity, 3);
-    put(&b, "\n    ehs_ports: %d\n    free_drift: %s\n    bus_passive: %s\n", a->ehs_ports,
-        a->free_drift ? "true" : "false", a->bus_passive ? "true" : "false");
-  }
-  put(&b, "tasks:%s\n", s->n_tasks == 0 ? " []" : "");
-  for (size_t i = 0; i < s->n_tasks; i++) {
-    const scn_task *t = &s->tasks[i];
-    put(&b, "  - t: ");
-    put_num(&b, t->t_s);
-    put(&b, "\n    agent: %d\n", (int)t->agent);
-    if (t->kind == SCN_TASK_MAGNET) {
-      put(&b, "    magnet:\n      port: %d\n", t->mag.port);
-      put_kv_num(&b, "      ", "current_A", t->mag.current_A);
-      continue;
-    }
-    if (t->kind == SCN_TASK_CAPTURE) {
-      /* partner_port only when given: left out, any port of the partner */
-      const scn_capture *cp = &t->cap;
-      put(&b, "    capture:\n      port: %d\n      partner: %d\n", cp->port, (int)cp->partner);
-      if (cp->partner_port >= 0) put(&b, "      partner_port: %d\n", cp->partner_port);
-      put_kv_num(&b, "      ", "current_A", cp->current_A);
-      put_kv_num(&b, "      ", "timeout_s", cp->timeout_s);
-      continue;
-    }
-    if (t->kind == SCN_TASK_SLOT) {
-      const scn_slot *sl = &t->slot;
-      put(&b, "    slot:\n      pose: ");
-      put_vec(&b, sl->pose, 6);
-      put(&b, "\n");
-      put_kv_num(&b, "      ", "transit_s", sl->transit_s);
-      put_kv_num(&b, "      ", "approach_m", sl->approach_m);
-      put(&b, "      approach_dir: ");
-      put_vec(&b, sl->approach_dir, 3);
-      put(&b, "\n      root: %s\n      keep: %s\n", sl->root ? "true" : "false", sl->keep ? "true" : "false");
-      if (sl->undock_t_s >= 0.0) put_kv_num(&b, "      ", "undock_t", sl->undock_t_s);
-      continue;
-    }
-    if (t->kind == SCN_TASK_DOCK) {
-      static const char *const types[] = {"tree-child", "tree-parent", "closing"};
-      const scn_dock *d = &t->dock;
-      put(&b, "    dock:\n      port: %d\n      partner: %d\n      partner_port: %d\n      type: %s\n", d->port,
-          (int)d->partner, d->partner_port, types[d->type]);
-      put_kv_num(&b, "      ", "j2_deg", d->j2_deg);
-      put_kv_num(&b, "      ", "extend_m", d->extend_m);
-      put_kv_num(&b, "      ", "deploy_s", d->deploy_s);
-      put_kv_num(&b, "      ", "timeout_s", d->timeout_s);
-      put_kv_num(&b, "      ", "current_A", d->current_A);
-      continue;
-    }
-    if (t->kind == SCN_TASK_RELEASE) {
-      put(&b, "    release:\n      port: %d\n", t->rel.port);
-      put_kv_num(&b, "      ", "timeout_s", t->rel.timeout_s);
-      continue;
-    }
-    if (t->kind == SCN_TASK_EHS) {
-      /* Only the joints the task moves: a joint left out keeps its position. */
-      const scn_ehs *e = &t->ehs;
-      put(&b, "    ehs:\n      port: %d\n", e->port);
-      if (e->has_j2) put_kv_num(&b, "      ", "j2_deg", e->j2_deg);
-      if (e->has_j3) put_kv_num(&b, "      ", "j3_deg", e->j3_deg);
-      if (e->has_extend) put_kv_num(&b, "      ", "extend_m", e->extend_m);
-      put_kv_num(&b, "      ", "duration_s", e->duration_s);
-      put(&b, "      controller: %s\n", ehs_ctrl_name(e->controller));
-      put_kv_num(&b, "      ", "tolerance_m", e->tolerance_m);
-      put_kv_num(&b, "      ", "tolerance_deg", e->tolerance_deg);
-      continue;
-    }
-    put(&b, "    goto:\n      pose: ");
-    put_vec(&b, t->go.pose, 6);
-    put(&b, "\n");
-    put_kv_num(&b, "      ", "duration_s", t->go.duration_s);
-    put(&b, "      profile: %s\n", t->go.profile == SCN_PROFILE_TRIANGULAR ? "triangular" : "trapezoidal");
-    put_kv_num(&b, "      ", "tolerance_m", t->go.tolerance_m);
-    put_kv_num(&b, "      ", "tolerance_rad", t->go.tolerance_rad);
-  }
-  const scn_formation *f = &s->formation;
-  if (f->kind == SCN_FORMATION_NONE) {
-    put(&b, "formation: none\n");
-  } else {
-    static const char *const kinds[] = {"none", "hexagon-ring", "honeycomb"};
-    static const char *const planes[] = {"xy", "yz", "xz"};
-    put(&b, "formation:\n  kind: %s\n  rings: %d\n", kinds[f->kind], f->rings);
-    put_kv_num(&b, "  ", "spacing_m", f->spacing_m);
-    put(&b, "  plane: %s\n  centre: ", planes[f->plane]);
-    put_vec(&b, f->centre, 3);
-    put(&b, "\n");
-    put_kv_num(&b, "  ", "transit_s", f->transit_s);
-    put_kv_num(&b, "  ", "deploy_s", f->deploy_s);
-    put_kv_num(&b, "  ", "capture_timeout_s", f->capture_timeout_s);
-    put_kv_num(&b, "  ", "standoff_m", f->standoff_m);
-    put(&b, "  thruster_only: %s\n", f->thruster_only ? "true" : "false");
-    put_kv_num(&b, "  ", "contact_m", f->contact_m);
-    put(&b, "  keep: %s\n", f->keep ? "true" : "false");
-    put(&b, "  planned: %s\n", f->planned ? "true" : "false");
-  }
-  if (s->n_sensor_keys) {
-    put(&b, "sensors:\n");
-    for (size_t i = 0; i < s->n_sensor_keys; i++) {
-      const char *nm = s->sensor_keys[i].name, *dot = strchr(nm, '.');
-      const int sec = (int)(dot - nm);
-      /* one mapping per sensor: the keys of a section are together */
-      if (i == 0 || strncmp(s->sensor_keys[i - 1].name, nm, (size_t)sec + 1) != 0)
-        put(&b, "  %.*s:\n", sec, nm);
-      put_kv_num(&b, "    ", dot + 1, s->sensor_keys[i].value);
-    }
-  }
-  if (s->dispersal.on) {
-    put(&b, "dispersal:\n");
-    put_kv_num(&b, "  ", "min_m", s->dispersal.min_m);
-    put_kv_num(&b, "  ", "max_m", s->dispersal.max_m);
-  }
-  put(&b, "faults: []\n");
-  put(&b, "success: {all_tasks_done: %s}\n", s->success_all_tasks_done ? "true" : "false");
-  if (b.bad) {
-    free(b.p);
-    return NULL;
-  }
-  return b.p;
 }
 
 scn_err scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
