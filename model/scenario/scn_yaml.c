@@ -8,8 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define FAIL SCN_YAML_FAIL
-#define GOT SCN_YAML_GOT
 #define SCN_YAML_MAX_FILE_BYTES (16u * 1024u * 1024u) /* scn_yaml_read_file refuses larger files */
 
 /* ---- error lines ---------------------------------------------------------- */
