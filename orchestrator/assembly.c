@@ -76,8 +76,39 @@ static int edge_tasks(scn_scenario *s, size_t *cap, const asm_plan *a, const int
   return 0;
 }
 
+/* The dispersed start positions (scn_dispersal) for s->seed, written over
+ * the agents' given positions; attitudes and velocities stay as given. */
+static scn_err disperse(scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
+  const scn_dispersal *d = &s->dispersal;
+  if (!d->on || s->n_agents == 0) return SCN_OK;
+  const unsigned line = d->line ? d->line : 1;
+  const int n = (int)s->n_agents;
+  fm_dispersal p = {d->min_m, d->max_m, {s->formation.centre[0], s->formation.centre[1], s->formation.centre[2]}};
+  double (*r)[3] = calloc((size_t)n, sizeof *r);
+  if (!r) {
+    snprintf(err, SCN_ERR_LEN, "%s:%u: dispersal: out of memory", origin, line);
+    return SCN_ENOMEM;
+  }
+  const int rc = fm_disperse(&p, s->seed, n, r);
+  if (rc == FM_OK)
+    for (int i = 0; i < n; i++) memcpy(s->agents[i].pose, r[i], sizeof r[i]);
+  free(r);
+  if (rc == FM_ENOROOM) {
+    snprintf(err, SCN_ERR_LEN, "%s:%u: dispersal: %zu agents do not fit %g m apart in %g..%g m", origin, line,
+             s->n_agents, FM_DISPERSE_CLEAR_M, d->min_m, d->max_m);
+    return SCN_ESCHEMA;
+  }
+  if (rc != FM_OK) {
+    snprintf(err, SCN_ERR_LEN, "%s:%u: dispersal: %s", origin, line, fm_strerror(rc));
+    return SCN_ESCHEMA;
+  }
+  return SCN_OK;
+}
+
 scn_err asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]) {
   memset(out, 0, sizeof *out);
+  const scn_err rd = disperse(s, origin, err);
+  if (rd != SCN_OK) return rd;
   if (s->formation.kind == SCN_FORMATION_NONE) return SCN_OK;
   const unsigned line = s->formation.line ? s->formation.line : 1;
   fm_params p;

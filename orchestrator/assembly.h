@@ -29,10 +29,21 @@ typedef struct asm_plan {
   double dv_planned_mps;           /* total two-impulse CW delta-v of the assignment */
 } asm_plan;
 
-/* Plan s->formation (none: out->on = 0) and, unless it is already
- * planned, append the tasks.  origin names the file in the error line
- * ("FILE:LINE: formation...: what").  SCN_OK or SCN_ESCHEMA. */
+/* Resolve the formation for s->seed: draw the dispersed start positions
+ * (`dispersal:`, fm_disperse) over the agents' poses, then plan
+ * s->formation (none: out->on = 0) from those positions and, unless it is
+ * already planned, append the tasks.  origin names the file in the error
+ * line ("FILE:LINE: formation...: what", "FILE:LINE: dispersal: ...").
+ * SCN_OK, SCN_ESCHEMA or SCN_ENOMEM. */
 scn_err asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]);
+
+/* asm_expand draws the dispersal; this former entry point does nothing and
+ * goes once orchestrator/main.c's prepare() stops calling it. */
+static inline scn_err scn_apply_dispersal(scn_scenario *s, char err[]) {
+  (void)s;
+  (void)err;
+  return SCN_OK;
+}
 
 typedef struct asm_status {
   int complete;               /* every planned latch made, every edge within tolerance */

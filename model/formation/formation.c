@@ -754,6 +754,47 @@ int fm_assign(const fm_plan *plan, int n_agents, const int ehs_ports[], const do
   return fm_hungarian(n, ws->cost, &ws->hungarian, slot_of_agent, total_dv_mps);
 }
 
+/* ---- dispersal ------------------------------------------------------- */
+
+/* splitmix64 (Steele et al. 2014), the dispersal's only randomness. */
+static uint64_t disp_next(uint64_t *x) {
+  uint64_t z = (*x += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+static double disp_unit(uint64_t *x) { return (double)(disp_next(x) >> 11) * 0x1.0p-53; }
+
+int fm_disperse(const fm_dispersal *p, uint64_t seed, int n, double r_L[][3]) {
+  if (p == NULL || n < 0 || (n > 0 && r_L == NULL)) return FM_EINVAL;
+  if (!isfinite(p->min_m) || !isfinite(p->max_m) || !(p->min_m >= 0.0) || !(p->max_m > p->min_m) ||
+      !finite3(p->centre_L))
+    return FM_EDISPERSAL;
+  uint64_t x = seed ^ 0x6469737065727365ULL; /* "disperse" */
+  const double lo3 = pow(p->min_m, 3.0), hi3 = pow(p->max_m, 3.0);
+  const double clear2 = FM_DISPERSE_CLEAR_M * FM_DISPERSE_CLEAR_M;
+  for (int i = 0; i < n; i++) {
+    int ok = 0;
+    for (int tries = 0; tries < FM_DISPERSE_TRIES && !ok; tries++) {
+      /* uniform in the shell: direction uniform on the sphere, r^3 uniform */
+      const double zc = 2.0 * disp_unit(&x) - 1.0, ph = 2.0 * M_PI * disp_unit(&x);
+      const double r = cbrt(lo3 + (hi3 - lo3) * disp_unit(&x)), rho = sqrt(fmax(0.0, 1.0 - zc * zc));
+      double q[3] = {p->centre_L[0] + r * rho * cos(ph), p->centre_L[1] + r * rho * sin(ph),
+                     p->centre_L[2] + r * zc};
+      ok = 1;
+      for (int j = 0; j < i && ok; j++) {
+        const double *o = r_L[j];
+        const double d2 = (q[0] - o[0]) * (q[0] - o[0]) + (q[1] - o[1]) * (q[1] - o[1]) +
+                          (q[2] - o[2]) * (q[2] - o[2]);
+        ok = d2 >= clear2;
+      }
+      if (ok) memcpy(r_L[i], q, sizeof q);
+    }
+    if (!ok) return FM_ENOROOM;
+  }
+  return FM_OK;
+}
+
 /* ---- completion ------------------------------------------------------ */
 
 static int latch_matches(const fm_latch *l, int ia, int pa, int ib, int pb) {

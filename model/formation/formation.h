@@ -117,6 +117,7 @@
 #define SD_FORMATION_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -139,7 +140,9 @@ extern "C" {
   X(FM_EPORTS, -12, "more links than EHS: no assignment gives every slot the ports it needs")   \
   X(FM_ENONFINITE, -13, "an input is NaN or infinite")                                          \
   X(FM_ETRANSFER, -14, "CW transfer failed (T_s not > 0, n < 0, or singular at this T)")        \
-  X(FM_ECAPACITY, -15, "more than FM_MAX_SLOTS agents or slots")
+  X(FM_ECAPACITY, -15, "more than FM_MAX_SLOTS agents or slots")                            \
+  X(FM_EDISPERSAL, -16, "dispersal: min_m, max_m or the centre not finite with 0 <= min_m < max_m") \
+  X(FM_ENOROOM, -17, "dispersal: the agents do not fit FM_DISPERSE_CLEAR_M apart in the shell")
 
 typedef enum fm_err {
 #define FM_ENUM_(name, val, str) name = (val),
@@ -310,6 +313,27 @@ typedef struct fm_workspace {
 int fm_assign(const fm_plan *plan, int n_agents, const int ehs_ports[], const double r_L[][3],
               const double v_L[][3], double T_s, double n_radps, fm_workspace *ws,
               int slot_of_agent[], double *total_dv_mps);
+
+/* ---- dispersal ------------------------------------------------------- */
+
+#define FM_DISPERSE_CLEAR_M 3.0 /* [m] least distance between two drawn start positions */
+#define FM_DISPERSE_TRIES 10000 /* draws per agent before FM_ENOROOM */
+
+/* The scenario's `dispersal: {min_m, max_m}`: the agents start in a
+ * spherical shell about the formation's centre.  Read-only, shared. */
+typedef struct fm_dispersal {
+  double min_m, max_m; /* [m] 0 <= min_m < max_m: inner and outer radius */
+  double centre_L[3];  /* [m] LVLH, the formation's centre (fm_params.centre_L) */
+} fm_dispersal;
+
+/* Draw n start positions r_L[i] [m] (LVLH bus centres), a pure function of
+ * (p, seed, n): for each agent in turn, draws uniform in the shell
+ * (direction uniform on the sphere, r^3 uniform) until one is at least
+ * FM_DISPERSE_CLEAR_M from every position drawn before it.  The only
+ * randomness is splitmix64 seeded from seed.  0, FM_EINVAL (NULL, n < 0),
+ * FM_EDISPERSAL, FM_ENOROOM (an agent found no place in FM_DISPERSE_TRIES
+ * draws; r_L is then partly written). */
+int fm_disperse(const fm_dispersal *p, uint64_t seed, int n, double r_L[][3]);
 
 /* ---- completion ------------------------------------------------------ */
 

@@ -393,45 +393,7 @@ static scn_err parse_dispersal(scn_yaml *c, const yaml_node_t *n, scn_dispersal 
     return FAIL(c, v[1], "dispersal.max_m", "expected more than min_m (%g), got %g", d->min_m, d->max_m);
   if (d->max_m > 1e5) return FAIL(c, v[1], "dispersal.max_m", "expected <= 1e5 m, got %g", d->max_m);
   d->on = true;
-  return SCN_OK;
-}
-
-/* splitmix64 (Steele et al. 2014), the dispersal's only randomness. */
-static uint64_t disp_next(uint64_t *x) {
-  uint64_t z = (*x += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-static double disp_unit(uint64_t *x) { return (double)(disp_next(x) >> 11) * 0x1.0p-53; }
-
-scn_err scn_apply_dispersal(scn_scenario *s, char err[]) {
-  if (!s->dispersal.on) return SCN_OK;
-  uint64_t x = s->seed ^ 0x6469737065727365ULL; /* "disperse" */
-  const double lo3 = pow(s->dispersal.min_m, 3.0), hi3 = pow(s->dispersal.max_m, 3.0);
-  for (size_t i = 0; i < s->n_agents; i++) {
-    int ok = 0;
-    for (int tries = 0; tries < 10000 && !ok; tries++) {
-      /* uniform in the shell: direction uniform on the sphere, r^3 uniform */
-      const double zc = 2.0 * disp_unit(&x) - 1.0, ph = 2.0 * M_PI * disp_unit(&x);
-      const double r = cbrt(lo3 + (hi3 - lo3) * disp_unit(&x)), rho = sqrt(fmax(0.0, 1.0 - zc * zc));
-      double p[3] = {s->formation.centre[0] + r * rho * cos(ph), s->formation.centre[1] + r * rho * sin(ph),
-                     s->formation.centre[2] + r * zc};
-      ok = 1;
-      for (size_t j = 0; j < i && ok; j++) {
-        const double *q = s->agents[j].pose;
-        const double d2 = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
-                          (p[2] - q[2]) * (p[2] - q[2]);
-        ok = d2 >= 9.0;
-      }
-      if (ok) memcpy(s->agents[i].pose, p, sizeof p);
-    }
-    if (!ok) {
-      if (err) snprintf(err, SCN_ERR_LEN, "dispersal: %zu agents do not fit 3 m apart in %g..%g m",
-                        s->n_agents, s->dispersal.min_m, s->dispersal.max_m);
-      return SCN_ESCHEMA;
-    }
-  }
+  d->line = (uint32_t)scn_yaml_line(n);
   return SCN_OK;
 }
 
@@ -519,14 +481,6 @@ static scn_err parse_root(scn_yaml *c, const yaml_node_t *root, scn_scenario *s)
     if (r != SCN_OK) goto out;
   }
   if (v[K_SUCCESS] != NULL && (r = parse_success(c, v[K_SUCCESS], s)) != SCN_OK) goto out;
-
-  if (v[K_DISPERSAL] != NULL && v[K_AGENTS] != NULL) {
-    char derr[SCN_ERR_LEN];
-    if (scn_apply_dispersal(s, derr) != SCN_OK) {
-      r = FAIL(c, v[K_DISPERSAL], "dispersal", "%s", derr + strlen("dispersal: "));
-      goto out;
-    }
-  }
 
   /* Required keys, reported at the line of the top-level mapping. */
   static const int required[] = {K_NAME, K_SEED, K_DURATION, K_AGENTS};

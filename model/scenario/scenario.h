@@ -220,10 +220,13 @@ typedef struct scn_formation {
 /* `dispersal: {min_m, max_m}`: the agents' initial positions are drawn
  * (from the seed, deterministic) in the spherical shell min_m..max_m around
  * the formation centre, at least 3 m apart; their attitudes and velocities
- * stay as given. */
+ * stay as given.  The parser only reads the key: the orchestrator draws the
+ * positions when it resolves the formation (fm_disperse, formation.h) and
+ * writes them into the resolved scenario. */
 typedef struct scn_dispersal {
   bool on;
-  double min_m, max_m;         /* [m] 0 <= min < max */
+  double min_m, max_m;         /* [m] 0 <= min < max <= 1e5 */
+  uint32_t line;               /* source line of the key (errors), 0 = absent */
 } scn_dispersal;
 
 /* `sensors: {SENSOR: {FIELD: number}}` overrides of world/sensors.h's
@@ -259,11 +262,6 @@ typedef struct scn_scenario {
   uint32_t line_orbit, line_navigation; /* source lines of those keys, 0 = absent
                                            (for scn_check_runnable's errors) */
 } scn_scenario;
-
-/* Draw the dispersed initial positions (scn_dispersal) from s->seed; the
- * parser does it, and the orchestrator again after --seed.  0 or an error
- * (no room: the agents do not fit 3 m apart). */
-scn_err scn_apply_dispersal(scn_scenario *s, char err[]);
 
 /* Defaults of DESIGN.md section 6 (no agents, no tasks). */
 void scn_defaults(scn_scenario *s);

@@ -7,6 +7,7 @@
  * frames of DESIGN.md section 3 rotated with att.h quaternions, and the
  * feasibility numbers worked by hand (comments give the arithmetic).
  */
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -955,10 +956,100 @@ static void deterministic(void) {
   printf("honeycomb R=3, 54 agents at random in a 100 m box: total CW dv %.6f m/s\n", d1);
 }
 
+/* ---- dispersal ------------------------------------------------------ */
+
+/* Every position in the shell about the centre, every pair at least the
+ * clearance apart. */
+static void check_shell(const fm_dispersal *p, int n, const double r[][3]) {
+  for (int i = 0; i < n; i++) {
+    const double d = dist3(r[i], p->centre_L);
+    SD_CHECK(d >= p->min_m - 1e-9 && d <= p->max_m + 1e-9);
+    for (int j = 0; j < i; j++) SD_CHECK(dist3(r[i], r[j]) >= FM_DISPERSE_CLEAR_M);
+  }
+}
+
+/* Seeded: the same seed gives the same positions bit for bit, another seed
+ * others; the shell and the clearance hold; the first agent is the first
+ * draw of splitmix64 seeded with seed ^ "disperse" (the contract the
+ * shipped scenarios' digests rest on), worked out here independently. */
+static void disperse_seeded(void) {
+  const fm_dispersal p = {15.0, 40.0, {1.0, 2.0, 3.0}};
+  double a[6][3], b[6][3], c[6][3];
+  memset(b, 0x5A, sizeof b);
+  SD_CHECK(fm_disperse(&p, 3, 6, a) == FM_OK);
+  SD_CHECK(fm_disperse(&p, 3, 6, b) == FM_OK);
+  SD_CHECK(memcmp(a, b, sizeof a) == 0);
+  check_shell(&p, 6, (const double(*)[3])a);
+  SD_CHECK(fm_disperse(&p, 4, 6, c) == FM_OK);
+  check_shell(&p, 6, (const double(*)[3])c);
+  int differ = 0;
+  for (int i = 0; i < 6; i++)
+    for (int k = 0; k < 3; k++) differ += a[i][k] != c[i][k];
+  SD_CHECK(differ == 18);
+  /* the first draw: z = 2u - 1, phi = 2 pi u, r = cbrt(lo^3 + (hi^3 - lo^3) u) */
+  uint64_t x = 3u ^ 0x6469737065727365ull; /* "disperse" in ASCII */
+  const double z = 2.0 * rng_unit(&x) - 1.0, ph = 2.0 * 3.14159265358979323846 * rng_unit(&x);
+  const double rr = cbrt(15.0 * 15.0 * 15.0 + (40.0 * 40.0 * 40.0 - 15.0 * 15.0 * 15.0) * rng_unit(&x));
+  const double rho = sqrt(1.0 - z * z);
+  SD_CHECK_NEAR(a[0][0], 1.0 + rr * rho * cos(ph), 1e-12);
+  SD_CHECK_NEAR(a[0][1], 2.0 + rr * rho * sin(ph), 1e-12);
+  SD_CHECK_NEAR(a[0][2], 3.0 + rr * z, 1e-12);
+  /* a prefix of the agents gets the same positions: agent i depends only on those before it */
+  double d[3][3];
+  SD_CHECK(fm_disperse(&p, 3, 3, d) == FM_OK);
+  SD_CHECK(memcmp(a, d, sizeof d) == 0);
+}
+
+/* Uniform in the volume of the shell: r^3 uniform, directions uniform (many
+ * agents in a shell so large that the clearance hardly ever rejects). */
+static void disperse_uniform(void) {
+  enum { N = 4000 };
+  static double r[N][3];
+  const fm_dispersal p = {500.0, 1000.0, {0.0, 0.0, 0.0}};
+  SD_CHECK(fm_disperse(&p, 11, N, r) == FM_OK);
+  check_shell(&p, N, (const double(*)[3])r);
+  const double lo3 = 500.0 * 500.0 * 500.0, hi3 = 1000.0 * 1000.0 * 1000.0;
+  double mean_u = 0.0, mean_dir[3] = {0.0, 0.0, 0.0}, mean_zz = 0.0;
+  for (int i = 0; i < N; i++) {
+    const double d = dist3(r[i], p.centre_L);
+    mean_u += (d * d * d - lo3) / (hi3 - lo3) / N; /* uniform on [0, 1]: mean 1/2, sd 0.29/sqrt(N) */
+    for (int k = 0; k < 3; k++) mean_dir[k] += r[i][k] / d / N; /* each component mean 0, sd 0.58/sqrt(N) */
+    mean_zz += r[i][2] * r[i][2] / (d * d) / N;                 /* 1/3 on the sphere, sd 0.30/sqrt(N) */
+  }
+  /* 5 standard deviations */
+  SD_CHECK_NEAR(mean_u, 0.5, 5 * 0.29 / sqrt(N));
+  for (int k = 0; k < 3; k++) SD_CHECK_NEAR(mean_dir[k], 0.0, 5 * 0.58 / sqrt(N));
+  SD_CHECK_NEAR(mean_zz, 1.0 / 3.0, 5 * 0.30 / sqrt(N));
+}
+
+/* The clearance where it binds: two agents on a thin shell of radius ~1.55 m
+ * can only be 3 m apart nearly opposite each other; six cannot at all. */
+static void disperse_limits(void) {
+  const fm_dispersal thin = {1.5, 1.6, {10.0, -5.0, 2.0}};
+  double r[6][3];
+  SD_CHECK(fm_disperse(&thin, 1, 2, r) == FM_OK);
+  check_shell(&thin, 2, (const double(*)[3])r);
+  SD_CHECK(dist3(r[0], r[1]) >= FM_DISPERSE_CLEAR_M && dist3(r[0], r[1]) <= 3.2);
+  SD_CHECK(fm_disperse(&thin, 1, 6, r) == FM_ENOROOM);
+  const fm_dispersal ball = {0.0, 2.0, {0.0, 0.0, 0.0}}; /* min 0: the whole ball */
+  SD_CHECK(fm_disperse(&ball, 5, 1, r) == FM_OK && dist3(r[0], ball.centre_L) <= 2.0);
+  SD_CHECK(fm_disperse(&ball, 5, 0, NULL) == FM_OK);
+  /* refusals */
+  SD_CHECK(fm_disperse(NULL, 5, 1, r) == FM_EINVAL);
+  SD_CHECK(fm_disperse(&ball, 5, -1, r) == FM_EINVAL);
+  SD_CHECK(fm_disperse(&ball, 5, 1, NULL) == FM_EINVAL);
+  const fm_dispersal bad[] = {{2.0, 2.0, {0, 0, 0}}, {3.0, 2.0, {0, 0, 0}}, {-1.0, 2.0, {0, 0, 0}},
+                              {0.0, NAN, {0, 0, 0}}, {0.0, INFINITY, {0, 0, 0}}, {0.0, 2.0, {0, NAN, 0}}};
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) SD_CHECK(fm_disperse(&bad[k], 5, 1, r) == FM_EDISPERSAL);
+  SD_CHECK(strcmp(fm_strerror(FM_ENOROOM), "unknown formation error") != 0);
+  SD_CHECK(strcmp(fm_strerror(FM_EDISPERSAL), "unknown formation error") != 0);
+}
+
 SD_TEST_MAIN(SD_CASE(hungarian_brute_force), SD_CASE(hungarian_not_greedy), SD_CASE(hungarian_errors),
              SD_CASE(hungarian_large), SD_CASE(assign_identity_cw),
              SD_CASE(assign_free_space_closed_form), SD_CASE(assign_cw_brute_force),
              SD_CASE(assign_errors), SD_CASE(hexagon_geometry), SD_CASE(honeycomb_geometry),
              SD_CASE(reach_limit), SD_CASE(order_connected), SD_CASE(complete_cases),
              SD_CASE(refuse_spacing), SD_CASE(refuse_ports), SD_CASE(refuse_count),
-             SD_CASE(refuse_params), SD_CASE(deterministic))
+             SD_CASE(refuse_params), SD_CASE(deterministic), SD_CASE(disperse_seeded),
+             SD_CASE(disperse_uniform), SD_CASE(disperse_limits))

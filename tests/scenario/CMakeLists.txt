@@ -2,7 +2,7 @@
 # orchestrator/vehicle.c).
 add_executable(test_scenario test_scenario.c)
 # sd_magnet: the coil constants scenario.h mirrors are checked against magnet.h.
-target_link_libraries(test_scenario PRIVATE sd_scenario sd_magnet)
+target_link_libraries(test_scenario PRIVATE sd_scenario sd_magnet sd_formation)
 target_include_directories(test_scenario PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(test_scenario PRIVATE
   SCN_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/orchestrator/scenarios"

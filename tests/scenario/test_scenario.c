@@ -5,6 +5,7 @@
  * Mass properties are checked against the uniform-cuboid and parallel-axis
  * formulas written out here, independently of vehicle.c.
  */
+#include "formation.h"
 #include "magnet.h"
 #include "scenario.h"
 #include "sd_test.h"
@@ -545,26 +546,17 @@ static void formation_keys(void) {
   SD_CHECK(a.formation.kind == SCN_FORMATION_HEXAGON_RING && a.formation.spacing_m == 9.5);
   SD_CHECK(a.formation.plane == 1 && a.formation.centre[2] == 3.0 && !a.formation.planned);
   SD_CHECK(a.n_sensor_keys == 4 && !strcmp(a.sensor_keys[3].name, "vision.max_targets"));
-  /* dispersal: in the shell around the centre, 3 m apart, from the seed */
-  for (size_t i = 0; i < a.n_agents; i++) {
-    const double *p = a.agents[i].pose;
-    const double r = sqrt((p[0] - 1) * (p[0] - 1) + (p[1] - 2) * (p[1] - 2) + (p[2] - 3) * (p[2] - 3));
-    SD_CHECK(r >= 15.0 && r <= 40.0);
-    for (size_t j = 0; j < i; j++) {
-      const double *q = a.agents[j].pose;
-      SD_CHECK(sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
-                    (p[2] - q[2]) * (p[2] - q[2])) >= 3.0);
-    }
-  }
+  /* dispersal: the parser reads the key; the positions are drawn when the
+   * formation is resolved (fm_disperse), so the given poses stay */
+  SD_CHECK(a.dispersal.on && a.dispersal.min_m == 15.0 && a.dispersal.max_m == 40.0 && a.dispersal.line == 6);
+  for (size_t i = 0; i < a.n_agents; i++)
+    for (int k = 0; k < 6; k++) SD_CHECK(a.agents[i].pose[k] == 0.0);
   char *t1 = scn_emit(&a);
   SD_CHECK(t1 && scn_parse(&b, t1, strlen(t1), "emitted", err) == SCN_OK);
   char *t2 = t1 ? scn_emit(&b) : NULL;
   SD_CHECK(t2 && !strcmp(t1, t2)); /* the round trip is a fixed point */
-  SD_CHECK(b.agents[2].pose[0] == a.agents[2].pose[0]); /* same dispersal again */
-  /* another seed, another dispersal */
-  a.seed = 4;
-  SD_CHECK(scn_apply_dispersal(&a, err) == SCN_OK);
-  SD_CHECK(a.agents[0].pose[0] != b.agents[0].pose[0]);
+  SD_CHECK(t1 && strstr(t1, "dispersal:\n  min_m: 15\n  max_m: 40\n") != NULL);
+  SD_CHECK(b.dispersal.on && b.dispersal.min_m == 15.0 && b.dispersal.max_m == 40.0);
   free(t1);
   free(t2);
   scn_free(&a);
@@ -594,6 +586,31 @@ static void formation_keys(void) {
       fprintf(stderr, "case %zu: got \"%s\", want \"%s...\"\n", k, err, bad[k].want);
     scn_free(&s);
   }
+}
+
+/* The resolved scenario carries the drawn positions: written over the
+ * poses (as the orchestrator does, fm_disperse) they come back from the
+ * emitted text bit for bit, and parsing does not draw them again. */
+static void dispersal_resolved(void) {
+  scn_scenario a, b;
+  char err[SCN_ERR_LEN];
+  SD_CHECK(parse_str(&a, k_fds, err) == SCN_OK);
+  if (a.n_agents != 3) return;
+  const fm_dispersal p = {a.dispersal.min_m, a.dispersal.max_m,
+                          {a.formation.centre[0], a.formation.centre[1], a.formation.centre[2]}};
+  double r[3][3];
+  SD_CHECK(fm_disperse(&p, a.seed, 3, r) == FM_OK);
+  for (int i = 0; i < 3; i++) memcpy(a.agents[i].pose, r[i], sizeof r[i]);
+  char *t1 = scn_emit(&a);
+  SD_CHECK(t1 && scn_parse(&b, t1, strlen(t1), "emitted", err) == SCN_OK);
+  for (size_t i = 0; t1 && i < 3; i++)
+    for (int k = 0; k < 6; k++) SD_CHECK(b.agents[i].pose[k] == a.agents[i].pose[k]);
+  char *t2 = t1 ? scn_emit(&b) : NULL;
+  SD_CHECK(t2 && !strcmp(t1, t2));
+  free(t1);
+  free(t2);
+  scn_free(&a);
+  scn_free(&b);
 }
 
 /* The formation role tasks (slot, dock): parsed, emitted, re-parsed to a
@@ -1418,7 +1435,8 @@ static void mass_four_ehs(void) {
 }
 
 SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(ehs_tasks), SD_CASE(dock_tasks),
-             SD_CASE(coil_constants), SD_CASE(formation_keys), SD_CASE(role_tasks), SD_CASE(round_trip),
+             SD_CASE(coil_constants), SD_CASE(formation_keys), SD_CASE(dispersal_resolved),
+             SD_CASE(role_tasks), SD_CASE(round_trip),
              SD_CASE(paper_trajectory), SD_CASE(paper_ehs_deploy),
              SD_CASE(errors_schema), SD_CASE(errors_yaml), SD_CASE(errors_file), SD_CASE(robust),
              SD_CASE(mass_bus_only), SD_CASE(ehs_box_centres), SD_CASE(mass_one_ehs), SD_CASE(mass_four_ehs))
