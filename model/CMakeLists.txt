@@ -30,15 +30,16 @@ add_library(sd_sensors STATIC sensors/sensors.c)
 target_include_directories(sd_sensors PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sensors)
 target_link_libraries(sd_sensors PUBLIC m PRIVATE sd_math)
 
-# The scenario format: types, parser, emitter (every process parses the
-# same resolved text).
+# The scenario format: types, the typed YAML reader, the sections, the
+# emitter (every process parses the same resolved text).
 add_library(sd_scenario STATIC scenario/scenario.c scenario/scn_tasks.c scenario/scn_yaml.c
   scenario/scn_emit.c)
 target_include_directories(sd_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/scenario)
 target_link_libraries(sd_scenario PUBLIC sd_vehicle
   PRIVATE PkgConfig::YAML sd_orbit sd_sensors sd_magnet m)
 
-# The formation planner: slots, assignment, port pairing, docking order.
+# The formation planner: slots, assignment, port pairing, docking order,
+# the seeded dispersal of the start positions.
 add_library(sd_formation STATIC formation/formation.c)
 target_include_directories(sd_formation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/formation)
 target_link_libraries(sd_formation PUBLIC m PRIVATE sd_math sd_vehicle sd_orbit)

@@ -8,9 +8,9 @@
 
 #include "orbit.h"
 
-/* The transits end at the approach points (guid.h: slot + approach_m
+/* The transits end at the approach points (docs/guidance.md: slot + approach_m
  * outward; the approach flies the rest straight in): the planner keeps
- * every bus ~1.2 m clear of every other (transit.h: folded radius +
+ * every bus ~1.2 m clear of every other (the transit's folded radius +
  * margin), so neighbouring approach points need about twice that between
  * them.  At the 10 m spacing the slots themselves are (approach_m 0); the
  * thruster-only ring at 1 m needs them drawn 3 m out. */
@@ -43,7 +43,7 @@ static scn_task *add_task(scn_scenario *s, size_t *cap) {
   return t;
 }
 
-/* Both ends of the docking of order step st: one dock task each (guid.h
+/* Both ends of the docking of order step st: one dock task each (the guidance
  * makes it when its turn comes: the tree edges as the structure reaches
  * them, the closing edges once both ends are in the structure). */
 static int edge_tasks(scn_scenario *s, size_t *cap, const asm_plan *a, const int *agent_of_slot,
@@ -134,7 +134,7 @@ scn_err asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
     free(vel);
     free(ws);
     snprintf(err, SCN_ERR_LEN, "%s:%u: formation: out of memory", origin, line);
-    return SCN_ESCHEMA;
+    return SCN_ENOMEM;
   }
   for (int i = 0; i < n; i++) {
     memcpy(r[i], s->agents[i].pose, sizeof r[i]);
@@ -163,7 +163,7 @@ scn_err asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   /* thruster-only: the same slots drawn in to contact_m spacing */
   const double scale = f->thruster_only ? f->contact_m / f->spacing_m : 1.0;
   const int root = out->plan.n_edges > 0 ? out->plan.order[0].anchor_slot : -1;
-  for (int i = 0; i < n; i++) { /* the slot: transit, approach, station (guid.h) */
+  for (int i = 0; i < n; i++) { /* the slot: transit, approach, station (docs/guidance.md) */
     const fm_slot *sl = &out->plan.slot[out->slot_of_agent[i]];
     scn_task *t = add_task(s, &cap);
     if (!t) goto nomem;
@@ -198,7 +198,7 @@ scn_err asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   return SCN_OK;
 nomem:
   snprintf(err, SCN_ERR_LEN, "%s:%u: formation: out of memory", origin, line);
-  return SCN_ESCHEMA;
+  return SCN_ENOMEM;
 }
 
 /* Thruster-only: complete when every bus is within the edge tolerance of

@@ -1,19 +1,17 @@
-/* assembly.h — a scenario's `formation:` made into a plan and into tasks
- * (issue 5): the formation planner (formation.h) assigns the agents to
- * slots, pairs the ports and orders the dockings; this module checks it
- * against the scenario (one error line, exit 2), appends each agent's
- * role to the scenario (a slot task: its slot, transit time, approach
- * point, whether it is the docking tree's root; a dock task per edge at
- * one of its ports, with the edge's place in the docking tree: tree-child,
- * tree-parent or closing), which the agent's guidance runs as a mode
- * machine (agents/gnc/guid.h: the structure grows connected from the root,
- * every cycle closes last), and after the run says whether the formation
- * is complete.  No DDS.
+/* assembly.h — a scenario's `formation:` resolved into start positions, a
+ * plan and tasks: asm_expand draws the dispersal (fm_disperse), has the
+ * formation planner (formation.h) assign the agents to slots, pair the
+ * ports and order the dockings, checks that against the scenario (one error
+ * line, exit 2), and appends each agent's role: a slot task and a dock task
+ * per edge end, which the agent's guidance runs as a mode machine
+ * (docs/guidance.md).  asm_status_of says after the run whether the
+ * formation is complete.  No DDS.
  *
- * The tasks are ordinary scenario tasks, written into the resolved
- * scenario the orchestrator publishes (every process sees them; late
- * joiners too, Scenario is transient-local), with `formation.planned:
- * true` so a re-run of that file does not add them again.
+ * The tasks are ordinary scenario tasks, written into the resolved scenario
+ * the orchestrator publishes (every process sees them; late joiners too,
+ * Scenario is transient-local), with `formation.planned: true` so a re-run
+ * of that file does not add them again; the drawn positions are written
+ * into it too, so no process draws them again (docs/scenario.md, dispersal).
  */
 #ifndef SD_ASSEMBLY_H
 #define SD_ASSEMBLY_H

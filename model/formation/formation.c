@@ -376,7 +376,7 @@ static int pair_ports(fm_plan *plan, char *err, size_t err_len) {
       ed->a = ed->b;
       ed->b = t;
     }
-    /* polarity (world/magnet.h): a north-outward port against a south-outward one */
+    /* polarity (magnet.h): a north-outward port against a south-outward one */
     if (!(ed->a.port < 2 && ed->b.port >= 2)) {
       return fail(FM_EFACE, err, err_len,
                   "formation: edge %d joins slot %d port %d to slot %d port %d: both on %cx faces, "

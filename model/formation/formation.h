@@ -1,117 +1,29 @@
-/* formation.h — the formation planner (issue 5, item 1): slots, optimal
- * agent -> slot assignment, EHS port pairing, docking order, completion.
- * Pure C11, no DDS, no allocation (every buffer is the caller's).
- *
- * Scenario key (DESIGN.md section 6), filled into fm_params by the parser:
- *   formation: {kind: hexagon-ring, spacing_m: 10, plane: xy, centre: [0, 0, 0]}
- *   formation: {kind: honeycomb, rings: R, spacing_m: 10, plane: xy, centre: [...]}
- * spacing_m is bus centre to bus centre along every edge.
+/* formation.h — the formation planner: slots, optimal agent -> slot
+ * assignment, EHS port pairing, docking order, completion, and the seeded
+ * dispersal of the start positions.  Pure C11, no DDS, no allocation (every
+ * buffer is the caller's).  The keys are docs/scenario.md's `formation:` and
+ * `dispersal:`; the geometry, the rules and the algorithms in full are in
+ * docs/scenario.md, Formation.
  *
  * Frames.  L = LVLH.  The formation plane has the orthonormal basis
- * (e_u, e_v, e_n = e_u x e_v), in L axes:
- *   xy: e_u = +x_L, e_v = +y_L, e_n = +z_L
- *   yz: e_u = +y_L, e_v = +z_L, e_n = +x_L
- *   xz: e_u = +x_L, e_v = +z_L, e_n = -y_L
- * Every slot's bus has z_B = e_n (the 454 mm axis normal to the plane), so
- * the four EHS mounts and every boom lie in the plane: J3 = 0 everywhere and
- * J2 alone points each boom (ehs_geom.h mount frame M: x_M = +-x_B the face
- * normal, y_M = +-y_B toward the port's side, z_M = x_M x y_M; J2 turns the
- * boom about z_M, positive from x_M toward y_M).  In the plane that means:
- * ports 0 and 3 have z_M = +z_B = e_n, positive J2 turns the boom
- * counter-clockwise about e_n; ports 1 and 2 have z_M = -z_B, positive J2
- * turns it clockwise.  For either, a positive J2 swings the boom outboard,
- * toward the side of the face its port sits on.
+ * (e_u, e_v, e_n = e_u x e_v) in L axes: xy (+x, +y, +z), yz (+y, +z, +x),
+ * xz (+x, +z, -y).  Every slot's bus has z_B = e_n, so the four EHS mounts
+ * and every boom lie in the plane: J3 = 0 everywhere and J2 alone points
+ * each boom (a positive J2 swings it outboard, toward its port's side).
  *
- * Geometry.  The EHS box centre of port p in bus axes (DESIGN.md section 3,
- * orchestrator/vehicle.c veh_ehs_box_centre):
- *   C_B = (sx (bus_x/2 + box_x/2), sy box_y/2, 0),  sx = +1 for ports 0, 1,
- *   sy = +1 for ports 0, 2  ->  (+-0.22315, +-0.061255, 0) m by default.
- * The end-effector contact point at J3 = 0, J2 = q2, extension x (eq. 1's x):
- *   tip_B = C_B + (x - x_folded/2) d_B,   d_B = cos q2 x_M + sin q2 y_M.
- * Every edge joins two slots; both booms meet at the edge's midpoint M (the
- * midpoint of the two bus centres), so for each end
- *   q2 = atan2((M_B - C_B).y_M, (M_B - C_B).x_M),
- *   x  = |M_B - C_B| + x_folded/2,     M_B = R_LB^T (M_L - r_L).
- * Port choice at a node: an edge whose direction in bus axes has e.x > 0
- * uses the +x face (ports 0, 1), else the -x face (2, 3); on a face with two
- * edges the one further toward +y_B takes the +y port (0 or 2); a face's
- * single edge takes the port on its side (+y port when e.y = 0).
- * Polarity (world/magnet.h): ports 0/1 are north-outward, 2/3 south-outward,
- * only opposite polarities attract, so every edge joins a +x-face port to a
- * -x-face port; the slot attitudes below make that hold on every edge
- * (fm_build checks it).
+ * Kinds.  FM_HEXAGON_RING: 6 slots on a circle of radius spacing_m.
+ * FM_HONEYCOMB: the vertices of the 1, 7, 19 hexagons within R - 1 steps of
+ * the central one (6 R^2 slots, 9 R^2 - 3 R edges).  Slot 0, nearest the
+ * centre, is the docking root.  Every edge joins a +x-face port (0, 1,
+ * north-outward) to a -x-face port (2, 3, south-outward); both booms meet
+ * at the midpoint of the two bus centres.
  *
- * Kinds.
- *   FM_HEXAGON_RING  6 slots on a circle of radius spacing_m about centre
- *     (a regular hexagon's side equals its circumradius): slot k at angle
- *     60k deg from e_u toward e_v, x_B along the counter-clockwise tangent
- *     (angle 60k + 90 deg), y_B pointing to the centre.  Edge k joins slot k
- *     (port 0, +x face, J2 ~ +30 deg) to slot k+1 mod 6 (port 2, -x face,
- *     J2 ~ +30 deg): each slot uses ports 0 and 2, so needs ehs_ports >= 3.
- *   FM_HONEYCOMB  the vertices of the hexagonal tiling made of the 1, 7, 19
- *     hexagons within R - 1 hexagon steps of the central one (R = 1, 2, 3):
- *     6 R^2 = 6, 24, 54 slots, 9 R^2 - 3 R = 6, 30, 72 edges, hexagons with
- *     two corners on the e_u axis of the central one.  Every slot has the
- *     same attitude, x_B = e_u (a lattice direction).  The lattice is
- *     bipartite: a class-A vertex (lattice_class 0) has its neighbours at
- *     0, 120, 240 deg: +x port 0 along x_B (J2 ~ 0), -x ports 2 (120 deg) and
- *     3 (240 deg), J2 ~ +60 deg; a class-B vertex (lattice_class 1) at 180,
- *     300, 60 deg: -x port 2 (J2 ~ 0), +x ports 0 (60 deg) and 1 (300 deg),
- *     J2 ~ +60 deg.  An inner A vertex needs ehs_ports 4, an inner B vertex
- *     3; boundary vertices (degree 2) need what their two ports need.
- *   Slots are numbered by distance from the centre, then by angle from e_u
- *   (counter-clockwise about e_n) in [0, 360) deg: slot 0 is the one nearest
- *   the centre (ring: the one on the e_u axis) and is the docking root.
- *
- * Feasibility rules (fm_build / fm_validate refuse a plan that breaks one;
- * the scenario loader turns the message into its exit-2 error line):
- *   reach     every end: x = |M_B - C_B| + x_folded/2 <= reach - margin_m
- *             (reach 5.026 m = ehs_reach, x_folded 0.19 m = ehs_x_folded,
- *             margin 0.02 m): with the default EHS a hexagon-ring bridges at
- *             most 10.27 m, a honeycomb 10.15 m (plan.max_spacing_m, closed
- *             form: 2 (e.C + sqrt((e.C)^2 - |C|^2 + L^2)), L = reach -
- *             margin - x_folded/2, e the edge direction in bus axes);
- *   fold      every end: x >= x_folded + margin_m (the tip clear of its box);
- *   footprint spacing_m >= 2 sqrt((bus_x/2 + box_x)^2 + max(bus_y/2, box_y)^2)
- *             = 0.692 m: the in-plane outlines of bus + folded boxes of two
- *             neighbours cannot overlap (plan.min_spacing_m is the larger of
- *             this and the fold rule);
- *   J2        |q2| <= j2_limit_deg (EHS_J2_LIMIT_DEG 170 deg, ehs_geom.h);
- *             never binding for these lattices (|q2| <= 61.93 deg at 10 m);
- *   faces     at most 2 links on a face (construction gives at most 2);
- *   ports     (fm_validate) slot s needs ports_needed = 1 + its highest
- *             port (the agent carries ports 0 .. ehs_ports-1): an agent can
- *             take the slot iff ehs_ports >= ports_needed, and some agent ->
- *             slot assignment must respect that for every slot (checked per
- *             threshold t = 4..1: #slots needing >= t <= #agents having >= t,
- *             Hall's condition for these nested sets);
- *   count     (fm_validate) n_agents == n_slots.
- * Not checked: booms of non-adjacent slots or buses crossing (none do in
- * these lattices), approach paths (the guidance's business).
- *
- * Assignment (fm_assign): cost(agent i, slot j) = the two-impulse CW
- * transfer delta-v |dv0| + |dv1| (orbit_cw_transfer2 over T_s at mean motion
- * n; n = 0 is free space: straight lines) from the agent's start state to
- * the slot at rest in LVLH; an agent with too few ports cannot take a slot
- * (+inf cost).  The total over all agents is minimised exactly by the
- * Hungarian (Kuhn-Munkres) algorithm, O(n^3), on caller memory; ties are
- * broken deterministically (fixed index-order scans, strict <), so the
- * same inputs always give the same assignment.  (Holding a slot off the
- * along-track axis costs 3 n^2 |x| per unit mass continuously whoever holds
- * it: the same for every assignment, so it is not part of the cost.)
- *
- * Docking order (fm_order): breadth-first from slot 0 over the edges in
- * index order; each tree edge latches a new slot (joiner) onto one already
- * in the structure (anchor), so the latched structure grows connected; all
- * edges that close a cycle follow, ordered by the later discovery of their
- * two slots (inner cycles first), ties by edge index.  For the ring that is
- * 5 tree edges and the closing edge (slots 3-4, opposite the root) last.
- *
- * Completion (fm_complete): every planned edge latched (the latch joins the
- * assigned agents' planned ports, either way round) and every edge's
- * bus-to-bus distance within tol_m of spacing_m (default FM_EDGE_TOL_M =
- * 5 cm, the goto tolerance of DESIGN.md section 6: the latch is rigid where
- * the tips met, so a good capture sits within that of the plan).
+ * fm_build and fm_validate refuse a plan that breaks a rule (reach, fold,
+ * footprint, J2 limit, two links per face, ports, count) with one line
+ * naming the key; fm_assign minimises the total two-impulse CW delta-v
+ * exactly (Hungarian, ties broken deterministically); fm_order docks
+ * breadth-first from slot 0, the cycle-closing edges last; fm_complete:
+ * every planned latch made and every edge within tol_m of spacing_m.
  */
 #ifndef SD_FORMATION_H
 #define SD_FORMATION_H
@@ -156,8 +68,8 @@ const char *fm_strerror(int err);
 #define FM_MAX_SLOTS 64     /* workspace size: honeycomb R = 3 has 54 slots */
 #define FM_MAX_EDGES 96     /* >= 3 FM_MAX_SLOTS / 2; R = 3 has 72 edges */
 #define FM_MAX_RINGS 3      /* honeycomb rings accepted: 1..3 (R = 4 needs 96 slots) */
-#define FM_PORTS 4          /* EHS ports per cubesat, DESIGN.md section 3 */
-#define FM_SPACING_M 10.0   /* default spacing_m (issue 5) */
+#define FM_PORTS 4          /* EHS ports per cubesat (VEH_MAX_EHS_PORTS) */
+#define FM_SPACING_M 10.0   /* default spacing_m */
 #define FM_MARGIN_M 0.02    /* default margin_m: reach kept in reserve */
 #define FM_EDGE_TOL_M 0.05  /* default edge_tol_m: completion tolerance */
 

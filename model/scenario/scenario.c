@@ -23,7 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* ---- defaults (DESIGN.md section 6, paper Table I) ---------------------- */
+/* ---- defaults (docs/scenario.md, paper Table I) ------------------------- */
 
 void scn_vehicle_defaults(veh_params *v) {
   memset(v, 0, sizeof *v);
@@ -330,7 +330,7 @@ static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, scn_formation 
   return SCN_OK;
 }
 
-/* `sensors:` (scn_sensor_key): every name known to world/sensors.h, every
+/* `sensors:` (scn_sensor_key): every name known to sensors.h, every
  * value in its range (the sensor models' own check, on the defaults with
  * the overrides applied). */
 static scn_err parse_sensors(scn_yaml *c, const yaml_node_t *n, scn_scenario *s) {
@@ -547,9 +547,9 @@ scn_err scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
 }
 
 scn_err scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
-  /* Everything the format accepts now runs: orbit cw (world/orbit.h) and
-   * navigation estimated (agents/nav/nav.h, the EKF on the measured
-   * sensors) as well as truth. */
+  /* Everything the format accepts now runs: orbit cw (orbit.h) and
+   * navigation estimated (the EKF on the measured sensors) as well as
+   * truth. */
   (void)s;
   (void)origin;
   (void)err;

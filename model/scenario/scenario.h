@@ -1,4 +1,5 @@
-/* scenario.h — the scenario file (DESIGN.md section 6) as plain C structs.
+/* scenario.h — the scenario file (docs/scenario.md has every key, its
+ * unit, default, range and error) as plain C structs.
  *
  * One parser for every process: the orchestrator loads the YAML file, emits
  * the resolved scenario (defaults filled in) as YAML text, and publishes that
@@ -51,7 +52,7 @@ typedef enum scn_task_kind {
   SCN_TASK_MAGNET = 2,
   SCN_TASK_CAPTURE = 3,
   SCN_TASK_RELEASE = 4,
-  SCN_TASK_SLOT = 5,           /* a formation role (agents/gnc/guid.h): the slot */
+  SCN_TASK_SLOT = 5,           /* a formation role (docs/guidance.md): the slot */
   SCN_TASK_DOCK = 6            /* a formation role: one edge at one of the agent's ports */
 } scn_task_kind;
 
@@ -126,7 +127,7 @@ typedef struct scn_release {
 } scn_release;
 
 /* `slot: {pose, transit_s, approach_m, approach_dir, root, keep, undock_t}`:
- * the agent's place in a formation, flown by its guidance (agents/gnc/guid.h):
+ * the agent's place in a formation, flown by its guidance (docs/guidance.md):
  * transit on the motion planner's plan to the approach point (approach_m
  * out along approach_dir from the slot), approach, station keeping, then
  * its docks; the orchestrator writes these from `formation:`. */
@@ -148,7 +149,8 @@ typedef enum scn_dock_type {
 
 /* `dock: {port, partner, partner_port, type, j2_deg, extend_m, deploy_s,
  * timeout_s, current_A}`: one formation edge at `port`, made by the guidance
- * when its turn comes (guid.h): deploy toward the meeting point, capture. */
+ * when its turn comes (docs/guidance.md): deploy toward the meeting point,
+ * capture. */
 typedef struct scn_dock {
   int port;                    /* 0..ehs_ports-1 */
   int32_t partner;             /* another agent's id */
@@ -187,10 +189,10 @@ typedef enum scn_formation_kind {
   SCN_FORMATION_HONEYCOMB = 2
 } scn_formation_kind;
 
-/* `formation:` (issue 5; orchestrator/formation.h plans it).  The
- * orchestrator expands a formation into the agents' tasks (transit gotos,
- * EHS deployments, captures in the docking order) before it publishes
- * the scenario, and marks it `planned: true` so nothing expands it twice. */
+/* `formation:` (the formation planner, formation.h, plans it).  The
+ * orchestrator expands a formation into the agents' role tasks (a slot task
+ * each, a dock task at each end of every edge) before it publishes the
+ * scenario, and marks it `planned: true` so nothing expands it twice. */
 typedef struct scn_formation {
   scn_formation_kind kind;     /* none */
   int rings;                   /* honeycomb: 1..3 (6, 24, 54 cubesats); ring: 1 */
@@ -202,13 +204,13 @@ typedef struct scn_formation {
   double capture_timeout_s;    /* [s] 120 */
   double standoff_m;           /* [m] 0.07: each boom stops this short of the meeting point;
                                   the capture closes the gap */
-  bool thruster_only;          /* false; true: the comparison case of issue 5 -- the same slots
+  bool thruster_only;          /* false; true: the thruster-only comparison -- the same slots
                                   scaled to bus-to-bus contact (contact_m), flown by thrusters
                                   alone with the booms folded: slots only, no docks (with
                                   contact_m = spacing_m: the unlatched hexagon held on its
                                   slots by thrusters, the formation-keeping comparison) */
   bool keep;                   /* true: once complete the structure is flown as one body
-                                  (guid.h keep: attitude control and the structure's centre of
+                                  (docs/guidance.md, keeping: attitude control and the structure's centre of
                                   mass); false: every bus keeps holding its slot on thrusters */
   double contact_m;            /* [m] 1.0: that ring's spacing, the closest the folded cubesats
                                   hold without touching (at 0.75 m two neighbours' folded EHS
@@ -229,7 +231,7 @@ typedef struct scn_dispersal {
   uint32_t line;               /* source line of the key (errors), 0 = absent */
 } scn_dispersal;
 
-/* `sensors: {SENSOR: {FIELD: number}}` overrides of world/sensors.h's
+/* `sensors: {SENSOR: {FIELD: number}}` overrides of sensors.h's
  * defaults (sens_param_set names, e.g. "gnss.sigma_r_m"), in file order;
  * checked at load against the sensor models' ranges. */
 #define SCN_MAX_SENSOR_KEYS 48
@@ -263,7 +265,7 @@ typedef struct scn_scenario {
                                            (for scn_check_runnable's errors) */
 } scn_scenario;
 
-/* Defaults of DESIGN.md section 6 (no agents, no tasks). */
+/* The defaults of docs/scenario.md (no agents, no tasks). */
 void scn_defaults(scn_scenario *s);
 void scn_vehicle_defaults(veh_params *v);
 

@@ -220,7 +220,7 @@ static scn_err parse_capture(scn_yaml *c, const yaml_node_t *n, const char *path
   SUB(kp, path, "current_A");
   if (v[3] != NULL) {
     /* Above the cancel current the tip's moment keeps the sign that makes
-     * the gendered pair attract (world/magnet.h, item 2). */
+     * the gendered pair attract (magnet.h). */
     const double cancel = coil_cancel_current_A();
     TRY(scn_yaml_num(c, v[3], kp, SCN_YAML_ANY, &cp->current_A));
     if (!(cp->current_A > cancel) || cp->current_A > coil_i_max_A())

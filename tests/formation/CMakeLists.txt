@@ -1,4 +1,4 @@
-# Formation planner tests (orchestrator/formation.h): optimal assignment
+# Formation planner tests (model/formation): optimal assignment
 # against brute force, hexagon and honeycomb slot geometry and EHS port
 # pairing, docking order, completion, load-time refusals.  Pure C, no DDS.
 add_executable(test_formation ${CMAKE_CURRENT_LIST_DIR}/test_formation.c)

@@ -1,11 +1,12 @@
-/* test_formation.c — the formation planner (orchestrator/formation.h).
+/* test_formation.c — the formation planner (formation.h).
  *
  * Truth models: brute force over all permutations for the assignment, the
  * free-space transfer in closed form (dv = |dr|/T + |dr|/T from rest), the
  * hexagon's and the honeycomb's geometry from first principles (radius,
- * edge lengths, Euler's relation for the degree count), tips from the port
- * frames of DESIGN.md section 3 rotated with att.h quaternions, and the
- * feasibility numbers worked by hand (comments give the arithmetic).
+ * edge lengths, Euler's relation for the degree count), tips from the
+ * documented port frames rotated with att.h quaternions, the feasibility
+ * numbers worked by hand (comments give the arithmetic), and for the
+ * dispersal the first draw worked out here and the shell's volume law.
  */
 #include <math.h>
 #include <stdint.h>
@@ -85,7 +86,7 @@ static double dist3(const double a[3], const double b[3]) {
   return vec_norm(d);
 }
 
-/* Box centre of a port from DESIGN.md section 3's numbers, not the planner:
+/* Box centre of a port from the documented bus and box sizes, not the planner:
  * 0.12315 + 0.1 m along the face normal, +-0.061255 m along y (0, 2: +y). */
 static void design_box_centre(int port, double C[3]) {
   C[0] = (port < 2 ? 1.0 : -1.0) * (0.12315 + 0.100);

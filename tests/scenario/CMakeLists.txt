@@ -1,7 +1,8 @@
-# Scenario parser and cubesat mass properties (orchestrator/scenario.c,
-# orchestrator/vehicle.c).
+# The scenario parser (model/scenario) and the cubesat mass properties
+# (model/vehicle).
 add_executable(test_scenario test_scenario.c)
-# sd_magnet: the coil constants scenario.h mirrors are checked against magnet.h.
+# sd_magnet: the coil the current limits come from; sd_formation: the dispersal
+# written into the resolved scenario.
 target_link_libraries(test_scenario PRIVATE sd_scenario sd_magnet sd_formation)
 target_include_directories(test_scenario PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(test_scenario PRIVATE

@@ -1,5 +1,5 @@
-/* test_scenario.c — the scenario parser (DESIGN.md section 6) and the
- * cubesat mass properties (section 3).
+/* test_scenario.c — the scenario parser (docs/scenario.md) and the
+ * cubesat mass properties (vehicle.h).
  *
  * Error cases check the exact one-line message "FILE:LINE: KEY: expected".
  * Mass properties are checked against the uniform-cuboid and parallel-axis
@@ -528,7 +528,7 @@ static int same_scenario(const scn_scenario *a, const scn_scenario *b) {
   return ok;
 }
 
-/* ---- formation, dispersal, sensors (issues 4 and 5) -------------------- */
+/* ---- formation, dispersal, sensors ------------------------------------ */
 
 static const char *const k_fds =
     "name: f\nseed: 3\nduration_s: 100\nnavigation: truth\n"
