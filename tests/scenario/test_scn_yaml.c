@@ -131,7 +131,8 @@ static void uint_case(const char *text, uint64_t min, uint64_t max, int ok, uint
   const scn_err rc = o.v ? scn_yaml_uint(&o.d.y, o.v, "v", min, max, "an integer 1..10", &x) : SCN_ESCHEMA;
   if (ok) {
     SD_CHECK(rc == SCN_OK && x == want);
-    if (rc != SCN_OK || x != want) fprintf(stderr, "%s: rc %d, %llu (%s)\n", text, (int)rc, (unsigned long long)x, o.err);
+    if (rc != SCN_OK || x != want)
+      fprintf(stderr, "%s: rc %d, %llu (%s)\n", text, (int)rc, (unsigned long long)x, o.err);
   } else {
     SD_CHECK(rc == SCN_ESCHEMA && x == 777);
     check_err(o.err, err);
@@ -440,7 +441,8 @@ static void yaml_files(void) {
   fclose(f);
   SD_CHECK(scn_yaml_read_file(path, &text, &len, err) == SCN_OK);
   SD_CHECK(text != NULL && len == want && len > 8192);
-  if (text != NULL) SD_CHECK(memcmp(text, "k0: 0\nk1: 1\n", 12) == 0 && memcmp(text + len - 12, "k2999: 2999\n", 12) == 0);
+  if (text != NULL)
+    SD_CHECK(memcmp(text, "k0: 0\nk1: 1\n", 12) == 0 && memcmp(text + len - 12, "k2999: 2999\n", 12) == 0);
   free(text);
   remove(path);
 }
