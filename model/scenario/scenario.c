@@ -464,9 +464,9 @@ static scn_err parse_root(scn_yaml *c, const yaml_node_t *root, scn_scenario *s)
   if (v[K_TIMEOUTS] != NULL) TRY(parse_timeouts(c, v[K_TIMEOUTS], &s->timeouts));
   if (v[K_AGENTS] != NULL) TRY(parse_agents(c, v[K_AGENTS], s));
 
-  scn_task_nodes *nodes = NULL;
+  scn_tasks_nodes *nodes = NULL;
   scn_err r = SCN_OK;
-  if (v[K_TASKS] != NULL && (r = scn_parse_tasks(c, v[K_TASKS], s, &nodes)) != SCN_OK) goto out;
+  if (v[K_TASKS] != NULL && (r = scn_tasks_parse(c, v[K_TASKS], s, &nodes)) != SCN_OK) goto out;
   if (v[K_FORMATION] != NULL && (r = parse_formation(c, v[K_FORMATION], &s->formation)) != SCN_OK)
     goto out;
   if (v[K_DISPERSAL] != NULL && (r = parse_dispersal(c, v[K_DISPERSAL], &s->dispersal)) != SCN_OK)
@@ -500,7 +500,7 @@ static scn_err parse_root(scn_yaml *c, const yaml_node_t *root, scn_scenario *s)
                (unsigned)s->physics_hz, (unsigned)s->control_hz);
     goto out;
   }
-  r = scn_check_tasks(c, s, nodes);
+  r = scn_tasks_check(c, s, nodes);
 out:
   free(nodes);
   return r;

@@ -175,7 +175,7 @@ static scn_err get_timeout(scn_yaml *c, const yaml_node_t *n, const char *path, 
 }
 
 static scn_err parse_magnet(scn_yaml *c, const yaml_node_t *n, const char *path, scn_magnet *mg,
-                            scn_task_nodes *tn) {
+                            scn_tasks_nodes *tn) {
   static const char *const keys[] = {"port", "current_A"};
   static const scn_yaml_keyset ks = {keys, 2, 2};
   yaml_node_t *v[2];
@@ -199,7 +199,7 @@ static scn_err parse_magnet(scn_yaml *c, const yaml_node_t *n, const char *path,
 }
 
 static scn_err parse_capture(scn_yaml *c, const yaml_node_t *n, const char *path, scn_capture *cp,
-                             scn_task_nodes *tn) {
+                             scn_tasks_nodes *tn) {
   static const char *const keys[] = {"port", "partner", "partner_port", "current_A", "timeout_s"};
   static const scn_yaml_keyset ks = {keys, 5, 5};
   yaml_node_t *v[5];
@@ -240,7 +240,7 @@ static scn_err parse_capture(scn_yaml *c, const yaml_node_t *n, const char *path
 }
 
 static scn_err parse_release(scn_yaml *c, const yaml_node_t *n, const char *path, scn_release *rl,
-                             scn_task_nodes *tn) {
+                             scn_tasks_nodes *tn) {
   static const char *const keys[] = {"port", "timeout_s"};
   static const scn_yaml_keyset ks = {keys, 2, 2};
   yaml_node_t *v[2];
@@ -291,7 +291,7 @@ static scn_err parse_slot(scn_yaml *c, const yaml_node_t *n, const char *path, s
   return SCN_OK;
 }
 
-static scn_err parse_dock(scn_yaml *c, const yaml_node_t *n, const char *path, scn_dock *d, scn_task_nodes *tn) {
+static scn_err parse_dock(scn_yaml *c, const yaml_node_t *n, const char *path, scn_dock *d, scn_tasks_nodes *tn) {
   static const char *const keys[] = {"port",     "partner",  "partner_port", "type",     "j2_deg",
                                      "extend_m", "deploy_s", "timeout_s",    "current_A"};
   static const scn_yaml_keyset ks = {keys, 9, 9};
@@ -356,7 +356,7 @@ static scn_err parse_dock(scn_yaml *c, const yaml_node_t *n, const char *path, s
 
 #define SCN_ACTIONS "goto, ehs, magnet, capture, release, slot or dock"
 
-static scn_err parse_task(scn_yaml *c, const yaml_node_t *n, const char *path, scn_task *tk, scn_task_nodes *tn) {
+static scn_err parse_task(scn_yaml *c, const yaml_node_t *n, const char *path, scn_task *tk, scn_tasks_nodes *tn) {
   static const char *const keys[] = {"t", "agent", "goto", "ehs", "magnet", "capture", "release", "slot", "dock"};
   static const scn_yaml_keyset ks = {keys, 9, 9};
   static const scn_task_kind kinds[] = {SCN_TASK_GOTO,    SCN_TASK_EHS,     SCN_TASK_MAGNET, SCN_TASK_CAPTURE,
@@ -441,7 +441,7 @@ static scn_err bad_port(scn_yaml *c, const yaml_node_t *node, const char *kp, co
 /* Capture and dock cross checks (action "capture" or "dock"): the partner
  * is another agent, its port exists, and the two tips are of opposite
  * polarity (they attract). */
-static scn_err check_partner(scn_yaml *c, const scn_scenario *s, const scn_task *t, const scn_task_nodes *tn,
+static scn_err check_partner(scn_yaml *c, const scn_scenario *s, const scn_task *t, const scn_tasks_nodes *tn,
                              const char *ip, const char *action, int port, int32_t partner, int partner_port) {
   char kp[SCN_YAML_PATH_LEN], ap[SCN_YAML_PATH_LEN];
   const scn_agent *b = scn_find_agent(s, partner);
@@ -472,7 +472,7 @@ static scn_err check_partner(scn_yaml *c, const scn_scenario *s, const scn_task 
 
 /* ---- the section --------------------------------------------------------- */
 
-scn_err scn_parse_tasks(scn_yaml *c, const yaml_node_t *tn, scn_scenario *s, scn_task_nodes **nodes) {
+scn_err scn_tasks_parse(scn_yaml *c, const yaml_node_t *tn, scn_scenario *s, scn_tasks_nodes **nodes) {
   char got[SCN_YAML_GOT_LEN];
   scn_err r = SCN_OK;
   *nodes = NULL;
@@ -497,7 +497,7 @@ scn_err scn_parse_tasks(scn_yaml *c, const yaml_node_t *tn, scn_scenario *s, scn
   return r;
 }
 
-scn_err scn_check_tasks(scn_yaml *c, const scn_scenario *s, const scn_task_nodes *nodes) {
+scn_err scn_tasks_check(scn_yaml *c, const scn_scenario *s, const scn_tasks_nodes *nodes) {
   scn_err r = SCN_OK;
   for (size_t i = 0; i < s->n_tasks; i++) {
     char kp[SCN_YAML_PATH_LEN], ip[SCN_YAML_PATH_LEN];
