@@ -8,9 +8,9 @@
 
 #include "orbit.h"
 
-/* The transits end at the approach points (guid.h: slot + approach_m
+/* The transits end at the approach points (docs/guidance.md: slot + approach_m
  * outward; the approach flies the rest straight in): the planner keeps
- * every bus ~1.2 m clear of every other (transit.h: folded radius +
+ * every bus ~1.2 m clear of every other (the transit's folded radius +
  * margin), so neighbouring approach points need about twice that between
  * them.  At the 10 m spacing the slots themselves are (approach_m 0); the
  * thruster-only ring at 1 m needs them drawn 3 m out. */
@@ -43,7 +43,7 @@ static scn_task *add_task(scn_scenario *s, size_t *cap) {
   return t;
 }
 
-/* Both ends of the docking of order step st: one dock task each (guid.h
+/* Both ends of the docking of order step st: one dock task each (the guidance
  * makes it when its turn comes: the tree edges as the structure reaches
  * them, the closing edges once both ends are in the structure). */
 static int edge_tasks(scn_scenario *s, size_t *cap, const asm_plan *a, const int *agent_of_slot,
@@ -76,8 +76,39 @@ static int edge_tasks(scn_scenario *s, size_t *cap, const asm_plan *a, const int
   return 0;
 }
 
-scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]) {
+/* The dispersed start positions (scn_dispersal) for s->seed, written over
+ * the agents' given positions; attitudes and velocities stay as given. */
+static scn_err disperse(scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
+  const scn_dispersal *d = &s->dispersal;
+  if (!d->on || s->n_agents == 0) return SCN_OK;
+  const unsigned line = d->line ? d->line : 1;
+  const int n = (int)s->n_agents;
+  fm_dispersal p = {d->min_m, d->max_m, {s->formation.centre[0], s->formation.centre[1], s->formation.centre[2]}};
+  double (*r)[3] = calloc((size_t)n, sizeof *r);
+  if (!r) {
+    snprintf(err, SCN_ERR_LEN, "%s:%u: dispersal: out of memory", origin, line);
+    return SCN_ENOMEM;
+  }
+  const int rc = fm_disperse(&p, s->seed, n, r);
+  if (rc == FM_OK)
+    for (int i = 0; i < n; i++) memcpy(s->agents[i].pose, r[i], sizeof r[i]);
+  free(r);
+  if (rc == FM_ENOROOM) {
+    snprintf(err, SCN_ERR_LEN, "%s:%u: dispersal: %zu agents do not fit %g m apart in %g..%g m", origin, line,
+             s->n_agents, FM_DISPERSE_CLEAR_M, d->min_m, d->max_m);
+    return SCN_ESCHEMA;
+  }
+  if (rc != FM_OK) {
+    snprintf(err, SCN_ERR_LEN, "%s:%u: dispersal: %s", origin, line, fm_strerror(rc));
+    return SCN_ESCHEMA;
+  }
+  return SCN_OK;
+}
+
+scn_err asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]) {
   memset(out, 0, sizeof *out);
+  const scn_err rd = disperse(s, origin, err);
+  if (rd != SCN_OK) return rd;
   if (s->formation.kind == SCN_FORMATION_NONE) return SCN_OK;
   const unsigned line = s->formation.line ? s->formation.line : 1;
   fm_params p;
@@ -90,11 +121,11 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   if (n > FM_MAX_SLOTS || fm_validate(&p, &v, n, ports, msg, sizeof msg) != 0) {
     if (n > FM_MAX_SLOTS) snprintf(msg, sizeof msg, "formation: more than %d agents", FM_MAX_SLOTS);
     snprintf(err, SCN_ERR_LEN, "%s:%u: %s", origin, line, msg);
-    return SCN_ERR_SCHEMA;
+    return SCN_ESCHEMA;
   }
   if (fm_build(&p, &v, &out->plan, msg, sizeof msg) != 0) {
     snprintf(err, SCN_ERR_LEN, "%s:%u: %s", origin, line, msg);
-    return SCN_ERR_SCHEMA;
+    return SCN_ESCHEMA;
   }
   double (*r)[3] = calloc((size_t)n, sizeof *r), (*vel)[3] = calloc((size_t)n, sizeof *vel);
   fm_workspace *ws = malloc(sizeof *ws);
@@ -103,7 +134,7 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
     free(vel);
     free(ws);
     snprintf(err, SCN_ERR_LEN, "%s:%u: formation: out of memory", origin, line);
-    return SCN_ERR_SCHEMA;
+    return SCN_ENOMEM;
   }
   for (int i = 0; i < n; i++) {
     memcpy(r[i], s->agents[i].pose, sizeof r[i]);
@@ -120,7 +151,7 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   free(ws);
   if (ra != 0) {
     snprintf(err, SCN_ERR_LEN, "%s:%u: formation: no assignment (%s)", origin, line, fm_strerror(ra));
-    return SCN_ERR_SCHEMA;
+    return SCN_ESCHEMA;
   }
   out->on = 1;
   const scn_formation *f = &s->formation;
@@ -132,7 +163,7 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   /* thruster-only: the same slots drawn in to contact_m spacing */
   const double scale = f->thruster_only ? f->contact_m / f->spacing_m : 1.0;
   const int root = out->plan.n_edges > 0 ? out->plan.order[0].anchor_slot : -1;
-  for (int i = 0; i < n; i++) { /* the slot: transit, approach, station (guid.h) */
+  for (int i = 0; i < n; i++) { /* the slot: transit, approach, station (docs/guidance.md) */
     const fm_slot *sl = &out->plan.slot[out->slot_of_agent[i]];
     scn_task *t = add_task(s, &cap);
     if (!t) goto nomem;
@@ -167,7 +198,7 @@ scn_ret asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[
   return SCN_OK;
 nomem:
   snprintf(err, SCN_ERR_LEN, "%s:%u: formation: out of memory", origin, line);
-  return SCN_ERR_SCHEMA;
+  return SCN_ENOMEM;
 }
 
 /* Thruster-only: complete when every bus is within the edge tolerance of

@@ -1,17 +1,8 @@
-/* scenario.c — the scenario file (DESIGN.md section 6): parse, check, emit.
+/* scenario.c — the scenario file's sections (scenario.h): defaults, the
+ * section parsers on the typed reader (scn__yaml.h), scn_parse, scn_load.
  *
- * libyaml's document API (yaml_parser_load) gives a node graph in which every
- * node keeps its start mark, so each error names the line of the offending
- * node.  The walk is driven by the schema, never by the input: it goes at
- * most four mappings deep, so deep or cyclic input (aliases resolve to shared
- * nodes; `&a [*a]` is a cycle) cannot make it recurse.  Aliases are resolved;
- * an error inside an aliased node names the line of its anchor.
- *
- * Scalars follow the YAML 1.2 core schema, strictly: a number is a plain
- * (unquoted) scalar matching [-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?
- * — no hex, no `1_000`, no `.inf`/`.nan`, no expressions such as pi/8; an
- * integer is [-+]?[0-9]+; a boolean is true|True|TRUE|false|False|FALSE; a
- * quoted scalar is always a string.
+ * The walk is driven by the schema, never by the input: it goes at most four
+ * mappings deep, so deep or cyclic input cannot make it recurse.
  *
  * Order of checks (which error is reported when there are several): the keys
  * of a mapping first (unknown, duplicate, non-scalar), then its values in
@@ -20,28 +11,19 @@
  * task order).
  */
 #include "scenario.h"
-#include "orbit.h" /* ORBIT_ALT_MIN_KM, ORBIT_ALT_MAX_KM (header only) */
+#include "scn__names.h"
+#include "scn__tasks.h"
+#include "scn__yaml.h"
+
+#include "orbit.h"   /* ORBIT_ALT_MIN_KM, ORBIT_ALT_MAX_KM */
 #include "sensors.h" /* the `sensors:` names and ranges */
 
-#include "ehs_geom.h"
-#include "magnet.h"
-
-#include <errno.h>
-#include <float.h>
 #include <math.h>
-#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <yaml.h>
 
-#define SCN_MAX_FILE_BYTES (16u * 1024u * 1024u) /* scn_load refuses larger files */
-#define SCN_PATH_LEN 192                        /* dotted key path in messages */
-#define SCN_SHOW_LEN 48                         /* scalar text quoted in messages */
-/* Slack [m] on the EHS stroke ends: ehs_geom.c solves them from eq. 1, so the
- * documented 5.026 m and 0.19 m may come back a few ulps inside. */
-#define SCN_EHS_STROKE_SLACK_M 1e-9
-
-/* ---- defaults (DESIGN.md section 6, paper Table I) ---------------------- */
+/* ---- defaults (docs/scenario.md, paper Table I) ------------------------- */
 
 void scn_vehicle_defaults(veh_params *v) {
   memset(v, 0, sizeof *v);
@@ -98,60 +80,18 @@ static void agent_defaults(scn_agent *a) {
   a->bus_passive = false;
 }
 
-static void goto_defaults(scn_goto *g) {
-  memset(g, 0, sizeof *g);
-  g->profile = SCN_PROFILE_TRAPEZOIDAL;
-  g->tolerance_m = 0.05;
-  g->tolerance_rad = 0.01;
-}
+/* ---- spellings (scn__names.h) ---------------------------------------------- */
 
-static void ehs_defaults(scn_ehs *e) {
-  memset(e, 0, sizeof *e);
-  e->has_j2 = e->has_j3 = e->has_extend = false;
-  e->controller = SCN_EHS_GAIN_SCHEDULED;
-  e->tolerance_m = 0.02;
-  e->tolerance_deg = 0.5;
-}
+const char *const scn_dock_type_names[3] = {"tree-child", "tree-parent", "closing"};
+const char *const scn_formation_kind_names[3] = {"none", "hexagon-ring", "honeycomb"};
+const char *const scn_plane_names[3] = {"xy", "yz", "xz"};
+const char *const scn_ehs_ctrl_names[3] = {"pid", "gain-scheduled", "mpc"};
+const scn_ehs_ctrl scn_ehs_ctrl_kinds[3] = {SCN_EHS_PID, SCN_EHS_GAIN_SCHEDULED, SCN_EHS_MPC};
 
-static void capture_defaults(scn_capture *c) {
-  memset(c, 0, sizeof *c);
-  c->partner_port = -1;
-  c->current_A = 0.0;
-  c->timeout_s = SCN_CAPTURE_TIMEOUT_S;
-}
-
-static void release_defaults(scn_release *r) {
-  memset(r, 0, sizeof *r);
-  r->timeout_s = SCN_RELEASE_TIMEOUT_S;
-}
-
-/* The default coil's limits (magnet.h): the one definition of the coil. */
-static double coil_i_max_A(void) {
-  mag_coil_params cp;
-  mag_coil_default(&cp);
-  return cp.i_max_A;
-}
-
-static double coil_cancel_current_A(void) {
-  mag_coil_params cp;
-  mag_coil_default(&cp);
-  return mag_coil_cancel_current_A(&cp);
-}
-
-/* +1 (+x face), -1 (-x face), 0 for no such port. */
-static int port_polarity(int port) {
-  int pol = 0;
-  return mag_port_polarity(port, &pol) == MAG_OK ? pol : 0;
-}
-
-/* `controller:` names, in DESIGN.md order, and the kind each one is. */
-static const char *const ehs_ctrl_names[] = {"pid", "gain-scheduled", "mpc"};
-static const scn_ehs_ctrl ehs_ctrl_kinds[] = {SCN_EHS_PID, SCN_EHS_GAIN_SCHEDULED, SCN_EHS_MPC};
-
-static const char *ehs_ctrl_name(scn_ehs_ctrl k) {
-  for (size_t i = 0; i < sizeof ehs_ctrl_kinds / sizeof ehs_ctrl_kinds[0]; i++)
-    if (ehs_ctrl_kinds[i] == k) return ehs_ctrl_names[i];
-  return ehs_ctrl_names[1]; /* not reached for a valid struct */
+const char *scn_ehs_ctrl_name(scn_ehs_ctrl k) {
+  for (size_t i = 0; i < sizeof scn_ehs_ctrl_kinds / sizeof scn_ehs_ctrl_kinds[0]; i++)
+    if (scn_ehs_ctrl_kinds[i] == k) return scn_ehs_ctrl_names[i];
+  return scn_ehs_ctrl_names[1]; /* not reached for a valid struct */
 }
 
 void scn_free(scn_scenario *s) {
@@ -164,15 +104,16 @@ void scn_free(scn_scenario *s) {
   s->n_tasks = 0;
 }
 
-const char *scn_strerror(scn_ret r) {
-  switch (r) {
-  case SCN_OK: return "ok";
-  case SCN_ERR_IO: return "file missing or unreadable";
-  case SCN_ERR_SYNTAX: return "not valid YAML";
-  case SCN_ERR_SCHEMA: return "not a valid scenario";
-  case SCN_ERR_NOMEM: return "out of memory";
+const char *scn_strerror(int err) {
+  switch (err) {
+#define SCN_STR_(name, val, str) \
+  case (val):                    \
+    return (str);
+    SCN_ERRNO_MAP(SCN_STR_)
+#undef SCN_STR_
+  default:
+    return "unknown scenario error";
   }
-  return "unknown scenario error";
 }
 
 const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id) {
@@ -194,346 +135,12 @@ size_t scn_count_tasks(const scn_scenario *s, int32_t agent) {
   return n;
 }
 
-/* ---- error lines ---------------------------------------------------------- */
-
-typedef struct ctx {
-  yaml_document_t *doc;
-  const char *origin;
-  char *err; /* SCN_ERR_LEN */
-} ctx;
-
-/* The whole error is one line: control characters (a newline in the origin
- * or in a quoted key) become spaces. */
-static void one_line(char *s) {
-  for (; *s != '\0'; s++)
-    if ((unsigned char)*s < 0x20 || *s == 0x7f) *s = ' ';
-}
-
-static void set_err(char *err, const char *origin, size_t line, const char *path,
-                    const char *fmt, va_list ap) {
-  int w = snprintf(err, SCN_ERR_LEN, "%s:%zu: %s: ", origin, line, path[0] != '\0' ? path : "(root)");
-  if (w >= 0 && (size_t)w < SCN_ERR_LEN) vsnprintf(err + w, SCN_ERR_LEN - (size_t)w, fmt, ap);
-  one_line(err);
-}
-
-static scn_ret fail_line(ctx *c, size_t line, const char *path, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  set_err(c->err, c->origin, line, path, fmt, ap);
-  va_end(ap);
-  return SCN_ERR_SCHEMA;
-}
-
-static size_t line_of(const yaml_node_t *n) { return n->start_mark.line + 1; }
-
-#define FAIL(c, node, path, ...) fail_line((c), line_of(node), (path), __VA_ARGS__)
-
-static yaml_node_t *node_at(ctx *c, yaml_node_item_t i) {
-  return yaml_document_get_node(c->doc, i);
-}
-
-static bool is_quoted(const yaml_node_t *n) {
-  return n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE &&
-         n->data.scalar.style != YAML_ANY_SCALAR_STYLE;
-}
-
-static bool scalar_is(const yaml_node_t *n, const char *s) {
-  size_t len = strlen(s);
-  return n->type == YAML_SCALAR_NODE && n->data.scalar.length == len &&
-         memcmp(n->data.scalar.value, s, len) == 0;
-}
-
-static bool plain_is(const yaml_node_t *n, const char *s) {
-  return scalar_is(n, s) && !is_quoted(n);
-}
-
-static bool is_null(const yaml_node_t *n) {
-  return n->type == YAML_SCALAR_NODE && !is_quoted(n) &&
-         (n->data.scalar.length == 0 || plain_is(n, "~") || plain_is(n, "null") ||
-          plain_is(n, "Null") || plain_is(n, "NULL"));
-}
-
-/* Copy at most max-1 bytes of scalar text, control bytes as '?', "..." when cut. */
-static void show_text(char *out, size_t max, const unsigned char *t, size_t n) {
-  size_t k = 0;
-  size_t lim = max - 1;
-  bool cut = false;
-  if (n > lim) {
-    n = lim > 3 ? lim - 3 : 0;
-    cut = true;
-  }
-  for (size_t i = 0; i < n; i++) out[k++] = (t[i] < 0x20 || t[i] == 0x7f) ? '?' : (char)t[i];
-  if (cut)
-    for (int i = 0; i < 3 && k < lim; i++) out[k++] = '.';
-  out[k] = '\0';
-}
-
-/* What a node is, for "got ...": a mapping, a sequence, null, or its text. */
-static void describe(const yaml_node_t *n, char out[SCN_SHOW_LEN + 8]) {
-  char t[SCN_SHOW_LEN];
-  switch (n->type) {
-  case YAML_MAPPING_NODE: snprintf(out, SCN_SHOW_LEN + 8, "a mapping"); return;
-  case YAML_SEQUENCE_NODE: snprintf(out, SCN_SHOW_LEN + 8, "a sequence"); return;
-  case YAML_SCALAR_NODE:
-    if (is_null(n)) {
-      snprintf(out, SCN_SHOW_LEN + 8, "null");
-      return;
-    }
-    show_text(t, sizeof t, n->data.scalar.value, n->data.scalar.length);
-    if (is_quoted(n))
-      snprintf(out, SCN_SHOW_LEN + 8, "\"%s\"", t);
-    else
-      snprintf(out, SCN_SHOW_LEN + 8, "%s", t);
-    return;
-  case YAML_NO_NODE: break;
-  }
-  snprintf(out, SCN_SHOW_LEN + 8, "nothing");
-}
-
-#define GOT(node, buf) (describe((node), (buf)), (buf))
-
-/* Paths longer than SCN_PATH_LEN are cut: the message stays one line. */
-#if defined(__GNUC__)
-__attribute__((format(printf, 2, 3)))
-#endif
-static void path_fmt(char out[SCN_PATH_LEN], const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(out, SCN_PATH_LEN, fmt, ap);
-  va_end(ap);
-}
-
-static void path_key(char out[SCN_PATH_LEN], const char *prefix, const char *key) {
-  if (prefix[0] == '\0')
-    path_fmt(out, "%s", key);
-  else
-    path_fmt(out, "%s.%s", prefix, key);
-}
-
-static void path_index(char out[SCN_PATH_LEN], const char *prefix, size_t i) {
-  path_fmt(out, "%s[%zu]", prefix, i);
-}
-
-/* ---- mappings ------------------------------------------------------------- */
-
-typedef struct keyset {
-  const char *const *keys; /* schema keys */
-  size_t n;                /* how many */
-  size_t n_listed;         /* the first n_listed are named in "unknown key" */
-} keyset;
-
-/* Check that `n` is a mapping whose keys are distinct scalars of `ks`, and
- * point vals[i] at the value of ks.keys[i] (NULL when absent). */
-static scn_ret map_keys(ctx *c, const yaml_node_t *n, const char *path, const char *what,
-                        const keyset *ks, yaml_node_t **vals) {
-  char got[SCN_SHOW_LEN + 8];
-  if (n->type != YAML_MAPPING_NODE) return FAIL(c, n, path, "expected %s, got %s", what, GOT(n, got));
-  for (size_t i = 0; i < ks->n; i++) vals[i] = NULL;
-  for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top; p++) {
-    yaml_node_t *k = node_at(c, p->key);
-    yaml_node_t *v = node_at(c, p->value);
-    if (k == NULL || v == NULL) return FAIL(c, n, path, "malformed mapping");
-    if (k->type != YAML_SCALAR_NODE) return FAIL(c, k, path, "expected a plain key, got %s", GOT(k, got));
-    size_t j = 0;
-    while (j < ks->n && !scalar_is(k, ks->keys[j])) j++;
-    char kp[SCN_PATH_LEN];
-    if (j == ks->n) {
-      char list[SCN_ERR_LEN];
-      size_t off = 0;
-      list[0] = '\0';
-      for (size_t q = 0; q < ks->n_listed && off < sizeof list; q++) {
-        int w = snprintf(list + off, sizeof list - off, "%s%s", q ? ", " : "", ks->keys[q]);
-        if (w < 0) break;
-        off += (size_t)w;
-      }
-      char kt[SCN_SHOW_LEN];
-      show_text(kt, sizeof kt, k->data.scalar.value, k->data.scalar.length);
-      path_key(kp, path, kt);
-      return FAIL(c, k, kp, "unknown key (expected one of %s)", list);
-    }
-    path_key(kp, path, ks->keys[j]);
-    if (vals[j] != NULL) return FAIL(c, k, kp, "duplicate key");
-    vals[j] = v;
-  }
-  return SCN_OK;
-}
-
-static scn_ret missing(ctx *c, const yaml_node_t *map, const char *path, const char *key) {
-  char kp[SCN_PATH_LEN];
-  path_key(kp, path, key);
-  return FAIL(c, map, kp, "required key missing");
-}
-
-/* ---- scalars ------------------------------------------------------------- */
-
-/* YAML 1.2 core-schema float or integer syntax (see the file comment). */
-static bool number_syntax(const unsigned char *t, size_t n) {
-  size_t i = 0, digits = 0;
-  if (i < n && (t[i] == '+' || t[i] == '-')) i++;
-  while (i < n && t[i] >= '0' && t[i] <= '9') i++, digits++;
-  if (i < n && t[i] == '.') {
-    i++;
-    while (i < n && t[i] >= '0' && t[i] <= '9') i++, digits++;
-  }
-  if (digits == 0) return false;
-  if (i < n && (t[i] == 'e' || t[i] == 'E')) {
-    size_t ed = 0;
-    i++;
-    if (i < n && (t[i] == '+' || t[i] == '-')) i++;
-    while (i < n && t[i] >= '0' && t[i] <= '9') i++, ed++;
-    if (ed == 0) return false;
-  }
-  return i == n;
-}
-
-/* .inf, -.Inf, .NaN ...: YAML's spellings of non-finite numbers. */
-static bool nonfinite_syntax(const unsigned char *t, size_t n) {
-  static const char *const forms[] = {".inf", ".Inf", ".INF", ".nan", ".NaN", ".NAN"};
-  size_t i = 0;
-  if (n > 0 && (t[0] == '+' || t[0] == '-')) i = 1;
-  for (size_t f = 0; f < sizeof forms / sizeof forms[0]; f++)
-    if (n - i == 4 && memcmp(t + i, forms[f], 4) == 0) return true;
-  return false;
-}
-
-typedef enum num_range { NUM_ANY, NUM_POS, NUM_NONNEG } num_range;
-
-static const char *num_expect(num_range r) {
-  switch (r) {
-  case NUM_POS: return "a number > 0";
-  case NUM_NONNEG: return "a number >= 0";
-  case NUM_ANY: break;
-  }
-  return "a number";
-}
-
-static scn_ret get_num(ctx *c, const yaml_node_t *n, const char *path, num_range r, double *out) {
-  char got[SCN_SHOW_LEN + 8];
-  const char *want = num_expect(r);
-  if (n->type != YAML_SCALAR_NODE || is_quoted(n))
-    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  const unsigned char *t = n->data.scalar.value;
-  size_t len = n->data.scalar.length;
-  if (nonfinite_syntax(t, len))
-    return FAIL(c, n, path, "expected a finite number%s, got %s", want + strlen("a number"),
-                GOT(n, got));
-  if (!number_syntax(t, len)) return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  char *buf = malloc(len + 1);
-  if (buf == NULL) return SCN_ERR_NOMEM;
-  memcpy(buf, t, len);
-  buf[len] = '\0';
-  char *end = NULL;
-  errno = 0;
-  double v = strtod(buf, &end);
-  bool whole = end == buf + len;
-  free(buf);
-  if (!whole) return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  if (!isfinite(v)) return FAIL(c, n, path, "expected %s, got %s (out of range)", want, GOT(n, got));
-  if ((r == NUM_POS && !(v > 0.0)) || (r == NUM_NONNEG && !(v >= 0.0)))
-    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  *out = v == 0.0 ? 0.0 : v; /* -0 is 0: keeps emit/parse exact and output tidy */
-  return SCN_OK;
-}
-
-/* An integer in [min, max]; `want` is the "expected ..." text. */
-static scn_ret get_uint(ctx *c, const yaml_node_t *n, const char *path, uint64_t min, uint64_t max,
-                        const char *want, uint64_t *out) {
-  char got[SCN_SHOW_LEN + 8];
-  if (n->type != YAML_SCALAR_NODE || is_quoted(n))
-    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  const unsigned char *t = n->data.scalar.value;
-  size_t len = n->data.scalar.length, i = 0;
-  bool neg = false;
-  if (i < len && (t[i] == '+' || t[i] == '-')) neg = t[i++] == '-';
-  if (i == len) return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  uint64_t v = 0;
-  bool overflow = false;
-  for (; i < len; i++) {
-    if (t[i] < '0' || t[i] > '9') return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-    unsigned d = (unsigned)(t[i] - '0');
-    if (v > (UINT64_MAX - d) / 10u)
-      overflow = true;
-    else
-      v = v * 10u + d;
-  }
-  if (overflow) return FAIL(c, n, path, "expected %s, got %s (out of range)", want, GOT(n, got));
-  if ((neg && v != 0) || v < min || v > max)
-    return FAIL(c, n, path, "expected %s, got %s", want, GOT(n, got));
-  *out = v;
-  return SCN_OK;
-}
-
-static scn_ret get_bool(ctx *c, const yaml_node_t *n, const char *path, bool *out) {
-  char got[SCN_SHOW_LEN + 8];
-  if (plain_is(n, "true") || plain_is(n, "True") || plain_is(n, "TRUE")) {
-    *out = true;
-    return SCN_OK;
-  }
-  if (plain_is(n, "false") || plain_is(n, "False") || plain_is(n, "FALSE")) {
-    *out = false;
-    return SCN_OK;
-  }
-  return FAIL(c, n, path, "expected true or false, got %s", GOT(n, got));
-}
-
-/* One of `names` (plain or quoted); *out is its index. */
-static scn_ret get_enum(ctx *c, const yaml_node_t *n, const char *path, const char *const *names,
-                        size_t count, int *out) {
-  char got[SCN_SHOW_LEN + 8];
-  if (n->type == YAML_SCALAR_NODE)
-    for (size_t i = 0; i < count; i++)
-      if (scalar_is(n, names[i])) {
-        *out = (int)i;
-        return SCN_OK;
-      }
-  char list[128];
-  size_t off = 0;
-  list[0] = '\0';
-  for (size_t i = 0; i < count && off < sizeof list; i++) {
-    int w = snprintf(list + off, sizeof list - off, "%s%s", i ? ", " : "", names[i]);
-    if (w < 0) break;
-    off += (size_t)w;
-  }
-  return FAIL(c, n, path, "expected one of %s, got %s", list, GOT(n, got));
-}
-
-/* A sequence of exactly `count` numbers. */
-static scn_ret get_vec(ctx *c, const yaml_node_t *n, const char *path, size_t count, double *out) {
-  char got[SCN_SHOW_LEN + 8];
-  if (n->type != YAML_SEQUENCE_NODE)
-    return FAIL(c, n, path, "expected a sequence of %zu numbers, got %s", count, GOT(n, got));
-  size_t have = (size_t)(n->data.sequence.items.top - n->data.sequence.items.start);
-  if (have != count)
-    return FAIL(c, n, path, "expected a sequence of %zu numbers, got %zu", count, have);
-  for (size_t i = 0; i < count; i++) {
-    yaml_node_t *e = node_at(c, n->data.sequence.items.start[i]);
-    char ep[SCN_PATH_LEN];
-    path_index(ep, path, i);
-    if (e == NULL) return FAIL(c, n, ep, "malformed sequence");
-    scn_ret r = get_num(c, e, ep, NUM_ANY, &out[i]);
-    if (r != SCN_OK) return r;
-  }
-  return SCN_OK;
-}
-
-static size_t seq_len(const yaml_node_t *n) {
-  return (size_t)(n->data.sequence.items.top - n->data.sequence.items.start);
-}
-
-/* Sub-key path + optional call, returning on error. */
-#define SUB(kp, prefix, key) path_key((kp), (prefix), (key))
-#define TRY(expr)                                                                                  \
-  do {                                                                                             \
-    scn_ret try_r_ = (expr);                                                                       \
-    if (try_r_ != SCN_OK) return try_r_;                                                           \
-  } while (0)
-
 /* ---- sections ------------------------------------------------------------ */
 
-static scn_ret parse_name(ctx *c, const yaml_node_t *n, char out[SCN_NAME_LEN]) {
-  char got[SCN_SHOW_LEN + 8];
+static scn_err parse_name(scn_yaml *c, const yaml_node_t *n, char out[SCN_NAME_LEN]) {
+  char got[SCN_YAML_GOT_LEN];
   const char *want = "expected a name of 1 to 63 characters from A-Z a-z 0-9 _ . -";
-  if (n->type != YAML_SCALAR_NODE || is_null(n)) return FAIL(c, n, "name", "%s, got %s", want, GOT(n, got));
+  if (n->type != YAML_SCALAR_NODE || scn_yaml_is_null(n)) return FAIL(c, n, "name", "%s, got %s", want, GOT(n, got));
   size_t len = n->data.scalar.length;
   const unsigned char *t = n->data.scalar.value;
   bool ok = len > 0 && len < SCN_NAME_LEN;
@@ -548,27 +155,27 @@ static scn_ret parse_name(ctx *c, const yaml_node_t *n, char out[SCN_NAME_LEN]) 
   return SCN_OK;
 }
 
-static scn_ret parse_orbit(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+static scn_err parse_orbit(scn_yaml *c, const yaml_node_t *n, scn_scenario *s) {
   static const char *const keys[] = {"model", "altitude_km"};
-  static const keyset ks = {keys, 2, 2};
+  static const scn_yaml_keyset ks = {keys, 2, 2};
   static const char *const models[] = {"none", "cw"};
   const char *want = "none or a mapping {model: cw, altitude_km}";
-  char got[SCN_SHOW_LEN + 8];
+  char got[SCN_YAML_GOT_LEN];
   if (n->type == YAML_SCALAR_NODE) {
-    if (!scalar_is(n, "none")) return FAIL(c, n, "orbit", "expected %s, got %s", want, GOT(n, got));
+    if (!scn_yaml_scalar_is(n, "none")) return FAIL(c, n, "orbit", "expected %s, got %s", want, GOT(n, got));
     s->orbit = SCN_ORBIT_NONE;
     return SCN_OK;
   }
   yaml_node_t *v[2];
-  char kp[SCN_PATH_LEN];
-  TRY(map_keys(c, n, "orbit", want, &ks, v));
-  if (v[0] == NULL) return missing(c, n, "orbit", "model");
+  char kp[SCN_YAML_PATH_LEN];
+  TRY(scn_yaml_keys(c, n, "orbit", want, &ks, v));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, "orbit", "model");
   int m = 0;
-  TRY(get_enum(c, v[0], "orbit.model", models, 2, &m));
+  TRY(scn_yaml_enum(c, v[0], "orbit.model", models, 2, &m));
   s->orbit = m == 1 ? SCN_ORBIT_CW : SCN_ORBIT_NONE;
   SUB(kp, "orbit", "altitude_km");
   if (v[1] != NULL) {
-    TRY(get_num(c, v[1], kp, NUM_POS, &s->altitude_km));
+    TRY(scn_yaml_num(c, v[1], kp, SCN_YAML_POS, &s->altitude_km));
     if (s->altitude_km < ORBIT_ALT_MIN_KM || s->altitude_km > ORBIT_ALT_MAX_KM)
       return FAIL(c, v[1], kp, "expected %g..%g km, got %g", ORBIT_ALT_MIN_KM, ORBIT_ALT_MAX_KM,
                   s->altitude_km);
@@ -576,70 +183,70 @@ static scn_ret parse_orbit(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   return SCN_OK;
 }
 
-static scn_ret parse_vehicle(ctx *c, const yaml_node_t *n, veh_params *veh) {
+static scn_err parse_vehicle(scn_yaml *c, const yaml_node_t *n, veh_params *veh) {
   static const char *const keys[] = {"bus_mass_kg",    "ehs_mass_kg",        "thrust_max_N",
                                      "torque_max_Nm",  "wheel_capacity_Nms", "isp_s",
                                      "j1_force_limit_N", "joint_torque_limit_Nm"};
-  static const keyset ks = {keys, 8, 8};
+  static const scn_yaml_keyset ks = {keys, 8, 8};
   double *dst[8] = {&veh->bus_mass_kg,   &veh->ehs_mass_kg,        &veh->thrust_max_N,
                     &veh->torque_max_Nm, &veh->wheel_capacity_Nms, &veh->isp_s,
                     &veh->j1_force_limit_N, &veh->joint_torque_limit_Nm};
   yaml_node_t *v[8];
-  TRY(map_keys(c, n, "vehicle", "a mapping of vehicle parameters", &ks, v));
+  TRY(scn_yaml_keys(c, n, "vehicle", "a mapping of vehicle parameters", &ks, v));
   for (size_t i = 0; i < 8; i++) {
-    char kp[SCN_PATH_LEN];
+    char kp[SCN_YAML_PATH_LEN];
     SUB(kp, "vehicle", keys[i]);
-    if (v[i] != NULL) TRY(get_num(c, v[i], kp, NUM_POS, dst[i]));
+    if (v[i] != NULL) TRY(scn_yaml_num(c, v[i], kp, SCN_YAML_POS, dst[i]));
   }
   return SCN_OK;
 }
 
-static scn_ret parse_timeouts(ctx *c, const yaml_node_t *n, scn_timeouts *to) {
+static scn_err parse_timeouts(scn_yaml *c, const yaml_node_t *n, scn_timeouts *to) {
   static const char *const keys[] = {"startup_s", "tick_s", "liveliness_s"};
-  static const keyset ks = {keys, 3, 3};
+  static const scn_yaml_keyset ks = {keys, 3, 3};
   double *dst[3] = {&to->startup_s, &to->tick_s, &to->liveliness_s};
   yaml_node_t *v[3];
-  TRY(map_keys(c, n, "timeouts", "a mapping {startup_s, tick_s, liveliness_s}", &ks, v));
+  TRY(scn_yaml_keys(c, n, "timeouts", "a mapping {startup_s, tick_s, liveliness_s}", &ks, v));
   for (size_t i = 0; i < 3; i++) {
-    char kp[SCN_PATH_LEN];
+    char kp[SCN_YAML_PATH_LEN];
     SUB(kp, "timeouts", keys[i]);
-    if (v[i] != NULL) TRY(get_num(c, v[i], kp, NUM_POS, dst[i]));
+    if (v[i] != NULL) TRY(scn_yaml_num(c, v[i], kp, SCN_YAML_POS, dst[i]));
   }
   return SCN_OK;
 }
 
-static scn_ret parse_agent(ctx *c, const yaml_node_t *n, const char *path, scn_agent *a,
+static scn_err parse_agent(scn_yaml *c, const yaml_node_t *n, const char *path, scn_agent *a,
                            const yaml_node_t **id_node) {
   static const char *const keys[] = {"id",        "pose",       "velocity",   "angular_velocity",
                                      "ehs_ports", "free_drift", "bus_passive"};
-  static const keyset ks = {keys, 7, 7};
+  static const scn_yaml_keyset ks = {keys, 7, 7};
   yaml_node_t *v[7];
-  char kp[SCN_PATH_LEN];
+  char kp[SCN_YAML_PATH_LEN];
   uint64_t u = 0;
   agent_defaults(a);
-  TRY(map_keys(c, n, path, "a mapping {id, pose, ...}", &ks, v));
+  TRY(scn_yaml_keys(c, n, path, "a mapping {id, pose, ...}", &ks, v));
   SUB(kp, path, "id");
   if (v[0] != NULL) {
-    TRY(get_uint(c, v[0], kp, 1, INT32_MAX, "a positive integer (at most 2147483647)", &u));
+    TRY(scn_yaml_uint(c, v[0], kp, 1, INT32_MAX, "a positive integer (at most 2147483647)", &u));
     a->id = (int32_t)u;
   }
   SUB(kp, path, "pose");
-  if (v[1] != NULL) TRY(get_vec(c, v[1], kp, 6, a->pose));
+  if (v[1] != NULL) TRY(scn_yaml_vec(c, v[1], kp, 6, a->pose));
   SUB(kp, path, "velocity");
-  if (v[2] != NULL) TRY(get_vec(c, v[2], kp, 3, a->velocity));
+  if (v[2] != NULL) TRY(scn_yaml_vec(c, v[2], kp, 3, a->velocity));
   SUB(kp, path, "angular_velocity");
-  if (v[3] != NULL) TRY(get_vec(c, v[3], kp, 3, a->angular_velocity));
+  if (v[3] != NULL) TRY(scn_yaml_vec(c, v[3], kp, 3, a->angular_velocity));
   SUB(kp, path, "ehs_ports");
   if (v[4] != NULL) {
-    TRY(get_uint(c, v[4], kp, 0, VEH_MAX_EHS_PORTS, "an integer from 0 to 4", &u));
+    TRY(scn_yaml_uint(c, v[4], kp, 0, VEH_MAX_EHS_PORTS, "an integer from 0 to 4", &u));
     a->ehs_ports = (int)u;
   }
   SUB(kp, path, "free_drift");
-  if (v[5] != NULL) TRY(get_bool(c, v[5], kp, &a->free_drift));
+  if (v[5] != NULL) TRY(scn_yaml_bool(c, v[5], kp, &a->free_drift));
   SUB(kp, path, "bus_passive");
-  if (v[6] != NULL) TRY(get_bool(c, v[6], kp, &a->bus_passive));
-  if (v[0] == NULL) return missing(c, n, path, "id");
-  if (v[1] == NULL) return missing(c, n, path, "pose");
+  if (v[6] != NULL) TRY(scn_yaml_bool(c, v[6], kp, &a->bus_passive));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, path, "id");
+  if (v[1] == NULL) return scn_yaml_missing(c, n, path, "pose");
   *id_node = v[0];
   return SCN_OK;
 }
@@ -649,25 +256,25 @@ static int cmp_agent(const void *pa, const void *pb) {
   return (a->id > b->id) - (a->id < b->id);
 }
 
-static scn_ret parse_agents(ctx *c, const yaml_node_t *n, scn_scenario *s) {
-  char got[SCN_SHOW_LEN + 8];
+static scn_err parse_agents(scn_yaml *c, const yaml_node_t *n, scn_scenario *s) {
+  char got[SCN_YAML_GOT_LEN];
   if (n->type != YAML_SEQUENCE_NODE)
     return FAIL(c, n, "agents", "expected a non-empty sequence of agents, got %s", GOT(n, got));
-  size_t count = seq_len(n);
+  size_t count = scn_yaml_seq_len(n);
   if (count == 0) return FAIL(c, n, "agents", "expected a non-empty sequence of agents, got an empty one");
   s->agents = calloc(count, sizeof *s->agents);
-  if (s->agents == NULL) return SCN_ERR_NOMEM;
+  if (s->agents == NULL) return SCN_ENOMEM;
   s->n_agents = count;
   for (size_t i = 0; i < count; i++) {
-    yaml_node_t *e = node_at(c, n->data.sequence.items.start[i]);
-    char ip[SCN_PATH_LEN];
+    yaml_node_t *e = scn_yaml_node(c, n->data.sequence.items.start[i]);
+    char ip[SCN_YAML_PATH_LEN];
     const yaml_node_t *id_node = NULL;
-    path_index(ip, "agents", i);
+    scn_yaml_path_index(ip, "agents", i);
     if (e == NULL) return FAIL(c, n, ip, "malformed sequence");
     TRY(parse_agent(c, e, ip, &s->agents[i], &id_node));
     for (size_t j = 0; j < i; j++)
       if (s->agents[j].id == s->agents[i].id) {
-        char kp[SCN_PATH_LEN];
+        char kp[SCN_YAML_PATH_LEN];
         SUB(kp, ip, "id");
         return FAIL(c, id_node, kp, "duplicate agent id %d (also agents[%zu])", (int)s->agents[i].id, j);
       }
@@ -676,497 +283,80 @@ static scn_ret parse_agents(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   return SCN_OK;
 }
 
-static scn_ret parse_goto(ctx *c, const yaml_node_t *n, const char *path, scn_goto *g) {
-  static const char *const keys[] = {"pose", "duration_s", "profile", "tolerance_m", "tolerance_rad"};
-  static const keyset ks = {keys, 5, 5};
-  static const char *const profiles[] = {"trapezoidal", "triangular"};
-  yaml_node_t *v[5];
-  char kp[SCN_PATH_LEN];
-  goto_defaults(g);
-  TRY(map_keys(c, n, path, "a mapping {pose, duration_s, ...}", &ks, v));
-  SUB(kp, path, "pose");
-  if (v[0] != NULL) TRY(get_vec(c, v[0], kp, 6, g->pose));
-  SUB(kp, path, "duration_s");
-  if (v[1] != NULL) TRY(get_num(c, v[1], kp, NUM_POS, &g->duration_s));
-  SUB(kp, path, "profile");
-  if (v[2] != NULL) {
-    int p = 0;
-    TRY(get_enum(c, v[2], kp, profiles, 2, &p));
-    g->profile = p == 1 ? SCN_PROFILE_TRIANGULAR : SCN_PROFILE_TRAPEZOIDAL;
-  }
-  SUB(kp, path, "tolerance_m");
-  if (v[3] != NULL) TRY(get_num(c, v[3], kp, NUM_POS, &g->tolerance_m));
-  SUB(kp, path, "tolerance_rad");
-  if (v[4] != NULL) TRY(get_num(c, v[4], kp, NUM_POS, &g->tolerance_rad));
-  if (v[0] == NULL) return missing(c, n, path, "pose");
-  if (v[1] == NULL) return missing(c, n, path, "duration_s");
-  return SCN_OK;
-}
-
-/* A joint angle target [deg] within +-limit. */
-static scn_ret get_joint_deg(ctx *c, const yaml_node_t *n, const char *path, double limit, double *out) {
-  char got[SCN_SHOW_LEN + 8];
-  TRY(get_num(c, n, path, NUM_ANY, out));
-  if (fabs(*out) > limit)
-    return FAIL(c, n, path, "expected a number from %g to %g, got %s", -limit, limit, GOT(n, got));
-  return SCN_OK;
-}
-
-/* *port_node: the node of `port`, for the cross check against the agent's
- * ehs_ports once the agents are known. */
-static scn_ret parse_ehs(ctx *c, const yaml_node_t *n, const char *path, scn_ehs *e,
-                         const yaml_node_t **port_node) {
-  static const char *const keys[] = {"port",       "j2_deg",     "j3_deg",      "extend_m",
-                                     "duration_s", "controller", "tolerance_m", "tolerance_deg"};
-  static const keyset ks = {keys, 8, 8};
-  yaml_node_t *v[8];
-  char kp[SCN_PATH_LEN];
-  char got[SCN_SHOW_LEN + 8];
-  uint64_t u = 0;
-  ehs_defaults(e);
-  TRY(map_keys(c, n, path, "a mapping {port, j2_deg, j3_deg, extend_m, duration_s, ...}", &ks, v));
-  SUB(kp, path, "port");
-  if (v[0] != NULL) {
-    TRY(get_uint(c, v[0], kp, 0, VEH_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
-    e->port = (int)u;
-  }
-  SUB(kp, path, "j2_deg");
-  if (v[1] != NULL) {
-    TRY(get_joint_deg(c, v[1], kp, EHS_J2_LIMIT_DEG, &e->j2_deg));
-    e->has_j2 = true;
-  }
-  SUB(kp, path, "j3_deg");
-  if (v[2] != NULL) {
-    TRY(get_joint_deg(c, v[2], kp, EHS_J3_LIMIT_DEG, &e->j3_deg));
-    e->has_j3 = true;
-  }
-  SUB(kp, path, "extend_m");
-  if (v[3] != NULL) {
-    ehs_geom g;
-    ehs_geom_default(&g);
-    const double reach = ehs_reach(&g), folded = ehs_x_folded(&g);
-    TRY(get_num(c, v[3], kp, NUM_ANY, &e->extend_m));
-    if (e->extend_m > reach + SCN_EHS_STROKE_SLACK_M)
-      return FAIL(c, v[3], kp, "expected at most the reach %g m, got %s", reach, GOT(v[3], got));
-    if (e->extend_m < folded - SCN_EHS_STROKE_SLACK_M)
-      return FAIL(c, v[3], kp, "expected at least the folded extension %g m, got %s", folded, GOT(v[3], got));
-    e->has_extend = true;
-  }
-  SUB(kp, path, "duration_s");
-  if (v[4] != NULL) TRY(get_num(c, v[4], kp, NUM_POS, &e->duration_s));
-  SUB(kp, path, "controller");
-  if (v[5] != NULL) {
-    int k = 0;
-    TRY(get_enum(c, v[5], kp, ehs_ctrl_names, 3, &k));
-    e->controller = ehs_ctrl_kinds[k];
-  }
-  SUB(kp, path, "tolerance_m");
-  if (v[6] != NULL) TRY(get_num(c, v[6], kp, NUM_POS, &e->tolerance_m));
-  SUB(kp, path, "tolerance_deg");
-  if (v[7] != NULL) TRY(get_num(c, v[7], kp, NUM_POS, &e->tolerance_deg));
-  if (v[0] == NULL) return missing(c, n, path, "port");
-  if (v[4] == NULL) return missing(c, n, path, "duration_s");
-  if (!e->has_j2 && !e->has_j3 && !e->has_extend)
-    return FAIL(c, n, path, "expected at least one joint target (j2_deg, j3_deg or extend_m)");
-  *port_node = v[0];
-  return SCN_OK;
-}
-
-/* Source nodes of one task, for the cross checks once the agents are
- * known (NULL where the task has no such key). */
-typedef struct task_nodes {
-  const yaml_node_t *agent, *t;  /* t: the task's mapping when the key is left out */
-  const yaml_node_t *port;       /* <action>.port of an EHS, magnet, capture or release task */
-  const yaml_node_t *partner, *partner_port; /* capture */
-  const char *action;            /* the action key: "goto", "ehs", ... */
-} task_nodes;
-
-static scn_ret get_port(ctx *c, const yaml_node_t *n, const char *path, int *port) {
-  uint64_t u = 0;
-  TRY(get_uint(c, n, path, 0, VEH_MAX_EHS_PORTS - 1, "a port from 0 to 3", &u));
-  *port = (int)u;
-  return SCN_OK;
-}
-
-/* A timeout [s]: > 0, within the range of sim time. */
-static scn_ret get_timeout(ctx *c, const yaml_node_t *n, const char *path, double *out) {
-  char got[SCN_SHOW_LEN + 8];
-  TRY(get_num(c, n, path, NUM_POS, out));
-  if (*out > SCN_MAX_DURATION_S)
-    return FAIL(c, n, path, "expected a number > 0 and <= %.0f, got %s", SCN_MAX_DURATION_S, GOT(n, got));
-  return SCN_OK;
-}
-
-static scn_ret parse_magnet(ctx *c, const yaml_node_t *n, const char *path, scn_magnet *mg,
-                            task_nodes *tn) {
-  static const char *const keys[] = {"port", "current_A"};
-  static const keyset ks = {keys, 2, 2};
-  yaml_node_t *v[2];
-  char kp[SCN_PATH_LEN];
-  char got[SCN_SHOW_LEN + 8];
-  memset(mg, 0, sizeof *mg);
-  TRY(map_keys(c, n, path, "a mapping {port, current_A}", &ks, v));
-  SUB(kp, path, "port");
-  if (v[0] != NULL) TRY(get_port(c, v[0], kp, &mg->port));
-  SUB(kp, path, "current_A");
-  if (v[1] != NULL) {
-    TRY(get_num(c, v[1], kp, NUM_ANY, &mg->current_A));
-    if (fabs(mg->current_A) > coil_i_max_A())
-      return FAIL(c, v[1], kp, "expected a current from %g to %g A (the coil's i_max), got %s",
-                  -coil_i_max_A(), coil_i_max_A(), GOT(v[1], got));
-  }
-  if (v[0] == NULL) return missing(c, n, path, "port");
-  if (v[1] == NULL) return missing(c, n, path, "current_A");
-  tn->port = v[0];
-  return SCN_OK;
-}
-
-static scn_ret parse_capture(ctx *c, const yaml_node_t *n, const char *path, scn_capture *cp,
-                             task_nodes *tn) {
-  static const char *const keys[] = {"port", "partner", "partner_port", "current_A", "timeout_s"};
-  static const keyset ks = {keys, 5, 5};
-  yaml_node_t *v[5];
-  char kp[SCN_PATH_LEN];
-  char got[SCN_SHOW_LEN + 8];
-  uint64_t u = 0;
-  capture_defaults(cp);
-  TRY(map_keys(c, n, path, "a mapping {port, partner, partner_port, current_A, timeout_s}", &ks, v));
-  SUB(kp, path, "port");
-  if (v[0] != NULL) TRY(get_port(c, v[0], kp, &cp->port));
-  SUB(kp, path, "partner");
-  if (v[1] != NULL) {
-    TRY(get_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
-    cp->partner = (int32_t)u;
-  }
-  SUB(kp, path, "partner_port");
-  if (v[2] != NULL) TRY(get_port(c, v[2], kp, &cp->partner_port));
-  SUB(kp, path, "current_A");
-  if (v[3] != NULL) {
-    /* Above the cancel current the tip's moment keeps the sign that makes
-     * the gendered pair attract (world/magnet.h, item 2). */
-    const double cancel = coil_cancel_current_A();
-    TRY(get_num(c, v[3], kp, NUM_ANY, &cp->current_A));
-    if (!(cp->current_A > cancel) || cp->current_A > coil_i_max_A())
-      return FAIL(c, v[3], kp,
-                  "expected a current above the cancel current %.5g A (which leaves no magnet to "
-                  "capture with) and at most %g A (the coil's i_max), got %s",
-                  cancel, coil_i_max_A(), GOT(v[3], got));
-  }
-  SUB(kp, path, "timeout_s");
-  if (v[4] != NULL) TRY(get_timeout(c, v[4], kp, &cp->timeout_s));
-  if (v[0] == NULL) return missing(c, n, path, "port");
-  if (v[1] == NULL) return missing(c, n, path, "partner");
-  tn->port = v[0];
-  tn->partner = v[1];
-  tn->partner_port = v[2];
-  return SCN_OK;
-}
-
-static scn_ret parse_release(ctx *c, const yaml_node_t *n, const char *path, scn_release *rl,
-                             task_nodes *tn) {
-  static const char *const keys[] = {"port", "timeout_s"};
-  static const keyset ks = {keys, 2, 2};
-  yaml_node_t *v[2];
-  char kp[SCN_PATH_LEN];
-  release_defaults(rl);
-  TRY(map_keys(c, n, path, "a mapping {port, timeout_s}", &ks, v));
-  SUB(kp, path, "port");
-  if (v[0] != NULL) TRY(get_port(c, v[0], kp, &rl->port));
-  SUB(kp, path, "timeout_s");
-  if (v[1] != NULL) TRY(get_timeout(c, v[1], kp, &rl->timeout_s));
-  if (v[0] == NULL) return missing(c, n, path, "port");
-  tn->port = v[0];
-  return SCN_OK;
-}
-
-static scn_ret parse_slot(ctx *c, const yaml_node_t *n, const char *path, scn_slot *sl) {
-  static const char *const keys[] = {"pose", "transit_s", "approach_m", "approach_dir", "root", "keep", "undock_t"};
-  static const keyset ks = {keys, 7, 7};
-  yaml_node_t *v[7];
-  char kp[SCN_PATH_LEN];
-  memset(sl, 0, sizeof *sl);
-  sl->approach_m = 3.0;
-  sl->approach_dir[0] = 1.0;
-  sl->undock_t_s = -1.0;
-  TRY(map_keys(c, n, path, "a mapping {pose, transit_s, approach_m, approach_dir, root, keep, undock_t}", &ks, v));
-  SUB(kp, path, "pose");
-  if (v[0] != NULL) TRY(get_vec(c, v[0], kp, 6, sl->pose));
-  SUB(kp, path, "transit_s");
-  if (v[1] != NULL) TRY(get_timeout(c, v[1], kp, &sl->transit_s));
-  SUB(kp, path, "approach_m");
-  if (v[2] != NULL) TRY(get_num(c, v[2], kp, NUM_NONNEG, &sl->approach_m));
-  SUB(kp, path, "approach_dir");
-  if (v[3] != NULL) {
-    TRY(get_vec(c, v[3], kp, 3, sl->approach_dir));
-    const double l = sqrt(sl->approach_dir[0] * sl->approach_dir[0] + sl->approach_dir[1] * sl->approach_dir[1] +
-                          sl->approach_dir[2] * sl->approach_dir[2]);
-    if (fabs(l - 1.0) > 1e-6) return FAIL(c, v[3], kp, "expected a unit vector, got one of length %.9g", l);
-  }
-  SUB(kp, path, "root");
-  if (v[4] != NULL) TRY(get_bool(c, v[4], kp, &sl->root));
-  SUB(kp, path, "keep");
-  if (v[5] != NULL) TRY(get_bool(c, v[5], kp, &sl->keep));
-  SUB(kp, path, "undock_t");
-  if (v[6] != NULL) TRY(get_num(c, v[6], kp, NUM_NONNEG, &sl->undock_t_s));
-  if (v[0] == NULL) return missing(c, n, path, "pose");
-  if (v[1] == NULL) return missing(c, n, path, "transit_s");
-  return SCN_OK;
-}
-
-static scn_ret parse_dock(ctx *c, const yaml_node_t *n, const char *path, scn_dock *d, task_nodes *tn) {
-  static const char *const keys[] = {"port",     "partner",  "partner_port", "type",     "j2_deg",
-                                     "extend_m", "deploy_s", "timeout_s",    "current_A"};
-  static const keyset ks = {keys, 9, 9};
-  static const char *const types[] = {"tree-child", "tree-parent", "closing"};
-  yaml_node_t *v[9];
-  char kp[SCN_PATH_LEN];
-  char got[SCN_SHOW_LEN + 8];
-  uint64_t u = 0;
-  memset(d, 0, sizeof *d);
-  d->timeout_s = SCN_CAPTURE_TIMEOUT_S;
-  TRY(map_keys(c, n, path, "a mapping {port, partner, partner_port, type, j2_deg, extend_m, deploy_s, ...}", &ks, v));
-  SUB(kp, path, "port");
-  if (v[0] != NULL) TRY(get_port(c, v[0], kp, &d->port));
-  SUB(kp, path, "partner");
-  if (v[1] != NULL) {
-    TRY(get_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
-    d->partner = (int32_t)u;
-  }
-  SUB(kp, path, "partner_port");
-  if (v[2] != NULL) TRY(get_port(c, v[2], kp, &d->partner_port));
-  SUB(kp, path, "type");
-  if (v[3] != NULL) {
-    int k = 0;
-    TRY(get_enum(c, v[3], kp, types, 3, &k));
-    d->type = (scn_dock_type)k;
-  }
-  SUB(kp, path, "j2_deg");
-  if (v[4] != NULL) TRY(get_joint_deg(c, v[4], kp, EHS_J2_LIMIT_DEG, &d->j2_deg));
-  SUB(kp, path, "extend_m");
-  if (v[5] != NULL) {
-    ehs_geom g;
-    ehs_geom_default(&g);
-    const double reach = ehs_reach(&g), folded = ehs_x_folded(&g);
-    TRY(get_num(c, v[5], kp, NUM_ANY, &d->extend_m));
-    if (d->extend_m > reach + SCN_EHS_STROKE_SLACK_M || d->extend_m < folded - SCN_EHS_STROKE_SLACK_M)
-      return FAIL(c, v[5], kp, "expected an extension from the folded %g m to the reach %g m, got %s", folded,
-                  reach, GOT(v[5], got));
-  }
-  SUB(kp, path, "deploy_s");
-  if (v[6] != NULL) TRY(get_timeout(c, v[6], kp, &d->deploy_s));
-  SUB(kp, path, "timeout_s");
-  if (v[7] != NULL) TRY(get_timeout(c, v[7], kp, &d->timeout_s));
-  SUB(kp, path, "current_A");
-  if (v[8] != NULL) {
-    const double cancel = coil_cancel_current_A();
-    TRY(get_num(c, v[8], kp, NUM_ANY, &d->current_A));
-    if (!(d->current_A > cancel) || d->current_A > coil_i_max_A())
-      return FAIL(c, v[8], kp, "expected a current above the cancel current %.5g A and at most %g A, got %s",
-                  cancel, coil_i_max_A(), GOT(v[8], got));
-  }
-  if (v[0] == NULL) return missing(c, n, path, "port");
-  if (v[1] == NULL) return missing(c, n, path, "partner");
-  if (v[2] == NULL) return missing(c, n, path, "partner_port");
-  if (v[3] == NULL) return missing(c, n, path, "type");
-  if (v[5] == NULL) return missing(c, n, path, "extend_m");
-  if (v[6] == NULL) return missing(c, n, path, "deploy_s");
-  tn->port = v[0];
-  tn->partner = v[1];
-  tn->partner_port = v[2];
-  return SCN_OK;
-}
-
-#define SCN_ACTIONS "goto, ehs, magnet, capture, release, slot or dock"
-
-static scn_ret parse_task(ctx *c, const yaml_node_t *n, const char *path, scn_task *tk, task_nodes *tn) {
-  static const char *const keys[] = {"t", "agent", "goto", "ehs", "magnet", "capture", "release", "slot", "dock"};
-  static const keyset ks = {keys, 9, 9};
-  static const scn_task_kind kinds[] = {SCN_TASK_GOTO,    SCN_TASK_EHS,     SCN_TASK_MAGNET, SCN_TASK_CAPTURE,
-                                        SCN_TASK_RELEASE, SCN_TASK_SLOT, SCN_TASK_DOCK};
-  yaml_node_t *v[9];
-  char kp[SCN_PATH_LEN];
-  uint64_t u = 0;
-  memset(tk, 0, sizeof *tk);
-  memset(tn, 0, sizeof *tn);
-  tk->kind = SCN_TASK_GOTO;
-  goto_defaults(&tk->go);
-  ehs_defaults(&tk->ehs);
-  capture_defaults(&tk->cap);
-  release_defaults(&tk->rel);
-  TRY(map_keys(c, n, path, "a mapping {t, agent, goto | ehs | magnet | capture | release | slot | dock}", &ks, v));
-  SUB(kp, path, "t");
-  if (v[0] != NULL) TRY(get_num(c, v[0], kp, NUM_NONNEG, &tk->t_s));
-  SUB(kp, path, "agent");
-  if (v[1] != NULL) {
-    TRY(get_uint(c, v[1], kp, 1, INT32_MAX, "an agent id (a positive integer)", &u));
-    tk->agent = (int32_t)u;
-  }
-  SUB(kp, path, "goto");
-  if (v[2] != NULL) TRY(parse_goto(c, v[2], kp, &tk->go));
-  SUB(kp, path, "ehs");
-  if (v[3] != NULL) TRY(parse_ehs(c, v[3], kp, &tk->ehs, &tn->port));
-  SUB(kp, path, "magnet");
-  if (v[4] != NULL) TRY(parse_magnet(c, v[4], kp, &tk->mag, tn));
-  SUB(kp, path, "capture");
-  if (v[5] != NULL) TRY(parse_capture(c, v[5], kp, &tk->cap, tn));
-  SUB(kp, path, "release");
-  if (v[6] != NULL) TRY(parse_release(c, v[6], kp, &tk->rel, tn));
-  SUB(kp, path, "slot");
-  if (v[7] != NULL) TRY(parse_slot(c, v[7], kp, &tk->slot));
-  SUB(kp, path, "dock");
-  if (v[8] != NULL) TRY(parse_dock(c, v[8], kp, &tk->dock, tn));
-  if (v[1] == NULL) return missing(c, n, path, "agent");
-  size_t n_actions = 0;
-  char given[64];
-  size_t off = 0;
-  given[0] = '\0';
-  for (size_t i = 2; i < 9; i++)
-    if (v[i] != NULL) {
-      int w = snprintf(given + off, sizeof given - off, "%s%s", n_actions ? ", " : "", keys[i]);
-      if (w > 0 && (size_t)w < sizeof given - off) off += (size_t)w;
-      n_actions++;
-      tk->kind = kinds[i - 2];
-      tn->action = keys[i];
-    }
-  if (n_actions == 0) return FAIL(c, n, path, "expected one action key (" SCN_ACTIONS ")");
-  if (n_actions > 1)
-    return FAIL(c, n, path, "expected one action key (" SCN_ACTIONS "), got %zu (%s)", n_actions, given);
-  tn->agent = v[1];
-  tn->t = v[0] != NULL ? v[0] : n;
-  return SCN_OK;
-}
-
-/* The port of a task that has one, else -1. */
-static int task_port(const scn_task *t) {
-  switch (t->kind) {
-  case SCN_TASK_EHS: return t->ehs.port;
-  case SCN_TASK_MAGNET: return t->mag.port;
-  case SCN_TASK_CAPTURE: return t->cap.port;
-  case SCN_TASK_RELEASE: return t->rel.port;
-  case SCN_TASK_DOCK: return t->dock.port;
-  case SCN_TASK_GOTO:
-  case SCN_TASK_SLOT: break;
-  }
-  return -1;
-}
-
-/* "expected a port of agent N (...)" for port `port` of agent a. */
-static scn_ret bad_port(ctx *c, const yaml_node_t *node, const char *kp, const scn_agent *a, int port) {
-  if (a->ehs_ports == 0)
-    return FAIL(c, node, kp, "expected a port of agent %d (it has ehs_ports: 0, no EHS), got %d", (int)a->id,
-                port);
-  return FAIL(c, node, kp, "expected a port of agent %d (0..%d, it has ehs_ports: %d), got %d", (int)a->id,
-              a->ehs_ports - 1, a->ehs_ports, port);
-}
-
-/* Capture and dock cross checks (action "capture" or "dock"): the partner
- * is another agent, its port exists, and the two tips are of opposite
- * polarity (they attract). */
-static scn_ret check_partner(ctx *c, const scn_scenario *s, const scn_task *t, const task_nodes *tn,
-                             const char *ip, const char *action, int port, int32_t partner, int partner_port) {
-  char kp[SCN_PATH_LEN], ap[SCN_PATH_LEN];
-  const scn_agent *b = scn_find_agent(s, partner);
-  SUB(ap, ip, action);
-  SUB(kp, ap, "partner");
-  if (partner == t->agent)
-    return FAIL(c, tn->partner, kp, "expected the id of another agent (not the task's own agent %d), got %d",
-                (int)t->agent, (int)partner);
-  if (b == NULL) return FAIL(c, tn->partner, kp, "expected the id of an agent in agents, got %d", (int)partner);
-  const int pol = port_polarity(port);
-  if (partner_port >= 0) {
-    SUB(kp, ap, "partner_port");
-    if (partner_port >= b->ehs_ports) return bad_port(c, tn->partner_port, kp, b, partner_port);
-    if (port_polarity(partner_port) == pol)
-      return FAIL(c, tn->partner_port, kp,
-                  "expected a port of opposite polarity to port %d (ports 0, 1 attract ports 2, 3; "
-                  "like ports repel), got %d",
-                  port, partner_port);
-    return SCN_OK;
-  }
-  for (int q = 0; q < b->ehs_ports; q++)
-    if (port_polarity(q) != pol) return SCN_OK;
-  return FAIL(c, tn->partner, kp,
-              "expected an agent with a port of opposite polarity to port %d (ports 0, 1 attract ports "
-              "2, 3; agent %d has ehs_ports: %d), got %d",
-              port, (int)b->id, b->ehs_ports, (int)partner);
-}
-
-static scn_ret parse_formation(ctx *c, const yaml_node_t *n, scn_formation *f) {
+static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, scn_formation *f) {
   static const char *const keys[] = {"kind",       "rings",     "spacing_m",         "plane",
                                      "centre",     "transit_s", "deploy_s",          "capture_timeout_s",
                                      "standoff_m", "planned",   "thruster_only",     "contact_m",
                                      "keep"};
-  static const keyset ks = {keys, 13, 13};
-  static const char *const kinds[] = {"none", "hexagon-ring", "honeycomb"};
-  static const char *const planes[] = {"xy", "yz", "xz"};
+  static const scn_yaml_keyset ks = {keys, 13, 13};
   const char *want = "none or a mapping {kind, spacing_m, plane, centre, ...}";
-  char got[SCN_SHOW_LEN + 8];
+  char got[SCN_YAML_GOT_LEN];
   f->line = (uint32_t)n->start_mark.line + 1;
   if (n->type == YAML_SCALAR_NODE) {
-    if (!scalar_is(n, "none")) return FAIL(c, n, "formation", "expected %s, got %s", want, GOT(n, got));
+    if (!scn_yaml_scalar_is(n, "none")) return FAIL(c, n, "formation", "expected %s, got %s", want, GOT(n, got));
     f->kind = SCN_FORMATION_NONE;
     return SCN_OK;
   }
   yaml_node_t *v[13];
-  char kp[SCN_PATH_LEN];
-  TRY(map_keys(c, n, "formation", want, &ks, v));
-  if (v[0] == NULL) return missing(c, n, "formation", "kind");
+  char kp[SCN_YAML_PATH_LEN];
+  TRY(scn_yaml_keys(c, n, "formation", want, &ks, v));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, "formation", "kind");
   int k = 0;
-  TRY(get_enum(c, v[0], "formation.kind", kinds, 3, &k));
+  TRY(scn_yaml_enum(c, v[0], "formation.kind", scn_formation_kind_names, 3, &k));
   f->kind = (scn_formation_kind)k;
   if (v[1] != NULL) {
     uint64_t u = 0;
-    TRY(get_uint(c, v[1], "formation.rings", 1, 3, "an integer 1..3", &u));
+    TRY(scn_yaml_uint(c, v[1], "formation.rings", 1, 3, "an integer 1..3", &u));
     f->rings = (int)u;
     if (f->kind != SCN_FORMATION_HONEYCOMB && f->rings != 1)
       return FAIL(c, v[1], "formation.rings", "expected 1 for a %s (rings is the honeycomb's), got %d",
-                  kinds[k], f->rings);
+                  scn_formation_kind_names[k], f->rings);
   } else if (f->kind == SCN_FORMATION_HONEYCOMB) {
-    return missing(c, n, "formation", "rings");
+    return scn_yaml_missing(c, n, "formation", "rings");
   }
   double *num[] = {&f->spacing_m, &f->transit_s, &f->deploy_s, &f->capture_timeout_s, &f->standoff_m};
   const int idx[] = {2, 5, 6, 7, 8};
   for (int i = 0; i < 5; i++) {
     if (v[idx[i]] == NULL) continue;
     SUB(kp, "formation", keys[idx[i]]);
-    TRY(get_num(c, v[idx[i]], kp, idx[i] == 8 ? NUM_NONNEG : NUM_POS, num[i]));
+    TRY(scn_yaml_num(c, v[idx[i]], kp, idx[i] == 8 ? SCN_YAML_NONNEG : SCN_YAML_POS, num[i]));
   }
-  if (v[3] != NULL) TRY(get_enum(c, v[3], "formation.plane", planes, 3, &f->plane));
-  if (v[4] != NULL) TRY(get_vec(c, v[4], "formation.centre", 3, f->centre));
-  if (v[9] != NULL) TRY(get_bool(c, v[9], "formation.planned", &f->planned));
-  if (v[10] != NULL) TRY(get_bool(c, v[10], "formation.thruster_only", &f->thruster_only));
-  if (v[11] != NULL) TRY(get_num(c, v[11], "formation.contact_m", NUM_POS, &f->contact_m));
-  if (v[12] != NULL) TRY(get_bool(c, v[12], "formation.keep", &f->keep));
+  if (v[3] != NULL) TRY(scn_yaml_enum(c, v[3], "formation.plane", scn_plane_names, 3, &f->plane));
+  if (v[4] != NULL) TRY(scn_yaml_vec(c, v[4], "formation.centre", 3, f->centre));
+  if (v[9] != NULL) TRY(scn_yaml_bool(c, v[9], "formation.planned", &f->planned));
+  if (v[10] != NULL) TRY(scn_yaml_bool(c, v[10], "formation.thruster_only", &f->thruster_only));
+  if (v[11] != NULL) TRY(scn_yaml_num(c, v[11], "formation.contact_m", SCN_YAML_POS, &f->contact_m));
+  if (v[12] != NULL) TRY(scn_yaml_bool(c, v[12], "formation.keep", &f->keep));
   return SCN_OK;
 }
 
-/* `sensors:` (scn_sensor_key): every name known to world/sensors.h, every
+/* `sensors:` (scn_sensor_key): every name known to sensors.h, every
  * value in its range (the sensor models' own check, on the defaults with
  * the overrides applied). */
-static scn_ret parse_sensors(ctx *c, const yaml_node_t *n, scn_scenario *s) {
-  char got[SCN_SHOW_LEN + 8];
+static scn_err parse_sensors(scn_yaml *c, const yaml_node_t *n, scn_scenario *s) {
+  char got[SCN_YAML_GOT_LEN];
   if (n->type != YAML_MAPPING_NODE)
     return FAIL(c, n, "sensors", "expected a mapping {SENSOR: {FIELD: number}}, got %s", GOT(n, got));
   sens_params sp;
   sens_default_params(&sp);
   for (yaml_node_pair_t *q = n->data.mapping.pairs.start; q < n->data.mapping.pairs.top; q++) {
-    const yaml_node_t *k = node_at(c, q->key), *m = node_at(c, q->value);
+    const yaml_node_t *k = scn_yaml_node(c, q->key), *m = scn_yaml_node(c, q->value);
     if (!k || !m || k->type != YAML_SCALAR_NODE) return FAIL(c, n, "sensors", "malformed mapping");
     char sec[32];
     snprintf(sec, sizeof sec, "%.*s", (int)k->data.scalar.length, (const char *)k->data.scalar.value);
-    char kp[SCN_PATH_LEN];
+    char kp[SCN_YAML_PATH_LEN];
     SUB(kp, "sensors", sec);
     if (m->type != YAML_MAPPING_NODE)
       return FAIL(c, m, kp, "expected a mapping {FIELD: number}, got %s", GOT(m, got));
     for (yaml_node_pair_t *f = m->data.mapping.pairs.start; f < m->data.mapping.pairs.top; f++) {
-      const yaml_node_t *fk = node_at(c, f->key), *fv = node_at(c, f->value);
+      const yaml_node_t *fk = scn_yaml_node(c, f->key), *fv = scn_yaml_node(c, f->value);
       if (!fk || !fv || fk->type != YAML_SCALAR_NODE) return FAIL(c, m, kp, "malformed mapping");
-      char name[64], fp[SCN_PATH_LEN];
+      char name[64], fp[SCN_YAML_PATH_LEN];
       snprintf(name, sizeof name, "%s.%.*s", sec, (int)fk->data.scalar.length,
                (const char *)fk->data.scalar.value);
       snprintf(fp, sizeof fp, "sensors.%s", name);
       double val = 0.0;
-      TRY(get_num(c, fv, fp, NUM_ANY, &val));
+      TRY(scn_yaml_num(c, fv, fp, SCN_YAML_ANY, &val));
       if (sens_param_set(&sp, name, val) != SENS_OK) {
         char known[512] = "";
         size_t len = 0;
@@ -1190,69 +380,31 @@ static scn_ret parse_sensors(ctx *c, const yaml_node_t *n, scn_scenario *s) {
   return SCN_OK;
 }
 
-static scn_ret parse_dispersal(ctx *c, const yaml_node_t *n, scn_dispersal *d) {
+static scn_err parse_dispersal(scn_yaml *c, const yaml_node_t *n, scn_dispersal *d) {
   static const char *const keys[] = {"min_m", "max_m"};
-  static const keyset ks = {keys, 2, 2};
+  static const scn_yaml_keyset ks = {keys, 2, 2};
   yaml_node_t *v[2];
-  TRY(map_keys(c, n, "dispersal", "a mapping {min_m, max_m}", &ks, v));
-  if (v[0] == NULL) return missing(c, n, "dispersal", "min_m");
-  if (v[1] == NULL) return missing(c, n, "dispersal", "max_m");
-  TRY(get_num(c, v[0], "dispersal.min_m", NUM_NONNEG, &d->min_m));
-  TRY(get_num(c, v[1], "dispersal.max_m", NUM_POS, &d->max_m));
+  TRY(scn_yaml_keys(c, n, "dispersal", "a mapping {min_m, max_m}", &ks, v));
+  if (v[0] == NULL) return scn_yaml_missing(c, n, "dispersal", "min_m");
+  if (v[1] == NULL) return scn_yaml_missing(c, n, "dispersal", "max_m");
+  TRY(scn_yaml_num(c, v[0], "dispersal.min_m", SCN_YAML_NONNEG, &d->min_m));
+  TRY(scn_yaml_num(c, v[1], "dispersal.max_m", SCN_YAML_POS, &d->max_m));
   if (!(d->max_m > d->min_m))
     return FAIL(c, v[1], "dispersal.max_m", "expected more than min_m (%g), got %g", d->min_m, d->max_m);
   if (d->max_m > 1e5) return FAIL(c, v[1], "dispersal.max_m", "expected <= 1e5 m, got %g", d->max_m);
   d->on = true;
+  d->line = (uint32_t)scn_yaml_line(n);
   return SCN_OK;
 }
 
-/* splitmix64 (Steele et al. 2014), the dispersal's only randomness. */
-static uint64_t disp_next(uint64_t *x) {
-  uint64_t z = (*x += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-static double disp_unit(uint64_t *x) { return (double)(disp_next(x) >> 11) * 0x1.0p-53; }
-
-scn_ret scn_apply_dispersal(scn_scenario *s, char err[]) {
-  if (!s->dispersal.on) return SCN_OK;
-  uint64_t x = s->seed ^ 0x6469737065727365ULL; /* "disperse" */
-  const double lo3 = pow(s->dispersal.min_m, 3.0), hi3 = pow(s->dispersal.max_m, 3.0);
-  for (size_t i = 0; i < s->n_agents; i++) {
-    int ok = 0;
-    for (int tries = 0; tries < 10000 && !ok; tries++) {
-      /* uniform in the shell: direction uniform on the sphere, r^3 uniform */
-      const double zc = 2.0 * disp_unit(&x) - 1.0, ph = 2.0 * M_PI * disp_unit(&x);
-      const double r = cbrt(lo3 + (hi3 - lo3) * disp_unit(&x)), rho = sqrt(fmax(0.0, 1.0 - zc * zc));
-      double p[3] = {s->formation.centre[0] + r * rho * cos(ph), s->formation.centre[1] + r * rho * sin(ph),
-                     s->formation.centre[2] + r * zc};
-      ok = 1;
-      for (size_t j = 0; j < i && ok; j++) {
-        const double *q = s->agents[j].pose;
-        const double d2 = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
-                          (p[2] - q[2]) * (p[2] - q[2]);
-        ok = d2 >= 9.0;
-      }
-      if (ok) memcpy(s->agents[i].pose, p, sizeof p);
-    }
-    if (!ok) {
-      if (err) snprintf(err, SCN_ERR_LEN, "dispersal: %zu agents do not fit 3 m apart in %g..%g m",
-                        s->n_agents, s->dispersal.min_m, s->dispersal.max_m);
-      return SCN_ERR_SCHEMA;
-    }
-  }
-  return SCN_OK;
-}
-
-static scn_ret parse_success(ctx *c, const yaml_node_t *n, scn_scenario *s) {
+static scn_err parse_success(scn_yaml *c, const yaml_node_t *n, scn_scenario *s) {
   static const char *const keys[] = {"all_tasks_done"};
-  static const keyset ks = {keys, 1, 1};
+  static const scn_yaml_keyset ks = {keys, 1, 1};
   yaml_node_t *v[1];
-  TRY(map_keys(c, n, "success", "a mapping {all_tasks_done: true|false}", &ks, v));
+  TRY(scn_yaml_keys(c, n, "success", "a mapping {all_tasks_done: true|false}", &ks, v));
   /* `success: {}` : no criteria, the run succeeds when it reaches duration_s. */
   s->success_all_tasks_done = false;
-  if (v[0] != NULL) TRY(get_bool(c, v[0], "success.all_tasks_done", &s->success_all_tasks_done));
+  if (v[0] != NULL) TRY(scn_yaml_bool(c, v[0], "success.all_tasks_done", &s->success_all_tasks_done));
   return SCN_OK;
 }
 
@@ -1264,38 +416,38 @@ enum {
   K_SENSORS, K_COUNT
 };
 
-static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
+static scn_err parse_root(scn_yaml *c, const yaml_node_t *root, scn_scenario *s) {
   static const char *const keys[K_COUNT] = {
       "name",      "seed",       "duration_s", "physics_hz", "control_hz",
       "command_latency_ticks",   "orbit",      "navigation", "vehicle",
       "timeouts",  "agents",     "tasks",      "formation",  "faults", "success",
       "dispersal", "sensors"};
-  static const keyset ks = {keys, K_COUNT, K_COUNT};
+  static const scn_yaml_keyset ks = {keys, K_COUNT, K_COUNT};
   static const char *const navs[] = {"estimated", "truth"};
   yaml_node_t *v[K_COUNT];
-  char got[SCN_SHOW_LEN + 8];
+  char got[SCN_YAML_GOT_LEN];
   uint64_t u = 0;
 
-  TRY(map_keys(c, root, "", "a mapping of scenario keys", &ks, v));
+  TRY(scn_yaml_keys(c, root, "", "a mapping of scenario keys", &ks, v));
   if (v[K_NAME] != NULL) TRY(parse_name(c, v[K_NAME], s->name));
-  if (v[K_SEED] != NULL) TRY(get_uint(c, v[K_SEED], "seed", 0, UINT64_MAX, "a non-negative integer", &s->seed));
+  if (v[K_SEED] != NULL) TRY(scn_yaml_uint(c, v[K_SEED], "seed", 0, UINT64_MAX, "a non-negative integer", &s->seed));
   if (v[K_DURATION] != NULL) {
-    TRY(get_num(c, v[K_DURATION], "duration_s", NUM_POS, &s->duration_s));
+    TRY(scn_yaml_num(c, v[K_DURATION], "duration_s", SCN_YAML_POS, &s->duration_s));
     /* ticks are 64-bit integers of nanoseconds: keep far from overflow */
     if (s->duration_s > SCN_MAX_DURATION_S)
       return FAIL(c, v[K_DURATION], "duration_s", "expected a number > 0 and <= %.0f, got %s",
                   SCN_MAX_DURATION_S, GOT(v[K_DURATION], got));
   }
   if (v[K_PHYSICS_HZ] != NULL) {
-    TRY(get_uint(c, v[K_PHYSICS_HZ], "physics_hz", 1, 100000, "a positive integer (at most 100000)", &u));
+    TRY(scn_yaml_uint(c, v[K_PHYSICS_HZ], "physics_hz", 1, 100000, "a positive integer (at most 100000)", &u));
     s->physics_hz = (uint32_t)u;
   }
   if (v[K_CONTROL_HZ] != NULL) {
-    TRY(get_uint(c, v[K_CONTROL_HZ], "control_hz", 1, 100000, "a positive integer (at most 100000)", &u));
+    TRY(scn_yaml_uint(c, v[K_CONTROL_HZ], "control_hz", 1, 100000, "a positive integer (at most 100000)", &u));
     s->control_hz = (uint32_t)u;
   }
   if (v[K_LATENCY] != NULL) {
-    TRY(get_uint(c, v[K_LATENCY], "command_latency_ticks", 0, 1, "0 or 1", &u));
+    TRY(scn_yaml_uint(c, v[K_LATENCY], "command_latency_ticks", 0, 1, "0 or 1", &u));
     s->command_latency_ticks = (uint32_t)u;
   }
   if (v[K_ORBIT] != NULL) {
@@ -1304,7 +456,7 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
   }
   if (v[K_NAVIGATION] != NULL) {
     int nav = 0;
-    TRY(get_enum(c, v[K_NAVIGATION], "navigation", navs, 2, &nav));
+    TRY(scn_yaml_enum(c, v[K_NAVIGATION], "navigation", navs, 2, &nav));
     s->navigation = nav == 1 ? SCN_NAV_TRUTH : SCN_NAV_ESTIMATED;
     s->line_navigation = (uint32_t)v[K_NAVIGATION]->start_mark.line + 1;
   }
@@ -1312,33 +464,9 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
   if (v[K_TIMEOUTS] != NULL) TRY(parse_timeouts(c, v[K_TIMEOUTS], &s->timeouts));
   if (v[K_AGENTS] != NULL) TRY(parse_agents(c, v[K_AGENTS], s));
 
-  task_nodes *nodes = NULL;
-  scn_ret r = SCN_OK;
-  if (v[K_TASKS] != NULL) {
-    const yaml_node_t *tn = v[K_TASKS];
-    if (tn->type != YAML_SEQUENCE_NODE)
-      return FAIL(c, tn, "tasks", "expected a sequence of tasks, got %s", GOT(tn, got));
-    size_t count = seq_len(tn);
-    if (count > 0) {
-      s->tasks = calloc(count, sizeof *s->tasks);
-      nodes = calloc(count, sizeof *nodes);
-      if (s->tasks == NULL || nodes == NULL) {
-        r = SCN_ERR_NOMEM;
-        goto out;
-      }
-      s->n_tasks = count;
-    }
-    for (size_t i = 0; i < count && r == SCN_OK; i++) {
-      yaml_node_t *e = node_at(c, tn->data.sequence.items.start[i]);
-      char ip[SCN_PATH_LEN];
-      path_index(ip, "tasks", i);
-      if (e == NULL)
-        r = FAIL(c, tn, ip, "malformed sequence");
-      else
-        r = parse_task(c, e, ip, &s->tasks[i], &nodes[i]);
-    }
-    if (r != SCN_OK) goto out;
-  }
+  scn_tasks_nodes *nodes = NULL;
+  scn_err r = SCN_OK;
+  if (v[K_TASKS] != NULL && (r = scn_tasks_parse(c, v[K_TASKS], s, &nodes)) != SCN_OK) goto out;
   if (v[K_FORMATION] != NULL && (r = parse_formation(c, v[K_FORMATION], &s->formation)) != SCN_OK)
     goto out;
   if (v[K_DISPERSAL] != NULL && (r = parse_dispersal(c, v[K_DISPERSAL], &s->dispersal)) != SCN_OK)
@@ -1348,25 +476,17 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
     const yaml_node_t *fn = v[K_FAULTS];
     if (fn->type != YAML_SEQUENCE_NODE)
       r = FAIL(c, fn, "faults", "expected a sequence of faults, got %s", GOT(fn, got));
-    else if (seq_len(fn) != 0)
+    else if (scn_yaml_seq_len(fn) != 0)
       r = FAIL(c, fn, "faults", "faults are not supported yet (expected [])");
     if (r != SCN_OK) goto out;
   }
   if (v[K_SUCCESS] != NULL && (r = parse_success(c, v[K_SUCCESS], s)) != SCN_OK) goto out;
 
-  if (v[K_DISPERSAL] != NULL && v[K_AGENTS] != NULL) {
-    char derr[SCN_ERR_LEN];
-    if (scn_apply_dispersal(s, derr) != SCN_OK) {
-      r = FAIL(c, v[K_DISPERSAL], "dispersal", "%s", derr + strlen("dispersal: "));
-      goto out;
-    }
-  }
-
   /* Required keys, reported at the line of the top-level mapping. */
   static const int required[] = {K_NAME, K_SEED, K_DURATION, K_AGENTS};
   for (size_t i = 0; i < sizeof required / sizeof required[0]; i++)
     if (v[required[i]] == NULL) {
-      r = missing(c, root, "", keys[required[i]]);
+      r = scn_yaml_missing(c, root, "", keys[required[i]]);
       goto out;
     }
 
@@ -1380,412 +500,56 @@ static scn_ret parse_root(ctx *c, const yaml_node_t *root, scn_scenario *s) {
                (unsigned)s->physics_hz, (unsigned)s->control_hz);
     goto out;
   }
-  for (size_t i = 0; i < s->n_tasks; i++) {
-    char kp[SCN_PATH_LEN], ip[SCN_PATH_LEN];
-    path_index(ip, "tasks", i);
-    const scn_agent *a = scn_find_agent(s, s->tasks[i].agent);
-    if (a == NULL) {
-      SUB(kp, ip, "agent");
-      r = FAIL(c, nodes[i].agent, kp, "expected the id of an agent in agents, got %d", (int)s->tasks[i].agent);
-      goto out;
-    }
-    const int port = task_port(&s->tasks[i]);
-    if (port >= a->ehs_ports) {
-      char ap[SCN_PATH_LEN];
-      SUB(ap, ip, nodes[i].action);
-      SUB(kp, ap, "port");
-      r = bad_port(c, nodes[i].port, kp, a, port);
-      goto out;
-    }
-    const scn_task *ti = &s->tasks[i];
-    if (ti->kind == SCN_TASK_CAPTURE &&
-        (r = check_partner(c, s, ti, &nodes[i], ip, "capture", ti->cap.port, ti->cap.partner,
-                           ti->cap.partner_port)) != SCN_OK)
-      goto out;
-    if (ti->kind == SCN_TASK_DOCK &&
-        (r = check_partner(c, s, ti, &nodes[i], ip, "dock", ti->dock.port, ti->dock.partner,
-                           ti->dock.partner_port)) != SCN_OK)
-      goto out;
-    /* Per agent, tasks start in order: compare with its previous task. */
-    for (size_t j = i; j-- > 0;)
-      if (s->tasks[j].agent == s->tasks[i].agent) {
-        if (s->tasks[i].t_s < s->tasks[j].t_s) {
-          SUB(kp, ip, "t");
-          r = FAIL(c, nodes[i].t, kp, "expected t >= %.17g (tasks[%zu], the previous task of agent %d), got %.17g",
-                   s->tasks[j].t_s, j, (int)s->tasks[i].agent, s->tasks[i].t_s);
-          goto out;
-        }
-        break;
-      }
-  }
+  r = scn_tasks_check(c, s, nodes);
 out:
   free(nodes);
   return r;
 }
 
-scn_ret scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
+scn_err scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
                   char err[SCN_ERR_LEN]) {
-  yaml_parser_t parser;
-  yaml_document_t doc;
   scn_scenario tmp;
-  scn_ret r = SCN_OK;
-  ctx c = {&doc, origin != NULL ? origin : "scenario", err};
+  scn_yaml_doc d;
+  yaml_node_t *root = NULL;
 
   scn_defaults(&tmp);
   scn_defaults(s);
   err[0] = '\0';
-  if (text == NULL) len = 0;
-  if (!yaml_parser_initialize(&parser)) {
-    snprintf(err, SCN_ERR_LEN, "%s:0: yaml: out of memory", c.origin);
-    return SCN_ERR_NOMEM;
+  scn_err r = scn_yaml_open(&d, text, len, origin != NULL ? origin : "scenario", err, &root);
+  if (r != SCN_OK) return r;
+  if (root == NULL)
+    r = scn_yaml_fail(&d.y, 1, "", "expected a mapping of scenario keys, got an empty document");
+  else
+    r = parse_root(&d.y, root, &tmp);
+  if (r == SCN_ENOMEM) {
+    snprintf(err, SCN_ERR_LEN, "%s:0: scenario: out of memory", d.y.origin);
+    scn_yaml_one_line(err);
   }
-  yaml_parser_set_input_string(&parser, (const unsigned char *)(text != NULL ? text : ""), len);
-
-  if (!yaml_parser_load(&parser, &doc)) goto yaml_error;
-  yaml_node_t *root = yaml_document_get_root_node(&doc);
-  if (root == NULL) {
-    yaml_document_delete(&doc);
-    fail_line(&c, 1, "", "expected a mapping of scenario keys, got an empty document");
-    yaml_parser_delete(&parser);
-    return SCN_ERR_SCHEMA;
-  }
-  r = parse_root(&c, root, &tmp);
-  yaml_document_delete(&doc);
-  if (r == SCN_OK) {
-    /* Exactly one document: a second one (even `--- {}`) is refused. */
-    yaml_document_t next;
-    if (!yaml_parser_load(&parser, &next)) goto yaml_error;
-    yaml_node_t *second = yaml_document_get_root_node(&next);
-    if (second != NULL) {
-      snprintf(err, SCN_ERR_LEN, "%s:%zu: yaml: expected a single document, found a second one",
-               c.origin, next.start_mark.line + 1);
-      one_line(err);
-      r = SCN_ERR_SYNTAX;
-    }
-    yaml_document_delete(&next);
-  }
-  yaml_parser_delete(&parser);
+  r = scn_yaml_close(&d, r);
   if (r != SCN_OK) {
     scn_free(&tmp);
-    if (r == SCN_ERR_NOMEM) {
-      snprintf(err, SCN_ERR_LEN, "%s:0: scenario: out of memory", c.origin);
-      one_line(err);
-    }
     return r;
   }
   *s = tmp;
   return SCN_OK;
-
-yaml_error:
-  scn_free(&tmp);
-  if (parser.error == YAML_MEMORY_ERROR) {
-    snprintf(err, SCN_ERR_LEN, "%s:0: yaml: out of memory", c.origin);
-    r = SCN_ERR_NOMEM;
-  } else {
-    /* Reader errors (bad UTF-8, control characters) carry no mark. */
-    size_t line = parser.error == YAML_READER_ERROR ? parser.mark.line + 1 : parser.problem_mark.line + 1;
-    snprintf(err, SCN_ERR_LEN, "%s:%zu: yaml: %s", c.origin, line,
-             parser.problem != NULL ? parser.problem : "syntax error");
-    r = SCN_ERR_SYNTAX;
-  }
-  one_line(err);
-  yaml_parser_delete(&parser);
-  return r;
 }
 
-scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
+scn_err scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]) {
   scn_defaults(s);
   err[0] = '\0';
-  FILE *f = fopen(path, "rb");
-  if (f == NULL) {
-    snprintf(err, SCN_ERR_LEN, "%s:0: file: cannot read (%s)", path, strerror(errno));
-    one_line(err);
-    return SCN_ERR_IO;
-  }
-  size_t cap = 4096, len = 0;
-  char *buf = malloc(cap);
-  if (buf == NULL) {
-    fclose(f);
-    snprintf(err, SCN_ERR_LEN, "%s:0: file: out of memory", path);
-    one_line(err);
-    return SCN_ERR_NOMEM;
-  }
-  for (;;) {
-    if (len == cap) {
-      if (cap >= SCN_MAX_FILE_BYTES) {
-        free(buf);
-        fclose(f);
-        snprintf(err, SCN_ERR_LEN, "%s:0: file: too large (more than %u bytes)", path, SCN_MAX_FILE_BYTES);
-        one_line(err);
-        return SCN_ERR_IO;
-      }
-      char *nb = realloc(buf, cap * 2);
-      if (nb == NULL) {
-        free(buf);
-        fclose(f);
-        snprintf(err, SCN_ERR_LEN, "%s:0: file: out of memory", path);
-        one_line(err);
-        return SCN_ERR_NOMEM;
-      }
-      buf = nb;
-      cap *= 2;
-    }
-    size_t got = fread(buf + len, 1, cap - len, f);
-    len += got;
-    if (got == 0) break;
-  }
-  if (ferror(f)) {
-    int e = errno;
-    free(buf);
-    fclose(f);
-    snprintf(err, SCN_ERR_LEN, "%s:0: file: cannot read (%s)", path, strerror(e != 0 ? e : EIO));
-    one_line(err);
-    return SCN_ERR_IO;
-  }
-  fclose(f);
-  scn_ret r = scn_parse(s, buf, len, path, err);
-  free(buf);
+  char *text = NULL;
+  size_t len = 0;
+  scn_err r = scn_yaml_read_file(path, &text, &len, err);
+  if (r != SCN_OK) return r;
+  r = scn_parse(s, text, len, path, err);
+  free(text);
   return r;
 }
 
-/* ---- emit ------------------------------------------------------------------ */
-
-typedef struct sbuf {
-  char *p;
-  size_t len, cap;
-  bool bad; /* out of memory: the result is NULL */
-} sbuf;
-
-#if defined(__GNUC__)
-__attribute__((format(printf, 2, 3)))
-#endif
-static void put(sbuf *b, const char *fmt, ...) {
-  if (b->bad) return;
-  for (;;) {
-    va_list ap;
-    va_start(ap, fmt);
-    int w = vsnprintf(b->p + b->len, b->cap - b->len, fmt, ap);
-    va_end(ap);
-    if (w < 0) {
-      b->bad = true;
-      return;
-    }
-    if ((size_t)w < b->cap - b->len) {
-      b->len += (size_t)w;
-      return;
-    }
-    size_t ncap = b->cap * 2;
-    while (ncap - b->len <= (size_t)w) ncap *= 2;
-    char *np = realloc(b->p, ncap);
-    if (np == NULL) {
-      b->bad = true;
-      return;
-    }
-    b->p = np;
-    b->cap = ncap;
-  }
-}
-
-/* The shortest of %.15g, %.16g, %.17g that reads back as the same double:
- * exact like %.17g, but 0.1 stays "0.1". */
-static void fmt_num(char out[40], double v) {
-  if (!isfinite(v)) {
-    snprintf(out, 40, "%s", isnan(v) ? ".nan" : (v > 0 ? ".inf" : "-.inf"));
-    return;
-  }
-  for (int prec = 15; prec <= 17; prec++) {
-    snprintf(out, 40, "%.*g", prec, v);
-    if (strtod(out, NULL) == v) return;
-  }
-}
-
-static void put_num(sbuf *b, double v) {
-  char t[40];
-  fmt_num(t, v);
-  put(b, "%s", t);
-}
-
-static void put_vec(sbuf *b, const double *v, size_t n) {
-  put(b, "[");
-  for (size_t i = 0; i < n; i++) {
-    if (i) put(b, ", ");
-    put_num(b, v[i]);
-  }
-  put(b, "]");
-}
-
-static void put_kv_num(sbuf *b, const char *indent, const char *key, double v) {
-  put(b, "%s%s: ", indent, key);
-  put_num(b, v);
-  put(b, "\n");
-}
-
-char *scn_emit(const scn_scenario *s) {
-  sbuf b = {malloc(2048), 0, 2048, false};
-  if (b.p == NULL) return NULL;
-  b.p[0] = '\0';
-  const veh_params *v = &s->vehicle;
-
-  put(&b, "# resolved scenario (swarmdock schema 1)\n");
-  put(&b, "name: \"%s\"\n", s->name);
-  put(&b, "seed: %llu\n", (unsigned long long)s->seed);
-  put_kv_num(&b, "", "duration_s", s->duration_s);
-  put(&b, "physics_hz: %u\n", (unsigned)s->physics_hz);
-  put(&b, "control_hz: %u\n", (unsigned)s->control_hz);
-  put(&b, "command_latency_ticks: %u\n", (unsigned)s->command_latency_ticks);
-  if (s->orbit == SCN_ORBIT_NONE && s->altitude_km == 500.0) {
-    put(&b, "orbit: none\n");
-  } else {
-    put(&b, "orbit: {model: %s, altitude_km: ", s->orbit == SCN_ORBIT_CW ? "cw" : "none");
-    put_num(&b, s->altitude_km);
-    put(&b, "}\n");
-  }
-  put(&b, "navigation: %s\n", s->navigation == SCN_NAV_TRUTH ? "truth" : "estimated");
-  put(&b, "vehicle:\n");
-  put_kv_num(&b, "  ", "bus_mass_kg", v->bus_mass_kg);
-  put_kv_num(&b, "  ", "ehs_mass_kg", v->ehs_mass_kg);
-  put_kv_num(&b, "  ", "thrust_max_N", v->thrust_max_N);
-  put_kv_num(&b, "  ", "torque_max_Nm", v->torque_max_Nm);
-  put_kv_num(&b, "  ", "wheel_capacity_Nms", v->wheel_capacity_Nms);
-  put_kv_num(&b, "  ", "isp_s", v->isp_s);
-  put_kv_num(&b, "  ", "j1_force_limit_N", v->j1_force_limit_N);
-  put_kv_num(&b, "  ", "joint_torque_limit_Nm", v->joint_torque_limit_Nm);
-  put(&b, "timeouts:\n");
-  put_kv_num(&b, "  ", "startup_s", s->timeouts.startup_s);
-  put_kv_num(&b, "  ", "tick_s", s->timeouts.tick_s);
-  put_kv_num(&b, "  ", "liveliness_s", s->timeouts.liveliness_s);
-  put(&b, "agents:%s\n", s->n_agents == 0 ? " []" : "");
-  for (size_t i = 0; i < s->n_agents; i++) {
-    const scn_agent *a = &s->agents[i];
-    put(&b, "  - id: %d\n    pose: ", (int)a->id);
-    put_vec(&b, a->pose, 6);
-    put(&b, "\n    velocity: ");
-    put_vec(&b, a->velocity, 3);
-    put(&b, "\n    angular_velocity: ");
-    put_vec(&b, a->angular_velocity, 3);
-    put(&b, "\n    ehs_ports: %d\n    free_drift: %s\n    bus_passive: %s\n", a->ehs_ports,
-        a->free_drift ? "true" : "false", a->bus_passive ? "true" : "false");
-  }
-  put(&b, "tasks:%s\n", s->n_tasks == 0 ? " []" : "");
-  for (size_t i = 0; i < s->n_tasks; i++) {
-    const scn_task *t = &s->tasks[i];
-    put(&b, "  - t: ");
-    put_num(&b, t->t_s);
-    put(&b, "\n    agent: %d\n", (int)t->agent);
-    if (t->kind == SCN_TASK_MAGNET) {
-      put(&b, "    magnet:\n      port: %d\n", t->mag.port);
-      put_kv_num(&b, "      ", "current_A", t->mag.current_A);
-      continue;
-    }
-    if (t->kind == SCN_TASK_CAPTURE) {
-      /* partner_port only when given: left out, any port of the partner */
-      const scn_capture *cp = &t->cap;
-      put(&b, "    capture:\n      port: %d\n      partner: %d\n", cp->port, (int)cp->partner);
-      if (cp->partner_port >= 0) put(&b, "      partner_port: %d\n", cp->partner_port);
-      put_kv_num(&b, "      ", "current_A", cp->current_A);
-      put_kv_num(&b, "      ", "timeout_s", cp->timeout_s);
-      continue;
-    }
-    if (t->kind == SCN_TASK_SLOT) {
-      const scn_slot *sl = &t->slot;
-      put(&b, "    slot:\n      pose: ");
-      put_vec(&b, sl->pose, 6);
-      put(&b, "\n");
-      put_kv_num(&b, "      ", "transit_s", sl->transit_s);
-      put_kv_num(&b, "      ", "approach_m", sl->approach_m);
-      put(&b, "      approach_dir: ");
-      put_vec(&b, sl->approach_dir, 3);
-      put(&b, "\n      root: %s\n      keep: %s\n", sl->root ? "true" : "false", sl->keep ? "true" : "false");
-      if (sl->undock_t_s >= 0.0) put_kv_num(&b, "      ", "undock_t", sl->undock_t_s);
-      continue;
-    }
-    if (t->kind == SCN_TASK_DOCK) {
-      static const char *const types[] = {"tree-child", "tree-parent", "closing"};
-      const scn_dock *d = &t->dock;
-      put(&b, "    dock:\n      port: %d\n      partner: %d\n      partner_port: %d\n      type: %s\n", d->port,
-          (int)d->partner, d->partner_port, types[d->type]);
-      put_kv_num(&b, "      ", "j2_deg", d->j2_deg);
-      put_kv_num(&b, "      ", "extend_m", d->extend_m);
-      put_kv_num(&b, "      ", "deploy_s", d->deploy_s);
-      put_kv_num(&b, "      ", "timeout_s", d->timeout_s);
-      put_kv_num(&b, "      ", "current_A", d->current_A);
-      continue;
-    }
-    if (t->kind == SCN_TASK_RELEASE) {
-      put(&b, "    release:\n      port: %d\n", t->rel.port);
-      put_kv_num(&b, "      ", "timeout_s", t->rel.timeout_s);
-      continue;
-    }
-    if (t->kind == SCN_TASK_EHS) {
-      /* Only the joints the task moves: a joint left out keeps its position. */
-      const scn_ehs *e = &t->ehs;
-      put(&b, "    ehs:\n      port: %d\n", e->port);
-      if (e->has_j2) put_kv_num(&b, "      ", "j2_deg", e->j2_deg);
-      if (e->has_j3) put_kv_num(&b, "      ", "j3_deg", e->j3_deg);
-      if (e->has_extend) put_kv_num(&b, "      ", "extend_m", e->extend_m);
-      put_kv_num(&b, "      ", "duration_s", e->duration_s);
-      put(&b, "      controller: %s\n", ehs_ctrl_name(e->controller));
-      put_kv_num(&b, "      ", "tolerance_m", e->tolerance_m);
-      put_kv_num(&b, "      ", "tolerance_deg", e->tolerance_deg);
-      continue;
-    }
-    put(&b, "    goto:\n      pose: ");
-    put_vec(&b, t->go.pose, 6);
-    put(&b, "\n");
-    put_kv_num(&b, "      ", "duration_s", t->go.duration_s);
-    put(&b, "      profile: %s\n", t->go.profile == SCN_PROFILE_TRIANGULAR ? "triangular" : "trapezoidal");
-    put_kv_num(&b, "      ", "tolerance_m", t->go.tolerance_m);
-    put_kv_num(&b, "      ", "tolerance_rad", t->go.tolerance_rad);
-  }
-  const scn_formation *f = &s->formation;
-  if (f->kind == SCN_FORMATION_NONE) {
-    put(&b, "formation: none\n");
-  } else {
-    static const char *const kinds[] = {"none", "hexagon-ring", "honeycomb"};
-    static const char *const planes[] = {"xy", "yz", "xz"};
-    put(&b, "formation:\n  kind: %s\n  rings: %d\n", kinds[f->kind], f->rings);
-    put_kv_num(&b, "  ", "spacing_m", f->spacing_m);
-    put(&b, "  plane: %s\n  centre: ", planes[f->plane]);
-    put_vec(&b, f->centre, 3);
-    put(&b, "\n");
-    put_kv_num(&b, "  ", "transit_s", f->transit_s);
-    put_kv_num(&b, "  ", "deploy_s", f->deploy_s);
-    put_kv_num(&b, "  ", "capture_timeout_s", f->capture_timeout_s);
-    put_kv_num(&b, "  ", "standoff_m", f->standoff_m);
-    put(&b, "  thruster_only: %s\n", f->thruster_only ? "true" : "false");
-    put_kv_num(&b, "  ", "contact_m", f->contact_m);
-    put(&b, "  keep: %s\n", f->keep ? "true" : "false");
-    put(&b, "  planned: %s\n", f->planned ? "true" : "false");
-  }
-  if (s->n_sensor_keys) {
-    put(&b, "sensors:\n");
-    for (size_t i = 0; i < s->n_sensor_keys; i++) {
-      const char *nm = s->sensor_keys[i].name, *dot = strchr(nm, '.');
-      const int sec = (int)(dot - nm);
-      /* one mapping per sensor: the keys of a section are together */
-      if (i == 0 || strncmp(s->sensor_keys[i - 1].name, nm, (size_t)sec + 1) != 0)
-        put(&b, "  %.*s:\n", sec, nm);
-      put_kv_num(&b, "    ", dot + 1, s->sensor_keys[i].value);
-    }
-  }
-  if (s->dispersal.on) {
-    put(&b, "dispersal:\n");
-    put_kv_num(&b, "  ", "min_m", s->dispersal.min_m);
-    put_kv_num(&b, "  ", "max_m", s->dispersal.max_m);
-  }
-  put(&b, "faults: []\n");
-  put(&b, "success: {all_tasks_done: %s}\n", s->success_all_tasks_done ? "true" : "false");
-  if (b.bad) {
-    free(b.p);
-    return NULL;
-  }
-  return b.p;
-}
-
-scn_ret scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
-  /* Everything the format accepts now runs: orbit cw (world/orbit.h) and
-   * navigation estimated (agents/nav/nav.h, the EKF on the measured
-   * sensors) as well as truth. */
+scn_err scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]) {
+  /* Everything the format accepts now runs: orbit cw (orbit.h) and
+   * navigation estimated (the EKF on the measured sensors) as well as
+   * truth. */
   (void)s;
   (void)origin;
   (void)err;

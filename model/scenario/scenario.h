@@ -1,4 +1,5 @@
-/* scenario.h — the scenario file (DESIGN.md section 6) as plain C structs.
+/* scenario.h — the scenario file (docs/scenario.md has every key, its
+ * unit, default, range and error) as plain C structs.
  *
  * One parser for every process: the orchestrator loads the YAML file, emits
  * the resolved scenario (defaults filled in) as YAML text, and publishes that
@@ -6,7 +7,7 @@
  * with the same code.  No DDS header here.
  *
  * Errors: every function that reads input fills `err` with exactly one line
- * "FILE:LINE: KEY: what was expected" and returns a negative scn_ret.
+ * "FILE:LINE: KEY: what was expected" and returns a negative scn_err.
  */
 #ifndef SD_SCENARIO_H
 #define SD_SCENARIO_H
@@ -26,13 +27,21 @@ extern "C" {
 #define SCN_NAME_LEN 64
 #define SCN_MAX_DURATION_S 1e7 /* [s] ~116 days of sim time */
 
-typedef enum scn_ret {
-  SCN_OK = 0,
-  SCN_ERR_IO = -1,     /* file missing or unreadable */
-  SCN_ERR_SYNTAX = -2, /* not YAML */
-  SCN_ERR_SCHEMA = -3, /* unknown key, wrong type, out of range, missing key */
-  SCN_ERR_NOMEM = -4
-} scn_ret;
+/* Return codes: 0 ok, negative error (one table gives enum and strings).
+ * SCN_ESCHEMA: an unknown, duplicate or missing key, a wrong type, a value
+ * out of range, a failed cross check. */
+#define SCN_ERRNO_MAP(X)                                                            \
+  X(SCN_OK, 0, "ok")                                                                \
+  X(SCN_EIO, -1, "file missing or unreadable")                                      \
+  X(SCN_ESYNTAX, -2, "not valid YAML")                                              \
+  X(SCN_ESCHEMA, -3, "not a valid scenario")                                        \
+  X(SCN_ENOMEM, -4, "out of memory")
+
+typedef enum scn_err {
+#define SCN_ENUM_(name, val, str) name = (val),
+  SCN_ERRNO_MAP(SCN_ENUM_)
+#undef SCN_ENUM_
+} scn_err;
 
 typedef enum scn_nav { SCN_NAV_ESTIMATED = 0, SCN_NAV_TRUTH = 1 } scn_nav;
 typedef enum scn_orbit { SCN_ORBIT_NONE = 0, SCN_ORBIT_CW = 1 } scn_orbit;
@@ -43,7 +52,7 @@ typedef enum scn_task_kind {
   SCN_TASK_MAGNET = 2,
   SCN_TASK_CAPTURE = 3,
   SCN_TASK_RELEASE = 4,
-  SCN_TASK_SLOT = 5,           /* a formation role (agents/gnc/guid.h): the slot */
+  SCN_TASK_SLOT = 5,           /* a formation role (docs/guidance.md): the slot */
   SCN_TASK_DOCK = 6            /* a formation role: one edge at one of the agent's ports */
 } scn_task_kind;
 
@@ -118,7 +127,7 @@ typedef struct scn_release {
 } scn_release;
 
 /* `slot: {pose, transit_s, approach_m, approach_dir, root, keep, undock_t}`:
- * the agent's place in a formation, flown by its guidance (agents/gnc/guid.h):
+ * the agent's place in a formation, flown by its guidance (docs/guidance.md):
  * transit on the motion planner's plan to the approach point (approach_m
  * out along approach_dir from the slot), approach, station keeping, then
  * its docks; the orchestrator writes these from `formation:`. */
@@ -140,7 +149,8 @@ typedef enum scn_dock_type {
 
 /* `dock: {port, partner, partner_port, type, j2_deg, extend_m, deploy_s,
  * timeout_s, current_A}`: one formation edge at `port`, made by the guidance
- * when its turn comes (guid.h): deploy toward the meeting point, capture. */
+ * when its turn comes (docs/guidance.md): deploy toward the meeting point,
+ * capture. */
 typedef struct scn_dock {
   int port;                    /* 0..ehs_ports-1 */
   int32_t partner;             /* another agent's id */
@@ -179,10 +189,10 @@ typedef enum scn_formation_kind {
   SCN_FORMATION_HONEYCOMB = 2
 } scn_formation_kind;
 
-/* `formation:` (issue 5; orchestrator/formation.h plans it).  The
- * orchestrator expands a formation into the agents' tasks (transit gotos,
- * EHS deployments, captures in the docking order) before it publishes
- * the scenario, and marks it `planned: true` so nothing expands it twice. */
+/* `formation:` (the formation planner, formation.h, plans it).  The
+ * orchestrator expands a formation into the agents' role tasks (a slot task
+ * each, a dock task at each end of every edge) before it publishes the
+ * scenario, and marks it `planned: true` so nothing expands it twice. */
 typedef struct scn_formation {
   scn_formation_kind kind;     /* none */
   int rings;                   /* honeycomb: 1..3 (6, 24, 54 cubesats); ring: 1 */
@@ -194,13 +204,13 @@ typedef struct scn_formation {
   double capture_timeout_s;    /* [s] 120 */
   double standoff_m;           /* [m] 0.07: each boom stops this short of the meeting point;
                                   the capture closes the gap */
-  bool thruster_only;          /* false; true: the comparison case of issue 5 -- the same slots
+  bool thruster_only;          /* false; true: the thruster-only comparison -- the same slots
                                   scaled to bus-to-bus contact (contact_m), flown by thrusters
                                   alone with the booms folded: slots only, no docks (with
                                   contact_m = spacing_m: the unlatched hexagon held on its
                                   slots by thrusters, the formation-keeping comparison) */
   bool keep;                   /* true: once complete the structure is flown as one body
-                                  (guid.h keep: attitude control and the structure's centre of
+                                  (docs/guidance.md, keeping: attitude control and the structure's centre of
                                   mass); false: every bus keeps holding its slot on thrusters */
   double contact_m;            /* [m] 1.0: that ring's spacing, the closest the folded cubesats
                                   hold without touching (at 0.75 m two neighbours' folded EHS
@@ -212,13 +222,16 @@ typedef struct scn_formation {
 /* `dispersal: {min_m, max_m}`: the agents' initial positions are drawn
  * (from the seed, deterministic) in the spherical shell min_m..max_m around
  * the formation centre, at least 3 m apart; their attitudes and velocities
- * stay as given. */
+ * stay as given.  The parser only reads the key: the orchestrator draws the
+ * positions when it resolves the formation (fm_disperse, formation.h) and
+ * writes them into the resolved scenario. */
 typedef struct scn_dispersal {
   bool on;
-  double min_m, max_m;         /* [m] 0 <= min < max */
+  double min_m, max_m;         /* [m] 0 <= min < max <= 1e5 */
+  uint32_t line;               /* source line of the key (errors), 0 = absent */
 } scn_dispersal;
 
-/* `sensors: {SENSOR: {FIELD: number}}` overrides of world/sensors.h's
+/* `sensors: {SENSOR: {FIELD: number}}` overrides of sensors.h's
  * defaults (sens_param_set names, e.g. "gnss.sigma_r_m"), in file order;
  * checked at load against the sensor models' ranges. */
 #define SCN_MAX_SENSOR_KEYS 48
@@ -252,20 +265,15 @@ typedef struct scn_scenario {
                                            (for scn_check_runnable's errors) */
 } scn_scenario;
 
-/* Draw the dispersed initial positions (scn_dispersal) from s->seed; the
- * parser does it, and the orchestrator again after --seed.  0 or an error
- * (no room: the agents do not fit 3 m apart). */
-scn_ret scn_apply_dispersal(scn_scenario *s, char err[]);
-
-/* Defaults of DESIGN.md section 6 (no agents, no tasks). */
+/* The defaults of docs/scenario.md (no agents, no tasks). */
 void scn_defaults(scn_scenario *s);
 void scn_vehicle_defaults(veh_params *v);
 
 /* Parse YAML text; `origin` names the source in error lines. */
-scn_ret scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
+scn_err scn_parse(scn_scenario *s, const char *text, size_t len, const char *origin,
                   char err[SCN_ERR_LEN]);
-/* Load a file (SCN_ERR_IO with "FILE:0: file: ..." when unreadable). */
-scn_ret scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]);
+/* Load a file (SCN_EIO with "FILE:0: file: ..." when unreadable). */
+scn_err scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]);
 /* Resolved scenario as YAML; scn_parse(scn_emit(s)) reproduces s exactly
  * (doubles are written with 17 significant digits). Returns malloc'd text. */
 char *scn_emit(const scn_scenario *s);
@@ -275,12 +283,13 @@ void scn_free(scn_scenario *s);
  * as the one place a future build refuses a key it cannot run yet, with
  * one error line at the key's line (line 1 when the default is the
  * problem).  Faults are still refused by the parser itself. */
-scn_ret scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]);
+scn_err scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]);
 
 const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id);
 size_t scn_agent_index(const scn_scenario *s, int32_t id); /* n_agents if absent */
 size_t scn_count_tasks(const scn_scenario *s, int32_t agent);
-const char *scn_strerror(scn_ret r);
+/* Text of a return code; "unknown scenario error" for anything else. */
+const char *scn_strerror(int err);
 
 
 #ifdef __cplusplus
