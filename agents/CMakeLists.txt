@@ -30,9 +30,9 @@ target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_c
 find_package(octomap REQUIRED)
 add_library(sd_planner STATIC gnc/planner.cpp)
 target_include_directories(sd_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gnc ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(sd_planner PUBLIC sd_gnc PRIVATE Eigen3::Eigen ${OCTOMAP_LIBRARIES})
+target_link_libraries(sd_planner PUBLIC sd_gnc PRIVATE sd_orbit Eigen3::Eigen ${OCTOMAP_LIBRARIES})
 
 # Planner-flown transits (gnc/transit.h): the planner's plans as the bus
 # controller's reference, replanned when the map of the swarm changes.
 add_library(sd_transit STATIC gnc/transit.c)
-target_link_libraries(sd_transit PUBLIC sd_planner sd_gnc)
+target_link_libraries(sd_transit PUBLIC sd_planner sd_gnc PRIVATE sd_orbit)

@@ -6,6 +6,8 @@
 // working memory lives in std::vectors local to each call.
 #include "planner.h"
 
+#include "orbit.h"
+
 #include <octomap/OcTree.h>
 
 #include <Eigen/Dense>
@@ -100,42 +102,6 @@ void cw_discrete(double n, double tau, Mat6 &A, Mat63 &B) {
 
 Vec3 cw_accel(double n, const Vec6 &x) {
   return Vec3(3.0 * n * n * x(0) + 2.0 * n * x(4), -2.0 * n * x(3), -n * n * x(2));
-}
-
-// sin(x)/x, (1 - cos x)/x^2, (x - sin x)/x^3 without cancellation.
-double f1(double x) { return std::fabs(x) < 1e-4 ? 1.0 - x * x / 6.0 : std::sin(x) / x; }
-double f2(double x) {
-  if (std::fabs(x) < 1e-4) return 0.5 - x * x / 24.0;
-  const double s = std::sin(0.5 * x);
-  return 2.0 * s * s / (x * x);
-}
-double f3(double x) {
-  const double x2 = x * x;
-  if (std::fabs(x) < 0.1)
-    return 1.0 / 6.0 - x2 / 120.0 + x2 * x2 / 5040.0 - x2 * x2 * x2 / 362880.0;
-  return (x - std::sin(x)) / (x2 * x);
-}
-
-// Closed-form CW solution from x0 with the constant acceleration u over t
-// (the textbook state transition matrix and its integral, written with
-// f1..f3 so that n -> 0 gives the double integrator).  pl_check uses this,
-// not cw_discrete, so the check is independent of the planner's model.
-void cw_exact(double n, double t, const double x0[6], const double u[3], double x[6]) {
-  const double a = n * t;
-  const double c = std::cos(a);
-  const double F1 = f1(a), F2 = f2(a), F3 = f3(a);
-  const double t2 = t * t, t3 = t2 * t;
-  const double X = x0[0], Y = x0[1], Z = x0[2], VX = x0[3], VY = x0[4], VZ = x0[5];
-  x[0] = (1.0 + 3.0 * a * a * F2) * X + t * F1 * VX + 2.0 * n * t2 * F2 * VY + t2 * F2 * u[0] +
-         2.0 * n * t3 * F3 * u[1];
-  x[1] = -6.0 * a * a * a * F3 * X + Y - 2.0 * n * t2 * F2 * VX + t * (4.0 * F1 - 3.0) * VY -
-         2.0 * n * t3 * F3 * u[0] + t2 * (4.0 * F2 - 1.5) * u[1];
-  x[2] = c * Z + t * F1 * VZ + t2 * F2 * u[2];
-  x[3] = 3.0 * n * n * t * F1 * X + c * VX + 2.0 * n * t * F1 * VY + t * F1 * u[0] +
-         2.0 * n * t2 * F2 * u[1];
-  x[4] = -6.0 * n * a * a * F2 * X - 2.0 * n * t * F1 * VX + (4.0 * c - 3.0) * VY -
-         2.0 * n * t2 * F2 * u[0] + t * (4.0 * F1 - 3.0) * u[1];
-  x[5] = -n * n * t * F1 * Z + c * VZ + t * F1 * u[2];
 }
 
 }  // namespace
@@ -1010,7 +976,7 @@ int check_impl(const pl_map &m, const pl_result &r, int S, pl_violation *first) 
     for (int s = 0; s < S && ret == PL_OK; s++) {
       const double tau = r.dt_s * s / S;
       double xs[6];
-      cw_exact(r.n_radps, tau, r.x[k], r.u[k], xs);
+      orbit_cw_propagate_forced(r.n_radps, tau, r.x[k], r.u[k], xs);
       double pl[3];
       for (int i = 0; i < 3; i++)
         pl[i] = r.x[k][i] + (r.x[k + 1][i] - r.x[k][i]) * (double)s / (double)S;
@@ -1028,7 +994,7 @@ int check_impl(const pl_map &m, const pl_result &r, int S, pl_violation *first) 
     }
     if (ret != PL_OK) break;
     double xe[6];
-    cw_exact(r.n_radps, r.dt_s, r.x[k], r.u[k], xe);
+    orbit_cw_propagate_forced(r.n_radps, r.dt_s, r.x[k], r.u[k], xe);
     double ep = 0.0, ev = 0.0, step = 0.0, vs = 0.0;
     for (int i = 0; i < 3; i++) {
       ep = std::max(ep, std::fabs(xe[i] - r.x[k + 1][i]));

@@ -8,6 +8,7 @@
 
 #include "att.h"
 #include "ehs_geom.h"
+#include "orbit.h"
 
 const char *tr_strerror(int err) {
   switch (err) {
@@ -138,42 +139,6 @@ int tr_obstacles_from(const tr_params *p, const tr_partner *partners, int n_part
 
 /* ---- CW closed form ------------------------------------------------------- */
 
-/* sin(x)/x, (1 - cos x)/x^2, (x - sin x)/x^3 without cancellation (series
- * near 0), so that n -> 0 gives the double integrator. */
-static double tr_f1(double x) { return fabs(x) < 1e-4 ? 1.0 - x * x / 6.0 : sin(x) / x; }
-static double tr_f2(double x) {
-  if (fabs(x) < 1e-4) return 0.5 - x * x / 24.0;
-  const double s = sin(0.5 * x);
-  return 2.0 * s * s / (x * x);
-}
-static double tr_f3(double x) {
-  const double x2 = x * x;
-  if (fabs(x) < 0.1) return 1.0 / 6.0 - x2 / 120.0 + x2 * x2 / 5040.0 - x2 * x2 * x2 / 362880.0;
-  return (x - sin(x)) / (x2 * x);
-}
-
-/* The CW state x(t) from x0 with the constant thrust acceleration u over t
- * (DESIGN.md section 3: x'' = 3n^2 x + 2n y' + u_x, y'' = -2n x' + u_y,
- * z'' = -n^2 z + u_z): the textbook state transition matrix and its integral
- * against u, written with f1..f3. */
-static void tr_cw_prop(double n, double t, const double x0[6], const double u[3], double x[6]) {
-  const double a = n * t;
-  const double c = cos(a);
-  const double F1 = tr_f1(a), F2 = tr_f2(a), F3 = tr_f3(a);
-  const double t2 = t * t, t3 = t2 * t;
-  const double X = x0[0], Y = x0[1], Z = x0[2], VX = x0[3], VY = x0[4], VZ = x0[5];
-  x[0] = (1.0 + 3.0 * a * a * F2) * X + t * F1 * VX + 2.0 * n * t2 * F2 * VY + t2 * F2 * u[0] +
-         2.0 * n * t3 * F3 * u[1];
-  x[1] = -6.0 * a * a * a * F3 * X + Y - 2.0 * n * t2 * F2 * VX + t * (4.0 * F1 - 3.0) * VY -
-         2.0 * n * t3 * F3 * u[0] + t2 * (4.0 * F2 - 1.5) * u[1];
-  x[2] = c * Z + t * F1 * VZ + t2 * F2 * u[2];
-  x[3] = 3.0 * n * n * t * F1 * X + c * VX + 2.0 * n * t * F1 * VY + t * F1 * u[0] +
-         2.0 * n * t2 * F2 * u[1];
-  x[4] = -6.0 * n * a * a * F2 * X - 2.0 * n * t * F1 * VX + (4.0 * c - 3.0) * VY -
-         2.0 * n * t2 * F2 * u[0] + t * (4.0 * F1 - 3.0) * u[1];
-  x[5] = -n * n * t * F1 * Z + c * VZ + t * F1 * u[2];
-}
-
 /* Distance of p from an obstacle's core (point or segment a-b). */
 static double tr_core_dist(const pl_obstacle *o, const double p[3]) {
   double d[3];
@@ -203,7 +168,7 @@ static double tr_keepout(const pl_result *r, const pl_obstacle *obs, int n_obs, 
     for (int s = 0; s < ns; s++) {
       double x[6];
       if (k < r->n)
-        tr_cw_prop(r->n_radps, r->dt_s * s / S, r->x[k], r->u[k], x);
+        orbit_cw_propagate_forced(r->n_radps, r->dt_s * s / S, r->x[k], r->u[k], x);
       else
         memcpy(x, r->x[k], sizeof x);
       for (int j = 0; j < n_obs; j++) {
@@ -419,7 +384,7 @@ int tr_ref(const tr_state *s, int64_t t_ns, traj_ref *out) {
   tau -= k * r->dt_s;
   if (tau < 0.0) tau = 0.0;
   double x[6];
-  tr_cw_prop(n, tau, r->x[k], r->u[k], x);
+  orbit_cw_propagate_forced(n, tau, r->x[k], r->u[k], x);
   memcpy(out->p, x, sizeof out->p);
   memcpy(out->v, x + 3, sizeof out->v);
   memcpy(out->a, r->u[k], sizeof out->a);

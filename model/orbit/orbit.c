@@ -488,6 +488,49 @@ int orbit_cw_propagate(double n_radps, double t_s, const double x0[6], double x_
   return ORBIT_OK;
 }
 
+/* orbit_cw_propagate is not this with u = 0: its STM writes 1 - cos as
+ * 2 sin^2(nt/2) and sums Phi x0 from 0.0, the forced form below writes
+ * a^2 (1 - cos a)/a^2 and adds no Phi_ij x_j for the zero entries, so the
+ * two differ in the last bits; orbit_cw_transfer2 (the formation's transfer
+ * costs) and the tests keep the STM. */
+
+/* sin(x)/x, (1 - cos x)/x^2, (x - sin x)/x^3 without cancellation (series
+ * near 0). */
+static double cw_f1(double x) { return fabs(x) < 1e-4 ? 1.0 - x * x / 6.0 : sin(x) / x; }
+static double cw_f2(double x) {
+  if (fabs(x) < 1e-4) return 0.5 - x * x / 24.0;
+  const double s = sin(0.5 * x);
+  return 2.0 * s * s / (x * x);
+}
+static double cw_f3(double x) {
+  const double x2 = x * x;
+  if (fabs(x) < 0.1) return 1.0 / 6.0 - x2 / 120.0 + x2 * x2 / 5040.0 - x2 * x2 * x2 / 362880.0;
+  return (x - sin(x)) / (x2 * x);
+}
+
+void orbit_cw_propagate_forced(double n_radps, double t_s, const double x0[6],
+                               const double u_mps2[3], double x_out[6]) {
+  const double n = n_radps, t = t_s;
+  const double *u = u_mps2;
+  const double a = n * t;
+  const double c = cos(a);
+  const double F1 = cw_f1(a), F2 = cw_f2(a), F3 = cw_f3(a);
+  const double t2 = t * t, t3 = t2 * t;
+  const double X = x0[0], Y = x0[1], Z = x0[2], VX = x0[3], VY = x0[4], VZ = x0[5];
+  double x[6];
+  x[0] = (1.0 + 3.0 * a * a * F2) * X + t * F1 * VX + 2.0 * n * t2 * F2 * VY + t2 * F2 * u[0] +
+         2.0 * n * t3 * F3 * u[1];
+  x[1] = -6.0 * a * a * a * F3 * X + Y - 2.0 * n * t2 * F2 * VX + t * (4.0 * F1 - 3.0) * VY -
+         2.0 * n * t3 * F3 * u[0] + t2 * (4.0 * F2 - 1.5) * u[1];
+  x[2] = c * Z + t * F1 * VZ + t2 * F2 * u[2];
+  x[3] = 3.0 * n * n * t * F1 * X + c * VX + 2.0 * n * t * F1 * VY + t * F1 * u[0] +
+         2.0 * n * t2 * F2 * u[1];
+  x[4] = -6.0 * n * a * a * F2 * X - 2.0 * n * t * F1 * VX + (4.0 * c - 3.0) * VY -
+         2.0 * n * t2 * F2 * u[0] + t * (4.0 * F1 - 3.0) * u[1];
+  x[5] = -n * n * t * F1 * Z + c * VZ + t * F1 * u[2];
+  memcpy(x_out, x, sizeof x); /* x_out may alias x0 (or u) */
+}
+
 int orbit_cw_transfer2(double n_radps, double T_s, const double x0[6], const double xf[6],
                        orbit_cw_transfer *out) {
   if (x0 == NULL || xf == NULL || out == NULL) return ORBIT_EINVAL;

@@ -173,6 +173,17 @@ int orbit_cw_accel_L(double n_radps, const double r_L[3], const double v_L[3], d
 int orbit_cw_stm(double n_radps, double t_s, double Phi[6][6]);
 /* x_out = Phi(t) x0 (x_out may alias x0). */
 int orbit_cw_propagate(double n_radps, double t_s, const double x0[6], double x_out[6]);
+/* Forced CW: x_out = x(t) from x0 with the thrust acceleration u_mps2 [m/s^2]
+ * (L) held constant over t, x'' = 3n^2 x + 2n y' + u_x, y'' = -2n x' + u_y,
+ * z'' = -n^2 z + u_z: the state transition matrix above and its integral
+ * against u, written with sin(a)/a, (1 - cos a)/a^2, (a - sin a)/a^3
+ * (a = n t, series near 0) so that n = 0 is the double integrator.  The one
+ * zero-order-hold propagation of the planner's check and the transit's
+ * reference.  Unchecked, like orbit_field_accel (called for every sample of
+ * a plan): n_radps >= 0 and finite inputs are the caller's to ensure; a
+ * non-finite input gives a non-finite output.  x_out may alias x0. */
+void orbit_cw_propagate_forced(double n_radps, double t_s, const double x0[6],
+                               const double u_mps2[3], double x_out[6]);
 
 /* Two-impulse CW transfer from x0 to xf in time T_s: dv0 at t = 0, dv1 at T.
  * Phi_rv dv0' = r_f - Phi_rr r_0 (v0' = v0 + dv0), dv1 = v_f - (Phi_vr r_0 +

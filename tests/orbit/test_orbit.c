@@ -1,8 +1,9 @@
-/* test_orbit.c — orbit module (world/orbit.h) against physics: known orbit
+/* test_orbit.c — orbit module (orbit.h) against physics: known orbit
  * figures, an inertial RK4 integration of the field, the CW ODE and its
- * invariants, frame kinematics by finite differences, point-mass brute force
- * for the gravity-gradient torque and exact inverse-square gravity for the
- * field, and hand-solved CW transfers.
+ * invariants, the forced CW propagation against an RK4 integration and
+ * closed forms, frame kinematics by finite differences, point-mass brute
+ * force for the gravity-gradient torque and exact inverse-square gravity for
+ * the field, and hand-solved CW transfers.
  */
 #include "orbit.h"
 #include "sd_test.h"
@@ -307,6 +308,184 @@ static void cw_invariants(void) {
     SD_CHECK_NEAR(c, c0, 1e-15);
     SD_CHECK_NEAR(E, E0, 1e-16); /* E0 ~ 5e-4 m^2/s^2 */
   }
+}
+
+/* ---- forced CW (orbit_cw_propagate_forced) ------------------------------- */
+
+/* RK4 of the forced CW equations in LVLH, x'' = 3n^2 x + 2n y' + u_x,
+ * y'' = -2n x' + u_y, z'' = -n^2 z + u_z, written out here (not the
+ * module's), steps of h (h < 0 integrates backwards). */
+static void cw_forced_rhs(double n, const double u[3], const double x[6], double d[6]) {
+  d[0] = x[3];
+  d[1] = x[4];
+  d[2] = x[5];
+  d[3] = 3.0 * n * n * x[0] + 2.0 * n * x[4] + u[0];
+  d[4] = -2.0 * n * x[3] + u[1];
+  d[5] = -n * n * x[2] + u[2];
+}
+static void rk4_cw_forced(double n, const double u[3], const double x0[6], double h, long steps,
+                          double x[6]) {
+  memcpy(x, x0, 6 * sizeof x[0]);
+  for (long k = 0; k < steps; k++) {
+    double k1[6], k2[6], k3[6], k4[6], y[6];
+    cw_forced_rhs(n, u, x, k1);
+    for (int i = 0; i < 6; i++) y[i] = x[i] + 0.5 * h * k1[i];
+    cw_forced_rhs(n, u, y, k2);
+    for (int i = 0; i < 6; i++) y[i] = x[i] + 0.5 * h * k2[i];
+    cw_forced_rhs(n, u, y, k3);
+    for (int i = 0; i < 6; i++) y[i] = x[i] + h * k3[i];
+    cw_forced_rhs(n, u, y, k4);
+    for (int i = 0; i < 6; i++) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  }
+}
+
+/* The forced closed form against RK4, at times that take every branch of
+ * its series (n t < 1e-4: all three; < 0.1: (a - sin a)/a^3 only; beyond:
+ * none), backwards too, and n = 0.  Bound: the motion's frequencies are n
+ * and 0 (plus the polynomial response to u, which RK4 integrates exactly),
+ * so RK4's global error is about t n^5 h^4 / 120 |x| = 1e-17 |x| at
+ * t = 3000 s, h = 0.5 s: nothing; round-off over |t| / h <= 6000 steps is
+ * <= 6000 eps |x| ~ 1.3e-12 |x|.  So 2e-11 of the state's scale (positions;
+ * velocities likewise) leaves a ~15x margin.  The series (error below
+ * a^4/120 relative at the switch, 1e-18) cannot be told apart by RK4: the
+ * bit-for-bit case below pins the branches. */
+static void cw_forced_vs_rk4(void) {
+  const double n500 = cw500().n_radps;
+  const double ics[][6] = {
+      {0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+      {-20.0, 35.0, 12.0, 0.01, -0.03, 0.005},
+      {3.0, -4.0, 5.0, 0.1, 0.05, -0.07},
+  };
+  const double us[][3] = {{0.0, 0.0, 0.0}, {2.678e-3, 0.0, 0.0}, {0.0, -2.678e-3, 0.0},
+                          {1.5e-3, -2.0e-3, 2.5e-3}};
+  const double ts[] = {0.04, 1.0, 50.0, 400.0, 3000.0, -300.0};
+  const double ns[] = {n500, 0.0};
+  double worst = 0.0;
+  for (size_t in = 0; in < 2; in++)
+    for (size_t c = 0; c < sizeof ics / sizeof ics[0]; c++)
+      for (size_t iu = 0; iu < sizeof us / sizeof us[0]; iu++)
+        for (size_t it = 0; it < sizeof ts / sizeof ts[0]; it++) {
+          const double n = ns[in], t = ts[it];
+          const long steps = (long)ceil(fabs(t) / 0.5);
+          double rk[6], cf[6];
+          rk4_cw_forced(n, us[iu], ics[c], t / (double)steps, steps, rk);
+          orbit_cw_propagate_forced(n, t, ics[c], us[iu], cf);
+          const double sr = 1.0 + nrm3(rk), sv = 1e-3 + nrm3(rk + 3);
+          const double er = dist3(rk, cf) / sr, ev = dist3(rk + 3, cf + 3) / sv;
+          if (er > worst) worst = er;
+          if (ev > worst) worst = ev;
+          SD_CHECK(er <= 2e-11);
+          SD_CHECK(ev <= 2e-11);
+        }
+  printf("forced CW vs RK4 (h = 0.5 s): worst relative error %.3e\n", worst);
+}
+
+/* Special cases with their own closed forms. */
+static void cw_forced_special_cases(void) {
+  const double n = cw500().n_radps;
+  double x[6];
+  /* u = 0: the unforced CW solution (the module's state transition matrix,
+   * written differently: equal to round-off) */
+  const double x0[6] = {-20.0, 35.0, 12.0, 0.01, -0.03, 0.005}, zero[3] = {0.0, 0.0, 0.0};
+  for (int k = -5; k <= 20; k++) {
+    double ref[6], t = 317.0 * k;
+    SD_CHECK(orbit_cw_propagate(n, t, x0, ref) == ORBIT_OK);
+    orbit_cw_propagate_forced(n, t, x0, zero, x);
+    for (int i = 0; i < 6; i++) SD_CHECK_NEAR(x[i], ref[i], 1e-12 * (1.0 + fabs(ref[i])));
+  }
+  /* n = 0: the double integrator x0 + v t + u t^2 / 2 */
+  const double f0[6] = {1.0, 2.0, 3.0, 0.5, -0.25, 0.125}, fu[3] = {0.25, -0.5, 1.0};
+  orbit_cw_propagate_forced(0.0, 4.0, f0, fu, x);
+  SD_CHECK(x[0] == 5.0 && x[1] == -3.0 && x[2] == 11.5 && x[3] == 1.5 && x[4] == -2.25 &&
+           x[5] == 4.125);
+  /* from rest at the chief, thrust u_y along-track only:
+   * x = 2 u_y / n^2 (n t - sin n t), y = u_y (4 (1 - cos n t) / n^2 - 3/2 t^2),
+   * vx = 2 u_y (1 - cos n t) / n, vy = u_y (4 sin n t / n - 3 t) */
+  const double r0[6] = {0, 0, 0, 0, 0, 0}, uy[3] = {0.0, 1e-3, 0.0};
+  for (int k = 1; k <= 12; k++) {
+    const double t = 250.0 * k, a = n * t, u = uy[1];
+    orbit_cw_propagate_forced(n, t, r0, uy, x);
+    SD_CHECK_NEAR(x[0], 2.0 * u / (n * n) * (a - sin(a)), 1e-9);
+    SD_CHECK_NEAR(x[1], u * (4.0 * (1.0 - cos(a)) / (n * n) - 1.5 * t * t), 1e-8);
+    SD_CHECK_NEAR(x[3], 2.0 * u * (1.0 - cos(a)) / n, 1e-12);
+    SD_CHECK_NEAR(x[4], u * (4.0 * sin(a) / n - 3.0 * t), 1e-12);
+    SD_CHECK(x[2] == 0.0 && x[5] == 0.0);
+  }
+  /* the thrust that holds a point at rest, u = (-3 n^2 x, 0, n^2 z), holds it */
+  const double h0[6] = {12.0, -7.0, 4.0, 0.0, 0.0, 0.0};
+  const double hu[3] = {-3.0 * n * n * h0[0], 0.0, n * n * h0[2]};
+  for (int k = 0; k <= 20; k++) {
+    orbit_cw_propagate_forced(n, 300.0 * k, h0, hu, x);
+    SD_CHECK(dist3(x, h0) <= 1e-9 && nrm3(x + 3) <= 1e-12);
+  }
+  /* x_out may alias x0 */
+  double y[6];
+  memcpy(y, x0, sizeof y);
+  orbit_cw_propagate_forced(n, 100.0, y, fu, y);
+  orbit_cw_propagate_forced(n, 100.0, x0, fu, x);
+  SD_CHECK(memcmp(x, y, sizeof x) == 0);
+}
+
+/* The forced propagation as the planner's check and the transit's reference
+ * had it, each a copy of this (kept here as the reference): the module's
+ * must give the same bits, so plans and references do not move. */
+static double ref_f1(double x) { return fabs(x) < 1e-4 ? 1.0 - x * x / 6.0 : sin(x) / x; }
+static double ref_f2(double x) {
+  if (fabs(x) < 1e-4) return 0.5 - x * x / 24.0;
+  const double s = sin(0.5 * x);
+  return 2.0 * s * s / (x * x);
+}
+static double ref_f3(double x) {
+  const double x2 = x * x;
+  if (fabs(x) < 0.1) return 1.0 / 6.0 - x2 / 120.0 + x2 * x2 / 5040.0 - x2 * x2 * x2 / 362880.0;
+  return (x - sin(x)) / (x2 * x);
+}
+static void ref_cw_prop(double n, double t, const double x0[6], const double u[3], double x[6]) {
+  const double a = n * t;
+  const double c = cos(a);
+  const double F1 = ref_f1(a), F2 = ref_f2(a), F3 = ref_f3(a);
+  const double t2 = t * t, t3 = t2 * t;
+  const double X = x0[0], Y = x0[1], Z = x0[2], VX = x0[3], VY = x0[4], VZ = x0[5];
+  x[0] = (1.0 + 3.0 * a * a * F2) * X + t * F1 * VX + 2.0 * n * t2 * F2 * VY + t2 * F2 * u[0] +
+         2.0 * n * t3 * F3 * u[1];
+  x[1] = -6.0 * a * a * a * F3 * X + Y - 2.0 * n * t2 * F2 * VX + t * (4.0 * F1 - 3.0) * VY -
+         2.0 * n * t3 * F3 * u[0] + t2 * (4.0 * F2 - 1.5) * u[1];
+  x[2] = c * Z + t * F1 * VZ + t2 * F2 * u[2];
+  x[3] = 3.0 * n * n * t * F1 * X + c * VX + 2.0 * n * t * F1 * VY + t * F1 * u[0] +
+         2.0 * n * t2 * F2 * u[1];
+  x[4] = -6.0 * n * a * a * F2 * X - 2.0 * n * t * F1 * VX + (4.0 * c - 3.0) * VY -
+         2.0 * n * t2 * F2 * u[0] + t * (4.0 * F1 - 3.0) * u[1];
+  x[5] = -n * n * t * F1 * Z + c * VZ + t * F1 * u[2];
+}
+
+static void cw_forced_bit_identical(void) {
+  const double n500 = cw500().n_radps;
+  uint64_t st = 0x5eed0f0c;
+  long cases = 0, differ = 0;
+  int branch[3] = {0, 0, 0};
+  for (int k = 0; k < 200000; k++) {
+    double x0[6], u[3], a[6], b[6];
+    for (int i = 0; i < 3; i++) {
+      x0[i] = 60.0 * urand(&st);
+      x0[3 + i] = 0.05 * urand(&st);
+      u[i] = 3e-3 * urand(&st);
+    }
+    /* times on a log scale from 1e-6 s to 1e4 s, both signs, so that n t
+     * falls on each side of the series switches 1e-4 and 0.1 */
+    const double t = (urand(&st) < 0.0 ? -1.0 : 1.0) * pow(10.0, 5.0 * urand(&st) - 1.0);
+    const double n = k % 8 == 0 ? 0.0 : (k % 8 == 1 ? 1e-3 * fabs(urand(&st)) : n500);
+    const double at = fabs(n * t);
+    branch[at < 1e-4 ? 0 : (at < 0.1 ? 1 : 2)]++;
+    ref_cw_prop(n, t, x0, u, a);
+    orbit_cw_propagate_forced(n, t, x0, u, b);
+    cases++;
+    if (memcmp(a, b, sizeof a) != 0 && differ++ == 0)
+      printf("first difference at n = %.17g, t = %.17g\n", n, t);
+  }
+  printf("%ld of %ld cases differ (n t < 1e-4: %d, < 0.1: %d, beyond: %d)\n", differ, cases,
+         branch[0], branch[1], branch[2]);
+  SD_CHECK(differ == 0);
+  SD_CHECK(branch[0] > 1000 && branch[1] > 1000 && branch[2] > 1000);
 }
 
 /* Known special cases of the CW solution. */
@@ -915,6 +1094,7 @@ static void errors(void) {
 
 SD_TEST_MAIN(SD_CASE(mean_motion_500km), SD_CASE(params_errors), SD_CASE(rk4_vs_cw),
              SD_CASE(cw_ode_fd), SD_CASE(cw_invariants), SD_CASE(cw_special_cases),
+             SD_CASE(cw_forced_vs_rk4), SD_CASE(cw_forced_special_cases), SD_CASE(cw_forced_bit_identical),
              SD_CASE(frames_roundtrip), SD_CASE(frames_kinematics), SD_CASE(field_vs_gravity),
              SD_CASE(gg_torque_aligned), SD_CASE(gg_torque_pitch), SD_CASE(gg_torque_brute_force), SD_CASE(field_cached_is_exact),
              SD_CASE(transfer_hand), SD_CASE(transfer_lands), SD_CASE(errors))
