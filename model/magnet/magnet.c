@@ -13,6 +13,8 @@
  */
 #include "magnet.h"
 
+#include "vec.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -34,17 +36,6 @@ const char *mag_strerror(int err) {
 
 /* ------------------------------------------------------------ vectors */
 
-static double dot3(const double a[3], const double b[3]) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-static void cross3(const double a[3], const double b[3], double c[3]) {
-  const double x = a[1] * b[2] - a[2] * b[1];
-  const double y = a[2] * b[0] - a[0] * b[2];
-  const double z = a[0] * b[1] - a[1] * b[0];
-  c[0] = x;
-  c[1] = y;
-  c[2] = z;
-}
 static int finite3(const double a[3]) {
   return isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]);
 }
@@ -54,28 +45,28 @@ static int finite3(const double a[3]) {
 /* Field of m at distance d along the unit direction rh (from the dipole). */
 static void field_dir(const double m[3], const double rh[3], double d, double B[3]) {
   const double k = MAG_MU0 / (4.0 * MAG_PI * d * d * d);
-  const double a = dot3(m, rh);
+  const double a = vec_dot(m, rh);
   for (int c = 0; c < 3; c++) B[c] = k * (3.0 * a * rh[c] - m[c]);
 }
 
 /* The pure dipole pair at distance d along rh (from 1 to 2). */
 static void pair_dir(const double m1[3], const double m2[3], const double rh[3], double d,
                      double F2[3], double tau1[3], double tau2[3]) {
-  const double a1 = dot3(m1, rh), a2 = dot3(m2, rh), a12 = dot3(m1, m2);
+  const double a1 = vec_dot(m1, rh), a2 = vec_dot(m2, rh), a12 = vec_dot(m1, m2);
   const double kf = 3.0 * MAG_MU0 / (4.0 * MAG_PI * d * d * d * d);
   for (int c = 0; c < 3; c++)
     F2[c] = kf * (a1 * m2[c] + a2 * m1[c] + (a12 - 5.0 * a1 * a2) * rh[c]);
   double B1[3], B2[3];
   field_dir(m1, rh, d, B1); /* field of 1 at 2 */
   field_dir(m2, rh, d, B2); /* field of 2 at 1: (m2.rh) rh is even in rh */
-  cross3(m2, B1, tau2);
-  cross3(m1, B2, tau1);
+  vec_cross(m2, B1, tau2);
+  vec_cross(m1, B2, tau1);
 }
 
 int mag_dipole_field(const double m_Am2[3], const double r_m[3], double B_T[3]) {
   if (!m_Am2 || !r_m || !B_T) return MAG_EINVAL;
   if (!finite3(m_Am2) || !finite3(r_m)) return MAG_ENONFINITE;
-  const double d = sqrt(dot3(r_m, r_m));
+  const double d = vec_norm(r_m);
   if (!(d > 0.0) || !isfinite(d)) return MAG_ERANGE;
   const double rh[3] = {r_m[0] / d, r_m[1] / d, r_m[2] / d};
   field_dir(m_Am2, rh, d, B_T);
@@ -86,7 +77,7 @@ int mag_dipole_pair(const double m1_Am2[3], const double m2_Am2[3], const double
                     double F2_N[3], double tau1_Nm[3], double tau2_Nm[3]) {
   if (!m1_Am2 || !m2_Am2 || !r_m) return MAG_EINVAL;
   if (!finite3(m1_Am2) || !finite3(m2_Am2) || !finite3(r_m)) return MAG_ENONFINITE;
-  const double d = sqrt(dot3(r_m, r_m));
+  const double d = vec_norm(r_m);
   if (!(d > 0.0) || !isfinite(d)) return MAG_ERANGE;
   const double rh[3] = {r_m[0] / d, r_m[1] / d, r_m[2] / d};
   double F[3], t1[3], t2[3];
@@ -130,7 +121,7 @@ static int tip_check(const mag_tip *t) {
   if (!finite3(t->p_W) || !finite3(t->u_W) || !isfinite(t->m_Am2)) return MAG_ENONFINITE;
   for (int c = 0; c < 3; c++)
     if (fabs(t->p_W[c]) > MAG_POS_MAX_M) return MAG_ERANGE;
-  if (!(fabs(sqrt(dot3(t->u_W, t->u_W)) - 1.0) <= MAG_AXIS_TOL)) return MAG_EAXIS;
+  if (!(fabs(vec_norm(t->u_W) - 1.0) <= MAG_AXIS_TOL)) return MAG_EAXIS;
   return MAG_OK;
 }
 
@@ -138,7 +129,7 @@ static int tip_check(const mag_tip *t) {
 static void pair_capped(const mag_params *p, const mag_tip *a, const mag_tip *b, double F[3],
                         double ta[3], double tb[3]) {
   const double r[3] = {b->p_W[0] - a->p_W[0], b->p_W[1] - a->p_W[1], b->p_W[2] - a->p_W[2]};
-  const double d = sqrt(dot3(r, r));
+  const double d = vec_norm(r);
   double rh[3];
   if (d < MAG_R_COINCIDENT_M) {
     memcpy(rh, a->u_W, sizeof rh);
@@ -156,13 +147,13 @@ static void pair_capped(const mag_params *p, const mag_tip *a, const mag_tip *b,
     const double arm[3] = {0.5 * (dc - d) * rh[0], 0.5 * (dc - d) * rh[1],
                            0.5 * (dc - d) * rh[2]};
     double corr[3];
-    cross3(arm, F, corr);
+    vec_cross(arm, F, corr);
     for (int c = 0; c < 3; c++) {
       ta[c] += corr[c];
       tb[c] += corr[c];
     }
   }
-  const double fm = sqrt(dot3(F, F));
+  const double fm = vec_norm(F);
   if (fm > p->f_contact_N) {
     const double s = p->f_contact_N / fm; /* one factor for all three keeps both laws */
     for (int c = 0; c < 3; c++) {
@@ -188,7 +179,7 @@ int mag_pair_wrench(const mag_params *p, const mag_tip *a, const mag_tip *b, dou
 static void tip_field_capped(const mag_params *p, const mag_tip *t, const double x[3],
                              double B[3]) {
   const double r[3] = {x[0] - t->p_W[0], x[1] - t->p_W[1], x[2] - t->p_W[2]};
-  const double d = sqrt(dot3(r, r));
+  const double d = vec_norm(r);
   double rh[3];
   if (d < MAG_R_COINCIDENT_M) {
     memcpy(rh, t->u_W, sizeof rh);

@@ -15,6 +15,8 @@
  */
 #include "orbit.h"
 
+#include "att.h"
+
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
@@ -36,29 +38,6 @@ const char *orbit_strerror(int err) {
 static int finite3(const double v[3]) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
 static int finite4(const double v[4]) { return finite3(v) && isfinite(v[3]); }
 static int finite6(const double v[6]) { return finite3(v) && finite3(v + 3); }
-
-static void cross3(const double a[3], const double b[3], double out[3]) {
-  double o0 = a[1] * b[2] - a[2] * b[1];
-  double o1 = a[2] * b[0] - a[0] * b[2];
-  double o2 = a[0] * b[1] - a[1] * b[0];
-  out[0] = o0;
-  out[1] = o1;
-  out[2] = o2;
-}
-
-static double norm3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
-
-/* Hamilton product a (x) b, scalar first; out may alias a or b. */
-static void quat_mul(const double a[4], const double b[4], double out[4]) {
-  double w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
-  double x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
-  double y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
-  double z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
-  out[0] = w;
-  out[1] = x;
-  out[2] = y;
-  out[3] = z;
-}
 
 static int unit_quat(const double q[4]) {
   double nn = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
@@ -186,7 +165,7 @@ static int check_inertia(const double I_B[3][3]) {
 static void gg(double n, const double o_B[3], const double I_B[3][3], double tau_B[3]) {
   double Io[3];
   for (int i = 0; i < 3; i++) Io[i] = I_B[i][0] * o_B[0] + I_B[i][1] * o_B[1] + I_B[i][2] * o_B[2];
-  cross3(o_B, Io, tau_B);
+  vec_cross(o_B, Io, tau_B);
   double k = 3.0 * n * n;
   for (int i = 0; i < 3; i++) tau_B[i] *= k;
 }
@@ -208,7 +187,7 @@ int orbit_gg_torque_R(const orbit_params *p, double t_s, const double R_IB[3][3]
     }
   double col0[3] = {R_IB[0][0], R_IB[1][0], R_IB[2][0]}, col1[3] = {R_IB[0][1], R_IB[1][1], R_IB[2][1]};
   double c01[3];
-  cross3(col0, col1, c01);
+  vec_cross(col0, col1, c01);
   if (c01[0] * R_IB[0][2] + c01[1] * R_IB[1][2] + c01[2] * R_IB[2][2] < 0.0) return ORBIT_EQUAT;
   orbit_field f;
   orbit_field_at(p, t_s, &f);
@@ -273,10 +252,8 @@ int orbit_gg_torque_q(const orbit_params *p, double t_s, const double q_IB[4],
   }
   /* o_B = q* (x) o_I (x) q, through the quaternion's rotation matrix R_IB
    * (its transpose applied to o_I). */
-  double w = q_IB[0], x = q_IB[1], y = q_IB[2], z = q_IB[3];
-  double R[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
-                    {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
-                    {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+  double R[3][3];
+  att_dcm_from_quat(q_IB, R);
   double th = p->n_radps * t_s, o_I[3] = {cos(th), sin(th), 0.0}, o_B[3];
   for (int i = 0; i < 3; i++) o_B[i] = R[0][i] * o_I[0] + R[1][i] * o_I[1] + R[2][i] * o_I[2];
   gg(p->n_radps, o_B, I_B, tau_B);
@@ -379,7 +356,7 @@ int orbit_q_LB_from_IB(const orbit_params *p, double t_s, const double q_IB[4], 
     return ORBIT_OK;
   }
   double h = 0.5 * p->n_radps * t_s, q_LI[4] = {cos(h), 0.0, 0.0, -sin(h)};
-  quat_mul(q_LI, q_IB, q_LB);
+  att_quat_mul(q_LI, q_IB, q_LB);
   return ORBIT_OK;
 }
 
@@ -391,7 +368,7 @@ int orbit_q_IB_from_LB(const orbit_params *p, double t_s, const double q_LB[4], 
     return ORBIT_OK;
   }
   double h = 0.5 * p->n_radps * t_s, q_IL[4] = {cos(h), 0.0, 0.0, sin(h)};
-  quat_mul(q_IL, q_LB, q_IB);
+  att_quat_mul(q_IL, q_LB, q_IB);
   return ORBIT_OK;
 }
 
@@ -573,6 +550,6 @@ int orbit_cw_transfer2(double n_radps, double T_s, const double x0[6], const dou
     out->dv0_L[i] = v0n[i] - x0[3 + i];
     out->dv1_L[i] = xf[3 + i] - sT[3 + i];
   }
-  out->dv_total_mps = norm3(out->dv0_L) + norm3(out->dv1_L);
+  out->dv_total_mps = vec_norm(out->dv0_L) + vec_norm(out->dv1_L);
   return ORBIT_OK;
 }
