@@ -28,7 +28,11 @@ target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_c
 # The multi-stage motion planner (FMM over an OctoMap grid, then SLQ
 # unconstrained and constrained): C++ adapters behind gnc/planner.h.
 find_package(octomap REQUIRED)
-add_library(sd_planner STATIC gnc/planner.cpp)
+add_library(sd_planner STATIC
+  gnc/planner.cpp
+  gnc/planner_map.cpp
+  gnc/planner_fmm.cpp
+  gnc/planner_slq.cpp)
 target_include_directories(sd_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gnc ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(sd_planner PUBLIC sd_gnc PRIVATE sd_orbit Eigen3::Eigen ${OCTOMAP_LIBRARIES})
 
