@@ -48,6 +48,10 @@ namespace {
 
 using namespace pl_impl;
 
+// pl_check on a result whose inputs are checked (planner.h).  Each step is
+// propagated by the closed-form forced CW solution (orbit_cw_propagate_forced),
+// not by the regulator's cw_discrete, so the check is independent of the
+// planner's model.
 int check_impl(const pl_map &m, const pl_result &r, int S, pl_violation *first) {
   pl_violation v;
   v.step = -1;
@@ -136,7 +140,7 @@ int plan_impl(const pl_map &m, const pl_params &p, const double *start, const do
   res.check_t_s = -1.0;
   res.keepout_violation_m = -kInf;
 
-  // Keep-out obstacles (planner.h stage 3).
+  // Keep-out obstacles (docs/guidance.md, "Planner", stage 3).
   const double extra = m.margin_m + std::sqrt(3.0) * m.cell_m + p.clearance_m;
   std::vector<KoObs> obs;
   for (const pl_obstacle &o : m.obs) {

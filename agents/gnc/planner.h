@@ -1,96 +1,32 @@
 /* planner.h — multi-stage warm-started motion planner of one cubesat's bus
- * (paper section "GNC", ref. [paz2023multi]: Paz-Delgado et al. 2023,
- * "multi-stage warm started optimal motion planning"; issue 5 item 2).
- * C interface of a C++17 adapter (planner.cpp: Eigen + OctoMap).  No DDS.
+ * (paper section "GNC", Paz-Delgado et al. 2023, "multi-stage warm started
+ * optimal motion planning").  C interface of a C++17 adapter (planner*.cpp:
+ * Eigen + OctoMap); no DDS.  Stages, costs and numerics: docs/guidance.md,
+ * "Planner".
  *
- * Problem.  The translational motion of the bus in LVLH (DESIGN.md section
- * 3) under Clohessy-Wiltshire dynamics with the thrust acceleration u:
- *     x'' = 3 n^2 x + 2 n y' + u_x,   y'' = -2 n x' + u_y,   z'' = -n^2 z + u_z
- * from a start state (p, v) to a goal state in a fixed time T with N steps
- * of dt = T / N, u held constant over each step (zero-order hold, as the
- * world applies a command for a whole control tick), |u_i| <= u_max per
- * LVLH axis, keeping out of obstacles (other buses: spheres; deployed
- * booms: capsules).  State x = (p [m], v [m/s]), knot k at t = k dt.
- * Joint limits are NOT part of this planner: it plans the bus only; the EHS
- * joint trajectories are planned and limited separately (ehs_ctrl.h).  The
- * body-axis thrust limit is applied per LVLH axis: exact for a bus aligned
- * with LVLH, conservative by up to sqrt(3) otherwise.
+ * Problem: the bus's translational motion in LVLH under the CW equations with
+ * the thrust acceleration u (x'' = 3n^2 x + 2n y' + u_x, y'' = -2n x' + u_y,
+ * z'' = -n^2 z + u_z), from a start to a goal state (p [m], v [m/s]) in a
+ * fixed time T with N steps of dt = T / N, u held over each step (zero-order
+ * hold, as the world applies a command), |u_i| <= u_max per LVLH axis, out
+ * of the obstacles (other buses: spheres; deployed booms: capsules).  The
+ * bus only: the EHS joints are planned and limited apart (ehs_ctrl.h).
  *
- * Map (pl_map).  The obstacles inflated by margin_m are rasterised into an
- * octomap::OcTree of resolution cell_m: a voxel is occupied when its centre
- * lies within radius + margin + h_d of the obstacle's core (point or
- * segment), h_d = cell sqrt(3) / 2 its half diagonal.  Hence every point
- * within radius + margin of a core lies in an occupied voxel, and a point in
- * an occupied voxel is within radius + margin + sqrt(3) cell of a core.
- * Space outside every obstacle is free (the map is built from the known
- * swarm, not from a sensor).
+ * Stages (pl_plan, PL_WARM_3STAGE): 1. Fast Marching on the map's voxels
+ * gives a path and initial controls; 2. SLQ (iLQR) on the exact discrete CW
+ * model tracks it, unconstrained; 3. the same regulator on the effort and
+ * terminal cost with the thrust box (control-limited DDP) and the keep-out
+ * (augmented Lagrangian), warm-started from stage 2.  PL_COLD_STAGE3 runs
+ * stage 3 alone from zero controls.  Budgets are iteration counts; wall
+ * times are reported, never used to stop.  pl_check then checks the plan on
+ * the map, independently of the optimiser.  success = stage 3 converged
+ * (inner solve converged, keep-out violation <= ko_tol_m), thrust within the
+ * box, terminal errors within goal_tol_m / goal_tol_mps, pl_check clean.
  *
- * Stages (pl_plan, mode PL_WARM_3STAGE):
- *  1. Fast Marching Method on the grid of the map's voxels within fmm_pad_m
- *     (+ 2 cells) of the segment start-goal: speed 1 in free cells, 0 in
- *     occupied cells (dilated by fmm_dilate_cells), arrival distance from
- *     the goal by the first-order upwind Eikonal update and a min-heap
- *     (Sethian 1996); the cells around the goal start with their exact
- *     distance.  The path is traced from the start by gradient descent on
- *     the trilinearly interpolated arrival field (steps of cell/4, steepest
- *     26-neighbour when a step makes no progress), lightly smoothed, and
- *     time-parametrised over T with the rest-to-rest minimum-effort profile
- *     s(t)/L = 3 tau^2 - 2 tau^3, tau = t / T.  Its finite-difference
- *     accelerations minus the CW terms are the initial controls.
- *  2. Sequential linear-quadratic regulator (SLQ / iLQR) on the discrete
- *     CW model (A, B of the exact zero-order-hold discretisation, from the
- *     matrix exponential), unconstrained, cost
- *       J2 = sum_k 1/2 w_u |u_k|^2 dt + sum_{k=1}^{N-1} 1/2 w_track |p_k - p_ref,k|^2 dt
- *          + 1/2 w_pf |p_N - p_goal|^2 + 1/2 w_vf |v_N - v_goal|^2
- *     tracking the stage-1 path p_ref.  The problem is linear-quadratic, so
- *     one iteration solves it exactly (Riccati backward pass, full step).
- *  3. The same regulator on the objective without the tracking term
- *       J = sum_k 1/2 w_u |u_k|^2 dt + 1/2 w_pf |e_p,N|^2 + 1/2 w_vf |e_v,N|^2
- *     with the constraints inside the optimiser, warm-started from stage 2:
- *       thrust  |u_i| <= u_max: control-limited DDP (Tassa et al. 2014):
- *               each backward step solves the box-constrained QP in u exactly
- *               (all 27 active sets of the 3 axes), clamped axes get zero
- *               feedback, the forward pass clamps; so the controls are
- *               always within the box.  Axes sitting at a bound get no
- *               feedback either (a clamped feedback breaks the line search's
- *               model), and a convergence so found is confirmed by one pass
- *               with feedback on every free axis;
- *       keep-out ||p - core_j|| >= r_j + margin + sqrt(3) cell + clearance_m
- *               at every knot 1..N and at ko_subsamples instants inside
- *               every step (exact ZOH propagation), for every obstacle:
- *               augmented Lagrangian (PHR penalty, Gauss-Newton Hessian),
- *               multipliers updated after each inner solve, the penalty
- *               grown by rho_growth while the violation does not fall to a
- *               quarter.  The radius keeps every point out of every
- *               occupied voxel (map, above); clearance_m absorbs the motion
- *               between the sampled instants.
- *     The warm start is the stage-2 plan brought into the thrust box by its
- *     own feedback, u = clamp(u2 + K2 (x - x2)).
- *  PL_COLD_STAGE3 runs stage 3 alone from zero controls (the free drift).
- * Regulator iteration: backward pass (Riccati, Levenberg-Marquardt
- * regularisation of Quu when a line search fails), forward pass with a
- * backtracking line search (alpha = 1, 1/2, ... 1/2048, Armijo 1e-4 on the
- * model's decrease); converged when the model's expected decrease is below
- * tol_rel |J|.
- * Budgets are iteration counts only; the times in pl_result are measured
- * (steady clock) and reported, never used to stop.  After stage 3 the plan
- * is checked against the map by pl_check, independently of the optimiser.
- *
- * success = stage 3 converged (inner solve converged and keep-out violation
- * <= ko_tol_m), thrust within the box, terminal errors within goal_tol_m /
- * goal_tol_mps, and pl_check clean.
- *
- * Replanning: pl_map_set_obstacles bumps the map's version when the set
- * changes; a result records the version it was planned on
- * (pl_result.map_version); pl_plan_stale tells when to replan (and pl_check
- * on the new map tells whether the old plan now collides).
- *
- * Memory: pl_map owns its OcTree; pl_plan allocates its working memory
- * (the FMM grid, at most fmm_max_cells cells, and the regulator's arrays)
- * per call and frees it before returning — a planning call, not a control
- * step.  pl_result is caller-allocated (about 30 kB).
- * Determinism: same map, params and inputs => bit-identical pl_result
- * except the *_time_s fields.  No C++ exception crosses this interface.
+ * Memory: pl_map owns its OcTree; pl_plan allocates its working memory per
+ * call (a planning call, not a control step); pl_result is caller-allocated
+ * (~30 kB).  Same map, params and inputs => bit-identical pl_result except
+ * the *_time_s fields.  No C++ exception crosses this interface.
  */
 #ifndef SD_PLANNER_H
 #define SD_PLANNER_H
@@ -174,11 +110,11 @@ typedef struct pl_params {
                             each).  Default 2000000 */
   /* dynamics */
   double n_radps;        /* [rad/s] mean motion of the reference orbit, >= 0.
-                            Default 1.107e-3 (500 km, NOTES.md); 0 = free space */
+                            Default 1.107e-3 (500 km, orbit.h); 0 = free space */
   double u_max_mps2;     /* [m/s^2] per-axis thrust acceleration limit.
                             Default PL_U_MAX_DEFAULT_MPS2 = 2.678e-3 */
   int n_steps;           /* N, 1..PL_MAX_N; dt = T / N.  Default 100 (T = 400 s: dt = 4 s) */
-  /* cost (file comment) */
+  /* cost J2 (stage 2) and J (stage 3): docs/guidance.md, "Planner" */
   double w_u;            /* [-] control effort weight.  Default 1 */
   double w_track;        /* [1/s^4] stage-2 tracking of the stage-1 path.  Default 1e-4 */
   double w_pf;           /* [1/s^3] terminal position weight.  Default 10 (a terminal
@@ -193,7 +129,8 @@ typedef struct pl_params {
                             Default 1 */
   double rho_growth;     /* > 1.  Default 10 */
   double rho_max;        /* [-] same units as rho0.  Default 1e9 */
-  double clearance_m;    /* [m] added to the keep-out radius (file comment).  Default 0.1 */
+  double clearance_m;    /* [m] added to the keep-out radius: absorbs the motion between the
+                            sampled instants.  Default 0.1 */
   int ko_subsamples;     /* keep-out instants inside each step besides the knots, 0..8.
                             Default 1 (the midpoint) */
   double ko_tol_m;       /* [m] largest keep-out violation of a converged plan.  Default 1e-3 */
@@ -210,7 +147,16 @@ void pl_default_params(pl_params *p);
 /* 0 when every field is finite and in range, else PL_EPARAMS (PL_EINVAL for NULL). */
 int pl_params_check(const pl_params *p);
 
-/* ---- map ---------------------------------------------------------------- */
+/* ---- map ----------------------------------------------------------------
+ * The obstacles inflated by margin_m, rasterised into an OcTree of cell_m
+ * voxels: a voxel is occupied when its centre lies within radius + margin +
+ * cell sqrt(3)/2 of the obstacle's core (point or segment).  So every point
+ * within radius + margin of a core lies in an occupied voxel, and a point in
+ * an occupied voxel is within radius + margin + sqrt(3) cell of one.  Space
+ * outside every obstacle is free (the map is the known swarm, not a sensor's).
+ * Replanning: the version grows when the set changes, a result records the
+ * version it was planned on (pl_plan_stale; pl_check on the new map tells
+ * whether the old plan now collides). */
 typedef struct pl_map pl_map;
 
 /* An empty map with p->cell_m and p->margin_m (version 0). */
@@ -241,7 +187,8 @@ typedef struct pl_stage_stats {
   int iterations;        /* accepted regulator iterations (stage 1: 0) */
   int passes;            /* backward passes run, the work the budget bounds (>= iterations) */
   int outer;             /* stage 3: multiplier updates */
-  int converged;         /* stage 1: path found; 2: converged; 3: see file comment */
+  int converged;         /* stage 1: path found; 2: converged; 3: converged with the keep-out
+                            violation <= ko_tol_m */
   double cost;           /* stage objective at the end (stage 1: path length [m]; 2: J2;
                             3: J) [m^2/s^3] */
   double time_s;         /* [s] wall time, reported only */
@@ -269,7 +216,7 @@ typedef struct pl_result {
   int converged;         /* stage 3 converged */
   int check_err;         /* pl_check's return on the map of the plan */
   double check_t_s;      /* [s] its first violation (-1 when clean) */
-  int success;           /* file comment */
+  int success;           /* the plan is usable (file comment) */
   uint64_t map_version;  /* version of the map planned on */
   double total_time_s;   /* [s] wall time of pl_plan, reported only */
 } pl_result;
@@ -319,11 +266,11 @@ typedef struct pl_fmm_out {
 
 /* Stage 1 from start to goal [m] LVLH.  arrival (may be NULL): the arrival
  * distance [m] of every cell of the domain's bounding box (INFINITY where
- * blocked, outside the domain or unreached), arrival_cap
- * entries (nx ny nz needed: on PL_EGRID *out has the grid size, so the
- * caller can allocate and call again); with it the march runs over the whole
- * grid, without it it stops once the start is reached.  path (may be NULL): up to path_cap points of
- * the smoothed path, start first, goal last.  Returns 0, PL_ENOPATH,
+ * blocked, outside the domain or unreached), arrival_cap entries (nx ny nz
+ * needed: on PL_EGRID *out has the grid size, so the caller can allocate and
+ * call again); with it the march runs over the whole grid, without it it
+ * stops once the start is reached.  path (may be NULL): up to path_cap points
+ * of the smoothed path, start first, goal last.  Returns 0, PL_ENOPATH,
  * PL_EGRID (too many cells, or arrival_cap too small) or another error. */
 int pl_fmm(const pl_map *map, const pl_params *p, const double start[3], const double goal[3],
            double *arrival, long arrival_cap, double (*path)[3], int path_cap, pl_fmm_out *out);

@@ -281,7 +281,7 @@ int fmm_run(const pl_map &m, const pl_params &p, const Vec3 &start, const Vec3 &
   for (long c = 0; c < g.ncell; c++)
     if (g.st[(size_t)c] != kKnown) g.T[(size_t)c] = kInf;
 
-  // Path: gradient descent from the start (planner.h stage 1).
+  // Path: gradient descent from the start (docs/guidance.md, "Planner", stage 1).
   double Tc;
   Vec3 grad;
   if (!interp(g, start, &Tc, nullptr) || g.val(cs[0], cs[1], cs[2]) == kInf) return PL_ENOPATH;

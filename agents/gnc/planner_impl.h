@@ -121,7 +121,7 @@ int fmm_run(const pl_map &m, const pl_params &p, const Vec3 &start, const Vec3 &
 // Exact zero-order-hold discretisation over tau: exp([[Ac, Bc]; [0, 0]] tau).
 void cw_discrete(double n, double tau, Mat6 &A, Mat63 &B);
 
-// The unforced CW acceleration of the state x (planner.h "Problem").
+// The unforced CW acceleration of the state x (planner.h, problem).
 Vec3 cw_accel(double n, const Vec6 &x);
 
 struct Slq {

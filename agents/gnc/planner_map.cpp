@@ -72,7 +72,7 @@ bool same_obstacle(const pl_obstacle &x, const pl_obstacle &y) {
   return true;
 }
 
-// Rasterise the obstacles (planner.h "Map"): a voxel is occupied when its
+// Rasterise the obstacles (planner.h, map): a voxel is occupied when its
 // centre is within radius + margin + h_d of the core.
 int build_tree(octomap::OcTree &tree, double cell, double margin,
                const std::vector<pl_obstacle> &obs, long *n_occ) {

@@ -1,87 +1,32 @@
-/* transit.h — planner-flown transits of one cubesat's bus (issue 5 item 2).
+/* transit.h — planner-flown transits of one cubesat's bus: from its current
+ * state to a goal at rest in a given time on a plan of the multi-stage
+ * planner (planner.h, PL_WARM_3STAGE), keeping out of the other cubesats,
+ * replanned when the map of the swarm changes (docs/guidance.md,
+ * "Transits").  Pure C over planner.h; no DDS: the agent's main turns the
+ * partners' AgentStatus into tr_partner, guid decides when a transit starts.
  *
- * A transit flies the bus from its current state to a goal at rest in a
- * given time on a plan of the multi-stage planner (planner.h,
- * PL_WARM_3STAGE), keeping out of the other cubesats, and replans when the
- * map of the swarm changes.  Pure C over planner.h; no DDS (STYLE.md): the
- * agent's main turns the partners' AgentStatus into tr_partner, guid decides
- * when a transit starts.
- *
- * Obstacles (tr_obstacles_from).  Every partner with a valid estimate is a
- * sphere of PL_BUS_FOLDED_RADIUS_M about its bus origin (the bus with its
- * folded EHS boxes); each of its ports whose end effector is deployed gets a
- * capsule of boom_radius_m from the bus origin to the tip.  A port is
- * deployed when its tip lies farther than deploy_tip_m from where the folded
- * tip would be (r + R(q) tip_folded_B[port]), or outside the bus sphere (a
- * tip there is covered by nothing else; the second rule only makes the first
- * safe).  Partners without a valid estimate are left out: the caller decides
- * what "valid" means (the agent: nav_ok of a fresh AgentStatus).
- * The obstacles are a snapshot: a partner's motion over the plan is not
- * predicted; tr_update replans when it has moved.
- *
- * The reference (tr_ref).  For t in [t0, t0 + T): knot k = floor((t - t0) /
- * dt) of the plan flown, propagated to t with its thrust acceleration u_k
- * held, by the closed-form Clohessy-Wiltshire solution (the textbook state
- * transition matrix and its integral: the same dynamics as the planner's
- * exact zero-order hold, and the same formulas as pl_check's); a = u_k, the
- * THRUST acceleration: the bus controller (ctrl.h) applies m a as its
- * feed-forward, which with the CW terms of the true dynamics gives the plan.
- * Before t0: the start state (knot 0) with a = u_0.  At and after t0 + T
- * (done = 1): the goal at rest, a = the thrust that holds it there, from the
- * CW equations (DESIGN.md section 3) with v = 0, a = 0:
- *     0 = 3 n^2 x + u_x,  0 = u_y,  0 = -n^2 z + u_z
- *   => u = (-3 n^2 x, 0, n^2 z).
- * Attitude: the q_hold given to tr_start (identity by default) with w_B =
- * dw_B = 0, as traj_eval does (the LVLH frame's own rate n is not added).
- *
- * Plans and the fallback.  tr_start and every replan call pl_plan with
- * params.pl, n_steps = ceil(T / dt_s) clamped to [n_steps_min, n_steps_max]
- * (params.pl.n_steps is not used).  When the planner fails, the transit
- * reports it (tr_start / tr_update return TR_EFALLBACK; tr_info.pl_err,
- * plan_success) and flies, in this order of preference:
- *   TR_FB_UNCONVERGED  the planner's own stage-3 plan when pl_plan returned
- *                      0 and the plan is clean on the map (pl_check), within
- *                      the thrust box and within goal_tol: stage 3 only did
- *                      not converge (keep-out tolerance or budget) — it is
- *                      outside every inflated obstacle at pl_check's samples;
+ * Plans.  tr_start and every replan call pl_plan with params.pl and n_steps
+ * = ceil(T / dt_s) clamped to [n_steps_min, n_steps_max] (params.pl.n_steps
+ * is not used).  When the planner fails, the call returns TR_EFALLBACK
+ * (tr_info.pl_err, plan_success) and flies, in this order of preference:
+ *   TR_FB_UNCONVERGED  the planner's stage-3 plan when pl_plan returned 0
+ *                      and the plan is clean on the map (pl_check), within
+ *                      the thrust box and goal_tol: only stage 3's
+ *                      convergence failed (keep-out tolerance or budget);
  *   TR_FB_FREE         the minimum-effort thrust-limited CW transfer that
- *                      ignores the obstacles: pl_plan on an empty map,
- *                      PL_COLD_STAGE3 (for a start at rest in free space this
- *                      is the straight rest-to-rest profile; in CW it bends
- *                      slightly).  Used on PL_ESTART, PL_EGOAL, PL_ENOPATH,
- *                      PL_EGRID, an unusable stage-3 plan, and so on.  It
- *                      may cross obstacles: tr_info.check_err and
- *                      keepout_violation_m say whether it does.
- * It ends at the goal (within goal_tol when its thrust box allows it in T);
- * after the end the reference is the goal at rest either way.  When even the
- * empty-map plan fails (an internal error) the call returns TR_EPLANNER and
- * there is no new plan (tr_start: none at all, tr_ref returns TR_ENOPLAN;
- * tr_update: the old one is kept).
- *
- * Replanning (tr_update).  The map is rebuilt (pl_map_set_obstacles) when
- * the obstacle set changed (count or kind) or any obstacle moved more than
- * replan_move_m from where the map has it (largest of its end points'
- * displacements and its radius change); smaller moves change nothing (the
- * plan's keep-out extra, sqrt(3) cell + clearance_m = 0.97 m by default,
- * absorbs them).  After a rebuild the remaining plan — from the knot at or
- * before t to the end — is checked on the new map (pl_check,
- * pl.check_samples per step); if it enters an occupied voxel, a new plan
- * starts at t from x_now (the measured state) to the same goal in
- * max(t0 + T - t, min_T_s), at most max_replans per transit.  A plan found
- * clean is not checked again until the map changes; one found colliding
- * whose replan was refused (TR_EBUDGET) or failed (TR_EPLANNER) is checked
- * again at every call, so the error persists while the collision does (each
- * failed attempt counts against max_replans).  After the end nothing is
- * replanned (a goal that became blocked is flagged in tr_info.goal_blocked).
+ *                      ignores the obstacles (pl_plan on an empty map,
+ *                      PL_COLD_STAGE3): on PL_ESTART, PL_EGOAL, PL_ENOPATH,
+ *                      PL_EGRID, an unusable stage-3 plan...; it may cross
+ *                      obstacles (tr_info.check_err, keepout_violation_m).
+ * When even the empty-map plan fails (an internal error) the call returns
+ * TR_EPLANNER and there is no new plan.
  *
  * Memory: tr_init allocates the two maps and two pl_result buffers (~30 kB
- * each: the one flown and the next), tr_fini frees them.  tr_ref allocates
- * nothing; tr_start and tr_update allocate only inside the planner's calls
- * (pl_map_set_obstacles builds an OcTree, pl_plan its working memory), which
- * are planning calls, not control steps.
- * Determinism: same inputs => same plans and bit-identical references
- * (planner.h); the wall times in tr_info are reported only.
- * Time: integer nanoseconds of sim time.  Frames: LVLH, p [m], v [m/s].
+ * each: the one flown and the next), tr_fini frees them; tr_ref allocates
+ * nothing, tr_start and tr_update only inside the planner's calls.  Same
+ * inputs => same plans and bit-identical references; the wall times in
+ * tr_info are reported only.  Time: integer nanoseconds of sim time.
+ * Frames: LVLH, p [m], v [m/s].
  */
 #ifndef SD_TRANSIT_H
 #define SD_TRANSIT_H
@@ -165,8 +110,16 @@ typedef struct tr_partner {
   double tip_LVLH[TR_MAX_PORTS][3]; /* [m] its end-effector points (tip_est_LVLH) */
 } tr_partner;
 
-/* The obstacles of partners[0..n_partners-1] (file comment) into obs[0..cap-1],
- * in partner order, each partner's sphere first then its deployed ports in
+/* The obstacles of partners[0..n_partners-1] into obs[0..cap-1]: every
+ * partner with a valid estimate is a sphere of PL_BUS_FOLDED_RADIUS_M about
+ * its bus origin (the bus with its folded EHS boxes); each of its ports whose
+ * end effector is deployed gets a capsule of boom_radius_m from the bus
+ * origin to the tip.  A port is deployed when its tip lies farther than
+ * deploy_tip_m from where the folded tip would be (r + R(q) tip_folded_B),
+ * or outside the bus sphere.  Partners without a valid estimate are left out
+ * (the caller decides what "valid" means).  A snapshot: a partner's motion
+ * is not predicted; tr_update replans when it has moved.
+ * In partner order, each partner's sphere first then its deployed ports in
  * port order; *n_obs their count.  Returns 0, TR_ETOOMANY when more than
  * min(cap, PL_MAX_OBSTACLES) would be needed (*n_obs = the count needed,
  * nothing written beyond cap), TR_ENONFINITE for a valid partner with a
@@ -239,12 +192,29 @@ int tr_start(tr_state *s, const tr_params *params, int64_t t_ns, const double x0
              const double goal[6], double T_s, const double q_hold[4], const pl_obstacle *obs,
              int n);
 
-/* The reference at t_ns (file comment).  0, TR_EINVAL (NULL), TR_ENOPLAN.
- * out->done = 1 from the plan's end on.  No allocation. */
+/* The reference at t_ns.  For t in [t0, t0 + T): knot k = floor((t - t0) /
+ * dt) of the plan flown, propagated to t with its thrust acceleration u_k
+ * held (orbit_cw_propagate_forced, the propagation of pl_check); a = u_k,
+ * the THRUST acceleration, which the bus controller (ctrl.h) applies as its
+ * feed-forward.  Before t0: knot 0 with a = u_0.  From t0 + T on (done = 1):
+ * the goal at rest with the thrust that holds it, u = (-3 n^2 x, 0, n^2 z)
+ * (the CW equations with v = 0, a = 0).  Attitude: q_hold with w_B = dw_B =
+ * 0, as traj_eval does.  0, TR_EINVAL (NULL), TR_ENOPLAN.  No allocation. */
 int tr_ref(const tr_state *s, int64_t t_ns, traj_ref *out);
 
 /* Follow the swarm at t_ns: obs[0..n-1] as now known, x_now the measured
- * state (p, v LVLH; the start of a replan).  Returns 0 nothing replanned
+ * state (p, v LVLH; the start of a replan).  The map is rebuilt when the
+ * obstacle set changed (count or kind) or an obstacle moved more than
+ * replan_move_m from where the map has it (smaller moves are within the
+ * plan's keep-out extra, sqrt(3) cell + clearance_m).  After a rebuild the
+ * remaining plan is checked on the new map (pl_check, pl.check_samples per
+ * step); if it collides, a new plan starts at t_ns from x_now to the same
+ * goal in max(t0 + T - t, min_T_s), at most max_replans per transit.  A
+ * plan found clean is not checked again until the map changes; one found
+ * colliding whose replan was refused or failed is checked again at every
+ * call (each failed attempt counts against max_replans).  After the end
+ * nothing is replanned (tr_info.goal_blocked flags a blocked goal).
+ * Returns 0 nothing replanned
  * (the map may have been rebuilt: tr_info), 1 replanned (a planner's
  * successful plan starting at t_ns from x_now), TR_EFALLBACK (replanned, but
  * flying a fallback), TR_EBUDGET (a collision found and no replans left: the

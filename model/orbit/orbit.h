@@ -1,49 +1,32 @@
-/* orbit.h — orbital relative dynamics about a circular reference orbit
- * (DESIGN.md section 3, NOTES.md "Physics references").
+/* orbit.h — relative motion about a circular reference orbit: the CW field
+ * and gravity-gradient torque, the I <-> LVLH frames, the CW propagations and
+ * two-impulse targeting (docs/physics.md, "Orbit": frames, derivation,
+ * constants).
  *
  * Scenario key `orbit: none | {model: cw, altitude_km}` (default none; with
- * cw, altitude 500 km).  Model cw is Clohessy-Wiltshire (Hill) relative
- * motion plus the gravity-gradient torque; none is free space.
+ * cw, altitude 500 km).  cw: Clohessy-Wiltshire (Hill) relative motion plus
+ * the gravity-gradient torque; none: free space, every conversion the
+ * identity (bit for bit).
  *
- * Frames.
- *   I  non-rotating, centred on the chief (the reference orbit), aligned
- *      with LVLH at t = 0.  The world simulates in I (Bullet: position-only
- *      field, so its symplectic step handles it well).
- *   L  LVLH (Hill): x radial out, y along-track, z orbit normal.  L rotates
- *      about z at +n relative to I: R_IL(t) = Rz(n t), so the chief's radial
- *      unit vector in I is o_I(t) = (cos nt, sin nt, 0).
- *   Positions/velocities in L are those of DESIGN.md section 3: the velocity
- *   is d/dt of the LVLH position (relative to the rotating frame), LVLH axes:
- *     r_L = R_LI r_I,   v_L = R_LI (v_I - omega x r_I),   omega = n z.
- *   NOTE: at t = 0 positions and attitudes coincide but velocities do not:
- *   v_L = v_I - omega x r_I (scenario velocities are LVLH: convert them with
- *   orbit_v_I_from_L, which adds omega x r).
- *   Attitudes: q_LB = q_LI (x) q_IB (Hamilton, scalar first, rotating body
- *   vectors into the outer frame).  The body rate w.r.t. inertial in body
- *   axes (gyro) is the same in both and is not converted.
- *   With model none every conversion is the identity (bit for bit).
+ * Frames.  I: non-rotating, centred on the chief, aligned with LVLH at t = 0
+ * (the world simulates in I).  L: LVLH, x radial out, y along-track, z orbit
+ * normal, turning about z at +n: R_IL(t) = Rz(n t), o_I(t) = (cos nt, sin nt,
+ * 0) the chief's radial unit vector.  Velocities in L are d/dt of the LVLH
+ * position: r_L = R_LI r_I, v_L = R_LI (v_I - omega x r_I), omega = n z; at
+ * t = 0 positions and attitudes coincide but velocities do not (scenario
+ * velocities are LVLH: orbit_v_I_from_L).  Attitudes q_LB = q_LI (x) q_IB
+ * (Hamilton, scalar first); the body rate (gyro) is the same in both.
  *
- * Dynamics (linearised two-body gravity about the chief, exact for a linear
- * field):  a_I(r_I, t) = -n^2 [r_I - 3 (o_I . r_I) o_I].  In L this gives
- * the CW equations  x'' - 3n^2 x - 2n y' = f_x/m,  y'' + 2n x' = f_y/m,
- * z'' + n^2 z = f_z/m.  For a rigid body (or each link) apply m a_I at the
- * centre of mass (exact for a linear field) plus the gravity-gradient torque
- * about the centre of mass  tau_B = 3 n^2 o_B x (I_B o_B)  (the same field
- * integrated over the body: tau = int rho x a(r_c + rho) dm).
+ * Dynamics: a_I(r_I, t) = -n^2 [r_I - 3 (o_I . r_I) o_I], in L the CW
+ * equations x'' - 3n^2 x - 2n y' = f_x/m, y'' + 2n x' = f_y/m,
+ * z'' + n^2 z = f_z/m; torque about the centre of mass tau_B = 3 n^2 o_B x
+ * (I_B o_B).  n = sqrt(mu / a^3), a = R_E + altitude (500 km: n =
+ * 1.10678e-3 rad/s, period 94.62 min).
  *
- * Constants (set by orbit_params_init):
- *   mu  = 3.986004418e14 m^3/s^2  Earth GM incl. atmosphere, WGS 84
- *         (NIMA TR8350.2, 3rd ed., table 3.1) = IERS Conventions 2010 value;
- *   R_E = 6378.137 km             WGS 84 / GRS 80 equatorial radius
- *                                 (semi-major axis of the ellipsoid);
- *   a = R_E + altitude (circular), n = sqrt(mu / a^3):
- *   500 km -> n = 1.10678e-3 rad/s, period 2 pi / n = 94.62 min.
- *
- * Pure functions of (params, time, inputs): the reference orbit is a closed
- * form of time, so there is no orbit_state and no step.  Time is sim time
- * in seconds (t_s = t_ns * 1e-9 from the tick).  Outputs may alias inputs.
- * No allocation.  All functions return 0 or a negative orbit_err; on error
- * the outputs are left unchanged.
+ * Pure functions of (params, time, inputs): no orbit_state, no step.  Time
+ * is sim time in seconds (t_s = t_ns * 1e-9).  Outputs may alias inputs.  No
+ * allocation.  The checked functions return 0 or a negative orbit_err and
+ * leave the outputs unchanged on error.
  */
 #ifndef SD_ORBIT_H
 #define SD_ORBIT_H
@@ -74,8 +57,9 @@ typedef enum orbit_err {
 /* Text of a return code; "unknown orbit error" for anything else. */
 const char *orbit_strerror(int err);
 
-#define ORBIT_MU_M3PS2 3.986004418e14 /* [m^3/s^2] WGS 84 Earth GM */
-#define ORBIT_R_EARTH_M 6378137.0     /* [m] WGS 84 equatorial radius */
+#define ORBIT_MU_M3PS2 3.986004418e14 /* [m^3/s^2] WGS 84 Earth GM incl. atmosphere (NIMA
+                                         TR8350.2 table 3.1; = IERS Conventions 2010) */
+#define ORBIT_R_EARTH_M 6378137.0     /* [m] WGS 84 / GRS 80 equatorial radius */
 /* Accepted altitudes [km]: below ~150 km drag ends a circular orbit within
  * hours; 40000 km is just above GEO (35786 km).  The scenario parser may
  * include these to check `orbit.altitude_km` with the same bounds. */

@@ -152,8 +152,8 @@ static void rk4_inertial(const orbit_params *p, const double x0[6], double h, lo
  * |x| <= 4 km (the radial offset drifts 12 pi x0 = 3.8 km) 1e-8 m;
  * round-off over 6000 steps is <= 6000 eps |x| = 5e-9 m.  So 1e-7 m
  * (position) and 1e-10 m/s (velocity: the same times n ~ 1e-3) leave a ~7x
- * margin, inside NOTES' ~1e-6 m.  The test must also see the
- * integrator: with h 20x coarser the error must rise by ~20^4 (4th order). */
+ * margin.  The test must also see the integrator: with h 20x coarser the
+ * error must rise by ~20^4 (4th order). */
 static void rk4_vs_cw(void) {
   orbit_params p = cw500();
   double n = p.n_radps, T = orbit_period_s(&p);
