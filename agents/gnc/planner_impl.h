@@ -163,6 +163,10 @@ struct Slq {
   // PHR term (1/(2 rho)) (max(0, lam + rho g)^2 - lam^2).
   double phr(double g, double l) const;
 
+  // The keep-out instants (k, jj) and their positions.
+  bool constrained(int k, int jj) const;
+  Vec3 instant_p(const std::vector<Vec6> &xx, const std::vector<Vec3> &uu, int k, int jj) const;
+
   // Objective J (without the AL terms), and the AL terms.
   void cost(const std::vector<Vec6> &xx, const std::vector<Vec3> &uu, double *J, double *Jal) const;
 

@@ -62,6 +62,18 @@ double Slq::phr(double g, double l) const {
   return (m * m - l * l) / (2.0 * rho);
 }
 
+// Knot k (jj = 0) and the sub-samples jj = 1..S of step k, except knot 0
+// (the start) and the sub-samples after knot N.
+bool Slq::constrained(int k, int jj) const { return !(jj == 0 && k == 0) && !(jj > 0 && k == N); }
+
+// Position at instant (k, jj): knot k, or sub-sample jj of step k (exact ZOH).
+Vec3 Slq::instant_p(const std::vector<Vec6> &xx, const std::vector<Vec3> &uu, int k,
+                    int jj) const {
+  return jj == 0 ? Vec3(xx[(size_t)k].head<3>())
+                 : Vec3((As[(size_t)jj - 1] * xx[(size_t)k] + Bs[(size_t)jj - 1] * uu[(size_t)k])
+                            .head<3>());
+}
+
 // Objective J (without the AL terms), and the AL terms.
 void Slq::cost(const std::vector<Vec6> &xx, const std::vector<Vec3> &uu, double *J,
                double *Jal) const {
@@ -76,11 +88,8 @@ void Slq::cost(const std::vector<Vec6> &xx, const std::vector<Vec3> &uu, double 
   if (al) {
     for (int k = 0; k <= N; k++)
       for (int jj = 0; jj <= S; jj++) {
-        if (jj == 0 && k == 0) continue;
-        if (jj > 0 && k == N) continue;
-        const Vec3 p = jj == 0 ? Vec3(xx[(size_t)k].head<3>())
-                               : Vec3((As[(size_t)jj - 1] * xx[(size_t)k] +
-                                       Bs[(size_t)jj - 1] * uu[(size_t)k]).head<3>());
+        if (!constrained(k, jj)) continue;
+        const Vec3 p = instant_p(xx, uu, k, jj);
         for (size_t o = 0; o < obs.size(); o++) {
           const KoObs &ob = obs[o];
           const double g = ob.r_ko - core_distance(ob.kind, ob.a, ob.b, p, nullptr);
@@ -98,11 +107,8 @@ double Slq::violation(const std::vector<Vec6> &xx, const std::vector<Vec3> &uu,
   double v = -kInf;
   for (int k = 0; k <= N; k++)
     for (int jj = 0; jj <= S; jj++) {
-      if (jj == 0 && k == 0) continue;
-      if (jj > 0 && k == N) continue;
-      const Vec3 p = jj == 0 ? Vec3(xx[(size_t)k].head<3>())
-                             : Vec3((As[(size_t)jj - 1] * xx[(size_t)k] +
-                                     Bs[(size_t)jj - 1] * uu[(size_t)k]).head<3>());
+      if (!constrained(k, jj)) continue;
+      const Vec3 p = instant_p(xx, uu, k, jj);
       for (size_t o = 0; o < obs.size(); o++) {
         const KoObs &ob = obs[o];
         const double g = ob.r_ko - core_distance(ob.kind, ob.a, ob.b, p, nullptr);
