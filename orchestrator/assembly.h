@@ -35,14 +35,6 @@ typedef struct asm_plan {
  * SCN_OK, SCN_ESCHEMA or SCN_ENOMEM. */
 scn_err asm_expand(scn_scenario *s, const char *origin, asm_plan *out, char err[SCN_ERR_LEN]);
 
-/* asm_expand draws the dispersal; this former entry point does nothing and
- * goes once orchestrator/main.c's prepare() stops calling it. */
-static inline scn_err scn_apply_dispersal(scn_scenario *s, char err[]) {
-  (void)s;
-  (void)err;
-  return SCN_OK;
-}
-
 typedef struct asm_status {
   int complete;               /* every planned latch made, every edge within tolerance */
   double complete_at_s;       /* [s] first tick it held, < 0 never */

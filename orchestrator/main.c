@@ -118,10 +118,9 @@ static int parse_options(int argc, char **argv, options *o) {
 /* ---- the scenario ------------------------------------------------------ */
 
 /* Everything a scenario needs before it runs, after --seed: the dispersal
- * for that seed, the formation planned into tasks (assembly.h), and the
+ * for that seed and the formation planned into tasks (asm_expand), and the
  * resolved text re-parsed as every other process will parse it. */
 static int prepare(scn_scenario *s, const char *origin, asm_plan *a, char err[SCN_ERR_LEN]) {
-  if (scn_apply_dispersal(s, err) != SCN_OK) return REPORT_EXIT_USAGE;
   if (asm_expand(s, origin, a, err) != SCN_OK) return REPORT_EXIT_USAGE;
   char *y = scn_emit(s);
   scn_scenario back;

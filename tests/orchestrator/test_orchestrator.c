@@ -737,7 +737,7 @@ static void codec_plan_from_yaml(void) {
       "extend_m: 4, deploy_s: 60, timeout_s: 30}}\n";
   scn_scenario s;
   char err[SCN_ERR_LEN];
-  const scn_ret pr = scn_parse(&s, yaml, strlen(yaml), "every-kind", err);
+  const scn_err pr = scn_parse(&s, yaml, strlen(yaml), "every-kind", err);
   if (pr != SCN_OK) fprintf(stderr, "%s\n", err);
   SD_CHECK(pr == SCN_OK);
   if (pr != SCN_OK) return;
