@@ -1,8 +1,9 @@
-/* ehs_ctrl.c — joint control of one EHS port (ehs_ctrl.h, paper section III).
+/* ehs_ctrl.c — joint control of one EHS port (ehs_ctrl.h; docs/physics.md,
+ * "EHS joint control", has the loop margins and the MPC's weights).
  *
  * Plant (ehs_ctrl.h): m_x xdd = F_y / (dx/dy) - c_y (dy/dx)^2 xd, x = x(y)
  * (paper eq. 1).  In the bar coordinate the same plant has the mass
- * m_y = m_x (dx/dy)^2, which grows from 17 kg at y_min to 7.9e5 kg at y_max
+ * m_y = m_x (dx/dy)^2, which grows from 15 kg at y_min to 6.8e5 kg at y_max
  * (|dx/dy| 5 ... 1058): a fixed-gain loop on y has a bandwidth that varies
  * by a factor ~200 along the stroke.  Hence:
  *
@@ -10,37 +11,24 @@
  *   fixed gains for m_y at mid bar stroke y_mid = (y_min + y_max)/2
  *   (kp = m_y wn^2, kd = 2 zeta wn m_y, ki = m_y wn^3 / 10), no Jacobian, no
  *   feed-forward.  Near the folded end the loop is ~60x slower than designed,
- *   near y_min ~2x faster.
- *
+ *   near y_min ~3.5x faster.
  * EHS_CTRL_GAIN_SCHEDULED: feedback linearisation through eq. 1's Jacobian,
  *   F_x = m_x (xdd_ref + 2 zeta wn (xd_ref - xd) + wn^2 (x_ref - x)) + c_x xd,
  *   F_y = F_x dx/dy at the measured y; x, xd from y, yd by eq. 1.  The loop
  *   seen by the error is then the double integrator with the PD above,
- *   whatever the stroke position.  Margin with wn = 0.5 rad/s, zeta = 0.8:
- *   L(s) = (2 zeta wn s + wn^2)/s^2 crosses over at w_c = 0.85 rad/s with
- *   70 deg of phase margin; one tick of command latency (0.1 s) plus the
- *   zero-order hold (0.05 s) cost w_c 0.15 s = 7.3 deg, leaving ~63 deg; the
- *   phase reaches -180 deg only near 10 rad/s where |L| ~ 0.08 (gain margin
- *   ~22 dB), below the 31 rad/s Nyquist rate.  The Jacobian taken one tick
- *   early is off by |d ln(dx/dy)/dx| xd dt <= 9 /m * 0.05 m/s * 0.1 s = 5 %
- *   at the folded end, well inside that margin.  pid.h does the clamp with
- *   the bar limit mapped to the extension, |F_x| <= F_y,max / |dx/dy|.
- *
+ *   whatever the stroke position (wn = 0.5 rad/s, zeta = 0.8: ~63 deg of
+ *   phase margin with one tick of latency).  pid.h does the clamp with the
+ *   bar limit mapped to the extension, |F_x| <= F_y,max / |dx/dy|.
  * EHS_CTRL_MPC: ehs_mpc.h, the QP in the drive acceleration z_j = b_j u_j,
  *   b_j = 1/(m_x dx/dy): b_0 at the measured y (the input acts now, as in the
  *   gain-scheduled law), b_j (j >= 1) at y(x_ref_j) along the reference.
- *   Weights: w_a = 1, w_x = wn^4, w_v = wn^2 (4 zeta^2 - 2), terminal P the
- *   continuous-time LQR Riccati solution for the double integrator
- *   (P = w_a [k1 k2, k1; k1, k2], k1 = sqrt(w_x/w_a), k2 = sqrt(2 k1 + w_v/w_a)),
- *   so the unconstrained MPC is the LQR with the poles of the gain-scheduled
- *   law (s^2 + 2 zeta wn s + wn^2), and the horizon only has to be long
- *   enough to see the constraints coming (1.5 s by default).
- *
+ *   The weights make the unconstrained MPC the LQR with the poles of the
+ *   gain-scheduled law, so the horizon only has to be long enough to see
+ *   the constraints coming (1.5 s by default).
  * J2, J3: PID on the angle, gains per unit of inertia scaled each tick by
  *   I_j2(x) (I_j3(x, q2)) at the measured state, feed-forward
  *   I qdd_ref + c_q qd_ref: the error dynamics are s^2 + 2 zeta wn s + wn^2
- *   (plus the slow integral) at any extension.  wn = 0.5 rad/s, zeta = 0.8:
- *   same margins as above.
+ *   (plus the slow integral) at any extension, with the same margins.
  */
 #include "ehs_ctrl.h"
 
@@ -116,13 +104,13 @@ void ehs_ctrl_default_params(ehs_ctrl_params *p, const ehs_geom *g, ehs_ctrl_kin
   p->c_y = 0.01;
   p->c_q = 0.01;
 
-  /* x loop: wn = 0.5 rad/s, zeta = 0.8 (margins in the header comment). */
+  /* x loop: wn = 0.5 rad/s, zeta = 0.8 (margins: docs/physics.md, "EHS joint control"). */
   p->wn_x = 0.5;
   p->zeta_x = 0.8;
   const double wn = p->wn_x, z = p->zeta_x;
 
   /* Baseline PID on y, fixed gains for the bar-coordinate mass at mid bar
-   * stroke (about 215 kg for the default geometry). */
+   * stroke (about 187 kg for the default geometry). */
   const double y_mid = 0.5 * (g->y_min + g->y_max);
   const double dxdy_mid = ehs_dxdy(g, y_mid);
   const double m_y = ehs_ctrl_x_mass(g, p->segments) * dxdy_mid * dxdy_mid;
@@ -142,7 +130,7 @@ void ehs_ctrl_default_params(ehs_ctrl_params *p, const ehs_geom *g, ehs_ctrl_kin
   p->j2.u_max = tau_max_Nm;
   p->j3 = p->j2;
 
-  /* MPC: 1.5 s horizon, LQR-equivalent weights (header comment). */
+  /* MPC: 1.5 s horizon, LQR-equivalent weights (docs/physics.md, "EHS joint control"). */
   int h = (int)ceil(1.5 * control_hz - 1e-9);
   if (h < 1) h = 1;
   if (h > EHS_CTRL_MPC_MAX_HORIZON) h = EHS_CTRL_MPC_MAX_HORIZON;

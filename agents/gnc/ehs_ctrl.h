@@ -1,5 +1,7 @@
-/* ehs_ctrl.h — joint control of one EHS port in the agent (paper section
- * III: "the extensible joint is non-linear ... MPC and gain scheduling").
+/* ehs_ctrl.h — joint control of one EHS port in the agent (docs/physics.md,
+ * "EHS joint control" and "Compliant ports for capture and hold"; paper
+ * section III: "the extensible joint is non-linear ... MPC and gain
+ * scheduling").
  *
  * Reference: absolute joint targets (q3, q2, extension x) reached along
  * synchronised trapezoidal profiles (traj.h's profile) from the joint
@@ -10,26 +12,21 @@
  *                            baseline the paper says cannot cope);
  *   EHS_CTRL_GAIN_SCHEDULED  PD + feed-forward on the extension x, the
  *                            resulting F_x mapped to F_y through eq. 1's
- *                            Jacobian at the current y (F_y = F_x dx/dy):
- *                            the gains are scheduled along the stroke;
+ *                            Jacobian at the current y (F_y = F_x dx/dy);
  *   EHS_CTRL_MPC             a QP every tick over a horizon of at least 1 s
- *                            on the extension dynamics linearised along
- *                            the reference, with |F_y| <= limit as a
- *                            constraint (C++/Eigen adapter, fixed
- *                            iteration budget, never a wall-clock limit).
- * Extension model used by J1's design (what the world simulates,
- * phys.h phys_ehs_spec; the bus is held by its own controller and treated
- * as fixed):
+ *                            on the extension dynamics linearised along the
+ *                            reference, |F_y| <= limit as a constraint
+ *                            (C++/Eigen adapter, fixed iteration budget).
+ * Extension model of J1's design (the world's boom, phys.h phys_ehs_spec;
+ * the bus is held by its own controller and treated as fixed):
  *     m_x xdd = F_x - c_x(y) xd,   F_x = F_y / (dx/dy),  c_x = c_y (dy/dx)^2
  *     m_x = m_links * sum_{i=1..k} ((i - 1/2)/k)^2 / k + m_tip
- * (k scissor segments, segment i moving at (i - 1/2)/k of the extension
- * rate, the tip with it; k = 4: m_x = 0.328125 m_links + m_tip = 0.70375 kg,
- * ~ m_links/3 + m_tip; the head and bar do not move with x).
- * J2 inertia about its axis through C (ehs_ctrl_j2_inertia):
- *     I_j2(x) = m_head (x_f/2)^2 + sum_i (m_links/k) r_i^2 + m_tip (x - x_f/2)^2,
- *     r_i = (i - 1/2)/k x - x_f/2,  x_f = x(y_max)
- * (segments as point masses on the boom axis, the head at the bar).
- * J3 (ehs_ctrl_j3_inertia): the boxes about x_M plus sin^2(q2) I_j2(x).
+ * with k scissor segments, segment i moving at (i - 1/2)/k of the extension
+ * rate; the world's k = EHS_SEGMENTS = 1 gives m_x = m_links/4 + m_tip =
+ * 0.61 kg (the head and bar do not move with x).  The joint inertias
+ * (ehs_geom.h ehs_j2_inertia_k, ehs_j3_inertia_k) take the segments as point
+ * masses on the boom axis and the head at the bar; J3 adds the boxes about
+ * x_M to sin^2(q2) I_j2(x).
  */
 #ifndef SD_EHS_CTRL_H
 #define SD_EHS_CTRL_H
@@ -71,8 +68,9 @@ typedef struct ehs_ctrl_params {
   int mpc_horizon;           /* steps (horizon = mpc_horizon / control_hz >= 1 s),
                                 <= EHS_CTRL_MPC_MAX_HORIZON; default 15 at 10 Hz */
   int mpc_iterations;        /* fixed QP iteration budget; default 50 */
-  /* Added to the first contract (defaults from ehs_ctrl_default_params): */
-  int segments;              /* k scissor segments of the model (4, as the world) */
+  /* The plant model (defaults from ehs_ctrl_default_params): */
+  int segments;              /* k scissor segments of the model (EHS_SEGMENTS = 1, as the
+                                world) */
   double c_y;                /* [N s/m] bar friction of the model (0.01, Table I) */
   double c_q;                /* [N m s/rad] J2/J3 friction of the model (0.01) */
   double mpc_w_x, mpc_w_v, mpc_w_a; /* MPC cost weights on the x error, xd error
@@ -140,8 +138,8 @@ void ehs_ctrl_reset(ehs_ctrl_state *s);
 double ehs_ctrl_j2_inertia(const ehs_geom *g, double x);
 /* J3 inertia estimate about x_M at extension x and J2 angle q2 [kg m^2]. */
 double ehs_ctrl_j3_inertia(const ehs_geom *g, double x, double q2);
-/* Effective mass of the extension with k segments [kg] (0.70375 for the
- * default geometry and k = 4). */
+/* Effective mass of the extension with k segments [kg] (0.61 for the
+ * default geometry and the world's k = 1, 0.70375 for k = 4). */
 double ehs_ctrl_x_mass(const ehs_geom *g, int segments);
 /* Reference of a task at t_ns (before t0: the start at rest, after: the
  * targets at rest). */
@@ -161,42 +159,29 @@ int ehs_ctrl_step_preview(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs
                           int n_preview, const ehs_ctrl_meas *m, double dt, ehs_ctrl_out *out);
 void ehs_ctrl_fini(ehs_ctrl_state *s);
 
-/* ---- compliant mode: capture and hold (DESIGN.md section 3) -------------
- *
- * "Joints go compliant (impedance or force control) for capture and hold,
- * so the closing latch does not fight position loops."  While a capture is
- * in force, and afterwards while the port is latched, the port is neither
- * position-controlled nor braked:
- *
+/* ---- compliant mode: capture and hold ----------------------------------
+ * (docs/physics.md, "Compliant ports for capture and hold").  While a
+ * capture is in force, and afterwards while the port is latched, the port
+ * is neither position-controlled nor braked, so a closing latch does not
+ * fight position loops:
  *   J1, force control on the extension x (paper eq. 1):
  *       F_x = f_pre - c_x xd,     F_y = F_x dx/dy  (virtual work, at the
  *       measured y),  |F_y| <= f_y_max_N  (clamped)
- *     a small preload toward extension (toward the partner tip ahead of the
- *     boom) plus damping on the extension rate.  Without a magnet in reach
- *     the tip creeps out at f_pre / c_x (1.3 cm/s by default: a docking
- *     probe's approach speed, below the world's ~5 cm/s latch limit).
+ *     a small preload toward the partner tip ahead of the boom plus damping
+ *     on the extension rate (latched: no preload).  Without a magnet in
+ *     reach the tip creeps out at f_pre / c_x (1.3 cm/s by default, below
+ *     the world's ~5 cm/s latch limit).
  *   J2, J3, impedance about the anchor angles (the joints at the first step
  *   after ehs_ctrl_comp_reset, i.e. when compliance started):
  *       tau = -k (q - q_anchor) - c qd,  k = wn_q^2 I(x), c = d_q I(x),
  *       |tau| <= tau_max_Nm,  I = ehs_j2_inertia_k / ehs_j3_inertia_k at the
  *     measured x (and q2): the same slow, overdamped dynamics
  *     (s^2 + d_q s + wn_q^2) at any extension.
- *
- * Why these gains (ehs_ctrl.c works the numbers): the magnet pull between
- * two tips is ~0.06 N at 5 cm (two permanent magnets coaxial) and ~1 N at
- * 2.5 cm (the near-field cap, world/magnet.h), so
- *   - the preload (0.02 N) is a third of the pull at 5 cm: within ~4 cm the
- *     magnets, not the preload, set the motion;
- *   - the J2 stiffness seen at the tip, k / L^2 -> wn_q^2 (m_links/4 + m_tip)
- *     = 0.024 N/m (L the lever from J2 to the tip), resists a 5 cm lateral
- *     offset with <= 1.2 mN, under 1/10 of the magnets' pull at any
- *     extension;
- *   - the damping is what a 10 Hz loop with one tick of command latency
- *     can hold: d dt = 1/4 puts both roots of z^2 - z + d dt at z = 1/2
- *     (the fastest non-oscillating decay; d dt >= 1 would be unstable).
- * What 10 Hz cannot do: the capped 1 N pull acts over the last ~1.5 cm in
- * well under one tick, so the contact speed is set by the magnets' work,
- * not by this damping (tests/ehs comp_magnet_capture prints it).
+ * The gains are set against the magnets' pull (~0.06 N at 5 cm, ~1 N at the
+ * 2.5 cm near-field cap, magnet.h): the preload a third of the pull at
+ * 5 cm, the J2 stiffness at the tip under 1/10 of it, the damping the
+ * fastest non-oscillating decay a 10 Hz loop with one tick of latency holds
+ * (d dt = 1/4).  ehs_ctrl.c works the numbers.
  */
 typedef struct ehs_ctrl_comp_params {
   ehs_geom geom;             /* the boom (ehs_geom_for_mass) */
@@ -207,7 +192,7 @@ typedef struct ehs_ctrl_comp_params {
                                 Within ~0.2 m of folded the bar cannot deliver it (|dx/dy| ~ 10^3):
                                 clamped at f_y_max_N */
   double c_x_Nspm;           /* [N s/m] extension damping: (control_hz / 4) m_x = 1.53 at 10 Hz
-                                (d dt = 1/4, header); lower it for a faster creep, never above
+                                (d dt = 1/4, above); lower it for a faster creep, never above
                                 control_hz m_x */
   double wn_q_radps;         /* [rad/s] 0.2: J2/J3 stiffness per unit inertia, k = wn_q^2 I(x) */
   double d_q_per_s;          /* [1/s] control_hz / 4 = 2.5: J2/J3 damping per unit inertia,
@@ -239,7 +224,7 @@ int ehs_ctrl_comp_params_validate(const ehs_ctrl_comp_params *p);
 int ehs_ctrl_comp_init(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p);
 /* Forget the anchor: the next step anchors at the measured joints. */
 void ehs_ctrl_comp_reset(ehs_ctrl_comp_state *s);
-/* One control tick of the compliant law (header).  dt [s] > 0 (the law is
+/* One control tick of the compliant law (above).  dt [s] > 0 (the law is
  * static; dt is checked like the other modes').  Errors (outputs zero, the
  * anchor untouched): EHS_CTRL_ERR_ARG, EHS_CTRL_ERR_DT, EHS_CTRL_ERR_MEAS
  * (non-finite, y outside (0, L_L)).  out->mpc_cost = 0. */

@@ -1,7 +1,7 @@
 /* ehs_mpc.h — C interface of the EHS extension MPC (C++/Eigen adapter,
  * ehs_mpc.cpp), private to ehs_ctrl.c and its tests.
  *
- * Model (ehs_ctrl.c derives the numbers): the extension state s = (x, xd)
+ * Model (the weights: docs/physics.md, "EHS joint control"): the state s = (x, xd)
  * is a double integrator sampled with a zero-order hold of dt,
  *     s_{j+1} = A s_j + B (b_j u_j + d_j),  A = [1 dt; 0 1],  B = [dt^2/2; dt]
  * u_j = F_y [N] is the input, b_j = 1/(m_x dx/dy) [m/s^2 per N] the input

@@ -140,7 +140,7 @@ typedef struct step_ctx {
   gd_state *s;
   const gd_meas *m;
   gd_out *o;
-  gd_action sink; /* where an action beyond GD_MAX_ACTIONS would go (never: file comment) */
+  gd_action sink; /* where an action beyond GD_MAX_ACTIONS would go (never: at most 1 pose + 1 per dock) */
 } step_ctx;
 
 static void note_mode(step_ctx *c, int to) {
@@ -222,7 +222,7 @@ static void act_retract(step_ctx *c, int i) {
   a->T_s = c->s->role.docks[i].deploy_s; /* j2_rad = x_m = 0: folded */
 }
 
-/* The status of the task behind dock i's newest action (file comment). */
+/* The status of the task behind dock i's newest action (guid.h, gd_meas.port_task). */
 static int task_of(const step_ctx *c, int i) {
   const gd_dock_rt *d = &c->s->dock[i];
   const int p = c->s->role.docks[i].port;

@@ -1,133 +1,32 @@
-/* guid.h — formation guidance of one cubesat: the event-driven mode machine
- * that runs its part in a formation assembly (issue 5 item 2).
+/* guid.h — formation guidance of one cubesat: the mode machine that runs its
+ * part in a formation assembly (docs/guidance.md, "Formation roles", "The
+ * mode machine", "Dock states" and "The turn rule" have every transition).
  *
- * guid DECIDES, the agent EXECUTES: each tick gd_step takes the cubesat's
- * measurements and its partners' last broadcasts and returns ACTIONS (start
- * a transit, an approach goto, an EHS deployment, a capture, a release, a
- * retraction) and EVENTS (every mode and every dock state transition).  It
- * never computes a reference: the agent main turns actions into planner
- * calls or tasks (tasks.h) and reports back how they went.  No DDS and no
- * malloc here (STYLE.md); gd_step is a pure function of the state and its
- * inputs, so the same inputs give bit-identical outputs.
+ * guid decides, the agent executes: each tick gd_step takes the cubesat's
+ * estimate and its partners' broadcasts of the previous tick and returns
+ * ACTIONS (a transit, an approach goto, an EHS deployment, a capture, a
+ * release, a retraction) and EVENTS (every mode and dock state transition,
+ * in step order).  It never computes a reference: the agent turns actions
+ * into planner calls or tasks (tasks.h) and reports back, per port, the
+ * status of the task behind its newest action with that action's seq.  No
+ * DDS and no malloc; gd_step is a pure function of the state and its inputs,
+ * so the same inputs give bit-identical outputs.
  *
- * ROLE (from the orchestrator, gd_role): the cubesat's slot (target pose,
- * transit time, approach standoff and direction, whether it is the root of
- * the docking tree, whether to keep the structure, when to undock) and its
- * DOCKS, one per formation edge at this cubesat (gd_dock), each with its edge
- * type: TREE_CHILD (the partner is my parent in the docking tree),
- * TREE_PARENT (I am the partner's parent) or CLOSING (an edge that closes a
- * cycle).  Both ends of an edge have a dock for it with the matching types.
+ * ROLE (gd_role, from the orchestrator's formation planner): the slot (pose,
+ * transit time, approach standoff and direction, root, keep, undock time)
+ * and one DOCK per formation edge at this cubesat, typed TREE_CHILD (the
+ * partner is my parent in the docking tree), TREE_PARENT (I am its parent)
+ * or CLOSING (the edge closes a cycle); both ends of an edge have a dock.
  *
- * MODES (gd_mode; the values are the AgentStatus.mode codes, idl/swarm.idl):
- *   IDLE -> TRANSIT   at the first step with t >= t0: action GD_ACT_TRANSIT,
- *                     goal = the approach point slot + approach_m approach_dir
- *                     with the slot's attitude, at rest, duration
- *                     max(transit_s - (t - t0), min_transit_s).
- *   TRANSIT -> APPROACH when meas.transit_done (the transit's plan time is
- *                     over): action GD_ACT_APPROACH, goal = the slot pose, at
- *                     rest, duration approach_s.
- *   APPROACH -> STATION once |r - slot| <= station_tol_m and |v| <=
- *                     station_tol_mps have held at every step for settle_s,
- *                     counted only from meas.approach_done (the approach
- *                     goto's time is over) on; one sample out of tolerance
- *                     restarts the count.  STATION is never left back to
- *                     APPROACH.
- *   From STATION on the mode is the SUMMARY of the docks, re-evaluated every
- *   step after the docks have moved, first rule that applies:
- *     a dock FAILED                      -> FAILED (final: gd_step does
- *                                           nothing more, no action, no event)
- *     a dock EXTEND                      -> EXTEND
- *     a dock CAPTURE, or RELEASE/RETRACT of a retry (below)  -> CAPTURE
- *     a dock RELEASE or RETRACT (undock) -> UNDOCK
- *     all docks HOLD                     -> KEEP if role.keep, every dock's
- *                                           partner broadcasts joined and
- *                                           meas.structure_complete (the agent
- *                                           knows the whole structure complete:
- *                                           from every cubesat's broadcast, all
- *                                           joined and as many latches as the
- *                                           formation has edges -- a cubesat
- *                                           whose own docks hold cannot tell
- *                                           that a ring elsewhere is still
- *                                           open), else HOLD
- *     some HOLD, the rest WAIT or DONE   -> HOLD
- *     otherwise (all WAIT or DONE, or no docks) -> STATION.
- *   A role without docks (thruster-only or keeping comparisons) ends in
- *   STATION (never KEEP).  A retry's retraction is reported as CAPTURE, not
- *   UNDOCK: the cubesat is still trying to dock, and "capture -> undock"
- *   would tell the log it is leaving (a deviation from the literal brief of
- *   issue 5, which lists every RELEASE/RETRACT under UNDOCK).
+ * Modes: IDLE -> TRANSIT -> APPROACH -> STATION, then the summary of the
+ * docks (EXTEND, CAPTURE, HOLD, KEEP, UNDOCK; FAILED is final).  Docks:
+ * WAIT -> EXTEND -> CAPTURE -> HOLD, a failed capture retried through
+ * RELEASE/RETRACT back to WAIT, an undock through RELEASE/RETRACT to DONE.
  *
- * DOCKS (gd_dock_state), each dock on its own port:
- *   WAIT -> EXTEND (action GD_ACT_EXTEND: port, j2_rad, x_m, T_s = deploy_s)
- *     at its TURN: this cubesat is in STATION, EXTEND, CAPTURE, HOLD or KEEP
- *     (at its slot, not undocking), the partner's broadcast is valid with a
- *     mode of STATION, EXTEND, CAPTURE, HOLD or KEEP (it is at its slot), and
- *       TREE_CHILD:  the partner (my parent) broadcasts joined;
- *       TREE_PARENT: I am joined;
- *       CLOSING:     I am joined and the partner broadcasts joined.
- *     JOINED (this cubesat is part of the structure): role.root, or a
- *     TREE_CHILD dock of mine is HOLD (latched to my parent); gd_joined(),
- *     published in AgentStatus.joined.
- *     Why this rule: a tree edge extends only once its parent end is in the
- *     structure, so the structure grows connected, outward from the root,
- *     and every latch joins one new cubesat to it (never two free ones to
- *     each other); a closing edge extends only when both of its
- *     ends are connected to the root, so a cycle closes after its whole tree
- *     path has latched, onto ends whose positions the structure already fixes
- *     (no latch closes a loop of free bodies).
- *   EXTEND -> CAPTURE when the deployment reports DONE, or the port is
- *     already latched (the tips met early): action GD_ACT_CAPTURE (port,
- *     partner, partner_port, current_A, timeout_s = capture_timeout_s).
- *     A deployment that FAILED -> FAILED (no retry).
- *   CAPTURE -> HOLD when meas.latched[p] with latch_peer == partner and
- *     latch_peer_port == partner_port.
- *   A FAILED CAPTURE is: the capture task FAILED (its timeout), or the port
- *     latched to someone else (another cubesat or another port).  It counts
- *     one failure; with failures <= max_retries the dock RETRIES:
- *       CAPTURE -> RETRACT (action GD_ACT_RETRACT: fold the boom, T_s =
- *       deploy_s) -> WAIT on the retraction's DONE, where the turn rule
- *       applies again (a retry starts from the folded boom, exactly as the
- *       first attempt did);  latched to someone else it first releases:
- *       CAPTURE -> RELEASE (action GD_ACT_RELEASE) -> RETRACT when unlatched
- *       -> WAIT.
- *     With failures > max_retries: CAPTURE -> FAILED, no action (the capture
- *     task has ended: tasks.h brakes the joints and turns the coil off).
- *   HOLD -> CAPTURE when the latch is lost without a release (a breakaway):
- *     action GD_ACT_CAPTURE again, counted as a failure (FAILED when the
- *     retries are exhausted).  So is a capture task reporting DONE while the
- *     port is not latched (a latch lost between two steps): a new
- *     GD_ACT_CAPTURE, the dock stays CAPTURE (no event: no state changed).
- *   UNDOCK: at the first step at or after role.undock_ns (>= 0) with the
- *     cubesat in STATION or later, once: HOLD -> RELEASE (action
- *     GD_ACT_RELEASE), EXTEND/CAPTURE -> RETRACT (action GD_ACT_RETRACT: the
- *     boom is out, the attempt is abandoned), WAIT -> DONE, a retry in
- *     RELEASE/RETRACT goes on as an undock (to DONE, not WAIT).  Then
- *     RELEASE -> RETRACT when unlatched (action GD_ACT_RETRACT), RETRACT ->
- *     DONE on the retraction's DONE; all DONE -> STATION, where the cubesat
- *     stays (no dock ever starts again).  A release or retraction that
- *     FAILED -> FAILED.  Give every role of a formation the same undock_ns:
- *     a partner still in HOLD sees the unlatch as a breakaway.
- *   At most one measurement-driven transition per dock and step (a dock that
- *   went back to WAIT may take its turn in the same step).
- *
- * Step order (deterministic): validate; IDLE/TRANSIT/APPROACH; then, from
- * STATION on: the undock trigger, each dock's measurement-driven transition
- * (dock index order), joined, each WAIT dock's turn (index order), the
- * summary.  Events come out in that order; each names the transition.
- *
- * Port task reports (meas.port_task, port_seq): every action carries a seq
- * (1, 2, ... per gd_init/gd_reset).  The agent reports for each port the
- * status of the task it started for the newest action on that port and
- * that action's seq; guid reads port_task[p] only when port_seq[p] is the
- * seq of its own newest action on port p (else the report is of an older
- * task, or the action has not been executed yet: RUNNING; so does
- * GD_TASK_NONE with the right seq).  A stale report is thus explicit,
- * never mistaken for the new task's result.
- *
- * Frames and units: positions LVLH [m] of the bus frame origin, velocities
- * relative to the rotating LVLH frame [m/s], pose angles intrinsic z-y-x
- * roll pitch yaw [rad] (DESIGN.md section 3), times integer sim ns in, s in
- * durations.
+ * Frames and units (docs/physics.md, "Frames and conventions"): positions
+ * LVLH [m] of the bus frame origin, velocities relative to the rotating LVLH
+ * frame [m/s], pose angles intrinsic z-y-x roll pitch yaw [rad]; times
+ * integer sim ns, durations s.
  */
 #ifndef SD_GUID_H
 #define SD_GUID_H
@@ -239,19 +138,19 @@ typedef enum gd_event_kind {
 
 typedef struct gd_params {
   double settle_s;        /* [s] time in tolerance after the approach before STATION.
-                             Default 20 (issue 5; 200 ticks at 10 Hz).  Raise it when a
+                             Default 20 (200 ticks at 10 Hz).  Raise it when a
                              bus still rings through the tolerance after the approach;
                              0..1e6 */
-  double station_tol_m;   /* [m] |r - slot| for STATION.  Default 0.05 (issue 5; the goto
-                             done tolerance of DESIGN.md section 6); > 0 */
-  double station_tol_mps; /* [m/s] |v| for STATION.  Default 0.005 (issue 5: < 0.1 m of drift
+  double station_tol_m;   /* [m] |r - slot| for STATION.  Default 0.05 (the approach
+                             goto's position tolerance); > 0 */
+  double station_tol_mps; /* [m/s] |v| for STATION.  Default 0.005 (< 0.1 m of drift
                              over settle_s); > 0 */
-  double approach_s;      /* [s] approach goto duration.  Default 120 (issue 5; the paper's
+  double approach_s;      /* [s] approach goto duration.  Default 120 (the paper's
                              deployments take 120 s too); > 0 */
-  double min_transit_s;   /* [s] shortest transit when the role starts late.  Default 60 (issue 5);
+  double min_transit_s;   /* [s] shortest transit when the role starts late.  Default 60;
                              > 0 */
   int max_retries;        /* capture retries (failed captures and breakaways) before FAILED.
-                             Default 1 (issue 5): two
+                             Default 1: two
                              attempts per dock; 0..1000 */
 } gd_params;
 
@@ -303,10 +202,12 @@ typedef struct gd_meas {
   int latched[GD_MAX_PORTS];           /* nonzero: port p's end effector latched */
   int32_t latch_peer[GD_MAX_PORTS];    /* agent id it is latched to (0 none) */
   int latch_peer_port[GD_MAX_PORTS];   /* that agent's port (-1 none) */
-  int port_task[GD_MAX_PORTS];         /* gd_task_status of port p's task (file comment) */
+  int port_task[GD_MAX_PORTS];         /* gd_task_status of port p's task; read only when
+                                          port_seq[p] is the seq of guid's newest action on
+                                          p, else (and for GD_TASK_NONE) taken as RUNNING */
   uint32_t port_seq[GD_MAX_PORTS];     /* seq of the action that task was started for, 0 none */
-  int structure_complete;              /* nonzero: the whole structure is complete (KEEP needs it;
-                                          file comment) */
+  int structure_complete;              /* nonzero: the whole structure is complete (KEEP needs it:
+                                          every cubesat joined, as many latches as edges) */
   int n_partners;                      /* 0..GD_MAX_PARTNERS */
   gd_partner partners[GD_MAX_PARTNERS];
 } gd_meas;
@@ -374,11 +275,12 @@ typedef struct gd_state {
 int gd_init(gd_state *s, const gd_params *p, const gd_role *role);
 /* Back to the state right after gd_init (same params and role). */
 void gd_reset(gd_state *s);
-/* One tick (file comment).  0, or GD_EINVAL / GD_EMEAS / GD_ESTALE with the
+/* One tick (docs/guidance.md, "The turn rule", step order).  0, or GD_EINVAL / GD_EMEAS / GD_ESTALE with the
  * state unchanged and out holding the current mode, no action, no event. */
 int gd_step(gd_state *s, const gd_meas *m, gd_out *out);
 
-/* Part of the structure (file comment, JOINED); 0 for NULL. */
+/* Part of the structure (JOINED: the root, or a TREE_CHILD dock in HOLD;
+ * docs/guidance.md, "The turn rule"); 0 for NULL. */
 int gd_joined(const gd_state *s);
 
 /* Names: "idle", "transit", ... ; "wait", "extend", ... ; "transit", "extend",

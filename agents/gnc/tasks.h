@@ -1,45 +1,26 @@
 /* tasks.h — the agent's task list (guidance): which task is in force on
  * each channel (the pose; each EHS port's joints; each port's coil), its
- * reference, and when it is done or has failed.  No DDS here: the agent
- * main converts Plan samples into tsk_task and feeds measurements in.
+ * reference, and when it is done or has failed (docs/guidance.md, "Tasks":
+ * channels, profiles, the done/failed table, port modes, coil currents).
+ * No DDS here: the agent main converts Plan samples into tsk_task and feeds
+ * measurements in.
  *
- * Channels:
- *   pose          gotos;
- *   port k joints ehs, capture and release tasks of port k;
- *   port k coil   magnet, capture and release tasks of port k.
  * On each channel the newest task whose start time has passed is in force
  * (ties: the later one in the plan).  A goto or an ehs task starts from the
  * previous task's target on its channel (the initial pose, or the folded
  * EHS at J2 = J3 = 0; capture and release leave that chain alone), so its
  * reference is a function of the plan and sim time only and a restarted
- * agent picks up the same one.
+ * agent picks up the same one.  Each task ends once, done or failed, with
+ * one event; a superseded goto or ehs task is done (a hand-over), a
+ * superseded capture or release has failed; a failed task is never counted
+ * in n_done.
  *
- * Done and failed (each task ends once, with one event):
- *   goto, ehs   done when the profile has ended and the targeted quantities
- *               are within its tolerances;
- *   magnet      done when it comes in force;
- *   capture     done when the port is latched to the partner (latch_peer ==
- *               partner unless partner is 0, latch_peer_port ==
- *               partner_port unless it is -1); failed at t0 + timeout;
- *   release     done when the port is no longer latched; failed at
- *               t0 + timeout (timeout 0: never fails).
- * A goto or ehs task superseded by a newer one on its channel counts as done
- * (it handed over); a capture or release superseded before it is done has
- * failed (a handover would report a docking that never happened).  A failed
- * task is never counted in n_done, so `success: all_tasks_done` cannot hold.
- *
- * Port joints (tsk_port_mode): no task -> braked (a folded EHS is a rigid
- * part of the bus); ehs -> TRACK (position control of the reference);
- * capture in force -> CAPTURE; release in force -> RELEASE; a capture or
- * release that has ended -> HOLD while the port is latched, else braked.
- * CAPTURE, HOLD and RELEASE are compliant (ehs_ctrl.h, compliant mode).
- *
- * Port coil current [A] (Command.coil_i_A): no task 0 (the permanent magnet
- * only); magnet: its current_A; capture: its current_A until it fails, then
- * 0; release: the cancel current while in force and, once done, until the
- * tip is clear (tip_dist_m < 0: no foreign tip within the sensor's 0.5 m,
- * or > release_clear_m) -- a tip left touching its partner with the coil
- * off would be latched again at once -- then 0; a failed release: 0.
+ * Port joints (tsk_port_mode): braked without a task, TRACK for an ehs task,
+ * CAPTURE or RELEASE while one is in force, then HOLD while the port is
+ * latched, else braked; CAPTURE, HOLD and RELEASE are compliant (ehs_ctrl.h,
+ * compliant mode).  The port coil current (Command.coil_i_A) follows the
+ * coil channel's task; after a release it keeps cancelling until no foreign
+ * tip is within release_clear_m.
  */
 #ifndef SD_TASKS_H
 #define SD_TASKS_H

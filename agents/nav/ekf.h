@@ -1,10 +1,11 @@
 /* ekf.h — error-state (multiplicative) extended Kalman filter of one
  * cubesat's own navigation state, and the selection of the navigation tier
- * (DESIGN.md section 3, "Navigation"; paper section III).  C interface of a
- * C++/Eigen adapter (ekf.cpp): no C++ exception crosses it, no allocation
- * anywhere, no DDS (STYLE.md).
+ * (docs/physics.md, "Navigation filter", has the dynamics, their exact
+ * discretisation, the measurement models and the tiers; paper section III).
+ * C interface of a C++/Eigen adapter (ekf.cpp): no C++ exception crosses
+ * it, no allocation anywhere, no DDS.
  *
- * Nominal state (frames as in DESIGN.md section 3):
+ * Nominal state (docs/physics.md, "Frames and conventions"):
  *   r_L   [m]      bus frame origin in LVLH
  *   v_L   [m/s]    d/dt r_L relative to the rotating LVLH frame, LVLH axes
  *   q_LB           attitude, Hamilton scalar first, rotates body -> LVLH
@@ -14,71 +15,17 @@
  * dtheta is the LOCAL (body-axes) attitude error:
  *   q_true = q_est (x) Exp(dtheta),  Exp(phi) = (cos|phi|/2, sin(|phi|/2) phi/|phi|)
  *
- * Dynamics (continuous time; n = mean motion, 0 = free space):
- *   r'' = [3 n^2 x + 2 n y', -2 n x', -n^2 z] + a_cmd_L + w_a        (CW)
- *   a_cmd_L = R_LB a_cmd_B, a_cmd_B = f_B / m (commanded thrust, known)
- *   q_LB' = 1/2 q_LB (x) (w_B - R_BL w_LI),  w_LI = (0, 0, n) in LVLH
- *   w_B = w_meas - b_B - n_g,   b_B' = n_b
- * with white noises w_a (accel_noise, LVLH), n_g (gyro_noise), n_b
- * (gyro_bias_rw).  Linearized error dynamics:
- *   dr' = dv
- *   dv' = K dr + W dv - R_LB [a_cmd_B x] dtheta + w_a,
- *         K = diag(3n^2, 0, -n^2), W = [[0 2n 0][-2n 0 0][0 0 0]]
- *   dtheta' = -[w_hat x] dtheta - db - n_g,   w_hat = w_meas - b_hat
- *   db' = n_b
- * Discretization (ekf_propagate, from the filter time to t_ns): the gyro
- * reading and a_cmd_B are held over the interval (zero-order hold);
- * translation uses the exact CW transition with a_cmd_L = R_LB(mid) a_cmd_B
- * (attitude at mid-interval, second order); attitude the exact solution for
- * a constant body rate and the constant LVLH rate:
- *   q(t+dt) = Exp_L(-w_LI dt) (x) q(t) (x) Exp(w_hat dt).
- * The transition matrix Phi is the exact Jacobian of that discrete map.
- * Process noise Q_d: translation exact (Van Loan) for white acceleration;
- * dtheta gets gyro_noise^2 dt I (exact: rotations keep an isotropic
- * covariance), the bias random walk is integrated to leading order in
- * |w_hat| dt (its share of Q_d is ~1e-4 of the gyro noise at 10 Hz).
- *
- * Measurements (each at the filter's current time: propagate first):
- *   ekf_update_gnss     r_L (and optionally v_L), sigma per axis
- *   ekf_update_star     q_LB, small-angle sigma per body axis:
- *                       q_meas = q_true (x) Exp(nu), nu ~ N(0, sigma^2 I)
- *   ekf_update_vision   z_B = R_BL (p_target_L - r_L) - c_B  (+ noise): the
- *                       camera-to-target vector in body axes, camera at the
- *                       body offset c_B, target point at p_target_L with the
- *                       covariance P_target_L (the partner's broadcast
- *                       estimate; added to the noise rotated into body axes),
- *                       sigma = ekf_vision_sigma_m() = 1 cm (rho / 5 m)^2
- *   ekf_update_capture  the tips coincide: the vision form with z_B = 0,
- *                       c_B = own tip offset (joint encoders), p_target_L =
- *                       the partner's tip estimate, sigma ~1 mm.
- * Every update uses the Joseph form, resets the covariance for the attitude
- * injection (G = I - [dtheta/2 x], Sola 2017 section 7.2) and gates on the
- * normalized innovation squared NIS = y' S^-1 y: NIS > gate (chi-square
- * 99.9 % quantile of the measurement's dof, params) rejects the measurement
- * with EKF_EGATE; the only state change is then the reject counter and
- * last_nis.  Any other error leaves the state bit for bit untouched.
- *
- * Consistency caveat: the partner's estimate error is correlated in time,
- * while each vision sample adds P_target as if it were new white noise, so
- * the ABSOLUTE covariance becomes optimistic after many vision samples; the
- * RELATIVE estimate (own minus partner) is what vision makes accurate.
- *
- * Tiers (ekf_tier_select, pure function with hysteresis):
- *   NAV_TIER_GNSS     range > 5 m or no valid vision. Primary sensor:
- *                     relative GNSS (0.5 m, 1 Hz); accuracy: that of GNSS
- *                     (~0.1-0.5 m), enough to reach the vision range.
- *   NAV_TIER_VISION   range <= 5.0 m in (stays until > 5.5 m) with vision
- *                     valid. Primary: LED vision; requirement: relative
- *                     position error < 5 cm (approach accuracy).
- *   NAV_TIER_CAPTURE  latch switch closed, or tips within 5 cm (stays until
- *                     7.5 cm) with vision valid. Primary: capture
- *                     pseudo-measurement (1 mm) while latched.
- * The range is the one that matters: tip to tip when docking, bus to target
- * otherwise (the caller chooses).  Decision: every valid measurement is
- * fused in every tier — GNSS too (a consistent filter only gains from it,
- * and the gate guards it); the tier names the primary sensor and the
- * accuracy requirement, and the caller uses it to decide e.g. when the
- * capture pseudo-measurement applies (latched).
+ * Dynamics: CW translation driven by the known commanded thrust
+ * acceleration a_cmd_B = f_B / m and white acceleration noise; attitude from
+ * the bias-corrected gyro and the LVLH rate.  ekf_propagate holds the gyro
+ * reading and a_cmd_B over the interval and discretises exactly (Phi is the
+ * exact Jacobian of the discrete map).  The updates (GNSS, star tracker,
+ * vision of a partner's target, capture) fuse at the filter's time in Joseph
+ * form with the covariance reset of the attitude injection and a chi-square
+ * gate on the normalised innovation: a gated measurement changes only the
+ * reject counter and last_nis (EKF_EGATE); any other error leaves the state
+ * bit for bit untouched.  ekf_tier_select (with hysteresis) names the
+ * primary sensor; every valid measurement is fused in every tier.
  */
 #ifndef SD_EKF_H
 #define SD_EKF_H
@@ -122,7 +69,7 @@ typedef enum nav_tier {
 } nav_tier;
 
 typedef struct ekf_tier_params {
-  double vision_in_m;   /* [m] enter VISION at range <= this. Default 5.0 (DESIGN.md) */
+  double vision_in_m;   /* [m] enter VISION at range <= this. Default 5.0 */
   double vision_out_m;  /* [m] leave VISION at range > this. Default 5.5 (hysteresis) */
   double capture_in_m;  /* [m] CAPTURE without latch at range <= this (vision valid). Default 0.05 */
   double capture_out_m; /* [m] leave that CAPTURE at range > this. Default 0.075 */
@@ -157,7 +104,8 @@ typedef struct ekf_params {
                               Default 1e-3; raise it for fast boom motion */
   double gyro_noise;       /* [rad/s/sqrt(Hz)] gyro white noise density (angle random
                               walk).  Default 3.162e-6 = 1e-5 rad/s per sample at
-                              10 Hz times sqrt(0.1 s) (the sensor model) */
+                              10 Hz times sqrt(0.1 s); nav_params_default matches it to
+                              the sensor model's 1e-4 rad/s per sample */
   double gyro_bias_rw;     /* [rad/s/sqrt(s)] gyro bias random walk. Default 1e-6 */
   double sigma0_r_m;       /* [m] initial position sigma per axis. Default 0.5 (one GNSS fix) */
   double sigma0_v_mps;     /* [m/s] initial velocity sigma. Default 0.05 (GNSS velocity) */
@@ -169,7 +117,7 @@ typedef struct ekf_params {
                               +inf disables the gate */
   double gate_6dof;        /* NIS gate of GNSS position + velocity: 22.458 */
   /* Sensor sigmas for the caller (the updates take sigma explicitly): */
-  double sigma_gnss_r_m;   /* [m] 0.5 (DESIGN.md) */
+  double sigma_gnss_r_m;   /* [m] 0.5 (the sensor model's) */
   double sigma_gnss_v_mps; /* [m/s] 0.05 */
   double sigma_star_rad;   /* [rad] per axis, 5e-5 */
   double vision_sigma_ref_m;  /* [m] vision sigma at vision_range_ref_m: 0.01 */
@@ -185,7 +133,7 @@ void ekf_params_default(ekf_params *p);
 int ekf_params_check(const ekf_params *p);
 
 /* Vision sigma per axis [m] at range rho [m]: ref (rho / range_ref)^2
- * (DESIGN.md: 1 cm (rho / 5 m)^2).  NaN for a bad p or rho < 0. */
+ * (by default 1 cm (rho / 5 m)^2, the sensor model's).  NaN for a bad p or rho < 0. */
 double ekf_vision_sigma_m(const ekf_params *p, double rho_m);
 
 typedef enum ekf_meas {

@@ -25,12 +25,12 @@ void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_
   p->mode = mode;
   ekf_params_default(&p->ekf);
   p->ekf.n_radps = n_radps;
-  /* world/sensors.h: 1e-4 rad/s white noise per gyro sample, one sample per
+  /* sensors.h: 1e-4 rad/s white noise per gyro sample, one sample per
    * control tick -> density sigma sqrt(dt) (angle random walk). */
   if (dt_s > 0.0 && isfinite(dt_s)) p->ekf.gyro_noise = 1e-4 * sqrt(dt_s);
   p->prior.valid = 0;
   p->prior.q[0] = 1.0;
-  static const double cam_x = 0.12315; /* world/sensors.h vision.cam_x_m */
+  static const double cam_x = 0.12315; /* sensors.h vision.cam_x_m */
   p->cam_B[0][0] = cam_x;
   p->cam_B[1][0] = -cam_x;
   p->partner_max_age_s = 0.5;

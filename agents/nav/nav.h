@@ -1,110 +1,35 @@
 /* nav.h — navigation of one cubesat: turns the sensor sample of a control
- * tick into the state estimate the controller uses (DESIGN.md section 3,
- * "Navigation"; paper section III).  No DDS here (STYLE.md): the agent's
- * main converts the IDL Sensors sample and the partners' AgentStatus into a
- * nav_sample.
+ * tick into the state estimate the controller uses (docs/physics.md,
+ * "Navigation with partners"; the filter itself is ekf.h, "Navigation
+ * filter"; paper section III).  No DDS here: the agent's main converts the
+ * IDL Sensors sample and the partners' AgentStatus into a nav_sample.
  *
- * Modes:
- *   NAV_TRUTH      `navigation: truth` (the paper's own simplification): the
- *                  sample's r/v/q/w_B are truth and are passed through bit
- *                  for bit.
- *   NAV_ESTIMATED  `navigation: estimated`: the error-state EKF of ekf.h
- *                  runs on the measured sensors:
- *     init       at the first accepted sample.  If params.prior.valid and
- *                the sample is at prior.t_ns (the start of the run) the
- *                prior (the scenario's initial pose and velocity, bias 0)
- *                is the mean with ekf_params sigma0_* (0.5 m, 0.05 m/s,
- *                1e-3 rad, 1e-4 rad/s) and this tick's measurements are
- *                fused into it.  Otherwise (an agent restarted mid-run)
- *                the filter starts from the first sample with a fresh
- *                GNSS fix (gnss_t_ns == t_ns) and a star tracker attitude:
- *                r, v of the fix, q of the star tracker, bias 0, the same
- *                sigmas; until then nav_step returns NAV_ENOINIT.
- *     propagate  every sample, from the filter time to sample.t_ns, with the
- *                gyro reading of the previous sample held over the interval
- *                (zero-order hold, ekf.h) and sample.a_cmd_B, the thrust
- *                acceleration commanded over that interval.  A missing gyro
- *                reading holds the last one (out->gyro_held = 1) for up to
- *                params.gyro_max_gap_s; beyond that nav_step still
- *                propagates (the filter keeps time) but returns NAV_ENOGYRO
- *                with out->valid = 0.  An interval beyond ekf max_dt_s (a
- *                long gap) drops the filter: it re-initialises as after a
- *                restart (NAV_ENOINIT until then).
- *     fuse       into the EKF only the own sensors, in this order, each
- *                when present and fresh: GNSS position + velocity
- *                (gnss_valid and gnss_t_ns == t_ns and newer than the last
- *                fused fix: a stuck receiver repeating an old stamp is not
- *                fused, out->gnss_stale = 1); star tracker.  The EKF is the
- *                cubesat's OWN-SENSOR estimate, independent of every other
- *                cubesat's; it is what the cubesat broadcasts (out->r_own,
- *                v_own, P_diag, tip_L).  A measurement it gates (EKF_EGATE)
- *                or refuses (bad quaternion, ...) is skipped and counted;
- *                it never fails the step.
- *     relative   per partner with a usable broadcast (nav_partner), its
- *                relative filter (nav_rel: the partner's bus origin minus
- *                the own one, LVLH, constant velocity per axis driven by the
- *                own commanded acceleration, the partner's unknown one as
- *                white noise rel_accel_noise) takes every measurement of that
- *                partner: each vision target (camera-to-target p_B rotated
- *                into LVLH with the own attitude estimate, plus the camera
- *                offset params.cam_B[cam], minus the target's offset from
- *                the partner's bus origin: 0 for its bus, tip_L[port] - r_L
- *                for a tip, extrapolated to t_ns with tip_v_L - v_L; sigma
- *                the target's sigma_m) and, for each own port latched to it
- *                whose peer port's tip it broadcasts, the capture pseudo-
- *                measurement (own tip R_LB tip_B on that tip, sigma ekf
- *                sigma_capture_m).  A filter starts at its first
- *                measurement (velocity: the broadcast minus the own, sigma
- *                rel_sigma0_v_mps) and restarts after rel_max_gap_s without
- *                one; a measurement beyond the 3-dof gate (ekf gate_3dof) is
- *                not fused (counted).  Vision noise is white and independent
- *                of every estimate, so the relative filters are consistent
- *                and average it down (mm at 10 m within seconds).
- *     output     r, v: per LVLH axis the information-weighted mean of the
- *                own estimate (variance P_diag) and, for every partner whose
- *                relative filter runs, where that partner's own estimate and
- *                the relative filter put this cubesat: r_L + v_L (t_ns - t)
- *                - rho, v_L - rho_dot (variances P_r_diag, P_v_diag + the
- *                relative filter's).  These inputs are independent (every
- *                broadcast is an own-sensor estimate), so the mean is
- *                consistent (out->P_fused_diag); and as every cubesat does
- *                the same, two cubesats that see each other agree on their
- *                separation to the relative filters' accuracy, while the
- *                GNSS errors of both average into their common position.
- *                Nothing fused is fed back into the EKF: a filter that fuses
- *                a partner's estimate which is itself built from its own
- *                counts the same information again every tick ("rumour"
- *                propagation, the caveat of ekf.h); both covariances shrink
- *                without bound, GNSS falls outside the gate and the common
- *                position and velocity drift unobserved (seen: 48 m in 700 s
- *                in the dock-pair run, ekf_update_vision against the
- *                broadcast).  The control uses r, v, q and w_B: this
- *                sample's gyro minus the estimated bias (the held reading's
- *                when the gyro is missing).
- *     tier       ekf_tier_select on the range that matters: own tip of
- *                sample.dock_port to the dock partner's tip (its
- *                dock_partner_port, or its nearest tip for -1) when a
- *                capture / hold / release is in force (dock_port >= 0),
- *                else the nearest partner bus, both from the relative
- *                filters (from the broadcasts while none runs); vision
- *                valid = a vision target or a capture fused this step; latch
- *                closed = any own port latched.  No usable partner: range
- *                1e9 m (GNSS tier).
- *   A partner broadcast is usable when 0 <= t_ns - partner.t_ns <=
- *   params.partner_max_age_s, its fields are finite and P_r_diag, P_v_diag > 0; a
- *   broken one (NaN, negative variance) comes from another process and is
- *   skipped (out->n_partner_bad), it never fails the step.
+ * NAV_TRUTH (`navigation: truth`): the sample's r, v, q, w_B are passed
+ * through bit for bit.  NAV_ESTIMATED (`navigation: estimated`), each step:
+ *   init       at the first accepted sample: the prior when the sample is at
+ *              prior.t_ns, else (a restart) the first fresh GNSS fix and
+ *              star-tracker attitude (NAV_ENOINIT until then);
+ *   propagate  the EKF to sample.t_ns, the previous gyro reading and a_cmd_B
+ *              held over the interval (a missing gyro held for up to
+ *              gyro_max_gap_s, then NAV_ENOGYRO; a gap beyond the EKF's
+ *              max_dt_s re-initialises the filter);
+ *   fuse       the own GNSS (fresh fixes only) and star tracker: the EKF is
+ *              the own-sensor estimate the cubesat broadcasts;
+ *   relative   per partner with a usable broadcast, a relative filter fed by
+ *              the vision targets of that partner and the capture
+ *              pseudo-measurement;
+ *   output     r, v per LVLH axis the information-weighted mean of the own
+ *              estimate and where each partner's broadcast and relative
+ *              filter put this cubesat (never fed back into the EKF); w_B
+ *              the gyro minus the estimated bias; the tier (ekf_tier_select).
+ * A gated or refused measurement and a broken partner broadcast are skipped
+ * and counted; they never fail the step.
  *
- * Frames: positions and velocities of the bus frame origin in LVLH (velocity
- * relative to the rotating frame, LVLH axes); q Hamilton scalar first,
- * LVLH<-B; w_B body rate w.r.t. inertial, body axes (what a gyro reads).
- *
- * Staleness is explicit (STYLE.md "Errors"): every accepted sample must be
- * strictly newer than the last accepted one.  A sample that is not newer
- * (older, or the same tick again) is rejected with NAV_ESTALE and the output
- * has valid = 0 — the last value is never silently reused.  Every error
- * other than NAV_ENOGYRO (documented above) leaves the state unchanged, but
- * for the diagnostic nav_state.last_ekf_err.
+ * Frames (docs/physics.md, "Frames and conventions"): LVLH, the bus frame
+ * origin; q Hamilton scalar first, LVLH<-B; w_B the body rate w.r.t.
+ * inertial, body axes.  Staleness is explicit: a sample not strictly newer
+ * than the last accepted one is NAV_ESTALE with valid = 0.  Every error but
+ * NAV_ENOGYRO leaves the state unchanged (but for last_ekf_err).
  */
 #ifndef SD_NAV_H
 #define SD_NAV_H
@@ -150,7 +75,7 @@ typedef enum nav_mode {
 /* AgentStatus.nav_tier codes (idl/swarm.idl): 0 truth, else 1 + nav_tier. */
 #define NAV_TIER_CODE_TRUTH 0
 
-/* The prior of NAV_ESTIMATED (file comment, "init"). */
+/* The prior of NAV_ESTIMATED ("init" above). */
 typedef struct nav_prior {
   int valid;       /* 1: use it for a start at t_ns.  Default 0 */
   double r[3];     /* [m] LVLH (scenario agent pose x y z) */
@@ -166,7 +91,7 @@ typedef struct nav_params {
                                and gyro_noise matched to the world's sensor model */
   nav_prior prior;          /* default not valid */
   double cam_B[2][3];       /* [m] camera 0 (+x_B) and 1 (-x_B) from the bus origin:
-                               (+-0.12315, 0, 0), the EHS face centres (world/sensors.h
+                               (+-0.12315, 0, 0), the EHS face centres (model/sensors/sensors.h
                                vision.cam_x_m) */
   double partner_max_age_s; /* [s] a partner broadcast older than this is not used.
                                Default 0.5 (5 ticks at 10 Hz); > 0 */
@@ -184,7 +109,7 @@ typedef struct nav_params {
 
 /* Defaults above for `mode`, with the filter's mean motion n_radps [rad/s]
  * (0: orbit none) and the gyro density of a gyro sampled every control tick
- * dt_s [s] with 1e-4 rad/s per sample (world/sensors.h gyro.sigma_radps):
+ * dt_s [s] with 1e-4 rad/s per sample (model/sensors/sensors.h gyro.sigma_radps):
  * gyro_noise = 1e-4 sqrt(dt_s) rad/s/sqrt(Hz). */
 void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_s);
 
@@ -258,7 +183,7 @@ typedef struct nav_estimate {
   int64_t t_ns;    /* [ns of sim time] time the estimate refers to */
   int valid;       /* 1 when usable; 0 after any error of nav_step */
   double P_fused_diag[6];         /* [m^2, m^2/s^2] variances of r, v per axis (0 in truth) */
-  /* For the AgentStatus broadcast: the own-sensor estimate (file comment) */
+  /* For the AgentStatus broadcast: the own-sensor estimate ("fuse" above) */
   double r_own[3];                /* [m] LVLH (truth: r) */
   double v_own[3];                /* [m/s] LVLH (truth: v) */
   int32_t tier_code;              /* AgentStatus.nav_tier: 0 truth, 1 gnss, 2 vision, 3 capture */
@@ -276,7 +201,7 @@ typedef struct nav_estimate {
   int gyro_held;                  /* 1: no gyro this sample, the last reading was held */
 } nav_estimate;
 
-/* The relative filter of one partner (nav.h "fuse"). */
+/* The relative filter of one partner ("relative" above). */
 typedef struct nav_rel {
   int32_t id;              /* partner agent id; 0 = slot free / filter not running */
   int64_t t_ns;            /* [ns] time of x */
@@ -312,9 +237,9 @@ void nav_reset(nav_state *s);
  * or a negative nav_err with out->valid = 0 and the state unchanged:
  * NAV_ENOSAMPLE, NAV_ESTALE (in->t_ns <= last accepted), NAV_EFUTURE
  * (in->t_ns > t_ns), NAV_ENONFINITE (a field of the own sample; partner
- * broadcasts are screened instead, file comment), NAV_EINVAL (null, counts
+ * broadcasts are screened instead), NAV_EINVAL (null, counts
  * out of range), NAV_ENOINIT, NAV_EFILTER; and NAV_ENOGYRO after
- * propagating (file comment).  No allocation. */
+ * propagating ("propagate" above).  No allocation. */
 int nav_step(nav_state *s, const nav_params *p, const nav_sample *in, nav_estimate *out,
              int64_t t_ns);
 void nav_fini(nav_state *s);

@@ -1,95 +1,32 @@
-/* sensors.h — the sensor models of one cubesat (DESIGN.md section 3,
- * "Navigation"; paper section III).  The world calls sens_step once per
- * control tick per agent with that agent's truth and the truth of the others,
- * and copies sens_out into the agent's DDS Sensors sample.  No DDS here
- * (STYLE.md); no allocation after sens_init.
+/* sensors.h — the sensor models of one cubesat (docs/physics.md, "Sensors",
+ * has each sensor's model and defaults, the rates, the noise streams and
+ * the faults; paper section III).  The world calls sens_step once per
+ * control tick per agent with that agent's truth and the truth of the
+ * others, and copies sens_out into the agent's DDS Sensors sample.  No DDS
+ * here; no allocation after sens_init.
  *
- * Frames (DESIGN.md section 3): positions and velocities of the bus frame
- * origin in LVLH (velocity relative to the rotating frame, LVLH axes);
- * q_LB rotates body vectors into LVLH, Hamilton, scalar first; w_B is the
- * body rate w.r.t. inertial space in body axes; R_BL = R_LB^T.
- * Time: integer nanoseconds of sim time.
+ * Frames (docs/physics.md, "Frames and conventions"): positions and
+ * velocities of the bus frame origin in LVLH (velocity relative to the
+ * rotating frame, LVLH axes); q_LB rotates body vectors into LVLH, Hamilton,
+ * scalar first; w_B is the body rate w.r.t. inertial space in body axes;
+ * R_BL = R_LB^T.  Time: integer nanoseconds of sim time.
  *
- * Sensors (enum sens_sensor), each with its own period, noise stream and
- * fault:
- *   GNSS    "relative GNSS": the own bus origin r_L, v_L relative to the
- *           formation's reference point (the LVLH origin), white noise
- *           sigma_r_m per axis on r, sigma_v_mps per axis on v.
- *   GYRO    w_B + b + white noise sigma_radps per axis per sample.  The bias
- *           b = b0 + random walk: b0 ~ N(0, bias0_sigma_radps^2) per axis,
- *           drawn in sens_init; from the first gyro sample on, between
- *           samples dt apart, b += bias_rw_radps_rts * sqrt(dt) * N(0, 1)
- *           per axis, so Var b(t) = bias0^2 + bias_rw^2 (t - t_first).
- *   STAR    star tracker: q_meas = q_LB (x) exp(dtheta_B / 2), dtheta_B ~
- *           N(0, sigma_rad^2) per body axis (isotropic: the usual weaker
- *           accuracy about the boresight is not modelled).
- *   VISION  LED-pattern cameras, two, fixed on the bus at the face centres
- *           of the EHS faces: camera 0 at (+cam_x_m, 0, 0)_B looking along
- *           +x_B, camera 1 at (-cam_x_m, 0, 0)_B looking along -x_B.  A
- *           target (another cubesat's bus or EHS tip, sens_target) is seen
- *           by a camera when 0 < r <= range_max_m and the angle between the
- *           camera-to-target line and the boresight is <= fov_deg / 2 (r the
- *           camera-target range; fov_deg is the full cone angle).  The two
- *           cones never overlap (fov_deg < 180).  Occlusion is ignored: a
- *           target behind another body, behind the own EHS boxes or the
- *           own booms is still seen.  The own cubesat's targets (owner ==
- *           agent id) are never reported.  Each visible target is reported
- *           as p_B = R_BL (p_target_L - p_camera_L) + noise, sigma per body
- *           axis = sigma_ref_m * (r / r_ref_m)^sigma_exp (1 cm (r / 5 m)^2),
- *           with that nominal sigma.  At most max_targets (<= SENS_VISION_MAX
- *           = 16) per sample: the nearest first (ascending r; ties broken by
- *           owner id, then kind bus before tip, then port, then camera); the
- *           ones beyond are counted in n_dropped and not measured.
- *   MAG     magnetometer: b_B = R_BL (earth_L_T + magnets_L_T) + white noise
- *           sigma_T per axis.  earth_L_T is a constant Earth field in LVLH
- *           (no dipole model); magnets_L_T is given by the caller each tick:
- *           the field of all magnets at the magnetometer (pos_B_m), the own
- *           end-effector magnets included — the paper's stated drawback of
- *           magnetic docking (section II).
- *   ENC     joint encoders, per EHS port present: q3, q2 [rad], extension x
- *           [m] (paper eq. 1; conventions in agents/gnc/ehs_geom.h),
- *           quantised to the nearest multiple of the resolution (error in
- *           [-res/2, res/2], rms res/sqrt(12)).  No white noise of their
- *           own.
- *   LATCH   latch switches, per EHS port present: 1 latched, 0 not, passed
- *           through.
+ * Sensors (sens_sensor): GNSS (relative: the own bus origin r_L, v_L), GYRO
+ * (w_B + a random-walk bias + white noise), STAR (q_LB (x) exp(dtheta_B/2)),
+ * VISION (two LED-pattern cameras at the +-x_B face centres: the
+ * camera-to-target vectors of the other cubesats' buses and tips within
+ * cone and range, nearest first, no occlusion), MAG (a constant Earth field
+ * plus the caller's magnets_L_T), ENC (J3, J2 and the extension, quantised),
+ * LATCH (passed through).
  *
- * Rates.  A sensor with period_s = P > 0 samples on the step whose t_ns
- * enters a new period, i.e. when floor(t_ns / P) differs from its value at
- * the sensor's previous sample (the first step always samples); P = 0
- * samples on every step.  A sample is stamped with the step's t_ns (the
- * truth it measured).  On steps without a sample the sensor's output is
- * all zero with valid = 0: a stale value is never reused.
- *
- * Noise.  Every sensor draws from its own stream (sens_rng below), seeded
- * from (seed, agent id, SENS_STREAM_BASE + sensor), so enabling, disabling
- * or faulting one sensor never changes another's noise; same seed and
- * inputs -> bit-identical outputs in any process.  A sensor draws the same
- * numbers on each of its samples whatever its fault: GNSS 3 (r) + 3 (v);
- * GYRO 3 (walk) + 3 (white), plus 3 for b0 in sens_init; STAR 3; VISION 3
- * per reported target, in output order; MAG 3; ENC 3 per port present (q3,
- * q2, x, used by the noise fault only); LATCH none.  A disabled sensor draws
- * nothing and is never valid.
- *
- * Faults (DESIGN.md section 6, kind `sensor`), sens_set_fault(sensor, mode,
- * value), applied from the next step on:
- *   OK       no fault (value ignored): clears a fault.
- *   BIAS     adds value to every component, in the sensor's own unit: GNSS
- *            r_L [m] per axis (v unchanged); GYRO [rad/s] per axis; STAR a
- *            rotation vector (value, value, value) [rad] composed after the
- *            noise; VISION [m] per axis of every p_B; MAG [T] per axis; ENC
- *            q3, q2 [rad] and x [m] each (before quantisation); not LATCH.
- *   NOISE    multiplies the white-noise sigma by value >= 0 (GYRO: the white
- *            noise only, not the bias walk; VISION: the reported sigma_m
- *            stays the nominal law, the sensor does not know).  ENC, which
- *            has no noise of its own, gets white noise of value counts rms
- *            (value * res per joint) before quantisation.  Not LATCH.
- *   STUCK    on its sample steps the sensor repeats its last emitted output,
- *            values and time stamp, with valid = 1 (a consumer detects it by
- *            the old t_ns); valid = 0 if it has never emitted one.
- *   DROPOUT  valid = 0 on every step.
- * The noise streams and the gyro bias walk go on underneath any fault, so
- * after a fault is cleared the outputs are those of a fault-free twin.
+ * Rates: a sensor with period P > 0 samples on the step whose t_ns enters a
+ * new period (floor(t_ns / P) changes; the first step always samples); P = 0
+ * samples every step.  A step without a sample gives valid = 0: a stale
+ * value is never reused.  Noise: every sensor draws from its own stream
+ * (seed, agent id, SENS_STREAM_BASE + sensor), the same count of numbers on
+ * each sample whatever its fault, so enabling, faulting or retuning one
+ * never changes another's noise; same seed and inputs -> bit-identical
+ * outputs in any process.
  */
 #ifndef SD_SENSORS_H
 #define SD_SENSORS_H
@@ -179,7 +116,7 @@ int sens_sensor_from_name(const char *name);
 const char *sens_fault_name(int mode);
 int sens_fault_from_name(const char *name);
 
-#define SENS_MAX_EHS 4      /* ports 0..3 (DESIGN.md section 3) */
+#define SENS_MAX_EHS 4      /* ports 0..3 */
 #define SENS_VISION_MAX 16  /* capacity of a vision sample */
 
 /* ---- parameters: scenario keys, defaults from sens_default_params ---------
@@ -187,9 +124,9 @@ int sens_fault_from_name(const char *name);
  * `enabled` 0 or 1. */
 typedef struct sens_gnss_params {
   int enabled;          /* 1 */
-  double period_s;      /* [s] 1.0 (1 Hz, DESIGN.md section 3) */
-  double sigma_r_m;     /* [m] 0.5 per LVLH axis (DESIGN.md section 3; paper ref. Giralo
-                           & D'Amico 2019: relative GNSS in LEO reaches 0.5 m) */
+  double period_s;      /* [s] 1.0 (1 Hz) */
+  double sigma_r_m;     /* [m] 0.5 per LVLH axis (paper ref. Giralo & D'Amico 2019:
+                           relative GNSS in LEO reaches 0.5 m) */
   double sigma_v_mps;   /* [m/s] 0.05 per LVLH axis (our choice: position-grade receiver) */
 } sens_gnss_params;
 
@@ -212,12 +149,12 @@ typedef struct sens_star_params {
 typedef struct sens_vision_params {
   int enabled;          /* 1 */
   double period_s;      /* [s] 0.1 (10 Hz, the default control rate) */
-  double range_max_m;   /* [m] 15, > 0 (DESIGN.md section 3) */
-  double fov_deg;       /* [deg] 60, full cone angle, in (0, 180) (DESIGN.md section 3) */
+  double range_max_m;   /* [m] 15, > 0 */
+  double fov_deg;       /* [deg] 60, full cone angle, in (0, 180) */
   double cam_x_m;       /* [m] 0.12315 >= 0: camera offset along +-x_B, the face centre
                            (bus 246.3 mm across, Table I) */
-  double sigma_ref_m;   /* [m] 0.01 >= 0: sigma at r_ref_m (DESIGN.md section 3; paper ref.
-                           Pirat et al. 2018: ~1 cm) */
+  double sigma_ref_m;   /* [m] 0.01 >= 0: sigma at r_ref_m (paper ref. Pirat et al. 2018:
+                           ~1 cm) */
   double r_ref_m;       /* [m] 5, > 0 */
   double sigma_exp;     /* 2, in [0, 10]: sigma = sigma_ref (r / r_ref)^sigma_exp */
   int max_targets;      /* 16, in [0, SENS_VISION_MAX] */
@@ -401,8 +338,14 @@ int sens_reset(sens_state *s, const sens_params *p);
  * SENS_ETRUTH.  No allocation. */
 int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_out *out,
               int64_t t_ns);
-/* Set the fault of one sensor (mode SENS_FAULT_OK clears it).  SENS_EINVAL
- * (sensor or mode out of range), SENS_ENONFINITE (value), SENS_EFAULT. */
+/* Set the fault of one sensor from the next step on (mode SENS_FAULT_OK
+ * clears it; docs/physics.md, "Sensors", has each mode per sensor): BIAS
+ * adds value in the sensor's own unit, NOISE multiplies its white-noise
+ * sigma by value >= 0, STUCK repeats the last emitted output with its old
+ * t_ns, DROPOUT gives valid = 0.  The streams and the gyro bias walk go on
+ * underneath, so a cleared fault leaves the outputs of a fault-free twin.
+ * SENS_EINVAL (sensor or mode out of range), SENS_ENONFINITE (value),
+ * SENS_EFAULT (LATCH bias or noise, a noise factor < 0). */
 int sens_set_fault(sens_state *s, int sensor, int mode, double value);
 void sens_fini(sens_state *s);
 
