@@ -17,7 +17,7 @@ option(SANITIZE_UNDEFINED "Build with UndefinedBehaviorSanitizer" OFF)
 option(SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 
 # One build gives bit-identical results on any x86-64 host: no fast-math,
-# no -march=native, no FMA contraction (DESIGN.md section 1).
+# no -march=native, no FMA contraction (docs/physics.md, "Determinism").
 add_compile_options(-ffp-contract=off -fno-fast-math)
 # POSIX 2008 (clock_gettime, strdup, posix_spawn) on top of strict C11.
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)

@@ -14,7 +14,7 @@ typedef struct topic_desc {
   int lease; /* liveliness lease on writers */
 } topic_desc;
 
-/* DESIGN.md section 2, the topic table. */
+/* The topic table (docs/architecture.md, "Topics"). */
 static const topic_desc topics[SDD_N_TOPICS] = {
   [SDD_SCENARIO] = {"swarmdock/Scenario", &swarm_Scenario_desc, H_LAST1, 1, 0},
   [SDD_PLAN] = {"swarmdock/Plan", &swarm_Plan_desc, H_LAST1, 1, 0},
@@ -28,9 +28,9 @@ static const topic_desc topics[SDD_N_TOPICS] = {
 
 const char *sdd_topic_name(sdd_topic_id t) { return topics[t].name; }
 
-/* Loopback only, unicast discovery, up to 120 participants per host
- * (NOTES.md: the default index limit of 9 and index `none` without
- * multicast both break discovery). */
+/* Loopback only, unicast discovery, up to 120 participants per host (the
+ * default index limit of 9 and index `none` without multicast both break
+ * discovery: docs/physics.md, "Cyclone DDS pitfalls the code relies on"). */
 static const char config_fmt[] =
   "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\">"
   "<General><Interfaces><NetworkInterface name=\"lo\" multicast=\"false\"/></Interfaces>"
@@ -124,7 +124,8 @@ static dds_qos_t *make_qos(const topic_desc *d, int writer, double lease_s) {
   if (d->lease && writer)
     dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, (dds_duration_t)(lease_s * 1e9));
   /* An unregistered instance reads as NOT_ALIVE_NO_WRITERS, not DISPOSED
-   * (NOTES.md), so a graceful exit and a death look alike to readers. */
+   * (docs/physics.md, "Cyclone DDS pitfalls the code relies on"), so a
+   * graceful exit and a death look alike to readers. */
   if (writer) dds_qset_writer_data_lifecycle(q, false);
   return q;
 }

@@ -1,5 +1,6 @@
 /* sd_dds.h — the one place where topic names, QoS and the DDS configuration
- * of swarmdock are decided (DESIGN.md section 2).  Every process uses it.
+ * of swarmdock are decided (docs/architecture.md, "Topics" and "DDS
+ * configuration").  Every process uses it.
  *
  * Configuration: unless CYCLONEDDS_URI is set, each participant's domain is
  * created with the loopback-only configuration below (unicast to 127.0.0.1,

@@ -1,6 +1,6 @@
 /* dock.h — when two end effectors capture, when a latch breaks away or is
- * released, and which contacts are collisions (DESIGN.md section 3, "End
- * effectors").  Pure decisions on plain tip states: the world gathers the
+ * released, and which contacts are collisions (docs/physics.md, "Capture,
+ * latches, breakaway and collisions").  Pure decisions on plain tip states: the world gathers the
  * states from the physics and the magnets, asks here, and makes or removes
  * the latch (phys_latch / phys_unlatch).  No Bullet, no DDS.
  *

@@ -24,9 +24,9 @@ typedef struct ctrl_params {
   double n_radps;            /* [rad/s] rate of the LVLH frame about its z (the orbit's mean
                                 motion; 0 default, no orbit): the attitude reference is
                                 LVLH-relative, the measured rate inertial, so the reference
-                                rate gets R_BL (0, 0, n) -- without it the rate loop pulled
-                                every bus toward inertial rest, a steady torque kd n that a
-                                latched structure's huge inertia turned into wheel momentum */
+                                rate gets R_BL (0, 0, n) -- without it the rate loop would
+                                pull every bus toward inertial rest, a steady torque kd n that
+                                a latched structure's huge inertia turns into wheel momentum */
 } ctrl_params;
 
 typedef struct ctrl_state {
@@ -59,15 +59,16 @@ void ctrl_reset(ctrl_state *s);
 void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
                const ctrl_meas *m, double dt, ctrl_out *out);
 
-/* Formation keeping of a latched structure flown as one body (issue 5,
- * item 4b; guid.h KEEP).  Every member i applies its own mass times
+/* Formation keeping of a latched structure flown as one body (guid.h KEEP;
+ * docs/guidance.md, "Formation keeping").  Every member i applies its own mass times
  *     a_i = a_c + w^2 (c + d_i - r_i) + 2 zeta w (cd - v_i)
  *     a_c = -w^2 (c - c_ref) - 2 zeta w cd - (3 n^2 c_x + 2 n cd_y, -2 n cd_x, -n^2 c_z)
  * with c, cd the structure's centre of mass [m, m/s LVLH] (all members'
  * broadcasts), r_i, v_i the member's own estimate and d_i = r_i - c when
  * keeping began.  a_c is the same for every member, so the latches carry
  * no load from it: it holds the centre at c_ref at rest in
- * Clohessy-Wiltshire relative motion (DESIGN.md section 3), its last term
+ * Clohessy-Wiltshire relative motion (docs/physics.md, "Orbit and gravity
+ * gradient"), its last term
  * cancelling the CW terms of c (none at an along-track c_ref at rest).
  * The second and third terms sum to zero over the members (sum m_i d_i =
  * 0): a pure torque with the structure's lever arms, holding its

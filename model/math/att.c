@@ -1,7 +1,8 @@
 /* att.c — attitude helpers.
  *
- * Conventions (DESIGN.md section 3): Hamilton quaternions, scalar first,
- * q = (w, x, y, z), rotating body vectors into LVLH (v_L = q (x) v_B (x) q*);
+ * Conventions (docs/physics.md, "Frames and conventions"): Hamilton
+ * quaternions, scalar first, q = (w, x, y, z), rotating body vectors into
+ * LVLH (v_L = q (x) v_B (x) q*);
  * Euler angles [roll, pitch, yaw] intrinsic z-y-x, R_LVLH<-B = Rz(yaw) Ry(pitch) Rx(roll).
  * Pure functions: no state, no allocation.
  */

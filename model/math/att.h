@@ -1,4 +1,5 @@
-/* att.h — attitude helpers (quaternions, Euler angles, rotation vectors) (DESIGN.md section 3 conventions).
+/* att.h — attitude helpers (quaternions, Euler angles, rotation vectors;
+ * docs/physics.md, "Frames and conventions").
  *
  * Quaternions are Hamilton, scalar first, q = (w, x, y, z), and rotate body
  * vectors into LVLH: v_L = q (x) v_B (x) q*.  Euler angles are [roll, pitch,

@@ -72,7 +72,7 @@ double ehs_reach(const ehs_geom *g) { return ehs_x_of_y(g, g->y_min); }
 double ehs_mass(const ehs_geom *g) { return g->m_housing + g->m_head + g->m_links + g->m_tip; }
 
 void ehs_mount_axes(int port, double R_BM[3][3]) {
-  /* ports 0, 1 on +x, 2, 3 on -x; 0 and 2 toward +y (DESIGN.md section 3) */
+  /* ports 0, 1 on +x, 2, 3 on -x; 0 and 2 toward +y (docs/physics.md, "The vehicle") */
   const double sx = port < 2 ? 1.0 : -1.0, sy = (port == 0 || port == 2) ? 1.0 : -1.0;
   const double xM[3] = {sx, 0.0, 0.0}, yM[3] = {0.0, sy, 0.0};
   const double zM[3] = {xM[1] * yM[2] - xM[2] * yM[1], xM[2] * yM[0] - xM[0] * yM[2],

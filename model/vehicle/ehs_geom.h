@@ -38,11 +38,12 @@ extern "C" {
 #define EHS_J3_LIMIT_DEG 180.0
 
 /* The practical boom's scissor mass in the world: EHS_SEGMENTS segments
- * (phys_ehs_spec.segments).  1 = one mid-link at half the extension plus the
- * tip (NOTES.md): its linear momentum is exact, (m_links/2 + m_tip) xdot; its
- * rotational inertia counts the links as m x^2/4 instead of m x^2/3.  More
- * segments need gear constraints between them, which the solver keeps only
- * to ~8 cm against an end stop at 10 iterations (tests/physics). */
+ * (phys_ehs_spec.segments; docs/physics.md, "The boom in the world").  1 =
+ * one mid-link at half the extension plus the tip: its linear momentum is
+ * exact, (m_links/2 + m_tip) xdot; its rotational inertia counts the links
+ * as m x^2/4 instead of m x^2/3.  More segments need gear constraints
+ * between them, which the solver keeps only to ~8 cm against an end stop
+ * at 10 iterations (tests/physics). */
 #define EHS_SEGMENTS 1
 
 typedef struct ehs_geom {

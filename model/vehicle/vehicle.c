@@ -1,4 +1,4 @@
-/* vehicle.c — mass properties of one cubesat (DESIGN.md section 3).
+/* vehicle.c — mass properties of one cubesat (docs/physics.md, "The vehicle").
  *
  * The bus is a uniform cuboid of bus_mass_kg, bus_size_m[0..2] along body
  * x, y, z, centred at the body origin (the bus's geometric centre).  Each

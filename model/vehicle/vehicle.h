@@ -13,7 +13,8 @@ extern "C" {
 
 #define VEH_MAX_EHS_PORTS 4
 
-/* The vehicle: paper Table I plus the actuator models we chose (README). */
+/* The vehicle: paper Table I plus the actuator models we chose (docs/physics.md,
+ * "The vehicle" and "Thrusters and reaction wheels"). */
 typedef struct veh_params {
   double bus_mass_kg;         /* 27.7, Table I "total mass (w/o EHS)" */
   double bus_size_m[3];       /* 0.2463 0.2463 0.454, body x y z */
@@ -29,7 +30,7 @@ typedef struct veh_params {
 } veh_params;
 
 /* Mass properties of one cubesat: bus box + `ehs_ports` folded EHS boxes,
- * each a uniform cuboid (DESIGN.md section 3 places them).
+ * each a uniform cuboid (docs/physics.md, "The vehicle" places them).
  * mass [kg]; com_B [m] from the bus geometric centre in body axes;
  * I_B [kg m^2] about the COM in body axes (symmetric, full tensor). */
 void veh_mass_properties(const veh_params *v, int ehs_ports, double *mass,

@@ -1,4 +1,4 @@
-# Docking decisions (world/dock.h) with the magnets (world/magnet.h).
+# Docking decisions (world/dock.h) with the magnets (model/magnet/magnet.h).
 add_executable(test_dock test_dock.c)
 target_include_directories(test_dock PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_dock PRIVATE sd_world sd_magnet)

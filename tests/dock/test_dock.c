@@ -1,6 +1,6 @@
 /* Capture, breakaway, release and collision decisions (world/dock.h), and
  * the magnets pulling two end effectors into a capture in the physics
- * (world/phys.h + world/magnet.h): the tolerances decide, from both sides. */
+ * (world/phys.h + model/magnet/magnet.h): the tolerances decide, from both sides. */
 #include "dock.h"
 #include "magnet.h"
 #include "phys.h"

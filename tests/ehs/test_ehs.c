@@ -943,7 +943,7 @@ static void comp_closed_loop(void) {
 }
 
 /* Coaxial pull [N] of two default tips, a permanent (+x face, port 0) and a
- * partner (-x face, port 2) facing it, centres r apart (world/magnet.h). */
+ * partner (-x face, port 2) facing it, centres r apart (model/magnet/magnet.h). */
 static double mag_pull(double r, double i_a) {
   mag_params mp;
   mag_coil_params cp;

@@ -552,7 +552,7 @@ static void pid_output_clamp(void) {
 
 /* ------------------------------------------------------------------- ctrl */
 
-/* Bus (DESIGN.md 3, paper Table I) with four folded EHS: a box of 27.7 kg,
+/* Bus (docs/physics.md, "The vehicle"; paper Table I) with four folded EHS: a box of 27.7 kg,
  * 246.3 x 246.3 x 454 mm, plus four 2.41 kg boxes 200 (x) x 122.51 (y) x
  * 444.54 (z) mm on the +-x faces, centred at y = +-61.25 mm. */
 static void bus_inertia(double *mass, double I[3][3]) {

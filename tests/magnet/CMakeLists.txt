@@ -1,4 +1,4 @@
-# Magnetic end effectors (world/magnet.h): one ctest per case, plus the bench
+# Magnetic end effectors (model/magnet/magnet.h): one ctest per case, plus the bench
 # run once at a tiny size to prove it runs (no timing is asserted).
 add_executable(test_magnet test_magnet.c)
 target_include_directories(test_magnet PRIVATE ${CMAKE_SOURCE_DIR}/tests)

@@ -1,4 +1,4 @@
-/* test_magnet.c — the magnetic end effectors (world/magnet.h) against closed
+/* test_magnet.c — the magnetic end effectors (model/magnet/magnet.h) against closed
  * forms, conservation laws, finite differences of the interaction energy,
  * the analytic R-L response, and brute force.  One ctest per case. */
 #include "magnet.h"

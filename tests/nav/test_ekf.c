@@ -13,7 +13,7 @@
 #include "ekf.h"
 #include "sd_test.h"
 
-#define N_ORBIT 1.107e-3 /* [rad/s] mean motion at 500 km (NOTES.md) */
+#define N_ORBIT 1.107e-3 /* [rad/s] mean motion at 500 km (model/orbit/orbit.h) */
 #define DT_NS 100000000LL /* 10 Hz control tick */
 #define DT_S 0.1
 
@@ -91,8 +91,8 @@ static void boxplus(const ekf_init_state *x, const double dx[12], ekf_init_state
   att_quat_mul(x->q_LB, dq, out->q_LB);
 }
 
-/* Analytic CW state transition (the brief's closed form and its time
- * derivative) for (x, y, z, x', y', z'): out = Phi(t) in. */
+/* Analytic CW state transition (the Clohessy-Wiltshire closed form and its
+ * time derivative) for (x, y, z, x', y', z'): out = Phi(t) in. */
 static void cw_analytic(double n, double t, const double in[6], double out[6]) {
   const double x0 = in[0], y0 = in[1], z0 = in[2], xd = in[3], yd = in[4], zd = in[5];
   const double c = cos(n * t), s = sin(n * t);

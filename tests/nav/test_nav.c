@@ -1,7 +1,7 @@
 /* test_nav.c — the navigation module (agents/nav/nav.h): truth pass-through
  * and the estimated mode, tested against a truth simulation written here:
  * two (or one) cubesats on Clohessy–Wiltshire relative orbits with thrust,
- * held LVLH-fixed, with the sensors of world/sensors.h (GNSS 0.5 m / 0.05
+ * held LVLH-fixed, with the sensors of model/sensors/sensors.h (GNSS 0.5 m / 0.05
  * m/s at 1 Hz, gyro 1e-4 rad/s per 10 Hz sample plus a bias, star tracker
  * 5e-5 rad at 5 Hz, LED vision 1 cm (r / 5 m)^2 at 10 Hz), each navigating
  * on its own sensors and the other's broadcast of the previous tick (what
@@ -19,7 +19,7 @@
 #include "nav.h"
 #include "sd_test.h"
 
-#define N_ORBIT 1.107e-3  /* [rad/s] mean motion at 500 km (NOTES.md) */
+#define N_ORBIT 1.107e-3  /* [rad/s] mean motion at 500 km (model/orbit/orbit.h) */
 #define DT_NS 100000000LL /* 10 Hz control tick */
 #define DT_S 0.1
 #define MASS_KG 30.11     /* bus + one folded EHS (Table I) */
@@ -46,7 +46,8 @@ static double quad3_inv(const double A[3][3], const double x[3]) {
 
 /* ------------------------------------------------- truth simulation */
 
-/* CW acceleration of (r, v) plus a constant a (DESIGN.md section 3). */
+/* CW acceleration of (r, v) plus a constant a (docs/physics.md, "Orbit and
+ * gravity gradient"). */
 static void cw_deriv(const double x[6], const double a[3], double d[6]) {
   const double n = N_ORBIT;
   d[0] = x[3];
@@ -436,10 +437,10 @@ static void print_stats(const char *name, const pair_stats *st) {
  * with their 4.80 m booms out, tips 14 cm apart (the dock-pair geometry
  * before the capture), 10 seeds of 600 s.  Requirements: the tips'
  * relative error well inside the ~2 cm the compliant capture forgives and
- * the approach tier's 5 cm (DESIGN.md; ekf.h); the absolute error at the
- * GNSS level and consistent (a drift of the pair's common position, the
- * failure of fusing the partner's estimate into the own filter, would fail
- * both the bound and the NEES). */
+ * the approach tier's 5 cm (ekf.h; docs/physics.md, "Navigation filter");
+ * the absolute error at the GNSS level and consistent (a drift of the
+ * pair's common position, the failure of fusing the partner's estimate into
+ * the own filter, would fail both the bound and the NEES). */
 static void est_pair_hold(void) {
   const pair_opts o = {10.0, 600.0, 60.0, 1, 0, 4.928, 0, 0};
   pair_stats all;

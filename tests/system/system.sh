@@ -163,8 +163,8 @@ case_nan_rejected() {
     "$WORK/r/telemetry/truth.csv" || fail "agent 2 moved"
 }
 
-# Orbit cw (DESIGN.md section 3): a free-drifting cubesat without EHS (COM
-# at the bus origin) against the analytic Clohessy-Wiltshire solution over
+# Orbit cw (docs/physics.md, "Orbit and gravity gradient"): a free-drifting
+# cubesat without EHS (COM at the bus origin) against the analytic Clohessy-Wiltshire solution over
 # 600 s, and a cubesat holding its pose 30 m along-track (a natural
 # equilibrium: it needs no thrust to speak of).
 case_cw_free_drift() {
@@ -193,7 +193,7 @@ YAML
   awk -v e="$err" 'BEGIN { exit !(e < 1e-3) }' || fail "along-track hold error $err m"
 }
 
-# Issue 4: the docking scenario end to end, twice: capture, latch, hold,
+# Docking: the docking scenario end to end, twice: capture, latch, hold,
 # undock by the electromagnet, no collision, the same state digest.
 case_dock_pair() {
   run_ok "$SCENARIOS/dock-pair.yaml" "$WORK/a"
@@ -232,7 +232,7 @@ YAML
   summary .reason "$WORK/r" | grep -q "^collision: agent 1 with agent 2" || fail "reason $(summary .reason "$WORK/r")"
 }
 
-# Issue 5: six dispersed cubesats assemble the hexagonal ring: every
+# Formation assembly: six dispersed cubesats assemble the hexagonal ring: every
 # planned latch made (the five tree latches, then the closing one), the
 # edges within 5 cm, no collision.
 case_hexagon_assembly() {
@@ -347,7 +347,7 @@ case_parallel_runs() {
 }
 
 case_paper_trajectory() {
-  # The Done-when of the foundation issue, on the shipped scenario.
+  # The paper's experiment 1 on the shipped scenario (docs/validation.md).
   run_ok "$SCENARIOS/paper-trajectory.yaml" "$WORK/r"
   expect_digest paper-trajectory "$WORK/r"
   local s="$WORK/r/summary.json"
@@ -397,7 +397,7 @@ case_realtime() {
 }
 
 case_paper_ehs_deploy() {
-  # The EHS issue's deployment: extension 4.5 m +- 2 cm, J2 135 +- 0.5 deg,
+  # The paper's experiment 2: extension 4.5 m +- 2 cm, J2 135 +- 0.5 deg,
   # efforts within their limits, the bus held, and the same digest twice.
   run_ok "$SCENARIOS/paper-ehs-deploy.yaml" "$WORK/r"
   expect_digest paper-ehs-deploy "$WORK/r"
@@ -432,7 +432,7 @@ case_ehs_refused() {
   [ ! -e "$WORK/r" ] || fail "a run directory was made for invalid input"
 }
 
-# Navigation estimated (issue 4, item 5): the docking scenario flown on the
+# Navigation estimated: the docking scenario flown on the
 # agents' sensors and each other's AgentStatus, twice: capture, latch, hold,
 # undock, separate, no collision, the same state digest (the agents use the
 # partners' status of tick k - 1 only, so scheduling cannot change it), and
