@@ -3,7 +3,8 @@
 # (section III): the same deployment (orchestrator/scenarios/paper-ehs-deploy.yaml)
 # run in the full simulator with each J1 controller, J1 tracking error of
 # the extension against its trapezoidal reference over the 120 s profile,
-# and effort.  Not a test: prints a Markdown table (README quotes it).
+# and effort.  Not a test: prints a Markdown table (docs/validation.md,
+# "Controller comparison", quotes it).
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/deploy/setup.sh" > /dev/null

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# deploy/keeping.sh — issue 5, item 4b: formation keeping for one orbit.
-# The latched ring (orchestrator/scenarios/hexagon-keeping.yaml: assembled
-# with the EHS, then flown as one body -- attitude control, the thrusters
+# deploy/keeping.sh — formation keeping for one orbit (docs/validation.md,
+# "Formation keeping for one orbit", quotes it).  The latched ring
+# (orchestrator/scenarios/hexagon-keeping.yaml: assembled with the EHS, then
+# flown as one body -- attitude control, the thrusters
 # only on the structure's centre of mass) against the same hexagon flown
 # unlatched (hexagon-unlatched-keeping.yaml: the same cubesats on the same
 # slots, booms folded, each held on its slot by thrusters), over SEEDS
@@ -23,7 +24,7 @@ first=${FIRST_SEED:-1}
 domain=${KEEPING_DOMAIN:-212}
 work=$(mktemp -d "${TMPDIR:-/tmp}/swarmdock-keeping.XXXXXX")
 trap 'rm -rf "$work"' EXIT
-# one orbit at the scenarios' 500 km (world/orbit.h constants, WGS 84)
+# one orbit at the scenarios' 500 km (model/orbit/orbit.h constants, WGS 84)
 T=$(awk 'BEGIN { r = 6378137.0 + 500e3; printf "%.3f", 2 * 3.141592653589793 * sqrt(r * r * r / 3.986004418e14) }')
 
 echo "swarmdock formation keeping over one orbit ($T s), $(date -u +%Y-%m-%dT%H:%MZ), seeds $first..$((first + seeds - 1))"

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# deploy/propellant.sh — issue 5, item 4a: EHS-assisted assembly
+# deploy/propellant.sh — EHS-assisted assembly
 # (orchestrator/scenarios/hexagon-assembly.yaml: fly to the 10 m ring, the
 # booms bridge the rest) against thruster-only assembly
 # (thruster-only-assembly.yaml: the same dispersed cubesats, the same
 # assignment, flown to the ring drawn in to 1 m with the booms folded), over
 # SEEDS seeds (default 10).  Prints a Markdown table of delta-v and
-# propellant per cubesat (mean over the six and the seeds) and in total.
+# propellant per cubesat (mean over the six and the seeds) and in total
+# (docs/validation.md, "Propellant: EHS-assisted against thruster-only
+# assembly", quotes it).
 #
 #   deploy/propellant.sh            # 10 seeds
 #   SEEDS=3 deploy/propellant.sh

@@ -7,7 +7,7 @@
 # the largest attitude difference; per latch the capture time, the relative
 # speed at capture and the peak (tick-mean) load; the outcome, completion
 # time, propellant and collisions.  Not a test: prints Markdown tables
-# (README and the scenario files quote them).
+# (docs/validation.md and the scenario files quote them).
 #
 #   deploy/rate-compare.sh orchestrator/scenarios/hexagon-assembly.yaml
 #   deploy/rate-compare.sh SCENARIO 2000          # another reference rate

@@ -1,14 +1,14 @@
 # dock-pair-estimated — dock-pair.yaml with `navigation: estimated`: the
-# agents fly on their own sensors (world/sensors.h: relative GNSS 0.5 m /
-# 0.05 m/s at 1 Hz, gyro, star tracker, LED vision 1 cm (r / 5 m)^2, latch
-# switches, joint encoders) and on each other's AgentStatus broadcast, not
-# on truth (agents/nav/nav.h).  Two cubesats 10 m apart along-track in
+# agents fly on their own sensors (model/sensors/sensors.h: relative GNSS
+# 0.5 m / 0.05 m/s at 1 Hz, gyro, star tracker, LED vision 1 cm (r / 5 m)^2,
+# latch switches, joint encoders) and on each other's AgentStatus broadcast,
+# not on truth (agents/nav/nav.h).  Two cubesats 10 m apart along-track in
 # orbit (500 km, CW: an along-track offset is an equilibrium) extend one EHS
 # each toward the other, capture magnetically, latch, hold, then undock by
-# reversing the electromagnet and separate (issue 4).  Cubesat 1's port 0
-# (+x face, north outward) faces cubesat 2's port 2 (-x face, south
-# outward): opposite polarities attract (world/magnet.h).  Both yaw 90 deg
-# so +x_B of 1 and -x_B of 2 lie along the line between them.
+# reversing the electromagnet and separate.  Cubesat 1's port 0 (+x face,
+# north outward) faces cubesat 2's port 2 (-x face, south outward): opposite
+# polarities attract (model/magnet/magnet.h).  Both yaw 90 deg so +x_B of 1
+# and -x_B of 2 lie along the line between them.
 #
 # Geometry as in dock-pair.yaml: a tip sits x + 0.128 m from its bus centre
 # along the face normal, so the tips meet at x = 4.872 m each; the EHS tasks

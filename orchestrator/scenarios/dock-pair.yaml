@@ -1,10 +1,10 @@
-# dock-pair — two cubesats 10 m apart along-track in orbit (500 km, CW:
-# an along-track offset is an equilibrium) extend one EHS each toward the
-# other, capture magnetically, latch, hold, then undock by reversing the
-# electromagnet and separate (issue 4).  Cubesat 1's port 0 (+x face, north
-# outward) faces cubesat 2's port 2 (-x face, south outward): opposite
-# polarities attract (world/magnet.h).  Both yaw 90 deg so +x_B of 1 and
-# -x_B of 2 lie along the line between them.
+# dock-pair — two cubesats 10 m apart along-track in orbit (500 km, CW: an
+# along-track offset is an equilibrium) extend one EHS each toward the other,
+# capture magnetically, latch, hold, then undock by reversing the
+# electromagnet and separate.  Cubesat 1's port 0 (+x face, north outward)
+# faces cubesat 2's port 2 (-x face, south outward): opposite polarities
+# attract (model/magnet/magnet.h).  Both yaw 90 deg so +x_B of 1 and -x_B of 2
+# lie along the line between them.
 #
 # Geometry: a tip sits x + 0.128 m from its bus centre along the face
 # normal (box centre 0.223 m out, tip at x - x_folded/2 beyond it), so the
@@ -13,11 +13,11 @@
 # gap (the permanent magnets pull ~1 mN there, ~1 N at 2.5 cm).
 #
 # physics_hz 100 (not the default 200): against the same run at 1 kHz the
-# capture comes at the same tick (163.1 s), the latch's peak tick-mean load
-# is 1.0035 vs 1.0032 N and the propellant 0.0091227 vs 0.0091074 kg
-# (0.17 %); only the relative speed at capture, the last millimetres under
-# the magnets' capped 1 N pull, is coarser (3.9 vs 1.5 cm/s, both inside
-# the 5 cm/s tolerance).  It doubles the real-time factor (README).
+# capture comes at the same tick (163.1 s), the latch's peak tick-mean load is
+# 1.0035 vs 1.0032 N and the propellant 0.0091227 vs 0.0091074 kg (0.17 %);
+# only the relative speed at capture, the last millimetres under the magnets'
+# capped 1 N pull, is coarser (3.9 vs 1.5 cm/s, both inside the 5 cm/s
+# tolerance).  It doubles the real-time factor (docs/benchmarks.md).
 name: dock-pair
 seed: 1
 duration_s: 700

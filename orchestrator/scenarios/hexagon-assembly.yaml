@@ -1,4 +1,4 @@
-# hexagon-assembly — issue 5's headline: six cubesats with four EHS each,
+# hexagon-assembly — the formation assembly: six cubesats with four EHS each,
 # dispersed (from the seed) 15-40 m around the formation centre in a 500 km
 # orbit, fly (each on its motion planner's plans, around the others) to the
 # slots of a hexagonal ring of 10 m sides in the orbital plane (LVLH xy)

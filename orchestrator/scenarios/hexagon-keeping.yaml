@@ -1,4 +1,4 @@
-# hexagon-keeping — issue 5, item 4b, the EHS case: hexagon-assembly, then
+# hexagon-keeping — formation keeping, the EHS case: hexagon-assembly, then
 # one orbit (5676 s at 500 km) of formation keeping with the ring latched:
 # once the structure is complete every cubesat holds its attitude and the
 # thrusters only hold the structure's centre of mass (guid.h keep,

@@ -1,4 +1,4 @@
-# hexagon-unlatched-keeping — issue 5, item 4b, the thruster case: the
+# hexagon-unlatched-keeping — formation keeping, the thruster case: the
 # cubesats of hexagon-assembly (same seed, dispersal and assignment) fly to
 # the same 10 m hexagon with their booms folded (thruster_only with
 # contact_m = spacing_m: no docks) and hold their slots on thrusters for

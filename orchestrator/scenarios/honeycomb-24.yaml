@@ -1,4 +1,4 @@
-# honeycomb-24 — issue 5's larger formation: 24 cubesats with four EHS each,
+# honeycomb-24 — the larger formation: 24 cubesats with four EHS each,
 # dispersed (from the seed) 15-40 m around the formation centre in a 500 km
 # orbit, assemble the two-ring honeycomb of 10 m edges in the orbital plane
 # (LVLH xy): 24 slots, 30 edges (the formation planner's lattice: inner
@@ -9,10 +9,10 @@
 # the real-time factor target is 10x (deploy/bench.sh).
 #
 # physics_hz 100, as hexagon-assembly (whose 100 Hz run deploy/rate-compare.sh
-# checks against 1 kHz: README, "Benchmark"; not run at 1 kHz for this
-# one).  timeouts: with 25 processes on two cores a 1 s liveliness lease
-# can lapse while the machine is loaded (an agent lost for a tick changes
-# the result); 10 s still finds a dead agent.
+# checks against 1 kHz: docs/validation.md, "Physics rate against 1 kHz"; not
+# run at 1 kHz for this one).  timeouts: with 25 processes on two cores a 1 s
+# liveliness lease can lapse while the machine is loaded (an agent lost for a
+# tick changes the result); 10 s still finds a dead agent.
 name: honeycomb-24
 seed: 1
 duration_s: 4000

@@ -1,4 +1,4 @@
-# honeycomb-54 — issue 5's largest formation: 54 cubesats with four EHS
+# honeycomb-54 — the largest formation: 54 cubesats with four EHS
 # each, dispersed (from the seed) 20-60 m around the formation centre in a
 # 500 km orbit, assemble the three-ring honeycomb of 10 m edges in the
 # orbital plane (LVLH xy): 54 slots, 72 edges, the docking tree grown from
@@ -8,10 +8,10 @@
 # 2x (deploy/bench.sh).
 #
 # physics_hz 100, as hexagon-assembly (whose 100 Hz run deploy/rate-compare.sh
-# checks against 1 kHz: README, "Benchmark"; not run at 1 kHz for this
-# one).  timeouts: with 55 processes on two cores a 1 s liveliness lease
-# can lapse while the machine is loaded (an agent lost for a tick changes
-# the result); 10 s still finds a dead agent.
+# checks against 1 kHz: docs/validation.md, "Physics rate against 1 kHz"; not
+# run at 1 kHz for this one).  timeouts: with 55 processes on two cores a 1 s
+# liveliness lease can lapse while the machine is loaded (an agent lost for a
+# tick changes the result); 10 s still finds a dead agent.
 name: honeycomb-54
 seed: 1
 duration_s: 6000

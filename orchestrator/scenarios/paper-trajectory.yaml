@@ -1,11 +1,11 @@
-# paper-trajectory — the source paper's first experiment
-# (reference/ehs-paper.tex, section IV "Simulation results", subsection
-# "Cubesat trajectory tracking"): one cubesat carrying one EHS moves from
-# (0, 0, 0, 0, 0, 0) to (25 m, 25 m, -10 m, pi/8, -pi/4, pi/8) in 500 s on a
-# trapezoidal profile, navigation replaced by truth as in the paper.  The
-# paper quotes the distance as 36.7523 m; the straight line is 36.7423 m.
-# It reports a peak force of 100 mN on Y and impulses of
-# (4.3296, 4.3248, 1.7377) N s on X, Y, Z.
+# paper-trajectory — the source paper's first experiment (section IV
+# "Simulation results", subsection "Cubesat trajectory tracking";
+# docs/validation.md, "The paper's experiment 1"): one cubesat carrying one
+# EHS moves from (0, 0, 0, 0, 0, 0) to (25 m, 25 m, -10 m, pi/8, -pi/4, pi/8)
+# in 500 s on a trapezoidal profile, navigation replaced by truth as in the
+# paper.  The paper quotes the distance as 36.7523 m; the straight line is
+# 36.7423 m. It reports a peak force of 100 mN on Y and impulses of (4.3296,
+# 4.3248, 1.7377) N s on X, Y, Z.
 name: paper-trajectory
 seed: 1
 duration_s: 600

@@ -1,10 +1,11 @@
-# thruster-only-assembly — the comparison case of issue 5, item 4a: the same
-# dispersed cubesats (same seed, same dispersal, same optimal assignment) as
-# hexagon-assembly.yaml fly with their booms folded to the same ring drawn
-# in to (nearly) bus-to-bus contact -- 1.0 m spacing, the closest the folded
-# cubesats hold without touching (at 0.75 m two neighbours' folded EHS
-# boxes touched) -- by thrusters alone.  deploy/propellant.sh compares the
-# two.
+# thruster-only-assembly — the comparison case of the propellant study
+# (docs/validation.md, "Propellant: EHS-assisted against thruster-only
+# assembly"): the same dispersed cubesats (same seed, same dispersal, same
+# optimal assignment) as hexagon-assembly.yaml fly with their booms folded to
+# the same ring drawn in to (nearly) bus-to-bus contact -- 1.0 m spacing, the
+# closest the folded cubesats hold without touching (at 0.75 m two neighbours'
+# folded EHS boxes touched) -- by thrusters alone.  deploy/propellant.sh
+# compares the two.
 name: thruster-only-assembly
 seed: 1
 duration_s: 700
