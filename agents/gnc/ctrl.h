@@ -2,7 +2,9 @@
  * feed-forward m a_ref; attitude PID per body axis on the rotation-vector
  * error with feed-forward I dw_ref + w x I w.  Outputs are body-frame force
  * and torque commands, each axis kept within the actuator limits (the
- * controller never asks for more than the hardware gives).
+ * controller never asks for more than the hardware gives).  Gains, limits
+ * and the latched case: docs/physics.md, "Pose control"; formation keeping
+ * (ctrl_keep_*): docs/guidance.md, "Formation keeping".
  */
 #ifndef SD_CTRL_H
 #define SD_CTRL_H

@@ -7,7 +7,8 @@
  *   trapezoidal: constant acceleration for T/3, cruise for T/3, constant
  *                deceleration for T/3 (peak speed 1.5 d/T, acceleration 4.5 d/T^2);
  *   triangular:  acceleration for T/2, deceleration for T/2 (peak 2 d/T, 4 d/T^2).
- * Before t0 the reference is the start pose at rest, after t0 + T the end pose.
+ * Before t0 the reference is the start pose at rest, after t0 + T the end pose
+ * (docs/guidance.md, "Tasks", profiles).
  */
 #ifndef SD_TRAJ_H
 #define SD_TRAJ_H

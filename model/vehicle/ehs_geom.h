@@ -1,5 +1,6 @@
 /* ehs_geom.h — geometry of the extensible hook system (paper section II,
- * eq. 1, Table I), shared by the world and the agents.
+ * eq. 1, Table I), shared by the world and the agents (docs/physics.md, "EHS
+ * geometry and paper eq. 1" and "EHS mount frames and joints").
  *
  * The scissor boom: N pairs of intermediate links plus the first and last
  * pair, 2N + 4 = 24 links of length 2 L_L.  The actuation bar moves the
