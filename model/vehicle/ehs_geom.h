@@ -1,5 +1,6 @@
 /* ehs_geom.h — geometry of the extensible hook system (paper section II,
- * eq. 1, Table I), shared by the world and the agents.
+ * eq. 1, Table I), shared by the world and the agents (docs/physics.md, "EHS
+ * geometry and paper eq. 1" and "EHS mount frames and joints").
  *
  * The scissor boom: N pairs of intermediate links plus the first and last
  * pair, 2N + 4 = 24 links of length 2 L_L.  The actuation bar moves the
@@ -38,11 +39,12 @@ extern "C" {
 #define EHS_J3_LIMIT_DEG 180.0
 
 /* The practical boom's scissor mass in the world: EHS_SEGMENTS segments
- * (phys_ehs_spec.segments).  1 = one mid-link at half the extension plus the
- * tip (NOTES.md): its linear momentum is exact, (m_links/2 + m_tip) xdot; its
- * rotational inertia counts the links as m x^2/4 instead of m x^2/3.  More
- * segments need gear constraints between them, which the solver keeps only
- * to ~8 cm against an end stop at 10 iterations (tests/physics). */
+ * (phys_ehs_spec.segments; docs/physics.md, "The boom in the world").  1 =
+ * one mid-link at half the extension plus the tip: its linear momentum is
+ * exact, (m_links/2 + m_tip) xdot; its rotational inertia counts the links
+ * as m x^2/4 instead of m x^2/3.  More segments need gear constraints
+ * between them, which the solver keeps only to ~8 cm against an end stop
+ * at 10 iterations (tests/physics). */
 #define EHS_SEGMENTS 1
 
 typedef struct ehs_geom {
