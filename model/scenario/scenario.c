@@ -376,7 +376,7 @@ static scn_err parse_sensors(scn_yaml *c, const yaml_node_t *n, scn_scenario *s)
   }
   const char *bad = NULL;
   if (sens_validate_params(&sp, &bad) != SENS_OK)
-    return FAIL(c, n, "sensors", "%s out of its range (world/sensors.h)", bad ? bad : "a parameter");
+    return FAIL(c, n, "sensors", "%s out of its range (docs/scenario.md, sensors)", bad ? bad : "a parameter");
   return SCN_OK;
 }
 

@@ -2,7 +2,7 @@
  *
  * The references are checked against physics, not against the module's own
  * numbers: an independent RK4 integration of the Clohessy-Wiltshire
- * equations as DESIGN.md section 3 writes them, the CW force balance of a
+ * equations (docs/physics.md, Orbit and gravity gradient), the CW force balance of a
  * body at rest, the obstacles' geometry (distance to each core computed
  * here), and the closed-form discrete minimum-effort transfer in free space.
  */
@@ -15,14 +15,14 @@
 #include "sd_test.h"
 #include "transit.h"
 
-#define N_ORBIT 1.107e-3 /* [rad/s] 500 km (NOTES.md) */
+#define N_ORBIT 1.107e-3 /* [rad/s] 500 km */
 #define TICK_NS 100000000LL /* 10 Hz control tick */
 
 static tr_state g_s, g_s2;
 
 /* ---- independent physics ---------------------------------------------------- */
 
-/* CW with thrust acceleration u (DESIGN.md section 3). */
+/* CW with thrust acceleration u (docs/physics.md, Orbit and gravity gradient). */
 static void cw_f(double n, const double x[6], const double u[3], double d[6]) {
   d[0] = x[3];
   d[1] = x[4];
