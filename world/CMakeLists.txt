@@ -1,6 +1,13 @@
 # Physics (the Bullet adapter) and the actuator models: no DDS here.
+# phys.cpp holds the entry points of phys.h; the others are its mechanisms
+# over the private phys_impl.h.
 add_library(sd_world STATIC
   phys.cpp
+  phys_build.cpp
+  phys_load.cpp
+  phys_momentum.cpp
+  phys_freeze.cpp
+  phys_contact.cpp
   act.c
   ehs_act.c
   dock.c)

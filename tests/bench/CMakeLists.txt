@@ -6,8 +6,7 @@ target_link_libraries(bench_roundtrip PRIVATE sd_dds)
 add_executable(bench_phys bench_phys.c)
 target_link_libraries(bench_phys PRIVATE sd_world)
 
-# The same bodies stepped by a bare Bullet loop (compiles phys.cpp in), for
-# the world-versus-bare ratio.
+# The same bodies stepped by a bare Bullet loop (the adapter's private
+# phys_impl.h reaches its Bullet world), for the world-versus-bare ratio.
 add_executable(bench_bare bench_bare.cpp)
-target_include_directories(bench_bare PRIVATE ${CMAKE_SOURCE_DIR}/world)
-target_link_libraries(bench_bare PRIVATE PkgConfig::BULLET sd_vehicle sd_orbit sd_math)
+target_link_libraries(bench_bare PRIVATE sd_world)

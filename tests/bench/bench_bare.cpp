@@ -1,18 +1,18 @@
 /* bench_bare.cpp — the "bare Bullet loop" beside bench_phys: the very same
- * btMultiBody bodies, links, colliders and constraints (built by phys.cpp,
- * compiled into this file so its internals are reachable), stepped by a
- * plain loop of btMultiBodyDynamicsWorld::stepSimulation without the
- * adapter's per-step work (wrench/effort application and clearing).
+ * btMultiBody bodies, links, colliders and constraints (built by the
+ * adapter, sd_world; its private phys_impl.h gives the Bullet world),
+ * stepped by a plain loop of btMultiBodyDynamicsWorld::stepSimulation
+ * without the adapter's per-step work (loads, contacts, momentum
+ * projection).
  * Usage: bench_bare [steps]; prints "bare ehs4 folded|deployed us_per_sat X".
  * Not a ctest. */
-/* phys.cpp's anonymous-namespace types inside phys_world: harmless in one TU */
-#pragma GCC diagnostic ignored "-Wsubobject-linkage"
-#include "../../world/phys.cpp"
+#include "phys_impl.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 #include "ehs_geom.h"
 

@@ -470,31 +470,31 @@ static void state_round_trip(void) {
   }
   printf("state round trip: max |err| %.3g\n", max_err);
 
-  /* Bad specs are refused with PHYS_ERR_ARG and add nothing. */
+  /* Bad specs are refused with PHYS_EINVAL and add nothing. */
   phys_body_spec bad = s;
   bad.mass_kg = 0.0;
-  SD_CHECK(phys_add_body(w, &bad) == PHYS_ERR_ARG);
+  SD_CHECK(phys_add_body(w, &bad) == PHYS_EINVAL);
   bad = s;
   bad.r[1] = NAN;
-  SD_CHECK(phys_add_body(w, &bad) == PHYS_ERR_ARG);
+  SD_CHECK(phys_add_body(w, &bad) == PHYS_EINVAL);
   bad = s;
   bad.I_B[0][1] = 0.1; /* not symmetric */
-  SD_CHECK(phys_add_body(w, &bad) == PHYS_ERR_ARG);
+  SD_CHECK(phys_add_body(w, &bad) == PHYS_EINVAL);
   bad = s;
   bad.I_B[2][2] = -1.0; /* not positive definite */
-  SD_CHECK(phys_add_body(w, &bad) == PHYS_ERR_ARG);
+  SD_CHECK(phys_add_body(w, &bad) == PHYS_EINVAL);
   bad = s;
   bad.q[0] = 2.0;
-  SD_CHECK(phys_add_body(w, &bad) == PHYS_ERR_ARG);
+  SD_CHECK(phys_add_body(w, &bad) == PHYS_EINVAL);
   SD_CHECK(phys_body_count(w) == 2);
   const double f[3] = {INFINITY, 0, 0};
-  SD_CHECK(phys_set_wrench(w, 0, f, NULL) == PHYS_ERR_ARG);
-  SD_CHECK(phys_set_wrench(w, 2, NULL, NULL) == PHYS_ERR_ARG);
+  SD_CHECK(phys_set_wrench(w, 0, f, NULL) == PHYS_EINVAL);
+  SD_CHECK(phys_set_wrench(w, 2, NULL, NULL) == PHYS_EINVAL);
   phys_body_state st;
-  SD_CHECK(phys_get_state(w, 2, &st) == PHYS_ERR_ARG);
+  SD_CHECK(phys_get_state(w, 2, &st) == PHYS_EINVAL);
   phys_world *w2 = NULL;
-  SD_CHECK(phys_create(&w2, 0.0, 10) == PHYS_ERR_ARG && w2 == NULL);
-  SD_CHECK(strcmp(phys_strerror(PHYS_ERR_BULLET), "exception inside Bullet") == 0);
+  SD_CHECK(phys_create(&w2, 0.0, 10) == PHYS_EINVAL && w2 == NULL);
+  SD_CHECK(strcmp(phys_strerror(PHYS_EBULLET), "exception inside Bullet") == 0);
   phys_destroy(w);
 }
 
@@ -1454,8 +1454,8 @@ static void latch_rigid_and_conserving(void) {
   SD_CHECK(t_dist(ea.tip_W, eb.tip_W) <= 1e-9);
   const int id = phys_latch(w, 0, 0, 1, 2, 50.0);
   SD_CHECK(id >= 0);
-  SD_CHECK(phys_latch(w, 0, 0, 1, 2, 50.0) == PHYS_ERR_STATE); /* a port holds one latch */
-  SD_CHECK(phys_freeze(w, 0) == PHYS_ERR_STATE);
+  SD_CHECK(phys_latch(w, 0, 0, 1, 2, 50.0) == PHYS_ESTATE); /* a port holds one latch */
+  SD_CHECK(phys_freeze(w, 0) == PHYS_ESTATE);
   double P0[3], H0[3], pa[3], La[3], pb[3], Lb[3];
   pair_momentum(w, 2, P0, H0);
   SD_CHECK(phys_get_momentum(w, 0, pa, La) == PHYS_OK);
@@ -1489,8 +1489,8 @@ static void latch_rigid_and_conserving(void) {
   SD_CHECK(max_dH <= 1e-12);  /* and angular momentum about a fixed point */
   SD_CHECK(max_load > 1e-4);  /* it carried the sideways momentum exchange */
   SD_CHECK(phys_unlatch(w, id) == PHYS_OK);
-  SD_CHECK(phys_unlatch(w, id) == PHYS_ERR_ARG);
-  SD_CHECK(phys_latch_load(w, id, NULL, NULL) == PHYS_ERR_ARG);
+  SD_CHECK(phys_unlatch(w, id) == PHYS_EINVAL);
+  SD_CHECK(phys_latch_load(w, id, NULL, NULL) == PHYS_EINVAL);
   phys_destroy(w);
 }
 
@@ -1619,7 +1619,7 @@ static phys_world *tip_to_tip_pair(int contacts, int a_ports) {
 static void contact_tip_to_tip(void) {
   for (int on = 1; on >= 0; on--) {
     phys_world *w = tip_to_tip_pair(on, 1);
-    SD_CHECK(phys_set_contacts(w, 1) == PHYS_ERR_STATE); /* only before bodies */
+    SD_CHECK(phys_set_contacts(w, 1) == PHYS_ESTATE); /* only before bodies */
     double pa[3], La[3], pb[3], Lb[3], P0[3];
     SD_CHECK(phys_get_momentum(w, 0, pa, La) == PHYS_OK);
     SD_CHECK(phys_get_momentum(w, 1, pb, Lb) == PHYS_OK);
@@ -2312,11 +2312,11 @@ static void ehs_freeze_ports_latched(void) {
        * cannot freeze, alone or with others, and nothing changes */
       const uint64_t h0 = phys_digest(w, 1);
       for (int j = Q; j <= R; j++) {
-        refused &= phys_freeze_ports(w, pr[j].a, 0x1u) == PHYS_ERR_STATE;
-        refused &= phys_freeze_ports(w, pr[j].a, 0x3u) == PHYS_ERR_STATE;
-        refused &= phys_freeze(w, pr[j].a) == PHYS_ERR_STATE;
-        refused &= phys_freeze_ports(w, pr[j].b, 0x4u) == PHYS_ERR_STATE;
-        refused &= phys_freeze(w, pr[j].b) == PHYS_ERR_STATE;
+        refused &= phys_freeze_ports(w, pr[j].a, 0x1u) == PHYS_ESTATE;
+        refused &= phys_freeze_ports(w, pr[j].a, 0x3u) == PHYS_ESTATE;
+        refused &= phys_freeze(w, pr[j].a) == PHYS_ESTATE;
+        refused &= phys_freeze_ports(w, pr[j].b, 0x4u) == PHYS_ESTATE;
+        refused &= phys_freeze(w, pr[j].b) == PHYS_ESTATE;
         unsigned m = 99, m2 = 99;
         refused &= phys_frozen_ports(w, pr[j].a, &m) == PHYS_OK && m == 0u;
         refused &= phys_frozen_ports(w, pr[j].b, &m2) == PHYS_OK && m2 == 0u;
@@ -2517,7 +2517,7 @@ static void ehs_freeze_ports_latched(void) {
 }
 
 /* (c6) Freezing's arguments and equivalences.  A mask with bits beyond the
- * body's ports, a bad body index, a NULL world or out-pointer: PHYS_ERR_ARG
+ * body's ports, a bad body index, a NULL world or out-pointer: PHYS_EINVAL
  * and nothing changes.  A body without EHS: phys_freeze / phys_unfreeze /
  * mask 0 are no-ops (any other mask names ports it does not have).
  * phys_freeze is the mask of every port and phys_unfreeze the mask 0 (the
@@ -2538,27 +2538,27 @@ static void ehs_freeze_ports_args(void) {
   }
   unsigned m = 99;
   const uint64_t h0 = phys_digest(w, 1);
-  SD_CHECK(phys_freeze_ports(w, 0, 0x8u) == PHYS_ERR_ARG);  /* port 3 of 3 */
-  SD_CHECK(phys_freeze_ports(w, 0, 0x9u) == PHYS_ERR_ARG);  /* with a good bit */
-  SD_CHECK(phys_freeze_ports(w, 0, ~0u) == PHYS_ERR_ARG);
-  SD_CHECK(phys_freeze_ports(w, 2, 0x1u) == PHYS_ERR_ARG);  /* no body 2 */
-  SD_CHECK(phys_freeze_ports(NULL, 0, 0x1u) == PHYS_ERR_ARG);
-  SD_CHECK(phys_frozen_ports(w, 0, NULL) == PHYS_ERR_ARG);
-  SD_CHECK(phys_frozen_ports(w, 2, &m) == PHYS_ERR_ARG && m == 99);
-  SD_CHECK(phys_frozen_ports(NULL, 0, &m) == PHYS_ERR_ARG);
-  SD_CHECK(phys_freeze(w, 2) == PHYS_ERR_ARG && phys_unfreeze(w, 2) == PHYS_ERR_ARG);
-  SD_CHECK(phys_freeze(NULL, 0) == PHYS_ERR_ARG && phys_unfreeze(NULL, 0) == PHYS_ERR_ARG);
+  SD_CHECK(phys_freeze_ports(w, 0, 0x8u) == PHYS_EINVAL);  /* port 3 of 3 */
+  SD_CHECK(phys_freeze_ports(w, 0, 0x9u) == PHYS_EINVAL);  /* with a good bit */
+  SD_CHECK(phys_freeze_ports(w, 0, ~0u) == PHYS_EINVAL);
+  SD_CHECK(phys_freeze_ports(w, 2, 0x1u) == PHYS_EINVAL);  /* no body 2 */
+  SD_CHECK(phys_freeze_ports(NULL, 0, 0x1u) == PHYS_EINVAL);
+  SD_CHECK(phys_frozen_ports(w, 0, NULL) == PHYS_EINVAL);
+  SD_CHECK(phys_frozen_ports(w, 2, &m) == PHYS_EINVAL && m == 99);
+  SD_CHECK(phys_frozen_ports(NULL, 0, &m) == PHYS_EINVAL);
+  SD_CHECK(phys_freeze(w, 2) == PHYS_EINVAL && phys_unfreeze(w, 2) == PHYS_EINVAL);
+  SD_CHECK(phys_freeze(NULL, 0) == PHYS_EINVAL && phys_unfreeze(NULL, 0) == PHYS_EINVAL);
   SD_CHECK(phys_is_frozen(w, 2) < 0 && phys_is_frozen(NULL, 0) < 0);
   phys_ehs_state es;
-  SD_CHECK(phys_get_ehs_pose(w, 0, 3, &es) == PHYS_ERR_ARG);
-  SD_CHECK(phys_get_ehs_pose(w, 0, 0, NULL) == PHYS_ERR_ARG);
-  SD_CHECK(phys_get_ehs_pose(w, 1, 0, &es) == PHYS_ERR_ARG); /* no EHS */
-  SD_CHECK(phys_get_ehs_pose(w, 2, 0, &es) == PHYS_ERR_ARG);
+  SD_CHECK(phys_get_ehs_pose(w, 0, 3, &es) == PHYS_EINVAL);
+  SD_CHECK(phys_get_ehs_pose(w, 0, 0, NULL) == PHYS_EINVAL);
+  SD_CHECK(phys_get_ehs_pose(w, 1, 0, &es) == PHYS_EINVAL); /* no EHS */
+  SD_CHECK(phys_get_ehs_pose(w, 2, 0, &es) == PHYS_EINVAL);
   /* the body without EHS */
   SD_CHECK(phys_freeze(w, 1) == PHYS_OK && phys_is_frozen(w, 1) == 0);
   SD_CHECK(phys_frozen_ports(w, 1, &m) == PHYS_OK && m == 0u);
   SD_CHECK(phys_freeze_ports(w, 1, 0u) == PHYS_OK && phys_unfreeze(w, 1) == PHYS_OK);
-  SD_CHECK(phys_freeze_ports(w, 1, 0x1u) == PHYS_ERR_ARG);
+  SD_CHECK(phys_freeze_ports(w, 1, 0x1u) == PHYS_EINVAL);
   SD_CHECK(phys_frozen_ports(w, 0, &m) == PHYS_OK && m == 0u);
   SD_CHECK(phys_digest(w, 1) == h0); /* nothing changed */
   SD_CHECK(phys_freeze_ports(w, 0, 0u) == PHYS_OK && phys_digest(w, 1) == h0); /* already so */
@@ -2581,15 +2581,15 @@ static void ehs_freeze_ports_args(void) {
   phys_body_spec b = ehs_bus_spec(3, 1);
   b.r[0] = 6.0;
   SD_CHECK(phys_add_body(w, &b) == 2);
-  SD_CHECK(phys_latch(w, 0, 0, 2, 2, 10.0) == PHYS_ERR_STATE);
+  SD_CHECK(phys_latch(w, 0, 0, 2, 2, 10.0) == PHYS_ESTATE);
   SD_CHECK(phys_freeze_ports(w, 2, 0x4u) == PHYS_OK);
-  SD_CHECK(phys_latch(w, 0, 1, 2, 2, 10.0) == PHYS_ERR_STATE); /* B's port 2 now frozen */
+  SD_CHECK(phys_latch(w, 0, 1, 2, 2, 10.0) == PHYS_ESTATE); /* B's port 2 now frozen */
   SD_CHECK(phys_freeze_ports(w, 2, 0x3u) == PHYS_OK);          /* 0b100 -> 0b011 */
   const int id = phys_latch(w, 0, 1, 2, 2, 10.0);
   SD_CHECK(id >= 0);
-  SD_CHECK(phys_freeze_ports(w, 0, 0x2u) == PHYS_ERR_STATE);
-  SD_CHECK(phys_freeze_ports(w, 0, 0x3u) == PHYS_ERR_STATE);
-  SD_CHECK(phys_freeze(w, 2) == PHYS_ERR_STATE);
+  SD_CHECK(phys_freeze_ports(w, 0, 0x2u) == PHYS_ESTATE);
+  SD_CHECK(phys_freeze_ports(w, 0, 0x3u) == PHYS_ESTATE);
+  SD_CHECK(phys_freeze(w, 2) == PHYS_ESTATE);
   SD_CHECK(phys_frozen_ports(w, 0, &m) == PHYS_OK && m == 0x1u);
   SD_CHECK(phys_frozen_ports(w, 2, &m) == PHYS_OK && m == 0x3u);
   SD_CHECK(phys_freeze_ports(w, 0, 0x5u) == PHYS_OK); /* the others, latched */
@@ -2999,17 +2999,17 @@ static void ehs_determinism(void) {
   /* bad EHS specs and indices are refused */
   phys_body_spec bad = s;
   bad.ehs[0].segments = 0;
-  SD_CHECK(phys_add_body(w, &bad) == PHYS_ERR_ARG);
+  SD_CHECK(phys_add_body(w, &bad) == PHYS_EINVAL);
   bad = s;
   bad.ehs[0].x = bad.ehs[0].x_max + 0.1;
-  SD_CHECK(phys_add_body(w, &bad) == PHYS_ERR_ARG);
+  SD_CHECK(phys_add_body(w, &bad) == PHYS_EINVAL);
   bad = s;
   bad.n_ehs = 5;
-  SD_CHECK(phys_add_body(w, &bad) == PHYS_ERR_ARG);
-  SD_CHECK(phys_set_ehs_effort(w, 0, 1, 0, 0, 0) == PHYS_ERR_ARG);
-  SD_CHECK(phys_set_ehs_effort(w, 0, 0, NAN, 0, 0) == PHYS_ERR_ARG);
+  SD_CHECK(phys_add_body(w, &bad) == PHYS_EINVAL);
+  SD_CHECK(phys_set_ehs_effort(w, 0, 1, 0, 0, 0) == PHYS_EINVAL);
+  SD_CHECK(phys_set_ehs_effort(w, 0, 0, NAN, 0, 0) == PHYS_EINVAL);
   phys_ehs_state es;
-  SD_CHECK(phys_get_ehs_state(w, 0, -1, &es) == PHYS_ERR_ARG);
+  SD_CHECK(phys_get_ehs_state(w, 0, -1, &es) == PHYS_EINVAL);
   phys_destroy(w);
   phys_destroy(w2);
 }
