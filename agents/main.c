@@ -1096,11 +1096,11 @@ static int setup_control(agent *a) {
   a->mass_kg = mass;
   /* navigation (file comment) */
   a->estimated = s->navigation == SCN_NAV_ESTIMATED;
-  double n_radps = 0.0;
-  if (s->orbit == SCN_ORBIT_CW) {
-    const double r_m = ORBIT_R_EARTH_M + 1e3 * s->altitude_km;
-    n_radps = sqrt(ORBIT_MU_M3PS2 / (r_m * r_m * r_m));
-  }
+  /* the reference orbit's mean motion (0 for orbit none), as the world's */
+  orbit_params op;
+  if (orbit_params_init(&op, s->orbit == SCN_ORBIT_CW ? ORBIT_CW : ORBIT_NONE, s->altitude_km) != ORBIT_OK)
+    return -1;
+  const double n_radps = op.n_radps;
   nav_params_default(&a->np, a->estimated ? NAV_ESTIMATED : NAV_TRUTH, n_radps, a->dt_s);
   if (a->estimated) {
     /* the honest prior: the scenario's initial pose, trusted only to the
