@@ -21,6 +21,13 @@ add_library(sd_nav STATIC nav/nav.c nav/ekf.cpp)
 target_include_directories(sd_nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/nav)
 target_link_libraries(sd_nav PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 
+# The flight software (fsw/fsw.h): the agent's modules composed per tick,
+# on plain structs, no DDS.
+add_library(sd_fsw STATIC fsw/fsw.c fsw/fsw_link.c fsw/fsw_role.c)
+target_include_directories(sd_fsw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fsw)
+target_link_libraries(sd_fsw PUBLIC sd_gnc sd_ehs_ctrl sd_nav sd_transit sd_scenario sd_magnet sd_orbit
+  sd_vehicle sd_math)
+
 add_executable(swarmdock-agent main.c)
 target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav sd_magnet
   sd_orbit sd_transit)

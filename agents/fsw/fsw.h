@@ -1,0 +1,321 @@
+/* fsw.h — the flight software of one cubesat: per control tick, the
+ * sensors (and the partners' statuses, relayed by the world's Link) in,
+ * the actuator command, the status broadcast and the events out.
+ *
+ * It composes the agent's modules: navigation (nav.h), the task list
+ * (tasks.h), the formation guidance (guid.h) with its planner-flown
+ * transits (transit.h), the EHS port modes and joint control (ehs_ctrl.h),
+ * formation keeping and the bus controller (ctrl.h).  No DDS here and no
+ * static state: the agent's main converts samples to and from these
+ * structs (agents/codec.h), and tests drive fsw_step directly.
+ *
+ *   fsw_init        the scenario and this agent's plan in;
+ *   fsw_take_link   each Link sample (the partners' statuses of a tick);
+ *   fsw_step        one Sensors sample -> command, status, events;
+ *   fsw_fini.
+ * Tick k uses each partner's status of tick k - 1 (else its newest of the
+ * last FSW_STATUS_RING ticks); a partner absent from the newest Link is
+ * lost to the guidance until it is back.
+ *
+ * Per tick: navigation; the guidance (a formation role) and the tasks give
+ * the references; each EHS port's mode (braked, track, or compliant for
+ * capture, hold and release) and its joint control, whose reactions on the
+ * bus are fed forward to the bus controller; while a port is latched the
+ * position integrators are reset and the attitude held at the attitude of
+ * the moment the latch was made; a complete structure in KEEP is flown as
+ * one body.  The whole composition, with the reasons behind each rule, is
+ * in docs/guidance.md, "The agent's flight software"; the status fields in
+ * docs/architecture.md, "Topics".
+ */
+#ifndef SD_FSW_H
+#define SD_FSW_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "ctrl.h"
+#include "ehs_ctrl.h"
+#include "ehs_geom.h"
+#include "guid.h"
+#include "magnet.h"
+#include "nav.h"
+#include "scenario.h"
+#include "tasks.h"
+#include "transit.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FSW_MAX_PORTS 4      /* EHS ports 0..3 (VEH_MAX_EHS_PORTS) */
+#define FSW_STATUS_RING 8    /* ticks of statuses kept per partner */
+#define FSW_MAX_EVENTS 64    /* per step; at most 3 x TSK_MAX_EVENTS + GD_MAX_EVENTS +
+                                GD_MAX_ACTIONS + 1 + FSW_MAX_PORTS + 1 = 54 happen */
+#define FSW_MAX_DIAG 12      /* diagnostic lines per step (at most 2 + GD_MAX_ACTIONS) */
+#define FSW_TEXT_LEN 160     /* an event's detail, a diagnostic line, an error's detail */
+
+/* Return codes: 0 ok (fsw_take_link: 1 taken), negative error. */
+#define FSW_ERRNO_MAP(X)                                                                       \
+  X(FSW_OK, 0, "ok")                                                                           \
+  X(FSW_EINVAL, -1, "invalid argument (null pointer, or params not those of fsw_init)")        \
+  X(FSW_EAGENT, -2, "the agent id is not an agent of the scenario")                            \
+  X(FSW_EROLE, -3, "the formation role is invalid (guid.h gd_init)")                           \
+  X(FSW_ECOIL, -4, "a magnet or capture task's current is beyond the coil's limit")            \
+  X(FSW_EPLAN, -5, "a task this cubesat cannot run (a port it lacks, a bad current or timeout)") \
+  X(FSW_ESETUP, -6, "a module refused its parameters (orbit, navigation, transit, EHS control)") \
+  X(FSW_ENOMEM, -7, "out of memory")                                                           \
+  X(FSW_ESTALE, -8, "sample not newer than the last one stepped")                              \
+  X(FSW_ECOUNT, -9, "a count out of range (vision targets, link statuses)")
+
+typedef enum fsw_err {
+#define FSW_ENUM_(name, val, str) name = (val),
+  FSW_ERRNO_MAP(FSW_ENUM_)
+#undef FSW_ENUM_
+} fsw_err;
+
+/* Text of a return code; "unknown fsw error" for anything else. */
+const char *fsw_strerror(int err);
+
+/* The cubesat's mode as broadcast: task-driven (idle .. release) or the
+ * formation guidance's (guid.h gd_mode; release is also its undock). */
+typedef enum fsw_mode {
+  FSW_MODE_IDLE,       /* idle / holding the initial pose */
+  FSW_MODE_GOTO,       /* a goto in force, arrived or not */
+  FSW_MODE_FREE_DRIFT,
+  FSW_MODE_CAPTURE,    /* a port capturing (guid: a dock capturing) */
+  FSW_MODE_HOLD,       /* a port latched and compliant (guid: docks latched) */
+  FSW_MODE_RELEASE,    /* a port releasing (guid: undocking) */
+  FSW_MODE_TRANSIT,
+  FSW_MODE_APPROACH,
+  FSW_MODE_STATION,
+  FSW_MODE_EXTEND,
+  FSW_MODE_FAILED,
+  FSW_MODE_KEEP,
+  FSW_MODE_UNKNOWN     /* a partner's mode this build does not know */
+} fsw_mode;
+
+/* What the flight software is: the resolved scenario and which agent. */
+typedef struct fsw_params {
+  const scn_scenario *scn; /* outlives the state; every step gets the same */
+  int32_t id;              /* this cubesat's agent id */
+} fsw_params;
+
+/* This agent's plan: its task list, or a formation role (no tasks then:
+ * the guidance appends them). */
+typedef struct fsw_plan {
+  const tsk_task *tasks;   /* copied by fsw_init */
+  size_t n_tasks;
+  const gd_role *role;     /* NULL: no role */
+} fsw_plan;
+
+/* One Sensors sample (frames and units: idl/swarm.idl Sensors). */
+typedef struct fsw_in {
+  int64_t tick;                          /* control tick k, newer than the last stepped */
+  int64_t t_ns;                          /* [ns] sim time */
+  double r_LVLH[3], v_LVLH[3];           /* [m], [m/s] truth (navigation: truth) */
+  double q_LVLH_B[4];                    /* LVLH<-B */
+  double omega_B[3];                     /* [rad/s] */
+  double ehs_q3_rad[FSW_MAX_PORTS], ehs_q2_rad[FSW_MAX_PORTS], ehs_y_m[FSW_MAX_PORTS];
+  double ehs_q3d_radps[FSW_MAX_PORTS], ehs_q2d_radps[FSW_MAX_PORTS], ehs_yd_mps[FSW_MAX_PORTS];
+  int gnss_valid;                        /* the measured sensors (navigation: estimated) */
+  int64_t gnss_t_ns;                     /* [ns] */
+  double gnss_r_LVLH[3], gnss_v_LVLH[3]; /* [m], [m/s] */
+  int gyro_valid;
+  double gyro_B[3];                      /* [rad/s] */
+  int star_valid;
+  double star_q_LVLH_B[4];
+  int n_vision;                          /* 0..NAV_MAX_VISION */
+  nav_vision vision[NAV_MAX_VISION];
+  int latched[FSW_MAX_PORTS];            /* latch switches */
+  int32_t latch_peer[FSW_MAX_PORTS];     /* agent latched to, 0 none */
+  int32_t latch_peer_port[FSW_MAX_PORTS]; /* its port, -1 none */
+  double tip_dist_m[FSW_MAX_PORTS];      /* [m] proximity sensor, -1 none within 0.5 m */
+} fsw_in;
+
+/* A partner's status broadcast (idl/swarm.idl AgentStatus). */
+typedef struct fsw_peer_status {
+  int32_t agent;
+  int64_t tick, t_ns;                    /* [ns] */
+  fsw_mode mode;
+  int nav_truth;                         /* its navigation passes truth through */
+  double r_LVLH[3], v_LVLH[3];           /* [m], [m/s] its own-sensor estimate */
+  double q_LVLH_B[4];
+  double P_diag[12];                     /* all zero: no valid estimate (unless nav_truth) */
+  double tip_LVLH[FSW_MAX_PORTS][3];     /* [m] */
+  int32_t latched_mask;
+  int joined;
+} fsw_peer_status;
+
+/* One Link sample: the statuses of one tick (any order; own and unknown
+ * ids are skipped). */
+typedef struct fsw_link {
+  int64_t tick;
+  int n_status;
+  const fsw_peer_status *status;
+} fsw_link;
+
+/* The actuator command of a tick. */
+typedef struct fsw_command {
+  double force_B[3];                     /* [N] within thrust_max_N per axis */
+  double torque_B[3];                    /* [N m] within torque_max_Nm per axis */
+  int32_t tasks_done;
+  double ehs_f_y_N[FSW_MAX_PORTS], ehs_tau2_Nm[FSW_MAX_PORTS], ehs_tau3_Nm[FSW_MAX_PORTS];
+  int ehs_braked[FSW_MAX_PORTS];         /* 1: the port's brakes hold its joints */
+  double coil_i_A[FSW_MAX_PORTS];        /* [A] */
+} fsw_command;
+
+/* The status broadcast of a tick (idl/swarm.idl AgentStatus). */
+typedef struct fsw_status {
+  fsw_mode mode;
+  int32_t task_index;                    /* the task behind the mode, -1 none */
+  int32_t tasks_done;
+  double r_est_LVLH[3], v_est_LVLH[3], q_est_LVLH_B[4]; /* own-sensor estimate; 0 when none */
+  double pos_error_m, att_error_rad;     /* of the fused estimate to the reference */
+  nav_mode nav;                          /* with nav_tier: AgentStatus.nav_tier */
+  nav_tier nav_tier;                     /* estimated navigation's tier */
+  double P_diag[12];
+  double tip_est_LVLH[FSW_MAX_PORTS][3]; /* [m] */
+  int32_t latched_mask;                  /* bit p: port p latched */
+  int joined;                            /* part of the structure (guid.h) */
+} fsw_status;
+
+typedef enum fsw_event_kind {
+  FSW_EV_TASK_STARTED,
+  FSW_EV_TASK_DONE,
+  FSW_EV_TASK_FAILED,
+  FSW_EV_MODE_CHANGE,                    /* a guidance mode, dock state or port mode change,
+                                            or the start of formation keeping */
+  FSW_EV_PLAN                            /* a transit planned or replanned */
+} fsw_event_kind;
+
+typedef struct fsw_event {
+  fsw_event_kind kind;
+  int port;                              /* EHS port, -1 none */
+  int32_t peer;                          /* peer agent, 0 none */
+  int peer_port;                         /* -1 none */
+  int guidance;                          /* 1: the guidance mode changed from mode_from to mode_to */
+  fsw_mode mode_from, mode_to;
+  char detail[FSW_TEXT_LEN];
+} fsw_event;
+
+typedef struct fsw_out {
+  fsw_command cmd;
+  fsw_status status;
+  int n_events;                          /* in the order they happened */
+  fsw_event events[FSW_MAX_EVENTS];
+  int n_diag;                            /* lines for the log: a navigation error (once per
+                                            change), a guidance error, a refused action */
+  char diag[FSW_MAX_DIAG][FSW_TEXT_LEN];
+} fsw_out;
+
+/* ---- state (caller-allocated; read only through the functions) ------- */
+
+typedef struct fsw_status_rec {          /* a partner's status of one tick */
+  int64_t tick;                          /* -1 empty */
+  int64_t t_ns;
+  int nav_ok;                            /* a valid estimate (a covariance, or truth) */
+  double r[3], v[3], P_r[3], P_v[3], q[4];
+  double tip[FSW_MAX_PORTS][3];
+  fsw_mode mode;
+  int joined;
+  int32_t latched_mask;
+} fsw_status_rec;
+
+typedef struct fsw_partner {
+  int32_t id;
+  int n_ports;                           /* its EHS ports (scenario) */
+  double mass_kg;                        /* its folded mass (scenario) */
+  fsw_status_rec ring[FSW_STATUS_RING];  /* by tick % FSW_STATUS_RING */
+  int alive;                             /* in the newest Link (or none taken yet) */
+} fsw_partner;
+
+typedef struct fsw_state {
+  int32_t id;
+  size_t me;                             /* index of this agent in params.scn->agents */
+  int n_ports;
+  double dt_s;                           /* [s] the control period */
+  double mass_kg;                        /* folded mass */
+  double arm_B[FSW_MAX_PORTS][3];        /* [m] folded COM to each port's joint centre C */
+  double box_C_B[FSW_MAX_PORTS][3];      /* [m] each port's C from the bus origin */
+  ehs_geom geom;
+  mag_coil_params coil;
+  tsk_state tasks;
+  nav_params np;
+  nav_state ns;
+  nav_sample nav_in;
+  ctrl_params cp;
+  ctrl_state cs;
+  ehs_ctrl_params ep[FSW_MAX_PORTS][3];  /* per port, per J1 controller kind */
+  ehs_ctrl_state es[FSW_MAX_PORTS][3];
+  ehs_ctrl_comp_params cp_comp;
+  ehs_ctrl_comp_state cs_comp[FSW_MAX_PORTS];
+  tsk_port_mode port_mode[FSW_MAX_PORTS]; /* of the previous tick */
+  struct {
+    int64_t tick;                        /* -1 empty */
+    double f_net_B[3];                   /* [N] net commanded bus force */
+  } cmd_hist[4];                         /* by tick % 4 */
+  /* partners (estimated navigation or a formation role) */
+  int uses_link;
+  int64_t link_tick;                     /* the newest Link taken, -1 none */
+  fsw_partner *partners;
+  size_t n_partners;
+  nav_partner *nav_partners;
+  /* formation role */
+  int has_role;
+  gd_role role;
+  gd_params gp;
+  gd_state gs;
+  gd_meas gm;
+  gd_out go;
+  int structure_edges;                   /* docks of the whole scenario / 2 */
+  tr_params trp;
+  tr_state tr;
+  int tr_ready;
+  int transit_on;                        /* the transit's plan is the pose reference */
+  int64_t transit_goto_end_ns;           /* [ns] no plan: the straight goto's end (0 none) */
+  double transit_goal[6];
+  long approach_task;                    /* tsk index of the approach goto, -1 none */
+  long port_task[FSW_MAX_PORTS];         /* tsk index of guid's newest action per port */
+  uint32_t port_seq[FSW_MAX_PORTS];
+  int station_reached;
+  ctrl_keep_params kp;
+  int keep_on;
+  double keep_ref[3];                    /* [m] LVLH the structure's COM reference */
+  double keep_d[3];                      /* [m] LVLH this bus from the COM when keeping began */
+  int32_t latched_mask;
+  int32_t anchor_mask;                   /* the latches the attitude anchor was taken with */
+  double anchor_q[4];
+  tsk_refs last_ref;
+  int have_ref;
+  int last_nav_err;
+  int stepped;
+  int64_t last_tick;
+  char why[FSW_TEXT_LEN];                /* detail of fsw_init's error */
+} fsw_state;
+
+/* Everything from the scenario and the plan (the state need not be
+ * zeroed).  0, or FSW_EINVAL, FSW_EAGENT, FSW_EROLE, FSW_ECOIL, FSW_EPLAN,
+ * FSW_ESETUP, FSW_ENOMEM with fsw_why() telling which; fsw_fini is safe
+ * after either. */
+int fsw_init(fsw_state *s, const fsw_params *p, const fsw_plan *plan);
+/* One line on the last fsw_init error ("" none). */
+const char *fsw_why(const fsw_state *s);
+/* 1 when the partners' statuses are used (estimated navigation or a
+ * formation role): the caller then feeds every Link sample. */
+int fsw_uses_link(const fsw_state *s);
+/* The tick of the newest Link taken, -1 none. */
+int64_t fsw_link_tick(const fsw_state *s);
+/* A Link sample.  1 taken, 0 not newer than the newest taken (ignored),
+ * FSW_EINVAL, FSW_ECOUNT. */
+int fsw_take_link(fsw_state *s, const fsw_params *p, const fsw_link *link);
+/* One control tick.  0, or FSW_EINVAL, FSW_ESTALE (in->tick not newer),
+ * FSW_ECOUNT (n_vision) with out zeroed and the state unchanged.  A sensor
+ * the navigation refuses (NaN, stale) is not an error: the command then
+ * brakes every port and commands no thrust. */
+int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out);
+void fsw_fini(fsw_state *s);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

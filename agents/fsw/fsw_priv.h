@@ -1,0 +1,46 @@
+/* fsw_priv.h — what the files of the flight software share (fsw.c the
+ * tick, fsw_link.c the partners' statuses, fsw_role.c the formation role).
+ * Not for use outside agents/fsw/. */
+#ifndef SD_FSW_PRIV_H
+#define SD_FSW_PRIV_H
+
+#include "fsw.h"
+
+/* A new event in out (NULL when FSW_MAX_EVENTS are used: dropped);
+ * port -1, peer 0, peer_port -1, not a guidance mode change. */
+fsw_event *fsw__event(fsw_out *out, fsw_event_kind kind, const char *detail);
+/* A diagnostic line (printf format); dropped beyond FSW_MAX_DIAG. */
+void fsw__diag(fsw_out *out, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* ---- fsw_link.c ---- */
+/* The partner table from the scenario (every other agent); 0 or FSW_ENOMEM. */
+int fsw__partners_init(fsw_state *s, const fsw_params *p);
+/* The partners' broadcasts for navigation at tick k into s->nav_partners:
+ * each one's status of tick k - 1, else its newest before (nav ages it
+ * out); returns their count. */
+int fsw__gather_partners(fsw_state *s, int64_t k);
+/* A partner's broadcast for tick k as the guidance takes it: of tick k - 1,
+ * else its newest before; NULL none, or the partner is gone. */
+const fsw_status_rec *fsw__partner_status(const fsw_partner *pt, int64_t k);
+
+/* ---- fsw_role.c ---- */
+/* The mode machine's mode as broadcast, and a broadcast mode as guid reads
+ * it (a task-driven or unknown mode: not at a slot). */
+fsw_mode fsw__mode_of_gd(int m);
+/* The guidance of this tick: measurements and partners in, actions
+ * executed (a transit planned, tasks appended), events out. */
+void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const nav_estimate *e,
+                    fsw_out *out);
+/* The whole formation's centre of mass (every agent's broadcast of tick
+ * k - 1 and the own estimate) and whether the structure is complete.  0,
+ * or -1 when an agent's broadcast is missing. */
+int fsw__structure_state(const fsw_state *s, int64_t k, const nav_estimate *e, double c[3], double cd[3],
+                         int *complete);
+/* Tasks done of a role: the slot once at station, each dock latched. */
+int32_t fsw__role_tasks_done(const fsw_state *s);
+
+#endif

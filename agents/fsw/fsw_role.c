@@ -1,0 +1,287 @@
+/* fsw_role.c — the formation role of the flight software (fsw.h): guid.h
+ * decides, this executes its actions (a planner-flown transit, tasks
+ * appended to the task list) and feeds back how they went. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "att.h"
+#include "fsw_priv.h"
+
+fsw_mode fsw__mode_of_gd(int m) {
+  switch (m) {
+  case GD_IDLE: return FSW_MODE_IDLE;
+  case GD_CAPTURE: return FSW_MODE_CAPTURE;
+  case GD_HOLD: return FSW_MODE_HOLD;
+  case GD_UNDOCK: return FSW_MODE_RELEASE;
+  case GD_TRANSIT: return FSW_MODE_TRANSIT;
+  case GD_APPROACH: return FSW_MODE_APPROACH;
+  case GD_STATION: return FSW_MODE_STATION;
+  case GD_EXTEND: return FSW_MODE_EXTEND;
+  case GD_FAILED: return FSW_MODE_FAILED;
+  case GD_KEEP: return FSW_MODE_KEEP;
+  default: return FSW_MODE_UNKNOWN;
+  }
+}
+
+/* A partner's broadcast mode as guid reads it: only whether it is at its
+ * slot matters there, and a task-driven or unknown mode is not. */
+static int gd_of_mode(fsw_mode m) {
+  switch (m) {
+  case FSW_MODE_CAPTURE: return GD_CAPTURE;
+  case FSW_MODE_HOLD: return GD_HOLD;
+  case FSW_MODE_RELEASE: return GD_UNDOCK;
+  case FSW_MODE_TRANSIT: return GD_TRANSIT;
+  case FSW_MODE_APPROACH: return GD_APPROACH;
+  case FSW_MODE_STATION: return GD_STATION;
+  case FSW_MODE_EXTEND: return GD_EXTEND;
+  case FSW_MODE_FAILED: return GD_FAILED;
+  case FSW_MODE_KEEP: return GD_KEEP;
+  default: return GD_IDLE;
+  }
+}
+
+/* The others as obstacles of the transit (transit.h tr_obstacles_from),
+ * nearest first: as many as the map holds (PL_MAX_OBSTACLES; a far one
+ * left out is replanned around when it comes near). */
+static int role_obstacles(const fsw_state *s, int64_t k, const double me[3], pl_obstacle *obs, int *n_obs) {
+  tr_partner tp[GD_MAX_PARTNERS];
+  double d2[GD_MAX_PARTNERS];
+  int n = 0;
+  for (size_t i = 0; i < s->n_partners && n < GD_MAX_PARTNERS; i++) {
+    const fsw_status_rec *r = fsw__partner_status(&s->partners[i], k);
+    if (r == NULL || !r->nav_ok) continue;
+    tr_partner o;
+    memset(&o, 0, sizeof o);
+    o.valid = 1;
+    memcpy(o.r_LVLH, r->r, sizeof o.r_LVLH);
+    memcpy(o.q_LVLH_B, r->q, sizeof o.q_LVLH_B);
+    o.n_ports = s->partners[i].n_ports;
+    memcpy(o.tip_LVLH, r->tip, sizeof o.tip_LVLH);
+    const double dd = (r->r[0] - me[0]) * (r->r[0] - me[0]) + (r->r[1] - me[1]) * (r->r[1] - me[1]) +
+                      (r->r[2] - me[2]) * (r->r[2] - me[2]);
+    int j = n++; /* insertion by distance (ties: agent order) */
+    while (j > 0 && d2[j - 1] > dd) {
+      tp[j] = tp[j - 1];
+      d2[j] = d2[j - 1];
+      j--;
+    }
+    tp[j] = o;
+    d2[j] = dd;
+  }
+  int rc;
+  while ((rc = tr_obstacles_from(&s->trp, tp, n, obs, PL_MAX_OBSTACLES, n_obs)) == TR_ETOOMANY && n > 0) n--;
+  return rc;
+}
+
+int fsw__structure_state(const fsw_state *s, int64_t k, const nav_estimate *e, double c[3], double cd[3],
+                         int *complete) {
+  double m = s->mass_kg;
+  int ports = 0, joined = gd_joined(&s->gs);
+  for (int i = 0; i < 3; i++) {
+    c[i] = s->mass_kg * e->r[i];
+    cd[i] = s->mass_kg * e->v[i];
+  }
+  for (int p = 0; p < s->n_ports; p++) ports += (s->latched_mask >> p) & 1;
+  for (size_t j = 0; j < s->n_partners; j++) {
+    const fsw_partner *pt = &s->partners[j];
+    const fsw_status_rec *r = fsw__partner_status(pt, k);
+    if (r == NULL || !r->nav_ok) return -1;
+    for (int i = 0; i < 3; i++) {
+      c[i] += pt->mass_kg * r->r[i];
+      cd[i] += pt->mass_kg * r->v[i];
+    }
+    m += pt->mass_kg;
+    joined &= r->joined != 0;
+    for (int p = 0; p < FSW_MAX_PORTS; p++) ports += (r->latched_mask >> p) & 1;
+  }
+  for (int i = 0; i < 3; i++) {
+    c[i] /= m;
+    cd[i] /= m;
+  }
+  *complete = joined && s->structure_edges > 0 && ports == 2 * s->structure_edges;
+  return 0;
+}
+
+static gd_task_status port_task_status(const fsw_state *s, int p) {
+  const long i = s->port_task[p];
+  if (i < 0) return GD_TASK_NONE;
+  switch (s->tasks.status[i]) {
+  case TSK_DONE: return GD_TASK_DONE;
+  case TSK_FAILED: return GD_TASK_FAILED;
+  default: return GD_TASK_RUNNING;
+  }
+}
+
+static void plan_event(const fsw_state *s, fsw_out *out, int rc, int n_obs) {
+  tr_info ti;
+  tr_get_info(&s->tr, &ti);
+  char d[FSW_TEXT_LEN];
+  /* no wall time here: the events of a seed are the same in every run */
+  snprintf(d, sizeof d, "%s: %s, %d steps over %.0f s, %d obstacles, clearance %.2f m, goal error %.3g m%s%s",
+           rc == 1 || rc == 0 ? "planned" : tr_strerror(rc),
+           ti.fallback == TR_FB_NONE ? "three-stage" : ti.fallback == TR_FB_UNCONVERGED ? "unconverged stage 3 (fallback)" : "free-space fallback",
+           ti.n_steps, ti.T_s, n_obs, -ti.keepout_violation_m, ti.goal_err_m,
+           ti.pl_err ? ", planner: " : "", ti.pl_err ? pl_strerror(ti.pl_err) : "");
+  fsw__event(out, FSW_EV_PLAN, d);
+}
+
+/* Append one task for a guidance action at this tick; its index or -1. */
+static long role_task(fsw_state *s, const fsw_in *in, const gd_action *ac) {
+  tsk_task t;
+  memset(&t, 0, sizeof t);
+  t.t0_ns = in->t_ns;
+  t.port = ac->port;
+  t.partner_port = -1;
+  switch (ac->kind) {
+  case GD_ACT_APPROACH:
+    t.kind = TSK_GOTO;
+    t.T_ns = (int64_t)llround(ac->T_s * 1e9);
+    memcpy(t.pose, ac->pose, sizeof t.pose);
+    t.profile = TRAJ_TRAPEZOIDAL;
+    t.tol_m = s->gp.station_tol_m;
+    t.tol_rad = 0.01;
+    t.port = 0;
+    return tsk_append(&s->tasks, &t, s->transit_goal);
+  case GD_ACT_EXTEND:
+  case GD_ACT_RETRACT:
+    t.kind = TSK_EHS;
+    t.T_ns = (int64_t)llround(ac->T_s * 1e9);
+    t.joints = TSK_J2 | TSK_J3 | TSK_X;
+    t.j2_rad = ac->kind == GD_ACT_EXTEND ? ac->j2_rad : 0.0;
+    t.x_m = ac->kind == GD_ACT_EXTEND ? ac->x_m : ehs_x_folded(&s->geom);
+    t.ctrl = EHS_CTRL_GAIN_SCHEDULED;
+    t.tol_m = 0.02;
+    t.tol_rad = 0.5 * M_PI / 180.0;
+    return tsk_append(&s->tasks, &t, NULL);
+  case GD_ACT_CAPTURE:
+    t.kind = TSK_CAPTURE;
+    t.partner = ac->partner;
+    t.partner_port = ac->partner_port;
+    t.current_A = ac->current_A;
+    t.timeout_ns = (int64_t)llround(ac->timeout_s * 1e9);
+    return tsk_append(&s->tasks, &t, NULL);
+  case GD_ACT_RELEASE:
+    t.kind = TSK_RELEASE;
+    t.timeout_ns = (int64_t)llround(ac->timeout_s * 1e9);
+    return tsk_append(&s->tasks, &t, NULL);
+  default: return -1;
+  }
+}
+
+void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const nav_estimate *e, fsw_out *out) {
+  const scn_agent *me = &p->scn->agents[s->me];
+  gd_meas *gm = &s->gm;
+  memset(gm, 0, sizeof *gm);
+  gm->t_ns = in->t_ns;
+  memcpy(gm->r, e->r, sizeof gm->r);
+  memcpy(gm->v, e->v, sizeof gm->v);
+  if (s->transit_on) {
+    traj_ref tref;
+    gm->transit_done = tr_ref(&s->tr, in->t_ns, &tref) == 0 && tref.done;
+  } else if (s->transit_goto_end_ns > 0) { /* the straight goto instead of a plan */
+    gm->transit_done = in->t_ns >= s->transit_goto_end_ns;
+  }
+  if (s->approach_task >= 0) {
+    const tsk_task *g = &s->tasks.task[s->approach_task];
+    gm->approach_done = in->t_ns >= g->t0_ns + g->T_ns;
+  }
+  for (int q = 0; q < s->n_ports && q < GD_MAX_PORTS; q++) {
+    gm->latched[q] = in->latched[q] != 0;
+    gm->latch_peer[q] = in->latch_peer[q];
+    gm->latch_peer_port[q] = in->latch_peer_port[q];
+    gm->port_task[q] = port_task_status(s, q);
+    gm->port_seq[q] = s->port_seq[q];
+  }
+  for (size_t i = 0; i < s->n_partners && gm->n_partners < GD_MAX_PARTNERS; i++) {
+    const fsw_status_rec *r = fsw__partner_status(&s->partners[i], in->tick);
+    gd_partner *g = &gm->partners[gm->n_partners++];
+    g->id = s->partners[i].id;
+    g->valid = r != NULL;
+    g->mode = r != NULL ? gd_of_mode(r->mode) : GD_IDLE;
+    g->joined = r != NULL && r->joined;
+  }
+  if (s->role.keep) {
+    double c[3], cd[3];
+    int complete = 0;
+    gm->structure_complete = fsw__structure_state(s, in->tick, e, c, cd, &complete) == 0 && complete;
+  }
+  gd_out *go = &s->go;
+  const int rc = gd_step(&s->gs, gm, go);
+  if (rc < 0) {
+    fsw__diag(out, "guidance: %s", gd_strerror(rc));
+    return;
+  }
+  for (int i = 0; i < go->n_events; i++) {
+    const gd_event *ev = &go->events[i];
+    char d[96];
+    gd_event_text(ev, d, sizeof d);
+    fsw_event *x = fsw__event(out, FSW_EV_MODE_CHANGE, d);
+    if (x == NULL) continue;
+    if (ev->kind == GD_EV_DOCK) {
+      x->port = ev->port;
+      x->peer = ev->partner;
+    } else {
+      x->guidance = 1;
+      x->mode_from = fsw__mode_of_gd(ev->from);
+      x->mode_to = fsw__mode_of_gd(ev->to);
+    }
+  }
+  if (go->mode == GD_STATION) s->station_reached = 1;
+  for (int i = 0; i < go->n_actions; i++) {
+    const gd_action *ac = &go->actions[i];
+    if (ac->kind == GD_ACT_TRANSIT) {
+      pl_obstacle obs[PL_MAX_OBSTACLES];
+      int n_obs = 0;
+      if (role_obstacles(s, in->tick, e->r, obs, &n_obs) < 0) n_obs = 0;
+      const double x0[6] = {e->r[0], e->r[1], e->r[2], e->v[0], e->v[1], e->v[2]};
+      const double goal[6] = {ac->pose[0], ac->pose[1], ac->pose[2], 0, 0, 0};
+      double q[4];
+      att_quat_from_euler(ac->pose + 3, q);
+      const int tr = tr_start(&s->tr, &s->trp, in->t_ns, x0, goal, ac->T_s, q, obs, n_obs);
+      memcpy(s->transit_goal, ac->pose, sizeof s->transit_goal);
+      s->transit_on = tr == 0 || tr == TR_EFALLBACK;
+      plan_event(s, out, tr, n_obs);
+      if (!s->transit_on) { /* no plan at all: a straight goto to the approach point, from
+                               the hold reference (the initial pose), as the transit */
+        gd_action g = *ac;
+        g.kind = GD_ACT_APPROACH;
+        memcpy(s->transit_goal, me->pose, sizeof s->transit_goal);
+        s->approach_task = role_task(s, in, &g);
+        memcpy(s->transit_goal, ac->pose, sizeof s->transit_goal);
+        s->transit_goto_end_ns = in->t_ns + (int64_t)llround(ac->T_s * 1e9);
+      }
+      continue;
+    }
+    const long ti = role_task(s, in, ac);
+    if (ti < 0) {
+      fsw__diag(out, "guidance %s: the task list refused it", gd_action_name(ac->kind));
+      continue;
+    }
+    if (ac->kind == GD_ACT_APPROACH) {
+      s->transit_on = 0;
+      s->transit_goto_end_ns = 0;
+      s->approach_task = ti;
+    } else if (ac->port >= 0 && ac->port < FSW_MAX_PORTS) {
+      s->port_task[ac->port] = ti;
+      s->port_seq[ac->port] = ac->seq;
+    }
+  }
+  /* the transit follows the swarm: replanned when the map changes */
+  if (s->transit_on) {
+    pl_obstacle obs[PL_MAX_OBSTACLES];
+    int n_obs = 0;
+    const double x[6] = {e->r[0], e->r[1], e->r[2], e->v[0], e->v[1], e->v[2]};
+    if (role_obstacles(s, in->tick, e->r, obs, &n_obs) == 0) {
+      const int ur = tr_update(&s->tr, &s->trp, in->t_ns, x, obs, n_obs);
+      if (ur == 1 || ur == TR_EFALLBACK || ur == TR_EBUDGET) plan_event(s, out, ur, n_obs);
+    }
+  }
+}
+
+int32_t fsw__role_tasks_done(const fsw_state *s) {
+  int32_t n = s->station_reached;
+  for (int d = 0; d < s->role.n_docks; d++)
+    n += s->go.dock[d] == GD_DOCK_HOLD || s->go.dock[d] == GD_DOCK_DONE;
+  return n;
+}
