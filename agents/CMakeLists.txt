@@ -28,9 +28,13 @@ target_include_directories(sd_fsw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fsw)
 target_link_libraries(sd_fsw PUBLIC sd_gnc sd_ehs_ctrl sd_nav sd_transit sd_scenario sd_magnet sd_orbit
   sd_vehicle sd_math)
 
+# The agent's one codec (codec.h): wire samples and codes <-> the modules.
+add_library(sd_agent_codec STATIC codec.c)
+target_include_directories(sd_agent_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sd_agent_codec PUBLIC sd_fsw sd_idl)
+
 add_executable(swarmdock-agent main.c)
-target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_scenario sd_gnc sd_ehs_ctrl sd_nav sd_magnet
-  sd_orbit sd_transit)
+target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_agent_codec sd_fsw)
 
 # The multi-stage motion planner (FMM over an OctoMap grid, then SLQ
 # unconstrained and constrained): C++ adapters behind gnc/planner.h.

@@ -1,0 +1,75 @@
+/* codec.h — the agent's one mapping between the wire (idl/swarm.idl: the
+ * samples and their swarm_* codes) and its modules' own structs and enums
+ * (fsw.h, tasks.h, guid.h, nav.h).  Every wire code the agent reads or
+ * writes is named here and nowhere else in agents/.  No DDS calls: the
+ * main takes and writes the samples. */
+#ifndef SD_AGENT_CODEC_H
+#define SD_AGENT_CODEC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fsw.h"
+#include "swarm.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define CODEC_ERRNO_MAP(X)                                                                    \
+  X(CODEC_OK, 0, "ok")                                                                        \
+  X(CODEC_EINVAL, -1, "invalid argument (null pointer)")                                      \
+  X(CODEC_ENOMEM, -2, "out of memory")                                                        \
+  X(CODEC_EKIND, -3, "a task of an unknown kind")                                             \
+  X(CODEC_EDOCKS, -4, "more dock tasks than a role holds (GD_MAX_DOCKS)")                     \
+  X(CODEC_EROLE, -5, "a formation role needs exactly one slot task and no other tasks than docks")
+
+typedef enum codec_err {
+#define CODEC_ENUM_(name, val, str) name = (val),
+  CODEC_ERRNO_MAP(CODEC_ENUM_)
+#undef CODEC_ENUM_
+} codec_err;
+
+/* Text of a return code; "unknown codec error" for anything else. */
+const char *codec_strerror(int err);
+
+/* A Plan as the flight software takes it (fsw.h fsw_plan): the task list,
+ * or a formation role (its slot and dock tasks). */
+typedef struct codec_plan {
+  tsk_task *tasks;             /* owned (codec_plan_free) */
+  size_t n_tasks;
+  int has_role;
+  gd_role role;                /* role.id is the agent's */
+} codec_plan;
+
+/* Decode agent `id`'s Plan.  0, or a negative codec_err with one line in
+ * why (nothing held then). */
+int codec_plan_decode(const swarm_Plan *m, int32_t id, codec_plan *out, char *why, size_t why_len);
+void codec_plan_free(codec_plan *p);
+/* The fsw_plan view of a decoded plan (valid while it lives). */
+fsw_plan codec_plan_view(const codec_plan *p);
+
+/* A Sensors sample (vision: the first NAV_MAX_VISION targets). */
+void codec_sensors_decode(const swarm_Sensors *m, fsw_in *out);
+/* The run has ended (Sensors.run_state). */
+int codec_run_ended(const swarm_Sensors *m);
+/* A partner's AgentStatus. */
+void codec_status_decode(const swarm_AgentStatus *m, fsw_peer_status *out);
+/* The Command and AgentStatus answering Sensors tick / t_ns. */
+void codec_command_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_command *c, swarm_Command *m);
+void codec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_status *s, swarm_AgentStatus *m);
+/* The announcement before the first Sensors: Command and AgentStatus of
+ * tick -1 (no task, identity attitude). */
+void codec_hello(int32_t agent, swarm_Command *c, swarm_AgentStatus *st);
+
+/* Codes: AgentStatus.mode and Event.mode_from / mode_to; nav_tier; the
+ * Event kind strings. */
+int32_t codec_mode(fsw_mode m);
+fsw_mode codec_mode_decode(int32_t wire);
+int32_t codec_nav_tier(nav_mode mode, nav_tier tier);
+const char *codec_event_kind(fsw_event_kind k);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
