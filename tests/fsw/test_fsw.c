@@ -1,0 +1,666 @@
+/* test_fsw.c — the agent's flight software (agents/fsw/fsw.h) driven
+ * directly on scripted sensors and partner statuses, no DDS.
+ *
+ * The expectations come from the design and the physics, never from the
+ * flight software's own output: the bus controller's gains from their
+ * definition (ctrl.h: position wn 0.05 rad/s, critically damped, ki =
+ * kp wn / 10), the drives' reactions on the bus from eq. 1's virtual work
+ * and the EHS geometry (ehs_geom.h), the keeping law from ctrl.h
+ * (w = 2 pi / 600 s, zeta = 1), the port modes and the guidance's modes
+ * from tasks.h and guid.h.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "att.h"
+#include "ehs_geom.h"
+#include "fsw.h"
+#include "sd_test.h"
+#include "vec.h"
+#include "vehicle.h"
+
+#define TICK_NS 100000000LL /* control_hz 10 */
+#define DT_S 0.1
+
+/* ---- rigs ------------------------------------------------------------------ */
+
+static scn_scenario parse(const char *yaml) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  if (scn_parse(&s, yaml, strlen(yaml), "test", err) != SCN_OK) {
+    fprintf(stderr, "scenario: %s\n", err);
+    abort();
+  }
+  return s;
+}
+
+/* One cubesat (id 1) with one EHS port, at the origin, no orbit. */
+static const char *const ONE =
+    "name: fsw-one\nseed: 1\nduration_s: 100\nnavigation: truth\n"
+    "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
+    "  - {id: 2, pose: [10, 0, 0, 0, 0, 0], ehs_ports: 3}\n"
+    "tasks:\n  - {t: 0, agent: 2, goto: {pose: [10, 0, 0, 0, 0, 0], duration_s: 10}}\n";
+
+static ehs_geom geom_of(const scn_scenario *s) {
+  ehs_geom g;
+  ehs_geom_for_mass(&g, s->vehicle.ehs_mass_kg);
+  return g;
+}
+
+static double y_of_x(const ehs_geom *g, double x) {
+  double y = 0.0;
+  if (ehs_y_of_x(g, x, &y) != 0) abort();
+  return y;
+}
+
+static double folded_mass(const scn_scenario *s, int ports) {
+  double m, com[3], I[3][3];
+  veh_mass_properties(&s->vehicle, ports, &m, com, I);
+  return m;
+}
+
+/* Sensors at `pose` (x y z roll pitch yaw), at rest, every port's joints
+ * at J3 = J2 = 0 and extension x_m, nothing latched. */
+static void sensors(fsw_in *in, int64_t tick, const double pose[6], const ehs_geom *g, double x_m) {
+  memset(in, 0, sizeof *in);
+  in->tick = tick;
+  in->t_ns = tick * TICK_NS;
+  memcpy(in->r_LVLH, pose, 3 * sizeof(double));
+  att_quat_from_euler(pose + 3, in->q_LVLH_B);
+  for (int p = 0; p < FSW_MAX_PORTS; p++) {
+    in->ehs_y_m[p] = y_of_x(g, x_m);
+    in->latch_peer_port[p] = -1;
+    in->tip_dist_m[p] = -1.0;
+  }
+}
+
+static fsw_state *new_fsw(const fsw_params *p, const tsk_task *tasks, size_t n, const gd_role *role) {
+  fsw_state *s = malloc(sizeof *s);
+  const fsw_plan plan = {tasks, n, role};
+  const int rc = fsw_init(s, p, &plan);
+  if (rc != FSW_OK) {
+    fprintf(stderr, "fsw_init: %s (%s)\n", fsw_strerror(rc), fsw_why(s));
+    abort();
+  }
+  return s;
+}
+
+static void del_fsw(fsw_state *s) {
+  fsw_fini(s);
+  free(s);
+}
+
+static tsk_task capture_task(int port, int32_t partner, int partner_port, double current_A) {
+  tsk_task t;
+  memset(&t, 0, sizeof t);
+  t.kind = TSK_CAPTURE;
+  t.port = port;
+  t.partner = partner;
+  t.partner_port = partner_port;
+  t.current_A = current_A;
+  return t;
+}
+
+/* ---- latched hold ------------------------------------------------------------ */
+
+/* A cubesat latched after its capture holds: the port compliant (not
+ * braked, no effort at the anchor), the coil at the capture's current, the
+ * position loop without integral action (the force the same every tick,
+ * kp + ki dt times the offset), the attitude held where it was when the
+ * latch was made (no torque although the pose's yaw is 0.05 rad off the
+ * plan).  Without the latch the same offsets give a restoring torque and a
+ * force that grows with the integral. */
+static void latched_hold(void) {
+  scn_scenario scn = parse(ONE);
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 1};
+  const double m = folded_mass(&scn, 1);
+  const double wn = 0.05, kp = m * wn * wn, ki = kp * wn / 10.0; /* ctrl.h */
+  const double dx = 0.01; /* [m] the bus 1 cm off its reference along x */
+  const double pose[6] = {dx, 0, 0, 0, 0, 0.05};
+  for (int latched = 0; latched <= 1; latched++) {
+    const tsk_task cap = capture_task(0, 2, 2, 0.5);
+    fsw_state *s = new_fsw(&p, latched ? &cap : NULL, latched ? 1 : 0, NULL);
+    static fsw_out out;
+    double f2 = 0.0, f_last = 0.0, t52 = 0.0;
+    const int n = 100;
+    for (int k = 0; k < n; k++) {
+      fsw_in in;
+      double at[6];
+      memcpy(at, pose, sizeof at);
+      if (latched && k >= 50) at[5] += 0.01; /* the latched structure turned by 0.01 rad */
+      sensors(&in, k, at, &g, 1.0);
+      if (latched) {
+        in.latched[0] = 1;
+        in.latch_peer[0] = 2;
+        in.latch_peer_port[0] = 2;
+      }
+      SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+      const fsw_command *c = &out.cmd;
+      for (int i = 0; i < 3; i++) {
+        SD_CHECK(fabs(c->force_B[i]) <= scn.vehicle.thrust_max_N);
+        SD_CHECK(fabs(c->torque_B[i]) <= scn.vehicle.torque_max_Nm);
+      }
+      if (k < 2) continue; /* the capture ends at the first tick; hold from then on */
+      double f_L[3]; /* the thrust in LVLH: the position loop's axes */
+      att_rotate(in.q_LVLH_B, c->force_B, f_L);
+      if (k == 2) f2 = f_L[0];
+      f_last = f_L[0];
+      SD_CHECK_NEAR(f_L[1], 0.0, 1e-15);
+      SD_CHECK_NEAR(f_L[2], 0.0, 1e-15);
+      if (latched) {
+        SD_CHECK(out.status.mode == FSW_MODE_HOLD);
+        SD_CHECK(out.status.task_index == 0);
+        SD_CHECK(out.status.latched_mask == 1);
+        SD_CHECK(c->ehs_braked[0] == 0); /* compliant, never braked against the latch */
+        SD_CHECK_NEAR(c->ehs_f_y_N[0], 0.0, 1e-12); /* at the anchor, at rest: no effort */
+        SD_CHECK_NEAR(c->ehs_tau2_Nm[0], 0.0, 1e-12);
+        SD_CHECK_NEAR(c->ehs_tau3_Nm[0], 0.0, 1e-12);
+        SD_CHECK_NEAR(c->coil_i_A[0], 0.5, 0.0);
+        if (k < 50) { /* the yaw of the moment of the latch is the reference: no torque */
+          for (int i = 0; i < 3; i++) SD_CHECK_NEAR(c->torque_B[i], 0.0, 1e-12);
+        } else { /* back toward it, without integral action: the same torque every tick */
+          SD_CHECK(c->torque_B[2] < -1e-4);
+          if (k == 52) t52 = c->torque_B[2];
+          if (k > 52) SD_CHECK_NEAR(c->torque_B[2], t52, 1e-15);
+        }
+        /* P plus one tick of integral, every tick */
+        SD_CHECK_NEAR(f_L[0], -(kp + ki * DT_S) * dx, 1e-12 * kp * dx);
+      } else {
+        SD_CHECK(out.status.mode == FSW_MODE_IDLE);
+        SD_CHECK(c->ehs_braked[0] == 1);
+        SD_CHECK(c->torque_B[2] < -1e-3); /* back toward yaw 0 */
+      }
+    }
+    if (latched)
+      SD_CHECK_NEAR(f_last, f2, 1e-15); /* no integral action */
+    else /* the integral grows by dx dt a tick */
+      SD_CHECK_NEAR(f_last - f2, -ki * (n - 3) * DT_S * dx, 1e-3 * ki * (n - 3) * DT_S * dx);
+    del_fsw(s);
+  }
+  /* far off the reference the latched bus is still bounded by the thrusters */
+  {
+    const tsk_task cap = capture_task(0, 2, 2, 0.5);
+    fsw_state *s = new_fsw(&p, &cap, 1, NULL);
+    static fsw_out out;
+    const double far[6] = {10.0, -10.0, 5.0, 0, 0, 0.5};
+    for (int k = 0; k < 20; k++) {
+      fsw_in in;
+      sensors(&in, k, far, &g, 1.0);
+      in.latched[0] = 1;
+      in.latch_peer[0] = 2;
+      in.latch_peer_port[0] = 2;
+      SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+      for (int i = 0; i < 3; i++) {
+        SD_CHECK(fabs(out.cmd.force_B[i]) <= scn.vehicle.thrust_max_N);
+        SD_CHECK(fabs(out.cmd.torque_B[i]) <= scn.vehicle.torque_max_Nm);
+      }
+    }
+    SD_CHECK(out.status.mode == FSW_MODE_HOLD);
+    del_fsw(s);
+  }
+  scn_free(&scn);
+}
+
+/* ---- the reaction feed-forward --------------------------------------------- */
+
+/* A port tracking an EHS task mid-profile: whatever the joint controllers
+ * command (F_y on the bar, tau2, tau3), the bus at its reference gets
+ * exactly the force and torque that cancel the drives' reactions on it:
+ * F = F_x d and T = tau2 a2 + tau3 a3 + (C - COM) x F_x d, with F_x from
+ * the virtual work of eq. 1 (F_x dx = F_y dy, dx/dy by a central
+ * difference of x(y)).  The bus, thrust and wheel torque included, then
+ * feels no net force or torque from moving its boom. */
+static void reaction_feedforward(void) {
+  scn_scenario scn = parse(ONE);
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 1};
+  tsk_task t;
+  memset(&t, 0, sizeof t);
+  t.kind = TSK_EHS;
+  t.T_ns = 200 * 1000000000LL; /* slow: the joints stay near the reference */
+  t.port = 0;
+  t.joints = TSK_J2 | TSK_J3 | TSK_X;
+  t.j2_rad = 0.4;
+  t.j3_rad = -0.3;
+  t.x_m = 2.5;
+  t.ctrl = EHS_CTRL_GAIN_SCHEDULED;
+  t.tol_m = 0.02;
+  t.tol_rad = 0.01;
+  fsw_state *s = new_fsw(&p, &t, 1, NULL);
+  static fsw_out out;
+  const double pose[6] = {0, 0, 0, 0, 0, 0};
+  double com[3], I[3][3], m, C[3];
+  veh_mass_properties(&scn.vehicle, 1, &m, com, I);
+  veh_ehs_box_centre(&scn.vehicle, 0, C);
+  int checked = 0;
+  for (int64_t k = 0; k <= 100; k += 10) { /* 0 .. 10 s: joints lagging the reference */
+    fsw_in in;
+    sensors(&in, k, pose, &g, 1.0);
+    in.ehs_q3_rad[0] = -0.01 * (double)k / 10.0;
+    in.ehs_q2_rad[0] = 0.02 * (double)k / 10.0;
+    in.ehs_y_m[0] = y_of_x(&g, ehs_x_folded(&g) + 0.01 + 0.002 * (double)k / 10.0);
+    in.ehs_q2d_radps[0] = 0.01;
+    SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+    const fsw_command *c = &out.cmd;
+    SD_CHECK(c->ehs_braked[0] == 0);
+    if (k == 0) continue;
+    SD_CHECK(c->ehs_f_y_N[0] != 0.0 && c->ehs_tau2_Nm[0] != 0.0 && c->ehs_tau3_Nm[0] != 0.0);
+    const double y = in.ehs_y_m[0], h = 1e-7;
+    const double dxdy = (ehs_x_of_y(&g, y + h) - ehs_x_of_y(&g, y - h)) / (2.0 * h);
+    const double f_x = c->ehs_f_y_N[0] / dxdy;
+    double a3[3], a2[3], d[3], arm[3], fd[3], mf[3];
+    ehs_axes_B(0, in.ehs_q3_rad[0], in.ehs_q2_rad[0], a3, a2, d);
+    for (int i = 0; i < 3; i++) {
+      arm[i] = C[i] - com[i];
+      fd[i] = f_x * d[i];
+    }
+    vec_cross(arm, fd, mf);
+    for (int i = 0; i < 3; i++) {
+      const double F = fd[i], T = c->ehs_tau2_Nm[0] * a2[i] + c->ehs_tau3_Nm[0] * a3[i] + mf[i];
+      SD_CHECK(fabs(F) < scn.vehicle.thrust_max_N && fabs(T) < scn.vehicle.torque_max_Nm); /* not clamped */
+      SD_CHECK_NEAR(c->force_B[i], F, 1e-6 * fabs(f_x) + 1e-15);
+      SD_CHECK_NEAR(c->torque_B[i], T, 1e-6 * (fabs(f_x) + fabs(c->ehs_tau2_Nm[0]) + fabs(c->ehs_tau3_Nm[0])));
+    }
+    checked++;
+  }
+  SD_CHECK(checked == 10);
+  del_fsw(s);
+  /* a braked port (no task): nothing to cancel, the bus at rest commands nothing */
+  s = new_fsw(&p, NULL, 0, NULL);
+  fsw_in in;
+  sensors(&in, 0, pose, &g, 1.0);
+  SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+  SD_CHECK(out.cmd.ehs_braked[0] == 1);
+  for (int i = 0; i < 3; i++) {
+    SD_CHECK(out.cmd.force_B[i] == 0.0);
+    SD_CHECK(out.cmd.torque_B[i] == 0.0);
+  }
+  del_fsw(s);
+  scn_free(&scn);
+}
+
+/* ---- a pair in lockstep (formation roles, partner statuses) ---------------- */
+
+/* Two cubesats 10 m apart, each at its slot, one edge between agent 1's
+ * port 0 and agent 2's port 2; the root (1) keeps the structure once
+ * complete. */
+static const char *const PAIR =
+    "name: fsw-pair\nseed: 1\nduration_s: 2000\nnavigation: truth\n"
+    "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
+    "  - {id: 2, pose: [10, 0, 0, 0, 0, 0], ehs_ports: 3}\n"
+    "tasks:\n"
+    "  - {t: 0, agent: 1, slot: {pose: [0, 0, 0, 0, 0, 0], transit_s: 60, approach_m: 0, root: true, keep: true}}\n"
+    "  - {t: 0, agent: 2, slot: {pose: [10, 0, 0, 0, 0, 0], transit_s: 60, approach_m: 0, keep: true}}\n"
+    "  - {t: 0, agent: 1, dock: {port: 0, partner: 2, partner_port: 2, type: tree-parent, j2_deg: 0, "
+    "extend_m: 4.8, deploy_s: 100, timeout_s: 100}}\n"
+    "  - {t: 0, agent: 2, dock: {port: 2, partner: 1, partner_port: 0, type: tree-child, j2_deg: 0, "
+    "extend_m: 4.8, deploy_s: 100, timeout_s: 100}}\n";
+
+/* Agent id's role from the scenario's slot and dock tasks (what the
+ * orchestrator's Plan and the agent's codec make of them). */
+static gd_role role_of(const scn_scenario *s, int32_t id) {
+  gd_role r;
+  memset(&r, 0, sizeof r);
+  r.id = id;
+  r.undock_ns = -1;
+  for (size_t i = 0; i < s->n_tasks; i++) {
+    const scn_task *t = &s->tasks[i];
+    if (t->agent != id) continue;
+    if (t->kind == SCN_TASK_SLOT) {
+      r.t0_ns = llround(t->t_s * 1e9);
+      memcpy(r.slot, t->slot.pose, sizeof r.slot);
+      memcpy(r.approach_dir, t->slot.approach_dir, sizeof r.approach_dir);
+      r.approach_m = t->slot.approach_m;
+      r.transit_s = t->slot.transit_s;
+      r.root = t->slot.root;
+      r.keep = t->slot.keep;
+    } else if (t->kind == SCN_TASK_DOCK) {
+      gd_dock *d = &r.docks[r.n_docks++];
+      d->port = t->dock.port;
+      d->partner_id = t->dock.partner;
+      d->partner_port = t->dock.partner_port;
+      d->type = t->dock.type == SCN_DOCK_TREE_CHILD ? GD_EDGE_TREE_CHILD
+                : t->dock.type == SCN_DOCK_TREE_PARENT ? GD_EDGE_TREE_PARENT
+                                                       : GD_EDGE_CLOSING;
+      d->j2_rad = t->dock.j2_deg * M_PI / 180.0;
+      d->x_m = t->dock.extend_m;
+      d->deploy_s = t->dock.deploy_s;
+      d->capture_timeout_s = t->dock.timeout_s;
+      d->current_A = t->dock.current_A;
+    }
+  }
+  return r;
+}
+
+typedef struct pair {
+  scn_scenario scn;
+  ehs_geom g;
+  fsw_params p[2];
+  fsw_state *s[2];
+  fsw_out out[2];
+  fsw_peer_status last[2]; /* the statuses of the last tick stepped (the world's Link) */
+  int64_t last_tick;
+} pair;
+
+static void pair_init(pair *w, const char *yaml, int roles, const tsk_task *tasks1, size_t n1,
+                      const tsk_task *tasks2, size_t n2) {
+  memset(w, 0, sizeof *w);
+  w->scn = parse(yaml);
+  w->g = geom_of(&w->scn);
+  w->last_tick = -1;
+  for (int i = 0; i < 2; i++) {
+    w->p[i].scn = &w->scn;
+    w->p[i].id = i + 1;
+    const gd_role r = role_of(&w->scn, i + 1);
+    w->s[i] = new_fsw(&w->p[i], i == 0 ? tasks1 : tasks2, i == 0 ? n1 : n2, roles ? &r : NULL);
+  }
+}
+
+static void pair_fini(pair *w) {
+  for (int i = 0; i < 2; i++) del_fsw(w->s[i]);
+  scn_free(&w->scn);
+}
+
+static fsw_peer_status peer_of(const fsw_status *st, int32_t id, const fsw_in *in) {
+  fsw_peer_status b;
+  memset(&b, 0, sizeof b);
+  b.agent = id;
+  b.tick = in->tick;
+  b.t_ns = in->t_ns;
+  b.mode = st->mode;
+  b.nav_truth = st->nav == NAV_TRUTH;
+  memcpy(b.r_LVLH, st->r_est_LVLH, sizeof b.r_LVLH);
+  memcpy(b.v_LVLH, st->v_est_LVLH, sizeof b.v_LVLH);
+  memcpy(b.q_LVLH_B, st->q_est_LVLH_B, sizeof b.q_LVLH_B);
+  memcpy(b.P_diag, st->P_diag, sizeof b.P_diag);
+  memcpy(b.tip_LVLH, st->tip_est_LVLH, sizeof b.tip_LVLH);
+  b.latched_mask = st->latched_mask;
+  b.joined = st->joined;
+  return b;
+}
+
+/* One tick of both: the Link of the previous tick stepped in, then each
+ * steps on its sensors. */
+static void pair_step(pair *w, fsw_in in[2]) {
+  if (w->last_tick >= 0) {
+    const fsw_link link = {w->last_tick, 2, w->last};
+    for (int i = 0; i < 2; i++) SD_CHECK(fsw_take_link(w->s[i], &w->p[i], &link) == 1);
+  }
+  for (int i = 0; i < 2; i++) {
+    SD_CHECK(fsw_step(w->s[i], &w->p[i], &in[i], &w->out[i]) == FSW_OK);
+    w->last[i] = peer_of(&w->out[i].status, i + 1, &in[i]);
+  }
+  w->last_tick = in[0].tick;
+}
+
+static int has_event(const fsw_out *o, fsw_event_kind kind, const char *prefix) {
+  for (int i = 0; i < o->n_events; i++)
+    if (o->events[i].kind == kind && strncmp(o->events[i].detail, prefix, strlen(prefix)) == 0) return 1;
+  return 0;
+}
+
+/* The scripted world of the pair: each bus exactly at its slot plus
+ * off[i] along y, at rest; the docking ports latched to each other from
+ * tick latch_tick on. */
+static void pair_sensors(const pair *w, fsw_in in[2], int64_t k, int64_t latch_tick, const double off[2]) {
+  static const double slot[2][6] = {{0, 0, 0, 0, 0, 0}, {10, 0, 0, 0, 0, 0}};
+  static const int port[2] = {0, 2};
+  for (int i = 0; i < 2; i++) {
+    double pose[6];
+    memcpy(pose, slot[i], sizeof pose);
+    pose[1] += off[i];
+    sensors(&in[i], k, pose, &w->g, ehs_x_folded(&w->g));
+    if (latch_tick >= 0 && k >= latch_tick) {
+      in[i].latched[port[i]] = 1;
+      in[i].latch_peer[port[i]] = 2 - i;
+      in[i].latch_peer_port[port[i]] = port[1 - i];
+    }
+  }
+}
+
+/* Run the pair's assembly to KEEP: transit (60 s), approach (120 s),
+ * settle (20 s), then the dock: extend, latch (scripted as soon as the
+ * booms start out), capture, hold, keep.  Time jumps between the phases
+ * (the sample times only need to increase).  Returns the tick keeping
+ * began, -1 if it never did; records every output when rec != NULL. */
+static int64_t pair_assemble(pair *w, fsw_out *rec, int *n_rec, int max_rec) {
+  static const int64_t phases[][2] = {{0, 3}, {601, 604}, {1812, 1815}, {2016, 2070}};
+  const double off[2] = {0, 0};
+  int64_t latch_tick = -1, keep_tick = -1;
+  int saw_extend = 0;
+  for (size_t ph = 0; ph < sizeof phases / sizeof phases[0] && keep_tick < 0; ph++)
+    for (int64_t k = phases[ph][0]; k <= phases[ph][1] && keep_tick < 0; k++) {
+      fsw_in in[2];
+      pair_sensors(w, in, k, latch_tick, off);
+      pair_step(w, in);
+      for (int i = 0; i < 2; i++) {
+        if (rec != NULL && *n_rec < max_rec) memcpy(&rec[(*n_rec)++], &w->out[i], sizeof *rec);
+        for (int e = 0; e < w->out[i].n_events; e++) {
+          const fsw_event *ev = &w->out[i].events[e];
+          if (ev->guidance && ev->mode_from == FSW_MODE_STATION && ev->mode_to == FSW_MODE_EXTEND) saw_extend++;
+        }
+      }
+      if (latch_tick < 0 && w->out[0].status.mode == FSW_MODE_EXTEND && w->out[1].status.mode == FSW_MODE_EXTEND)
+        latch_tick = k + 1;
+      if (has_event(&w->out[0], FSW_EV_MODE_CHANGE, "keeping the structure")) keep_tick = k;
+    }
+  SD_CHECK(saw_extend == 2); /* each: "station -> extend", with the modes in the event */
+  return keep_tick;
+}
+
+/* Formation keeping (ctrl.h ctrl_keep_member_accel): once the pair is
+ * complete and both report KEEP, each bus's thrust is its mass times
+ *   a_i = -w^2 (c - c_ref) - 2 zeta w cd + w^2 (c + d_i - r_i) + 2 zeta w (cd - v_i)
+ * (no orbit): the whole structure moved by dy is pulled back at -w^2 dy on
+ * every member; members moved against each other about a fixed centre of
+ * mass get -w^2 dy_i each, summing to no net force.  The latched booms are
+ * braked (the structure rigid, nothing to feed forward). */
+static void formation_keeping(void) {
+  static pair w;
+  pair_init(&w, PAIR, 1, NULL, 0, NULL, 0);
+  const int64_t k0 = pair_assemble(&w, NULL, NULL, 0);
+  SD_CHECK(k0 > 0);
+  if (k0 < 0) {
+    pair_fini(&w);
+    return;
+  }
+  const double m[2] = {folded_mass(&w.scn, 1), folded_mass(&w.scn, 3)};
+  const double wk = 2.0 * M_PI / 600.0;
+  /* (a) the whole structure 0.1 m along +y; (b) about its fixed centre */
+  const double dy = 0.1;
+  const double offs[2][2] = {{dy, dy}, {dy, -dy * m[0] / m[1]}};
+  int64_t k = k0 + 1;
+  for (int c = 0; c < 2; c++) {
+    for (int j = 0; j < 3; j++, k++) { /* the partner's shifted status arrives a tick later */
+      fsw_in in[2];
+      pair_sensors(&w, in, k, 0, offs[c]);
+      pair_step(&w, in);
+    }
+    double sum_f = 0.0;
+    for (int i = 0; i < 2; i++) {
+      const fsw_out *o = &w.out[i];
+      SD_CHECK(o->status.mode == FSW_MODE_KEEP);
+      SD_CHECK(o->cmd.ehs_braked[i == 0 ? 0 : 2] == 1);
+      const double want = (c == 0 ? -wk * wk * dy : -wk * wk * offs[c][i]) * m[i];
+      SD_CHECK_NEAR(o->cmd.force_B[1], want, 1e-9 * fabs(want));
+      SD_CHECK_NEAR(o->cmd.force_B[0], 0.0, 1e-12);
+      SD_CHECK_NEAR(o->cmd.force_B[2], 0.0, 1e-12);
+      sum_f += o->cmd.force_B[1];
+    }
+    if (c == 1) SD_CHECK_NEAR(sum_f, 0.0, 1e-12);
+  }
+  pair_fini(&w);
+}
+
+/* ---- determinism --------------------------------------------------------------- */
+
+/* A simple deterministic noise for the measured sensors. */
+static double noise(uint64_t *x) {
+  *x = *x * 6364136223846793005ULL + 1442695040888963407ULL;
+  return ((double)(*x >> 11) / 9007199254740992.0 - 0.5);
+}
+
+/* Estimated navigation of a latched pair on noisy GNSS (1 Hz), gyro and
+ * star tracker, the partners' statuses through the Link, for 300 ticks. */
+static void run_estimated(fsw_out *rec, int max_rec) {
+  static const char *const est =
+      "name: fsw-est\nseed: 1\nduration_s: 100\nnavigation: estimated\n"
+      "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
+      "  - {id: 2, pose: [10, 0, 0, 0, 0, 0], ehs_ports: 3}\n"
+      "tasks:\n  - {t: 0, agent: 2, goto: {pose: [10, 0, 0, 0, 0, 0], duration_s: 10}}\n";
+  static pair w;
+  const tsk_task c1 = capture_task(0, 2, 2, 0.5), c2 = capture_task(2, 1, 0, 0.5);
+  pair_init(&w, est, 0, &c1, 1, &c2, 1);
+  uint64_t x = 7;
+  int n = 0;
+  for (int64_t k = 0; k < 300; k++) {
+    fsw_in in[2];
+    const double off[2] = {0.0, 0.0};
+    pair_sensors(&w, in, k, 50, off);
+    for (int i = 0; i < 2; i++) {
+      in[i].gyro_valid = 1;
+      for (int j = 0; j < 3; j++) in[i].gyro_B[j] = 1e-4 * noise(&x);
+      in[i].star_valid = 1;
+      memcpy(in[i].star_q_LVLH_B, in[i].q_LVLH_B, sizeof in[i].star_q_LVLH_B);
+      if (k % 10 == 0) {
+        in[i].gnss_valid = 1;
+        in[i].gnss_t_ns = in[i].t_ns;
+        for (int j = 0; j < 3; j++) {
+          in[i].gnss_r_LVLH[j] = in[i].r_LVLH[j] + 0.5 * noise(&x);
+          in[i].gnss_v_LVLH[j] = 0.05 * noise(&x);
+        }
+      }
+      memset(in[i].r_LVLH, 0, sizeof in[i].r_LVLH); /* no truth in estimated navigation */
+    }
+    pair_step(&w, in);
+    for (int i = 0; i < 2 && n < max_rec; i++) memcpy(&rec[n++], &w.out[i], sizeof *rec);
+  }
+  for (int i = 0; i < 2; i++) {
+    SD_CHECK(w.out[i].status.P_diag[0] > 0.0); /* a valid estimate, broadcast */
+    SD_CHECK(w.out[i].status.nav == NAV_ESTIMATED);
+    SD_CHECK(w.out[i].status.mode == FSW_MODE_HOLD);
+  }
+  pair_fini(&w);
+}
+
+/* The same inputs twice give the same outputs bit for bit: estimated
+ * navigation with partners, and the formation roles' assembly (the
+ * planner-flown transit included). */
+static void determinism(void) {
+  enum { N = 600 };
+  fsw_out *a = calloc(N, sizeof *a), *b = calloc(N, sizeof *b);
+  run_estimated(a, N);
+  run_estimated(b, N);
+  SD_CHECK(memcmp(a, b, N * sizeof *a) == 0);
+  memset(a, 0, N * sizeof *a);
+  memset(b, 0, N * sizeof *b);
+  static pair w;
+  int na = 0, nb = 0;
+  pair_init(&w, PAIR, 1, NULL, 0, NULL, 0);
+  const int64_t ka = pair_assemble(&w, a, &na, N);
+  pair_fini(&w);
+  pair_init(&w, PAIR, 1, NULL, 0, NULL, 0);
+  const int64_t kb = pair_assemble(&w, b, &nb, N);
+  pair_fini(&w);
+  SD_CHECK(ka > 0 && ka == kb && na == nb && na > 20);
+  SD_CHECK(memcmp(a, b, (size_t)na * sizeof *a) == 0);
+  free(a);
+  free(b);
+}
+
+/* ---- bad input ------------------------------------------------------------------- */
+
+static void bad_input(void) {
+  scn_scenario scn = parse(ONE);
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 1};
+  fsw_state *s = malloc(sizeof *s);
+  const fsw_plan none = {NULL, 0, NULL};
+  /* init */
+  SD_CHECK(fsw_init(NULL, &p, &none) == FSW_EINVAL);
+  SD_CHECK(fsw_init(s, NULL, &none) == FSW_EINVAL);
+  fsw_fini(s);
+  const fsw_params p9 = {&scn, 9};
+  SD_CHECK(fsw_init(s, &p9, &none) == FSW_EAGENT && strstr(fsw_why(s), "fsw-one") != NULL);
+  fsw_fini(s);
+  tsk_task t = capture_task(1, 2, 2, 0.5); /* port 1: the cubesat has port 0 only */
+  fsw_plan plan = {&t, 1, NULL};
+  SD_CHECK(fsw_init(s, &p, &plan) == FSW_EPLAN && fsw_why(s)[0] != 0);
+  fsw_fini(s);
+  t = capture_task(0, 2, 2, 100.0); /* far beyond the coil's limit */
+  SD_CHECK(fsw_init(s, &p, &plan) == FSW_ECOIL && strstr(fsw_why(s), "Plan task 0") != NULL);
+  fsw_fini(s);
+  gd_role r;
+  memset(&r, 0, sizeof r);
+  r.id = 1;
+  r.transit_s = 10; /* approach_dir (0, 0, 0): not a unit vector */
+  const fsw_plan bad_role = {NULL, 0, &r};
+  SD_CHECK(fsw_init(s, &p, &bad_role) == FSW_EROLE && strstr(fsw_why(s), "formation role") != NULL);
+  fsw_fini(s);
+  /* step */
+  SD_CHECK(fsw_init(s, &p, &none) == FSW_OK);
+  static fsw_out out, ref_out;
+  fsw_in in;
+  const double pose[6] = {0.01, 0, 0, 0, 0, 0};
+  sensors(&in, 0, pose, &g, 1.0);
+  SD_CHECK(fsw_step(s, &p, &in, NULL) == FSW_EINVAL);
+  SD_CHECK(fsw_step(NULL, &p, &in, &out) == FSW_EINVAL);
+  SD_CHECK(fsw_step(s, &p9, &in, &out) == FSW_EINVAL);
+  in.n_vision = NAV_MAX_VISION + 1;
+  SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_ECOUNT);
+  in.n_vision = 0;
+  SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+  SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_ESTALE); /* the same tick again */
+  SD_CHECK(out.cmd.force_B[0] == 0.0 && out.n_events == 0);
+  in.tick = -1;
+  SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_ESTALE);
+  /* the refused steps left no trace: the next tick is that of a fresh run */
+  sensors(&in, 1, pose, &g, 1.0);
+  SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+  fsw_state *s2 = new_fsw(&p, NULL, 0, NULL);
+  sensors(&in, 0, pose, &g, 1.0);
+  SD_CHECK(fsw_step(s2, &p, &in, &ref_out) == FSW_OK);
+  sensors(&in, 1, pose, &g, 1.0);
+  SD_CHECK(fsw_step(s2, &p, &in, &ref_out) == FSW_OK);
+  SD_CHECK(memcmp(&out, &ref_out, sizeof out) == 0);
+  del_fsw(s2);
+  /* a NaN sensor is navigation's to refuse: every port braked, no thrust,
+   * one diagnostic line */
+  sensors(&in, 2, pose, &g, 1.0);
+  in.r_LVLH[1] = NAN;
+  SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+  SD_CHECK(out.n_diag == 1 && strstr(out.diag[0], "navigation") != NULL);
+  for (int i = 0; i < 3; i++) SD_CHECK(out.cmd.force_B[i] == 0.0 && out.cmd.torque_B[i] == 0.0);
+  for (int q = 0; q < FSW_MAX_PORTS; q++) SD_CHECK(out.cmd.ehs_braked[q] == 1);
+  /* Link: truth navigation and no role take none */
+  const fsw_link empty = {0, 0, NULL};
+  SD_CHECK(fsw_uses_link(s) == 0 && fsw_take_link(s, &p, &empty) == 0);
+  const fsw_link neg = {1, -1, NULL};
+  SD_CHECK(fsw_take_link(s, &p, &neg) == FSW_ECOUNT);
+  const fsw_link null_status = {1, 2, NULL};
+  SD_CHECK(fsw_take_link(s, &p, &null_status) == FSW_EINVAL);
+  fsw_fini(s);
+  free(s);
+  /* a Link not newer than the newest taken is ignored */
+  static pair w;
+  pair_init(&w, PAIR, 1, NULL, 0, NULL, 0);
+  fsw_peer_status st[1];
+  memset(st, 0, sizeof st);
+  st[0].agent = 2;
+  st[0].tick = 5;
+  const fsw_link l5 = {5, 1, st}, l4 = {4, 1, st};
+  SD_CHECK(fsw_uses_link(w.s[0]) == 1);
+  SD_CHECK(fsw_take_link(w.s[0], &w.p[0], &l5) == 1 && fsw_link_tick(w.s[0]) == 5);
+  SD_CHECK(fsw_take_link(w.s[0], &w.p[0], &l5) == 0 && fsw_take_link(w.s[0], &w.p[0], &l4) == 0);
+  pair_fini(&w);
+  SD_CHECK(strcmp(fsw_strerror(FSW_ESTALE), "sample not newer than the last one stepped") == 0);
+  SD_CHECK(strcmp(fsw_strerror(12345), "unknown fsw error") == 0);
+  scn_free(&scn);
+}
+
+SD_TEST_MAIN(SD_CASE(latched_hold), SD_CASE(reaction_feedforward), SD_CASE(formation_keeping),
+             SD_CASE(determinism), SD_CASE(bad_input))
