@@ -28,8 +28,8 @@ target_include_directories(sd_fsw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fsw)
 target_link_libraries(sd_fsw PUBLIC sd_gnc sd_ehs_ctrl sd_nav sd_transit sd_scenario sd_magnet sd_orbit
   sd_vehicle sd_math)
 
-# The agent's one codec (codec.h): wire samples and codes <-> the modules.
-add_library(sd_agent_codec STATIC codec.c)
+# The agent's one codec (acodec.h): wire samples and codes <-> the modules.
+add_library(sd_agent_codec STATIC acodec.c)
 target_include_directories(sd_agent_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_agent_codec PUBLIC sd_fsw sd_idl)
 

@@ -6,7 +6,7 @@
  *   then AgentStatus and Command for that tick -> on run end: close.
  *
  * The flight software is agents/fsw/fsw.h; this file only moves samples
- * between DDS and its structs, through agents/codec.h.  The partners'
+ * between DDS and its structs, through agents/acodec.h.  The partners'
  * statuses come relayed by the world in one Link sample per tick: for a
  * result that does not depend on scheduling, tick k uses each partner's
  * status of tick k - 1, so before answering Sensors(k) the agent waits for
@@ -19,7 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "codec.h"
+#include "acodec.h"
 #include "fsw.h"
 #include "scenario.h"
 #include "sd_dds.h"
@@ -103,15 +103,15 @@ static int use_scenario(agent *a, const void *sample) {
 static int use_plan(agent *a, const void *sample) {
   const swarm_Plan *m = sample;
   if (m->agent != a->id) return -1;
-  codec_plan cp;
+  acodec_plan cp;
   char why[256];
-  if (codec_plan_decode(m, a->id, &cp, why, sizeof why) < 0) {
+  if (acodec_plan_decode(m, a->id, &cp, why, sizeof why) < 0) {
     fprintf(stderr, "swarmdock-agent %d: %s\n", a->id, why);
     return -2;
   }
-  const fsw_plan plan = codec_plan_view(&cp);
+  const fsw_plan plan = acodec_plan_view(&cp);
   const int rc = fsw_init(&a->fsw, &a->fp, &plan);
-  codec_plan_free(&cp);
+  acodec_plan_free(&cp);
   if (rc < 0) {
     fprintf(stderr, "swarmdock-agent %d: %s\n", a->id, fsw_why(&a->fsw));
     return -2;
@@ -154,7 +154,7 @@ static void drain_link(agent *a) {
         a->peers = p;
         a->n_peers_max = m->status._length;
       }
-      for (uint32_t k = 0; k < m->status._length; k++) codec_status_decode(&m->status._buffer[k], &a->peers[k]);
+      for (uint32_t k = 0; k < m->status._length; k++) acodec_status_decode(&m->status._buffer[k], &a->peers[k]);
       const fsw_link link = {m->tick, (int)m->status._length, a->peers};
       fsw_take_link(&a->fsw, &a->fp, &link);
     }
@@ -184,7 +184,7 @@ static void sync_partners(agent *a, int64_t k) {
 
 static void tick(agent *a, const swarm_Sensors *s) {
   if (fsw_uses_link(&a->fsw)) sync_partners(a, s->tick);
-  codec_sensors_decode(s, &a->in);
+  acodec_sensors_decode(s, &a->in);
   const int rc = fsw_step(&a->fsw, &a->fp, &a->in, &a->out);
   if (rc < 0) {
     fprintf(stderr, "swarmdock-agent %d: tick %" PRId64 ": flight software: %s\n", a->id, s->tick,
@@ -197,16 +197,16 @@ static void tick(agent *a, const swarm_Sensors *s) {
   for (int i = 0; i < o->n_events; i++) {
     const fsw_event *e = &o->events[i];
     if (e->guidance)
-      sdd_event_mode(a->wr_event, s->tick, s->t_ns, a->id, codec_mode(e->mode_from), codec_mode(e->mode_to),
+      sdd_event_mode(a->wr_event, s->tick, s->t_ns, a->id, acodec_mode(e->mode_from), acodec_mode(e->mode_to),
                      e->detail);
     else
-      sdd_event_pair(a->wr_event, s->tick, s->t_ns, codec_event_kind(e->kind), a->id, e->port, e->peer,
+      sdd_event_pair(a->wr_event, s->tick, s->t_ns, acodec_event_kind(e->kind), a->id, e->port, e->peer,
                      e->peer_port, e->detail);
   }
   swarm_AgentStatus st;
   swarm_Command c;
-  codec_status_encode(a->id, s->tick, s->t_ns, &o->status, &st);
-  codec_command_encode(a->id, s->tick, s->t_ns, &o->cmd, &c);
+  acodec_status_encode(a->id, s->tick, s->t_ns, &o->status, &st);
+  acodec_command_encode(a->id, s->tick, s->t_ns, &o->cmd, &c);
   /* the status first: the world relays it in the Link before the next
    * Sensors, and waits for both */
   dds_write(a->wr_status, &st);
@@ -227,7 +227,7 @@ static int loop(agent *a) {
        * to discovery). */
       swarm_Command hello;
       swarm_AgentStatus st;
-      codec_hello(a->id, &hello, &st);
+      acodec_hello(a->id, &hello, &st);
       dds_write(a->wr_status, &st);
       dds_write(a->wr_cmd, &hello);
     }
@@ -242,7 +242,7 @@ static int loop(agent *a) {
         if (si[i].instance_state != DDS_IST_ALIVE) ended = 1; /* the world is gone */
         continue;
       }
-      if (codec_run_ended(s)) {
+      if (acodec_run_ended(s)) {
         ended = 1;
         continue;
       }

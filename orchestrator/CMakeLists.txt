@@ -3,7 +3,7 @@
 # executable that wires them to DDS.
 add_library(sd_orch STATIC
   assembly.c
-  codec.c
+  ocodec.c
   procs.c
   progress.c
   record.c

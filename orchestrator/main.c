@@ -16,7 +16,7 @@
 #include <unistd.h>
 
 #include "assembly.h"
-#include "codec.h"
+#include "ocodec.h"
 #include "progress.h"
 #include "record.h"
 #include "report.h"
@@ -204,9 +204,9 @@ static int publish_setup(run *R) {
   int ret = 0;
   for (size_t i = 0; i < s->n_agents && ret == 0; i++) {
     swarm_Plan p;
-    const int r = codec_plan(s, s->agents[i].id, tasks, s->n_tasks, &p);
-    if (r != CODEC_OK) {
-      fprintf(stderr, "swarmdock: agent %d's plan: %s\n", s->agents[i].id, codec_strerror(r));
+    const int r = ocodec_plan(s, s->agents[i].id, tasks, s->n_tasks, &p);
+    if (r != OCODEC_OK) {
+      fprintf(stderr, "swarmdock: agent %d's plan: %s\n", s->agents[i].id, ocodec_strerror(r));
       ret = -1;
     } else if (dds_write(wr_plan, &p) < 0) {
       ret = -1;

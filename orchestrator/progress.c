@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "codec.h"
+#include "ocodec.h"
 #include "vehicle.h"
 
 const char *progress_strerror(int err) {
@@ -79,23 +79,23 @@ static void latch_count(progress_state *p, const progress_in *in, char *out, siz
 static void mode_count(const progress_in *in, char *out, size_t n) {
   const recorder *r = in->r;
   const scn_scenario *s = in->s;
-  int count[CODEC_N_SHOWN_MODES] = {0};
+  int count[OCODEC_N_SHOWN_MODES] = {0};
   out[0] = 0;
   for (size_t i = 0; i < s->n_agents; i++) {
     for (size_t k = r->n_ev; k-- > 0;) {
       const rec_event *e = &r->ev[k];
       if (e->agent != s->agents[i].id || e->mode_to == swarm_MODE_NONE || strcmp(e->kind, "mode_change"))
         continue;
-      for (int m = 0; m < CODEC_N_SHOWN_MODES; m++)
-        if (e->mode_to == codec_shown_modes[m]) count[m]++;
+      for (int m = 0; m < OCODEC_N_SHOWN_MODES; m++)
+        if (e->mode_to == ocodec_shown_modes[m]) count[m]++;
       break;
     }
   }
   size_t off = 0;
-  for (int m = 0; m < CODEC_N_SHOWN_MODES && off < n; m++) {
+  for (int m = 0; m < OCODEC_N_SHOWN_MODES && off < n; m++) {
     if (!count[m]) continue;
     const int w = snprintf(out + off, n - off, "%s%d %s", off ? " " : "  modes ", count[m],
-                           codec_mode_name(codec_shown_modes[m]));
+                           ocodec_mode_name(ocodec_shown_modes[m]));
     if (w < 0) break;
     off += (size_t)w;
   }

@@ -7,7 +7,7 @@
  * transits (transit.h), the EHS port modes and joint control (ehs_ctrl.h),
  * formation keeping and the bus controller (ctrl.h).  No DDS here and no
  * static state: the agent's main converts samples to and from these
- * structs (agents/codec.h), and tests drive fsw_step directly.
+ * structs (agents/acodec.h), and tests drive fsw_step directly.
  *
  *   fsw_init        the scenario and this agent's plan in;
  *   fsw_take_link   each Link sample (the partners' statuses of a tick);

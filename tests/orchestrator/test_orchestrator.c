@@ -1,6 +1,6 @@
 /* test_orchestrator.c — the orchestrator's modules without DDS: the
  * verdict and exit-code rules (report.h), the progress display
- * (progress.h) and the scenario -> wire encoding (codec.h).
+ * (progress.h) and the scenario -> wire encoding (ocodec.h).
  *
  * The recorder is filled with scripted samples as the DDS readers would
  * hand them over; the expected reasons, codes and lines are the rules as
@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "assembly.h"
-#include "codec.h"
+#include "ocodec.h"
 #include "progress.h"
 #include "record.h"
 #include "report.h"
@@ -535,7 +535,7 @@ static void progress_events(void) {
   rec_free(&r);
 }
 
-/* ---- the task encoding (codec.h) --------------------------------------- */
+/* ---- the task encoding (ocodec.h) --------------------------------------- */
 
 static scn_task task(scn_task_kind kind) {
   scn_task t;
@@ -548,13 +548,13 @@ static scn_task task(scn_task_kind kind) {
 
 static swarm_Task encode(const scn_task *t) {
   swarm_Task o;
-  memset(&o, 0x5a, sizeof o); /* codec_task clears what it does not set */
-  SD_CHECK(codec_task(t, &o) == CODEC_OK);
+  memset(&o, 0x5a, sizeof o); /* ocodec_task clears what it does not set */
+  SD_CHECK(ocodec_task(t, &o) == OCODEC_OK);
   return o;
 }
 
 /* Every scenario task kind to its own wire kind. */
-static void codec_every_kind(void) {
+static void ocodec_every_kind(void) {
   static const struct {
     scn_task_kind scn;
     int32_t wire;
@@ -571,12 +571,12 @@ static void codec_every_kind(void) {
   scn_task bad = task(SCN_TASK_GOTO);
   bad.kind = (scn_task_kind)7;
   swarm_Task o;
-  SD_CHECK(codec_task(&bad, &o) == CODEC_EKIND);
-  SD_CHECK(codec_task(NULL, &o) == CODEC_EINVAL);
-  SD_CHECK(strcmp(codec_strerror(CODEC_EKIND), "unknown task kind") == 0);
+  SD_CHECK(ocodec_task(&bad, &o) == OCODEC_EKIND);
+  SD_CHECK(ocodec_task(NULL, &o) == OCODEC_EINVAL);
+  SD_CHECK(strcmp(ocodec_strerror(OCODEC_EKIND), "unknown task kind") == 0);
 }
 
-static void codec_goto(void) {
+static void ocodec_goto(void) {
   scn_task t = task(SCN_TASK_GOTO);
   const double pose[6] = {1, -2, 3, 0.1, -0.2, 0.3};
   memcpy(t.go.pose, pose, sizeof pose);
@@ -597,7 +597,7 @@ static void codec_goto(void) {
 }
 
 /* The joints targeted as JOINT_ bits, the controller as CTRL_, angles in rad. */
-static void codec_ehs(void) {
+static void ocodec_ehs(void) {
   scn_task t = task(SCN_TASK_EHS);
   t.ehs.port = 2;
   t.ehs.j2_deg = 135.0;
@@ -633,7 +633,7 @@ static void codec_ehs(void) {
   }
 }
 
-static void codec_magnet_capture_release(void) {
+static void ocodec_magnet_capture_release(void) {
   scn_task t = task(SCN_TASK_MAGNET);
   t.mag.port = 3;
   t.mag.current_A = -1.27;
@@ -661,7 +661,7 @@ static void codec_magnet_capture_release(void) {
 }
 
 /* root and keep as SLOT_ bits; the undock time in ns, -1 for never. */
-static void codec_slot(void) {
+static void ocodec_slot(void) {
   scn_task t = task(SCN_TASK_SLOT);
   const double pose[6] = {10, 0, 0, 0, 0, M_PI / 3};
   memcpy(t.slot.pose, pose, sizeof pose);
@@ -686,7 +686,7 @@ static void codec_slot(void) {
 }
 
 /* The dock's place in the docking tree as EDGE_. */
-static void codec_dock(void) {
+static void ocodec_dock(void) {
   static const struct {
     scn_dock_type scn;
     int32_t wire;
@@ -713,12 +713,12 @@ static void codec_dock(void) {
   }
   t.dock.type = (scn_dock_type)3;
   swarm_Task o;
-  SD_CHECK(codec_task(&t, &o) == CODEC_EEDGE);
+  SD_CHECK(ocodec_task(&t, &o) == OCODEC_EEDGE);
 }
 
 /* A scenario's text with every task kind, parsed as every process parses
  * it, into one agent's Plan: its tasks only, in order, as the wire says. */
-static void codec_plan_from_yaml(void) {
+static void ocodec_plan_from_yaml(void) {
   static const char yaml[] =
       "name: every-kind\nseed: 1\nduration_s: 100\n"
       "agents:\n"
@@ -743,7 +743,7 @@ static void codec_plan_from_yaml(void) {
   if (pr != SCN_OK) return;
   swarm_Task buf[8];
   swarm_Plan p;
-  SD_CHECK(codec_plan(&s, 1, buf, 8, &p) == CODEC_OK);
+  SD_CHECK(ocodec_plan(&s, 1, buf, 8, &p) == OCODEC_OK);
   SD_CHECK(p.agent == 1 && p.version == swarm_SCHEMA_VERSION && p.tick == -1);
   SD_CHECK(p.tasks._length == 7 && p.tasks._buffer == buf && !p.tasks._release);
   if (p.tasks._length == 7) {
@@ -760,32 +760,32 @@ static void codec_plan_from_yaml(void) {
     SD_CHECK(k[6].kind == swarm_TASK_DOCK && k[6].edge_type == swarm_EDGE_CYCLE);
     for (int i = 0; i < 7; i++) SD_CHECK(k[i].t_ns == (int64_t)i * 1000000000LL);
   }
-  SD_CHECK(codec_plan(&s, 2, buf, 8, &p) == CODEC_OK);
+  SD_CHECK(ocodec_plan(&s, 2, buf, 8, &p) == OCODEC_OK);
   SD_CHECK(p.agent == 2 && p.tasks._length == 1 && buf[0].kind == swarm_TASK_GOTO &&
            buf[0].profile == swarm_PROFILE_TRAPEZOIDAL);
-  SD_CHECK(codec_plan(&s, 3, buf, 8, &p) == CODEC_OK && p.tasks._length == 0);
-  SD_CHECK(codec_plan(&s, 1, buf, 6, &p) == CODEC_ESPACE);
+  SD_CHECK(ocodec_plan(&s, 3, buf, 8, &p) == OCODEC_OK && p.tasks._length == 0);
+  SD_CHECK(ocodec_plan(&s, 1, buf, 6, &p) == OCODEC_ESPACE);
   scn_free(&s);
 }
 
 /* The names the progress display shows, one per shown mode, none for
  * MODE_NONE. */
-static void codec_mode_names(void) {
-  static const char *const want[CODEC_N_SHOWN_MODES] = {"transit", "approach", "station", "extend", "capture",
+static void ocodec_mode_names(void) {
+  static const char *const want[OCODEC_N_SHOWN_MODES] = {"transit", "approach", "station", "extend", "capture",
                                                         "hold",    "keep",     "undock",  "failed"};
-  for (int i = 0; i < CODEC_N_SHOWN_MODES; i++) {
-    const char *n = codec_mode_name(codec_shown_modes[i]);
+  for (int i = 0; i < OCODEC_N_SHOWN_MODES; i++) {
+    const char *n = ocodec_mode_name(ocodec_shown_modes[i]);
     SD_CHECK(n != NULL && strcmp(n, want[i]) == 0);
   }
-  SD_CHECK(codec_shown_modes[0] == swarm_MODE_TRANSIT && codec_shown_modes[7] == swarm_MODE_RELEASE);
-  SD_CHECK(codec_mode_name(swarm_MODE_NONE) == NULL);
-  SD_CHECK(codec_mode_name(swarm_MODE_IDLE) != NULL);
+  SD_CHECK(ocodec_shown_modes[0] == swarm_MODE_TRANSIT && ocodec_shown_modes[7] == swarm_MODE_RELEASE);
+  SD_CHECK(ocodec_mode_name(swarm_MODE_NONE) == NULL);
+  SD_CHECK(ocodec_mode_name(swarm_MODE_IDLE) != NULL);
 }
 
 SD_TEST_MAIN(SD_CASE(verdict_success), SD_CASE(verdict_timeout), SD_CASE(verdict_task_failed),
              SD_CASE(verdict_agent_lost), SD_CASE(verdict_collision), SD_CASE(verdict_interrupted),
              SD_CASE(verdict_run_failed), SD_CASE(verdict_no_spawn), SD_CASE(verdict_formation),
              SD_CASE(progress_modes_from_mode_to), SD_CASE(progress_no_formation), SD_CASE(progress_lines),
-             SD_CASE(progress_tty), SD_CASE(progress_events), SD_CASE(codec_every_kind), SD_CASE(codec_goto),
-             SD_CASE(codec_ehs), SD_CASE(codec_magnet_capture_release), SD_CASE(codec_slot), SD_CASE(codec_dock),
-             SD_CASE(codec_plan_from_yaml), SD_CASE(codec_mode_names))
+             SD_CASE(progress_tty), SD_CASE(progress_events), SD_CASE(ocodec_every_kind), SD_CASE(ocodec_goto),
+             SD_CASE(ocodec_ehs), SD_CASE(ocodec_magnet_capture_release), SD_CASE(ocodec_slot), SD_CASE(ocodec_dock),
+             SD_CASE(ocodec_plan_from_yaml), SD_CASE(ocodec_mode_names))

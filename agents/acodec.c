@@ -1,16 +1,16 @@
-/* codec.c — wire samples and codes <-> the agent's modules (codec.h). */
+/* acodec.c — wire samples and codes <-> the agent's modules (acodec.h). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "codec.h"
+#include "acodec.h"
 
-const char *codec_strerror(int err) {
+const char *acodec_strerror(int err) {
   switch (err) {
-#define CODEC_STR_(name, val, str) \
+#define ACODEC_STR_(name, val, str) \
   case name: return str;
-    CODEC_ERRNO_MAP(CODEC_STR_)
-#undef CODEC_STR_
+    ACODEC_ERRNO_MAP(ACODEC_STR_)
+#undef ACODEC_STR_
   }
   return "unknown codec error";
 }
@@ -62,7 +62,7 @@ static int32_t camera(int32_t wire) {
   return wire == swarm_CAM_PLUS_X ? 0 : wire == swarm_CAM_MINUS_X ? 1 : -1;
 }
 
-int32_t codec_mode(fsw_mode m) {
+int32_t acodec_mode(fsw_mode m) {
   switch (m) {
   case FSW_MODE_IDLE: return swarm_MODE_IDLE;
   case FSW_MODE_GOTO: return swarm_MODE_GOTO;
@@ -81,7 +81,7 @@ int32_t codec_mode(fsw_mode m) {
   return swarm_MODE_NONE;
 }
 
-fsw_mode codec_mode_decode(int32_t wire) {
+fsw_mode acodec_mode_decode(int32_t wire) {
   switch (wire) {
   case swarm_MODE_IDLE: return FSW_MODE_IDLE;
   case swarm_MODE_GOTO: return FSW_MODE_GOTO;
@@ -99,7 +99,7 @@ fsw_mode codec_mode_decode(int32_t wire) {
   }
 }
 
-int32_t codec_nav_tier(nav_mode mode, nav_tier tier) {
+int32_t acodec_nav_tier(nav_mode mode, nav_tier tier) {
   if (mode != NAV_ESTIMATED) return swarm_NAV_TRUTH;
   switch (tier) {
   case NAV_TIER_VISION: return swarm_NAV_VISION;
@@ -109,7 +109,7 @@ int32_t codec_nav_tier(nav_mode mode, nav_tier tier) {
   return swarm_NAV_GNSS;
 }
 
-const char *codec_event_kind(fsw_event_kind k) {
+const char *acodec_event_kind(fsw_event_kind k) {
   switch (k) {
   case FSW_EV_TASK_STARTED: return "task_started";
   case FSW_EV_TASK_DONE: return "task_done";
@@ -125,7 +125,7 @@ const char *codec_event_kind(fsw_event_kind k) {
 /* The formation role (the slot and dock tasks) into out->role; no slot and
  * no dock: no role.  A role agent takes no other tasks (its guidance
  * appends them). */
-static int decode_role(const swarm_Plan *m, int32_t id, codec_plan *out, char *why, size_t why_len) {
+static int decode_role(const swarm_Plan *m, int32_t id, acodec_plan *out, char *why, size_t why_len) {
   gd_role *r = &out->role;
   memset(r, 0, sizeof *r);
   r->id = id;
@@ -146,7 +146,7 @@ static int decode_role(const swarm_Plan *m, int32_t id, codec_plan *out, char *w
     } else if (w->kind == swarm_TASK_DOCK) {
       if (r->n_docks == GD_MAX_DOCKS) {
         snprintf(why, why_len, "Plan has more than %d dock tasks", GD_MAX_DOCKS);
-        return CODEC_EDOCKS;
+        return ACODEC_EDOCKS;
       }
       gd_dock *d = &r->docks[r->n_docks++];
       d->port = w->port;
@@ -162,20 +162,20 @@ static int decode_role(const swarm_Plan *m, int32_t id, codec_plan *out, char *w
       others++;
     }
   }
-  if (slots == 0 && r->n_docks == 0) return CODEC_OK;
+  if (slots == 0 && r->n_docks == 0) return ACODEC_OK;
   if (slots != 1 || others > 0) {
     snprintf(why, why_len,
              "Plan: a formation role needs exactly one slot task and no other tasks than docks "
              "(got %d slots, %d others)",
              slots, others);
-    return CODEC_EROLE;
+    return ACODEC_EROLE;
   }
   out->has_role = 1;
-  return CODEC_OK;
+  return ACODEC_OK;
 }
 
-int codec_plan_decode(const swarm_Plan *m, int32_t id, codec_plan *out, char *why, size_t why_len) {
-  if (m == NULL || out == NULL || why == NULL) return CODEC_EINVAL;
+int acodec_plan_decode(const swarm_Plan *m, int32_t id, acodec_plan *out, char *why, size_t why_len) {
+  if (m == NULL || out == NULL || why == NULL) return ACODEC_EINVAL;
   memset(out, 0, sizeof *out);
   why[0] = 0;
   int rc = decode_role(m, id, out, why, why_len);
@@ -183,8 +183,8 @@ int codec_plan_decode(const swarm_Plan *m, int32_t id, codec_plan *out, char *wh
   const size_t n_all = m->tasks._length;
   tsk_task *t = calloc(n_all ? n_all : 1, sizeof *t);
   if (t == NULL) {
-    snprintf(why, why_len, "%s", codec_strerror(CODEC_ENOMEM));
-    return CODEC_ENOMEM;
+    snprintf(why, why_len, "%s", acodec_strerror(ACODEC_ENOMEM));
+    return ACODEC_ENOMEM;
   }
   size_t n = 0;
   for (size_t i = 0; i < n_all; i++) {
@@ -193,7 +193,7 @@ int codec_plan_decode(const swarm_Plan *m, int32_t id, codec_plan *out, char *wh
     if (task_kind(w->kind, &t[n].kind) < 0) {
       snprintf(why, why_len, "Plan task %zu has an unknown kind %d", i, (int)w->kind);
       free(t);
-      return CODEC_EKIND;
+      return ACODEC_EKIND;
     }
     t[n].t0_ns = w->t_ns;
     t[n].T_ns = w->duration_ns;
@@ -215,24 +215,24 @@ int codec_plan_decode(const swarm_Plan *m, int32_t id, codec_plan *out, char *wh
   }
   out->tasks = t;
   out->n_tasks = n;
-  return CODEC_OK;
+  return ACODEC_OK;
 }
 
-void codec_plan_free(codec_plan *p) {
+void acodec_plan_free(acodec_plan *p) {
   if (p == NULL) return;
   free(p->tasks);
   p->tasks = NULL;
   p->n_tasks = 0;
 }
 
-fsw_plan codec_plan_view(const codec_plan *p) {
+fsw_plan acodec_plan_view(const acodec_plan *p) {
   const fsw_plan v = {p->tasks, p->n_tasks, p->has_role ? &p->role : NULL};
   return v;
 }
 
 /* ---- Sensors, AgentStatus, Command ---------------------------------------- */
 
-void codec_sensors_decode(const swarm_Sensors *m, fsw_in *o) {
+void acodec_sensors_decode(const swarm_Sensors *m, fsw_in *o) {
   memset(o, 0, sizeof *o);
   o->tick = m->tick;
   o->t_ns = m->t_ns;
@@ -274,14 +274,14 @@ void codec_sensors_decode(const swarm_Sensors *m, fsw_in *o) {
   }
 }
 
-int codec_run_ended(const swarm_Sensors *m) { return m->run_state != swarm_RUN_RUNNING; }
+int acodec_run_ended(const swarm_Sensors *m) { return m->run_state != swarm_RUN_RUNNING; }
 
-void codec_status_decode(const swarm_AgentStatus *m, fsw_peer_status *o) {
+void acodec_status_decode(const swarm_AgentStatus *m, fsw_peer_status *o) {
   memset(o, 0, sizeof *o);
   o->agent = m->agent;
   o->tick = m->tick;
   o->t_ns = m->t_ns;
-  o->mode = codec_mode_decode(m->mode);
+  o->mode = acodec_mode_decode(m->mode);
   o->nav_truth = m->nav_tier == swarm_NAV_TRUTH;
   memcpy(o->r_LVLH, m->r_est_LVLH, sizeof o->r_LVLH);
   memcpy(o->v_LVLH, m->v_est_LVLH, sizeof o->v_LVLH);
@@ -292,7 +292,7 @@ void codec_status_decode(const swarm_AgentStatus *m, fsw_peer_status *o) {
   o->joined = m->joined;
 }
 
-void codec_command_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_command *c, swarm_Command *m) {
+void acodec_command_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_command *c, swarm_Command *m) {
   memset(m, 0, sizeof *m);
   m->agent = agent;
   m->tick = tick;
@@ -309,12 +309,12 @@ void codec_command_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_c
   }
 }
 
-void codec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_status *s, swarm_AgentStatus *m) {
+void acodec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_status *s, swarm_AgentStatus *m) {
   memset(m, 0, sizeof *m);
   m->agent = agent;
   m->tick = tick;
   m->t_ns = t_ns;
-  m->mode = codec_mode(s->mode);
+  m->mode = acodec_mode(s->mode);
   m->task_index = s->task_index;
   m->tasks_done = s->tasks_done;
   memcpy(m->r_est_LVLH, s->r_est_LVLH, sizeof m->r_est_LVLH);
@@ -322,14 +322,14 @@ void codec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_st
   memcpy(m->q_est_LVLH_B, s->q_est_LVLH_B, sizeof m->q_est_LVLH_B);
   m->pos_error_m = s->pos_error_m;
   m->att_error_rad = s->att_error_rad;
-  m->nav_tier = codec_nav_tier(s->nav, s->nav_tier);
+  m->nav_tier = acodec_nav_tier(s->nav, s->nav_tier);
   memcpy(m->P_diag, s->P_diag, sizeof m->P_diag);
   memcpy(m->tip_est_LVLH, s->tip_est_LVLH, sizeof m->tip_est_LVLH);
   m->latched_mask = s->latched_mask;
   m->joined = s->joined != 0;
 }
 
-void codec_hello(int32_t agent, swarm_Command *c, swarm_AgentStatus *st) {
+void acodec_hello(int32_t agent, swarm_Command *c, swarm_AgentStatus *st) {
   memset(c, 0, sizeof *c);
   c->agent = agent;
   c->tick = -1;

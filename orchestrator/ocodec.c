@@ -1,16 +1,16 @@
-/* codec.c — scenario values to wire codes (codec.h). */
-#include "codec.h"
+/* ocodec.c — scenario values to wire codes (ocodec.h). */
+#include "ocodec.h"
 
 #include <math.h>
 #include <string.h>
 
-const char *codec_strerror(int err) {
+const char *ocodec_strerror(int err) {
   switch (err) {
-#define CODEC_STR_(name, val, str) \
+#define OCODEC_STR_(name, val, str) \
   case (val):                      \
     return (str);
-    CODEC_ERRNO_MAP(CODEC_STR_)
-#undef CODEC_STR_
+    OCODEC_ERRNO_MAP(OCODEC_STR_)
+#undef OCODEC_STR_
   default:
     return "unknown codec error";
   }
@@ -28,15 +28,15 @@ static int32_t controller_code(scn_ehs_ctrl c) {
 
 static int edge_code(scn_dock_type t, int32_t *out) {
   switch (t) {
-  case SCN_DOCK_TREE_CHILD: *out = swarm_EDGE_TO_PARENT; return CODEC_OK;
-  case SCN_DOCK_TREE_PARENT: *out = swarm_EDGE_TO_CHILD; return CODEC_OK;
-  case SCN_DOCK_CLOSING: *out = swarm_EDGE_CYCLE; return CODEC_OK;
+  case SCN_DOCK_TREE_CHILD: *out = swarm_EDGE_TO_PARENT; return OCODEC_OK;
+  case SCN_DOCK_TREE_PARENT: *out = swarm_EDGE_TO_CHILD; return OCODEC_OK;
+  case SCN_DOCK_CLOSING: *out = swarm_EDGE_CYCLE; return OCODEC_OK;
   }
-  return CODEC_EEDGE;
+  return OCODEC_EEDGE;
 }
 
-int codec_task(const scn_task *t, swarm_Task *o) {
-  if (!t || !o) return CODEC_EINVAL;
+int ocodec_task(const scn_task *t, swarm_Task *o) {
+  if (!t || !o) return OCODEC_EINVAL;
   memset(o, 0, sizeof *o);
   o->partner_port = -1; /* none / any, except a capture's given port */
   o->t_ns = ns_of(t->t_s);
@@ -48,12 +48,12 @@ int codec_task(const scn_task *t, swarm_Task *o) {
     o->profile = profile_code(t->go.profile);
     o->tolerance_m = t->go.tolerance_m;
     o->tolerance_rad = t->go.tolerance_rad;
-    return CODEC_OK;
+    return OCODEC_OK;
   case SCN_TASK_MAGNET:
     o->kind = swarm_TASK_MAGNET;
     o->port = t->mag.port;
     o->current_A = t->mag.current_A;
-    return CODEC_OK;
+    return OCODEC_OK;
   case SCN_TASK_CAPTURE:
     o->kind = swarm_TASK_CAPTURE;
     o->port = t->cap.port;
@@ -61,12 +61,12 @@ int codec_task(const scn_task *t, swarm_Task *o) {
     o->partner_port = t->cap.partner_port;
     o->current_A = t->cap.current_A;
     o->timeout_ns = ns_of(t->cap.timeout_s);
-    return CODEC_OK;
+    return OCODEC_OK;
   case SCN_TASK_RELEASE:
     o->kind = swarm_TASK_RELEASE;
     o->port = t->rel.port;
     o->timeout_ns = ns_of(t->rel.timeout_s);
-    return CODEC_OK;
+    return OCODEC_OK;
   case SCN_TASK_SLOT: {
     const scn_slot *sl = &t->slot;
     o->kind = swarm_TASK_SLOT;
@@ -76,7 +76,7 @@ int codec_task(const scn_task *t, swarm_Task *o) {
     memcpy(o->approach_dir, sl->approach_dir, sizeof o->approach_dir);
     o->flags = (sl->root ? swarm_SLOT_ROOT : 0) | (sl->keep ? swarm_SLOT_KEEP : 0);
     o->undock_ns = sl->undock_t_s >= 0.0 ? ns_of(sl->undock_t_s) : -1;
-    return CODEC_OK;
+    return OCODEC_OK;
   }
   case SCN_TASK_DOCK: {
     const scn_dock *dk = &t->dock;
@@ -84,13 +84,13 @@ int codec_task(const scn_task *t, swarm_Task *o) {
     o->port = dk->port;
     o->partner = dk->partner;
     o->partner_port = dk->partner_port;
-    if (edge_code(dk->type, &o->edge_type) != CODEC_OK) return CODEC_EEDGE;
+    if (edge_code(dk->type, &o->edge_type) != OCODEC_OK) return OCODEC_EEDGE;
     o->j2_rad = dk->j2_deg * M_PI / 180.0;
     o->extend_m = dk->extend_m;
     o->duration_ns = ns_of(dk->deploy_s);
     o->timeout_ns = ns_of(dk->timeout_s);
     o->current_A = dk->current_A;
-    return CODEC_OK;
+    return OCODEC_OK;
   }
   case SCN_TASK_EHS: {
     const scn_ehs *e = &t->ehs;
@@ -105,20 +105,20 @@ int codec_task(const scn_task *t, swarm_Task *o) {
     o->j3_rad = e->j3_deg * M_PI / 180.0;
     o->extend_m = e->extend_m;
     o->controller = controller_code(e->controller);
-    return CODEC_OK;
+    return OCODEC_OK;
   }
   }
-  return CODEC_EKIND;
+  return OCODEC_EKIND;
 }
 
-int codec_plan(const scn_scenario *s, int32_t agent, swarm_Task *tasks, size_t cap, swarm_Plan *out) {
-  if (!s || !out || (cap && !tasks)) return CODEC_EINVAL;
+int ocodec_plan(const scn_scenario *s, int32_t agent, swarm_Task *tasks, size_t cap, swarm_Plan *out) {
+  if (!s || !out || (cap && !tasks)) return OCODEC_EINVAL;
   uint32_t n = 0;
   for (size_t j = 0; j < s->n_tasks; j++) {
     if (s->tasks[j].agent != agent) continue;
-    if (n >= cap) return CODEC_ESPACE;
-    const int r = codec_task(&s->tasks[j], &tasks[n++]);
-    if (r != CODEC_OK) return r;
+    if (n >= cap) return OCODEC_ESPACE;
+    const int r = ocodec_task(&s->tasks[j], &tasks[n++]);
+    if (r != OCODEC_OK) return r;
   }
   memset(out, 0, sizeof *out);
   out->agent = agent;
@@ -128,7 +128,7 @@ int codec_plan(const scn_scenario *s, int32_t agent, swarm_Task *tasks, size_t c
   out->tasks._length = n;
   out->tasks._maximum = n;
   out->tasks._release = false;
-  return CODEC_OK;
+  return OCODEC_OK;
 }
 
 static const struct {
@@ -141,13 +141,13 @@ static const struct {
   {swarm_MODE_EXTEND, "extend"},     {swarm_MODE_FAILED, "failed"},   {swarm_MODE_KEEP, "keep"},
 };
 
-const char *codec_mode_name(int32_t mode) {
+const char *ocodec_mode_name(int32_t mode) {
   for (size_t i = 0; i < sizeof mode_names / sizeof mode_names[0]; i++)
     if (mode_names[i].code == mode) return mode_names[i].name;
   return NULL;
 }
 
-const int32_t codec_shown_modes[CODEC_N_SHOWN_MODES] = {
+const int32_t ocodec_shown_modes[OCODEC_N_SHOWN_MODES] = {
   swarm_MODE_TRANSIT, swarm_MODE_APPROACH, swarm_MODE_STATION, swarm_MODE_EXTEND, swarm_MODE_CAPTURE,
   swarm_MODE_HOLD,    swarm_MODE_KEEP,     swarm_MODE_RELEASE, swarm_MODE_FAILED,
 };

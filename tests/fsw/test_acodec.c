@@ -1,14 +1,14 @@
-/* test_codec.c — the agent's codec (agents/codec.h): every wire code of
+/* test_acodec.c — the agent's codec (agents/acodec.h): every wire code of
  * idl/swarm.idl it reads or writes maps to the module value of the same
  * meaning and back (checked by name against the IDL's constants), and the
  * Plan's errors.  No DDS traffic: only the IDL's types. */
 #include <stdlib.h>
 #include <string.h>
 
-#include "codec.h"
+#include "acodec.h"
 #include "sd_test.h"
 
-static void codec_modes(void) {
+static void acodec_modes(void) {
   static const struct {
     int32_t wire;
     fsw_mode m;
@@ -19,21 +19,21 @@ static void codec_modes(void) {
              {swarm_MODE_STATION, FSW_MODE_STATION},   {swarm_MODE_EXTEND, FSW_MODE_EXTEND},
              {swarm_MODE_FAILED, FSW_MODE_FAILED},     {swarm_MODE_KEEP, FSW_MODE_KEEP}};
   for (size_t i = 0; i < sizeof map / sizeof map[0]; i++) {
-    SD_CHECK(codec_mode(map[i].m) == map[i].wire);
-    SD_CHECK(codec_mode_decode(map[i].wire) == map[i].m);
+    SD_CHECK(acodec_mode(map[i].m) == map[i].wire);
+    SD_CHECK(acodec_mode_decode(map[i].wire) == map[i].m);
   }
-  SD_CHECK(codec_mode_decode(swarm_MODE_NONE) == FSW_MODE_UNKNOWN);
-  SD_CHECK(codec_mode_decode(999) == FSW_MODE_UNKNOWN);
-  SD_CHECK(codec_mode(FSW_MODE_UNKNOWN) == swarm_MODE_NONE);
-  SD_CHECK(codec_nav_tier(NAV_TRUTH, NAV_TIER_CAPTURE) == swarm_NAV_TRUTH);
-  SD_CHECK(codec_nav_tier(NAV_ESTIMATED, NAV_TIER_GNSS) == swarm_NAV_GNSS);
-  SD_CHECK(codec_nav_tier(NAV_ESTIMATED, NAV_TIER_VISION) == swarm_NAV_VISION);
-  SD_CHECK(codec_nav_tier(NAV_ESTIMATED, NAV_TIER_CAPTURE) == swarm_NAV_CAPTURE);
-  SD_CHECK(strcmp(codec_event_kind(FSW_EV_TASK_STARTED), "task_started") == 0);
-  SD_CHECK(strcmp(codec_event_kind(FSW_EV_TASK_DONE), "task_done") == 0);
-  SD_CHECK(strcmp(codec_event_kind(FSW_EV_TASK_FAILED), "task_failed") == 0);
-  SD_CHECK(strcmp(codec_event_kind(FSW_EV_MODE_CHANGE), "mode_change") == 0);
-  SD_CHECK(strcmp(codec_event_kind(FSW_EV_PLAN), "plan") == 0);
+  SD_CHECK(acodec_mode_decode(swarm_MODE_NONE) == FSW_MODE_UNKNOWN);
+  SD_CHECK(acodec_mode_decode(999) == FSW_MODE_UNKNOWN);
+  SD_CHECK(acodec_mode(FSW_MODE_UNKNOWN) == swarm_MODE_NONE);
+  SD_CHECK(acodec_nav_tier(NAV_TRUTH, NAV_TIER_CAPTURE) == swarm_NAV_TRUTH);
+  SD_CHECK(acodec_nav_tier(NAV_ESTIMATED, NAV_TIER_GNSS) == swarm_NAV_GNSS);
+  SD_CHECK(acodec_nav_tier(NAV_ESTIMATED, NAV_TIER_VISION) == swarm_NAV_VISION);
+  SD_CHECK(acodec_nav_tier(NAV_ESTIMATED, NAV_TIER_CAPTURE) == swarm_NAV_CAPTURE);
+  SD_CHECK(strcmp(acodec_event_kind(FSW_EV_TASK_STARTED), "task_started") == 0);
+  SD_CHECK(strcmp(acodec_event_kind(FSW_EV_TASK_DONE), "task_done") == 0);
+  SD_CHECK(strcmp(acodec_event_kind(FSW_EV_TASK_FAILED), "task_failed") == 0);
+  SD_CHECK(strcmp(acodec_event_kind(FSW_EV_MODE_CHANGE), "mode_change") == 0);
+  SD_CHECK(strcmp(acodec_event_kind(FSW_EV_PLAN), "plan") == 0);
 }
 
 static swarm_Plan plan_of(swarm_Task *t, uint32_t n) {
@@ -46,7 +46,7 @@ static swarm_Plan plan_of(swarm_Task *t, uint32_t n) {
   return p;
 }
 
-static void codec_plan_tasks(void) {
+static void acodec_plan_tasks(void) {
   swarm_Task w[5];
   memset(w, 0, sizeof w);
   w[0].kind = swarm_TASK_GOTO;
@@ -67,9 +67,9 @@ static void codec_plan_tasks(void) {
   w[4].kind = swarm_TASK_RELEASE;
   w[4].timeout_ns = 9;
   const swarm_Plan p = plan_of(w, 5);
-  codec_plan cp;
+  acodec_plan cp;
   char why[128];
-  SD_CHECK(codec_plan_decode(&p, 1, &cp, why, sizeof why) == CODEC_OK);
+  SD_CHECK(acodec_plan_decode(&p, 1, &cp, why, sizeof why) == ACODEC_OK);
   SD_CHECK(cp.n_tasks == 5 && !cp.has_role);
   SD_CHECK(cp.tasks[0].kind == TSK_GOTO && cp.tasks[0].profile == TRAJ_TRIANGULAR && cp.tasks[0].T_ns == 7);
   SD_CHECK(cp.tasks[1].kind == TSK_EHS && cp.tasks[1].joints == (TSK_J3 | TSK_X) && cp.tasks[1].ctrl == EHS_CTRL_PID &&
@@ -78,17 +78,17 @@ static void codec_plan_tasks(void) {
   SD_CHECK(cp.tasks[3].kind == TSK_CAPTURE && cp.tasks[3].ctrl == EHS_CTRL_GAIN_SCHEDULED &&
            cp.tasks[3].partner == 5 && cp.tasks[3].partner_port == 2 && cp.tasks[3].current_A == 0.4);
   SD_CHECK(cp.tasks[4].kind == TSK_RELEASE && cp.tasks[4].timeout_ns == 9);
-  const fsw_plan v = codec_plan_view(&cp);
+  const fsw_plan v = acodec_plan_view(&cp);
   SD_CHECK(v.tasks == cp.tasks && v.n_tasks == 5 && v.role == NULL);
-  codec_plan_free(&cp);
+  acodec_plan_free(&cp);
   /* an unknown kind names the task */
   w[2].kind = 77;
-  SD_CHECK(codec_plan_decode(&p, 1, &cp, why, sizeof why) == CODEC_EKIND);
+  SD_CHECK(acodec_plan_decode(&p, 1, &cp, why, sizeof why) == ACODEC_EKIND);
   SD_CHECK(strstr(why, "task 2") != NULL && strstr(why, "77") != NULL);
-  SD_CHECK(codec_plan_decode(NULL, 1, &cp, why, sizeof why) == CODEC_EINVAL);
+  SD_CHECK(acodec_plan_decode(NULL, 1, &cp, why, sizeof why) == ACODEC_EINVAL);
 }
 
-static void codec_plan_role(void) {
+static void acodec_plan_role(void) {
   swarm_Task w[6];
   memset(w, 0, sizeof w);
   w[0].kind = swarm_TASK_SLOT;
@@ -105,34 +105,34 @@ static void codec_plan_role(void) {
     w[1 + i].timeout_ns = 500000000;
   }
   swarm_Plan p = plan_of(w, 4);
-  codec_plan cp;
+  acodec_plan cp;
   char why[160];
-  SD_CHECK(codec_plan_decode(&p, 3, &cp, why, sizeof why) == CODEC_OK);
+  SD_CHECK(acodec_plan_decode(&p, 3, &cp, why, sizeof why) == ACODEC_OK);
   SD_CHECK(cp.has_role && cp.n_tasks == 0 && cp.role.id == 3);
   SD_CHECK(cp.role.keep == 1 && cp.role.root == 0 && cp.role.undock_ns == 42);
   SD_CHECK(cp.role.transit_s == 2.0 && cp.role.approach_m == 3.0 && cp.role.n_docks == 3);
   SD_CHECK(cp.role.docks[0].type == GD_EDGE_TREE_CHILD && cp.role.docks[1].type == GD_EDGE_TREE_PARENT &&
            cp.role.docks[2].type == GD_EDGE_CLOSING);
   SD_CHECK(cp.role.docks[0].capture_timeout_s == 0.5);
-  const fsw_plan v = codec_plan_view(&cp);
+  const fsw_plan v = acodec_plan_view(&cp);
   SD_CHECK(v.role == &cp.role);
-  codec_plan_free(&cp);
+  acodec_plan_free(&cp);
   w[0].flags = swarm_SLOT_ROOT;
-  SD_CHECK(codec_plan_decode(&p, 3, &cp, why, sizeof why) == CODEC_OK && cp.role.root == 1 && cp.role.keep == 0);
-  codec_plan_free(&cp);
+  SD_CHECK(acodec_plan_decode(&p, 3, &cp, why, sizeof why) == ACODEC_OK && cp.role.root == 1 && cp.role.keep == 0);
+  acodec_plan_free(&cp);
   /* a role with another task, two slots, too many docks */
   w[4].kind = swarm_TASK_GOTO;
   p = plan_of(w, 5);
-  SD_CHECK(codec_plan_decode(&p, 3, &cp, why, sizeof why) == CODEC_EROLE && strstr(why, "1 slots, 1 others"));
+  SD_CHECK(acodec_plan_decode(&p, 3, &cp, why, sizeof why) == ACODEC_EROLE && strstr(why, "1 slots, 1 others"));
   w[4].kind = swarm_TASK_SLOT;
-  SD_CHECK(codec_plan_decode(&p, 3, &cp, why, sizeof why) == CODEC_EROLE && strstr(why, "2 slots"));
+  SD_CHECK(acodec_plan_decode(&p, 3, &cp, why, sizeof why) == ACODEC_EROLE && strstr(why, "2 slots"));
   w[4].kind = swarm_TASK_DOCK;
   w[5].kind = swarm_TASK_DOCK;
   p = plan_of(w, 6);
-  SD_CHECK(codec_plan_decode(&p, 3, &cp, why, sizeof why) == CODEC_EDOCKS);
+  SD_CHECK(acodec_plan_decode(&p, 3, &cp, why, sizeof why) == ACODEC_EDOCKS);
 }
 
-static void codec_samples(void) {
+static void acodec_samples(void) {
   /* Sensors: the vision codes in nav.h's terms (0 bus / 1 tip; camera 0 +x,
    * 1 -x; anything else -1), at most NAV_MAX_VISION targets */
   swarm_Sensors s;
@@ -151,14 +151,14 @@ static void codec_samples(void) {
   s.latched[1] = 7;
   s.run_state = swarm_RUN_RUNNING;
   fsw_in in;
-  codec_sensors_decode(&s, &in);
+  acodec_sensors_decode(&s, &in);
   SD_CHECK(in.tick == 12 && in.n_vision == NAV_MAX_VISION && in.latched[1] == 1 && in.latched[0] == 0);
   SD_CHECK(in.vision[0].kind == 1 && in.vision[0].cam == 1);
   SD_CHECK(in.vision[1].kind == 0 && in.vision[1].cam == 0);
   SD_CHECK(in.vision[2].kind == -1 && in.vision[2].cam == -1);
-  SD_CHECK(!codec_run_ended(&s));
+  SD_CHECK(!acodec_run_ended(&s));
   s.run_state = swarm_RUN_ENDED;
-  SD_CHECK(codec_run_ended(&s));
+  SD_CHECK(acodec_run_ended(&s));
   /* a status written and read back as a partner's */
   fsw_status st;
   memset(&st, 0, sizeof st);
@@ -171,16 +171,16 @@ static void codec_samples(void) {
   st.latched_mask = 5;
   st.joined = 1;
   swarm_AgentStatus w;
-  codec_status_encode(2, 30, 3000000000, &st, &w);
+  acodec_status_encode(2, 30, 3000000000, &st, &w);
   SD_CHECK(w.agent == 2 && w.tick == 30 && w.mode == swarm_MODE_EXTEND && w.nav_tier == swarm_NAV_VISION &&
            w.task_index == 4 && w.joined && w.latched_mask == 5);
   fsw_peer_status b;
-  codec_status_decode(&w, &b);
+  acodec_status_decode(&w, &b);
   SD_CHECK(b.agent == 2 && b.tick == 30 && b.t_ns == 3000000000 && b.mode == FSW_MODE_EXTEND && !b.nav_truth);
   SD_CHECK(b.P_diag[0] == 0.25 && b.r_LVLH[2] == -3.0 && b.latched_mask == 5 && b.joined == 1);
   st.nav = NAV_TRUTH;
-  codec_status_encode(2, 30, 3000000000, &st, &w);
-  codec_status_decode(&w, &b);
+  acodec_status_encode(2, 30, 3000000000, &st, &w);
+  acodec_status_decode(&w, &b);
   SD_CHECK(w.nav_tier == swarm_NAV_TRUTH && b.nav_truth);
   /* the command; the hello of tick -1 */
   fsw_command c;
@@ -189,12 +189,12 @@ static void codec_samples(void) {
   c.ehs_braked[3] = 1;
   c.tasks_done = 2;
   swarm_Command m;
-  codec_command_encode(2, 30, 3000000000, &c, &m);
+  acodec_command_encode(2, 30, 3000000000, &c, &m);
   SD_CHECK(m.agent == 2 && m.tick == 30 && m.force_B[1] == 0.05 && m.ehs_braked[3] == 1 && m.ehs_braked[0] == 0 &&
            m.tasks_done == 2);
-  codec_hello(4, &m, &w);
+  acodec_hello(4, &m, &w);
   SD_CHECK(m.agent == 4 && m.tick == -1 && w.tick == -1 && w.task_index == -1 && w.q_est_LVLH_B[0] == 1.0 &&
            w.mode == swarm_MODE_IDLE && w.nav_tier == swarm_NAV_TRUTH);
 }
 
-SD_TEST_MAIN(SD_CASE(codec_modes), SD_CASE(codec_plan_tasks), SD_CASE(codec_plan_role), SD_CASE(codec_samples))
+SD_TEST_MAIN(SD_CASE(acodec_modes), SD_CASE(acodec_plan_tasks), SD_CASE(acodec_plan_role), SD_CASE(acodec_samples))
