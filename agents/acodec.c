@@ -52,10 +52,10 @@ static int edge_type(int32_t wire) {
   }
 }
 
-/* nav.h nav_vision.kind (0 bus, 1 tip) and .cam (0 the +x_B camera, 1 the
- * -x_B one); anything else -1, which navigation skips. */
+/* nav.h nav_vision.kind and .cam (the camera index: 0 the +x_B camera, 1
+ * the -x_B one); anything else -1, which navigation skips. */
 static int32_t target_kind(int32_t wire) {
-  return wire == swarm_TARGET_BUS ? 0 : wire == swarm_TARGET_TIP ? 1 : -1;
+  return wire == swarm_TARGET_BUS ? NAV_TARGET_BUS : wire == swarm_TARGET_TIP ? NAV_TARGET_TIP : -1;
 }
 
 static int32_t camera(int32_t wire) {

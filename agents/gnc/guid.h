@@ -78,8 +78,9 @@ typedef enum gd_err {
 /* Text of a return code; "unknown guid error" for anything else. */
 const char *gd_strerror(int err);
 
-/* Agent modes; the values are the AgentStatus.mode codes (1 goto and 2 free
- * drift belong to task-driven agents and are never produced here). */
+/* Agent modes of a formation role (the agent codec maps them to
+ * AgentStatus.mode; goto and free drift belong to task-driven agents and are
+ * never produced here). */
 typedef enum gd_mode {
   GD_IDLE = 0,     /* before the role starts (t < t0), or no role */
   GD_CAPTURE = 3,  /* a dock capturing (or between two attempts) */
@@ -104,7 +105,7 @@ typedef enum gd_dock_state {
   GD_DOCK_FAILED = 7   /* failed for good */
 } gd_dock_state;
 
-/* Formation edge type at this end; the values are swarm::Task.edge_type. */
+/* Formation edge type at this end (the agent codec maps Task.edge_type). */
 typedef enum gd_edge_type {
   GD_EDGE_TREE_CHILD = 0,  /* tree edge, the partner is my parent */
   GD_EDGE_TREE_PARENT = 1, /* tree edge, I am the partner's parent */
@@ -235,7 +236,7 @@ typedef struct gd_event {
 } gd_event;
 
 typedef struct gd_out {
-  int mode;                /* gd_mode after this step (AgentStatus.mode) */
+  int mode;                /* gd_mode after this step */
   int joined;              /* part of the structure (AgentStatus.joined) */
   int dock[GD_MAX_DOCKS];  /* gd_dock_state of each dock after this step */
   int n_actions;           /* actions[0 .. n_actions-1] */

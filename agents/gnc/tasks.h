@@ -41,7 +41,7 @@ extern "C" {
 #define TSK_X 4u
 #define TSK_MAX_EVENTS 8 /* per step and kind; more are not reported (never in practice) */
 
-/* The values of swarm::Task.kind. */
+/* Task kinds (the agent codec maps Task.kind). */
 typedef enum tsk_kind {
   TSK_GOTO = 0,
   TSK_EHS = 1,

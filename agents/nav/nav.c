@@ -163,7 +163,6 @@ static int step_truth(nav_state *s, const nav_sample *in, nav_estimate *out) {
   memcpy(out->r_own, in->r, sizeof out->r_own);
   memcpy(out->v_own, in->v, sizeof out->v_own);
   out->t_ns = in->t_ns;
-  out->tier_code = NAV_TIER_CODE_TRUTH;
   own_tips(in->r, in->q, in, out);
   out->valid = 1;
   s->last_t_ns = in->t_ns;
@@ -464,14 +463,14 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
       const nav_vision *m = &in->vision[k];
       if (m->owner != b->id || m->cam < 0 || m->cam > 1 || !(m->sigma_m > 0.0)) continue;
       double off[3] = {0.0, 0.0, 0.0}; /* target point - partner bus origin, LVLH */
-      if (m->kind == 1) {
+      if (m->kind == NAV_TARGET_TIP) {
         if (m->port < 0 || m->port >= NAV_MAX_PORTS || !((b->tip_mask >> m->port) & 1u)) {
           out->n_vision_skipped++;
           continue;
         }
         for (int j = 0; j < 3; j++)
           off[j] = (b->tip_L[m->port][j] - b->r_L[j]) + (b->tip_v_L[m->port][j] - b->v_L[j]) * dtb;
-      } else if (m->kind != 0) {
+      } else if (m->kind != NAV_TARGET_BUS) {
         out->n_vision_skipped++;
         continue;
       }
@@ -513,7 +512,6 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
   if (ekf_tier_select(&p->ekf.tier, s->tier, range >= 0.0 ? range : 1e9, out->n_vision_fused + out->capture_fused > 0,
                       latch_closed, &tier) != EKF_OK)
     tier = NAV_TIER_GNSS;
-  out->tier_code = 1 + (int32_t)tier;
 
   /* commit */
   s->ekf = f;

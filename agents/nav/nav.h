@@ -72,8 +72,11 @@ typedef enum nav_mode {
 #define NAV_MAX_VISION 16 /* vision targets per sample (swarm::MAX_VISION) */
 #define NAV_MAX_PARTNERS 64 /* partner broadcasts per sample */
 
-/* AgentStatus.nav_tier codes (idl/swarm.idl): 0 truth, else 1 + nav_tier. */
-#define NAV_TIER_CODE_TRUTH 0
+/* What a vision measurement is of (nav_vision.kind). */
+typedef enum nav_target_kind {
+  NAV_TARGET_BUS = 0, /* the partner's bus origin */
+  NAV_TARGET_TIP = 1  /* one of its end-effector tips */
+} nav_target_kind;
 
 /* The prior of NAV_ESTIMATED ("init" above). */
 typedef struct nav_prior {
@@ -116,7 +119,7 @@ void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_
 /* A vision target of the sample (swarm::VisionTarget). */
 typedef struct nav_vision {
   int32_t owner;   /* agent id of the cubesat seen */
-  int32_t kind;    /* 0 bus (its origin), 1 end-effector tip */
+  int32_t kind;    /* nav_target_kind; any other value is skipped */
   int32_t port;    /* tip's port 0..3; -1 for a bus */
   int32_t cam;     /* 0 the +x_B camera, 1 the -x_B camera */
   double p_B[3];   /* [m] measured camera-to-target vector, own body axes */
@@ -186,7 +189,6 @@ typedef struct nav_estimate {
   /* For the AgentStatus broadcast: the own-sensor estimate ("fuse" above) */
   double r_own[3];                /* [m] LVLH (truth: r) */
   double v_own[3];                /* [m/s] LVLH (truth: v) */
-  int32_t tier_code;              /* AgentStatus.nav_tier: 0 truth, 1 gnss, 2 vision, 3 capture */
   double P_diag[12];              /* its error-state covariance diagonal (ekf.h order); 0 in truth */
   double tip_L[NAV_MAX_PORTS][3]; /* [m] own tips r_own + R_LB tip_B, LVLH (ports < n_ports) */
   /* What this step did (estimated; 0 in truth): */

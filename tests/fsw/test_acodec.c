@@ -153,8 +153,8 @@ static void acodec_samples(void) {
   fsw_in in;
   acodec_sensors_decode(&s, &in);
   SD_CHECK(in.tick == 12 && in.n_vision == NAV_MAX_VISION && in.latched[1] == 1 && in.latched[0] == 0);
-  SD_CHECK(in.vision[0].kind == 1 && in.vision[0].cam == 1);
-  SD_CHECK(in.vision[1].kind == 0 && in.vision[1].cam == 0);
+  SD_CHECK(in.vision[0].kind == NAV_TARGET_TIP && in.vision[0].cam == 1);
+  SD_CHECK(in.vision[1].kind == NAV_TARGET_BUS && in.vision[1].cam == 0);
   SD_CHECK(in.vision[2].kind == -1 && in.vision[2].cam == -1);
   SD_CHECK(!acodec_run_ended(&s));
   s.run_state = swarm_RUN_ENDED;

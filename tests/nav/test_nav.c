@@ -262,7 +262,7 @@ typedef struct pair_stats {
   double nees_rel_r, nees_rel_v; /* relative filters: mean NEES per axis (1 = consistent) */
   double hold_rms;          /* [m] true separation error vs the references' */
   long n_rel_used, n_gated, n_capture, n_ticks;
-  int tier_last[2];         /* tier codes at the end */
+  nav_tier tier_last[2];    /* tiers at the end */
   int fail;                 /* a nav_step error */
 } pair_stats;
 
@@ -312,7 +312,7 @@ static void run_pair(uint64_t seed, const pair_opts *o, pair_stats *st) {
       st->n_rel_used += S[i].e.n_rel_used;
       st->n_gated += S[i].e.n_gated;
       st->n_capture += S[i].e.capture_fused;
-      st->tier_last[i] = S[i].e.tier_code;
+      st->tier_last[i] = S[i].ns.tier;
       sat_after_nav(&S[i], k, &prev, had);
     }
     st->n_ticks++;
@@ -487,7 +487,7 @@ static void est_pair_latched(void) {
   SD_CHECK(!all.fail);
   SD_CHECK(all.n_capture > 0);
   SD_CHECK(all.tip_rms < 0.002);
-  SD_CHECK(all.tier_last[0] == 1 + NAV_TIER_CAPTURE && all.tier_last[1] == 1 + NAV_TIER_CAPTURE);
+  SD_CHECK(all.tier_last[0] == NAV_TIER_CAPTURE && all.tier_last[1] == NAV_TIER_CAPTURE);
 }
 
 /* Tier on the range that matters: 10 m bus to bus -> GNSS; with a capture
@@ -497,13 +497,13 @@ static void est_tier_range(void) {
   pair_stats st;
   run_pair(3, &o, &st);
   SD_CHECK(!st.fail);
-  SD_CHECK(st.tier_last[0] == 1 + NAV_TIER_GNSS && st.tier_last[1] == 1 + NAV_TIER_GNSS);
+  SD_CHECK(st.tier_last[0] == NAV_TIER_GNSS && st.tier_last[1] == NAV_TIER_GNSS);
   o.dock = 1;
   run_pair(3, &o, &st);
   SD_CHECK(!st.fail);
-  SD_CHECK(st.tier_last[0] == 1 + NAV_TIER_VISION && st.tier_last[1] == 1 + NAV_TIER_VISION);
+  SD_CHECK(st.tier_last[0] == NAV_TIER_VISION && st.tier_last[1] == NAV_TIER_VISION);
   printf("est_tier_range: bus range 10 m -> tier %d; capture in force, tips 0.144 m apart -> tier %d\n",
-         1 + NAV_TIER_GNSS, st.tier_last[0]);
+         NAV_TIER_GNSS, st.tier_last[0]);
 }
 
 /* NAV_TRUTH passes truth through bit for bit; its tips are r + R tip_B;
@@ -530,7 +530,7 @@ static void truth_passthrough(void) {
   SD_CHECK(nav_step(&s, &p, &in, &e, DT_NS) == NAV_OK && e.valid);
   SD_CHECK(memcmp(e.r, in.r, sizeof e.r) == 0 && memcmp(e.v, in.v, sizeof e.v) == 0);
   SD_CHECK(memcmp(e.q, in.q, sizeof e.q) == 0 && memcmp(e.w_B, in.w_B, sizeof e.w_B) == 0);
-  SD_CHECK(memcmp(e.r_own, in.r, sizeof e.r) == 0 && e.tier_code == NAV_TIER_CODE_TRUTH);
+  SD_CHECK(memcmp(e.r_own, in.r, sizeof e.r) == 0);
   double d[3];
   att_rotate(in.q, in.tip_B[0], d);
   for (int j = 0; j < 3; j++) SD_CHECK_NEAR(e.tip_L[0][j], r[j] + d[j], 1e-15);
