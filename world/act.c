@@ -102,7 +102,7 @@ void act_step(act_state *s, const act_params *p, const act_cmd *cmd, const doubl
   out->gyro_B[2] = -(w_B[0] * h[1] - w_B[1] * h[0]);
   out->saturated = sat;
 
-  /* Accounting (DESIGN.md section 5). */
+  /* Accounting (docs/outputs.md, `summary.json`). */
   double f_L[3];
   att_rotate(q_LB, out->force_B, f_L); /* body -> LVLH */
   double f2 = 0.0, body_sum = 0.0;

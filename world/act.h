@@ -9,7 +9,7 @@
  * A command is held over one control tick; act_step is called every physics
  * step with that step's dt.
  *
- * Accounting (DESIGN.md section 5): impulse per LVLH axis, max |F| per LVLH
+ * Accounting (docs/outputs.md, `summary.json`): impulse per LVLH axis, max |F| per LVLH
  * and body axis, max |tau| per body axis, delta-v = \int |F|/m dt,
  * propellant = \sum_i \int |F_i| dt / (Isp g0), time with any axis saturated.
  */
@@ -54,7 +54,7 @@ typedef struct act_out {
 } act_out;
 
 void act_reset(act_state *s);
-/* A command the world must refuse (DESIGN.md section 2): NaN/inf in any
+/* A command the world must refuse (docs/architecture.md, "Lost, rejoined, rejected, safe"): NaN/inf in any
  * component, or any component beyond 10x its limit.  Returns 0 when the
  * command is acceptable, else a static one-line reason ("force_B[1] is NaN",
  * "torque_B[2] = 3 N m exceeds 10x limit 0.2") written into why[len]. */

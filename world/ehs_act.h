@@ -6,7 +6,7 @@
  *     i.e. -c_y (dy/dx)^2 x_dot along the extension.
  * J2, J3: torque |tau| <= joint_torque_limit_Nm, friction -c q_dot
  *     (0.01 N m s/rad).
- * Braked (safe, DESIGN.md section 2): the drives stop the joints and hold
+ * Braked (safe: docs/architecture.md, "Lost, rejoined, rejected, safe"): the drives stop the joints and hold
  *     them where they stopped, with the effort they have: a critically damped
  *     position hold (-K_p (q - q_hold) - K_d q_dot) on each joint, gains from
  *     the joint's inertia and the physics step (explicit efforts: K_d <=
@@ -65,7 +65,7 @@ typedef struct ehs_act_out {
 
 void ehs_act_default_params(ehs_act_params *p, double f_y_max_N, double tau_max_Nm, double dt_s);
 void ehs_act_reset(ehs_act_state *s);
-/* A request the world must refuse (DESIGN.md section 2): NaN/inf, or beyond
+/* A request the world must refuse (docs/architecture.md, "Lost, rejoined, rejected, safe"): NaN/inf, or beyond
  * 10x a limit, in any of the n ports' efforts.  0 when acceptable, else a
  * one-line reason ("ehs[0].f_y_N is NaN") in why[len]. */
 int ehs_act_validate(const ehs_act_params *p, const ehs_act_cmd *cmd, int n, char *why, unsigned len);
