@@ -7,5 +7,13 @@ add_library(sd_world STATIC
 target_include_directories(sd_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_world PUBLIC PkgConfig::BULLET sd_orbit sd_vehicle sd_math m)
 
+# The world process's modules (no DDS here: tests/world drives them).
+add_library(sd_world_proc STATIC
+  roster.c
+  wev.c)
+target_include_directories(sd_world_proc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sd_world_proc PUBLIC sd_world sd_scenario sd_magnet sd_sensors sd_vehicle
+  sd_orbit sd_math m)
+
 add_executable(swarmdock-world main.c)
 target_link_libraries(swarmdock-world PRIVATE sd_dds sd_scenario sd_world sd_magnet sd_sensors)
