@@ -9,7 +9,11 @@ target_link_libraries(sd_world PUBLIC PkgConfig::BULLET sd_orbit sd_vehicle sd_m
 
 # The world process's modules (no DDS here: tests/world drives them).
 add_library(sd_world_proc STATIC
+  build.c
   roster.c
+  plant.c
+  effect.c
+  sample.c
   wev.c)
 target_include_directories(sd_world_proc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_world_proc PUBLIC sd_world sd_scenario sd_magnet sd_sensors sd_vehicle
