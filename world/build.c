@@ -93,7 +93,6 @@ static int build_params(wbuild *b, const scn_scenario *s, char *why, size_t why_
                          1.0 / s->physics_hz);
   pl->ehs_ap.geom = b->geom;
   pl->physics_hz = s->physics_hz;
-  pl->control_hz = (int64_t)s->control_hz;
   pl->n = s->n_agents;
   pl->agent = b->plant_agent;
   const int r = orbit_params_init(&pl->orbit, s->orbit == SCN_ORBIT_CW ? ORBIT_CW : ORBIT_NONE,

@@ -33,7 +33,7 @@ extern "C" {
   X(EFF_ENOMEM, -2, "out of memory")                                 \
   X(EFF_ECOIL, -3, "coil step failed")                               \
   X(EFF_EMAGNET, -4, "magnet model failed")                          \
-  X(EFF_EPHYS, -5, "physics refused a tip wrench, latch or freeze")
+  X(EFF_EPHYS, -5, "physics refused a tip wrench or a latch")
 
 typedef enum eff_err {
 #define EFF_ENUM_(name, val, str) name = (val),

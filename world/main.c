@@ -260,7 +260,7 @@ static int collect_realtime(world *w, double deadline) {
 /* ---- publishing and stepping ------------------------------------------- */
 
 static void publish_sensors(world *w, int ended) {
-  const sample_in in = {w->b.phys, &w->ef, &w->pl, w->tick};
+  const sample_in in = {w->b.phys, &w->ef, &w->pl, w->tick, t_ns_of(w, w->tick)};
   const int measure = sample_begin(&w->sm, &w->b.sample, &in);
   for (size_t i = 0; i < w->ro.n; i++) {
     sample_sens_out s;
@@ -275,7 +275,7 @@ static void publish_sensors(world *w, int ended) {
 
 static void publish_truth(world *w) { /* once per tick (it ends the tick's latch impulses) */
   const uint64_t digest = phys_digest(w->b.phys, 1469598103934665603ULL);
-  const sample_in in = {w->b.phys, &w->ef, &w->pl, w->tick};
+  const sample_in in = {w->b.phys, &w->ef, &w->pl, w->tick, t_ns_of(w, w->tick)};
   for (size_t i = 0; i < w->ro.n; i++) {
     sample_truth_out t;
     sample_truth(&w->sm, &w->b.sample, &in, i, &t);
@@ -288,7 +288,8 @@ static void publish_truth(world *w) { /* once per tick (it ends the tick's latch
 }
 
 static int step_tick(world *w) {
-  const plant_in in = {w->b.phys, w->ro.applied, &w->ef, &w->b.effect, w->tick};
+  const plant_in in = {w->b.phys, w->ro.applied, &w->ef, &w->b.effect, t_ns_of(w, w->tick),
+                       t_ns_of(w, w->tick + 1)};
   const plant_out out = {&w->sink, warn};
   if (plant_step(&w->pl, &w->b.plant, &in, &out) < 0) {
     fprintf(stderr, "swarmdock-world: %s\n", w->pl.why);

@@ -113,11 +113,6 @@ static void step_bus(plant *s, const plant_params *p, const plant_in *in, size_t
   phys_set_wrench(in->phys, i, f_W, tau_B);
 }
 
-/* Sim time of a tick, exact for any control_hz. */
-static int64_t t_ns_of(const plant_params *p, int64_t tick) {
-  return tick * 1000000000LL / p->control_hz;
-}
-
 int plant_step(plant *s, const plant_params *p, const plant_in *in, const plant_out *out) {
   const double dt = 1.0 / p->physics_hz;
   for (size_t i = 0; i < s->n; i++) memcpy(s->coil_A[i], in->cmd[i].coil_A, sizeof s->coil_A[i]);
@@ -127,9 +122,7 @@ int plant_step(plant *s, const plant_params *p, const plant_in *in, const plant_
       step_bus(s, p, in, i, dt);
       step_ehs(s, p, in, out, i, dt);
     }
-    const int64_t t_end_ns =
-        t_ns_of(p, in->tick) +
-        (t_ns_of(p, in->tick + 1) - t_ns_of(p, in->tick)) * (k + 1) / p->steps_per_tick;
+    const int64_t t_end_ns = in->t_ns + (in->t_end_ns - in->t_ns) * (k + 1) / p->steps_per_tick;
     double tb = now_s();
     s->wall_act_s += tb - ta;
     int r = eff_magnets(in->effect, in->effect_params, in->phys,

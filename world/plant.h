@@ -63,7 +63,6 @@ typedef struct plant_params {
   orbit_params orbit;       /* the simulation frame's orbit (LVLH attitude for the accounting) */
   int steps_per_tick;       /* physics_hz / control_hz */
   double physics_hz;        /* [Hz] */
-  int64_t control_hz;       /* [Hz] ticks per second */
 } plant_params;
 
 typedef struct plant_agent {
@@ -92,7 +91,7 @@ typedef struct plant_in {
   const roster_cmd *cmd;    /* [n] the commands in force (roster.h applied) */
   eff *effect;              /* the end effectors (their state moves with the step) */
   const eff_params *effect_params;
-  int64_t tick;             /* the tick stepped: from tick to tick + 1 */
+  int64_t t_ns, t_end_ns;   /* [ns] sim time of the tick and of the next: the step's span */
 } plant_in;
 
 typedef struct plant_out {
@@ -100,7 +99,7 @@ typedef struct plant_out {
   void (*warn)(const char *line); /* a port that could not freeze (may be NULL) */
 } plant_out;
 
-/* Step tick in->tick.  0, PLANT_EPHYS or PLANT_EEFFECT (s->why says what).
+/* Step the tick from in->t_ns to in->t_end_ns.  0, PLANT_EPHYS or PLANT_EEFFECT (s->why says what).
  * A port that cannot freeze stays as it was (exact too, only slower): a
  * warning, not an error. */
 int plant_step(plant *s, const plant_params *p, const plant_in *in, const plant_out *out);

@@ -69,10 +69,6 @@ static void lvlh_point(const sample_params *p, const phys_world *phys, const dou
   orbit_r_L_from_I(&p->orbit, phys_time_s(phys), p_I, p_L);
 }
 
-static int64_t t_ns_of(const sample_params *p, int64_t tick) {
-  return tick * 1000000000LL / (int64_t)p->control_hz;
-}
-
 /* Every bus and end effector in LVLH, what the cameras can see. */
 static void collect_targets(sample *s, const sample_params *p, const phys_world *phys) {
   int n = 0;
@@ -144,7 +140,7 @@ static int measure(sample *s, const sample_params *p, const sample_in *in, size_
   }
   tr.targets = s->targets;
   tr.n_targets = s->n_targets;
-  const int r = sens_step(&s->sens[i], &p->sp, &tr, &m->o, t_ns_of(p, in->tick));
+  const int r = sens_step(&s->sens[i], &p->sp, &tr, &m->o, in->t_ns);
   if (r < 0) {
     memset(&m->o, 0, sizeof m->o);
     snprintf(s->why, sizeof s->why, "agent %d sensors: %s", p->agent[i].id, sens_strerror(r));

@@ -81,7 +81,8 @@ typedef struct sample_in {
   const phys_world *phys;
   eff *effect;              /* its magnets' grid is the field's workspace */
   const plant *plant;
-  int64_t tick;
+  int64_t tick;             /* the tick sampled (the sensors measure once per tick) */
+  int64_t t_ns;             /* [ns] its sim time */
 } sample_in;
 
 /* One cubesat's Sensors. */

@@ -163,7 +163,7 @@ static void parameters_from_the_scenario(void) {
   scn_scenario s;
   wbuild b;
   built(&s, &b, yaml);
-  SD_CHECK(b.plant.steps_per_tick == 10 && b.plant.physics_hz == 200.0 && b.plant.control_hz == 20);
+  SD_CHECK(b.plant.steps_per_tick == 10 && b.plant.physics_hz == 200.0);
   SD_CHECK(b.effect.physics_hz == 200.0 && b.sample.control_hz == 20.0);
   SD_CHECK(b.roster.n == 3 && b.roster.tick_timeout_s == 4.0);
   SD_CHECK(b.roster.agent[0].n_tasks == 0 && b.roster.agent[1].n_tasks == 2 &&
