@@ -17,7 +17,7 @@
  * tick, no command is overwritten before it is applied.  Who is live and
  * which command applies is the roster's (roster.h), a tick's physics the
  * plant's (plant.h, effect.h), what is told the sampling's (sample.h); this
- * file moves samples between DDS and them (codec.h).
+ * file moves samples between DDS and them (wcodec.h).
  */
 #include <errno.h>
 #include <inttypes.h>
@@ -28,7 +28,7 @@
 #include <time.h>
 
 #include "build.h"
-#include "codec.h"
+#include "wcodec.h"
 #include "effect.h"
 #include "plant.h"
 #include "roster.h"
@@ -70,7 +70,7 @@ static int64_t t_ns_of(const world *w, int64_t tick) {
 
 static void emit(void *ctx, const wev *e) {
   world *w = ctx;
-  const char *kind = codec_event_kind(e->kind);
+  const char *kind = wcodec_event_kind(e->kind);
   if (e->pair)
     sdd_event_pair(w->wr_event, w->tick, t_ns_of(w, w->tick), kind, e->agent, e->port, e->peer,
                    e->peer_port, e->detail);
@@ -176,7 +176,7 @@ static void take_commands(world *w) {
       in.tick = c->tick;
       in.writer = si[i].publication_handle;
       in.now_s = sdd_now_s();
-      if (in.valid) codec_command(c, &in.cmd, &in.tasks_done);
+      if (in.valid) wcodec_command(c, &in.cmd, &in.tasks_done);
       roster_command(&w->ro, &w->b.roster, &in, &w->sink);
     }
     dds_return_loan(w->rd_cmd, buf, n);
@@ -268,7 +268,7 @@ static void publish_sensors(world *w, int ended) {
       fprintf(stderr, "swarmdock-world: %s\n", w->sm.why);
     swarm_Sensors m;
     swarm_VisionTarget vis[SENS_VISION_MAX];
-    codec_sensors(&m, w->ro.agent[i].id, w->tick, t_ns_of(w, w->tick), ended, &s, vis);
+    wcodec_sensors(&m, w->ro.agent[i].id, w->tick, t_ns_of(w, w->tick), ended, &s, vis);
     dds_write(w->wr_sens[i], &m);
   }
 }
@@ -280,7 +280,7 @@ static void publish_truth(world *w) { /* once per tick (it ends the tick's latch
     sample_truth_out t;
     sample_truth(&w->sm, &w->b.sample, &in, i, &t);
     swarm_Truth m;
-    codec_truth(&m, w->ro.agent[i].id, w->tick, t_ns_of(w, w->tick),
+    wcodec_truth(&m, w->ro.agent[i].id, w->tick, t_ns_of(w, w->tick),
                 w->ro.agent[i].state == ROSTER_LIVE, &t, digest, w->loop_wall_s, w->pl.wall_s);
     dds_write(w->wr_truth, &m);
   }

@@ -42,9 +42,6 @@ typedef enum phys_err {
 #undef PHYS_ENUM_
 } phys_err;
 
-/* The former spelling, while world/main.c still uses it. */
-#define PHYS_ERR_ARG PHYS_EINVAL
-
 /* Text of a return code; "unknown phys error" for anything else. */
 const char *phys_strerror(int r);
 

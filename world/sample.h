@@ -7,7 +7,7 @@
  *
  * The sensors measure once per tick (sensors.h, seeded by the scenario's
  * seed and the agent id); the cameras see every bus and end effector.
- * Plain structs out: the world's codec (codec.h) makes the samples.  No
+ * Plain structs out: the world's codec (wcodec.h) makes the samples.  No
  * DDS, no allocation but in sample_init.
  */
 #ifndef SD_SAMPLE_H

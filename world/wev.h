@@ -5,7 +5,7 @@
  * collision, ...) and hand each event to a sink as it happens; the world's
  * main publishes them on the Event topic, stamped with the tick, in the
  * order they were emitted.  No DDS here: the wire's kind strings are the
- * world's codec's (codec.h).
+ * world's codec's (wcodec.h).
  */
 #ifndef SD_WEV_H
 #define SD_WEV_H

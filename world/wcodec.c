@@ -1,11 +1,11 @@
-/* codec.c — the world's wire codes and samples (codec.h). */
-#include "codec.h"
+/* wcodec.c — the world's wire codes and samples (wcodec.h). */
+#include "wcodec.h"
 
 #include <string.h>
 
-uint8_t codec_run_state(int ended) { return ended ? swarm_RUN_ENDED : swarm_RUN_RUNNING; }
+uint8_t wcodec_run_state(int ended) { return ended ? swarm_RUN_ENDED : swarm_RUN_RUNNING; }
 
-int32_t codec_target_kind(int32_t sens_kind) {
+int32_t wcodec_target_kind(int32_t sens_kind) {
   switch (sens_kind) {
   case SENS_TARGET_BUS: return swarm_TARGET_BUS;
   case SENS_TARGET_TIP: return swarm_TARGET_TIP;
@@ -13,7 +13,7 @@ int32_t codec_target_kind(int32_t sens_kind) {
   return -1;
 }
 
-int32_t codec_cam(int32_t sens_cam) {
+int32_t wcodec_cam(int32_t sens_cam) {
   switch (sens_cam) { /* sensors.h numbers its two cameras 0 (+x) and 1 (-x) */
   case 0: return swarm_CAM_PLUS_X;
   case 1: return swarm_CAM_MINUS_X;
@@ -21,7 +21,7 @@ int32_t codec_cam(int32_t sens_cam) {
   return -1;
 }
 
-const char *codec_event_kind(wev_kind kind) {
+const char *wcodec_event_kind(wev_kind kind) {
   static const char *const names[WEV_N_KINDS] = {
       [WEV_AGENT_JOINED] = "agent_joined",   [WEV_AGENT_LOST] = "agent_lost",
       [WEV_AGENT_REJOINED] = "agent_rejoined", [WEV_COMMAND_REJECTED] = "command_rejected",
@@ -31,7 +31,7 @@ const char *codec_event_kind(wev_kind kind) {
   return (unsigned)kind < WEV_N_KINDS && names[kind] ? names[kind] : "unknown";
 }
 
-void codec_command(const swarm_Command *c, roster_cmd *cmd, int32_t *tasks_done) {
+void wcodec_command(const swarm_Command *c, roster_cmd *cmd, int32_t *tasks_done) {
   memset(cmd, 0, sizeof *cmd);
   for (int k = 0; k < 3; k++) {
     cmd->act.force_B[k] = c->force_B[k];
@@ -47,13 +47,13 @@ void codec_command(const swarm_Command *c, roster_cmd *cmd, int32_t *tasks_done)
   }
 }
 
-void codec_sensors(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns, int ended,
+void wcodec_sensors(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns, int ended,
                    const sample_sens_out *s, swarm_VisionTarget vis[SENS_VISION_MAX]) {
   memset(m, 0, sizeof *m);
   m->agent = agent;
   m->tick = tick;
   m->t_ns = t_ns;
-  m->run_state = codec_run_state(ended);
+  m->run_state = wcodec_run_state(ended);
   m->truth_valid = (uint8_t)s->truth_valid;
   memcpy(m->r_LVLH, s->r_L, sizeof m->r_LVLH);
   memcpy(m->v_LVLH, s->v_L, sizeof m->v_LVLH);
@@ -81,9 +81,9 @@ void codec_sensors(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns, 
   const int nv = o->vision.valid ? o->vision.n : 0;
   for (int k = 0; k < nv; k++) {
     vis[k].owner = o->vision.m[k].owner;
-    vis[k].kind = codec_target_kind(o->vision.m[k].kind);
+    vis[k].kind = wcodec_target_kind(o->vision.m[k].kind);
     vis[k].port = o->vision.m[k].port;
-    vis[k].cam = codec_cam(o->vision.m[k].cam);
+    vis[k].cam = wcodec_cam(o->vision.m[k].cam);
     memcpy(vis[k].p_B, o->vision.m[k].p_B, sizeof vis[k].p_B);
     vis[k].sigma_m = o->vision.m[k].sigma_m;
   }
@@ -100,7 +100,7 @@ void codec_sensors(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns, 
   }
 }
 
-void codec_truth(swarm_Truth *m, int32_t agent, int64_t tick, int64_t t_ns, int live,
+void wcodec_truth(swarm_Truth *m, int32_t agent, int64_t tick, int64_t t_ns, int live,
                  const sample_truth_out *t, uint64_t digest, double loop_wall_s, double physics_wall_s) {
   memset(m, 0, sizeof *m);
   m->agent = agent;
