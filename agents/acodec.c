@@ -52,14 +52,14 @@ static int edge_type(int32_t wire) {
   }
 }
 
-/* nav.h nav_vision.kind and .cam (the camera index: 0 the +x_B camera, 1
- * the -x_B one); anything else -1, which navigation skips. */
+/* nav.h nav_vision.kind and .cam; anything else -1, which navigation
+ * skips. */
 static int32_t target_kind(int32_t wire) {
   return wire == swarm_TARGET_BUS ? NAV_TARGET_BUS : wire == swarm_TARGET_TIP ? NAV_TARGET_TIP : -1;
 }
 
 static int32_t camera(int32_t wire) {
-  return wire == swarm_CAM_PLUS_X ? 0 : wire == swarm_CAM_MINUS_X ? 1 : -1;
+  return wire == swarm_CAM_PLUS_X ? NAV_CAM_PLUS_X : wire == swarm_CAM_MINUS_X ? NAV_CAM_MINUS_X : -1;
 }
 
 int32_t acodec_mode(fsw_mode m) {

@@ -187,9 +187,14 @@ static void tick(agent *a, const swarm_Sensors *s) {
   acodec_sensors_decode(s, &a->in);
   const int rc = fsw_step(&a->fsw, &a->fp, &a->in, &a->out);
   if (rc < 0) {
+    /* still answer, safely (no thrust, no torque, ports braked, coils off),
+     * or the world would wait the tick timeout and count this agent lost */
     fprintf(stderr, "swarmdock-agent %d: tick %" PRId64 ": flight software: %s\n", a->id, s->tick,
             fsw_strerror(rc));
-    return;
+    memset(&a->out.cmd, 0, sizeof a->out.cmd);
+    for (int p = 0; p < FSW_MAX_PORTS; p++) a->out.cmd.ehs_braked[p] = 1;
+    a->out.n_events = 0;
+    a->out.n_diag = 0;
   }
   const fsw_out *o = &a->out;
   for (int i = 0; i < o->n_diag; i++)

@@ -151,3 +151,5 @@ const int32_t ocodec_shown_modes[OCODEC_N_SHOWN_MODES] = {
   swarm_MODE_TRANSIT, swarm_MODE_APPROACH, swarm_MODE_STATION, swarm_MODE_EXTEND, swarm_MODE_CAPTURE,
   swarm_MODE_HOLD,    swarm_MODE_KEEP,     swarm_MODE_RELEASE, swarm_MODE_FAILED,
 };
+
+int ocodec_is_mode(int32_t mode_to) { return mode_to != swarm_MODE_NONE; }

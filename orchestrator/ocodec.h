@@ -49,5 +49,8 @@ const char *ocodec_mode_name(int32_t mode);
 /* The modes the progress display counts, in its order. */
 #define OCODEC_N_SHOWN_MODES 9
 extern const int32_t ocodec_shown_modes[OCODEC_N_SHOWN_MODES];
+/* 1 when an Event's mode_to names a guidance mode (a mode_change of the
+ * agent's guidance mode), 0 for every other event (MODE_NONE). */
+int ocodec_is_mode(int32_t mode_to);
 
 #endif

@@ -84,7 +84,7 @@ static void mode_count(const progress_in *in, char *out, size_t n) {
   for (size_t i = 0; i < s->n_agents; i++) {
     for (size_t k = r->n_ev; k-- > 0;) {
       const rec_event *e = &r->ev[k];
-      if (e->agent != s->agents[i].id || e->mode_to == swarm_MODE_NONE || strcmp(e->kind, "mode_change"))
+      if (e->agent != s->agents[i].id || !ocodec_is_mode(e->mode_to) || strcmp(e->kind, "mode_change"))
         continue;
       for (int m = 0; m < OCODEC_N_SHOWN_MODES; m++)
         if (e->mode_to == ocodec_shown_modes[m]) count[m]++;

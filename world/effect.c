@@ -38,6 +38,8 @@ int eff_init(eff *s, const eff_params *p) {
   s->grid_mem = bytes > 0 ? malloc(bytes) : NULL;
   if (!s->agent || !s->tips || !s->tip_agent || !s->tip_port || !s->tip_wr || !s->touching ||
       !s->touching_next || !s->grid_mem) {
+    free(s->grid_mem); /* the grid was not set up: eff_fini must not finish it */
+    s->grid_mem = NULL;
     eff_fini(s);
     snprintf(s->why, sizeof s->why, "end effectors: out of memory");
     return EFF_ENOMEM;

@@ -40,7 +40,6 @@
 enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_FAILED = 3 };
 typedef struct world {
   scn_scenario scn;
-  char *scn_text;
   sdd_ctx dds;
   dds_entity_t rd_cmd, rd_scn, wr_truth, wr_event, ws, rd_status, wr_link; /* Link: status in */
   dds_entity_t *wr_sens;           /* [n] Sensors writer in each agent's partition */
@@ -104,7 +103,6 @@ static int receive_scenario(world *w, double timeout_s) {
       const swarm_Scenario *m = buf[0];
       if (si.valid_data && m->version == swarm_SCHEMA_VERSION) {
         char err[SCN_ERR_LEN];
-        w->scn_text = strdup(m->yaml);
         if (scn_parse(&w->scn, m->yaml, strlen(m->yaml), "Scenario", err) != SCN_OK) {
           fprintf(stderr, "swarmdock-world: %s\n", err);
           ret = -2;
@@ -490,7 +488,6 @@ int main(int argc, char **argv) {
   free(w.wr_sens);
   free(w.status);
   free(w.link_buf);
-  free(w.scn_text);
   scn_free(&w.scn);
   sdd_close(&w.dds);
   return code;

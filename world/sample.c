@@ -43,6 +43,7 @@ int sample_init(sample *s, const sample_params *p) {
 
 void sample_fini(sample *s) {
   if (s == NULL) return;
+  for (size_t i = 0; i < s->n && s->sens != NULL; i++) sens_fini(&s->sens[i]); /* the ones initialised */
   free(s->sens);
   free(s->targets);
   s->sens = NULL;

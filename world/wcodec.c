@@ -13,10 +13,10 @@ int32_t wcodec_target_kind(int32_t sens_kind) {
   return -1;
 }
 
-int32_t wcodec_cam(int32_t sens_cam) {
-  switch (sens_cam) { /* sensors.h numbers its two cameras 0 (+x) and 1 (-x) */
-  case 0: return swarm_CAM_PLUS_X;
-  case 1: return swarm_CAM_MINUS_X;
+int32_t wcodec_cam(int32_t cam) {
+  switch (cam) {
+  case SENS_CAM_PLUS_X: return swarm_CAM_PLUS_X;
+  case SENS_CAM_MINUS_X: return swarm_CAM_MINUS_X;
   }
   return -1;
 }

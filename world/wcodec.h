@@ -21,9 +21,9 @@ extern "C" {
 /* Sensors.run_state: RUN_ENDED once the run has ended, else RUN_RUNNING. */
 uint8_t wcodec_run_state(int ended);
 /* VisionTarget.kind of a sens_target_kind, VisionTarget.cam of a sensors.h
- * camera (0 the +x, 1 the -x camera); -1 for anything else. */
+ * sens_cam; -1 for anything else. */
 int32_t wcodec_target_kind(int32_t sens_kind);
-int32_t wcodec_cam(int32_t sens_cam);
+int32_t wcodec_cam(int32_t cam);
 /* Event.kind of an event. */
 const char *wcodec_event_kind(wev_kind kind);
 

@@ -540,7 +540,7 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out) 
   fsw_command *c = &out->cmd;
   for (int q = 0; q < FSW_MAX_PORTS; q++) c->ehs_braked[q] = 1;
   tsk_refs ref;
-  memset(&ref, 0, sizeof ref); /* no estimate: no reference (task_index 0, as it always was) */
+  memset(&ref, 0, sizeof ref); /* no estimate: no reference (task_index 0) */
   if (nav_ok) control(s, p, in, &e, &ref, out);
   c->tasks_done = s->has_role ? fsw__role_tasks_done(s) : (int32_t)s->tasks.n_done;
 

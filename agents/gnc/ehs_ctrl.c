@@ -49,7 +49,7 @@ const char *ehs_ctrl_strerror(int r) {
 #define EHS_CTRL_STR_(name, value, text) \
   case name:                             \
     return text;
-      EHS_CTRL_ERRORS(EHS_CTRL_STR_)
+      EHS_CTRL_ERRNO_MAP(EHS_CTRL_STR_)
 #undef EHS_CTRL_STR_
     default:
       return "unknown error";
@@ -157,17 +157,17 @@ static int ehs_params_ok(const ehs_ctrl_params *p) {
 }
 
 int ehs_ctrl_init(ehs_ctrl_state *s, const ehs_ctrl_params *p) {
-  if (s == NULL || p == NULL) return EHS_CTRL_ERR_ARG;
+  if (s == NULL || p == NULL) return EHS_CTRL_EINVAL;
   s->mpc = NULL;
   pid_reset(&s->j1);
   pid_reset(&s->j2);
   pid_reset(&s->j3);
-  if (!ehs_params_ok(p)) return EHS_CTRL_ERR_ARG;
+  if (!ehs_params_ok(p)) return EHS_CTRL_EINVAL;
   if (p->kind != EHS_CTRL_MPC) return EHS_CTRL_OK;
 
   if (p->mpc_horizon > EHS_CTRL_MPC_MAX_HORIZON ||
       (double)p->mpc_horizon < p->control_hz * (1.0 - 1e-9))
-    return EHS_CTRL_ERR_HORIZON;
+    return EHS_CTRL_EHORIZON;
   const double wa = p->mpc_w_a, k1 = sqrt(p->mpc_w_x / wa);
   const double k2 = sqrt(2.0 * k1 + p->mpc_w_v / wa);
   ehs_mpc_config cfg = {
@@ -183,8 +183,8 @@ int ehs_ctrl_init(ehs_ctrl_state *s, const ehs_ctrl_params *p) {
   };
   ehs_mpc *m = NULL;
   const int r = ehs_mpc_create(&m, &cfg);
-  if (r == EHS_MPC_ERR_NOMEM) return EHS_CTRL_ERR_NOMEM;
-  if (r != EHS_MPC_OK) return r == EHS_MPC_ERR_ARG ? EHS_CTRL_ERR_ARG : EHS_CTRL_ERR_MPC;
+  if (r == EHS_MPC_ENOMEM) return EHS_CTRL_ENOMEM;
+  if (r != EHS_MPC_OK) return r == EHS_MPC_EINVAL ? EHS_CTRL_EINVAL : EHS_CTRL_EMPC;
   s->mpc = m;
   return EHS_CTRL_OK;
 }
@@ -237,7 +237,7 @@ static int ehs_j1_mpc(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_ctr
   const int H = p->mpc_horizon;
   /* params must be the ones given to init (the workspace's horizon) */
   if (mpc == NULL || ehs_mpc_horizon(mpc) != H || H > EHS_CTRL_MPC_MAX_HORIZON)
-    return EHS_CTRL_ERR_ARG;
+    return EHS_CTRL_EINVAL;
   const double m_x = ehs_ctrl_x_mass(g, p->segments);
   const double x_lo = ehs_x_folded(g), x_hi = ehs_reach(g);
   const double h = 1.0 / p->control_hz;
@@ -247,7 +247,7 @@ static int ehs_j1_mpc(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_ctr
     double rx, rv, ra;
     if (preview != NULL) {
       const ehs_ctrl_ref *r = &preview[j < n_preview ? j : n_preview - 1];
-      if (!ehs_ref_ok(r)) return EHS_CTRL_ERR_REF;
+      if (!ehs_ref_ok(r)) return EHS_CTRL_EREF;
       rx = r->x;
       rv = r->xd;
       ra = r->xdd;
@@ -276,7 +276,7 @@ static int ehs_j1_mpc(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_ctr
       .x0 = x, .v0 = xd, .x_ref = xr, .v_ref = vr, .a_ref = ar, .d = dd, .b = bb,
       .u_max = p->f_y_max_N};
   ehs_mpc_result res;
-  if (ehs_mpc_solve(mpc, &pb, &res) != EHS_MPC_OK) return EHS_CTRL_ERR_MPC;
+  if (ehs_mpc_solve(mpc, &pb, &res) != EHS_MPC_OK) return EHS_CTRL_EMPC;
   *f_y = res.u0;
   *cost = res.cost;
   return EHS_CTRL_OK;
@@ -289,17 +289,17 @@ static int ehs_ctrl_core(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_
   out->tau2_Nm = 0.0;
   out->tau3_Nm = 0.0;
   out->mpc_cost = 0.0;
-  if (s == NULL || p == NULL || ref == NULL || m == NULL) return EHS_CTRL_ERR_ARG;
-  if (!(dt > 0.0) || !isfinite(dt)) return EHS_CTRL_ERR_DT;
+  if (s == NULL || p == NULL || ref == NULL || m == NULL) return EHS_CTRL_EINVAL;
+  if (!(dt > 0.0) || !isfinite(dt)) return EHS_CTRL_EDT;
   if (p->kind == EHS_CTRL_MPC) {
-    if (s->mpc == NULL) return EHS_CTRL_ERR_ARG;
-    if (fabs(dt * p->control_hz - 1.0) > 0.01) return EHS_CTRL_ERR_DT;
+    if (s->mpc == NULL) return EHS_CTRL_EINVAL;
+    if (fabs(dt * p->control_hz - 1.0) > 0.01) return EHS_CTRL_EDT;
   }
   const ehs_geom *g = &p->geom;
   if (!isfinite(m->q3) || !isfinite(m->q2) || !isfinite(m->y) || !isfinite(m->q3d) ||
       !isfinite(m->q2d) || !isfinite(m->yd) || !(m->y > 0.0) || !(m->y < g->L_L))
-    return EHS_CTRL_ERR_MEAS;
-  if (!ehs_ref_ok(ref)) return EHS_CTRL_ERR_REF;
+    return EHS_CTRL_EMEAS;
+  if (!ehs_ref_ok(ref)) return EHS_CTRL_EREF;
 
   /* Extension state from the bar encoder (eq. 1 and its Jacobian). */
   const double x = ehs_x_of_y(g, m->y);
@@ -358,16 +358,16 @@ static int ehs_ctrl_core(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_
 
 int ehs_ctrl_step(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_ctrl_ref *ref,
                   const ehs_ctrl_meas *m, double dt, ehs_ctrl_out *out) {
-  if (out == NULL) return EHS_CTRL_ERR_ARG;
+  if (out == NULL) return EHS_CTRL_EINVAL;
   return ehs_ctrl_core(s, p, ref, NULL, 0, m, dt, out);
 }
 
 int ehs_ctrl_step_preview(ehs_ctrl_state *s, const ehs_ctrl_params *p, const ehs_ctrl_ref *preview,
                           int n_preview, const ehs_ctrl_meas *m, double dt, ehs_ctrl_out *out) {
-  if (out == NULL) return EHS_CTRL_ERR_ARG;
+  if (out == NULL) return EHS_CTRL_EINVAL;
   if (preview == NULL || n_preview < 1) {
     out->f_y_N = out->tau2_Nm = out->tau3_Nm = out->mpc_cost = 0.0;
-    return EHS_CTRL_ERR_ARG;
+    return EHS_CTRL_EINVAL;
   }
   return ehs_ctrl_core(s, p, &preview[0], preview, n_preview, m, dt, out);
 }
@@ -408,18 +408,18 @@ void ehs_ctrl_comp_default_params(ehs_ctrl_comp_params *p, const ehs_geom *g, do
 }
 
 int ehs_ctrl_comp_params_validate(const ehs_ctrl_comp_params *p) {
-  if (p == NULL) return EHS_CTRL_ERR_ARG;
+  if (p == NULL) return EHS_CTRL_EINVAL;
   const ehs_geom *g = &p->geom;
   const double v[] = {p->f_y_max_N, p->tau_max_Nm, p->preload_x_N, p->c_x_Nspm, p->wn_q_radps,
                       p->d_q_per_s, p->hold_inertia_kgm2, g->L_L, g->y_min, g->y_max};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
-    if (!isfinite(v[i])) return EHS_CTRL_ERR_ARG;
-  if (!(p->f_y_max_N > 0.0) || !(p->tau_max_Nm > 0.0)) return EHS_CTRL_ERR_ARG;
+    if (!isfinite(v[i])) return EHS_CTRL_EINVAL;
+  if (!(p->f_y_max_N > 0.0) || !(p->tau_max_Nm > 0.0)) return EHS_CTRL_EINVAL;
   if (p->preload_x_N < 0.0 || p->c_x_Nspm < 0.0 || p->wn_q_radps < 0.0 || p->d_q_per_s < 0.0 ||
       !(p->hold_inertia_kgm2 > 0.0))
-    return EHS_CTRL_ERR_ARG;
-  if (p->segments < 1 || g->N < 0 || !(g->L_L > 0.0)) return EHS_CTRL_ERR_ARG;
-  if (!(g->y_min > 0.0 && g->y_min < g->y_max && g->y_max < g->L_L)) return EHS_CTRL_ERR_ARG;
+    return EHS_CTRL_EINVAL;
+  if (p->segments < 1 || g->N < 0 || !(g->L_L > 0.0)) return EHS_CTRL_EINVAL;
+  if (!(g->y_min > 0.0 && g->y_min < g->y_max && g->y_max < g->L_L)) return EHS_CTRL_EINVAL;
   return EHS_CTRL_OK;
 }
 
@@ -431,21 +431,21 @@ void ehs_ctrl_comp_reset(ehs_ctrl_comp_state *s) {
 }
 
 int ehs_ctrl_comp_init(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p) {
-  if (s == NULL) return EHS_CTRL_ERR_ARG;
+  if (s == NULL) return EHS_CTRL_EINVAL;
   ehs_ctrl_comp_reset(s);
   return ehs_ctrl_comp_params_validate(p);
 }
 
 int ehs_ctrl_comp_step(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p,
                        const ehs_ctrl_meas *m, double dt, ehs_ctrl_out *out) {
-  if (out == NULL) return EHS_CTRL_ERR_ARG;
+  if (out == NULL) return EHS_CTRL_EINVAL;
   out->f_y_N = out->tau2_Nm = out->tau3_Nm = out->mpc_cost = 0.0;
-  if (s == NULL || m == NULL || ehs_ctrl_comp_params_validate(p) != EHS_CTRL_OK) return EHS_CTRL_ERR_ARG;
-  if (!(dt > 0.0) || !isfinite(dt)) return EHS_CTRL_ERR_DT;
+  if (s == NULL || m == NULL || ehs_ctrl_comp_params_validate(p) != EHS_CTRL_OK) return EHS_CTRL_EINVAL;
+  if (!(dt > 0.0) || !isfinite(dt)) return EHS_CTRL_EDT;
   const ehs_geom *g = &p->geom;
   if (!isfinite(m->q3) || !isfinite(m->q2) || !isfinite(m->y) || !isfinite(m->q3d) ||
       !isfinite(m->q2d) || !isfinite(m->yd) || !(m->y > 0.0) || !(m->y < g->L_L))
-    return EHS_CTRL_ERR_MEAS;
+    return EHS_CTRL_EMEAS;
   if (!s->anchored) {
     s->anchored = 1;
     s->q3_anchor_rad = m->q3;

@@ -82,20 +82,20 @@ typedef struct ehs_ctrl_params {
 #define EHS_CTRL_MPC_MAX_HORIZON 100
 
 /* Return codes: 0 or one of these (negative). */
-#define EHS_CTRL_ERRORS(X)                                                  \
-  X(EHS_CTRL_ERR_ARG, -1, "bad argument")                                   \
-  X(EHS_CTRL_ERR_DT, -2, "dt not positive or not the MPC's 1/control_hz")   \
-  X(EHS_CTRL_ERR_MEAS, -3, "measurement non-finite or y outside (0, L_L)")  \
-  X(EHS_CTRL_ERR_REF, -4, "reference non-finite")                           \
-  X(EHS_CTRL_ERR_NOMEM, -5, "out of memory")                                \
-  X(EHS_CTRL_ERR_MPC, -6, "MPC solver error")                               \
-  X(EHS_CTRL_ERR_HORIZON, -7, "MPC horizon shorter than 1 s or too long")
-typedef enum ehs_ctrl_ret {
+#define EHS_CTRL_ERRNO_MAP(X)                                                  \
+  X(EHS_CTRL_EINVAL, -1, "bad argument")                                   \
+  X(EHS_CTRL_EDT, -2, "dt not positive or not the MPC's 1/control_hz")   \
+  X(EHS_CTRL_EMEAS, -3, "measurement non-finite or y outside (0, L_L)")  \
+  X(EHS_CTRL_EREF, -4, "reference non-finite")                           \
+  X(EHS_CTRL_ENOMEM, -5, "out of memory")                                \
+  X(EHS_CTRL_EMPC, -6, "MPC solver error")                               \
+  X(EHS_CTRL_EHORIZON, -7, "MPC horizon shorter than 1 s or too long")
+typedef enum ehs_ctrl_err {
   EHS_CTRL_OK = 0,
 #define EHS_CTRL_ENUM_(name, value, text) name = value,
-  EHS_CTRL_ERRORS(EHS_CTRL_ENUM_)
+  EHS_CTRL_ERRNO_MAP(EHS_CTRL_ENUM_)
 #undef EHS_CTRL_ENUM_
-} ehs_ctrl_ret;
+} ehs_ctrl_err;
 const char *ehs_ctrl_strerror(int r);
 
 /* A joint task: from the start positions to the targets along one
@@ -217,16 +217,16 @@ typedef struct ehs_ctrl_comp_state {
 /* The defaults above for geometry g, the vehicle's limits and control rate. */
 void ehs_ctrl_comp_default_params(ehs_ctrl_comp_params *p, const ehs_geom *g, double f_y_max_N,
                                   double tau_max_Nm, double control_hz);
-/* 0 or EHS_CTRL_ERR_ARG: limits not > 0, gains negative or non-finite,
+/* 0 or EHS_CTRL_EINVAL: limits not > 0, gains negative or non-finite,
  * a bad geometry. */
 int ehs_ctrl_comp_params_validate(const ehs_ctrl_comp_params *p);
-/* Validates p, then resets s.  0 or EHS_CTRL_ERR_ARG. */
+/* Validates p, then resets s.  0 or EHS_CTRL_EINVAL. */
 int ehs_ctrl_comp_init(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p);
 /* Forget the anchor: the next step anchors at the measured joints. */
 void ehs_ctrl_comp_reset(ehs_ctrl_comp_state *s);
 /* One control tick of the compliant law (above).  dt [s] > 0 (the law is
  * static; dt is checked like the other modes').  Errors (outputs zero, the
- * anchor untouched): EHS_CTRL_ERR_ARG, EHS_CTRL_ERR_DT, EHS_CTRL_ERR_MEAS
+ * anchor untouched): EHS_CTRL_EINVAL, EHS_CTRL_EDT, EHS_CTRL_EMEAS
  * (non-finite, y outside (0, L_L)).  out->mpc_cost = 0. */
 int ehs_ctrl_comp_step(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p,
                        const ehs_ctrl_meas *m, double dt, ehs_ctrl_out *out);

@@ -96,13 +96,13 @@ struct ehs_mpc {
 extern "C" {
 
 int ehs_mpc_create(ehs_mpc **out, const ehs_mpc_config *cfg) {
-  if (out == nullptr) return EHS_MPC_ERR_ARG;
+  if (out == nullptr) return EHS_MPC_EINVAL;
   *out = nullptr;
   if (cfg == nullptr || cfg->horizon < 1 || cfg->iterations < 1 || !(cfg->dt > 0.0) ||
       !is_fin(cfg->dt) || !(cfg->w_x >= 0.0) || !(cfg->w_v >= 0.0) || !(cfg->w_a > 0.0) ||
       !is_fin(cfg->w_x + cfg->w_v + cfg->w_a + cfg->p_xx + cfg->p_xv + cfg->p_vv) ||
       cfg->p_xx < 0.0 || cfg->p_vv < 0.0 || cfg->p_xv * cfg->p_xv > cfg->p_xx * cfg->p_vv)
-    return EHS_MPC_ERR_ARG;
+    return EHS_MPC_EINVAL;
   ehs_mpc *m = nullptr;
   try {
     m = new ehs_mpc;
@@ -136,7 +136,7 @@ int ehs_mpc_create(ehs_mpc **out, const ehs_mpc_config *cfg) {
     Eigen::SelfAdjointEigenSolver<MatrixXd> es(m->Hs, Eigen::EigenvaluesOnly);
     if (es.info() != Eigen::Success || !(es.eigenvalues()(0) > 0.0)) {
       delete m;
-      return EHS_MPC_ERR_NUMERIC;
+      return EHS_MPC_ENUMERIC;
     }
     m->L = es.eigenvalues()(H - 1);
     m->Hinv = m->Hs.llt().solve(MatrixXd::Identity(H, H));
@@ -150,10 +150,10 @@ int ehs_mpc_create(ehs_mpc **out, const ehs_mpc_config *cfg) {
     return EHS_MPC_OK;
   } catch (const std::bad_alloc &) {
     delete m;
-    return EHS_MPC_ERR_NOMEM;
+    return EHS_MPC_ENOMEM;
   } catch (...) {
     delete m;
-    return EHS_MPC_ERR_INTERNAL;
+    return EHS_MPC_EINTERNAL;
   }
 }
 
@@ -171,14 +171,14 @@ void ehs_mpc_reset(ehs_mpc *m) {
   }
 }
 
-int ehs_mpc_horizon(const ehs_mpc *m) { return m != nullptr ? m->H : EHS_MPC_ERR_ARG; }
+int ehs_mpc_horizon(const ehs_mpc *m) { return m != nullptr ? m->H : EHS_MPC_EINVAL; }
 
 int ehs_mpc_solve(ehs_mpc *m, const ehs_mpc_problem *pb, ehs_mpc_result *res) {
   if (m == nullptr || pb == nullptr || res == nullptr || pb->x_ref == nullptr ||
       pb->v_ref == nullptr || pb->a_ref == nullptr || pb->b == nullptr)
-    return EHS_MPC_ERR_ARG;
+    return EHS_MPC_EINVAL;
   if (!is_fin(pb->x0) || !is_fin(pb->v0) || !(pb->u_max > 0.0) || !is_fin(pb->u_max))
-    return EHS_MPC_ERR_ARG;
+    return EHS_MPC_EINVAL;
   try {
     NoMallocScope no_malloc;
     const int H = m->H;
@@ -187,7 +187,7 @@ int ehs_mpc_solve(ehs_mpc *m, const ehs_mpc_problem *pb, ehs_mpc_result *res) {
       const double dj = pb->d != nullptr ? pb->d[j] : 0.0;
       if (!is_fin(pb->x_ref[j]) || !is_fin(pb->v_ref[j]) || !is_fin(pb->a_ref[j]) ||
           !is_fin(dj) || !is_fin(pb->b[j]) || pb->b[j] == 0.0)
-        return EHS_MPC_ERR_ARG;
+        return EHS_MPC_EINVAL;
       m->dv(j) = dj;
       m->a_t(j) = pb->a_ref[j] - dj;
       m->b(j) = pb->b[j];
@@ -226,7 +226,7 @@ int ehs_mpc_solve(ehs_mpc *m, const ehs_mpc_problem *pb, ehs_mpc_result *res) {
       m->z = m->zw;
       j_end = j_start;
     }
-    if (!is_fin(j_end)) return EHS_MPC_ERR_NUMERIC;
+    if (!is_fin(j_end)) return EHS_MPC_ENUMERIC;
     m->zprev = m->z;
     m->u_max = pb->u_max;
     m->warm = true;
@@ -240,14 +240,14 @@ int ehs_mpc_solve(ehs_mpc *m, const ehs_mpc_problem *pb, ehs_mpc_result *res) {
     res->iterations = m->iterations;
     return EHS_MPC_OK;
   } catch (const std::bad_alloc &) {
-    return EHS_MPC_ERR_NOMEM;
+    return EHS_MPC_ENOMEM;
   } catch (...) {
-    return EHS_MPC_ERR_INTERNAL;
+    return EHS_MPC_EINTERNAL;
   }
 }
 
 int ehs_mpc_last_solution(const ehs_mpc *m, double *u) {
-  if (m == nullptr || u == nullptr || !m->solved) return EHS_MPC_ERR_ARG;
+  if (m == nullptr || u == nullptr || !m->solved) return EHS_MPC_EINVAL;
   for (int j = 0; j < m->H; j++) {
     const double lim = m->u_max;  // |z_j| <= |b_j| u_max, up to rounding of the division
     const double v = m->z(j) / m->b(j);
@@ -257,22 +257,22 @@ int ehs_mpc_last_solution(const ehs_mpc *m, double *u) {
 }
 
 int ehs_mpc_last_unconstrained(const ehs_mpc *m, double *u) {
-  if (m == nullptr || u == nullptr || !m->solved) return EHS_MPC_ERR_ARG;
+  if (m == nullptr || u == nullptr || !m->solved) return EHS_MPC_EINVAL;
   for (int j = 0; j < m->H; j++) u[j] = m->zunc(j) / m->b(j);
   return EHS_MPC_OK;
 }
 
 int ehs_mpc_objective(const ehs_mpc *m, const double *u, double *J) {
-  if (m == nullptr || u == nullptr || J == nullptr || !m->solved) return EHS_MPC_ERR_ARG;
+  if (m == nullptr || u == nullptr || J == nullptr || !m->solved) return EHS_MPC_EINVAL;
   try {
     VectorXd z(m->H), tmp(m->H);
     for (int j = 0; j < m->H; j++) z(j) = m->b(j) * u[j];
     *J = qp_objective(m->Hs, m->g, z, tmp) + m->c0;
     return EHS_MPC_OK;
   } catch (const std::bad_alloc &) {
-    return EHS_MPC_ERR_NOMEM;
+    return EHS_MPC_ENOMEM;
   } catch (...) {
-    return EHS_MPC_ERR_INTERNAL;
+    return EHS_MPC_EINTERNAL;
   }
 }
 
@@ -280,7 +280,7 @@ int ehs_mpc_box_qp(int n, const double *H, const double *g, const double *lo, co
                    int iterations, double *x, double *obj) {
   if (n < 1 || H == nullptr || g == nullptr || lo == nullptr || hi == nullptr || x == nullptr ||
       iterations < 1)
-    return EHS_MPC_ERR_ARG;
+    return EHS_MPC_EINVAL;
   try {
     MatrixXd Hm(n, n);
     VectorXd gv(n), lv(n), hv(n), xv(n), xo(n), y(n), grad(n);
@@ -289,13 +289,13 @@ int ehs_mpc_box_qp(int n, const double *H, const double *g, const double *lo, co
       gv(i) = g[i];
       lv(i) = lo[i];
       hv(i) = hi[i];
-      if (!(lo[i] <= hi[i]) || !is_fin(g[i])) return EHS_MPC_ERR_ARG;
+      if (!(lo[i] <= hi[i]) || !is_fin(g[i])) return EHS_MPC_EINVAL;
       xv(i) = x[i];
     }
-    if (!Hm.allFinite()) return EHS_MPC_ERR_ARG;
+    if (!Hm.allFinite()) return EHS_MPC_EINVAL;
     Hm = (0.5 * (Hm + Hm.transpose())).eval();
     Eigen::SelfAdjointEigenSolver<MatrixXd> es(Hm, Eigen::EigenvaluesOnly);
-    if (es.info() != Eigen::Success || !(es.eigenvalues()(0) > 0.0)) return EHS_MPC_ERR_NUMERIC;
+    if (es.info() != Eigen::Success || !(es.eigenvalues()(0) > 0.0)) return EHS_MPC_ENUMERIC;
     const double L = es.eigenvalues()(n - 1);
     xv = xv.cwiseMax(lv).cwiseMin(hv);
     fista(Hm, gv, lv, hv, L, iterations, xv, xo, y, grad);
@@ -303,10 +303,21 @@ int ehs_mpc_box_qp(int n, const double *H, const double *g, const double *lo, co
     if (obj != nullptr) *obj = qp_objective(Hm, gv, xv, grad);
     return EHS_MPC_OK;
   } catch (const std::bad_alloc &) {
-    return EHS_MPC_ERR_NOMEM;
+    return EHS_MPC_ENOMEM;
   } catch (...) {
-    return EHS_MPC_ERR_INTERNAL;
+    return EHS_MPC_EINTERNAL;
   }
 }
 
 }  // extern "C"
+
+extern "C" const char *ehs_mpc_strerror(int r) {
+  switch (r) {
+  case EHS_MPC_OK: return "ok";
+#define EHS_MPC_STR_(name, value, text) \
+  case name: return text;
+    EHS_MPC_ERRNO_MAP(EHS_MPC_STR_)
+#undef EHS_MPC_STR_
+  }
+  return "unknown EHS MPC error";
+}

@@ -20,7 +20,7 @@
  * iteration budget, warm started from the previous solution shifted by one
  * step or the clipped unconstrained minimiser, whichever is cheaper.
  * No allocation after create.  All functions return 0 or a negative
- * ehs_mpc_ret; no C++ exception crosses this interface.
+ * ehs_mpc_err; no C++ exception crosses this interface.
  */
 #ifndef SD_EHS_MPC_H
 #define SD_EHS_MPC_H
@@ -29,13 +29,20 @@
 extern "C" {
 #endif
 
-typedef enum ehs_mpc_ret {
+/* Return codes: 0 or one of these (negative). */
+#define EHS_MPC_ERRNO_MAP(X)                                                  \
+  X(EHS_MPC_EINVAL, -1, "bad argument (sizes, non-finite, zero gain)")       \
+  X(EHS_MPC_ENOMEM, -2, "out of memory")                                      \
+  X(EHS_MPC_ENUMERIC, -3, "Hessian not positive definite")                   \
+  X(EHS_MPC_EINTERNAL, -4, "internal error (a C++ exception)")
+typedef enum ehs_mpc_err {
   EHS_MPC_OK = 0,
-  EHS_MPC_ERR_ARG = -1,    /* bad argument (sizes, non-finite, zero gain) */
-  EHS_MPC_ERR_NOMEM = -2,  /* allocation failed in create */
-  EHS_MPC_ERR_NUMERIC = -3,/* Hessian not positive definite */
-  EHS_MPC_ERR_INTERNAL = -4/* any other C++ exception */
-} ehs_mpc_ret;
+#define EHS_MPC_ENUM_(name, value, text) name = value,
+  EHS_MPC_ERRNO_MAP(EHS_MPC_ENUM_)
+#undef EHS_MPC_ENUM_
+} ehs_mpc_err;
+/* Text of a return code; "unknown EHS MPC error" for anything else. */
+const char *ehs_mpc_strerror(int r);
 
 typedef struct ehs_mpc ehs_mpc;
 

@@ -424,7 +424,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
   for (int k = 0; k < in->n_ports; k++) latch_closed |= in->latched[k] != 0;
   for (int k = 0; k < in->n_vision; k++) {
     const nav_vision *m = &in->vision[k];
-    if (m->cam < 0 || m->cam > 1 || !(m->sigma_m > 0.0) || find_partner(in, ok, m->owner) == NULL)
+    if ((m->cam != NAV_CAM_PLUS_X && m->cam != NAV_CAM_MINUS_X) || !(m->sigma_m > 0.0) || find_partner(in, ok, m->owner) == NULL)
       out->n_vision_skipped++;
   }
   double a_L[3]; /* own commanded acceleration, LVLH */
@@ -461,7 +461,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
     /* vision targets of this partner */
     for (int k = 0; k < in->n_vision; k++) {
       const nav_vision *m = &in->vision[k];
-      if (m->owner != b->id || m->cam < 0 || m->cam > 1 || !(m->sigma_m > 0.0)) continue;
+      if (m->owner != b->id || (m->cam != NAV_CAM_PLUS_X && m->cam != NAV_CAM_MINUS_X) || !(m->sigma_m > 0.0)) continue;
       double off[3] = {0.0, 0.0, 0.0}; /* target point - partner bus origin, LVLH */
       if (m->kind == NAV_TARGET_TIP) {
         if (m->port < 0 || m->port >= NAV_MAX_PORTS || !((b->tip_mask >> m->port) & 1u)) {

@@ -78,6 +78,12 @@ typedef enum nav_target_kind {
   NAV_TARGET_TIP = 1  /* one of its end-effector tips */
 } nav_target_kind;
 
+/* The two cameras (nav_vision.cam; the index of nav_params.cam_B). */
+typedef enum nav_cam {
+  NAV_CAM_PLUS_X = 0,  /* at the +x_B face */
+  NAV_CAM_MINUS_X = 1  /* at the -x_B face */
+} nav_cam;
+
 /* The prior of NAV_ESTIMATED ("init" above). */
 typedef struct nav_prior {
   int valid;       /* 1: use it for a start at t_ns.  Default 0 */
@@ -121,7 +127,7 @@ typedef struct nav_vision {
   int32_t owner;   /* agent id of the cubesat seen */
   int32_t kind;    /* nav_target_kind; any other value is skipped */
   int32_t port;    /* tip's port 0..3; -1 for a bus */
-  int32_t cam;     /* 0 the +x_B camera, 1 the -x_B camera */
+  int32_t cam;     /* nav_cam; any other value is skipped */
   double p_B[3];   /* [m] measured camera-to-target vector, own body axes */
   double sigma_m;  /* [m] its 1-sigma per axis, > 0 */
 } nav_vision;

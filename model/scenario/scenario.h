@@ -102,7 +102,7 @@ typedef struct scn_ehs {
  * it holds until the port's next magnet, capture or release task). */
 typedef struct scn_magnet {
   int port;                    /* 0..ehs_ports-1 of the agent */
-  double current_A;            /* [A] |current_A| <= SCN_COIL_I_MAX_A; + strengthens the
+  double current_A;            /* [A] |current_A| <= the coil's i_max (magnet.h); + strengthens the
                                   permanent magnet, the cancel current (-1.27 A) cancels it */
 } scn_magnet;
 
@@ -115,7 +115,7 @@ typedef struct scn_capture {
   int partner_port;            /* a port of the partner of the opposite polarity; -1 = any
                                   (the key left out) */
   double current_A;            /* [A] 0: the permanent magnet only (default); above the cancel
-                                  current, at most SCN_COIL_I_MAX_A */
+                                  current, at most the coil's i_max (magnet.h) */
   double timeout_s;            /* [s] 60, > 0 */
 } scn_capture;
 
@@ -275,7 +275,8 @@ scn_err scn_parse(scn_scenario *s, const char *text, size_t len, const char *ori
 /* Load a file (SCN_EIO with "FILE:0: file: ..." when unreadable). */
 scn_err scn_load(scn_scenario *s, const char *path, char err[SCN_ERR_LEN]);
 /* Resolved scenario as YAML; scn_parse(scn_emit(s)) reproduces s exactly
- * (doubles are written with 17 significant digits). Returns malloc'd text. */
+ * (each double in the fewest of 15, 16 or 17 significant digits that read
+ * back exactly).  Returns malloc'd text. */
 char *scn_emit(const scn_scenario *s);
 void scn_free(scn_scenario *s);
 /* What this build can run beyond what the format accepts: everything the

@@ -327,8 +327,8 @@ static void vision_select(const sens_state *s, const sens_vision_params *vp, con
   const double cos_half = cos(0.5 * vp->fov_deg * M_PI / 180.0);
   o->n = 0;
   o->n_dropped = 0;
-  for (int cam = 0; cam < 2; cam++) {
-    const double sgn = cam == 0 ? 1.0 : -1.0;
+  for (int cam = SENS_CAM_PLUS_X; cam <= SENS_CAM_MINUS_X; cam++) {
+    const double sgn = cam == SENS_CAM_PLUS_X ? 1.0 : -1.0;
     /* camera in LVLH: r_L + R_LB (sgn cam_x, 0, 0) */
     double pc[3];
     for (int a = 0; a < 3; a++) pc[a] = in->r_L[a] + R[a][0] * sgn * vp->cam_x_m;

@@ -217,6 +217,12 @@ typedef enum sens_target_kind {
   SENS_TARGET_TIP = 1   /* an EHS end effector */
 } sens_target_kind;
 
+/* The two cameras (sens_vision_meas.cam). */
+typedef enum sens_cam {
+  SENS_CAM_PLUS_X = 0,  /* at the +x_B face centre, looking along +x_B */
+  SENS_CAM_MINUS_X = 1  /* at the -x_B face centre */
+} sens_cam;
+
 typedef struct sens_target {
   int32_t owner;        /* agent id of the cubesat carrying it */
   int32_t kind;         /* sens_target_kind */
@@ -263,7 +269,7 @@ typedef struct sens_vision_meas {
   int32_t owner;        /* target's agent id */
   int32_t kind;         /* sens_target_kind */
   int32_t port;         /* tip port, -1 for a bus */
-  int32_t cam;          /* 0: +x camera, 1: -x camera */
+  int32_t cam;          /* sens_cam */
   double p_B[3];        /* [m] camera -> target, body axes (add (+-cam_x_m, 0, 0) for
                            the bus origin) */
   double sigma_m;       /* [m] nominal 1-sigma per axis of p_B */

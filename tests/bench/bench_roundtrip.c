@@ -154,7 +154,7 @@ int main(int argc, char **argv) {
     memset(&s, 0, sizeof s);
     s.agent = i + 1;
     s.tick = rounds;
-    s.run_state = 1;
+    s.run_state = swarm_RUN_ENDED;
     dds_write(wr[i], &s);
     dds_wait_for_acks(wr[i], DDS_SECS(5));
   }

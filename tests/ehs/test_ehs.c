@@ -618,26 +618,26 @@ static void ctrl_errors(void) {
   const ehs_ctrl_ref ref = {.x = 1.0};
   ehs_ctrl_meas m = {.y = 0.2};
   ehs_ctrl_out out = {.f_y_N = 1.0};
-  SD_CHECK(ehs_ctrl_step(&st, &p, &ref, &m, 0.0, &out) == EHS_CTRL_ERR_DT);
+  SD_CHECK(ehs_ctrl_step(&st, &p, &ref, &m, 0.0, &out) == EHS_CTRL_EDT);
   SD_CHECK(out.f_y_N == 0.0);
-  SD_CHECK(ehs_ctrl_step(&st, &p, &ref, &m, 0.05, &out) == EHS_CTRL_ERR_DT); /* MPC: 1/10 s */
+  SD_CHECK(ehs_ctrl_step(&st, &p, &ref, &m, 0.05, &out) == EHS_CTRL_EDT); /* MPC: 1/10 s */
   m.y = g.L_L;
-  SD_CHECK(ehs_ctrl_step(&st, &p, &ref, &m, 0.1, &out) == EHS_CTRL_ERR_MEAS);
+  SD_CHECK(ehs_ctrl_step(&st, &p, &ref, &m, 0.1, &out) == EHS_CTRL_EMEAS);
   m.y = NAN;
-  SD_CHECK(ehs_ctrl_step(&st, &p, &ref, &m, 0.1, &out) == EHS_CTRL_ERR_MEAS);
+  SD_CHECK(ehs_ctrl_step(&st, &p, &ref, &m, 0.1, &out) == EHS_CTRL_EMEAS);
   m.y = 0.2;
   const ehs_ctrl_ref bad = {.x = NAN};
-  SD_CHECK(ehs_ctrl_step(&st, &p, &bad, &m, 0.1, &out) == EHS_CTRL_ERR_REF);
-  SD_CHECK(ehs_ctrl_step_preview(&st, &p, &ref, 0, &m, 0.1, &out) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_step(&st, &p, &bad, &m, 0.1, &out) == EHS_CTRL_EREF);
+  SD_CHECK(ehs_ctrl_step_preview(&st, &p, &ref, 0, &m, 0.1, &out) == EHS_CTRL_EINVAL);
   SD_CHECK(ehs_ctrl_step(&st, &p, &ref, &m, 0.1, &out) == 0);
   ehs_ctrl_fini(&st);
   p.mpc_horizon = 9; /* 0.9 s at 10 Hz */
-  SD_CHECK(ehs_ctrl_init(&st, &p) == EHS_CTRL_ERR_HORIZON);
+  SD_CHECK(ehs_ctrl_init(&st, &p) == EHS_CTRL_EHORIZON);
   SD_CHECK(st.mpc == NULL);
   p.mpc_horizon = 15;
   p.f_y_max_N = -1.0;
-  SD_CHECK(ehs_ctrl_init(&st, &p) == EHS_CTRL_ERR_ARG);
-  SD_CHECK(strcmp(ehs_ctrl_strerror(EHS_CTRL_ERR_HORIZON), "MPC horizon shorter than 1 s or too long") == 0);
+  SD_CHECK(ehs_ctrl_init(&st, &p) == EHS_CTRL_EINVAL);
+  SD_CHECK(strcmp(ehs_ctrl_strerror(EHS_CTRL_EHORIZON), "MPC horizon shorter than 1 s or too long") == 0);
   SD_CHECK(strcmp(ehs_ctrl_strerror(0), "ok") == 0);
   /* other kinds accept any dt > 0 */
   ehs_ctrl_default_params(&p, &g, EHS_CTRL_GAIN_SCHEDULED, 40.0, 0.2, 10.0);
@@ -803,24 +803,24 @@ static void comp_anchor_errors(void) {
   ehs_ctrl_meas m = meas_at_x(&g, 2.0, 0.0);
   ehs_ctrl_out o = {.f_y_N = 9.0, .tau2_Nm = 9.0, .tau3_Nm = 9.0};
   /* errors first: nothing anchored */
-  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.0, &o) == EHS_CTRL_ERR_DT);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.0, &o) == EHS_CTRL_EDT);
   SD_CHECK(o.f_y_N == 0.0 && o.tau2_Nm == 0.0 && o.tau3_Nm == 0.0 && !st.anchored);
-  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, NAN, &o) == EHS_CTRL_ERR_DT);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, NAN, &o) == EHS_CTRL_EDT);
   ehs_ctrl_meas bad = m;
   bad.q2 = NAN;
-  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_ERR_MEAS && !st.anchored);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_EMEAS && !st.anchored);
   bad = m;
   bad.yd = INFINITY;
-  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_ERR_MEAS);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_EMEAS);
   bad = m;
   bad.y = g.L_L;
-  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_ERR_MEAS);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_EMEAS);
   bad.y = 0.0;
-  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_ERR_MEAS);
-  SD_CHECK(ehs_ctrl_comp_step(NULL, &p, &m, 0.1, &o) == EHS_CTRL_ERR_ARG);
-  SD_CHECK(ehs_ctrl_comp_step(&st, NULL, &m, 0.1, &o) == EHS_CTRL_ERR_ARG);
-  SD_CHECK(ehs_ctrl_comp_step(&st, &p, NULL, 0.1, &o) == EHS_CTRL_ERR_ARG);
-  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, NULL) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_EMEAS);
+  SD_CHECK(ehs_ctrl_comp_step(NULL, &p, &m, 0.1, &o) == EHS_CTRL_EINVAL);
+  SD_CHECK(ehs_ctrl_comp_step(&st, NULL, &m, 0.1, &o) == EHS_CTRL_EINVAL);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, NULL, 0.1, &o) == EHS_CTRL_EINVAL);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, NULL) == EHS_CTRL_EINVAL);
   SD_CHECK(!st.anchored);
   /* anchor, then move: torque from the anchor; reset re-anchors */
   m.q2 = 0.2;
@@ -831,27 +831,27 @@ static void comp_anchor_errors(void) {
   SD_CHECK(st.q2_anchor_rad == 0.2 && o.tau2_Nm < 0.0);
   bad = m;
   bad.q3 = NAN;
-  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_ERR_MEAS && st.q2_anchor_rad == 0.2);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &bad, 0.1, &o) == EHS_CTRL_EMEAS && st.q2_anchor_rad == 0.2);
   ehs_ctrl_comp_reset(&st);
   SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
   SD_CHECK(st.q2_anchor_rad == 0.3 && o.tau2_Nm == 0.0);
   /* bad parameters */
   ehs_ctrl_comp_params q = p;
   q.c_x_Nspm = -1.0;
-  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_ERR_ARG);
-  SD_CHECK(ehs_ctrl_comp_init(&st, &q) == EHS_CTRL_ERR_ARG);
-  SD_CHECK(ehs_ctrl_comp_step(&st, &q, &m, 0.1, &o) == EHS_CTRL_ERR_ARG && o.f_y_N == 0.0);
+  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_EINVAL);
+  SD_CHECK(ehs_ctrl_comp_init(&st, &q) == EHS_CTRL_EINVAL);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &q, &m, 0.1, &o) == EHS_CTRL_EINVAL && o.f_y_N == 0.0);
   q = p;
   q.wn_q_radps = NAN;
-  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_EINVAL);
   q = p;
   q.f_y_max_N = 0.0;
-  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_EINVAL);
   q = p;
   q.geom.y_min = q.geom.y_max;
-  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_ERR_ARG);
-  SD_CHECK(ehs_ctrl_comp_params_validate(NULL) == EHS_CTRL_ERR_ARG);
-  SD_CHECK(ehs_ctrl_comp_init(NULL, &p) == EHS_CTRL_ERR_ARG);
+  SD_CHECK(ehs_ctrl_comp_params_validate(&q) == EHS_CTRL_EINVAL);
+  SD_CHECK(ehs_ctrl_comp_params_validate(NULL) == EHS_CTRL_EINVAL);
+  SD_CHECK(ehs_ctrl_comp_init(NULL, &p) == EHS_CTRL_EINVAL);
   q = p;
   q.preload_x_N = 0.0; /* no preload is allowed */
   SD_CHECK(ehs_ctrl_comp_params_validate(&q) == 0);

@@ -37,7 +37,7 @@ static scn_scenario parse(const char *yaml) {
   return s;
 }
 
-/* One cubesat (id 1) with one EHS port, at the origin, no orbit. */
+/* Cubesat 1 with one EHS port at the origin, and cubesat 2 beside it; no orbit. */
 static const char *const ONE =
     "name: fsw-one\nseed: 1\nduration_s: 100\nnavigation: truth\n"
     "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
@@ -464,7 +464,7 @@ static void formation_keeping(void) {
   pair_init(&w, PAIR, 1, NULL, 0, NULL, 0);
   const int64_t k0 = pair_assemble(&w, NULL, NULL, 0);
   SD_CHECK(k0 > 0);
-  if (k0 < 0) {
+  if (k0 <= 0) {
     pair_fini(&w);
     return;
   }

@@ -1,4 +1,4 @@
-/* test_gnc.c — unit and closed-loop tests of agents/gnc (att, traj, pid,
+/* test_gnc.c — unit and closed-loop tests of model/math att and agents/gnc (traj, pid,
  * ctrl) and agents/nav.  Every check is against an analytic truth (hand-built
  * rotation matrices, closed-form profile values, kinematics by finite
  * differences, a rigid-body truth model), never against the module's own

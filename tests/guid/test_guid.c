@@ -262,7 +262,7 @@ static void settle_full(void) {
 /* ---- the turn rule, every combination ------------------------------------ */
 
 static int spec_at_slot(int mode) {
-  return mode == 8 || mode == 9 || mode == 3 || mode == 4 || mode == 11; /* station extend capture hold keep */
+  return mode == GD_STATION || mode == GD_EXTEND || mode == GD_CAPTURE || mode == GD_HOLD || mode == GD_KEEP;
 }
 
 static void turn_rule(void) {

@@ -7,7 +7,9 @@
 #   * world/, agents/ and orchestrator/ include their own headers, idl/ and
 #     model/, never one another's;
 #   * no file includes a .cpp, and a quoted include names exactly one
-#     header of the tree (a name in two folders is ambiguous).
+#     header of the tree (a name in two folders is ambiguous);
+#   * a private header (*_impl.h, *_priv.h, *__*.h) is included only from
+#     its own folder (and from tests/).
 # Prints "FILE:LINE: what" per violation; exit 1 if any, 0 if none.
 #   check_includes.sh --self-test   plants violations in a copy and checks
 #                                    that each is reported
@@ -47,7 +49,11 @@ check() {
           if [[ $paths == *" "* ]]; then echo "$f:$n: \"$inc\" is ambiguous: $paths"; bad=1; continue; fi
           target=$paths
         fi
-        local tz=${target%%/*}
+        local tz=${target%%/*} tb=${target##*/}
+        if [[ $tb == *_impl.h || $tb == *_priv.h || $tb == *__*.h ]] && [ "$zone" != tests ] &&
+           [ "$(dirname "$target")" != "$(dirname "$f")" ]; then
+          echo "$f:$n: includes $target, private to $(dirname "$target")/"; bad=1
+        fi
         case $zone in
           model) [ "$tz" = model ] || { echo "$f:$n: model/ includes $target (model/ uses only model/)"; bad=1; } ;;
           idl) [ "$tz" = idl ] || { echo "$f:$n: idl/ includes $target (idl/ uses only idl/)"; bad=1; } ;;
@@ -70,12 +76,14 @@ check() {
 }
 
 self_test() {
-  local src tmp out rc=0
+  # One copy of the tree with every violation planted at once, each in its
+  # own file, and one check: each must be reported, none was before.
+  local src tmp out base rc=0
   src=$(cd "$(dirname "$0")/../.." && pwd)
   tmp=$(mktemp -d "${TMPDIR:-/tmp}/layout-selftest.XXXXXX")
   trap 'rm -rf "$tmp"' RETURN
   for d in model idl world agents orchestrator tests; do cp -r "$src/$d" "$tmp/"; done
-  local base; base=$(check "$tmp")
+  base=$(check "$tmp")
   # each plant: file, the line appended, the text expected in the report
   local plants=(
     "model/orbit/orbit.c|#include \"phys.h\"|model/orbit/orbit.c:.*model/ includes world/phys.h"
@@ -86,26 +94,25 @@ self_test() {
     "orchestrator/main.c|#include \"act.h\"|orchestrator/main.c:.*orchestrator/ includes world/act.h"
     "tests/bench/bench_phys.c|#include \"../../world/phys.cpp\"|tests/bench/bench_phys.c:.*includes a .cpp"
     "world/act.c|#include \"no_such_header.h\"|world/act.c:.*not a header of the tree"
+    "agents/acodec.c|#include \"fsw_priv.h\"|agents/acodec.c:.*private to agents/fsw/"
+    "model/formation/formation.c|#include \"scn__yaml.h\"|model/formation/formation.c:.*private to model/scenario/"
   )
+  local p file text want
   for p in "${plants[@]}"; do
     IFS='|' read -r file text want <<< "$p"
-    cp "$src/$file" "$tmp/$file"
     printf '%s\n' "$text" >> "$tmp/$file"
-    out=$(check "$tmp"); local c=$?
-    if [ $c -ne 1 ] || ! grep -q "$want" <<< "$out" || grep -q "$want" <<< "$base"; then
-      echo "self-test: planting '$text' in $file was not reported as /$want/ (exit $c): $out"; rc=1
-    fi
-    cp "$src/$file" "$tmp/$file"
   done
-  # an ambiguous name: a second att.h
-  cp "$src/model/math/att.h" "$tmp/world/att.h"
-  out=$(check "$tmp"); c=$?
-  if [ $c -ne 1 ] || ! grep -q 'ambiguous' <<< "$out"; then echo "self-test: a second att.h not reported"; rc=1; fi
-  rm "$tmp/world/att.h"
-  # a C++ file in model/
-  : > "$tmp/model/math/x.cpp"
-  out=$(check "$tmp"); c=$?
-  if [ $c -ne 1 ] || ! grep -q 'C++ file in model/' <<< "$out"; then echo "self-test: model/math/x.cpp not reported"; rc=1; fi
+  cp "$src/model/math/att.h" "$tmp/world/att.h"   # an ambiguous name
+  : > "$tmp/model/math/x.cpp"                     # C++ in model/
+  plants+=("|ambiguous|att.h\" is ambiguous" "|C++|model/math/x.cpp:.*C++ file in model/")
+  out=$(check "$tmp"); local c=$?
+  [ $c -eq 1 ] || { echo "self-test: check exited $c with violations planted"; rc=1; }
+  for p in "${plants[@]}"; do
+    IFS='|' read -r file text want <<< "$p"
+    if ! grep -q "$want" <<< "$out" || grep -q "$want" <<< "$base"; then
+      echo "self-test: '$text' ${file:+in $file }was not reported as /$want/"; rc=1
+    fi
+  done
   [ $rc -eq 0 ] && echo "self-test: every planted violation reported"
   return $rc
 }

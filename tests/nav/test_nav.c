@@ -177,14 +177,14 @@ static void sat_sample(sat *all, int n, int i, int64_t k, nav_sample *in, nav_pa
       nav_vision *m = &in->vision[in->n_vision];
       if (see(s, o->x, cam, m)) {
         m->owner = o->id;
-        m->kind = 0;
+        m->kind = NAV_TARGET_BUS;
         m->port = -1;
         in->n_vision++;
       }
       m = &in->vision[in->n_vision];
       if (see(s, tip_L, cam, m)) {
         m->owner = o->id;
-        m->kind = 1;
+        m->kind = NAV_TARGET_TIP;
         m->port = 0;
         in->n_vision++;
       }

@@ -14,5 +14,6 @@ foreach(t body ehs freeze contact)
   target_link_libraries(test_phys_${t} PRIVATE sd_world)
   sd_register_cases(test_phys_${t} physics TIMEOUT 60)
 endforeach()
-# scn_mass_properties: the uniform-box reference of ehs_folded_is_rigid.
+# scn_vehicle_defaults (Table I) for veh_mass_properties, the uniform-box
+# reference of ehs_folded_is_rigid.
 target_link_libraries(test_phys_ehs PRIVATE sd_scenario)

@@ -236,7 +236,7 @@ static const char ehs_yaml[] =
     "  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
     "  - {id: 2, pose: [3, 0, 0, 0, 0, 0], ehs_ports: 4, bus_passive: true}\n"
     "tasks:\n"
-    "  # the old refusal case, now valid\n"
+    "  # a deployment within the EHS limits\n"
     "  - {t: 0, agent: 1, ehs: {port: 0, j2_deg: 135, extend_m: 4.5, duration_s: 120}}\n"
     "  - t: 10\n"
     "    agent: 2\n"

@@ -344,6 +344,7 @@ static void yaml_lines(void) {
   long_text[100] = '\0';
   snprintf(yaml, sizeof yaml, "v: %s\n", long_text);
   SD_CHECK(open_doc(&o, yaml));
+  SD_CHECK(o.v != NULL);
   if (o.v) {
     scn_yaml_describe(o.v, got);
     SD_CHECK(strlen(got) == SCN_YAML_SHOW_LEN - 1 && strcmp(got + SCN_YAML_SHOW_LEN - 4, "...") == 0);
@@ -351,12 +352,14 @@ static void yaml_lines(void) {
   }
   close_doc(&o);
   SD_CHECK(open_doc(&o, "v: \"a\\tb\"\n"));
+  SD_CHECK(o.v != NULL);
   if (o.v) {
     scn_yaml_describe(o.v, got);
     check_err(got, "\"a?b\"");
   }
   close_doc(&o);
   SD_CHECK(open_doc(&o, "v: null\n"));
+  SD_CHECK(o.v != NULL);
   if (o.v) {
     SD_CHECK(scn_yaml_is_null(o.v));
     scn_yaml_describe(o.v, got);
@@ -364,6 +367,7 @@ static void yaml_lines(void) {
   }
   close_doc(&o);
   SD_CHECK(open_doc(&o, "v: \"null\"\n")); /* quoted: text, not null */
+  SD_CHECK(o.v != NULL);
   if (o.v) SD_CHECK(!scn_yaml_is_null(o.v));
   close_doc(&o);
 

@@ -1,4 +1,4 @@
-# Sensor model tests (world/sensors): RNG, statistics, rates, vision gating,
+# Sensor model tests (model/sensors): RNG, statistics, rates, vision gating,
 # magnetometer, encoders, faults, bad input.
 add_executable(test_sensors ${CMAKE_CURRENT_LIST_DIR}/test_sensors.c)
 target_include_directories(test_sensors PRIVATE ${CMAKE_SOURCE_DIR}/tests)

@@ -1,4 +1,4 @@
-/* test_sensors.c — tests of world/sensors (sens_).
+/* test_sensors.c — tests of model/sensors (sens_).
  *
  * Checks are against the specification, never against the module's own
  * earlier output: hand-computed RNG reference values, closed-form rotations,

@@ -64,7 +64,7 @@ int main(int argc, char **argv) {
     int n = dds_take(rd, buf, si, 4, 4);
     for (int i = 0; i < n; i++) {
       const swarm_Sensors *s = buf[i];
-      if (!si[i].valid_data || s->run_state != 0) {
+      if (!si[i].valid_data || s->run_state != swarm_RUN_RUNNING) {
         done = !si[i].valid_data ? si[i].instance_state != DDS_IST_ALIVE : 1;
         continue;
       }

@@ -17,7 +17,7 @@ static void collect(void *ctx, const wev *e) {
 }
 static const wev_sink sink = {collect, NULL};
 
-/* Events since the last call of kind k, of agent a (0: any). */
+/* Events collected so far of kind k, of agent a (0: any). */
 static int count(wev_kind k, int32_t a) {
   int c = 0;
   for (int i = 0; i < n_ev; i++) c += ev[i].kind == k && (a == 0 || ev[i].agent == a);
