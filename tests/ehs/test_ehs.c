@@ -13,6 +13,7 @@
 #include "ehs_mpc.h"
 #include "magnet.h"
 #include "sd_test.h"
+#include "traj.h"
 
 /* ---------------------------------------------------------------- geometry */
 
@@ -187,7 +188,7 @@ static void ctrl_model_mass_inertia(void) {
 static void ctrl_ref_eval(void) {
   const ehs_ctrl_task task = {.q3_0 = 0.0, .q2_0 = 0.0, .x_0 = 0.19, .q3_1 = 0.0,
                               .q2_1 = 135.0 * DEG, .x_1 = 4.5, .t0_ns = 0,
-                              .T_ns = 120000000000LL, .profile = 0};
+                              .T_ns = 120000000000LL, .profile = TRAJ_TRAPEZOIDAL};
   ehs_ctrl_ref r;
   ehs_ctrl_ref_eval(&task, 60000000000LL, &r);
   SD_CHECK_NEAR(r.x, 0.19 + 0.5 * 4.31, 1e-12);
@@ -296,7 +297,7 @@ static void sim_run(const sim_cfg *c, sim_result *res) {
   }
   const ehs_ctrl_task task = {.q3_0 = 0.0, .q2_0 = 0.0, .x_0 = ehs_x_folded(&g), .q3_1 = 0.0,
                               .q2_1 = c->q2_1, .x_1 = c->x1, .t0_ns = 0,
-                              .T_ns = (int64_t)(c->T * 1e9 + 0.5), .profile = 0};
+                              .T_ns = (int64_t)(c->T * 1e9 + 0.5), .profile = TRAJ_TRAPEZOIDAL};
   plant s = {.x = ehs_x_folded(&g)};
   const int per_tick = 100; /* 1 kHz plant steps per 10 Hz tick */
   const int n_ticks = (int)((c->T + c->settle) * 10.0 + 0.5);

@@ -633,7 +633,7 @@ static void vision_range(void) {
   /* +x camera at r0 + (CAM_X, 0, 0): 14.99 m seen, 15.01 m not */
   tg.p_L[0] = r0[0] + CAM_X + 14.99, tg.p_L[1] = r0[1], tg.p_L[2] = r0[2];
   SD_CHECK(see(&p, r0, q0, tg, &m) == 1);
-  SD_CHECK(m.owner == 2 && m.kind == SENS_TARGET_TIP && m.port == 1 && m.cam == 0);
+  SD_CHECK(m.owner == 2 && m.kind == SENS_TARGET_TIP && m.port == 1 && m.cam == SENS_CAM_PLUS_X);
   SD_CHECK_NEAR(m.p_B[0], 14.99, 1e-12);
   SD_CHECK_NEAR(m.p_B[1], 0.0, 1e-12);
   SD_CHECK_NEAR(m.p_B[2], 0.0, 1e-12);
@@ -649,7 +649,7 @@ static void vision_range(void) {
   /* -x camera, bus target: 14.99 m seen (port reported -1), 15.01 m not */
   sens_target tb = {3, SENS_TARGET_BUS, 2, {r0[0] - CAM_X - 14.99, r0[1], r0[2]}};
   SD_CHECK(see(&p, r0, q0, tb, &m) == 1);
-  SD_CHECK(m.cam == 1 && m.port == -1 && m.kind == SENS_TARGET_BUS);
+  SD_CHECK(m.cam == SENS_CAM_MINUS_X && m.port == -1 && m.kind == SENS_TARGET_BUS);
   SD_CHECK_NEAR(m.p_B[0], -14.99, 1e-12);
   tb.p_L[0] = r0[0] - CAM_X - 15.01;
   SD_CHECK(see(&p, r0, q0, tb, NULL) == 0);
@@ -657,7 +657,7 @@ static void vision_range(void) {
   const double qz[4] = {cos(M_PI / 4), 0, 0, sin(M_PI / 4)};
   tg.p_L[0] = r0[0], tg.p_L[1] = r0[1] + CAM_X + 10.0, tg.p_L[2] = r0[2] + 0.5;
   SD_CHECK(see(&p, r0, qz, tg, &m) == 1);
-  SD_CHECK(m.cam == 0);
+  SD_CHECK(m.cam == SENS_CAM_PLUS_X);
   SD_CHECK_NEAR(m.p_B[0], 10.0, 1e-12);
   SD_CHECK_NEAR(m.p_B[1], 0.0, 1e-12);
   SD_CHECK_NEAR(m.p_B[2], 0.5, 1e-12);
@@ -697,7 +697,7 @@ static void vision_cone(void) {
       printf("  half angle %5.1f deg, azimuth %5.1f deg: %s\n", angs[j], azs[ia], n ? "seen" : "not seen");
       SD_CHECK(n == expect[j]);
       if (n == 1) {
-        SD_CHECK(m.cam == 0);
+        SD_CHECK(m.cam == SENS_CAM_PLUS_X);
         for (int k = 0; k < 3; k++) SD_CHECK_NEAR(m.p_B[k], d_B[k], 1e-12);
       }
     }
@@ -710,7 +710,7 @@ static void vision_cone(void) {
   sens_target tg = {6, SENS_TARGET_BUS, 0, {pL[0], pL[1], pL[2]}};
   sens_vision_meas m;
   SD_CHECK(see(&p, r0, q, tg, &m) == 1);
-  SD_CHECK(m.cam == 1);
+  SD_CHECK(m.cam == SENS_CAM_MINUS_X);
   SD_CHECK_NEAR(m.p_B[0], -(1.0 - 2.0 * CAM_X), 1e-12);
   SD_CHECK_NEAR(m.p_B[1], 0.0, 1e-12);
 }
@@ -753,7 +753,7 @@ static void vision_sigma_law(void) {
     const int n = 20000;
     for (int k = 0; k < n; k++) {
       sens_step(&s, &p, &t, &o, (int64_t)k * 100000000);
-      SD_CHECK(o.vision.valid && o.vision.n == 1 && o.vision.m[0].cam == 1);
+      SD_CHECK(o.vision.valid && o.vision.n == 1 && o.vision.m[0].cam == SENS_CAM_MINUS_X);
       for (int a = 0; a < 3; a++) st_add(&se[a], o.vision.m[0].p_B[a] - d_B[a]);
     }
     const double sig = 0.01 * (rr[i] / 5.0) * (rr[i] / 5.0);
