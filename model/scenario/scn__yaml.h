@@ -69,19 +69,6 @@ void scn_yaml_one_line(char *s);
 /* Write "ORIGIN:line: path: <fmt>" and return SCN_ESCHEMA. */
 #if defined(__GNUC__)
 __attribute__((format(printf, 4, 5)))
-/* ---- shorthands of the module's readers ------------------------------------ */
-
-#define FAIL SCN_YAML_FAIL
-#define GOT SCN_YAML_GOT
-/* kp = prefix.key */
-#define SUB(kp, prefix, key) scn_yaml_path_key((kp), (prefix), (key))
-/* Return the error of a read that failed. */
-#define TRY(expr)                                                                                  \
-  do {                                                                                             \
-    scn_err try_r_ = (expr);                                                                       \
-    if (try_r_ != SCN_OK) return try_r_;                                                           \
-  } while (0)
-
 #endif
 scn_err scn_yaml_fail(scn_yaml *y, size_t line, const char *path, const char *fmt, ...);
 /* 1-based source line of a node. */
