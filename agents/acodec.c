@@ -325,6 +325,10 @@ void acodec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_s
   m->nav_tier = acodec_nav_tier(s->nav, s->nav_tier);
   memcpy(m->P_diag, s->P_diag, sizeof m->P_diag);
   memcpy(m->tip_est_LVLH, s->tip_est_LVLH, sizeof m->tip_est_LVLH);
+  memcpy(m->r_nav_LVLH, s->r_nav_LVLH, sizeof m->r_nav_LVLH);
+  memcpy(m->v_nav_LVLH, s->v_nav_LVLH, sizeof m->v_nav_LVLH);
+  memcpy(m->P_nav_diag, s->P_nav_diag, sizeof m->P_nav_diag);
+  m->nav_range_m = s->nav_range_m;
   m->latched_mask = s->latched_mask;
   m->joined = s->joined != 0;
 }
@@ -340,4 +344,5 @@ void acodec_hello(int32_t agent, swarm_Command *c, swarm_AgentStatus *st) {
   st->task_index = -1;
   st->q_est_LVLH_B[0] = 1.0;
   st->nav_tier = swarm_NAV_TRUTH;
+  st->nav_range_m = -1.0;
 }

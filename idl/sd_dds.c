@@ -9,7 +9,10 @@
 typedef struct topic_desc {
   const char *name;
   const dds_topic_descriptor_t *desc;
-  enum { H_LAST1, H_ALL } history;
+  enum { H_LAST1, H_ALL, H_WRITER_ALL } history; /* H_WRITER_ALL: writers keep all (every
+                                                     sample reaches a recorder), readers
+                                                     keep the last (sdd_recorder_reader:
+                                                     all) */
   int transient_local;
   int lease; /* liveliness lease on writers */
 } topic_desc;
@@ -20,7 +23,7 @@ static const topic_desc topics[SDD_N_TOPICS] = {
   [SDD_PLAN] = {"swarmdock/Plan", &swarm_Plan_desc, H_LAST1, 1, 0},
   [SDD_SENSORS] = {"swarmdock/Sensors", &swarm_Sensors_desc, H_LAST1, 1, 0},
   [SDD_COMMAND] = {"swarmdock/Command", &swarm_Command_desc, H_LAST1, 0, 1},
-  [SDD_AGENT_STATUS] = {"swarmdock/AgentStatus", &swarm_AgentStatus_desc, H_LAST1, 0, 1},
+  [SDD_AGENT_STATUS] = {"swarmdock/AgentStatus", &swarm_AgentStatus_desc, H_WRITER_ALL, 0, 1},
   [SDD_TRUTH] = {"swarmdock/Truth", &swarm_Truth_desc, H_ALL, 0, 0},
   [SDD_EVENT] = {"swarmdock/Event", &swarm_Event_desc, H_ALL, 0, 0},
   [SDD_LINK] = {"swarmdock/Link", &swarm_Link_desc, H_LAST1, 1, 0},
@@ -111,10 +114,10 @@ void sdd_close(sdd_ctx *c) {
   c->participant = 0;
 }
 
-static dds_qos_t *make_qos(const topic_desc *d, int writer, double lease_s) {
+static dds_qos_t *make_qos(const topic_desc *d, int writer, int recorder, double lease_s) {
   dds_qos_t *q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_INFINITY);
-  if (d->history == H_ALL) {
+  if (d->history == H_ALL || (d->history == H_WRITER_ALL && (writer || recorder))) {
     dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
     dds_qset_resource_limits(q, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   } else {
@@ -132,17 +135,19 @@ static dds_qos_t *make_qos(const topic_desc *d, int writer, double lease_s) {
 
 /* A reader or writer of topic t under `parent` (participant, publisher or
  * subscriber) with the contract QoS. */
-static dds_entity_t endpoint(const sdd_ctx *c, dds_entity_t parent, sdd_topic_id t, int writer) {
-  dds_qos_t *q = make_qos(&topics[t], writer, c->liveliness_s);
+static dds_entity_t endpoint(const sdd_ctx *c, dds_entity_t parent, sdd_topic_id t, int writer, int recorder) {
+  dds_qos_t *q = make_qos(&topics[t], writer, recorder, c->liveliness_s);
   dds_entity_t e = writer ? dds_create_writer(parent, c->topic[t], q, NULL)
                           : dds_create_reader(parent, c->topic[t], q, NULL);
   dds_delete_qos(q);
   return e;
 }
 
-dds_entity_t sdd_writer(const sdd_ctx *c, sdd_topic_id t) { return endpoint(c, c->participant, t, 1); }
+dds_entity_t sdd_writer(const sdd_ctx *c, sdd_topic_id t) { return endpoint(c, c->participant, t, 1, 0); }
 
-dds_entity_t sdd_reader(const sdd_ctx *c, sdd_topic_id t) { return endpoint(c, c->participant, t, 0); }
+dds_entity_t sdd_reader(const sdd_ctx *c, sdd_topic_id t) { return endpoint(c, c->participant, t, 0, 0); }
+
+dds_entity_t sdd_recorder_reader(const sdd_ctx *c, sdd_topic_id t) { return endpoint(c, c->participant, t, 0, 1); }
 
 /* Sensors endpoint in agent `agent`'s partition (0: all agents). */
 static dds_entity_t sensors_endpoint(const sdd_ctx *c, int32_t agent, int writer) {
@@ -156,7 +161,7 @@ static dds_entity_t sensors_endpoint(const sdd_ctx *c, int32_t agent, int writer
   dds_entity_t parent = writer ? dds_create_publisher(c->participant, pq, NULL)
                                : dds_create_subscriber(c->participant, pq, NULL);
   dds_delete_qos(pq);
-  return parent < 0 ? parent : endpoint(c, parent, SDD_SENSORS, writer);
+  return parent < 0 ? parent : endpoint(c, parent, SDD_SENSORS, writer, 0);
 }
 
 dds_entity_t sdd_sensors_writer(const sdd_ctx *c, int32_t agent) { return sensors_endpoint(c, agent, 1); }

@@ -51,6 +51,10 @@ void sdd_close(sdd_ctx *c);
  * c->liveliness_s (default 1 s) on Command and AgentStatus writers. */
 dds_entity_t sdd_writer(const sdd_ctx *c, sdd_topic_id t);
 dds_entity_t sdd_reader(const sdd_ctx *c, sdd_topic_id t);
+/* A reader that keeps every sample (keep-all, unlimited): the recorder's, of
+ * Truth, Event and AgentStatus (whose writers keep all for it; other
+ * AgentStatus readers keep the last per agent). */
+dds_entity_t sdd_recorder_reader(const sdd_ctx *c, sdd_topic_id t);
 const char *sdd_topic_name(sdd_topic_id t);
 
 /* Sensors of agent `agent` travel in that agent's own partition

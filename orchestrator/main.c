@@ -181,7 +181,7 @@ typedef struct run {
   char tag[SDD_TAG_LEN];        /* the run's discovery tag, "" with --no-spawn */
   sdd_ctx dds;
   int dds_open;
-  dds_entity_t rd_truth, rd_event;
+  dds_entity_t rd_truth, rd_event, rd_status;
   procs_set kids;               /* kids.c[0] the world, once spawned */
   recorder rec;
   progress_params pp;
@@ -243,6 +243,12 @@ static int take(run *R, int live) {
     for (int i = 0; i < n; i++)
       if (si[i].valid_data && rec_add_truth(&R->rec, buf[i]) != 0 && live) R->failed = 1;
     dds_return_loan(R->rd_truth, buf, n);
+    got = 1;
+  }
+  while ((n = dds_take(R->rd_status, buf, si, 256, 256)) > 0) {
+    for (int i = 0; i < n; i++)
+      if (si[i].valid_data && rec_add_status(&R->rec, buf[i]) != 0 && live) R->failed = 1;
+    dds_return_loan(R->rd_status, buf, n);
     got = 1;
   }
   while ((n = dds_take(R->rd_event, buf, si, 256, 256)) > 0) {
@@ -417,8 +423,9 @@ static int cmd_run(const options *o) {
   }
   R->dds_open = 1;
   sdd_catch_stop();
-  R->rd_truth = sdd_reader(&R->dds, SDD_TRUTH);
-  R->rd_event = sdd_reader(&R->dds, SDD_EVENT);
+  R->rd_truth = sdd_recorder_reader(&R->dds, SDD_TRUTH);
+  R->rd_event = sdd_recorder_reader(&R->dds, SDD_EVENT);
+  R->rd_status = sdd_recorder_reader(&R->dds, SDD_AGENT_STATUS);
 
   R->failed = publish_setup(R) != 0;
   if (R->failed) fprintf(stderr, "swarmdock: cannot publish the scenario\n");

@@ -147,6 +147,16 @@ const char *ocodec_mode_name(int32_t mode) {
   return NULL;
 }
 
+const char *ocodec_tier_name(int32_t tier) {
+  switch (tier) {
+  case swarm_NAV_TRUTH: return "truth";
+  case swarm_NAV_GNSS: return "gnss";
+  case swarm_NAV_VISION: return "vision";
+  case swarm_NAV_CAPTURE: return "capture";
+  default: return NULL;
+  }
+}
+
 const int32_t ocodec_shown_modes[OCODEC_N_SHOWN_MODES] = {
   swarm_MODE_TRANSIT, swarm_MODE_APPROACH, swarm_MODE_STATION, swarm_MODE_EXTEND, swarm_MODE_CAPTURE,
   swarm_MODE_HOLD,    swarm_MODE_KEEP,     swarm_MODE_RELEASE, swarm_MODE_FAILED,

@@ -46,6 +46,11 @@ int ocodec_plan(const scn_scenario *s, int32_t agent, swarm_Task *tasks, size_t 
  * and codes it does not know. */
 const char *ocodec_mode_name(int32_t mode);
 
+/* A navigation tier (AgentStatus.nav_tier, NAV_*) by name: "truth", "gnss",
+ * "vision", "capture"; NULL for codes it does not know. */
+const char *ocodec_tier_name(int32_t tier);
+#define OCODEC_N_TIERS 4 /* NAV_TRUTH .. NAV_CAPTURE are 0 .. 3 */
+
 /* The modes the progress display counts, in its order. */
 #define OCODEC_N_SHOWN_MODES 9
 extern const int32_t ocodec_shown_modes[OCODEC_N_SHOWN_MODES];

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "att.h"
+#include "ocodec.h"
 
 static int grow(void **p, size_t *cap, size_t need, size_t elem) {
   if (need <= *cap) return 0;
@@ -48,6 +49,24 @@ int rec_add_event(recorder *r, const swarm_Event *e) {
   return 0;
 }
 
+int rec_add_status(recorder *r, const swarm_AgentStatus *m) {
+  if (m->tick < 0) return 0;
+  if (grow((void **)&r->nav, &r->cap_nav, r->n_nav + 1, sizeof *r->nav)) return -ENOMEM;
+  rec_nav *d = &r->nav[r->n_nav++];
+  d->tick = m->tick;
+  d->t_ns = m->t_ns;
+  d->agent = m->agent;
+  d->mode = m->mode;
+  d->tier = m->nav_tier;
+  memcpy(d->r, m->r_nav_LVLH, sizeof d->r);
+  memcpy(d->v, m->v_nav_LVLH, sizeof d->v);
+  memcpy(d->P, m->P_nav_diag, sizeof d->P);
+  memcpy(d->q, m->q_est_LVLH_B, sizeof d->q);
+  for (int k = 0; k < 3; k++) d->P_att[k] = m->P_diag[6 + k];
+  d->range_m = m->nav_range_m;
+  return 0;
+}
+
 static int cmp_truth(const void *pa, const void *pb) {
   const swarm_Truth *a = pa, *b = pb;
   if (a->tick != b->tick) return a->tick < b->tick ? -1 : 1;
@@ -67,14 +86,33 @@ static int cmp_event(const void *pa, const void *pb) {
   return (a->seq > b->seq) - (a->seq < b->seq);
 }
 
+static int cmp_nav(const void *pa, const void *pb) {
+  const rec_nav *a = pa, *b = pb;
+  if (a->tick != b->tick) return a->tick < b->tick ? -1 : 1;
+  return (a->agent > b->agent) - (a->agent < b->agent);
+}
+
 void rec_sort(recorder *r) {
   if (r->n_truth) qsort(r->truth, r->n_truth, sizeof *r->truth, cmp_truth);
+  if (r->n_nav) qsort(r->nav, r->n_nav, sizeof *r->nav, cmp_nav);
   if (r->n_ev) qsort(r->ev, r->n_ev, sizeof *r->ev, cmp_event);
 }
 
 const swarm_Truth *rec_last_truth(const recorder *r, int32_t agent) {
   for (size_t i = r->n_truth; i-- > 0;)
     if (r->truth[i].agent == agent) return &r->truth[i];
+  return NULL;
+}
+
+const swarm_Truth *rec_truth_at(const recorder *r, int64_t tick, int32_t agent) {
+  size_t lo = 0, hi = r->n_truth;
+  while (lo < hi) {
+    const size_t mid = lo + (hi - lo) / 2;
+    const swarm_Truth *t = &r->truth[mid];
+    if (t->tick < tick || (t->tick == tick && t->agent < agent)) lo = mid + 1;
+    else hi = mid;
+  }
+  if (lo < r->n_truth && r->truth[lo].tick == tick && r->truth[lo].agent == agent) return &r->truth[lo];
   return NULL;
 }
 
@@ -106,11 +144,50 @@ static void csv_str(FILE *f, const char *s) {
 
 #define G17 "%.17g"
 
+/* telemetry/nav.csv: each estimate beside the truth of its tick
+ * (docs/outputs.md, "nav.csv"). */
+static void write_nav(const recorder *r, FILE *f) {
+  fprintf(f, "t_s,tick,agent,mode,tier,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sx_m,sy_m,sz_m,svx_mps,svy_mps,"
+             "svz_mps,satt_x_rad,satt_y_rad,satt_z_rad,range_m,ex_m,ey_m,ez_m,pos_err_m,att_err_rad,"
+             "nees_pos\n");
+  for (size_t i = 0; i < r->n_nav; i++) {
+    const rec_nav *n = &r->nav[i];
+    const char *mode = ocodec_mode_name(n->mode), *tier = ocodec_tier_name(n->tier);
+    fprintf(f, G17 ",%lld,%d,", (double)n->t_ns * 1e-9, (long long)n->tick, n->agent);
+    if (mode) fprintf(f, "%s,", mode);
+    else fprintf(f, "%d,", n->mode);
+    if (tier) fprintf(f, "%s", tier);
+    else fprintf(f, "%d", n->tier);
+    for (int k = 0; k < 3; k++) fprintf(f, "," G17, n->r[k]);
+    for (int k = 0; k < 3; k++) fprintf(f, "," G17, n->v[k]);
+    for (int k = 0; k < 6; k++) fprintf(f, "," G17, sqrt(fmax(n->P[k], 0.0)));
+    for (int k = 0; k < 3; k++) fprintf(f, "," G17, sqrt(fmax(n->P_att[k], 0.0)));
+    fprintf(f, "," G17, n->range_m);
+    const swarm_Truth *t = rec_truth_at(r, n->tick, n->agent);
+    if (t == NULL) {
+      fputs(",,,,,,\n", f);
+      continue;
+    }
+    double e[3], e2 = 0.0, nees = 0.0;
+    int nees_ok = 1;
+    for (int k = 0; k < 3; k++) {
+      e[k] = n->r[k] - t->r_LVLH[k];
+      e2 += e[k] * e[k];
+      if (n->P[k] > 0.0) nees += e[k] * e[k] / n->P[k];
+      else nees_ok = 0;
+    }
+    for (int k = 0; k < 3; k++) fprintf(f, "," G17, e[k]);
+    fprintf(f, "," G17 "," G17 ",", sqrt(e2), att_error_angle(t->q_LVLH_B, n->q));
+    if (nees_ok) fprintf(f, G17, nees);
+    fputc('\n', f);
+  }
+}
+
 int rec_write_csv(const recorder *r, const char *dir, const scn_scenario *s) {
   FILE *ft = open_in(dir, "truth.csv"), *fa = open_in(dir, "actuators.csv"),
-       *fe = open_in(dir, "events.csv"), *fh = open_in(dir, "ehs.csv");
+       *fe = open_in(dir, "events.csv"), *fh = open_in(dir, "ehs.csv"), *fn = open_in(dir, "nav.csv");
   int ret = 0;
-  if (!ft || !fa || !fe || !fh) {
+  if (!ft || !fa || !fe || !fh || !fn) {
     ret = -errno;
     goto out;
   }
@@ -165,7 +242,9 @@ int rec_write_csv(const recorder *r, const char *dir, const scn_scenario *s) {
     csv_str(fe, e->detail);
     fputc('\n', fe);
   }
+  write_nav(r, fn);
 out:
+  if (fn && fclose(fn) && !ret) ret = -errno;
   if (ft && fclose(ft) && !ret) ret = -errno;
   if (fa && fclose(fa) && !ret) ret = -errno;
   if (fe && fclose(fe) && !ret) ret = -errno;
@@ -180,5 +259,6 @@ void rec_free(recorder *r) {
   }
   free(r->ev);
   free(r->truth);
+  free(r->nav);
   memset(r, 0, sizeof *r);
 }

@@ -19,22 +19,40 @@ typedef struct rec_event {
   size_t seq;              /* arrival order, to keep a stable sort */
 } rec_event;
 
+/* One agent's navigation estimate of one tick (its AgentStatus). */
+typedef struct rec_nav {
+  int64_t tick, t_ns;
+  int32_t agent;
+  int32_t mode, tier;      /* MODE_*, NAV_* */
+  double r[3], v[3];       /* [m], [m/s] the estimate control flies on (r_nav_LVLH, v_nav_LVLH) */
+  double P[6];             /* [m^2, m^2/s^2] its variances (P_nav_diag) */
+  double q[4];             /* attitude estimate LVLH<-B */
+  double P_att[3];         /* [rad^2] attitude error variances (P_diag[6..8]) */
+  double range_m;          /* [m] the tier's range, -1 none */
+} rec_nav;
+
 typedef struct recorder {
   swarm_Truth *truth;      /* all samples, sorted by (tick, agent) by rec_sort */
   size_t n_truth, cap_truth;
   rec_event *ev;           /* sorted by tick by rec_sort */
   size_t n_ev, cap_ev;
+  rec_nav *nav;            /* sorted by (tick, agent) by rec_sort */
+  size_t n_nav, cap_nav;
 } recorder;
 
 int rec_add_truth(recorder *r, const swarm_Truth *t);
 int rec_add_event(recorder *r, const swarm_Event *e);
+/* An AgentStatus of a control tick (an agent's hello, tick < 0, is skipped). */
+int rec_add_status(recorder *r, const swarm_AgentStatus *m);
+/* The Truth sample of (tick, agent), NULL if none (after rec_sort). */
+const swarm_Truth *rec_truth_at(const recorder *r, int64_t tick, int32_t agent);
 void rec_sort(recorder *r);
 /* The newest Truth sample of `agent`, NULL if none (after rec_sort). */
 const swarm_Truth *rec_last_truth(const recorder *r, int32_t agent);
 /* First event of `kind` (after rec_sort), NULL if none. */
 const rec_event *rec_find_event(const recorder *r, const char *kind);
 /* telemetry/truth.csv, actuators.csv, ehs.csv (each agent's ports from
- * the scenario), events.csv under dir; 0 or -errno. */
+ * the scenario), events.csv, nav.csv under dir; 0 or -errno. */
 int rec_write_csv(const recorder *r, const char *dir, const scn_scenario *s);
 void rec_free(recorder *r);
 

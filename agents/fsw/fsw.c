@@ -552,6 +552,7 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out) 
     st->mode = fsw__mode_of_gd(s->go.mode);
     st->joined = gd_joined(&s->gs) != 0;
   }
+  st->nav_range_m = -1.0;
   if (nav_ok) {
     /* the own-sensor estimate (nav.h): what partners can fuse as independent */
     memcpy(st->r_est_LVLH, e.r_own, sizeof st->r_est_LVLH);
@@ -561,6 +562,10 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out) 
     st->pos_error_m = vec_norm(dp);
     st->att_error_rad = att_error_angle(ref.pose.q, e.q);
     memcpy(st->P_diag, e.P_diag, sizeof st->P_diag);
+    memcpy(st->r_nav_LVLH, e.r, sizeof st->r_nav_LVLH);
+    memcpy(st->v_nav_LVLH, e.v, sizeof st->v_nav_LVLH);
+    memcpy(st->P_nav_diag, e.P_fused_diag, sizeof st->P_nav_diag);
+    st->nav_range_m = e.range_m;
     for (int q = 0; q < s->n_ports; q++) memcpy(st->tip_est_LVLH[q], e.tip_L[q], sizeof st->tip_est_LVLH[q]);
   }
   /* the tier of the last accepted estimate (nav_state.tier is that of this

@@ -174,6 +174,9 @@ typedef struct fsw_status {
   nav_mode nav;                          /* with nav_tier: AgentStatus.nav_tier */
   nav_tier nav_tier;                     /* estimated navigation's tier */
   double P_diag[12];
+  double r_nav_LVLH[3], v_nav_LVLH[3];   /* the estimate control flies on (nav_estimate r, v) */
+  double P_nav_diag[6];                  /* its variances (nav_estimate P_fused_diag) */
+  double nav_range_m;                    /* nav_estimate range_m, -1 none */
   double tip_est_LVLH[FSW_MAX_PORTS][3]; /* [m] */
   int32_t latched_mask;                  /* bit p: port p latched */
   int joined;                            /* part of the structure (guid.h) */
