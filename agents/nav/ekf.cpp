@@ -466,6 +466,73 @@ int ekf_set_cov(ekf_state *s, const double P[144]) {
   }
 }
 
+int ekf_add_att_noise(ekf_state *s, double var_rad2) {
+  try {
+    NoMallocScope guard;
+    if (!live(s) || !fin(var_rad2) || var_rad2 < 0.0) return EKF_EINVAL;
+    Eigen::Map<RMat12> P(s->P);
+    for (int i = 6; i < 9; i++) P(i, i) += var_rad2;
+    if (!P.allFinite()) return EKF_ENUMERIC;
+    return EKF_OK;
+  } catch (...) {
+    return EKF_EINTERNAL;
+  }
+}
+
+namespace {
+// The states [i0, i0 + n) get the diagonal covariance var[], uncorrelated
+// with the others (a principal block of a positive definite P stays so).
+void reseed_block(ekf_state *s, int i0, int n, const double *var) {
+  Eigen::Map<RMat12> P(s->P);
+  for (int i = i0; i < i0 + n; i++) {
+    P.row(i).setZero();
+    P.col(i).setZero();
+    P(i, i) = var[i - i0];
+  }
+}
+}  // namespace
+
+int ekf_reseed_att(ekf_state *s, const ekf_params *p, const double q_LB[4], double sigma_rad) {
+  try {
+    NoMallocScope guard;
+    if (!live(s) || p == nullptr || q_LB == nullptr) return EKF_EINVAL;
+    if (ekf_params_check(p) != 0) return EKF_EPARAMS;
+    if (!finn(q_LB, 4) || std::isnan(sigma_rad)) return EKF_ENONFINITE;
+    if (!sigma_ok(sigma_rad)) return EKF_ESIGMA;
+    if (!quat_ok(q_LB)) return EKF_EQUAT;
+    double q[4] = {q_LB[0], q_LB[1], q_LB[2], q_LB[3]};
+    att_quat_normalize(q);
+    for (int i = 0; i < 4; i++) s->q_LB[i] = q[i];
+    const double va = sigma_rad * sigma_rad, vb = p->sigma0_bias_radps * p->sigma0_bias_radps;
+    const double var[6] = {va, va, va, vb, vb, vb};
+    reseed_block(s, 6, 6, var);
+    return EKF_OK;
+  } catch (...) {
+    return EKF_EINTERNAL;
+  }
+}
+
+int ekf_reseed_pos(ekf_state *s, const ekf_params *p, const double r_L[3], const double v_L[3],
+                   double sigma_r_m, double sigma_v_mps) {
+  try {
+    NoMallocScope guard;
+    if (!live(s) || p == nullptr || r_L == nullptr || v_L == nullptr) return EKF_EINVAL;
+    if (ekf_params_check(p) != 0) return EKF_EPARAMS;
+    if (!fin3(r_L) || !fin3(v_L) || std::isnan(sigma_r_m) || std::isnan(sigma_v_mps)) return EKF_ENONFINITE;
+    if (!sigma_ok(sigma_r_m) || !sigma_ok(sigma_v_mps)) return EKF_ESIGMA;
+    for (int i = 0; i < 3; i++) {
+      s->r_L[i] = r_L[i];
+      s->v_L[i] = v_L[i];
+    }
+    const double vr = sigma_r_m * sigma_r_m, vv = sigma_v_mps * sigma_v_mps;
+    const double var[6] = {vr, vr, vr, vv, vv, vv};
+    reseed_block(s, 0, 6, var);
+    return EKF_OK;
+  } catch (...) {
+    return EKF_EINTERNAL;
+  }
+}
+
 int ekf_propagate(ekf_state *s, const ekf_params *p, const double w_meas_B[3],
                   const double a_cmd_B[3], int64_t t_ns) {
   try {

@@ -189,6 +189,23 @@ void ekf_fini(ekf_state *s);
  * relative, positive definite).  0, EKF_EINVAL, EKF_ENONFINITE, EKF_ECOV. */
 int ekf_set_cov(ekf_state *s, const double P[144]);
 
+/* Add var_rad2 [rad^2] to each attitude-error variance: rotation the
+ * propagation could not model (nav.h, params.gyro_timing_s).  0, EKF_EINVAL
+ * (var not finite and >= 0), EKF_ENUMERIC. */
+int ekf_add_att_noise(ekf_state *s, double var_rad2);
+
+/* Re-seeds after a sensor the filter kept rejecting (nav.h "reseed"): the
+ * states named take the measured values, their covariance becomes diagonal
+ * (the sigmas given) and uncorrelated with the other states, which keep
+ * theirs.  ekf_reseed_att: attitude q_LB (normalised) with sigma_rad, and
+ * the gyro bias covariance back to params.sigma0_bias_radps (its estimate
+ * kept).  ekf_reseed_pos: position r_L with sigma_r_m, velocity v_L with
+ * sigma_v_mps.  0, EKF_EINVAL, EKF_EPARAMS, EKF_ENONFINITE, EKF_ESIGMA,
+ * EKF_EQUAT. */
+int ekf_reseed_att(ekf_state *s, const ekf_params *p, const double q_LB[4], double sigma_rad);
+int ekf_reseed_pos(ekf_state *s, const ekf_params *p, const double r_L[3], const double v_L[3],
+                   double sigma_r_m, double sigma_v_mps);
+
 /* Propagate from s->t_ns to t_ns with the gyro reading w_meas_B [rad/s]
  * and the commanded acceleration a_cmd_B = f_B / m [m/s^2] (the thrust the
  * actuators will apply, i.e. after saturation, over the vehicle's current

@@ -39,6 +39,9 @@ void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_
   p->rel_accel_noise = 2e-3;
   p->rel_sigma0_v_mps = 0.05;
   p->rel_max_gap_s = 1.0;
+  p->gyro_timing_s = 5e-3;
+  p->reseed_star_n = 5;
+  p->reseed_gnss_n = 3;
 }
 
 void nav_reset(nav_state *s) {
@@ -63,6 +66,8 @@ static int params_ok(const nav_params *p) {
   if (!(isfinite(p->rel_accel_noise) && p->rel_accel_noise > 0.0)) return 0;
   if (!(isfinite(p->rel_sigma0_v_mps) && p->rel_sigma0_v_mps > 0.0)) return 0;
   if (!(isfinite(p->rel_max_gap_s) && p->rel_max_gap_s > 0.0)) return 0;
+  if (!(isfinite(p->gyro_timing_s) && p->gyro_timing_s >= 0.0)) return 0;
+  if (p->reseed_star_n < 1 || p->reseed_gnss_n < 1) return 0;
   if (p->prior.valid) {
     if (!fin3(p->prior.r) || !fin3(p->prior.v) || !fin4(p->prior.q)) return 0;
     const double nq = sqrt(p->prior.q[0] * p->prior.q[0] + p->prior.q[1] * p->prior.q[1] +
@@ -80,6 +85,20 @@ int nav_init(nav_state *s, const nav_params *p) {
 }
 
 void nav_fini(nav_state *s) { (void)s; /* nothing owned */ }
+
+int nav_rel_sigma(const nav_state *s, int32_t id, double sigma_r_m[3], double sigma_v_mps[3]) {
+  if (s == NULL || sigma_r_m == NULL || sigma_v_mps == NULL || id <= 0) return 0;
+  for (int i = 0; i < NAV_MAX_PARTNERS; i++) {
+    const nav_rel *rl = &s->rel[i];
+    if (rl->id != id) continue;
+    for (int j = 0; j < 3; j++) {
+      sigma_r_m[j] = sqrt(rl->P[j][0]);
+      sigma_v_mps[j] = sqrt(rl->P[j][2]);
+    }
+    return 1;
+  }
+  return 0;
+}
 
 /* Fields of the own sample that the mode reads: finite, counts in range. */
 static int sample_counts_ok(const nav_sample *in, const nav_params *p) {
@@ -338,6 +357,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
   memcpy(rel, s->rel, sizeof rel);
   int from_sensors = 0, rc = 0, ret = NAV_OK;
   int64_t gnss_t = s->gnss_t_ns;
+  int star_run = s->star_rejected_run, gnss_run = s->gnss_rejected_run;
 
   if (ready) {
     /* propagate with the previous gyro reading held (nav.h "propagate") */
@@ -345,9 +365,19 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
     if (1e-9 * (double)dt_ns > p->ekf.max_dt_s) ready = 0; /* a long gap: start again */
   }
   if (ready) {
+    /* the rate over (last sample, this sample]: the mean of the two gyro
+     * readings when both exist (exact for a rate linear in time: a wheel
+     * torque held over the tick), else the last one held */
     double w[3] = {0.0, 0.0, 0.0};
     if (s->have_gyro) memcpy(w, s->gyro_B, sizeof w);
+    if (s->have_gyro && in->gyro_valid)
+      for (int i = 0; i < 3; i++) w[i] = 0.5 * (s->gyro_B[i] + in->gyro_B[i]);
     rc = ekf_propagate(&f, &p->ekf, w, in->a_cmd_B, in->t_ns);
+    if (rc == EKF_OK && s->have_gyro && in->gyro_valid) {
+      double dw2 = 0.0;
+      for (int i = 0; i < 3; i++) dw2 += (in->gyro_B[i] - s->gyro_B[i]) * (in->gyro_B[i] - s->gyro_B[i]);
+      rc = ekf_add_att_noise(&f, p->gyro_timing_s * p->gyro_timing_s * dw2);
+    }
     if (rc != EKF_OK) {
       s->last_ekf_err = rc;
       return NAV_EFILTER;
@@ -366,6 +396,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
       return NAV_EFILTER;
     }
     if (from_sensors) gnss_t = in->gnss_t_ns;
+    star_run = gnss_run = 0;
     if (!in->gyro_valid) ret = NAV_ENOGYRO; /* no rate to control on yet */
   }
 
@@ -395,6 +426,16 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
                            p->use_gnss_velocity ? in->gnss_v : NULL, p->ekf.sigma_gnss_v_mps);
       count_update(s, out, rc);
       if (rc == EKF_OK) out->gnss_fused = 1;
+      gnss_run = rc == EKF_EGATE ? gnss_run + 1 : 0;
+      if (gnss_run >= p->reseed_gnss_n) { /* "reseed": the receiver over the filter */
+        rc = ekf_reseed_pos(&f, &p->ekf, in->gnss_r, in->gnss_v, p->ekf.sigma_gnss_r_m, p->ekf.sigma_gnss_v_mps);
+        if (rc != EKF_OK) {
+          s->last_ekf_err = rc;
+          return NAV_EFILTER;
+        }
+        out->reseeded_pos = 1;
+        gnss_run = 0;
+      }
       gnss_t = in->gnss_t_ns; /* consumed (fused or gated) */
     } else {
       out->gnss_stale = 1;
@@ -404,6 +445,16 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
     rc = ekf_update_star(&f, &p->ekf, in->star_q, p->ekf.sigma_star_rad);
     count_update(s, out, rc);
     out->star_fused = rc == EKF_OK;
+    star_run = rc == EKF_EGATE ? star_run + 1 : 0;
+    if (star_run >= p->reseed_star_n) {
+      rc = ekf_reseed_att(&f, &p->ekf, in->star_q, p->ekf.sigma_star_rad);
+      if (rc != EKF_OK) {
+        s->last_ekf_err = rc;
+        return NAV_EFILTER;
+      }
+      out->reseeded_att = 1;
+      star_run = 0;
+    }
   }
   /* the own-sensor estimate (what the cubesat broadcasts) */
   ekf_estimate e;
@@ -519,6 +570,10 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
   s->ekf_ready = 1;
   if (!ready) s->n_init++;
   s->gnss_t_ns = gnss_t;
+  s->star_rejected_run = star_run;
+  s->gnss_rejected_run = gnss_run;
+  s->n_reseed_att += (uint64_t)out->reseeded_att;
+  s->n_reseed_pos += (uint64_t)out->reseeded_pos;
   s->tier = tier;
   if (in->gyro_valid) {
     memcpy(s->gyro_B, in->gyro_B, sizeof s->gyro_B);

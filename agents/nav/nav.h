@@ -15,6 +15,10 @@
  *              max_dt_s re-initialises the filter);
  *   fuse       the own GNSS (fresh fixes only) and star tracker: the EKF is
  *              the own-sensor estimate the cubesat broadcasts;
+ *   reseed     a star tracker (GNSS) the filter rejected reseed_star_n
+ *              (reseed_gnss_n) times in a row is believed over the filter: the
+ *              attitude (position and velocity) is re-seeded from it
+ *              (ekf_reseed_att / ekf_reseed_pos) and the step says so;
  *   relative   per partner with a usable broadcast, a relative filter fed by
  *              the vision targets of that partner and the capture
  *              pseudo-measurement;
@@ -114,6 +118,17 @@ typedef struct nav_params {
                                (a GNSS velocity); > 0 */
   double rel_max_gap_s;     /* [s] a relative filter without a measurement this long restarts.
                                Default 1.0; > 0 */
+  double gyro_timing_s;     /* [s] uncertainty of when within the interval the rate the
+                               gyro reports applied (sample latency, the integration of the
+                               attitude): the attitude variance gains (gyro_timing_s
+                               |w_now - w_last|)^2 per step, so a slew does not leave an
+                               attitude error the star tracker's gate then refuses.
+                               Default 5e-3; >= 0 */
+  int reseed_star_n;        /* star-tracker fixes rejected in a row before the attitude is
+                               re-seeded from the next one ("reseed").  Default 5 (1 s);
+                               >= 1 */
+  int reseed_gnss_n;        /* GNSS fixes rejected in a row before position and velocity are
+                               re-seeded.  Default 3 (3 s); >= 1 */
 } nav_params;
 
 /* Defaults above for `mode`, with the filter's mean motion n_radps [rad/s]
@@ -207,6 +222,7 @@ typedef struct nav_estimate {
   int n_gated;                    /* measurements of any kind gated (EKF_EGATE) this step */
   int n_partner_bad;              /* partner broadcasts skipped as broken */
   int gyro_held;                  /* 1: no gyro this sample, the last reading was held */
+  int reseeded_att, reseeded_pos; /* 1: re-seeded this step ("reseed") */
 } nav_estimate;
 
 /* The relative filter of one partner ("relative" above). */
@@ -232,6 +248,9 @@ typedef struct nav_state {
   nav_tier tier;            /* tier of the last step */
   int last_ekf_err;         /* the EKF's code behind the last NAV_EFILTER / skip */
   uint64_t n_init;          /* filter (re)initialisations */
+  int star_rejected_run;    /* star-tracker fixes rejected in a row ("reseed") */
+  int gnss_rejected_run;    /* GNSS fixes rejected in a row */
+  uint64_t n_reseed_att, n_reseed_pos; /* re-seeds so far */
   nav_rel rel[NAV_MAX_PARTNERS]; /* relative filters, one per partner in view */
 } nav_state;
 
@@ -250,6 +269,11 @@ void nav_reset(nav_state *s);
  * propagating ("propagate" above).  No allocation. */
 int nav_step(nav_state *s, const nav_params *p, const nav_sample *in, nav_estimate *out,
              int64_t t_ns);
+/* The relative filter of partner `id` as of the last step: 1 and the 1-sigma
+ * per LVLH axis of the partner's bus origin relative to the own one
+ * (sigma_r_m[3] [m], sigma_v_mps[3] [m/s]) when it runs (vision or capture
+ * measured it within params.rel_max_gap_s), else 0 and nothing written. */
+int nav_rel_sigma(const nav_state *s, int32_t id, double sigma_r_m[3], double sigma_v_mps[3]);
 void nav_fini(nav_state *s);
 
 #ifdef __cplusplus
