@@ -116,6 +116,8 @@ const char *acodec_event_kind(fsw_event_kind k) {
   case FSW_EV_TASK_FAILED: return "task_failed";
   case FSW_EV_MODE_CHANGE: return "mode_change";
   case FSW_EV_PLAN: return "plan";
+  case FSW_EV_NAV_TIER: return "nav_tier";
+  case FSW_EV_NAV_RESEED: return "nav_reseed";
   }
   return "?";
 }

@@ -516,6 +516,27 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   s->have_ref = 1;
 }
 
+/* A tier hand-over and a re-seed of estimated navigation as events, with
+ * the estimate's 1-sigma position (the mean variance of the three axes). */
+static void nav_events(fsw_state *s, const nav_estimate *e, nav_tier before, fsw_out *out) {
+  if (s->np.mode != NAV_ESTIMATED) return;
+  const double sig = sqrt((e->P_fused_diag[0] + e->P_fused_diag[1] + e->P_fused_diag[2]) / 3.0);
+  char d[FSW_TEXT_LEN];
+  if (s->ns.tier != before) {
+    snprintf(d, sizeof d, "%s -> %s: sigma %.3g m, range %.3g m", ekf_tier_name(before), ekf_tier_name(s->ns.tier),
+             sig, e->range_m);
+    fsw__event(out, FSW_EV_NAV_TIER, d);
+  }
+  if (e->reseeded_att) {
+    snprintf(d, sizeof d, "attitude re-seeded from the star tracker after %d rejected fixes", s->np.reseed_star_n);
+    fsw__event(out, FSW_EV_NAV_RESEED, d);
+  }
+  if (e->reseeded_pos) {
+    snprintf(d, sizeof d, "position and velocity re-seeded from GNSS after %d rejected fixes", s->np.reseed_gnss_n);
+    fsw__event(out, FSW_EV_NAV_RESEED, d);
+  }
+}
+
 int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out) {
   if (out == NULL) return FSW_EINVAL;
   memset(out, 0, sizeof *out);
@@ -530,12 +551,14 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out) 
 
   nav_input(s, p, in, &s->nav_in);
   nav_estimate e;
+  const nav_tier tier_before = s->ns.tier;
   const int nav_rc = nav_step(&s->ns, &s->np, &s->nav_in, &e, in->t_ns);
   const int nav_ok = nav_rc >= 0 && e.valid;
   if (nav_rc != s->last_nav_err) {
     fsw__diag(out, "navigation: %s", nav_strerror(nav_rc));
     s->last_nav_err = nav_rc;
   }
+  if (nav_ok) nav_events(s, &e, tier_before, out);
 
   fsw_command *c = &out->cmd;
   for (int q = 0; q < FSW_MAX_PORTS; q++) c->ehs_braked[q] = 1;

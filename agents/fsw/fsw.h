@@ -188,7 +188,9 @@ typedef enum fsw_event_kind {
   FSW_EV_TASK_FAILED,
   FSW_EV_MODE_CHANGE,                    /* a guidance mode, dock state or port mode change,
                                             or the start of formation keeping */
-  FSW_EV_PLAN                            /* a transit planned or replanned */
+  FSW_EV_PLAN,                           /* a transit planned or replanned */
+  FSW_EV_NAV_TIER,                       /* estimated navigation changed its tier */
+  FSW_EV_NAV_RESEED                      /* a sensor the filter kept rejecting re-seeded it */
 } fsw_event_kind;
 
 typedef struct fsw_event {

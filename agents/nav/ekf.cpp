@@ -330,8 +330,8 @@ const char *ekf_strerror(int err) {
 
 void ekf_tier_params_default(ekf_tier_params *tp) {
   if (tp == nullptr) return;
-  tp->vision_in_m = 5.0;
-  tp->vision_out_m = 5.5;
+  tp->vision_in_m = 15.0;
+  tp->vision_out_m = 16.0;
   tp->capture_in_m = 0.05;
   tp->capture_out_m = 0.075;
 }

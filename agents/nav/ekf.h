@@ -69,8 +69,9 @@ typedef enum nav_tier {
 } nav_tier;
 
 typedef struct ekf_tier_params {
-  double vision_in_m;   /* [m] enter VISION at range <= this. Default 5.0 */
-  double vision_out_m;  /* [m] leave VISION at range > this. Default 5.5 (hysteresis) */
+  double vision_in_m;   /* [m] enter VISION at range <= this. Default 15 (the cameras'
+                           range, model/sensors/sensors.h vision.range_max_m) */
+  double vision_out_m;  /* [m] leave VISION at range > this. Default 16 (hysteresis) */
   double capture_in_m;  /* [m] CAPTURE without latch at range <= this (vision valid). Default 0.05 */
   double capture_out_m; /* [m] leave that CAPTURE at range > this. Default 0.075 */
 } ekf_tier_params;

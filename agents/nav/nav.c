@@ -560,8 +560,13 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
   const double range = tier_range(in, ok, rel, e.q_LB, e.r_L);
   out->range_m = range;
   nav_tier tier;
-  if (ekf_tier_select(&p->ekf.tier, s->tier, range >= 0.0 ? range : 1e9, out->n_vision_fused + out->capture_fused > 0,
-                      latch_closed, &tier) != EKF_OK)
+  /* vision counts while a relative filter runs on a measurement younger
+   * than rel_max_gap_s: a missed frame is no hand-over (hysteresis in time) */
+  int vision_recent = 0;
+  for (int i = 0; i < NAV_MAX_PARTNERS; i++)
+    if (rel[i].id > 0 && 1e-9 * (double)(in->t_ns - rel[i].last_meas_ns) <= p->rel_max_gap_s) vision_recent = 1;
+  if (ekf_tier_select(&p->ekf.tier, s->tier, range >= 0.0 ? range : 1e9, vision_recent, latch_closed, &tier) !=
+      EKF_OK)
     tier = NAV_TIER_GNSS;
 
   /* commit */

@@ -25,7 +25,9 @@
  *   output     r, v per LVLH axis the information-weighted mean of the own
  *              estimate and where each partner's broadcast and relative
  *              filter put this cubesat (never fed back into the EKF); w_B
- *              the gyro minus the estimated bias; the tier (ekf_tier_select).
+ *              the gyro minus the estimated bias; the tier (ekf_tier_select;
+ *              vision counts while a relative filter has a measurement younger
+ *              than rel_max_gap_s).
  * A gated or refused measurement and a broken partner broadcast are skipped
  * and counted; they never fail the step.
  *
