@@ -59,7 +59,15 @@ static int32_t target_kind(int32_t wire) {
 }
 
 static int32_t camera(int32_t wire) {
-  return wire == swarm_CAM_PLUS_X ? NAV_CAM_PLUS_X : wire == swarm_CAM_MINUS_X ? NAV_CAM_MINUS_X : -1;
+  switch (wire) {
+  case swarm_CAM_PLUS_X: return NAV_CAM_PLUS_X;
+  case swarm_CAM_MINUS_X: return NAV_CAM_MINUS_X;
+  case swarm_CAM_EHS0: return NAV_CAM_EHS0;
+  case swarm_CAM_EHS1: return NAV_CAM_EHS1;
+  case swarm_CAM_EHS2: return NAV_CAM_EHS2;
+  case swarm_CAM_EHS3: return NAV_CAM_EHS3;
+  default: return -1;
+  }
 }
 
 int32_t acodec_mode(fsw_mode m) {

@@ -70,6 +70,21 @@ static void lvlh_point(const sample_params *p, const phys_world *phys, const dou
   orbit_r_L_from_I(&p->orbit, phys_time_s(phys), p_I, p_L);
 }
 
+/* The end-effector camera of pose es in LVLH (sensors.h cam_ehs_L,
+ * cam_ehs_dir_L): at the tip's contact point, the point its TIP target is
+ * seen at, looking out along the boom, the tip link's axis d (the contact
+ * point is C + (x - x_folded/2) d, so d points from the box centre C to the
+ * tip; folded, J2 = 0, it is the face normal). */
+static void ehs_camera(const sample_params *p, const phys_world *phys, const phys_ehs_state *es,
+                       double c_L[3], double u_L[3]) {
+  double R_LI[3][3];
+  lvlh_point(p, phys, es->tip_W, c_L);
+  orbit_R_LI(&p->orbit, phys_time_s(phys), R_LI);
+  for (int r = 0; r < 3; r++)
+    u_L[r] = R_LI[r][0] * es->tip_axis_W[0] + R_LI[r][1] * es->tip_axis_W[1] +
+             R_LI[r][2] * es->tip_axis_W[2];
+}
+
 /* Every bus and end effector in LVLH, what the cameras can see. */
 static void collect_targets(sample *s, const sample_params *p, const phys_world *phys) {
   int n = 0;
@@ -103,8 +118,8 @@ int sample_begin(sample *s, const sample_params *p, const sample_in *in) {
 }
 
 /* Cubesat i's sensors this tick (sensors.h): the truth st (LVLH), the
- * magnets' field at its magnetometer, the targets around, its latch
- * switches, coil currents and tip proximity. */
+ * magnets' field at its magnetometer, its end-effector cameras, the targets
+ * around, its latch switches, coil currents and tip proximity. */
 static int measure(sample *s, const sample_params *p, const sample_in *in, size_t i,
                    const phys_body_state *st, sample_sens_out *m) {
   const eff *e = in->effect;
@@ -138,6 +153,7 @@ static int measure(sample *s, const sample_params *p, const sample_in *in, size_
     tr.ehs_q2_rad[k] = es.q2;
     tr.ehs_x_m[k] = es.x;
     tr.latched[k] = ea->port[k].latch_id >= 0;
+    ehs_camera(p, in->phys, &es, tr.cam_ehs_L[k], tr.cam_ehs_dir_L[k]);
   }
   tr.targets = s->targets;
   tr.n_targets = s->n_targets;

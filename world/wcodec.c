@@ -17,6 +17,10 @@ int32_t wcodec_cam(int32_t cam) {
   switch (cam) {
   case SENS_CAM_PLUS_X: return swarm_CAM_PLUS_X;
   case SENS_CAM_MINUS_X: return swarm_CAM_MINUS_X;
+  case SENS_CAM_EHS0: return swarm_CAM_EHS0;
+  case SENS_CAM_EHS1: return swarm_CAM_EHS1;
+  case SENS_CAM_EHS2: return swarm_CAM_EHS2;
+  case SENS_CAM_EHS3: return swarm_CAM_EHS3;
   }
   return -1;
 }

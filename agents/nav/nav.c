@@ -145,6 +145,18 @@ static const nav_partner *find_partner(const nav_sample *in, const unsigned char
 }
 
 /* Partner point extrapolated to t_ns: p + v (t_ns - t_b). */
+/* Camera cam's position from the bus origin, body axes (nav.h nav_cam): a
+ * face camera's from the parameters, an end-effector camera's the own tip
+ * from the encoders.  0 for a camera this cubesat does not have. */
+static int cam_pos_B(const nav_params *p, const nav_sample *in, int32_t cam, double c_B[3]) {
+  const double *c = NULL;
+  if (cam == NAV_CAM_PLUS_X || cam == NAV_CAM_MINUS_X) c = p->cam_B[cam];
+  else if (cam >= NAV_CAM_EHS0 && cam - NAV_CAM_EHS0 < in->n_ports) c = in->tip_B[cam - NAV_CAM_EHS0];
+  if (c == NULL) return 0;
+  memcpy(c_B, c, 3 * sizeof *c_B);
+  return 1;
+}
+
 static void extrapolate(const double p[3], const double v[3], int64_t t_b, int64_t t_ns, double out[3]) {
   const double dt = 1e-9 * (double)(t_ns - t_b);
   for (int i = 0; i < 3; i++) out[i] = p[i] + v[i] * dt;
@@ -475,7 +487,8 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
   for (int k = 0; k < in->n_ports; k++) latch_closed |= in->latched[k] != 0;
   for (int k = 0; k < in->n_vision; k++) {
     const nav_vision *m = &in->vision[k];
-    if ((m->cam != NAV_CAM_PLUS_X && m->cam != NAV_CAM_MINUS_X) || !(m->sigma_m > 0.0) || find_partner(in, ok, m->owner) == NULL)
+    double c_B[3];
+    if (!cam_pos_B(p, in, m->cam, c_B) || !(m->sigma_m > 0.0) || find_partner(in, ok, m->owner) == NULL)
       out->n_vision_skipped++;
   }
   double a_L[3]; /* own commanded acceleration, LVLH */
@@ -512,7 +525,8 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
     /* vision targets of this partner */
     for (int k = 0; k < in->n_vision; k++) {
       const nav_vision *m = &in->vision[k];
-      if (m->owner != b->id || (m->cam != NAV_CAM_PLUS_X && m->cam != NAV_CAM_MINUS_X) || !(m->sigma_m > 0.0)) continue;
+      double c_B[3];
+      if (m->owner != b->id || !cam_pos_B(p, in, m->cam, c_B) || !(m->sigma_m > 0.0)) continue;
       double off[3] = {0.0, 0.0, 0.0}; /* target point - partner bus origin, LVLH */
       if (m->kind == NAV_TARGET_TIP) {
         if (m->port < 0 || m->port >= NAV_MAX_PORTS || !((b->tip_mask >> m->port) & 1u)) {
@@ -526,7 +540,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
         continue;
       }
       double zc[3], zL[3], rho[3];
-      for (int j = 0; j < 3; j++) zc[j] = m->p_B[j] + p->cam_B[m->cam][j];
+      for (int j = 0; j < 3; j++) zc[j] = m->p_B[j] + c_B[j];
       att_rotate(e.q_LB, zc, zL);
       for (int j = 0; j < 3; j++) rho[j] = zL[j] - off[j];
       if (rel_measure(rl, p, b, e.v_L, rho, m->sigma_m, in->t_ns) == 0) {

@@ -82,10 +82,16 @@ typedef enum nav_target_kind {
   NAV_TARGET_TIP = 1  /* one of its end-effector tips */
 } nav_target_kind;
 
-/* The two cameras (nav_vision.cam; the index of nav_params.cam_B). */
+/* The cameras (nav_vision.cam).  A face camera sits at nav_params.cam_B[cam];
+ * an end-effector camera NAV_CAM_EHS0 + p at the own tip of port p,
+ * nav_sample.tip_B[p] (skipped when p >= n_ports). */
 typedef enum nav_cam {
   NAV_CAM_PLUS_X = 0,  /* at the +x_B face */
-  NAV_CAM_MINUS_X = 1  /* at the -x_B face */
+  NAV_CAM_MINUS_X = 1, /* at the -x_B face */
+  NAV_CAM_EHS0 = 2,    /* on port 0's end effector, looking along its boom */
+  NAV_CAM_EHS1 = 3,
+  NAV_CAM_EHS2 = 4,
+  NAV_CAM_EHS3 = 5
 } nav_cam;
 
 /* The prior of NAV_ESTIMATED ("init" above). */

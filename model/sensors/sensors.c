@@ -290,6 +290,8 @@ static int check_truth(const sens_truth *in) {
     if (!isfinite(in->ehs_q3_rad[i]) || !isfinite(in->ehs_q2_rad[i]) || !isfinite(in->ehs_x_m[i]))
       return SENS_ENONFINITE;
     if (in->latched[i] != 0 && in->latched[i] != 1) return SENS_ETRUTH;
+    if (!ok_vec3(in->cam_ehs_L[i]) || !ok_vec3(in->cam_ehs_dir_L[i])) return SENS_ENONFINITE;
+    if (!(fabs(vec_norm(in->cam_ehs_dir_L[i]) - 1.0) <= 1e-6)) return SENS_ETRUTH;
   }
   if (in->n_targets < 0 || (in->n_targets > 0 && in->targets == NULL)) return SENS_ETRUTH;
   for (int j = 0; j < in->n_targets; j++) {
@@ -319,6 +321,29 @@ static int vis_less(double ra, const sens_vision_meas *a, double rb, const sens_
   return a->cam < b->cam;
 }
 
+/* Camera cam's position pc_L (LVLH) and unit look direction u_B (body
+ * axes: a face camera's is exactly +-x_B); 0 for an end-effector camera of
+ * a port not present. */
+static int cam_pose(const sens_vision_params *vp, const sens_truth *in, const double R[3][3],
+                    int cam, double pc_L[3], double u_B[3]) {
+  if (cam == SENS_CAM_PLUS_X || cam == SENS_CAM_MINUS_X) {
+    const double sgn = cam == SENS_CAM_PLUS_X ? 1.0 : -1.0;
+    /* r_L + R_LB (sgn cam_x, 0, 0) */
+    for (int a = 0; a < 3; a++) pc_L[a] = in->r_L[a] + R[a][0] * sgn * vp->cam_x_m;
+    u_B[0] = sgn, u_B[1] = 0.0, u_B[2] = 0.0;
+    return 1;
+  }
+  const int port = cam - SENS_CAM_EHS0;
+  if (port < 0 || port >= in->n_ehs) return 0;
+  const double *u_L = in->cam_ehs_dir_L[port];
+  const double n = vec_norm(u_L);
+  for (int a = 0; a < 3; a++) {
+    pc_L[a] = in->cam_ehs_L[port][a];
+    u_B[a] = (R[0][a] * u_L[0] + R[1][a] * u_L[1] + R[2][a] * u_L[2]) / n; /* R_BL u_L */
+  }
+  return 1;
+}
+
 /* Visible targets into o->m (truth p_B, sorted, at most kmax), the rest
  * counted in n_dropped; r[] gets each kept one's range. */
 static void vision_select(const sens_state *s, const sens_vision_params *vp, const sens_truth *in,
@@ -327,11 +352,9 @@ static void vision_select(const sens_state *s, const sens_vision_params *vp, con
   const double cos_half = cos(0.5 * vp->fov_deg * M_PI / 180.0);
   o->n = 0;
   o->n_dropped = 0;
-  for (int cam = SENS_CAM_PLUS_X; cam <= SENS_CAM_MINUS_X; cam++) {
-    const double sgn = cam == SENS_CAM_PLUS_X ? 1.0 : -1.0;
-    /* camera in LVLH: r_L + R_LB (sgn cam_x, 0, 0) */
-    double pc[3];
-    for (int a = 0; a < 3; a++) pc[a] = in->r_L[a] + R[a][0] * sgn * vp->cam_x_m;
+  for (int cam = 0; cam < SENS_N_CAMS; cam++) {
+    double pc[3], u[3];
+    if (!cam_pose(vp, in, R, cam, pc, u)) continue;
     for (int j = 0; j < in->n_targets; j++) {
       const sens_target *tg = &in->targets[j];
       if (tg->owner == s->agent_id) continue;
@@ -340,7 +363,7 @@ static void vision_select(const sens_state *s, const sens_vision_params *vp, con
       for (int a = 0; a < 3; a++) d_B[a] = R[0][a] * d_L[0] + R[1][a] * d_L[1] + R[2][a] * d_L[2];
       const double rr = vec_norm(d_B);
       if (!(rr > 0.0 && rr <= vp->range_max_m)) continue;
-      if (!(sgn * d_B[0] >= rr * cos_half)) continue; /* outside the cone */
+      if (!(u[0] * d_B[0] + u[1] * d_B[1] + u[2] * d_B[2] >= rr * cos_half)) continue; /* outside the cone */
       sens_vision_meas m;
       memset(&m, 0, sizeof m);
       m.owner = tg->owner;

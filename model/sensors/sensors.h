@@ -13,9 +13,13 @@
  *
  * Sensors (sens_sensor): GNSS (relative: the own bus origin r_L, v_L), GYRO
  * (w_B + a random-walk bias + white noise), STAR (q_LB (x) exp(dtheta_B/2)),
- * VISION (two LED-pattern cameras at the +-x_B face centres: the
- * camera-to-target vectors of the other cubesats' buses and tips within
- * cone and range, nearest first, no occlusion), MAG (a constant Earth field
+ * VISION (LED-pattern cameras: two at the +-x_B face centres looking along
+ * +-x_B, and one on every end effector looking out along its boom, whose
+ * pose the caller passes in LVLH (cam_ehs_L, cam_ehs_dir_L: this module
+ * knows no vehicle geometry); the camera-to-target vectors, body axes, of
+ * the other cubesats' buses and tips within cone and range, nearest first,
+ * no occlusion; one target seen by two cameras is reported by each), MAG
+ * (a constant Earth field
  * plus the caller's magnets_L_T), ENC (J3, J2 and the extension, quantised),
  * LATCH (passed through).
  *
@@ -45,8 +49,8 @@ extern "C" {
   X(SENS_EPARAM, -2, "invalid sensor parameter (bad_field names it)")                      \
   X(SENS_ETIME, -3, "t_ns negative or not newer than the previous step")                   \
   X(SENS_ENONFINITE, -4, "truth or fault value has a NaN or infinite field")               \
-  X(SENS_ETRUTH, -5, "truth out of range (q_LB not unit, n_ehs, latched, target kind, "    \
-                     "port or count)")                                                     \
+  X(SENS_ETRUTH, -5, "truth out of range (q_LB or a camera direction not unit, n_ehs, "  \
+                     "latched, target kind, port or count)")                               \
   X(SENS_EFAULT, -6, "fault not applicable (latch bias or noise) or noise factor < 0")     \
   X(SENS_EID, -7, "agent id not positive")
 
@@ -217,10 +221,20 @@ typedef enum sens_target_kind {
   SENS_TARGET_TIP = 1   /* an EHS end effector */
 } sens_target_kind;
 
-/* The two cameras (sens_vision_meas.cam). */
+/* The cameras (sens_vision_meas.cam).  The face cameras acquire far out;
+ * an end-effector camera sits at its tip's contact point (the TIP target's
+ * point) and looks along the boom (from the box centre to the tip; folded,
+ * the face normal), so a boom deployed toward its meeting point has the
+ * partner's end effector and bus on its axis.  Same cone, range and noise
+ * as the face cameras. */
 typedef enum sens_cam {
   SENS_CAM_PLUS_X = 0,  /* at the +x_B face centre, looking along +x_B */
-  SENS_CAM_MINUS_X = 1  /* at the -x_B face centre */
+  SENS_CAM_MINUS_X = 1, /* at the -x_B face centre, looking along -x_B */
+  SENS_CAM_EHS0 = 2,    /* on port 0's end effector (port p: SENS_CAM_EHS0 + p) */
+  SENS_CAM_EHS1 = 3,
+  SENS_CAM_EHS2 = 4,
+  SENS_CAM_EHS3 = 5,
+  SENS_N_CAMS = 6
 } sens_cam;
 
 typedef struct sens_target {
@@ -241,6 +255,10 @@ typedef struct sens_truth {
   double ehs_q2_rad[SENS_MAX_EHS]; /* [rad] J2 */
   double ehs_x_m[SENS_MAX_EHS];    /* [m] extension (paper eq. 1) */
   int latched[SENS_MAX_EHS];       /* 0 or 1 */
+  double cam_ehs_L[SENS_MAX_EHS][3];     /* [m] end-effector camera of port p < n_ehs:
+                                            its position, LVLH (the tip's contact point) */
+  double cam_ehs_dir_L[SENS_MAX_EHS][3]; /* its look direction, LVLH, unit within 1e-6
+                                            (normalised before use) */
   const sens_target *targets;      /* every candidate target (own ones are skipped) */
   int n_targets;                   /* >= 0; targets may be NULL when 0 */
 } sens_truth;
@@ -270,8 +288,9 @@ typedef struct sens_vision_meas {
   int32_t kind;         /* sens_target_kind */
   int32_t port;         /* tip port, -1 for a bus */
   int32_t cam;          /* sens_cam */
-  double p_B[3];        /* [m] camera -> target, body axes (add (+-cam_x_m, 0, 0) for
-                           the bus origin) */
+  double p_B[3];        /* [m] camera -> target, body axes (add the camera's position
+                           from the bus origin, body axes: (+-cam_x_m, 0, 0) for a face
+                           camera, the tip's contact point for an end-effector camera) */
   double sigma_m;       /* [m] nominal 1-sigma per axis of p_B */
 } sens_vision_meas;
 

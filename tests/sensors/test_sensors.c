@@ -59,6 +59,20 @@ static void check_gauss(const char *what, const stat *s, double mu, double sigma
 static void truth_zero(sens_truth *t) {
   memset(t, 0, sizeof *t);
   t->q_LB[0] = 1.0;
+  for (int k = 0; k < SENS_MAX_EHS; k++) t->cam_ehs_dir_L[k][0] = 1.0; /* a valid unit vector */
+}
+
+/* End-effector cameras of ports 0..n_ehs-1 at b_B (body axes, from the bus
+ * origin) looking along u_B (unit), both per port, into t's LVLH fields
+ * with t's attitude and position. */
+static void truth_cams(sens_truth *t, const double b_B[][3], const double u_B[][3]) {
+  double R[3][3];
+  att_dcm_from_quat(t->q_LB, R);
+  for (int k = 0; k < t->n_ehs; k++)
+    for (int a = 0; a < 3; a++) {
+      t->cam_ehs_L[k][a] = t->r_L[a] + R[a][0] * b_B[k][0] + R[a][1] * b_B[k][1] + R[a][2] * b_B[k][2];
+      t->cam_ehs_dir_L[k][a] = R[a][0] * u_B[k][0] + R[a][1] * u_B[k][1] + R[a][2] * u_B[k][2];
+    }
 }
 
 /* Every sensor off but `keep` (bit mask of 1 << sens_sensor). */
@@ -177,6 +191,10 @@ static void scene(int k, sens_truth *t, sens_target tg[SCENE_NT]) {
     t->ehs_x_m[i] = 0.19 + 0.03 * ts;
     t->latched[i] = (k / 50 + i) % 2;
   }
+  /* the two +x ports' cameras, booms swung 0.3 rad outboard (+-y_B) */
+  const double cb[2][3] = {{0.3, 0.1, 0.0}, {0.3, -0.1, 0.0}};
+  const double cu[2][3] = {{cos(0.3), sin(0.3), 0.0}, {cos(0.3), -sin(0.3), 0.0}};
+  truth_cams(t, cb, cu);
   const sens_target src[SCENE_NT] = {
       {2, SENS_TARGET_BUS, 0, {9.0, 2.3, 3.1}},   {2, SENS_TARGET_TIP, 0, {7.0, 2.4, 3.0}},
       {2, SENS_TARGET_TIP, 1, {7.0, 1.6, 3.0}},   {3, SENS_TARGET_BUS, 0, {-6.0, 2.0, 2.5}},
@@ -1110,7 +1128,9 @@ static void fault_noise(void) {
     const int64_t tk = (int64_t)k * 100000000;
     sens_step(&sf, &p, &t, &of, tk), sens_step(&so, &p, &t, &oo, tk), sens_step(&sz, &pz, &t, &oz, tk);
     /* against the noise-free twin (same seed, sigma 0: the truth of each
-     * measurement, camera geometry included) */
+     * measurement, camera geometry included); in view: agent 2's bus and two
+     * tips by the +x camera and both end-effector cameras (9), agent 3's bus
+     * and tip by the -x camera (2) */
     if (oo.gnss.valid)
       for (int a = 0; a < 3; a++) {
         SD_CHECK_NEAR(of.gnss.r_L[a] - oz.gnss.r_L[a], 3.0 * (oo.gnss.r_L[a] - oz.gnss.r_L[a]), 1e-12);
@@ -1119,7 +1139,7 @@ static void fault_noise(void) {
     /* gyro: bias0 and walk are off, so w - w_true is the white noise */
     for (int a = 0; a < 3; a++)
       SD_CHECK_NEAR(of.gyro.w_B[a] - t.w_B[a], 3.0 * (oo.gyro.w_B[a] - t.w_B[a]), 1e-15);
-    SD_CHECK(of.vision.n == oz.vision.n && oo.vision.n == oz.vision.n && of.vision.n == 5);
+    SD_CHECK(of.vision.n == oz.vision.n && oo.vision.n == oz.vision.n && of.vision.n == 11);
     for (int j = 0; j < of.vision.n; j++) {
       SD_CHECK(of.vision.m[j].sigma_m == oo.vision.m[j].sigma_m); /* nominal, not scaled */
       for (int a = 0; a < 3; a++) {
