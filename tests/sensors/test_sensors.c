@@ -733,6 +733,103 @@ static void vision_cone(void) {
   SD_CHECK_NEAR(m.p_B[1], 0.0, 1e-12);
 }
 
+/* The end-effector cameras: port 1's boom swung 40 deg outboard (toward
+ * -y_B) from a rotated bus; a target on the boom axis is seen by that
+ * camera alone (3 m: the face camera's cone, 30 deg about +x_B, misses it),
+ * p_B = the camera-to-target vector in body axes; 40 deg off the axis it is
+ * not; a boom folded (looking along the face normal +x_B) sees what lies
+ * ahead of the face; own targets are skipped even at the camera; a partner
+ * tip 3 cm ahead of the tip is seen; ports >= n_ehs have no camera. */
+static void vision_ehs_cameras(void) {
+  sens_params p;
+  vision_setup(&p, 0);
+  const double r0[3] = {2.0, -1.0, 0.5}, rpy[3] = {0.3, -0.2, 0.9};
+  double q[4], R[3][3];
+  att_quat_from_euler(rpy, q);
+  att_dcm_from_quat(q, R);
+  const double a40 = 40.0 * M_PI / 180.0; /* J2 of port 1 */
+  const double cb[2][3] = {{0.35, 0.06, 0.0}, {0.35, -0.06, 0.0}};
+  const double cu[2][3] = {{1.0, 0.0, 0.0}, {cos(a40), -sin(a40), 0.0}}; /* port 0 folded */
+  sens_truth t;
+  truth_zero(&t);
+  memcpy(t.r_L, r0, sizeof r0);
+  memcpy(t.q_LB, q, sizeof q);
+  t.n_ehs = 2;
+  truth_cams(&t, cb, cu);
+  /* a point at range rr from port k's camera at angle ang (from its axis,
+   * in the x-y plane of the body, toward -y_B for ang > 0) */
+  double pts[5][3];
+  const struct { int k; double ang_deg, rr; } at[5] = {
+      {1, 0.0, 3.0}, {1, 40.0, 3.0}, {0, 0.0, 6.0}, {0, 0.0, 0.0}, {1, 0.0, 0.03}};
+  for (int i = 0; i < 5; i++) {
+    const double base = atan2(cu[at[i].k][1], cu[at[i].k][0]) - at[i].ang_deg * M_PI / 180.0;
+    const double dB[3] = {at[i].rr * cos(base), at[i].rr * sin(base), 0.0};
+    double pB[3];
+    for (int a = 0; a < 3; a++) pB[a] = cb[at[i].k][a] + dB[a];
+    for (int a = 0; a < 3; a++) pts[i][a] = r0[a] + R[a][0] * pB[0] + R[a][1] * pB[1] + R[a][2] * pB[2];
+  }
+  sens_target tg[5] = {{2, SENS_TARGET_BUS, 0, {0}},
+                       {3, SENS_TARGET_BUS, 0, {0}},
+                       {4, SENS_TARGET_TIP, 2, {0}},
+                       {1, SENS_TARGET_TIP, 0, {0}},  /* own tip, at port 0's camera */
+                       {5, SENS_TARGET_TIP, 3, {0}}}; /* partner tip 3 cm ahead of port 1's */
+  for (int i = 0; i < 5; i++) memcpy(tg[i].p_L, pts[i], sizeof pts[i]);
+  t.targets = tg;
+  t.n_targets = 5;
+  sens_state s;
+  sens_out o;
+  SD_CHECK(sens_init(&s, &p, 1, 1) == SENS_OK);
+  SD_CHECK(sens_step(&s, &p, &t, &o, 0) == SENS_OK && o.vision.valid);
+  int seen[6][SENS_N_CAMS];
+  memset(seen, 0, sizeof seen);
+  for (int j = 0; j < o.vision.n; j++) {
+    const sens_vision_meas *m = &o.vision.m[j];
+    SD_CHECK(m->owner >= 1 && m->owner <= 5 && m->cam >= 0 && m->cam < SENS_N_CAMS);
+    if (m->owner < 1 || m->owner > 5 || m->cam < 0 || m->cam >= SENS_N_CAMS) continue;
+    seen[m->owner][m->cam]++;
+    printf("  owner %d kind %d seen by camera %d at %.3f m\n", m->owner, m->kind, m->cam,
+           sqrt(m->p_B[0] * m->p_B[0] + m->p_B[1] * m->p_B[1] + m->p_B[2] * m->p_B[2]));
+    if (m->cam == SENS_CAM_EHS0 || m->cam == SENS_CAM_EHS1) { /* camera -> target, body axes */
+      static const int pt_of_owner[6] = {-1, 3, 0, 1, 2, 4};
+      const int k = m->cam - SENS_CAM_EHS0, i = pt_of_owner[m->owner];
+      for (int a = 0; a < 3; a++) {
+        const double d_L[3] = {pts[i][0] - t.cam_ehs_L[k][0], pts[i][1] - t.cam_ehs_L[k][1],
+                               pts[i][2] - t.cam_ehs_L[k][2]};
+        SD_CHECK_NEAR(m->p_B[a], R[0][a] * d_L[0] + R[1][a] * d_L[1] + R[2][a] * d_L[2], 1e-12);
+      }
+    }
+  }
+  /* on the deployed boom's axis: its camera, not the face camera's cone */
+  SD_CHECK(seen[2][SENS_CAM_EHS1] == 1 && seen[2][SENS_CAM_PLUS_X] == 0 && seen[2][SENS_CAM_EHS0] == 0);
+  /* 40 deg off the boom (80 deg off +x_B): no camera */
+  for (int c = 0; c < SENS_N_CAMS; c++) SD_CHECK(seen[3][c] == 0);
+  /* ahead of the folded boom: its camera (along the face normal) and the face camera, not
+   * the deployed one (41 deg off its axis) */
+  SD_CHECK(seen[4][SENS_CAM_EHS0] == 1 && seen[4][SENS_CAM_PLUS_X] == 1 && seen[4][SENS_CAM_EHS1] == 0);
+  /* own target: never */
+  for (int c = 0; c < SENS_N_CAMS; c++) SD_CHECK(seen[1][c] == 0);
+  /* the partner's tip 3 cm ahead of the tip */
+  SD_CHECK(seen[5][SENS_CAM_EHS1] == 1);
+  SD_CHECK(o.vision.m[0].owner == 5 && o.vision.m[0].cam == SENS_CAM_EHS1);
+  SD_CHECK_NEAR(o.vision.m[0].p_B[0], 0.03 * cos(a40), 1e-12);
+  SD_CHECK_NEAR(o.vision.m[0].p_B[1], -0.03 * sin(a40), 1e-12);
+  /* one port: the camera of port 1 is gone (its truth fields ignored) */
+  t.n_ehs = 1;
+  SD_CHECK(sens_step(&s, &p, &t, &o, 1) == SENS_OK);
+  int n_ehs0 = 0;
+  for (int j = 0; j < o.vision.n; j++) {
+    SD_CHECK(o.vision.m[j].cam != SENS_CAM_EHS1);
+    n_ehs0 += o.vision.m[j].cam == SENS_CAM_EHS0;
+  }
+  SD_CHECK(o.vision.n > 0 && n_ehs0 == 1); /* owner 4 by the folded boom's camera */
+  /* a camera direction not unit is refused */
+  t.n_ehs = 2;
+  t.cam_ehs_dir_L[1][0] *= 1.01;
+  SD_CHECK(sens_step(&s, &p, &t, &o, 2) == SENS_ETRUTH);
+  printf("end-effector cameras: on the boom axis seen by it, 40 deg off not, folded looks along "
+         "the face normal, own skipped, a tip 3 cm ahead seen, ports >= n_ehs none\n");
+}
+
 static void vision_sigma_law(void) {
   sens_params p;
   vision_setup(&p, 1);
@@ -1519,7 +1616,8 @@ static void reset_repeats(void) {
 SD_TEST_MAIN(SD_CASE(rng_reference), SD_CASE(rng_gauss), SD_CASE(determinism), SD_HELPER(digest_print),
              SD_CASE(determinism_processes), SD_CASE(gnss_stats), SD_CASE(gyro_stats),
              SD_CASE(gyro_bias_walk), SD_CASE(star_stats), SD_CASE(rates), SD_CASE(time_errors),
-             SD_CASE(vision_range), SD_CASE(vision_cone), SD_CASE(vision_sigma_law),
+             SD_CASE(vision_range), SD_CASE(vision_cone), SD_CASE(vision_ehs_cameras),
+             SD_CASE(vision_sigma_law),
              SD_CASE(vision_max_targets), SD_CASE(mag_rotation), SD_CASE(encoders_latches),
              SD_CASE(fault_bias), SD_CASE(fault_noise), SD_CASE(fault_stuck), SD_CASE(fault_dropout),
              SD_CASE(fault_errors), SD_CASE(bad_params), SD_CASE(bad_truth), SD_CASE(reset_repeats))
