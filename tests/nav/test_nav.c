@@ -641,6 +641,71 @@ static void est_stale_and_gaps(void) {
          "re-initialised the filter (%llu inits)\n", held, nogyro, (unsigned long long)S.ns.n_init);
 }
 
+/* An end-effector camera's measurement is fused with the camera at the own
+ * tip tip_B[port] from the encoders (nav.h nav_cam): the partner's bus seen
+ * by port 0's camera gives the same estimate as the same vector seen by the
+ * +x face camera (p_B shifted by tip_B - cam_B); the camera of a port the
+ * cubesat does not have is skipped. */
+static void est_ehs_camera(void) {
+  static sat S[2];
+  static nav_state a, b, c;
+  const double p1[6] = {0.0, -3.0, 0.0, 0.0, 0.0, M_PI / 2}; /* +x_B along +y_L */
+  const double p2[6] = {0.0, 3.0, 0.0, 0.0, 0.0, M_PI / 2};
+  sat_init(&S[0], 1, p1, 21, 0);
+  sat_init(&S[1], 2, p2, 21, 0);
+  S[1].tip_B[0] = -S[1].tip_B[0]; /* sat 2's EHS on its -x face, toward sat 1 */
+  nav_sample in[2];
+  nav_partner pb[2][2];
+  for (int64_t k = 0; k < 50; k++) {
+    for (int i = 0; i < 2; i++) sat_sample(S, 2, i, k, &in[i], pb[i]);
+    for (int i = 0; i < 2; i++) {
+      const nav_partner prev = S[i].bc;
+      const int had = S[i].bc_valid;
+      S[i].rc = nav_step(&S[i].ns, &S[i].np, &in[i], &S[i].e, in[i].t_ns);
+      SD_CHECK(S[i].rc == NAV_OK);
+      sat_after_nav(&S[i], k, &prev, had);
+    }
+    for (int i = 0; i < 2; i++) sat_truth_step(&S[i]);
+  }
+  sat_sample(S, 2, 0, 50, &in[0], pb[0]);
+  SD_CHECK(in[0].n_partners == 1 && in[0].n_ports == 1);
+  /* sat 2's bus from sat 1's tip (4.93 m out along +x_B), exact */
+  double tip_L[3], d_L[3];
+  nav_vision m;
+  memset(&m, 0, sizeof m);
+  att_rotate(S[0].q, S[0].tip_B, tip_L);
+  for (int j = 0; j < 3; j++) d_L[j] = S[1].x[j] - (S[0].x[j] + tip_L[j]);
+  att_rotate_inv(S[0].q, d_L, m.p_B);
+  const double rho = vec_norm(m.p_B);
+  SD_CHECK(rho > 0.5 && rho < 1.5 && m.p_B[0] > 0.99 * rho); /* on the boom's axis */
+  m.owner = 2, m.kind = NAV_TARGET_BUS, m.port = -1, m.cam = NAV_CAM_EHS0;
+  m.sigma_m = 0.01 * (rho / 5.0) * (rho / 5.0);
+  nav_sample ia = in[0], ib = in[0], ic = in[0];
+  ia.n_vision = ib.n_vision = ic.n_vision = 1;
+  ia.vision[0] = m;
+  ib.vision[0] = m;
+  ib.vision[0].cam = NAV_CAM_PLUS_X;
+  for (int j = 0; j < 3; j++) ib.vision[0].p_B[j] += S[0].tip_B[j] - S[0].np.cam_B[NAV_CAM_PLUS_X][j];
+  ic.vision[0] = m;
+  ic.vision[0].cam = NAV_CAM_EHS1; /* port 1: not fitted */
+  a = b = c = S[0].ns;
+  nav_estimate ea, eb, ec;
+  SD_CHECK(nav_step(&a, &S[0].np, &ia, &ea, ia.t_ns) == NAV_OK);
+  SD_CHECK(nav_step(&b, &S[0].np, &ib, &eb, ib.t_ns) == NAV_OK);
+  SD_CHECK(nav_step(&c, &S[0].np, &ic, &ec, ic.t_ns) == NAV_OK);
+  printf("EHS camera: fused %d gated %d skipped %d; face camera twin: fused %d; port 1 camera: "
+         "fused %d skipped %d; |r_ehs - r_face| = %.1e m\n", ea.n_vision_fused, ea.n_vision_gated,
+         ea.n_vision_skipped, eb.n_vision_fused, ec.n_vision_fused, ec.n_vision_skipped,
+         sqrt((ea.r[0] - eb.r[0]) * (ea.r[0] - eb.r[0]) + (ea.r[1] - eb.r[1]) * (ea.r[1] - eb.r[1]) +
+              (ea.r[2] - eb.r[2]) * (ea.r[2] - eb.r[2])));
+  SD_CHECK(ea.n_vision_fused == 1 && ea.n_vision_skipped == 0 && eb.n_vision_fused == 1);
+  for (int j = 0; j < 3; j++) {
+    SD_CHECK_NEAR(ea.r[j], eb.r[j], 1e-9);
+    SD_CHECK_NEAR(ea.v[j], eb.v[j], 1e-9);
+  }
+  SD_CHECK(ec.n_vision_fused == 0 && ec.n_vision_gated == 0 && ec.n_vision_skipped == 1);
+}
+
 /* Bad input at the API: errors, never a crash; the state untouched. */
 static void est_bad_inputs(void) {
   static sat S, T;
@@ -724,6 +789,6 @@ static void est_determinism(void) {
   SD_CHECK(memcmp(&a, &b, sizeof a) == 0);
 }
 
-SD_TEST_MAIN(SD_CASE(est_pair_hold), SD_CASE(est_pair_solo), SD_CASE(est_pair_latched), SD_CASE(est_tier_range),
+SD_TEST_MAIN(SD_CASE(est_pair_hold), SD_CASE(est_ehs_camera), SD_CASE(est_pair_solo), SD_CASE(est_pair_latched), SD_CASE(est_tier_range),
              SD_CASE(truth_passthrough), SD_CASE(est_init_rules), SD_CASE(est_stale_and_gaps), SD_CASE(est_bad_inputs),
              SD_CASE(est_determinism))
