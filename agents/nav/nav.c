@@ -144,7 +144,6 @@ static const nav_partner *find_partner(const nav_sample *in, const unsigned char
   return NULL;
 }
 
-/* Partner point extrapolated to t_ns: p + v (t_ns - t_b). */
 /* Camera cam's position from the bus origin, body axes (nav.h nav_cam): a
  * face camera's from the parameters, an end-effector camera's the own tip
  * from the encoders.  0 for a camera this cubesat does not have. */
@@ -157,6 +156,7 @@ static int cam_pos_B(const nav_params *p, const nav_sample *in, int32_t cam, dou
   return 1;
 }
 
+/* Partner point extrapolated to t_ns: p + v (t_ns - t_b). */
 static void extrapolate(const double p[3], const double v[3], int64_t t_b, int64_t t_ns, double out[3]) {
   const double dt = 1e-9 * (double)(t_ns - t_b);
   for (int i = 0; i < 3; i++) out[i] = p[i] + v[i] * dt;
