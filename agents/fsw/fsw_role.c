@@ -176,6 +176,8 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   gm->t_ns = in->t_ns;
   memcpy(gm->r, e->r, sizeof gm->r);
   memcpy(gm->v, e->v, sizeof gm->v);
+  memcpy(gm->P_r, e->P_fused_diag, sizeof gm->P_r); /* 0 in truth navigation */
+  memcpy(gm->P_v, e->P_fused_diag + 3, sizeof gm->P_v);
   if (s->transit_on) {
     traj_ref tref;
     gm->transit_done = tr_ref(&s->tr, in->t_ns, &tref) == 0 && tref.done;
@@ -200,6 +202,10 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     g->valid = r != NULL;
     g->mode = r != NULL ? gd_of_mode(r->mode) : GD_IDLE;
     g->joined = r != NULL && r->joined;
+    /* the relative estimate for the capture gate: exact in truth navigation
+     * (sigmas 0), else the partner's relative filter if it runs */
+    if (s->np.mode != NAV_TRUTH)
+      g->rel_none = !nav_rel_sigma(&s->ns, g->id, g->rel_sigma_r_m, g->rel_sigma_v_mps);
   }
   if (s->role.keep) {
     double c[3], cd[3];
@@ -214,11 +220,11 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   }
   for (int i = 0; i < go->n_events; i++) {
     const gd_event *ev = &go->events[i];
-    char d[96];
+    char d[FSW_TEXT_LEN];
     gd_event_text(ev, d, sizeof d);
     fsw_event *x = fsw__event(out, FSW_EV_MODE_CHANGE, d);
     if (x == NULL) continue;
-    if (ev->kind == GD_EV_DOCK) {
+    if (ev->kind == GD_EV_DOCK || ev->kind == GD_EV_GATE) {
       x->port = ev->port;
       x->peer = ev->partner;
     } else {

@@ -33,6 +33,13 @@ void gd_default_params(gd_params *p) {
   p->settle_s = 20.0;
   p->station_tol_m = 0.05;
   p->station_tol_mps = 0.005;
+  p->station_k_sigma = 3.0;
+  p->station_k_sample = 6.0;
+  p->station_max_sigma_m = 0.25;
+  p->capture_k_sigma = 3.0;
+  p->capture_env_m = 0.015;
+  p->capture_env_mps = 0.05;
+  p->capture_margin = 0.5;
   p->approach_s = 120.0;
   p->min_transit_s = 60.0;
   p->max_retries = 1;
@@ -48,9 +55,23 @@ static int pos_finite(double x) { return isfinite(x) && x > 0.0; }
 
 static int params_ok(const gd_params *p) {
   return isfinite(p->settle_s) && p->settle_s >= 0.0 && p->settle_s <= 1e6 && pos_finite(p->station_tol_m) &&
-         pos_finite(p->station_tol_mps) && pos_finite(p->approach_s) && pos_finite(p->min_transit_s) &&
+         pos_finite(p->station_tol_mps) && isfinite(p->station_k_sigma) && p->station_k_sigma >= 0.0 &&
+         p->station_k_sigma <= 100.0 && isfinite(p->station_k_sample) &&
+         p->station_k_sample >= p->station_k_sigma && p->station_k_sample <= 100.0 &&
+         pos_finite(p->station_max_sigma_m) && pos_finite(p->capture_k_sigma) && p->capture_k_sigma <= 100.0 &&
+         pos_finite(p->capture_env_m) && pos_finite(p->capture_env_mps) && pos_finite(p->capture_margin) &&
+         p->capture_margin <= 1.0 && pos_finite(p->approach_s) && pos_finite(p->min_transit_s) &&
          p->max_retries >= 0 && p->max_retries <= 1000;
 }
+
+/* Variances are finite and >= 0. */
+static int var_ok(const double *v, int n) {
+  for (int i = 0; i < n; i++)
+    if (!(isfinite(v[i]) && v[i] >= 0.0)) return 0;
+  return 1;
+}
+
+static double norm3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
 static int role_check(const gd_role *r) {
   if (r->id <= 0 || (r->root != 0 && r->root != 1) || (r->keep != 0 && r->keep != 1)) return GD_EFLAG;
@@ -92,12 +113,16 @@ void gd_reset(gd_state *s) {
   s->stepped = 0;
   s->last_t_ns = 0;
   s->settle_t0_ns = -1;
+  s->settle_n = 0;
+  for (int k = 0; k < 3; k++) s->settle_dr[k] = s->settle_v[k] = 0.0;
+  s->settle_sr = s->settle_sv = 0.0;
   s->seq = 0;
   for (int i = 0; i < GD_MAX_DOCKS; i++) {
     s->dock[i].state = GD_DOCK_WAIT;
     s->dock[i].retry = 0;
     s->dock[i].failures = 0;
     s->dock[i].seq = 0;
+    s->dock[i].gate_t0_ns = -1;
   }
 }
 
@@ -120,6 +145,13 @@ int gd_init(gd_state *s, const gd_params *p, const gd_role *role) {
   s->p.settle_s = p->settle_s;
   s->p.station_tol_m = p->station_tol_m;
   s->p.station_tol_mps = p->station_tol_mps;
+  s->p.station_k_sigma = p->station_k_sigma;
+  s->p.station_k_sample = p->station_k_sample;
+  s->p.station_max_sigma_m = p->station_max_sigma_m;
+  s->p.capture_k_sigma = p->capture_k_sigma;
+  s->p.capture_env_m = p->capture_env_m;
+  s->p.capture_env_mps = p->capture_env_mps;
+  s->p.capture_margin = p->capture_margin;
   s->p.approach_s = p->approach_s;
   s->p.min_transit_s = p->min_transit_s;
   s->p.max_retries = p->max_retries;
@@ -174,6 +206,24 @@ static void set_dock(step_ctx *c, int i, int to) {
     e->t_ns = c->m->t_ns;
   }
   d->state = to;
+  d->gate_t0_ns = -1; /* a wait at the gate belongs to one EXTEND */
+}
+
+/* A capture gate event of dock i (gd_gate from -> to) with the relative
+ * estimate's k sigma (-1: none). */
+static void note_gate(step_ctx *c, int i, int from, int to, double ks_r_m, double ks_v_mps) {
+  assert(c->o->n_events < GD_MAX_EVENTS);
+  if (c->o->n_events >= GD_MAX_EVENTS) return;
+  gd_event *e = &c->o->events[c->o->n_events++];
+  e->kind = GD_EV_GATE;
+  e->from = from;
+  e->to = to;
+  e->dock = i;
+  e->port = c->s->role.docks[i].port;
+  e->partner = c->s->role.docks[i].partner_id;
+  e->t_ns = c->m->t_ns;
+  e->k_sigma_r_m = ks_r_m;
+  e->k_sigma_v_mps = ks_v_mps;
 }
 
 /* A new action, numbered; dock -1 for the pose actions. */
@@ -258,6 +308,48 @@ static void latch_lost(step_ctx *c, int i) {
   act_capture(c, i);
 }
 
+static const gd_partner *find_partner(const gd_meas *m, int32_t id);
+
+/* The capture gate of dock i: 1 open.  ks_r_m, ks_v_mps: capture_k_sigma
+ * times the relative estimate's sigma (norm of the per-axis ones), -1 when
+ * there is none (no entry for the partner, or its relative filter does not
+ * run).  Zero sigmas (truth navigation) always open it. */
+static int gate_open(const step_ctx *c, int i, double *ks_r_m, double *ks_v_mps) {
+  const gd_params *p = &c->s->p;
+  const gd_partner *pa = find_partner(c->m, c->s->role.docks[i].partner_id);
+  if (pa == NULL || pa->rel_none) {
+    *ks_r_m = *ks_v_mps = -1.0;
+    return 0;
+  }
+  *ks_r_m = p->capture_k_sigma * norm3(pa->rel_sigma_r_m);
+  *ks_v_mps = p->capture_k_sigma * norm3(pa->rel_sigma_v_mps);
+  return *ks_r_m <= p->capture_margin * p->capture_env_m && *ks_v_mps <= p->capture_margin * p->capture_env_mps;
+}
+
+/* A deployed dock i in EXTEND (deployment done, not latched): CAPTURE when
+ * the gate is open, else wait with the boom held (no action); a wait of
+ * capture_timeout_s is a failed capture. */
+static void deployed(step_ctx *c, int i) {
+  gd_dock_rt *d = &c->s->dock[i];
+  double ks_r, ks_v;
+  const int open = gate_open(c, i, &ks_r, &ks_v);
+  if (open) {
+    if (d->gate_t0_ns >= 0) note_gate(c, i, GD_GATE_CLOSED, GD_GATE_OPEN, ks_r, ks_v);
+    set_dock(c, i, GD_DOCK_CAPTURE);
+    act_capture(c, i);
+    return;
+  }
+  if (d->gate_t0_ns < 0) {
+    d->gate_t0_ns = c->m->t_ns;
+    note_gate(c, i, GD_GATE_OPEN, GD_GATE_CLOSED, ks_r, ks_v);
+  }
+  const int64_t waited_ns = c->m->t_ns - d->gate_t0_ns;
+  if ((double)waited_ns * 1e-9 >= c->s->role.docks[i].capture_timeout_s) {
+    note_gate(c, i, GD_GATE_CLOSED, GD_GATE_TIMEOUT, ks_r, ks_v);
+    capture_failed(c, i, 0);
+  }
+}
+
 static void dock_measure(step_ctx *c, int i) {
   const gd_dock *g = &c->s->role.docks[i];
   gd_dock_rt *d = &c->s->dock[i];
@@ -267,9 +359,11 @@ static void dock_measure(step_ctx *c, int i) {
   const int task = task_of(c, i);
   switch (d->state) {
   case GD_DOCK_EXTEND:
-    if (latched || task == GD_TASK_DONE) {
+    if (latched) { /* caught already: the capture task takes it from here */
       set_dock(c, i, GD_DOCK_CAPTURE);
       act_capture(c, i);
+    } else if (task == GD_TASK_DONE) {
+      deployed(c, i);
     } else if (task == GD_TASK_FAILED) {
       set_dock(c, i, GD_DOCK_FAILED);
     }
@@ -409,7 +503,12 @@ static int summary(const step_ctx *c) {
 
 static int meas_ok(const gd_meas *m) {
   if (!all_finite(m->r, 3) || !all_finite(m->v, 3)) return 0;
+  if (!var_ok(m->P_r, 3) || !var_ok(m->P_v, 3)) return 0;
   if (m->n_partners < 0 || m->n_partners > GD_MAX_PARTNERS) return 0;
+  for (int i = 0; i < m->n_partners; i++)
+    if (!m->partners[i].rel_none &&
+        (!var_ok(m->partners[i].rel_sigma_r_m, 3) || !var_ok(m->partners[i].rel_sigma_v_mps, 3)))
+      return 0;
   for (int p = 0; p < GD_MAX_PORTS; p++)
     if (m->port_task[p] < GD_TASK_NONE || m->port_task[p] > GD_TASK_FAILED) return 0;
   return 1;
@@ -447,19 +546,55 @@ static void pose_phase(step_ctx *c) {
     }
     break;
   case GD_APPROACH: {
-    double dr2 = 0.0, v2 = 0.0;
+    /* docs/guidance.md, "The mode machine": every sample of the window
+     * within tol + station_k_sample sigma, their mean within tol +
+     * station_k_sigma mean sigma.  With zero variances the first is the
+     * fixed test and implies the second (a mean of points in a ball lies in
+     * it), which is then not evaluated: truth navigation settles on the
+     * same tick as with the fixed test. */
+    double dr[3], dr2 = 0.0, v2 = 0.0;
     for (int k = 0; k < 3; k++) {
-      const double d = m->r[k] - r->slot[k];
-      dr2 += d * d;
+      dr[k] = m->r[k] - r->slot[k];
+      dr2 += dr[k] * dr[k];
       v2 += m->v[k] * m->v[k];
     }
-    const int in_tol = sqrt(dr2) <= s->p.station_tol_m && sqrt(v2) <= s->p.station_tol_mps;
+    const double sr = sqrt(m->P_r[0] + m->P_r[1] + m->P_r[2]);
+    const double sv = sqrt(m->P_v[0] + m->P_v[1] + m->P_v[2]);
+    const int in_tol = sqrt(dr2) <= s->p.station_tol_m + s->p.station_k_sample * sr &&
+                       sqrt(v2) <= s->p.station_tol_mps + s->p.station_k_sample * sv &&
+                       sr <= s->p.station_max_sigma_m;
     if (!m->approach_done || !in_tol) {
       s->settle_t0_ns = -1;
       break;
     }
-    if (s->settle_t0_ns < 0) s->settle_t0_ns = m->t_ns;
-    if (m->t_ns - s->settle_t0_ns >= s->settle_ns) note_mode(c, GD_STATION);
+    if (s->settle_t0_ns < 0) {
+      s->settle_t0_ns = m->t_ns;
+      s->settle_n = 0;
+      for (int k = 0; k < 3; k++) s->settle_dr[k] = s->settle_v[k] = 0.0;
+      s->settle_sr = s->settle_sv = 0.0;
+    }
+    s->settle_n++;
+    for (int k = 0; k < 3; k++) {
+      s->settle_dr[k] += dr[k];
+      s->settle_v[k] += m->v[k];
+    }
+    s->settle_sr += sr;
+    s->settle_sv += sv;
+    if (m->t_ns - s->settle_t0_ns < s->settle_ns) break;
+    if (s->settle_sr > 0.0 || s->settle_sv > 0.0) {
+      const double n = (double)s->settle_n;
+      double mr[3], mv[3];
+      for (int k = 0; k < 3; k++) {
+        mr[k] = s->settle_dr[k] / n;
+        mv[k] = s->settle_v[k] / n;
+      }
+      if (!(norm3(mr) <= s->p.station_tol_m + s->p.station_k_sigma * s->settle_sr / n &&
+            norm3(mv) <= s->p.station_tol_mps + s->p.station_k_sigma * s->settle_sv / n)) {
+        s->settle_t0_ns = -1; /* the window's mean is off: a new window from the next sample */
+        break;
+      }
+    }
+    note_mode(c, GD_STATION);
     break;
   }
   default: break;
@@ -552,5 +687,16 @@ int gd_event_text(const gd_event *e, char *buf, size_t len) {
   if (e->kind == GD_EV_DOCK)
     return snprintf(buf, len, "dock %d port %d partner %d: %s -> %s", e->dock, e->port, (int)e->partner,
                     gd_dock_state_name(e->from), gd_dock_state_name(e->to));
+  if (e->kind == GD_EV_GATE) {
+    const char *what = e->to == GD_GATE_CLOSED  ? "closed"
+                       : e->to == GD_GATE_OPEN  ? "open"
+                                                : "timed out";
+    const char *then = e->to == GD_GATE_CLOSED ? ", boom held" : e->to == GD_GATE_OPEN ? ", capture" : "";
+    if (e->k_sigma_r_m < 0.0)
+      return snprintf(buf, len, "dock %d port %d partner %d: capture gate %s (no relative estimate)%s", e->dock,
+                      e->port, (int)e->partner, what, then);
+    return snprintf(buf, len, "dock %d port %d partner %d: capture gate %s (relative k sigma %.4f m %.4f m/s)%s",
+                    e->dock, e->port, (int)e->partner, what, e->k_sigma_r_m, e->k_sigma_v_mps, then);
+  }
   return snprintf(buf, len, "%s -> %s", gd_mode_name(e->from), gd_mode_name(e->to));
 }

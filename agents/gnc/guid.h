@@ -42,14 +42,15 @@ extern "C" {
 #define GD_MAX_PORTS 4     /* EHS ports 0..3 (swarm::MAX_EHS) */
 #define GD_MAX_PARTNERS 64 /* partner broadcasts per gd_meas */
 #define GD_MAX_ACTIONS 8   /* per step; at most 1 pose + 1 per dock happen */
-#define GD_MAX_EVENTS 16   /* per step; at most 2 mode + 2 per dock happen */
+#define GD_MAX_EVENTS 16   /* per step; at most 2 mode + 2 per dock happen (a dock's
+                              gate and state events, or a state event and its turn) */
 
 /* Return codes: 0 ok, negative error (one table gives enum and strings). */
 #define GD_ERRNO_MAP(X)                                                                            \
   X(GD_OK, 0, "ok")                                                                                \
   X(GD_EINVAL, -1, "invalid argument (null pointer)")                                              \
-  X(GD_EPARAMS, -2, "params out of range (settle_s, tolerances, approach_s, min_transit_s, "       \
-                    "max_retries)")                                                                \
+  X(GD_EPARAMS, -2, "params out of range (settle_s, tolerances, sigma factors and caps, "          \
+                    "capture envelope and margin, approach_s, min_transit_s, max_retries)")        \
   X(GD_ETIME, -3, "role times: t0_ns < 0, or undock_ns neither -1 nor >= t0_ns")                   \
   X(GD_ESLOT, -4, "role slot pose not finite")                                                     \
   X(GD_EDIR, -5, "role approach_dir not finite or not a unit vector")                              \
@@ -65,8 +66,8 @@ extern "C" {
                    "capture_timeout_s not finite and > 0")                                         \
   X(GD_ETREE, -14, "docking tree: a root with a TREE_CHILD dock, or a non-root with docks but "    \
                    "not exactly one TREE_CHILD dock (it could never join)")                        \
-  X(GD_EMEAS, -15, "meas: r or v not finite, n_partners out of range, or a port_task code "        \
-                   "unknown")                                                                      \
+  X(GD_EMEAS, -15, "meas: r or v not finite, a variance or relative sigma not finite and >= 0, "  \
+                   "n_partners out of range, or a port_task code unknown")                         \
   X(GD_ESTALE, -16, "meas.t_ns not newer than the previous step's")
 
 typedef enum gd_err {
@@ -134,18 +135,52 @@ typedef enum gd_action_kind {
 
 typedef enum gd_event_kind {
   GD_EV_MODE = 1, /* from/to are gd_mode */
-  GD_EV_DOCK = 2  /* from/to are gd_dock_state */
+  GD_EV_DOCK = 2, /* from/to are gd_dock_state */
+  GD_EV_GATE = 3  /* from/to are gd_gate: a deployed dock's capture gate (guid.h, gd_params) */
 } gd_event_kind;
+
+/* The capture gate of a dock in EXTEND whose deployment is done: OPEN, it
+ * goes on to CAPTURE; CLOSED (the relative estimate to its partner too
+ * coarse for the capture envelope), it waits with the boom held.  Events:
+ * OPEN -> CLOSED (the wait starts), CLOSED -> OPEN (it ends, CAPTURE next),
+ * CLOSED -> TIMEOUT (capture_timeout_s of waiting: a failed capture). */
+typedef enum gd_gate {
+  GD_GATE_OPEN = 0,
+  GD_GATE_CLOSED = 1,
+  GD_GATE_TIMEOUT = 2
+} gd_gate;
 
 typedef struct gd_params {
   double settle_s;        /* [s] time in tolerance after the approach before STATION.
                              Default 20 (200 ticks at 10 Hz).  Raise it when a
                              bus still rings through the tolerance after the approach;
                              0..1e6 */
-  double station_tol_m;   /* [m] |r - slot| for STATION.  Default 0.05 (the approach
-                             goto's position tolerance); > 0 */
-  double station_tol_mps; /* [m/s] |v| for STATION.  Default 0.005 (< 0.1 m of drift
-                             over settle_s); > 0 */
+  double station_tol_m;   /* [m] |r - slot| for STATION with an exact estimate.  Default
+                             0.05 (the approach goto's position tolerance); > 0 */
+  double station_tol_mps; /* [m/s] |v| for STATION with an exact estimate.  Default 0.005
+                             (< 0.1 m of drift over settle_s); > 0 */
+  /* The estimate's uncertainty widens the STATION test (docs/guidance.md, "The
+   * mode machine"); with zero variances (truth navigation) it is the fixed
+   * test above.  sigma_r = sqrt(P_r x + y + z), sigma_v likewise. */
+  double station_k_sigma; /* the settle window's mean |r - slot| <= station_tol_m +
+                             k mean sigma_r, and the same for |v|.  Default 3: a cubesat
+                             at its slot passes unless its estimate is off by more than 3
+                             sigma (of the 3-d error's RMS); 0..100 */
+  double station_k_sample;/* one sample with |r - slot| > station_tol_m + k sigma_r (or
+                             the same for v) restarts the window.  Default 6: only an
+                             outlier or a real departure, never the noise; >= station_k_sigma,
+                             <= 100 */
+  double station_max_sigma_m; /* [m] a sample whose sigma_r exceeds this is out of tolerance
+                             (an estimate too coarse to tell).  Default 0.25 (twice relative
+                             GNSS's); > 0 */
+  /* The capture gate (docs/guidance.md, "Dock states"): a deployed dock captures
+   * only when k sigma of the relative estimate to its partner (norm of the
+   * per-axis sigmas) is within the capture envelope times the margin. */
+  double capture_k_sigma; /* Default 3; > 0, <= 100 */
+  double capture_env_m;   /* [m] capture envelope, position.  Default 0.015; > 0 */
+  double capture_env_mps; /* [m/s] capture envelope, velocity.  Default 0.05; > 0 */
+  double capture_margin;  /* fraction of the envelope the k sigma may take.  Default 0.5:
+                             3 sigma_r <= 7.5 mm, 3 sigma_v <= 2.5 cm/s; (0, 1] */
   double approach_s;      /* [s] approach goto duration.  Default 120 (the paper's
                              deployments take 120 s too); > 0 */
   double min_transit_s;   /* [s] shortest transit when the role starts late.  Default 60;
@@ -193,11 +228,19 @@ typedef struct gd_partner {
   int valid;               /* nonzero: a usable broadcast (fresh, from a live agent) */
   int mode;                /* AgentStatus.mode (unknown codes: not at its slot) */
   int joined;              /* AgentStatus.joined */
+  int rel_none;            /* nonzero: no relative estimate of this partner (its relative
+                              filter does not run): the capture gate is closed.  0 with
+                              zero sigmas: an exact one (truth navigation) */
+  double rel_sigma_r_m[3]; /* [m] 1-sigma per LVLH axis of the partner's position relative
+                              to this cubesat, >= 0 (read when rel_none is 0) */
+  double rel_sigma_v_mps[3]; /* [m/s] the same for the relative velocity */
 } gd_partner;
 
 typedef struct gd_meas {
   int64_t t_ns;                        /* [ns] sim time of this tick, newer than the last */
   double r[3], v[3];                   /* [m], [m/s] navigation estimate, LVLH */
+  double P_r[3], P_v[3];               /* [m^2], [m^2/s^2] its variances per LVLH axis, >= 0
+                                          (0: an exact estimate, truth navigation) */
   int transit_done;                    /* nonzero: the transit's plan time is over */
   int approach_done;                   /* nonzero: the approach goto's time is over */
   int latched[GD_MAX_PORTS];           /* nonzero: port p's end effector latched */
@@ -230,9 +273,12 @@ typedef struct gd_action {
 typedef struct gd_event {
   int kind;                /* gd_event_kind */
   int from, to;            /* gd_mode (GD_EV_MODE) or gd_dock_state (GD_EV_DOCK) */
-  int dock, port;          /* GD_EV_DOCK: dock index and port; -1 for a mode event */
-  int32_t partner;         /* GD_EV_DOCK: partner id; 0 for a mode event */
+  int dock, port;          /* GD_EV_DOCK, GD_EV_GATE: dock index and port; -1 for a mode event */
+  int32_t partner;         /* GD_EV_DOCK, GD_EV_GATE: partner id; 0 for a mode event */
   int64_t t_ns;            /* [ns] the step's time */
+  double k_sigma_r_m;      /* GD_EV_GATE: capture_k_sigma times the relative position sigma
+                              [m], -1 no relative estimate; 0 otherwise */
+  double k_sigma_v_mps;    /* GD_EV_GATE: the same for the velocity [m/s] */
 } gd_event;
 
 typedef struct gd_out {
@@ -251,6 +297,8 @@ typedef struct gd_dock_rt {
   int retry;               /* the RELEASE/RETRACT is a retry: back to WAIT after */
   int failures;            /* failed captures and breakaways so far */
   uint32_t seq;            /* seq of the newest action on this dock's port, 0 none */
+  int64_t gate_t0_ns;      /* [ns] EXTEND, deployed: when the capture gate was first found
+                              closed, -1 not waiting */
 } gd_dock_rt;
 
 /* Caller-allocated; fields readable, written only by gd_*.  No padding but
@@ -262,6 +310,10 @@ typedef struct gd_state {
   int64_t last_t_ns;       /* [ns] time of the last accepted step */
   int64_t settle_ns;       /* [ns] settle_s */
   int64_t settle_t0_ns;    /* [ns] first sample of the current in-tolerance run, -1 none */
+  int64_t settle_n;        /* samples in that run */
+  double settle_dr[3];     /* [m] their sum of r - slot */
+  double settle_v[3];      /* [m/s] their sum of v */
+  double settle_sr, settle_sv; /* [m], [m/s] their sum of sigma_r, sigma_v */
   int has_role;            /* 0: no role, IDLE forever */
   int mode;                /* gd_mode */
   int joined;
@@ -289,8 +341,11 @@ int gd_joined(const gd_state *s);
 const char *gd_mode_name(int mode);
 const char *gd_dock_state_name(int st);
 const char *gd_action_name(int kind);
-/* Event text: "transit -> approach", or "dock 1 port 2 partner 5: wait ->
- * extend".  Returns snprintf's count, GD_EINVAL for a null event or buffer. */
+/* Event text: "transit -> approach", "dock 1 port 2 partner 5: wait ->
+ * extend", or for a gate "dock 1 port 2 partner 5: capture gate closed
+ * (relative k sigma 0.0210 m 0.0040 m/s), boom held" (also "capture gate
+ * open (...)", "capture gate timed out (...)", "(no relative estimate)").
+ * Returns snprintf's count, GD_EINVAL for a null event or buffer. */
 int gd_event_text(const gd_event *e, char *buf, size_t len);
 
 #ifdef __cplusplus

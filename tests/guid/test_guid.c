@@ -1303,13 +1303,23 @@ static void names(void) {
   SD_CHECK(strcmp(gd_action_name(0), "?") == 0);
   SD_CHECK(GD_EDGE_TREE_CHILD == 0 && GD_EDGE_TREE_PARENT == 1 && GD_EDGE_CLOSING == 2); /* swarm::Task.edge_type */
   char buf[96];
-  gd_event e = {GD_EV_MODE, GD_TRANSIT, GD_APPROACH, -1, -1, 0, 0};
+  gd_event e = {GD_EV_MODE, GD_TRANSIT, GD_APPROACH, -1, -1, 0, 0, 0.0, 0.0};
   gd_event_text(&e, buf, sizeof buf);
   SD_CHECK(strcmp(buf, "transit -> approach") == 0);
-  gd_event f = {GD_EV_DOCK, GD_DOCK_WAIT, GD_DOCK_EXTEND, 1, 2, 5, 0};
+  gd_event f = {GD_EV_DOCK, GD_DOCK_WAIT, GD_DOCK_EXTEND, 1, 2, 5, 0, 0.0, 0.0};
   gd_event_text(&f, buf, sizeof buf);
   SD_CHECK(strcmp(buf, "dock 1 port 2 partner 5: wait -> extend") == 0);
   printf("event text: \"%s\"\n", buf);
+  char big[160];
+  gd_event g = {GD_EV_GATE, GD_GATE_OPEN, GD_GATE_CLOSED, 1, 2, 5, 0, 0.021, 0.004};
+  gd_event_text(&g, big, sizeof big);
+  SD_CHECK(strcmp(big, "dock 1 port 2 partner 5: capture gate closed (relative k sigma 0.0210 m 0.0040 m/s), "
+                       "boom held") == 0);
+  printf("event text: \"%s\"\n", big);
+  g.to = GD_GATE_TIMEOUT;
+  g.k_sigma_r_m = g.k_sigma_v_mps = -1.0;
+  gd_event_text(&g, big, sizeof big);
+  SD_CHECK(strcmp(big, "dock 1 port 2 partner 5: capture gate timed out (no relative estimate)") == 0);
   SD_CHECK(gd_event_text(NULL, buf, sizeof buf) < 0);
 }
 
