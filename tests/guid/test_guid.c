@@ -259,6 +259,209 @@ static void settle_full(void) {
   SD_CHECK(st == done);
 }
 
+/* ---- settle on a noisy estimate: the covariance-derived test ------------ */
+
+/* A fixed-seed 64-bit LCG (Knuth's MMIX constants) and an Irwin-Hall
+ * normal (12 uniforms - 6: mean 0, variance 1, within +-6): deterministic
+ * and free of libm, so every platform draws the same noise. */
+typedef struct lcg {
+  uint64_t x;
+} lcg;
+
+static double lcg_uniform(lcg *g) {
+  g->x = g->x * 6364136223846793005ULL + 1442695040888963407ULL;
+  return (double)(g->x >> 11) * (1.0 / 9007199254740992.0); /* [0, 1) from the top 53 bits */
+}
+
+static double lcg_normal(lcg *g) {
+  double s = 0.0;
+  for (int i = 0; i < 12; i++) s += lcg_uniform(g);
+  return s - 6.0;
+}
+
+/* The estimates of a cubesat truly at slot + offset[], at rest: the truth
+ * plus white noise of sig_r [m] and sig_v [m/s] per axis, n ticks from a
+ * seed (r - slot, v). */
+typedef struct noisy_sample {
+  double dr[3], v[3];
+} noisy_sample;
+
+static void noisy_samples(uint64_t seed, const double offset[3], double sig_r, double sig_v, int64_t n,
+                          noisy_sample *sm) {
+  lcg g = {seed};
+  for (int64_t t = 0; t < n; t++)
+    for (int k = 0; k < 3; k++) {
+      sm[t].dr[k] = offset[k] + sig_r * lcg_normal(&g);
+      sm[t].v[k] = sig_v * lcg_normal(&g);
+    }
+}
+
+/* An APPROACH agent (approach done from its first tick) fed sm[0 .. n-1]
+ * as its estimates, reporting variances rep_r^2, rep_v^2 per axis: the
+ * tick (index into sm) at which it reached STATION, -1 none. */
+static int64_t settle_on(const gd_params *p, const noisy_sample *sm, int64_t n, double rep_r, double rep_v) {
+  gd_role r = base_role(5);
+  drv d;
+  memset(&d, 0, sizeof d);
+  if (gd_init(&d.g, p, &r) != 0) return -2;
+  if (drv_step(&d) != 0 || d.o.mode != GD_TRANSIT) return -2;
+  d.m.transit_done = 1;
+  if (drv_step(&d) != 0 || d.o.mode != GD_APPROACH) return -2;
+  d.m.approach_done = 1;
+  for (int k = 0; k < 3; k++) {
+    d.m.P_r[k] = rep_r * rep_r;
+    d.m.P_v[k] = rep_v * rep_v;
+  }
+  for (int64_t t = 0; t < n; t++) {
+    for (int k = 0; k < 3; k++) {
+      d.m.r[k] = r.slot[k] + sm[t].dr[k];
+      d.m.v[k] = sm[t].v[k];
+    }
+    if (drv_step(&d) != 0) return -3;
+    if (d.o.mode == GD_STATION) return t;
+  }
+  return -1;
+}
+
+static int64_t noisy_settle(const gd_params *p, uint64_t seed, const double offset[3], double sig_r, double sig_v,
+                            double rep_r, double rep_v, int64_t n, noisy_sample *sm) {
+  noisy_samples(seed, offset, sig_r, sig_v, n, sm);
+  return settle_on(p, sm, n, rep_r, rep_v);
+}
+
+/* The fixed rule (every tick within station_tol_m, station_tol_mps for
+ * settle_s, counted from the first in-tolerance tick, one out restarts) on
+ * recorded samples: the tick it settles, -1 none. */
+static int64_t fixed_rule(const gd_params *p, const noisy_sample *sm, int64_t n) {
+  const int64_t S = llround(p->settle_s * 10.0); /* 10 Hz */
+  int64_t t0 = -1;
+  for (int64_t t = 0; t < n; t++) {
+    double dr2 = 0.0, v2 = 0.0;
+    for (int k = 0; k < 3; k++) {
+      dr2 += sm[t].dr[k] * sm[t].dr[k];
+      v2 += sm[t].v[k] * sm[t].v[k];
+    }
+    if (!(sqrt(dr2) <= p->station_tol_m && sqrt(v2) <= p->station_tol_mps)) {
+      t0 = -1;
+      continue;
+    }
+    if (t0 < 0) t0 = t;
+    if (t - t0 >= S) return t;
+  }
+  return -1;
+}
+
+static void settle_noisy(void) {
+  gd_params p;
+  gd_default_params(&p); /* settle 20 s = 200 ticks, 5 cm, 5 mm/s, k 3 and 6 */
+  const int64_t S = 200, N = 6000;
+  static noisy_sample sm[6000];
+  const double at_slot[3] = {0.0, 0.0, 0.0};
+  /* truly at the slot, relative-GNSS-like noise (0.07 m, 4 mm/s per axis)
+   * and its honest variances: STATION after the full window, every seed */
+  int worst = 0;
+  for (uint64_t seed = 1; seed <= 20; seed++) {
+    const int64_t st = noisy_settle(&p, seed, at_slot, 0.07, 0.004, 0.07, 0.004, N, sm);
+    SD_CHECK(st == S); /* the first window: no tick is beyond 6 sigma, its mean within 3 */
+    if (st > worst) worst = (int)st;
+    /* the fixed rule on the very same estimates never settles */
+    SD_CHECK(fixed_rule(&p, sm, N) == -1);
+  }
+  printf("settle noisy: at the slot, sigma 0.07 m: station after %d ticks at worst (20 seeds); the fixed "
+         "5 cm rule: never in %lld ticks\n", worst, (long long)N);
+  /* the same estimates without their variances (the fixed test): never */
+  SD_CHECK(noisy_settle(&p, 1, at_slot, 0.07, 0.004, 0.0, 0.0, N, sm) == -1);
+  /* truly 0.5 m off (> 5 cm + 3 sigma_r = 0.41 m), same noise: never */
+  const double off[3] = {0.5, 0.0, 0.0};
+  const double off_diag[3] = {0.3, -0.3, 0.2}; /* |.| 0.469 m */
+  for (uint64_t seed = 1; seed <= 5; seed++) {
+    SD_CHECK(noisy_settle(&p, seed, off, 0.07, 0.004, 0.07, 0.004, N, sm) == -1);
+    SD_CHECK(noisy_settle(&p, seed, off_diag, 0.07, 0.004, 0.07, 0.004, N, sm) == -1);
+  }
+  /* the bands exactly, noise-free, reported sigma 0.07 m per axis (sigma_r
+   * 0.07 sqrt 3): a steady offset just inside 5 cm + 3 sigma_r settles after
+   * the window; just outside, every tick is inside 6 sigma but the window's
+   * mean is not: never */
+  const double sr = 0.07 * sqrt(3.0), band3 = 0.05 + 3.0 * sr;
+  const double in3[3] = {band3 - 1e-3, 0.0, 0.0}, out3[3] = {band3 + 1e-3, 0.0, 0.0};
+  SD_CHECK(noisy_settle(&p, 1, in3, 0.0, 0.0, 0.07, 0.004, N, sm) == S);
+  SD_CHECK(noisy_settle(&p, 1, out3, 0.0, 0.0, 0.07, 0.004, N, sm) == -1);
+  /* the velocity band the same way: |v| mean just outside 5 mm/s + 3 sigma_v */
+  {
+    gd_role r = base_role(5);
+    drv d;
+    memset(&d, 0, sizeof d);
+    SD_CHECK(gd_init(&d.g, &p, &r) == 0);
+    SD_CHECK(drv_step(&d) == 0);
+    d.m.transit_done = 1;
+    SD_CHECK(drv_step(&d) == 0 && d.o.mode == GD_APPROACH);
+    d.m.approach_done = 1;
+    memcpy(d.m.r, r.slot, sizeof d.m.r);
+    for (int k = 0; k < 3; k++) d.m.P_v[k] = 0.004 * 0.004;
+    d.m.v[1] = 0.005 + 3.0 * 0.004 * sqrt(3.0) + 1e-4;
+    int settled = 0;
+    for (int k = 0; k < 2000; k++) {
+      SD_CHECK(drv_step(&d) == 0);
+      settled |= d.o.mode == GD_STATION;
+    }
+    SD_CHECK(!settled);
+  }
+}
+
+/* One outlier tick (beyond 6 sigma) restarts the window, one inside does
+ * not; a sigma_r above station_max_sigma_m never settles. */
+static void settle_outlier(void) {
+  gd_params p;
+  gd_default_params(&p);
+  const int64_t S = 200;
+  const double sig = 0.07, sr = sig * sqrt(3.0);
+  for (int c = 0; c < 4; c++) {
+    gd_role r = base_role(5);
+    drv d;
+    memset(&d, 0, sizeof d);
+    SD_CHECK(gd_init(&d.g, &p, &r) == 0);
+    SD_CHECK(drv_step(&d) == 0);
+    d.m.transit_done = 1;
+    SD_CHECK(drv_step(&d) == 0 && d.o.mode == GD_APPROACH);
+    d.m.approach_done = 1;
+    const double rep = c == 3 ? 0.25 / sqrt(3.0) * 1.001 : sig; /* c 3: sigma_r just over the cap */
+    for (int k = 0; k < 3; k++) d.m.P_r[k] = rep * rep;
+    const int64_t bad = 100;
+    int64_t st = -1;
+    for (int64_t t = 0; t < 1000 && st < 0; t++) {
+      memcpy(d.m.r, r.slot, sizeof d.m.r);
+      d.m.v[0] = 0.0;
+      if (t == bad && c == 0) d.m.r[2] += 0.05 + 5.9 * sr; /* inside 6 sigma: kept */
+      if (t == bad && c == 1) d.m.r[2] += 0.05 + 6.1 * sr; /* beyond: restart */
+      if (t == bad && c == 2) d.m.v[0] = 0.0051;          /* no velocity variance: the fixed 5 mm/s */
+      SD_CHECK(drv_step(&d) == 0);
+      if (d.o.mode == GD_STATION) st = t;
+    }
+    const int64_t expect = c == 0 ? S : c == 3 ? -1 : bad + 1 + S;
+    printf("settle outlier case %d: station at %lld (expected %lld)\n", c, (long long)st, (long long)expect);
+    SD_CHECK(st == expect);
+  }
+}
+
+/* With zero variances the settle tick is that of the fixed rule, tick for
+ * tick, on noisy estimates that go in and out of the 5 cm / 5 mm/s ball. */
+static void settle_zero_variance(void) {
+  gd_params p;
+  gd_default_params(&p);
+  p.settle_s = 5.0; /* 50 ticks; the noise below leaves about 7 % of the ticks out of tolerance */
+  static noisy_sample sm[20000];
+  int n_settled = 0, n_late = 0;
+  for (uint64_t seed = 1; seed <= 40; seed++) {
+    const int64_t st = noisy_settle(&p, seed, (const double[3]){0.0, 0.0, 0.0}, 0.016, 0.0014, 0.0, 0.0, 20000, sm);
+    SD_CHECK(st == fixed_rule(&p, sm, 20000));
+    n_settled += st >= 0;
+    n_late += st > 50; /* restarted at least once */
+  }
+  printf("settle zero variance: 40 noisy runs, %d settled (%d after restarts), each on the fixed rule's tick\n",
+         n_settled, n_late);
+  SD_CHECK(n_settled >= 20 && n_late >= 20);
+}
+
 /* ---- the turn rule, every combination ------------------------------------ */
 
 static int spec_at_slot(int mode) {
@@ -413,6 +616,148 @@ static void capture_retry(void) {
            n_capture, n_retract);
     SD_CHECK(n_capture == retries[c] + 1 && n_retract == retries[c] && n_extend == retries[c] + 1);
   }
+}
+
+/* ---- the capture gate ----------------------------------------------------- */
+
+static int has_gate_event(const gd_out *o, int dock, int from, int to) {
+  for (int i = 0; i < o->n_events; i++)
+    if (o->events[i].kind == GD_EV_GATE && o->events[i].dock == dock && o->events[i].from == from &&
+        o->events[i].to == to)
+      return 1;
+  return 0;
+}
+
+/* The relative estimate of partner entry 0: sigma norms sr [m], sv [m/s]
+ * spread evenly over the axes; none < 0: no relative estimate. */
+static void set_rel(gd_meas *m, double sr, double sv) {
+  gd_partner *pa = &m->partners[0];
+  pa->rel_none = sr < 0.0;
+  for (int k = 0; k < 3; k++) {
+    pa->rel_sigma_r_m[k] = sr < 0.0 ? 0.0 : sr / sqrt(3.0);
+    pa->rel_sigma_v_mps[k] = sv < 0.0 ? 0.0 : sv / sqrt(3.0);
+  }
+}
+
+/* A deployed dock waits in EXTEND, boom held, while 3 sigma of the relative
+ * estimate exceeds half the envelope (7.5 mm, 2.5 cm/s), and captures once
+ * it does not. */
+static void capture_gate(void) {
+  const gd_params p = test_params();
+  /* sigma_r, sigma_v of the wait, and what opens it */
+  static const double wait_r[4] = {0.02, 0.002, -1.0, 0.0025 + 1e-6};
+  static const double wait_v[4] = {0.0, 0.0085, -1.0, 0.0};
+  for (int c = 0; c < 4; c++) {
+    drv d;
+    child_at_station(&d, &p, 0);
+    const gd_action ext = *find_action(&d.o, GD_ACT_EXTEND);
+    set_rel(&d.m, wait_r[c], wait_v[c]);
+    report(&d.m, &ext, GD_TASK_DONE);
+    SD_CHECK(drv_step(&d) == 0);
+    SD_CHECK(d.o.n_actions == 0 && d.o.dock[0] == GD_DOCK_EXTEND && d.o.mode == GD_EXTEND);
+    SD_CHECK(d.o.n_events == 1 && has_gate_event(&d.o, 0, GD_GATE_OPEN, GD_GATE_CLOSED));
+    const double ks_r = d.o.n_events ? d.o.events[0].k_sigma_r_m : 0.0;
+    SD_CHECK(c == 2 ? ks_r == -1.0 : fabs(ks_r - 3.0 * wait_r[c]) < 1e-12);
+    /* waiting: no action, no event, for less than the capture timeout (20 s) */
+    int quiet = 1;
+    for (int k = 0; k < 150; k++)
+      if (drv_step(&d) != 0 || d.o.n_actions || d.o.n_events || d.o.dock[0] != GD_DOCK_EXTEND ||
+          d.o.mode != GD_EXTEND)
+        quiet = 0;
+    SD_CHECK(quiet);
+    /* 2 mm, 2 mm/s: 3 sigma 6 mm <= 7.5 mm, 6 mm/s <= 25 mm/s: open */
+    set_rel(&d.m, 0.002, 0.002);
+    SD_CHECK(drv_step(&d) == 0);
+    const gd_action *a = find_action(&d.o, GD_ACT_CAPTURE);
+    SD_CHECK(a != NULL && d.o.n_actions == 1 && d.o.dock[0] == GD_DOCK_CAPTURE && d.o.mode == GD_CAPTURE);
+    SD_CHECK(d.o.n_events >= 2 && d.o.events[0].kind == GD_EV_GATE && d.o.events[0].to == GD_GATE_OPEN &&
+             has_dock_event(&d.o, 0, GD_DOCK_EXTEND, GD_DOCK_CAPTURE));
+  }
+  /* open on the first look (sigma_r just inside the bound, truth's zeros):
+   * capture at once, no gate event */
+  static const double open_r[2] = {0.0024, 0.0};
+  for (int c = 0; c < 2; c++) {
+    drv d;
+    child_at_station(&d, &p, 0);
+    const gd_action ext = *find_action(&d.o, GD_ACT_EXTEND);
+    set_rel(&d.m, open_r[c], 0.0);
+    report(&d.m, &ext, GD_TASK_DONE);
+    SD_CHECK(drv_step(&d) == 0);
+    SD_CHECK(find_action(&d.o, GD_ACT_CAPTURE) != NULL && d.o.dock[0] == GD_DOCK_CAPTURE);
+    SD_CHECK(d.o.n_events == 2 && !has_gate_event(&d.o, 0, GD_GATE_CLOSED, GD_GATE_OPEN));
+  }
+  /* the partner's port latched already: capture whatever the gate */
+  {
+    drv d;
+    child_at_station(&d, &p, 0);
+    set_rel(&d.m, -1.0, -1.0);
+    d.m.latched[2] = 1;
+    d.m.latch_peer[2] = 2;
+    d.m.latch_peer_port[2] = 1;
+    SD_CHECK(drv_step(&d) == 0 && find_action(&d.o, GD_ACT_CAPTURE) != NULL);
+  }
+  printf("capture gate: held at 2 cm, 8.5 mm/s, none and 2.5 mm; open at 2 mm\n");
+}
+
+/* A wait of capture_timeout_s at a closed gate is a failed capture: the
+ * retry path (retract, wait, extend again), then FAILED beyond max_retries. */
+static void capture_gate_timeout(void) {
+  gd_params p = test_params();
+  p.max_retries = 1;
+  drv d;
+  child_at_station(&d, &p, 0);
+  gd_action ext = *find_action(&d.o, GD_ACT_EXTEND);
+  set_rel(&d.m, 0.02, 0.0);
+  const int64_t T = 200; /* capture_timeout_s 20 s */
+  for (int attempt = 0; attempt < 2; attempt++) {
+    report(&d.m, &ext, GD_TASK_DONE);
+    SD_CHECK(drv_step(&d) == 0 && has_gate_event(&d.o, 0, GD_GATE_OPEN, GD_GATE_CLOSED));
+    const int64_t t0 = d.tick - 1;
+    int64_t t_out = -1;
+    for (int k = 0; k < 1000 && t_out < 0; k++) {
+      SD_CHECK(drv_step(&d) == 0);
+      if (d.o.dock[0] != GD_DOCK_EXTEND) t_out = d.tick - 1;
+    }
+    printf("gate timeout, attempt %d: closed at tick %lld, timed out at %lld (expected %lld)\n", attempt,
+           (long long)t0, (long long)t_out, (long long)(t0 + T));
+    SD_CHECK(t_out == t0 + T);
+    SD_CHECK(has_gate_event(&d.o, 0, GD_GATE_CLOSED, GD_GATE_TIMEOUT));
+    if (attempt == 1) {
+      SD_CHECK(has_dock_event(&d.o, 0, GD_DOCK_EXTEND, GD_DOCK_FAILED) && d.o.mode == GD_FAILED &&
+               d.o.n_actions == 0);
+      break;
+    }
+    const gd_action *a = find_action(&d.o, GD_ACT_RETRACT);
+    SD_CHECK(a != NULL && d.o.n_actions == 1 && has_dock_event(&d.o, 0, GD_DOCK_EXTEND, GD_DOCK_RETRACT));
+    SD_CHECK(d.o.mode == GD_CAPTURE); /* a retry */
+    if (a == NULL) return;
+    report(&d.m, a, GD_TASK_DONE);
+    SD_CHECK(drv_step(&d) == 0 && has_dock_event(&d.o, 0, GD_DOCK_RETRACT, GD_DOCK_WAIT) &&
+             has_dock_event(&d.o, 0, GD_DOCK_WAIT, GD_DOCK_EXTEND));
+    a = find_action(&d.o, GD_ACT_EXTEND);
+    SD_CHECK(a != NULL);
+    if (a == NULL) return;
+    ext = *a;
+    /* a new wait counts from its own start, not the first one's */
+    for (int k = 0; k < 30; k++) SD_CHECK(drv_step(&d) == 0 && d.o.n_events == 0);
+  }
+  /* an undock during the wait retracts for good, no gate event */
+  gd_role r = base_role(1);
+  r.docks[0] = mk_dock(2, 2, 1, GD_EDGE_TREE_CHILD);
+  r.n_docks = 1;
+  r.undock_ns = ns_of(100.0);
+  memset(&d, 0, sizeof d);
+  SD_CHECK(gd_init(&d.g, &p, &r) == 0);
+  set_partner(&d.m, 0, 2, 1, GD_HOLD, 1);
+  SD_CHECK(drive_to_station(&d) == 0);
+  ext = *find_action(&d.o, GD_ACT_EXTEND);
+  set_rel(&d.m, 0.02, 0.0);
+  report(&d.m, &ext, GD_TASK_DONE);
+  SD_CHECK(drv_step(&d) == 0 && has_gate_event(&d.o, 0, GD_GATE_OPEN, GD_GATE_CLOSED));
+  SD_CHECK(d.tick < 1000 - T);
+  d.tick = 1000;
+  SD_CHECK(drv_step(&d) == 0 && has_dock_event(&d.o, 0, GD_DOCK_EXTEND, GD_DOCK_RETRACT));
+  SD_CHECK(find_action(&d.o, GD_ACT_RETRACT) != NULL && d.o.n_events == 2 && d.o.mode == GD_UNDOCK);
 }
 
 static void deploy_failed(void) {
@@ -1323,7 +1668,8 @@ static void names(void) {
   SD_CHECK(gd_event_text(NULL, buf, sizeof buf) < 0);
 }
 
-SD_TEST_MAIN(SD_CASE(transit_action), SD_CASE(settle_full), SD_CASE(turn_rule), SD_CASE(capture_retry),
+SD_TEST_MAIN(SD_CASE(transit_action), SD_CASE(settle_full), SD_CASE(settle_noisy), SD_CASE(settle_outlier),
+             SD_CASE(settle_zero_variance), SD_CASE(capture_gate), SD_CASE(capture_gate_timeout), SD_CASE(turn_rule), SD_CASE(capture_retry),
              SD_CASE(deploy_failed), SD_CASE(breakaway), SD_CASE(early_latch), SD_CASE(capture_done_unlatched),
              SD_CASE(joined_rule), SD_CASE(wrong_peer), SD_CASE(hexagon), SD_CASE(undock),
              SD_CASE(bad_roles), SD_CASE(determinism), SD_CASE(names))
