@@ -122,6 +122,20 @@ const rec_event *rec_find_event(const recorder *r, const char *kind) {
   return NULL;
 }
 
+void rec_nav_error(const rec_nav *n, const swarm_Truth *t, rec_nav_err *out) {
+  double e2 = 0.0, nees = 0.0;
+  int nees_ok = 1;
+  for (int k = 0; k < 3; k++) {
+    out->e[k] = n->r[k] - t->r_LVLH[k];
+    e2 += out->e[k] * out->e[k];
+    if (n->P[k] > 0.0) nees += out->e[k] * out->e[k] / n->P[k];
+    else nees_ok = 0;
+  }
+  out->pos_m = sqrt(e2);
+  out->att_rad = att_error_angle(t->q_LVLH_B, n->q);
+  out->nees_pos = nees_ok ? nees : NAN;
+}
+
 static FILE *open_in(const char *dir, const char *name) {
   char path[4096];
   snprintf(path, sizeof path, "%s/%s", dir, name);
@@ -168,17 +182,11 @@ static void write_nav(const recorder *r, FILE *f) {
       fputs(",,,,,,\n", f);
       continue;
     }
-    double e[3], e2 = 0.0, nees = 0.0;
-    int nees_ok = 1;
-    for (int k = 0; k < 3; k++) {
-      e[k] = n->r[k] - t->r_LVLH[k];
-      e2 += e[k] * e[k];
-      if (n->P[k] > 0.0) nees += e[k] * e[k] / n->P[k];
-      else nees_ok = 0;
-    }
-    for (int k = 0; k < 3; k++) fprintf(f, "," G17, e[k]);
-    fprintf(f, "," G17 "," G17 ",", sqrt(e2), att_error_angle(t->q_LVLH_B, n->q));
-    if (nees_ok) fprintf(f, G17, nees);
+    rec_nav_err err;
+    rec_nav_error(n, t, &err);
+    for (int k = 0; k < 3; k++) fprintf(f, "," G17, err.e[k]);
+    fprintf(f, "," G17 "," G17 ",", err.pos_m, err.att_rad);
+    if (!isnan(err.nees_pos)) fprintf(f, G17, err.nees_pos);
     fputc('\n', f);
   }
 }

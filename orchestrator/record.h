@@ -40,6 +40,16 @@ typedef struct recorder {
   size_t n_nav, cap_nav;
 } recorder;
 
+/* An estimate's error against the Truth of its tick: telemetry/nav.csv's
+ * ex_m .. nees_pos and the summary's nav block compute it here. */
+typedef struct rec_nav_err {
+  double e[3];     /* [m] r - r_LVLH of the truth, LVLH */
+  double pos_m;    /* [m] |e| */
+  double att_rad;  /* [rad] att_error_angle(truth q_LVLH_B, q) */
+  double nees_pos; /* 3-dof position NEES sum_k e_k^2 / P[k]; NAN unless P[0..2] are all > 0 (truth) */
+} rec_nav_err;
+void rec_nav_error(const rec_nav *n, const swarm_Truth *t, rec_nav_err *out);
+
 int rec_add_truth(recorder *r, const swarm_Truth *t);
 int rec_add_event(recorder *r, const swarm_Event *e);
 /* An AgentStatus of a control tick (an agent's hello, tick < 0, is skipped). */
