@@ -183,11 +183,129 @@ static void write_formation(FILE *f, const scn_scenario *s, const report_run *ru
   fprintf(f, "]}");
 }
 
+/* A NEES sample of the agent at scenario position `a`, for the percentile. */
+typedef struct nees_sample {
+  double v;
+  size_t a;
+} nees_sample;
+
+static int cmp_nees(const void *pa, const void *pb) {
+  const nees_sample *x = pa, *y = pb;
+  if (x->a != y->a) return x->a < y->a ? -1 : 1;
+  return (x->v > y->v) - (x->v < y->v);
+}
+
+/* The scenario position of agent `id`; rows come in agent order within a
+ * tick, so the one after `hint` is tried first. */
+static size_t agent_pos(const scn_scenario *s, int32_t id, size_t hint) {
+  if (hint + 1 < s->n_agents && s->agents[hint + 1].id == id) return hint + 1;
+  if (hint < s->n_agents && s->agents[hint].id == id) return hint;
+  return scn_agent_index(s, id);
+}
+
+int report_nav_of(const scn_scenario *s, const recorder *r, report_nav *out) {
+  memset(out, 0, s->n_agents * sizeof *out);
+  nees_sample *ns = malloc((r->n_nav ? r->n_nav : 1) * sizeof *ns);
+  if (!ns) return -ENOMEM;
+  /* sums of squares and of trace(P_r)/3 in the RMS fields until the end */
+  size_t n_ns = 0, a = 0;
+  for (size_t i = 0; i < r->n_nav; i++) {
+    const rec_nav *n = &r->nav[i];
+    a = agent_pos(s, n->agent, a);
+    if (a >= s->n_agents || n->tier < 0 || n->tier >= OCODEC_N_TIERS) continue;
+    report_nav *o = &out[a];
+    report_nav_tier *ti = &o->tier[n->tier];
+    ti->ticks++;
+    const swarm_Truth *t = rec_truth_at(r, n->tick, n->agent);
+    if (!t) continue;
+    rec_nav_err e;
+    rec_nav_error(n, t, &e);
+    ti->n++;
+    ti->pos_rms_m += e.pos_m * e.pos_m;
+    ti->att_rms_rad += e.att_rad * e.att_rad;
+    ti->pos_max_m = ti->n == 1 ? e.pos_m : fmax(ti->pos_max_m, e.pos_m);
+    ti->att_max_rad = ti->n == 1 ? e.att_rad : fmax(ti->att_max_rad, e.att_rad);
+    ti->sigma_pos_rms_m += (n->P[0] + n->P[1] + n->P[2]) / 3.0;
+    o->samples++;
+    if (isnan(e.nees_pos)) continue;
+    o->nees_n++;
+    o->nees_pos_mean += e.nees_pos;
+    ns[n_ns++] = (nees_sample){e.nees_pos, a};
+  }
+  qsort(ns, n_ns, sizeof *ns, cmp_nees);
+  size_t first = 0; /* ns[first ..) are agent a's, ascending */
+  for (a = 0; a < s->n_agents; a++) {
+    report_nav *o = &out[a];
+    for (int k = 0; k < OCODEC_N_TIERS; k++) {
+      report_nav_tier *ti = &o->tier[k];
+      const double m = (double)ti->n;
+      ti->pos_rms_m = ti->n ? sqrt(ti->pos_rms_m / m) : NAN;
+      ti->att_rms_rad = ti->n ? sqrt(ti->att_rms_rad / m) : NAN;
+      ti->sigma_pos_rms_m = ti->n ? sqrt(ti->sigma_pos_rms_m / m) : NAN;
+      if (!ti->n) ti->pos_max_m = ti->att_max_rad = NAN;
+    }
+    o->nees_pos_mean = o->nees_n ? o->nees_pos_mean / (double)o->nees_n : NAN;
+    o->nees_pos_p95 = NAN;
+    if (o->nees_n) {
+      const size_t rank = (95 * o->nees_n + 99) / 100; /* ceil(0.95 n), 1 .. n, in integers */
+      o->nees_pos_p95 = ns[first + rank - 1].v;
+    }
+    first += o->nees_n;
+  }
+  free(ns);
+  return 0;
+}
+
+/* The agent's nav block (docs/outputs.md, "Summary"): the mode alone in
+ * truth, else the tiers it visited, in code order, and the NEES. */
+static void write_agent_nav(FILE *f, const scn_scenario *s, const report_nav *o) {
+  if (s->navigation == SCN_NAV_TRUTH) {
+    fprintf(f, "{\"mode\": \"truth\"}");
+    return;
+  }
+  fprintf(f, "{\"mode\": \"estimated\", \"samples\": %zu, \"nees_pos_mean\": ", o->samples);
+  jnum(f, o->nees_pos_mean);
+  fprintf(f, ", \"nees_pos_p95\": ");
+  jnum(f, o->nees_pos_p95);
+  fprintf(f, ", \"tiers\": {");
+  int first = 1;
+  for (int k = 0; k < OCODEC_N_TIERS; k++) {
+    const report_nav_tier *ti = &o->tier[k];
+    const char *name = ocodec_tier_name(k);
+    if (!ti->ticks || !name) continue;
+    fprintf(f, "%s\n        \"%s\": {\"time_s\": ", first ? "" : ",", name);
+    first = 0;
+    jnum(f, s->control_hz ? (double)ti->ticks / (double)s->control_hz : NAN);
+    const struct {
+      const char *key;
+      double v;
+    } st[] = {{"pos_rms_m", ti->pos_rms_m},     {"pos_max_m", ti->pos_max_m},
+              {"att_rms_rad", ti->att_rms_rad}, {"att_max_rad", ti->att_max_rad},
+              {"sigma_pos_rms_m", ti->sigma_pos_rms_m}};
+    for (size_t j = 0; j < sizeof st / sizeof st[0]; j++) {
+      fprintf(f, ", \"%s\": ", st[j].key);
+      jnum(f, st[j].v);
+    }
+    fputc('}', f);
+  }
+  fprintf(f, "%s}}", first ? "" : "\n      ");
+}
+
 int report_summary(const char *dir, const scn_scenario *s, const recorder *r, const report_run *run) {
   char path[4096];
   snprintf(path, sizeof path, "%s/summary.json", dir);
+  /* the nav blocks first (truth has no statistics): the one allocation */
+  report_nav *nav = calloc(s->n_agents ? s->n_agents : 1, sizeof *nav);
+  if (!nav || (s->navigation != SCN_NAV_TRUTH && report_nav_of(s, r, nav) != 0)) {
+    free(nav);
+    return -ENOMEM;
+  }
   FILE *f = fopen(path, "w");
-  if (!f) return -errno;
+  if (!f) {
+    const int err = -errno;
+    free(nav);
+    return err;
+  }
   const swarm_Truth *last = r->n_truth ? &r->truth[r->n_truth - 1] : NULL;
   const double sim_s = last ? (double)last->t_ns * 1e-9 : 0.0;
   const long long ticks = last ? (long long)last->tick : 0;
@@ -268,13 +386,16 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
       jnum(f, t->coil_energy_J[p]);
       fputc('}', f);
     }
-    fprintf(f, "%s]}", t && a->ehs_ports ? "\n    " : "");
+    fprintf(f, "%s], \"nav\": ", t && a->ehs_ports ? "\n    " : "");
+    write_agent_nav(f, s, &nav[i]);
+    fputc('}', f);
   }
   fprintf(f, "\n  ],\n  \"latches\": [");
   write_latches(f, r);
   fprintf(f, "],\n");
   write_formation(f, s, run);
   fprintf(f, ",\n  \"faults\": []\n}\n");
+  free(nav);
   return fclose(f) ? -errno : 0;
 }
 

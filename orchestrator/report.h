@@ -3,6 +3,7 @@
 #ifndef SD_REPORT_H
 #define SD_REPORT_H
 
+#include "ocodec.h"
 #include "record.h"
 #include "scenario.h"
 
@@ -59,6 +60,31 @@ typedef struct report_run {
  * pose), from the newest Truth sample; -1 when it has none. */
 int report_final_errors(const scn_scenario *s, const recorder *r, int32_t agent, double *pos_m,
                         double *att_rad);
+/* One navigation tier of one agent (the summary's nav.tiers, docs/outputs.md).
+ * Errors are of the estimate control flies on (rec_nav r, q) against the
+ * Truth of the same tick (rec_nav_error), over the n estimates that have one;
+ * every statistic is NAN when n = 0. */
+typedef struct report_nav_tier {
+  size_t ticks;            /* estimates recorded in the tier (time: ticks / control_hz) */
+  size_t n;                /* of which compared against a Truth */
+  double pos_rms_m, pos_max_m;     /* [m] RMS and maximum of |r - r_truth| */
+  double att_rms_rad, att_max_rad; /* [rad] of the attitude error angle */
+  double sigma_pos_rms_m;  /* [m] sqrt(mean(trace(P_r) / 3)): the reported 1-sigma position */
+} report_nav_tier;
+
+/* One agent's navigation over the run. */
+typedef struct report_nav {
+  size_t samples;          /* estimates compared against a Truth, all tiers */
+  size_t nees_n;           /* of which with all three position variances > 0 */
+  double nees_pos_mean;    /* mean 3-dof position NEES over those (a consistent filter: ~3); NAN when none */
+  double nees_pos_p95;     /* its 95th percentile (nearest rank: the ceil(0.95 nees_n)-th smallest) */
+  report_nav_tier tier[OCODEC_N_TIERS]; /* by tier code (NAV_*); codes outside are not counted */
+} report_nav;
+
+/* out[i] for the scenario's agent i, from r's estimates (r sorted by
+ * rec_sort); estimates of agents not in s are skipped.  0, or -ENOMEM. */
+int report_nav_of(const scn_scenario *s, const recorder *r, report_nav *out);
+
 /* Write summary.json into dir; 0 or -errno. */
 int report_summary(const char *dir, const scn_scenario *s, const recorder *r, const report_run *run);
 /* plots/ PNGs with gnuplot from small data files it writes there from r's

@@ -1,6 +1,7 @@
 /* test_orchestrator.c — the orchestrator's modules without DDS: the
- * verdict and exit-code rules (report.h), the progress display
- * (progress.h) and the scenario -> wire encoding (ocodec.h).
+ * verdict and exit-code rules and the summary's nav block (report.h), the
+ * progress display (progress.h) and the scenario -> wire encoding
+ * (ocodec.h).
  *
  * The recorder is filled with scripted samples as the DDS readers would
  * hand them over; the expected reasons, codes and lines are the rules as
@@ -11,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "assembly.h"
 #include "ocodec.h"
@@ -782,10 +784,291 @@ static void ocodec_mode_names(void) {
   SD_CHECK(ocodec_mode_name(swarm_MODE_IDLE) != NULL);
 }
 
+/* ---- the summary's nav block (report.h) -------------------------------- */
+
+/* A Truth at (tick, 0, 0) m with the identity attitude. */
+static void add_truth_at(recorder *r, int64_t tick, int32_t agent) {
+  swarm_Truth t;
+  memset(&t, 0, sizeof t);
+  t.tick = tick;
+  t.t_ns = tick * 100000000LL;
+  t.agent = agent;
+  t.live = 1;
+  t.r_LVLH[0] = (double)tick;
+  t.q_LVLH_B[0] = 1.0;
+  SD_CHECK(rec_add_truth(r, &t) == 0);
+}
+
+/* The AgentStatus of (tick, agent) in `tier`: the estimate off the truth of
+ * add_truth_at by e [m], its position variances P [m^2], its attitude
+ * turned by theta [rad] about z from the true one. */
+static void add_nav(recorder *r, int64_t tick, int32_t agent, int32_t tier, const double e[3],
+                    const double P[3], double theta) {
+  swarm_AgentStatus m;
+  memset(&m, 0, sizeof m);
+  m.tick = tick;
+  m.t_ns = tick * 100000000LL;
+  m.agent = agent;
+  m.mode = swarm_MODE_APPROACH;
+  m.nav_tier = tier;
+  m.r_nav_LVLH[0] = (double)tick + e[0];
+  m.r_nav_LVLH[1] = e[1];
+  m.r_nav_LVLH[2] = e[2];
+  for (int k = 0; k < 3; k++) m.P_nav_diag[k] = P[k];
+  m.q_est_LVLH_B[0] = cos(theta / 2);
+  m.q_est_LVLH_B[3] = sin(theta / 2);
+  m.nav_range_m = -1.0;
+  SD_CHECK(rec_add_status(r, &m) == 0);
+}
+
+/* A scripted run at 10 Hz: agent 1 in gnss for ticks 0..13, vision
+ * 14..17, capture 18..20 (tick 20 without a Truth); agent 2 two gnss
+ * estimates; agent 3 one vision estimate with zero variances; an estimate
+ * of an agent the scenario does not have (7).  Errors and variances per
+ * tick (the largest of a tier never its last):
+ *   gnss even ticks  e (0, 0, 1.2), |e| 1.2, P (0.32, 0.32, 0.36): NEES 4, trace/3 = 1/3, theta 0.03;
+ *   gnss odd ticks   e (0.3, 0.4, 0), |e| 0.5, P (0.09, 0.16, 0.5): NEES 1 + 1 + 0 = 2, trace/3 = 0.25,
+ *                    theta 0.01;
+ *   vision           e (0, 0.03, 0), P 1e-4 each: NEES 9, sigma 0.01; theta 0.004 at 14, else 0.002;
+ *   capture 18       e (0.004, 0, 0), P 1e-6 each: NEES 16;  19: e (0.01, 0, 0): NEES 100.
+ * So agent 1: 20 samples, NEES sorted 2 x7, 4 x7, 9 x4, 16, 100: mean
+ * 194/20, 95th percentile (the 19th) 16.  Agent 2: e (0.1, 0, 0) and
+ * (0.5, 0, 0), P 0.01 each: NEES 1 and 25, mean 13, 95th percentile (the
+ * 2nd) 25. */
+static void nav_script(recorder *r, scn_scenario *s) {
+  scenario(s, 3, 0);
+  s->control_hz = 10;
+  s->navigation = SCN_NAV_ESTIMATED;
+  static const double e_even[3] = {0.0, 0.0, 1.2}, P_even[3] = {0.32, 0.32, 0.36};
+  static const double e_odd[3] = {0.3, 0.4, 0.0}, P_odd[3] = {0.09, 0.16, 0.5};
+  static const double e_vis[3] = {0.0, 0.03, 0.0}, P_vis[3] = {1e-4, 1e-4, 1e-4};
+  static const double e_c0[3] = {0.004, 0.0, 0.0}, e_c1[3] = {0.01, 0.0, 0.0}, P_cap[3] = {1e-6, 1e-6, 1e-6};
+  static const double e_2a[3] = {0.1, 0.0, 0.0}, e_2b[3] = {0.5, 0.0, 0.0}, P_2[3] = {0.01, 0.01, 0.01};
+  static const double zero[3] = {0.0, 0.0, 0.0};
+  /* added out of order: the recorder sorts */
+  for (int64_t k = 20; k >= 0; k--) {
+    if (k < 20) add_truth_at(r, k, 1);
+    add_truth_at(r, k, 2);
+    add_truth_at(r, k, 3);
+    if (k < 14) add_nav(r, k, 1, swarm_NAV_GNSS, k % 2 ? e_odd : e_even, k % 2 ? P_odd : P_even,
+                        k % 2 ? 0.01 : 0.03);
+    else if (k < 18) add_nav(r, k, 1, swarm_NAV_VISION, e_vis, P_vis, k == 14 ? 0.004 : 0.002);
+    else add_nav(r, k, 1, swarm_NAV_CAPTURE, k == 18 ? e_c0 : e_c1, P_cap, 0.0);
+  }
+  add_nav(r, 7, 2, swarm_NAV_GNSS, e_2b, P_2, 0.0);
+  add_nav(r, 6, 2, swarm_NAV_GNSS, e_2a, P_2, 0.0);
+  add_nav(r, 5, 3, swarm_NAV_VISION, e_vis, zero, 0.0);
+  add_nav(r, 5, 7, swarm_NAV_GNSS, e_odd, P_odd, 0.0);
+  rec_sort(r);
+}
+
+static void nav_stats_per_tier(void) {
+  recorder r = {0};
+  scn_scenario s;
+  nav_script(&r, &s);
+  report_nav nav[3];
+  SD_CHECK(report_nav_of(&s, &r, nav) == 0);
+  const report_nav *a = &nav[0];
+  SD_CHECK(a->samples == 20 && a->nees_n == 20);
+  SD_CHECK_NEAR(a->nees_pos_mean, 194.0 / 20.0, 1e-9); /* e from r = tick + e: ~1e-15 m off */
+  SD_CHECK_NEAR(a->nees_pos_p95, 16.0, 1e-9);
+  const report_nav_tier *g = &a->tier[swarm_NAV_GNSS], *v = &a->tier[swarm_NAV_VISION],
+                        *c = &a->tier[swarm_NAV_CAPTURE];
+  SD_CHECK(g->ticks == 14 && g->n == 14);
+  SD_CHECK_NEAR(g->pos_rms_m, sqrt((0.25 + 1.44) / 2), 1e-12);
+  SD_CHECK_NEAR(g->pos_max_m, 1.2, 1e-12);
+  SD_CHECK_NEAR(g->att_rms_rad, sqrt((0.01 * 0.01 + 0.03 * 0.03) / 2), 1e-12);
+  SD_CHECK_NEAR(g->att_max_rad, 0.03, 1e-12);
+  SD_CHECK_NEAR(g->sigma_pos_rms_m, sqrt((0.25 + 1.0 / 3.0) / 2), 1e-12);
+  SD_CHECK(v->ticks == 4 && v->n == 4);
+  SD_CHECK_NEAR(v->pos_rms_m, 0.03, 1e-12);
+  SD_CHECK_NEAR(v->pos_max_m, 0.03, 1e-12);
+  SD_CHECK_NEAR(v->att_rms_rad, sqrt((0.004 * 0.004 + 3 * 0.002 * 0.002) / 4), 1e-12);
+  SD_CHECK_NEAR(v->att_max_rad, 0.004, 1e-12);
+  SD_CHECK_NEAR(v->sigma_pos_rms_m, 0.01, 1e-12);
+  SD_CHECK(c->ticks == 3 && c->n == 2); /* tick 20 has no Truth: time, not statistics */
+  SD_CHECK_NEAR(c->pos_rms_m, sqrt((1.6e-5 + 1e-4) / 2), 1e-12);
+  SD_CHECK_NEAR(c->pos_max_m, 0.01, 1e-12);
+  SD_CHECK_NEAR(c->att_max_rad, 0.0, 1e-12);
+  SD_CHECK_NEAR(c->sigma_pos_rms_m, 1e-3, 1e-12);
+  SD_CHECK(a->tier[swarm_NAV_TRUTH].ticks == 0 && isnan(a->tier[swarm_NAV_TRUTH].pos_rms_m));
+  /* agent 2: its own NEES samples, not agent 1's */
+  SD_CHECK(nav[1].samples == 2 && nav[1].nees_n == 2);
+  SD_CHECK_NEAR(nav[1].nees_pos_mean, 13.0, 1e-9);
+  SD_CHECK_NEAR(nav[1].nees_pos_p95, 25.0, 1e-9);
+  SD_CHECK_NEAR(nav[1].tier[swarm_NAV_GNSS].pos_max_m, 0.5, 1e-12);
+  /* agent 3: compared, but no NEES without variances; agent 7 counted nowhere */
+  SD_CHECK(nav[2].samples == 1 && nav[2].nees_n == 0);
+  SD_CHECK(isnan(nav[2].nees_pos_mean) && isnan(nav[2].nees_pos_p95));
+  SD_CHECK(nav[2].tier[swarm_NAV_VISION].ticks == 1 && nav[2].tier[swarm_NAV_GNSS].ticks == 0);
+  SD_CHECK_NEAR(nav[2].tier[swarm_NAV_VISION].pos_rms_m, 0.03, 1e-12);
+  rec_free(&r);
+}
+
+/* A JSON value at *p (RFC 8259: no NaN, no infinities); 1 when well formed. */
+static int json_value(const char **p);
+static void json_ws(const char **p) {
+  while (**p == ' ' || **p == '\n' || **p == '\t' || **p == '\r') (*p)++;
+}
+static int json_string(const char **p) {
+  if (**p != '"') return 0;
+  for ((*p)++; **p != '"'; (*p)++) {
+    if ((unsigned char)**p < 0x20) return 0;
+    if (**p == '\\' && !*++*p) return 0;
+  }
+  (*p)++;
+  return 1;
+}
+static int json_number(const char **p) {
+  const char *s = *p;
+  if (*s == '-') s++;
+  if (*s < '0' || *s > '9') return 0;
+  if (*s == '0') s++;
+  else while (*s >= '0' && *s <= '9') s++;
+  if (*s == '.') {
+    if (*++s < '0' || *s > '9') return 0;
+    while (*s >= '0' && *s <= '9') s++;
+  }
+  if (*s == 'e' || *s == 'E') {
+    s++;
+    if (*s == '+' || *s == '-') s++;
+    if (*s < '0' || *s > '9') return 0;
+    while (*s >= '0' && *s <= '9') s++;
+  }
+  *p = s;
+  return 1;
+}
+static int json_word(const char **p, const char *w) {
+  if (strncmp(*p, w, strlen(w)) != 0) return 0;
+  *p += strlen(w);
+  return 1;
+}
+static int json_value(const char **p) {
+  json_ws(p);
+  const char open = **p;
+  if (open == '{' || open == '[') {
+    const char close = open == '{' ? '}' : ']';
+    (*p)++;
+    json_ws(p);
+    if (**p == close) return (*p)++, 1;
+    for (;;) {
+      if (open == '{') {
+        json_ws(p);
+        if (!json_string(p)) return 0;
+        json_ws(p);
+        if (*(*p)++ != ':') return 0;
+      }
+      if (!json_value(p)) return 0;
+      json_ws(p);
+      if (**p == close) return (*p)++, 1;
+      if (*(*p)++ != ',') return 0;
+    }
+  }
+  if (open == '"') return json_string(p);
+  if (open == 't') return json_word(p, "true");
+  if (open == 'f') return json_word(p, "false");
+  if (open == 'n') return json_word(p, "null");
+  return json_number(p);
+}
+static int json_valid(const char *text) {
+  const char *p = text;
+  if (!json_value(&p)) return 0;
+  json_ws(&p);
+  return *p == '\0';
+}
+
+static void json_checker_checks(void) { /* the checker itself */
+  SD_CHECK(json_valid("{\"a\": [1, -2.5e-3, null, true, \"x\\\"y\"], \"b\": {}}"));
+  SD_CHECK(!json_valid("{\"a\": nan}"));
+  SD_CHECK(!json_valid("{\"a\": inf}"));
+  SD_CHECK(!json_valid("{\"a\": 1,}"));
+  SD_CHECK(!json_valid("{\"a\": 1} x"));
+  SD_CHECK(!json_valid("[1 2]"));
+}
+
+/* summary.json of the scripted run written into a fresh directory; the
+ * text (the caller frees it), NULL on failure. */
+static char *summary_text(const scn_scenario *s, const recorder *r) {
+  char dir[] = "/tmp/sd_test_orch_XXXXXX";
+  if (!mkdtemp(dir)) return NULL;
+  const report_run run = {.reason = "duration reached", .completed = 1};
+  char path[sizeof dir + 32];
+  snprintf(path, sizeof path, "%s/summary.json", dir);
+  char *text = NULL;
+  if (report_summary(dir, s, r, &run) == 0) {
+    FILE *f = fopen(path, "r");
+    if (f) {
+      text = calloc(1, 1 << 20);
+      if (text) fread(text, 1, (1 << 20) - 1, f);
+      fclose(f);
+    }
+  }
+  remove(path);
+  rmdir(dir);
+  return text;
+}
+
+/* The number after `key` in text, searched from `from`; NAN when absent. */
+static double json_num_after(const char *from, const char *key) {
+  const char *p = from ? strstr(from, key) : NULL;
+  return p ? strtod(p + strlen(key), NULL) : NAN;
+}
+
+static void nav_summary_estimated(void) {
+  recorder r = {0};
+  scn_scenario s;
+  nav_script(&r, &s);
+  char *text = summary_text(&s, &r);
+  SD_CHECK(text != NULL);
+  if (!text) return;
+  SD_CHECK(json_valid(text));
+  const char *a1 = strstr(text, "\"nav\": {\"mode\": \"estimated\", \"samples\": 20, ");
+  SD_CHECK(a1 != NULL);
+  SD_CHECK_NEAR(json_num_after(a1, "\"nees_pos_mean\": "), 194.0 / 20.0, 1e-9);
+  SD_CHECK_NEAR(json_num_after(a1, "\"nees_pos_p95\": "), 16.0, 1e-9);
+  /* the tiers visited, in code order, with their time [s] = ticks / control_hz */
+  const char *g = a1 ? strstr(a1, "\"gnss\": {") : NULL, *v = g ? strstr(g, "\"vision\": {") : NULL,
+             *c = v ? strstr(v, "\"capture\": {") : NULL;
+  SD_CHECK(g && v && c);
+  SD_CHECK_NEAR(json_num_after(g, "\"time_s\": "), 1.4, 1e-12);
+  SD_CHECK_NEAR(json_num_after(g, "\"pos_rms_m\": "), sqrt((0.25 + 1.44) / 2), 1e-12);
+  SD_CHECK_NEAR(json_num_after(g, "\"att_max_rad\": "), 0.03, 1e-12);
+  SD_CHECK_NEAR(json_num_after(v, "\"time_s\": "), 0.4, 1e-12);
+  SD_CHECK_NEAR(json_num_after(c, "\"time_s\": "), 0.3, 1e-12);
+  SD_CHECK_NEAR(json_num_after(c, "\"sigma_pos_rms_m\": "), 1e-3, 1e-12);
+  /* agent 3: no NEES (null), its one tier only */
+  const char *a3 = strstr(text, "\"nav\": {\"mode\": \"estimated\", \"samples\": 1, \"nees_pos_mean\": null, "
+                                "\"nees_pos_p95\": null, \"tiers\": {");
+  SD_CHECK(a3 != NULL && a3 > a1);
+  SD_CHECK(a3 && strstr(a3, "\"gnss\"") == NULL && strstr(a3, "\"vision\": {\"time_s\": 0.1") != NULL);
+  SD_CHECK(strstr(text, "\"truth\":") == NULL);
+  free(text);
+  rec_free(&r);
+}
+
+static void nav_summary_truth(void) {
+  recorder r = {0};
+  scn_scenario s;
+  nav_script(&r, &s);
+  s.navigation = SCN_NAV_TRUTH;
+  char *text = summary_text(&s, &r);
+  SD_CHECK(text != NULL);
+  if (!text) return;
+  SD_CHECK(json_valid(text));
+  int blocks = 0;
+  for (const char *p = text; (p = strstr(p, "\"nav\": {\"mode\": \"truth\"}}")) != NULL; p++) blocks++;
+  SD_CHECK(blocks == 3);
+  SD_CHECK(strstr(text, "tiers") == NULL && strstr(text, "nees") == NULL);
+  free(text);
+  rec_free(&r);
+}
+
 SD_TEST_MAIN(SD_CASE(verdict_success), SD_CASE(verdict_timeout), SD_CASE(verdict_task_failed),
              SD_CASE(verdict_agent_lost), SD_CASE(verdict_collision), SD_CASE(verdict_interrupted),
              SD_CASE(verdict_run_failed), SD_CASE(verdict_no_spawn), SD_CASE(verdict_formation),
              SD_CASE(progress_modes_from_mode_to), SD_CASE(progress_no_formation), SD_CASE(progress_lines),
              SD_CASE(progress_tty), SD_CASE(progress_events), SD_CASE(ocodec_every_kind), SD_CASE(ocodec_goto),
              SD_CASE(ocodec_ehs), SD_CASE(ocodec_magnet_capture_release), SD_CASE(ocodec_slot), SD_CASE(ocodec_dock),
-             SD_CASE(ocodec_plan_from_yaml), SD_CASE(ocodec_mode_names))
+             SD_CASE(ocodec_plan_from_yaml), SD_CASE(ocodec_mode_names),
+             SD_CASE(nav_stats_per_tier), SD_CASE(json_checker_checks), SD_CASE(nav_summary_estimated),
+             SD_CASE(nav_summary_truth))
