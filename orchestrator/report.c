@@ -442,8 +442,28 @@ typedef struct plot_kind {
   const char *what;     /* header comment: the quantity */
   const char *columns;  /* header comment: the columns after t_s */
   int per_port;         /* one sub-block (one blank line apart) per EHS port */
-  void (*get)(const swarm_Truth *t, int port, double v[PLOT_MAX_COL]);
+  void (*get)(const swarm_Truth *t, int port, double v[PLOT_MAX_COL]); /* NULL: nav */
+  int nav;              /* rows are the estimates r->nav with plot_src.nav_v, else r->truth */
 } plot_kind;
+
+/* What a series is cut from: the recorder, and per estimate r->nav[k] its
+ * pos_err_m, att_err_rad (NaN without a Truth of the tick) and tier code. */
+typedef struct plot_src {
+  const recorder *r;
+  const double (*nav_v)[PLOT_MAX_COL]; /* NULL unless a nav kind is written */
+} plot_src;
+
+/* The quantities of row `row` of kind k into v; its time [ns]. */
+static int64_t plot_value(const plot_src *src, const plot_kind *k, size_t row, int port,
+                          double v[PLOT_MAX_COL]) {
+  if (k->nav) {
+    memcpy(v, src->nav_v[row], sizeof src->nav_v[row]);
+    return src->r->nav[row].t_ns;
+  }
+  const swarm_Truth *t = &src->r->truth[row];
+  k->get(t, port, v);
+  return t->t_ns;
+}
 
 static void get_force(const swarm_Truth *t, int port, double v[PLOT_MAX_COL]) {
   (void)port;
@@ -468,20 +488,24 @@ static void get_ehs(const swarm_Truth *t, int port, double v[PLOT_MAX_COL]) {
 }
 
 static const plot_kind plot_forces = {"forces.dat", "thrust force (applied), LVLH",
-                                      "fx_LVLH_N fy_LVLH_N fz_LVLH_N", 0, get_force};
+                                      "fx_LVLH_N fy_LVLH_N fz_LVLH_N", 0, get_force, 0};
 static const plot_kind plot_torques = {"torques.dat", "reaction-wheel torque on the bus (applied), body",
-                                       "tx_B_Nm ty_B_Nm tz_B_Nm", 0, get_torque};
+                                       "tx_B_Nm ty_B_Nm tz_B_Nm", 0, get_torque, 0};
 static const plot_kind plot_attitude = {"attitude.dat", "attitude, intrinsic z-y-x Euler angles",
-                                        "roll_rad pitch_rad yaw_rad", 0, get_attitude};
+                                        "roll_rad pitch_rad yaw_rad", 0, get_attitude, 0};
 static const plot_kind plot_trajectory = {"trajectory.dat", "bus frame origin, LVLH",
-                                          "x_m y_m z_m", 0, get_position};
+                                          "x_m y_m z_m", 0, get_position, 0};
 static const plot_kind plot_ehs = {"ehs.dat", "EHS joint efforts (applied), one sub-block per port",
-                                   "j1_f_y_N j2_tau_Nm j3_tau_Nm", 1, get_ehs};
+                                   "j1_f_y_N j2_tau_Nm j3_tau_Nm", 1, get_ehs, 0};
+static const plot_kind plot_nav = {"nav.dat",
+                                   "navigation estimate against the truth of its tick (telemetry/nav.csv)",
+                                   "pos_err_m att_err_rad tier (the tier's code: plots.gp names them)", 0,
+                                   NULL, 1};
 
-/* The rows of one series, the n samples truth[idx[0..n)] (tick order) at
+/* The rows of one series, the n rows idx[0..n) of kind k (tick order) at
  * port `port`, cut into buckets of `len` samples; written to f unless f is
  * NULL; the number of rows. */
-static size_t plot_buckets(FILE *f, const recorder *r, const size_t *idx, size_t n,
+static size_t plot_buckets(FILE *f, const plot_src *src, const size_t *idx, size_t n,
                            const plot_kind *k, int port, size_t len) {
   double v[PLOT_MAX_COL];
   size_t rows = 0, next = 0; /* rows go out in increasing i; `next` is the lowest allowed */
@@ -492,7 +516,7 @@ static size_t plot_buckets(FILE *f, const recorder *r, const size_t *idx, size_t
     double lo[PLOT_MAX_COL] = {0}, hi[PLOT_MAX_COL] = {0};
     size_t ilo[PLOT_MAX_COL] = {0}, ihi[PLOT_MAX_COL] = {0};
     for (size_t i = b0; i < b1; i++) {
-      k->get(&r->truth[idx[i]], port, v);
+      plot_value(src, k, idx[i], port, v);
       for (int c = 0; c < PLOT_MAX_COL; c++) { /* the first extreme; a NaN only if all are */
         if (i == b0 || v[c] < lo[c] || (isnan(lo[c]) && !isnan(v[c]))) lo[c] = v[c], ilo[c] = i;
         if (i == b0 || v[c] > hi[c] || (isnan(hi[c]) && !isnan(v[c]))) hi[c] = v[c], ihi[c] = i;
@@ -512,9 +536,8 @@ static size_t plot_buckets(FILE *f, const recorder *r, const size_t *idx, size_t
       next = pick[j] + 1;
       rows++;
       if (!f) continue;
-      const swarm_Truth *t = &r->truth[idx[pick[j]]];
-      k->get(t, port, v);
-      fprintf(f, "%.9g", (double)t->t_ns * 1e-9);
+      const int64_t t_ns = plot_value(src, k, idx[pick[j]], port, v);
+      fprintf(f, "%.9g", (double)t_ns * 1e-9);
       for (int c = 0; c < PLOT_MAX_COL; c++) fprintf(f, " %.9g", v[c]);
       fputc('\n', f);
     }
@@ -525,10 +548,10 @@ static size_t plot_buckets(FILE *f, const recorder *r, const size_t *idx, size_t
 /* One series, at most PLOT_ROWS rows: all of it when short enough, else in
  * the most buckets (from PLOT_ROWS / 2 down) that stay within PLOT_ROWS;
  * (PLOT_ROWS - 2) / (2 PLOT_MAX_COL) buckets always do. */
-static void plot_series(FILE *f, const recorder *r, const size_t *idx, size_t n, const plot_kind *k,
+static void plot_series(FILE *f, const plot_src *src, const size_t *idx, size_t n, const plot_kind *k,
                         int port) {
   if (n <= PLOT_ROWS) {
-    plot_buckets(f, r, idx, n, k, port, 1);
+    plot_buckets(f, src, idx, n, k, port, 1);
     return;
   }
   const size_t least = (PLOT_ROWS - 2) / (2 * PLOT_MAX_COL);
@@ -536,14 +559,14 @@ static void plot_series(FILE *f, const recorder *r, const size_t *idx, size_t n,
   for (;; buckets = buckets * 3 / 4) {
     if (buckets < least) buckets = least;
     len = (n + buckets - 1) / buckets;
-    if (buckets == least || plot_buckets(NULL, r, idx, n, k, port, len) <= PLOT_ROWS) break;
+    if (buckets == least || plot_buckets(NULL, src, idx, n, k, port, len) <= PLOT_ROWS) break;
   }
-  plot_buckets(f, r, idx, n, k, port, len);
+  plot_buckets(f, src, idx, n, k, port, len);
 }
 
-/* plots/<k->file>: per agent (by[a0[i]..a0[i+1]) are agent i's samples) a
+/* plots/<k->file>: per agent (by[a0[i]..a0[i+1]) are agent i's rows) a
  * block; 0 or -1. */
-static int plot_file(const char *dir, const scn_scenario *s, const recorder *r, const size_t *by,
+static int plot_file(const char *dir, const scn_scenario *s, const plot_src *src, const size_t *by,
                      const size_t *a0, const plot_kind *k) {
   char path[4096];
   snprintf(path, sizeof path, "%s/plots/%s", dir, k->file);
@@ -560,7 +583,7 @@ static int plot_file(const char *dir, const scn_scenario *s, const recorder *r, 
     if (n == 0 || ports <= 0) fputs("NaN NaN NaN NaN\n", f);
     for (int p = 0; n && p < ports && p < swarm_MAX_EHS; p++) {
       if (p) fprintf(f, "\n# agent %d port %d\n", s->agents[i].id, p);
-      plot_series(f, r, by + a0[i], n, k, p);
+      plot_series(f, src, by + a0[i], n, k, p);
     }
   }
   return fclose(f) ? -1 : 0;
@@ -596,40 +619,178 @@ static int plot_final(const char *dir, const scn_scenario *s, const recorder *r)
   return fclose(f) ? -1 : 0;
 }
 
-/* The data files; 0 or -1. */
-static int plot_data(const char *dir, const scn_scenario *s, const recorder *r, int any_ehs) {
-  /* by[a0[i] .. a0[i+1]): agent i's samples in tick order (a counting sort
-   * of the (tick, agent)-sorted recorder by scenario position) */
+/* by[a0[i] .. a0[i+1]): agent i's rows (r->nav's when nav, else
+ * r->truth's) in tick order, a counting sort of the (tick, agent)-sorted
+ * recorder by scenario position; the caller frees both; 0 or -1. */
+static int plot_by_agent(const scn_scenario *s, const recorder *r, int nav, size_t **by_out,
+                         size_t **a0_out) {
+  const size_t rows = nav ? r->n_nav : r->n_truth;
   size_t *a0 = calloc(s->n_agents + 1, sizeof *a0);
-  size_t *by = malloc((r->n_truth ? r->n_truth : 1) * sizeof *by);
+  size_t *by = malloc((rows ? rows : 1) * sizeof *by);
   size_t *pos = malloc((s->n_agents ? s->n_agents : 1) * sizeof *pos);
-  int ret = -1;
-  if (!a0 || !by || !pos) goto out;
-  for (size_t k = 0; k < r->n_truth; k++) {
-    const size_t i = scn_agent_index(s, r->truth[k].agent);
+  *by_out = by;
+  *a0_out = a0;
+  if (!a0 || !by || !pos) {
+    free(pos);
+    return -1;
+  }
+  for (size_t k = 0; k < rows; k++) {
+    const size_t i = scn_agent_index(s, nav ? r->nav[k].agent : r->truth[k].agent);
     if (i < s->n_agents) a0[i + 1]++;
   }
   for (size_t i = 0; i < s->n_agents; i++) a0[i + 1] += a0[i], pos[i] = a0[i];
-  for (size_t k = 0; k < r->n_truth; k++) {
-    const size_t i = scn_agent_index(s, r->truth[k].agent);
+  for (size_t k = 0; k < rows; k++) {
+    const size_t i = scn_agent_index(s, nav ? r->nav[k].agent : r->truth[k].agent);
     if (i < s->n_agents) by[pos[i]++] = k;
   }
-  ret = plot_file(dir, s, r, by, a0, &plot_forces) | plot_file(dir, s, r, by, a0, &plot_torques) |
-        plot_file(dir, s, r, by, a0, &plot_attitude) | plot_file(dir, s, r, by, a0, &plot_trajectory);
-  if (any_ehs) ret |= plot_file(dir, s, r, by, a0, &plot_ehs);
+  free(pos);
+  return 0;
+}
+
+/* The tier code of estimate row k, -1 for a code outside the known ones. */
+static int row_tier(const recorder *r, size_t k) {
+  const int32_t t = r->nav[k].tier;
+  return t >= 0 && t < OCODEC_N_TIERS ? (int)t : -1;
+}
+
+/* The tier most of the rows idx[0..n) were in (the lowest code on a tie). */
+static int bucket_tier(const recorder *r, const size_t *idx, size_t n) {
+  size_t count[OCODEC_N_TIERS + 1] = {0}; /* [0]: outside, [1 + code] */
+  for (size_t i = 0; i < n; i++) count[row_tier(r, idx[i]) + 1]++;
+  int best = 0;
+  for (int c = 1; c <= OCODEC_N_TIERS; c++)
+    if (count[c] > count[best]) best = c;
+  return best - 1;
+}
+
+/* One agent's tier runs, rows idx[0..n) in tick order: "t_from_s t_to_s
+ * tier", a run lasting until the next one starts (the last until its last
+ * row).  With more than PLOT_ROWS runs (a tier chattering), the rows go in
+ * PLOT_ROWS equal buckets, each in the tier most of its rows were in. */
+static void plot_tier_runs(FILE *f, const recorder *r, const size_t *idx, size_t n) {
+  size_t runs = n ? 1 : 0, len = 1;
+  for (size_t i = 1; i < n; i++) runs += row_tier(r, idx[i]) != row_tier(r, idx[i - 1]);
+  if (runs > PLOT_ROWS) len = (n + PLOT_ROWS - 1) / PLOT_ROWS;
+  int cur = 0;
+  double from = 0.0;
+  for (size_t b0 = 0; b0 < n; b0 += len) {
+    const int tier = bucket_tier(r, idx + b0, len < n - b0 ? len : n - b0);
+    const double t = (double)r->nav[idx[b0]].t_ns * 1e-9;
+    if (b0 && tier == cur) continue;
+    if (b0) fprintf(f, "%.9g %.9g %d\n", from, t, cur);
+    cur = tier;
+    from = t;
+  }
+  if (n) fprintf(f, "%.9g %.9g %d\n", from, (double)r->nav[idx[n - 1]].t_ns * 1e-9, cur);
+  else fputs("NaN NaN NaN\n", f);
+}
+
+/* plots/nav_tiers.dat: per agent a block of its tier runs; 0 or -1. */
+static int plot_tiers_file(const char *dir, const scn_scenario *s, const recorder *r, const size_t *by,
+                           const size_t *a0) {
+  char path[4096];
+  snprintf(path, sizeof path, "%s/plots/nav_tiers.dat", dir);
+  FILE *f = fopen(path, "w");
+  if (!f) return -1;
+  fprintf(f, "# plots/nav_tiers.dat of swarmdock run %s: the navigation tier over time.\n"
+             "# One block per agent (two blank lines apart, in the order of plots.gp's ids),\n"
+             "# one row per run of ticks in one tier, at most %d (see report.c).\n"
+             "# Columns: t_from_s t_to_s tier (the tier's code: plots.gp names them; -1 unknown)\n",
+          s->name, PLOT_ROWS);
+  for (size_t i = 0; i < s->n_agents; i++) {
+    fprintf(f, "%s# agent %d\n", i ? "\n\n" : "", s->agents[i].id);
+    plot_tier_runs(f, r, by + a0[i], a0[i + 1] - a0[i]);
+  }
+  return fclose(f) ? -1 : 0;
+}
+
+/* plots/nav.dat: each estimate's errors against the Truth of its tick
+ * (rec_nav_error, as nav.csv) and its tier; plots/nav_tiers.dat; 0 or -1. */
+static int plot_nav_data(const char *dir, const scn_scenario *s, const recorder *r) {
+  double (*v)[PLOT_MAX_COL] = malloc((r->n_nav ? r->n_nav : 1) * sizeof *v);
+  size_t *by = NULL, *a0 = NULL;
+  int ret = -1;
+  if (!v || plot_by_agent(s, r, 1, &by, &a0)) goto out;
+  for (size_t k = 0; k < r->n_nav; k++) {
+    const rec_nav *n = &r->nav[k];
+    const swarm_Truth *t = rec_truth_at(r, n->tick, n->agent);
+    rec_nav_err e = {.pos_m = NAN, .att_rad = NAN};
+    if (t) rec_nav_error(n, t, &e);
+    v[k][0] = e.pos_m;
+    v[k][1] = e.att_rad;
+    v[k][2] = (double)n->tier;
+  }
+  const plot_src src = {r, (const double(*)[PLOT_MAX_COL])v};
+  ret = plot_file(dir, s, &src, by, a0, &plot_nav) | plot_tiers_file(dir, s, r, by, a0);
+out:
+  free(v);
+  free(by);
+  free(a0);
+  return ret;
+}
+
+/* The data files; 0 or -1. */
+static int plot_data(const char *dir, const scn_scenario *s, const recorder *r, int any_ehs, int nav) {
+  size_t *by, *a0;
+  int ret = -1;
+  const plot_src src = {r, NULL};
+  if (plot_by_agent(s, r, 0, &by, &a0)) goto out;
+  ret = plot_file(dir, s, &src, by, a0, &plot_forces) | plot_file(dir, s, &src, by, a0, &plot_torques) |
+        plot_file(dir, s, &src, by, a0, &plot_attitude) | plot_file(dir, s, &src, by, a0, &plot_trajectory);
+  if (any_ehs) ret |= plot_file(dir, s, &src, by, a0, &plot_ehs);
   if (s->formation.kind != SCN_FORMATION_NONE) ret |= plot_final(dir, s, r);
+  if (nav) ret |= plot_nav_data(dir, s, r);
 out:
   free(a0);
   free(by);
-  free(pos);
   return ret ? -1 : 0;
+}
+
+/* plots/nav.png: above, each agent's position error on a log scale; below,
+ * one strip per agent coloured by the tier it was in, on the same time
+ * axis (readable for a few agents, still drawn for many); the key names
+ * the tiers the run visited. */
+static void plot_nav_script(FILE *f, const scn_scenario *s, const recorder *r) {
+  static const char *const rgb[OCODEC_N_TIERS] = {"#999999", "#1f77b4", "#ff7f0e", "#2ca02c"}; /* by code */
+  int seen[OCODEC_N_TIERS] = {0};
+  for (size_t k = 0; k < r->n_nav; k++)
+    if (row_tier(r, k) >= 0) seen[row_tier(r, k)] = 1;
+  const size_t n = s->n_agents;
+  const size_t step = n > 12 ? (n + 11) / 12 : 1; /* at most 12 agent labels */
+  fprintf(f,
+          "set output 'plots/nav.png'\n"
+          "unset title\nset multiplot title 'Navigation: position estimate error against truth, and the tier'\n"
+          "set xrange [%.9g:%.9g]\nset lmargin at screen 0.08\nset rmargin at screen 0.82\n"
+          "set origin 0,0.36\nset size 1,0.6\nset bmargin 1\nset logscale y\nset format x ''\n"
+          "unset xlabel\nset ylabel '|r_est - r_truth| [m]'\n"
+          "N = 'plots/nav.dat'\n",
+          (double)r->nav[0].t_ns * 1e-9, (double)r->nav[r->n_nav - 1].t_ns * 1e-9);
+  if (n > 16) fprintf(f, "set key off\n"); /* the colours repeat anyway */
+  fprintf(f,
+          "plot for [i=1:n] N index i-1 using 1:2 with lines title 'agent '.word(ids, i)\n"
+          "set key on\nunset logscale y\nset format x\nset xlabel 't [s]'\n"
+          "set origin 0,0\nset size 1,0.36\nset bmargin\nset tmargin 1\n"
+          "set ylabel 'agent'\nset yrange [n+0.5:0.5]\nset ytics (");
+  for (size_t i = 0; i < n; i += step) fprintf(f, "%s'%d' %zu", i ? ", " : "", s->agents[i].id, i + 1);
+  fprintf(f, ")\nset grid noytics\ntier_rgb(c) = ");
+  for (int k = 0; k < OCODEC_N_TIERS; k++) fprintf(f, "c == %d ? 0x%s : ", k, rgb[k] + 1);
+  fprintf(f, "0x000000\n"
+             "T = 'plots/nav_tiers.dat'\n"
+             "plot for [i=1:n] T index i-1 using 1:(i):1:2:(i-0.35):(i+0.35):(tier_rgb($3)) "
+             "with boxxyerror fs solid noborder lc rgb variable notitle");
+  for (int k = 0; k < OCODEC_N_TIERS; k++)
+    if (seen[k])
+      fprintf(f, ", \\\n     NaN with boxes fs solid noborder lc rgb '%s' title '%s'", rgb[k],
+              ocodec_tier_name(k));
+  fprintf(f, "\nunset multiplot\nset output\n");
 }
 
 int report_plots(const char *dir, const scn_scenario *s, const recorder *r, FILE *log) {
   if (!dir || !s || !r || !log || !r->n_truth) return -1;
   int any_ehs = 0;
   for (size_t i = 0; i < s->n_agents; i++) any_ehs |= s->agents[i].ehs_ports > 0;
-  if (plot_data(dir, s, r, any_ehs)) return -1;
+  const int nav = s->navigation != SCN_NAV_TRUTH && r->n_nav > 0; /* truth: no errors to show */
+  if (plot_data(dir, s, r, any_ehs, nav)) return -1;
   char gp[4096];
   snprintf(gp, sizeof gp, "%s/plots/plots.gp", dir);
   FILE *f = fopen(gp, "w");
@@ -637,7 +798,7 @@ int report_plots(const char *dir, const scn_scenario *s, const recorder *r, FILE
   /* Columns: see the headers of the plots/ *.dat files. */
   fprintf(f,
           "# swarmdock plots of run %s; run from the run directory: gnuplot plots/plots.gp\n"
-          "# Data: plots/*.dat (from the run's Truth samples), one block per agent of ids.\n"
+          "# Data: plots/*.dat (from the run's Truth samples and estimates), one block per agent of ids.\n"
           "set terminal pngcairo size 1200,800 noenhanced font 'sans,11'\n"
           "ids = '",
           s->name);
@@ -704,6 +865,7 @@ int report_plots(const char *dir, const scn_scenario *s, const recorder *r, FILE
             names[pl][0], names[pl][1], names[pl][0], names[pl][1], path[pl][0], path[pl][1], bx, by,
             bx, by, bx + 3, bx, by + 3, by, bx + 3, by + 3);
   }
+  if (nav) plot_nav_script(f, s, r);
   if (fclose(f)) return -1;
   return run_gnuplot(dir, log);
 }

@@ -88,10 +88,11 @@ int report_nav_of(const scn_scenario *s, const recorder *r, report_nav *out);
 /* Write summary.json into dir; 0 or -errno. */
 int report_summary(const char *dir, const scn_scenario *s, const recorder *r, const report_run *run);
 /* plots/ PNGs with gnuplot from small data files it writes there from r's
- * Truth samples (plots/ *.dat, at most 2000 rows per agent and series; the
- * script plots/plots.gp is kept, runnable from dir).  r sorted (rec_sort),
- * n_truth > 0.  0, or -1 when a file cannot be written or gnuplot failed
- * (the reason goes to `log`). */
+ * Truth samples and, with navigation estimated, its estimates (plots/ *.dat,
+ * at most 2000 rows per agent and series; the script plots/plots.gp is
+ * kept, runnable from dir).  r sorted (rec_sort), n_truth > 0.  0, or -1
+ * when a file cannot be written or gnuplot failed (the reason goes to
+ * `log`). */
 int report_plots(const char *dir, const scn_scenario *s, const recorder *r, FILE *log);
 
 #endif

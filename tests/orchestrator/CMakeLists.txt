@@ -1,7 +1,7 @@
 # The orchestrator's modules without DDS (orchestrator/): the verdict and
-# exit-code rules and the summary's nav block (report.h), the progress
-# display (progress.h) and the scenario -> wire encoding (ocodec.h), on
-# scripted recorder contents.
+# exit-code rules, the summary's nav block and nav.png's data (report.h),
+# the progress display (progress.h) and the scenario -> wire encoding
+# (ocodec.h), on scripted recorder contents.
 add_executable(test_orchestrator test_orchestrator.c)
 target_include_directories(test_orchestrator PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_orchestrator PRIVATE sd_orch)

@@ -1,7 +1,7 @@
 /* test_orchestrator.c — the orchestrator's modules without DDS: the
- * verdict and exit-code rules and the summary's nav block (report.h), the
- * progress display (progress.h) and the scenario -> wire encoding
- * (ocodec.h).
+ * verdict and exit-code rules, the summary's nav block and nav.png's data
+ * (report.h), the progress display (progress.h) and the scenario -> wire
+ * encoding (ocodec.h).
  *
  * The recorder is filled with scripted samples as the DDS readers would
  * hand them over; the expected reasons, codes and lines are the rules as
@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "assembly.h"
@@ -1063,6 +1064,101 @@ static void nav_summary_truth(void) {
   rec_free(&r);
 }
 
+/* The plot data of nav.png (report_plots; gnuplot's outcome aside): `file`
+ * under plots/ of a fresh run directory, NULL when not written. */
+static char *plot_text(const scn_scenario *s, const recorder *r, const char *file) {
+  char dir[] = "/tmp/sd_test_orch_XXXXXX";
+  if (!mkdtemp(dir)) return NULL;
+  char path[sizeof dir + 64];
+  snprintf(path, sizeof path, "%s/plots", dir);
+  char *text = NULL;
+  FILE *log = tmpfile();
+  if (mkdir(path, 0700) == 0 && log) {
+    report_plots(dir, s, r, log);
+    snprintf(path, sizeof path, "%s/plots/%s", dir, file);
+    FILE *f = fopen(path, "r");
+    if (f) {
+      text = calloc(1, 1 << 20);
+      if (text) fread(text, 1, (1 << 20) - 1, f);
+      fclose(f);
+    }
+  }
+  if (log) fclose(log);
+  /* the run directory: what report_plots may write */
+  static const char *const files[] = {"nav.dat", "nav_tiers.dat", "forces.dat", "torques.dat",
+                                      "attitude.dat", "trajectory.dat", "plots.gp", "nav.png",
+                                      "forces.png", "torques.png", "attitude.png", "trajectory.png"};
+  for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+    snprintf(path, sizeof path, "%s/plots/%s", dir, files[i]);
+    remove(path);
+  }
+  snprintf(path, sizeof path, "%s/plots", dir);
+  rmdir(path);
+  rmdir(dir);
+  return text;
+}
+
+/* The tier runs of the scripted run: from, to [s], tier code, per agent. */
+static void nav_plot_tiers(void) {
+  recorder r = {0};
+  scn_scenario s;
+  nav_script(&r, &s);
+  char *t = plot_text(&s, &r, "nav_tiers.dat");
+  SD_CHECK(t != NULL);
+  if (t) {
+    SD_CHECK(strstr(t, "# agent 1\n0 1.4 1\n1.4 1.8 2\n1.8 2 3\n\n\n# agent 2\n0.6 0.7 1\n\n\n"
+                       "# agent 3\n0.5 0.5 2\n") != NULL);
+  }
+  free(t);
+  /* nav.dat: agent 1's first estimate (tick 0: |e| 1.2 m, 0.03 rad, gnss), every row kept */
+  t = plot_text(&s, &r, "nav.dat");
+  SD_CHECK(t && strstr(t, "# agent 1\n0 1.2 0.03 1\n0.1 0.5 0.01 1\n") != NULL);
+  free(t);
+  s.navigation = SCN_NAV_TRUTH; /* nothing to show: no nav files */
+  t = plot_text(&s, &r, "nav.dat");
+  SD_CHECK(t == NULL);
+  free(t);
+  t = plot_text(&s, &r, "nav_tiers.dat");
+  SD_CHECK(t == NULL);
+  free(t);
+  rec_free(&r);
+}
+
+/* A tier switching every tick for 4101 ticks: cut to at most 2000 runs
+ * (buckets of 3 ticks in the tier most of them were in), contiguous from
+ * the first tick to the last. */
+static void nav_plot_tiers_chatter(void) {
+  recorder r = {0};
+  scn_scenario s;
+  scenario(&s, 1, 0);
+  s.control_hz = 10;
+  s.navigation = SCN_NAV_ESTIMATED;
+  static const double e[3] = {0.1, 0.0, 0.0}, P[3] = {0.01, 0.01, 0.01};
+  for (int64_t k = 0; k <= 4100; k++) {
+    add_truth_at(&r, k, 1);
+    add_nav(&r, k, 1, k % 2 ? swarm_NAV_VISION : swarm_NAV_GNSS, e, P, 0.0);
+  }
+  rec_sort(&r);
+  char *t = plot_text(&s, &r, "nav_tiers.dat");
+  SD_CHECK(t != NULL);
+  size_t rows = 0, cont = 1;
+  double from, to, prev_to = 0.0, first = NAN;
+  int tier, prev = -2, alt = 1;
+  for (const char *p = t ? strstr(t, "# agent 1\n") : NULL; p && (p = strchr(p, '\n')) && p[1];) {
+    p++;
+    if (sscanf(p, "%lf %lf %d", &from, &to, &tier) != 3) break;
+    if (rows == 0) first = from;
+    else cont &= fabs(from - prev_to) < 1e-9, alt &= tier != prev;
+    prev_to = to, prev = tier, rows++;
+  }
+  SD_CHECK(rows > 1 && rows <= 2000);
+  SD_CHECK(cont && alt); /* contiguous; neighbouring runs differ */
+  SD_CHECK_NEAR(first, 0.0, 1e-12);
+  SD_CHECK_NEAR(prev_to, 410.0, 1e-9);
+  free(t);
+  rec_free(&r);
+}
+
 SD_TEST_MAIN(SD_CASE(verdict_success), SD_CASE(verdict_timeout), SD_CASE(verdict_task_failed),
              SD_CASE(verdict_agent_lost), SD_CASE(verdict_collision), SD_CASE(verdict_interrupted),
              SD_CASE(verdict_run_failed), SD_CASE(verdict_no_spawn), SD_CASE(verdict_formation),
@@ -1071,4 +1167,4 @@ SD_TEST_MAIN(SD_CASE(verdict_success), SD_CASE(verdict_timeout), SD_CASE(verdict
              SD_CASE(ocodec_ehs), SD_CASE(ocodec_magnet_capture_release), SD_CASE(ocodec_slot), SD_CASE(ocodec_dock),
              SD_CASE(ocodec_plan_from_yaml), SD_CASE(ocodec_mode_names),
              SD_CASE(nav_stats_per_tier), SD_CASE(json_checker_checks), SD_CASE(nav_summary_estimated),
-             SD_CASE(nav_summary_truth))
+             SD_CASE(nav_summary_truth), SD_CASE(nav_plot_tiers), SD_CASE(nav_plot_tiers_chatter))
