@@ -1064,22 +1064,25 @@ static void nav_summary_truth(void) {
   rec_free(&r);
 }
 
-/* The plot data of nav.png (report_plots; gnuplot's outcome aside): `file`
- * under plots/ of a fresh run directory, NULL when not written. */
-static char *plot_text(const scn_scenario *s, const recorder *r, const char *file) {
+/* The plot data of nav.png (report_plots; gnuplot's outcome aside) in a
+ * fresh run directory: plots/nav.dat into *nav, plots/nav_tiers.dat into
+ * *tiers, each NULL when not written. */
+static void plot_texts(const scn_scenario *s, const recorder *r, char **nav, char **tiers) {
   char dir[] = "/tmp/sd_test_orch_XXXXXX";
-  if (!mkdtemp(dir)) return NULL;
+  *nav = *tiers = NULL;
+  if (!mkdtemp(dir)) return;
   char path[sizeof dir + 64];
   snprintf(path, sizeof path, "%s/plots", dir);
-  char *text = NULL;
   FILE *log = tmpfile();
   if (mkdir(path, 0700) == 0 && log) {
     report_plots(dir, s, r, log);
-    snprintf(path, sizeof path, "%s/plots/%s", dir, file);
-    FILE *f = fopen(path, "r");
-    if (f) {
-      text = calloc(1, 1 << 20);
-      if (text) fread(text, 1, (1 << 20) - 1, f);
+    for (int k = 0; k < 2; k++) {
+      snprintf(path, sizeof path, "%s/plots/%s", dir, k ? "nav_tiers.dat" : "nav.dat");
+      FILE *f = fopen(path, "r");
+      char **text = k ? tiers : nav;
+      if (!f) continue;
+      *text = calloc(1, 1 << 20);
+      if (*text) fread(*text, 1, (1 << 20) - 1, f);
       fclose(f);
     }
   }
@@ -1095,7 +1098,6 @@ static char *plot_text(const scn_scenario *s, const recorder *r, const char *fil
   snprintf(path, sizeof path, "%s/plots", dir);
   rmdir(path);
   rmdir(dir);
-  return text;
 }
 
 /* The tier runs of the scripted run: from, to [s], tier code, per agent. */
@@ -1103,23 +1105,18 @@ static void nav_plot_tiers(void) {
   recorder r = {0};
   scn_scenario s;
   nav_script(&r, &s);
-  char *t = plot_text(&s, &r, "nav_tiers.dat");
-  SD_CHECK(t != NULL);
-  if (t) {
-    SD_CHECK(strstr(t, "# agent 1\n0 1.4 1\n1.4 1.8 2\n1.8 2 3\n\n\n# agent 2\n0.6 0.7 1\n\n\n"
-                       "# agent 3\n0.5 0.5 2\n") != NULL);
-  }
-  free(t);
+  char *nav, *t;
+  plot_texts(&s, &r, &nav, &t);
+  SD_CHECK(t && strstr(t, "# agent 1\n0 1.4 1\n1.4 1.8 2\n1.8 2 3\n\n\n# agent 2\n0.6 0.7 1\n\n\n"
+                          "# agent 3\n0.5 0.5 2\n") != NULL);
   /* nav.dat: agent 1's first estimate (tick 0: |e| 1.2 m, 0.03 rad, gnss), every row kept */
-  t = plot_text(&s, &r, "nav.dat");
-  SD_CHECK(t && strstr(t, "# agent 1\n0 1.2 0.03 1\n0.1 0.5 0.01 1\n") != NULL);
+  SD_CHECK(nav && strstr(nav, "# agent 1\n0 1.2 0.03 1\n0.1 0.5 0.01 1\n") != NULL);
+  free(nav);
   free(t);
   s.navigation = SCN_NAV_TRUTH; /* nothing to show: no nav files */
-  t = plot_text(&s, &r, "nav.dat");
-  SD_CHECK(t == NULL);
-  free(t);
-  t = plot_text(&s, &r, "nav_tiers.dat");
-  SD_CHECK(t == NULL);
+  plot_texts(&s, &r, &nav, &t);
+  SD_CHECK(nav == NULL && t == NULL);
+  free(nav);
   free(t);
   rec_free(&r);
 }
@@ -1139,7 +1136,9 @@ static void nav_plot_tiers_chatter(void) {
     add_nav(&r, k, 1, k % 2 ? swarm_NAV_VISION : swarm_NAV_GNSS, e, P, 0.0);
   }
   rec_sort(&r);
-  char *t = plot_text(&s, &r, "nav_tiers.dat");
+  char *nav, *t;
+  plot_texts(&s, &r, &nav, &t);
+  free(nav);
   SD_CHECK(t != NULL);
   size_t rows = 0, cont = 1;
   double from, to, prev_to = 0.0, first = NAN;
