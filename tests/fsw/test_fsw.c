@@ -572,6 +572,76 @@ static void determinism(void) {
   free(b);
 }
 
+/* ---- navigation events ------------------------------------------------------ */
+
+/* Count the events of `kind` in o. */
+static int n_kind(const fsw_out *o, fsw_event_kind kind) {
+  int n = 0;
+  for (int i = 0; i < o->n_events; i++) n += o->events[i].kind == kind;
+  return n;
+}
+
+/* nav_tier (docs/outputs.md, event kinds): in estimated navigation each
+ * tier hand-over of the status is one event "A -> B: sigma S m, range R m"
+ * with A the tier before, B the status' tier, S > 0 the estimate's sigma, R
+ * the status' nav_range_m (%.3g); no event without a hand-over.  The latched
+ * pair of run_estimated hands over to capture at the latch.  In truth
+ * navigation (the assembly, latch included) no nav_tier or nav_reseed. */
+static void nav_events(void) {
+  enum { N = 600 };
+  fsw_out *rec = calloc(N, sizeof *rec);
+  run_estimated(rec, N);
+  nav_tier last[2] = {NAV_TIER_GNSS, NAV_TIER_GNSS};
+  int n_handover = 0, to_capture = 0;
+  for (int k = 0; k < N; k++) {
+    const fsw_out *o = &rec[k];
+    const int i = k % 2;
+    const nav_tier t = o->status.nav_tier;
+    SD_CHECK(n_kind(o, FSW_EV_NAV_RESEED) == 0); /* consistent sensors: never */
+    if (t == last[i]) {
+      SD_CHECK(n_kind(o, FSW_EV_NAV_TIER) == 0);
+      continue;
+    }
+    n_handover++;
+    to_capture += t == NAV_TIER_CAPTURE;
+    SD_CHECK(n_kind(o, FSW_EV_NAV_TIER) == 1);
+    for (int e = 0; e < o->n_events; e++) {
+      if (o->events[e].kind != FSW_EV_NAV_TIER) continue;
+      char a[16], b[16], r_txt[32], want_r[32];
+      double sig = -1.0;
+      const int nf = sscanf(o->events[e].detail, "%15s -> %15[^:]: sigma %lf m, range %31s m", a, b, &sig, r_txt);
+      SD_CHECK(nf == 4);
+      if (nf != 4) {
+        fprintf(stderr, "nav_tier detail: '%s'\n", o->events[e].detail);
+        continue;
+      }
+      SD_CHECK(strcmp(a, ekf_tier_name(last[i])) == 0 && strcmp(b, ekf_tier_name(t)) == 0);
+      SD_CHECK(isfinite(sig) && sig > 0.0 && sig < 1.0);
+      snprintf(want_r, sizeof want_r, "%.3g", o->status.nav_range_m);
+      SD_CHECK(strcmp(r_txt, want_r) == 0);
+      printf("nav_events: agent %d tick %d: nav_tier \"%s\"\n", i + 1, k / 2, o->events[e].detail);
+    }
+    last[i] = t;
+  }
+  SD_CHECK(n_handover >= 2 && to_capture == 2); /* each of the pair at the latch */
+  /* truth navigation */
+  memset(rec, 0, N * sizeof *rec);
+  static pair w;
+  int n = 0;
+  pair_init(&w, PAIR, 1, NULL, 0, NULL, 0);
+  SD_CHECK(pair_assemble(&w, rec, &n, N) > 0);
+  pair_fini(&w);
+  int n_nav = 0;
+  for (int k = 0; k < n; k++) {
+    SD_CHECK(rec[k].status.nav == NAV_TRUTH);
+    n_nav += n_kind(&rec[k], FSW_EV_NAV_TIER) + n_kind(&rec[k], FSW_EV_NAV_RESEED);
+  }
+  SD_CHECK(n > 20 && n_nav == 0);
+  printf("nav_events: %d hand-overs in estimated navigation, each one nav_tier event; truth: %d outputs, none\n",
+         n_handover, n);
+  free(rec);
+}
+
 /* ---- bad input ------------------------------------------------------------------- */
 
 static void bad_input(void) {
@@ -663,4 +733,4 @@ static void bad_input(void) {
 }
 
 SD_TEST_MAIN(SD_CASE(latched_hold), SD_CASE(reaction_feedforward), SD_CASE(formation_keeping),
-             SD_CASE(determinism), SD_CASE(bad_input))
+             SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input))

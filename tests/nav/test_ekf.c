@@ -652,27 +652,31 @@ static void nees_detects_mismatch(void) {
   SD_CHECK(nis_g > hi_g);
 }
 
-/* Tier switching on a scripted range sequence: in at 5.0 m, out at 5.5 m
- * (hysteresis: no chatter between), capture at 5 cm / out at 7.5 cm, the
- * latch wins, no vision means GNSS. */
+/* Tier switching on a scripted range sequence: the documented defaults
+ * (in at 15 m, the cameras' range, out beyond 16 m; capture at 5 cm, out
+ * beyond 7.5 cm), hysteresis (no chatter between), the latch wins, no
+ * vision means GNSS. */
 static void tier_switching(void) {
   ekf_tier_params tp;
   ekf_tier_params_default(&tp);
+  SD_CHECK(tp.vision_in_m == 15.0 && tp.vision_out_m == 16.0);
+  SD_CHECK(tp.capture_in_m == 0.05 && tp.capture_out_m == 0.075);
   typedef struct {
     double r;
     int vis, latch;
     nav_tier want;
   } step;
   const step seq[] = {
-      {10.0, 1, 0, NAV_TIER_GNSS},    {6.0, 1, 0, NAV_TIER_GNSS},     {5.01, 1, 0, NAV_TIER_GNSS},
-      {5.0, 1, 0, NAV_TIER_VISION},   {5.3, 1, 0, NAV_TIER_VISION},   {4.9, 1, 0, NAV_TIER_VISION},
-      {5.5, 1, 0, NAV_TIER_VISION},   {5.4, 1, 0, NAV_TIER_VISION},   {5.51, 1, 0, NAV_TIER_GNSS},
-      {5.3, 1, 0, NAV_TIER_GNSS},     {4.0, 1, 0, NAV_TIER_VISION},   {4.0, 0, 0, NAV_TIER_GNSS},
+      {30.0, 1, 0, NAV_TIER_GNSS},    {16.0, 1, 0, NAV_TIER_GNSS},    {15.01, 1, 0, NAV_TIER_GNSS},
+      {15.0, 1, 0, NAV_TIER_VISION},  {15.5, 1, 0, NAV_TIER_VISION},  {14.9, 1, 0, NAV_TIER_VISION},
+      {16.0, 1, 0, NAV_TIER_VISION},  {15.9, 1, 0, NAV_TIER_VISION},  {16.01, 1, 0, NAV_TIER_GNSS},
+      {15.5, 1, 0, NAV_TIER_GNSS},    {10.0, 1, 0, NAV_TIER_VISION},  {10.0, 0, 0, NAV_TIER_GNSS},
       {4.0, 1, 0, NAV_TIER_VISION},   {1.0, 1, 0, NAV_TIER_VISION},   {0.06, 1, 0, NAV_TIER_VISION},
       {0.05, 1, 0, NAV_TIER_CAPTURE}, {0.07, 1, 0, NAV_TIER_CAPTURE}, {0.075, 1, 0, NAV_TIER_CAPTURE},
       {0.08, 1, 0, NAV_TIER_VISION},  {0.3, 1, 1, NAV_TIER_CAPTURE},  {0.3, 0, 1, NAV_TIER_CAPTURE},
       {0.3, 1, 0, NAV_TIER_VISION},   {0.07, 1, 0, NAV_TIER_VISION},  {0.02, 0, 0, NAV_TIER_GNSS},
-      {20.0, 0, 1, NAV_TIER_CAPTURE}, {5.4, 1, 0, NAV_TIER_VISION},   {5.6, 1, 0, NAV_TIER_GNSS},
+      {20.0, 0, 1, NAV_TIER_CAPTURE}, {15.9, 1, 0, NAV_TIER_VISION},  {16.1, 1, 0, NAV_TIER_GNSS},
+      {5.0, 1, 0, NAV_TIER_VISION},   {5.6, 1, 0, NAV_TIER_VISION},   {15.0, 0, 0, NAV_TIER_GNSS},
   };
   nav_tier t = NAV_TIER_GNSS;
   int switches = 0;
@@ -686,35 +690,36 @@ static void tier_switching(void) {
     if (o != t) switches++;
     t = o;
   }
-  /* No chatter: a noisy range around 5.25 m (inside the band) switches once. */
+  /* No chatter: in at 14.8 m, then a noisy range around 15.5 m (inside the
+   * band): one switch, the entry. */
   rng R;
   rng_seed(&R, 3);
   t = NAV_TIER_GNSS;
   int sw = 0;
   for (int k = 0; k < 2000; k++) {
-    const double r = (k < 10 ? 7.0 - 0.2 * k : 5.25) + (k < 10 ? 0.0 : 0.08 * rng_normal(&R));
+    const double r = (k < 10 ? 17.5 - 0.3 * k : 15.5) + (k < 10 ? 0.0 : 0.08 * rng_normal(&R));
     nav_tier o;
-    SD_CHECK(ekf_tier_select(&tp, t, r < 0 ? 0 : r, 1, 0, &o) == 0);
+    SD_CHECK(ekf_tier_select(&tp, t, r, 1, 0, &o) == 0);
     if (o != t) sw++;
     t = o;
   }
-  /* The same noise without hysteresis (out = in) chatters. */
+  /* The same noise without hysteresis (out = in) chatters at the 15 m edge. */
   ekf_tier_params tn = tp;
   tn.vision_out_m = tn.vision_in_m;
   rng_seed(&R, 3);
   nav_tier tt = NAV_TIER_GNSS;
   int sw_n = 0;
   for (int k = 0; k < 2000; k++) {
-    const double r = (k < 10 ? 7.0 - 0.2 * k : 5.0) + (k < 10 ? 0.0 : 0.08 * rng_normal(&R));
+    const double r = (k < 10 ? 17.0 - 0.2 * k : 15.0) + (k < 10 ? 0.0 : 0.08 * rng_normal(&R));
     nav_tier o;
     SD_CHECK(ekf_tier_select(&tn, tt, r, 1, 0, &o) == 0);
     if (o != tt) sw_n++;
     tt = o;
   }
   printf("tier_switching: %d switches on the script; noisy range (sigma 8 cm) in the band: %d switch "
-         "(without hysteresis at the 5 m edge: %d)\n",
+         "(without hysteresis at the 15 m edge: %d)\n",
          switches, sw, sw_n);
-  SD_CHECK(sw <= 1);
+  SD_CHECK(sw == 1 && t == NAV_TIER_VISION);
   SD_CHECK(sw_n > 100);
   /* Bad inputs. */
   nav_tier o = NAV_TIER_VISION;
@@ -724,36 +729,44 @@ static void tier_switching(void) {
   SD_CHECK(ekf_tier_select(&tp, (nav_tier)7, 1.0, 1, 0, &o) == EKF_ERANGE);
   SD_CHECK(ekf_tier_select(NULL, NAV_TIER_GNSS, 1.0, 1, 0, &o) == EKF_EINVAL);
   tn = tp;
-  tn.vision_out_m = 4.0; /* out < in */
+  tn.vision_out_m = tp.vision_in_m - 1.0; /* out < in */
   SD_CHECK(ekf_tier_select(&tn, NAV_TIER_GNSS, 1.0, 1, 0, &o) == EKF_EPARAMS);
   SD_CHECK(o == NAV_TIER_VISION); /* untouched */
 }
 
-/* A simulated approach from 10 m to 0.5 m (bus to target, along-track),
+/* A simulated approach from 20 m to 0.5 m (bus to target, along-track),
  * CW at 500 km, closed loop on the estimate: a PD law (0.1 rad/s, critically
  * damped) plus CW cancellation, from the estimated relative state, tracks a
- * straight line at 4.75 cm/s in 200 s; commands clamped at 3.6 mm/s^2 per
+ * straight line at 4.875 cm/s in 400 s; commands clamped at 3.6 mm/s^2 per
  * body axis (0.1 N / 27.7 kg); the truth adds the white process noise the
  * filter assumes.  The partner's broadcast estimate carries a constant
  * error ~N(0, (10 cm)^2) per axis with its covariance (10 cm)^2 I.  Vision
  * (camera boresight body +x, 60 deg field of view, range <= 15 m) is fused
  * whenever valid, GNSS and the star tracker at 1 Hz; the tier is chosen on
- * the estimated range.  Once in VISION tier the relative-position error
- * (own estimate minus partner estimate, against the true relative
- * position) must stay < 5 cm.  10 seeds. */
+ * the estimated range.  VISION is entered as the cameras see the target
+ * (estimated range <= 15 m) and never left on the way in.  The hand-over
+ * comes with the error of the moment (the tier names the primary sensor,
+ * it does not wait for convergence; printed for the first 2 s).  Within
+ * 10 m (vision sigma <= 4 cm) the relative-position error (own estimate
+ * minus partner estimate, against the true relative position) must stay
+ * < 5 cm, the vision tier's requirement; between 15 and 10 m (sigma 9 to
+ * 4 cm, the partner's 10 cm taken as white per frame) it is printed, not
+ * required.  10 seeds. */
+#define VISION_SETTLE_S 2.0
 static void approach_vision(void) {
   ekf_params p;
   ekf_params_default(&p);
   p.n_radps = N_ORBIT;
-  const double n = p.n_radps, wc = 0.1, a_max = 0.1 / 27.7, v_ref = 9.5 / 200.0;
+  const double n = p.n_radps, wc = 0.1, a_max = 0.1 / 27.7, v_ref = 19.5 / 400.0;
   const double cam[3] = {0.15, 0.0, 0.05};
-  double worst_vis = 0.0, worst_gnss = 0.0, enter_range = 0.0, sum_vis = 0.0, worst_final = 0.0;
+  double worst_band[3] = {0.0, 0.0, 0.0};
+  double worst_vis = 0.0, worst_entry = 0.0, enter_max = 0.0, enter_min = 1e9, sum_vis = 0.0, worst_final = 0.0;
   long n_vis = 0;
   int all_entered = 1;
   for (uint64_t seed = 1; seed <= 10; seed++) {
     rng R;
     rng_seed(&R, 77 + seed);
-    truth T = {{0.0, -10.0, 0.0, 0.0, v_ref, 0.0}, {1, 0, 0, 0}, {0, 0, 0}};
+    truth T = {{0.0, -20.0, 0.0, 0.0, v_ref, 0.0}, {1, 0, 0, 0}, {0, 0, 0}};
     const double rpy[3] = {0.0, 0.0, M_PI / 2}; /* body +x along LVLH +y, toward the target */
     att_quat_from_euler(rpy, T.q);
     for (int i = 0; i < 3; i++) T.b[i] = p.sigma0_bias_radps * rng_normal(&R);
@@ -775,11 +788,12 @@ static void approach_vision(void) {
     SD_CHECK(ekf_init(&s, &p, &x0) == 0);
     nav_tier tier = NAV_TIER_GNSS;
     int entered = 0;
-    const int steps = 2000; /* 200 s */
+    double t_enter = 0.0;
+    const int steps = 4000; /* 400 s */
     for (int k = 0; k < steps; k++) {
       /* Guidance and control on the estimate (target at rest). */
       const double t = k * DT_S;
-      const double ref[3] = {0.0, -10.0 + v_ref * t, 0.0}, vref[3] = {0.0, v_ref, 0.0};
+      const double ref[3] = {0.0, -20.0 + v_ref * t, 0.0}, vref[3] = {0.0, v_ref, 0.0};
       double aL[3], aB[3];
       aL[0] = -(3 * n * n * s.r_L[0] + 2 * n * s.v_L[1]);
       aL[1] = 2 * n * s.v_L[0];
@@ -833,29 +847,37 @@ static void approach_vision(void) {
       SD_CHECK(ekf_tier_select(&p.tier, tier, vec_norm(dr_est), vis_valid, 0, &nt) == 0);
       if (nt == NAV_TIER_VISION && !entered) {
         entered = 1;
-        enter_range = fmax(enter_range, vec_norm(dr_est));
+        t_enter = t;
+        enter_max = fmax(enter_max, vec_norm(dr_est));
+        enter_min = fmin(enter_min, vec_norm(dr_est));
+        SD_CHECK(vis_valid && vec_norm(dr_est) <= p.tier.vision_in_m);
       }
+      if (!entered) SD_CHECK(!(vis_valid && vec_norm(dr_est) <= p.tier.vision_in_m));
       if (entered) SD_CHECK(nt == NAV_TIER_VISION); /* never leaves on the way in */
       tier = nt;
-      if (tier == NAV_TIER_VISION) {
+      if (tier == NAV_TIER_VISION && t - t_enter < VISION_SETTLE_S) {
+        worst_entry = fmax(worst_entry, rel_err);
+      } else if (tier == NAV_TIER_VISION) {
+        const double rt = vec_norm(T.x);
+        const int band = rt > 10.0 ? 0 : rt > 5.0 ? 1 : 2;
+        worst_band[band] = fmax(worst_band[band], rel_err);
         worst_vis = fmax(worst_vis, rel_err);
         sum_vis += rel_err;
         n_vis++;
-      } else if (k > 100) {
-        worst_gnss = fmax(worst_gnss, rel_err);
       }
     }
     all_entered &= entered;
     const double end[3] = {T.x[0], T.x[1] + 0.5, T.x[2]};
     worst_final = fmax(worst_final, vec_norm(end));
   }
-  printf("approach_vision: 10 seeds, 10 m -> 0.5 m in 200 s, closed loop: relative error in VISION tier "
-         "max %.4f m, mean %.4f m (< 0.05 required); before, in GNSS tier (vision fused from 15 m) max "
-         "%.4f m; VISION entered at estimated range <= %.3f m; ended within %.3f m of the 0.5 m point\n",
-         worst_vis, sum_vis / (double)n_vis, worst_gnss, enter_range, worst_final);
+  printf("approach_vision: 10 seeds, 20 m -> 0.5 m in 400 s, closed loop: VISION entered at estimated "
+         "range %.3f..%.3f m; relative error in its first %.0f s max %.4f m, after max %.4f m, mean %.4f m; "
+         "ended within %.3f m of the 0.5 m point\n",
+         enter_min, enter_max, VISION_SETTLE_S, worst_entry, worst_vis, sum_vis / (double)n_vis, worst_final);
+  printf("  worst by true range: 15-10 m %.4f m, 10-5 m %.4f m, 5-0.5 m %.4f m (< 0.05 required within 10 m)\n", worst_band[0], worst_band[1], worst_band[2]);
   SD_CHECK(all_entered);
-  SD_CHECK(enter_range <= 5.0);
-  SD_CHECK(worst_vis < 0.05);
+  SD_CHECK(enter_max <= p.tier.vision_in_m);
+  SD_CHECK(worst_band[1] < 0.05 && worst_band[2] < 0.05);
   /* Sanity of the scenario, not a navigation metric: the PD loop under the
    * white process noise (1e-3 m/s^2/sqrt(Hz)) and the estimate noise
    * wanders by a few cm per axis. */
@@ -1135,7 +1157,7 @@ static void bad_inputs(void) {
   pb.sigma0_r_m = 0.0;
   BAD(ekf_reset(&s, &pb, &x0), EKF_EPARAMS);
   pb = p;
-  pb.tier.capture_out_m = 10.0;
+  pb.tier.capture_out_m = p.tier.vision_in_m + 1.0; /* capture_out < vision_in violated */
   BAD(ekf_reset(&s, &pb, &x0), EKF_EPARAMS);
 #undef BAD
   /* An uninitialized (or finished) state is refused. */
@@ -1154,6 +1176,130 @@ static void bad_inputs(void) {
            s.n_rejected[EKF_MEAS_VISION] == 1);
   SD_CHECK(ekf_propagate(&s, &p, w, a, 2 * DT_NS) == 0);
   printf("bad_inputs: %d bad calls rejected with the expected code, state untouched\n", n_checked);
+}
+
+/* ekf_add_att_noise, ekf_reseed_att, ekf_reseed_pos (ekf.h): bad arguments
+ * give the documented codes and leave the state untouched; the noise adds
+ * to the three attitude variances only; a re-seed sets the named states to
+ * the values given, their covariance block to the diagonal of the sigmas
+ * (the bias to sigma0_bias_radps) with zero cross-covariance, and keeps
+ * every other state and covariance entry bit for bit; P stays PD. */
+static void reseed_and_noise(void) {
+  ekf_params p;
+  ekf_params_default(&p);
+  p.n_radps = N_ORBIT;
+  static ekf_state s0;
+  SD_CHECK(mc_run(7, &p, &p, 30.0, 0, NULL, &s0) == 0); /* a correlated P */
+  double cross = 0.0;
+  for (int i = 0; i < 12; i++)
+    for (int j = 0; j < 12; j++)
+      if ((i < 6) != (j < 6)) cross = fmax(cross, fabs(s0.P[i * 12 + j]) / sqrt(s0.P[i * 13] * s0.P[j * 13]));
+  SD_CHECK(cross > 1e-3); /* position/attitude correlated: the zeroing below is seen */
+  ekf_state s = s0, z0;
+  memset(&z0, 0, sizeof z0);
+  int n_checked = 0;
+#define BAD(call, code)                                                       \
+  do {                                                                        \
+    const ekf_state before_ = s;                                              \
+    const int rc_ = (call);                                                   \
+    if (rc_ != (code)) fprintf(stderr, "%s -> %d (%s)\n", #call, rc_, ekf_strerror(rc_)); \
+    SD_CHECK(rc_ == (code));                                                  \
+    SD_CHECK(memcmp(&s, &before_, sizeof s) == 0);                            \
+    n_checked++;                                                              \
+  } while (0)
+  /* noise */
+  BAD(ekf_add_att_noise(NULL, 1e-8), EKF_EINVAL);
+  BAD(ekf_add_att_noise(&z0, 1e-8), EKF_EINVAL);
+  BAD(ekf_add_att_noise(&s, -1e-8), EKF_EINVAL);
+  BAD(ekf_add_att_noise(&s, NAN), EKF_EINVAL);
+  BAD(ekf_add_att_noise(&s, INFINITY), EKF_EINVAL);
+  /* attitude */
+  const double q[4] = {0.9, 0.1, -0.3, 0.2};
+  double qu[4], nq = 0.0;
+  for (int i = 0; i < 4; i++) nq += q[i] * q[i];
+  double qs[4]; /* within 1e-3 of unit norm, not unit */
+  for (int i = 0; i < 4; i++) {
+    qu[i] = q[i] / sqrt(nq);
+    qs[i] = qu[i] * 1.0005;
+  }
+  const double qnan[4] = {NAN, 0, 0, 0}, q2[4] = {2, 0, 0, 0};
+  ekf_params pb = p;
+  pb.sigma0_bias_radps = 0.0;
+  BAD(ekf_reseed_att(NULL, &p, qs, 5e-5), EKF_EINVAL);
+  BAD(ekf_reseed_att(&z0, &p, qs, 5e-5), EKF_EINVAL);
+  BAD(ekf_reseed_att(&s, NULL, qs, 5e-5), EKF_EINVAL);
+  BAD(ekf_reseed_att(&s, &p, NULL, 5e-5), EKF_EINVAL);
+  BAD(ekf_reseed_att(&s, &pb, qs, 5e-5), EKF_EPARAMS);
+  BAD(ekf_reseed_att(&s, &p, qnan, 5e-5), EKF_ENONFINITE);
+  BAD(ekf_reseed_att(&s, &p, qs, NAN), EKF_ENONFINITE);
+  BAD(ekf_reseed_att(&s, &p, qs, 0.0), EKF_ESIGMA);
+  BAD(ekf_reseed_att(&s, &p, qs, -5e-5), EKF_ESIGMA);
+  BAD(ekf_reseed_att(&s, &p, qs, INFINITY), EKF_ESIGMA);
+  BAD(ekf_reseed_att(&s, &p, q2, 5e-5), EKF_EQUAT);
+  /* position */
+  const double r[3] = {1.0, -2.0, 3.0}, v[3] = {0.01, 0.02, -0.03}, rn[3] = {1.0, NAN, 3.0};
+  BAD(ekf_reseed_pos(NULL, &p, r, v, 0.5, 0.05), EKF_EINVAL);
+  BAD(ekf_reseed_pos(&z0, &p, r, v, 0.5, 0.05), EKF_EINVAL);
+  BAD(ekf_reseed_pos(&s, NULL, r, v, 0.5, 0.05), EKF_EINVAL);
+  BAD(ekf_reseed_pos(&s, &p, NULL, v, 0.5, 0.05), EKF_EINVAL);
+  BAD(ekf_reseed_pos(&s, &p, r, NULL, 0.5, 0.05), EKF_EINVAL);
+  BAD(ekf_reseed_pos(&s, &pb, r, v, 0.5, 0.05), EKF_EPARAMS);
+  BAD(ekf_reseed_pos(&s, &p, rn, v, 0.5, 0.05), EKF_ENONFINITE);
+  BAD(ekf_reseed_pos(&s, &p, r, rn, 0.5, 0.05), EKF_ENONFINITE);
+  BAD(ekf_reseed_pos(&s, &p, r, v, NAN, 0.05), EKF_ENONFINITE);
+  BAD(ekf_reseed_pos(&s, &p, r, v, 0.5, NAN), EKF_ENONFINITE);
+  BAD(ekf_reseed_pos(&s, &p, r, v, 0.0, 0.05), EKF_ESIGMA);
+  BAD(ekf_reseed_pos(&s, &p, r, v, 0.5, -0.05), EKF_ESIGMA);
+  BAD(ekf_reseed_pos(&s, &p, r, v, INFINITY, 0.05), EKF_ESIGMA);
+#undef BAD
+
+  /* the noise: + var on P[6..8][6..8] diagonal, nothing else */
+  s = s0;
+  SD_CHECK(ekf_add_att_noise(&s, 2.5e-9) == EKF_OK);
+  for (int i = 0; i < 144; i++) {
+    const int d = i / 12 == i % 12 && i / 12 >= 6 && i / 12 < 9;
+    SD_CHECK(s.P[i] == (d ? s0.P[i] + 2.5e-9 : s0.P[i]));
+  }
+  SD_CHECK(memcmp(s.q_LB, s0.q_LB, sizeof s.q_LB) == 0 && memcmp(s.r_L, s0.r_L, sizeof s.r_L) == 0);
+  SD_CHECK(ekf_add_att_noise(&s, 0.0) == EKF_OK);
+
+  /* attitude re-seed */
+  s = s0;
+  const double sa = 2e-4;
+  SD_CHECK(ekf_reseed_att(&s, &p, qs, sa) == EKF_OK);
+  for (int i = 0; i < 4; i++) SD_CHECK_NEAR(s.q_LB[i], qu[i], 1e-15);
+  SD_CHECK(memcmp(s.r_L, s0.r_L, sizeof s.r_L) == 0 && memcmp(s.v_L, s0.v_L, sizeof s.v_L) == 0);
+  SD_CHECK(memcmp(s.b_B, s0.b_B, sizeof s.b_B) == 0); /* the bias estimate kept */
+  for (int i = 0; i < 12; i++)
+    for (int j = 0; j < 12; j++) {
+      const double Pij = s.P[i * 12 + j];
+      if (i < 6 && j < 6) SD_CHECK(Pij == s0.P[i * 12 + j]);
+      else if (i != j) SD_CHECK(Pij == 0.0);
+      else SD_CHECK(Pij == (i < 9 ? sa * sa : p.sigma0_bias_radps * p.sigma0_bias_radps));
+    }
+  double L[144];
+  memcpy(L, s.P, sizeof L);
+  SD_CHECK(chol(L, 12) == 0);
+
+  /* position re-seed */
+  s = s0;
+  SD_CHECK(ekf_reseed_pos(&s, &p, r, v, 0.5, 0.05) == EKF_OK);
+  SD_CHECK(memcmp(s.r_L, r, sizeof r) == 0 && memcmp(s.v_L, v, sizeof v) == 0);
+  SD_CHECK(memcmp(s.q_LB, s0.q_LB, sizeof s.q_LB) == 0 && memcmp(s.b_B, s0.b_B, sizeof s.b_B) == 0);
+  for (int i = 0; i < 12; i++)
+    for (int j = 0; j < 12; j++) {
+      const double Pij = s.P[i * 12 + j];
+      if (i >= 6 && j >= 6) SD_CHECK(Pij == s0.P[i * 12 + j]);
+      else if (i != j) SD_CHECK(Pij == 0.0);
+      else SD_CHECK(Pij == (i < 3 ? 0.25 : 0.05 * 0.05));
+    }
+  memcpy(L, s.P, sizeof L);
+  SD_CHECK(chol(L, 12) == 0);
+  /* the filter runs on afterwards */
+  const double w[3] = {0.0, 0.0, N_ORBIT}, a0[3] = {0.0, 0.0, 0.0};
+  SD_CHECK(ekf_propagate(&s, &p, w, a0, s.t_ns + DT_NS) == EKF_OK);
+  printf("reseed_and_noise: %d bad calls rejected with the documented code, state untouched; max position-attitude "
+         "correlation before %.3f, 0 after each re-seed, the other block bit for bit\n", n_checked, cross);
 }
 
 /* Same seed -> bit-identical estimate and covariance; another seed differs. */
@@ -1183,4 +1329,5 @@ static void determinism(void) {
 SD_TEST_MAIN(SD_CASE(cw_propagation), SD_CASE(thrust_rotating_body), SD_CASE(cov_transition),
              SD_CASE(nees_consistency), SD_CASE(nees_detects_mismatch), SD_CASE(tier_switching),
              SD_CASE(approach_vision), SD_CASE(update_closed_form), SD_CASE(jacobians_fd),
-             SD_CASE(gate_reject), SD_CASE(bad_inputs), SD_CASE(determinism))
+             SD_CASE(gate_reject), SD_CASE(bad_inputs), SD_CASE(reseed_and_noise),
+             SD_CASE(determinism))

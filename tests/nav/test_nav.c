@@ -263,6 +263,8 @@ typedef struct pair_stats {
   double hold_rms;          /* [m] true separation error vs the references' */
   long n_rel_used, n_gated, n_capture, n_ticks;
   nav_tier tier_last[2];    /* tiers at the end */
+  double range_last[2];     /* [m] the ranges they were chosen on */
+  long n_vision_fused;      /* vision targets fused by the relative filters */
   int fail;                 /* a nav_step error */
 } pair_stats;
 
@@ -313,6 +315,8 @@ static void run_pair(uint64_t seed, const pair_opts *o, pair_stats *st) {
       st->n_gated += S[i].e.n_gated;
       st->n_capture += S[i].e.capture_fused;
       st->tier_last[i] = S[i].ns.tier;
+      st->range_last[i] = S[i].e.range_m;
+      st->n_vision_fused += S[i].e.n_vision_fused;
       sat_after_nav(&S[i], k, &prev, had);
     }
     st->n_ticks++;
@@ -490,20 +494,43 @@ static void est_pair_latched(void) {
   SD_CHECK(all.tier_last[0] == NAV_TIER_CAPTURE && all.tier_last[1] == NAV_TIER_CAPTURE);
 }
 
-/* Tier on the range that matters: 10 m bus to bus -> GNSS; with a capture
- * in force the tips 14 cm apart -> VISION. */
+/* Tier on the range that matters (docs/physics.md, "Navigation with
+ * partners"): bus to bus without a capture in force, 10 m with vision ->
+ * VISION (within 15 m); 18 m apart the tips still see each other (12.9 m)
+ * but the bus range is beyond 15 m -> GNSS; with a capture in force the tips
+ * 14 cm apart -> VISION, 2 cm apart -> CAPTURE (tips within 5 cm with vision
+ * valid) although the buses are 10 m apart. */
 static void est_tier_range(void) {
   pair_opts o = {10.0, 30.0, 10.0, 0, 0, 4.928, 0, 0};
   pair_stats st;
   run_pair(3, &o, &st);
   SD_CHECK(!st.fail);
+  SD_CHECK(st.n_vision_fused > 0);
+  SD_CHECK(st.tier_last[0] == NAV_TIER_VISION && st.tier_last[1] == NAV_TIER_VISION);
+  SD_CHECK(fabs(st.range_last[0] - 10.0) < 0.1 && fabs(st.range_last[1] - 10.0) < 0.1);
+  const double r10 = st.range_last[0];
+  o.sep_m = 18.0;
+  run_pair(3, &o, &st);
+  SD_CHECK(!st.fail);
+  SD_CHECK(st.n_vision_fused > 0); /* vision valid: the range decides */
   SD_CHECK(st.tier_last[0] == NAV_TIER_GNSS && st.tier_last[1] == NAV_TIER_GNSS);
+  SD_CHECK(fabs(st.range_last[0] - 18.0) < 0.1);
+  const double r18 = st.range_last[0];
+  o.sep_m = 10.0;
   o.dock = 1;
   run_pair(3, &o, &st);
   SD_CHECK(!st.fail);
   SD_CHECK(st.tier_last[0] == NAV_TIER_VISION && st.tier_last[1] == NAV_TIER_VISION);
-  printf("est_tier_range: bus range 10 m -> tier %d; capture in force, tips 0.144 m apart -> tier %d\n",
-         NAV_TIER_GNSS, st.tier_last[0]);
+  SD_CHECK(fabs(st.range_last[0] - 0.144) < 0.02);
+  const double rt = st.range_last[0];
+  o.tip_x_m = 4.99;
+  run_pair(3, &o, &st);
+  SD_CHECK(!st.fail);
+  SD_CHECK(st.tier_last[0] == NAV_TIER_CAPTURE && st.tier_last[1] == NAV_TIER_CAPTURE);
+  SD_CHECK(fabs(st.range_last[0] - 0.02) < 0.01);
+  printf("est_tier_range: bus range 10 m (estimated %.3f) -> vision; 18 m (%.3f, tips seen) -> gnss; capture in "
+         "force, tips 0.144 m apart (%.3f) -> vision, 0.02 m apart (%.4f) -> %s\n",
+         r10, r18, rt, st.range_last[0], ekf_tier_name(st.tier_last[0]));
 }
 
 /* NAV_TRUTH passes truth through bit for bit; its tips are r + R tip_B;
@@ -663,6 +690,20 @@ static void est_bad_inputs(void) {
   bad = S.np;
   bad.ekf.sigma_gnss_r_m = -1.0;
   SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+  bad = S.np;
+  bad.gyro_timing_s = -1e-3;
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+  bad.gyro_timing_s = NAN;
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+  bad = S.np;
+  bad.reseed_star_n = 0;
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+  bad = S.np;
+  bad.reseed_gnss_n = 0;
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+  bad = S.np;
+  bad.gyro_timing_s = 0.0; /* the term off is valid */
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_OK);
 
   nav_sample in;
   nav_estimate e;
@@ -715,6 +756,303 @@ static void est_bad_inputs(void) {
   SD_CHECK(e.n_partner_bad == 2 && e.n_rel_used == 0);
 }
 
+/* ---------------------------------------- scripted hand-overs, slews, re-seeds */
+
+/* Tier hand-over on a scripted range (docs/physics.md, "Navigation filter",
+ * tiers; "Navigation with partners", tier range): sat 1 free at the origin
+ * facing +y, sat 2 (its boom's tip toward sat 1, seen to ~20 m) moved along
+ * y between plateaus by a smooth cosine profile (peak acceleration < 2.5e-3
+ * m/s^2), broadcasting its truth.  GNSS -> VISION at the first tick the range
+ * is <= 15 m, VISION kept up to 16 m, GNSS at the first tick beyond 16 m;
+ * then at 14 m one missed vision frame keeps VISION, vision absent longer
+ * than rel_max_gap_s (1 s) hands over to GNSS at the first tick its last
+ * measurement is older than that, and vision back hands over again. */
+typedef struct handover_rec {
+  int n_switch, bad_edge;
+  nav_tier tier;
+  double prev_range;
+} handover_rec;
+
+static void handover_tick(sat *S, int64_t k, double y, double vy, int drop_vision, handover_rec *h) {
+  sat *B = &S[1];
+  B->x[1] = y;
+  B->x[4] = vy;
+  nav_partner *b = &B->bc;
+  memset(b, 0, sizeof *b);
+  b->id = B->id;
+  b->t_ns = k * DT_NS;
+  memcpy(b->r_L, B->x, sizeof b->r_L);
+  memcpy(b->v_L, B->x + 3, sizeof b->v_L);
+  for (int j = 0; j < 3; j++) {
+    b->P_r_diag[j] = 0.01;
+    b->P_v_diag[j] = 1e-4;
+    b->tip_v_L[0][j] = B->x[3 + j];
+  }
+  tip_true_L(B, b->tip_L[0]);
+  b->tip_mask = 1u;
+  B->bc_valid = 1;
+  nav_sample in;
+  nav_partner pb[2];
+  sat_sample(S, 2, 0, k, &in, pb);
+  if (drop_vision) in.n_vision = 0;
+  S[0].rc = nav_step(&S[0].ns, &S[0].np, &in, &S[0].e, in.t_ns);
+  SD_CHECK(S[0].rc == NAV_OK);
+  const nav_tier t = S[0].ns.tier;
+  if (t != h->tier) {
+    h->n_switch++;
+    /* a range hand-over on the edge the documented thresholds name */
+    const ekf_tier_params *tp = &S[0].np.ekf.tier;
+    if (!drop_vision && t == NAV_TIER_VISION && !(S[0].e.range_m <= tp->vision_in_m && h->prev_range > tp->vision_in_m))
+      h->bad_edge++;
+    if (!drop_vision && t == NAV_TIER_GNSS && !(S[0].e.range_m > tp->vision_out_m && h->prev_range <= tp->vision_out_m))
+      h->bad_edge++;
+  }
+  h->tier = t;
+  h->prev_range = S[0].e.range_m;
+  sat_truth_step(&S[0]);
+}
+
+static void est_tier_handover(void) {
+  static sat S[2];
+  const double p1[6] = {0.0, 0.0, 0.0, 0.0, 0.0, M_PI / 2}, p2[6] = {0.0, 17.0, 0.0, 0.0, 0.0, M_PI / 2};
+  sat_init(&S[0], 1, p1, 21, 0);
+  sat_init(&S[1], 2, p2, 21, 0);
+  S[0].tip_B[0] = 4.928;
+  S[1].tip_B[0] = -4.928;
+  handover_rec h = {0, 0, NAV_TIER_GNSS, 1e9};
+  /* plateaus: range, expected tier at the plateau's end */
+  const struct {
+    double y;
+    nav_tier want;
+  } plan[] = {{17.0, NAV_TIER_GNSS},   {15.3, NAV_TIER_GNSS}, {14.7, NAV_TIER_VISION}, {15.7, NAV_TIER_VISION},
+              {16.3, NAV_TIER_GNSS},   {15.5, NAV_TIER_GNSS}, {14.0, NAV_TIER_VISION}};
+  const int n_plan = (int)(sizeof plan / sizeof plan[0]);
+  const int64_t move = 600, hold = 100; /* ticks: 60 s moving, 10 s held */
+  int64_t k = 0;
+  int ok_plateaus = 0;
+  for (int i = 0; i < n_plan; i++) {
+    const double y0 = i == 0 ? plan[0].y : plan[i - 1].y, y1 = plan[i].y;
+    for (int64_t j = 0; j < (i == 0 ? 0 : move); j++, k++) {
+      const double u = M_PI * (double)j / (double)move;
+      handover_tick(S, k, y0 + (y1 - y0) * 0.5 * (1.0 - cos(u)), (y1 - y0) * 0.5 * sin(u) * M_PI / ((double)move * DT_S), 0, &h);
+    }
+    const int sw0 = h.n_switch;
+    for (int64_t j = 0; j < hold; j++, k++) handover_tick(S, k, y1, 0.0, 0, &h);
+    SD_CHECK(h.n_switch == sw0); /* no chatter while held */
+    if (h.tier == plan[i].want) ok_plateaus++;
+    else fprintf(stderr, "plateau %.1f m: %s, expected %s\n", y1, ekf_tier_name(h.tier), ekf_tier_name(plan[i].want));
+  }
+  SD_CHECK(ok_plateaus == n_plan);
+  SD_CHECK(h.n_switch == 3 && h.bad_edge == 0);
+  /* one missed frame at 14 m */
+  handover_tick(S, k++, 14.0, 0.0, 1, &h);
+  SD_CHECK(h.tier == NAV_TIER_VISION);
+  for (int j = 0; j < 20; j++) handover_tick(S, k++, 14.0, 0.0, 0, &h);
+  SD_CHECK(h.tier == NAV_TIER_VISION && h.n_switch == 3);
+  /* vision absent: VISION while the last measurement is <= 1 s old (10
+   * ticks), GNSS from the 11th tick */
+  int ticks_to_gnss = 0;
+  for (int j = 1; j <= 15; j++) {
+    handover_tick(S, k++, 14.0, 0.0, 1, &h);
+    if (h.tier == NAV_TIER_GNSS && ticks_to_gnss == 0) ticks_to_gnss = j;
+  }
+  SD_CHECK(ticks_to_gnss == 11);
+  handover_tick(S, k++, 14.0, 0.0, 0, &h);
+  SD_CHECK(h.tier == NAV_TIER_VISION); /* vision back, within 15 m */
+  printf("est_tier_handover: %d hand-overs on the scripted range, each on its documented edge (in <= %.0f m, out > "
+         "%.0f m); one missed frame kept vision; vision absent -> gnss after %d ticks (rel_max_gap_s %.1f s)\n",
+         h.n_switch, S[0].np.ekf.tier.vision_in_m, S[0].np.ekf.tier.vision_out_m, ticks_to_gnss,
+         S[0].np.rel_max_gap_s);
+}
+
+/* Slew ("propagate"): a rotation about body z (= LVLH z, yaw 90 deg) with a
+ * rate ramp 0 -> 0.3 rad/s in 1.5 s, 2 s coasting, ramp down in 1.5 s (an
+ * agent's first slew), gyro at 10 Hz (1e-4 rad/s noise), star tracker at
+ * 5 Hz, GNSS at 1 Hz.  Truth (a) the exact integral of the rate (piecewise
+ * linear: the filter's mean of the two readings is exact for it), (b) the
+ * world's semi-implicit Euler in 10 ms substeps (the rate at the end of each
+ * substep), which leads the exact integral by 0.5 h dw: 0.5 x 0.01 s x
+ * 0.02 rad/s = 1e-4 rad per tick of the ramp (2 sigma of the star tracker),
+ * 1.5 mrad (30 sigma) over it.  With gyro_timing_s (default h/2 = 5 ms) the
+ * attitude variance grows by that lead squared per tick: the star tracker
+ * stays accepted and the error within a few sigma for (a) and (b); without
+ * it (b) drives star NIS beyond the 3-dof gate. */
+typedef struct slew_stats {
+  uint64_t star_rejected, reseeds;
+  double nis_max, err_sig_max, lead_end_ramp;
+} slew_stats;
+
+static double slew_rate(double t) {
+  const double t0 = 5.0, a = 0.2; /* [s], [rad/s^2] */
+  if (t <= t0) return 0.0;
+  if (t <= t0 + 1.5) return a * (t - t0);
+  if (t <= t0 + 3.5) return 0.3;
+  if (t <= t0 + 5.0) return 0.3 - a * (t - t0 - 3.5);
+  return 0.0;
+}
+
+static void run_slew(int semi_implicit, double gyro_timing_s, slew_stats *o) {
+  static sat S;
+  const double pose[6] = {0.0, 0.0, 0.0, 0.0, 0.0, M_PI / 2};
+  sat_init(&S, 1, pose, 31, 0);
+  S.np.gyro_timing_s = gyro_timing_s;
+  SD_CHECK(nav_init(&S.ns, &S.np) == NAV_OK);
+  memset(o, 0, sizeof *o);
+  double q0[4];
+  memcpy(q0, S.q, sizeof q0);
+  double th = 0.0, th_exact = 0.0; /* [rad] yaw past the start */
+  const double h = 0.01;
+  for (int64_t k = 0; k < 200; k++) {
+    const double t = (double)k * DT_S;
+    nav_sample in;
+    solo_sample(&S, k, &in);
+    in.gyro_B[2] = N_ORBIT + slew_rate(t) + S.b[2] + 1e-4 * rng_normal(&S.R);
+    S.rc = nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns);
+    SD_CHECK(S.rc == NAV_OK);
+    if (in.star_valid && S.ns.ekf.last_nis_dof == 3) o->nis_max = fmax(o->nis_max, S.ns.ekf.last_nis);
+    /* attitude error (estimate -> truth, body axes) against its sigma */
+    double qc[4], dq[4], e[3];
+    att_quat_conj(S.e.q, qc);
+    att_quat_mul(qc, S.q, dq);
+    att_rotvec_from_quat(dq, e);
+    for (int j = 0; j < 3; j++) o->err_sig_max = fmax(o->err_sig_max, fabs(e[j]) / sqrt(S.e.P_diag[6 + j]));
+    /* truth over the tick, 10 substeps */
+    for (int m = 0; m < 10; m++) {
+      const double ta = t + m * h, tb = ta + h;
+      th_exact += 0.5 * h * (slew_rate(ta) + slew_rate(tb));
+      th += semi_implicit ? h * slew_rate(tb) : 0.5 * h * (slew_rate(ta) + slew_rate(tb));
+    }
+    if (k + 1 == 65) o->lead_end_ramp = th - th_exact; /* t = 6.5 s, the end of the ramp up */
+    const double rv[3] = {0.0, 0.0, th};
+    double dz[4];
+    att_quat_from_rotvec(rv, dz);
+    att_quat_mul(q0, dz, S.q); /* held in LVLH plus the yaw slew */
+    sat_truth_step(&S);
+  }
+  o->star_rejected = S.ns.ekf.n_rejected[EKF_MEAS_STAR];
+  o->reseeds = S.ns.n_reseed_att;
+}
+
+static void est_slew(void) {
+  slew_stats ex, si, si0, ex0;
+  run_slew(0, 5e-3, &ex);
+  run_slew(1, 5e-3, &si);
+  run_slew(1, 0.0, &si0);
+  run_slew(0, 0.0, &ex0);
+  const double gate = 16.266;
+  printf("est_slew: world lead at the ramp's end %.3e rad (0.5 h dw = 1.5e-3); star NIS max / rejected / max "
+         "|error|/sigma: exact truth %.1f / %llu / %.1f, semi-implicit %.1f / %llu / %.1f, semi-implicit without "
+         "gyro_timing_s %.1f / %llu / %.1f (re-seeds %llu), exact without %.1f / %llu / %.1f\n",
+         si.lead_end_ramp, ex.nis_max, (unsigned long long)ex.star_rejected, ex.err_sig_max, si.nis_max,
+         (unsigned long long)si.star_rejected, si.err_sig_max, si0.nis_max, (unsigned long long)si0.star_rejected,
+         si0.err_sig_max, (unsigned long long)si0.reseeds, ex0.nis_max, (unsigned long long)ex0.star_rejected,
+         ex0.err_sig_max);
+  SD_CHECK_NEAR(si.lead_end_ramp, 0.5 * 0.01 * 0.3, 1e-9);
+  SD_CHECK(ex.star_rejected <= 1 && ex.err_sig_max < 5.0 && ex.reseeds == 0);
+  SD_CHECK(si.star_rejected <= 1 && si.err_sig_max < 5.0 && si.reseeds == 0);
+  SD_CHECK(si.nis_max < gate);
+  SD_CHECK(si0.nis_max > gate && si0.star_rejected >= 1);
+}
+
+/* Lower-triangular Cholesky of a 12 x 12 row-major matrix: 1 when PD. */
+static int pd12(const double *P) {
+  double L[144];
+  memcpy(L, P, sizeof L);
+  for (int j = 0; j < 12; j++) {
+    double d = L[j * 12 + j];
+    for (int m = 0; m < j; m++) d -= L[j * 12 + m] * L[j * 12 + m];
+    if (!(d > 0.0)) return 0;
+    d = sqrt(d);
+    L[j * 12 + j] = d;
+    for (int i = j + 1; i < 12; i++) {
+      double v = L[i * 12 + j];
+      for (int m = 0; m < j; m++) v -= L[i * 12 + m] * L[j * 12 + m];
+      L[i * 12 + j] = v / d;
+    }
+  }
+  return 1;
+}
+
+/* Re-seed ("reseed"): from 10 s on the star tracker reports the attitude
+ * turned by 0.1 rad about body x (the gate refuses it): the reseed_star_n-th
+ * refused fix in a row re-seeds the attitude to it (reseeded_att on exactly
+ * that step, n_reseed_att 1, its covariance sigma_star^2 and the bias's
+ * sigma0 uncorrelated, P PD), after which the shifted tracker is accepted.
+ * GNSS likewise: 5 m along x from 10 s, re-seeded (to the fix and its
+ * velocity) on the reseed_gnss_n-th refused fix. */
+static void est_reseed(void) {
+  for (int kind = 0; kind < 2; kind++) {
+    static sat S;
+    const double pose[6] = {0.0, -5.0, 0.0, 0.0, 0.0, M_PI / 2};
+    sat_init(&S, 1, pose, 41 + (uint64_t)kind, 0);
+    const int n_need = kind == 0 ? S.np.reseed_star_n : S.np.reseed_gnss_n;
+    int refused = 0, n_flag = 0, flag_ok = 0, after_ok = 0, after_n = 0;
+    nav_sample in;
+    for (int64_t k = 0; k < 300; k++) {
+      solo_sample(&S, k, &in);
+      const int jumped = k >= 100;
+      if (jumped && kind == 0 && in.star_valid) {
+        const double rv[3] = {0.1, 0.0, 0.0};
+        double dq[4], qm[4];
+        att_quat_from_rotvec(rv, dq);
+        att_quat_mul(in.star_q, dq, qm);
+        memcpy(in.star_q, qm, sizeof qm);
+      }
+      if (jumped && kind == 1 && in.gnss_valid) in.gnss_r[0] += 5.0;
+      const uint64_t rej0 = S.ns.ekf.n_rejected[kind == 0 ? EKF_MEAS_STAR : EKF_MEAS_GNSS];
+      SD_CHECK(nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns) == NAV_OK && S.e.valid);
+      const int rej = S.ns.ekf.n_rejected[kind == 0 ? EKF_MEAS_STAR : EKF_MEAS_GNSS] > rej0;
+      const int fix = kind == 0 ? in.star_valid : in.gnss_valid;
+      const int flag = kind == 0 ? S.e.reseeded_att : S.e.reseeded_pos;
+      SD_CHECK(kind == 0 ? !S.e.reseeded_pos : !S.e.reseeded_att);
+      if (fix) refused = rej ? refused + 1 : 0;
+      if (flag) {
+        n_flag++;
+        if (refused == n_need) {
+          flag_ok = 1;
+          const int i0 = kind == 0 ? 6 : 0;
+          int block_ok = 1;
+          for (int i = i0; i < i0 + 6; i++)
+            for (int j = 0; j < 12; j++) {
+              const double Pij = S.ns.ekf.P[i * 12 + j];
+              if (i == j) {
+                const double want = kind == 0 ? (i < 9 ? S.np.ekf.sigma_star_rad * S.np.ekf.sigma_star_rad
+                                                       : S.np.ekf.sigma0_bias_radps * S.np.ekf.sigma0_bias_radps)
+                                              : (i < 3 ? S.np.ekf.sigma_gnss_r_m * S.np.ekf.sigma_gnss_r_m
+                                                       : S.np.ekf.sigma_gnss_v_mps * S.np.ekf.sigma_gnss_v_mps);
+                block_ok &= Pij == want;
+              } else {
+                block_ok &= Pij == 0.0 && S.ns.ekf.P[j * 12 + i] == 0.0;
+              }
+            }
+          SD_CHECK(block_ok);
+          SD_CHECK(pd12(S.ns.ekf.P));
+          if (kind == 0) {
+            double n2 = 0.0;
+            for (int j = 0; j < 4; j++) n2 += in.star_q[j] * in.star_q[j];
+            const double sg = S.e.q[0] * in.star_q[0] >= 0.0 ? 1.0 : -1.0;
+            for (int j = 0; j < 4; j++) SD_CHECK_NEAR(S.e.q[j], sg * in.star_q[j] / sqrt(n2), 1e-12);
+          } else {
+            SD_CHECK(memcmp(S.e.r_own, in.gnss_r, sizeof in.gnss_r) == 0);
+            SD_CHECK(memcmp(S.e.v_own, in.gnss_v, sizeof in.gnss_v) == 0);
+          }
+        }
+        refused = 0;
+      } else if (n_flag == 1 && fix) {
+        after_n++;
+        after_ok += !rej; /* the shifted sensor is the filter's now */
+      }
+      if (!jumped) SD_CHECK(!flag);
+    }
+    SD_CHECK(n_flag == 1 && flag_ok);
+    SD_CHECK((kind == 0 ? S.ns.n_reseed_att : S.ns.n_reseed_pos) == 1);
+    SD_CHECK((kind == 0 ? S.ns.n_reseed_pos : S.ns.n_reseed_att) == 0);
+    SD_CHECK(after_n > 0 && after_ok >= after_n - 1);
+    printf("est_reseed %s: re-seeded once, on the %d-th refused fix in a row; %d of the %d fixes after accepted\n",
+           kind == 0 ? "star tracker (0.1 rad)" : "GNSS (5 m)", n_need, after_ok, after_n);
+  }
+}
+
 /* Same seed -> bit-identical estimates. */
 static void est_determinism(void) {
   const pair_opts o = {10.0, 60.0, 0.0, 1, 0, 4.928, 0, 0};
@@ -726,4 +1064,4 @@ static void est_determinism(void) {
 
 SD_TEST_MAIN(SD_CASE(est_pair_hold), SD_CASE(est_pair_solo), SD_CASE(est_pair_latched), SD_CASE(est_tier_range),
              SD_CASE(truth_passthrough), SD_CASE(est_init_rules), SD_CASE(est_stale_and_gaps), SD_CASE(est_bad_inputs),
-             SD_CASE(est_determinism))
+             SD_CASE(est_tier_handover), SD_CASE(est_slew), SD_CASE(est_reseed), SD_CASE(est_determinism))
