@@ -50,7 +50,8 @@ extern "C" {
 #define FSW_MAX_PORTS 4      /* EHS ports 0..3 (VEH_MAX_EHS_PORTS) */
 #define FSW_STATUS_RING 8    /* ticks of statuses kept per partner */
 #define FSW_MAX_EVENTS 64    /* per step; at most 3 x TSK_MAX_EVENTS + GD_MAX_EVENTS +
-                                GD_MAX_ACTIONS + 1 + FSW_MAX_PORTS + 1 = 54 happen */
+                                GD_MAX_ACTIONS + 1 + FSW_MAX_PORTS + 1 + 3 navigation
+                                events = 57 happen */
 #define FSW_MAX_DIAG 12      /* diagnostic lines per step (at most 2 + GD_MAX_ACTIONS) */
 #define FSW_TEXT_LEN 160     /* an event's detail, a diagnostic line, an error's detail */
 

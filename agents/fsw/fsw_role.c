@@ -205,7 +205,7 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     /* the relative estimate for the capture gate: exact in truth navigation
      * (sigmas 0), else the partner's relative filter if it runs */
     if (s->np.mode != NAV_TRUTH)
-      g->rel_none = !nav_rel_sigma(&s->ns, g->id, g->rel_sigma_r_m, g->rel_sigma_v_mps);
+      g->rel_none = !nav_rel_sigma(&s->ns, &s->np, g->id, g->rel_sigma_r_m, g->rel_sigma_v_mps);
   }
   if (s->role.keep) {
     double c[3], cd[3];
@@ -220,6 +220,9 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   }
   for (int i = 0; i < go->n_events; i++) {
     const gd_event *ev = &go->events[i];
+    /* station counts as reached when guidance passed through it, even when
+     * a dock's turn moved the summary on to EXTEND in the same step */
+    if (ev->kind == GD_EV_MODE && ev->to == GD_STATION) s->station_reached = 1;
     char d[FSW_TEXT_LEN];
     gd_event_text(ev, d, sizeof d);
     fsw_event *x = fsw__event(out, FSW_EV_MODE_CHANGE, d);
@@ -233,7 +236,6 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
       x->mode_to = fsw__mode_of_gd(ev->to);
     }
   }
-  if (go->mode == GD_STATION) s->station_reached = 1;
   for (int i = 0; i < go->n_actions; i++) {
     const gd_action *ac = &go->actions[i];
     if (ac->kind == GD_ACT_TRANSIT) {

@@ -86,11 +86,13 @@ int nav_init(nav_state *s, const nav_params *p) {
 
 void nav_fini(nav_state *s) { (void)s; /* nothing owned */ }
 
-int nav_rel_sigma(const nav_state *s, int32_t id, double sigma_r_m[3], double sigma_v_mps[3]) {
-  if (s == NULL || sigma_r_m == NULL || sigma_v_mps == NULL || id <= 0) return 0;
+int nav_rel_sigma(const nav_state *s, const nav_params *p, int32_t id, double sigma_r_m[3],
+                  double sigma_v_mps[3]) {
+  if (s == NULL || p == NULL || sigma_r_m == NULL || sigma_v_mps == NULL || id <= 0) return 0;
   for (int i = 0; i < NAV_MAX_PARTNERS; i++) {
     const nav_rel *rl = &s->rel[i];
     if (rl->id != id) continue;
+    if (1e-9 * (double)(s->last_t_ns - rl->last_meas_ns) > p->rel_max_gap_s) return 0;
     for (int j = 0; j < 3; j++) {
       sigma_r_m[j] = sqrt(rl->P[j][0]);
       sigma_v_mps[j] = sqrt(rl->P[j][2]);

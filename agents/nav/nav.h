@@ -132,11 +132,10 @@ typedef struct nav_params {
                                |w_now - w_last|)^2 per step, so a slew does not leave an
                                attitude error the star tracker's gate then refuses.
                                Default 5e-3; >= 0 */
-  int reseed_star_n;        /* star-tracker fixes rejected in a row before the attitude is
-                               re-seeded from the next one ("reseed").  Default 5 (1 s);
-                               >= 1 */
-  int reseed_gnss_n;        /* GNSS fixes rejected in a row before position and velocity are
-                               re-seeded.  Default 3 (3 s); >= 1 */
+  int reseed_star_n;        /* star-tracker fixes rejected in a row that re-seed the attitude
+                               from the last of them ("reseed").  Default 5 (1 s); >= 1 */
+  int reseed_gnss_n;        /* GNSS fixes rejected in a row that re-seed position and velocity
+                               from the last of them.  Default 3 (3 s); >= 1 */
 } nav_params;
 
 /* Defaults above for `mode`, with the filter's mean motion n_radps [rad/s]
@@ -279,9 +278,11 @@ int nav_step(nav_state *s, const nav_params *p, const nav_sample *in, nav_estima
              int64_t t_ns);
 /* The relative filter of partner `id` as of the last step: 1 and the 1-sigma
  * per LVLH axis of the partner's bus origin relative to the own one
- * (sigma_r_m[3] [m], sigma_v_mps[3] [m/s]) when it runs (vision or capture
- * measured it within params.rel_max_gap_s), else 0 and nothing written. */
-int nav_rel_sigma(const nav_state *s, int32_t id, double sigma_r_m[3], double sigma_v_mps[3]);
+ * (sigma_r_m[3] [m], sigma_v_mps[3] [m/s]) when it runs and vision or
+ * capture measured it within p->rel_max_gap_s of the last step, else 0 and
+ * nothing written. */
+int nav_rel_sigma(const nav_state *s, const nav_params *p, int32_t id, double sigma_r_m[3],
+                  double sigma_v_mps[3]);
 void nav_fini(nav_state *s);
 
 #ifdef __cplusplus
