@@ -25,6 +25,13 @@ void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_
   p->mode = mode;
   ekf_params_default(&p->ekf);
   p->ekf.n_radps = n_radps;
+  /* The world applies the commanded thrust exactly (world/act.c): what the
+   * filter does not model is the EHS drives' and the magnets' and latches'
+   * loads on the bus.  3e-5 m/s^2/sqrt(Hz) keeps the position NEES of the
+   * estimated hexagon within 0.8-6 per agent and phase (docs/physics.md,
+   * "Navigation with partners"); ekf_params_default's 1e-3 (thrust errors of
+   * a few %) doubles the propellant the position loop spends on noise. */
+  p->ekf.accel_noise = 3e-5;
   /* sensors.h: 1e-4 rad/s white noise per gyro sample, one sample per
    * control tick -> density sigma sqrt(dt) (angle random walk). */
   if (dt_s > 0.0 && isfinite(dt_s)) p->ekf.gyro_noise = 1e-4 * sqrt(dt_s);

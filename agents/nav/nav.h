@@ -109,7 +109,8 @@ typedef struct nav_params {
   nav_mode mode;            /* default NAV_TRUTH */
   /* NAV_ESTIMATED only (ignored by NAV_TRUTH): */
   ekf_params ekf;           /* filter; nav_params_default: ekf_params_default with n_radps
-                               and gyro_noise matched to the world's sensor model */
+                               and gyro_noise matched to the world's sensor model, and
+                               accel_noise 3e-5 (nav.c says why) */
   nav_prior prior;          /* default not valid */
   double cam_B[2][3];       /* [m] camera 0 (+x_B) and 1 (-x_B) from the bus origin:
                                (+-0.12315, 0, 0), the EHS face centres (model/sensors/sensors.h
@@ -121,7 +122,7 @@ typedef struct nav_params {
   int use_gnss_velocity;    /* 1: fuse GNSS velocity with the position (6 dof). Default 1 */
   double rel_accel_noise;   /* [m/s^2/sqrt(Hz)] relative filters: white relative acceleration
                                density (the partner's thrust, unmodelled forces on both).
-                               Default 2e-3 (twice the EKF's accel_noise); > 0 */
+                               Default 2e-3; > 0 */
   double rel_sigma0_v_mps;  /* [m/s] relative filters: initial velocity sigma. Default 0.05
                                (a GNSS velocity); > 0 */
   double rel_max_gap_s;     /* [s] a relative filter without a measurement this long restarts.
