@@ -18,7 +18,8 @@
 #    DDS round trip world -> N agents -> world on the same topics and QoS
 #    (bench_roundtrip), measured in the same call;
 #  * paper-ehs-deploy's real-time factor;
-#  * the formation scenarios: hexagon-assembly (6 agents), honeycomb-24 and
+#  * the formation scenarios: hexagon-assembly (6 agents) and its twin on
+#    estimated navigation, honeycomb-24 and
 #    honeycomb-54 (24 and 54 agent processes with the world on this
 #    machine's cores), real-time factor and where the world loop went;
 #  * phys_step cost per body count (bench_phys) and per cubesat with four
@@ -83,6 +84,8 @@ if [ -f "$top/orchestrator/scenarios/dock-pair.yaml" ]; then
 fi
 run_case "$top/orchestrator/scenarios/hexagon-assembly.yaml" hexagon
 printf "| hexagon-assembly (6 agents, transit, deploy, 6 latches, 100 Hz) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
+run_case "$top/orchestrator/scenarios/hexagon-assembly-estimated.yaml" hexagon-estimated
+printf "| hexagon-assembly-estimated (the same on estimated navigation) | %.0f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
 run_case "$top/orchestrator/scenarios/honeycomb-24.yaml" honeycomb-24
 printf "| honeycomb-24 (24 agents, 30 latches, 100 Hz) | %.1f | %.1f | %.1f | %.1f | | |\n" "$RTF" "$LOOP" "$PHYS" "$OVER"
 run_case "$top/orchestrator/scenarios/honeycomb-54.yaml" honeycomb-54
