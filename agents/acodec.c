@@ -335,6 +335,7 @@ void acodec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_s
   m->nav_tier = acodec_nav_tier(s->nav, s->nav_tier);
   memcpy(m->P_diag, s->P_diag, sizeof m->P_diag);
   memcpy(m->tip_est_LVLH, s->tip_est_LVLH, sizeof m->tip_est_LVLH);
+  m->nav_valid = s->nav_valid != 0;
   memcpy(m->r_nav_LVLH, s->r_nav_LVLH, sizeof m->r_nav_LVLH);
   memcpy(m->v_nav_LVLH, s->v_nav_LVLH, sizeof m->v_nav_LVLH);
   memcpy(m->P_nav_diag, s->P_nav_diag, sizeof m->P_nav_diag);

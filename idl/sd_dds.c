@@ -9,10 +9,12 @@
 typedef struct topic_desc {
   const char *name;
   const dds_topic_descriptor_t *desc;
-  enum { H_LAST1, H_ALL, H_WRITER_ALL } history; /* H_WRITER_ALL: writers keep all (every
-                                                     sample reaches a recorder), readers
-                                                     keep the last (sdd_recorder_reader:
-                                                     all) */
+  enum { H_LAST1, H_ALL, H_RECORDED } history; /* H_RECORDED: writers keep the last
+                                                   SDD_RECORDED_DEPTH per instance (a
+                                                   recorder behind by less gets every
+                                                   sample; one stuck reader can never
+                                                   block the writer), readers the last
+                                                   one (sdd_recorder_reader: all) */
   int transient_local;
   int lease; /* liveliness lease on writers */
 } topic_desc;
@@ -23,7 +25,7 @@ static const topic_desc topics[SDD_N_TOPICS] = {
   [SDD_PLAN] = {"swarmdock/Plan", &swarm_Plan_desc, H_LAST1, 1, 0},
   [SDD_SENSORS] = {"swarmdock/Sensors", &swarm_Sensors_desc, H_LAST1, 1, 0},
   [SDD_COMMAND] = {"swarmdock/Command", &swarm_Command_desc, H_LAST1, 0, 1},
-  [SDD_AGENT_STATUS] = {"swarmdock/AgentStatus", &swarm_AgentStatus_desc, H_WRITER_ALL, 0, 1},
+  [SDD_AGENT_STATUS] = {"swarmdock/AgentStatus", &swarm_AgentStatus_desc, H_RECORDED, 0, 1},
   [SDD_TRUTH] = {"swarmdock/Truth", &swarm_Truth_desc, H_ALL, 0, 0},
   [SDD_EVENT] = {"swarmdock/Event", &swarm_Event_desc, H_ALL, 0, 0},
   [SDD_LINK] = {"swarmdock/Link", &swarm_Link_desc, H_LAST1, 1, 0},
@@ -117,9 +119,11 @@ void sdd_close(sdd_ctx *c) {
 static dds_qos_t *make_qos(const topic_desc *d, int writer, int recorder, double lease_s) {
   dds_qos_t *q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_INFINITY);
-  if (d->history == H_ALL || (d->history == H_WRITER_ALL && (writer || recorder))) {
+  if (d->history == H_ALL || (d->history == H_RECORDED && recorder)) {
     dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
     dds_qset_resource_limits(q, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  } else if (d->history == H_RECORDED && writer) {
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, SDD_RECORDED_DEPTH);
   } else {
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
   }

@@ -52,8 +52,12 @@ void sdd_close(sdd_ctx *c);
 dds_entity_t sdd_writer(const sdd_ctx *c, sdd_topic_id t);
 dds_entity_t sdd_reader(const sdd_ctx *c, sdd_topic_id t);
 /* A reader that keeps every sample (keep-all, unlimited): the recorder's, of
- * Truth, Event and AgentStatus (whose writers keep all for it; other
- * AgentStatus readers keep the last per agent). */
+ * Truth, Event and AgentStatus (whose writers keep the last
+ * SDD_RECORDED_DEPTH per agent for it; other AgentStatus readers keep the
+ * last one). */
+#define SDD_RECORDED_DEPTH 100 /* 10 s of control ticks at 10 Hz, ~60 kB per agent: below
+                                   Cyclone's unacknowledged-data watermark, so a stuck
+                                   reader never blocks an agent */
 dds_entity_t sdd_recorder_reader(const sdd_ctx *c, sdd_topic_id t);
 const char *sdd_topic_name(sdd_topic_id t);
 

@@ -232,7 +232,7 @@ static int spawn_all(run *R) {
   return r;
 }
 
-/* Take every waiting Truth and Event sample into the recorder; while
+/* Take every waiting Truth, AgentStatus and Event sample into the recorder; while
  * recording (live) each event also goes to the log and the progress
  * display, and a recorder out of memory fails the run.  1 if any came. */
 static int take(run *R, int live) {
@@ -279,6 +279,17 @@ static size_t truth_at(const recorder *r, int64_t tick) {
   for (size_t i = r->n_truth; i-- > 0;)
     if (r->truth[i].tick == tick) n++;
   return n;
+}
+
+/* 1 when an agent live in the newest Truth tick has no AgentStatus of it. */
+static int statuses_short(const recorder *r) {
+  int64_t last = -1;
+  for (size_t i = 0; i < r->n_truth; i++)
+    if (r->truth[i].tick > last) last = r->truth[i].tick;
+  size_t live = 0, have = 0;
+  for (size_t i = 0; i < r->n_truth; i++) live += r->truth[i].tick == last && r->truth[i].live;
+  for (size_t i = 0; i < r->n_nav; i++) have += r->nav[i].tick == last;
+  return have < live;
 }
 
 /* Record until the world has ended the run (and, when spawned, exited),
@@ -328,6 +339,14 @@ static void record(run *R) {
     }
   }
   take(R, 0);
+  /* The agents wrote their last AgentStatus before their last Command, but
+   * on another writer than the world's Truth: wait (1 s at most) until
+   * every agent live at the last tick has one there. */
+  const double t_wait = sdd_now_s();
+  while (!R->failed && statuses_short(&R->rec) && sdd_now_s() - t_wait < 1.0) {
+    dds_sleepfor(DDS_MSECS(20));
+    take(R, 0);
+  }
   rec_sort(&R->rec);
   if (R->kids.n) procs_stop(&R->kids, 3.0);
   if (R->kids.n) R->world_code = procs_exit_code(&R->kids, 0);

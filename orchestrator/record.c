@@ -50,7 +50,7 @@ int rec_add_event(recorder *r, const swarm_Event *e) {
 }
 
 int rec_add_status(recorder *r, const swarm_AgentStatus *m) {
-  if (m->tick < 0) return 0;
+  if (m->tick < 0 || !m->nav_valid) return 0;
   if (grow((void **)&r->nav, &r->cap_nav, r->n_nav + 1, sizeof *r->nav)) return -ENOMEM;
   rec_nav *d = &r->nav[r->n_nav++];
   d->tick = m->tick;

@@ -52,7 +52,8 @@ void rec_nav_error(const rec_nav *n, const swarm_Truth *t, rec_nav_err *out);
 
 int rec_add_truth(recorder *r, const swarm_Truth *t);
 int rec_add_event(recorder *r, const swarm_Event *e);
-/* An AgentStatus of a control tick (an agent's hello, tick < 0, is skipped). */
+/* An AgentStatus of a control tick; an agent's hello (tick < 0) and a tick
+ * without a valid estimate (nav_valid 0) are skipped. */
 int rec_add_status(recorder *r, const swarm_AgentStatus *m);
 /* The Truth sample of (tick, agent), NULL if none (after rec_sort). */
 const swarm_Truth *rec_truth_at(const recorder *r, int64_t tick, int32_t agent);

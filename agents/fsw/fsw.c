@@ -156,6 +156,7 @@ static int setup_control(fsw_state *s, const fsw_params *p) {
     s->tr_ready = 1;
   }
   s->last_nav_err = 0;
+  s->tier_announced = NAV_TIER_GNSS;
   for (int k = 0; k < 4; k++) s->cmd_hist[k].tick = -1;
   ctrl_default_params(&s->cp, mass, I, scn->vehicle.thrust_max_N, scn->vehicle.torque_max_Nm,
                       (double)scn->control_hz);
@@ -518,8 +519,10 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
 
 /* A tier hand-over and a re-seed of estimated navigation as events, with
  * the estimate's 1-sigma position (the mean variance of the three axes). */
-static void nav_events(fsw_state *s, const nav_estimate *e, nav_tier before, fsw_out *out) {
+static void nav_events(fsw_state *s, const nav_estimate *e, fsw_out *out) {
   if (s->np.mode != NAV_ESTIMATED) return;
+  const nav_tier before = s->tier_announced;
+  s->tier_announced = s->ns.tier;
   const double sig = sqrt((e->P_fused_diag[0] + e->P_fused_diag[1] + e->P_fused_diag[2]) / 3.0);
   char d[FSW_TEXT_LEN];
   if (s->ns.tier != before) {
@@ -551,14 +554,13 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out) 
 
   nav_input(s, p, in, &s->nav_in);
   nav_estimate e;
-  const nav_tier tier_before = s->ns.tier;
   const int nav_rc = nav_step(&s->ns, &s->np, &s->nav_in, &e, in->t_ns);
   const int nav_ok = nav_rc >= 0 && e.valid;
   if (nav_rc != s->last_nav_err) {
     fsw__diag(out, "navigation: %s", nav_strerror(nav_rc));
     s->last_nav_err = nav_rc;
   }
-  if (nav_ok) nav_events(s, &e, tier_before, out);
+  if (nav_rc == NAV_OK || nav_rc == NAV_ENOGYRO) nav_events(s, &e, out); /* the step committed */
 
   fsw_command *c = &out->cmd;
   for (int q = 0; q < FSW_MAX_PORTS; q++) c->ehs_braked[q] = 1;
@@ -585,6 +587,7 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out) 
     st->pos_error_m = vec_norm(dp);
     st->att_error_rad = att_error_angle(ref.pose.q, e.q);
     memcpy(st->P_diag, e.P_diag, sizeof st->P_diag);
+    st->nav_valid = 1;
     memcpy(st->r_nav_LVLH, e.r, sizeof st->r_nav_LVLH);
     memcpy(st->v_nav_LVLH, e.v, sizeof st->v_nav_LVLH);
     memcpy(st->P_nav_diag, e.P_fused_diag, sizeof st->P_nav_diag);

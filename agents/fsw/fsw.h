@@ -175,6 +175,7 @@ typedef struct fsw_status {
   nav_mode nav;                          /* with nav_tier: AgentStatus.nav_tier */
   nav_tier nav_tier;                     /* estimated navigation's tier */
   double P_diag[12];
+  int nav_valid;                         /* this step's estimate is valid (else the nav fields are 0) */
   double r_nav_LVLH[3], v_nav_LVLH[3];   /* the estimate control flies on (nav_estimate r, v) */
   double P_nav_diag[6];                  /* its variances (nav_estimate P_fused_diag) */
   double nav_range_m;                    /* nav_estimate range_m, -1 none */
@@ -294,6 +295,7 @@ typedef struct fsw_state {
   tsk_refs last_ref;
   int have_ref;
   int last_nav_err;
+  nav_tier tier_announced;               /* the tier of the last nav_tier event (GNSS at start) */
   int stepped;
   int64_t last_tick;
   char why[FSW_TEXT_LEN];                /* detail of fsw_init's error */

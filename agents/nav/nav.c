@@ -27,10 +27,8 @@ void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_
   p->ekf.n_radps = n_radps;
   /* The world applies the commanded thrust exactly (world/act.c): what the
    * filter does not model is the EHS drives' and the magnets' and latches'
-   * loads on the bus.  3e-5 m/s^2/sqrt(Hz) keeps the position NEES of the
-   * estimated hexagon within 0.8-6 per agent and phase (docs/physics.md,
-   * "Navigation with partners"); ekf_params_default's 1e-3 (thrust errors of
-   * a few %) doubles the propellant the position loop spends on noise. */
+   * loads on the bus (docs/physics.md, "Navigation with partners", process
+   * noise; the trade-off measured in docs/validation.md). */
   p->ekf.accel_noise = 3e-5;
   /* sensors.h: 1e-4 rad/s white noise per gyro sample, one sample per
    * control tick -> density sigma sqrt(dt) (angle random walk). */
@@ -74,7 +72,7 @@ static int params_ok(const nav_params *p) {
   if (!(isfinite(p->rel_sigma0_v_mps) && p->rel_sigma0_v_mps > 0.0)) return 0;
   if (!(isfinite(p->rel_max_gap_s) && p->rel_max_gap_s > 0.0)) return 0;
   if (!(isfinite(p->gyro_timing_s) && p->gyro_timing_s >= 0.0)) return 0;
-  if (p->reseed_star_n < 1 || p->reseed_gnss_n < 1) return 0;
+  if (p->reseed_star_n < 0 || p->reseed_gnss_n < 0) return 0;
   if (p->prior.valid) {
     if (!fin3(p->prior.r) || !fin3(p->prior.v) || !fin4(p->prior.q)) return 0;
     const double nq = sqrt(p->prior.q[0] * p->prior.q[0] + p->prior.q[1] * p->prior.q[1] +
@@ -448,8 +446,11 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
       count_update(s, out, rc);
       if (rc == EKF_OK) out->gnss_fused = 1;
       gnss_run = rc == EKF_EGATE ? gnss_run + 1 : 0;
-      if (gnss_run >= p->reseed_gnss_n) { /* "reseed": the receiver over the filter */
-        rc = ekf_reseed_pos(&f, &p->ekf, in->gnss_r, in->gnss_v, p->ekf.sigma_gnss_r_m, p->ekf.sigma_gnss_v_mps);
+      if (p->reseed_gnss_n > 0 && gnss_run >= p->reseed_gnss_n) { /* "reseed": the receiver over the filter */
+        /* without GNSS velocity the velocity is kept, with its initial sigma */
+        const int gv = p->use_gnss_velocity;
+        rc = ekf_reseed_pos(&f, &p->ekf, in->gnss_r, gv ? in->gnss_v : f.v_L,
+                            p->ekf.sigma_gnss_r_m, gv ? p->ekf.sigma_gnss_v_mps : p->ekf.sigma0_v_mps);
         if (rc != EKF_OK) {
           s->last_ekf_err = rc;
           return NAV_EFILTER;
@@ -467,7 +468,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
     count_update(s, out, rc);
     out->star_fused = rc == EKF_OK;
     star_run = rc == EKF_EGATE ? star_run + 1 : 0;
-    if (star_run >= p->reseed_star_n) {
+    if (p->reseed_star_n > 0 && star_run >= p->reseed_star_n) {
       rc = ekf_reseed_att(&f, &p->ekf, in->star_q, p->ekf.sigma_star_rad);
       if (rc != EKF_OK) {
         s->last_ekf_err = rc;

@@ -134,9 +134,13 @@ typedef struct nav_params {
                                attitude error the star tracker's gate then refuses.
                                Default 5e-3; >= 0 */
   int reseed_star_n;        /* star-tracker fixes rejected in a row that re-seed the attitude
-                               from the last of them ("reseed").  Default 5 (1 s); >= 1 */
+                               from the last of them ("reseed").  Default 5 (1 s); 0 never
+                               (a sensor that may be biased is never believed over the
+                               filter); >= 0 */
   int reseed_gnss_n;        /* GNSS fixes rejected in a row that re-seed position and velocity
-                               from the last of them.  Default 3 (3 s); >= 1 */
+                               (the velocity only with use_gnss_velocity; else it is kept with
+                               sigma0_v_mps) from the last of them.  Default 3 (3 s); 0 never;
+                               >= 0 */
 } nav_params;
 
 /* Defaults above for `mode`, with the filter's mean motion n_radps [rad/s]

@@ -765,11 +765,14 @@ static void est_bad_inputs(void) {
   bad.gyro_timing_s = NAN;
   SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
   bad = S.np;
-  bad.reseed_star_n = 0;
+  bad.reseed_star_n = -1;
   SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
   bad = S.np;
-  bad.reseed_gnss_n = 0;
+  bad.reseed_gnss_n = -1;
   SD_CHECK(nav_init(&T.ns, &bad) == NAV_EINVAL);
+  bad = S.np;
+  bad.reseed_star_n = bad.reseed_gnss_n = 0; /* re-seeding off is valid */
+  SD_CHECK(nav_init(&T.ns, &bad) == NAV_OK);
   bad = S.np;
   bad.gyro_timing_s = 0.0; /* the term off is valid */
   SD_CHECK(nav_init(&T.ns, &bad) == NAV_OK);
@@ -1049,6 +1052,34 @@ static int pd12(const double *P) {
  * sigma0 uncorrelated, P PD), after which the shifted tracker is accepted.
  * GNSS likewise: 5 m along x from 10 s, re-seeded (to the fix and its
  * velocity) on the reseed_gnss_n-th refused fix. */
+/* Re-seeding off (reseed_*_n = 0): a star tracker and a GNSS receiver that
+ * jumped are refused for good, never believed over the filter. */
+static void est_reseed_off(void) {
+  static sat S;
+  const double pose[6] = {0.0, -5.0, 0.0, 0.0, 0.0, M_PI / 2};
+  sat_init(&S, 1, pose, 43, 0);
+  S.np.reseed_star_n = S.np.reseed_gnss_n = 0;
+  SD_CHECK(nav_init(&S.ns, &S.np) == NAV_OK);
+  nav_sample in;
+  for (int64_t k = 0; k < 300; k++) {
+    solo_sample(&S, k, &in);
+    if (k >= 100 && in.star_valid) {
+      const double rv[3] = {0.1, 0.0, 0.0};
+      double dq[4], qm[4];
+      att_quat_from_rotvec(rv, dq);
+      att_quat_mul(in.star_q, dq, qm);
+      memcpy(in.star_q, qm, sizeof qm);
+    }
+    if (k >= 100 && in.gnss_valid) in.gnss_r[0] += 5.0;
+    SD_CHECK(nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns) == NAV_OK && S.e.valid);
+    SD_CHECK(!S.e.reseeded_att && !S.e.reseeded_pos);
+  }
+  SD_CHECK(S.ns.n_reseed_att == 0 && S.ns.n_reseed_pos == 0);
+  SD_CHECK(S.ns.ekf.n_rejected[EKF_MEAS_STAR] >= 90 && S.ns.ekf.n_rejected[EKF_MEAS_GNSS] >= 15);
+  printf("est_reseed_off: %llu star and %llu GNSS fixes refused, no re-seed\n",
+         (unsigned long long)S.ns.ekf.n_rejected[EKF_MEAS_STAR], (unsigned long long)S.ns.ekf.n_rejected[EKF_MEAS_GNSS]);
+}
+
 static void est_reseed(void) {
   for (int kind = 0; kind < 2; kind++) {
     static sat S;
@@ -1133,4 +1164,4 @@ static void est_determinism(void) {
 
 SD_TEST_MAIN(SD_CASE(est_pair_hold), SD_CASE(est_ehs_camera), SD_CASE(est_pair_solo), SD_CASE(est_pair_latched), SD_CASE(est_tier_range),
              SD_CASE(truth_passthrough), SD_CASE(est_init_rules), SD_CASE(est_stale_and_gaps), SD_CASE(est_bad_inputs),
-             SD_CASE(est_tier_handover), SD_CASE(est_slew), SD_CASE(est_reseed), SD_CASE(est_determinism))
+             SD_CASE(est_tier_handover), SD_CASE(est_slew), SD_CASE(est_reseed), SD_CASE(est_reseed_off), SD_CASE(est_determinism))

@@ -819,7 +819,27 @@ static void add_nav(recorder *r, int64_t tick, int32_t agent, int32_t tier, cons
   m.q_est_LVLH_B[0] = cos(theta / 2);
   m.q_est_LVLH_B[3] = sin(theta / 2);
   m.nav_range_m = -1.0;
+  m.nav_valid = true;
   SD_CHECK(rec_add_status(r, &m) == 0);
+}
+
+/* A status without a valid estimate (nav_valid 0) and a hello (tick -1)
+ * are not recorded. */
+static void nav_invalid_skipped(void) {
+  static recorder r;
+  memset(&r, 0, sizeof r);
+  swarm_AgentStatus m;
+  memset(&m, 0, sizeof m);
+  m.agent = 1;
+  m.tick = 5;
+  m.nav_tier = swarm_NAV_GNSS;
+  SD_CHECK(rec_add_status(&r, &m) == 0 && r.n_nav == 0);
+  m.nav_valid = true;
+  m.tick = -1;
+  SD_CHECK(rec_add_status(&r, &m) == 0 && r.n_nav == 0);
+  m.tick = 5;
+  SD_CHECK(rec_add_status(&r, &m) == 0 && r.n_nav == 1);
+  rec_free(&r);
 }
 
 /* A scripted run at 10 Hz: agent 1 in gnss for ticks 0..13, vision
@@ -1165,5 +1185,5 @@ SD_TEST_MAIN(SD_CASE(verdict_success), SD_CASE(verdict_timeout), SD_CASE(verdict
              SD_CASE(progress_tty), SD_CASE(progress_events), SD_CASE(ocodec_every_kind), SD_CASE(ocodec_goto),
              SD_CASE(ocodec_ehs), SD_CASE(ocodec_magnet_capture_release), SD_CASE(ocodec_slot), SD_CASE(ocodec_dock),
              SD_CASE(ocodec_plan_from_yaml), SD_CASE(ocodec_mode_names),
-             SD_CASE(nav_stats_per_tier), SD_CASE(json_checker_checks), SD_CASE(nav_summary_estimated),
+             SD_CASE(nav_stats_per_tier), SD_CASE(nav_invalid_skipped), SD_CASE(json_checker_checks), SD_CASE(nav_summary_estimated),
              SD_CASE(nav_summary_truth), SD_CASE(nav_plot_tiers), SD_CASE(nav_plot_tiers_chatter))

@@ -460,7 +460,40 @@ case_dock_pair_estimated() {
 
 # The cases are the case_* functions above (the one list): --list prints
 # them with their timeouts for CMake to register one ctest each.
-declare -A case_timeout_s=([hexagon_assembly]=400 [honeycomb_24]=900)
+# The hexagon on estimated navigation: complete, no collision, inside the
+# capture envelope, every agent through the tiers in order (gnss, then
+# vision, then capture once latched), a consistent filter (mean position
+# NEES per agent near 3, not the 10^3 of a filter that lost its star
+# tracker), the nav block and nav.png written, the same digest twice.
+case_hexagon_assembly_estimated() {
+  run_ok "$SCENARIOS/hexagon-assembly-estimated.yaml" "$WORK/a"
+  run_ok "$SCENARIOS/hexagon-assembly-estimated.yaml" "$WORK/b"
+  local da db
+  da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
+  [ "$da" = "$db" ] || fail "digests differ: $da $db"
+  [ "$(summary .formation.complete "$WORK/a")" = true ] || fail "formation not complete"
+  [ "$(count_events collision "$WORK/a")" -eq 0 ] || fail "a collision"
+  jq -e '.latches | length == 6 and all(.capture_distance_m <= 0.015 and .capture_misalignment_deg <= 20
+          and .capture_relative_speed_mps <= 0.05)' "$WORK/a/summary.json" > /dev/null ||
+    fail "a capture outside the envelope (15 mm, 20 deg, 5 cm/s)"
+  jq -e '.agents | all(.nav.mode == "estimated" and .nav.nees_pos_mean < 6)' "$WORK/a/summary.json" > /dev/null ||
+    fail "nav block missing or the filter inconsistent: $(jq -c '[.agents[].nav.nees_pos_mean]' "$WORK/a/summary.json")"
+  [ -s "$WORK/a/plots/nav.png" ] || fail "no plots/nav.png"
+  # per agent, its nav_tier hand-overs in order: gnss -> vision, then
+  # vision -> capture (its first latch)
+  local ids; ids=$(jq -r '[.agents[].id] | join(" ")' "$WORK/a/summary.json")
+  awk -F, -v ids="$ids" '$3 == "nav_tier" { d = $0; sub(/^[^"]*"/, "", d); split(d, w, " ")
+      seq[$4] = seq[$4] " " w[1] ">" w[3] }
+    END { n = split(ids, id, " ")
+      for (i = 1; i <= n; i++) { a = id[i]
+        if (seq[a] !~ /^ gnss>vision: vision>capture:/) { print "agent " a ": hand-overs" seq[a]; bad = 1 } }
+      exit bad }' "$WORK/a/telemetry/events.csv" || fail "tiers out of order"
+  echo "hexagon-assembly-estimated: complete at $(summary .formation.complete_at_s "$WORK/a") s," \
+    "NEES $(jq -c '[.agents[].nav.nees_pos_mean | . * 100 | round / 100]' "$WORK/a/summary.json")," \
+    "$(count_events nav_reseed "$WORK/a") attitude/position re-seeds, digest $da"
+}
+
+declare -A case_timeout_s=([hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
 if [ "${1:-}" = --list ]; then
   declare -F | awk '$3 ~ /^case_/ { print substr($3, 6) }' |
     while read -r c; do echo "$c ${case_timeout_s[$c]:-120}"; done
