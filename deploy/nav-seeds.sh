@@ -12,8 +12,8 @@
 # runs' completion (complete_at_s), total propellant, their ratios, the
 # estimated run's collisions, and its captures against the envelope
 # (15 mm, 20 deg, 5 cm/s): the worst distance, misalignment and speed.
-# Targets (issue text in docs/validation.md): completion within 1.3x and
-# propellant within 1.5x of truth, no collision, every capture inside.
+# Targets: completion within 1.3x and propellant within 1.5x of truth, no
+# collision, every capture inside the envelope.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/deploy/setup.sh" > /dev/null
@@ -34,17 +34,21 @@ for s in $seeds; do
   n=$((n + 1))
   "$bin/swarmdock" run "$work/truth.yaml" --seed "$s" --out "$work/t$s" --force --domain "$domain" --quiet --no-plots > /dev/null || true
   "$bin/swarmdock" run "$scn" --seed "$s" --out "$work/e$s" --force --domain "$domain" --quiet --no-plots > /dev/null || true
+  if [ ! -s "$work/t$s/summary.json" ] || [ ! -s "$work/e$s/summary.json" ]; then
+    echo "| $s | run failed (no summary.json) | | | | | | | | |"
+    continue
+  fi
   tt=$(q '.formation.complete_at_s // "-"' "$work/t$s"); te=$(q '.formation.complete_at_s // "-"' "$work/e$s")
   pt=$(q '[.agents[].propellant_kg] | add * 1000' "$work/t$s"); pe=$(q '[.agents[].propellant_kg] | add * 1000' "$work/e$s")
   col=$(q '[.agents[].collisions] | add' "$work/e$s")
-  cap=$(q '[.latches[] | .capture_distance_m // 0] | max // 0 | . * 1000' "$work/e$s")
-  mis=$(q '[.latches[] | .capture_misalignment_deg // 0] | max // 0' "$work/e$s")
-  spd=$(q '[.latches[] | .capture_relative_speed_mps // 0] | max // 0 | . * 100' "$work/e$s")
+  cap=$(q '[.latches[] | .capture_distance_m // 1e9] | max // 0 | . * 1000' "$work/e$s")
+  mis=$(q '[.latches[] | .capture_misalignment_deg // 1e9] | max // 0' "$work/e$s")
+  spd=$(q '[.latches[] | .capture_relative_speed_mps // 1e9] | max // 0 | . * 100' "$work/e$s")
   dg=$(q '.state_digest' "$work/e$s")
   rt=$(awk -v a="$te" -v b="$tt" 'BEGIN { if (a == "-" || b == "-") print "-"; else printf "%.2f", a / b }')
-  rp=$(awk -v a="$pe" -v b="$pt" 'BEGIN { printf "%.2f", a / b }')
+  rp=$(awk -v a="$pe" -v b="$pt" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "-" }')
   ok=$(awk -v rt="$rt" -v rp="$rp" -v c="$col" -v d="$cap" -v m="$mis" -v v="$spd" \
-       'BEGIN { print (rt != "-" && rt <= 1.3 && rp <= 1.5 && c == 0 && d <= 15 && m <= 20 && v <= 5) ? 1 : 0 }')
+       'BEGIN { print (rt != "-" && rp != "-" && rt <= 1.3 && rp <= 1.5 && c == 0 && d <= 15 && m <= 20 && v <= 5) ? 1 : 0 }')
   n_ok=$((n_ok + ok))
   printf "| %s | %s | %s | %s | %.1f | %.1f | %s | %s | %.1f, %.1f, %.1f | %s |\n" "$s" "$tt" "$te" "$rt" "$pt" "$pe" "$rp" "$col" "$cap" "$mis" "$spd" "$dg"
 done

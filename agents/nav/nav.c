@@ -29,7 +29,7 @@ void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_
    * filter does not model is the EHS drives' and the magnets' and latches'
    * loads on the bus (docs/physics.md, "Navigation with partners", process
    * noise; the trade-off measured in docs/validation.md). */
-  p->ekf.accel_noise = 3e-5;
+  p->ekf.accel_noise = 1e-4;
   /* sensors.h: 1e-4 rad/s white noise per gyro sample, one sample per
    * control tick -> density sigma sqrt(dt) (angle random walk). */
   if (dt_s > 0.0 && isfinite(dt_s)) p->ekf.gyro_noise = 1e-4 * sqrt(dt_s);

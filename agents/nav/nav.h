@@ -110,7 +110,7 @@ typedef struct nav_params {
   /* NAV_ESTIMATED only (ignored by NAV_TRUTH): */
   ekf_params ekf;           /* filter; nav_params_default: ekf_params_default with n_radps
                                and gyro_noise matched to the world's sensor model, and
-                               accel_noise 3e-5 (nav.c says why) */
+                               accel_noise 1e-4 (nav.c says why) */
   nav_prior prior;          /* default not valid */
   double cam_B[2][3];       /* [m] camera 0 (+x_B) and 1 (-x_B) from the bus origin:
                                (+-0.12315, 0, 0), the EHS face centres (model/sensors/sensors.h
