@@ -171,8 +171,9 @@ typedef struct gd_params {
                              outlier or a real departure, never the noise; >= station_k_sigma,
                              <= 100 */
   double station_max_sigma_m; /* [m] a sample whose sigma_r exceeds this is out of tolerance
-                             (an estimate too coarse to tell).  Default 0.25 (twice relative
-                             GNSS's); > 0 */
+                             (an estimate too coarse to tell).  Default 0.25 (about twice the
+                             3-d sigma of a fresh relative-GNSS estimate, 0.5 m per fix
+                             filtered); > 0 */
   /* The capture gate (docs/guidance.md, "Dock states"): a deployed dock captures
    * only when k sigma of the relative estimate to its partner (norm of the
    * per-axis sigmas) is within the capture envelope times the margin. */
