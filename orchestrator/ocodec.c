@@ -147,6 +147,9 @@ const char *ocodec_mode_name(int32_t mode) {
   return NULL;
 }
 
+/* The tiers are the codes 0 .. OCODEC_N_TIERS - 1 of the IDL. */
+_Static_assert(swarm_NAV_TRUTH == 0 && swarm_NAV_CAPTURE == OCODEC_N_TIERS - 1, "NAV_ codes are 0..3");
+
 const char *ocodec_tier_name(int32_t tier) {
   switch (tier) {
   case swarm_NAV_TRUTH: return "truth";

@@ -192,7 +192,7 @@ int ekf_set_cov(ekf_state *s, const double P[144]);
 
 /* Add var_rad2 [rad^2] to each attitude-error variance: rotation the
  * propagation could not model (nav.h, params.gyro_timing_s).  0, EKF_EINVAL
- * (var not finite and >= 0), EKF_ENUMERIC. */
+ * (var not both finite and >= 0), EKF_ENUMERIC. */
 int ekf_add_att_noise(ekf_state *s, double var_rad2);
 
 /* Re-seeds after a sensor the filter kept rejecting (nav.h "reseed"): the
