@@ -5,6 +5,6 @@
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/deploy/setup.sh"
-scenario=${SCENARIO:-$top/orchestrator/scenarios/hexagon-assembly.yaml}
+scenario=${SCENARIO:-$top/orchestrator/scenarios/hexagon-assembly-estimated.yaml}
 cd "$top"
 exec "$top/build/bin/swarmdock" run "$scenario" "$@"
