@@ -13,7 +13,8 @@ run_ok() { # run_ok SCENARIO OUT: a spawned run that must succeed
 # The shipped scenarios' state digests at their own seeds.  A change of any
 # is a change of behaviour: made on purpose, in its own commit, and named.
 declare -A golden_digest=([paper-trajectory]=fcfefca56682babc [paper-ehs-deploy]=4243407368389c9c
-  [dock-pair]=f32c651f3fc77a2b [hexagon-assembly]=36746eebbe1367f3 [honeycomb-24]=d1dc2a0a4cb12b47)
+  [dock-pair]=f32c651f3fc77a2b [hexagon-assembly]=36746eebbe1367f3 [honeycomb-24]=d1dc2a0a4cb12b47
+  [hexagon-assembly-estimated]=c1f81aca76b32c2a)
 expect_digest() { # expect_digest SCENARIO_NAME RUN_DIR
   local d; d=$(summary .state_digest "$2")
   [ "$d" = "${golden_digest[$1]}" ] || fail "$1: state digest $d, expected ${golden_digest[$1]}"
@@ -471,6 +472,7 @@ case_hexagon_assembly_estimated() {
   local da db
   da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
   [ "$da" = "$db" ] || fail "digests differ: $da $db"
+  expect_digest hexagon-assembly-estimated "$WORK/a"
   [ "$(summary .formation.complete "$WORK/a")" = true ] || fail "formation not complete"
   [ "$(count_events collision "$WORK/a")" -eq 0 ] || fail "a collision"
   jq -e '.latches | length == 6 and all(.capture_distance_m <= 0.015 and .capture_misalignment_deg <= 20
