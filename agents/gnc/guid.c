@@ -191,20 +191,26 @@ static void note_mode(step_ctx *c, int to) {
   c->s->mode = to;
 }
 
+/* A new event of dock i (GD_EV_DOCK or GD_EV_GATE), NULL when full (never:
+ * GD_MAX_EVENTS bounds a step's events). */
+static gd_event *dock_event(step_ctx *c, int i, int kind, int from, int to) {
+  assert(c->o->n_events < GD_MAX_EVENTS);
+  if (c->o->n_events >= GD_MAX_EVENTS) return NULL;
+  gd_event *e = &c->o->events[c->o->n_events++];
+  e->kind = kind;
+  e->from = from;
+  e->to = to;
+  e->dock = i;
+  e->port = c->s->role.docks[i].port;
+  e->partner = c->s->role.docks[i].partner_id;
+  e->t_ns = c->m->t_ns;
+  return e;
+}
+
 static void set_dock(step_ctx *c, int i, int to) {
   gd_dock_rt *d = &c->s->dock[i];
   if (d->state == to) return;
-  assert(c->o->n_events < GD_MAX_EVENTS);
-  if (c->o->n_events < GD_MAX_EVENTS) {
-    gd_event *e = &c->o->events[c->o->n_events++];
-    e->kind = GD_EV_DOCK;
-    e->from = d->state;
-    e->to = to;
-    e->dock = i;
-    e->port = c->s->role.docks[i].port;
-    e->partner = c->s->role.docks[i].partner_id;
-    e->t_ns = c->m->t_ns;
-  }
+  dock_event(c, i, GD_EV_DOCK, d->state, to);
   d->state = to;
   d->gate_t0_ns = -1; /* a wait at the gate belongs to one EXTEND */
 }
@@ -212,16 +218,8 @@ static void set_dock(step_ctx *c, int i, int to) {
 /* A capture gate event of dock i (gd_gate from -> to) with the relative
  * estimate's k sigma (-1: none). */
 static void note_gate(step_ctx *c, int i, int from, int to, double ks_r_m, double ks_v_mps) {
-  assert(c->o->n_events < GD_MAX_EVENTS);
-  if (c->o->n_events >= GD_MAX_EVENTS) return;
-  gd_event *e = &c->o->events[c->o->n_events++];
-  e->kind = GD_EV_GATE;
-  e->from = from;
-  e->to = to;
-  e->dock = i;
-  e->port = c->s->role.docks[i].port;
-  e->partner = c->s->role.docks[i].partner_id;
-  e->t_ns = c->m->t_ns;
+  gd_event *e = dock_event(c, i, GD_EV_GATE, from, to);
+  if (e == NULL) return;
   e->k_sigma_r_m = ks_r_m;
   e->k_sigma_v_mps = ks_v_mps;
 }

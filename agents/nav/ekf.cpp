@@ -492,14 +492,24 @@ void reseed_block(ekf_state *s, int i0, int n, const double *var) {
 }
 }  // namespace
 
+namespace {
+// The checks of a measured attitude q_LB with its sigma (ekf_update_star,
+// ekf_reseed_att): EKF_OK or the first error in the documented order.
+int attitude_args(const ekf_state *s, const ekf_params *p, const double q_LB[4], double sigma_rad) {
+  if (!live(s) || p == nullptr || q_LB == nullptr) return EKF_EINVAL;
+  if (ekf_params_check(p) != 0) return EKF_EPARAMS;
+  if (!finn(q_LB, 4) || std::isnan(sigma_rad)) return EKF_ENONFINITE;
+  if (!sigma_ok(sigma_rad)) return EKF_ESIGMA;
+  if (!quat_ok(q_LB)) return EKF_EQUAT;
+  return EKF_OK;
+}
+}  // namespace
+
 int ekf_reseed_att(ekf_state *s, const ekf_params *p, const double q_LB[4], double sigma_rad) {
   try {
     NoMallocScope guard;
-    if (!live(s) || p == nullptr || q_LB == nullptr) return EKF_EINVAL;
-    if (ekf_params_check(p) != 0) return EKF_EPARAMS;
-    if (!finn(q_LB, 4) || std::isnan(sigma_rad)) return EKF_ENONFINITE;
-    if (!sigma_ok(sigma_rad)) return EKF_ESIGMA;
-    if (!quat_ok(q_LB)) return EKF_EQUAT;
+    const int bad = attitude_args(s, p, q_LB, sigma_rad);
+    if (bad != EKF_OK) return bad;
     double q[4] = {q_LB[0], q_LB[1], q_LB[2], q_LB[3]};
     att_quat_normalize(q);
     for (int i = 0; i < 4; i++) s->q_LB[i] = q[i];
@@ -661,11 +671,8 @@ int ekf_update_gnss(ekf_state *s, const ekf_params *p, const double r_L[3], doub
 int ekf_update_star(ekf_state *s, const ekf_params *p, const double q_LB[4], double sigma_rad) {
   try {
     NoMallocScope guard;
-    if (!live(s) || p == nullptr || q_LB == nullptr) return EKF_EINVAL;
-    if (ekf_params_check(p) != 0) return EKF_EPARAMS;
-    if (!finn(q_LB, 4) || std::isnan(sigma_rad)) return EKF_ENONFINITE;
-    if (!sigma_ok(sigma_rad)) return EKF_ESIGMA;
-    if (!quat_ok(q_LB)) return EKF_EQUAT;
+    const int bad = attitude_args(s, p, q_LB, sigma_rad);
+    if (bad != EKF_OK) return bad;
     double qm[4] = {q_LB[0], q_LB[1], q_LB[2], q_LB[3]};
     att_quat_normalize(qm);
     // y = Log(q_hat^-1 (x) q_meas) = dtheta + nu (shortest arc).

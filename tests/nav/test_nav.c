@@ -457,8 +457,11 @@ static void est_pair_hold(void) {
   /* Each holds its fused estimate with a PD loop (wn 0.05 rad/s, zeta 1):
    * a differential velocity error dv that persists over the loop's time
    * constant holds the separation off by 2 zeta dv / wn, on top of the
-   * relative position error; the separation stays within that. */
+   * relative position error; the separation stays within that, and within
+   * 5 cm (4.0 cm at the shipped process noise, 1.6 cm at 1e-3:
+   * docs/validation.md, "Formation assembly on estimated navigation"). */
   SD_CHECK(all.hold_rms < 2.0 * 1.0 * all.relv_rms / 0.05 + all.rel_rms);
+  SD_CHECK(all.hold_rms < 0.05);
   SD_CHECK(all.abs_max < 1.0);
   /* chi-square(3) mean NEES, 2 sats x 10 seeds of strongly correlated
    * samples: a consistent filter gives ~3; accept [1.5, 4.5] */
