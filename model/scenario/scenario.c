@@ -98,10 +98,62 @@ void scn_free(scn_scenario *s) {
   if (s == NULL) return;
   free(s->agents);
   free(s->tasks);
+  free(s->faults);
   s->agents = NULL;
   s->tasks = NULL;
+  s->faults = NULL;
   s->n_agents = 0;
   s->n_tasks = 0;
+  s->n_faults = 0;
+}
+
+/* ---- faults: ticks and names ---------------------------------------------- */
+
+_Static_assert((int)SCN_FMODE_BIAS == (int)SENS_FAULT_BIAS && (int)SCN_FMODE_NOISE == (int)SENS_FAULT_NOISE &&
+                   (int)SCN_FMODE_STUCK == (int)SENS_FAULT_STUCK &&
+                   (int)SCN_FMODE_DROPOUT == (int)SENS_FAULT_DROPOUT,
+               "the sensor fault modes are sens_fault_mode's");
+
+/* The first tick k with k / hz >= t_s, exact for t_s a multiple of 1/hz
+ * written in decimal (1e-9 s of slack against the rounding of t_s * hz). */
+static int64_t tick_at_or_after(double t_s, uint32_t hz) {
+  return (int64_t)ceil(t_s * (double)hz - 1e-9 * (double)hz);
+}
+
+int64_t scn_fault_start_tick(const scn_scenario *s, const scn_fault *f) {
+  return tick_at_or_after(f->t_s, s->control_hz);
+}
+
+int64_t scn_fault_end_tick(const scn_scenario *s, const scn_fault *f) {
+  const double d = f->kind == SCN_FAULT_KILL ? f->restart_after_s : f->duration_s;
+  if (d < 0) return -1;
+  return scn_fault_start_tick(s, f) + llround(d * (double)s->control_hz);
+}
+
+static const char *name_at(const char *const *names, size_t n, int i) {
+  return i >= 0 && (size_t)i < n ? names[i] : NULL;
+}
+
+const char *scn_fault_kind_name(int kind) {
+  static const char *const n[] = {"kill",   "hang",     "drop",   "delay",
+                                  "sensor", "actuator", "magnet", "release"};
+  return name_at(n, sizeof n / sizeof n[0], kind);
+}
+
+const char *scn_fault_topic_name(int topic) {
+  static const char *const n[] = {"command", "sensors", "status"};
+  return name_at(n, sizeof n / sizeof n[0], topic);
+}
+
+const char *scn_fault_actuator_name(int actuator) {
+  static const char *const n[] = {"thruster", "wheel", "ehs_j1", "ehs_j2", "ehs_j3"};
+  return name_at(n, sizeof n / sizeof n[0], actuator);
+}
+
+const char *scn_fault_mode_name(int mode) {
+  static const char *const n[] = {"none", "bias", "noise", "stuck",
+                                  "dropout", "dead", "weak", "stuck_on"};
+  return name_at(n, sizeof n / sizeof n[0], mode);
 }
 
 const char *scn_strerror(int err) {

@@ -240,6 +240,77 @@ typedef struct scn_sensor_key {
   double value;
 } scn_sensor_key;
 
+/* `faults:` (docs/scenario.md, "Faults"): the deterministic fault schedule.
+ * Each entry starts at the first control tick at or after t_s
+ * (scn_fault_start_tick) and clears by itself at scn_fault_end_tick. */
+typedef enum scn_fault_kind {
+  SCN_FAULT_KILL = 0,          /* SIGKILL the agent's process; restart_after_s: a fresh one rejoins */
+  SCN_FAULT_HANG = 1,          /* SIGSTOP, SIGCONT after duration_s (required) */
+  SCN_FAULT_DROP = 2,          /* that agent's samples on `topic` lost with probability `rate` */
+  SCN_FAULT_DELAY = 3,         /* ... on `topic` take effect `ticks` control ticks late */
+  SCN_FAULT_SENSOR = 4,        /* a sensor model's fault mode (sensors.h) */
+  SCN_FAULT_ACTUATOR = 5,      /* a thruster or wheel axis, or an EHS joint drive, dead or stuck */
+  SCN_FAULT_MAGNET = 6,        /* a port's end-effector magnet dead, weak or its coil stuck on */
+  SCN_FAULT_RELEASE = 7,       /* the port's latch opens; no capture between the two for inhibit_s */
+  SCN_FAULT_KIND_COUNT = 8
+} scn_fault_kind;
+
+typedef enum scn_fault_topic {
+  SCN_TOPIC_COMMAND = 0,
+  SCN_TOPIC_SENSORS = 1,
+  SCN_TOPIC_STATUS = 2
+} scn_fault_topic;
+
+typedef enum scn_fault_actuator {
+  SCN_ACT_THRUSTER = 0,        /* with `axis` */
+  SCN_ACT_WHEEL = 1,           /* with `axis` */
+  SCN_ACT_EHS_J1 = 2,          /* with `port`: the bar drive */
+  SCN_ACT_EHS_J2 = 3,
+  SCN_ACT_EHS_J3 = 4
+} scn_fault_actuator;
+
+/* `mode` of sensor, actuator and magnet faults (one list; each kind accepts
+ * its own: sensor bias|noise|stuck|dropout, actuator dead|stuck, magnet
+ * dead|weak|stuck_on).  The sensor modes equal sens_fault_mode's. */
+typedef enum scn_fault_mode {
+  SCN_FMODE_NONE = 0,          /* kinds without a mode */
+  SCN_FMODE_BIAS = 1,
+  SCN_FMODE_NOISE = 2,
+  SCN_FMODE_STUCK = 3,
+  SCN_FMODE_DROPOUT = 4,
+  SCN_FMODE_DEAD = 5,
+  SCN_FMODE_WEAK = 6,
+  SCN_FMODE_STUCK_ON = 7
+} scn_fault_mode;
+
+#define SCN_FAULT_NAME_LEN 128
+#define SCN_MAX_FAULTS 256
+#define SCN_RELEASE_INHIBIT_S 10.0 /* default release fault inhibit_s */
+
+typedef struct scn_fault {
+  char name[SCN_FAULT_NAME_LEN]; /* free text carried into the outputs, "" none */
+  double t_s;                  /* [s] sim time it starts, 0 <= t_s < duration_s */
+  scn_fault_kind kind;
+  int32_t agent;               /* an id of `agents` */
+  double duration_s;           /* [s] > 0; -1 absent: until the end (kill: until restart_after_s) */
+  double restart_after_s;      /* [s] kill: > 0, a fresh process rejoins after it; -1 never */
+  scn_fault_topic topic;       /* drop, delay */
+  double rate;                 /* drop: (0, 1] */
+  int ticks;                   /* delay: 1..100 */
+  int sensor;                  /* sensor: sens_sensor (SENS_GNSS ...) */
+  int port;                    /* sensor (encoders, latches), actuator (EHS), magnet, release;
+                                  -1 none */
+  scn_fault_mode mode;
+  scn_fault_actuator actuator; /* actuator */
+  int axis;                    /* actuator thruster, wheel: 0 x, 1 y, 2 z (body); -1 none */
+  double value[3];             /* sensor bias: the vector (n_value components, the sensor's
+                                  own units); sensor noise: value[0] the factor >= 0; actuator
+                                  stuck: value[0] in N or N m; magnet weak: value[0] in [0, 1] */
+  int n_value;                 /* components given, 0 none */
+  double inhibit_s;            /* release: [s] >= 0, default SCN_RELEASE_INHIBIT_S */
+  uint32_t line;               /* source line of the entry (errors) */
+} scn_fault;
+
 typedef struct scn_scenario {
   char name[SCN_NAME_LEN];     /* [A-Za-z0-9_.-]+ */
   uint64_t seed;
@@ -261,6 +332,8 @@ typedef struct scn_scenario {
   scn_dispersal dispersal;
   size_t n_sensor_keys;
   scn_sensor_key sensor_keys[SCN_MAX_SENSOR_KEYS];
+  size_t n_faults;
+  scn_fault *faults;           /* [n_faults] malloc'd, in file order */
   uint32_t line_orbit, line_navigation; /* source lines of those keys, 0 = absent
                                            (for scn_check_runnable's errors) */
 } scn_scenario;
@@ -291,6 +364,20 @@ size_t scn_agent_index(const scn_scenario *s, int32_t id); /* n_agents if absent
 size_t scn_count_tasks(const scn_scenario *s, int32_t agent);
 /* Text of a return code; "unknown scenario error" for anything else. */
 const char *scn_strerror(int err);
+
+/* The fault's ticks: it starts at the first control tick k with
+ * k / control_hz >= t_s; it ends (clears, or for a kill with
+ * restart_after_s the restarted agent is due) at start +
+ * round(duration_s (kill: restart_after_s) * control_hz), or -1 when it
+ * lasts until the end. */
+int64_t scn_fault_start_tick(const scn_scenario *s, const scn_fault *f);
+int64_t scn_fault_end_tick(const scn_scenario *s, const scn_fault *f);
+/* Names as the scenario writes them ("kill", ...; "command", ...; "thruster",
+ * ...; "bias", ...); NULL when out of range. */
+const char *scn_fault_kind_name(int kind);
+const char *scn_fault_topic_name(int topic);
+const char *scn_fault_actuator_name(int actuator);
+const char *scn_fault_mode_name(int mode);
 
 
 #ifdef __cplusplus
