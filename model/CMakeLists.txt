@@ -32,8 +32,8 @@ target_link_libraries(sd_sensors PUBLIC m PRIVATE sd_math)
 
 # The scenario format: types, the typed YAML reader, the sections, the
 # emitter (every process parses the same resolved text).
-add_library(sd_scenario STATIC scenario/scenario.c scenario/scn_tasks.c scenario/scn_yaml.c
-  scenario/scn_emit.c)
+add_library(sd_scenario STATIC scenario/scenario.c scenario/scn_tasks.c scenario/scn_faults.c
+  scenario/scn_yaml.c scenario/scn_emit.c)
 target_include_directories(sd_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/scenario)
 target_link_libraries(sd_scenario PUBLIC sd_vehicle
   PRIVATE PkgConfig::YAML sd_orbit sd_sensors sd_magnet m)

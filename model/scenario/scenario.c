@@ -8,9 +8,10 @@
  * of a mapping first (unknown, duplicate, non-scalar), then its values in
  * schema order, then missing required keys, then the cross-field checks
  * (physics_hz vs control_hz, task agents, EHS ports of the task's agent,
- * task order).
+ * task order, then the faults' checks: scn_faults.c).
  */
 #include "scenario.h"
+#include "scn__faults.h"
 #include "scn__names.h"
 #include "scn__tasks.h"
 #include "scn__yaml.h"
@@ -517,6 +518,7 @@ static scn_err parse_root(scn_yaml *c, const yaml_node_t *root, scn_scenario *s)
   if (v[K_AGENTS] != NULL) TRY(parse_agents(c, v[K_AGENTS], s));
 
   scn_tasks_nodes *nodes = NULL;
+  scn_faults_nodes *fnodes = NULL;
   scn_err r = SCN_OK;
   if (v[K_TASKS] != NULL && (r = scn_tasks_parse(c, v[K_TASKS], s, &nodes)) != SCN_OK) goto out;
   if (v[K_FORMATION] != NULL && (r = parse_formation(c, v[K_FORMATION], &s->formation)) != SCN_OK)
@@ -524,14 +526,7 @@ static scn_err parse_root(scn_yaml *c, const yaml_node_t *root, scn_scenario *s)
   if (v[K_DISPERSAL] != NULL && (r = parse_dispersal(c, v[K_DISPERSAL], &s->dispersal)) != SCN_OK)
     goto out;
   if (v[K_SENSORS] != NULL && (r = parse_sensors(c, v[K_SENSORS], s)) != SCN_OK) goto out;
-  if (v[K_FAULTS] != NULL) {
-    const yaml_node_t *fn = v[K_FAULTS];
-    if (fn->type != YAML_SEQUENCE_NODE)
-      r = FAIL(c, fn, "faults", "expected a sequence of faults, got %s", GOT(fn, got));
-    else if (scn_yaml_seq_len(fn) != 0)
-      r = FAIL(c, fn, "faults", "faults are not supported yet (expected [])");
-    if (r != SCN_OK) goto out;
-  }
+  if (v[K_FAULTS] != NULL && (r = scn_faults_parse(c, v[K_FAULTS], s, &fnodes)) != SCN_OK) goto out;
   if (v[K_SUCCESS] != NULL && (r = parse_success(c, v[K_SUCCESS], s)) != SCN_OK) goto out;
 
   /* Required keys, reported at the line of the top-level mapping. */
@@ -552,9 +547,11 @@ static scn_err parse_root(scn_yaml *c, const yaml_node_t *root, scn_scenario *s)
                (unsigned)s->physics_hz, (unsigned)s->control_hz);
     goto out;
   }
-  r = scn_tasks_check(c, s, nodes);
+  if ((r = scn_tasks_check(c, s, nodes)) != SCN_OK) goto out;
+  r = scn_faults_check(c, s, fnodes);
 out:
   free(nodes);
+  free(fnodes);
   return r;
 }
 
@@ -605,5 +602,20 @@ scn_err scn_check_runnable(const scn_scenario *s, const char *origin, char err[S
   (void)s;
   (void)origin;
   (void)err;
+  return SCN_OK;
+}
+
+scn_err scn_check_spawned(const scn_scenario *s, int spawned, const char *origin, char err[SCN_ERR_LEN]) {
+  if (spawned) return SCN_OK;
+  for (size_t i = 0; i < s->n_faults; i++) {
+    const scn_fault *f = &s->faults[i];
+    if (f->kind != SCN_FAULT_KILL && f->kind != SCN_FAULT_HANG) continue;
+    snprintf(err, SCN_ERR_LEN,
+             "%s:%u: faults[%zu]: expected no kill or hang in a --no-spawn run (the orchestrator signals only "
+             "the processes it started), got kind %s",
+             origin != NULL ? origin : "scenario", (unsigned)f->line, i, scn_fault_kind_name((int)f->kind));
+    scn_yaml_one_line(err);
+    return SCN_ESCHEMA;
+  }
   return SCN_OK;
 }

@@ -292,22 +292,26 @@ typedef struct scn_fault {
   double t_s;                  /* [s] sim time it starts, 0 <= t_s < duration_s */
   scn_fault_kind kind;
   int32_t agent;               /* an id of `agents` */
-  double duration_s;           /* [s] > 0; -1 absent: until the end (kill: until restart_after_s) */
+  double duration_s;           /* [s] > 0; -1 absent: until the end (not a key of kill, which
+                                  lasts until restart_after_s, nor of release: always -1) */
   double restart_after_s;      /* [s] kill: > 0, a fresh process rejoins after it; -1 never */
-  scn_fault_topic topic;       /* drop, delay */
-  double rate;                 /* drop: (0, 1] */
-  int ticks;                   /* delay: 1..100 */
-  int sensor;                  /* sensor: sens_sensor (SENS_GNSS ...) */
+  scn_fault_topic topic;       /* drop, delay (other kinds: 0) */
+  double rate;                 /* drop: (0, 1] (other kinds: 0) */
+  int ticks;                   /* delay: 1..100 (other kinds: 0) */
+  int sensor;                  /* sensor: sens_sensor (SENS_GNSS ...); -1 other kinds */
   int port;                    /* sensor (encoders, latches), actuator (EHS), magnet, release;
                                   -1 none */
   scn_fault_mode mode;
-  scn_fault_actuator actuator; /* actuator */
+  scn_fault_actuator actuator; /* actuator (other kinds: 0) */
   int axis;                    /* actuator thruster, wheel: 0 x, 1 y, 2 z (body); -1 none */
   double value[3];             /* sensor bias: the vector (n_value components, the sensor's
-                                  own units); sensor noise: value[0] the factor >= 0; actuator
-                                  stuck: value[0] in N or N m; magnet weak: value[0] in [0, 1] */
+                                  own units and axes, docs/scenario.md "faults"); sensor noise:
+                                  value[0] the factor >= 0; actuator stuck: value[0] in N or
+                                  N m, |value| within the vehicle's limit; magnet weak:
+                                  value[0] in [0, 1]; 0 when unused */
   int n_value;                 /* components given, 0 none */
-  double inhibit_s;            /* release: [s] >= 0, default SCN_RELEASE_INHIBIT_S */
+  double inhibit_s;            /* release: [s] >= 0, default SCN_RELEASE_INHIBIT_S (other
+                                  kinds: 0) */
   uint32_t line;               /* source line of the entry (errors) */
 } scn_fault;
 
@@ -356,8 +360,14 @@ void scn_free(scn_scenario *s);
  * parser accepts runs now (orbit cw, navigation estimated and truth); kept
  * as the one place a future build refuses a key it cannot run yet, with
  * one error line at the key's line (line 1 when the default is the
- * problem).  Faults are still refused by the parser itself. */
+ * problem). */
 scn_err scn_check_runnable(const scn_scenario *s, const char *origin, char err[SCN_ERR_LEN]);
+/* What the run's process model allows, which the parser cannot know: with
+ * spawned == 0 (a --no-spawn run: the orchestrator cannot signal processes
+ * it did not start) a kill or hang fault is refused, SCN_ESCHEMA with
+ * "ORIGIN:LINE: faults[i]: expected no kill or hang ..." at the entry's
+ * line (scn_fault.line).  SCN_OK otherwise. */
+scn_err scn_check_spawned(const scn_scenario *s, int spawned, const char *origin, char err[SCN_ERR_LEN]);
 
 const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id);
 size_t scn_agent_index(const scn_scenario *s, int32_t id); /* n_agents if absent */

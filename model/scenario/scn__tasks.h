@@ -24,4 +24,8 @@ scn_err scn_tasks_parse(scn_yaml *c, const yaml_node_t *n, scn_scenario *s, scn_
  * start in order. */
 scn_err scn_tasks_check(scn_yaml *c, const scn_scenario *s, const scn_tasks_nodes *nodes);
 
+/* "KP: expected a port of agent N (0..M, it has ehs_ports: ...), got P" at
+ * node: port `port` is not one of agent a's (tasks and faults). */
+scn_err scn_bad_port(scn_yaml *c, const yaml_node_t *node, const char *kp, const scn_agent *a, int port);
+
 #endif

@@ -3,6 +3,7 @@
  * reads back exactly, so scn_parse(scn_emit(s)) reproduces s. */
 #include "scenario.h"
 #include "scn__names.h"
+#include "sensors.h" /* sens_sensor_name */
 
 #include <math.h>
 #include <stdarg.h>
@@ -79,6 +80,55 @@ static void put_kv_num(sbuf *b, const char *indent, const char *key, double v) {
   put(b, "%s%s: ", indent, key);
   put_num(b, v);
   put(b, "\n");
+}
+
+/* One fault: every key its kind has (docs/scenario.md, "faults"); the
+ * optional duration_s, restart_after_s and name only when set. */
+static void put_fault(sbuf *b, const scn_fault *f) {
+  static const char *const axes[3] = {"x", "y", "z"};
+  put(b, "  - t: ");
+  put_num(b, f->t_s);
+  put(b, "\n    kind: %s\n    agent: %d\n", scn_fault_kind_name((int)f->kind), (int)f->agent);
+  switch (f->kind) {
+  case SCN_FAULT_KILL:
+    if (f->restart_after_s >= 0.0) put_kv_num(b, "    ", "restart_after_s", f->restart_after_s);
+    break;
+  case SCN_FAULT_HANG: break;
+  case SCN_FAULT_DROP:
+  case SCN_FAULT_DELAY:
+    put(b, "    topic: %s\n", scn_fault_topic_name((int)f->topic));
+    if (f->kind == SCN_FAULT_DROP)
+      put_kv_num(b, "    ", "rate", f->rate);
+    else
+      put(b, "    ticks: %d\n", f->ticks);
+    break;
+  case SCN_FAULT_SENSOR:
+    put(b, "    sensor: %s\n", sens_sensor_name(f->sensor));
+    if (f->port >= 0) put(b, "    port: %d\n", f->port);
+    break;
+  case SCN_FAULT_ACTUATOR:
+    put(b, "    actuator: %s\n", scn_fault_actuator_name((int)f->actuator));
+    if (f->axis >= 0 && f->axis < 3) put(b, "    axis: %s\n", axes[f->axis]);
+    if (f->port >= 0) put(b, "    port: %d\n", f->port);
+    break;
+  case SCN_FAULT_MAGNET:
+  case SCN_FAULT_RELEASE:
+  case SCN_FAULT_KIND_COUNT: put(b, "    port: %d\n", f->port); break;
+  }
+  if (f->kind == SCN_FAULT_SENSOR || f->kind == SCN_FAULT_ACTUATOR || f->kind == SCN_FAULT_MAGNET) {
+    put(b, "    mode: %s\n", scn_fault_mode_name((int)f->mode));
+    if (f->n_value == 3) {
+      put(b, "    value: ");
+      put_vec(b, f->value, 3);
+      put(b, "\n");
+    } else if (f->n_value == 1) {
+      put_kv_num(b, "    ", "value", f->value[0]);
+    }
+  }
+  if (f->kind == SCN_FAULT_RELEASE) put_kv_num(b, "    ", "inhibit_s", f->inhibit_s);
+  if (f->kind != SCN_FAULT_KILL && f->kind != SCN_FAULT_RELEASE && f->duration_s >= 0.0)
+    put_kv_num(b, "    ", "duration_s", f->duration_s);
+  if (f->name[0] != '\0') put(b, "    name: \"%s\"\n", f->name);
 }
 
 char *scn_emit(const scn_scenario *s) {
@@ -231,7 +281,8 @@ char *scn_emit(const scn_scenario *s) {
     put_kv_num(&b, "  ", "min_m", s->dispersal.min_m);
     put_kv_num(&b, "  ", "max_m", s->dispersal.max_m);
   }
-  put(&b, "faults: []\n");
+  put(&b, "faults:%s\n", s->n_faults == 0 ? " []" : "");
+  for (size_t i = 0; i < s->n_faults; i++) put_fault(&b, &s->faults[i]);
   put(&b, "success: {all_tasks_done: %s}\n", s->success_all_tasks_done ? "true" : "false");
   if (b.bad) {
     free(b.p);

@@ -429,8 +429,7 @@ static int task_port(const scn_task *t) {
   return -1;
 }
 
-/* "expected a port of agent N (...)" for port `port` of agent a. */
-static scn_err bad_port(scn_yaml *c, const yaml_node_t *node, const char *kp, const scn_agent *a, int port) {
+scn_err scn_bad_port(scn_yaml *c, const yaml_node_t *node, const char *kp, const scn_agent *a, int port) {
   if (a->ehs_ports == 0)
     return FAIL(c, node, kp, "expected a port of agent %d (it has ehs_ports: 0, no EHS), got %d", (int)a->id,
                 port);
@@ -454,7 +453,7 @@ static scn_err check_partner(scn_yaml *c, const scn_scenario *s, const scn_task 
   const int pol = port_polarity(port);
   if (partner_port >= 0) {
     SUB(kp, ap, "partner_port");
-    if (partner_port >= b->ehs_ports) return bad_port(c, tn->partner_port, kp, b, partner_port);
+    if (partner_port >= b->ehs_ports) return scn_bad_port(c, tn->partner_port, kp, b, partner_port);
     if (port_polarity(partner_port) == pol)
       return FAIL(c, tn->partner_port, kp,
                   "expected a port of opposite polarity to port %d (ports 0, 1 attract ports 2, 3; "
@@ -512,7 +511,7 @@ scn_err scn_tasks_check(scn_yaml *c, const scn_scenario *s, const scn_tasks_node
       char ap[SCN_YAML_PATH_LEN];
       SUB(ap, ip, nodes[i].action);
       SUB(kp, ap, "port");
-      return bad_port(c, nodes[i].port, kp, a, port);
+      return scn_bad_port(c, nodes[i].port, kp, a, port);
     }
     const scn_task *ti = &s->tasks[i];
     if (ti->kind == SCN_TASK_CAPTURE &&

@@ -2,8 +2,8 @@
 # (model/vehicle).
 add_executable(test_scenario test_scenario.c)
 # sd_magnet: the coil the current limits come from; sd_formation: the dispersal
-# written into the resolved scenario.
-target_link_libraries(test_scenario PRIVATE sd_scenario sd_magnet sd_formation)
+# written into the resolved scenario; sd_sensors: the sensor names of faults.
+target_link_libraries(test_scenario PRIVATE sd_scenario sd_magnet sd_formation sd_sensors)
 target_include_directories(test_scenario PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(test_scenario PRIVATE
   SCN_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/orchestrator/scenarios"

@@ -9,6 +9,7 @@
 #include "magnet.h"
 #include "scenario.h"
 #include "sd_test.h"
+#include "sensors.h" /* SENS_GNSS ... */
 
 #include <math.h>
 #include <stdint.h>
@@ -471,6 +472,207 @@ static void coil_constants(void) {
     }
 }
 
+/* ---- faults ------------------------------------------------------------ */
+
+/* Every kind, each with its defaults (agent 2 has one port). */
+static const char faults_yaml[] =
+    "name: f\nseed: 1\nduration_s: 100\n"
+    "agents:\n"
+    "  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n"
+    "  - {id: 2, pose: [5, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
+    "faults:\n"
+    "  - {t: 10, kind: kill, agent: 1}\n"                                                     /* 8 */
+    "  - {t: 20, kind: kill, agent: 2, restart_after_s: 30, name: \"kill 2, restart: 30 s\"}\n"
+    "  - {t: 60, kind: hang, agent: 2, duration_s: 5}\n"
+    "  - {t: 0, kind: drop, agent: 1, topic: command, rate: 0.25, duration_s: 3}\n"
+    "  - {t: 1.05, kind: delay, agent: 1, topic: status, ticks: 3}\n"
+    "  - {t: 2, kind: sensor, agent: 1, sensor: gnss, mode: bias, value: [1, -2, 0.5]}\n"
+    "  - {t: 2, kind: sensor, agent: 1, sensor: gyro, mode: noise, value: 3, duration_s: 10}\n"
+    "  - {t: 2, kind: sensor, agent: 2, sensor: encoders, port: 0, mode: stuck}\n"
+    "  - {t: 2, kind: sensor, agent: 1, sensor: latches, port: 3, mode: dropout}\n"
+    "  - {t: 3, kind: actuator, agent: 1, actuator: thruster, axis: y, mode: dead}\n"
+    "  - {t: 3, kind: actuator, agent: 1, actuator: wheel, axis: z, mode: stuck, value: -0.2}\n"
+    "  - {t: 3, kind: actuator, agent: 2, actuator: ehs_j1, port: 0, mode: stuck, value: 20}\n"
+    "  - {t: 4, kind: magnet, agent: 1, port: 2, mode: weak, value: 0.5}\n"
+    "  - t: 4\n"                                                                               /* 21 */
+    "    kind: magnet\n"
+    "    agent: 1\n"
+    "    port: 1\n"
+    "    mode: stuck_on\n"
+    "  - {t: 5, kind: release, agent: 1, port: 0}\n"                                          /* 26 */
+    "  - {t: 5, kind: release, agent: 2, port: 0, inhibit_s: 0, name: 'tip 0'}\n";
+
+static void faults_kinds(void) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  scn_err r = parse_str(&s, faults_yaml, err);
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) {
+    fprintf(stderr, "error: %s\n", err);
+    return;
+  }
+  SD_CHECK(s.n_faults == 16);
+  if (s.n_faults != 16) return;
+  const scn_fault *f = s.faults;
+  /* what no kind sets, every kind leaves neutral */
+  for (size_t i = 0; i < s.n_faults; i++) {
+    SD_CHECK(f[i].kind != SCN_FAULT_KILL || (f[i].duration_s == -1.0 && f[i].port == -1));
+    SD_CHECK(f[i].kind == SCN_FAULT_SENSOR || f[i].sensor == -1);
+    SD_CHECK(f[i].kind == SCN_FAULT_ACTUATOR || f[i].axis == -1);
+    SD_CHECK(f[i].kind == SCN_FAULT_RELEASE || f[i].inhibit_s == 0.0);
+    SD_CHECK(f[i].kind == SCN_FAULT_DROP || f[i].rate == 0.0);
+    SD_CHECK(f[i].kind == SCN_FAULT_DELAY || f[i].ticks == 0);
+  }
+  SD_CHECK(f[0].kind == SCN_FAULT_KILL && f[0].t_s == 10.0 && f[0].agent == 1 && f[0].restart_after_s == -1.0 &&
+           f[0].name[0] == '\0' && f[0].line == 8 && f[0].mode == SCN_FMODE_NONE && f[0].n_value == 0);
+  SD_CHECK(f[1].kind == SCN_FAULT_KILL && f[1].restart_after_s == 30.0 && !strcmp(f[1].name, "kill 2, restart: 30 s"));
+  SD_CHECK(f[2].kind == SCN_FAULT_HANG && f[2].duration_s == 5.0 && f[2].agent == 2);
+  SD_CHECK(f[3].kind == SCN_FAULT_DROP && f[3].topic == SCN_TOPIC_COMMAND && f[3].rate == 0.25 && f[3].duration_s == 3.0);
+  SD_CHECK(f[4].kind == SCN_FAULT_DELAY && f[4].topic == SCN_TOPIC_STATUS && f[4].ticks == 3 && f[4].duration_s == -1.0);
+  SD_CHECK(f[5].kind == SCN_FAULT_SENSOR && f[5].sensor == SENS_GNSS && f[5].mode == SCN_FMODE_BIAS &&
+           f[5].n_value == 3 && f[5].value[0] == 1.0 && f[5].value[1] == -2.0 && f[5].value[2] == 0.5 &&
+           f[5].port == -1 && f[5].duration_s == -1.0);
+  SD_CHECK(f[6].sensor == SENS_GYRO && f[6].mode == SCN_FMODE_NOISE && f[6].n_value == 1 && f[6].value[0] == 3.0 &&
+           f[6].duration_s == 10.0);
+  SD_CHECK(f[7].sensor == SENS_ENC && f[7].port == 0 && f[7].mode == SCN_FMODE_STUCK && f[7].n_value == 0);
+  SD_CHECK(f[8].sensor == SENS_LATCH && f[8].port == 3 && f[8].mode == SCN_FMODE_DROPOUT);
+  SD_CHECK(f[9].kind == SCN_FAULT_ACTUATOR && f[9].actuator == SCN_ACT_THRUSTER && f[9].axis == 1 &&
+           f[9].mode == SCN_FMODE_DEAD && f[9].port == -1 && f[9].n_value == 0);
+  SD_CHECK(f[10].actuator == SCN_ACT_WHEEL && f[10].axis == 2 && f[10].mode == SCN_FMODE_STUCK &&
+           f[10].n_value == 1 && f[10].value[0] == -0.2);
+  SD_CHECK(f[11].actuator == SCN_ACT_EHS_J1 && f[11].axis == -1 && f[11].port == 0 && f[11].value[0] == 20.0);
+  SD_CHECK(f[12].kind == SCN_FAULT_MAGNET && f[12].port == 2 && f[12].mode == SCN_FMODE_WEAK && f[12].value[0] == 0.5);
+  SD_CHECK(f[13].kind == SCN_FAULT_MAGNET && f[13].port == 1 && f[13].mode == SCN_FMODE_STUCK_ON &&
+           f[13].n_value == 0 && f[13].line == 21);
+  SD_CHECK(f[14].kind == SCN_FAULT_RELEASE && f[14].port == 0 && f[14].inhibit_s == SCN_RELEASE_INHIBIT_S &&
+           SCN_RELEASE_INHIBIT_S == 10.0 && f[14].duration_s == -1.0 && f[14].line == 26);
+  SD_CHECK(f[15].kind == SCN_FAULT_RELEASE && f[15].inhibit_s == 0.0 && !strcmp(f[15].name, "tip 0"));
+  /* a scenario without the key has none */
+  scn_scenario d;
+  SD_CHECK(parse_str(&d, "name: d\nseed: 0\nduration_s: 1\nagents: [{id: 3, pose: [0, 0, 0, 0, 0, 0]}]\n", err) ==
+               SCN_OK &&
+           d.n_faults == 0 && d.faults == NULL);
+  scn_free(&d);
+  scn_free(&s);
+  SD_CHECK(s.faults == NULL && s.n_faults == 0);
+}
+
+/* Accepted at the edges: a fault that starts at the tick the previous one
+ * on its target ends, the same tick on other targets, the magnetometer,
+ * encoders and latches under navigation truth, the last tick before
+ * duration_s, the limits themselves. */
+static void faults_edges(void) {
+  static const char *const ok[] = {
+      "  - {t: 0, kind: drop, agent: 1, topic: command, rate: 0.5, duration_s: 3}\n"
+      "  - {t: 2.95, kind: drop, agent: 1, topic: command, rate: 1}\n"     /* tick 30: where the first ends */
+      "  - {t: 0, kind: drop, agent: 1, topic: sensors, rate: 1}\n"        /* another topic */
+      "  - {t: 0, kind: delay, agent: 1, topic: command, ticks: 100}\n"    /* another kind */
+      "  - {t: 0, kind: drop, agent: 2, topic: command, rate: 1e-9}\n",    /* another agent */
+      "  - {t: 1, kind: kill, agent: 2, restart_after_s: 3}\n"
+      "  - {t: 4, kind: hang, agent: 2, duration_s: 0.05}\n"               /* at the restart tick 40 */
+      "  - {t: 9.9, kind: kill, agent: 2}\n",                              /* tick 99, the last */
+      "  - {t: 1, kind: sensor, agent: 2, sensor: encoders, port: 0, mode: noise, value: 0}\n"
+      "  - {t: 1, kind: sensor, agent: 2, sensor: encoders, port: 1, mode: bias, value: [0.01, -0.01, 0.001]}\n"
+      "  - {t: 1, kind: sensor, agent: 2, sensor: latches, port: 1, mode: stuck}\n"
+      "  - {t: 1, kind: sensor, agent: 2, sensor: magnetometer, mode: bias, value: [1e-6, 0, 0]}\n"
+      "navigation: truth\n",
+      "  - {t: 1, kind: actuator, agent: 2, actuator: thruster, axis: x, mode: stuck, value: -0.1}\n"
+      "  - {t: 1, kind: actuator, agent: 2, actuator: thruster, axis: y, mode: stuck, value: 0.1}\n"
+      "  - {t: 1, kind: actuator, agent: 2, actuator: ehs_j2, port: 1, mode: stuck, value: 0.2}\n"
+      "  - {t: 1, kind: actuator, agent: 2, actuator: ehs_j3, port: 1, mode: dead}\n"
+      "  - {t: 1, kind: magnet, agent: 2, port: 1, mode: weak, value: 0}\n"
+      "  - {t: 1, kind: magnet, agent: 2, port: 0, mode: weak, value: 1}\n"
+      "  - {t: 1, kind: release, agent: 1, port: 0, inhibit_s: 0}\n"
+      "  - {t: 1.1, kind: release, agent: 1, port: 0, inhibit_s: 0}\n"   /* a release holds one tick */
+      "  - {t: 3, kind: release, agent: 1, port: 0}\n",
+  };
+  for (size_t k = 0; k < sizeof ok / sizeof ok[0]; k++) {
+    char text[2048];
+    snprintf(text, sizeof text, "name: t\nseed: 1\nduration_s: 10\nagents:\n"
+             "  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 1}\n"
+             "  - {id: 2, pose: [1, 0, 0, 0, 0, 0], ehs_ports: 2}\nfaults:\n%s", ok[k]);
+    scn_scenario s;
+    char err[SCN_ERR_LEN];
+    const scn_err r = parse_str(&s, text, err);
+    SD_CHECK(r == SCN_OK);
+    if (r != SCN_OK) fprintf(stderr, "edge case %zu: %s\n", k, err);
+    scn_free(&s);
+  }
+}
+
+/* Start and end ticks (scenario.h): the first control tick at or after t,
+ * whether t falls on a tick or between two. */
+static void faults_ticks(void) {
+  scn_scenario s;
+  scn_fault f;
+  scn_defaults(&s);
+  memset(&f, 0, sizeof f);
+  f.duration_s = -1.0;
+  f.restart_after_s = -1.0;
+  f.kind = SCN_FAULT_DROP;
+  const struct {
+    uint32_t hz;
+    double t_s;
+    int64_t tick;
+  } st[] = {{10, 0.0, 0},   {10, 0.3, 3},     {10, 0.31, 4},     {10, 0.2999, 3}, {10, 2.95, 30},
+            {10, 1e5, 1000000}, {20, 0.05, 1}, {20, 0.051, 2},   {20, 0.1 + 0.2, 6}, {1, 0.5, 1},
+            {1, 7.0, 7},    {200, 1.0 / 3.0, 67}};
+  for (size_t i = 0; i < sizeof st / sizeof st[0]; i++) {
+    s.control_hz = st[i].hz;
+    f.t_s = st[i].t_s;
+    const int64_t k = scn_fault_start_tick(&s, &f);
+    SD_CHECK(k == st[i].tick);
+    if (k != st[i].tick) fprintf(stderr, "t %.17g at %u Hz: tick %lld, want %lld\n", st[i].t_s, st[i].hz,
+                                 (long long)k, (long long)st[i].tick);
+    /* the definition: the first k with k / hz >= t (to the slack of t's decimal form) */
+    SD_CHECK((double)k / st[i].hz >= st[i].t_s - 1e-9 && (k == 0 || (double)(k - 1) / st[i].hz < st[i].t_s));
+  }
+  s.control_hz = 10;
+  f.t_s = 0.31; /* tick 4 */
+  SD_CHECK(scn_fault_end_tick(&s, &f) == -1); /* a lasting fault */
+  f.duration_s = 0.5;
+  SD_CHECK(scn_fault_end_tick(&s, &f) == 9);
+  f.kind = SCN_FAULT_KILL; /* a kill ends at its restart, whatever duration_s holds */
+  SD_CHECK(scn_fault_end_tick(&s, &f) == -1);
+  f.restart_after_s = 30.0;
+  SD_CHECK(scn_fault_end_tick(&s, &f) == 304);
+  f.kind = SCN_FAULT_HANG;
+  SD_CHECK(scn_fault_end_tick(&s, &f) == 9);
+  /* the names */
+  SD_CHECK(!strcmp(scn_fault_kind_name(SCN_FAULT_RELEASE), "release") && scn_fault_kind_name(8) == NULL &&
+           scn_fault_kind_name(-1) == NULL);
+  SD_CHECK(!strcmp(scn_fault_topic_name(SCN_TOPIC_STATUS), "status") && scn_fault_topic_name(3) == NULL);
+  SD_CHECK(!strcmp(scn_fault_actuator_name(SCN_ACT_EHS_J3), "ehs_j3") && scn_fault_actuator_name(5) == NULL);
+  SD_CHECK(!strcmp(scn_fault_mode_name(SCN_FMODE_STUCK_ON), "stuck_on") && scn_fault_mode_name(8) == NULL);
+}
+
+/* A kill or hang needs processes the orchestrator started. */
+static void faults_spawned(void) {
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  const char *yaml = "name: t\nseed: 1\nduration_s: 10\nagents: [{id: 1, pose: [0, 0, 0, 0, 0, 0]}]\n"
+                     "faults:\n"
+                     "  - {t: 1, kind: drop, agent: 1, topic: command, rate: 1}\n"
+                     "  - t: 2\n"
+                     "    kind: hang\n"
+                     "    agent: 1\n"
+                     "    duration_s: 1\n"
+                     "  - {t: 5, kind: kill, agent: 1}\n";
+  SD_CHECK(parse_str(&s, yaml, err) == SCN_OK);
+  SD_CHECK(scn_check_spawned(&s, 1, "scen.yaml", err) == SCN_OK);
+  memset(err, 'X', sizeof err);
+  SD_CHECK(scn_check_spawned(&s, 0, "scen.yaml", err) == SCN_ESCHEMA);
+  const char *want = "scen.yaml:7: faults[1]: expected no kill or hang in a --no-spawn run (the orchestrator "
+                     "signals only the processes it started), got kind hang";
+  SD_CHECK(!strcmp(err, want));
+  if (strcmp(err, want) != 0) fprintf(stderr, "got \"%s\"\n", err);
+  /* the same run without process faults */
+  s.n_faults = 1;
+  SD_CHECK(scn_check_spawned(&s, 0, "scen.yaml", err) == SCN_OK);
+  s.n_faults = 3;
+  scn_free(&s);
+}
+
 /* ---- round trip -------------------------------------------------------- */
 
 static int same_vehicle(const veh_params *a, const veh_params *b) {
@@ -483,6 +685,17 @@ static int same_vehicle(const veh_params *a, const veh_params *b) {
   return ok;
 }
 
+/* Every field but the source line. */
+static int same_fault(const scn_fault *x, const scn_fault *y) {
+  int ok = !strcmp(x->name, y->name) && x->t_s == y->t_s && x->kind == y->kind && x->agent == y->agent &&
+           x->duration_s == y->duration_s && x->restart_after_s == y->restart_after_s && x->topic == y->topic &&
+           x->rate == y->rate && x->ticks == y->ticks && x->sensor == y->sensor && x->port == y->port &&
+           x->mode == y->mode && x->actuator == y->actuator && x->axis == y->axis && x->n_value == y->n_value &&
+           x->inhibit_s == y->inhibit_s;
+  for (int k = 0; k < 3; k++) ok = ok && x->value[k] == y->value[k];
+  return ok;
+}
+
 static int same_scenario(const scn_scenario *a, const scn_scenario *b) {
   int ok = strcmp(a->name, b->name) == 0 && a->seed == b->seed && a->duration_s == b->duration_s &&
            a->physics_hz == b->physics_hz && a->control_hz == b->control_hz &&
@@ -491,7 +704,9 @@ static int same_scenario(const scn_scenario *a, const scn_scenario *b) {
            same_vehicle(&a->vehicle, &b->vehicle) && a->timeouts.startup_s == b->timeouts.startup_s &&
            a->timeouts.tick_s == b->timeouts.tick_s &&
            a->timeouts.liveliness_s == b->timeouts.liveliness_s && a->n_agents == b->n_agents &&
-           a->n_tasks == b->n_tasks && a->success_all_tasks_done == b->success_all_tasks_done;
+           a->n_tasks == b->n_tasks && a->success_all_tasks_done == b->success_all_tasks_done &&
+           a->n_faults == b->n_faults;
+  for (size_t i = 0; ok && i < a->n_faults; i++) ok = same_fault(&a->faults[i], &b->faults[i]);
   for (size_t i = 0; ok && i < a->n_agents; i++) {
     const scn_agent *x = &a->agents[i], *y = &b->agents[i];
     ok = x->id == y->id && x->ehs_ports == y->ehs_ports && x->free_drift == y->free_drift &&
@@ -734,6 +949,7 @@ static void round_trip(void) {
                  "  - {agent: 9, ehs: {port: 2, extend_m: 0.19, duration_s: 7, controller: mpc}}\n");
 
   round_trip_one(dock_yaml);
+  round_trip_one(faults_yaml);
 
   /* A struct built by hand (not by the parser) also survives. */
   scn_scenario s, back;
@@ -813,6 +1029,81 @@ static void round_trip(void) {
     scn_free(&back);
     free(text);
   }
+}
+
+/* Faults built by hand, awkward doubles: every key comes back exactly, and
+ * the emitted text is a fixed point. */
+static void faults_round_trip(void) {
+  scn_scenario s, back;
+  char err[SCN_ERR_LEN];
+  SD_CHECK(parse_str(&s, "name: h\nseed: 2\nduration_s: 1000\nnavigation: estimated\n"
+                         "agents: [{id: 1, pose: [0, 0, 0, 0, 0, 0]}, {id: 2, pose: [1, 0, 0, 0, 0, 0]}]\n",
+                     err) == SCN_OK);
+  scn_fault f[8];
+  for (int i = 0; i < 8; i++) {
+    memset(&f[i], 0, sizeof f[i]);
+    f[i].duration_s = f[i].restart_after_s = -1.0;
+    f[i].sensor = f[i].port = f[i].axis = -1;
+    f[i].agent = 1 + i % 2;
+    f[i].t_s = (double)i / 3.0;
+  }
+  f[0].kind = SCN_FAULT_KILL;
+  f[0].restart_after_s = 1e3 / 7.0;
+  snprintf(f[0].name, sizeof f[0].name, "\xce\xa9 kill: {a, b} # not a comment");
+  f[1].kind = SCN_FAULT_DROP;
+  f[1].topic = SCN_TOPIC_SENSORS;
+  f[1].rate = 1.0 / 3.0;
+  f[1].duration_s = 2.0 / 3.0;
+  f[2].kind = SCN_FAULT_SENSOR;
+  f[2].sensor = SENS_STAR;
+  f[2].mode = SCN_FMODE_BIAS;
+  f[2].n_value = 3;
+  f[2].value[0] = 1.0 / 3.0;
+  f[2].value[1] = -1e-300;
+  f[2].value[2] = 2.2250738585072014e-308;
+  f[3].kind = SCN_FAULT_SENSOR;
+  f[3].sensor = SENS_VISION;
+  f[3].mode = SCN_FMODE_NOISE;
+  f[3].n_value = 1;
+  f[3].value[0] = 0.1;
+  f[3].duration_s = 0.30000000000000004;
+  f[4].kind = SCN_FAULT_ACTUATOR;
+  f[4].actuator = SCN_ACT_EHS_J2;
+  f[4].port = 3;
+  f[4].mode = SCN_FMODE_STUCK;
+  f[4].n_value = 1;
+  f[4].value[0] = -0.2 / 3.0;
+  f[5].kind = SCN_FAULT_MAGNET;
+  f[5].port = 2;
+  f[5].mode = SCN_FMODE_WEAK;
+  f[5].n_value = 1;
+  f[5].value[0] = 1.0 / 7.0;
+  f[6].kind = SCN_FAULT_RELEASE;
+  f[6].port = 1;
+  f[6].inhibit_s = 1.0 / 3.0;
+  f[7].kind = SCN_FAULT_DELAY;
+  f[7].topic = SCN_TOPIC_COMMAND;
+  f[7].ticks = 100;
+  f[7].duration_s = 999.0;
+  s.faults = f;
+  s.n_faults = 8;
+  char *t1 = scn_emit(&s);
+  SD_CHECK(t1 != NULL);
+  const scn_err r = t1 ? scn_parse(&back, t1, strlen(t1), "emitted", err) : SCN_ENOMEM;
+  SD_CHECK(r == SCN_OK);
+  if (r != SCN_OK) fprintf(stderr, "error: %s\n%s", err, t1 ? t1 : "");
+  SD_CHECK(r != SCN_OK || same_scenario(&s, &back));
+  char *t2 = r == SCN_OK ? scn_emit(&back) : NULL;
+  SD_CHECK(t2 && !strcmp(t1, t2));
+  /* the optional keys only when set */
+  SD_CHECK(t1 && strstr(t1, "    kind: kill\n    agent: 1\n    restart_after_s: 142.85714285714286\n    name: \"") != NULL);
+  SD_CHECK(t1 && strstr(t1, "    kind: release\n    agent: 1\n    port: 1\n    inhibit_s: 0.3333333333333333\n  - ") != NULL);
+  free(t1);
+  free(t2);
+  if (r == SCN_OK) scn_free(&back);
+  s.faults = NULL;
+  s.n_faults = 0;
+  scn_free(&s);
 }
 
 /* ---- the shipped scenario --------------------------------------------- */
@@ -1081,9 +1372,6 @@ static const err_case schema_cases[] = {
      SCN_ESCHEMA,
      "scen.yaml:10: tasks[2].t: expected t >= 10 (tasks[0], the previous task of agent 1), got 9.5"},
     {HEAD AGENT1 "tasks: {t: 0}\n", SCN_ESCHEMA, "scen.yaml:6: tasks: expected a sequence of tasks, got a mapping"},
-    /* not supported yet */
-    {HEAD AGENT1 "faults:\n  - {t: 5, kind: kill, agent: 1}\n", SCN_ESCHEMA,
-     "scen.yaml:7: faults: faults are not supported yet (expected [])"},
     {HEAD AGENT1 "formation: {kind: hexagon-ring, rings: 2}\n", SCN_ESCHEMA,
      "scen.yaml:6: formation.rings: expected 1 for a hexagon-ring (rings is the honeycomb's), got 2"},
     {HEAD AGENT1 "success: {all_tasks_done: true, formation_complete: true}\n", SCN_ESCHEMA,
@@ -1217,7 +1505,8 @@ static void check_cases(const err_case *cases, size_t n) {
       sd_test_failed = 1;
     }
     /* On error the struct holds no memory and is safe to free. */
-    SD_CHECK(s.agents == NULL && s.tasks == NULL && s.n_agents == 0 && s.n_tasks == 0);
+    SD_CHECK(s.agents == NULL && s.tasks == NULL && s.faults == NULL && s.n_agents == 0 && s.n_tasks == 0 &&
+             s.n_faults == 0);
     scn_free(&s);
   }
 }
@@ -1252,6 +1541,261 @@ static void errors_file(void) {
   SD_CHECK(strlen(scn_strerror(SCN_EIO)) > 0 && strlen(scn_strerror(SCN_ESCHEMA)) > 0);
   SD_CHECK(strcmp(scn_strerror(-99), "unknown scenario error") == 0);
   SD_CHECK(strcmp(scn_strerror(SCN_ESYNTAX), "not valid YAML") == 0 && strcmp(scn_strerror(SCN_ENOMEM), "out of memory") == 0);
+}
+
+/* ---- faults: errors ------------------------------------------------------ */
+
+/* lines 1-6 HEAD AGENTS2 (agent 1: port 0; agent 2: ports 0, 1), 7 `faults:`, 8 the entry */
+#define FAULT1(entry) HEAD AGENTS2 "faults:\n  - " entry "\n"
+#define FAULT_KEYS                                                                                 \
+  "t, kind, agent, duration_s, name, restart_after_s, topic, rate, ticks, sensor, actuator, axis, " \
+  "port, mode, value, inhibit_s"
+#define E8 "scen.yaml:8: faults[0]."
+
+static const err_case fault_cases[] = {
+    /* the section and the entry */
+    {HEAD AGENTS2 "faults: {t: 1}\n", SCN_ESCHEMA, "scen.yaml:7: faults: expected a sequence of faults, got a mapping"},
+    {HEAD AGENTS2 "faults:\n  - [1, kill]\n", SCN_ESCHEMA,
+     "scen.yaml:8: faults[0]: expected a mapping {t, kind, agent, ...}, got a sequence"},
+    {FAULT1("{t: 1, kind: kill, agent: 1, colour: red}"), SCN_ESCHEMA,
+     E8 "colour: unknown key (expected one of " FAULT_KEYS ")"},
+    {FAULT1("{t: 1, kind: kill, agent: 1, t: 2}"), SCN_ESCHEMA, E8 "t: duplicate key"},
+    /* kind */
+    {FAULT1("{t: 1, kind: crash, agent: 1}"), SCN_ESCHEMA,
+     E8 "kind: expected one of kill, hang, drop, delay, sensor, actuator, magnet, release, got crash"},
+    {FAULT1("{t: 1, agent: 1}"), SCN_ESCHEMA, E8 "kind: required key missing"},
+    /* a key of another kind */
+    {FAULT1("{t: 1, kind: kill, agent: 1, rate: 0.5}"), SCN_ESCHEMA,
+     E8 "rate: unknown key for kind kill (expected one of t, kind, agent, name, restart_after_s)"},
+    {FAULT1("{t: 1, kind: kill, agent: 1, duration_s: 5}"), SCN_ESCHEMA,
+     E8 "duration_s: unknown key for kind kill (expected one of t, kind, agent, name, restart_after_s)"},
+    {FAULT1("{t: 1, kind: release, agent: 1, port: 0, duration_s: 5}"), SCN_ESCHEMA,
+     E8 "duration_s: unknown key for kind release (expected one of t, kind, agent, name, port, inhibit_s)"},
+    {FAULT1("{t: 1, kind: drop, agent: 1, topic: command, rate: 0.5, ticks: 2}"), SCN_ESCHEMA,
+     E8 "ticks: unknown key for kind drop (expected one of t, kind, agent, duration_s, name, topic, rate)"},
+    {FAULT1("{t: 1, kind: hang, agent: 1, duration_s: 1, restart_after_s: 2}"), SCN_ESCHEMA,
+     E8 "restart_after_s: unknown key for kind hang (expected one of t, kind, agent, duration_s, name)"},
+    {FAULT1("{t: 1, kind: magnet, agent: 1, port: 0, mode: dead, sensor: gnss}"), SCN_ESCHEMA,
+     E8 "sensor: unknown key for kind magnet (expected one of t, kind, agent, duration_s, name, port, mode, value)"},
+    /* common keys */
+    {FAULT1("{kind: kill, agent: 1}"), SCN_ESCHEMA, E8 "t: required key missing"},
+    {FAULT1("{t: 1, kind: kill}"), SCN_ESCHEMA, E8 "agent: required key missing"},
+    {FAULT1("{t: -1, kind: kill, agent: 1}"), SCN_ESCHEMA, E8 "t: expected a number >= 0, got -1"},
+    {FAULT1("{t: 10, kind: kill, agent: 1}"), SCN_ESCHEMA, E8 "t: expected a time before duration_s (10 s), got 10"},
+    {FAULT1("{t: 9.95, kind: kill, agent: 1}"), SCN_ESCHEMA,
+     E8 "t: expected a time whose first control tick comes before duration_s (10 s, tick 100), got 9.95 (tick 100)"},
+    {FAULT1("{t: 1, kind: kill, agent: 9}"), SCN_ESCHEMA, E8 "agent: expected the id of an agent in agents, got 9"},
+    {FAULT1("{t: 1, kind: kill, agent: 0}"), SCN_ESCHEMA, E8 "agent: expected an agent id (a positive integer), got 0"},
+    {FAULT1("{t: 1, kind: drop, agent: 1, topic: command, rate: 1, duration_s: 0}"), SCN_ESCHEMA,
+     E8 "duration_s: expected a number > 0, got 0"},
+    {FAULT1("{t: 1, kind: drop, agent: 1, topic: command, rate: 1, duration_s: -2}"), SCN_ESCHEMA,
+     E8 "duration_s: expected a number > 0, got -2"},
+    {FAULT1("{t: 1, kind: drop, agent: 1, topic: command, rate: 1, duration_s: 0.04}"), SCN_ESCHEMA,
+     E8 "duration_s: expected at least one control tick (>= 0.05 s at control_hz 10), got 0.04"},
+    {FAULT1("{t: 1, kind: drop, agent: 1, topic: command, rate: 1, duration_s: 1e8}"), SCN_ESCHEMA,
+     E8 "duration_s: expected a number > 0 and <= 10000000, got 1e8"},
+    {FAULT1("{t: 1, kind: kill, agent: 1, name: \"\"}"), SCN_ESCHEMA,
+     E8 "name: expected a text of 1 to 127 bytes without control characters, \" or \\, got \"\""},
+    {FAULT1("{t: 1, kind: kill, agent: 1, name: 'say \"hi\"'}"), SCN_ESCHEMA,
+     E8 "name: expected a text of 1 to 127 bytes without control characters, \" or \\, got \"say \"hi\"\""},
+    {FAULT1("{t: 1, kind: kill, agent: 1, name: [a]}"), SCN_ESCHEMA,
+     E8 "name: expected a text of 1 to 127 bytes without control characters, \" or \\, got a sequence"},
+    /* kill, hang */
+    {FAULT1("{t: 1, kind: kill, agent: 1, restart_after_s: 0}"), SCN_ESCHEMA,
+     E8 "restart_after_s: expected a number > 0, got 0"},
+    {FAULT1("{t: 1, kind: kill, agent: 1, restart_after_s: -5}"), SCN_ESCHEMA,
+     E8 "restart_after_s: expected a number > 0, got -5"},
+    {FAULT1("{t: 1, kind: kill, agent: 1, restart_after_s: 0.01}"), SCN_ESCHEMA,
+     E8 "restart_after_s: expected at least one control tick (>= 0.05 s at control_hz 10), got 0.01"},
+    {FAULT1("{t: 1, kind: hang, agent: 1}"), SCN_ESCHEMA, E8 "duration_s: required key missing"},
+    /* drop, delay */
+    {FAULT1("{t: 1, kind: drop, agent: 1, topic: command, rate: 0}"), SCN_ESCHEMA,
+     E8 "rate: expected a probability in (0, 1], got 0"},
+    {FAULT1("{t: 1, kind: drop, agent: 1, topic: command, rate: 1.01}"), SCN_ESCHEMA,
+     E8 "rate: expected a probability in (0, 1], got 1.01"},
+    {FAULT1("{t: 1, kind: drop, agent: 1, topic: command, rate: -0.5}"), SCN_ESCHEMA,
+     E8 "rate: expected a probability in (0, 1], got -0.5"},
+    {FAULT1("{t: 1, kind: drop, agent: 1, topic: status}"), SCN_ESCHEMA, E8 "rate: required key missing"},
+    {FAULT1("{t: 1, kind: delay, agent: 1, ticks: 1}"), SCN_ESCHEMA, E8 "topic: required key missing"},
+    {FAULT1("{t: 1, kind: delay, agent: 1, topic: link, ticks: 1}"), SCN_ESCHEMA,
+     E8 "topic: expected one of command, sensors, status, got link"},
+    {FAULT1("{t: 1, kind: delay, agent: 1, topic: command, ticks: 0}"), SCN_ESCHEMA,
+     E8 "ticks: expected an integer from 1 to 100 (control ticks), got 0"},
+    {FAULT1("{t: 1, kind: delay, agent: 1, topic: command, ticks: 101}"), SCN_ESCHEMA,
+     E8 "ticks: expected an integer from 1 to 100 (control ticks), got 101"},
+    {FAULT1("{t: 1, kind: delay, agent: 1, topic: command, ticks: 1.5}"), SCN_ESCHEMA,
+     E8 "ticks: expected an integer from 1 to 100 (control ticks), got 1.5"},
+    {FAULT1("{t: 1, kind: delay, agent: 1, topic: command}"), SCN_ESCHEMA, E8 "ticks: required key missing"},
+    /* sensor */
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: lidar, mode: dropout}"), SCN_ESCHEMA,
+     E8 "sensor: expected one of gnss, gyro, star_tracker, vision, magnetometer, encoders, latches, got lidar"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, port: 0, mode: dropout}"), SCN_ESCHEMA, E8 "sensor: required key missing"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gnss}"), SCN_ESCHEMA, E8 "mode: required key missing"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gyro, value: 1}"), SCN_ESCHEMA, E8 "mode: required key missing"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gnss, mode: drift}"), SCN_ESCHEMA,
+     E8 "mode: expected one of bias, noise, stuck, dropout, got drift"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gnss, port: 0, mode: dropout}"), SCN_ESCHEMA,
+     E8 "port: expected no port for sensor gnss (only encoders and latches have ports)"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: encoders, mode: stuck}"), SCN_ESCHEMA,
+     E8 "port: required key missing"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: encoders, port: 1, mode: stuck}"), SCN_ESCHEMA,
+     E8 "port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 1"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: latches, port: 0, mode: bias, value: [1, 0, 0]}"), SCN_ESCHEMA,
+     E8 "mode: expected stuck or dropout for latches (a switch has no bias or noise), got bias"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: latches, port: 0, mode: noise, value: 2}"), SCN_ESCHEMA,
+     E8 "mode: expected stuck or dropout for latches (a switch has no bias or noise), got noise"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gnss, mode: bias}"), SCN_ESCHEMA, E8 "value: required key missing"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gnss, mode: bias, value: 1}"), SCN_ESCHEMA,
+     E8 "value: expected a sequence of 3 numbers, got 1"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gnss, mode: bias, value: [1, 2]}"), SCN_ESCHEMA,
+     E8 "value: expected a sequence of 3 numbers, got 2"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: vision, mode: bias, value: [1, .inf, 0]}"), SCN_ESCHEMA,
+     E8 "value[1]: expected a finite number, got .inf"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gyro, mode: noise, value: -1}"), SCN_ESCHEMA,
+     E8 "value: expected a number >= 0, got -1"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gyro, mode: noise, value: [1, 1, 1]}"), SCN_ESCHEMA,
+     E8 "value: expected a number >= 0, got a sequence"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gyro, mode: stuck, value: 1}"), SCN_ESCHEMA,
+     E8 "value: expected no value for mode stuck (only bias and noise take one)"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gyro, mode: dropout, value: 1}"), SCN_ESCHEMA,
+     E8 "value: expected no value for mode dropout (only bias and noise take one)"},
+    /* navigation may come after faults: the check waits for the whole document */
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 1, sensor: star_tracker, mode: dropout}\n"
+                  "navigation: truth\n",
+     SCN_ESCHEMA,
+     E8 "sensor: expected magnetometer, encoders or latches under navigation: truth (line 9; the agents get the "
+        "truth in place of gnss, gyro, star_tracker and vision), got star_tracker"},
+    {HEAD "navigation: truth\n" AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 1, sensor: gnss, mode: stuck}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[0].sensor: expected magnetometer, encoders or latches under navigation: truth (line 4; "
+     "the agents get the truth in place of gnss, gyro, star_tracker and vision), got gnss"},
+    /* actuator */
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: jet, axis: x, mode: dead}"), SCN_ESCHEMA,
+     E8 "actuator: expected one of thruster, wheel, ehs_j1, ehs_j2, ehs_j3, got jet"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, axis: x, mode: dead}"), SCN_ESCHEMA, E8 "actuator: required key missing"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: ehs_j1, axis: x, port: 0, mode: dead}"), SCN_ESCHEMA,
+     E8 "axis: expected no axis for actuator ehs_j1 (an EHS joint is chosen by port)"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: thruster, axis: x, port: 0, mode: dead}"), SCN_ESCHEMA,
+     E8 "port: expected no port for actuator thruster (a bus actuator is chosen by axis)"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: wheel, mode: dead}"), SCN_ESCHEMA, E8 "axis: required key missing"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: ehs_j2, mode: dead}"), SCN_ESCHEMA, E8 "port: required key missing"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: ehs_j2, port: 1, mode: dead}"), SCN_ESCHEMA,
+     E8 "port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 1"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: wheel, axis: w, mode: dead}"), SCN_ESCHEMA,
+     E8 "axis: expected one of x, y, z, got w"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: wheel, axis: x, mode: weak, value: 0.5}"), SCN_ESCHEMA,
+     E8 "mode: expected one of dead, stuck, got weak"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: wheel, axis: x, mode: dead, value: 0.1}"), SCN_ESCHEMA,
+     E8 "value: expected no value for mode dead (only stuck takes one)"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: wheel, axis: x, mode: stuck}"), SCN_ESCHEMA,
+     E8 "value: required key missing"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: thruster, axis: x, mode: stuck, value: 0.2}"), SCN_ESCHEMA,
+     E8 "value: expected a force from -0.1 to 0.1 N (vehicle.thrust_max_N), got 0.2"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: wheel, axis: x, mode: stuck, value: -0.25}"), SCN_ESCHEMA,
+     E8 "value: expected a torque from -0.2 to 0.2 N m (vehicle.torque_max_Nm), got -0.25"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: ehs_j1, port: 0, mode: stuck, value: 21}"), SCN_ESCHEMA,
+     E8 "value: expected a force from -20 to 20 N (vehicle.j1_force_limit_N), got 21"},
+    /* the limit is the scenario's vehicle's, not the default */
+    {HEAD "vehicle: {joint_torque_limit_Nm: 0.1}\n" AGENTS2
+          "faults:\n  - {t: 1, kind: actuator, agent: 1, actuator: ehs_j3, port: 0, mode: stuck, value: 0.15}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[0].value: expected a torque from -0.1 to 0.1 N m (vehicle.joint_torque_limit_Nm), got 0.15"},
+    {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: wheel, axis: x, mode: stuck, value: .nan}"), SCN_ESCHEMA,
+     E8 "value: expected a finite number, got .nan"},
+    /* magnet */
+    {FAULT1("{t: 1, kind: magnet, agent: 1, mode: dead}"), SCN_ESCHEMA, E8 "port: required key missing"},
+    {FAULT1("{t: 1, kind: magnet, agent: 1, port: 1, mode: dead}"), SCN_ESCHEMA,
+     E8 "port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 1"},
+    {FAULT1("{t: 1, kind: magnet, agent: 1, port: 4, mode: dead}"), SCN_ESCHEMA,
+     E8 "port: expected a port from 0 to 3, got 4"},
+    {FAULT1("{t: 1, kind: magnet, agent: 1, port: 0, mode: stuck}"), SCN_ESCHEMA,
+     E8 "mode: expected one of dead, weak, stuck_on, got stuck"},
+    {FAULT1("{t: 1, kind: magnet, agent: 1, port: 0, mode: weak}"), SCN_ESCHEMA, E8 "value: required key missing"},
+    {FAULT1("{t: 1, kind: magnet, agent: 1, port: 0, mode: weak, value: 1.5}"), SCN_ESCHEMA,
+     E8 "value: expected a factor from 0 to 1, got 1.5"},
+    {FAULT1("{t: 1, kind: magnet, agent: 1, port: 0, mode: weak, value: -0.1}"), SCN_ESCHEMA,
+     E8 "value: expected a number >= 0, got -0.1"},
+    {FAULT1("{t: 1, kind: magnet, agent: 1, port: 0, mode: stuck_on, value: 1}"), SCN_ESCHEMA,
+     E8 "value: expected no value for mode stuck_on (only weak takes one)"},
+    /* release */
+    {FAULT1("{t: 1, kind: release, agent: 1}"), SCN_ESCHEMA, E8 "port: required key missing"},
+    {FAULT1("{t: 1, kind: release, agent: 1, port: 0, inhibit_s: -1}"), SCN_ESCHEMA,
+     E8 "inhibit_s: expected a number >= 0, got -1"},
+    {HEAD "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 0}\nfaults:\n"
+          "  - {t: 1, kind: release, agent: 1, port: 0}\n",
+     SCN_ESCHEMA, "scen.yaml:7: faults[0].port: expected a port of agent 1 (it has ehs_ports: 0, no EHS), got 0"},
+    /* overlaps: the later entry in the file is named, at its t */
+    {HEAD AGENTS2 "faults:\n  - {t: 0, kind: drop, agent: 1, topic: command, rate: 0.5, duration_s: 3}\n"
+                  "  - {t: 2.9, kind: drop, agent: 1, topic: command, rate: 1}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (drop of agent 1 on topic command, ticks [0, 30)), "
+     "got ticks [29, end)"},
+    /* "until the end" reaches a later fault, whatever the file order */
+    {HEAD AGENTS2 "faults:\n  - {t: 5, kind: sensor, agent: 2, sensor: gnss, mode: bias, value: [1, 0, 0], duration_s: 1}\n"
+                  "  - {t: 1, kind: sensor, agent: 2, sensor: gnss, mode: dropout}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (sensor of agent 2 on sensor gnss, ticks [50, 60)), "
+     "got ticks [10, end)"},
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 2, sensor: encoders, port: 1, mode: stuck, duration_s: 1}\n"
+                  "  - {t: 1.5, kind: sensor, agent: 2, sensor: encoders, port: 1, mode: noise, value: 2}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (sensor of agent 2 on sensor encoders port 1, "
+     "ticks [10, 20)), got ticks [15, end)"},
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: actuator, agent: 2, actuator: thruster, axis: z, mode: dead}\n"
+                  "  - {t: 2, kind: actuator, agent: 2, actuator: thruster, axis: z, mode: stuck, value: 0}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (actuator of agent 2 on actuator thruster axis z, "
+     "ticks [10, end)), got ticks [20, end)"},
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: actuator, agent: 2, actuator: ehs_j1, port: 1, mode: dead}\n"
+                  "  - {t: 2, kind: actuator, agent: 2, actuator: ehs_j1, port: 1, mode: dead}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (actuator of agent 2 on actuator ehs_j1 port 1, "
+     "ticks [10, end)), got ticks [20, end)"},
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: magnet, agent: 2, port: 1, mode: dead, duration_s: 2}\n"
+                  "  - {t: 0, kind: magnet, agent: 2, port: 1, mode: stuck_on, duration_s: 1.05}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (magnet of agent 2 on port 1, ticks [10, 30)), "
+     "got ticks [0, 11)"},
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: release, agent: 1, port: 0}\n"
+                  "  - {t: 5, kind: release, agent: 1, port: 0}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (release of agent 1 on port 0, ticks [10, 110)), "
+     "got ticks [50, 150)"},
+    /* a release holds its port for one tick at least */
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: release, agent: 2, port: 1, inhibit_s: 0}\n"
+                  "  - {t: 1, kind: release, agent: 2, port: 1, inhibit_s: 0}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (release of agent 2 on port 1, ticks [10, 11)), "
+     "got ticks [10, 11)"},
+    /* kill and hang act on one process */
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: kill, agent: 2, restart_after_s: 3}\n"
+                  "  - {t: 3.9, kind: hang, agent: 2, duration_s: 1}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (kill of agent 2 on its process (kill or hang), "
+     "ticks [10, 40)), got ticks [39, 49)"},
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: kill, agent: 2}\n  - {t: 9, kind: kill, agent: 2, restart_after_s: 1}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (kill of agent 2 on its process (kill or hang), "
+     "ticks [10, end)), got ticks [90, 100)"},
+};
+
+static void errors_faults(void) { check_cases(fault_cases, sizeof fault_cases / sizeof fault_cases[0]); }
+
+/* More than SCN_MAX_FAULTS entries. */
+static void faults_too_many(void) {
+  const size_t n = SCN_MAX_FAULTS + 1;
+  char *text = malloc(64 * n + 256);
+  SD_CHECK(text != NULL);
+  if (text == NULL) return;
+  size_t k = (size_t)sprintf(text, HEAD AGENT1 "faults:\n");
+  for (size_t i = 0; i < n; i++) k += (size_t)sprintf(text + k, "  - {t: 1, kind: kill, agent: 1}\n");
+  scn_scenario s;
+  char err[SCN_ERR_LEN];
+  SD_CHECK(scn_parse(&s, text, k, ORIGIN, err) == SCN_ESCHEMA);
+  SD_CHECK(!strcmp(err, "scen.yaml:7: faults: expected at most 256 faults, got 257"));
+  if (strcmp(err, "scen.yaml:7: faults: expected at most 256 faults, got 257") != 0) fprintf(stderr, "got \"%s\"\n", err);
+  SD_CHECK(s.faults == NULL && s.n_faults == 0);
+  free(text);
 }
 
 /* Never crash, always one line: every prefix of a valid scenario, every
@@ -1295,6 +1839,7 @@ static void robust(void) {
   mutate_all(full_yaml);
   mutate_all(ehs_yaml);
   mutate_all(dock_yaml);
+  mutate_all(faults_yaml);
 
   /* Deep nesting. */
   size_t depth = 20000;
@@ -1436,7 +1981,9 @@ static void mass_four_ehs(void) {
 
 SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(ehs_tasks), SD_CASE(dock_tasks),
              SD_CASE(coil_constants), SD_CASE(formation_keys), SD_CASE(dispersal_resolved),
-             SD_CASE(role_tasks), SD_CASE(round_trip),
+             SD_CASE(role_tasks), SD_CASE(round_trip), SD_CASE(faults_kinds), SD_CASE(faults_edges),
+             SD_CASE(faults_ticks), SD_CASE(faults_spawned), SD_CASE(faults_round_trip), SD_CASE(errors_faults),
+             SD_CASE(faults_too_many),
              SD_CASE(paper_trajectory), SD_CASE(paper_ehs_deploy),
              SD_CASE(errors_schema), SD_CASE(errors_yaml), SD_CASE(errors_file), SD_CASE(robust),
              SD_CASE(mass_bus_only), SD_CASE(ehs_box_centres), SD_CASE(mass_one_ehs), SD_CASE(mass_four_ehs))
