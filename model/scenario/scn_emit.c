@@ -82,13 +82,17 @@ static void put_kv_num(sbuf *b, const char *indent, const char *key, double v) {
   put(b, "\n");
 }
 
+/* A name of an enumerated value; "?" out of range (a struct built by hand:
+ * the parser refuses it). */
+static const char *nm(const char *name) { return name != NULL ? name : "?"; }
+
 /* One fault: every key its kind has (docs/scenario.md, "faults"); the
  * optional duration_s, restart_after_s and name only when set. */
 static void put_fault(sbuf *b, const scn_fault *f) {
   static const char *const axes[3] = {"x", "y", "z"};
   put(b, "  - t: ");
   put_num(b, f->t_s);
-  put(b, "\n    kind: %s\n    agent: %d\n", scn_fault_kind_name((int)f->kind), (int)f->agent);
+  put(b, "\n    kind: %s\n    agent: %d\n", nm(scn_fault_kind_name((int)f->kind)), (int)f->agent);
   switch (f->kind) {
   case SCN_FAULT_KILL:
     if (f->restart_after_s >= 0.0) put_kv_num(b, "    ", "restart_after_s", f->restart_after_s);
@@ -96,18 +100,18 @@ static void put_fault(sbuf *b, const scn_fault *f) {
   case SCN_FAULT_HANG: break;
   case SCN_FAULT_DROP:
   case SCN_FAULT_DELAY:
-    put(b, "    topic: %s\n", scn_fault_topic_name((int)f->topic));
+    put(b, "    topic: %s\n", nm(scn_fault_topic_name((int)f->topic)));
     if (f->kind == SCN_FAULT_DROP)
       put_kv_num(b, "    ", "rate", f->rate);
     else
       put(b, "    ticks: %d\n", f->ticks);
     break;
   case SCN_FAULT_SENSOR:
-    put(b, "    sensor: %s\n", sens_sensor_name(f->sensor));
+    put(b, "    sensor: %s\n", nm(sens_sensor_name(f->sensor)));
     if (f->port >= 0) put(b, "    port: %d\n", f->port);
     break;
   case SCN_FAULT_ACTUATOR:
-    put(b, "    actuator: %s\n", scn_fault_actuator_name((int)f->actuator));
+    put(b, "    actuator: %s\n", nm(scn_fault_actuator_name((int)f->actuator)));
     if (f->axis >= 0 && f->axis < 3) put(b, "    axis: %s\n", axes[f->axis]);
     if (f->port >= 0) put(b, "    port: %d\n", f->port);
     break;
@@ -116,7 +120,7 @@ static void put_fault(sbuf *b, const scn_fault *f) {
   case SCN_FAULT_KIND_COUNT: put(b, "    port: %d\n", f->port); break;
   }
   if (f->kind == SCN_FAULT_SENSOR || f->kind == SCN_FAULT_ACTUATOR || f->kind == SCN_FAULT_MAGNET) {
-    put(b, "    mode: %s\n", scn_fault_mode_name((int)f->mode));
+    put(b, "    mode: %s\n", nm(scn_fault_mode_name((int)f->mode)));
     if (f->n_value == 3) {
       put(b, "    value: ");
       put_vec(b, f->value, 3);
