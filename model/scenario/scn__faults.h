@@ -22,7 +22,7 @@ scn_err scn_faults_parse(scn_yaml *c, const yaml_node_t *n, scn_scenario *s, scn
  * order: the agent exists, t before duration_s, durations of at least one
  * control tick, the port is one of the agent's, an actuator's stuck value
  * within the vehicle's limit, no navigation-sensor fault under navigation
- * truth, no overlap with an earlier fault of the same kind on the same
+ * truth, no fault of a disabled sensor, no overlap with an earlier fault of the same kind on the same
  * target. */
 scn_err scn_faults_check(scn_yaml *c, const scn_scenario *s, const scn_faults_nodes *nodes);
 

@@ -403,6 +403,16 @@ static scn_err check_stuck_value(scn_yaml *c, const scn_scenario *s, const scn_f
               GOT(node, got));
 }
 
+/* `sensors: {NAME: {enabled: 0}}` turned the sensor off (the section names
+ * are sens_sensor_name's). */
+static bool sensor_disabled(const scn_scenario *s, int sensor) {
+  char key[64];
+  snprintf(key, sizeof key, "%s.enabled", sens_sensor_name(sensor));
+  for (size_t i = 0; i < s->n_sensor_keys; i++)
+    if (!strcmp(s->sensor_keys[i].name, key)) return s->sensor_keys[i].value == 0.0;
+  return false;
+}
+
 scn_err scn_faults_check(scn_yaml *c, const scn_scenario *s, const scn_faults_nodes *nodes) {
   char got[SCN_YAML_GOT_LEN];
   for (size_t i = 0; i < s->n_faults; i++) {
@@ -450,6 +460,11 @@ scn_err scn_faults_check(scn_yaml *c, const scn_scenario *s, const scn_faults_no
                   "expected magnetometer, encoders or latches under navigation: truth (line %u; the agents "
                   "get the truth in place of gnss, gyro, star_tracker and vision), got %s",
                   (unsigned)s->line_navigation, sens_sensor_name(f->sensor));
+    }
+    if (f->kind == SCN_FAULT_SENSOR && sensor_disabled(s, f->sensor)) {
+      SUB(kp, ip, "sensor");
+      return FAIL(c, fn->sensor, kp, "expected an enabled sensor (sensors.%s.enabled is 0: a fault would change "
+                  "nothing), got %s", sens_sensor_name(f->sensor), sens_sensor_name(f->sensor));
     }
     int64_t a0 = 0, a1 = 0;
     span_ticks(s, f, &a0, &a1);

@@ -575,7 +575,7 @@ static void faults_edges(void) {
       "  - {t: 1, kind: sensor, agent: 2, sensor: encoders, port: 1, mode: bias, value: [0.01, -0.01, 0.001]}\n"
       "  - {t: 1, kind: sensor, agent: 2, sensor: latches, port: 1, mode: stuck}\n"
       "  - {t: 1, kind: sensor, agent: 2, sensor: magnetometer, mode: bias, value: [1e-6, 0, 0]}\n"
-      "navigation: truth\n",
+      "navigation: truth\nsensors: {gnss: {enabled: 0}, encoders: {enabled: 1}}\n",
       "  - {t: 1, kind: actuator, agent: 2, actuator: thruster, axis: x, mode: stuck, value: -0.1}\n"
       "  - {t: 1, kind: actuator, agent: 2, actuator: thruster, axis: y, mode: stuck, value: 0.1}\n"
       "  - {t: 1, kind: actuator, agent: 2, actuator: ehs_j2, port: 1, mode: stuck, value: 0.2}\n"
@@ -1669,6 +1669,12 @@ static const err_case fault_cases[] = {
      SCN_ESCHEMA,
      "scen.yaml:9: faults[0].sensor: expected magnetometer, encoders or latches under navigation: truth (line 4; "
      "the agents get the truth in place of gnss, gyro, star_tracker and vision), got gnss"},
+    /* a sensor turned off: after the faults in the file */
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 2, sensor: encoders, port: 1, mode: stuck}\n"
+                  "sensors: {encoders: {enabled: 0}}\n",
+     SCN_ESCHEMA,
+     E8 "sensor: expected an enabled sensor (sensors.encoders.enabled is 0: a fault would change nothing), got "
+        "encoders"},
     /* actuator */
     {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: jet, axis: x, mode: dead}"), SCN_ESCHEMA,
      E8 "actuator: expected one of thruster, wheel, ehs_j1, ehs_j2, ehs_j3, got jet"},
