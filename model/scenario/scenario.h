@@ -286,6 +286,8 @@ typedef enum scn_fault_mode {
 #define SCN_FAULT_NAME_LEN 128
 #define SCN_MAX_FAULTS 256
 #define SCN_RELEASE_INHIBIT_S 10.0 /* default release fault inhibit_s */
+#define SCN_MAX_FAULT_DELAY_TICKS 100 /* the largest delay fault's ticks (what a delay
+                                         buffer must hold) */
 
 typedef struct scn_fault {
   char name[SCN_FAULT_NAME_LEN]; /* free text carried into the outputs, "" none */
@@ -297,7 +299,7 @@ typedef struct scn_fault {
   double restart_after_s;      /* [s] kill: > 0, a fresh process rejoins after it; -1 never */
   scn_fault_topic topic;       /* drop, delay (other kinds: 0) */
   double rate;                 /* drop: (0, 1] (other kinds: 0) */
-  int ticks;                   /* delay: 1..100 (other kinds: 0) */
+  int ticks;                   /* delay: 1..SCN_MAX_FAULT_DELAY_TICKS (other kinds: 0) */
   int sensor;                  /* sensor: sens_sensor (SENS_GNSS ...); -1 other kinds */
   int port;                    /* sensor (encoders, latches), actuator (EHS), magnet, release;
                                   -1 none */

@@ -35,27 +35,26 @@ static const char *const fkeys[F_COUNT] = {
  * restart_after_s (its own duration); a release is an event whose
  * aftermath is inhibit_s: neither takes duration_s. */
 static const unsigned kind_keys[SCN_FAULT_KIND_COUNT] = {
-    COMMON | B(F_RESTART),
-    COMMON | B(F_DURATION),
-    COMMON | B(F_DURATION) | B(F_TOPIC) | B(F_RATE),
-    COMMON | B(F_DURATION) | B(F_TOPIC) | B(F_TICKS),
-    COMMON | B(F_DURATION) | B(F_SENSOR) | B(F_PORT) | B(F_MODE) | B(F_VALUE),
-    COMMON | B(F_DURATION) | B(F_ACTUATOR) | B(F_AXIS) | B(F_PORT) | B(F_MODE) | B(F_VALUE),
-    COMMON | B(F_DURATION) | B(F_PORT) | B(F_MODE) | B(F_VALUE),
-    COMMON | B(F_PORT) | B(F_INHIBIT)};
+    [SCN_FAULT_KILL] = COMMON | B(F_RESTART),
+    [SCN_FAULT_HANG] = COMMON | B(F_DURATION),
+    [SCN_FAULT_DROP] = COMMON | B(F_DURATION) | B(F_TOPIC) | B(F_RATE),
+    [SCN_FAULT_DELAY] = COMMON | B(F_DURATION) | B(F_TOPIC) | B(F_TICKS),
+    [SCN_FAULT_SENSOR] = COMMON | B(F_DURATION) | B(F_SENSOR) | B(F_PORT) | B(F_MODE) | B(F_VALUE),
+    [SCN_FAULT_ACTUATOR] = COMMON | B(F_DURATION) | B(F_ACTUATOR) | B(F_AXIS) | B(F_PORT) | B(F_MODE) | B(F_VALUE),
+    [SCN_FAULT_MAGNET] = COMMON | B(F_DURATION) | B(F_PORT) | B(F_MODE) | B(F_VALUE),
+    [SCN_FAULT_RELEASE] = COMMON | B(F_PORT) | B(F_INHIBIT)};
 
 /* Required whatever the other keys say (conditional ones: parse_fault). */
+#define REQ (B(F_T) | B(F_KIND) | B(F_AGENT))
 static const unsigned kind_required[SCN_FAULT_KIND_COUNT] = {
-    B(F_T) | B(F_KIND) | B(F_AGENT),
-    B(F_T) | B(F_KIND) | B(F_AGENT) | B(F_DURATION),
-    B(F_T) | B(F_KIND) | B(F_AGENT) | B(F_TOPIC) | B(F_RATE),
-    B(F_T) | B(F_KIND) | B(F_AGENT) | B(F_TOPIC) | B(F_TICKS),
-    B(F_T) | B(F_KIND) | B(F_AGENT) | B(F_SENSOR) | B(F_MODE),
-    B(F_T) | B(F_KIND) | B(F_AGENT) | B(F_ACTUATOR) | B(F_MODE),
-    B(F_T) | B(F_KIND) | B(F_AGENT) | B(F_PORT) | B(F_MODE),
-    B(F_T) | B(F_KIND) | B(F_AGENT) | B(F_PORT)};
-
-#define MAX_DELAY_TICKS 100
+    [SCN_FAULT_KILL] = REQ,
+    [SCN_FAULT_HANG] = REQ | B(F_DURATION),
+    [SCN_FAULT_DROP] = REQ | B(F_TOPIC) | B(F_RATE),
+    [SCN_FAULT_DELAY] = REQ | B(F_TOPIC) | B(F_TICKS),
+    [SCN_FAULT_SENSOR] = REQ | B(F_SENSOR) | B(F_MODE),
+    [SCN_FAULT_ACTUATOR] = REQ | B(F_ACTUATOR) | B(F_MODE),
+    [SCN_FAULT_MAGNET] = REQ | B(F_PORT) | B(F_MODE),
+    [SCN_FAULT_RELEASE] = REQ | B(F_PORT)};
 
 static const char *const axis_names[3] = {"x", "y", "z"};
 static const scn_fault_mode sensor_modes[] = {SCN_FMODE_BIAS, SCN_FMODE_NOISE, SCN_FMODE_STUCK,
@@ -191,7 +190,9 @@ static scn_err parse_fault(scn_yaml *c, const yaml_node_t *n, const char *path, 
   }
   SUB(kp, path, "ticks");
   if (v[F_TICKS] != NULL) {
-    TRY(scn_yaml_uint(c, v[F_TICKS], kp, 1, MAX_DELAY_TICKS, "an integer from 1 to 100 (control ticks)", &u));
+    char want[64];
+    snprintf(want, sizeof want, "an integer from 1 to %d (control ticks)", SCN_MAX_FAULT_DELAY_TICKS);
+    TRY(scn_yaml_uint(c, v[F_TICKS], kp, 1, SCN_MAX_FAULT_DELAY_TICKS, want, &u));
     f->ticks = (int)u;
   }
   SUB(kp, path, "sensor");

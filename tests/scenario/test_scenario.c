@@ -1845,7 +1845,6 @@ static void robust(void) {
   mutate_all(full_yaml);
   mutate_all(ehs_yaml);
   mutate_all(dock_yaml);
-  mutate_all(faults_yaml);
 
   /* Deep nesting. */
   size_t depth = 20000;
@@ -1869,6 +1868,10 @@ static void robust(void) {
   ONE("%YAML 1.1\n---\nname: v\nseed: 1\nduration_s: 1\nagents: [{id: 1, pose: [0,0,0,0,0,0]}]\n");
 #undef ONE
 }
+
+/* The same over a scenario with every fault kind and key (its own case: the
+ * mutations of one document take seconds). */
+static void robust_faults(void) { mutate_all(faults_yaml); }
 
 /* ---- mass properties ------------------------------------------------------ */
 
@@ -1992,4 +1995,5 @@ SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(ehs_tasks), SD_C
              SD_CASE(faults_too_many),
              SD_CASE(paper_trajectory), SD_CASE(paper_ehs_deploy),
              SD_CASE(errors_schema), SD_CASE(errors_yaml), SD_CASE(errors_file), SD_CASE(robust),
+             SD_CASE_T(robust_faults, 60),
              SD_CASE(mass_bus_only), SD_CASE(ehs_box_centres), SD_CASE(mass_one_ehs), SD_CASE(mass_four_ehs))
