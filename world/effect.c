@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "wdigest.h"
+
 const char *eff_strerror(int err) {
   switch (err) {
 #define EFF_STR_(name, val, str) \
@@ -341,4 +343,24 @@ int eff_after_step(eff *s, const eff_params *p, phys_world *phys, const wev_sink
 void eff_tick_reset(eff *s) {
   for (size_t i = 0; i < s->n; i++)
     for (int q = 0; q < VEH_MAX_EHS_PORTS; q++) s->agent[i].port[q].latch_impulse_Ns = 0.0;
+}
+
+uint64_t eff_digest(const eff *s, uint64_t h) {
+  for (size_t i = 0; i < s->n; i++) {
+    const eff_agent *a = &s->agent[i];
+    for (int q = 0; q < a->n_ehs; q++) {
+      const eff_port *x = &a->port[q];
+      h = wdigest_double(h, x->coil.i_A);
+      h = wdigest_i64(h, x->coil.t_ns);
+      h = wdigest_i64(h, x->latch_id >= 0);
+      h = wdigest_i64(h, x->latch_peer);
+      h = wdigest_i64(h, x->latch_peer_port);
+      h = wdigest_double(h, x->latch_slip_s);
+    }
+    h = wdigest_i64(h, a->latched);
+    h = wdigest_i64(h, a->collisions);
+  }
+  h = wdigest_i64(h, (int64_t)s->n_touching);
+  for (size_t q = 0; q < s->n_touching; q++) h = wdigest_i64(h, (int64_t)s->touching[q]);
+  return h;
 }

@@ -120,6 +120,13 @@ int eff_after_step(eff *s, const eff_params *p, phys_world *phys, const wev_sink
 /* The tick's latch impulses back to zero (after its telemetry). */
 void eff_tick_reset(eff *s);
 
+/* Append the end effectors' state that decides the future to a 64-bit
+ * FNV-1a hash (the state_digest, docs/physics.md "Determinism"): per port
+ * its coil (current, clock), latch (peer, peer port, slip timer) and per
+ * agent its latched mask and collision count, agent order; then the parts
+ * touching (a collision is counted when a pair starts to touch). */
+uint64_t eff_digest(const eff *s, uint64_t h);
+
 /* Tip k of the magnet table as the physics has it now; with_v 0 leaves
  * its velocity v_W zero (only a capture check reads it, and it costs every
  * link's velocity). */

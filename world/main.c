@@ -272,7 +272,8 @@ static void publish_sensors(world *w, int ended) {
 }
 
 static void publish_truth(world *w) { /* once per tick (it ends the tick's latch impulses) */
-  const uint64_t digest = phys_digest(w->b.phys, 1469598103934665603ULL);
+  const uint64_t digest = sample_digest(
+      &w->sm, eff_digest(&w->ef, plant_digest(&w->pl, phys_digest(w->b.phys, 1469598103934665603ULL))));
   const sample_in in = {w->b.phys, &w->ef, &w->pl, w->tick, t_ns_of(w, w->tick)};
   for (size_t i = 0; i < w->ro.n; i++) {
     sample_truth_out t;

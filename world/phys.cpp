@@ -372,6 +372,12 @@ uint64_t phys_digest(const phys_world *w, uint64_t h) {
       h *= 0x100000001b3ULL; /* FNV-1a 64 prime */
     }
   };
+  const auto mixi = [&h](int64_t x) { /* 8 little-endian bytes */
+    for (int i = 0; i < 8; i++) {
+      h ^= (unsigned char)((uint64_t)x >> (8 * i));
+      h *= 0x100000001b3ULL;
+    }
+  };
   try {
     for (const auto &bp : w->bodies) {
       const BusState s = bus_state(*bp);
@@ -386,6 +392,20 @@ uint64_t phys_digest(const phys_world *w, uint64_t h) {
         mix(mb.getJointPos(i));
         mix(mb.getJointVel(i));
       }
+      /* frozen ports: the same pose steps otherwise (a rigid part, not links) */
+      mixi(bp->frozen_mask);
+    }
+    /* the latches in force: who holds whom, how hard, at which relative pose */
+    for (const auto &l : w->latches) {
+      if (!l.c) continue;
+      mixi((int64_t)l.a);
+      mixi(l.ka);
+      mixi((int64_t)l.b);
+      mixi(l.kb);
+      mix(l.F_hold);
+      for (int i = 0; i < 3; i++) mix(l.pivot_b[i]);
+      for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) mix(l.frame_b[r][c]);
     }
   } catch (...) {
     /* bus_state allocates nothing; keep the boundary exception-free anyway */

@@ -202,9 +202,11 @@ int phys_get_momentum(const phys_world *w, size_t body, double p_W_Ns[3], double
 int phys_get_com(const phys_world *w, size_t body, double c_W_m[3]);
 /* Mass properties as given at creation. */
 int phys_get_mass(const phys_world *w, size_t body, double *mass_kg, double I_B[3][3]);
-/* Append the raw bits of every body's base pose and velocity and every
- * joint position and velocity, in body order, to a 64-bit FNV-1a hash (the
- * state_digest: docs/physics.md, "Determinism"). */
+/* Append the raw bits of every body's base pose and velocity, every joint
+ * position and velocity and its frozen-port mask, in body order, then of
+ * every latch in force (bodies, ports, holding force, relative pose), to a
+ * 64-bit FNV-1a hash (the first part of the state_digest: docs/physics.md,
+ * "Determinism"). */
 uint64_t phys_digest(const phys_world *w, uint64_t h);
 
 #ifdef __cplusplus

@@ -9,6 +9,7 @@
 
 #include "att.h"
 #include "vec.h"
+#include "wdigest.h"
 
 const char *plant_strerror(int err) {
   switch (err) {
@@ -150,4 +151,17 @@ int plant_step(plant *s, const plant_params *p, const plant_in *in, const plant_
   }
   s->wall_s += ta - t0;
   return 0;
+}
+
+uint64_t plant_digest(const plant *s, uint64_t h) {
+  for (size_t i = 0; i < s->n; i++) {
+    const plant_agent *a = &s->agent[i];
+    for (int k = 0; k < 3; k++) h = wdigest_double(h, a->as.h_B[k]);
+    for (int q = 0; q < VEH_MAX_EHS_PORTS; q++) {
+      const ehs_act_state *e = &a->ehs_as[q];
+      h = wdigest_i64(h, e->holding);
+      for (int k = 0; k < 3; k++) h = wdigest_double(h, e->hold[k]);
+    }
+  }
+  return h;
 }

@@ -104,6 +104,11 @@ typedef struct plant_out {
  * warning, not an error. */
 int plant_step(plant *s, const plant_params *p, const plant_in *in, const plant_out *out);
 
+/* Append the state that decides the actuators' future to a 64-bit FNV-1a
+ * hash (the state_digest, docs/physics.md "Determinism"): every wheel's
+ * momentum and every EHS drive's brake (holding, hold point), agent order. */
+uint64_t plant_digest(const plant *s, uint64_t h);
+
 #ifdef __cplusplus
 }
 #endif

@@ -261,3 +261,8 @@ void sample_truth(const sample *s, const sample_params *p, const sample_in *in, 
   for (int k = out->n_ehs; k < VEH_MAX_EHS_PORTS; k++) out->port[k].latch_peer_port = -1;
   out->collisions = ea->collisions;
 }
+
+uint64_t sample_digest(const sample *s, uint64_t h) {
+  for (size_t i = 0; i < s->n; i++) h = sens_digest(&s->sens[i], h);
+  return h;
+}

@@ -141,6 +141,10 @@ typedef struct sample_truth_out {
 void sample_truth(const sample *s, const sample_params *p, const sample_in *in, size_t i,
                      sample_truth_out *out);
 
+/* Append every cubesat's sensor state (sens_digest) to a 64-bit FNV-1a
+ * hash (the state_digest, docs/physics.md "Determinism"). */
+uint64_t sample_digest(const sample *s, uint64_t h);
+
 /* Cubesat i's state in LVLH from the simulation frame (inertial, centred
  * on the chief; LVLH itself with orbit none). */
 void sample_lvlh_state(const sample_params *p, const phys_world *phys, size_t i,

@@ -265,6 +265,45 @@ int sens_set_fault(sens_state *s, int sensor, int mode, double value) {
 
 void sens_fini(sens_state *s) { (void)s; /* nothing owned */ }
 
+/* ---- digest (FNV-1a 64, as the world's) --------------------------------- */
+static uint64_t dg_bytes(uint64_t h, const void *p, size_t n) {
+  const unsigned char *c = (const unsigned char *)p;
+  for (size_t i = 0; i < n; i++) {
+    h ^= c[i];
+    h *= UINT64_C(0x100000001b3);
+  }
+  return h;
+}
+static uint64_t dg_double(uint64_t h, double x) { return dg_bytes(h, &x, sizeof x); }
+static uint64_t dg_i64(uint64_t h, int64_t x) {
+  unsigned char b[8];
+  for (int i = 0; i < 8; i++) b[i] = (unsigned char)((uint64_t)x >> (8 * i));
+  return dg_bytes(h, b, sizeof b);
+}
+
+uint64_t sens_digest(const sens_state *s, uint64_t h) {
+  h = dg_i64(h, s->have_step);
+  h = dg_i64(h, s->last_t_ns);
+  for (int i = 0; i < SENS_COUNT; i++) {
+    const sens_rng *r = &s->rng[i];
+    for (int k = 0; k < 4; k++) h = dg_i64(h, (int64_t)r->s[k]);
+    h = dg_i64(h, r->have_cached);
+    if (r->have_cached) h = dg_double(h, r->cached);
+    h = dg_i64(h, s->last_k[i]);
+    h = dg_i64(h, s->have_emitted[i]);
+  }
+  for (int k = 0; k < 3; k++) h = dg_double(h, s->gyro_bias_B[k]);
+  h = dg_i64(h, s->gyro_bias_t_ns);
+  h = dg_i64(h, s->gyro_bias_started);
+  for (int i = 0; i < SENS_COUNT; i++) {
+    if (s->fault[i] == SENS_FAULT_OK) continue;
+    h = dg_i64(h, i);
+    h = dg_i64(h, s->fault[i]);
+    h = dg_double(h, s->fault_value[i]);
+  }
+  return h;
+}
+
 /* ---- step helpers ------------------------------------------------------------ */
 static int64_t period_ns(double period_s) { return (int64_t)llround(period_s * 1e9); }
 

@@ -373,6 +373,12 @@ int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_ou
  * SENS_EFAULT (LATCH bias or noise, a noise factor < 0). */
 int sens_set_fault(sens_state *s, int sensor, int mode, double value);
 void sens_fini(sens_state *s);
+/* Append the state that decides the future outputs to a 64-bit FNV-1a hash
+ * (the world's state_digest, docs/physics.md "Determinism"): every
+ * stream's state, the sample clocks, the gyro bias and its clock, and the
+ * faults in force (only those: without faults the hash is the same
+ * whatever faults the build knows). */
+uint64_t sens_digest(const sens_state *s, uint64_t h);
 
 #ifdef __cplusplus
 }

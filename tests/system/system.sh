@@ -12,9 +12,11 @@ run_ok() { # run_ok SCENARIO OUT: a spawned run that must succeed
 
 # The shipped scenarios' state digests at their own seeds.  A change of any
 # is a change of behaviour: made on purpose, in its own commit, and named.
-declare -A golden_digest=([paper-trajectory]=fcfefca56682babc [paper-ehs-deploy]=4243407368389c9c
-  [dock-pair]=f32c651f3fc77a2b [hexagon-assembly]=36746eebbe1367f3 [honeycomb-24]=d1dc2a0a4cb12b47
-  [hexagon-assembly-estimated]=c1f81aca76b32c2a)
+# The values and the commit that set them: docs/validation.md, "Reference
+# digests".
+declare -A golden_digest=([paper-trajectory]=c74eb5bc8c2c80a5 [paper-ehs-deploy]=d5be1a8277a4259d
+  [dock-pair]=e8eada372d3cf440 [hexagon-assembly]=bedcd1e3d30c95ff [honeycomb-24]=ea6adcde534ce56e
+  [hexagon-assembly-estimated]=4fe3d466a7b1abc4)
 expect_digest() { # expect_digest SCENARIO_NAME RUN_DIR
   local d; d=$(summary .state_digest "$2")
   [ "$d" = "${golden_digest[$1]}" ] || fail "$1: state digest $d, expected ${golden_digest[$1]}"

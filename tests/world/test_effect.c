@@ -11,6 +11,7 @@
 #include "att.h"
 #include "build.h"
 #include "effect.h"
+#include "plant.h"
 #include "sd_test.h"
 
 #define HZ 100.0
@@ -415,7 +416,106 @@ static void collision_counted_once_per_touch(void) {
   bench_free(&b);
 }
 
+/* ---- the state digest ------------------------------------------------------ */
+
+/* The bits of every body's pose, twist and joints (what the digest hashed
+ * before it covered latches and frozen ports), to show that two states
+ * differ only in what is tested. */
+static int same_motion(const phys_world *a, const phys_world *b) {
+  for (size_t i = 0; i < 2; i++) {
+    phys_body_state sa, sb;
+    SD_CHECK(phys_get_state(a, i, &sa) == 0 && phys_get_state(b, i, &sb) == 0);
+    if (memcmp(sa.r, sb.r, sizeof sa.r) || memcmp(sa.q, sb.q, sizeof sa.q) ||
+        memcmp(sa.v, sb.v, sizeof sa.v) || memcmp(sa.w_B, sb.w_B, sizeof sa.w_B))
+      return 0;
+    for (int k = 0; k < (i == 0 ? 1 : 3); k++) {
+      phys_ehs_state ea, eb;
+      SD_CHECK(phys_get_ehs_state(a, i, k, &ea) == 0 && phys_get_ehs_state(b, i, k, &eb) == 0);
+      if (ea.q3 != eb.q3 || ea.q2 != eb.q2 || ea.x != eb.x || ea.q3d != eb.q3d ||
+          ea.q2d != eb.q2d || ea.xd != eb.xd)
+        return 0;
+    }
+  }
+  return 1;
+}
+
+/* Two worlds alike in every pose, twist and joint but one latch: the
+ * physics' digest and the end effectors' both differ; and so when only a
+ * latch's slip timer differs. */
+static void digest_covers_latches(void) {
+  bench a, b;
+  bench_make(&a, pair_yaml, 1.0, 0.005, 0.0, 0.0);
+  bench_make(&b, pair_yaml, 1.0, 0.005, 0.0, 0.0);
+  bench_step(&a, 0.0);
+  bench_step(&b, 0.0);
+  SD_CHECK(latched_pair(&a) && latched_pair(&b));
+  SD_CHECK(phys_digest(a.phys, 1) == phys_digest(b.phys, 1) && eff_digest(&a.ef, 1) == eff_digest(&b.ef, 1));
+  /* b lets go of the latch (no step: nothing moves) */
+  SD_CHECK(phys_unlatch(b.phys, b.ef.agent[0].port[0].latch_id) == 0);
+  SD_CHECK(same_motion(a.phys, b.phys));
+  SD_CHECK(phys_digest(a.phys, 1) != phys_digest(b.phys, 1));
+  for (int i = 0; i < 2; i++)
+    for (int k = 0; k < VEH_MAX_EHS_PORTS; k++) {
+      eff_port *x = &b.ef.agent[i].port[k];
+      x->latch_id = -1, x->latch_peer = 0, x->latch_peer_port = -1;
+    }
+  b.ef.agent[0].latched = b.ef.agent[1].latched = 0;
+  SD_CHECK(eff_digest(&a.ef, 1) != eff_digest(&b.ef, 1));
+  /* a latch a step nearer breaking away */
+  const uint64_t h = eff_digest(&a.ef, 1);
+  a.ef.agent[0].port[0].latch_slip_s += 0.01;
+  SD_CHECK(eff_digest(&a.ef, 1) != h);
+  printf("latched vs not: phys digests %016llx %016llx\n", (unsigned long long)phys_digest(a.phys, 1),
+         (unsigned long long)phys_digest(b.phys, 1));
+  bench_free(&a);
+  bench_free(&b);
+}
+
+/* A port frozen at rest steps otherwise but every getter reads the same:
+ * the digest still tells the two apart. */
+static void digest_covers_frozen_ports(void) {
+  bench a, b;
+  bench_make(&a, pair_yaml, 1.0, 0.5, 0.0, 0.0);
+  bench_make(&b, pair_yaml, 1.0, 0.5, 0.0, 0.0);
+  SD_CHECK(phys_digest(a.phys, 1) == phys_digest(b.phys, 1));
+  SD_CHECK(phys_freeze_ports(b.phys, 1, 0x2u) == 0);
+  unsigned m = 0;
+  SD_CHECK(phys_frozen_ports(b.phys, 1, &m) == 0 && m == 0x2u);
+  SD_CHECK(same_motion(a.phys, b.phys));
+  SD_CHECK(phys_digest(a.phys, 1) != phys_digest(b.phys, 1));
+  bench_free(&a);
+  bench_free(&b);
+}
+
+/* Wheel momentum and a brake's hold point decide the future: each alone
+ * changes the actuators' digest. */
+static void digest_covers_wheels_and_brakes(void) {
+  plant_agent_params ap[1];
+  memset(ap, 0, sizeof ap);
+  ap[0].n_ehs = 2;
+  plant_params pp;
+  memset(&pp, 0, sizeof pp);
+  pp.n = 1;
+  pp.agent = ap;
+  plant a, b;
+  SD_CHECK(plant_init(&a, &pp) == 0 && plant_init(&b, &pp) == 0);
+  SD_CHECK(plant_digest(&a, 1) == plant_digest(&b, 1));
+  b.agent[0].as.h_B[2] = 1e-6;
+  SD_CHECK(plant_digest(&a, 1) != plant_digest(&b, 1));
+  b.agent[0].as.h_B[2] = 0.0;
+  SD_CHECK(plant_digest(&a, 1) == plant_digest(&b, 1));
+  b.agent[0].ehs_as[1].holding = 1;
+  SD_CHECK(plant_digest(&a, 1) != plant_digest(&b, 1));
+  a.agent[0].ehs_as[1].holding = 1;
+  a.agent[0].ehs_as[1].hold[2] = 0.1;
+  SD_CHECK(plant_digest(&a, 1) != plant_digest(&b, 1));
+  plant_fini(&a);
+  plant_fini(&b);
+}
+
 SD_TEST_MAIN(SD_CASE(magnets_sum_foreign_pairs), SD_CASE(capture_within_distance),
              SD_CASE(capture_tolerances), SD_CASE(breakaway_over_the_limit),
              SD_CASE(unlatch_when_cancelled), SD_CASE(touching_tips_attracting_or_not),
-             SD_CASE(collision_counted_once_per_touch))
+             SD_CASE(collision_counted_once_per_touch),
+             SD_CASE(digest_covers_latches), SD_CASE(digest_covers_frozen_ports),
+             SD_CASE(digest_covers_wheels_and_brakes))
