@@ -165,7 +165,8 @@ static int measure(sample *s, const sample_params *p, const sample_in *in, size_
   }
   m->measured = 1;
   for (int k = 0; k < VEH_MAX_EHS_PORTS; k++) {
-    m->latched[k] = k < n_ehs && m->o.latch.valid && m->o.latch.latched[k];
+    /* a switch dropped out (a port fault) reads open: the wire has no flag per port */
+    m->latched[k] = k < n_ehs && m->o.latch.valid && m->o.latch.port_valid[k] && m->o.latch.latched[k];
     m->latch_peer[k] = ea->port[k].latch_peer;
     m->latch_peer_port[k] = ea->port[k].latch_peer_port;
     m->coil_i_A[k] = ea->port[k].coil.i_A;

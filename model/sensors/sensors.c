@@ -248,19 +248,36 @@ int sens_reset(sens_state *s, const sens_params *p) {
   return sens_init(s, p, s->seed, s->agent_id);
 }
 
-int sens_set_fault(sens_state *s, int sensor, int mode, double value) {
+int sens_set_fault_vec(sens_state *s, int sensor, int port, int mode, const double value[3]) {
   if (s == NULL || sensor < 0 || sensor >= SENS_COUNT || mode < 0 || mode >= SENS_N_FAULT_MODES)
     return SENS_EINVAL;
+  if (port < -1 || port >= SENS_MAX_EHS || (port >= 0 && sensor != SENS_ENC && sensor != SENS_LATCH))
+    return SENS_EINVAL;
+  double v[3] = {0.0, 0.0, 0.0}; /* ok, stuck, dropout take no value */
   if (mode == SENS_FAULT_BIAS || mode == SENS_FAULT_NOISE) {
-    if (!isfinite(value)) return SENS_ENONFINITE;
+    if (value == NULL) return SENS_EINVAL;
+    const int n = mode == SENS_FAULT_BIAS ? 3 : 1;
+    for (int a = 0; a < n; a++) {
+      if (!isfinite(value[a])) return SENS_ENONFINITE;
+      v[a] = value[a];
+    }
     if (sensor == SENS_LATCH) return SENS_EFAULT; /* a switch has no bias or noise */
-    if (mode == SENS_FAULT_NOISE && value < 0.0) return SENS_EFAULT;
-  } else {
-    value = 0.0; /* ok, stuck, dropout take no value */
+    if (mode == SENS_FAULT_NOISE && v[0] < 0.0) return SENS_EFAULT;
   }
-  s->fault[sensor] = mode;
-  s->fault_value[sensor] = value;
+  if (port < 0) {
+    s->fault[sensor] = mode;
+    memcpy(s->fault_value[sensor], v, sizeof v);
+  } else {
+    const int j = sensor == SENS_ENC ? 0 : 1;
+    s->port_fault[j][port] = mode;
+    memcpy(s->port_value[j][port], v, sizeof v);
+  }
   return SENS_OK;
+}
+
+int sens_set_fault(sens_state *s, int sensor, int mode, double value) {
+  const double v[3] = {value, value, value};
+  return sens_set_fault_vec(s, sensor, -1, mode, v);
 }
 
 void sens_fini(sens_state *s) { (void)s; /* nothing owned */ }
@@ -281,6 +298,45 @@ static uint64_t dg_i64(uint64_t h, int64_t x) {
   return dg_bytes(h, b, sizeof b);
 }
 
+static uint64_t dg_vec(uint64_t h, const double *v, int n) {
+  for (int a = 0; a < n; a++) h = dg_double(h, v[a]);
+  return h;
+}
+
+/* What a STUCK sensor repeats (its last emitted output). */
+static uint64_t dg_emitted(uint64_t h, const sens_state *s, int i) {
+  const sens_out *e = &s->emitted;
+  switch (i) {
+  case SENS_GNSS:
+    return dg_vec(dg_vec(dg_i64(h, e->gnss.t_ns), e->gnss.r_L, 3), e->gnss.v_L, 3);
+  case SENS_GYRO:
+    return dg_vec(dg_i64(h, e->gyro.t_ns), e->gyro.w_B, 3);
+  case SENS_STAR:
+    return dg_vec(dg_i64(h, e->star.t_ns), e->star.q_LB, 4);
+  case SENS_VISION:
+    h = dg_i64(dg_i64(dg_i64(h, e->vision.t_ns), e->vision.n), e->vision.n_dropped);
+    for (int j = 0; j < e->vision.n; j++) {
+      const sens_vision_meas *m = &e->vision.m[j];
+      h = dg_i64(dg_i64(dg_i64(dg_i64(h, m->owner), m->kind), m->port), m->cam);
+      h = dg_double(dg_vec(h, m->p_B, 3), m->sigma_m);
+    }
+    return h;
+  case SENS_MAG:
+    return dg_vec(dg_i64(h, e->mag.t_ns), e->mag.b_B_T, 3);
+  case SENS_ENC:
+    h = dg_i64(h, e->enc.t_ns);
+    for (int q = 0; q < SENS_MAX_EHS; q++) {
+      h = dg_i64(h, e->enc.port_valid[q]);
+      h = dg_double(dg_double(dg_double(h, e->enc.q3_rad[q]), e->enc.q2_rad[q]), e->enc.x_m[q]);
+    }
+    return h;
+  default:
+    h = dg_i64(h, e->latch.t_ns);
+    for (int q = 0; q < SENS_MAX_EHS; q++) h = dg_i64(dg_i64(h, e->latch.port_valid[q]), e->latch.latched[q]);
+    return h;
+  }
+}
+
 uint64_t sens_digest(const sens_state *s, uint64_t h) {
   h = dg_i64(h, s->have_step);
   h = dg_i64(h, s->last_t_ns);
@@ -299,8 +355,22 @@ uint64_t sens_digest(const sens_state *s, uint64_t h) {
     if (s->fault[i] == SENS_FAULT_OK) continue;
     h = dg_i64(h, i);
     h = dg_i64(h, s->fault[i]);
-    h = dg_double(h, s->fault_value[i]);
+    for (int a = 0; a < 3; a++) h = dg_double(h, s->fault_value[i][a]);
+    if (s->fault[i] == SENS_FAULT_STUCK) h = dg_emitted(h, s, i);
   }
+  for (int j = 0; j < 2; j++)
+    for (int q = 0; q < SENS_MAX_EHS; q++) {
+      if (s->port_fault[j][q] == SENS_FAULT_OK) continue;
+      h = dg_i64(h, 100 + 10 * j + q);
+      h = dg_i64(h, s->port_fault[j][q]);
+      for (int a = 0; a < 3; a++) h = dg_double(h, s->port_value[j][q][a]);
+      if (s->port_fault[j][q] != SENS_FAULT_STUCK) continue;
+      h = dg_i64(h, s->have_port_emitted[j][q]);
+      if (j == 0)
+        for (int a = 0; a < 3; a++) h = dg_double(h, s->enc_port_last[q][a]);
+      else
+        h = dg_i64(h, s->latch_port_last[q]);
+    }
   return h;
 }
 
@@ -345,10 +415,11 @@ static int check_truth(const sens_truth *in) {
 
 /* fault-dependent factors for the measurement itself */
 static double noise_factor(const sens_state *s, int i) {
-  return s->fault[i] == SENS_FAULT_NOISE ? s->fault_value[i] : 1.0;
+  return s->fault[i] == SENS_FAULT_NOISE ? s->fault_value[i][0] : 1.0;
 }
-static double bias_of(const sens_state *s, int i) {
-  return s->fault[i] == SENS_FAULT_BIAS ? s->fault_value[i] : 0.0;
+/* component a of the whole sensor's bias */
+static double bias_of(const sens_state *s, int i, int a) {
+  return s->fault[i] == SENS_FAULT_BIAS ? s->fault_value[i][a] : 0.0;
 }
 
 /* Vision ordering: nearest first; ties by owner, kind, port, camera. */
@@ -470,12 +541,13 @@ int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_ou
   /* GNSS */
   if (p->gnss.enabled && due(s, SENS_GNSS, p->gnss.period_s, t_ns)) {
     sens_rng *g = &s->rng[SENS_GNSS];
-    const double k = noise_factor(s, SENS_GNSS), b = bias_of(s, SENS_GNSS);
+    const double k = noise_factor(s, SENS_GNSS);
     sens_gnss_out m;
     memset(&m, 0, sizeof m);
     m.valid = 1;
     m.t_ns = t_ns;
-    for (int a = 0; a < 3; a++) m.r_L[a] = in->r_L[a] + k * p->gnss.sigma_r_m * sens_rng_gauss(g) + b;
+    for (int a = 0; a < 3; a++)
+      m.r_L[a] = in->r_L[a] + k * p->gnss.sigma_r_m * sens_rng_gauss(g) + bias_of(s, SENS_GNSS, a);
     for (int a = 0; a < 3; a++) m.v_L[a] = in->v_L[a] + k * p->gnss.sigma_v_mps * sens_rng_gauss(g);
     emit(s, SENS_GNSS, &out->gnss, &s->emitted.gnss, &m, sizeof m);
   }
@@ -489,22 +561,23 @@ int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_ou
     s->gyro_bias_t_ns = t_ns;
     const double walk = p->gyro.bias_rw_radps_rts * sqrt(dt);
     for (int a = 0; a < 3; a++) s->gyro_bias_B[a] += walk * sens_rng_gauss(g);
-    const double k = noise_factor(s, SENS_GYRO), b = bias_of(s, SENS_GYRO);
+    const double k = noise_factor(s, SENS_GYRO);
     sens_gyro_out m;
     memset(&m, 0, sizeof m);
     m.valid = 1;
     m.t_ns = t_ns;
     for (int a = 0; a < 3; a++)
-      m.w_B[a] = in->w_B[a] + s->gyro_bias_B[a] + k * p->gyro.sigma_radps * sens_rng_gauss(g) + b;
+      m.w_B[a] = in->w_B[a] + s->gyro_bias_B[a] + k * p->gyro.sigma_radps * sens_rng_gauss(g) +
+                 bias_of(s, SENS_GYRO, a);
     emit(s, SENS_GYRO, &out->gyro, &s->emitted.gyro, &m, sizeof m);
   }
 
   /* STAR TRACKER: q (x) exp(dtheta_B / 2) */
   if (p->star.enabled && due(s, SENS_STAR, p->star.period_s, t_ns)) {
     sens_rng *g = &s->rng[SENS_STAR];
-    const double k = noise_factor(s, SENS_STAR), b = bias_of(s, SENS_STAR);
+    const double k = noise_factor(s, SENS_STAR);
     double dth[3], dq[4];
-    for (int a = 0; a < 3; a++) dth[a] = k * p->star.sigma_rad * sens_rng_gauss(g) + b;
+    for (int a = 0; a < 3; a++) dth[a] = k * p->star.sigma_rad * sens_rng_gauss(g) + bias_of(s, SENS_STAR, a);
     att_quat_from_rotvec(dth, dq);
     sens_star_out m;
     memset(&m, 0, sizeof m);
@@ -519,14 +592,14 @@ int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_ou
   if (p->vision.enabled && due(s, SENS_VISION, p->vision.period_s, t_ns)) {
     sens_rng *g = &s->rng[SENS_VISION];
     const sens_vision_params *vp = &p->vision;
-    const double k = noise_factor(s, SENS_VISION), b = bias_of(s, SENS_VISION);
+    const double k = noise_factor(s, SENS_VISION);
     sens_vision_out *m = &out->vision; /* built in place; STUCK overwrites it below */
     double r[SENS_VISION_MAX];
     vision_select(s, vp, in, R, m, r);
     for (int j = 0; j < m->n; j++) {
       const double sigma = vp->sigma_ref_m * pow(r[j] / vp->r_ref_m, vp->sigma_exp);
       m->m[j].sigma_m = sigma;
-      for (int a = 0; a < 3; a++) m->m[j].p_B[a] += k * sigma * sens_rng_gauss(g) + b;
+      for (int a = 0; a < 3; a++) m->m[j].p_B[a] += k * sigma * sens_rng_gauss(g) + bias_of(s, SENS_VISION, a);
     }
     m->valid = 1;
     m->t_ns = t_ns;
@@ -544,7 +617,7 @@ int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_ou
   /* MAGNETOMETER: R_BL (B_earth + B_magnets) */
   if (p->mag.enabled && due(s, SENS_MAG, p->mag.period_s, t_ns)) {
     sens_rng *g = &s->rng[SENS_MAG];
-    const double k = noise_factor(s, SENS_MAG), b = bias_of(s, SENS_MAG);
+    const double k = noise_factor(s, SENS_MAG);
     const double bl[3] = {p->mag.earth_L_T[0] + in->magnets_L_T[0],
                           p->mag.earth_L_T[1] + in->magnets_L_T[1],
                           p->mag.earth_L_T[2] + in->magnets_L_T[2]};
@@ -554,15 +627,14 @@ int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_ou
     m.t_ns = t_ns;
     for (int a = 0; a < 3; a++)
       m.b_B_T[a] = R[0][a] * bl[0] + R[1][a] * bl[1] + R[2][a] * bl[2] +
-                   k * p->mag.sigma_T * sens_rng_gauss(g) + b;
+                   k * p->mag.sigma_T * sens_rng_gauss(g) + bias_of(s, SENS_MAG, a);
     emit(s, SENS_MAG, &out->mag, &s->emitted.mag, &m, sizeof m);
   }
 
   /* ENCODERS: quantised; noise only under the NOISE fault (value counts rms) */
   if (p->enc.enabled && due(s, SENS_ENC, p->enc.period_s, t_ns)) {
     sens_rng *g = &s->rng[SENS_ENC];
-    const double k = s->fault[SENS_ENC] == SENS_FAULT_NOISE ? s->fault_value[SENS_ENC] : 0.0;
-    const double b = bias_of(s, SENS_ENC);
+    const double kw = s->fault[SENS_ENC] == SENS_FAULT_NOISE ? s->fault_value[SENS_ENC][0] : 0.0;
     const sens_enc_params *ep = &p->enc;
     sens_enc_out m;
     memset(&m, 0, sizeof m);
@@ -571,9 +643,29 @@ int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_ou
     m.n_ehs = in->n_ehs;
     for (int i = 0; i < in->n_ehs; i++) {
       const double n3 = sens_rng_gauss(g), n2 = sens_rng_gauss(g), nx = sens_rng_gauss(g);
-      m.q3_rad[i] = quantise(in->ehs_q3_rad[i] + b + k * ep->res_q3_rad * n3, ep->res_q3_rad);
-      m.q2_rad[i] = quantise(in->ehs_q2_rad[i] + b + k * ep->res_q2_rad * n2, ep->res_q2_rad);
-      m.x_m[i] = quantise(in->ehs_x_m[i] + b + k * ep->res_x_m * nx, ep->res_x_m);
+      const int pf = s->port_fault[0][i];
+      const double *pv = s->port_value[0][i];
+      /* bias (J1 x, J2, J3): the port's plus the sensor's; noise: the port's, else the sensor's */
+      const double k = pf == SENS_FAULT_NOISE ? pv[0] : kw;
+      double b[3];
+      for (int a = 0; a < 3; a++) b[a] = (pf == SENS_FAULT_BIAS ? pv[a] : 0.0) + bias_of(s, SENS_ENC, a);
+      m.q3_rad[i] = quantise(in->ehs_q3_rad[i] + b[2] + k * ep->res_q3_rad * n3, ep->res_q3_rad);
+      m.q2_rad[i] = quantise(in->ehs_q2_rad[i] + b[1] + k * ep->res_q2_rad * n2, ep->res_q2_rad);
+      m.x_m[i] = quantise(in->ehs_x_m[i] + b[0] + k * ep->res_x_m * nx, ep->res_x_m);
+      m.port_valid[i] = 1;
+      if (pf == SENS_FAULT_DROPOUT || (pf == SENS_FAULT_STUCK && !s->have_port_emitted[0][i])) {
+        m.port_valid[i] = 0;
+        m.q3_rad[i] = m.q2_rad[i] = m.x_m[i] = 0.0;
+      } else if (pf == SENS_FAULT_STUCK) {
+        m.q3_rad[i] = s->enc_port_last[i][0];
+        m.q2_rad[i] = s->enc_port_last[i][1];
+        m.x_m[i] = s->enc_port_last[i][2];
+      } else {
+        s->enc_port_last[i][0] = m.q3_rad[i];
+        s->enc_port_last[i][1] = m.q2_rad[i];
+        s->enc_port_last[i][2] = m.x_m[i];
+        s->have_port_emitted[0][i] = 1;
+      }
     }
     emit(s, SENS_ENC, &out->enc, &s->emitted.enc, &m, sizeof m);
   }
@@ -585,7 +677,20 @@ int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_ou
     m.valid = 1;
     m.t_ns = t_ns;
     m.n_ehs = in->n_ehs;
-    for (int i = 0; i < in->n_ehs; i++) m.latched[i] = in->latched[i];
+    for (int i = 0; i < in->n_ehs; i++) {
+      const int pf = s->port_fault[1][i];
+      m.port_valid[i] = 1;
+      m.latched[i] = in->latched[i];
+      if (pf == SENS_FAULT_DROPOUT || (pf == SENS_FAULT_STUCK && !s->have_port_emitted[1][i])) {
+        m.port_valid[i] = 0;
+        m.latched[i] = 0;
+      } else if (pf == SENS_FAULT_STUCK) {
+        m.latched[i] = s->latch_port_last[i];
+      } else {
+        s->latch_port_last[i] = m.latched[i];
+        s->have_port_emitted[1][i] = 1;
+      }
+    }
     emit(s, SENS_LATCH, &out->latch, &s->emitted.latch, &m, sizeof m);
   }
   return SENS_OK;

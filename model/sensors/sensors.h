@@ -312,6 +312,8 @@ typedef struct sens_enc_out {
   int valid;
   int64_t t_ns;
   int n_ehs;            /* ports reported (0..n_ehs-1); the rest are 0 */
+  int port_valid[SENS_MAX_EHS]; /* 1: port p's values below (fresh or, stuck, old); 0 for a
+                                   port dropped out (its values 0) or not reported */
   double q3_rad[SENS_MAX_EHS];
   double q2_rad[SENS_MAX_EHS];
   double x_m[SENS_MAX_EHS];
@@ -321,6 +323,7 @@ typedef struct sens_latch_out {
   int valid;
   int64_t t_ns;
   int n_ehs;
+  int port_valid[SENS_MAX_EHS]; /* as sens_enc_out's */
   int latched[SENS_MAX_EHS];
 } sens_latch_out;
 
@@ -343,8 +346,15 @@ typedef struct sens_state {
   int64_t last_t_ns;                /* [ns] time of the last successful step */
   sens_rng rng[SENS_COUNT];
   int64_t last_k[SENS_COUNT];       /* period index of the last sample, -1 none */
-  int32_t fault[SENS_COUNT];        /* sens_fault_mode */
-  double fault_value[SENS_COUNT];
+  int32_t fault[SENS_COUNT];        /* sens_fault_mode of the whole sensor */
+  double fault_value[SENS_COUNT][3]; /* its bias vector, or [0] the noise factor */
+  /* per-port faults of the encoders and the latch switches (port p) */
+  int32_t port_fault[2][SENS_MAX_EHS];   /* [0] encoders, [1] latches: sens_fault_mode */
+  double port_value[2][SENS_MAX_EHS][3]; /* encoders: bias (J1 x [m], J2 [rad], J3 [rad]),
+                                            or [0] the noise in counts rms */
+  int have_port_emitted[2][SENS_MAX_EHS]; /* 1 once port p emitted a fresh value */
+  double enc_port_last[SENS_MAX_EHS][3];  /* its last fresh q3, q2, x (port STUCK) */
+  int latch_port_last[SENS_MAX_EHS];      /* its last fresh switch (port STUCK) */
   double gyro_bias_B[3];            /* [rad/s] current bias */
   int64_t gyro_bias_t_ns;           /* [ns] time of the bias (the last gyro sample) */
   int gyro_bias_started;
@@ -363,14 +373,30 @@ int sens_reset(sens_state *s, const sens_params *p);
  * SENS_ETRUTH.  No allocation. */
 int sens_step(sens_state *s, const sens_params *p, const sens_truth *in, sens_out *out,
               int64_t t_ns);
-/* Set the fault of one sensor from the next step on (mode SENS_FAULT_OK
- * clears it; docs/physics.md, "Sensors", has each mode per sensor): BIAS
- * adds value in the sensor's own unit, NOISE multiplies its white-noise
- * sigma by value >= 0, STUCK repeats the last emitted output with its old
- * t_ns, DROPOUT gives valid = 0.  The streams and the gyro bias walk go on
- * underneath, so a cleared fault leaves the outputs of a fault-free twin.
- * SENS_EINVAL (sensor or mode out of range), SENS_ENONFINITE (value),
- * SENS_EFAULT (LATCH bias or noise, a noise factor < 0). */
+/* Set the fault of one sensor, or of one port of the encoders or latch
+ * switches, from the next step on (mode SENS_FAULT_OK clears it;
+ * docs/physics.md, "Sensors", has each mode per sensor).  port -1: the
+ * whole sensor (any sensor); 0..SENS_MAX_EHS-1: that port only (ENC and
+ * LATCH only).  BIAS adds the vector value[0..2] in the sensor's own unit
+ * and components: GNSS position per LVLH axis, gyro per body axis, star
+ * tracker a rotation vector in body axes, vision per body axis of every
+ * camera-to-target vector, magnetometer per body axis, encoders (J1
+ * extension [m], J2 [rad], J3 [rad]) of every port or of the one port.
+ * NOISE multiplies the white-noise sigma by value[0] >= 0 (encoders:
+ * value[0] counts rms of white noise), STUCK repeats the last emitted
+ * output (whole sensor: with its old t_ns; one port: that port's old
+ * values in a fresh sample), DROPOUT gives valid = 0 (one port:
+ * port_valid[p] = 0).  A port fault and a whole-sensor fault may be in
+ * force together: the port's bias or noise is folded in first, then the
+ * sensor's.  value may be NULL for OK, STUCK, DROPOUT.  The streams and the
+ * gyro bias walk go on underneath, so a cleared fault leaves the outputs of
+ * a fault-free twin.  SENS_EINVAL (sensor, port or mode out of range, value
+ * NULL for BIAS or NOISE), SENS_ENONFINITE (value), SENS_EFAULT (LATCH bias
+ * or noise, a noise factor < 0). */
+int sens_set_fault_vec(sens_state *s, int sensor, int port, int mode, const double value[3]);
+/* The whole sensor's fault with one number: a BIAS of value on every
+ * component (value, value, value), NOISE factor value; as
+ * sens_set_fault_vec(s, sensor, -1, mode, (value, value, value)). */
 int sens_set_fault(sens_state *s, int sensor, int mode, double value);
 void sens_fini(sens_state *s);
 /* Append the state that decides the future outputs to a 64-bit FNV-1a hash

@@ -137,13 +137,14 @@ static uint64_t dig_mag(const sens_mag_out *o) {
 static uint64_t dig_enc(const sens_enc_out *o) {
   uint64_t h = UINT64_C(0xcbf29ce484222325);
   h_i64(&h, o->valid), h_i64(&h, o->t_ns), h_i64(&h, o->n_ehs);
+  for (int i = 0; i < SENS_MAX_EHS; i++) h_i64(&h, o->port_valid[i]);
   h_d(&h, o->q3_rad, SENS_MAX_EHS), h_d(&h, o->q2_rad, SENS_MAX_EHS), h_d(&h, o->x_m, SENS_MAX_EHS);
   return h;
 }
 static uint64_t dig_latch(const sens_latch_out *o) {
   uint64_t h = UINT64_C(0xcbf29ce484222325);
   h_i64(&h, o->valid), h_i64(&h, o->t_ns), h_i64(&h, o->n_ehs);
-  for (int i = 0; i < SENS_MAX_EHS; i++) h_i64(&h, o->latched[i]);
+  for (int i = 0; i < SENS_MAX_EHS; i++) h_i64(&h, o->latched[i]), h_i64(&h, o->port_valid[i]);
   return h;
 }
 static uint64_t dig_sensor(const sens_out *o, int i) {
@@ -1613,6 +1614,232 @@ static void reset_repeats(void) {
   sens_fini(&s);
 }
 
+/* A bias is a vector: each component shifts its own axis by its own value
+ * (the faulted output minus a fault-free twin's, same draws), for every
+ * sensor with a bias; cleared, the outputs are the twin's again. */
+static void fault_bias_vector(void) {
+  sens_params p;
+  sens_default_params(&p);
+  const double b[3] = {0.3, -1.1, 2.5}; /* distinct per component */
+  const double scale[SENS_COUNT] = {1.0, 1e-3, 1e-4, 0.01, 1e-6, 1e-3, 0.0};
+  for (int sensor = SENS_GNSS; sensor <= SENS_MAG; sensor++) {
+    double v[3];
+    for (int a = 0; a < 3; a++) v[a] = b[a] * scale[sensor];
+    sens_params ps = p;
+    ps.star.sigma_rad = 0.0; /* the star tracker's rotation composes: check it noise-free */
+    sens_state sf, so;
+    sens_out of, oo;
+    sens_truth t;
+    sens_target tg[SCENE_NT];
+    sens_init(&sf, &ps, 5, 1), sens_init(&so, &ps, 5, 1);
+    int checked = 0, same_after = 1;
+    for (int k = 0; k < 40; k++) {
+      if (k == 5) SD_CHECK(sens_set_fault_vec(&sf, sensor, -1, SENS_FAULT_BIAS, v) == SENS_OK);
+      if (k == 25) SD_CHECK(sens_set_fault_vec(&sf, sensor, -1, SENS_FAULT_OK, NULL) == SENS_OK);
+      scene(k, &t, tg);
+      const int64_t tk = (int64_t)k * 100000000;
+      SD_CHECK(sens_step(&sf, &ps, &t, &of, tk) == SENS_OK && sens_step(&so, &ps, &t, &oo, tk) == SENS_OK);
+      if (k < 5 || k >= 25) {
+        same_after &= dig_out(&of) == dig_out(&oo);
+        continue;
+      }
+      for (int a = 0; a < 3; a++) {
+        const double tol = 1e-12 * (1.0 + fabs(v[a]));
+        switch (sensor) {
+        case SENS_GNSS:
+          if (!oo.gnss.valid) break;
+          SD_CHECK_NEAR(of.gnss.r_L[a] - oo.gnss.r_L[a], v[a], tol);
+          SD_CHECK(of.gnss.v_L[a] == oo.gnss.v_L[a]);
+          checked += a == 0;
+          break;
+        case SENS_GYRO:
+          SD_CHECK_NEAR(of.gyro.w_B[a] - oo.gyro.w_B[a], v[a], tol);
+          checked += a == 0;
+          break;
+        case SENS_STAR: {
+          if (!oo.star.valid) break;
+          double qc[4], dq[4], rv[3];
+          att_quat_conj(t.q_LB, qc);
+          att_quat_mul(qc, of.star.q_LB, dq);
+          att_rotvec_from_quat(dq, rv);
+          SD_CHECK_NEAR(rv[a], v[a], 1e-12);
+          checked += a == 0;
+          break;
+        }
+        case SENS_VISION:
+          if (!oo.vision.valid) break;
+          SD_CHECK(of.vision.n == oo.vision.n && oo.vision.n > 0);
+          for (int j = 0; j < of.vision.n; j++)
+            SD_CHECK_NEAR(of.vision.m[j].p_B[a] - oo.vision.m[j].p_B[a], v[a], tol);
+          checked += a == 0;
+          break;
+        default:
+          if (!oo.mag.valid) break;
+          SD_CHECK_NEAR(of.mag.b_B_T[a] - oo.mag.b_B_T[a], v[a], 1e-18);
+          checked += a == 0;
+          break;
+        }
+      }
+    }
+    printf("bias (%.3g, %.3g, %.3g) on %s: %d samples shifted per axis, twin's outputs after clearing: %s\n",
+           v[0], v[1], v[2], sens_sensor_name(sensor), checked, same_after ? "yes" : "NO");
+    SD_CHECK(checked >= 2 && same_after);
+  }
+}
+
+/* GNSS bias b with white noise: the mean error over many samples is b
+ * within its standard error sigma/sqrt(n) (5 of them), the velocity
+ * unbiased; a noise factor f scales the sample sigma to f sigma. */
+static void fault_gnss_statistics(void) {
+  sens_params p;
+  sens_default_params(&p);
+  only(&p, BIT(SENS_GNSS));
+  sens_truth t;
+  truth_zero(&t);
+  const double r[3] = {10.0, -20.0, 5.0};
+  memcpy(t.r_L, r, sizeof r);
+  const double b[3] = {1.5, -0.7, 0.2};
+  sens_state s;
+  sens_out o;
+  sens_init(&s, &p, 3, 2);
+  SD_CHECK(sens_set_fault_vec(&s, SENS_GNSS, -1, SENS_FAULT_BIAS, b) == SENS_OK);
+  stat sr[3] = {{0}}, sv[3] = {{0}};
+  const int n = 20000;
+  for (int k = 0; k < n; k++) {
+    SD_CHECK(sens_step(&s, &p, &t, &o, (int64_t)k * 1000000000) == SENS_OK && o.gnss.valid);
+    for (int a = 0; a < 3; a++) st_add(&sr[a], o.gnss.r_L[a] - r[a]), st_add(&sv[a], o.gnss.v_L[a]);
+  }
+  const char *nr[3] = {"biased gnss.r_x [m]", "biased gnss.r_y [m]", "biased gnss.r_z [m]"};
+  for (int a = 0; a < 3; a++) {
+    check_gauss(nr[a], &sr[a], b[a], p.gnss.sigma_r_m);
+    check_gauss("biased gnss.v [m/s]", &sv[a], 0.0, p.gnss.sigma_v_mps);
+  }
+  /* noise factor 2.5 */
+  const double f = 2.5;
+  sens_init(&s, &p, 4, 2);
+  SD_CHECK(sens_set_fault(&s, SENS_GNSS, SENS_FAULT_NOISE, f) == SENS_OK);
+  stat nr2[3] = {{0}}, nv2[3] = {{0}};
+  for (int k = 0; k < n; k++) {
+    SD_CHECK(sens_step(&s, &p, &t, &o, (int64_t)k * 1000000000) == SENS_OK && o.gnss.valid);
+    for (int a = 0; a < 3; a++) st_add(&nr2[a], o.gnss.r_L[a] - r[a]), st_add(&nv2[a], o.gnss.v_L[a]);
+  }
+  for (int a = 0; a < 3; a++) {
+    check_gauss("noise x2.5 gnss.r [m]", &nr2[a], 0.0, f * p.gnss.sigma_r_m);
+    check_gauss("noise x2.5 gnss.v [m/s]", &nv2[a], 0.0, f * p.gnss.sigma_v_mps);
+  }
+}
+
+/* Faults of one port of the encoders or latch switches: that port only
+ * (the other ports are the twin's), a bias per joint (J1 extension, J2,
+ * J3), noise in counts, stuck holding the port's last values in fresh
+ * samples, dropout marking the port invalid; cleared, the twin again. */
+static void fault_per_port(void) {
+  sens_params p;
+  sens_default_params(&p);
+  only(&p, BIT(SENS_ENC) | BIT(SENS_LATCH));
+  const double r3 = p.enc.res_q3_rad, rx = p.enc.res_x_m;
+  for (int mode = SENS_FAULT_BIAS; mode <= SENS_FAULT_DROPOUT; mode++) {
+    sens_state sf, so;
+    sens_out of, oo;
+    sens_truth t;
+    sens_init(&sf, &p, 8, 1), sens_init(&so, &p, 8, 1);
+    const double v[3] = {mode == SENS_FAULT_NOISE ? 3.0 : 7 * rx, -5 * r3, 11 * r3};
+    int faulted_ticks = 0, others_same = 1, same_after = 1, port_ok = 1;
+    stat e3 = {0, 0, 0};
+    const int n = mode == SENS_FAULT_NOISE ? 4000 : 60;
+    for (int k = 0; k < n; k++) {
+      if (k == 10) {
+        SD_CHECK(sens_set_fault_vec(&sf, SENS_ENC, 1, mode, v) == SENS_OK);
+        if (mode >= SENS_FAULT_STUCK) SD_CHECK(sens_set_fault_vec(&sf, SENS_LATCH, 1, mode, NULL) == SENS_OK);
+      }
+      if (k == n - 10) {
+        SD_CHECK(sens_set_fault_vec(&sf, SENS_ENC, 1, SENS_FAULT_OK, NULL) == SENS_OK);
+        SD_CHECK(sens_set_fault_vec(&sf, SENS_LATCH, 1, SENS_FAULT_OK, NULL) == SENS_OK);
+      }
+      truth_zero(&t);
+      t.n_ehs = 3;
+      for (int q = 0; q < 3; q++) {
+        /* on the encoders' grids (quantisation exact), moving */
+        t.ehs_q3_rad[q] = (100 + k + q) * r3;
+        t.ehs_q2_rad[q] = (-40 + 2 * k) * r3;
+        t.ehs_x_m[q] = (190 + k) * rx;
+        t.latched[q] = (k / 7 + q) % 2;
+      }
+      const int64_t tk = (int64_t)k * 100000000;
+      SD_CHECK(sens_step(&sf, &p, &t, &of, tk) == SENS_OK && sens_step(&so, &p, &t, &oo, tk) == SENS_OK);
+      if (k < 10 || k >= n - 10) {
+        same_after &= dig_out(&of) == dig_out(&oo);
+        continue;
+      }
+      faulted_ticks++;
+      SD_CHECK(of.enc.valid && of.latch.valid && of.enc.t_ns == tk);
+      for (int q = 0; q < 3; q += 2) {
+        others_same &= of.enc.q3_rad[q] == oo.enc.q3_rad[q] && of.enc.q2_rad[q] == oo.enc.q2_rad[q] &&
+                       of.enc.x_m[q] == oo.enc.x_m[q] && of.enc.port_valid[q] == 1 &&
+                       of.latch.latched[q] == oo.latch.latched[q] && of.latch.port_valid[q] == 1;
+      }
+      switch (mode) {
+      case SENS_FAULT_BIAS:
+        port_ok &= fabs(of.enc.x_m[1] - t.ehs_x_m[1] - v[0]) < 1e-12 &&
+                   fabs(of.enc.q2_rad[1] - t.ehs_q2_rad[1] - v[1]) < 1e-12 &&
+                   fabs(of.enc.q3_rad[1] - t.ehs_q3_rad[1] - v[2]) < 1e-12;
+        break;
+      case SENS_FAULT_NOISE:
+        st_add(&e3, (of.enc.q3_rad[1] - t.ehs_q3_rad[1]) / r3);
+        break;
+      case SENS_FAULT_STUCK: /* the values of tick 9, the last fresh ones */
+        port_ok &= of.enc.port_valid[1] == 1 && of.enc.q3_rad[1] == (100 + 9 + 1) * r3 &&
+                   of.enc.x_m[1] == (190 + 9) * rx && of.latch.latched[1] == (9 / 7 + 1) % 2;
+        break;
+      default:
+        port_ok &= of.enc.port_valid[1] == 0 && of.enc.q3_rad[1] == 0.0 && of.latch.port_valid[1] == 0 &&
+                   of.latch.latched[1] == 0;
+        break;
+      }
+    }
+    printf("port 1 %s: %d faulted ticks, other ports the twin's: %s, port as expected: %s, twin after: %s\n",
+           sens_fault_name(mode), faulted_ticks, others_same ? "yes" : "NO", port_ok ? "yes" : "NO",
+           same_after ? "yes" : "NO");
+    SD_CHECK(others_same && port_ok && same_after);
+    if (mode == SENS_FAULT_NOISE) check_gauss("port 1 noise 3 counts q3", &e3, 0.0, sqrt(9.0 + 1.0 / 12.0));
+  }
+  /* ports exist only on the encoders and latches */
+  sens_state s;
+  sens_init(&s, &p, 8, 1);
+  const double v[3] = {1, 2, 3};
+  SD_CHECK(sens_set_fault_vec(&s, SENS_GNSS, 0, SENS_FAULT_BIAS, v) == SENS_EINVAL);
+  SD_CHECK(sens_set_fault_vec(&s, SENS_ENC, SENS_MAX_EHS, SENS_FAULT_BIAS, v) == SENS_EINVAL);
+  SD_CHECK(sens_set_fault_vec(&s, SENS_ENC, -2, SENS_FAULT_BIAS, v) == SENS_EINVAL);
+  SD_CHECK(sens_set_fault_vec(&s, SENS_ENC, 0, SENS_FAULT_BIAS, NULL) == SENS_EINVAL);
+  SD_CHECK(sens_set_fault_vec(&s, SENS_LATCH, 0, SENS_FAULT_BIAS, v) == SENS_EFAULT);
+  const double bad[3] = {0, NAN, 0};
+  SD_CHECK(sens_set_fault_vec(&s, SENS_ENC, 0, SENS_FAULT_BIAS, bad) == SENS_ENONFINITE);
+}
+
+/* The digest covers the faults in force and nothing of a cleared one. */
+static void digest_covers_faults(void) {
+  sens_params p;
+  sens_default_params(&p);
+  sens_state a, b;
+  sens_init(&a, &p, 1, 1), sens_init(&b, &p, 1, 1);
+  SD_CHECK(sens_digest(&a, 1) == sens_digest(&b, 1));
+  const double v[3] = {0, 0, 1e-3};
+  SD_CHECK(sens_set_fault_vec(&b, SENS_ENC, 2, SENS_FAULT_BIAS, v) == SENS_OK);
+  SD_CHECK(sens_digest(&a, 1) != sens_digest(&b, 1));
+  const double v2[3] = {0, 0, 2e-3}; /* the same fault, another value */
+  SD_CHECK(sens_set_fault_vec(&a, SENS_ENC, 2, SENS_FAULT_BIAS, v2) == SENS_OK);
+  SD_CHECK(sens_digest(&a, 1) != sens_digest(&b, 1));
+  SD_CHECK(sens_set_fault_vec(&a, SENS_ENC, 2, SENS_FAULT_OK, NULL) == SENS_OK);
+  SD_CHECK(sens_set_fault_vec(&b, SENS_ENC, 2, SENS_FAULT_OK, NULL) == SENS_OK);
+  SD_CHECK(sens_digest(&a, 1) == sens_digest(&b, 1));
+  SD_CHECK(sens_set_fault(&b, SENS_GYRO, SENS_FAULT_NOISE, 2.0) == SENS_OK);
+  SD_CHECK(sens_digest(&a, 1) != sens_digest(&b, 1));
+  SD_CHECK(sens_set_fault(&b, SENS_GYRO, SENS_FAULT_OK, 0.0) == SENS_OK);
+  /* one draw more on a stream */
+  sens_rng_gauss(&b.rng[SENS_STAR]);
+  SD_CHECK(sens_digest(&a, 1) != sens_digest(&b, 1));
+}
+
 SD_TEST_MAIN(SD_CASE(rng_reference), SD_CASE(rng_gauss), SD_CASE(determinism), SD_HELPER(digest_print),
              SD_CASE(determinism_processes), SD_CASE(gnss_stats), SD_CASE(gyro_stats),
              SD_CASE(gyro_bias_walk), SD_CASE(star_stats), SD_CASE(rates), SD_CASE(time_errors),
@@ -1620,4 +1847,5 @@ SD_TEST_MAIN(SD_CASE(rng_reference), SD_CASE(rng_gauss), SD_CASE(determinism), S
              SD_CASE(vision_sigma_law),
              SD_CASE(vision_max_targets), SD_CASE(mag_rotation), SD_CASE(encoders_latches),
              SD_CASE(fault_bias), SD_CASE(fault_noise), SD_CASE(fault_stuck), SD_CASE(fault_dropout),
-             SD_CASE(fault_errors), SD_CASE(bad_params), SD_CASE(bad_truth), SD_CASE(reset_repeats))
+             SD_CASE(fault_errors), SD_CASE(fault_bias_vector), SD_CASE(fault_gnss_statistics),
+             SD_CASE(fault_per_port), SD_CASE(digest_covers_faults), SD_CASE(bad_params), SD_CASE(bad_truth), SD_CASE(reset_repeats))
