@@ -165,7 +165,8 @@ static int measure(sample *s, const sample_params *p, const sample_in *in, size_
   }
   m->measured = 1;
   for (int k = 0; k < VEH_MAX_EHS_PORTS; k++) {
-    m->latched[k] = k < n_ehs && m->o.latch.valid && m->o.latch.latched[k];
+    /* a switch dropped out (a port fault) reads open: the wire has no flag per port */
+    m->latched[k] = k < n_ehs && m->o.latch.valid && m->o.latch.port_valid[k] && m->o.latch.latched[k];
     m->latch_peer[k] = ea->port[k].latch_peer;
     m->latch_peer_port[k] = ea->port[k].latch_peer_port;
     m->coil_i_A[k] = ea->port[k].coil.i_A;
@@ -260,4 +261,9 @@ void sample_truth(const sample *s, const sample_params *p, const sample_in *in, 
   }
   for (int k = out->n_ehs; k < VEH_MAX_EHS_PORTS; k++) out->port[k].latch_peer_port = -1;
   out->collisions = ea->collisions;
+}
+
+uint64_t sample_digest(const sample *s, uint64_t h) {
+  for (size_t i = 0; i < s->n; i++) h = sens_digest(&s->sens[i], h);
+  return h;
 }
