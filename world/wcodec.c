@@ -31,7 +31,8 @@ const char *wcodec_event_kind(wev_kind kind) {
       [WEV_AGENT_REJOINED] = "agent_rejoined", [WEV_COMMAND_REJECTED] = "command_rejected",
       [WEV_CAPTURE] = "capture",             [WEV_LATCH] = "latch",
       [WEV_BREAKAWAY] = "breakaway",         [WEV_UNLATCH] = "unlatch",
-      [WEV_COLLISION] = "collision",         [WEV_RUN_END] = "run_end"};
+      [WEV_COLLISION] = "collision",         [WEV_RUN_END] = "run_end",
+      [WEV_FAULT_INJECTED] = "fault_injected", [WEV_FAULT_CLEARED] = "fault_cleared"};
   return (unsigned)kind < WEV_N_KINDS && names[kind] ? names[kind] : "unknown";
 }
 

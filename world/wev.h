@@ -29,6 +29,8 @@ typedef enum wev_kind {
   WEV_UNLATCH,           /* a latch released: a magnet cancelled */
   WEV_COLLISION,         /* two cubesats' parts started touching, not a capture */
   WEV_RUN_END,           /* the run ended (agent 0) */
+  WEV_FAULT_INJECTED,    /* a scheduled fault starts (wfault.h) */
+  WEV_FAULT_CLEARED,     /* ... ends */
   WEV_N_KINDS
 } wev_kind;
 
@@ -52,6 +54,9 @@ typedef struct wev_sink {
 /* One event of agent `agent` with a printf detail. */
 void wev_emitf(const wev_sink *s, wev_kind kind, int32_t agent, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
+/* One event of agent's port (-1 none), no peer. */
+void wev_emit_port(const wev_sink *s, wev_kind kind, int32_t agent, int32_t port, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
 /* One event between agent's port and peer's peer_port. */
 void wev_emit_pair(const wev_sink *s, wev_kind kind, int32_t agent, int32_t port, int32_t peer,
                    int32_t peer_port, const char *fmt, ...) __attribute__((format(printf, 7, 8)));
