@@ -11,6 +11,16 @@
  * and within the limits, and the safe command otherwise (no thrust, no
  * wheel torque, EHS braked, coils unpowered).
  *
+ * A scheduled process fault (kill, hang: wfault.h) takes an agent out:
+ * safe as if lost, not live, nothing of it waited for or applied, its
+ * liveliness loss no news.  When the fault ends the agent is due back at
+ * that tick, which is held for it (the caller bounds the hold): a killed
+ * one by a hello from a writer other than the killed process's before its
+ * Sensors go out, then its command for the tick; a hung one by its command
+ * for the tick.  Message faults on commands (a drop, a delay) are set per
+ * tick by the caller (roster_cmd_faults) and change only which command
+ * roster_choose applies.
+ *
  * The world's main feeds every Command and AgentStatus sample in and asks
  * in each phase of the tick protocol (joining, lockstep, realtime, choosing);
  * every decision is emitted as an event (wev.h).  No DDS, no allocation but
@@ -46,7 +56,19 @@ const char *roster_strerror(int err);
 /* A realtime command older than this many ticks is stale: safe instead. */
 #define ROSTER_STALE_TICKS 10
 
-typedef enum roster_agent_state { ROSTER_WAITING = 0, ROSTER_LIVE, ROSTER_LOST } roster_agent_state;
+/* Commands kept per agent for a command delay (at most 100 ticks, plus
+ * the latency). */
+#define ROSTER_CMD_RING 128
+
+/* OUT: taken out by a process fault; DUE: that fault has ended and the
+ * agent is due back at back_tick. */
+typedef enum roster_agent_state {
+  ROSTER_WAITING = 0,
+  ROSTER_LIVE,
+  ROSTER_LOST,
+  ROSTER_OUT,
+  ROSTER_DUE
+} roster_agent_state;
 
 /* What one agent asks of its actuators (a Command's payload). */
 typedef struct roster_cmd {
@@ -84,12 +106,26 @@ typedef struct roster_agent {
   uint64_t lost_writer;    /* writer, and newest tick, when it was lost: */
   int64_t lost_tick;       /* it rejoins only with a newer writer or tick */
   int64_t status_tick;     /* tick of its newest AgentStatus, -2 none, -1 the hello */
+  /* process faults (OUT, DUE) */
+  long out_fault;          /* the fault that took it out, -1 none */
+  int64_t back_tick;       /* the tick it is due back, -1 never (out for good) */
+  int back_restart;        /* 1: a fresh process comes back (kill), 0: the same (hang) */
+  uint64_t out_writer;     /* the writer of its commands when it was taken out */
+  /* this tick's command faults (roster_cmd_faults) */
+  int cmd_delay_ticks;     /* the command applied is that of `need` minus this */
+  int cmd_dropped;         /* the command applied is lost: safe */
 } roster_agent;
+
+typedef struct roster_cmd_slot {
+  int64_t tick;            /* -1 empty */
+  roster_cmd cmd;
+} roster_cmd_slot;
 
 typedef struct roster {
   size_t n;
   roster_agent *agent;     /* [n], scenario order */
   roster_cmd *applied;     /* [n] in force this tick (roster_choose): safe or the command */
+  roster_cmd_slot *ring;   /* [n * ROSTER_CMD_RING] each agent's commands by tick % ROSTER_CMD_RING */
 } roster;
 
 /* Every agent waiting, no command, the safe command applied.  0,
@@ -114,12 +150,16 @@ typedef struct roster_sample {
 /* Store it as the agent's newest command, unless it is a stale duplicate
  * (an older tick from the same writer; the hello, tick -1, never is).  An
  * unknown id is a command_rejected event; a not-alive instance of a live
- * agent loses it (agent_lost "liveliness lost"). */
+ * agent loses it (agent_lost "liveliness lost").  Of an agent out or due
+ * back only what brings it back is stored: a fresh process's hello (a
+ * kill), a command for its due tick or later. */
 void roster_command(roster *s, const roster_params *p, const roster_sample *in,
                     const wev_sink *out);
 /* An AgentStatus of agent `id` for `tick` (-1 the hello): the agent's
  * index when it is newer than any before (the caller keeps it for the
- * Link), -1 otherwise (unknown, no data, older). */
+ * Link), -1 otherwise (unknown, no data, older; of an agent out or due
+ * back anything but a fresh process's hello or a status for its due tick
+ * or later). */
 long roster_status(roster *s, int32_t id, int valid, int64_t tick);
 
 /* Joining, once per poll before tick 0: an agent whose hello is in goes
@@ -132,8 +172,10 @@ void roster_joined(const roster *s, const wev_sink *out);
 void roster_start(roster *s, double now_s);
 
 /* Lockstep, once per poll for tick `need`: a lost agent whose command for
- * `need` is in rejoins (agent_rejoined); then 1 when every live agent's
- * command (and with the link its AgentStatus) for `need` is in. */
+ * `need` is in rejoins (agent_rejoined), and so does an agent due back at
+ * `need` whose command (and with the link its AgentStatus) is in; then 1
+ * when every live agent's command (and with the link its AgentStatus) for
+ * `need` is in and no agent due back by `need` is awaited. */
 int roster_lockstep(roster *s, const roster_params *p, int64_t need, const wev_sink *out);
 /* The tick timeout passed: every live agent still missing its command or
  * its AgentStatus for `need` is lost. */
@@ -149,8 +191,32 @@ void roster_realtime(roster *s, const roster_params *p, double now_s, const wev_
  * An invalid command is a command_rejected event. */
 void roster_choose(roster *s, const roster_params *p, int64_t need, int64_t tick,
                    const wev_sink *out);
-/* The scenario's success holds: every agent live with all its tasks done. */
+/* The scenario's success holds: every agent live with all its tasks done,
+ * over the agents not out for good (none when all are). */
 int roster_success(const roster *s, const roster_params *p);
+
+/* This tick's command faults of agent i, for roster_choose: the command
+ * applied is that of `need` - delay_ticks (realtime: d ticks older than
+ * its newest), or none (safe) when `dropped`.  Both stay until set again. */
+void roster_cmd_faults(roster *s, size_t i, int delay_ticks, int dropped);
+/* Agent i taken out by process fault `fault` until back_tick (-1 never);
+ * restart 1: a fresh process comes back (kill), 0: the same one (hang).
+ * 0, or 1 ignored (it is out already, by another fault). */
+int roster_out(roster *s, size_t i, long fault, int64_t back_tick, int restart);
+/* Fault `fault` ended: agent i is due back (ROSTER_DUE).  0, or 1 ignored
+ * (not out by that fault). */
+int roster_back(roster *s, size_t i, long fault);
+/* Agent i is out for good (a kill without restart). */
+int roster_out_for_good(const roster *s, size_t i);
+/* Before a tick's Sensors: the first agent due back from a kill whose
+ * fresh process has not said hello yet (a command, and with the link an
+ * AgentStatus, of tick -1 from a writer other than the killed one): its
+ * Sensors wait for it.  s->n when none. */
+size_t roster_awaited_hello(const roster *s, const roster_params *p);
+/* The first agent due back by tick `need` whose command (and with the
+ * link its AgentStatus) for `need` is not in yet; s->n when none.
+ * roster_lockstep waits for these too. */
+size_t roster_awaited(const roster *s, const roster_params *p, int64_t need);
 
 #ifdef __cplusplus
 }

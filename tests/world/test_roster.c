@@ -377,10 +377,161 @@ static void success_needs_all_live_and_done(void) {
   roster_fini(&s);
 }
 
+/* ---- process and command faults ----------------------------------------- */
+
+/* Commands and statuses of both agents for ticks 0..k-1 (writers 1, 2),
+ * each tick through the lockstep. */
+static void lockstep_to(roster *s, const roster_params *p, int64_t k) {
+  for (int64_t t = 0; t < k; t++) {
+    command(s, p, 10, t, 1, 0.0, 0.01, 0);
+    command(s, p, 20, t, 2, 0.0, 0.02, 0);
+    if (p->link_on) {
+      roster_status(s, 10, 1, t);
+      roster_status(s, 20, 1, t);
+    }
+    SD_CHECK(roster_lockstep(s, p, t, &sink) == 1);
+  }
+}
+
+/* A hang of agent 20 over ticks [5, 10): out (safe, not waited for, its
+ * late samples and its liveliness loss no news), due back at 10, where the
+ * lockstep waits for its command and status of tick 10 (not lost after
+ * the tick timeout), then it rejoins. */
+static void out_hang_hold_rejoin(void) {
+  roster s;
+  roster_params p;
+  joined_pair(&s, &p, 1, 0);
+  lockstep_to(&s, &p, 5);
+  SD_CHECK(roster_out(&s, 1, 3, 10, 0) == 0 && s.agent[1].state == ROSTER_OUT);
+  SD_CHECK(roster_out(&s, 1, 4, 20, 0) == 1 && s.agent[1].out_fault == 3); /* out already */
+  SD_CHECK(!roster_out_for_good(&s, 1));
+  command(&s, &p, 10, 5, 1, 0.0, 0.01, 0);
+  roster_status(&s, 10, 1, 5);
+  command(&s, &p, 20, 5, 2, 0.0, 0.02, 0); /* a late answer: ignored */
+  SD_CHECK(roster_status(&s, 20, 1, 5) == -1);
+  SD_CHECK(s.agent[1].cmd_tick == 4);
+  SD_CHECK(roster_lockstep(&s, &p, 5, &sink) == 1);
+  roster_choose(&s, &p, 5, 5, &sink);
+  SD_CHECK(!is_safe(&s.applied[0]) && is_safe(&s.applied[1]));
+  roster_sample gone = {.agent = 20, .valid = 0, .alive = 0};
+  roster_command(&s, &p, &gone, &sink);
+  roster_timeout(&s, &p, 5, &sink);
+  SD_CHECK(count(WEV_AGENT_LOST, 20) == 0 && s.agent[1].state == ROSTER_OUT);
+  SD_CHECK(roster_back(&s, 1, 4) == 1 && s.agent[1].state == ROSTER_OUT); /* another fault */
+  SD_CHECK(roster_back(&s, 1, 3) == 0 && s.agent[1].state == ROSTER_DUE);
+  SD_CHECK(roster_awaited_hello(&s, &p) == 2); /* a hang needs no hello */
+  SD_CHECK(roster_awaited(&s, &p, 9) == 2);     /* not before its tick */
+  command(&s, &p, 10, 10, 1, 0.0, 0.01, 0);
+  roster_status(&s, 10, 1, 10);
+  SD_CHECK(roster_lockstep(&s, &p, 10, &sink) == 0 && roster_awaited(&s, &p, 10) == 1);
+  roster_timeout(&s, &p, 10, &sink);
+  SD_CHECK(s.agent[1].state == ROSTER_DUE && count(WEV_AGENT_LOST, 0) == 0);
+  command(&s, &p, 20, 10, 2, 0.0, 0.02, 0);
+  SD_CHECK(roster_lockstep(&s, &p, 10, &sink) == 0); /* and its status */
+  SD_CHECK(roster_status(&s, 20, 1, 10) == 1);
+  SD_CHECK(roster_lockstep(&s, &p, 10, &sink) == 1 && s.agent[1].state == ROSTER_LIVE);
+  SD_CHECK(count(WEV_AGENT_REJOINED, 20) == 1 && strcmp(last()->detail, "back at tick 10 (continued)") == 0);
+  roster_choose(&s, &p, 10, 10, &sink);
+  SD_CHECK(s.applied[1].act.force_B[0] == 0.02);
+  roster_fini(&s);
+}
+
+/* A kill of agent 20 with a restart due at tick 8: its Sensors wait for a
+ * hello (command and, with the link, status) from a writer other than the
+ * killed one; then its command for tick 8 from that writer brings it back. */
+static void out_kill_restart(void) {
+  roster s;
+  roster_params p;
+  joined_pair(&s, &p, 1, 0);
+  lockstep_to(&s, &p, 3);
+  SD_CHECK(roster_out(&s, 1, 0, 8, 1) == 0);
+  SD_CHECK(roster_back(&s, 1, 0) == 0);
+  SD_CHECK(roster_awaited_hello(&s, &p) == 1);
+  command(&s, &p, 20, -1, 2, 0.0, 0, 0); /* the killed writer: not a fresh process */
+  SD_CHECK(roster_awaited_hello(&s, &p) == 1);
+  command(&s, &p, 20, -1, 7, 0.0, 0, 0);
+  SD_CHECK(roster_awaited_hello(&s, &p) == 1); /* its status hello too */
+  SD_CHECK(roster_status(&s, 20, 1, -1) == 1);
+  SD_CHECK(roster_awaited_hello(&s, &p) == 2);
+  command(&s, &p, 10, 8, 1, 0.0, 0.01, 0);
+  roster_status(&s, 10, 1, 8);
+  command(&s, &p, 20, 8, 2, 0.0, 0.03, 0); /* the old writer: ignored */
+  SD_CHECK(roster_lockstep(&s, &p, 8, &sink) == 0);
+  command(&s, &p, 20, 8, 7, 0.0, 0.02, 0);
+  roster_status(&s, 20, 1, 8);
+  SD_CHECK(roster_lockstep(&s, &p, 8, &sink) == 1 && s.agent[1].state == ROSTER_LIVE);
+  SD_CHECK(strcmp(last()->detail, "back at tick 8 (restarted)") == 0);
+  roster_choose(&s, &p, 8, 8, &sink);
+  SD_CHECK(s.applied[1].act.force_B[0] == 0.02);
+  roster_fini(&s);
+}
+
+/* Success over the agents not out for good: a kill without restart no
+ * longer counts; an agent out for a while does (it is not live). */
+static void success_without_the_killed(void) {
+  roster s;
+  roster_params p;
+  joined_pair(&s, &p, 0, 0);
+  roster_sample in = {.agent = 10, .valid = 1, .alive = 1, .tick = 0, .writer = 1, .tasks_done = 1};
+  roster_command(&s, &p, &in, &sink);
+  SD_CHECK(!roster_success(&s, &p));
+  SD_CHECK(roster_out(&s, 1, 0, 30, 1) == 0);
+  SD_CHECK(!roster_success(&s, &p) && !roster_out_for_good(&s, 1));
+  roster_fini(&s);
+  joined_pair(&s, &p, 0, 0);
+  roster_command(&s, &p, &in, &sink);
+  SD_CHECK(roster_out(&s, 1, 0, -1, 1) == 0 && roster_out_for_good(&s, 1));
+  SD_CHECK(roster_back(&s, 1, 0) == 1);
+  SD_CHECK(roster_success(&s, &p));
+  SD_CHECK(roster_out(&s, 0, 1, -1, 1) == 0);
+  SD_CHECK(!roster_success(&s, &p)); /* nobody left */
+  roster_fini(&s);
+}
+
+/* Command faults: a delay of d applies the command of need - d (safe
+ * before there is one), in lockstep and (from the newest) in realtime; a
+ * drop the safe command, without a rejection. */
+static void choose_delay_and_drop(void) {
+  roster s;
+  roster_params p;
+  joined_pair(&s, &p, 0, 0);
+  for (int64_t t = 0; t <= 20; t++) {
+    command(&s, &p, 10, t, 1, 0.0, 0.001 * (double)t, 0);
+    command(&s, &p, 20, t, 2, 0.0, 0.001 * (double)t, 0);
+  }
+  roster_cmd_faults(&s, 0, 3, 0);
+  roster_choose(&s, &p, 20, 20, &sink);
+  SD_CHECK(s.applied[0].act.force_B[0] == 0.017 && s.applied[1].act.force_B[0] == 0.020);
+  roster_cmd_faults(&s, 0, 100, 0);
+  roster_choose(&s, &p, 20, 20, &sink); /* tick -80: none */
+  SD_CHECK(is_safe(&s.applied[0]));
+  roster_cmd_faults(&s, 0, 0, 1);
+  roster_choose(&s, &p, 20, 20, &sink);
+  SD_CHECK(is_safe(&s.applied[0]) && !is_safe(&s.applied[1]) && count(WEV_COMMAND_REJECTED, 0) == 0);
+  roster_cmd_faults(&s, 0, 0, 0);
+  roster_choose(&s, &p, 20, 20, &sink);
+  SD_CHECK(s.applied[0].act.force_B[0] == 0.020);
+  /* the ring wraps: 130 ticks on, tick 20's slot holds tick 148 */
+  for (int64_t t = 21; t <= 150; t++) command(&s, &p, 10, t, 1, 0.0, 0.0001 * (double)t, 0);
+  roster_cmd_faults(&s, 0, 2, 0);
+  roster_choose(&s, &p, 150, 150, &sink);
+  SD_CHECK(s.applied[0].act.force_B[0] == 0.0001 * 148.0);
+  roster_fini(&s);
+
+  joined_pair(&s, &p, 0, 1);
+  for (int64_t t = 0; t <= 12; t++) command(&s, &p, 10, t, 1, 0.0, 0.001 * (double)t, 0);
+  roster_cmd_faults(&s, 0, 4, 0);
+  roster_choose(&s, &p, 13, 13, &sink); /* realtime: the newest (12) less 4 */
+  SD_CHECK(s.applied[0].act.force_B[0] == 0.008);
+  roster_fini(&s);
+}
+
 SD_TEST_MAIN(SD_CASE(join_waits_for_every_hello), SD_CASE(join_with_link_waits_for_statuses),
              SD_CASE(status_newest_only), SD_CASE(commands_stale_and_strangers),
              SD_CASE(liveliness_lost), SD_CASE(lockstep_loss_after_timeout),
              SD_CASE(lockstep_link_status_missing), SD_CASE(rejoin_newer_tick_or_new_writer),
              SD_CASE(realtime_silence_and_return), SD_CASE(choose_lockstep),
              SD_CASE(choose_realtime_stale), SD_CASE(choose_rejects_invalid),
-             SD_CASE(success_needs_all_live_and_done))
+             SD_CASE(success_needs_all_live_and_done), SD_CASE(out_hang_hold_rejoin),
+             SD_CASE(out_kill_restart), SD_CASE(success_without_the_killed),
+             SD_CASE(choose_delay_and_drop))
