@@ -16,8 +16,11 @@
  * Sensors(k + 1) is published only once Command(k) is in: no agent misses a
  * tick, no command is overwritten before it is applied.  Who is live and
  * which command applies is the roster's (roster.h), a tick's physics the
- * plant's (plant.h, effect.h), what is told the sampling's (sample.h); this
- * file moves samples between DDS and them (wcodec.h).
+ * plant's (plant.h, effect.h), what is told the sampling's (sample.h), the
+ * fault schedule's ticks and drops wfault's (wfault.h); this file moves
+ * samples between DDS and them (wcodec.h), keeps the delayed samples
+ * (Sensors, AgentStatus; commands are the roster's) and holds a tick for an
+ * agent due back from a process fault.
  */
 #include <errno.h>
 #include <inttypes.h>
@@ -36,8 +39,15 @@
 #include "scenario.h"
 #include "sd_dds.h"
 #include "wev.h"
+#include "wfault.h"
 
 enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_FAILED = 3 };
+/* A delayed agent's past Sensors and AgentStatus, by tick % depth. */
+typedef struct sens_slot {
+  int64_t tick; /* -1 empty */
+  sample_sens_out s;
+} sens_slot;
+
 typedef struct world {
   scn_scenario scn;
   sdd_ctx dds;
@@ -50,6 +60,17 @@ typedef struct world {
   plant pl;
   eff ef;
   sample sm;
+  wfault wf;                       /* the fault schedule */
+  sens_slot *sens_ring;            /* each agent's past Sensors under a sensors delay: */
+  size_t *sens_off;                /* [n] its first slot, */
+  int *sens_depth;                 /* [n] its slots (0: no sensors delay) */
+  swarm_AgentStatus *st_ring;      /* ... past AgentStatus under a status delay (their tick) */
+  size_t *st_off;
+  int *st_depth;
+  swarm_AgentStatus *link_last;    /* [n] the status last relayed in a Link (tick -2 none) */
+  unsigned char *out_told;         /* [n] its RUN_OUT Sensors is written */
+  int64_t hold_tick;               /* the due tick held for an agent's return, -1 none */
+  double hold_t0_s;                /* [s] wall clock when that hold began */
   int ready;                       /* every module initialised */
   wev_sink sink;                   /* the modules' events onto the Event topic */
   int64_t tick;
@@ -124,6 +145,39 @@ static int receive_scenario(world *w, double timeout_s) {
   return ret;
 }
 
+/* The history the delay faults need: per agent with a sensors (status)
+ * delay, its last d + 1 Sensors (AgentStatus). */
+static int fault_rings(world *w) {
+  const size_t n = w->b.n, cap = n > 0 ? n : 1;
+  w->sens_off = calloc(cap, sizeof *w->sens_off);
+  w->sens_depth = calloc(cap, sizeof *w->sens_depth);
+  w->st_off = calloc(cap, sizeof *w->st_off);
+  w->st_depth = calloc(cap, sizeof *w->st_depth);
+  w->link_last = calloc(cap, sizeof *w->link_last);
+  w->out_told = calloc(cap, sizeof *w->out_told);
+  if (!w->sens_off || !w->sens_depth || !w->st_off || !w->st_depth || !w->link_last || !w->out_told)
+    return -1;
+  size_t ns = 0, nt = 0;
+  for (size_t i = 0; i < n; i++) {
+    const int ds = wfault_max_delay_ticks(&w->wf, i, SCN_TOPIC_SENSORS);
+    const int dt = wfault_max_delay_ticks(&w->wf, i, SCN_TOPIC_STATUS);
+    w->sens_off[i] = ns;
+    w->sens_depth[i] = ds > 0 ? ds + 1 : 0;
+    ns += (size_t)w->sens_depth[i];
+    w->st_off[i] = nt;
+    w->st_depth[i] = dt > 0 ? dt + 1 : 0;
+    nt += (size_t)w->st_depth[i];
+    w->link_last[i].tick = -2;
+  }
+  w->sens_ring = calloc(ns > 0 ? ns : 1, sizeof *w->sens_ring);
+  w->st_ring = calloc(nt > 0 ? nt : 1, sizeof *w->st_ring);
+  if (!w->sens_ring || !w->st_ring) return -1;
+  for (size_t k = 0; k < ns; k++) w->sens_ring[k].tick = -1;
+  for (size_t k = 0; k < nt; k++) w->st_ring[k].tick = -2;
+  w->hold_tick = -1;
+  return 0;
+}
+
 /* The world from the scenario: the bodies, the modules, a Sensors writer
  * per agent. */
 static int start(world *w) {
@@ -143,6 +197,15 @@ static int start(world *w) {
   if (!failed && (r = plant_init(&w->pl, &w->b.plant)) < 0) failed = plant_strerror(r);
   if (!failed && eff_init(&w->ef, &w->b.effect) < 0) failed = w->ef.why;
   if (!failed && (r = sample_init(&w->sm, &w->b.sample)) < 0) failed = w->sm.why;
+  if (!failed && (r = wfault_init(&w->wf, &w->scn)) < 0) failed = wfault_strerror(r);
+  if (!failed && fault_rings(w) < 0) failed = "out of memory";
+  long pf = failed ? -1 : wfault_first_process(&w->wf);
+  if (pf >= 0 && w->realtime) {
+    /* the hold that makes a process fault reproducible is lockstep's */
+    snprintf(why, sizeof why, "faults[%ld]: a %s fault needs lockstep (--realtime cannot hold a tick for the agent's return)",
+             pf, scn_fault_kind_name(w->scn.faults[pf].kind));
+    failed = why;
+  }
   for (size_t i = 0; !failed && i < n; i++)
     if ((w->wr_sens[i] = sdd_sensors_writer(&w->dds, w->ro.agent[i].id)) < 0) {
       snprintf(why, sizeof why, "agent %d: Sensors writer: %s", w->ro.agent[i].id,
@@ -192,7 +255,10 @@ static void take_statuses(world *w) {
     for (int i = 0; i < n; i++) {
       const swarm_AgentStatus *m = buf[i];
       const long k = roster_status(&w->ro, m->agent, si[i].valid_data, m->tick);
-      if (k >= 0) w->status[k] = *m;
+      if (k < 0) continue;
+      w->status[k] = *m;
+      const int d = w->st_depth[k];
+      if (d > 0 && m->tick >= 0) w->st_ring[w->st_off[k] + (size_t)(m->tick % d)] = *m;
     }
     dds_return_loan(w->rd_status, buf, n);
   }
@@ -211,8 +277,22 @@ static void publish_link(world *w, int64_t k) {
   uint32_t n = 0;
   for (size_t i = 0; i < w->ro.n; i++) {
     const roster_agent *a = &w->ro.agent[i];
-    if (a->state == ROSTER_LIVE && (a->status_tick == k || (w->realtime && a->status_tick >= 0)))
-      w->link_buf[n++] = w->status[i];
+    if (a->state != ROSTER_LIVE) continue;
+    const swarm_AgentStatus *st = NULL;
+    const int d = wfault_delay_ticks_at(&w->wf, i, SCN_TOPIC_STATUS, k);
+    if (d > 0) { /* its status of tick k - d, absent when there is none */
+      const int64_t want = k - d;
+      const swarm_AgentStatus *r = want >= 0 ? &w->st_ring[w->st_off[i] + (size_t)(want % w->st_depth[i])] : NULL;
+      st = r != NULL && r->tick == want ? r : NULL;
+    } else if (a->status_tick == k || (w->realtime && a->status_tick >= 0)) {
+      st = &w->status[i];
+    }
+    /* dropped: the partners keep what they had, the status last relayed */
+    if (st != NULL && wfault_dropped_at(&w->wf, i, SCN_TOPIC_STATUS, k))
+      st = w->link_last[i].tick >= 0 ? &w->link_last[i] : NULL;
+    if (st == NULL) continue;
+    w->link_buf[n++] = *st;
+    w->link_last[i] = *st;
   }
   m.status._buffer = w->link_buf;
   m.status._length = n;
@@ -221,8 +301,42 @@ static void publish_link(world *w, int64_t k) {
   dds_write(w->wr_link, &m);
 }
 
+/* An agent due back at tick `due` is awaited: the hold of that tick
+ * began now unless it began before.  -2 (with one line naming the agent)
+ * once the hold has lasted timeouts.startup_s, else 0. */
+static int hold(world *w, size_t i, const char *what) {
+  const roster_agent *a = &w->ro.agent[i];
+  const double now = sdd_now_s(), limit = w->scn.timeouts.startup_s;
+  if (w->hold_tick != a->back_tick) {
+    w->hold_tick = a->back_tick;
+    w->hold_t0_s = now;
+  }
+  if (now - w->hold_t0_s <= limit) return 0;
+  fprintf(stderr, "swarmdock-world: agent %d not back within %.0f s at tick %" PRId64 ": %s\n", a->id,
+          limit, a->back_tick, what);
+  return -2;
+}
+
+/* Before a tick's Sensors: an agent due back from a kill says hello from
+ * its fresh process first (a Sensors sample written before its reader
+ * matched would still reach it, but its answer could be lost).  0, -1
+ * interrupted, -2 not back within timeouts.startup_s. */
+static int hold_restarts(world *w) {
+  for (;;) {
+    take_commands(w);
+    take_statuses(w);
+    const size_t i = roster_awaited_hello(&w->ro, &w->b.roster);
+    if (i >= w->ro.n) return 0;
+    if (sdd_stop) return -1;
+    if (hold(w, i, "no hello from a restarted process") < 0) return -2;
+    dds_waitset_wait(w->ws, NULL, 0, WAIT_SLICE);
+  }
+}
+
 /* Lockstep: block until every live agent has its command for tick `need`
- * (or is declared lost). Returns -1 when interrupted. */
+ * (or is declared lost) and every agent due back by `need` is back.
+ * Returns -1 when interrupted, -2 when an agent due back is not back within
+ * timeouts.startup_s. */
 static int collect_lockstep(world *w, int64_t need, double tick_timeout_s) {
   double t0 = sdd_now_s();
   for (;;) {
@@ -233,10 +347,14 @@ static int collect_lockstep(world *w, int64_t need, double tick_timeout_s) {
     double waited = sdd_now_s() - t0;
     if (waited >= tick_timeout_s) {
       roster_timeout(&w->ro, &w->b.roster, need, &w->sink);
-      return 0;
+      const size_t i = roster_awaited(&w->ro, &w->b.roster, need);
+      if (i >= w->ro.n) return 0;
+      if (hold(w, i, w->ro.agent[i].back_restart ? "no command from the restarted process"
+                                                 : "no command after the hang") < 0)
+        return -2;
     }
     dds_duration_t left = (dds_duration_t)((tick_timeout_s - waited) * 1e9) + 1;
-    dds_waitset_wait(w->ws, NULL, 0, left < WAIT_SLICE ? left : WAIT_SLICE);
+    dds_waitset_wait(w->ws, NULL, 0, left > 0 && left < WAIT_SLICE ? left : WAIT_SLICE);
   }
 }
 
@@ -257,6 +375,11 @@ static int collect_realtime(world *w, double deadline) {
 
 /* ---- publishing and stepping ------------------------------------------- */
 
+/* Every agent's Sensors of the tick (ended: the RUN_ENDED ones).  The
+ * sensors sample every agent every tick, whatever its faults, so no fault
+ * shifts any noise stream.  An agent out gets one RUN_OUT sample, then
+ * none; a dropped sample carries no measurement; a delayed one those of
+ * its tick minus the delay (none before tick 0). */
 static void publish_sensors(world *w, int ended) {
   const sample_in in = {w->b.phys, &w->ef, &w->pl, w->tick, t_ns_of(w, w->tick)};
   const int measure = sample_begin(&w->sm, &w->b.sample, &in);
@@ -266,13 +389,45 @@ static void publish_sensors(world *w, int ended) {
       fprintf(stderr, "swarmdock-world: %s\n", w->sm.why);
     swarm_Sensors m;
     swarm_VisionTarget vis[SENS_VISION_MAX];
-    wcodec_sensors(&m, w->ro.agent[i].id, w->tick, t_ns_of(w, w->tick), ended, &s, vis);
+    const int32_t id = w->ro.agent[i].id;
+    const int64_t t_ns = t_ns_of(w, w->tick);
+    if (ended) {
+      wcodec_sensors(&m, id, w->tick, t_ns, 1, &s, vis);
+      dds_write(w->wr_sens[i], &m);
+      continue;
+    }
+    const int depth = w->sens_depth[i];
+    if (depth > 0) {
+      sens_slot *sl = &w->sens_ring[w->sens_off[i] + (size_t)(w->tick % depth)];
+      sl->tick = w->tick;
+      sl->s = s;
+    }
+    if (w->ro.agent[i].state == ROSTER_OUT) {
+      if (!w->out_told[i]) {
+        wcodec_sensors_empty(&m, id, w->tick, t_ns, 1);
+        dds_write(w->wr_sens[i], &m);
+        w->out_told[i] = 1;
+      }
+      continue;
+    }
+    w->out_told[i] = 0;
+    const sample_sens_out *use = &s;
+    const int d = wfault_delay_ticks(&w->wf, i, SCN_TOPIC_SENSORS);
+    if (d > 0) {
+      const int64_t want = w->tick - d;
+      const sens_slot *sl = want >= 0 ? &w->sens_ring[w->sens_off[i] + (size_t)(want % depth)] : NULL;
+      use = sl != NULL && sl->tick == want ? &sl->s : NULL;
+    }
+    if (use == NULL || wfault_dropped(&w->wf, i, SCN_TOPIC_SENSORS))
+      wcodec_sensors_empty(&m, id, w->tick, t_ns, 0);
+    else
+      wcodec_sensors(&m, id, w->tick, t_ns, 0, use, vis);
     dds_write(w->wr_sens[i], &m);
   }
 }
 
 static void publish_truth(world *w) { /* once per tick (it ends the tick's latch impulses) */
-  const uint64_t digest = phys_digest(w->b.phys, 1469598103934665603ULL);
+  const uint64_t digest = wfault_digest(&w->wf, phys_digest(w->b.phys, 1469598103934665603ULL));
   const sample_in in = {w->b.phys, &w->ef, &w->pl, w->tick, t_ns_of(w, w->tick)};
   for (size_t i = 0; i < w->ro.n; i++) {
     sample_truth_out t;
@@ -334,6 +489,35 @@ static int wait_for_agents(world *w) {
   return 0;
 }
 
+/* The fault schedule at the tick: its events, the process faults into the
+ * roster (the models' faults are applied from w->wf.changes elsewhere). */
+static void fault_tick(world *w) {
+  wfault_step(&w->wf, &w->scn, w->tick, &w->sink);
+  for (size_t c = 0; c < w->wf.n_changes; c++) {
+    const wfault_change *ch = &w->wf.changes[c];
+    int64_t back;
+    int restart;
+    if (!wfault_process(&w->wf, ch->fault, &back, &restart)) continue;
+    if (ch->on)
+      roster_out(&w->ro, ch->agent, (long)ch->fault, back, restart);
+    else
+      roster_back(&w->ro, ch->agent, (long)ch->fault);
+  }
+}
+
+/* The command faults for the commands of tick `need` (lockstep): a delay
+ * takes that of need - d, a drop the command of that tick (its own tick's
+ * draw); realtime: this tick's. */
+static void command_faults(world *w, int64_t need) {
+  if (w->wf.n == 0) return;
+  for (size_t i = 0; i < w->ro.n; i++) {
+    const int d = wfault_delay_ticks(&w->wf, i, SCN_TOPIC_COMMAND);
+    const int dropped = w->realtime ? wfault_dropped(&w->wf, i, SCN_TOPIC_COMMAND)
+                                    : wfault_dropped_at(&w->wf, i, SCN_TOPIC_COMMAND, need - d);
+    roster_cmd_faults(&w->ro, i, d, dropped);
+  }
+}
+
 static int run(world *w, const char **reason) {
   const scn_scenario *s = &w->scn;
   const int64_t L = s->command_latency_ticks;
@@ -343,31 +527,43 @@ static int run(world *w, const char **reason) {
   roster_start(&w->ro, t_loop0);
   *reason = "duration reached";
   w->tick = 0;
+  fault_tick(w);
   publish_truth(w);
   for (;;) {
+    int r = hold_restarts(w);
+    if (r == -2) {
+      *reason = "startup failed";
+      return -1;
+    }
+    if (r < 0) break;
     double tp = sdd_now_s();
     if (w->tick > 0) publish_link(w, w->tick - 1);
     publish_sensors(w, 0);
     double tq = sdd_now_s();
     w->wall_sensors_s += tq - tp;
-    int r = 0;
     if (w->realtime)
       r = collect_realtime(w, t_loop0 + (double)w->tick / s->control_hz);
     else if (L == 0)
       r = collect_lockstep(w, w->tick, tick_timeout);
     w->wall_collect_s += sdd_now_s() - tq;
+    if (r == -2) {
+      *reason = "startup failed";
+      return -1;
+    }
     if (r < 0) break;
     if (L == 0 && roster_success(&w->ro, &w->b.roster)) {
       *reason = "success";
       break;
     }
     if (w->tick >= end_tick) break;
+    command_faults(w, w->tick - L);
     roster_choose(&w->ro, &w->b.roster, w->tick - L, w->tick, &w->sink);
     if (step_tick(w) < 0) {
       *reason = "physics failure";
       return -1;
     }
     w->tick++;
+    fault_tick(w);
     tq = sdd_now_s();
     if (!w->realtime && L == 1) r = collect_lockstep(w, w->tick - 1, tick_timeout);
     tp = sdd_now_s();
@@ -375,6 +571,10 @@ static int run(world *w, const char **reason) {
     w->loop_wall_s = tp - t_loop0;
     publish_truth(w);
     w->wall_truth_s += sdd_now_s() - tp;
+    if (r == -2) {
+      *reason = "startup failed";
+      return -1;
+    }
     if (r < 0) break;
     if (L == 1 && roster_success(&w->ro, &w->b.roster)) {
       *reason = "success";
@@ -484,6 +684,15 @@ int main(int argc, char **argv) {
   eff_fini(&w.ef);
   plant_fini(&w.pl);
   roster_fini(&w.ro);
+  wfault_fini(&w.wf);
+  free(w.sens_ring);
+  free(w.sens_off);
+  free(w.sens_depth);
+  free(w.st_ring);
+  free(w.st_off);
+  free(w.st_depth);
+  free(w.link_last);
+  free(w.out_told);
   wbuild_fini(&w.b);
   free(w.wr_sens);
   free(w.status);

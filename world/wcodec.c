@@ -105,6 +105,22 @@ void wcodec_sensors(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns,
   }
 }
 
+void wcodec_sensors_empty(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns, int out) {
+  memset(m, 0, sizeof *m);
+  m->agent = agent;
+  m->tick = tick;
+  m->t_ns = t_ns;
+  m->run_state = out ? swarm_RUN_OUT : swarm_RUN_RUNNING;
+  m->dropped = out ? 0 : 1;
+  for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) {
+    m->latch_peer_port[p] = -1;
+    m->tip_dist_m[p] = -1.0;
+  }
+  m->vision._buffer = NULL;
+  m->vision._length = m->vision._maximum = 0;
+  m->vision._release = false;
+}
+
 void wcodec_truth(swarm_Truth *m, int32_t agent, int64_t tick, int64_t t_ns, int live,
                  const sample_truth_out *t, uint64_t digest, double loop_wall_s, double physics_wall_s) {
   memset(m, 0, sizeof *m);

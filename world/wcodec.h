@@ -33,6 +33,12 @@ void wcodec_command(const swarm_Command *c, roster_cmd *cmd, int32_t *tasks_done
  * (the sample points into it). */
 void wcodec_sensors(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns, int ended,
                    const sample_sens_out *s, swarm_VisionTarget vis[SENS_VISION_MAX]);
+/* A Sensors sample that carries no measurement: every valid flag
+ * (truth_valid included) and every value 0, latch_peer_port and tip_dist_m
+ * -1 (none).  out 1: run_state RUN_OUT (a process fault took the agent
+ * out: not answered); else RUN_RUNNING with dropped 1 (a drop fault took
+ * the tick's measurements, or a delay has none to give yet). */
+void wcodec_sensors_empty(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns, int out);
 /* A cubesat's Truth sample of tick `tick`. */
 void wcodec_truth(swarm_Truth *m, int32_t agent, int64_t tick, int64_t t_ns, int live,
                  const sample_truth_out *t, uint64_t digest, double loop_wall_s, double physics_wall_s);

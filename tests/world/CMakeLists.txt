@@ -7,3 +7,8 @@ foreach(t roster effect build wfault)
   target_link_libraries(test_world_${t} PRIVATE sd_world_proc)
   sd_register_cases(test_world_${t} world_${t} TIMEOUT 60)
 endforeach()
+# The world's codec, compiled in (it belongs to the process, not a library).
+add_executable(test_world_wcodec test_wcodec.c ${CMAKE_SOURCE_DIR}/world/wcodec.c)
+target_include_directories(test_world_wcodec PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_world_wcodec PRIVATE sd_world_proc sd_idl)
+sd_register_cases(test_world_wcodec world_wcodec TIMEOUT 30)
