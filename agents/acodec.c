@@ -246,6 +246,7 @@ void acodec_sensors_decode(const swarm_Sensors *m, fsw_in *o) {
   memset(o, 0, sizeof *o);
   o->tick = m->tick;
   o->t_ns = m->t_ns;
+  o->dropped = m->dropped != 0;
   memcpy(o->r_LVLH, m->r_LVLH, sizeof o->r_LVLH);
   memcpy(o->v_LVLH, m->v_LVLH, sizeof o->v_LVLH);
   memcpy(o->q_LVLH_B, m->q_LVLH_B, sizeof o->q_LVLH_B);
@@ -284,7 +285,11 @@ void acodec_sensors_decode(const swarm_Sensors *m, fsw_in *o) {
   }
 }
 
-int acodec_run_ended(const swarm_Sensors *m) { return m->run_state != swarm_RUN_RUNNING; }
+int acodec_run_ended(const swarm_Sensors *m) {
+  return m->run_state != swarm_RUN_RUNNING && m->run_state != swarm_RUN_OUT;
+}
+
+int acodec_run_out(const swarm_Sensors *m) { return m->run_state == swarm_RUN_OUT; }
 
 void acodec_status_decode(const swarm_AgentStatus *m, fsw_peer_status *o) {
   memset(o, 0, sizeof *o);

@@ -51,8 +51,11 @@ fsw_plan acodec_plan_view(const acodec_plan *p);
 
 /* A Sensors sample (vision: the first NAV_MAX_VISION targets). */
 void acodec_sensors_decode(const swarm_Sensors *m, fsw_in *out);
-/* The run has ended (Sensors.run_state). */
+/* The run has ended (Sensors.run_state: anything but running or out). */
 int acodec_run_ended(const swarm_Sensors *m);
+/* This agent is out by a scheduled process fault (RUN_OUT): not answered,
+ * and not the first sample (a fresh process goes on saying hello). */
+int acodec_run_out(const swarm_Sensors *m);
 /* A partner's AgentStatus. */
 void acodec_status_decode(const swarm_AgentStatus *m, fsw_peer_status *out);
 /* The Command and AgentStatus answering Sensors tick / t_ns. */

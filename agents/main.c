@@ -251,6 +251,7 @@ static int loop(agent *a) {
         ended = 1;
         continue;
       }
+      if (acodec_run_out(s)) continue; /* out by a process fault: no answer, no first sample */
       if (s->tick <= last) continue;
       last = s->tick;
       tick(a, s);

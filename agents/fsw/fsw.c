@@ -540,19 +540,61 @@ static void nav_events(fsw_state *s, const nav_estimate *e, fsw_out *out) {
   }
 }
 
-int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out) {
+/* The sample a dropped one stands for (fsw_step): the last with
+ * measurements at this tick, nothing measured, the truth pose propagated
+ * (first order; the frame's own rotation, below 1e-4 rad a tick, is
+ * neglected).  0 when there is none yet. */
+static int held_sample(const fsw_state *s, const fsw_in *in, fsw_in *h) {
+  if (!s->have_held) return 0;
+  *h = s->held;
+  h->tick = in->tick;
+  h->t_ns = in->t_ns;
+  h->dropped = 1;
+  h->gnss_valid = h->gyro_valid = h->star_valid = 0;
+  h->n_vision = 0;
+  const double dt = 1e-9 * (double)(in->t_ns - s->held.t_ns);
+  double rv[3], dq[4];
+  for (int i = 0; i < 3; i++) {
+    h->r_LVLH[i] += h->v_LVLH[i] * dt;
+    rv[i] = h->omega_B[i] * dt;
+  }
+  att_quat_from_rotvec(rv, dq);
+  att_quat_mul(s->held.q_LVLH_B, dq, h->q_LVLH_B);
+  att_quat_normalize(h->q_LVLH_B);
+  return 1;
+}
+
+int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *out) {
   if (out == NULL) return FSW_EINVAL;
   memset(out, 0, sizeof *out);
-  if (s == NULL || p == NULL || in == NULL || p->scn == NULL || p->id != s->id || s->me >= p->scn->n_agents ||
-      p->scn->agents[s->me].id != s->id)
+  if (s == NULL || p == NULL || in_raw == NULL || p->scn == NULL || p->id != s->id ||
+      s->me >= p->scn->n_agents || p->scn->agents[s->me].id != s->id)
     return FSW_EINVAL;
-  if (s->stepped && in->tick <= s->last_tick) return FSW_ESTALE;
-  if (in->n_vision < 0 || in->n_vision > NAV_MAX_VISION) return FSW_ECOUNT;
+  if (s->stepped && in_raw->tick <= s->last_tick) return FSW_ESTALE;
+  if (!in_raw->dropped && (in_raw->n_vision < 0 || in_raw->n_vision > NAV_MAX_VISION)) return FSW_ECOUNT;
   s->stepped = 1;
-  s->last_tick = in->tick;
+  s->last_tick = in_raw->tick;
   const scn_agent *me = &p->scn->agents[s->me];
+  /* a dropped sample: the last with measurements stands for it */
+  fsw_in h;
+  const fsw_in *in = in_raw;
+  int no_sample = 0;
+  if (in_raw->dropped) {
+    if (held_sample(s, in_raw, &h)) {
+      in = &h;
+    } else {
+      h = *in_raw;
+      h.n_vision = 0;
+      in = &h;
+      no_sample = 1;
+    }
+  } else {
+    s->held = *in_raw;
+    s->have_held = 1;
+  }
 
   nav_input(s, p, in, &s->nav_in);
+  if (no_sample) s->nav_in.valid = 0; /* nothing to navigate on (NAV_ENOSAMPLE) */
   nav_estimate e;
   const int nav_rc = nav_step(&s->ns, &s->np, &s->nav_in, &e, in->t_ns);
   const int nav_ok = nav_rc >= 0 && e.valid;

@@ -113,6 +113,10 @@ typedef struct fsw_plan {
 typedef struct fsw_in {
   int64_t tick;                          /* control tick k, newer than the last stepped */
   int64_t t_ns;                          /* [ns] sim time */
+  int dropped;                           /* 1: no measurement this tick (a drop fault): what
+                                            follows is ignored; the step runs on the last
+                                            sample's encoders, latches and proximity, truth
+                                            navigation on its pose propagated (fsw_step) */
   double r_LVLH[3], v_LVLH[3];           /* [m], [m/s] truth (navigation: truth) */
   double q_LVLH_B[4];                    /* LVLH<-B */
   double omega_B[3];                     /* [rad/s] */
@@ -298,6 +302,8 @@ typedef struct fsw_state {
   nav_tier tier_announced;               /* the tier of the last nav_tier event (GNSS at start) */
   int stepped;
   int64_t last_tick;
+  fsw_in held;                           /* the last sample with measurements (for a dropped one) */
+  int have_held;
   char why[FSW_TEXT_LEN];                /* detail of fsw_init's error */
 } fsw_state;
 
@@ -319,7 +325,11 @@ int fsw_take_link(fsw_state *s, const fsw_params *p, const fsw_link *link);
 /* One control tick.  0, or FSW_EINVAL, FSW_ESTALE (in->tick not newer),
  * FSW_ECOUNT (n_vision) with out zeroed and the state unchanged.  A sensor
  * the navigation refuses (NaN, stale) is not an error: the command then
- * brakes every port and commands no thrust. */
+ * brakes every port and commands no thrust.  A dropped sample (in->dropped)
+ * is the last sample with measurements again at this tick, without its
+ * measured sensors (estimated navigation predicts), its truth pose (truth
+ * navigation) propagated to this tick at that sample's velocity and body
+ * rate; before any sample with measurements there is no estimate. */
 int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out);
 void fsw_fini(fsw_state *s);
 

@@ -197,4 +197,27 @@ static void acodec_samples(void) {
            w.mode == swarm_MODE_IDLE && w.nav_tier == swarm_NAV_TRUTH);
 }
 
-SD_TEST_MAIN(SD_CASE(acodec_modes), SD_CASE(acodec_plan_tasks), SD_CASE(acodec_plan_role), SD_CASE(acodec_samples))
+/* Sensors.run_state and dropped: RUN_OUT neither ends the run nor is a
+ * sample to answer; the dropped flag reaches the flight software. */
+static void acodec_run_states(void) {
+  swarm_Sensors s;
+  memset(&s, 0, sizeof s);
+  s.run_state = swarm_RUN_RUNNING;
+  SD_CHECK(!acodec_run_ended(&s) && !acodec_run_out(&s));
+  s.run_state = swarm_RUN_OUT;
+  SD_CHECK(!acodec_run_ended(&s) && acodec_run_out(&s));
+  s.run_state = swarm_RUN_ENDED;
+  SD_CHECK(acodec_run_ended(&s) && !acodec_run_out(&s));
+  static fsw_in in;
+  s.run_state = swarm_RUN_RUNNING;
+  s.dropped = 1;
+  s.tick = 5;
+  acodec_sensors_decode(&s, &in);
+  SD_CHECK(in.dropped == 1 && in.tick == 5);
+  s.dropped = 0;
+  acodec_sensors_decode(&s, &in);
+  SD_CHECK(in.dropped == 0);
+}
+
+SD_TEST_MAIN(SD_CASE(acodec_modes), SD_CASE(acodec_plan_tasks), SD_CASE(acodec_plan_role), SD_CASE(acodec_samples),
+             SD_CASE(acodec_run_states))

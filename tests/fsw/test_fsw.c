@@ -732,5 +732,52 @@ static void bad_input(void) {
   scn_free(&scn);
 }
 
+/* ---- a dropped Sensors sample ---------------------------------------------- */
+
+/* A dropped sample (a drop fault: no measurement, every value 0) runs the
+ * step on the last sample with measurements: in truth navigation its pose
+ * propagated at its velocity, so under uniform motion the command equals
+ * that of the true sample of the tick (two drops in a row included), and
+ * the tips (from the encoders held) are those of the true sample.  Before
+ * any measurement there is no estimate: no thrust. */
+static void dropped_sample(void) {
+  scn_scenario scn = parse(ONE);
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 1};
+  fsw_state *a = new_fsw(&p, NULL, 0, NULL), *b = new_fsw(&p, NULL, 0, NULL);
+  static fsw_out oa, ob;
+  const double v = 0.002; /* [m/s] along x, uniform */
+  for (int64_t k = 0; k < 30; k++) {
+    fsw_in in, drop;
+    const double pose[6] = {0.01 + v * DT_S * (double)k, 0, 0, 0, 0, 0};
+    sensors(&in, k, pose, &g, 1.0);
+    in.v_LVLH[0] = v;
+    memset(&drop, 0, sizeof drop);
+    drop.tick = k;
+    drop.t_ns = in.t_ns;
+    drop.dropped = 1;
+    SD_CHECK(fsw_step(a, &p, &in, &oa) == FSW_OK);
+    SD_CHECK(fsw_step(b, &p, k == 20 || k == 21 ? &drop : &in, &ob) == FSW_OK);
+    for (int i = 0; i < 3; i++) {
+      SD_CHECK_NEAR(ob.cmd.force_B[i], oa.cmd.force_B[i], 1e-9 * fabs(oa.cmd.force_B[0]) + 1e-15);
+      SD_CHECK_NEAR(ob.cmd.torque_B[i], oa.cmd.torque_B[i], 1e-15);
+      SD_CHECK_NEAR(ob.status.tip_est_LVLH[0][i], oa.status.tip_est_LVLH[0][i], 1e-12);
+    }
+    SD_CHECK(ob.status.nav_valid == 1);
+  }
+  SD_CHECK(fabs(oa.cmd.force_B[0]) > 1e-6); /* the restoring force is there to compare */
+  del_fsw(a);
+  del_fsw(b);
+
+  fsw_state *c = new_fsw(&p, NULL, 0, NULL);
+  fsw_in drop;
+  memset(&drop, 0, sizeof drop);
+  drop.dropped = 1;
+  SD_CHECK(fsw_step(c, &p, &drop, &oa) == FSW_OK);
+  SD_CHECK(oa.status.nav_valid == 0 && vec_norm(oa.cmd.force_B) == 0.0 && oa.cmd.ehs_braked[0] == 1);
+  del_fsw(c);
+  scn_free(&scn);
+}
+
 SD_TEST_MAIN(SD_CASE(latched_hold), SD_CASE(reaction_feedforward), SD_CASE(formation_keeping),
-             SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input))
+             SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input), SD_CASE(dropped_sample))
