@@ -31,7 +31,8 @@ const char *wcodec_event_kind(wev_kind kind) {
       [WEV_AGENT_REJOINED] = "agent_rejoined", [WEV_COMMAND_REJECTED] = "command_rejected",
       [WEV_CAPTURE] = "capture",             [WEV_LATCH] = "latch",
       [WEV_BREAKAWAY] = "breakaway",         [WEV_UNLATCH] = "unlatch",
-      [WEV_COLLISION] = "collision",         [WEV_RUN_END] = "run_end"};
+      [WEV_COLLISION] = "collision",         [WEV_RUN_END] = "run_end",
+      [WEV_FAULT_INJECTED] = "fault_injected", [WEV_FAULT_CLEARED] = "fault_cleared"};
   return (unsigned)kind < WEV_N_KINDS && names[kind] ? names[kind] : "unknown";
 }
 
@@ -102,6 +103,22 @@ void wcodec_sensors(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns,
     m->coil_i_A[p] = s->coil_i_A[p];
     m->tip_dist_m[p] = s->tip_dist_m[p];
   }
+}
+
+void wcodec_sensors_empty(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns, int out) {
+  memset(m, 0, sizeof *m);
+  m->agent = agent;
+  m->tick = tick;
+  m->t_ns = t_ns;
+  m->run_state = out ? swarm_RUN_OUT : swarm_RUN_RUNNING;
+  m->dropped = out ? 0 : 1;
+  for (int p = 0; p < VEH_MAX_EHS_PORTS; p++) {
+    m->latch_peer_port[p] = -1;
+    m->tip_dist_m[p] = -1.0;
+  }
+  m->vision._buffer = NULL;
+  m->vision._length = m->vision._maximum = 0;
+  m->vision._release = false;
 }
 
 void wcodec_truth(swarm_Truth *m, int32_t agent, int64_t tick, int64_t t_ns, int live,
