@@ -200,7 +200,7 @@ int rec_write_csv(const recorder *r, const char *dir, const scn_scenario *s) {
     goto out;
   }
   fprintf(ft, "t_s,tick,agent,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,wx_radps,wy_radps,"
-              "wz_radps,roll_rad,pitch_rad,yaw_rad,live\n");
+              "wz_radps,roll_rad,pitch_rad,yaw_rad,live,state_digest\n");
   fprintf(fa, "t_s,tick,agent,fx_B_N,fy_B_N,fz_B_N,tx_B_Nm,ty_B_Nm,tz_B_Nm,fx_LVLH_N,fy_LVLH_N,"
               "fz_LVLH_N,hx_B_Nms,hy_B_Nms,hz_B_Nms,impulse_x_LVLH_Ns,impulse_y_LVLH_Ns,"
               "impulse_z_LVLH_Ns,delta_v_mps,propellant_kg,saturated_s\n");
@@ -218,7 +218,8 @@ int rec_write_csv(const recorder *r, const char *dir, const scn_scenario *s) {
     for (int k = 0; k < 3; k++) fprintf(ft, "," G17, t->v_LVLH[k]);
     for (int k = 0; k < 3; k++) fprintf(ft, "," G17, t->omega_B[k]);
     for (int k = 0; k < 3; k++) fprintf(ft, "," G17, rpy[k]);
-    fprintf(ft, ",%d\n", t->live ? 1 : 0);
+    /* the tick's world digest, last so the columns before keep their places */
+    fprintf(ft, ",%d,%016llx\n", t->live ? 1 : 0, (unsigned long long)t->state_digest);
     fprintf(fa, G17 ",%lld,%d", ts, (long long)t->tick, t->agent);
     for (int k = 0; k < 3; k++) fprintf(fa, "," G17, t->force_B[k]);
     for (int k = 0; k < 3; k++) fprintf(fa, "," G17, t->torque_B[k]);
