@@ -4,13 +4,14 @@
 add_library(sd_orch STATIC
   assembly.c
   ocodec.c
+  ofault.c
   procs.c
   progress.c
   record.c
   report.c
   rundir.c)
 target_include_directories(sd_orch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sd_orch PUBLIC sd_idl sd_scenario sd_formation sd_orbit sd_math)
+target_link_libraries(sd_orch PUBLIC sd_idl sd_scenario sd_formation sd_orbit sd_math PRIVATE sd_sensors)
 
 add_executable(swarmdock main.c)
 target_link_libraries(swarmdock PRIVATE sd_orch sd_dds)

@@ -17,6 +17,7 @@
 
 #include "assembly.h"
 #include "ocodec.h"
+#include "ofault.h"
 #include "progress.h"
 #include "record.h"
 #include "report.h"
@@ -140,6 +141,9 @@ static int load(const options *o, int apply_seed, scn_scenario *s, asm_plan **a)
     return REPORT_EXIT_USAGE;
   }
   int pc = scn_check_runnable(s, o->scenario, err) == SCN_OK ? REPORT_EXIT_OK : REPORT_EXIT_USAGE;
+  /* kill and hang signal processes: only those this run starts */
+  if (pc == REPORT_EXIT_OK && ofault_check_spawned(s, !o->no_spawn, o->scenario, err) != OFAULT_OK)
+    pc = REPORT_EXIT_USAGE;
   if (pc == REPORT_EXIT_OK && apply_seed && o->have_seed) s->seed = o->seed;
   if (pc == REPORT_EXIT_OK && !(*a = calloc(1, sizeof **a))) {
     snprintf(err, sizeof err, "swarmdock: out of memory");
@@ -183,6 +187,8 @@ typedef struct run {
   int dds_open;
   dds_entity_t rd_truth, rd_event, rd_status;
   procs_set kids;               /* kids.c[0] the world, once spawned */
+  procs_params sp;              /* their command lines (a restart repeats an agent's) */
+  char world_exe[PATH_MAX], agent_exe[PATH_MAX];
   recorder rec;
   progress_params pp;
   progress_state pg;
@@ -218,18 +224,44 @@ static int publish_setup(run *R) {
 
 /* The world, then one agent per cubesat, their output into log.txt. */
 static int spawn_all(run *R) {
-  char world_exe[PATH_MAX], agent_exe[PATH_MAX];
-  procs_find_exe("swarmdock-world", world_exe, sizeof world_exe);
-  procs_find_exe("swarmdock-agent", agent_exe, sizeof agent_exe);
+  procs_find_exe("swarmdock-world", R->world_exe, sizeof R->world_exe);
+  procs_find_exe("swarmdock-agent", R->agent_exe, sizeof R->agent_exe);
   int32_t *ids = calloc(R->s.n_agents ? R->s.n_agents : 1, sizeof *ids);
   int r = ids ? PROCS_OK : PROCS_ENOMEM;
   for (size_t i = 0; ids && i < R->s.n_agents; i++) ids[i] = R->s.agents[i].id;
-  const procs_params sp = {.world_exe = world_exe, .agent_exe = agent_exe, .domain = R->o->domain,
-                           .tag = R->tag, .realtime = R->o->realtime, .log_fd = fileno(R->log)};
-  if (r == PROCS_OK) r = procs_start_swarm(&R->kids, &sp, ids, R->s.n_agents);
+  R->sp = (procs_params){.world_exe = R->world_exe, .agent_exe = R->agent_exe, .domain = R->o->domain,
+                         .tag = R->tag, .realtime = R->o->realtime, .log_fd = fileno(R->log)};
+  if (r == PROCS_OK) r = procs_start_swarm(&R->kids, &R->sp, ids, R->s.n_agents);
   free(ids);
-  if (r != PROCS_OK) fprintf(stderr, "swarmdock: cannot start %s / %s (%s)\n", world_exe, agent_exe, strerror(errno));
+  if (r != PROCS_OK)
+    fprintf(stderr, "swarmdock: cannot start %s / %s (%s)\n", R->world_exe, R->agent_exe, strerror(errno));
   return r;
+}
+
+/* A fault event of the world: for a process fault, the agent's process
+ * killed, stopped, restarted or continued, and the orchestrator's own
+ * event of it recorded at the fault's tick (ofault.h).  A restart that
+ * cannot start is not waited for here: the world's hold for it runs out
+ * and ends the run (startup failed). */
+static void on_fault(run *R, const swarm_Event *e) {
+  ofault_action a;
+  int r = ofault_decide(&R->s, e->kind, e->agent, e->detail, &a);
+  if (r == OFAULT_OK && (a.act == OFAULT_NONE || !R->kids.n)) return;
+  if (r == OFAULT_OK) r = ofault_apply(&R->kids, &R->sp, &a);
+  if (r != OFAULT_OK) {
+    fprintf(stderr, "%sswarmdock: %s at tick %lld, agent %d (%s): %s\n", R->pp.tty ? "\n" : "", e->kind,
+            (long long)e->tick, e->agent, e->detail, ofault_strerror(r));
+    fprintf(R->log, "%s at tick %lld, agent %d (%s): %s\n", e->kind, (long long)e->tick, e->agent, e->detail,
+            ofault_strerror(r));
+    return;
+  }
+  char detail[32];
+  swarm_Event oe;
+  ofault_event(&a, e->tick, e->t_ns, detail, sizeof detail, &oe);
+  if (rec_add_event(&R->rec, &oe) != 0) R->failed = 1;
+  progress_event(&R->pg, &R->pp, &oe);
+  fprintf(R->log, "event t=%.3f tick=%lld %s agent=%d %s\n", (double)oe.t_ns * 1e-9, (long long)oe.tick, oe.kind,
+          oe.agent, oe.detail);
 }
 
 /* Take every waiting Truth, AgentStatus and Event sample into the recorder; while
@@ -260,6 +292,7 @@ static int take(run *R, int live) {
       progress_event(&R->pg, &R->pp, e);
       fprintf(R->log, "event t=%.3f tick=%lld %s agent=%d %s\n", (double)e->t_ns * 1e-9, (long long)e->tick,
               e->kind, e->agent, e->detail);
+      on_fault(R, e);
     }
     dds_return_loan(R->rd_event, buf, n);
     got = 1;
@@ -433,7 +466,10 @@ static int cmd_run(const options *o) {
   if (!o->no_spawn) procs_make_tag(R->tag, sizeof R->tag);
   char why[256] = "out of memory";
   R->pp = (progress_params){.out = stderr, .tty = isatty(2), .quiet = o->quiet};
-  if (procs_init(&R->kids, R->s.n_agents + 1) != PROCS_OK || progress_init(&R->pg, &R->pp, &R->s) != PROGRESS_OK ||
+  size_t restarts = 0; /* each kill with restart_after_s starts one process more */
+  for (size_t i = 0; i < R->s.n_faults; i++)
+    restarts += R->s.faults[i].kind == SCN_FAULT_KILL && R->s.faults[i].restart_after_s > 0.0;
+  if (procs_init(&R->kids, R->s.n_agents + 1 + restarts) != PROCS_OK || progress_init(&R->pg, &R->pp, &R->s) != PROGRESS_OK ||
       sdd_open(&R->dds, o->domain, R->tag, why, sizeof why) < 0) {
     fprintf(stderr, "swarmdock: %s\n", why);
     fprintf(R->log, "%s\n", why);

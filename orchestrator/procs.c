@@ -100,19 +100,50 @@ static int add(procs_set *s, int32_t id, char *const argv[], int log_fd) {
   return c->pid < 0 ? PROCS_ESTART : PROCS_OK;
 }
 
+/* The agent's command line (buffers of the caller) into argv[8]. */
+static void agent_argv(const procs_params *p, int32_t id, char dom[16], char idb[16], char *argv[8]) {
+  snprintf(dom, 16, "%u", p->domain);
+  snprintf(idb, 16, "%d", id);
+  char *a[] = {(char *)p->agent_exe, "--id", idb, "--domain", dom, "--tag", (char *)p->tag, NULL};
+  memcpy(argv, a, sizeof a);
+}
+
+int procs_start_agent(procs_set *s, const procs_params *p, int32_t id) {
+  if (!s || !p) return PROCS_EINVAL;
+  char dom[16], idb[16], *argv[8];
+  agent_argv(p, id, dom, idb, argv);
+  return add(s, id, argv, p->log_fd);
+}
+
 int procs_start_swarm(procs_set *s, const procs_params *p, const int32_t *agent_ids, size_t n_agents) {
   if (!s || !p || (n_agents && !agent_ids)) return PROCS_EINVAL;
-  char dom[16], idb[16];
+  char dom[16];
   snprintf(dom, sizeof dom, "%u", p->domain);
   char *wargv[] = {(char *)p->world_exe, "--domain", dom, "--tag", (char *)p->tag,
                    p->realtime ? "--realtime" : NULL, NULL};
   int r = add(s, 0, wargv, p->log_fd);
-  for (size_t i = 0; i < n_agents && r == PROCS_OK; i++) {
-    snprintf(idb, sizeof idb, "%d", agent_ids[i]);
-    char *aargv[] = {(char *)p->agent_exe, "--id", idb, "--domain", dom, "--tag", (char *)p->tag, NULL};
-    r = add(s, agent_ids[i], aargv, p->log_fd);
-  }
+  for (size_t i = 0; i < n_agents && r == PROCS_OK; i++) r = procs_start_agent(s, p, agent_ids[i]);
   return r;
+}
+
+size_t procs_find_agent(const procs_set *s, int32_t id) {
+  if (!s || id <= 0) return s ? s->n : 0;
+  for (size_t i = s->n; i-- > 0;) {
+    const procs_child *c = &s->c[i];
+    if (c->id == id && c->pid > 0 && !c->exited && !c->killed) return i;
+  }
+  return s->n;
+}
+
+int procs_signal_agent(procs_set *s, int32_t id, int sig) {
+  const size_t i = procs_find_agent(s, id);
+  if (!s || i >= s->n) return PROCS_ENOPROC;
+  procs_child *c = &s->c[i];
+  if (kill(c->pid, sig) != 0) return PROCS_ENOPROC;
+  if (sig == SIGKILL) c->killed = 1;
+  if (sig == SIGSTOP) c->stopped = 1;
+  if (sig == SIGCONT) c->stopped = 0;
+  return PROCS_OK;
 }
 
 void procs_step(procs_set *s) {
@@ -134,7 +165,10 @@ int procs_exit_code(const procs_set *s, size_t i) {
 }
 
 void procs_signal_stop(procs_set *s, size_t i) {
-  if (i < s->n && s->c[i].pid > 0 && !s->c[i].exited) kill(s->c[i].pid, SIGTERM);
+  if (i >= s->n || s->c[i].pid <= 0 || s->c[i].exited) return;
+  kill(s->c[i].pid, SIGTERM);
+  /* a stopped process keeps SIGTERM pending until it runs again */
+  if (s->c[i].stopped && kill(s->c[i].pid, SIGCONT) == 0) s->c[i].stopped = 0;
 }
 
 void procs_stop(procs_set *s, double grace_s) {

@@ -19,7 +19,8 @@
   X(PROCS_EINVAL, -1, "invalid argument (null pointer)")          \
   X(PROCS_ENOMEM, -2, "out of memory")                            \
   X(PROCS_EFULL, -3, "more children than the set was made for")   \
-  X(PROCS_ESTART, -4, "cannot start the process")
+  X(PROCS_ESTART, -4, "cannot start the process")                \
+  X(PROCS_ENOPROC, -5, "no running process of that agent")
 
 typedef enum procs_err {
 #define PROCS_ENUM_(name, val, str) name = (val),
@@ -35,6 +36,8 @@ typedef struct procs_child {
   int32_t id;      /* 0 = the world, else the agent's id */
   int status;      /* waitpid status once exited */
   int exited;
+  int stopped;     /* SIGSTOP sent by procs_signal_agent and no SIGCONT since */
+  int killed;      /* SIGKILL sent by procs_signal_agent: its death is expected, not a failure */
 } procs_child;
 
 typedef struct procs_set {
@@ -62,11 +65,24 @@ void procs_make_tag(char *out, size_t len);
 /* Start the world, then one agent per id; stops at the first that cannot
  * be started (PROCS_ESTART, errno as the failure left it). */
 int procs_start_swarm(procs_set *s, const procs_params *p, const int32_t *agent_ids, size_t n_agents);
+/* Start one more agent process with the command line procs_start_swarm
+ * gives agent `id` (a restart: a fresh process, nothing carried over);
+ * PROCS_EFULL, PROCS_ESTART. */
+int procs_start_agent(procs_set *s, const procs_params *p, int32_t id);
+/* The newest child of agent `id` (> 0) that has not exited (nor been
+ * killed by procs_signal_agent); s->n when none. */
+size_t procs_find_agent(const procs_set *s, int32_t id);
+/* Send sig to procs_find_agent's child of `id`: SIGKILL marks it killed
+ * (procs_find_agent no longer returns it), SIGSTOP marks it stopped,
+ * SIGCONT unmarks it.  PROCS_ENOPROC when it has none or the signal
+ * cannot be sent. */
+int procs_signal_agent(procs_set *s, int32_t id, int sig);
 /* Reap what has exited (never blocks). */
 void procs_step(procs_set *s);
 /* Child i's exit code; -1 while running or killed by a signal. */
 int procs_exit_code(const procs_set *s, size_t i);
-/* Send SIGTERM to child i when it runs. */
+/* Send SIGTERM to child i when it runs (and SIGCONT after it when it is
+ * stopped, so that it can act on it). */
 void procs_signal_stop(procs_set *s, size_t i);
 /* SIGTERM to all, up to grace_s of wall time for them to exit, then SIGKILL. */
 void procs_stop(procs_set *s, double grace_s);
