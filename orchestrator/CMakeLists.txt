@@ -3,6 +3,10 @@
 # executable that wires them to DDS.
 add_library(sd_orch STATIC
   assembly.c
+  campaign.c
+  campaign_run.c
+  campaign_tab.c
+  jsonr.c
   ocodec.c
   procs.c
   progress.c
@@ -10,7 +14,7 @@ add_library(sd_orch STATIC
   report.c
   rundir.c)
 target_include_directories(sd_orch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sd_orch PUBLIC sd_idl sd_scenario sd_formation sd_orbit sd_math)
+target_link_libraries(sd_orch PUBLIC sd_idl sd_scenario sd_formation sd_orbit sd_math PRIVATE PkgConfig::YAML m)
 
-add_executable(swarmdock main.c)
+add_executable(swarmdock main.c campaign_cmd.c)
 target_link_libraries(swarmdock PRIVATE sd_orch sd_dds)

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "assembly.h"
+#include "campaign_cmd.h"
 #include "ocodec.h"
 #include "progress.h"
 #include "record.h"
@@ -41,6 +42,7 @@ static void usage(FILE *f) {
           "usage: swarmdock run SCENARIO.yaml [--out DIR] [--force] [--seed S] [--domain D]\n"
           "                     [--no-spawn] [--realtime] [--quiet] [--no-plots]\n"
           "       swarmdock check SCENARIO.yaml\n"
+          "       swarmdock campaign CAMPAIGN.yaml [--out DIR] [--jobs J] [--force] [--quiet]\n"
           "       swarmdock --help\n"
           "\n"
           "run    runs the scenario: spawns swarmdock-world and one swarmdock-agent per\n"
@@ -52,6 +54,7 @@ static void usage(FILE *f) {
           "       --no-plots: telemetry and summary only, no figures (benches: gnuplot\n"
           "       over 54 agents takes seconds).\n"
           "check  validates the scenario and prints it resolved (defaults filled in).\n"
+          "campaign  runs a Monte Carlo campaign of runs (swarmdock campaign --help).\n"
           "\n"
           "exit:  0 success criteria held, 1 ran but criteria failed (or interrupted),\n"
           "       2 invalid input (one line FILE:LINE: KEY: what was expected),\n"
@@ -472,6 +475,7 @@ int main(int argc, char **argv) {
     if (parse_options(argc, argv, &o) != 0) return REPORT_EXIT_USAGE;
     return argv[1][0] == 'r' ? cmd_run(&o) : cmd_check(&o);
   }
-  fprintf(stderr, "swarmdock: %s: unknown command (expected run or check; see --help)\n", argv[1]);
+  if (!strcmp(argv[1], "campaign")) return campaign_cmd(argc, argv);
+  fprintf(stderr, "swarmdock: %s: unknown command (expected run, check or campaign; see --help)\n", argv[1]);
   return REPORT_EXIT_USAGE;
 }
