@@ -10,9 +10,12 @@
 # the formation is complete at 1254.4 s.  So: "transit" faults at 300 s,
 # "capture" faults in the deployment and capture window of the root level
 # (700-793 s), "latched" faults at 1000 s (the root's two latches and the
-# second level's two held).  Agent 3 is the root of seed 1; with other seeds
-# the dispersal assigns it another slot (so another stage at these times):
-# the campaign samples that too.
+# second level's two held).  Seeds 2 and 3 give the same phase times to
+# the tenth of a second (the formation's schedule is timed), but the
+# dispersal assigns the roles anew: agent 3 is the root of seed 1, a
+# root-level partner (its port 2) in seed 2, second level in seed 3.  So a
+# fault on agent 3 (or on its port 0) hits a different stage, or nothing,
+# from seed to seed: the campaign samples that too.
 #
 # Sensor faults of the GNSS, gyro, star tracker and vision change nothing
 # under truth navigation (the parser refuses them), so those cases run on

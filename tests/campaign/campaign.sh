@@ -87,7 +87,7 @@ scenario: base.yaml
 seeds: 3
 cases:
   - {name: quick, faults: [], override: {duration_s: 20}}
-  - {name: long, faults: []}
+  - {name: long, faults: [], override: {success: {}}}
 YAML
   "$SD" campaign "$WORK/c.yaml" --out "$WORK/out" --jobs 1 --domain "$DOMAIN" --quiet > /dev/null 2> "$WORK/stderr" &
   local pid=$!
