@@ -41,6 +41,18 @@ if(_san)
   add_compile_options(-fsanitize=${_sanl} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${_sanl})
 endif()
+# The libFuzzer targets (tests/fuzz, docs/testing.md "Fuzzing"): a clang
+# build of their own (deploy/fuzz.sh), every library instrumented for
+# coverage with ASan and UBSan; only the fuzz targets are built from it.
+option(SD_FUZZ "Build the libFuzzer targets (needs clang and its fuzzer runtime)" OFF)
+if(SD_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SD_FUZZ needs clang (-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(CycloneDDS REQUIRED)
 find_package(PkgConfig REQUIRED)
