@@ -3,6 +3,7 @@
 # executable that wires them to DDS.
 add_library(sd_orch STATIC
   assembly.c
+  diff.c
   ocodec.c
   procs.c
   progress.c

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "assembly.h"
+#include "diff.h"
 #include "ocodec.h"
 #include "progress.h"
 #include "record.h"
@@ -41,6 +42,7 @@ static void usage(FILE *f) {
           "usage: swarmdock run SCENARIO.yaml [--out DIR] [--force] [--seed S] [--domain D]\n"
           "                     [--no-spawn] [--realtime] [--quiet] [--no-plots]\n"
           "       swarmdock check SCENARIO.yaml\n"
+          "       swarmdock diff RUN_A RUN_B [--top N]\n"
           "       swarmdock --help\n"
           "\n"
           "run    runs the scenario: spawns swarmdock-world and one swarmdock-agent per\n"
@@ -52,6 +54,10 @@ static void usage(FILE *f) {
           "       --no-plots: telemetry and summary only, no figures (benches: gnuplot\n"
           "       over 54 agents takes seconds).\n"
           "check  validates the scenario and prints it resolved (defaults filled in).\n"
+          "diff   compares two run directories: the first tick whose state_digests\n"
+          "       differ in telemetry/truth.csv, the bodies and the N (default 10)\n"
+          "       largest differing quantities there, whether build and scenario\n"
+          "       agree; exit 0 identical, 1 they differ (or one is shorter), 2 bad input.\n"
           "\n"
           "exit:  0 success criteria held, 1 ran but criteria failed (or interrupted),\n"
           "       2 invalid input (one line FILE:LINE: KEY: what was expected),\n"
@@ -457,6 +463,43 @@ out:
   return code;
 }
 
+/* ---- diff ---------------------------------------------------------------- */
+
+static int cmd_diff(int argc, char **argv) {
+  const char *dir[2] = {NULL, NULL};
+  diff_params p = {.top_n = DIFF_TOP_DEFAULT};
+  for (int i = 2; i < argc; i++) {
+    uint64_t v;
+    if (!strcmp(argv[i], "--help")) {
+      usage(stdout);
+      return REPORT_EXIT_OK;
+    } else if (!strcmp(argv[i], "--top") && i + 1 < argc) {
+      if (parse_u64(argv[++i], 100000, &v) || v == 0) {
+        fprintf(stderr, "swarmdock: --top: expected an integer 1..100000, got '%s'\n", argv[i]);
+        return REPORT_EXIT_USAGE;
+      }
+      p.top_n = (size_t)v;
+    } else if (argv[i][0] == '-') {
+      fprintf(stderr, "swarmdock: %s: unknown or incomplete option (see --help)\n", argv[i]);
+      return REPORT_EXIT_USAGE;
+    } else if (!dir[0] || !dir[1]) {
+      dir[dir[0] ? 1 : 0] = argv[i];
+    } else {
+      fprintf(stderr, "swarmdock: %s: unexpected argument (two run directories only)\n", argv[i]);
+      return REPORT_EXIT_USAGE;
+    }
+  }
+  if (!dir[1]) {
+    fprintf(stderr, "swarmdock: diff: RUN_A RUN_B: two run directories required (see --help)\n");
+    return REPORT_EXIT_USAGE;
+  }
+  char err[DIFF_ERR_LEN];
+  const int r = diff_runs(&p, dir[0], dir[1], stdout, err);
+  if (r >= 0) return r;
+  fprintf(stderr, "%s\n", r == DIFF_EINPUT ? err : diff_strerror(r));
+  return r == DIFF_EINPUT ? REPORT_EXIT_USAGE : REPORT_EXIT_FAILED;
+}
+
 int main(int argc, char **argv) {
   if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
     usage(argc < 2 ? stderr : stdout);
@@ -472,6 +515,7 @@ int main(int argc, char **argv) {
     if (parse_options(argc, argv, &o) != 0) return REPORT_EXIT_USAGE;
     return argv[1][0] == 'r' ? cmd_run(&o) : cmd_check(&o);
   }
-  fprintf(stderr, "swarmdock: %s: unknown command (expected run or check; see --help)\n", argv[1]);
+  if (!strcmp(argv[1], "diff")) return cmd_diff(argc, argv);
+  fprintf(stderr, "swarmdock: %s: unknown command (expected run, check or diff; see --help)\n", argv[1]);
   return REPORT_EXIT_USAGE;
 }
