@@ -495,6 +495,45 @@ case_hexagon_assembly_estimated() {
     "$(count_events nav_reseed "$WORK/a") attitude/position re-seeds, digest $da"
 }
 
+# swarmdock diff on real runs: a short paper trajectory on estimated
+# navigation (so the seed matters: it draws the sensor noise) run twice
+# with one seed is identical (exit 0); with another seed the runs part
+# (exit 1) at the first tick whose truth rows differ (found here from the
+# rows alone), and the report names the seed; bad input exits 2 with one
+# FILE:LINE: line.  The verdicts of the runs do not matter here.
+case_diff_runs() {
+  local f="$WORK/pt.yaml" r
+  sed -e 's/^duration_s: 600/duration_s: 30/' -e 's/^      duration_s: 500/      duration_s: 20/' \
+      -e 's/^navigation: truth/navigation: estimated/' "$SCENARIOS/paper-trajectory.yaml" > "$f"
+  for r in a:1 b:1 c:2; do
+    "$SD" run "$f" --seed "${r#*:}" --out "$WORK/${r%%:*}" --domain "$DOMAIN" --quiet --no-plots > /dev/null
+    [ -s "$WORK/${r%%:*}/telemetry/truth.csv" ] || fail "run ${r%%:*}: no truth.csv"
+  done
+  expect_exit 0 "$SD" diff "$WORK/a" "$WORK/b" > "$WORK/ab.txt"
+  grep -q "^truth:    identical: $(($(summary .ticks "$WORK/a") + 1)) ticks" "$WORK/ab.txt" ||
+    fail "a, b: $(cat "$WORK/ab.txt")"
+  expect_exit 1 "$SD" diff "$WORK/a" "$WORK/c" > "$WORK/ac.txt"
+  grep -q "scenario.yaml differs in: seed (1 vs 2)" "$WORK/ac.txt" || fail "seed not named: $(cat "$WORK/ac.txt")"
+  # the first tick whose rows differ, from the rows (the columns before
+  # state_digest, the last one)
+  local want got
+  want=$(paste -d'|' "$WORK/a/telemetry/truth.csv" "$WORK/c/telemetry/truth.csv" |
+    awk -F'|' 'NR > 1 { a = $1; c = $2; sub(/,[^,]*$/, "", a); sub(/,[^,]*$/, "", c)
+                        if (a != c) { split(a, f, ","); print f[2]; exit } }')
+  got=$(sed -n 's/.*first difference at tick \([0-9]*\) .*/\1/p' "$WORK/ac.txt")
+  [ -n "$want" ] && [ "$got" = "$want" ] || fail "diff says tick '$got', the rows first differ at tick '$want': $(cat "$WORK/ac.txt")"
+  grep -q "^bodies:   agent 1 [0-9]* of [0-9]* quantities differ" "$WORK/ac.txt" || fail "body not named"
+  # bad input: exit 2, one line naming the file and line
+  expect_exit 2 "$SD" diff "$WORK/a" "$WORK/none" 2> "$WORK/err.txt"
+  [ "$(wc -l < "$WORK/err.txt")" -eq 1 ] && grep -q "^$WORK/none:0: expected a run directory" "$WORK/err.txt" ||
+    fail "missing run: $(cat "$WORK/err.txt")"
+  cp -r "$WORK/a" "$WORK/d"
+  sed -i '7s/,[^,]*,[^,]*$//' "$WORK/d/telemetry/truth.csv"
+  expect_exit 2 "$SD" diff "$WORK/a" "$WORK/d" 2> "$WORK/err.txt"
+  grep -q "^$WORK/d/telemetry/truth.csv:7: expected [0-9]* fields" "$WORK/err.txt" || fail "short row: $(cat "$WORK/err.txt")"
+  echo "diff: a = b; a, c part at tick $got"
+}
+
 declare -A case_timeout_s=([hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
 if [ "${1:-}" = --list ]; then
   declare -F | awk '$3 ~ /^case_/ { print substr($3, 6) }' |
