@@ -58,7 +58,7 @@ opts() {
 corpus() { # corpus TARGET DIR
   rm -rf "$2"; mkdir -p "$2"
   [ "$1" = scenario ] && cp "$top"/orchestrator/scenarios/*.yaml "$2"/
-  cp "$top/tests/fuzz/seeds/$1"/* "$2"/ 2> /dev/null
+  find "$top/tests/fuzz/seeds/$1" -type f -exec cp {} "$2"/ \; 2> /dev/null
   find "$top/tests/fuzz/regress/$1" -type f ! -name README.md -exec cp {} "$2"/ \; 2> /dev/null
   return 0
 }

@@ -1,0 +1,4 @@
+name: t
+seed: 1
+seed: 2
+duration_s: 10

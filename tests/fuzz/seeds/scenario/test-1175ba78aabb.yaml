@@ -1,0 +1,2 @@
+agents:
+  - {id: 1, pose: {x: 1}}

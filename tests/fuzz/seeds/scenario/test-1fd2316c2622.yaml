@@ -1,0 +1,3 @@
+name: "my run"
+seed: 1
+duration_s: 10

@@ -1,0 +1,3 @@
+# comment
+seed: 1
+duration_s: 10

@@ -1,0 +1,3 @@
+name: t
+seed: abc
+duration_s: 10

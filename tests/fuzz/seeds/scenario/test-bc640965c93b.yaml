@@ -1,0 +1,3 @@
+name: t
+seed: [1, 2
+duration_s: 10

@@ -1,0 +1,3 @@
+name: t
+seed: 1
+duration_s: -5
