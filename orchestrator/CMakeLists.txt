@@ -7,6 +7,7 @@ add_library(sd_orch STATIC
   campaign_run.c
   campaign_tab.c
   jsonr.c
+  diff.c
   ocodec.c
   ofault.c
   procs.c
