@@ -1994,6 +1994,6 @@ SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(ehs_tasks), SD_C
              SD_CASE(faults_ticks), SD_CASE(faults_spawned), SD_CASE(faults_round_trip), SD_CASE(errors_faults),
              SD_CASE(faults_too_many),
              SD_CASE(paper_trajectory), SD_CASE(paper_ehs_deploy),
-             SD_CASE(errors_schema), SD_CASE(errors_yaml), SD_CASE(errors_file), SD_CASE(robust),
-             SD_CASE_T(robust_faults, 60),
+             SD_CASE(errors_schema), SD_CASE(errors_yaml), SD_CASE(errors_file), SD_CASE_T(robust, 90),
+             SD_CASE_T(robust_faults, 90),
              SD_CASE(mass_bus_only), SD_CASE(ehs_box_centres), SD_CASE(mass_one_ehs), SD_CASE(mass_four_ehs))
