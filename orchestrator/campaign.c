@@ -577,6 +577,7 @@ int camp_load(campaign *c, const char *path, char err[CAMP_ERR_LEN]) {
     snprintf(err, CAMP_ERR_LEN, "%s", serr);
     return CAMP_EFILE;
   }
+  c->n_agents = s.n_agents;
   scn_free(&s);
   if ((rr = read_file(c->scenario, &text, &len))) {
     snprintf(err, CAMP_ERR_LEN, "%.400s:0: file: cannot read (%s)", c->scenario, strerror(-rr));

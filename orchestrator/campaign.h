@@ -67,6 +67,7 @@ typedef struct campaign {
   uint64_t *seeds;              /* in the file's order */
   size_t n_cases;
   camp_case *cases;             /* entries in file order, each with its combinations */
+  size_t n_agents;              /* the base scenario's (the DDS participants of a run: + 2) */
   struct camp__priv *priv;      /* the two YAML documents and the parsed keys */
 } campaign;
 
@@ -164,16 +165,25 @@ typedef struct camp_run_params {
   const char *exe;       /* the swarmdock executable each run is (/proc/self/exe) */
   const char *dir;       /* the campaign directory: runs go to dir/<case>/seed-<n>/ */
   unsigned jobs;         /* runs at once, >= 1 */
-  uint32_t domain;       /* every run's --domain (each run has its own discovery tag) */
+  uint32_t domain;       /* the runs' first DDS domain (each run has its own discovery tag);
+                            camp_domain_of says which a job slot uses */
   int no_plots;          /* --no-plots to every run */
   FILE *progress;        /* a line per finished run; NULL: quiet */
   FILE *log;             /* dir/campaign.log: a line per run started and ended */
   volatile int *stop;    /* set (by a signal handler) to stop: every running run gets SIGTERM */
 } camp_run_params;
 
+/* The DDS domain of job slot j: the runs at once share `base` as long as
+ * their participants (agents + 2 each) fit CAMP_PARTICIPANTS_PER_DOMAIN of
+ * it, the next ones go to base + 1, ...  (Cyclone's automatic participant
+ * index ends at 120 per domain and host: idl/sd_dds.c). */
+#define CAMP_PARTICIPANTS_PER_DOMAIN 100
+uint32_t camp_domain_of(uint32_t base, size_t n_agents, unsigned j);
+
 /* Write every run's input.yaml (camp_build), then run them, at most
  * p->jobs at once, each `EXE run input.yaml --out RUNDIR --force --quiet
- * --domain D` in its own process group; results[case * n_seeds + seed
+ * --domain D` (camp_domain_of its slot) in its own process group; a
+ * previous summary.json in RUNDIR is removed first; results[case * n_seeds + seed
  * index] filled as they end (camp_read_run).  Runs are started seed by
  * seed, every case of a seed before the next seed.  When *p->stop is set,
  * nothing more starts and the running ones get SIGTERM (SIGKILL 60 s

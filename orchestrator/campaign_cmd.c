@@ -159,6 +159,12 @@ int campaign_cmd(int argc, char **argv) {
     return REPORT_EXIT_OK;
   }
 
+  if (camp_domain_of(o.domain, c.n_agents, o.jobs - 1) > 232) {
+    fprintf(stderr, "swarmdock: --domain: %u runs of %zu agents at once need domains %u..%u (at most 232)\n", o.jobs,
+            c.n_agents, o.domain, camp_domain_of(o.domain, c.n_agents, o.jobs - 1));
+    camp_free(&c);
+    return REPORT_EXIT_USAGE;
+  }
   char dir[PATH_MAX / 2];
   if (o.out) snprintf(dir, sizeof dir, "%s", o.out);
   else snprintf(dir, sizeof dir, "runs/campaign-%s", c.name);
@@ -177,7 +183,7 @@ int campaign_cmd(int argc, char **argv) {
   snprintf(plots, sizeof plots, "%s/plots", dir);
   snprintf(logp, sizeof logp, "%s/campaign.log", dir);
   int e = mkdir_p(plots);
-  FILE *log = e ? NULL : fopen(logp, "w");
+  FILE *log = e ? NULL : fopen(logp, "we"); /* not inherited by the runs */
   if (!log) {
     fprintf(stderr, "swarmdock: %s: cannot create (%s)\n", dir, strerror(e ? -e : errno));
     camp_free(&c);
@@ -190,8 +196,8 @@ int campaign_cmd(int argc, char **argv) {
   if (n <= 0) snprintf(exe, sizeof exe, "%s", argv[0]);
   else exe[n] = '\0';
   const size_t total = c.n_cases * c.n_seeds;
-  fprintf(log, "swarmdock campaign %s -> %s: %zu cases x %zu seeds = %zu runs, %u at once, domain %u\n", o.file,
-          dir, c.n_cases, c.n_seeds, total, o.jobs, o.domain);
+  fprintf(log, "swarmdock campaign %s -> %s: %zu cases x %zu seeds = %zu runs, %u at once, domains %u..%u\n",
+          o.file, dir, c.n_cases, c.n_seeds, total, o.jobs, o.domain, camp_domain_of(o.domain, c.n_agents, o.jobs - 1));
   if (!o.quiet)
     fprintf(stderr, "[campaign] %s: %zu cases x %zu seeds = %zu runs, %u at once -> %s\n", c.name, c.n_cases,
             c.n_seeds, total, o.jobs, dir);

@@ -37,6 +37,11 @@ static int mkdir_p(const char *path) {
   return 0;
 }
 
+uint32_t camp_domain_of(uint32_t base, size_t n_agents, unsigned j) {
+  const size_t per = CAMP_PARTICIPANTS_PER_DOMAIN / (n_agents + 2);
+  return base + (uint32_t)(j / (per ? per : 1));
+}
+
 static void run_dir(const camp_run_params *p, const campaign *c, size_t i, size_t k, char *out, size_t len) {
   snprintf(out, len, "%s/%s/seed-%llu", p->dir, c->cases[i].name, (unsigned long long)c->seeds[k]);
 }
@@ -61,6 +66,8 @@ static int write_inputs(const campaign *c, const camp_run_params *p, char err[CA
         if (fputs(y, f) < 0) e = -errno;
         if (fclose(f) != 0 && !e) e = -errno;
       }
+      snprintf(path, sizeof path, "%s/summary.json", dir); /* a previous campaign's (--force) */
+      if (!e && unlink(path) != 0 && errno != ENOENT) e = -errno;
       free(y);
       if (e) {
         snprintf(err, CAMP_ERR_LEN, "swarmdock: %.900s: cannot write (%s)", dir, strerror(-e));
@@ -76,14 +83,14 @@ typedef struct slot {
   double t0_s;
 } slot;
 
-/* Start run index idx; its pid, or -1. */
-static pid_t start(const campaign *c, const camp_run_params *p, size_t idx) {
+/* Start run index idx in job slot j; its pid, or -1. */
+static pid_t start(const campaign *c, const camp_run_params *p, size_t idx, unsigned j) {
   const size_t i = idx / c->n_seeds, k = idx % c->n_seeds;
   char dir[PATH_MAX - 16], in[PATH_MAX], out[PATH_MAX], dom[16];
   run_dir(p, c, i, k, dir, sizeof dir);
   snprintf(in, sizeof in, "%s/input.yaml", dir);
   snprintf(out, sizeof out, "%s/output.txt", dir);
-  snprintf(dom, sizeof dom, "%u", p->domain);
+  snprintf(dom, sizeof dom, "%u", camp_domain_of(p->domain, c->n_agents, j));
   char *argv[] = {"swarmdock", "run", in, "--out", dir, "--force", "--quiet", "--domain", dom,
                   p->no_plots ? "--no-plots" : NULL, NULL};
   if (p->log) fflush(p->log);
@@ -153,7 +160,7 @@ int camp_run(const campaign *c, const camp_run_params *p, camp_result *res, int 
       const size_t idx = (next % c->n_cases) * c->n_seeds + next / c->n_cases;
       unsigned j = 0;
       while (sl[j].pid > 0) j++;
-      const pid_t pid = start(c, p, idx);
+      const pid_t pid = start(c, p, idx, j);
       next++;
       if (pid < 0) {
         res[idx].state = CAMP_RUN_DONE; /* could not be started: not run */

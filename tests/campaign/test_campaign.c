@@ -406,6 +406,15 @@ static void tables(void) {
   camp_free(&c);
 }
 
-SD_TEST_MAIN(SD_CASE(file_errors), SD_CASE(file_missing_scenario), SD_CASE(sweep_expansion),
+/* Runs at once share the base domain while their participants fit. */
+static void domains(void) {
+  for (unsigned j = 0; j < 12; j++) SD_CHECK(camp_domain_of(60, 6, j) == 60); /* 12 hexagons: 96 participants */
+  SD_CHECK(camp_domain_of(60, 6, 12) == 61 && camp_domain_of(60, 6, 24) == 62);
+  SD_CHECK(camp_domain_of(60, 54, 0) == 60 && camp_domain_of(60, 54, 1) == 61); /* 56 each: one per domain */
+  SD_CHECK(camp_domain_of(60, 500, 3) == 63);
+  SD_CHECK(camp_domain_of(0, 1, 32) == 0);
+}
+
+SD_TEST_MAIN(SD_CASE(domains), SD_CASE(file_errors), SD_CASE(file_missing_scenario), SD_CASE(sweep_expansion),
              SD_CASE(build_inserts_and_faults), SD_CASE(wilson_interval), SD_CASE(quantiles),
              SD_CASE(stats_per_case), SD_CASE(read_run_dir), SD_CASE(json_reader), SD_CASE(tables))
