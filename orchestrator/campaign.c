@@ -982,9 +982,44 @@ int camp_build(const campaign *c, size_t i, uint64_t seed, char **yaml, char err
   return build(c, i, seed, yaml, NULL, NULL, NULL, err);
 }
 
+/* Where line `line` of the built text came from: the first node on it, or
+ * the first there that a patch put in (`duration_s: -5`: the key is the
+ * base's, the value the campaign's).  0 when no node starts there. */
+static int locate(const campaign *c, yaml_document_t *d, const camp_origin *org, size_t n_org, const camp_patch *pt,
+                  const char *origin, size_t line, const char **file, size_t *fline, const camp_patch **pp) {
+  size_t id = 0;
+  for (yaml_node_t *n = d->nodes.start; n < d->nodes.top; n++) {
+    const size_t k = (size_t)(n - d->nodes.start) + 1;
+    if (n->start_mark.line + 1 != line || k >= n_org) continue;
+    if (!id) id = k;
+    if (org[k].patch >= 0) {
+      id = k;
+      break;
+    }
+  }
+  if (!id) return 0;
+  const camp_origin *o = &org[id];
+  *pp = o->patch >= 0 ? &pt[o->patch] : NULL;
+  if (o->src == SRC_BASE) {
+    *file = c->scenario;
+    *fline = o->line;
+  } else if (o->src == SRC_CAMPAIGN) {
+    *file = c->path;
+    *fline = o->line;
+  } else if (*pp && (*pp)->node) { /* a key a patch inserted: the patch's line */
+    *file = c->path;
+    *fline = line_of(node_at(&c->priv->cdoc, (*pp)->node));
+  } else {                         /* the seed: the built file itself */
+    *file = origin;
+    *fline = line;
+  }
+  return 1;
+}
+
 /* Re-address a scenario error line "ORIGIN:L: PATH: ..." of the built text
- * to the file and line the offending node came from, and its path to the
- * campaign file's key path when it came from there. */
+ * to the file and line the offending node came from, its path to the
+ * campaign file's key path when it came from there, and each "line N" the
+ * message names to where that line came from. */
 static void readdress(const campaign *c, const char *case_name, const char *text, const char *origin,
                       const camp_origin *org, size_t n_org, const camp_patch *pt, const char *serr,
                       char err[CAMP_ERR_LEN]) {
@@ -1003,39 +1038,47 @@ static void readdress(const campaign *c, const char *case_name, const char *text
     yaml_parser_delete(&p);
     return;
   }
-  /* the first node on that line, or the first there that a patch put in
-   * (`duration_s: -5`: the key is the base's, the value the campaign's) */
-  size_t id = 0;
-  for (yaml_node_t *n = d.nodes.start; n < d.nodes.top; n++) {
-    const size_t k = (size_t)(n - d.nodes.start) + 1;
-    if (n->start_mark.line + 1 != line || k >= n_org) continue;
-    if (!id) id = k;
-    if (org[k].patch >= 0) {
-      id = k;
-      break;
+  const char *file;
+  size_t fline;
+  const camp_patch *pp;
+  if (locate(c, &d, org, n_org, pt, origin, line, &file, &fline, &pp)) {
+    char msg[CAMP_ERR_LEN];
+    size_t o = 0;
+    /* the path: the campaign's key path when a patch put the value there */
+    const char *q = rest;
+    if (pp && file == c->path && rest[0] == ' ') {
+      const size_t sl = strlen(pp->spath);
+      if (!strncmp(rest + 1, pp->spath, sl) && (rest[1 + sl] == ':' || rest[1 + sl] == '.' || rest[1 + sl] == '[')) {
+        o = (size_t)snprintf(msg, sizeof msg, " %s", pp->cpath);
+        q = rest + 1 + sl;
+      }
     }
+    /* the message, each "line N" re-addressed */
+    while (*q && o + 1 < sizeof msg) {
+      if (!strncmp(q, "line ", 5) && q[5] >= '0' && q[5] <= '9' && (q == rest || q[-1] == '(' || q[-1] == ' ')) {
+        const unsigned long n = strtoul(q + 5, &end, 10);
+        const char *rf;
+        size_t rl;
+        const camp_patch *rp;
+        if (locate(c, &d, org, n_org, pt, origin, n, &rf, &rl, &rp)) {
+          if (rf == file)
+            o += (size_t)snprintf(msg + o, sizeof msg - o, "line %zu", rl);
+          else
+            o += (size_t)snprintf(msg + o, sizeof msg - o, "line %zu of %.300s", rl, rf);
+          q = end;
+          continue;
+        }
+      }
+      msg[o++] = *q++;
+    }
+    msg[o < sizeof msg ? o : sizeof msg - 1] = '\0';
+    if (file == c->scenario) /* the base scenario's node: the case says which run found it wrong */
+      snprintf(err, CAMP_ERR_LEN, "%.300s:%zu:%.500s (in case %.150s)", file, fline, msg, case_name);
+    else
+      snprintf(err, CAMP_ERR_LEN, "%.400s:%zu:%.560s", file, fline, msg);
   }
   yaml_document_delete(&d);
   yaml_parser_delete(&p);
-  if (!id || id >= n_org) return;
-  const camp_origin *o = &org[id];
-  if (o->src == SRC_BASE) { /* the base scenario's node: the case says which run found it wrong */
-    snprintf(err, CAMP_ERR_LEN, "%.400s:%zu:%.400s (in case %s)", c->scenario, o->line, rest, case_name);
-    return;
-  }
-  size_t cline = o->line;
-  const camp_patch *pp = o->patch >= 0 ? &pt[o->patch] : NULL;
-  if (o->src == SRC_TEXT && pp && pp->node) cline = line_of(node_at(&c->priv->cdoc, pp->node));
-  char path_rest[CAMP_ERR_LEN];
-  snprintf(path_rest, sizeof path_rest, "%s", rest);
-  if (pp && rest[0] == ' ') {
-    const size_t sl = strlen(pp->spath);
-    const char *pth = rest + 1;
-    if (!strncmp(pth, pp->spath, sl) && (pth[sl] == ':' || pth[sl] == '.' || pth[sl] == '['))
-      snprintf(path_rest, sizeof path_rest, " %s%s", pp->cpath, pth + sl);
-  }
-  snprintf(err, CAMP_ERR_LEN, "%.400s:%zu:%.560s", o->src == SRC_TEXT && !(pp && pp->node) ? origin : c->path, cline,
-           path_rest);
 }
 
 int camp_check(const campaign *c, char err[CAMP_ERR_LEN]) {

@@ -119,6 +119,32 @@ static void file_errors(void) {
   expect_error(HEAD "cases:\n  - name: k\n    faults:\n      - {t: 5, kind: bogus, agent: 1}\n", 7, "cases[0].faults");
 }
 
+/* Errors in a case's faults (the scenario parser's, docs/scenario.md,
+ * Faults) at the campaign's line and key path; a line the message names
+ * re-addressed to the file it came from. */
+static void fault_errors(void) {
+  expect_error(HEAD "cases:\n  - {name: nominal, faults: []}\n  - name: k\n    faults:\n"
+                    "      - {t: 5, kind: kill, agent: 1}\n      - {t: 5, kind: kill, agent: 9}\n",
+               9, "cases[1].faults[1].agent: expected the id of an agent in agents, got 9");
+  char want[700];
+  snprintf(want, sizeof want,
+           "cases[0].faults[0].sensor: expected magnetometer, encoders or latches under navigation: truth "
+           "(line 5 of %s;",
+           at("base.yaml"));
+  expect_error(HEAD "cases:\n  - name: g\n    faults:\n"
+                    "      - {t: 1, kind: sensor, agent: 1, sensor: gnss, mode: bias, value: [1, 0, 0]}\n",
+               7, want);
+  /* the same case on estimated navigation (its own override) is valid */
+  campaign c;
+  char err[CAMP_ERR_LEN] = "";
+  const int r = load_check(HEAD "cases:\n  - name: g\n    override: {navigation: estimated}\n    faults:\n"
+                                "      - {t: 1, kind: sensor, agent: 1, sensor: gnss, mode: bias, value: [1, 0, 0]}\n",
+                           err, &c);
+  SD_CHECK(r == CAMP_OK);
+  if (r) fprintf(stderr, "%s\n", err);
+  camp_free(&c);
+}
+
 /* The scenario error of an entirely missing base file is its own line. */
 static void file_missing_scenario(void) {
   campaign c;
@@ -415,6 +441,6 @@ static void domains(void) {
   SD_CHECK(camp_domain_of(0, 1, 32) == 0);
 }
 
-SD_TEST_MAIN(SD_CASE(domains), SD_CASE(file_errors), SD_CASE(file_missing_scenario), SD_CASE(sweep_expansion),
+SD_TEST_MAIN(SD_CASE(domains), SD_CASE(file_errors), SD_CASE(file_missing_scenario), SD_CASE(fault_errors), SD_CASE(sweep_expansion),
              SD_CASE(build_inserts_and_faults), SD_CASE(wilson_interval), SD_CASE(quantiles),
              SD_CASE(stats_per_case), SD_CASE(read_run_dir), SD_CASE(json_reader), SD_CASE(tables))
