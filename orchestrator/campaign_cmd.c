@@ -23,7 +23,8 @@ void campaign_usage(FILE *f) {
           "                          [--domain D] [--no-plots] [--check]\n"
           "\n"
           "Runs every case of the campaign file with every seed, each a `swarmdock run` of\n"
-          "its own (its own discovery tag, on DDS domain D, default 0), at most J at once\n"
+          "its own (its own discovery tag, on DDS domain D, default 0, and the next ones\n"
+          "when the runs at once need more participants than one holds), at most J at once\n"
           "(default: the number of cores), and tabulates the outcomes into DIR (default\n"
           "runs/campaign-<name>/; a non-empty DIR needs --force): campaign.csv, .json, .md,\n"
           "plots/<case>.png, and DIR/<case>/seed-<n>/ per run.  --no-plots: no per-run\n"
@@ -159,6 +160,12 @@ int campaign_cmd(int argc, char **argv) {
     return REPORT_EXIT_OK;
   }
 
+  if (camp_domain_of(o.domain, c.n_agents, o.jobs - 1) > 232) {
+    fprintf(stderr, "swarmdock: --domain: %u runs of %zu agents at once need domains %u..%u (at most 232)\n", o.jobs,
+            c.n_agents, o.domain, camp_domain_of(o.domain, c.n_agents, o.jobs - 1));
+    camp_free(&c);
+    return REPORT_EXIT_USAGE;
+  }
   char dir[PATH_MAX / 2];
   if (o.out) snprintf(dir, sizeof dir, "%s", o.out);
   else snprintf(dir, sizeof dir, "runs/campaign-%s", c.name);
@@ -177,7 +184,7 @@ int campaign_cmd(int argc, char **argv) {
   snprintf(plots, sizeof plots, "%s/plots", dir);
   snprintf(logp, sizeof logp, "%s/campaign.log", dir);
   int e = mkdir_p(plots);
-  FILE *log = e ? NULL : fopen(logp, "w");
+  FILE *log = e ? NULL : fopen(logp, "we"); /* not inherited by the runs */
   if (!log) {
     fprintf(stderr, "swarmdock: %s: cannot create (%s)\n", dir, strerror(e ? -e : errno));
     camp_free(&c);
@@ -190,8 +197,8 @@ int campaign_cmd(int argc, char **argv) {
   if (n <= 0) snprintf(exe, sizeof exe, "%s", argv[0]);
   else exe[n] = '\0';
   const size_t total = c.n_cases * c.n_seeds;
-  fprintf(log, "swarmdock campaign %s -> %s: %zu cases x %zu seeds = %zu runs, %u at once, domain %u\n", o.file,
-          dir, c.n_cases, c.n_seeds, total, o.jobs, o.domain);
+  fprintf(log, "swarmdock campaign %s -> %s: %zu cases x %zu seeds = %zu runs, %u at once, domains %u..%u\n",
+          o.file, dir, c.n_cases, c.n_seeds, total, o.jobs, o.domain, camp_domain_of(o.domain, c.n_agents, o.jobs - 1));
   if (!o.quiet)
     fprintf(stderr, "[campaign] %s: %zu cases x %zu seeds = %zu runs, %u at once -> %s\n", c.name, c.n_cases,
             c.n_seeds, total, o.jobs, dir);
