@@ -1,6 +1,7 @@
 /* act.c — thruster and reaction-wheel saturation and accounting (act.h).
  *
- * Order inside act_step: saturate the thrust per body axis; saturate the
+ * Order inside act_step: the request per axis (the command, or a faulted
+ * actuator's 0 or stuck value); saturate the thrust per body axis; saturate the
  * wheel torque per body axis; cut the wheel torque that would take |h_i|
  * beyond capacity (so h_i ends exactly at capacity); integrate h; compute the
  * gyroscopic coupling; accumulate the accounting.
@@ -23,6 +24,24 @@
 static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
 void act_reset(act_state *s) { memset(s, 0, sizeof *s); }
+
+int act_set_fault(act_state *s, int unit, int axis, int mode, double value_N_or_Nm) {
+  if (s == NULL || unit < ACT_THRUSTER || unit > ACT_WHEEL || axis < 0 || axis > 2 ||
+      mode < ACT_FAULT_OK || mode > ACT_FAULT_STUCK || !isfinite(value_N_or_Nm))
+    return -1;
+  s->fault[unit][axis] = mode;
+  s->fault_value[unit][axis] = mode == ACT_FAULT_STUCK ? value_N_or_Nm : 0.0;
+  return 0;
+}
+
+/* What an actuator of one axis is asked for: the command, or its fault's. */
+static double faulted(const act_state *s, int unit, int axis, double cmd) {
+  switch (s->fault[unit][axis]) {
+  case ACT_FAULT_DEAD: return 0.0;
+  case ACT_FAULT_STUCK: return s->fault_value[unit][axis];
+  default: return cmd;
+  }
+}
 
 /* Shortest %g form that reads back as the same double ("0.2", not
  * "0.20000000000000001"; a value a hair above a limit still shows it). */
@@ -75,14 +94,16 @@ void act_step(act_state *s, const act_params *p, const act_cmd *cmd, const doubl
   int sat = 0;
   for (int i = 0; i < 3; i++) {
     /* Thrusters: one pair per axis, |F_i| <= thrust_max. */
-    const double f = clampd(cmd->force_B[i], -p->thrust_max_N, p->thrust_max_N);
-    if (f != cmd->force_B[i]) sat = 1;
+    const double f_req = faulted(s, ACT_THRUSTER, i, cmd->force_B[i]);
+    const double f = clampd(f_req, -p->thrust_max_N, p->thrust_max_N);
+    if (f != f_req) sat = 1;
     out->force_B[i] = f;
 
     /* Wheels: |tau_i| <= torque_max, then |h_i| <= capacity.  A wheel already
      * beyond capacity (only possible from a caller-set h_B) may still unload. */
-    double tau = clampd(cmd->torque_B[i], -p->torque_max_Nm, p->torque_max_Nm);
-    if (tau != cmd->torque_B[i]) sat = 1;
+    const double tau_req = faulted(s, ACT_WHEEL, i, cmd->torque_B[i]);
+    double tau = clampd(tau_req, -p->torque_max_Nm, p->torque_max_Nm);
+    if (tau != tau_req) sat = 1;
     const double h0 = s->h_B[i];
     double h1 = h0 - tau * dt;
     const double cap = fmax(p->wheel_capacity_Nms, fabs(h0));

@@ -12,9 +12,15 @@
  * Accounting (docs/outputs.md, `summary.json`): impulse per LVLH axis, max |F| per LVLH
  * and body axis, max |tau| per body axis, delta-v = \int |F|/m dt,
  * propellant = \sum_i \int |F_i| dt / (Isp g0), time with any axis saturated.
+ * Faults (act_set_fault; docs/physics.md, "Thrusters and reaction wheels"):
+ * a thruster pair or wheel of one axis dead (outputs 0 whatever is
+ * commanded) or stuck (holds a value within its limit whatever is
+ * commanded); the accounting counts what is output.
  */
 #ifndef SD_ACT_H
 #define SD_ACT_H
+
+#include <stdint.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -30,6 +36,19 @@ typedef struct act_params {
   double isp_s;
 } act_params;
 
+/* Fault modes of an actuator (act_set_fault, ehs_act_set_fault). */
+typedef enum act_fault_mode {
+  ACT_FAULT_OK = 0,    /* as commanded */
+  ACT_FAULT_DEAD = 1,  /* no output whatever is commanded */
+  ACT_FAULT_STUCK = 2  /* holds the fault's value whatever is commanded */
+} act_fault_mode;
+
+/* The actuators of one axis (act_set_fault). */
+typedef enum act_unit {
+  ACT_THRUSTER = 0,    /* the thruster pair along the axis */
+  ACT_WHEEL = 1        /* the wheel about it */
+} act_unit;
+
 typedef struct act_state {
   double h_B[3];             /* [N m s] wheel momentum, body axes */
   double impulse_L[3];       /* [N s] \int |F_i| dt, LVLH axes */
@@ -39,6 +58,8 @@ typedef struct act_state {
   double delta_v_mps;
   double propellant_kg;
   double saturated_s;        /* time during which any axis was limited */
+  int32_t fault[2][3];       /* [act_unit][body axis]: act_fault_mode */
+  double fault_value[2][3];  /* [N] or [N m]: a stuck actuator's output (before its limit) */
 } act_state;
 
 typedef struct act_cmd {
@@ -54,6 +75,12 @@ typedef struct act_out {
 } act_out;
 
 void act_reset(act_state *s);
+/* The fault of one axis's thruster pair or wheel from the next act_step on
+ * (ACT_FAULT_OK clears it).  A stuck one outputs value_N_or_Nm clamped to
+ * its limit (a wheel still stops at capacity: its speed cannot grow beyond
+ * it); a dead one 0 (a dead wheel keeps its momentum).  0, or -1 for a
+ * unit, axis or mode out of range or a value not finite. */
+int act_set_fault(act_state *s, int unit, int axis, int mode, double value_N_or_Nm);
 /* A command the world must refuse (docs/architecture.md, "Lost, rejoined, rejected, safe"): NaN/inf in any
  * component, or any component beyond 10x its limit.  Returns 0 when the
  * command is acceptable, else a static one-line reason ("force_B[1] is NaN",

@@ -4,7 +4,8 @@
  * Order inside ehs_act_step: the bar position y from the measured extension
  * (inverse of paper eq. 1, x clamped into the stroke so a hair past an end
  * stop still maps); the bar rate y_dot = x_dot / (dx/dy); the requests
- * (cmd, or the brake's -K q_dot when braked); saturation per drive; the
+ * (cmd, or the brake's -K q_dot when braked; a faulted drive's 0 or stuck
+ * value instead); saturation per drive; the
  * generalized efforts handed to the physics (drive + friction); the
  * accounting.
  *
@@ -53,6 +54,28 @@ void ehs_act_default_params(ehs_act_params *p, double f_y_max_N, double tau_max_
 
 void ehs_act_reset(ehs_act_state *s) { memset(s, 0, sizeof *s); }
 
+int ehs_act_set_fault(ehs_act_state *s, int drive, int mode, double value) {
+  if (s == NULL || drive < EHS_DRIVE_J1 || drive > EHS_DRIVE_J3 || mode < ACT_FAULT_OK ||
+      mode > ACT_FAULT_STUCK || !isfinite(value))
+    return -1;
+  s->fault[drive] = mode;
+  s->fault_value[drive] = mode == ACT_FAULT_STUCK ? value : 0.0;
+  return 0;
+}
+
+int ehs_act_faulted(const ehs_act_state *s) {
+  return s->fault[0] != ACT_FAULT_OK || s->fault[1] != ACT_FAULT_OK || s->fault[2] != ACT_FAULT_OK;
+}
+
+/* A drive's request under its fault: 0 dead, the value stuck. */
+static double drive_req(const ehs_act_state *s, int drive, double req) {
+  switch (s->fault[drive]) {
+  case ACT_FAULT_DEAD: return 0.0;
+  case ACT_FAULT_STUCK: return s->fault_value[drive];
+  default: return req;
+  }
+}
+
 void ehs_act_step(ehs_act_state *s, const ehs_act_params *p, const ehs_act_cmd *cmd,
                   const ehs_act_joint *j, double dt, ehs_act_out *out) {
   const ehs_geom *g = &p->geom;
@@ -68,8 +91,11 @@ void ehs_act_step(ehs_act_state *s, const ehs_act_params *p, const ehs_act_cmd *
      * there: the hold point follows a joint still moving faster than
      * 1 mrad/s (1 mm/s) */
     const double q[3] = {j->q3, j->q2, x}, qd[3] = {j->q3d, j->q2d, j->xd};
+    /* (a faulted drive holds nothing: its hold point follows the joint, so
+     * the brake takes it where it is once the fault clears) */
+    static const int drive_of[3] = {EHS_DRIVE_J3, EHS_DRIVE_J2, EHS_DRIVE_J1};
     for (int i = 0; i < 3; i++)
-      if (!s->holding || fabs(qd[i]) > 1e-3) s->hold[i] = q[i];
+      if (!s->holding || fabs(qd[i]) > 1e-3 || s->fault[drive_of[i]] != ACT_FAULT_OK) s->hold[i] = q[i];
     s->holding = 1;
     /* lower bounds of the effective mass: the extension's m_x; for J2/J3
      * the folded boom about C, I_min = m_tip (x_f/2)^2 + m_links x_f^2/12
@@ -89,6 +115,9 @@ void ehs_act_step(ehs_act_state *s, const ehs_act_params *p, const ehs_act_cmd *
     t2_req = cmd->tau2_Nm;
     t3_req = cmd->tau3_Nm;
   }
+  f_req = drive_req(s, EHS_DRIVE_J1, f_req);
+  t2_req = drive_req(s, EHS_DRIVE_J2, t2_req);
+  t3_req = drive_req(s, EHS_DRIVE_J3, t3_req);
   int saturated = 0;
   out->f_y_N = sat(f_req, p->f_y_max_N, &saturated);
   out->tau2_Nm = sat(t2_req, p->tau_max_Nm, &saturated);

@@ -14,6 +14,12 @@
  *     and every drive saturated at its limit, so a hold slips only when the
  *     load beats the drive (near the folded end the bar holds at most
  *     F_y,max / |dx/dy| ~ 0.02 N along the boom).
+ * Faults (ehs_act_set_fault; docs/physics.md, "EHS drives, friction and
+ *     brakes"): a drive dead gives no effort at all, commanded or braked
+ *     (the brake is the drive's own hold): its joint is free but for its
+ *     friction; a drive stuck holds its value (clamped to its limit)
+ *     whatever is commanded, braked included.  A faulted port never freezes
+ *     (ehs_act_faulted; plant.h).
  * Accounting per port: max |F_y|, |tau2|, |tau3|; mechanical power of the
  *     three drives P = F_y y_dot + tau2 q2_dot + tau3 q3_dot; its peak |P|
  *     and energy \int |P| dt (what a power budget must supply: braking
@@ -22,6 +28,7 @@
 #ifndef SD_EHS_ACT_H
 #define SD_EHS_ACT_H
 
+#include "act.h"
 #include "ehs_geom.h"
 
 #ifdef __cplusplus
@@ -43,7 +50,16 @@ typedef struct ehs_act_state {
   double max_f_y_N, max_tau2_Nm, max_tau3_Nm;
   double max_power_W, energy_J;
   double saturated_s;        /* time with a drive at its limit */
+  int32_t fault[3];          /* [ehs_drive]: act_fault_mode */
+  double fault_value[3];     /* a stuck drive's effort: J1 F_y [N], J2, J3 [N m] */
 } ehs_act_state;
+
+/* The drives of a port (ehs_act_set_fault). */
+typedef enum ehs_drive {
+  EHS_DRIVE_J1 = 0,          /* the bar drive, F_y */
+  EHS_DRIVE_J2 = 1,
+  EHS_DRIVE_J3 = 2
+} ehs_drive;
 
 typedef struct ehs_act_cmd {
   int braked;                /* 1: hold the joints (safe) */
@@ -65,6 +81,12 @@ typedef struct ehs_act_out {
 
 void ehs_act_default_params(ehs_act_params *p, double f_y_max_N, double tau_max_Nm, double dt_s);
 void ehs_act_reset(ehs_act_state *s);
+/* The fault of one drive from the next step on (ACT_FAULT_OK clears it):
+ * ACT_FAULT_DEAD or ACT_FAULT_STUCK with value in N (J1) or N m.  0, or -1
+ * for a drive or mode out of range or a value not finite. */
+int ehs_act_set_fault(ehs_act_state *s, int drive, int mode, double value);
+/* 1 when any drive of the port has a fault in force. */
+int ehs_act_faulted(const ehs_act_state *s);
 /* A request the world must refuse (docs/architecture.md, "Lost, rejoined, rejected, safe"): NaN/inf, or beyond
  * 10x a limit, in any of the n ports' efforts.  0 when acceptable, else a
  * one-line reason ("ehs[0].f_y_N is NaN") in why[len]. */

@@ -73,7 +73,10 @@ static void step_ehs(plant *s, const plant_params *p, const plant_in *in, const 
     phys_get_ehs_pose(in->phys, i, k, &es[k]);
     const int at_rest = fabs(es[k].q3d) < PLANT_FREEZE_RATE && fabs(es[k].q2d) < PLANT_FREEZE_RATE &&
                         fabs(es[k].xd) < PLANT_FREEZE_RATE;
-    if (cmd[k].braked && at_rest && !((latched >> k) & 1u)) want |= 1u << k;
+    /* a faulted drive does not hold as the brake does (dead: free; stuck:
+     * its effort acts), so its port stays on its links */
+    if (cmd[k].braked && at_rest && !((latched >> k) & 1u) && !ehs_act_faulted(&sl->ehs_as[k]))
+      want |= 1u << k;
   }
   if (want != was) {
     const int r = phys_freeze_ports(in->phys, i, want);
@@ -162,6 +165,21 @@ uint64_t plant_digest(const plant *s, uint64_t h) {
       h = wdigest_i64(h, e->holding);
       for (int k = 0; k < 3; k++) h = wdigest_double(h, e->hold[k]);
     }
+    /* the faults in force only: a run without faults hashes none */
+    for (int u = 0; u < 2; u++)
+      for (int k = 0; k < 3; k++)
+        if (a->as.fault[u][k] != ACT_FAULT_OK) {
+          h = wdigest_i64(h, 10 * u + k);
+          h = wdigest_i64(h, a->as.fault[u][k]);
+          h = wdigest_double(h, a->as.fault_value[u][k]);
+        }
+    for (int q = 0; q < VEH_MAX_EHS_PORTS; q++)
+      for (int d = 0; d < 3; d++)
+        if (a->ehs_as[q].fault[d] != ACT_FAULT_OK) {
+          h = wdigest_i64(h, 100 + 10 * q + d);
+          h = wdigest_i64(h, a->ehs_as[q].fault[d]);
+          h = wdigest_double(h, a->ehs_as[q].fault_value[d]);
+        }
   }
   return h;
 }

@@ -295,6 +295,130 @@ static void ehs_act_accounting(void) {
   SD_CHECK_NEAR(s.saturated_s, 100 * DT, 1e-12);
 }
 
+/* A dead thruster axis outputs nothing while commanded (the others as
+ * commanded), and the propellant counts what is output; a stuck one holds
+ * its value whatever is commanded, beyond its limit clamped and counted
+ * saturated; cleared, the command again. */
+static void act_fault_thrusters(void) {
+  const act_params p = bus_params();
+  act_state s;
+  act_reset(&s);
+  act_out o;
+  SD_CHECK(act_set_fault(&s, ACT_THRUSTER, 1, ACT_FAULT_DEAD, 0.0) == 0);
+  const act_cmd c = {{0.05, 0.08, -0.03}, {0, 0, 0}};
+  const int n = 200;
+  for (int k = 0; k < n; k++) {
+    act_step(&s, &p, &c, k_q_identity, k_w_zero, DT, &o);
+    SD_CHECK(o.force_B[0] == 0.05 && o.force_B[1] == 0.0 && o.force_B[2] == -0.03 && o.saturated == 0);
+  }
+  const double flow = (0.05 + 0.03) * n * DT / (p.isp_s * ACT_G0);
+  printf("thruster y dead: force (%g, %g, %g) N commanded (0.05, 0.08, -0.03); propellant %.6g kg = %.6g\n",
+         o.force_B[0], o.force_B[1], o.force_B[2], s.propellant_kg, flow);
+  SD_CHECK_NEAR(s.propellant_kg, flow, 1e-12 * flow);
+  SD_CHECK(s.max_force_B[1] == 0.0 && s.impulse_L[1] == 0.0);
+  /* stuck at 0.06 N on x whatever is commanded (nothing, or the opposite) */
+  act_reset(&s);
+  SD_CHECK(act_set_fault(&s, ACT_THRUSTER, 0, ACT_FAULT_STUCK, 0.06) == 0);
+  const act_cmd c0 = {{0, 0, 0}, {0, 0, 0}}, cn = {{-0.1, 0, 0}, {0, 0, 0}};
+  for (int k = 0; k < n; k++) {
+    act_step(&s, &p, k % 2 ? &c0 : &cn, k_q_identity, k_w_zero, DT, &o);
+    SD_CHECK(o.force_B[0] == 0.06 && o.saturated == 0);
+  }
+  SD_CHECK_NEAR(s.propellant_kg, 0.06 * n * DT / (p.isp_s * ACT_G0), 1e-15);
+  SD_CHECK_NEAR(s.delta_v_mps, 0.06 / p.mass_kg * n * DT, 1e-12);
+  /* beyond the limit: held at the limit, saturated */
+  SD_CHECK(act_set_fault(&s, ACT_THRUSTER, 0, ACT_FAULT_STUCK, -0.5) == 0);
+  act_step(&s, &p, &c0, k_q_identity, k_w_zero, DT, &o);
+  SD_CHECK(o.force_B[0] == -0.1 && o.saturated == 1);
+  /* cleared */
+  SD_CHECK(act_set_fault(&s, ACT_THRUSTER, 0, ACT_FAULT_OK, 0.0) == 0);
+  act_step(&s, &p, &c, k_q_identity, k_w_zero, DT, &o);
+  SD_CHECK(o.force_B[0] == 0.05 && o.force_B[1] == 0.08);
+  /* bad arguments */
+  SD_CHECK(act_set_fault(&s, 2, 0, ACT_FAULT_DEAD, 0.0) < 0 && act_set_fault(&s, ACT_WHEEL, 3, 1, 0.0) < 0);
+  SD_CHECK(act_set_fault(&s, ACT_WHEEL, 0, 3, 0.0) < 0 && act_set_fault(&s, ACT_WHEEL, 0, 2, NAN) < 0);
+}
+
+/* A stuck wheel holds its torque on the bus whatever is commanded, and its
+ * momentum integrates it (dh/dt = -tau) until capacity stops it; a dead
+ * wheel gives no torque and keeps its momentum. */
+static void act_fault_wheels(void) {
+  const act_params p = bus_params();
+  act_state s;
+  act_reset(&s);
+  act_out o;
+  const double tau = 0.05;
+  SD_CHECK(act_set_fault(&s, ACT_WHEEL, 2, ACT_FAULT_STUCK, tau) == 0);
+  const act_cmd c = {{0, 0, 0}, {0.01, 0.0, -0.2}};
+  int k = 0, cut_at = -1;
+  for (; k < 1200; k++) {
+    act_step(&s, &p, &c, k_q_identity, k_w_zero, DT, &o);
+    if (o.torque_B[2] != tau && cut_at < 0) cut_at = k;
+    if (cut_at < 0) SD_CHECK_NEAR(s.h_B[2], -tau * (k + 1) * DT, 1e-12);
+    SD_CHECK(o.torque_B[0] == 0.01);
+  }
+  /* 0.5 N m s at 0.05 N m: 10 s, step 2000 > 1200: never cut */
+  printf("wheel z stuck at %.3g N m (commanded -0.2): h_z %.6g N m s after %.1f s (= -tau t %.6g)\n", tau,
+         s.h_B[2], k * DT, -tau * k * DT);
+  SD_CHECK(cut_at < 0 && s.max_torque_B[2] == tau);
+  /* run on to capacity: the torque is cut there, the wheel at -capacity */
+  for (; k < 2200; k++) act_step(&s, &p, &c, k_q_identity, k_w_zero, DT, &o);
+  SD_CHECK(s.h_B[2] == -p.wheel_capacity_Nms && o.torque_B[2] == 0.0 && o.saturated == 1);
+  /* dead: no torque, momentum kept */
+  const double h0 = s.h_B[2];
+  SD_CHECK(act_set_fault(&s, ACT_WHEEL, 2, ACT_FAULT_DEAD, 0.0) == 0);
+  const act_cmd cu = {{0, 0, 0}, {0, 0, -0.1}}; /* would unload */
+  for (int j = 0; j < 100; j++) {
+    act_step(&s, &p, &cu, k_q_identity, k_w_zero, DT, &o);
+    SD_CHECK(o.torque_B[2] == 0.0 && s.h_B[2] == h0);
+  }
+}
+
+/* EHS drives: a dead one gives no effort, commanded or braked (the joint
+ * is free but for its friction); a stuck one holds its value whatever is
+ * commanded, braked included; the other drives of the port unaffected. */
+static void ehs_act_fault_drives(void) {
+  ehs_act_params p;
+  ehs_act_default_params(&p, 20.0, 0.2, DT);
+  ehs_act_state s, t;
+  ehs_act_reset(&s);
+  ehs_act_reset(&t); /* a fault-free twin */
+  ehs_act_out o, ot;
+  const ehs_act_joint j = joint_at(2.0, 0.01, 0.05, -0.03);
+  SD_CHECK(ehs_act_set_fault(&s, EHS_DRIVE_J2, ACT_FAULT_DEAD, 0.0) == 0);
+  SD_CHECK(ehs_act_faulted(&s) && !ehs_act_faulted(&t));
+  const ehs_act_cmd c = {0, 5.0, 0.1, -0.1}, cb = {1, 0, 0, 0};
+  ehs_act_step(&s, &p, &c, &j, DT, &o);
+  ehs_act_step(&t, &p, &c, &j, DT, &ot);
+  SD_CHECK(o.tau2_Nm == 0.0 && o.tau2_total_Nm == -p.c_q * j.q2d && o.f_y_N == 5.0 && o.tau3_Nm == -0.1);
+  ehs_act_step(&s, &p, &cb, &j, DT, &o);
+  ehs_act_step(&t, &p, &cb, &j, DT, &ot);
+  printf("J2 dead, braked: tau2 %g (twin's brake %.4g), tau3 %.4g = twin's %.4g\n", o.tau2_Nm, ot.tau2_Nm,
+         o.tau3_Nm, ot.tau3_Nm);
+  SD_CHECK(o.tau2_Nm == 0.0 && ot.tau2_Nm != 0.0 && o.tau3_Nm == ot.tau3_Nm && o.f_y_N == ot.f_y_N);
+  /* J1 stuck at -3 N: commanded and braked alike */
+  ehs_act_reset(&s);
+  SD_CHECK(ehs_act_set_fault(&s, EHS_DRIVE_J1, ACT_FAULT_STUCK, -3.0) == 0);
+  ehs_act_step(&s, &p, &c, &j, DT, &o);
+  SD_CHECK(o.f_y_N == -3.0 && o.tau2_Nm == 0.1);
+  ehs_act_step(&s, &p, &cb, &j, DT, &o);
+  SD_CHECK(o.f_y_N == -3.0);
+  double y;
+  SD_CHECK(ehs_y_of_x(&p.geom, 2.0, &y) == 0);
+  SD_CHECK(s.max_f_y_N == 3.0);
+  /* J3 stuck beyond its limit: held at the limit, saturated */
+  SD_CHECK(ehs_act_set_fault(&s, EHS_DRIVE_J3, ACT_FAULT_STUCK, 1.0) == 0);
+  ehs_act_step(&s, &p, &c, &j, DT, &o);
+  SD_CHECK(o.tau3_Nm == 0.2 && o.saturated == 1);
+  SD_CHECK(ehs_act_set_fault(&s, 3, ACT_FAULT_DEAD, 0.0) < 0 && ehs_act_set_fault(&s, 0, 3, 0.0) < 0);
+  /* cleared: a fault-free drive again */
+  SD_CHECK(ehs_act_set_fault(&s, EHS_DRIVE_J1, ACT_FAULT_OK, 0.0) == 0 &&
+           ehs_act_set_fault(&s, EHS_DRIVE_J3, ACT_FAULT_OK, 0.0) == 0 && !ehs_act_faulted(&s));
+  ehs_act_step(&s, &p, &c, &j, DT, &o);
+  SD_CHECK(o.f_y_N == 5.0 && o.tau3_Nm == -0.1);
+}
+
 SD_TEST_MAIN(SD_CASE(act_saturation), SD_CASE(act_wheel_capacity), SD_CASE(act_accounting),
              SD_CASE(act_validation), SD_CASE(ehs_act_saturation), SD_CASE(ehs_act_friction_power),
-             SD_CASE(ehs_act_accounting))
+             SD_CASE(ehs_act_accounting), SD_CASE(act_fault_thrusters), SD_CASE(act_fault_wheels),
+             SD_CASE(ehs_act_fault_drives))
