@@ -65,6 +65,8 @@ int eff_init(eff *s, const eff_params *p) {
       mag_coil_init(&a->port[q].coil, &p->cp, 0);
       a->port[q].latch_id = -1;
       a->port[q].latch_peer_port = -1;
+      a->port[q].mag_scale = 1.0;
+      a->port[q].inhibit_peer_port = -1;
     }
     for (int q = 0; q < a->n_ehs; q++, k++) {
       s->tip_agent[k] = i;
@@ -116,6 +118,8 @@ void eff_tip_now(const eff *s, const eff_params *p, const phys_world *phys, int 
   d->depth_m = EFF_MAG_DEPTH_M;
   memcpy(d->v_W, es.tip_v_W, sizeof d->v_W);
   d->m_Am2 = mag_coil_moment(&p->cp, pol, a->port[q].coil.i_A);
+  if (a->port[q].mag_fault == EFF_MAG_DEAD || a->port[q].mag_fault == EFF_MAG_WEAK)
+    d->m_Am2 *= a->port[q].mag_scale;
   d->m_perm_Am2 = p->cp.m_perm_Am2;
 }
 
@@ -130,7 +134,7 @@ int eff_magnets(eff *s, const eff_params *p, phys_world *phys,
   for (size_t i = 0; i < s->n; i++) {
     eff_agent *a = &s->agent[i];
     for (int q = 0; q < a->n_ehs; q++) {
-      const mag_coil_cmd cmd = {1, coil_A[i][q]};
+      const mag_coil_cmd cmd = {1, a->port[q].mag_fault == EFF_MAG_STUCK_ON ? p->cp.i_max_A : coil_A[i][q]};
       int r = mag_coil_step(&a->port[q].coil, &p->cp, &cmd, t_end_ns, &a->port[q].coil_out);
       if (r < 0) {
         snprintf(s->why, sizeof s->why, "agent %d port %d coil: %s", a->id, q, mag_strerror(r));
@@ -138,6 +142,7 @@ int eff_magnets(eff *s, const eff_params *p, phys_world *phys,
       }
     }
   }
+  s->t_ns = t_end_ns;
   if (s->n_tips == 0) return 0;
   for (int k = 0; k < s->n_tips; k++) {
     dock_tip d;
@@ -232,9 +237,10 @@ static void check_latches(eff *s, const eff_params *p, phys_world *phys, const w
         wev_emit_pair(out, WEV_BREAKAWAY, sa->id, pa, sb->id, pb,
                       "load %.3g N at the %.3g N holding limit (moment %.3g N m)", F, p->dp.hold_N, M);
       } else if (dock_released(&p->dp, &ta, &tb)) {
+        const int faulted = xa->mag_fault != EFF_MAG_OK || xb->mag_fault != EFF_MAG_OK;
         drop_latch(s, phys, a, pa);
-        wev_emit_pair(out, WEV_UNLATCH, sa->id, pa, sb->id, pb,
-                      "magnet cancelled (moments %.3g, %.3g A m^2)", ta.m_Am2, tb.m_Am2);
+        wev_emit_pair(out, WEV_UNLATCH, sa->id, pa, sb->id, pb, "magnet %s (moments %.3g, %.3g A m^2)",
+                      faulted ? "fault" : "cancelled", ta.m_Am2, tb.m_Am2);
       }
     }
   }
@@ -250,6 +256,10 @@ static int check_captures(eff *s, const eff_params *p, phys_world *phys, const w
     const int pa = s->tip_port[ka], pb = s->tip_port[kb];
     eff_agent *sa = &s->agent[a], *sb = &s->agent[b];
     if (sa->port[pa].latch_id >= 0 || sb->port[pb].latch_id >= 0) continue;
+    const eff_port *ia = &sa->port[pa], *ib = &sb->port[pb];
+    if ((ia->inhibit_peer == sb->id && ia->inhibit_peer_port == pb && s->t_ns < ia->inhibit_until_ns) ||
+        (ib->inhibit_peer == sa->id && ib->inhibit_peer_port == pa && s->t_ns < ib->inhibit_until_ns))
+      continue; /* a release fault's inhibit */
     dock_tip ta, tb;
     eff_tip_now(s, p, phys, ka, &ta, 0);
     eff_tip_now(s, p, phys, kb, &tb, 0);
@@ -340,6 +350,45 @@ int eff_after_step(eff *s, const eff_params *p, phys_world *phys, const wev_sink
   return 0;
 }
 
+int eff_set_magnet_fault(eff *s, const eff_params *p, size_t i, int k, int mode, double factor) {
+  if (s == NULL || p == NULL || i >= s->n || k < 0 || k >= s->agent[i].n_ehs || mode < EFF_MAG_OK ||
+      mode > EFF_MAG_STUCK_ON || (mode == EFF_MAG_WEAK && !(factor >= 0.0 && factor <= 1.0)))
+    return EFF_EINVAL;
+  eff_port *x = &s->agent[i].port[k];
+  x->mag_fault = mode;
+  x->mag_scale = mode == EFF_MAG_DEAD ? 0.0 : mode == EFF_MAG_WEAK ? factor : 1.0;
+  return 0;
+}
+
+int eff_release(eff *s, phys_world *phys, size_t i, int k, int64_t t_ns, double inhibit_s,
+                const wev_sink *out, int *opened) {
+  if (opened) *opened = 0;
+  if (s == NULL || phys == NULL || i >= s->n || k < 0 || k >= s->agent[i].n_ehs ||
+      !(inhibit_s >= 0.0 && inhibit_s < 1e9))
+    return EFF_EINVAL;
+  eff_agent *a = &s->agent[i];
+  eff_port *x = &a->port[k];
+  if (x->latch_id < 0) return 0; /* nothing to open */
+  const int32_t peer = x->latch_peer;
+  const int pq = x->latch_peer_port;
+  const size_t j = agent_index(s, peer);
+  drop_latch(s, phys, i, k);
+  const int64_t until = t_ns + (int64_t)llround(inhibit_s * 1e9);
+  x->inhibit_peer = peer;
+  x->inhibit_peer_port = pq;
+  x->inhibit_until_ns = until;
+  if (j < s->n && pq >= 0) {
+    eff_port *y = &s->agent[j].port[pq];
+    y->inhibit_peer = a->id;
+    y->inhibit_peer_port = k;
+    y->inhibit_until_ns = until;
+  }
+  if (opened) *opened = 1;
+  wev_emit_pair(out, WEV_UNLATCH, a->id, k, peer, pq,
+                "release fault: latch opened, no capture of the two for %.3g s", inhibit_s);
+  return 0;
+}
+
 void eff_tick_reset(eff *s) {
   for (size_t i = 0; i < s->n; i++)
     for (int q = 0; q < VEH_MAX_EHS_PORTS; q++) s->agent[i].port[q].latch_impulse_Ns = 0.0;
@@ -356,6 +405,18 @@ uint64_t eff_digest(const eff *s, uint64_t h) {
       h = wdigest_i64(h, x->latch_peer);
       h = wdigest_i64(h, x->latch_peer_port);
       h = wdigest_double(h, x->latch_slip_s);
+      /* faults and inhibits in force only: a run without faults hashes none */
+      if (x->mag_fault != EFF_MAG_OK) {
+        h = wdigest_i64(h, 1000 + q);
+        h = wdigest_i64(h, x->mag_fault);
+        h = wdigest_double(h, x->mag_scale);
+      }
+      if (x->inhibit_peer != 0 && s->t_ns < x->inhibit_until_ns) {
+        h = wdigest_i64(h, 2000 + q);
+        h = wdigest_i64(h, x->inhibit_peer);
+        h = wdigest_i64(h, x->inhibit_peer_port);
+        h = wdigest_i64(h, x->inhibit_until_ns);
+      }
     }
     h = wdigest_i64(h, a->latched);
     h = wdigest_i64(h, a->collisions);

@@ -63,6 +63,14 @@ typedef struct eff_params {
   double physics_hz;        /* [Hz] steps per second */
 } eff_params;
 
+/* A magnet fault of one end effector (eff_set_magnet_fault). */
+typedef enum eff_mag_fault {
+  EFF_MAG_OK = 0,
+  EFF_MAG_DEAD = 1,     /* no moment at all: neither its permanent magnet nor its coil */
+  EFF_MAG_WEAK = 2,     /* its whole moment scaled by the fault's factor in [0, 1] */
+  EFF_MAG_STUCK_ON = 3  /* the coil driven to +i_max whatever is requested */
+} eff_mag_fault;
+
 /* One port's end effector. */
 typedef struct eff_port {
   mag_coil_state coil;
@@ -75,6 +83,11 @@ typedef struct eff_port {
   double latch_max_N;       /* [N] largest single-step load so far */
   double latch_slip_s;      /* [s] time at the holding limit (dock.h) */
   double latch_impulse_Ns;  /* [N s] sum of |load| dt since eff_tick_reset */
+  int32_t mag_fault;        /* eff_mag_fault */
+  double mag_scale;         /* the moment's factor under the fault (dead 0, weak its value) */
+  int32_t inhibit_peer;     /* agent id this port may not capture with (a release fault), 0 none */
+  int inhibit_peer_port;    /* its port, -1 none */
+  int64_t inhibit_until_ns; /* [ns] no capture of the two before this time */
 } eff_port;
 
 typedef struct eff_agent {
@@ -99,6 +112,7 @@ typedef struct eff {
   /* contact keys of the last step (a collision event once) */
   uint64_t *touching, *touching_next;
   size_t n_touching, n_touching_next, max_touching;
+  int64_t t_ns;             /* [ns] end of the step of the last eff_magnets */
   char why[160];            /* after an error: what failed, one line */
 } eff;
 
@@ -117,14 +131,32 @@ int eff_magnets(eff *s, const eff_params *p, phys_world *phys,
  * captures (and their latches), and contacts that are collisions, each an
  * event.  0 or EFF_EPHYS with s->why. */
 int eff_after_step(eff *s, const eff_params *p, phys_world *phys, const wev_sink *out);
+/* The magnet fault of agent i's port k from the next step on (EFF_MAG_OK
+ * clears it).  DEAD: the tip's moment is 0, so it neither pulls nor is
+ * pulled (the pair model is linear in each moment), its field is 0 at
+ * every magnetometer, and a latch it holds is released as by a cancelled
+ * magnet (dock.h); WEAK: the moment (permanent magnet and coil) times
+ * factor in [0, 1]; STUCK_ON: the coil's request is +i_max whatever is
+ * commanded (the coil still follows its circuit).  0, or EFF_EINVAL for an
+ * agent, port, mode or factor out of range. */
+int eff_set_magnet_fault(eff *s, const eff_params *p, size_t i, int k, int mode, double factor);
+/* A release fault on agent i's port k at t_ns: its latch, if it holds one,
+ * opens now (phys_unlatch, an `unlatch` event saying so) and the two ports
+ * may not capture each other before t_ns + inhibit_s (then they may, as
+ * any two).  *opened (may be NULL) is 1 when there was a latch.  0,
+ * EFF_EINVAL or EFF_EPHYS. */
+int eff_release(eff *s, phys_world *phys, size_t i, int k, int64_t t_ns, double inhibit_s,
+                const wev_sink *out, int *opened);
+
 /* The tick's latch impulses back to zero (after its telemetry). */
 void eff_tick_reset(eff *s);
 
 /* Append the end effectors' state that decides the future to a 64-bit
  * FNV-1a hash (the state_digest, docs/physics.md "Determinism"): per port
- * its coil (current, clock), latch (peer, peer port, slip timer) and per
- * agent its latched mask and collision count, agent order; then the parts
- * touching (a collision is counted when a pair starts to touch). */
+ * its coil (current, clock), latch (peer, peer port, slip timer), and its
+ * magnet fault and capture inhibit while in force; per agent its latched
+ * mask and collision count, agent order; then the parts touching (a
+ * collision is counted when a pair starts to touch). */
 uint64_t eff_digest(const eff *s, uint64_t h);
 
 /* Tip k of the magnet table as the physics has it now; with_v 0 leaves

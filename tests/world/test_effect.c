@@ -513,9 +513,163 @@ static void digest_covers_wheels_and_brakes(void) {
   plant_fini(&b);
 }
 
+/* ---- faults ---------------------------------------------------------------- */
+
+/* The magnets' wrench of tip k after one eff_magnets at the bench's time. */
+static void magnets_now(bench *b) {
+  b->t_ns += (int64_t)(1e9 / HZ);
+  SD_CHECK(eff_magnets(&b->ef, &b->p, b->phys, (const double(*)[VEH_MAX_EHS_PORTS])b->coil_A, b->t_ns) == 0);
+}
+
+/* Dead: the tip exerts and feels no magnetic force or torque (its moment
+ * is 0 and the pair model is linear in each moment), so its partner feels
+ * only the others; weak: its pair's force scaled by the factor (linear in
+ * that one moment), the other pairs unchanged. */
+static void magnet_dead_and_weak(void) {
+  bench t, d, w;
+  bench_make(&t, pair_yaml, 1.0, 0.03, 0.0, 0.0); /* fault-free twin, 3 cm apart: no capture */
+  bench_make(&d, pair_yaml, 1.0, 0.03, 0.0, 0.0);
+  bench_make(&w, pair_yaml, 1.0, 0.03, 0.0, 0.0);
+  const double f = 0.35;
+  SD_CHECK(eff_set_magnet_fault(&d.ef, &d.p, 1, 2, EFF_MAG_DEAD, 0.0) == 0);
+  SD_CHECK(eff_set_magnet_fault(&w.ef, &w.p, 1, 2, EFF_MAG_WEAK, f) == 0);
+  magnets_now(&t), magnets_now(&d), magnets_now(&w);
+  const int k12 = eff_tip_index(&t.ef, 1, 2);
+  /* the pair (1's port 0, 2's port 2) alone, as the twin has it */
+  double Fp[3], ta[3], tb[3];
+  SD_CHECK(mag_pair_wrench(&t.p.mp, &t.ef.tips[0], &t.ef.tips[k12], Fp, ta, tb) == 0);
+  const double *F0t = t.ef.agent[0].port[0].mag_F_W, *F0d = d.ef.agent[0].port[0].mag_F_W,
+               *F0w = w.ef.agent[0].port[0].mag_F_W;
+  const double *F2t = t.ef.agent[1].port[2].mag_F_W, *F2d = d.ef.agent[1].port[2].mag_F_W,
+               *F2w = w.ef.agent[1].port[2].mag_F_W;
+  printf("pair force %.4g N; on 2's port 2: twin %.4g, dead %.4g, weak %.2f %.4g N; on 1's port 0: twin %.4g, "
+         "dead %.4g N\n", Fp[0], F2t[0], F2d[0], f, F2w[0], F0t[0], F0d[0]);
+  SD_CHECK(fabs(Fp[0]) > 0.01);
+  for (int i = 0; i < 3; i++) {
+    SD_CHECK(F2d[i] == 0.0 && d.ef.tip_wr[k12].tau_W[i] == 0.0);
+    SD_CHECK_NEAR(F0d[i], F0t[i] + Fp[i], 1e-12 * (1.0 + fabs(Fp[i])));    /* F on a = -F_b */
+    SD_CHECK_NEAR(F2w[i], f * F2t[i], 1e-12 * (1.0 + fabs(F2t[i])));        /* its one partner */
+    SD_CHECK_NEAR(F0w[i], F0t[i] + (1.0 - f) * Fp[i], 1e-12 * (1.0 + fabs(Fp[i])));
+    SD_CHECK_NEAR(w.ef.tip_wr[k12].tau_W[i], f * t.ef.tip_wr[k12].tau_W[i], 1e-15);
+  }
+  /* the others of 2 are untouched by either fault */
+  SD_CHECK(memcmp(d.ef.agent[1].port[0].mag_F_W, t.ef.agent[1].port[0].mag_F_W, 3 * sizeof(double)) == 0);
+  /* and the field it puts at a magnetometer is 0 */
+  const double x_W[3] = {0.5, 0.3, 0.1};
+  double Bt[3], Bd[3], Bp[3];
+  SD_CHECK(mag_field_at(&t.ef.grid, &t.p.mp, t.ef.tips, t.ef.n_tips, x_W, Bt) == 0);
+  SD_CHECK(mag_field_at(&d.ef.grid, &d.p.mp, d.ef.tips, d.ef.n_tips, x_W, Bd) == 0);
+  double m_W[3], r[3];
+  for (int i = 0; i < 3; i++)
+    m_W[i] = t.ef.tips[k12].m_Am2 * t.ef.tips[k12].u_W[i], r[i] = x_W[i] - t.ef.tips[k12].p_W[i];
+  SD_CHECK(mag_dipole_field(m_W, r, Bp) == 0);
+  for (int i = 0; i < 3; i++) SD_CHECK_NEAR(Bd[i], Bt[i] - Bp[i], 1e-12 * fabs(Bt[i]) + 1e-18);
+  /* the digest tells the faults apart, and a weak magnet's factor */
+  const uint64_t hw = eff_digest(&w.ef, 1);
+  SD_CHECK(eff_digest(&t.ef, 1) != hw && eff_digest(&d.ef, 1) != hw && eff_digest(&t.ef, 1) != eff_digest(&d.ef, 1));
+  SD_CHECK(eff_set_magnet_fault(&w.ef, &w.p, 1, 2, EFF_MAG_WEAK, 0.5) == 0 && eff_digest(&w.ef, 1) != hw);
+  SD_CHECK(eff_set_magnet_fault(&w.ef, &w.p, 1, 2, EFF_MAG_OK, 0.0) == 0 && eff_digest(&w.ef, 1) == eff_digest(&t.ef, 1));
+  SD_CHECK(eff_set_magnet_fault(&d.ef, &d.p, 1, 2, EFF_MAG_WEAK, 1.5) == EFF_EINVAL);
+  SD_CHECK(eff_set_magnet_fault(&d.ef, &d.p, 1, 3, EFF_MAG_DEAD, 0.0) == EFF_EINVAL); /* 2 has ports 0..2 */
+  SD_CHECK(eff_set_magnet_fault(&d.ef, &d.p, 2, 0, EFF_MAG_DEAD, 0.0) == EFF_EINVAL);
+  bench_free(&t), bench_free(&d), bench_free(&w);
+}
+
+/* A latched tip whose magnet dies lets go as a cancelled one would, and a
+ * dead tip captures nothing. */
+static void magnet_dead_releases(void) {
+  bench b;
+  bench_make(&b, pair_yaml, 1.0, 0.005, 0.0, 0.0);
+  bench_step(&b, 0.0);
+  SD_CHECK(latched_pair(&b));
+  SD_CHECK(eff_set_magnet_fault(&b.ef, &b.p, 0, 0, EFF_MAG_DEAD, 0.0) == 0);
+  for (int k = 0; k < 50; k++) bench_step(&b, 0.0);
+  SD_CHECK(unlatched(&b) && count(WEV_UNLATCH) == 1 && count(WEV_CAPTURE) == 1);
+  const wev *e = &ev[n_ev - 1];
+  for (int i = 0; i < n_ev; i++)
+    if (ev[i].kind == WEV_UNLATCH) e = &ev[i];
+  SD_CHECK(strncmp(e->detail, "magnet fault", 12) == 0);
+  printf("dead magnet while latched: %s\n", e->detail);
+  bench_free(&b);
+}
+
+/* Stuck on: the coil goes to +i_max whatever is requested (the opposite
+ * limit here), along its circuit's response (tau_loop 20 ms). */
+static void magnet_stuck_on(void) {
+  bench b;
+  bench_make(&b, pair_yaml, 1.0, 0.5, 0.0, 0.0);
+  b.coil_A[0][0] = -b.p.cp.i_max_A;
+  SD_CHECK(eff_set_magnet_fault(&b.ef, &b.p, 0, 0, EFF_MAG_STUCK_ON, 0.0) == 0);
+  double i1 = 0.0;
+  for (int k = 0; k < 100; k++) {
+    magnets_now(&b);
+    if (k == 1) i1 = b.ef.agent[0].port[0].coil.i_A;
+  }
+  const double i = b.ef.agent[0].port[0].coil.i_A;
+  printf("stuck on, -i_max requested: %.4f A after 20 ms, %.6f A after 1 s (i_max %.2f A)\n", i1, i,
+         b.p.cp.i_max_A);
+  SD_CHECK(i1 > 0.3 && i1 < b.p.cp.i_max_A); /* on its way, not at once */
+  SD_CHECK_NEAR(i, b.p.cp.i_max_A, 1e-9);
+  SD_CHECK(b.ef.agent[1].port[2].coil.i_A == 0.0); /* only that port */
+  /* cleared: the request again */
+  SD_CHECK(eff_set_magnet_fault(&b.ef, &b.p, 0, 0, EFF_MAG_OK, 0.0) == 0);
+  for (int k = 0; k < 100; k++) magnets_now(&b);
+  SD_CHECK_NEAR(b.ef.agent[0].port[0].coil.i_A, -b.p.cp.i_max_A, 1e-9);
+  bench_free(&b);
+}
+
+/* Release: the latch opens at once (an unlatch event saying so, both
+ * sides), the two tips, still touching and attracting, do not capture
+ * before inhibit_s, then do; no collision meanwhile. */
+static void release_inhibits_capture(void) {
+  bench b;
+  bench_make(&b, pair_yaml, 1.0, 0.005, 0.0, 0.0);
+  bench_step(&b, 0.0);
+  SD_CHECK(latched_pair(&b));
+  const double inhibit_s = 0.5;
+  int opened = 0;
+  const int64_t t0 = b.t_ns;
+  const uint64_t h0 = eff_digest(&b.ef, 1);
+  SD_CHECK(eff_release(&b.ef, b.phys, 1, 2, t0, inhibit_s, &sink, &opened) == 0 && opened == 1);
+  SD_CHECK(unlatched(&b) && count(WEV_UNLATCH) == 1);
+  const wev *e = &ev[n_ev - 1];
+  printf("release: %s\n", e->detail);
+  SD_CHECK(e->kind == WEV_UNLATCH && e->agent == 2 && e->port == 2 && e->peer == 1 && e->peer_port == 0);
+  SD_CHECK(strncmp(e->detail, "release fault", 13) == 0);
+  SD_CHECK(eff_digest(&b.ef, 1) != h0);
+  /* the inhibit alone decides the future: without it, another digest */
+  const uint64_t h1 = eff_digest(&b.ef, 1);
+  eff_port *xa = &b.ef.agent[0].port[0], *xb = &b.ef.agent[1].port[2];
+  const int64_t until = xa->inhibit_until_ns;
+  SD_CHECK(xb->inhibit_until_ns == until && until == t0 + (int64_t)llround(inhibit_s * 1e9));
+  xa->inhibit_until_ns = xb->inhibit_until_ns = 0; /* none */
+  SD_CHECK(eff_digest(&b.ef, 1) != h1);
+  xa->inhibit_until_ns = xb->inhibit_until_ns = until + 1; /* one a nanosecond longer */
+  SD_CHECK(eff_digest(&b.ef, 1) != h1);
+  xa->inhibit_until_ns = xb->inhibit_until_ns = until;
+  int captured_at = -1;
+  double d_min = 1.0;
+  for (int k = 0; k < 100 && captured_at < 0; k++) {
+    bench_step(&b, 0.0);
+    d_min = fmin(d_min, tip_dist(&b));
+    if (count(WEV_CAPTURE) == 2) captured_at = k;
+  }
+  const double t_cap = (double)(b.t_ns - t0) * 1e-9;
+  printf("recaptured %.3f s after the release (inhibit %.2f s), tips within %.4f m meanwhile\n", t_cap,
+         inhibit_s, d_min);
+  SD_CHECK(captured_at >= 0 && t_cap >= inhibit_s - 1e-9 && t_cap <= inhibit_s + 0.05);
+  SD_CHECK(d_min <= b.p.dp.capture_dist_m); /* it could have captured: only the inhibit kept it */
+  SD_CHECK(latched_pair(&b) && count(WEV_COLLISION) == 0);
+  /* a port that holds no latch: nothing opens */
+  SD_CHECK(eff_release(&b.ef, b.phys, 1, 0, b.t_ns, 1.0, &sink, &opened) == 0 && opened == 0);
+  SD_CHECK(eff_release(&b.ef, b.phys, 1, 3, b.t_ns, 1.0, &sink, &opened) == EFF_EINVAL);
+  bench_free(&b);
+}
+
 SD_TEST_MAIN(SD_CASE(magnets_sum_foreign_pairs), SD_CASE(capture_within_distance),
              SD_CASE(capture_tolerances), SD_CASE(breakaway_over_the_limit),
              SD_CASE(unlatch_when_cancelled), SD_CASE(touching_tips_attracting_or_not),
              SD_CASE(collision_counted_once_per_touch),
              SD_CASE(digest_covers_latches), SD_CASE(digest_covers_frozen_ports),
-             SD_CASE(digest_covers_wheels_and_brakes))
+             SD_CASE(digest_covers_wheels_and_brakes), SD_CASE(magnet_dead_and_weak),
+             SD_CASE(magnet_dead_releases), SD_CASE(magnet_stuck_on), SD_CASE(release_inhibits_capture))
