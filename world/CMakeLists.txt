@@ -29,6 +29,7 @@ add_library(sd_world_proc STATIC
   plant.c
   effect.c
   sample.c
+  fapply.c
   wev.c)
 target_include_directories(sd_world_proc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_world_proc PUBLIC sd_world sd_scenario sd_magnet sd_sensors sd_vehicle
