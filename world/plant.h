@@ -7,7 +7,8 @@
  * Each step, in agent order: the actuators under the command in force
  * (roster.h) give the bus's force and torque (thrust through the folded
  * vehicle's centre of mass, the design point) and each EHS port's joint
- * efforts; a braked port at rest that is not latched is frozen (a rigid
+ * efforts; a braked port at rest that is not latched and has no drive
+ * fault (ehs_act.h) is frozen (a rigid
  * part of the bus: exact and far cheaper), a port commanded to move is
  * unfrozen first.  Then the magnets, the step, and the effectors'
  * decisions.  Where the wall time went is kept for the world's log.  No
