@@ -29,6 +29,7 @@ add_library(sd_world_proc STATIC
   plant.c
   effect.c
   sample.c
+  fapply.c
   wev.c
   wfault.c)
 target_include_directories(sd_world_proc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
