@@ -205,15 +205,6 @@ void ofault_target(const scn_fault *f, char *buf, size_t len) {
   snprintf(buf, len, "?");
 }
 
-int64_t ofault_end_tick(const recorder *r) {
-  int64_t end = -1;
-  for (size_t i = 0; i < r->n_truth; i++)
-    if (r->truth[i].tick > end) end = r->truth[i].tick;
-  const rec_event *e = rec_find_event(r, "run_end");
-  if (e && e->tick > end) end = e->tick;
-  return end;
-}
-
 /* Span [from, to] of process fault r->ev[k] of agent: to -1 while not
  * back by the end.  0, or -1 when r->ev[k] is not one. */
 static int out_span(const scn_scenario *s, const recorder *r, size_t k, int32_t agent, int64_t *from,
@@ -234,7 +225,7 @@ static int out_span(const scn_scenario *s, const recorder *r, size_t k, int32_t 
 }
 
 double ofault_out_s(const scn_scenario *s, const recorder *r, int32_t agent) {
-  const int64_t end = ofault_end_tick(r);
+  const int64_t end = rec_end_tick(r);
   int64_t covered = -1, ticks = 0; /* ticks before `covered` are counted; spans come by start */
   for (size_t k = 0; k < r->n_ev; k++) {
     int64_t from, to;

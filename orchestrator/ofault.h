@@ -115,13 +115,9 @@ size_t ofault_list(const scn_scenario *s, const recorder *r, ofault_entry *out, 
  * magnet and release; "process" for kill and hang. */
 void ofault_target(const scn_fault *f, char *buf, size_t len);
 
-/* The tick the run ended at: the newest Truth tick, or run_end's if
- * newer; -1 with neither. */
-int64_t ofault_end_tick(const recorder *r);
-
 /* [s] sim time `agent` was out by process faults (kill, hang): from each
  * fault_injected to the agent's first agent_rejoined at or after the
- * fault's fault_cleared, else to the end of the run; overlapping spans
+ * fault's fault_cleared, else to the end of the run (rec_end_tick); overlapping spans
  * counted once.  r sorted. */
 double ofault_out_s(const scn_scenario *s, const recorder *r, int32_t agent);
 

@@ -122,6 +122,27 @@ const rec_event *rec_find_event(const recorder *r, const char *kind) {
   return NULL;
 }
 
+int64_t rec_end_tick(const recorder *r) {
+  int64_t end = -1;
+  for (size_t i = 0; i < r->n_truth; i++)
+    if (r->truth[i].tick > end) end = r->truth[i].tick;
+  const rec_event *e = rec_find_event(r, "run_end");
+  if (e && e->tick > end && strcmp(e->detail, "startup failed") != 0) end = e->tick;
+  return end;
+}
+
+size_t rec_telemetry_gaps(const recorder *r, const scn_scenario *s) {
+  const int64_t end = rec_end_tick(r);
+  if (end < 0) return 0;
+  size_t have = 0;
+  for (size_t i = 0; i < r->n_truth; i++) {
+    const swarm_Truth *t = &r->truth[i];
+    if (i > 0 && t->tick == r->truth[i - 1].tick && t->agent == r->truth[i - 1].agent) continue;
+    have += t->tick >= 0 && t->tick <= end && scn_agent_index(s, t->agent) < s->n_agents;
+  }
+  return (size_t)(end + 1) * s->n_agents - have;
+}
+
 void rec_nav_error(const rec_nav *n, const swarm_Truth *t, rec_nav_err *out) {
   double e2 = 0.0, nees = 0.0;
   int nees_ok = 1;

@@ -62,6 +62,15 @@ void rec_sort(recorder *r);
 const swarm_Truth *rec_last_truth(const recorder *r, int32_t agent);
 /* First event of `kind` (after rec_sort), NULL if none. */
 const rec_event *rec_find_event(const recorder *r, const char *kind);
+/* The last tick the world ran: the newest Truth tick, or run_end's when
+ * newer (unless the run failed at startup, when the world ran nothing of
+ * that tick); -1 with neither. */
+int64_t rec_end_tick(const recorder *r);
+/* The (tick, agent) rows of Truth missing over ticks 0 .. rec_end_tick for
+ * the agents of s: the world writes every body's Truth every tick whatever
+ * happens to its agent, so anything but 0 is telemetry lost.  Counted from
+ * the rows recorded (sorted by rec_sort), duplicates once. */
+size_t rec_telemetry_gaps(const recorder *r, const scn_scenario *s);
 /* telemetry/truth.csv, actuators.csv, ehs.csv (each agent's ports from
  * the scenario), events.csv, nav.csv under dir; 0 or -errno. */
 int rec_write_csv(const recorder *r, const char *dir, const scn_scenario *s);

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "att.h"
+#include "ofault.h"
 
 int report_final_errors(const scn_scenario *s, const recorder *r, int32_t agent, double *pos_m,
                         double *att_rad) {
@@ -34,14 +35,18 @@ void report_verdict_of(const scn_scenario *s, const recorder *r, const asm_plan 
   const rec_event *end_ev = rec_find_event(r, "run_end");
   snprintf(reason, len, "%s",
            end_ev ? end_ev->detail : end->interrupted ? "interrupted" : "world ended without run_end");
-  const rec_event *lost = rec_find_event(r, "agent_lost");
+  /* an agent out by a scheduled kill or hang is not lost */
+  const rec_event *lost = ofault_unscheduled_loss(s, r);
   if (lost && end_ev && strcmp(reason, "interrupted"))
     snprintf(reason, len, "agent %d lost", lost->agent);
   /* every contact that is not a capture fails the run */
   const rec_event *col = rec_find_event(r, "collision");
   if (col && end_ev && strcmp(reason, "interrupted"))
     snprintf(reason, len, "collision: agent %d with agent %d", col->agent, col->peer_agent);
-  const int criteria = s->success_all_tasks_done && s->n_tasks > 0;
+  /* the criteria count the tasks of the agents not out for good */
+  size_t tasks = 0;
+  for (size_t i = 0; i < s->n_tasks; i++) tasks += !ofault_out_for_good(s, r, s->tasks[i].agent);
+  const int criteria = s->success_all_tasks_done && tasks > 0;
   const int world_ok = end->no_spawn ? end_ev != NULL : end->world_exit == 0;
   /* a formation run completes only with the formation complete */
   if (a && a->on && fm && !fm->complete && !strcmp(reason, "success"))
@@ -86,9 +91,44 @@ static void jstr(FILE *f, const char *s) {
   fputc('"', f);
 }
 
-static int agent_was_lost(const recorder *r, int32_t id) {
+/* An agent_lost of agent id while it was not out by a process fault. */
+static int agent_was_lost(const scn_scenario *s, const recorder *r, int32_t id) {
   for (size_t i = 0; i < r->n_ev; i++)
-    if (r->ev[i].agent == id && strcmp(r->ev[i].kind, "agent_lost") == 0) return 1;
+    if (r->ev[i].agent == id && strcmp(r->ev[i].kind, "agent_lost") == 0 && !ofault_out_at(s, r, id, r->ev[i].tick))
+      return 1;
+  return 0;
+}
+
+/* The summary's faults[]: one entry per fault injected, by (tick, index)
+ * (ofault_list); 0 or -ENOMEM. */
+static int write_faults(FILE *f, const scn_scenario *s, const recorder *r) {
+  const size_t n = ofault_list(s, r, NULL, 0);
+  ofault_entry *e = calloc(n ? n : 1, sizeof *e);
+  if (!e) return -ENOMEM;
+  ofault_list(s, r, e, n);
+  fprintf(f, ",\n  \"faults\": [");
+  for (size_t i = 0; i < n; i++) {
+    const scn_fault *ft = &s->faults[e[i].fault];
+    const rec_event *in = e[i].injected;
+    char target[96];
+    ofault_target(ft, target, sizeof target);
+    fprintf(f, "%s\n    {\"name\": ", i ? "," : "");
+    jstr(f, ft->name);
+    fprintf(f, ", \"t_s\": ");
+    jnum(f, (double)in->t_ns / 1e9); /* / 1e9: the double nearest the decimal time */
+    fprintf(f, ", \"kind\": ");
+    jstr(f, scn_fault_kind_name((int)ft->kind));
+    fprintf(f, ", \"agent\": %d, \"port\": %d, \"target\": ", in->agent, in->port);
+    jstr(f, target);
+    fprintf(f, ", \"cleared_t_s\": ");
+    if (e[i].cleared) jnum(f, (double)e[i].cleared->t_ns / 1e9);
+    else fputs("null", f);
+    fprintf(f, ", \"detail\": ");
+    jstr(f, in->detail);
+    fputc('}', f);
+  }
+  fprintf(f, "%s]", n ? "\n  " : "");
+  free(e);
   return 0;
 }
 
@@ -310,7 +350,7 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
   const double sim_s = last ? (double)last->t_ns * 1e-9 : 0.0;
   const long long ticks = last ? (long long)last->tick : 0;
   const double loop_s = last ? last->loop_wall_s : 0.0;
-  fprintf(f, "{\n  \"schema\": 1,\n  \"scenario\": ");
+  fprintf(f, "{\n  \"schema\": 2,\n  \"scenario\": ");
   jstr(f, s->name);
   fprintf(f, ",\n  \"seed\": %llu,\n  \"completed\": %s,\n  \"reason\": ", (unsigned long long)s->seed,
           run->completed ? "true" : "false");
@@ -334,6 +374,7 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
   jnum(f, ticks && last ? last->physics_wall_s / (double)ticks * 1e6 : 0.0);
   fprintf(f, ",\n  \"tick_overhead_us\": ");
   jnum(f, ticks && last ? (loop_s - last->physics_wall_s) / (double)ticks * 1e6 : 0.0);
+  fprintf(f, ",\n  \"telemetry_gaps\": %zu", rec_telemetry_gaps(r, s));
   fprintf(f, ",\n  \"agents\": [");
   for (size_t i = 0; i < s->n_agents; i++) {
     const scn_agent *a = &s->agents[i];
@@ -363,8 +404,9 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
       fprintf(f, ", \"final_attitude_error_rad\": ");
       jnum(f, ea);
     }
-    fprintf(f, ", \"lost\": %s, \"collisions\": %d, \"ehs\": [",
-            agent_was_lost(r, a->id) ? "true" : "false", t ? (int)t->collisions : 0);
+    fprintf(f, ", \"lost\": %s, \"out_s\": ", agent_was_lost(s, r, a->id) ? "true" : "false");
+    jnum(f, ofault_out_s(s, r, a->id));
+    fprintf(f, ", \"collisions\": %d, \"ehs\": [", t ? (int)t->collisions : 0);
     for (int p = 0; t && p < a->ehs_ports; p++) {
       fprintf(f, "%s\n      {\"port\": %d, \"extension_m\": ", p ? "," : "", p);
       jnum(f, t->ehs_x_m[p]);
@@ -394,9 +436,11 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
   write_latches(f, r);
   fprintf(f, "],\n");
   write_formation(f, s, run);
-  fprintf(f, ",\n  \"faults\": []\n}\n");
+  const int wf = write_faults(f, s, r);
+  fprintf(f, "\n}\n");
   free(nav);
-  return fclose(f) ? -errno : 0;
+  const int wc = fclose(f) ? -errno : 0;
+  return wf ? wf : wc;
 }
 
 /* Run gnuplot on plots/plots.gp inside the run directory, so the script

@@ -41,7 +41,10 @@ typedef struct report_verdict {
  * formation that is not complete turns "success" into "formation
  * incomplete: ...".  Completed: the world ended well, no agent lost, no
  * collision, and the reason is success (or duration reached when the
- * scenario has no success criteria).  Exit code: FAILED when the run
+ * scenario has no success criteria).  Scheduled faults fail nothing by
+ * themselves: an agent_lost while the agent is out by a kill or hang
+ * (ofault_out_at) is no loss, and the tasks of an agent killed for good
+ * (ofault_out_for_good) do not count as criteria.  Exit code: FAILED when the run
  * failed, the world did not end well or the startup failed (CRITERIA when
  * interrupted), else OK when completed, else CRITERIA. */
 void report_verdict_of(const scn_scenario *s, const recorder *r, const asm_plan *a, const asm_status *fm,

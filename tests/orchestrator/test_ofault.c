@@ -1,7 +1,9 @@
 /* test_ofault.c — the orchestrator's side of faults without DDS: what it
  * does on which fault event and its own events (ofault.h), the signals on
- * real child processes (procs.h), the --no-spawn check, and the per-tick
- * digest in truth.csv (record.h).
+ * real child processes (procs.h), the --no-spawn check, the verdict under
+ * scheduled and unscheduled losses, the summary's faults[], out_s and
+ * telemetry_gaps (report.h, record.h), and the per-tick digest in
+ * truth.csv.
  *
  * The recorder is filled with scripted samples as the DDS readers would
  * hand them over; the expectations are the rules of docs/outputs.md and
@@ -18,9 +20,11 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "json_check.h"
 #include "ofault.h"
 #include "procs.h"
 #include "record.h"
+#include "report.h"
 #include "scenario.h"
 #include "sd_test.h"
 
@@ -361,6 +365,338 @@ static void signals_on_a_child(void) {
   remove(args);
 }
 
+
+/* ---- the recorded run of the schedule ---------------------------------- */
+
+static void add_event(recorder *r, int64_t tick, const char *kind, int32_t agent, int32_t port,
+                      const char *detail) {
+  swarm_Event e = {.tick = tick, .t_ns = tick * 100000000LL, .kind = (char *)kind, .agent = agent,
+                   .port = port, .peer_agent = 0, .peer_port = -1, .detail = (char *)detail,
+                   .mode_from = swarm_MODE_NONE, .mode_to = swarm_MODE_NONE};
+  SD_CHECK(rec_add_event(r, &e) == 0);
+}
+
+/* The schedule as the world and the orchestrator record it, to run_end at
+ * tick `end` ("success"), with every body's Truth of ticks 0 .. end:
+ * agent 2's commands dropped over ticks 50 .. 150; agent 3 killed at 100,
+ * back at 400; agent 2 stopped at 200, back at 250; agent 1 killed for
+ * good at 500.  Fault 4 (t 1 s) never happened in this recording. */
+static void scripted_run(recorder *r, scn_scenario *s, int64_t end) {
+  scenario(s, 3);
+  schedule(s);
+  for (int32_t a = 1; a <= 3; a++) add_event(r, 0, "agent_joined", a, -1, "tick 0");
+  add_event(r, 50, "fault_injected", 2, -1, "fault=2 kind=drop topic=command rate=0.5 duration_s=10");
+  add_event(r, 100, "agent_killed", 3, -1, "fault=0");
+  add_event(r, 100, "fault_injected", 3, -1, "fault=0 kind=kill restart_after_s=30 name=\"kill \\\"three\\\"\"");
+  add_event(r, 150, "fault_cleared", 2, -1, "fault=2 kind=drop");
+  add_event(r, 200, "fault_injected", 2, -1, "fault=1 kind=hang duration_s=5");
+  add_event(r, 200, "agent_stopped", 2, -1, "fault=1");
+  add_event(r, 250, "fault_cleared", 2, -1, "fault=1 kind=hang");
+  add_event(r, 250, "agent_continued", 2, -1, "fault=1");
+  add_event(r, 250, "agent_rejoined", 2, -1, "command for tick 250");
+  add_event(r, 400, "fault_cleared", 3, -1, "fault=0 kind=kill");
+  add_event(r, 400, "agent_restarted", 3, -1, "fault=0");
+  add_event(r, 400, "agent_rejoined", 3, -1, "command for tick 400");
+  add_event(r, 500, "fault_injected", 1, -1, "fault=3 kind=kill");
+  add_event(r, 500, "agent_killed", 1, -1, "fault=3");
+  add_event(r, end, "run_end", 0, -1, "success");
+  for (int64_t k = 0; k <= end; k++)
+    for (int32_t a = 3; a >= 1; a--) add_truth(r, k, a, (uint64_t)k);
+}
+
+static report_verdict judge(const scn_scenario *s, const recorder *r) {
+  const report_end ok = {.world_exit = 0};
+  report_verdict v;
+  memset(&v, 0, sizeof v);
+  report_verdict_of(s, r, NULL, NULL, &ok, &v);
+  return v;
+}
+
+/* Time out per agent: from each process fault's injection to its return
+ * (agent_rejoined after the clearing), or to the end; a message fault is
+ * no time out. */
+static void out_s_per_agent(void) {
+  recorder r = {0};
+  scn_scenario s;
+  scripted_run(&r, &s, 600);
+  rec_sort(&r);
+  SD_CHECK_NEAR(ofault_out_s(&s, &r, 3), 30.0, 1e-12);  /* ticks 100 .. 400 */
+  SD_CHECK_NEAR(ofault_out_s(&s, &r, 2), 5.0, 1e-12);   /* 200 .. 250; the drop not */
+  SD_CHECK_NEAR(ofault_out_s(&s, &r, 1), 10.0, 1e-12);  /* 500 .. the end, 600 */
+  SD_CHECK(ofault_out_at(&s, &r, 3, 100) && ofault_out_at(&s, &r, 3, 399) && ofault_out_at(&s, &r, 3, 400));
+  SD_CHECK(!ofault_out_at(&s, &r, 3, 99) && !ofault_out_at(&s, &r, 3, 401));
+  SD_CHECK(!ofault_out_at(&s, &r, 2, 100) && ofault_out_at(&s, &r, 2, 220) && !ofault_out_at(&s, &r, 2, 300));
+  SD_CHECK(ofault_out_at(&s, &r, 1, 599) && !ofault_out_at(&s, &r, 1, 499));
+  SD_CHECK(ofault_out_for_good(&s, &r, 1) && !ofault_out_for_good(&s, &r, 3) && !ofault_out_for_good(&s, &r, 2));
+  rec_free(&r);
+  /* a restart that never came back (the run ended at the held tick): out to the end */
+  memset(&r, 0, sizeof r);
+  scenario(&s, 3);
+  schedule(&s);
+  add_event(&r, 40, "agent_lost", 3, -1, "liveliness lost"); /* a rejoin before the fault is not its end */
+  add_event(&r, 50, "agent_rejoined", 3, -1, "command for tick 50");
+  add_event(&r, 100, "fault_injected", 3, -1, "fault=0 kind=kill");
+  add_event(&r, 400, "fault_cleared", 3, -1, "fault=0 kind=kill");
+  add_event(&r, 400, "run_end", 0, -1, "startup failed");
+  for (int64_t k = 0; k <= 400; k++) add_truth(&r, k, 3, 0);
+  rec_sort(&r);
+  SD_CHECK_NEAR(ofault_out_s(&s, &r, 3), 30.0, 1e-12);
+  SD_CHECK(ofault_out_at(&s, &r, 3, 400) && !ofault_out_at(&s, &r, 3, 40));
+  rec_free(&r);
+  /* overlapping process faults of one agent count once: a kill over
+   * 100 .. 400 and a hang (an extra entry) over 300 .. 450 are 35 s out */
+  memset(&r, 0, sizeof r);
+  scenario(&s, 3);
+  schedule(&s);
+  scn_fault more[6];
+  memcpy(more, faults_, sizeof faults_);
+  more[5] = faults_[1];
+  more[5].agent = 3;
+  s.faults = more;
+  s.n_faults = 6;
+  add_event(&r, 100, "fault_injected", 3, -1, "fault=0 kind=kill");
+  add_event(&r, 300, "fault_injected", 3, -1, "fault=5 kind=hang");
+  add_event(&r, 400, "fault_cleared", 3, -1, "fault=0 kind=kill");
+  add_event(&r, 400, "agent_rejoined", 3, -1, "command for tick 400");
+  add_event(&r, 450, "fault_cleared", 3, -1, "fault=5 kind=hang");
+  add_event(&r, 450, "agent_rejoined", 3, -1, "command for tick 450");
+  add_event(&r, 600, "run_end", 0, -1, "success");
+  rec_sort(&r);
+  SD_CHECK_NEAR(ofault_out_s(&s, &r, 3), 35.0, 1e-12);
+  rec_free(&r);
+}
+
+/* A scheduled fault is not a failure: the run of the schedule succeeds,
+ * also when the world reports a faulted agent lost while it is out. */
+static void verdict_scheduled(void) {
+  recorder r = {0};
+  scn_scenario s;
+  scripted_run(&r, &s, 600);
+  add_event(&r, 101, "agent_lost", 3, -1, "liveliness lost");
+  add_event(&r, 520, "agent_lost", 1, -1, "liveliness lost");
+  rec_sort(&r);
+  const report_verdict v = judge(&s, &r);
+  SD_CHECK(!strcmp(v.reason, "success") && v.completed && v.exit_code == REPORT_EXIT_OK);
+  rec_free(&r);
+}
+
+/* An unscheduled loss still fails the run: before a fault, after the
+ * agent is back, of an agent without process faults. */
+static void verdict_unscheduled(void) {
+  static const struct {
+    int64_t tick;
+    int32_t agent;
+    const char *reason;
+  } loss[] = {{99, 3, "agent 3 lost"}, {300, 2, "agent 2 lost"}, {401, 3, "agent 3 lost"}, {499, 1, "agent 1 lost"}};
+  for (size_t i = 0; i < sizeof loss / sizeof loss[0]; i++) {
+    recorder r = {0};
+    scn_scenario s;
+    scripted_run(&r, &s, 600);
+    add_event(&r, 150, "agent_lost", 3, -1, "liveliness lost"); /* scheduled: not the reason */
+    add_event(&r, loss[i].tick, "agent_lost", loss[i].agent, -1, "tick timeout: no command for tick K in 5 s");
+    rec_sort(&r);
+    const report_verdict v = judge(&s, &r);
+    if (strcmp(v.reason, loss[i].reason)) fprintf(stderr, "reason '%s', expected '%s'\n", v.reason, loss[i].reason);
+    SD_CHECK(!strcmp(v.reason, loss[i].reason) && !v.completed && v.exit_code == REPORT_EXIT_CRITERIA);
+    rec_free(&r);
+  }
+}
+
+/* The tasks of an agent killed for good do not count: with its tasks the
+ * only ones, duration reached completes the run as without criteria. */
+static void verdict_out_for_good(void) {
+  scn_task tasks[2];
+  memset(tasks, 0, sizeof tasks);
+  tasks[0].agent = 1;
+  tasks[1].agent = 2;
+  for (int with_task_2 = 0; with_task_2 < 2; with_task_2++) {
+    for (int killed = 0; killed < 2; killed++) {
+      recorder r = {0};
+      scn_scenario s;
+      scenario(&s, 3);
+      schedule(&s);
+      s.tasks = tasks;
+      s.n_tasks = with_task_2 ? 2 : 1;
+      s.success_all_tasks_done = true;
+      if (killed) add_event(&r, 500, "fault_injected", 1, -1, "fault=3 kind=kill");
+      add_event(&r, 1000, "run_end", 0, -1, "duration reached");
+      rec_sort(&r);
+      const report_verdict v = judge(&s, &r);
+      const int want = killed && !with_task_2;
+      SD_CHECK(!strcmp(v.reason, "duration reached"));
+      SD_CHECK(v.completed == want && v.exit_code == (want ? REPORT_EXIT_OK : REPORT_EXIT_CRITERIA));
+      rec_free(&r);
+    }
+  }
+  /* a kill with a restart leaves the criteria as they were */
+  recorder r = {0};
+  scn_scenario s;
+  scenario(&s, 3);
+  schedule(&s);
+  tasks[0].agent = 3;
+  s.tasks = tasks;
+  s.n_tasks = 1;
+  s.success_all_tasks_done = true;
+  add_event(&r, 100, "fault_injected", 3, -1, "fault=0 kind=kill");
+  add_event(&r, 1000, "run_end", 0, -1, "duration reached");
+  rec_sort(&r);
+  const report_verdict v = judge(&s, &r);
+  SD_CHECK(!v.completed && v.exit_code == REPORT_EXIT_CRITERIA);
+  rec_free(&r);
+}
+
+/* summary.json of a recording into a fresh directory (the caller frees
+ * the text), NULL on failure. */
+static char *summary_text(const scn_scenario *s, const recorder *r) {
+  char dir[] = "/tmp/sd_test_ofault_XXXXXX";
+  if (!mkdtemp(dir)) return NULL;
+  const report_run run = {.reason = "success", .completed = 1};
+  char path[sizeof dir + 32];
+  snprintf(path, sizeof path, "%s/summary.json", dir);
+  char *text = NULL;
+  if (report_summary(dir, s, r, &run) == 0) {
+    FILE *f = fopen(path, "r");
+    if (f) {
+      text = calloc(1, 1 << 22);
+      if (text) fread(text, 1, (1 << 22) - 1, f);
+      fclose(f);
+    }
+  }
+  remove(path);
+  rmdir(dir);
+  return text;
+}
+
+/* faults[]: one entry per injected fault by (tick, index), its name, kind,
+ * agent, port and target from its scenario entry and events, cleared_t_s
+ * null while never cleared; out_s per agent; schema 2. */
+static void summary_faults(void) {
+  recorder r = {0};
+  scn_scenario s;
+  scripted_run(&r, &s, 600);
+  rec_sort(&r);
+  char *t = summary_text(&s, &r);
+  SD_CHECK(t != NULL);
+  if (!t) return;
+  SD_CHECK(json_valid(t));
+  SD_CHECK(strstr(t, "\"schema\": 2,") != NULL);
+  const char *f = strstr(t, "\"faults\": [");
+  SD_CHECK(f != NULL);
+  static const char *const want[] = {
+    "{\"name\": \"\", \"t_s\": 5, \"kind\": \"drop\", \"agent\": 2, \"port\": -1, \"target\": \"command\", "
+    "\"cleared_t_s\": 15, \"detail\": \"fault=2 kind=drop topic=command rate=0.5 duration_s=10\"}",
+    "{\"name\": \"kill \\\"three\\\"\", \"t_s\": 10, \"kind\": \"kill\", \"agent\": 3, \"port\": -1, "
+    "\"target\": \"process\", \"cleared_t_s\": 40, \"detail\": \"fault=0 kind=kill restart_after_s=30 "
+    "name=\\\"kill \\\\\\\"three\\\\\\\"\\\"\"}",
+    "{\"name\": \"\", \"t_s\": 20, \"kind\": \"hang\", \"agent\": 2, \"port\": -1, \"target\": \"process\", "
+    "\"cleared_t_s\": 25, \"detail\": \"fault=1 kind=hang duration_s=5\"}",
+    "{\"name\": \"\", \"t_s\": 50, \"kind\": \"kill\", \"agent\": 1, \"port\": -1, \"target\": \"process\", "
+    "\"cleared_t_s\": null, \"detail\": \"fault=3 kind=kill\"}"};
+  const char *p = f;
+  for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) {
+    const char *q = p ? strstr(p, want[i]) : NULL;
+    if (!q) fprintf(stderr, "faults[%zu] missing or out of order: %s\nin: %s\n", i, want[i], f ? f : "");
+    SD_CHECK(q != NULL);
+    p = q ? q + strlen(want[i]) : NULL;
+  }
+  SD_CHECK(p && !strcmp(p, "\n  ]\n}\n")); /* nothing more: fault 4 never happened */
+  SD_CHECK(strstr(t, "{\"id\": 1, ") && strstr(strstr(t, "{\"id\": 1, "), "\"lost\": false, \"out_s\": 10, "));
+  SD_CHECK(strstr(t, "{\"id\": 2, ") && strstr(strstr(t, "{\"id\": 2, "), "\"lost\": false, \"out_s\": 5, "));
+  SD_CHECK(strstr(t, "{\"id\": 3, ") && strstr(strstr(t, "{\"id\": 3, "), "\"lost\": false, \"out_s\": 30, "));
+  SD_CHECK(strstr(t, "\"telemetry_gaps\": 0,") != NULL);
+  free(t);
+  rec_free(&r);
+  /* without faults: an empty list, out_s 0 */
+  memset(&r, 0, sizeof r);
+  scenario(&s, 1);
+  add_truth(&r, 0, 1, 0);
+  add_event(&r, 0, "run_end", 0, -1, "duration reached");
+  rec_sort(&r);
+  t = summary_text(&s, &r);
+  SD_CHECK(t && json_valid(t) && strstr(t, "\"faults\": []\n}\n") && strstr(t, "\"out_s\": 0, "));
+  free(t);
+  rec_free(&r);
+}
+
+/* Target names: what each kind hits. */
+static void fault_targets(void) {
+  scn_fault f;
+  char b[64];
+  memset(&f, 0, sizeof f);
+  f.port = f.axis = -1;
+  f.kind = SCN_FAULT_DELAY, f.topic = SCN_TOPIC_STATUS;
+  ofault_target(&f, b, sizeof b);
+  SD_CHECK(!strcmp(b, "status"));
+  f.kind = SCN_FAULT_SENSOR, f.sensor = 0;
+  ofault_target(&f, b, sizeof b);
+  SD_CHECK(!strcmp(b, "gnss"));
+  f.sensor = 5, f.port = 2;
+  ofault_target(&f, b, sizeof b);
+  SD_CHECK(!strcmp(b, "encoders port 2"));
+  f.kind = SCN_FAULT_ACTUATOR, f.actuator = SCN_ACT_WHEEL, f.axis = 2, f.port = -1;
+  ofault_target(&f, b, sizeof b);
+  SD_CHECK(!strcmp(b, "wheel z"));
+  f.actuator = SCN_ACT_EHS_J2, f.axis = -1, f.port = 1;
+  ofault_target(&f, b, sizeof b);
+  SD_CHECK(!strcmp(b, "ehs_j2 port 1"));
+  f.kind = SCN_FAULT_MAGNET, f.port = 3;
+  ofault_target(&f, b, sizeof b);
+  SD_CHECK(!strcmp(b, "port 3"));
+  f.kind = SCN_FAULT_RELEASE;
+  ofault_target(&f, b, sizeof b);
+  SD_CHECK(!strcmp(b, "port 3"));
+  f.kind = SCN_FAULT_HANG;
+  ofault_target(&f, b, sizeof b);
+  SD_CHECK(!strcmp(b, "process"));
+}
+
+/* ---- telemetry_gaps: counted from the rows recorded ------------------- */
+
+static void telemetry_gaps(void) {
+  recorder r = {0};
+  scn_scenario s;
+  scripted_run(&r, &s, 600); /* every body every tick, the killed agents' too */
+  rec_sort(&r);
+  SD_CHECK(rec_telemetry_gaps(&r, &s) == 0);
+  rec_free(&r);
+
+  /* one planted missing row, a duplicate of another row (it hides nothing),
+   * an agent not in the scenario (not counted) */
+  memset(&r, 0, sizeof r);
+  scripted_run(&r, &s, 600);
+  for (size_t i = 0; i < r.n_truth; i++)
+    if (r.truth[i].tick == 300 && r.truth[i].agent == 2) r.truth[i] = r.truth[i - 1]; /* (300, 3) twice */
+  add_truth(&r, 300, 9, 0);
+  rec_sort(&r);
+  SD_CHECK(rec_telemetry_gaps(&r, &s) == 1);
+  char *t = summary_text(&s, &r);
+  SD_CHECK(t && strstr(t, "\"telemetry_gaps\": 1,"));
+  free(t);
+  rec_free(&r);
+
+  /* the last tick's rows missing: run_end tells the tick ran */
+  memset(&r, 0, sizeof r);
+  scripted_run(&r, &s, 600);
+  for (size_t i = 0; i < r.n_ev; i++)
+    if (!strcmp(r.ev[i].kind, "run_end")) r.ev[i].tick = 601;
+  rec_sort(&r);
+  SD_CHECK(rec_end_tick(&r) == 601 && rec_telemetry_gaps(&r, &s) == 3);
+  rec_free(&r);
+
+  /* no tick ran: no gap */
+  memset(&r, 0, sizeof r);
+  add_event(&r, 0, "run_end", 0, -1, "startup failed");
+  rec_sort(&r);
+  SD_CHECK(rec_end_tick(&r) == -1 && rec_telemetry_gaps(&r, &s) == 0);
+  rec_free(&r);
+  /* nothing at all of a run that ran: every row is a gap */
+  memset(&r, 0, sizeof r);
+  add_event(&r, 9, "run_end", 0, -1, "duration reached");
+  rec_sort(&r);
+  SD_CHECK(rec_telemetry_gaps(&r, &s) == 30);
+  rec_free(&r);
+}
+
 /* ---- truth.csv's state_digest ---------------------------------------- */
 
 /* The last column, 16 hex digits, the tick's digest on each body's row;
@@ -410,4 +746,6 @@ static void truth_csv_state_digest(void) {
 
 SD_TEST_MAIN(SD_CASE(decide_process_faults), SD_CASE(decide_nothing), SD_CASE(decide_refusals),
              SD_CASE(orchestrator_event), SD_CASE(orchestrator_event_order), SD_CASE(check_spawned),
-             SD_CASE(signals_on_a_child), SD_CASE(truth_csv_state_digest))
+             SD_CASE(signals_on_a_child), SD_CASE(out_s_per_agent), SD_CASE(verdict_scheduled),
+             SD_CASE(verdict_unscheduled), SD_CASE(verdict_out_for_good), SD_CASE(summary_faults),
+             SD_CASE(fault_targets), SD_CASE(telemetry_gaps), SD_CASE(truth_csv_state_digest))
