@@ -5,6 +5,8 @@
 #include <string.h>
 
 #include "ocodec.h"
+#include "ofault.h"
+#include "sensors.h"
 #include "vehicle.h"
 
 const char *progress_strerror(int err) {
@@ -25,20 +27,62 @@ int progress_init(progress_state *p, const progress_params *pp, const scn_scenar
   p->last_decile = -1;
   p->live = p->n_agents = s->n_agents;
   p->seen = calloc(s->n_agents ? s->n_agents : 1, 1);
-  return p->seen ? PROGRESS_OK : PROGRESS_ENOMEM;
+  p->s = s;
+  p->active = calloc(s->n_faults ? s->n_faults : 1, 1);
+  return p->seen && p->active ? PROGRESS_OK : PROGRESS_ENOMEM;
 }
 
 void progress_fini(progress_state *p) {
   if (!p) return;
   free(p->seen);
-  p->seen = NULL;
+  free(p->active);
+  p->seen = p->active = NULL;
+}
+
+/* The scenario's fault a fault event names (index and agent checked);
+ * its index, or n_faults. */
+static size_t fault_of(const progress_state *p, const swarm_Event *e) {
+  size_t i;
+  char kind[32];
+  const size_t n = p->s ? p->s->n_faults : 0;
+  if (ofault_parse_detail(e->detail, &i, kind, sizeof kind) != OFAULT_OK || i >= n) return n;
+  return p->s->faults[i].agent == e->agent ? i : n;
+}
+
+/* 1 when agent is out by an active kill or hang. */
+static int out_by_fault(const progress_state *p, int32_t agent) {
+  for (size_t i = 0; p->s && i < p->s->n_faults; i++) {
+    const scn_fault *f = &p->s->faults[i];
+    if (p->active[i] && f->agent == agent && (f->kind == SCN_FAULT_KILL || f->kind == SCN_FAULT_HANG)) return 1;
+  }
+  return 0;
+}
+
+static int has_line(const char *kind) {
+  static const char *const kinds[] = {"agent_lost",      "agent_rejoined", "command_rejected",
+                                      "fault_injected",  "fault_cleared",  "agent_killed",
+                                      "agent_stopped",   "agent_restarted", "agent_continued"};
+  for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++)
+    if (!strcmp(kind, kinds[i])) return 1;
+  return 0;
 }
 
 void progress_event(progress_state *p, const progress_params *pp, const swarm_Event *e) {
-  if (!strcmp(e->kind, "agent_lost") && p->live > 0) p->live--;
-  if (!strcmp(e->kind, "agent_rejoined")) p->live++;
-  if (!pp->quiet && (!strcmp(e->kind, "agent_lost") || !strcmp(e->kind, "agent_rejoined") ||
-                     !strcmp(e->kind, "command_rejected"))) {
+  const int injected = !strcmp(e->kind, "fault_injected"), cleared = !strcmp(e->kind, "fault_cleared");
+  if (injected || cleared) {
+    const size_t i = fault_of(p, e);
+    if (i < p->s->n_faults && p->active[i] != injected) {
+      const scn_fault_kind k = p->s->faults[i].kind;
+      /* out by a kill or hang: not live (the rejoin counts it back) */
+      if (injected && (k == SCN_FAULT_KILL || k == SCN_FAULT_HANG) && !out_by_fault(p, e->agent) && p->live > 0)
+        p->live--;
+      p->active[i] = (unsigned char)injected;
+    }
+  }
+  /* a loss while out by a fault was counted at the fault */
+  if (!strcmp(e->kind, "agent_lost") && p->live > 0 && !out_by_fault(p, e->agent)) p->live--;
+  if (!strcmp(e->kind, "agent_rejoined") && p->live < p->n_agents) p->live++;
+  if (!pp->quiet && has_line(e->kind)) {
     if (pp->tty) fputc('\n', pp->out);
     fprintf(pp->out, "[swarmdock] t = %.1f s: %s agent %d: %s\n", (double)e->t_ns * 1e-9, e->kind, e->agent,
             e->detail);
@@ -101,10 +145,45 @@ static void mode_count(const progress_in *in, char *out, size_t n) {
   }
 }
 
+/* The active faults in index order: "  faults: kill a3, drop/command a2"
+ * (kind, "/" what it hits when the kind hits several things, the agent,
+ * and the port of a magnet or release); what does not fit in n ends as
+ * ", +K more"; "" without any. */
+static void fault_list(const progress_state *p, char *out, size_t n) {
+  out[0] = 0;
+  size_t total = 0, shown = 0, off = 0;
+  for (size_t i = 0; p->s && i < p->s->n_faults; i++) total += p->active[i] != 0;
+  for (size_t i = 0; p->s && i < p->s->n_faults && total; i++) {
+    if (!p->active[i]) continue;
+    const scn_fault *f = &p->s->faults[i];
+    const char *what = NULL;
+    if (f->kind == SCN_FAULT_DROP || f->kind == SCN_FAULT_DELAY) what = scn_fault_topic_name((int)f->topic);
+    if (f->kind == SCN_FAULT_SENSOR) what = sens_sensor_name(f->sensor);
+    if (f->kind == SCN_FAULT_ACTUATOR) what = scn_fault_actuator_name((int)f->actuator);
+    char one[96];
+    const int port = f->kind == SCN_FAULT_MAGNET || f->kind == SCN_FAULT_RELEASE;
+    snprintf(one, sizeof one, "%s%s%s%s a%d", shown ? ", " : "  faults: ", scn_fault_kind_name((int)f->kind),
+             what ? "/" : "", what ? what : "", f->agent);
+    if (port) snprintf(one + strlen(one), sizeof one - strlen(one), " p%d", f->port);
+    char more[32];
+    snprintf(more, sizeof more, ", +%zu more", total - shown - 1);
+    /* room for this one, and for the "+K more" after it unless it is the last */
+    if (off + strlen(one) + (shown + 1 < total ? strlen(more) : 0) >= n) {
+      if (shown) snprintf(out + off, n - off, ", +%zu more", total - shown);
+      return;
+    }
+    memcpy(out + off, one, strlen(one) + 1);
+    off += strlen(one);
+    shown++;
+  }
+}
+
 void progress_detail(progress_state *p, const progress_in *in, char *out, size_t len) {
   latch_count(p, in, out, len);
-  const size_t used = strlen(out);
+  size_t used = strlen(out);
   if (in->a && in->a->on) mode_count(in, out + used, len - used);
+  used = strlen(out);
+  fault_list(p, out + used, len - used);
 }
 
 void progress_step(progress_state *p, const progress_params *pp, const progress_in *in) {
@@ -112,7 +191,7 @@ void progress_step(progress_state *p, const progress_params *pp, const progress_
   const scn_scenario *s = in->s;
   const swarm_Truth *t = r->n_truth ? &r->truth[r->n_truth - 1] : NULL;
   if (pp->quiet || !t) return;
-  char lat[160];
+  char lat[320];
   progress_detail(p, in, lat, sizeof lat);
   const double sim = (double)t->t_ns * 1e-9;
   const double rtf = t->loop_wall_s > 0 ? sim / t->loop_wall_s : 0.0;

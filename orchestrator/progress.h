@@ -8,8 +8,12 @@
  * with, for a formation, the latches held of those planned and the
  * agents' guidance modes counted ("  latches 3/6  modes 2 station 1
  * extend"), from each agent's newest mode change (Event.mode_to, a MODE_
- * code) — never from the event's text.  Agents lost, rejoined and refused
- * commands get a line of their own.  Fed by the recorder's contents; the
+ * code) — never from the event's text; and the faults active, each as its
+ * kind, what it hits and its agent ("  faults: kill a3, drop/command a2"),
+ * from the fault_injected and fault_cleared events.  Agents lost and
+ * rejoined, refused commands, faults injected and cleared and the
+ * orchestrator's process actions get a line of their own.  An agent out by
+ * a kill or hang is not live.  Fed by the recorder's contents; the
  * wall clock is an input, so a scripted run gives a fixed text.
  */
 #ifndef SD_PROGRESS_H
@@ -48,6 +52,8 @@ typedef struct progress_state {
   int last_decile;         /* tenth of the run last printed (not a tty) */
   size_t live, n_agents;   /* agents live, of the scenario's */
   unsigned char *seen;     /* n_agents flags: scratch of the latch count */
+  const scn_scenario *s;   /* progress_init's (its faults name the active ones) */
+  unsigned char *active;   /* s->n_faults flags: injected and not cleared */
 } progress_state;
 
 typedef struct progress_in {
@@ -59,14 +65,16 @@ typedef struct progress_in {
   int final;               /* the last line, printed whatever the interval */
 } progress_in;
 
-/* All agents of s live; PROGRESS_ENOMEM. */
+/* All agents of s live, no fault active; s must outlive p.  PROGRESS_ENOMEM. */
 int progress_init(progress_state *p, const progress_params *pp, const scn_scenario *s);
-/* One Event as it arrives: the live count, and a line of its own for
- * agent_lost, agent_rejoined and command_rejected. */
+/* One Event as it arrives: the live count, the active faults, and a line
+ * of its own for agent_lost, agent_rejoined, command_rejected,
+ * fault_injected, fault_cleared and the orchestrator's agent_killed,
+ * agent_stopped, agent_restarted and agent_continued. */
 void progress_event(progress_state *p, const progress_params *pp, const swarm_Event *e);
 /* The progress line, when it is due. */
 void progress_step(progress_state *p, const progress_params *pp, const progress_in *in);
-/* The latches and modes part of the line ("" when neither applies). */
+/* The latches, modes and faults part of the line ("" when none applies). */
 void progress_detail(progress_state *p, const progress_in *in, char *out, size_t len);
 void progress_fini(progress_state *p);
 

@@ -23,6 +23,7 @@
 #include "json_check.h"
 #include "ofault.h"
 #include "procs.h"
+#include "progress.h"
 #include "record.h"
 #include "report.h"
 #include "scenario.h"
@@ -697,6 +698,83 @@ static void telemetry_gaps(void) {
   rec_free(&r);
 }
 
+
+/* ---- the progress line's active faults ---------------------------------- */
+
+static void progress_faults(void) {
+  scn_scenario s;
+  scenario(&s, 3);
+  schedule(&s);
+  faults_[4].kind = SCN_FAULT_MAGNET, faults_[4].port = 1, faults_[4].mode = SCN_FMODE_DEAD;
+  FILE *out = tmpfile();
+  SD_CHECK(out != NULL);
+  if (!out) return;
+  const progress_params pp = {.out = out, .tty = 0, .quiet = 0};
+  progress_state p;
+  SD_CHECK(progress_init(&p, &pp, &s) == PROGRESS_OK);
+  recorder r = {0};
+  add_truth(&r, 100, 1, 0);
+  r.truth[0].loop_wall_s = 1.0;
+  const progress_in in = {.s = &s, .r = &r, .a = NULL, .wall_s = 1.0, .final = 1};
+  char d[320];
+  swarm_Event e = {.tick = 50, .t_ns = 5000000000LL, .kind = "fault_injected", .agent = 2, .port = -1,
+                   .detail = "fault=2 kind=drop topic=command", .mode_from = swarm_MODE_NONE,
+                   .mode_to = swarm_MODE_NONE};
+  progress_event(&p, &pp, &e);
+  progress_detail(&p, &in, d, sizeof d);
+  SD_CHECK(!strcmp(d, "  faults: drop/command a2") && p.live == 3); /* a message fault: still live */
+  e = (swarm_Event){.tick = 100, .t_ns = 10000000000LL, .kind = "fault_injected", .agent = 3, .port = -1,
+                    .detail = "fault=0 kind=kill"};
+  progress_event(&p, &pp, &e);
+  e.kind = "agent_killed", e.detail = "fault=0";
+  progress_event(&p, &pp, &e);
+  e.kind = "agent_lost", e.detail = "liveliness lost"; /* counted at the fault already */
+  progress_event(&p, &pp, &e);
+  SD_CHECK(p.live == 2);
+  e = (swarm_Event){.tick = 100, .kind = "fault_injected", .agent = 1, .port = 1, .detail = "fault=4 kind=magnet"};
+  progress_event(&p, &pp, &e);
+  e = (swarm_Event){.tick = 100, .kind = "fault_injected", .agent = 1, .detail = "fault=9 kind=kill"}; /* none */
+  progress_event(&p, &pp, &e);
+  e = (swarm_Event){.tick = 100, .kind = "fault_injected", .agent = 2, .detail = "fault=3 kind=kill"}; /* agent 1's */
+  progress_event(&p, &pp, &e);
+  progress_detail(&p, &in, d, sizeof d);
+  SD_CHECK(!strcmp(d, "  faults: kill a3, drop/command a2, magnet a1 p1") && p.live == 2);
+  if (strcmp(d, "  faults: kill a3, drop/command a2, magnet a1 p1")) fprintf(stderr, "got '%s'\n", d);
+  progress_detail(&p, &in, d, 40); /* what does not fit is counted */
+  SD_CHECK(!strcmp(d, "  faults: kill a3, +2 more"));
+  if (strcmp(d, "  faults: kill a3, +2 more")) fprintf(stderr, "got '%s'\n", d);
+  progress_step(&p, &pp, &in);
+  e = (swarm_Event){.tick = 150, .t_ns = 15000000000LL, .kind = "fault_cleared", .agent = 2, .detail = "fault=2 kind=drop"};
+  progress_event(&p, &pp, &e);
+  e = (swarm_Event){.tick = 400, .t_ns = 40000000000LL, .kind = "fault_cleared", .agent = 3, .detail = "fault=0 kind=kill"};
+  progress_event(&p, &pp, &e);
+  e.kind = "agent_rejoined", e.detail = "command for tick 400";
+  progress_event(&p, &pp, &e);
+  progress_detail(&p, &in, d, sizeof d);
+  SD_CHECK(!strcmp(d, "  faults: magnet a1 p1") && p.live == 3);
+  rewind(out);
+  char text[2048] = "";
+  text[fread(text, 1, sizeof text - 1, out)] = 0;
+  static const char want[] =
+    "[swarmdock] t = 5.0 s: fault_injected agent 2: fault=2 kind=drop topic=command\n"
+    "[swarmdock] t = 10.0 s: fault_injected agent 3: fault=0 kind=kill\n"
+    "[swarmdock] t = 10.0 s: agent_killed agent 3: fault=0\n"
+    "[swarmdock] t = 10.0 s: agent_lost agent 3: liveliness lost\n"
+    "[swarmdock] t = 0.0 s: fault_injected agent 1: fault=4 kind=magnet\n"
+    "[swarmdock] t = 0.0 s: fault_injected agent 1: fault=9 kind=kill\n"
+    "[swarmdock] t = 0.0 s: fault_injected agent 2: fault=3 kind=kill\n"
+    "[swarmdock] t = 10.0 / 100 s, tick 100, agents live 2/3  faults: kill a3, drop/command a2, magnet a1 p1, "
+    "10x real time\n"
+    "[swarmdock] t = 15.0 s: fault_cleared agent 2: fault=2 kind=drop\n"
+    "[swarmdock] t = 40.0 s: fault_cleared agent 3: fault=0 kind=kill\n"
+    "[swarmdock] t = 40.0 s: agent_rejoined agent 3: command for tick 400\n";
+  SD_CHECK(!strcmp(text, want));
+  if (strcmp(text, want)) fprintf(stderr, "got:\n%s", text);
+  progress_fini(&p);
+  fclose(out);
+  rec_free(&r);
+}
+
 /* ---- truth.csv's state_digest ---------------------------------------- */
 
 /* The last column, 16 hex digits, the tick's digest on each body's row;
@@ -748,4 +826,5 @@ SD_TEST_MAIN(SD_CASE(decide_process_faults), SD_CASE(decide_nothing), SD_CASE(de
              SD_CASE(orchestrator_event), SD_CASE(orchestrator_event_order), SD_CASE(check_spawned),
              SD_CASE(signals_on_a_child), SD_CASE(out_s_per_agent), SD_CASE(verdict_scheduled),
              SD_CASE(verdict_unscheduled), SD_CASE(verdict_out_for_good), SD_CASE(summary_faults),
-             SD_CASE(fault_targets), SD_CASE(telemetry_gaps), SD_CASE(truth_csv_state_digest))
+             SD_CASE(fault_targets), SD_CASE(telemetry_gaps), SD_CASE(progress_faults),
+             SD_CASE(truth_csv_state_digest))
