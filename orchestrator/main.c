@@ -469,7 +469,8 @@ static int cmd_run(const options *o) {
   size_t restarts = 0; /* each kill with restart_after_s starts one process more */
   for (size_t i = 0; i < R->s.n_faults; i++)
     restarts += R->s.faults[i].kind == SCN_FAULT_KILL && R->s.faults[i].restart_after_s > 0.0;
-  if (procs_init(&R->kids, R->s.n_agents + 1 + restarts) != PROCS_OK || progress_init(&R->pg, &R->pp, &R->s) != PROGRESS_OK ||
+  if (procs_init(&R->kids, R->s.n_agents + 1 + restarts) != PROCS_OK ||
+      progress_init(&R->pg, &R->pp, &R->s) != PROGRESS_OK ||
       sdd_open(&R->dds, o->domain, R->tag, why, sizeof why) < 0) {
     fprintf(stderr, "swarmdock: %s\n", why);
     fprintf(R->log, "%s\n", why);

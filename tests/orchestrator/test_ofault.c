@@ -744,9 +744,11 @@ static void progress_faults(void) {
   SD_CHECK(!strcmp(d, "  faults: kill a3, +2 more"));
   if (strcmp(d, "  faults: kill a3, +2 more")) fprintf(stderr, "got '%s'\n", d);
   progress_step(&p, &pp, &in);
-  e = (swarm_Event){.tick = 150, .t_ns = 15000000000LL, .kind = "fault_cleared", .agent = 2, .detail = "fault=2 kind=drop"};
+  e = (swarm_Event){.tick = 150, .t_ns = 15000000000LL, .kind = "fault_cleared", .agent = 2,
+                    .detail = "fault=2 kind=drop"};
   progress_event(&p, &pp, &e);
-  e = (swarm_Event){.tick = 400, .t_ns = 40000000000LL, .kind = "fault_cleared", .agent = 3, .detail = "fault=0 kind=kill"};
+  e = (swarm_Event){.tick = 400, .t_ns = 40000000000LL, .kind = "fault_cleared", .agent = 3,
+                    .detail = "fault=0 kind=kill"};
   progress_event(&p, &pp, &e);
   e.kind = "agent_rejoined", e.detail = "command for tick 400";
   progress_event(&p, &pp, &e);
