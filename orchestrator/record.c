@@ -123,9 +123,7 @@ const rec_event *rec_find_event(const recorder *r, const char *kind) {
 }
 
 int64_t rec_end_tick(const recorder *r) {
-  int64_t end = -1;
-  for (size_t i = 0; i < r->n_truth; i++)
-    if (r->truth[i].tick > end) end = r->truth[i].tick;
+  int64_t end = r->n_truth ? r->truth[r->n_truth - 1].tick : -1; /* sorted by tick */
   const rec_event *e = rec_find_event(r, "run_end");
   if (e && e->tick > end && strcmp(e->detail, "startup failed") != 0) end = e->tick;
   return end;

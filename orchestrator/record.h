@@ -64,7 +64,7 @@ const swarm_Truth *rec_last_truth(const recorder *r, int32_t agent);
 const rec_event *rec_find_event(const recorder *r, const char *kind);
 /* The last tick the world ran: the newest Truth tick, or run_end's when
  * newer (unless the run failed at startup, when the world ran nothing of
- * that tick); -1 with neither. */
+ * that tick); -1 with neither.  After rec_sort. */
 int64_t rec_end_tick(const recorder *r);
 /* The (tick, agent) rows of Truth missing over ticks 0 .. rec_end_tick for
  * the agents of s: the world writes every body's Truth every tick whatever
