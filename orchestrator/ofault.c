@@ -20,8 +20,7 @@ const char *ofault_strerror(int err) {
   }
 }
 
-static const char EV_INJECTED[] = "fault_injected", EV_CLEARED[] = "fault_cleared",
-                  EV_REJOINED[] = "agent_rejoined", EV_LOST[] = "agent_lost";
+static const char EV_INJECTED[] = "fault_injected", EV_CLEARED[] = "fault_cleared", EV_LOST[] = "agent_lost";
 
 int ofault_parse_detail(const char *detail, size_t *index, char *kind, size_t kind_len) {
   if (!detail || !index || !kind || kind_len == 0) return OFAULT_EINVAL;
@@ -205,22 +204,17 @@ void ofault_target(const scn_fault *f, char *buf, size_t len) {
   snprintf(buf, len, "?");
 }
 
-/* Span [from, to] of process fault r->ev[k] of agent: to -1 while not
- * back by the end.  0, or -1 when r->ev[k] is not one. */
+/* Span [from, to] of process fault r->ev[k] of agent: to its
+ * fault_cleared, whose tick the world holds until the agent is back (or
+ * ends the run at), -1 when never cleared.  0, or -1 when r->ev[k] is not
+ * one. */
 static int out_span(const scn_scenario *s, const recorder *r, size_t k, int32_t agent, int64_t *from,
                     int64_t *to) {
   size_t i;
   if (r->ev[k].agent != agent || injected_index(s, r, k, &i) != 0 || !is_process(&s->faults[i])) return -1;
-  *from = r->ev[k].tick;
-  *to = -1;
   const rec_event *c = cleared_of(r, k, i);
-  for (size_t j = 0; c && j < r->n_ev; j++) {
-    const rec_event *e = &r->ev[j];
-    if (e->agent == agent && e->tick >= c->tick && !strcmp(e->kind, EV_REJOINED)) {
-      *to = e->tick;
-      break;
-    }
-  }
+  *from = r->ev[k].tick;
+  *to = c ? c->tick : -1;
   return 0;
 }
 

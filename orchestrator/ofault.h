@@ -16,7 +16,10 @@
  * it: at the fault event's tick, with no wall time or pid in it, so the
  * recording stays the same run after run.  After the run, the fault
  * events give the summary's faults[] (ofault_list), each agent's time out
- * (ofault_out_s) and which losses were scheduled (ofault_out_at).
+ * (ofault_out_s) and which losses were scheduled (ofault_out_at).  Under
+ * the protocol an agent is back exactly at its fault's fault_cleared (the
+ * world holds that tick until it has rejoined, or ends the run there), so
+ * the time out is read from the fault events alone.
  * No DDS.
  */
 #ifndef SD_OFAULT_H
@@ -116,15 +119,14 @@ size_t ofault_list(const scn_scenario *s, const recorder *r, ofault_entry *out, 
 void ofault_target(const scn_fault *f, char *buf, size_t len);
 
 /* [s] sim time `agent` was out by process faults (kill, hang): from each
- * fault_injected to the agent's first agent_rejoined at or after the
- * fault's fault_cleared, else to the end of the run (rec_end_tick); overlapping spans
- * counted once.  r sorted. */
+ * fault_injected to its fault_cleared (the world holds that tick until the
+ * agent is back, or ends the run there), else to the end of the run
+ * (rec_end_tick); overlapping spans counted once.  r sorted. */
 double ofault_out_s(const scn_scenario *s, const recorder *r, int32_t agent);
 
 /* 1 when `agent` is out by a process fault at `tick` (its fault_injected at
- * or before, and not yet back: no fault_cleared, or the tick is at or
- * before the agent_rejoined that follows it), else 0.  A loss then is
- * scheduled, not a failure. */
+ * or before, its fault_cleared, if any, at or after), else 0.  A loss then
+ * is scheduled, not a failure. */
 int ofault_out_at(const scn_scenario *s, const recorder *r, int32_t agent, int64_t tick);
 
 /* 1 when `agent` was killed by a fault without restart_after_s (injected):

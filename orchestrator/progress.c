@@ -29,14 +29,16 @@ int progress_init(progress_state *p, const progress_params *pp, const scn_scenar
   p->seen = calloc(s->n_agents ? s->n_agents : 1, 1);
   p->s = s;
   p->active = calloc(s->n_faults ? s->n_faults : 1, 1);
-  return p->seen && p->active ? PROGRESS_OK : PROGRESS_ENOMEM;
+  p->down = calloc(s->n_agents ? s->n_agents : 1, 1);
+  return p->seen && p->active && p->down ? PROGRESS_OK : PROGRESS_ENOMEM;
 }
 
 void progress_fini(progress_state *p) {
   if (!p) return;
   free(p->seen);
   free(p->active);
-  p->seen = p->active = NULL;
+  free(p->down);
+  p->seen = p->active = p->down = NULL;
 }
 
 /* The scenario's fault a fault event names (index and agent checked);
@@ -49,13 +51,12 @@ static size_t fault_of(const progress_state *p, const swarm_Event *e) {
   return p->s->faults[i].agent == e->agent ? i : n;
 }
 
-/* 1 when agent is out by an active kill or hang. */
-static int out_by_fault(const progress_state *p, int32_t agent) {
-  for (size_t i = 0; p->s && i < p->s->n_faults; i++) {
-    const scn_fault *f = &p->s->faults[i];
-    if (p->active[i] && f->agent == agent && (f->kind == SCN_FAULT_KILL || f->kind == SCN_FAULT_HANG)) return 1;
-  }
-  return 0;
+/* Agent's flag in p->down: 1 lost or out, 0 live; the live count follows. */
+static void set_down(progress_state *p, int32_t agent, int down) {
+  const size_t a = p->s ? scn_agent_index(p->s, agent) : p->n_agents;
+  if (a >= p->n_agents || p->down[a] == down) return;
+  p->down[a] = (unsigned char)down;
+  p->live = down ? p->live - 1 : p->live + 1;
 }
 
 static int has_line(const char *kind) {
@@ -71,17 +72,14 @@ void progress_event(progress_state *p, const progress_params *pp, const swarm_Ev
   const int injected = !strcmp(e->kind, "fault_injected"), cleared = !strcmp(e->kind, "fault_cleared");
   if (injected || cleared) {
     const size_t i = fault_of(p, e);
-    if (i < p->s->n_faults && p->active[i] != injected) {
+    if (i < p->s->n_faults) {
       const scn_fault_kind k = p->s->faults[i].kind;
-      /* out by a kill or hang: not live (the rejoin counts it back) */
-      if (injected && (k == SCN_FAULT_KILL || k == SCN_FAULT_HANG) && !out_by_fault(p, e->agent) && p->live > 0)
-        p->live--;
+      if (k == SCN_FAULT_KILL || k == SCN_FAULT_HANG) set_down(p, e->agent, injected);
       p->active[i] = (unsigned char)injected;
     }
   }
-  /* a loss while out by a fault was counted at the fault */
-  if (!strcmp(e->kind, "agent_lost") && p->live > 0 && !out_by_fault(p, e->agent)) p->live--;
-  if (!strcmp(e->kind, "agent_rejoined") && p->live < p->n_agents) p->live++;
+  if (!strcmp(e->kind, "agent_lost")) set_down(p, e->agent, 1);
+  if (!strcmp(e->kind, "agent_rejoined")) set_down(p, e->agent, 0);
   if (!pp->quiet && has_line(e->kind)) {
     if (pp->tty) fputc('\n', pp->out);
     fprintf(pp->out, "[swarmdock] t = %.1f s: %s agent %d: %s\n", (double)e->t_ns * 1e-9, e->kind, e->agent,

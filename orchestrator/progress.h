@@ -12,8 +12,10 @@
  * kind, what it hits and its agent ("  faults: kill a3, drop/command a2"),
  * from the fault_injected and fault_cleared events.  Agents lost and
  * rejoined, refused commands, faults injected and cleared and the
- * orchestrator's process actions get a line of their own.  An agent out by
- * a kill or hang is not live.  Fed by the recorder's contents; the
+ * orchestrator's process actions get a line of their own.  An agent is
+ * live unless lost (agent_lost, until agent_rejoined) or out by a kill or
+ * hang (fault_injected, until its fault_cleared: the world holds that tick
+ * until the agent is back).  Fed by the recorder's contents; the
  * wall clock is an input, so a scripted run gives a fixed text.
  */
 #ifndef SD_PROGRESS_H
@@ -52,6 +54,7 @@ typedef struct progress_state {
   int last_decile;         /* tenth of the run last printed (not a tty) */
   size_t live, n_agents;   /* agents live, of the scenario's */
   unsigned char *seen;     /* n_agents flags: scratch of the latch count */
+  unsigned char *down;     /* n_agents flags: lost, or out by a kill or hang */
   const scn_scenario *s;   /* progress_init's (its faults name the active ones) */
   unsigned char *active;   /* s->n_faults flags: injected and not cleared */
 } progress_state;

@@ -413,9 +413,9 @@ static report_verdict judge(const scn_scenario *s, const recorder *r) {
   return v;
 }
 
-/* Time out per agent: from each process fault's injection to its return
- * (agent_rejoined after the clearing), or to the end; a message fault is
- * no time out. */
+/* Time out per agent: from each process fault's injection to its
+ * clearing (the tick the world holds until the agent is back), or to the
+ * end; a message fault is no time out. */
 static void out_s_per_agent(void) {
   recorder r = {0};
   scn_scenario s;
@@ -434,7 +434,7 @@ static void out_s_per_agent(void) {
   memset(&r, 0, sizeof r);
   scenario(&s, 3);
   schedule(&s);
-  add_event(&r, 40, "agent_lost", 3, -1, "liveliness lost"); /* a rejoin before the fault is not its end */
+  add_event(&r, 40, "agent_lost", 3, -1, "liveliness lost"); /* before the fault: not out */
   add_event(&r, 50, "agent_rejoined", 3, -1, "command for tick 50");
   add_event(&r, 100, "fault_injected", 3, -1, "fault=0 kind=kill");
   add_event(&r, 400, "fault_cleared", 3, -1, "fault=0 kind=kill");
@@ -750,6 +750,7 @@ static void progress_faults(void) {
   e = (swarm_Event){.tick = 400, .t_ns = 40000000000LL, .kind = "fault_cleared", .agent = 3,
                     .detail = "fault=0 kind=kill"};
   progress_event(&p, &pp, &e);
+  SD_CHECK(p.live == 3); /* back at the clearing (the world holds the tick until it is) */
   e.kind = "agent_rejoined", e.detail = "command for tick 400";
   progress_event(&p, &pp, &e);
   progress_detail(&p, &in, d, sizeof d);

@@ -527,7 +527,12 @@ static void progress_events(void) {
   CHECK_TEXT(capture_text(&c), shown);
   pp.quiet = 1;
   e.kind = "agent_lost";
-  for (int i = 0; i < 4; i++) progress_event(&p, &pp, &e); /* never below 0 */
+  for (int i = 0; i < 4; i++) progress_event(&p, &pp, &e); /* an agent lost once however often told */
+  SD_CHECK(p.live == 2);
+  for (int32_t a = 1; a <= 4; a++) { /* agent 4 is not in the scenario */
+    e.agent = a;
+    progress_event(&p, &pp, &e);
+  }
   SD_CHECK(p.live == 0);
   recorder r = {0};
   add_truth(&r, 10, 1, 0, 1.0);
