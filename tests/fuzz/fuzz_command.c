@@ -7,6 +7,9 @@
  * The input is a program: a few bytes of configuration (agents, link,
  * realtime, limits), then operations, each an opcode byte and its operands
  * (a Command sample's every field, an AgentStatus, a phase of the tick).
+ * Where the roster has its fault interface (ROSTER_CMD_RING), operations
+ * take agents out (kill, hang), bring them back and set command drops and
+ * delays too.
  * Beyond the sanitizers it checks what docs/architecture.md ("Lost,
  * rejoined, rejected, safe") promises: a command in force is either the
  * safe one or finite and within 10x every limit (coils saturated to
@@ -31,6 +34,14 @@
 
 #define MAX_AGENTS 4
 #define MAX_OPS 512
+
+/* The roster's fault interface (process faults, command drop and delay),
+ * where this roster has it: ROSTER_CMD_RING comes with it. */
+#ifdef ROSTER_CMD_RING
+#define N_OPCODES 12
+#else
+#define N_OPCODES 8
+#endif
 
 static void fail(const char *what, int agent) {
   fprintf(stderr, "fuzz_command: agent %d: %s\n", agent, what);
@@ -226,7 +237,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   int joined = 0;
   for (int op = 0; op < MAX_OPS && r.n > 0; op++) {
     const uint8_t o = u8(&r);
-    switch (o % 8) {
+    switch (o % N_OPCODES) {
     case 0: {
       roster_sample in;
       command_of(&r, &s, &p, need, now_s, &in);
@@ -255,11 +266,36 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       roster_choose(&s, &p, need, need, &out);
       check_applied(&s, &p, as, es, &j);
       break;
-    default:
+    case 7:
       /* the next tick, some wall time later */
       need += 1 + (o >> 7);
       now_s += (double)(o >> 3) * 0.05;
       break;
+#ifdef ROSTER_CMD_RING
+    case 8: {
+      /* this tick's command faults of one agent: a delay of 0..100 ticks, a drop */
+      const uint8_t b = u8(&r);
+      roster_cmd_faults(&s, u8(&r) % s.n, b % 101, (b >> 7) & 1);
+      break;
+    }
+    case 9: {
+      /* a process fault takes one out until a tick near this one, or for good */
+      const size_t i = u8(&r) % s.n;
+      const uint8_t b = u8(&r);
+      (void)roster_out(&s, i, b % 4, (b & 8) ? -1 : need + (b >> 4), (b >> 2) & 1);
+      break;
+    }
+    case 10: {
+      const size_t i = u8(&r) % s.n;
+      (void)roster_back(&s, i, u8(&r) % 4);
+      break;
+    }
+    default:
+      if (roster_awaited_hello(&s, &p) > s.n || roster_awaited(&s, &p, need) > s.n)
+        fail("awaited index out of range", 0);
+      for (size_t i = 0; i < s.n; i++) (void)roster_out_for_good(&s, i);
+      break;
+#endif
     }
   }
   (void)roster_success(&s, &p);
