@@ -17,7 +17,8 @@
  * tick, no command is overwritten before it is applied.  Who is live and
  * which command applies is the roster's (roster.h), a tick's physics the
  * plant's (plant.h, effect.h), what is told the sampling's (sample.h), the
- * fault schedule's ticks and drops wfault's (wfault.h); this file moves
+ * fault schedule's ticks and drops wfault's (wfault.h), the physical
+ * faults' models fapply's (fapply.h); this file moves
  * samples between DDS and them (wcodec.h), keeps the delayed samples
  * (Sensors, AgentStatus; commands are the roster's) and holds a tick for an
  * agent due back from a process fault.
@@ -33,6 +34,7 @@
 #include "build.h"
 #include "wcodec.h"
 #include "effect.h"
+#include "fapply.h"
 #include "plant.h"
 #include "roster.h"
 #include "sample.h"
@@ -492,19 +494,32 @@ static int wait_for_agents(world *w) {
 }
 
 /* The fault schedule at the tick: its events, the process faults into the
- * roster (the models' faults are applied from w->wf.changes elsewhere). */
-static void fault_tick(world *w) {
+ * roster, the physical faults (sensor, actuator, magnet, release) into the
+ * models that own them (fapply.h).  -1 when a model refuses one (the
+ * parser checked it: a bug, said in one line). */
+static int fault_tick(world *w) {
   wfault_step(&w->wf, &w->scn, w->tick, &w->sink);
+  const fapply_world fw = {&w->pl, &w->ef, &w->b.effect, &w->sm, w->b.phys, &w->sink};
   for (size_t c = 0; c < w->wf.n_changes; c++) {
     const wfault_change *ch = &w->wf.changes[c];
+    const scn_fault *f = &w->scn.faults[ch->fault];
     int64_t back;
     int restart;
-    if (!wfault_process(&w->wf, ch->fault, &back, &restart)) continue;
-    if (ch->on)
-      roster_out(&w->ro, ch->agent, (long)ch->fault, back, restart);
-    else
-      roster_back(&w->ro, ch->agent, (long)ch->fault);
+    if (wfault_process(&w->wf, ch->fault, &back, &restart)) {
+      if (ch->on)
+        roster_out(&w->ro, ch->agent, (long)ch->fault, back, restart);
+      else
+        roster_back(&w->ro, ch->agent, (long)ch->fault);
+    } else if (f->kind == SCN_FAULT_SENSOR || f->kind == SCN_FAULT_ACTUATOR ||
+               f->kind == SCN_FAULT_MAGNET || f->kind == SCN_FAULT_RELEASE) {
+      char why[256];
+      if (fapply_set(&fw, ch->agent, f, ch->on, t_ns_of(w, w->tick), why, sizeof why) < 0) {
+        fprintf(stderr, "swarmdock-world: faults[%zu]: %s\n", ch->fault, why);
+        return -1;
+      }
+    }
   }
+  return 0;
 }
 
 /* The command faults for the commands of tick `need` (lockstep): a delay
@@ -529,7 +544,10 @@ static int run(world *w, const char **reason) {
   roster_start(&w->ro, t_loop0);
   *reason = "duration reached";
   w->tick = 0;
-  fault_tick(w);
+  if (fault_tick(w) < 0) {
+    *reason = "physics failure";
+    return -1;
+  }
   publish_truth(w);
   for (;;) {
     int r = hold_restarts(w);
@@ -565,7 +583,10 @@ static int run(world *w, const char **reason) {
       return -1;
     }
     w->tick++;
-    fault_tick(w);
+    if (fault_tick(w) < 0) {
+      *reason = "physics failure";
+      return -1;
+    }
     tq = sdd_now_s();
     if (!w->realtime && L == 1) r = collect_lockstep(w, w->tick - 1, tick_timeout);
     tp = sdd_now_s();
