@@ -40,14 +40,9 @@
 #include "sd_dds.h"
 #include "wev.h"
 #include "wfault.h"
+#include "wring.h"
 
 enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_FAILED = 3 };
-/* A delayed agent's past Sensors and AgentStatus, by tick % depth. */
-typedef struct sens_slot {
-  int64_t tick; /* -1 empty */
-  sample_sens_out s;
-} sens_slot;
-
 typedef struct world {
   scn_scenario scn;
   sdd_ctx dds;
@@ -61,12 +56,8 @@ typedef struct world {
   eff ef;
   sample sm;
   wfault wf;                       /* the fault schedule */
-  sens_slot *sens_ring;            /* each agent's past Sensors under a sensors delay: */
-  size_t *sens_off;                /* [n] its first slot, */
-  int *sens_depth;                 /* [n] its slots (0: no sensors delay) */
-  swarm_AgentStatus *st_ring;      /* ... past AgentStatus under a status delay (their tick) */
-  size_t *st_off;
-  int *st_depth;
+  wring sens_past;                 /* each agent's past Sensors under a sensors delay */
+  wring status_past;               /* ... AgentStatus under a status delay */
   swarm_AgentStatus *link_last;    /* [n] the status last relayed in a Link (tick -2 none) */
   unsigned char *out_told;         /* [n] its RUN_OUT Sensors is written */
   int64_t hold_tick;               /* the due tick held for an agent's return, -1 none */
@@ -149,33 +140,23 @@ static int receive_scenario(world *w, double timeout_s) {
  * delay, its last d + 1 Sensors (AgentStatus). */
 static int fault_rings(world *w) {
   const size_t n = w->b.n, cap = n > 0 ? n : 1;
-  w->sens_off = calloc(cap, sizeof *w->sens_off);
-  w->sens_depth = calloc(cap, sizeof *w->sens_depth);
-  w->st_off = calloc(cap, sizeof *w->st_off);
-  w->st_depth = calloc(cap, sizeof *w->st_depth);
+  int *ds = calloc(cap, sizeof *ds), *dt = calloc(cap, sizeof *dt);
   w->link_last = calloc(cap, sizeof *w->link_last);
   w->out_told = calloc(cap, sizeof *w->out_told);
-  if (!w->sens_off || !w->sens_depth || !w->st_off || !w->st_depth || !w->link_last || !w->out_told)
-    return -1;
-  size_t ns = 0, nt = 0;
-  for (size_t i = 0; i < n; i++) {
-    const int ds = wfault_max_delay_ticks(&w->wf, i, SCN_TOPIC_SENSORS);
-    const int dt = wfault_max_delay_ticks(&w->wf, i, SCN_TOPIC_STATUS);
-    w->sens_off[i] = ns;
-    w->sens_depth[i] = ds > 0 ? ds + 1 : 0;
-    ns += (size_t)w->sens_depth[i];
-    w->st_off[i] = nt;
-    w->st_depth[i] = dt > 0 ? dt + 1 : 0;
-    nt += (size_t)w->st_depth[i];
+  int r = ds && dt && w->link_last && w->out_told ? 0 : -1;
+  for (size_t i = 0; r == 0 && i < n; i++) {
+    const int d_s = wfault_max_delay_ticks(&w->wf, i, SCN_TOPIC_SENSORS);
+    const int d_t = wfault_max_delay_ticks(&w->wf, i, SCN_TOPIC_STATUS);
+    ds[i] = d_s > 0 ? d_s + 1 : 0;
+    dt[i] = d_t > 0 ? d_t + 1 : 0;
     w->link_last[i].tick = -2;
   }
-  w->sens_ring = calloc(ns > 0 ? ns : 1, sizeof *w->sens_ring);
-  w->st_ring = calloc(nt > 0 ? nt : 1, sizeof *w->st_ring);
-  if (!w->sens_ring || !w->st_ring) return -1;
-  for (size_t k = 0; k < ns; k++) w->sens_ring[k].tick = -1;
-  for (size_t k = 0; k < nt; k++) w->st_ring[k].tick = -2;
+  if (r == 0) r = wring_init(&w->sens_past, n, ds, sizeof(sample_sens_out));
+  if (r == 0) r = wring_init(&w->status_past, n, dt, sizeof(swarm_AgentStatus));
+  free(ds);
+  free(dt);
   w->hold_tick = -1;
-  return 0;
+  return r;
 }
 
 /* The world from the scenario: the bodies, the modules, a Sensors writer
@@ -257,8 +238,7 @@ static void take_statuses(world *w) {
       const long k = roster_status(&w->ro, m->agent, si[i].valid_data, m->tick);
       if (k < 0) continue;
       w->status[k] = *m;
-      const int d = w->st_depth[k];
-      if (d > 0 && m->tick >= 0) w->st_ring[w->st_off[k] + (size_t)(m->tick % d)] = *m;
+      wring_put(&w->status_past, (size_t)k, m->tick, m);
     }
     dds_return_loan(w->rd_status, buf, n);
   }
@@ -280,13 +260,10 @@ static void publish_link(world *w, int64_t k) {
     if (a->state != ROSTER_LIVE) continue;
     const swarm_AgentStatus *st = NULL;
     const int d = wfault_delay_ticks_at(&w->wf, i, SCN_TOPIC_STATUS, k);
-    if (d > 0) { /* its status of tick k - d, absent when there is none */
-      const int64_t want = k - d;
-      const swarm_AgentStatus *r = want >= 0 ? &w->st_ring[w->st_off[i] + (size_t)(want % w->st_depth[i])] : NULL;
-      st = r != NULL && r->tick == want ? r : NULL;
-    } else if (a->status_tick == k || (w->realtime && a->status_tick >= 0)) {
+    if (d > 0) /* its status of tick k - d, absent when there is none */
+      st = wring_get(&w->status_past, i, k - d);
+    else if (a->status_tick == k || (w->realtime && a->status_tick >= 0))
       st = &w->status[i];
-    }
     /* dropped: the partners keep what they had, the status last relayed */
     if (st != NULL && wfault_dropped_at(&w->wf, i, SCN_TOPIC_STATUS, k))
       st = w->link_last[i].tick >= 0 ? &w->link_last[i] : NULL;
@@ -396,12 +373,7 @@ static void publish_sensors(world *w, int ended) {
       dds_write(w->wr_sens[i], &m);
       continue;
     }
-    const int depth = w->sens_depth[i];
-    if (depth > 0) {
-      sens_slot *sl = &w->sens_ring[w->sens_off[i] + (size_t)(w->tick % depth)];
-      sl->tick = w->tick;
-      sl->s = s;
-    }
+    wring_put(&w->sens_past, i, w->tick, &s);
     if (w->ro.agent[i].state == ROSTER_OUT) {
       if (!w->out_told[i]) {
         wcodec_sensors_empty(&m, id, w->tick, t_ns, 1);
@@ -413,11 +385,7 @@ static void publish_sensors(world *w, int ended) {
     w->out_told[i] = 0;
     const sample_sens_out *use = &s;
     const int d = wfault_delay_ticks(&w->wf, i, SCN_TOPIC_SENSORS);
-    if (d > 0) {
-      const int64_t want = w->tick - d;
-      const sens_slot *sl = want >= 0 ? &w->sens_ring[w->sens_off[i] + (size_t)(want % depth)] : NULL;
-      use = sl != NULL && sl->tick == want ? &sl->s : NULL;
-    }
+    if (d > 0) use = wring_get(&w->sens_past, i, w->tick - d);
     if (use == NULL || wfault_dropped(&w->wf, i, SCN_TOPIC_SENSORS))
       wcodec_sensors_empty(&m, id, w->tick, t_ns, 0);
     else
@@ -529,13 +497,10 @@ static int run(world *w, const char **reason) {
   w->tick = 0;
   fault_tick(w);
   publish_truth(w);
+  int r = 0;
   for (;;) {
-    int r = hold_restarts(w);
-    if (r == -2) {
-      *reason = "startup failed";
-      return -1;
-    }
-    if (r < 0) break;
+    r = hold_restarts(w);
+    if (r < 0) break; /* -1 interrupted, -2 an agent not back */
     double tp = sdd_now_s();
     if (w->tick > 0) publish_link(w, w->tick - 1);
     publish_sensors(w, 0);
@@ -546,10 +511,6 @@ static int run(world *w, const char **reason) {
     else if (L == 0)
       r = collect_lockstep(w, w->tick, tick_timeout);
     w->wall_collect_s += sdd_now_s() - tq;
-    if (r == -2) {
-      *reason = "startup failed";
-      return -1;
-    }
     if (r < 0) break;
     if (L == 0 && roster_success(&w->ro, &w->b.roster)) {
       *reason = "success";
@@ -571,18 +532,18 @@ static int run(world *w, const char **reason) {
     w->loop_wall_s = tp - t_loop0;
     publish_truth(w);
     w->wall_truth_s += sdd_now_s() - tp;
-    if (r == -2) {
-      *reason = "startup failed";
-      return -1;
-    }
     if (r < 0) break;
     if (L == 1 && roster_success(&w->ro, &w->b.roster)) {
       *reason = "success";
       break;
     }
   }
-  if (sdd_stop) *reason = "interrupted";
   w->loop_wall_s = sdd_now_s() - t_loop0;
+  if (r == -2) { /* an agent not back from a process fault within startup_s */
+    *reason = "startup failed";
+    return -1;
+  }
+  if (sdd_stop) *reason = "interrupted";
   return 0;
 }
 
@@ -685,12 +646,8 @@ int main(int argc, char **argv) {
   plant_fini(&w.pl);
   roster_fini(&w.ro);
   wfault_fini(&w.wf);
-  free(w.sens_ring);
-  free(w.sens_off);
-  free(w.sens_depth);
-  free(w.st_ring);
-  free(w.st_off);
-  free(w.st_depth);
+  wring_fini(&w.sens_past);
+  wring_fini(&w.status_past);
   free(w.link_last);
   free(w.out_told);
   wbuild_fini(&w.b);
