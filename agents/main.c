@@ -12,6 +12,14 @@
  * status of tick k - 1, so before answering Sensors(k) the agent waits for
  * Link(k - 1) (written by the world before Sensors(k): it cannot deadlock),
  * up to the tick timeout (docs/architecture.md, "The tick protocol").
+ *
+ * A RUN_OUT sample (the world took this agent out for a scheduled kill or
+ * hang) is not answered and does not end the hello: a fresh process keeps
+ * saying hello until a running sample arrives; a continued one answers the
+ * first sample newer than the last it answered.  Stopped long enough for
+ * the DDS leases to lapse, it waits for the world to be rediscovered
+ * instead of ending, and writes that first answer again until the next
+ * sample shows it arrived ("Faults in the tick protocol").
  */
 #include <errno.h>
 #include <inttypes.h>
@@ -40,6 +48,8 @@ typedef struct agent {
   fsw_out out;                            /* this tick's command, status, events */
   fsw_peer_status *peers;                 /* a Link's statuses, decoded */
   size_t n_peers_max;
+  swarm_AgentStatus last_st;              /* the last answer written (written again after a stop) */
+  swarm_Command last_cmd;
 } agent;
 
 static void usage(FILE *f) {
@@ -216,13 +226,22 @@ static void tick(agent *a, const swarm_Sensors *s) {
    * Sensors, and waits for both */
   dds_write(a->wr_status, &st);
   dds_write(a->wr_cmd, &c);
+  a->last_st = st;
+  a->last_cmd = c;
 }
+
+/* [s] One turn of the loop longer than this: the process was stopped (a
+ * hang's SIGSTOP), long enough for the world's DDS lease on it to lapse. */
+#define STOPPED_TURN_S 5.0
 
 /* Answer every Sensors sample until the world ends the run. */
 static int loop(agent *a) {
   dds_entity_t rc = dds_create_readcondition(a->rd_sens, DDS_ANY_STATE);
   dds_waitset_attach(a->ws, rc, rc);
   int64_t last = -1;
+  double turn_s = sdd_now_s(), stopped_s = -1.0; /* [s] wall clock: this turn, the last stop */
+  double resent_s = 0.0;                         /* [s] the last answer written again */
+  int answered = 0;                              /* samples answered since the last stop */
   while (!sdd_stop) {
     if (last < 0) {
       /* Announce until the first sample: Command is volatile, so a hello
@@ -237,6 +256,12 @@ static int loop(agent *a) {
       dds_write(a->wr_cmd, &hello);
     }
     dds_waitset_wait(a->ws, NULL, 0, last < 0 ? DDS_MSECS(250) : DDS_MSECS(200));
+    const double now = sdd_now_s();
+    if (now - turn_s > STOPPED_TURN_S) {
+      stopped_s = now;
+      answered = 0;
+    }
+    turn_s = now;
     void *buf[4] = {NULL};
     dds_sample_info_t si[4];
     int n = dds_take(a->rd_sens, buf, si, 4, 4);
@@ -244,7 +269,12 @@ static int loop(agent *a) {
     for (int i = 0; i < n; i++) {
       const swarm_Sensors *s = buf[i];
       if (!si[i].valid_data) {
-        if (si[i].instance_state != DDS_IST_ALIVE) ended = 1; /* the world is gone */
+        /* the world is gone, unless this process was stopped: then the
+         * world's lease on it lapsed and rediscovery brings the instance
+         * back (the world holds its tick for it), within startup_s */
+        if (si[i].instance_state != DDS_IST_ALIVE &&
+            (stopped_s < 0.0 || sdd_now_s() - stopped_s > a->scn.timeouts.startup_s))
+          ended = 1;
         continue;
       }
       if (acodec_run_ended(s)) {
@@ -255,9 +285,21 @@ static int loop(agent *a) {
       if (s->tick <= last) continue;
       last = s->tick;
       tick(a, s);
+      answered++;
     }
     if (n > 0) dds_return_loan(a->rd_sens, buf, n);
     if (ended) break;
+    /* After a stop long enough for the world's lease on this process to
+     * lapse, the first answer may be written before rediscovery matched the
+     * world's readers again, and lost (volatile): until the next sample
+     * shows the world has it, write it again every second (the world takes
+     * a repeat of a tick as the same answer). */
+    if (stopped_s >= 0.0 && answered == 1 && sdd_now_s() - resent_s > 1.0 &&
+        sdd_now_s() - stopped_s < a->scn.timeouts.startup_s) {
+      if (fsw_uses_link(&a->fsw)) dds_write(a->wr_status, &a->last_st);
+      dds_write(a->wr_cmd, &a->last_cmd);
+      resent_s = sdd_now_s();
+    }
   }
   dds_waitset_detach(a->ws, rc);
   dds_delete(rc);
