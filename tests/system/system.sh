@@ -536,7 +536,128 @@ case_diff_runs() {
   echo "diff: a = b; a, c part at tick $got"
 }
 
-declare -A case_timeout_s=([hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
+# ---- faults (docs/architecture.md, "Faults in the tick protocol") ----------
+
+# with_faults SCENARIO OUT FAULTS: the shipped scenario with its faults: line
+# set to FAULTS (a YAML flow sequence).
+with_faults() {
+  sed '/^faults:/d' "$1" > "$2"
+  echo "faults: $3" >> "$2"
+}
+
+# gaps_zero RUN: every (tick, body) row of truth.csv is there, counted by
+# the summary and by this test from the file itself.
+gaps_zero() {
+  [ "$(summary .telemetry_gaps "$1")" = 0 ] || fail "$1: telemetry_gaps $(summary .telemetry_gaps "$1")"
+  local want got
+  want=$(( ($(summary .ticks "$1") + 1) * $(summary '.agents | length' "$1") ))
+  got=$(($(wc -l < "$1/telemetry/truth.csv") - 1))
+  [ "$got" -eq "$want" ] || fail "$1: truth.csv has $got rows, expected $want"
+}
+
+# A kill with restart and a hang in lockstep, each twice: the same digest,
+# nothing missing from the telemetry, the process events at their ticks.
+case_fault_kill_hang_twice() {
+  with_faults "$SCENARIOS/dock-pair.yaml" "$WORK/f.yaml" \
+    '[{t: 60, kind: kill, agent: 2, restart_after_s: 10, name: reboot}, {t: 100, kind: hang, agent: 1, duration_s: 8}]'
+  local r k
+  for r in a b; do
+    "$SD" run "$WORK/f.yaml" --out "$WORK/$r" --domain "$DOMAIN" --quiet > /dev/null
+    [ -s "$WORK/$r/summary.json" ] || fail "run $r: no summary"
+    gaps_zero "$WORK/$r"
+    [ "$(summary '.faults | length' "$WORK/$r")" = 2 ] || fail "run $r: faults[]"
+    [ "$(summary '.faults[0].cleared_t_s' "$WORK/$r")" = 70 ] ||
+      fail "run $r: kill cleared at $(summary '.faults[0].cleared_t_s' "$WORK/$r")"
+    [ "$(summary '.agents[] | select(.id == 2) | .out_s' "$WORK/$r")" = 10 ] || fail "run $r: out_s of agent 2"
+    [ "$(summary '.agents[] | select(.id == 1) | .out_s' "$WORK/$r")" = 8 ] || fail "run $r: out_s of agent 1"
+    for k in fault_injected:2 fault_cleared:2 agent_killed:1 agent_restarted:1 agent_stopped:1 agent_continued:1; do
+      [ "$(count_events "${k%%:*}" "$WORK/$r")" -eq "${k#*:}" ] || fail "run $r: expected ${k#*:} ${k%%:*}"
+    done
+    # in step with the world: killed at tick 600, back at 700; stopped at 1000, back at 1080
+    awk -F, '$3 == "agent_killed" && $2 != 600 || $3 == "agent_restarted" && $2 != 700 ||
+             $3 == "agent_stopped" && $2 != 1000 || $3 == "agent_continued" && $2 != 1080 { bad = 1 }
+             END { exit bad }' "$WORK/$r/telemetry/events.csv" || fail "run $r: process events off their ticks"
+    # out: not live from the fault's tick until it is back
+    awk -F, 'NR > 1 && $3 == 2 && $2 > 600 && $2 < 700 && $(NF-1) != 0 { bad = 1 }
+             NR > 1 && $3 == 2 && ($2 < 600 || $2 > 702) && $(NF-1) != 1 { bad = 1 } END { exit bad }' \
+      "$WORK/$r/telemetry/truth.csv" || fail "run $r: agent 2's live column"
+  done
+  local da db; da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
+  [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
+  expect_exit 0 "$SD" diff "$WORK/a" "$WORK/b" > /dev/null
+  echo "kill+hang: digest $da twice, completed $(summary .completed "$WORK/a"), telemetry_gaps 0"
+}
+
+# The hexagon with one agent killed and restarted mid-assembly, twice: the
+# same digest, no gap, its faults[] and events.
+case_fault_hexagon_kill_restart() {
+  with_faults "$SCENARIOS/hexagon-assembly.yaml" "$WORK/f.yaml" \
+    '[{t: 900, kind: kill, agent: 3, restart_after_s: 30, name: "agent 3 rebooted"}]'
+  local r
+  for r in a b; do
+    "$SD" run "$WORK/f.yaml" --out "$WORK/$r" --domain "$DOMAIN" --quiet --no-plots > /dev/null
+    gaps_zero "$WORK/$r"
+    [ "$(summary '.faults[0].name' "$WORK/$r")" = "agent 3 rebooted" ] || fail "run $r: faults[0]"
+    [ "$(count_events agent_restarted "$WORK/$r" 3)" -eq 1 ] || fail "run $r: no agent_restarted"
+  done
+  local da db; da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
+  [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
+  echo "hexagon kill+restart: digest $da twice, completed $(summary .completed "$WORK/a") at $(summary .ticks "$WORK/a") ticks"
+}
+
+# A restart that cannot join: the fresh process exits at once; the held
+# tick gives up after startup_s with exit 3 and says which agent.
+case_fault_restart_fails() {
+  mkdir -p "$WORK/bin"
+  cp "$SD" "$BIN/swarmdock-world" "$WORK/bin/"
+  {
+    echo '#!/bin/sh'
+    echo '# the first start of each agent runs; its restart fails'
+    echo "[ -e \"$WORK/started-\$2\" ] && exit 1"
+    echo "touch \"$WORK/started-\$2\""
+    echo "exec \"$BIN/swarmdock-agent\" \"\$@\""
+  } > "$WORK/bin/swarmdock-agent"
+  chmod +x "$WORK/bin/swarmdock-agent"
+  with_faults "$SCENARIOS/dock-pair.yaml" "$WORK/f.yaml" '[{t: 20, kind: kill, agent: 2, restart_after_s: 5}]'
+  echo "timeouts: {startup_s: 8}" >> "$WORK/f.yaml"
+  expect_exit 3 "$WORK/bin/swarmdock" run "$WORK/f.yaml" --out "$WORK/a" --domain "$DOMAIN" --quiet \
+    2> "$WORK/err.txt" > /dev/null
+  [ "$(summary .reason "$WORK/a")" = "startup failed" ] || fail "reason $(summary .reason "$WORK/a")"
+  grep -q "agent 2 not back" "$WORK/a/log.txt" "$WORK/err.txt" || fail "the agent is not named: $(tail -3 "$WORK/a/log.txt")"
+  gaps_zero "$WORK/a"
+  echo "restart fails: exit 3, $(grep -h 'agent 2 not back' "$WORK/a/log.txt" "$WORK/err.txt" | head -1)"
+}
+
+# Message and physical faults at their ticks, read back from the outputs:
+# a command delay of 5 ticks repeats the 5 efforts before its start; a
+# dead thruster axis applies nothing on that axis; a release opens the
+# latch and nothing captures for inhibit_s.
+case_fault_effects() {
+  with_faults "$SCENARIOS/dock-pair.yaml" "$WORK/f.yaml" \
+    '[{t: 50, kind: delay, agent: 1, topic: command, ticks: 5, duration_s: 10}, {t: 520, kind: actuator, agent: 1, actuator: thruster, axis: y, mode: dead, duration_s: 60}, {t: 250, kind: release, agent: 2, port: 2, inhibit_s: 20}]'
+  "$SD" run "$WORK/f.yaml" --out "$WORK/a" --domain "$DOMAIN" --quiet > /dev/null
+  [ -s "$WORK/a/summary.json" ] || fail "no summary"
+  gaps_zero "$WORK/a"
+  local A="$WORK/a/telemetry/actuators.csv"
+  # delay of 5 from tick 500: the steps of ticks 500..504 apply the
+  # commands of 494..498 (L = 1), which the steps of 495..499 applied
+  # before; the row of tick k is the step of tick k - 1
+  awk -F, 'NR > 1 && $3 == 1 { r[$2] = $4 "," $5 "," $6 "," $7 "," $8 "," $9 }
+           END { for (j = 1; j <= 5; j++) if (r[500 + j] != r[495 + j]) exit 1
+                 if (r[500] == r[495]) exit 1 }' "$A" ||
+    fail "command delay: rows 501..505 are not those of 496..500"
+  # thruster y dead over ticks 5200..5799: no y force there, some after
+  awk -F, 'NR > 1 && $3 == 1 && $2 > 5200 && $2 <= 5800 && $5 != 0 { bad = 1 }
+           NR > 1 && $3 == 1 && $2 > 5800 && $5 != 0 { after = 1 } END { exit bad || !after }' "$A" ||
+    fail "thruster y: force while dead, or none after"
+  # release at 250 s: an unlatch then, no capture before 270 s
+  awk -F, '$3 == "unlatch" && $1 >= 250 && $1 < 250.2 { u = 1 }
+           $3 == "capture" && $1 > 250 && $1 < 270 { bad = 1 } END { exit bad || !u }' \
+    "$WORK/a/telemetry/events.csv" || fail "release: no unlatch at 250 s, or a capture within inhibit_s"
+  echo "effects: delay, dead thruster, release read back; captures $(count_events capture "$WORK/a")"
+}
+
+declare -A case_timeout_s=([fault_hexagon_kill_restart]=400 [fault_kill_hang_twice]=200 [hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
 if [ "${1:-}" = --list ]; then
   declare -F | awk '$3 ~ /^case_/ { print substr($3, 6) }' |
     while read -r c; do echo "$c ${case_timeout_s[$c]:-120}"; done
