@@ -244,10 +244,10 @@ static int spawn_all(run *R) {
  * cannot start is not waited for here: the world's hold for it runs out
  * and ends the run (startup failed). */
 static void on_fault(run *R, const swarm_Event *e) {
-  ofault_action a;
-  int r = ofault_decide(&R->s, e->kind, e->agent, e->detail, &a);
-  if (r == OFAULT_OK && (a.act == OFAULT_NONE || !R->kids.n)) return;
-  if (r == OFAULT_OK) r = ofault_apply(&R->kids, &R->sp, &a);
+  char detail[32];
+  swarm_Event oe;
+  const int r = ofault_handle(&R->s, &R->kids, &R->sp, &R->rec, e, &oe, detail, sizeof detail);
+  if (r == OFAULT_ENOMEM) R->failed = 1;
   if (r != OFAULT_OK) {
     fprintf(stderr, "%sswarmdock: %s at tick %lld, agent %d (%s): %s\n", R->pp.tty ? "\n" : "", e->kind,
             (long long)e->tick, e->agent, e->detail, ofault_strerror(r));
@@ -255,10 +255,7 @@ static void on_fault(run *R, const swarm_Event *e) {
             ofault_strerror(r));
     return;
   }
-  char detail[32];
-  swarm_Event oe;
-  ofault_event(&a, e->tick, e->t_ns, detail, sizeof detail, &oe);
-  if (rec_add_event(&R->rec, &oe) != 0) R->failed = 1;
+  if (!oe.kind) return;
   progress_event(&R->pg, &R->pp, &oe);
   fprintf(R->log, "event t=%.3f tick=%lld %s agent=%d %s\n", (double)oe.t_ns * 1e-9, (long long)oe.tick, oe.kind,
           oe.agent, oe.detail);

@@ -115,6 +115,18 @@ int ofault_apply(procs_set *ps, const procs_params *p, const ofault_action *a) {
   return OFAULT_EINVAL;
 }
 
+int ofault_handle(const scn_scenario *s, procs_set *ps, const procs_params *p, recorder *r,
+                  const swarm_Event *e, swarm_Event *done, char *buf, size_t len) {
+  if (!s || !ps || !r || !e || !done || !buf) return OFAULT_EINVAL;
+  memset(done, 0, sizeof *done);
+  ofault_action a;
+  int ret = ofault_decide(s, e->kind, e->agent, e->detail, &a);
+  if (ret != OFAULT_OK || a.act == OFAULT_NONE || ps->n == 0) return ret;
+  if ((ret = ofault_apply(ps, p, &a)) != OFAULT_OK) return ret;
+  ofault_event(&a, e->tick, e->t_ns, buf, len, done);
+  return rec_add_event(r, done) == 0 ? OFAULT_OK : OFAULT_ENOMEM;
+}
+
 int ofault_check_spawned(const scn_scenario *s, int spawned, const char *origin, char err[SCN_ERR_LEN]) {
   if (!s || !origin || !err) return OFAULT_EINVAL;
   if (spawned) return OFAULT_OK;

@@ -41,7 +41,8 @@
   X(OFAULT_EMISMATCH, -4, "fault event does not match its scenario entry (kind, agent or restart)") \
   X(OFAULT_ENOPROC, -5, "the agent has no running process")                                         \
   X(OFAULT_ESTART, -6, "cannot start the agent's process")                                          \
-  X(OFAULT_ESPAWN, -7, "a process fault in a run whose processes were started elsewhere")
+  X(OFAULT_ESPAWN, -7, "a process fault in a run whose processes were started elsewhere")          \
+  X(OFAULT_ENOMEM, -8, "out of memory (the recorder)")
 
 typedef enum ofault_err {
 #define OFAULT_ENUM_(name, val, str) name = (val),
@@ -94,6 +95,15 @@ void ofault_event(const ofault_action *a, int64_t tick, int64_t t_ns, char *buf,
  * OFAULT_ENOPROC when the agent has no running process to signal,
  * OFAULT_ESTART when the fresh one cannot be started. */
 int ofault_apply(procs_set *ps, const procs_params *p, const ofault_action *a);
+
+/* One event as it arrives, in full: ofault_decide; when it asks for an
+ * action and ps holds children (a spawned run), ofault_apply; then the
+ * orchestrator's own event (ofault_event) added to r and copied to *done
+ * (its detail in buf).  done->kind is NULL when nothing was done.
+ * OFAULT_OK; the decision's or the action's error, with nothing recorded;
+ * OFAULT_ENOMEM when r cannot take the event (the action was done). */
+int ofault_handle(const scn_scenario *s, procs_set *ps, const procs_params *p, recorder *r,
+                  const swarm_Event *e, swarm_Event *done, char *buf, size_t len);
 
 /* The process faults need processes this orchestrator started: with
  * spawned 0 (--no-spawn), the first kill or hang gives OFAULT_ESPAWN and

@@ -367,6 +367,83 @@ static void signals_on_a_child(void) {
 }
 
 
+
+/* The whole of one event as main.c hands it over (ofault_handle): decided,
+ * done on real processes, and the orchestrator's event recorded; nothing
+ * recorded for what was not done. */
+static void handle_in_full(void) {
+  scn_scenario s;
+  scenario(&s, 3);
+  schedule(&s);
+  char exe[64], args[64], text[512];
+  SD_CHECK(sleeper(exe, args) == 0);
+  const int log = open("/dev/null", O_WRONLY);
+  const procs_params p = {.world_exe = "/bin/false", .agent_exe = exe, .domain = 50, .tag = "sd-test",
+                          .log_fd = log};
+  procs_set ps;
+  SD_CHECK(procs_init(&ps, 3) == PROCS_OK);
+  SD_CHECK(procs_start_agent(&ps, &p, 2) == PROCS_OK && procs_start_agent(&ps, &p, 3) == PROCS_OK);
+  SD_CHECK(lines_of(args, 2, text, sizeof text) == 2);
+  recorder r = {0};
+  static const struct {
+    int64_t tick;
+    const char *kind;
+    int32_t agent;
+    const char *detail;
+    int code;
+    const char *done; /* the orchestrator's event, NULL none */
+  } ev[] = {
+    {50, "fault_injected", 2, "fault=2 kind=drop", OFAULT_OK, NULL},
+    {100, "fault_injected", 3, "fault=0 kind=kill", OFAULT_OK, "agent_killed"},
+    {200, "fault_injected", 2, "fault=1 kind=hang", OFAULT_OK, "agent_stopped"},
+    {210, "fault_injected", 2, "fault=7 kind=hang", OFAULT_EINDEX, NULL},
+    {250, "fault_cleared", 2, "fault=1 kind=hang", OFAULT_OK, "agent_continued"},
+    {400, "fault_cleared", 3, "fault=0 kind=kill", OFAULT_OK, "agent_restarted"},
+    {500, "fault_injected", 1, "fault=3 kind=kill", OFAULT_ENOPROC, NULL}, /* agent 1 has no process here */
+  };
+  for (size_t i = 0; i < sizeof ev / sizeof ev[0]; i++) {
+    const swarm_Event e = {.tick = ev[i].tick, .t_ns = ev[i].tick * 100000000LL, .kind = (char *)ev[i].kind,
+                           .agent = ev[i].agent, .port = -1, .peer_port = -1, .detail = (char *)ev[i].detail};
+    char buf[32];
+    swarm_Event done;
+    const size_t n0 = r.n_ev;
+    const int code = ofault_handle(&s, &ps, &p, &r, &e, &done, buf, sizeof buf);
+    SD_CHECK(code == ev[i].code);
+    SD_CHECK(ev[i].done ? done.kind && !strcmp(done.kind, ev[i].done) && r.n_ev == n0 + 1
+                        : !done.kind && r.n_ev == n0);
+    if (ev[i].done && r.n_ev == n0 + 1)
+      SD_CHECK(r.ev[n0].tick == ev[i].tick && r.ev[n0].agent == ev[i].agent && !strcmp(r.ev[n0].kind, ev[i].done));
+    if (i == 1) { /* agent 3's process is gone */
+      for (double t0 = now_s(); !ps.c[1].exited && now_s() - t0 < 5.0; usleep(5000)) procs_step(&ps);
+      SD_CHECK(ps.c[1].exited && WIFSIGNALED(ps.c[1].status) && WTERMSIG(ps.c[1].status) == SIGKILL);
+    }
+    if (i == 2) SD_CHECK(wait_state(ps.c[0].pid, 1));
+    if (i == 4) SD_CHECK(wait_state(ps.c[0].pid, 0));
+  }
+  SD_CHECK(ps.n == 3 && ps.c[2].id == 3 && procs_find_agent(&ps, 3) == 2); /* the restart */
+  rec_sort(&r);
+  char *csv = csv_text(&r, &s, "events.csv");
+  SD_CHECK(csv && !strcmp(csv, "t_s,tick,kind,agent,port,peer_agent,peer_port,detail\n"
+                                "10,100,agent_killed,3,-1,0,-1,fault=0\n20,200,agent_stopped,2,-1,0,-1,fault=1\n"
+                                "25,250,agent_continued,2,-1,0,-1,fault=1\n40,400,agent_restarted,3,-1,0,-1,fault=0\n"));
+  free(csv);
+  procs_stop(&ps, 3.0);
+  /* started elsewhere (no children): decided, nothing done or recorded */
+  procs_set none;
+  SD_CHECK(procs_init(&none, 1) == PROCS_OK);
+  const swarm_Event e = {.tick = 100, .kind = "fault_injected", .agent = 3, .detail = "fault=0 kind=kill"};
+  char buf[32];
+  swarm_Event done;
+  const size_t n0 = r.n_ev;
+  SD_CHECK(ofault_handle(&s, &none, &p, &r, &e, &done, buf, sizeof buf) == OFAULT_OK && !done.kind && r.n_ev == n0);
+  procs_fini(&none);
+  procs_fini(&ps);
+  rec_free(&r);
+  close(log);
+  remove(exe);
+  remove(args);
+}
+
 /* ---- the recorded run of the schedule ---------------------------------- */
 
 static void add_event(recorder *r, int64_t tick, const char *kind, int32_t agent, int32_t port,
@@ -827,7 +904,7 @@ static void truth_csv_state_digest(void) {
 
 SD_TEST_MAIN(SD_CASE(decide_process_faults), SD_CASE(decide_nothing), SD_CASE(decide_refusals),
              SD_CASE(orchestrator_event), SD_CASE(orchestrator_event_order), SD_CASE(check_spawned),
-             SD_CASE(signals_on_a_child), SD_CASE(out_s_per_agent), SD_CASE(verdict_scheduled),
+             SD_CASE(signals_on_a_child), SD_CASE(handle_in_full), SD_CASE(out_s_per_agent), SD_CASE(verdict_scheduled),
              SD_CASE(verdict_unscheduled), SD_CASE(verdict_out_for_good), SD_CASE(summary_faults),
              SD_CASE(fault_targets), SD_CASE(telemetry_gaps), SD_CASE(progress_faults),
              SD_CASE(truth_csv_state_digest))
