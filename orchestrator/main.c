@@ -151,7 +151,7 @@ static int load(const options *o, int apply_seed, scn_scenario *s, asm_plan **a)
   }
   int pc = scn_check_runnable(s, o->scenario, err) == SCN_OK ? REPORT_EXIT_OK : REPORT_EXIT_USAGE;
   /* kill and hang signal processes: only those this run starts */
-  if (pc == REPORT_EXIT_OK && ofault_check_spawned(s, !o->no_spawn, o->scenario, err) != OFAULT_OK)
+  if (pc == REPORT_EXIT_OK && scn_check_spawned(s, !o->no_spawn, o->scenario, err) != SCN_OK)
     pc = REPORT_EXIT_USAGE;
   if (pc == REPORT_EXIT_OK && apply_seed && o->have_seed) s->seed = o->seed;
   if (pc == REPORT_EXIT_OK && !(*a = calloc(1, sizeof **a))) {

@@ -127,21 +127,6 @@ int ofault_handle(const scn_scenario *s, procs_set *ps, const procs_params *p, r
   return rec_add_event(r, done) == 0 ? OFAULT_OK : OFAULT_ENOMEM;
 }
 
-int ofault_check_spawned(const scn_scenario *s, int spawned, const char *origin, char err[SCN_ERR_LEN]) {
-  if (!s || !origin || !err) return OFAULT_EINVAL;
-  if (spawned) return OFAULT_OK;
-  for (size_t i = 0; i < s->n_faults; i++) {
-    const scn_fault *f = &s->faults[i];
-    if (!is_process(f)) continue;
-    snprintf(err, SCN_ERR_LEN,
-             "%s:%u: faults[%zu].kind: %s signals the agent's process, expected a run that starts its "
-             "processes (not --no-spawn)",
-             origin, f->line, i, scn_fault_kind_name((int)f->kind));
-    return OFAULT_ESPAWN;
-  }
-  return OFAULT_OK;
-}
-
 /* The fault_cleared of the fault_injected r->ev[k] (same agent and fault
  * index: each fault is injected once); NULL when none. */
 static const rec_event *cleared_of(const recorder *r, size_t k, size_t index) {

@@ -41,7 +41,6 @@
   X(OFAULT_EMISMATCH, -4, "fault event does not match its scenario entry (kind, agent or restart)") \
   X(OFAULT_ENOPROC, -5, "the agent has no running process")                                         \
   X(OFAULT_ESTART, -6, "cannot start the agent's process")                                          \
-  X(OFAULT_ESPAWN, -7, "a process fault in a run whose processes were started elsewhere")          \
   X(OFAULT_ENOMEM, -8, "out of memory (the recorder)")
 
 typedef enum ofault_err {
@@ -105,10 +104,6 @@ int ofault_apply(procs_set *ps, const procs_params *p, const ofault_action *a);
 int ofault_handle(const scn_scenario *s, procs_set *ps, const procs_params *p, recorder *r,
                   const swarm_Event *e, swarm_Event *done, char *buf, size_t len);
 
-/* The process faults need processes this orchestrator started: with
- * spawned 0 (--no-spawn), the first kill or hang gives OFAULT_ESPAWN and
- * err the line "ORIGIN:LINE: faults[i].kind: ...". */
-int ofault_check_spawned(const scn_scenario *s, int spawned, const char *origin, char err[SCN_ERR_LEN]);
 
 /* One fault as it happened, from its events (r sorted). */
 typedef struct ofault_entry {

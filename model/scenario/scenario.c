@@ -611,7 +611,7 @@ scn_err scn_check_spawned(const scn_scenario *s, int spawned, const char *origin
     const scn_fault *f = &s->faults[i];
     if (f->kind != SCN_FAULT_KILL && f->kind != SCN_FAULT_HANG) continue;
     snprintf(err, SCN_ERR_LEN,
-             "%s:%u: faults[%zu]: expected no kill or hang in a --no-spawn run (the orchestrator signals only "
+             "%s:%u: faults[%zu].kind: expected no kill or hang in a --no-spawn run (the orchestrator signals only "
              "the processes it started), got kind %s",
              origin != NULL ? origin : "scenario", (unsigned)f->line, i, scn_fault_kind_name((int)f->kind));
     scn_yaml_one_line(err);

@@ -231,27 +231,6 @@ static void orchestrator_event_order(void) {
   free(text[1]);
 }
 
-/* ---- the --no-spawn check --------------------------------------------- */
-
-static void check_spawned(void) {
-  scn_scenario s;
-  scenario(&s, 3);
-  schedule(&s);
-  char err[SCN_ERR_LEN] = "";
-  SD_CHECK(ofault_check_spawned(&s, 1, "x.yaml", err) == OFAULT_OK);
-  SD_CHECK(ofault_check_spawned(&s, 0, "x.yaml", err) == OFAULT_ESPAWN);
-  SD_CHECK(!strncmp(err, "x.yaml:10: faults[0].kind: kill ", 32) && strchr(err, '\n') == NULL);
-  s.faults = &faults_[1]; /* hang first */
-  s.n_faults = 4;
-  SD_CHECK(ofault_check_spawned(&s, 0, "x.yaml", err) == OFAULT_ESPAWN);
-  SD_CHECK(!strncmp(err, "x.yaml:11: faults[0].kind: hang ", 32));
-  s.faults = &faults_[2]; /* drop, kill, actuator */
-  s.n_faults = 1;
-  SD_CHECK(ofault_check_spawned(&s, 0, "x.yaml", err) == OFAULT_OK);
-  s.faults = &faults_[4];
-  SD_CHECK(ofault_check_spawned(&s, 0, "x.yaml", err) == OFAULT_OK);
-}
-
 /* ---- the signals on real processes (ofault_apply, procs.h) ------------- */
 
 /* The state letter of /proc/PID/stat (R, S, T, Z, ...); 0 when unreadable. */
@@ -903,7 +882,7 @@ static void truth_csv_state_digest(void) {
 }
 
 SD_TEST_MAIN(SD_CASE(decide_process_faults), SD_CASE(decide_nothing), SD_CASE(decide_refusals),
-             SD_CASE(orchestrator_event), SD_CASE(orchestrator_event_order), SD_CASE(check_spawned),
+             SD_CASE(orchestrator_event), SD_CASE(orchestrator_event_order),
              SD_CASE(signals_on_a_child), SD_CASE(handle_in_full), SD_CASE(out_s_per_agent), SD_CASE(verdict_scheduled),
              SD_CASE(verdict_unscheduled), SD_CASE(verdict_out_for_good), SD_CASE(summary_faults),
              SD_CASE(fault_targets), SD_CASE(telemetry_gaps), SD_CASE(progress_faults),

@@ -662,7 +662,7 @@ static void faults_spawned(void) {
   SD_CHECK(scn_check_spawned(&s, 1, "scen.yaml", err) == SCN_OK);
   memset(err, 'X', sizeof err);
   SD_CHECK(scn_check_spawned(&s, 0, "scen.yaml", err) == SCN_ESCHEMA);
-  const char *want = "scen.yaml:7: faults[1]: expected no kill or hang in a --no-spawn run (the orchestrator "
+  const char *want = "scen.yaml:7: faults[1].kind: expected no kill or hang in a --no-spawn run (the orchestrator "
                      "signals only the processes it started), got kind hang";
   SD_CHECK(!strcmp(err, want));
   if (strcmp(err, want) != 0) fprintf(stderr, "got \"%s\"\n", err);
