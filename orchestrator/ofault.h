@@ -113,7 +113,7 @@ typedef struct ofault_entry {
 size_t ofault_list(const scn_scenario *s, const recorder *r, ofault_entry *out, size_t cap);
 
 /* What fault f hits, as the summary writes it: the topic of drop and
- * delay ("command"); the sensor ("gnss", "encoders port 2"); the actuator
+ * delay ("command"); the sensor ("gnss", "latches port 2"); the actuator
  * with its axis or port ("thruster x", "ehs_j2 port 1"); "port P" for
  * magnet and release; "process" for kill and hang. */
 void ofault_target(const scn_fault *f, char *buf, size_t len);

@@ -301,7 +301,7 @@ typedef struct scn_fault {
   double rate;                 /* drop: (0, 1] (other kinds: 0) */
   int ticks;                   /* delay: 1..SCN_MAX_FAULT_DELAY_TICKS (other kinds: 0) */
   int sensor;                  /* sensor: sens_sensor (SENS_GNSS ...); -1 other kinds */
-  int port;                    /* sensor (encoders, latches), actuator (EHS), magnet, release;
+  int port;                    /* sensor (latches), actuator (EHS), magnet, release;
                                   -1 none */
   scn_fault_mode mode;
   scn_fault_actuator actuator; /* actuator (other kinds: 0) */

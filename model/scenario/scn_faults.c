@@ -74,7 +74,9 @@ static void fault_defaults(scn_fault *f) {
   f->axis = -1;
 }
 
-static bool sensor_has_port(int sensor) { return sensor == SENS_ENC || sensor == SENS_LATCH; }
+/* Of the sensors a fault may name (not the encoders: parse_fault), only
+ * the latch switches are per port. */
+static bool sensor_has_port(int sensor) { return sensor == SENS_LATCH; }
 static bool actuator_has_axis(scn_fault_actuator a) { return a == SCN_ACT_THRUSTER || a == SCN_ACT_WHEEL; }
 
 /* `mode`: one of the names of modes[count], the kind's own. */
@@ -196,7 +198,21 @@ static scn_err parse_fault(scn_yaml *c, const yaml_node_t *n, const char *path, 
     f->ticks = (int)u;
   }
   SUB(kp, path, "sensor");
-  if (v[F_SENSOR] != NULL) TRY(scn_yaml_enum(c, v[F_SENSOR], kp, sensors, SENS_COUNT, &f->sensor));
+  if (v[F_SENSOR] != NULL) {
+    /* The Sensors sample carries the world's joint states, not the encoder
+     * model's output (docs/physics.md, "Sensors"): a fault there would
+     * change nothing an agent sees, so the encoders are no fault's sensor. */
+    if (scn_yaml_scalar_is(v[F_SENSOR], sensors[SENS_ENC]))
+      return FAIL(c, v[F_SENSOR], kp, "expected gnss, gyro, star_tracker, vision, magnetometer or latches "
+                  "(an encoder fault would change nothing: Sensors carries the joint states, not the "
+                  "encoder model's output), got encoders");
+    const char *names[SENS_COUNT - 1];
+    int ids[SENS_COUNT - 1], n_names = 0;
+    for (int i = 0; i < SENS_COUNT; i++)
+      if (i != SENS_ENC) names[n_names] = sensors[i], ids[n_names++] = i;
+    TRY(scn_yaml_enum(c, v[F_SENSOR], kp, names, (size_t)n_names, &k));
+    f->sensor = ids[k];
+  }
   SUB(kp, path, "actuator");
   if (v[F_ACTUATOR] != NULL) {
     TRY(scn_yaml_enum(c, v[F_ACTUATOR], kp, actuators, 5, &k));
@@ -212,7 +228,7 @@ static scn_err parse_fault(scn_yaml *c, const yaml_node_t *n, const char *path, 
   SUB(kp, path, "port");
   if (v[F_PORT] != NULL) {
     if (f->kind == SCN_FAULT_SENSOR && !sensor_has_port(f->sensor))
-      return FAIL(c, v[F_PORT], kp, "expected no port for sensor %s (only encoders and latches have ports)",
+      return FAIL(c, v[F_PORT], kp, "expected no port for sensor %s (only latches have ports)",
                   sensors[f->sensor]);
     if (f->kind == SCN_FAULT_ACTUATOR && actuator_has_axis(f->actuator))
       return FAIL(c, v[F_PORT], kp, "expected no port for actuator %s (a bus actuator is chosen by axis)",
@@ -340,7 +356,7 @@ static bool same_target(const scn_fault *x, const scn_fault *y) {
   return true;
 }
 
-/* "topic command", "sensor encoders port 1", ... for messages. */
+/* "topic command", "sensor latches port 1", ... for messages. */
 static void describe_target(const scn_fault *f, char *out, size_t len) {
   switch (f->kind) {
   case SCN_FAULT_DROP:
@@ -458,7 +474,7 @@ scn_err scn_faults_check(scn_yaml *c, const scn_scenario *s, const scn_faults_no
         (f->sensor == SENS_GNSS || f->sensor == SENS_GYRO || f->sensor == SENS_STAR || f->sensor == SENS_VISION)) {
       SUB(kp, ip, "sensor");
       return FAIL(c, fn->sensor, kp,
-                  "expected magnetometer, encoders or latches under navigation: truth (line %u; the agents "
+                  "expected magnetometer or latches under navigation: truth (line %u; the agents "
                   "get the truth in place of gnss, gyro, star_tracker and vision), got %s",
                   (unsigned)s->line_navigation, sens_sensor_name(f->sensor));
     }

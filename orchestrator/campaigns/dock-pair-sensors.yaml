@@ -33,8 +33,8 @@ cases:
     faults: [{t: 145, kind: sensor, agent: 1, sensor: gyro, mode: stuck, duration_s: 20}]
   - name: gyro-bias-2
     faults: [{t: 100, kind: sensor, agent: 2, sensor: gyro, mode: bias, value: [0, 0, 1e-4], duration_s: 200}]
-  - name: encoders-stuck-1-deploy
-    faults: [{t: 100, kind: sensor, agent: 1, sensor: encoders, port: 0, mode: stuck, duration_s: 40}]
+  - name: latches-stuck-1-capture
+    faults: [{t: 140, kind: sensor, agent: 1, sensor: latches, port: 0, mode: stuck, duration_s: 40}]
   - name: latches-dropout-2-capture
     faults: [{t: 150, kind: sensor, agent: 2, sensor: latches, port: 2, mode: dropout, duration_s: 60}]
   - name: magnetometer-noise-1-latched

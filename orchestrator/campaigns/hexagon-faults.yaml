@@ -19,8 +19,9 @@
 #
 # Sensor faults of the GNSS, gyro, star tracker and vision change nothing
 # under truth navigation (the parser refuses them), so those cases run on
-# estimated navigation (their own override); the encoders and latch
-# switches reach the agents under truth too.
+# estimated navigation (their own override); the latch switches reach the
+# agents under truth too.  (No encoder faults: the parser refuses them, the
+# joint states on the wire being the world's.)
 name: hexagon-faults
 scenario: ../scenarios/hexagon-assembly.yaml
 seeds: 10
@@ -59,8 +60,8 @@ cases:
     faults: [{t: 780, kind: magnet, agent: 3, port: 0, mode: dead}]
   - name: capture-magnet-weak-3-0
     faults: [{t: 780, kind: magnet, agent: 3, port: 0, mode: weak, value: 0.3}]
-  - name: capture-encoders-stuck-3-0
-    faults: [{t: 700, kind: sensor, agent: 3, sensor: encoders, port: 0, mode: stuck, duration_s: 30}]
+  - name: capture-latch-switch-stuck-3-0
+    faults: [{t: 780, kind: sensor, agent: 3, sensor: latches, port: 0, mode: stuck, duration_s: 30}]
   - name: capture-vision-noise-5
     override: {navigation: estimated}
     faults: [{t: 760, kind: sensor, agent: 5, sensor: vision, mode: noise, value: 10, duration_s: 60}]

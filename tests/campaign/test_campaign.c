@@ -128,7 +128,7 @@ static void fault_errors(void) {
                9, "cases[1].faults[1].agent: expected the id of an agent in agents, got 9");
   char want[700];
   snprintf(want, sizeof want,
-           "cases[0].faults[0].sensor: expected magnetometer, encoders or latches under navigation: truth "
+           "cases[0].faults[0].sensor: expected magnetometer or latches under navigation: truth "
            "(line 5 of %s;",
            at("base.yaml"));
   expect_error(HEAD "cases:\n  - name: g\n    faults:\n"

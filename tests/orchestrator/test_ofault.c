@@ -631,9 +631,9 @@ static void fault_targets(void) {
   f.kind = SCN_FAULT_SENSOR, f.sensor = 0;
   ofault_target(&f, b, sizeof b);
   SD_CHECK(!strcmp(b, "gnss"));
-  f.sensor = 5, f.port = 2;
+  f.sensor = 6, f.port = 2; /* SENS_LATCH */
   ofault_target(&f, b, sizeof b);
-  SD_CHECK(!strcmp(b, "encoders port 2"));
+  SD_CHECK(!strcmp(b, "latches port 2"));
   f.kind = SCN_FAULT_ACTUATOR, f.actuator = SCN_ACT_WHEEL, f.axis = 2, f.port = -1;
   ofault_target(&f, b, sizeof b);
   SD_CHECK(!strcmp(b, "wheel z"));

@@ -488,7 +488,7 @@ static const char faults_yaml[] =
     "  - {t: 1.05, kind: delay, agent: 1, topic: status, ticks: 3}\n"
     "  - {t: 2, kind: sensor, agent: 1, sensor: gnss, mode: bias, value: [1, -2, 0.5]}\n"
     "  - {t: 2, kind: sensor, agent: 1, sensor: gyro, mode: noise, value: 3, duration_s: 10}\n"
-    "  - {t: 2, kind: sensor, agent: 2, sensor: encoders, port: 0, mode: stuck}\n"
+    "  - {t: 2, kind: sensor, agent: 2, sensor: latches, port: 0, mode: stuck}\n"
     "  - {t: 2, kind: sensor, agent: 1, sensor: latches, port: 3, mode: dropout}\n"
     "  - {t: 3, kind: actuator, agent: 1, actuator: thruster, axis: y, mode: dead}\n"
     "  - {t: 3, kind: actuator, agent: 1, actuator: wheel, axis: z, mode: stuck, value: -0.2}\n"
@@ -534,7 +534,8 @@ static void faults_kinds(void) {
            f[5].port == -1 && f[5].duration_s == -1.0);
   SD_CHECK(f[6].sensor == SENS_GYRO && f[6].mode == SCN_FMODE_NOISE && f[6].n_value == 1 && f[6].value[0] == 3.0 &&
            f[6].duration_s == 10.0);
-  SD_CHECK(f[7].sensor == SENS_ENC && f[7].port == 0 && f[7].mode == SCN_FMODE_STUCK && f[7].n_value == 0);
+  SD_CHECK(f[7].sensor == SENS_LATCH && f[7].agent == 2 && f[7].port == 0 && f[7].mode == SCN_FMODE_STUCK &&
+           f[7].n_value == 0);
   SD_CHECK(f[8].sensor == SENS_LATCH && f[8].port == 3 && f[8].mode == SCN_FMODE_DROPOUT);
   SD_CHECK(f[9].kind == SCN_FAULT_ACTUATOR && f[9].actuator == SCN_ACT_THRUSTER && f[9].axis == 1 &&
            f[9].mode == SCN_FMODE_DEAD && f[9].port == -1 && f[9].n_value == 0);
@@ -558,8 +559,8 @@ static void faults_kinds(void) {
 }
 
 /* Accepted at the edges: a fault that starts at the tick the previous one
- * on its target ends, the same tick on other targets, the magnetometer,
- * encoders and latches under navigation truth, the last tick before
+ * on its target ends, the same tick on other targets, the magnetometer
+ * and latches under navigation truth, the last tick before
  * duration_s, the limits themselves. */
 static void faults_edges(void) {
   static const char *const ok[] = {
@@ -571,11 +572,11 @@ static void faults_edges(void) {
       "  - {t: 1, kind: kill, agent: 2, restart_after_s: 3}\n"
       "  - {t: 4, kind: hang, agent: 2, duration_s: 0.05}\n"               /* at the restart tick 40 */
       "  - {t: 9.9, kind: kill, agent: 2}\n",                              /* tick 99, the last */
-      "  - {t: 1, kind: sensor, agent: 2, sensor: encoders, port: 0, mode: noise, value: 0}\n"
-      "  - {t: 1, kind: sensor, agent: 2, sensor: encoders, port: 1, mode: bias, value: [0.01, -0.01, 0.001]}\n"
+      "  - {t: 1, kind: sensor, agent: 1, sensor: magnetometer, mode: noise, value: 0}\n"
+      "  - {t: 1, kind: sensor, agent: 2, sensor: latches, port: 0, mode: dropout}\n"
       "  - {t: 1, kind: sensor, agent: 2, sensor: latches, port: 1, mode: stuck}\n"
       "  - {t: 1, kind: sensor, agent: 2, sensor: magnetometer, mode: bias, value: [1e-6, 0, 0]}\n"
-      "navigation: truth\nsensors: {gnss: {enabled: 0}, encoders: {enabled: 1}}\n",
+      "navigation: truth\nsensors: {gnss: {enabled: 0}, latches: {enabled: 1}}\n",
       "  - {t: 1, kind: actuator, agent: 2, actuator: thruster, axis: x, mode: stuck, value: -0.1}\n"
       "  - {t: 1, kind: actuator, agent: 2, actuator: thruster, axis: y, mode: stuck, value: 0.1}\n"
       "  - {t: 1, kind: actuator, agent: 2, actuator: ehs_j2, port: 1, mode: stuck, value: 0.2}\n"
@@ -1628,17 +1629,26 @@ static const err_case fault_cases[] = {
     {FAULT1("{t: 1, kind: delay, agent: 1, topic: command}"), SCN_ESCHEMA, E8 "ticks: required key missing"},
     /* sensor */
     {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: lidar, mode: dropout}"), SCN_ESCHEMA,
-     E8 "sensor: expected one of gnss, gyro, star_tracker, vision, magnetometer, encoders, latches, got lidar"},
+     E8 "sensor: expected one of gnss, gyro, star_tracker, vision, magnetometer, latches, got lidar"},
+    /* the encoders: their model's output is not on the wire */
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: encoders, port: 0, mode: stuck}"), SCN_ESCHEMA,
+     E8 "sensor: expected gnss, gyro, star_tracker, vision, magnetometer or latches (an encoder fault would change "
+        "nothing: Sensors carries the joint states, not the encoder model's output), got encoders"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: 'encoders', mode: bias, value: [0.01, 0, 0]}"), SCN_ESCHEMA,
+     E8 "sensor: expected gnss, gyro, star_tracker, vision, magnetometer or latches (an encoder fault would change "
+        "nothing: Sensors carries the joint states, not the encoder model's output), got encoders"},
     {FAULT1("{t: 1, kind: sensor, agent: 1, port: 0, mode: dropout}"), SCN_ESCHEMA, E8 "sensor: required key missing"},
     {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gnss}"), SCN_ESCHEMA, E8 "mode: required key missing"},
     {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gyro, value: 1}"), SCN_ESCHEMA, E8 "mode: required key missing"},
     {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gnss, mode: drift}"), SCN_ESCHEMA,
      E8 "mode: expected one of bias, noise, stuck, dropout, got drift"},
     {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: gnss, port: 0, mode: dropout}"), SCN_ESCHEMA,
-     E8 "port: expected no port for sensor gnss (only encoders and latches have ports)"},
-    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: encoders, mode: stuck}"), SCN_ESCHEMA,
+     E8 "port: expected no port for sensor gnss (only latches have ports)"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: magnetometer, port: 0, mode: stuck}"), SCN_ESCHEMA,
+     E8 "port: expected no port for sensor magnetometer (only latches have ports)"},
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: latches, mode: stuck}"), SCN_ESCHEMA,
      E8 "port: required key missing"},
-    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: encoders, port: 1, mode: stuck}"), SCN_ESCHEMA,
+    {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: latches, port: 1, mode: stuck}"), SCN_ESCHEMA,
      E8 "port: expected a port of agent 1 (0..0, it has ehs_ports: 1), got 1"},
     {FAULT1("{t: 1, kind: sensor, agent: 1, sensor: latches, port: 0, mode: bias, value: [1, 0, 0]}"), SCN_ESCHEMA,
      E8 "mode: expected stuck or dropout for latches (a switch has no bias or noise), got bias"},
@@ -1663,18 +1673,24 @@ static const err_case fault_cases[] = {
     {HEAD AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 1, sensor: star_tracker, mode: dropout}\n"
                   "navigation: truth\n",
      SCN_ESCHEMA,
-     E8 "sensor: expected magnetometer, encoders or latches under navigation: truth (line 9; the agents get the "
+     E8 "sensor: expected magnetometer or latches under navigation: truth (line 9; the agents get the "
         "truth in place of gnss, gyro, star_tracker and vision), got star_tracker"},
     {HEAD "navigation: truth\n" AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 1, sensor: gnss, mode: stuck}\n",
      SCN_ESCHEMA,
-     "scen.yaml:9: faults[0].sensor: expected magnetometer, encoders or latches under navigation: truth (line 4; "
+     "scen.yaml:9: faults[0].sensor: expected magnetometer or latches under navigation: truth (line 4; "
      "the agents get the truth in place of gnss, gyro, star_tracker and vision), got gnss"},
     /* a sensor turned off: after the faults in the file */
-    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 2, sensor: encoders, port: 1, mode: stuck}\n"
-                  "sensors: {encoders: {enabled: 0}}\n",
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 2, sensor: latches, port: 1, mode: stuck}\n"
+                  "sensors: {latches: {enabled: 0}}\n",
      SCN_ESCHEMA,
-     E8 "sensor: expected an enabled sensor (sensors.encoders.enabled is 0: a fault would change nothing), got "
-        "encoders"},
+     E8 "sensor: expected an enabled sensor (sensors.latches.enabled is 0: a fault would change nothing), got "
+        "latches"},
+    /* refused whatever the sensors say: the reason is the wire, not the switch */
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 2, sensor: encoders, port: 1, mode: stuck}\n"
+                  "sensors: {encoders: {enabled: 1}}\n",
+     SCN_ESCHEMA,
+     E8 "sensor: expected gnss, gyro, star_tracker, vision, magnetometer or latches (an encoder fault would change "
+        "nothing: Sensors carries the joint states, not the encoder model's output), got encoders"},
     /* actuator */
     {FAULT1("{t: 1, kind: actuator, agent: 1, actuator: jet, axis: x, mode: dead}"), SCN_ESCHEMA,
      E8 "actuator: expected one of thruster, wheel, ehs_j1, ehs_j2, ehs_j3, got jet"},
@@ -1742,10 +1758,10 @@ static const err_case fault_cases[] = {
      SCN_ESCHEMA,
      "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (sensor of agent 2 on sensor gnss, ticks [50, 60)), "
      "got ticks [10, end)"},
-    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 2, sensor: encoders, port: 1, mode: stuck, duration_s: 1}\n"
-                  "  - {t: 1.5, kind: sensor, agent: 2, sensor: encoders, port: 1, mode: noise, value: 2}\n",
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: sensor, agent: 2, sensor: latches, port: 1, mode: stuck, duration_s: 1}\n"
+                  "  - {t: 1.5, kind: sensor, agent: 2, sensor: latches, port: 1, mode: dropout}\n",
      SCN_ESCHEMA,
-     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (sensor of agent 2 on sensor encoders port 1, "
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (sensor of agent 2 on sensor latches port 1, "
      "ticks [10, 20)), got ticks [15, end)"},
     {HEAD AGENTS2 "faults:\n  - {t: 1, kind: actuator, agent: 2, actuator: thruster, axis: z, mode: dead}\n"
                   "  - {t: 2, kind: actuator, agent: 2, actuator: thruster, axis: z, mode: stuck, value: 0}\n",
