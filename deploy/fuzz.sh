@@ -79,7 +79,7 @@ replay() { # replay TARGET
 # Fuzz one target; one report line from libFuzzer's final stats.
 fuzz() { # fuzz TARGET
   local t=$1 bin=$fb/bin/fuzz_$1 log=$fb/fuzz-$1.log art=$fb/artifacts/$1/ limit
-  mkdir -p "$art"
+  rm -rf "$art"; mkdir -p "$art"
   corpus "$t" "$fb/corpus/$t"
   if [ -n "$time_s" ]; then limit=-max_total_time=$time_s; else limit=-runs=$runs; fi
   local t0; t0=$(date +%s.%N)
@@ -92,10 +92,13 @@ fuzz() { # fuzz TARGET
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   corp=$(grep -o 'corp: [0-9]*/[0-9a-zA-Z]*' "$log" | tail -1 | cut -d' ' -f2)
-  crashes=$(find "$art" -type f | wc -l)
-  printf '[fuzz] %s: %s executions in %.0f s (%s/s), cov %s, ft %s, corpus %s, crashes %s, exit %s\n' \
+  # crash-, leak-, timeout-, oom- files are failures; a slow-unit- file is
+  # an input that took over 10 s once (on a loaded host, often the host)
+  crashes=$(find "$art" -type f ! -name 'slow-unit-*' | wc -l)
+  slow=$(find "$art" -type f -name 'slow-unit-*' | wc -l)
+  printf '[fuzz] %s: %s executions in %.0f s (%s/s), cov %s, ft %s, corpus %s, crashes %s, slow units %s, exit %s\n' \
     "$t" "${execs:-?}" "$wall" "$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)" \
-    "${cov:-?}" "${ft:-?}" "${corp:-?}" "$crashes" "$rc"
+    "${cov:-?}" "${ft:-?}" "${corp:-?}" "$crashes" "$slow" "$rc"
   if [ "$rc" -ne 0 ] || [ "$crashes" -ne 0 ]; then
     grep -m1 -B2 -A25 'ERROR\|deadly signal\|fuzz_[a-z]*: ' "$log" | head -60
     echo "[fuzz] $t: crash; input(s) in $art, log $log"
