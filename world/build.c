@@ -59,13 +59,6 @@ void wbuild_body_spec(const scn_scenario *s, const ehs_geom *g, const orbit_para
   att_quat_from_euler(&a->pose[3], b->q);
 }
 
-int wbuild_link_needed(const scn_scenario *s) {
-  if (s->navigation == SCN_NAV_ESTIMATED) return 1;
-  for (size_t i = 0; i < s->n_tasks; i++)
-    if (s->tasks[i].kind == SCN_TASK_SLOT) return 1;
-  return 0;
-}
-
 /* The models' parameters, from their defaults and the scenario. */
 static int build_params(wbuild *b, const scn_scenario *s, char *why, size_t why_len) {
   ehs_geom_for_mass(&b->geom, s->vehicle.ehs_mass_kg);
@@ -107,7 +100,7 @@ static int build_params(wbuild *b, const scn_scenario *s, char *why, size_t why_
   ro->agent = b->roster_agent;
   ro->ehs_ap = pl->ehs_ap;
   ro->coil_i_max_A = e->cp.i_max_A;
-  ro->link_on = wbuild_link_needed(s);
+  ro->link_on = scn_link_on(s);
   ro->realtime = 0;
   ro->tick_timeout_s = s->timeouts.tick_s;
   ro->success_all_tasks = s->success_all_tasks_done && s->n_tasks != 0;

@@ -78,9 +78,6 @@ void wbuild_ehs_spec(const veh_params *v, const ehs_geom *g, int port, phys_ehs_
  * thrust, from its mass properties (veh_mass_properties). */
 void wbuild_body_spec(const scn_scenario *s, const ehs_geom *g, const orbit_params *orbit,
                       size_t i, phys_body_spec *spec, double thrust_arm_B[3]);
-/* The agents read the Link (estimated navigation, or a formation role in
- * the scenario): the world then relays their AgentStatus and waits for it. */
-int wbuild_link_needed(const scn_scenario *s);
 
 #ifdef __cplusplus
 }

@@ -126,9 +126,20 @@ int64_t scn_fault_start_tick(const scn_scenario *s, const scn_fault *f) {
 }
 
 int64_t scn_fault_end_tick(const scn_scenario *s, const scn_fault *f) {
+  if (f->kind == SCN_FAULT_RELEASE) { /* it lasts as long as its inhibit, at least a tick */
+    const int64_t d = llround(f->inhibit_s * (double)s->control_hz);
+    return scn_fault_start_tick(s, f) + (d > 0 ? d : 1);
+  }
   const double d = f->kind == SCN_FAULT_KILL ? f->restart_after_s : f->duration_s;
   if (d < 0) return -1;
   return scn_fault_start_tick(s, f) + llround(d * (double)s->control_hz);
+}
+
+bool scn_link_on(const scn_scenario *s) {
+  if (s->navigation == SCN_NAV_ESTIMATED || s->formation.kind != SCN_FORMATION_NONE) return true;
+  for (size_t i = 0; i < s->n_tasks; i++)
+    if (s->tasks[i].kind == SCN_TASK_SLOT) return true;
+  return false;
 }
 
 static const char *name_at(const char *const *names, size_t n, int i) {

@@ -377,10 +377,16 @@ size_t scn_count_tasks(const scn_scenario *s, int32_t agent);
 /* Text of a return code; "unknown scenario error" for anything else. */
 const char *scn_strerror(int err);
 
+/* The world relays the agents' statuses (the Link, docs/architecture.md)
+ * when the agents read their partners: navigation estimated, or a
+ * formation role (`formation:` or a slot task). */
+bool scn_link_on(const scn_scenario *s);
+
 /* The fault's ticks: it starts at the first control tick k with
  * k / control_hz >= t_s; it ends (clears, or for a kill with
  * restart_after_s the restarted agent is due) at start +
- * round(duration_s (kill: restart_after_s) * control_hz), or -1 when it
+ * round(duration_s (kill: restart_after_s) * control_hz) (a release: start
+ * + round(inhibit_s * control_hz), at least start + 1), or -1 when it
  * lasts until the end. */
 int64_t scn_fault_start_tick(const scn_scenario *s, const scn_fault *f);
 int64_t scn_fault_end_tick(const scn_scenario *s, const scn_fault *f);

@@ -11,7 +11,7 @@
  * no such key). */
 typedef struct scn_faults_nodes {
   const yaml_node_t *entry;      /* the fault's mapping */
-  const yaml_node_t *t, *agent, *duration, *restart, *sensor, *port, *value, *inhibit;
+  const yaml_node_t *t, *agent, *duration, *restart, *topic, *sensor, *port, *value, *inhibit;
 } scn_faults_nodes;
 
 /* Parse `faults:` (a sequence) into s->faults, s->n_faults: each entry's
@@ -22,7 +22,8 @@ scn_err scn_faults_parse(scn_yaml *c, const yaml_node_t *n, scn_scenario *s, scn
  * order: the agent exists, t before duration_s, durations of at least one
  * control tick, the port is one of the agent's, an actuator's stuck value
  * within the vehicle's limit, no navigation-sensor fault under navigation
- * truth, no fault of a disabled sensor, no overlap with an earlier fault of the same kind on the same
+ * truth, no fault of a disabled sensor, a process fault's agent back
+ * before the run ends, a status fault only with the Link, no overlap with an earlier fault of the same kind on the same
  * target. */
 scn_err scn_faults_check(scn_yaml *c, const scn_scenario *s, const scn_faults_nodes *nodes);
 

@@ -292,6 +292,7 @@ static scn_err parse_fault(scn_yaml *c, const yaml_node_t *n, const char *path, 
   fn->agent = v[F_AGENT];
   fn->duration = v[F_DURATION];
   fn->restart = v[F_RESTART];
+  fn->topic = v[F_TOPIC];
   fn->sensor = v[F_SENSOR];
   fn->port = v[F_PORT];
   fn->value = v[F_VALUE];
@@ -328,13 +329,11 @@ scn_err scn_faults_parse(scn_yaml *c, const yaml_node_t *n, scn_scenario *s, scn
  * end; a release holds its port for its inhibit, at least its own tick. */
 static void span_ticks(const scn_scenario *s, const scn_fault *f, int64_t *a, int64_t *b) {
   *a = scn_fault_start_tick(s, f);
-  if (f->kind == SCN_FAULT_RELEASE) {
-    const int64_t d = llround(f->inhibit_s * (double)s->control_hz);
-    *b = *a + (d > 0 ? d : 1);
-    return;
-  }
   const int64_t e = scn_fault_end_tick(s, f);
-  *b = e < 0 ? INT64_MAX : e;
+  /* a process fault holds its end tick too: the world waits there for the
+   * agent to be back, so another one cannot start on it */
+  const int process = f->kind == SCN_FAULT_KILL || f->kind == SCN_FAULT_HANG;
+  *b = e < 0 ? INT64_MAX : e + (process ? 1 : 0);
 }
 
 /* kill and hang both act on the agent's process: one target, one class. */
@@ -459,6 +458,25 @@ scn_err scn_faults_check(scn_yaml *c, const scn_scenario *s, const scn_faults_no
     if (fn->restart != NULL) {
       SUB(kp, ip, "restart_after_s");
       TRY(at_least_a_tick(c, s, fn->restart, kp, f->restart_after_s));
+    }
+    /* an agent due back after the run's last tick would never be: its
+     * tasks could never be done (a kill for good has no restart_after_s) */
+    const int64_t back = scn_fault_end_tick(s, f);
+    if ((f->kind == SCN_FAULT_KILL || f->kind == SCN_FAULT_HANG) && back >= end) {
+      const bool k = f->kind == SCN_FAULT_KILL;
+      SUB(kp, ip, k ? "restart_after_s" : "duration_s");
+      return FAIL(c, k ? fn->restart : fn->duration, kp,
+                  "expected the agent back before duration_s (%g s, tick %lld), got tick %lld%s",
+                  s->duration_s, (long long)end, (long long)back,
+                  k ? " (leave restart_after_s out: killed for good)" : "");
+    }
+    /* statuses travel only on the inter-satellite link (docs/architecture.md) */
+    if ((f->kind == SCN_FAULT_DROP || f->kind == SCN_FAULT_DELAY) && f->topic == SCN_TOPIC_STATUS &&
+        !scn_link_on(s)) {
+      SUB(kp, ip, "topic");
+      return FAIL(c, fn->topic, kp,
+                  "expected command or sensors (no inter-satellite link: navigation truth and no formation, "
+                  "so no status is relayed), got status");
     }
     if (f->port >= a->ehs_ports) {
       SUB(kp, ip, "port");

@@ -570,7 +570,8 @@ static void faults_edges(void) {
       "  - {t: 0, kind: delay, agent: 1, topic: command, ticks: 100}\n"    /* another kind */
       "  - {t: 0, kind: drop, agent: 2, topic: command, rate: 1e-9}\n",    /* another agent */
       "  - {t: 1, kind: kill, agent: 2, restart_after_s: 3}\n"
-      "  - {t: 4, kind: hang, agent: 2, duration_s: 0.05}\n"               /* at the restart tick 40 */
+      "  - {t: 4.1, kind: hang, agent: 2, duration_s: 0.05}\n"             /* the tick after the restart
+                                                                                tick 40, which is held */
       "  - {t: 9.9, kind: kill, agent: 2}\n",                              /* tick 99, the last */
       "  - {t: 1, kind: sensor, agent: 1, sensor: magnetometer, mode: noise, value: 0}\n"
       "  - {t: 1, kind: sensor, agent: 2, sensor: latches, port: 0, mode: dropout}\n"
@@ -1794,11 +1795,27 @@ static const err_case fault_cases[] = {
                   "  - {t: 3.9, kind: hang, agent: 2, duration_s: 1}\n",
      SCN_ESCHEMA,
      "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (kill of agent 2 on its process (kill or hang), "
-     "ticks [10, 40)), got ticks [39, 49)"},
-    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: kill, agent: 2}\n  - {t: 9, kind: kill, agent: 2, restart_after_s: 1}\n",
+     "ticks [10, 41)), got ticks [39, 50)"},
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: kill, agent: 2, restart_after_s: 3}\n"
+                  "  - {t: 4, kind: hang, agent: 2, duration_s: 1}\n", /* on the held restart tick */
      SCN_ESCHEMA,
      "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (kill of agent 2 on its process (kill or hang), "
-     "ticks [10, end)), got ticks [90, 100)"},
+     "ticks [10, 41)), got ticks [40, 51)"},
+    {HEAD AGENTS2 "faults:\n  - {t: 9, kind: kill, agent: 2, restart_after_s: 1}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:8: faults[0].restart_after_s: expected the agent back before duration_s (10 s, tick 100), got tick "
+     "100 (leave restart_after_s out: killed for good)"},
+    {HEAD AGENTS2 "faults:\n  - {t: 5, kind: hang, agent: 2, duration_s: 6}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:8: faults[0].duration_s: expected the agent back before duration_s (10 s, tick 100), got tick 110"},
+    {HEAD AGENTS2 "faults:\n  - {t: 5, kind: drop, agent: 2, topic: status, rate: 1}\nnavigation: truth\n",
+     SCN_ESCHEMA,
+     "scen.yaml:8: faults[0].topic: expected command or sensors (no inter-satellite link: navigation truth and no "
+     "formation, so no status is relayed), got status"},
+    {HEAD AGENTS2 "faults:\n  - {t: 1, kind: kill, agent: 2}\n  - {t: 9, kind: kill, agent: 2, restart_after_s: 0.5}\n",
+     SCN_ESCHEMA,
+     "scen.yaml:9: faults[1].t: expected no overlap with faults[0] (kill of agent 2 on its process (kill or hang), "
+     "ticks [10, end)), got ticks [90, 96)"},
 };
 
 static void errors_faults(void) { check_cases(fault_cases, sizeof fault_cases / sizeof fault_cases[0]); }

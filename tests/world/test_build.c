@@ -180,11 +180,11 @@ static void parameters_from_the_scenario(void) {
     SD_CHECK(b.roster.agent[i].ap.mass_kg == b.plant.agent[i].ap.mass_kg);
   }
   s.navigation = SCN_NAV_ESTIMATED;
-  SD_CHECK(wbuild_link_needed(&s) == 1);
+  SD_CHECK(scn_link_on(&s) == 1);
   s.navigation = SCN_NAV_TRUTH;
-  SD_CHECK(wbuild_link_needed(&s) == 0);
+  SD_CHECK(scn_link_on(&s) == 0);
   s.tasks[1].kind = SCN_TASK_SLOT; /* a formation role reads the partners */
-  SD_CHECK(wbuild_link_needed(&s) == 1);
+  SD_CHECK(scn_link_on(&s) == 1);
   wbuild_fini(&b);
   scn_free(&s);
   /* success: {} -- no success rule */
