@@ -146,15 +146,19 @@ static int setup_link(agent *a) {
   return 0;
 }
 
-/* Every Link sample the reader holds into the flight software, in order. */
-static void drain_link(agent *a) {
+/* The Link samples the reader holds into the flight software, in order,
+ * but none older than `want` (the tick k - 1 that tick k uses): in lockstep
+ * no Link newer than it exists yet and every agent takes exactly Link(k - 1)
+ * each tick; after a gap (a hang, a restart) the samples still in flight
+ * would otherwise be taken or not depending on timing. */
+static void drain_link(agent *a, int64_t want) {
   void *buf[8] = {NULL};
   dds_sample_info_t si[8];
   int n;
   while ((n = dds_take(a->rd_link, buf, si, 8, 8)) > 0) {
     for (int i = 0; i < n; i++) {
       const swarm_Link *m = buf[i];
-      if (!si[i].valid_data || m->tick <= fsw_link_tick(&a->fsw)) continue;
+      if (!si[i].valid_data || m->tick <= fsw_link_tick(&a->fsw) || m->tick < want) continue;
       if (m->status._length > a->n_peers_max) {
         fsw_peer_status *p = realloc(a->peers, m->status._length * sizeof *p);
         if (p == NULL) {
@@ -176,7 +180,7 @@ static void drain_link(agent *a) {
  * it is all but always in already); after the tick timeout, go on with
  * what there is. */
 static void sync_partners(agent *a, int64_t k) {
-  drain_link(a);
+  drain_link(a, k - 1);
   if (k < 1 || fsw_link_tick(&a->fsw) >= k - 1) return;
   const double t0 = sdd_now_s();
   while (fsw_link_tick(&a->fsw) < k - 1 && !sdd_stop) {
@@ -186,7 +190,7 @@ static void sync_partners(agent *a, int64_t k) {
       return;
     }
     dds_waitset_wait(a->ws_link, NULL, 0, DDS_MSECS(20));
-    drain_link(a);
+    drain_link(a, k - 1);
   }
 }
 

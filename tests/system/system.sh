@@ -556,9 +556,11 @@ gaps_zero() {
 }
 
 # A kill with restart and a hang in lockstep, each twice: the same digest,
-# nothing missing from the telemetry, the process events at their ticks.
-case_fault_kill_hang_twice() {
-  with_faults "$SCENARIOS/dock-pair.yaml" "$WORK/f.yaml" \
+# nothing missing from the telemetry, the process events at their ticks;
+# on truth and on estimated navigation (the partners' statuses through the
+# Link across the gap).
+kill_hang_twice() { # kill_hang_twice SCENARIO_NAME
+  with_faults "$SCENARIOS/$1.yaml" "$WORK/f.yaml" \
     '[{t: 60, kind: kill, agent: 2, restart_after_s: 10, name: reboot}, {t: 100, kind: hang, agent: 1, duration_s: 8}]'
   local r k
   for r in a b; do
@@ -585,7 +587,12 @@ case_fault_kill_hang_twice() {
   local da db; da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
   [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
   expect_exit 0 "$SD" diff "$WORK/a" "$WORK/b" > /dev/null
-  echo "kill+hang: digest $da twice, completed $(summary .completed "$WORK/a"), telemetry_gaps 0"
+  echo "$1 kill+hang: digest $da twice, completed $(summary .completed "$WORK/a"), telemetry_gaps 0"
+}
+case_fault_kill_hang_twice() {
+  kill_hang_twice dock-pair
+  rm -rf "$WORK/a" "$WORK/b"
+  kill_hang_twice dock-pair-estimated
 }
 
 # The hexagon with one agent killed and restarted mid-assembly, twice: the
