@@ -718,6 +718,9 @@ static void report_truth(FILE *out, const diff_params *p, const diff_truth *r) {
     else fprintf(out, "the same");
   }
   fprintf(out, "\n");
+  if (r->n_q == 0 && r->part == DIFF_DIGEST)
+    fprintf(out, "          every row the same: the digests part on state truth.csv does not carry (latches, "
+                 "wheels, brakes, coils, sensor streams, active faults; physics.md, Determinism)\n");
   if (r->n_q == 0) return;
   const size_t top = p->top_n < r->n_q ? p->top_n : r->n_q;
   fprintf(out, "largest differences (%zu of %zu, by absolute difference):\n", top, r->n_q);

@@ -516,15 +516,24 @@ case_diff_runs() {
     fail "a, b: $(cat "$WORK/ab.txt")"
   expect_exit 1 "$SD" diff "$WORK/a" "$WORK/c" > "$WORK/ac.txt"
   grep -q "scenario.yaml differs in: seed (1 vs 2)" "$WORK/ac.txt" || fail "seed not named: $(cat "$WORK/ac.txt")"
-  # the first tick whose rows differ, from the rows (the columns before
-  # state_digest, the last one)
-  local want got
+  # the first tick whose state_digests differ (the last column), and the
+  # first whose rows differ, read from the files themselves
+  local want got rows
   want=$(paste -d'|' "$WORK/a/telemetry/truth.csv" "$WORK/c/telemetry/truth.csv" |
+    awk -F'|' 'NR > 1 { na = split($1, a, ","); nc = split($2, c, ",")
+                        if (a[na] != c[nc]) { print a[2]; exit } }')
+  rows=$(paste -d'|' "$WORK/a/telemetry/truth.csv" "$WORK/c/telemetry/truth.csv" |
     awk -F'|' 'NR > 1 { a = $1; c = $2; sub(/,[^,]*$/, "", a); sub(/,[^,]*$/, "", c)
                         if (a != c) { split(a, f, ","); print f[2]; exit } }')
   got=$(sed -n 's/.*first difference at tick \([0-9]*\) .*/\1/p' "$WORK/ac.txt")
-  [ -n "$want" ] && [ "$got" = "$want" ] || fail "diff says tick '$got', the rows first differ at tick '$want': $(cat "$WORK/ac.txt")"
-  grep -q "^bodies:   agent 1 [0-9]* of [0-9]* quantities differ" "$WORK/ac.txt" || fail "body not named"
+  [ -n "$want" ] && [ "$got" = "$want" ] || fail "diff says tick '$got', the digests first differ at tick '$want': $(cat "$WORK/ac.txt")"
+  [ -n "$rows" ] && [ "$rows" -ge "$want" ] || fail "rows differ at tick '$rows' before the digests at '$want'"
+  if [ "$rows" = "$want" ]; then
+    grep -q "^bodies:   agent 1 [0-9]* of [0-9]* quantities differ" "$WORK/ac.txt" || fail "body not named"
+  else # the seeds' sensor streams part at once; the motion later
+    grep -q "every row the same: the digests part on state truth.csv does not carry" "$WORK/ac.txt" ||
+      fail "digest-only difference not said: $(cat "$WORK/ac.txt")"
+  fi
   # bad input: exit 2, one line naming the file and line
   expect_exit 2 "$SD" diff "$WORK/a" "$WORK/none" 2> "$WORK/err.txt"
   [ "$(wc -l < "$WORK/err.txt")" -eq 1 ] && grep -q "^$WORK/none:0: expected a run directory" "$WORK/err.txt" ||
