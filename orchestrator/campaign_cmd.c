@@ -4,7 +4,6 @@
  * directory -> the runs -> the tables and plots (docs/campaign.md). */
 #include "campaign_cmd.h"
 
-#include <dirent.h>
 #include <errno.h>
 #include <limits.h>
 #include <signal.h>
@@ -15,6 +14,7 @@
 #include <unistd.h>
 
 #include "campaign.h"
+#include "rundir.h"
 #include "report.h"
 
 void campaign_usage(FILE *f) {
@@ -109,31 +109,6 @@ static int parse_opts(int argc, char **argv, camp_opts *o) {
   return 0;
 }
 
-/* 1 when path holds anything (or cannot be read), 0 when empty or absent. */
-static int has_entries(const char *path) {
-  DIR *d = opendir(path);
-  if (!d) return errno == ENOENT ? 0 : 1;
-  struct dirent *e;
-  int n = 0;
-  while ((e = readdir(d)) != NULL)
-    if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
-  closedir(d);
-  return n > 0;
-}
-
-static int mkdir_p(const char *path) {
-  char tmp[PATH_MAX];
-  if (snprintf(tmp, sizeof tmp, "%s", path) >= (int)sizeof tmp) return -ENAMETOOLONG;
-  for (char *q = tmp + 1; *q; q++) {
-    if (*q != '/') continue;
-    *q = '\0';
-    if (mkdir(tmp, 0777) != 0 && errno != EEXIST) return -errno;
-    *q = '/';
-  }
-  if (mkdir(tmp, 0777) != 0 && errno != EEXIST) return -errno;
-  return 0;
-}
-
 int campaign_cmd(int argc, char **argv) {
   for (int i = 2; i < argc; i++)
     if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
@@ -175,7 +150,7 @@ int campaign_cmd(int argc, char **argv) {
     camp_free(&c);
     return REPORT_EXIT_USAGE;
   }
-  if (!o.force && has_entries(dir)) {
+  if (!o.force && rundir_has_entries(dir)) {
     fprintf(stderr, "swarmdock: --out: %s is not empty (use --force to write into it)\n", dir);
     camp_free(&c);
     return REPORT_EXIT_USAGE;
@@ -183,7 +158,7 @@ int campaign_cmd(int argc, char **argv) {
   char plots[PATH_MAX], logp[PATH_MAX];
   snprintf(plots, sizeof plots, "%s/plots", dir);
   snprintf(logp, sizeof logp, "%s/campaign.log", dir);
-  int e = mkdir_p(plots);
+  int e = rundir_mkdir_p(plots);
   FILE *log = e ? NULL : fopen(logp, "we"); /* not inherited by the runs */
   if (!log) {
     fprintf(stderr, "swarmdock: %s: cannot create (%s)\n", dir, strerror(e ? -e : errno));

@@ -4,6 +4,7 @@
  * campaign alone, which then stops each run with SIGTERM (a run stops its
  * world and agents and still writes its directory). */
 #include "campaign.h"
+#include "rundir.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -11,7 +12,6 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -22,19 +22,6 @@ static double now_s(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int mkdir_p(const char *path) {
-  char tmp[PATH_MAX];
-  if (snprintf(tmp, sizeof tmp, "%s", path) >= (int)sizeof tmp) return -ENAMETOOLONG;
-  for (char *q = tmp + 1; *q; q++) {
-    if (*q != '/') continue;
-    *q = '\0';
-    if (mkdir(tmp, 0777) != 0 && errno != EEXIST) return -errno;
-    *q = '/';
-  }
-  if (mkdir(tmp, 0777) != 0 && errno != EEXIST) return -errno;
-  return 0;
 }
 
 uint32_t camp_domain_of(uint32_t base, size_t n_agents, unsigned j) {
@@ -55,7 +42,7 @@ static int write_inputs(const campaign *c, const camp_run_params *p, char err[CA
       char *y;
       int r = camp_build(c, i, c->seeds[k], &y, err);
       if (r) return r;
-      int e = mkdir_p(dir);
+      int e = rundir_mkdir_p(dir);
       FILE *f = NULL;
       if (e == 0) {
         snprintf(path, sizeof path, "%s/input.yaml", dir);

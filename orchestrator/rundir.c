@@ -19,8 +19,7 @@ const char *rundir_strerror(int err) {
   }
 }
 
-/* mkdir -p; 0 or -errno. */
-static int mkdir_p(const char *path) {
+int rundir_mkdir_p(const char *path) {
   char tmp[PATH_MAX];
   if (snprintf(tmp, sizeof tmp, "%s", path) >= (int)sizeof tmp) return -ENAMETOOLONG;
   for (char *p = tmp + 1; *p; p++) {
@@ -33,8 +32,7 @@ static int mkdir_p(const char *path) {
   return 0;
 }
 
-/* 1 when path holds anything (or cannot be read), 0 when empty or absent. */
-static int dir_has_entries(const char *path) {
+int rundir_has_entries(const char *path) {
   DIR *d = opendir(path);
   if (!d) return errno == ENOENT ? 0 : 1;
   struct dirent *e;
@@ -54,14 +52,14 @@ int rundir_make(const rundir_params *o, char *dir, size_t len, char err[RUNDIR_E
       snprintf(err, RUNDIR_ERR_LEN, "swarmdock: --out: %s exists and is not a directory", o->out);
       return RUNDIR_ENOTDIR;
     }
-    if (!o->force && dir_has_entries(o->out)) {
+    if (!o->force && rundir_has_entries(o->out)) {
       snprintf(err, RUNDIR_ERR_LEN, "swarmdock: --out: %s is not empty (use --force to write into it)", o->out);
       return RUNDIR_ENOTEMPTY;
     }
     snprintf(dir, len, "%s", o->out);
   } else {
     /* the final mkdir claims the name, so parallel runs never share one */
-    if (mkdir_p("runs") != 0) {
+    if (rundir_mkdir_p("runs") != 0) {
       snprintf(err, RUNDIR_ERR_LEN, "swarmdock: runs: cannot create (%s)", strerror(errno));
       return RUNDIR_EMKDIR;
     }
@@ -75,11 +73,11 @@ int rundir_make(const rundir_params *o, char *dir, size_t len, char err[RUNDIR_E
     }
   }
   char sub[PATH_MAX];
-  int r = mkdir_p(dir);
+  int r = rundir_mkdir_p(dir);
   snprintf(sub, sizeof sub, "%s/telemetry", dir);
-  if (r == 0) r = mkdir_p(sub);
+  if (r == 0) r = rundir_mkdir_p(sub);
   snprintf(sub, sizeof sub, "%s/plots", dir);
-  if (r == 0) r = mkdir_p(sub);
+  if (r == 0) r = rundir_mkdir_p(sub);
   if (r != 0) {
     snprintf(err, RUNDIR_ERR_LEN, "swarmdock: --out: cannot create %s (%s)", dir, strerror(-r));
     return RUNDIR_EMKDIR;

@@ -33,6 +33,11 @@ typedef enum rundir_err {
 /* Text of a return code; "unknown run directory error" for anything else. */
 const char *rundir_strerror(int err);
 
+/* mkdir -p: 0 or -errno. */
+int rundir_mkdir_p(const char *path);
+/* 1 when path holds anything (or cannot be read), 0 when empty or absent. */
+int rundir_has_entries(const char *path);
+
 typedef struct rundir_params {
   const char *out;    /* --out, NULL: runs/<name>-<seed> */
   int force;          /* --force: write into a non-empty --out */
