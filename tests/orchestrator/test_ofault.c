@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "json_check.h"
+#include "summary_text.h"
 #include "ofault.h"
 #include "procs.h"
 #include "progress.h"
@@ -602,28 +603,6 @@ static void verdict_out_for_good(void) {
   rec_free(&r);
 }
 
-/* summary.json of a recording into a fresh directory (the caller frees
- * the text), NULL on failure. */
-static char *summary_text(const scn_scenario *s, const recorder *r) {
-  char dir[] = "/tmp/sd_test_ofault_XXXXXX";
-  if (!mkdtemp(dir)) return NULL;
-  const report_run run = {.reason = "success", .completed = 1};
-  char path[sizeof dir + 32];
-  snprintf(path, sizeof path, "%s/summary.json", dir);
-  char *text = NULL;
-  if (report_summary(dir, s, r, &run) == 0) {
-    FILE *f = fopen(path, "r");
-    if (f) {
-      text = calloc(1, 1 << 22);
-      if (text) fread(text, 1, (1 << 22) - 1, f);
-      fclose(f);
-    }
-  }
-  remove(path);
-  rmdir(dir);
-  return text;
-}
-
 /* faults[]: one entry per injected fault by (tick, index), its name, kind,
  * agent, port and target from its scenario entry and events, cleared_t_s
  * null while never cleared; out_s per agent; schema 2. */
@@ -632,7 +611,7 @@ static void summary_faults(void) {
   scn_scenario s;
   scripted_run(&r, &s, 600);
   rec_sort(&r);
-  char *t = summary_text(&s, &r);
+  char *t = summary_text(&s, &r, "success");
   SD_CHECK(t != NULL);
   if (!t) return;
   SD_CHECK(json_valid(t));
@@ -669,7 +648,7 @@ static void summary_faults(void) {
   add_truth(&r, 0, 1, 0);
   add_event(&r, 0, "run_end", 0, -1, "duration reached");
   rec_sort(&r);
-  t = summary_text(&s, &r);
+  t = summary_text(&s, &r, "success");
   SD_CHECK(t && json_valid(t) && strstr(t, "\"faults\": []\n}\n") && strstr(t, "\"out_s\": 0, "));
   free(t);
   rec_free(&r);
@@ -726,7 +705,7 @@ static void telemetry_gaps(void) {
   add_truth(&r, 300, 9, 0);
   rec_sort(&r);
   SD_CHECK(rec_telemetry_gaps(&r, &s) == 1);
-  char *t = summary_text(&s, &r);
+  char *t = summary_text(&s, &r, "success");
   SD_CHECK(t && strstr(t, "\"telemetry_gaps\": 1,"));
   free(t);
   rec_free(&r);

@@ -22,6 +22,7 @@
 #include "report.h"
 #include "scenario.h"
 #include "json_check.h"
+#include "summary_text.h"
 #include "sd_test.h"
 
 /* ---- helpers --------------------------------------------------------- */
@@ -941,28 +942,6 @@ static void json_checker_checks(void) { /* the checker itself */
   SD_CHECK(!json_valid("[1 2]"));
 }
 
-/* summary.json of the scripted run written into a fresh directory; the
- * text (the caller frees it), NULL on failure. */
-static char *summary_text(const scn_scenario *s, const recorder *r) {
-  char dir[] = "/tmp/sd_test_orch_XXXXXX";
-  if (!mkdtemp(dir)) return NULL;
-  const report_run run = {.reason = "duration reached", .completed = 1};
-  char path[sizeof dir + 32];
-  snprintf(path, sizeof path, "%s/summary.json", dir);
-  char *text = NULL;
-  if (report_summary(dir, s, r, &run) == 0) {
-    FILE *f = fopen(path, "r");
-    if (f) {
-      text = calloc(1, 1 << 20);
-      if (text) fread(text, 1, (1 << 20) - 1, f);
-      fclose(f);
-    }
-  }
-  remove(path);
-  rmdir(dir);
-  return text;
-}
-
 /* The number after `key` in text, searched from `from`; NAN when absent. */
 static double json_num_after(const char *from, const char *key) {
   const char *p = from ? strstr(from, key) : NULL;
@@ -973,7 +952,7 @@ static void nav_summary_estimated(void) {
   recorder r = {0};
   scn_scenario s;
   nav_script(&r, &s);
-  char *text = summary_text(&s, &r);
+  char *text = summary_text(&s, &r, "duration reached");
   SD_CHECK(text != NULL);
   if (!text) return;
   SD_CHECK(json_valid(text));
@@ -1006,7 +985,7 @@ static void nav_summary_truth(void) {
   scn_scenario s;
   nav_script(&r, &s);
   s.navigation = SCN_NAV_TRUTH;
-  char *text = summary_text(&s, &r);
+  char *text = summary_text(&s, &r, "duration reached");
   SD_CHECK(text != NULL);
   if (!text) return;
   SD_CHECK(json_valid(text));
