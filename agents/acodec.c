@@ -126,6 +126,7 @@ const char *acodec_event_kind(fsw_event_kind k) {
   case FSW_EV_PLAN: return "plan";
   case FSW_EV_NAV_TIER: return "nav_tier";
   case FSW_EV_NAV_RESEED: return "nav_reseed";
+  case FSW_EV_WHEEL_SAT_NEAR: return "wheel_saturation_near";
   }
   return "?";
 }
@@ -263,6 +264,7 @@ void acodec_sensors_decode(const swarm_Sensors *m, fsw_in *o) {
     o->latch_peer_port[p] = m->latch_peer_port[p];
     o->tip_dist_m[p] = m->tip_dist_m[p];
   }
+  memcpy(o->wheel_h_B, m->wheel_h_B, sizeof o->wheel_h_B);
   o->gnss_valid = m->gnss_valid;
   o->gnss_t_ns = m->gnss_t_ns;
   memcpy(o->gnss_r_LVLH, m->gnss_r_LVLH, sizeof o->gnss_r_LVLH);
@@ -303,6 +305,7 @@ void acodec_status_decode(const swarm_AgentStatus *m, fsw_peer_status *o) {
   memcpy(o->q_LVLH_B, m->q_est_LVLH_B, sizeof o->q_LVLH_B);
   memcpy(o->P_diag, m->P_diag, sizeof o->P_diag);
   memcpy(o->tip_LVLH, m->tip_est_LVLH, sizeof o->tip_LVLH);
+  memcpy(o->wheel_h_B, m->wheel_h_B, sizeof o->wheel_h_B);
   o->latched_mask = m->latched_mask;
   o->joined = m->joined;
 }
@@ -340,6 +343,7 @@ void acodec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_s
   m->nav_tier = acodec_nav_tier(s->nav, s->nav_tier);
   memcpy(m->P_diag, s->P_diag, sizeof m->P_diag);
   memcpy(m->tip_est_LVLH, s->tip_est_LVLH, sizeof m->tip_est_LVLH);
+  memcpy(m->wheel_h_B, s->wheel_h_B, sizeof m->wheel_h_B);
   m->nav_valid = s->nav_valid != 0;
   memcpy(m->r_nav_LVLH, s->r_nav_LVLH, sizeof m->r_nav_LVLH);
   memcpy(m->v_nav_LVLH, s->v_nav_LVLH, sizeof m->v_nav_LVLH);

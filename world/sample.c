@@ -201,6 +201,7 @@ int sample_sensors(sample *s, const sample_params *p, const sample_in *in, size_
     out->ehs_q2d_radps[k] = es.q2d;
     out->ehs_yd_mps[k] = yd;
   }
+  memcpy(out->wheel_h_B, in->plant->agent[i].as.h_B, sizeof out->wheel_h_B);
   int r = 0;
   if (measure_now) r = measure(s, p, in, i, &st, out);
   if (p->nav_truth) { /* else the agent navigates on its sensors */

@@ -92,6 +92,7 @@ typedef struct sample_sens_out {
   double ehs_q3_rad[VEH_MAX_EHS_PORTS], ehs_q2_rad[VEH_MAX_EHS_PORTS], ehs_y_m[VEH_MAX_EHS_PORTS];
   double ehs_q3d_radps[VEH_MAX_EHS_PORTS], ehs_q2d_radps[VEH_MAX_EHS_PORTS],
       ehs_yd_mps[VEH_MAX_EHS_PORTS];
+  double wheel_h_B[3];      /* [N m s] the wheels' momentum (tachometers: read every tick) */
   int measured;             /* 1: the sensors measured; what follows is valid, else 0 */
   sens_out o;
   int latched[VEH_MAX_EHS_PORTS];          /* the latch switches (sensors.h) */

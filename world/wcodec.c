@@ -72,6 +72,7 @@ void wcodec_sensors(swarm_Sensors *m, int32_t agent, int64_t tick, int64_t t_ns,
     m->ehs_q2d_radps[p] = s->ehs_q2d_radps[p];
     m->ehs_yd_mps[p] = s->ehs_yd_mps[p];
   }
+  memcpy(m->wheel_h_B, s->wheel_h_B, sizeof m->wheel_h_B);
   const sens_out *o = &s->o; /* all zero (not valid) unless measured */
   m->gnss_valid = (uint8_t)o->gnss.valid;
   m->gnss_t_ns = o->gnss.t_ns;

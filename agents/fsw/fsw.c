@@ -147,7 +147,12 @@ static int setup_control(fsw_state *s, const fsw_params *p) {
   s->approach_task = -1;
   for (int q = 0; q < FSW_MAX_PORTS; q++) s->port_task[q] = -1;
   ctrl_keep_default_params(&s->kp, n_radps);
+  s->kp.dump_f_max_N = 0.1 * scn->vehicle.thrust_max_N;
+  s->own.tick = -1;
   if (s->has_role) {
+    s->dump_r = calloc(scn->n_agents, sizeof *s->dump_r);
+    s->dump_F = calloc(scn->n_agents, sizeof *s->dump_F);
+    if (s->dump_r == NULL || s->dump_F == NULL) return fail(s, FSW_ENOMEM, "%s", fsw_strerror(FSW_ENOMEM));
     /* half the per-axis thrust: the body axes are not LVLH's, and the
      * feedback needs the rest */
     tr_default_params(&s->trp, n_radps, 0.5 * scn->vehicle.thrust_max_N / mass);
@@ -223,6 +228,9 @@ void fsw_fini(fsw_state *s) {
   s->tr_ready = 0;
   free(s->partners);
   free(s->nav_partners);
+  free(s->dump_r);
+  free(s->dump_F);
+  s->dump_r = s->dump_F = NULL;
   s->partners = NULL;
   s->nav_partners = NULL;
   s->n_partners = 0;
@@ -373,8 +381,8 @@ static void port_modes(fsw_state *s, const scn_agent *me, const tsk_refs *ref, f
  * latch, nothing to feed forward), the thrusters on its centre of mass and
  * orientation (ctrl_keep_member_accel), each bus its attitude as it was
  * then.  1 keeping, with the thrust keep_f_B [N] body axes. */
-static int keeping(fsw_state *s, const fsw_in *in, const nav_estimate *e, tsk_refs *ref, double keep_f_B[3],
-                   fsw_out *out) {
+static int keeping(fsw_state *s, const fsw_params *p, const fsw_in *in, const nav_estimate *e, tsk_refs *ref,
+                   double keep_f_B[3], double keep_t_B[3], fsw_out *out) {
   if (!s->has_role || s->go.mode != GD_KEEP) return 0;
   double com[3], comd[3];
   int complete = 0;
@@ -395,8 +403,47 @@ static int keeping(fsw_state *s, const fsw_in *in, const nav_estimate *e, tsk_re
   double acc[3], f_L[3];
   ctrl_keep_member_accel(&s->kp, com, comd, s->keep_ref, e->r, e->v, s->keep_d, acc);
   for (int i = 0; i < 3; i++) f_L[i] = s->mass_kg * acc[i];
+  /* momentum management from the broadcasts of the last tick (the own as
+   * broadcast), so every member computes the same figures: dumping, the
+   * torque against the members' summed wheel momentum allocated as forces
+   * over them, each applying its own; sharing, a wheel torque toward the
+   * members' mean momentum (summing to none) */
+  double H_L[3], h_L[3], tau_L[3], share_L[3] = {0, 0, 0};
+  int mine = -1;
+  const int n = fsw__members_at(s, p, in->tick - 1, s->dump_r, H_L, &mine, h_L);
+  memset(s->dump_F_L, 0, sizeof s->dump_F_L);
+  if (n > 0) {
+    ctrl_keep_dump_torque(&s->kp, H_L, tau_L);
+    if (ctrl_keep_alloc(&s->kp, (const double(*)[3])s->dump_r, n, tau_L, s->dump_F, NULL) == CTRL_OK)
+      memcpy(s->dump_F_L, s->dump_F[mine], sizeof s->dump_F_L);
+    ctrl_keep_share_torque(&s->kp, h_L, H_L, n, share_L);
+  }
+  for (int i = 0; i < 3; i++) f_L[i] += s->dump_F_L[i];
   att_rotate_inv(e->q, f_L, keep_f_B);
+  att_rotate_inv(e->q, share_L, keep_t_B);
   return 1;
+}
+
+/* wheel_saturation_near: a wheel beyond FSW_WHEEL_WARN of its capacity,
+ * said once until every wheel is back below FSW_WHEEL_REARM.  A free
+ * cubesat cannot dump (its thrusters act through its centre of mass); in a
+ * kept structure the dumping has not held it. */
+static void wheel_watch(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out) {
+  const double cap = p->scn->vehicle.wheel_capacity_Nms;
+  if (!(cap > 0.0)) return;
+  int axis = 0;
+  for (int i = 1; i < 3; i++)
+    if (fabs(in->wheel_h_B[i]) > fabs(in->wheel_h_B[axis])) axis = i;
+  const double frac = fabs(in->wheel_h_B[axis]) / cap;
+  if (frac < FSW_WHEEL_REARM) s->wheel_warned = 0;
+  if (frac < FSW_WHEEL_WARN || s->wheel_warned) return;
+  s->wheel_warned = 1;
+  char d[FSW_TEXT_LEN];
+  snprintf(d, sizeof d, "wheel %c at %.3f N m s, %.2f of its capacity %.3g N m s: %s", "xyz"[axis],
+           in->wheel_h_B[axis], frac, cap,
+           s->keep_on ? "the structure's dumping has not held it"
+                      : "no dumping (the thrusters act through the centre of mass)");
+  fsw__event(out, FSW_EV_WHEEL_SAT_NEAR, d);
 }
 
 /* Each EHS port's joint command; the drives' reactions on the bus
@@ -490,8 +537,8 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     if (tr_ref(&s->tr, in->t_ns, &tref) == 0) ref->pose = tref;
   }
   port_modes(s, me, ref, out);
-  double keep_f_B[3];
-  const int keep = keeping(s, in, e, ref, keep_f_B, out);
+  double keep_f_B[3], keep_t_B[3] = {0, 0, 0};
+  const int keep = keeping(s, p, in, e, ref, keep_f_B, keep_t_B, out);
   double ff_f[3] = {0, 0, 0}, ff_t[3] = {0, 0, 0};
   joint_control(s, me, in, ref, keep, ff_f, ff_t, c);
   latched_hold(s, e, ref);
@@ -505,6 +552,8 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     ctrl_out o;
     ctrl_step(&s->cs, &s->cp, &ref->pose, &m, s->dt_s, &o);
     if (keep) memcpy(o.force_B, keep_f_B, sizeof o.force_B);
+    if (keep)
+      for (int i = 0; i < 3; i++) o.torque_B[i] += keep_t_B[i];
     for (int i = 0; i < 3; i++) {
       c->force_B[i] = clamp(o.force_B[i] + ff_f[i], s->cp.thrust_max_N);
       c->torque_B[i] = clamp(o.torque_B[i] + ff_t[i], s->cp.torque_max_Nm);
@@ -609,6 +658,7 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *o
   tsk_refs ref;
   memset(&ref, 0, sizeof ref); /* no estimate: no reference (task_index 0) */
   if (nav_ok) control(s, p, in, &e, &ref, out);
+  if (!no_sample) wheel_watch(s, p, in, out);
   c->tasks_done = s->has_role ? fsw__role_tasks_done(s) : (int32_t)s->tasks.n_done;
 
   fsw_status *st = &out->status;
@@ -640,5 +690,14 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *o
    * step's when the step was accepted) */
   st->nav = s->np.mode;
   st->nav_tier = s->ns.tier;
+  memcpy(st->wheel_h_B, in->wheel_h_B, sizeof st->wheel_h_B);
+  /* the own broadcast as the partners take it (fsw_link.c store_status) */
+  s->own.tick = in->tick;
+  s->own.t_ns = in->t_ns;
+  s->own.nav_ok = nav_ok;
+  memcpy(s->own.r, st->r_est_LVLH, sizeof s->own.r);
+  memcpy(s->own.v, st->v_est_LVLH, sizeof s->own.v);
+  memcpy(s->own.q, st->q_est_LVLH_B, sizeof s->own.q);
+  memcpy(s->own.h_B, st->wheel_h_B, sizeof s->own.h_B);
   return FSW_OK;
 }

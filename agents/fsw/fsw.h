@@ -54,6 +54,10 @@ extern "C" {
                                 events = 57 happen */
 #define FSW_MAX_DIAG 12      /* diagnostic lines per step (at most 2 + GD_MAX_ACTIONS) */
 #define FSW_TEXT_LEN 160     /* an event's detail, a diagnostic line, an error's detail */
+#define FSW_WHEEL_WARN 0.8   /* wheel_saturation_near: |h_i| beyond this fraction of the
+                                wheel's capacity; said again only after it fell below
+                                FSW_WHEEL_REARM */
+#define FSW_WHEEL_REARM 0.7
 
 /* Return codes: 0 ok (fsw_take_link: 1 taken), negative error. */
 #define FSW_ERRNO_MAP(X)                                                                       \
@@ -135,6 +139,7 @@ typedef struct fsw_in {
   int32_t latch_peer[FSW_MAX_PORTS];     /* agent latched to, 0 none */
   int32_t latch_peer_port[FSW_MAX_PORTS]; /* its port, -1 none */
   double tip_dist_m[FSW_MAX_PORTS];      /* [m] proximity sensor, -1 none within 0.5 m */
+  double wheel_h_B[3];                   /* [N m s] the wheels' momentum (tachometers) */
 } fsw_in;
 
 /* A partner's status broadcast (idl/swarm.idl AgentStatus). */
@@ -147,6 +152,7 @@ typedef struct fsw_peer_status {
   double q_LVLH_B[4];
   double P_diag[12];                     /* all zero: no valid estimate (unless nav_truth) */
   double tip_LVLH[FSW_MAX_PORTS][3];     /* [m] */
+  double wheel_h_B[3];                   /* [N m s] its wheels' momentum, its body axes */
   int32_t latched_mask;
   int joined;
 } fsw_peer_status;
@@ -184,6 +190,7 @@ typedef struct fsw_status {
   double P_nav_diag[6];                  /* its variances (nav_estimate P_fused_diag) */
   double nav_range_m;                    /* nav_estimate range_m, -1 none */
   double tip_est_LVLH[FSW_MAX_PORTS][3]; /* [m] */
+  double wheel_h_B[3];                   /* [N m s] the wheels' momentum (fsw_in's) */
   int32_t latched_mask;                  /* bit p: port p latched */
   int joined;                            /* part of the structure (guid.h) */
 } fsw_status;
@@ -196,7 +203,9 @@ typedef enum fsw_event_kind {
                                             or the start of formation keeping */
   FSW_EV_PLAN,                           /* a transit planned or replanned */
   FSW_EV_NAV_TIER,                       /* estimated navigation changed its tier */
-  FSW_EV_NAV_RESEED                      /* a sensor the filter kept rejecting re-seeded it */
+  FSW_EV_NAV_RESEED,                     /* a sensor the filter kept rejecting re-seeded it */
+  FSW_EV_WHEEL_SAT_NEAR                  /* a wheel's momentum beyond FSW_WHEEL_WARN of its
+                                            capacity where nothing dumps it */
 } fsw_event_kind;
 
 typedef struct fsw_event {
@@ -227,6 +236,7 @@ typedef struct fsw_status_rec {          /* a partner's status of one tick */
   int nav_ok;                            /* a valid estimate (a covariance, or truth) */
   double r[3], v[3], P_r[3], P_v[3], q[4];
   double tip[FSW_MAX_PORTS][3];
+  double h_B[3];                         /* [N m s] wheels' momentum, its body axes */
   fsw_mode mode;
   int joined;
   int32_t latched_mask;
@@ -293,6 +303,12 @@ typedef struct fsw_state {
   int keep_on;
   double keep_ref[3];                    /* [m] LVLH the structure's COM reference */
   double keep_d[3];                      /* [m] LVLH this bus from the COM when keeping began */
+  fsw_status_rec own;                    /* the own broadcast of the last tick, as partners
+                                            have it (the dumping's common inputs) */
+  double (*dump_r)[3];                   /* [n_agents] the members' positions for the dumping */
+  double (*dump_F)[3];                   /* [n_agents] their dumping forces */
+  double dump_F_L[3];                    /* [N] LVLH the own dumping force of this tick */
+  int wheel_warned;                      /* wheel_saturation_near said, not re-armed */
   int32_t latched_mask;
   int32_t anchor_mask;                   /* the latches the attitude anchor was taken with */
   double anchor_q[4];

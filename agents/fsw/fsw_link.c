@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "att.h"
 #include "fsw_priv.h"
 #include "vehicle.h"
 
@@ -51,6 +52,7 @@ static void store_status(fsw_partner *pt, const fsw_peer_status *m) {
   }
   memcpy(r->q, m->q_LVLH_B, sizeof r->q);
   memcpy(r->tip, m->tip_LVLH, sizeof r->tip);
+  memcpy(r->h_B, m->wheel_h_B, sizeof r->h_B);
   r->mode = m->mode;
   r->joined = m->joined;
   r->latched_mask = m->latched_mask;
@@ -117,4 +119,30 @@ const fsw_status_rec *fsw__partner_status(const fsw_partner *pt, int64_t k) {
     if (r != NULL) return r;
   }
   return NULL;
+}
+
+int fsw__members_at(const fsw_state *s, const fsw_params *p, int64_t t, double (*r)[3], double H_L[3], int *mine,
+                    double h_mine_L[3]) {
+  H_L[0] = H_L[1] = H_L[2] = 0.0;
+  int n = 0;
+  for (size_t i = 0; i < p->scn->n_agents; i++) {
+    const fsw_status_rec *m = NULL;
+    if (i == s->me) {
+      m = &s->own;
+      *mine = n;
+    } else {
+      for (size_t j = 0; j < s->n_partners && m == NULL; j++)
+        if (s->partners[j].id == p->scn->agents[i].id && s->partners[j].alive) m = ring_get(&s->partners[j], t);
+    }
+    if (m == NULL || m->tick != t || !m->nav_ok) return -1;
+    double h_L[3];
+    att_rotate(m->q, m->h_B, h_L);
+    if (i == s->me) memcpy(h_mine_L, h_L, 3 * sizeof *h_L);
+    for (int k = 0; k < 3; k++) {
+      r[n][k] = m->r[k];
+      H_L[k] += h_L[k];
+    }
+    n++;
+  }
+  return n;
 }

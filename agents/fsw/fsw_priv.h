@@ -26,6 +26,14 @@ int fsw__gather_partners(fsw_state *s, int64_t k);
 /* A partner's broadcast for tick k as the guidance takes it: of tick k - 1,
  * else its newest before; NULL none, or the partner is gone. */
 const fsw_status_rec *fsw__partner_status(const fsw_partner *pt, int64_t k);
+/* The members of the structure (every agent of the scenario, in its order)
+ * as broadcast at tick t, the own broadcast included: their positions r
+ * [m] LVLH and the sum of their wheels' momentum H_L [N m s] LVLH, added in
+ * that order, so every member gets the same figures bit for bit.  Returns
+ * the count with *mine the own index and h_mine_L its own share of H, or -1 when a broadcast of tick t is
+ * missing or has no valid estimate. */
+int fsw__members_at(const fsw_state *s, const fsw_params *p, int64_t t, double (*r)[3], double H_L[3], int *mine,
+                    double h_mine_L[3]);
 
 /* ---- fsw_role.c ---- */
 /* The mode machine's mode as broadcast, and a broadcast mode as guid reads

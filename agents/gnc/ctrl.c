@@ -20,6 +20,7 @@
 
 #include <assert.h>
 #include <math.h>
+#include <stddef.h>
 
 #include "att.h"
 
@@ -224,10 +225,24 @@ void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
 }
 
 /* Formation keeping (ctrl.h). */
+const char *ctrl_strerror(int err) {
+  switch (err) {
+#define CTRL_STR_(name, val, str) \
+  case name: return str;
+    CTRL_ERRNO_MAP(CTRL_STR_)
+#undef CTRL_STR_
+  }
+  return "unknown ctrl error";
+}
+
 void ctrl_keep_default_params(ctrl_keep_params *p, double n_radps) {
   p->w_radps = 2.0 * M_PI / 600.0;
   p->zeta = 1.0;
   p->n_radps = n_radps;
+  p->dump_T_s = 60.0;
+  p->dump_f_max_N = 0.01;
+  p->dump_sv_min = 1e-6;
+  p->share_T_s = 200.0;
 }
 
 void ctrl_keep_accel(const ctrl_keep_params *p, const double c[3], const double cd[3], const double c_ref[3],
@@ -243,4 +258,107 @@ void ctrl_keep_member_accel(const ctrl_keep_params *p, const double c[3], const 
   const double w2 = p->w_radps * p->w_radps, kd = 2.0 * p->zeta * p->w_radps;
   ctrl_keep_accel(p, c, cd, c_ref, a_L);
   for (int i = 0; i < 3; i++) a_L[i] += w2 * (c[i] + d[i] - r[i]) + kd * (cd[i] - v[i]);
+}
+
+void ctrl_keep_dump_torque(const ctrl_keep_params *p, const double H_L[3], double tau_L[3]) {
+  for (int i = 0; i < 3; i++) tau_L[i] = -H_L[i] / p->dump_T_s;
+}
+
+void ctrl_keep_share_torque(const ctrl_keep_params *p, const double h_L[3], const double H_L[3], int n,
+                            double tau_L[3]) {
+  for (int i = 0; i < 3; i++) tau_L[i] = n > 0 ? (h_L[i] - H_L[i] / (double)n) / p->share_T_s : 0.0;
+}
+
+/* Eigen-decomposition of the symmetric 3x3 A (destroyed): cyclic Jacobi
+ * rotations in a fixed order until the off-diagonal is negligible, so the
+ * result is a pure function of A.  The eigenvalues in lam, the eigenvectors
+ * the columns of V. */
+static void ctrl_sym_eig3(double A[3][3], double lam[3], double V[3][3]) {
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) V[i][j] = i == j ? 1.0 : 0.0;
+  for (int sweep = 0; sweep < 50; sweep++) {
+    const double off = A[0][1] * A[0][1] + A[0][2] * A[0][2] + A[1][2] * A[1][2];
+    const double diag = A[0][0] * A[0][0] + A[1][1] * A[1][1] + A[2][2] * A[2][2];
+    if (off <= 1e-30 * diag || off == 0.0) break;
+    for (int p = 0; p < 2; p++)
+      for (int q = p + 1; q < 3; q++) {
+        if (A[p][q] == 0.0) continue;
+        /* the rotation that zeroes A[p][q] (Golub & Van Loan, Algorithm 8.4.1) */
+        const double th = (A[q][q] - A[p][p]) / (2.0 * A[p][q]);
+        const double t = (th >= 0.0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
+        const double c = 1.0 / sqrt(t * t + 1.0), s = t * c;
+        for (int k = 0; k < 3; k++) { /* A <- A G */
+          const double akp = A[k][p], akq = A[k][q];
+          A[k][p] = c * akp - s * akq;
+          A[k][q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < 3; k++) { /* A <- G^T A */
+          const double apk = A[p][k], aqk = A[q][k];
+          A[p][k] = c * apk - s * aqk;
+          A[q][k] = s * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; k++) { /* V <- V G */
+          const double vkp = V[k][p], vkq = V[k][q];
+          V[k][p] = c * vkp - s * vkq;
+          V[k][q] = s * vkp + c * vkq;
+        }
+      }
+  }
+  for (int i = 0; i < 3; i++) lam[i] = A[i][i];
+}
+
+int ctrl_keep_alloc(const ctrl_keep_params *p, const double (*r)[3], int n, const double tau[3], double (*F)[3],
+                    double tau_out[3]) {
+  if (p == NULL || r == NULL || tau == NULL || F == NULL || n < 1 || !(p->dump_f_max_N > 0.0) ||
+      !isfinite(p->dump_f_max_N) || !(p->dump_sv_min >= 0.0))
+    return CTRL_EINVAL;
+  for (int k = 0; k < 3; k++)
+    if (!isfinite(tau[k])) return CTRL_EINVAL;
+  double g[3] = {0, 0, 0};
+  for (int i = 0; i < n; i++)
+    for (int k = 0; k < 3; k++) {
+      if (!isfinite(r[i][k])) return CTRL_EINVAL;
+      g[k] += r[i][k];
+    }
+  for (int k = 0; k < 3; k++) g[k] /= (double)n;
+  /* J = sum (|e|^2 I - e e^T) about the centroid */
+  double J[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  for (int i = 0; i < n; i++) {
+    const double e[3] = {r[i][0] - g[0], r[i][1] - g[1], r[i][2] - g[2]};
+    const double e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    for (int a = 0; a < 3; a++)
+      for (int b = 0; b < 3; b++) J[a][b] += (a == b ? e2 : 0.0) - e[a] * e[b];
+  }
+  double lam[3], V[3][3];
+  ctrl_sym_eig3(J, lam, V);
+  const double lmax = fmax(lam[0], fmax(lam[1], lam[2]));
+  /* mu = J^+ tau over the eigenvalues that take torque */
+  double mu[3] = {0, 0, 0};
+  for (int j = 0; j < 3; j++) {
+    if (!(lmax > 0.0) || lam[j] <= p->dump_sv_min * lmax) continue;
+    const double c = (V[0][j] * tau[0] + V[1][j] * tau[1] + V[2][j] * tau[2]) / lam[j];
+    for (int k = 0; k < 3; k++) mu[k] += c * V[k][j];
+  }
+  double fmax_seen = 0.0;
+  for (int i = 0; i < n; i++) {
+    const double e[3] = {r[i][0] - g[0], r[i][1] - g[1], r[i][2] - g[2]};
+    F[i][0] = mu[1] * e[2] - mu[2] * e[1];
+    F[i][1] = mu[2] * e[0] - mu[0] * e[2];
+    F[i][2] = mu[0] * e[1] - mu[1] * e[0];
+    fmax_seen = fmax(fmax_seen, sqrt(F[i][0] * F[i][0] + F[i][1] * F[i][1] + F[i][2] * F[i][2]));
+  }
+  const double k = fmax_seen > p->dump_f_max_N ? p->dump_f_max_N / fmax_seen : 1.0;
+  if (k < 1.0)
+    for (int i = 0; i < n; i++)
+      for (int j = 0; j < 3; j++) F[i][j] *= k;
+  if (tau_out != NULL) {
+    tau_out[0] = tau_out[1] = tau_out[2] = 0.0;
+    for (int i = 0; i < n; i++) {
+      const double e[3] = {r[i][0] - g[0], r[i][1] - g[1], r[i][2] - g[2]};
+      tau_out[0] += e[1] * F[i][2] - e[2] * F[i][1];
+      tau_out[1] += e[2] * F[i][0] - e[0] * F[i][2];
+      tau_out[2] += e[0] * F[i][1] - e[1] * F[i][0];
+    }
+  }
+  return CTRL_OK;
 }

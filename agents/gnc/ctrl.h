@@ -16,6 +16,20 @@
 extern "C" {
 #endif
 
+/* Return codes of the functions that can fail: 0 ok, negative error. */
+#define CTRL_ERRNO_MAP(X)                                                        \
+  X(CTRL_OK, 0, "ok")                                                            \
+  X(CTRL_EINVAL, -1, "invalid argument (NULL, a count or limit out of range, not finite)")
+
+typedef enum ctrl_err {
+#define CTRL_ENUM_(name, val, str) name = (val),
+  CTRL_ERRNO_MAP(CTRL_ENUM_)
+#undef CTRL_ENUM_
+} ctrl_err;
+
+/* Text of a return code; "unknown ctrl error" for anything else. */
+const char *ctrl_strerror(int err);
+
 typedef struct ctrl_params {
   double mass_kg;            /* cubesat mass incl. folded EHS */
   double I_B[3][3];          /* [kg m^2] about the COM, body axes */
@@ -83,6 +97,22 @@ typedef struct ctrl_keep_params {
                       what the assembly left in the structure's motion) */
   double zeta;     /* damping ratio.  Default 1 */
   double n_radps;  /* [rad/s] mean motion of the reference orbit, >= 0 (0: free space) */
+  /* momentum dumping (ctrl_keep_dump_torque, ctrl_keep_alloc) */
+  double dump_T_s;     /* [s] time constant of the dumping law tau = -H / T.  Default 60 s.
+                          Where the keeping template and the wheels disagree on the attitude by
+                          dth the momentum settles at T K_t dth (K_t the template's stiffness,
+                          docs/guidance.md): shorter holds less; below about 15 s (a 10 m ring
+                          of 37 kg members) the loop of wheels, template and dumping loses its
+                          damping */
+  double dump_f_max_N; /* [N] largest dumping force of one member (2-norm, so within every body
+                          axis's limit).  Default 0.01 N; the flight software sets a tenth of
+                          the vehicle's per-axis thrust */
+  double share_T_s;    /* [s] time constant of the sharing law (ctrl_keep_share_torque).
+                          Default 200 s */
+  double dump_sv_min;  /* smallest eigenvalue of the structure's lever-arm matrix J (below),
+                          relative to its largest, that still takes torque: about a direction
+                          the members cannot turn the structure (their line, for a pair) no
+                          torque is asked.  Default 1e-6 */
 } ctrl_keep_params;
 
 void ctrl_keep_default_params(ctrl_keep_params *p, double n_radps);
@@ -94,6 +124,44 @@ void ctrl_keep_accel(const ctrl_keep_params *p, const double c[3], const double 
 void ctrl_keep_member_accel(const ctrl_keep_params *p, const double c[3], const double cd[3],
                             const double c_ref[3], const double r[3], const double v[3], const double d[3],
                             double a_L[3]);
+
+/* Momentum dumping of a kept structure (docs/guidance.md, "Formation
+ * keeping").  The wheels of the members hold the structure's attitude, so
+ * an external torque on the structure goes into their sum H [N m s]
+ * (LVLH): dH/dt = tau.  The dumping law asks tau = -H / dump_T_s; the
+ * members' thrusters, at lever arms from the structure's centre, make it
+ * as forces that sum to zero (no net force: the centre's motion is not
+ * disturbed). */
+void ctrl_keep_dump_torque(const ctrl_keep_params *p, const double H_L[3], double tau_L[3]);
+
+/* Sharing the momentum among the members: the buses' attitude loops also
+ * trade momentum through the structure (each holds its own anchor, and the
+ * latched ring flexes), so one wheel can fill while another empties and
+ * their sum stays.  Each member adds to its attitude torque
+ *     tau_i = (h_i - H / n) / share_T_s      [N m] LVLH
+ * (h_i its wheels' momentum in LVLH, H the members' sum): the wheel then
+ * takes dh_i/dt = -tau_i toward the mean, and sum tau_i = 0, so the
+ * structure feels no net torque from it. */
+void ctrl_keep_share_torque(const ctrl_keep_params *p, const double h_L[3], const double H_L[3], int n,
+                            double tau_L[3]);
+
+/* The least-norm allocation of a torque tau [N m] over n >= 1 members at
+ * r[i] [m] (any common origin; LVLH): the forces F[i] [N] minimising
+ * sum |F_i|^2 subject to sum F_i = 0 and sum r_i x F_i = tau.  Its solution
+ * is F_i = mu x e_i with e_i = r_i - (mean of the r_i) and J mu = tau,
+ * J = sum (|e_i|^2 I - e_i e_i^T) (the members' lever-arm matrix, unit
+ * masses about their centroid); a zero-sum force set makes the same torque
+ * about every point, so only the members' relative geometry matters.
+ * About an eigenvector of J with an eigenvalue below dump_sv_min of the
+ * largest the members cannot turn the structure: that part of tau is not
+ * asked.  When a member's |F_i| would exceed dump_f_max_N every force is
+ * scaled by the same factor (the sums keep their shape and the torque its
+ * direction).  The torque made is tau_out (NULL: not wanted); the function
+ * is a pure function of its inputs, so every member that computes it from
+ * the same broadcasts gets the same forces bit for bit.  0, or CTRL_EINVAL
+ * (a NULL array, n < 1, a non-finite input, dump_f_max_N <= 0). */
+int ctrl_keep_alloc(const ctrl_keep_params *p, const double (*r)[3], int n, const double tau[3], double (*F)[3],
+                    double tau_out[3]);
 
 #ifdef __cplusplus
 }

@@ -149,10 +149,12 @@ static void acodec_samples(void) {
   s.vision._length = NAV_MAX_VISION + 2;
   s.tick = 12;
   s.latched[1] = 7;
+  s.wheel_h_B[2] = -0.125;
   s.run_state = swarm_RUN_RUNNING;
   fsw_in in;
   acodec_sensors_decode(&s, &in);
   SD_CHECK(in.tick == 12 && in.n_vision == NAV_MAX_VISION && in.latched[1] == 1 && in.latched[0] == 0);
+  SD_CHECK(in.wheel_h_B[2] == -0.125 && in.wheel_h_B[0] == 0.0);
   SD_CHECK(in.vision[0].kind == NAV_TARGET_TIP && in.vision[0].cam == 1);
   SD_CHECK(in.vision[1].kind == NAV_TARGET_BUS && in.vision[1].cam == 0);
   SD_CHECK(in.vision[2].kind == -1 && in.vision[2].cam == -1);
@@ -170,6 +172,7 @@ static void acodec_samples(void) {
   st.r_est_LVLH[2] = -3.0;
   st.latched_mask = 5;
   st.joined = 1;
+  st.wheel_h_B[1] = 0.375;
   swarm_AgentStatus w;
   acodec_status_encode(2, 30, 3000000000, &st, &w);
   SD_CHECK(w.agent == 2 && w.tick == 30 && w.mode == swarm_MODE_EXTEND && w.nav_tier == swarm_NAV_VISION &&
@@ -178,6 +181,7 @@ static void acodec_samples(void) {
   acodec_status_decode(&w, &b);
   SD_CHECK(b.agent == 2 && b.tick == 30 && b.t_ns == 3000000000 && b.mode == FSW_MODE_EXTEND && !b.nav_truth);
   SD_CHECK(b.P_diag[0] == 0.25 && b.r_LVLH[2] == -3.0 && b.latched_mask == 5 && b.joined == 1);
+  SD_CHECK(w.wheel_h_B[1] == 0.375 && b.wheel_h_B[1] == 0.375 && b.wheel_h_B[0] == 0.0);
   st.nav = NAV_TRUTH;
   acodec_status_encode(2, 30, 3000000000, &st, &w);
   acodec_status_decode(&w, &b);

@@ -378,6 +378,7 @@ static fsw_peer_status peer_of(const fsw_status *st, int32_t id, const fsw_in *i
   memcpy(b.q_LVLH_B, st->q_est_LVLH_B, sizeof b.q_LVLH_B);
   memcpy(b.P_diag, st->P_diag, sizeof b.P_diag);
   memcpy(b.tip_LVLH, st->tip_est_LVLH, sizeof b.tip_LVLH);
+  memcpy(b.wheel_h_B, st->wheel_h_B, sizeof b.wheel_h_B);
   b.latched_mask = st->latched_mask;
   b.joined = st->joined;
   return b;
@@ -494,6 +495,86 @@ static void formation_keeping(void) {
     if (c == 1) SD_CHECK_NEAR(sum_f, 0.0, 1e-12);
   }
   pair_fini(&w);
+}
+
+/* Momentum dumping and sharing in keeping (ctrl.h ctrl_keep_dump_torque,
+ * ctrl_keep_alloc, ctrl_keep_share_torque): the kept pair on its slots (no template thrust), its
+ * buses' wheels holding h_1 = (0.1, 0, 0.15), h_2 = (0.2, 0, 0.25) N m s
+ * (body = LVLH here).  Once both broadcasts carry them, each member
+ * thrusts its share of tau = -H / T: about z (the pair along x, 10 m
+ * apart) F_y = -/+ tau_z / 10 m on members 1 / 2, opposite and summing to
+ * zero; about x, the pair's own line, nothing can be made and nothing is
+ * asked.  Each bus's wheel torque moves its momentum toward the mean. */
+static void keeping_dump(void) {
+  static pair w;
+  pair_init(&w, PAIR, 1, NULL, 0, NULL, 0);
+  const int64_t k0 = pair_assemble(&w, NULL, NULL, 0);
+  SD_CHECK(k0 > 0);
+  if (k0 <= 0) {
+    pair_fini(&w);
+    return;
+  }
+  const double h[2][3] = {{0.1, 0.0, 0.15}, {0.2, 0.0, 0.25}}, off[2] = {0, 0};
+  const double tau_z = -(h[0][2] + h[1][2]) / w.s[0]->kp.dump_T_s;
+  for (int64_t k = k0 + 1; k <= k0 + 3; k++) {
+    fsw_in in[2];
+    pair_sensors(&w, in, k, 0, off);
+    for (int i = 0; i < 2; i++) memcpy(in[i].wheel_h_B, h[i], sizeof in[i].wheel_h_B);
+    pair_step(&w, in);
+    for (int i = 0; i < 2; i++) SD_CHECK(w.out[i].status.wheel_h_B[2] == h[i][2]);
+    if (k == k0 + 1) /* the broadcasts of the tick before carry no momentum yet */
+      for (int i = 0; i < 2; i++) SD_CHECK(fabs(w.out[i].cmd.force_B[1]) < 1e-12);
+  }
+  printf("dumping: tau_z %.4e N m, forces %.4e, %.4e N\n", tau_z, w.out[0].cmd.force_B[1], w.out[1].cmd.force_B[1]);
+  SD_CHECK_NEAR(w.out[0].cmd.force_B[1], -tau_z / 10.0, 1e-9 * fabs(tau_z));
+  SD_CHECK_NEAR(w.out[1].cmd.force_B[1], tau_z / 10.0, 1e-9 * fabs(tau_z));
+  /* sharing: each bus's wheel torque toward the mean, (h_i - H / 2) / T_share
+   * on the bus (at rest on its anchor, no other torque) */
+  const double Ts = w.s[0]->kp.share_T_s;
+  for (int i = 0; i < 2; i++) {
+    SD_CHECK(fabs(w.out[i].cmd.force_B[0]) < 1e-12);
+    SD_CHECK(fabs(w.out[i].cmd.force_B[2]) < 1e-12);
+    SD_CHECK(w.out[i].status.mode == FSW_MODE_KEEP);
+    for (int j = 0; j < 3; j++) {
+      const double want = (h[i][j] - 0.5 * (h[0][j] + h[1][j])) / Ts;
+      SD_CHECK_NEAR(w.out[i].cmd.torque_B[j], want, 1e-12);
+    }
+  }
+  SD_CHECK(w.out[0].cmd.torque_B[2] < -1e-5); /* the fuller wheel's share is not zero */
+  pair_fini(&w);
+}
+
+/* wheel_saturation_near: a free cubesat's wheel beyond FSW_WHEEL_WARN of
+ * its capacity is said once (not between FSW_WHEEL_REARM and it), again
+ * only after every wheel was back below FSW_WHEEL_REARM. */
+static void wheel_saturation_near(void) {
+  scn_scenario scn = parse(ONE);
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 1};
+  fsw_state *s = new_fsw(&p, NULL, 0, NULL);
+  static fsw_out out;
+  const double cap = scn.vehicle.wheel_capacity_Nms, pose[6] = {0, 0, 0, 0, 0, 0};
+  const double hy[] = {0.5 * cap, (FSW_WHEEL_REARM + 0.05) * cap, (FSW_WHEEL_WARN + 0.02) * cap, (FSW_WHEEL_WARN + 0.05) * cap,
+                       (FSW_WHEEL_REARM + 0.05) * cap, (FSW_WHEEL_WARN + 0.1) * cap, (FSW_WHEEL_REARM - 0.05) * cap,
+                       -(FSW_WHEEL_WARN + 0.02) * cap};
+  const int want[] = {0, 0, 1, 0, 0, 0, 0, 1};
+  for (int k = 0; k < (int)(sizeof hy / sizeof hy[0]); k++) {
+    fsw_in in;
+    sensors(&in, k, pose, &g, 1.0);
+    in.wheel_h_B[1] = hy[k];
+    in.wheel_h_B[0] = 0.1 * cap;
+    SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+    int n = 0;
+    for (int e = 0; e < out.n_events; e++)
+      if (out.events[e].kind == FSW_EV_WHEEL_SAT_NEAR) {
+        n++;
+        SD_CHECK(strncmp(out.events[e].detail, "wheel y at", 10) == 0);
+        SD_CHECK(strstr(out.events[e].detail, "no dumping") != NULL);
+      }
+    SD_CHECK(n == want[k]);
+  }
+  del_fsw(s);
+  scn_free(&scn);
 }
 
 /* ---- determinism --------------------------------------------------------------- */
@@ -780,4 +861,5 @@ static void dropped_sample(void) {
 }
 
 SD_TEST_MAIN(SD_CASE(latched_hold), SD_CASE(reaction_feedforward), SD_CASE(formation_keeping),
+             SD_CASE(keeping_dump), SD_CASE(wheel_saturation_near),
              SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input), SD_CASE(dropped_sample))

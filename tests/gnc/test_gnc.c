@@ -12,6 +12,7 @@
 #include "pid.h"
 #include "sd_test.h"
 #include "traj.h"
+#include "vec.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -1030,6 +1031,222 @@ static void ctrl_keep_cw(void) {
   SD_CHECK_NEAR(Tz, -kp.w_radps * kp.w_radps * th * 300.0, 1e-3 * kp.w_radps * kp.w_radps * th * 300.0);
 }
 
+/* ---- momentum dumping: the allocation and the law (ctrl_keep_alloc,
+ * ctrl_keep_dump_torque) ---- */
+
+/* sum F_i and sum r_i x F_i about the origin of r */
+static void alloc_sums(const double (*r)[3], const double (*F)[3], int n, double f[3], double t[3]) {
+  f[0] = f[1] = f[2] = t[0] = t[1] = t[2] = 0.0;
+  for (int i = 0; i < n; i++) {
+    double m[3];
+    vec_cross(r[i], F[i], m);
+    for (int k = 0; k < 3; k++) {
+      f[k] += F[i][k];
+      t[k] += m[k];
+    }
+  }
+}
+
+/* A regular hexagon of radius R in the xy plane about an arbitrary point
+ * (the torque of a zero-sum set is the same about every point):
+ * J = diag(3R^2, 3R^2, 6R^2), so a torque about z is F_i = tau_z/(6R^2)
+ * z x e_i (tangential, |F_i| = tau_z/(6R)) and one about x is F_i =
+ * tau_x/(3R^2) (0, 0, e_y) (out of plane, by the lever arm); any other set
+ * with the same sums has a larger norm (a radial squeeze added to the
+ * least-norm set is orthogonal to it). */
+static void ctrl_keep_alloc_hexagon(void) {
+  ctrl_keep_params kp;
+  ctrl_keep_default_params(&kp, 1.107e-3);
+  kp.dump_f_max_N = 1.0; /* no limiting here */
+  const double R = 10.0, o[3] = {3.0, -7.0, 2.0};
+  double r[6][3], F[6][3], f[3], t[3], made[3];
+  for (int i = 0; i < 6; i++) {
+    r[i][0] = o[0] + R * cos(i * M_PI / 3);
+    r[i][1] = o[1] + R * sin(i * M_PI / 3);
+    r[i][2] = o[2];
+  }
+  const double tz[3] = {0, 0, 3e-3};
+  SD_CHECK(ctrl_keep_alloc(&kp, (const double(*)[3])r, 6, tz, F, made) == CTRL_OK);
+  for (int i = 0; i < 6; i++) {
+    const double e[3] = {r[i][0] - o[0], r[i][1] - o[1], 0};
+    SD_CHECK_NEAR(F[i][0], -tz[2] / (6 * R * R) * e[1], 1e-15);
+    SD_CHECK_NEAR(F[i][1], tz[2] / (6 * R * R) * e[0], 1e-15);
+    SD_CHECK_NEAR(F[i][2], 0.0, 1e-18);
+    SD_CHECK_NEAR(vec_norm(F[i]), tz[2] / (6 * R), 1e-15);
+  }
+  const double tx[3] = {-2e-3, 0, 0};
+  SD_CHECK(ctrl_keep_alloc(&kp, (const double(*)[3])r, 6, tx, F, made) == CTRL_OK);
+  for (int i = 0; i < 6; i++) {
+    SD_CHECK_NEAR(F[i][0], 0.0, 1e-18);
+    SD_CHECK_NEAR(F[i][1], 0.0, 1e-18);
+    SD_CHECK_NEAR(F[i][2], tx[0] / (3 * R * R) * (r[i][1] - o[1]), 1e-15);
+  }
+  /* a general torque: the sums as asked, about the origin of r and as made */
+  const double tg[3] = {1e-3, -2e-3, 4e-3};
+  SD_CHECK(ctrl_keep_alloc(&kp, (const double(*)[3])r, 6, tg, F, made) == CTRL_OK);
+  alloc_sums((const double(*)[3])r, (const double(*)[3])F, 6, f, t);
+  printf("hexagon allocation: |sum F| %.3e N, torque error %.3e N m\n", vec_norm(f),
+         sqrt((t[0] - tg[0]) * (t[0] - tg[0]) + (t[1] - tg[1]) * (t[1] - tg[1]) + (t[2] - tg[2]) * (t[2] - tg[2])));
+  for (int k = 0; k < 3; k++) {
+    SD_CHECK(fabs(f[k]) < 1e-16);
+    SD_CHECK_NEAR(t[k], tg[k], 1e-15);
+    SD_CHECK_NEAR(made[k], tg[k], 1e-15);
+  }
+  /* least norm: orthogonal to a radial squeeze (sum 0, no torque) */
+  double dot = 0.0;
+  for (int i = 0; i < 6; i++) dot += F[i][0] * (r[i][0] - o[0]) + F[i][1] * (r[i][1] - o[1]);
+  SD_CHECK(fabs(dot) < 1e-15);
+}
+
+/* Beyond dump_f_max_N every force is scaled by one factor: the largest
+ * member force is the limit, the sums keep their shape (no net force, the
+ * torque along the one asked, scaled); an irregular, non-planar set of
+ * five members of unequal spread. */
+static void ctrl_keep_alloc_limits(void) {
+  ctrl_keep_params kp;
+  ctrl_keep_default_params(&kp, 0.0);
+  kp.dump_f_max_N = 0.01;
+  const double r[5][3] = {{12, 1, 0.5}, {-4, 9, -1}, {-7, -6, 0}, {2, -11, 2}, {0.5, 0.3, -3}};
+  const double tau[3] = {0.5, -0.3, 0.8}; /* far beyond what 10 mN at ~10 m make */
+  double F[5][3], f[3], t[3], made[3];
+  SD_CHECK(ctrl_keep_alloc(&kp, r, 5, tau, F, made) == CTRL_OK);
+  double f_big = 0.0;
+  for (int i = 0; i < 5; i++) f_big = fmax(f_big, vec_norm(F[i]));
+  alloc_sums(r, (const double(*)[3])F, 5, f, t);
+  const double k = vec_dot(t, tau) / vec_dot(tau, tau);
+  printf("limited allocation: largest force %.6f N (limit %.3f), torque %.4f of the asked\n", f_big, kp.dump_f_max_N, k);
+  SD_CHECK_NEAR(f_big, kp.dump_f_max_N, 1e-15);
+  SD_CHECK(k > 0.0 && k < 1.0);
+  for (int j = 0; j < 3; j++) {
+    SD_CHECK(fabs(f[j]) < 1e-16);
+    SD_CHECK_NEAR(t[j], k * tau[j], 1e-14);
+    SD_CHECK_NEAR(made[j], t[j], 1e-14);
+  }
+  /* within the limit: the torque in full */
+  const double small[3] = {1e-4, -5e-5, 2e-4};
+  SD_CHECK(ctrl_keep_alloc(&kp, r, 5, small, F, made) == CTRL_OK);
+  alloc_sums(r, (const double(*)[3])F, 5, f, t);
+  for (int j = 0; j < 3; j++) SD_CHECK_NEAR(t[j], small[j], 1e-16);
+}
+
+/* Degenerate geometries: a pair cannot turn about its own line (that part
+ * of the torque is not asked, the rest is made in full), a single member
+ * cannot turn anything; bad input is refused. */
+static void ctrl_keep_alloc_degenerate(void) {
+  ctrl_keep_params kp;
+  ctrl_keep_default_params(&kp, 0.0);
+  const double pr[2][3] = {{1, 2, 3}, {1 + 6, 2 + 8, 3}}; /* 10 m apart along (0.6, 0.8, 0) */
+  const double tau[3] = {1e-3, -2e-3, 3e-4};
+  double F[2][3], f[3], t[3], made[3];
+  SD_CHECK(ctrl_keep_alloc(&kp, pr, 2, tau, F, made) == CTRL_OK);
+  alloc_sums(pr, (const double(*)[3])F, 2, f, t);
+  const double u[3] = {0.6, 0.8, 0.0}, along = vec_dot(tau, u);
+  for (int j = 0; j < 3; j++) {
+    SD_CHECK(isfinite(F[0][j]) && isfinite(F[1][j]));
+    SD_CHECK(fabs(f[j]) < 1e-17);
+    SD_CHECK_NEAR(t[j], tau[j] - along * u[j], 1e-16); /* the part about the line is dropped */
+    SD_CHECK_NEAR(made[j], t[j], 1e-16);
+  }
+  /* analytic: |F| = |tau_perp| / 10 m, perpendicular to the line */
+  const double tp[3] = {tau[0] - along * u[0], tau[1] - along * u[1], tau[2]};
+  SD_CHECK_NEAR(vec_norm(F[0]), vec_norm(tp) / 10.0, 1e-16);
+  SD_CHECK(fabs(vec_dot(F[0], u)) < 1e-18);
+  const double one[1][3] = {{4, 5, 6}};
+  double F1[1][3];
+  SD_CHECK(ctrl_keep_alloc(&kp, one, 1, tau, F1, made) == CTRL_OK);
+  SD_CHECK(F1[0][0] == 0.0 && F1[0][1] == 0.0 && F1[0][2] == 0.0 && made[0] == 0.0 && made[2] == 0.0);
+  const double bad[3] = {NAN, 0, 0};
+  SD_CHECK(ctrl_keep_alloc(&kp, pr, 0, tau, F, made) == CTRL_EINVAL);
+  SD_CHECK(ctrl_keep_alloc(&kp, pr, 2, bad, F, made) == CTRL_EINVAL);
+  SD_CHECK(ctrl_keep_alloc(&kp, NULL, 2, tau, F, made) == CTRL_EINVAL);
+  kp.dump_f_max_N = 0.0;
+  SD_CHECK(ctrl_keep_alloc(&kp, pr, 2, tau, F, made) == CTRL_EINVAL);
+  SD_CHECK(strcmp(ctrl_strerror(CTRL_EINVAL), ctrl_strerror(CTRL_OK)) != 0);
+  SD_CHECK(strcmp(ctrl_strerror(-99), "unknown ctrl error") == 0);
+}
+
+/* The dumping law on a scripted structure: a rigid hexagon ring (six
+ * 37.3 kg members at 10 m, point masses) flown as in keeping -- every
+ * member's thrust from ctrl_keep_member_accel on a template turned by a
+ * small angle dth from the attitude its six buses' wheels hold (a PD per
+ * bus, the latched hold's), plus, with dumping, its share of the
+ * allocation of tau = -H / T.  The two loops disagree, so without dumping
+ * the wheels take a steady torque and H grows without bound; with it the
+ * structure settles on the wheels' attitude (the wheels' torque then
+ * vanishes) and H at T K_t dth, K_t = m w^2 J the template's stiffness
+ * (dH/dt = 0 needs the dumping torque to balance the template's). */
+static void ctrl_keep_dump_ring(void) {
+  ctrl_keep_params kp;
+  ctrl_keep_default_params(&kp, 0.0);
+  kp.dump_f_max_N = 0.01;
+  const int n = 6;
+  const double m = 37.3, R = 10.0;
+  double d[6][3], F[6][3];
+  for (int i = 0; i < n; i++) {
+    d[i][0] = R * cos(i * M_PI / 3);
+    d[i][1] = R * sin(i * M_PI / 3);
+    d[i][2] = 0.0;
+  }
+  const double J[3] = {3 * R * R, 3 * R * R, 6 * R * R}, I[3] = {m * J[0], m * J[1], m * J[2]};
+  const double dth[3] = {0.5e-3, -0.3e-3, 1.2e-3};            /* [rad] template against wheels */
+  const double Kw = 0.1, Dw = 0.6, tmax = 0.2, dt = 0.5, t_end = 10000.0; /* per bus */
+  const double zero[3] = {0, 0, 0}, w2 = kp.w_radps * kp.w_radps;
+  double dt_i[6][3]; /* the template: d turned by dth */
+  for (int i = 0; i < n; i++) {
+    double c[3];
+    vec_cross(dth, d[i], c);
+    for (int k = 0; k < 3; k++) dt_i[i][k] = d[i][k] + c[k];
+  }
+  double H_nodump = 0.0;
+  for (int dump = 0; dump < 2; dump++) {
+    double th[3] = {0, 0, 0}, w[3] = {0, 0, 0}, H[3] = {0, 0, 0}, fsum_max = 0.0;
+    for (int step = 0; step < (int)(t_end / dt); step++) {
+      double r[6][3], tau_t[3] = {0, 0, 0};
+      for (int i = 0; i < n; i++) {
+        double c[3], v[3], a[3], f[3], mi[3];
+        vec_cross(th, d[i], c);
+        vec_cross(w, d[i], v);
+        for (int k = 0; k < 3; k++) r[i][k] = d[i][k] + c[k];
+        ctrl_keep_member_accel(&kp, zero, zero, zero, r[i], v, dt_i[i], a);
+        for (int k = 0; k < 3; k++) f[k] = m * a[k];
+        vec_cross(r[i], f, mi);
+        for (int k = 0; k < 3; k++) tau_t[k] += mi[k];
+      }
+      if (dump) {
+        double tau[3], f[3], tau_d[3];
+        ctrl_keep_dump_torque(&kp, H, tau);
+        SD_CHECK(ctrl_keep_alloc(&kp, (const double(*)[3])r, n, tau, F, NULL) == CTRL_OK);
+        alloc_sums((const double(*)[3])r, (const double(*)[3])F, n, f, tau_d);
+        fsum_max = fmax(fsum_max, vec_norm(f));
+        for (int k = 0; k < 3; k++) tau_t[k] += tau_d[k];
+      }
+      for (int k = 0; k < 3; k++) {
+        const double u = fmax(-tmax, fmin(tmax, -Kw * th[k] - Dw * w[k])); /* each bus's wheel torque on it */
+        H[k] -= n * u * dt;
+        w[k] += (n * u + tau_t[k]) / I[k] * dt;
+        th[k] += w[k] * dt;
+      }
+    }
+    if (!dump) {
+      H_nodump = vec_norm(H);
+      printf("ring without dumping: |H| %.4f N m s after %.0f s\n", H_nodump, t_end);
+      SD_CHECK(H_nodump > 1.0); /* the loops' disagreement piles up in the wheels */
+      continue;
+    }
+    printf("ring with dumping: H (%.4f, %.4f, %.4f) N m s after %.0f s, T K_t dth (%.4f, %.4f, %.4f); "
+           "attitude (%.2e, %.2e, %.2e) rad\n",
+           H[0], H[1], H[2], t_end, kp.dump_T_s * m * w2 * J[0] * dth[0], kp.dump_T_s * m * w2 * J[1] * dth[1],
+           kp.dump_T_s * m * w2 * J[2] * dth[2], th[0], th[1], th[2]);
+    SD_CHECK(fsum_max < 1e-15);
+    SD_CHECK(vec_norm(H) < 0.5 * H_nodump);
+    for (int k = 0; k < 3; k++) {
+      const double Hss = kp.dump_T_s * m * w2 * J[k] * dth[k];
+      SD_CHECK_NEAR(H[k], Hss, 0.03 * fabs(Hss));
+      SD_CHECK(fabs(th[k]) < 0.05 * fabs(dth[k])); /* on the wheels' attitude */
+    }
+  }
+}
+
 /* Recovery from an initial pose error with a tumble, with one tick of
  * latency: the loop must settle, without exceeding the limits.  The
  * 0.25 rad/s initial rate needs more than 0.2 N m to stop quickly, so the
@@ -1161,4 +1378,6 @@ SD_TEST_MAIN(SD_CASE(att_euler_to_quat), SD_CASE(att_euler_roundtrip), SD_CASE(a
              SD_CASE(ctrl_limits), SD_CASE(ctrl_closed_loop_trapezoid),
              SD_CASE(ctrl_closed_loop_triangle), SD_CASE(ctrl_hold_disturbance),
              SD_CASE(ctrl_step_recovery), SD_CASE(ctrl_lvlh_rate), SD_CASE(ctrl_keep_cw),
+             SD_CASE(ctrl_keep_alloc_hexagon), SD_CASE(ctrl_keep_alloc_limits),
+             SD_CASE(ctrl_keep_alloc_degenerate), SD_CASE(ctrl_keep_dump_ring),
              SD_CASE(nav_truth_passthrough), SD_CASE(nav_stale_rejected))
