@@ -459,15 +459,71 @@ static void latched_hold(fsw_state *s, const nav_estimate *e, tsk_refs *ref) {
   }
 }
 
+/* A partner mode at its slot: the slot is where it holds (or its docks). */
+static int at_slot(fsw_mode m) {
+  return m == FSW_MODE_STATION || m == FSW_MODE_EXTEND || m == FSW_MODE_CAPTURE || m == FSW_MODE_HOLD ||
+         m == FSW_MODE_KEEP;
+}
+
+/* The formation-relative estimate (estimated navigation, a role past its
+ * transit): where this bus is, judged mostly by the dock partners it
+ * measures.  With r_j partner j's bus relative to this one (its relative
+ * filter: vision, or the capture pseudo-measurement once latched, mm to
+ * cm) and s_j its slot, s_j - r_j is where this bus is if j sits on its
+ * slot; over the dock partners at their slots whose relative filter runs,
+ *     r = w r_own + (1 - w) mean_j (s_j - r_j),   v = w v_own - (1 - w) mean_j v_j,
+ * w = FSW_FORM_W_ABS.  Why: on their own estimates alone two partners
+ * settle with their separation off by the difference of their errors,
+ * e_i - e_j (cm to dm on GNSS): a latched pair's free extension lets it
+ * through to the edge, and a closing edge's booms miss by it.  With the
+ * mean, partners agree on their separation to w / (2 - w) of it (a pair; a
+ * ninth at w = 0.2) while the structure's common position is still held on
+ * the estimates, at sqrt(w) of the position loop's bandwidth.  The tasks,
+ * the guidance's settling and the bus controller use it; navigation, the
+ * broadcast and the transit keep the own estimate.  Truth navigation has
+ * no relative filters: unchanged. */
+#define FSW_FORM_W_ABS 0.2
+static void formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate *e) {
+  if (s->np.mode != NAV_ESTIMATED || !s->has_role || s->transit_on) return;
+  const int gm = s->gs.mode;
+  if (gm == GD_IDLE || gm == GD_TRANSIT || gm == GD_UNDOCK || gm == GD_FAILED) return;
+  double sr[3] = {0, 0, 0}, sv[3] = {0, 0, 0};
+  int n = 0;
+  for (int d = 0; d < s->role.n_docks; d++) {
+    const int32_t id = s->role.docks[d].partner_id;
+    int dup = 0; /* two docks with the same partner count once */
+    for (int k = 0; k < d; k++) dup |= s->role.docks[k].partner_id == id;
+    const fsw_partner *pt = NULL;
+    for (size_t j = 0; j < s->n_partners && !dup; j++)
+      if (s->partners[j].id == id) pt = &s->partners[j];
+    if (pt == NULL || !pt->has_slot) continue;
+    const fsw_status_rec *st = fsw__partner_status(pt, in->tick);
+    double r[3], v[3];
+    if (st == NULL || !at_slot(st->mode) || !nav_rel_state(&s->ns, &s->np, id, r, v)) continue;
+    for (int i = 0; i < 3; i++) {
+      sr[i] += pt->slot_L[i] - r[i];
+      sv[i] -= v[i];
+    }
+    n++;
+  }
+  if (n == 0) return;
+  for (int i = 0; i < 3; i++) {
+    e->r[i] = FSW_FORM_W_ABS * e->r[i] + (1.0 - FSW_FORM_W_ABS) * sr[i] / n;
+    e->v[i] = FSW_FORM_W_ABS * e->v[i] + (1.0 - FSW_FORM_W_ABS) * sv[i] / n;
+  }
+}
+
 /* Guidance and control of a tick with a valid estimate: the references,
  * the port modes, the joints and the bus. */
 static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const nav_estimate *e, tsk_refs *ref,
                     fsw_out *out) {
   const scn_agent *me = &p->scn->agents[s->me];
   fsw_command *c = &out->cmd;
+  nav_estimate ef = *e; /* the formation-relative estimate */
+  formation_estimate(s, in, &ef);
   tsk_meas tm;
   memset(&tm, 0, sizeof tm);
-  memcpy(tm.r, e->r, sizeof tm.r);
+  memcpy(tm.r, ef.r, sizeof tm.r);
   memcpy(tm.q, e->q, sizeof tm.q);
   tm.n_ports = s->n_ports;
   for (int q = 0; q < s->n_ports; q++) {
@@ -481,7 +537,7 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   }
   s->latched_mask = 0;
   for (int q = 0; q < s->n_ports; q++) s->latched_mask |= (in->latched[q] != 0) << q;
-  if (s->has_role) fsw__role_step(s, p, in, e, out);
+  if (s->has_role) fsw__role_step(s, p, in, &ef, out);
   tsk_events ev;
   tsk_step(&s->tasks, in->t_ns, &tm, ref, &ev);
   task_events(s, in, &ev, out);
@@ -498,8 +554,8 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   double f_net[3] = {0, 0, 0};
   if (!me->free_drift && !me->bus_passive) {
     ctrl_meas m;
-    memcpy(m.r, e->r, sizeof m.r);
-    memcpy(m.v, e->v, sizeof m.v);
+    memcpy(m.r, ef.r, sizeof m.r);
+    memcpy(m.v, ef.v, sizeof m.v);
     memcpy(m.q, e->q, sizeof m.q);
     memcpy(m.w_B, e->w_B, sizeof m.w_B);
     ctrl_out o;

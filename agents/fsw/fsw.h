@@ -238,6 +238,8 @@ typedef struct fsw_partner {
   double mass_kg;                        /* its folded mass (scenario) */
   fsw_status_rec ring[FSW_STATUS_RING];  /* by tick % FSW_STATUS_RING */
   int alive;                             /* in the newest Link (or none taken yet) */
+  int has_slot;                          /* 1: the resolved scenario gives it a formation slot */
+  double slot_L[3];                      /* [m] that slot's position, LVLH */
 } fsw_partner;
 
 typedef struct fsw_state {

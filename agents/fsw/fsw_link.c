@@ -24,6 +24,11 @@ int fsw__partners_init(fsw_state *s, const fsw_params *p) {
     veh_mass_properties(&scn->vehicle, o->ehs_ports, &pt->mass_kg, com, I);
     pt->alive = 1;
     for (int k = 0; k < FSW_STATUS_RING; k++) pt->ring[k].tick = -1;
+    for (size_t t = 0; t < scn->n_tasks; t++)
+      if (scn->tasks[t].kind == SCN_TASK_SLOT && scn->tasks[t].agent == o->id) {
+        pt->has_slot = 1;
+        memcpy(pt->slot_L, scn->tasks[t].slot.pose, sizeof pt->slot_L);
+      }
   }
   s->link_tick = -1;
   return FSW_OK;

@@ -107,6 +107,21 @@ int nav_rel_sigma(const nav_state *s, const nav_params *p, int32_t id, double si
   return 0;
 }
 
+int nav_rel_state(const nav_state *s, const nav_params *p, int32_t id, double r_m[3], double v_mps[3]) {
+  double sr[3], sv[3];
+  if (!nav_rel_sigma(s, p, id, sr, sv) || r_m == NULL || v_mps == NULL) return 0;
+  for (int i = 0; i < NAV_MAX_PARTNERS; i++) {
+    const nav_rel *rl = &s->rel[i];
+    if (rl->id != id) continue;
+    for (int j = 0; j < 3; j++) {
+      r_m[j] = rl->x[j][0];
+      v_mps[j] = rl->x[j][1];
+    }
+    return 1;
+  }
+  return 0;
+}
+
 /* Fields of the own sample that the mode reads: finite, counts in range. */
 static int sample_counts_ok(const nav_sample *in, const nav_params *p) {
   if (in->n_ports < 0 || in->n_ports > NAV_MAX_PORTS) return 0;

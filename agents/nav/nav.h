@@ -288,6 +288,10 @@ int nav_step(nav_state *s, const nav_params *p, const nav_sample *in, nav_estima
  * nothing written. */
 int nav_rel_sigma(const nav_state *s, const nav_params *p, int32_t id, double sigma_r_m[3],
                   double sigma_v_mps[3]);
+/* The same filter's state: 1 and the partner's bus origin relative to the
+ * own one, r_m[3] [m] and v_mps[3] [m/s] LVLH at the last step's time, under
+ * the same conditions, else 0 and nothing written. */
+int nav_rel_state(const nav_state *s, const nav_params *p, int32_t id, double r_m[3], double v_mps[3]);
 void nav_fini(nav_state *s);
 
 #ifdef __cplusplus
