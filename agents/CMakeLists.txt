@@ -4,7 +4,8 @@ add_library(sd_gnc STATIC
   gnc/pid.c
   gnc/ctrl.c
   gnc/tasks.c
-  gnc/guid.c)
+  gnc/guid.c
+  gnc/formest.c)
 target_include_directories(sd_gnc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gnc)
 target_link_libraries(sd_gnc PUBLIC sd_math sd_vehicle m)
 

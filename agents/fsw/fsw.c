@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "att.h"
+#include "formest.h"
 #include "fsw_priv.h"
 #include "orbit.h"
 #include "vec.h"
@@ -465,29 +466,20 @@ static int at_slot(fsw_mode m) {
          m == FSW_MODE_KEEP;
 }
 
-/* The formation-relative estimate (estimated navigation, a role past its
- * transit): where this bus is, judged mostly by the dock partners it
- * measures.  With r_j partner j's bus relative to this one (its relative
- * filter: vision, or the capture pseudo-measurement once latched, mm to
- * cm) and s_j its slot, s_j - r_j is where this bus is if j sits on its
- * slot; over the dock partners at their slots whose relative filter runs,
- *     r = w r_own + (1 - w) mean_j (s_j - r_j),   v = w v_own - (1 - w) mean_j v_j,
- * w = FSW_FORM_W_ABS.  Why: on their own estimates alone two partners
- * settle with their separation off by the difference of their errors,
- * e_i - e_j (cm to dm on GNSS): a latched pair's free extension lets it
- * through to the edge, and a closing edge's booms miss by it.  With the
- * mean, partners agree on their separation to w / (2 - w) of it (a pair; a
- * ninth at w = 0.2) while the structure's common position is still held on
- * the estimates, at sqrt(w) of the position loop's bandwidth.  The tasks,
- * the guidance's settling and the bus controller use it; navigation, the
- * broadcast and the transit keep the own estimate.  Truth navigation has
- * no relative filters: unchanged. */
+/* The formation-relative estimate (formest.h; estimated navigation, a role
+ * past its transit) over the dock partners at their slots whose relative
+ * filter runs.  On their own estimates alone two partners settle with their
+ * separation off by the difference of their errors (cm to dm on GNSS): a
+ * latched pair's free extension lets it through to the edge, and a closing
+ * edge's booms miss by it.  The tasks, the guidance's settling and the bus
+ * controller use it; navigation, the broadcast, the transit and keeping keep
+ * the own estimate.  Truth navigation has no relative filters: unchanged. */
 #define FSW_FORM_W_ABS 0.2
 static void formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate *e) {
   if (s->np.mode != NAV_ESTIMATED || !s->has_role || s->transit_on) return;
   const int gm = s->gs.mode;
   if (gm == GD_IDLE || gm == GD_TRANSIT || gm == GD_UNDOCK || gm == GD_FAILED) return;
-  double sr[3] = {0, 0, 0}, sv[3] = {0, 0, 0};
+  fe_partner fp[GD_MAX_DOCKS];
   int n = 0;
   for (int d = 0; d < s->role.n_docks; d++) {
     const int32_t id = s->role.docks[d].partner_id;
@@ -498,19 +490,12 @@ static void formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimat
       if (s->partners[j].id == id) pt = &s->partners[j];
     if (pt == NULL || !pt->has_slot) continue;
     const fsw_status_rec *st = fsw__partner_status(pt, in->tick);
-    double r[3], v[3];
-    if (st == NULL || !at_slot(st->mode) || !nav_rel_state(&s->ns, &s->np, id, r, v)) continue;
-    for (int i = 0; i < 3; i++) {
-      sr[i] += pt->slot_L[i] - r[i];
-      sv[i] -= v[i];
-    }
+    if (st == NULL || !at_slot(st->mode) || !nav_rel_state(&s->ns, &s->np, id, fp[n].rho_L, fp[n].rhod_L))
+      continue;
+    memcpy(fp[n].slot_L, pt->slot_L, sizeof fp[n].slot_L);
     n++;
   }
-  if (n == 0) return;
-  for (int i = 0; i < 3; i++) {
-    e->r[i] = FSW_FORM_W_ABS * e->r[i] + (1.0 - FSW_FORM_W_ABS) * sr[i] / n;
-    e->v[i] = FSW_FORM_W_ABS * e->v[i] + (1.0 - FSW_FORM_W_ABS) * sv[i] / n;
-  }
+  fe_mix(FSW_FORM_W_ABS, fp, n, e->r, e->v);
 }
 
 /* Guidance and control of a tick with a valid estimate: the references,

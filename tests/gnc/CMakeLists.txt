@@ -10,3 +10,9 @@ add_executable(test_tasks test_tasks.c)
 target_include_directories(test_tasks PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_tasks PRIVATE sd_gnc)
 sd_register_cases(test_tasks tasks TIMEOUT 30)
+
+# The formation-relative estimate (agents/gnc/formest.h).
+add_executable(test_formest test_formest.c)
+target_include_directories(test_formest PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_formest PRIVATE sd_gnc m)
+sd_register_cases(test_formest formest TIMEOUT 30)
