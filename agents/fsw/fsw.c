@@ -424,7 +424,9 @@ static void joint_control(fsw_state *s, const scn_agent *me, const fsw_in *in, c
     c->ehs_tau3_Nm[q] = jo.tau3_Nm;
     double a3[3], a2[3], d[3];
     ehs_axes_B(q, jm.q3, jm.q2, a3, a2, d);
-    const double f_x = ehs_fx_of_fy(&s->geom, jm.y, jo.f_y_N);
+    /* latched, the extension's force acts between this bus and the
+     * structure and holds the edge's length: not cancelled */
+    const double f_x = ref->port_mode[q] == TSK_PORT_HOLD ? 0.0 : ehs_fx_of_fy(&s->geom, jm.y, jo.f_y_N);
     double fd[3] = {f_x * d[0], f_x * d[1], f_x * d[2]}, m_f[3];
     vec_cross(s->arm_B[q], fd, m_f); /* the reaction -F_x d acts at C, not at the COM */
     for (int i = 0; i < 3; i++) {

@@ -405,18 +405,19 @@ void ehs_ctrl_comp_default_params(ehs_ctrl_comp_params *p, const ehs_geom *g, do
   p->wn_q_radps = 0.2;
   p->d_q_per_s = 0.25 * control_hz;
   p->hold_inertia_kgm2 = 0.3;
+  p->k_x_hold_Npm = 1.0;
 }
 
 int ehs_ctrl_comp_params_validate(const ehs_ctrl_comp_params *p) {
   if (p == NULL) return EHS_CTRL_EINVAL;
   const ehs_geom *g = &p->geom;
   const double v[] = {p->f_y_max_N, p->tau_max_Nm, p->preload_x_N, p->c_x_Nspm, p->wn_q_radps,
-                      p->d_q_per_s, p->hold_inertia_kgm2, g->L_L, g->y_min, g->y_max};
+                      p->d_q_per_s, p->hold_inertia_kgm2, p->k_x_hold_Npm, g->L_L, g->y_min, g->y_max};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
     if (!isfinite(v[i])) return EHS_CTRL_EINVAL;
   if (!(p->f_y_max_N > 0.0) || !(p->tau_max_Nm > 0.0)) return EHS_CTRL_EINVAL;
   if (p->preload_x_N < 0.0 || p->c_x_Nspm < 0.0 || p->wn_q_radps < 0.0 || p->d_q_per_s < 0.0 ||
-      !(p->hold_inertia_kgm2 > 0.0))
+      !(p->hold_inertia_kgm2 > 0.0) || p->k_x_hold_Npm < 0.0)
     return EHS_CTRL_EINVAL;
   if (p->segments < 1 || g->N < 0 || !(g->L_L > 0.0)) return EHS_CTRL_EINVAL;
   if (!(g->y_min > 0.0 && g->y_min < g->y_max && g->y_max < g->L_L)) return EHS_CTRL_EINVAL;
@@ -428,6 +429,8 @@ void ehs_ctrl_comp_reset(ehs_ctrl_comp_state *s) {
   s->q3_anchor_rad = 0.0;
   s->q2_anchor_rad = 0.0;
   s->latched = 0;
+  s->x_held = 0;
+  s->x_hold_m = 0.0;
 }
 
 int ehs_ctrl_comp_init(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p) {
@@ -454,10 +457,16 @@ int ehs_ctrl_comp_step(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p,
   /* J1: force control on x, mapped to the bar by eq. 1's Jacobian. */
   const double dxdy = ehs_dxdy(g, m->y);
   const double x = ehs_x_of_y(g, m->y), xd = dxdy * m->yd;
-  /* latched, no preload: it would only push the two buses apart through
-   * the latch, and the bus's thrusters (feeding the drive's reaction
-   * forward) would push back, 20 mN each for as long as the latch holds */
-  const double f_x = (s->latched ? 0.0 : p->preload_x_N) - p->c_x_Nspm * xd;
+  /* latched: no preload (it would only push the two buses apart), but a
+   * spring about the extension the latch was made at, which holds the
+   * edge's length against the buses' position loops (header) */
+  if (!s->latched) s->x_held = 0;
+  if (s->latched && !s->x_held) {
+    s->x_held = 1;
+    s->x_hold_m = x;
+  }
+  const double f_x = s->latched ? -p->k_x_hold_Npm * (x - s->x_hold_m) - p->c_x_Nspm * xd
+                                : p->preload_x_N - p->c_x_Nspm * xd;
   /* J2, J3: impedance per unit inertia about the anchor. */
   double I2 = ehs_j2_inertia_k(g, x, p->segments);
   double I3 = ehs_j3_inertia_k(g, x, m->q2, p->segments);

@@ -204,6 +204,8 @@ typedef struct ehs_ctrl_comp_params {
                                 scaled by I(x) would be ~40x too high with one tick of latency
                                 (a limit cycle at the 0.2 N m limit).  Latched, I = min(I(x),
                                 this): take the bus's smallest moment */
+  double k_x_hold_Npm;       /* [N/m] 1.0: latched, the extension's stiffness about the extension
+                                the latch was made at */
 } ehs_ctrl_comp_params;
 
 typedef struct ehs_ctrl_comp_state {
@@ -212,6 +214,8 @@ typedef struct ehs_ctrl_comp_state {
   double q2_anchor_rad;      /* [rad] J2 when compliance started */
   int latched;               /* set by the caller: the port's end effector is latched (hold):
                                 no J1 preload, J2/J3 gains on hold_inertia_kgm2 */
+  int x_held;                /* 1 once the extension's hold anchor is taken (first latched step) */
+  double x_hold_m;           /* [m] the extension at that step */
 } ehs_ctrl_comp_state;
 
 /* The defaults above for geometry g, the vehicle's limits and control rate. */
