@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "att.h"
+#include "formest.h"
 #include "fsw_priv.h"
 #include "orbit.h"
 #include "vec.h"
@@ -470,7 +471,9 @@ static void joint_control(fsw_state *s, const scn_agent *me, const fsw_in *in, c
     c->ehs_tau3_Nm[q] = jo.tau3_Nm;
     double a3[3], a2[3], d[3];
     ehs_axes_B(q, jm.q3, jm.q2, a3, a2, d);
-    const double f_x = ehs_fx_of_fy(&s->geom, jm.y, jo.f_y_N);
+    /* latched, the extension's force acts between this bus and the
+     * structure and holds the edge's length: not cancelled */
+    const double f_x = ref->port_mode[q] == TSK_PORT_HOLD ? 0.0 : ehs_fx_of_fy(&s->geom, jm.y, jo.f_y_N);
     double fd[3] = {f_x * d[0], f_x * d[1], f_x * d[2]}, m_f[3];
     vec_cross(s->arm_B[q], fd, m_f); /* the reaction -F_x d acts at C, not at the COM */
     for (int i = 0; i < 3; i++) {
@@ -506,15 +509,55 @@ static void latched_hold(fsw_state *s, const nav_estimate *e, tsk_refs *ref) {
   }
 }
 
+/* A partner mode at its slot: the slot is where it holds (or its docks). */
+static int at_slot(fsw_mode m) {
+  return m == FSW_MODE_STATION || m == FSW_MODE_EXTEND || m == FSW_MODE_CAPTURE || m == FSW_MODE_HOLD ||
+         m == FSW_MODE_KEEP;
+}
+
+/* The formation-relative estimate (formest.h; estimated navigation, a role
+ * past its transit) over the dock partners at their slots whose relative
+ * filter runs.  On their own estimates alone two partners settle with their
+ * separation off by the difference of their errors (cm to dm on GNSS): a
+ * latched pair's free extension lets it through to the edge, and a closing
+ * edge's booms miss by it.  The tasks, the guidance's settling and the bus
+ * controller use it; navigation, the broadcast, the transit and keeping keep
+ * the own estimate.  Truth navigation has no relative filters: unchanged. */
+#define FSW_FORM_W_ABS 0.2
+static void formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate *e) {
+  if (s->np.mode != NAV_ESTIMATED || !s->has_role || s->transit_on) return;
+  const int gm = s->gs.mode;
+  if (gm == GD_IDLE || gm == GD_TRANSIT || gm == GD_UNDOCK || gm == GD_FAILED) return;
+  fe_partner fp[GD_MAX_DOCKS];
+  int n = 0;
+  for (int d = 0; d < s->role.n_docks; d++) {
+    const int32_t id = s->role.docks[d].partner_id;
+    int dup = 0; /* two docks with the same partner count once */
+    for (int k = 0; k < d; k++) dup |= s->role.docks[k].partner_id == id;
+    const fsw_partner *pt = NULL;
+    for (size_t j = 0; j < s->n_partners && !dup; j++)
+      if (s->partners[j].id == id) pt = &s->partners[j];
+    if (pt == NULL || !pt->has_slot) continue;
+    const fsw_status_rec *st = fsw__partner_status(pt, in->tick);
+    if (st == NULL || !at_slot(st->mode) || !nav_rel_state(&s->ns, &s->np, id, fp[n].rho_L, fp[n].rhod_L))
+      continue;
+    memcpy(fp[n].slot_L, pt->slot_L, sizeof fp[n].slot_L);
+    n++;
+  }
+  fe_mix(FSW_FORM_W_ABS, fp, n, e->r, e->v);
+}
+
 /* Guidance and control of a tick with a valid estimate: the references,
  * the port modes, the joints and the bus. */
 static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const nav_estimate *e, tsk_refs *ref,
                     fsw_out *out) {
   const scn_agent *me = &p->scn->agents[s->me];
   fsw_command *c = &out->cmd;
+  nav_estimate ef = *e; /* the formation-relative estimate */
+  formation_estimate(s, in, &ef);
   tsk_meas tm;
   memset(&tm, 0, sizeof tm);
-  memcpy(tm.r, e->r, sizeof tm.r);
+  memcpy(tm.r, ef.r, sizeof tm.r);
   memcpy(tm.q, e->q, sizeof tm.q);
   tm.n_ports = s->n_ports;
   for (int q = 0; q < s->n_ports; q++) {
@@ -528,7 +571,7 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   }
   s->latched_mask = 0;
   for (int q = 0; q < s->n_ports; q++) s->latched_mask |= (in->latched[q] != 0) << q;
-  if (s->has_role) fsw__role_step(s, p, in, e, out);
+  if (s->has_role) fsw__role_step(s, p, in, &ef, out);
   tsk_events ev;
   tsk_step(&s->tasks, in->t_ns, &tm, ref, &ev);
   task_events(s, in, &ev, out);
@@ -545,8 +588,8 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   double f_net[3] = {0, 0, 0};
   if (!me->free_drift && !me->bus_passive) {
     ctrl_meas m;
-    memcpy(m.r, e->r, sizeof m.r);
-    memcpy(m.v, e->v, sizeof m.v);
+    memcpy(m.r, ef.r, sizeof m.r);
+    memcpy(m.v, ef.v, sizeof m.v);
     memcpy(m.q, e->q, sizeof m.q);
     memcpy(m.w_B, e->w_B, sizeof m.w_B);
     ctrl_out o;
