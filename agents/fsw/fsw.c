@@ -502,8 +502,23 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     memcpy(m.v, e->v, sizeof m.v);
     memcpy(m.q, e->q, sizeof m.q);
     memcpy(m.w_B, e->w_B, sizeof m.w_B);
+    for (int i = 0; i < 3; i++) { /* the noise band (ctrl.h): 0 in truth navigation */
+      m.sigma_r_m[i] = sqrt(e->P_fused_diag[i]);
+      m.sigma_v_mps[i] = sqrt(e->P_fused_diag[3 + i]);
+    }
+    /* The noise band is never wider than the goto in force allows: two
+     * neighbours each within tol / (2 sqrt 3) per axis of their poses keep
+     * their separation within the goto's 3-d position tolerance tol.  A
+     * transit plan or the initial hold sets none.  Latched, the loop is
+     * linear: the members' estimates agree to the relative filters' mm,
+     * and a band would let each drift on its own through the latches. */
+    ctrl_params cp = s->cp;
+    if (s->latched_mask) cp.band_k = 0.0;
+    if (!s->transit_on && ref->cur_pose >= 0 && s->tasks.task[ref->cur_pose].kind == TSK_GOTO &&
+        s->tasks.task[ref->cur_pose].tol_m > 0.0)
+      cp.band_max_m = s->tasks.task[ref->cur_pose].tol_m / (2.0 * sqrt(3.0));
     ctrl_out o;
-    ctrl_step(&s->cs, &s->cp, &ref->pose, &m, s->dt_s, &o);
+    ctrl_step(&s->cs, &cp, &ref->pose, &m, s->dt_s, &o);
     if (keep) memcpy(o.force_B, keep_f_B, sizeof o.force_B);
     for (int i = 0; i < 3; i++) {
       c->force_B[i] = clamp(o.force_B[i] + ff_f[i], s->cp.thrust_max_N);

@@ -1,6 +1,7 @@
 /* ctrl.c — pose controller of one cubesat (ctrl.h).
  *
- * Position (LVLH axes): F_L,i = PID(e = r_ref - r, e_dot = v_ref - v) + m a_ref,i.
+ * Position (LVLH axes): F_L,i = PID(e = r_ref - r, e_dot = v_ref - v) + m a_ref,i,
+ *   the PD error given a dead zone of the estimate's noise (ctrl_band).
  *   F_B = R_LVLH<-B^T F_L with the measured attitude.
  * Attitude (current body axes): dq = q^-1 (x) q_ref is the rotation from the
  *   current to the reference attitude; e_att = rotvec(dq) [rad], body axes.
@@ -70,6 +71,8 @@ void ctrl_default_params(ctrl_params *p, double mass_kg, const double I_B[3][3],
   p->thrust_max_N = thrust_max_N;
   p->torque_max_Nm = torque_max_Nm;
   p->n_radps = 0.0;
+  p->band_k = 2.0;
+  p->band_max_m = INFINITY;
 
   /* Attitude gains use the LARGEST diagonal inertia: the axes of smaller
    * inertia then see a higher natural frequency wn sqrt(Imax/Ii) and a higher
@@ -123,6 +126,63 @@ void ctrl_default_params(ctrl_params *p, double mass_kg, const double I_B[3][3],
   ctrl_pid_gains(&p->att, I_max, wn_a, zeta, torque_max_Nm);
 }
 
+/* The position loop's noise band (docs/physics.md, "Pose control").
+ *
+ * The loop flies on an estimate x^ = x + n, and a linear loop answers the
+ * estimate's error n as it answers a real one: with the filter's error
+ * wandering at or below the loop's 0.05 rad/s (GNSS at 1 Hz, filtered: a
+ * few cm to 0.1 m and mm/s, correlated over tens of seconds) the bus is
+ * moved along n at a cost of about m |n''| -- thrust spent moving a bus that
+ * was where it should be.  Lowering the bandwidth only scales that (w_c^2)
+ * and weakens the loop against real errors everywhere.  Instead the loop
+ * keeps its design and acts only on what the estimate can tell from noise.
+ * The PD error of an axis,
+ *     s = e + T e_dot,   T = kd / kp = 2 zeta / wn  (40 s),
+ * is what the P and D terms act on (F = kp s).  Its noise from the
+ * estimate's sigmas is at most sigma_r + T sigma_v (the r-v covariance is
+ * not passed; |P_rv| <= sigma_r sigma_v bounds it), so the band is
+ *     b = min(band_k (sigma_r + T sigma_v), band_max_m)
+ * and the loop acts on the excess of s over it, s' = sign(s) max(|s| - b, 0)
+ * (e and e_dot scaled together by s'/s).  Inside the band a rate the
+ * estimate can still tell, |e_dot| > band_k sigma_v, is damped (kd times
+ * its excess), so a bus never coasts through the band faster than the rate
+ * noise.  Hence:
+ * * a bus at rest on its reference holds still whatever its estimate says
+ *   within the band (the feed-forward m a_ref still flies the reference);
+ *   for a Gaussian s of sigma_s the thrust is kp E(|s| - b)+, a fraction
+ *   (phi(k) - k Q(k)) / phi(0) of the linear loop's: <= 0.021 at k = 2;
+ * * a real offset beyond the band decays as designed (the linear loop
+ *   shifted by b) until s enters the band; the bus ends within b of its
+ *   reference, possibly at the far edge after coasting through at no more
+ *   than band_k sigma_v -- what an estimate of those sigmas can say anyway;
+ * * stability: the dead zone's describing function N(A) is in [0, 1], so
+ *   the loop gain only falls; the PD on 1/(m s^2) with the delay crosses
+ *   -180 deg only at ~10 rad/s, where its gain is 0.01: no limit cycle.
+ *   With the integrator the loop would be conditionally stable (-180 deg at
+ *   wn / sqrt(20), gain 20: a small N rings), and an integral charged
+ *   outside the band would keep pushing inside it (a 1 m offset charges 2
+ *   / wn = 40 m s, 19 mN).  So while the band is on the position integrator
+ *   is held at zero: a steady disturbance d is held by P, d / kp beyond the
+ *   band (1 cm per mN at 37 kg);
+ * * zero sigmas (truth): the band is skipped, the commands are the linear
+ *   loop's bit for bit. */
+static int ctrl_band(const ctrl_params *p, double sigma_r, double sigma_v, double *e, double *ed) {
+  if (p->band_k <= 0.0 || (sigma_r <= 0.0 && sigma_v <= 0.0)) return 0;
+  const double T = p->pos.kp > 0.0 ? p->pos.kd / p->pos.kp : 0.0; /* [s] */
+  const double b = fmin(p->band_k * (sigma_r + T * sigma_v), p->band_max_m); /* [m] */
+  const double sa = fabs(*e + T * *ed);
+  if (sa > b) {
+    const double g = 1.0 - b / sa;
+    *e *= g;
+    *ed *= g;
+  } else { /* inside: only a rate beyond its own noise band, damped */
+    const double bv = p->band_k * sigma_v, a = fabs(*ed);
+    *e = 0.0;
+    *ed = a > bv ? *ed * (1.0 - bv / a) : 0.0;
+  }
+  return 1;
+}
+
 void ctrl_reset(ctrl_state *s) {
   for (int i = 0; i < 3; i++) {
     pid_reset(&s->pos[i]);
@@ -163,6 +223,7 @@ void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
   assert(dt > 0.0);
   assert(ctrl_finite(m->r, 3) && ctrl_finite(m->v, 3) && ctrl_finite(m->q, 4) &&
          ctrl_finite(m->w_B, 3));
+  assert(ctrl_finite(m->sigma_r_m, 3) && ctrl_finite(m->sigma_v_mps, 3) && p->band_k >= 0.0 && p->band_max_m > 0.0);
   assert(ctrl_finite(ref->p, 3) && ctrl_finite(ref->v, 3) && ctrl_finite(ref->a, 3) &&
          ctrl_finite(ref->q, 4) && ctrl_finite(ref->w_B, 3) && ctrl_finite(ref->dw_B, 3));
 
@@ -174,9 +235,17 @@ void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
   for (int i = 0; i < 3; i++) {
     saved_p[i] = s->pos[i].integral;
     e_p[i] = ref->p[i] - m->r[i];                         /* [m] */
-    const double ed = ref->v[i] - m->v[i];                /* [m/s] */
+    double ed = ref->v[i] - m->v[i];                      /* [m/s] */
     const double ff = p->mass_kg * ref->a[i];             /* [N] */
-    F_L[i] = pid_step(&s->pos[i], &p->pos, e_p[i], ed, ff, dt);
+    if (ctrl_band(p, m->sigma_r_m[i], m->sigma_v_mps[i], &e_p[i], &ed)) {
+      pid_params pd = p->pos; /* the band's PD: no integral action (ctrl_band) */
+      pd.ki = 0.0;
+      s->pos[i].integral = saved_p[i] = 0.0;
+      F_L[i] = pid_step(&s->pos[i], &pd, e_p[i], ed, ff, dt);
+      s->pos[i].integral = 0.0;
+    } else {
+      F_L[i] = pid_step(&s->pos[i], &p->pos, e_p[i], ed, ff, dt);
+    }
   }
   att_rotate_inv(q, F_L, out->force_B); /* LVLH -> body, measured attitude */
   /* A uniform scale of F_B is the same uniform scale of F_L, so the sign

@@ -29,17 +29,30 @@ typedef struct ctrl_params {
                                 rate gets R_BL (0, 0, n) -- without it the rate loop would
                                 pull every bus toward inertial rest, a steady torque kd n that
                                 a latched structure's huge inertia turns into wheel momentum */
+  double band_k;             /* width of the position loop's noise band in sigmas of the
+                                estimate (ctrl_step, "noise band").  Default 2; 0 turns the
+                                band off.  Raise it and less propellant goes on the
+                                estimate's noise, but the bus may rest further (up to
+                                band_k sigma of the PD error) from its reference; >= 0 */
+  double band_max_m;         /* [m] the band's widest: the precision the pose being flown
+                                needs (fsw.c: the goto's tolerance / (2 sqrt 3)).  Default
+                                INFINITY (the estimate's band alone); > 0 */
 } ctrl_params;
 
 typedef struct ctrl_state {
   pid_state pos[3], att[3];
 } ctrl_state;
 
-/* The measured (or estimated) state of the bus frame origin. */
+/* The measured (or estimated) state of the bus frame origin, and the
+ * estimate's 1-sigma per LVLH axis (its covariance's diagonal, square-rooted):
+ * 0 for an exact measurement (truth navigation), which leaves the position
+ * loop linear and its commands exactly those without the band. */
 typedef struct ctrl_meas {
   double r[3], v[3];      /* [m], [m/s] LVLH */
   double q[4];            /* LVLH<-B */
   double w_B[3];          /* [rad/s] body rate w.r.t. inertial, body axes */
+  double sigma_r_m[3];    /* [m] 1-sigma of r per LVLH axis, >= 0 */
+  double sigma_v_mps[3];  /* [m/s] 1-sigma of v per LVLH axis, >= 0 */
 } ctrl_meas;
 
 typedef struct ctrl_out {
@@ -54,10 +67,15 @@ typedef struct ctrl_out {
  * direction-keeping vector limit in ctrl_step does the limiting).  Stable with
  * one tick of command latency at 10 Hz (ctrl.c has the phase-margin argument);
  * at low control_hz the bandwidth is reduced to keep the delay phase loss
- * <= 20 deg. */
+ * <= 20 deg.  The noise band: band_k = 2, band_max_m = INFINITY. */
 void ctrl_default_params(ctrl_params *p, double mass_kg, const double I_B[3][3],
                          double thrust_max_N, double torque_max_Nm, double control_hz);
 void ctrl_reset(ctrl_state *s);
+/* One control step.  Position: the PD error s = e + (kd/kp) e_dot of each
+ * LVLH axis is given a dead zone of band_k times its sigma from the
+ * estimate's (sigma_r, sigma_v), at most band_max_m; the loop acts on the
+ * part of s beyond it (docs/physics.md, "Pose control").  Zero sigmas: the
+ * linear PID. */
 void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
                const ctrl_meas *m, double dt, ctrl_out *out);
 

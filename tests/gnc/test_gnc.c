@@ -810,6 +810,8 @@ static void run_loop(const traj_params *tp, int64_t t_end_ns, const double F_dis
     memcpy(me.v, est.v, sizeof me.v);
     memcpy(me.q, est.q, sizeof me.q);
     memcpy(me.w_B, est.w_B, sizeof me.w_B);
+    memset(me.sigma_r_m, 0, sizeof me.sigma_r_m); /* exact: the linear loop */
+    memset(me.sigma_v_mps, 0, sizeof me.sigma_v_mps);
     ctrl_out out;
     ctrl_step(&cs, &cp, &ref, &me, 0.1, &out);
     for (int i = 0; i < 3; i++) {
@@ -931,6 +933,211 @@ static void ctrl_hold_disturbance(void) {
  * gyroscopic feed-forward w x I w.  With n_radps left 0 the rate loop sees
  * an error n and asks for the steady torque kd n that drained a latched
  * ring's wheels (agents/main.c). */
+/* ---- the position loop's noise band (ctrl.h, ctrl_band in ctrl.c) ----
+ * A cubesat (point mass in free space, attitude held at identity, so F_B =
+ * F_L) flown on a scripted estimate: per axis a constant-velocity Kalman
+ * filter of 1 Hz position fixes (sigma 0.5 m, relative GNSS) predicted at 10
+ * Hz with the commanded acceleration, as the agent's filter does; the
+ * controller gets the filter's r, v and the square roots of its variances. */
+static double band_gauss(uint64_t *s) { /* xorshift64* + Box-Muller */
+  double u[2];
+  for (int k = 0; k < 2; k++) {
+    *s ^= *s >> 12;
+    *s ^= *s << 25;
+    *s ^= *s >> 27;
+    u[k] = ((double)((*s * 2685821657736338717ULL) >> 11) + 0.5) / 9007199254740992.0;
+  }
+  return sqrt(-2.0 * log(u[0])) * cos(2.0 * M_PI * u[1]);
+}
+
+typedef struct band_run {
+  double impulse_Ns;    /* sum over the axes of \int |F| dt */
+  double max_err_m;     /* largest |r - r_ref| of the truth, any axis */
+  double err_m[3];      /* truth r - r_ref at the end */
+  double overshoot_m;   /* largest excursion past the reference, against the offset r0 */
+  double integral_abs;  /* largest |integral| of the position PIDs */
+  double v_end_mps[3];  /* truth velocity at the end */
+  double v_cross_mps;   /* largest |v| of the truth crossing its reference */
+} band_run;
+
+/* noisy: fly on the filter; else the estimate is the truth with the
+ * declared sigmas sr, sv (a real offset the estimate is sure of). */
+static void band_fly(double band_k, double band_max_m, int noisy, const double r0[3], double sr, double sv,
+                     double T_s, band_run *res) {
+  double m, I[3][3];
+  bus_inertia(&m, I);
+  ctrl_params cp;
+  ctrl_default_params(&cp, m, I, 0.1, 0.2, 10.0);
+  cp.band_k = band_k;
+  cp.band_max_m = band_max_m;
+  ctrl_state cs;
+  ctrl_reset(&cs);
+  traj_ref ref;
+  memset(&ref, 0, sizeof ref);
+  ref.q[0] = 1.0;
+  const double dt = 0.1, sig_fix = 0.5, q_acc = 1e-4; /* [s], [m], [m/s^2/sqrt(Hz)] */
+  double r[3], v[3] = {0, 0, 0}, x[3][2], P[3][3];   /* truth; filter x (r, v), P (rr, rv, vv) */
+  uint64_t seed = 0x9E3779B97F4A7C15ULL;
+  for (int i = 0; i < 3; i++) {
+    r[i] = r0[i];
+    x[i][0] = r[i] + (noisy ? 0.35 * band_gauss(&seed) : 0.0);
+    x[i][1] = 0.0;
+    P[i][0] = 0.35 * 0.35;
+    P[i][1] = 0.0;
+    P[i][2] = 0.035 * 0.035;
+  }
+  memset(res, 0, sizeof *res);
+  const long n = lround(T_s / dt);
+  for (long k = 0; k < n; k++) {
+    if (noisy && k % 10 == 0)
+      for (int i = 0; i < 3; i++) { /* a fix: Kalman update */
+        const double z = r[i] + sig_fix * band_gauss(&seed), S = P[i][0] + sig_fix * sig_fix;
+        const double K0 = P[i][0] / S, K1 = P[i][1] / S, y = z - x[i][0];
+        x[i][0] += K0 * y;
+        x[i][1] += K1 * y;
+        const double p00 = P[i][0], p01 = P[i][1];
+        P[i][0] -= K0 * p00;
+        P[i][1] -= K0 * p01;
+        P[i][2] -= K1 * p01;
+      }
+    ctrl_meas me;
+    memset(&me, 0, sizeof me);
+    me.q[0] = 1.0;
+    for (int i = 0; i < 3; i++) {
+      me.r[i] = noisy ? x[i][0] : r[i];
+      me.v[i] = noisy ? x[i][1] : v[i];
+      me.sigma_r_m[i] = noisy ? sqrt(P[i][0]) : sr;
+      me.sigma_v_mps[i] = noisy ? sqrt(P[i][2]) : sv;
+    }
+    ctrl_out out;
+    ctrl_step(&cs, &cp, &ref, &me, dt, &out);
+    for (int i = 0; i < 3; i++) {
+      const double a = out.force_B[i] / m;
+      res->impulse_Ns += fabs(out.force_B[i]) * dt;
+      res->integral_abs = fmax(res->integral_abs, fabs(cs.pos[i].integral));
+      const double r_before = r[i];
+      r[i] += v[i] * dt + 0.5 * a * dt * dt; /* truth: exact under a constant force */
+      if (r[i] * r_before < 0.0) res->v_cross_mps = fmax(res->v_cross_mps, fabs(v[i]));
+      v[i] += a * dt;
+      /* filter: predict with the commanded acceleration, white acceleration noise */
+      x[i][0] += x[i][1] * dt + 0.5 * a * dt * dt;
+      x[i][1] += a * dt;
+      const double q2 = q_acc * q_acc;
+      P[i][0] += 2.0 * dt * P[i][1] + dt * dt * P[i][2] + q2 * dt * dt * dt / 3.0;
+      P[i][1] += dt * P[i][2] + q2 * dt * dt / 2.0;
+      P[i][2] += q2 * dt;
+      res->max_err_m = fmax(res->max_err_m, fabs(r[i]));
+      if (r0[i] != 0.0) res->overshoot_m = fmax(res->overshoot_m, r0[i] > 0.0 ? -r[i] : r[i]);
+    }
+  }
+  for (int i = 0; i < 3; i++) {
+    res->err_m[i] = r[i];
+    res->v_end_mps[i] = v[i];
+  }
+}
+
+/* A cubesat at rest on its reference, flown on a noisy estimate (its
+ * initial error 0.35 m, then the filter's 0.07 m and 1 mm/s): the linear
+ * loop follows the estimate's error; with the band only the excess of the
+ * PD error over band_k (sigma_r + T sigma_v) is answered.  For a Gaussian
+ * error s of sigma_s that excess is E(|s| - b)+ / E|s| = (phi(k) - k Q(k)) /
+ * phi(0) of the linear thrust (k = b / sigma_s; phi, Q the normal density
+ * and tail): <= 0.21 at k >= 1, <= 0.021 at k >= 2, as b >= band_k sigma_s
+ * whatever the r-v correlation.  The closed loop adds the coasting a band
+ * allows (a drift below band_k sigma_v is not answered), so the bounds
+ * asserted are 0.5 and 0.2 of the linear loop's impulse, and falling with
+ * band_k.  The bus holds still: its truth stays within the band plus the
+ * filter's error of its reference, below the 0.5 m of one fix. */
+static void ctrl_band_noise(void) {
+  const double r0[3] = {0, 0, 0};
+  band_run lin, b1, b2;
+  band_fly(0.0, INFINITY, 1, r0, 0, 0, 1200.0, &lin);
+  band_fly(1.0, INFINITY, 1, r0, 0, 0, 1200.0, &b1);
+  band_fly(2.0, INFINITY, 1, r0, 0, 0, 1200.0, &b2);
+  printf("noise band, bus at rest on a 1 Hz / 0.5 m estimate for 1200 s: impulse %.4f N s linear, "
+         "%.4f at k = 1 (%.3f), %.4f at k = 2 (%.3f); truth max offset %.3f / %.3f / %.3f m\n",
+         lin.impulse_Ns, b1.impulse_Ns, b1.impulse_Ns / lin.impulse_Ns, b2.impulse_Ns,
+         b2.impulse_Ns / lin.impulse_Ns, lin.max_err_m, b1.max_err_m, b2.max_err_m);
+  SD_CHECK(lin.impulse_Ns > 0.0);
+  SD_CHECK(b1.impulse_Ns <= 0.5 * lin.impulse_Ns);
+  SD_CHECK(b2.impulse_Ns <= 0.2 * lin.impulse_Ns);
+  SD_CHECK(b2.impulse_Ns < b1.impulse_Ns);
+  SD_CHECK(b1.max_err_m < 0.5 && b2.max_err_m < 0.5);
+  SD_CHECK(b1.integral_abs == 0.0 && b2.integral_abs == 0.0); /* PD while the band is on */
+}
+
+/* A real offset beyond the band, the estimate exact but declaring sigmas
+ * sr, sv: corrected into the band |e| <= b = k (sr + T sv), T = kd / kp,
+ * and at rest there (to the band's rate k sv); never carried past the
+ * reference by more than the band (inside it the rate beyond k sv is still
+ * damped, so it coasts through at most at k sv and is caught at the far
+ * edge).  band_max_m caps b.  The linear loop (k = 0) takes it to the
+ * reference. */
+static void ctrl_band_offset(void) {
+  const double r0[3] = {1.0, -0.6, 0.3}, sr = 0.05, sv = 0.001, T = 2.0 / 0.05;
+  band_run b, lin;
+  band_fly(2.0, INFINITY, 0, r0, sr, sv, 800.0, &b);
+  band_fly(0.0, INFINITY, 0, r0, sr, sv, 800.0, &lin);
+  const double band = 2.0 * (sr + T * sv);
+  printf("noise band, offset (1, -0.6, 0.3) m: ends at (%.4f, %.4f, %.4f) m, (%.2e, %.2e, %.2e) m/s, band "
+         "%.4f m; past the reference by %.4f m at %.2e m/s; linear ends %.2e m\n",
+         b.err_m[0], b.err_m[1], b.err_m[2], b.v_end_mps[0], b.v_end_mps[1], b.v_end_mps[2], band, b.overshoot_m, b.v_cross_mps,
+         fabs(lin.err_m[0]));
+  for (int i = 0; i < 3; i++) {
+    SD_CHECK(fabs(b.err_m[i]) <= band * (1.0 + 1e-6));
+    SD_CHECK(fabs(b.v_end_mps[i]) <= 2.0 * sv * (1.0 + 1e-6));
+    SD_CHECK(fabs(lin.err_m[i]) < 1e-2);
+  }
+  SD_CHECK(b.overshoot_m <= band * (1.0 + 1e-6));
+  SD_CHECK(b.v_cross_mps <= 1.05 * 2.0 * sv); /* through the band at the rate noise, not faster */
+  band_run c; /* sigmas ten times larger: a band of 3.6 m (the offset not answered), capped at 5 cm */
+  band_fly(2.0, 0.05, 0, r0, 10.0 * sr, 10.0 * sv, 800.0, &c);
+  for (int i = 0; i < 3; i++) SD_CHECK(fabs(c.err_m[i]) <= 0.05 * (1.0 + 1e-6));
+}
+
+/* Truth navigation: zero sigmas leave the loop linear, bit for bit: the
+ * same commands and states with the band on (k = 1) as with it off. */
+static void ctrl_band_truth_exact(void) {
+  double m, I[3][3];
+  bus_inertia(&m, I);
+  ctrl_params on, off;
+  ctrl_default_params(&on, m, I, 0.1, 0.2, 10.0);
+  off = on;
+  off.band_k = 0.0;
+  SD_CHECK(on.band_k > 0.0);
+  ctrl_state s_on, s_off;
+  ctrl_reset(&s_on);
+  ctrl_reset(&s_off);
+  uint64_t seed = 12345;
+  for (int k = 0; k < 2000; k++) {
+    traj_ref ref;
+    memset(&ref, 0, sizeof ref);
+    ctrl_meas me;
+    memset(&me, 0, sizeof me);
+    double rv[3];
+    for (int i = 0; i < 3; i++) {
+      ref.p[i] = 0.5 * band_gauss(&seed);
+      ref.v[i] = 0.01 * band_gauss(&seed);
+      ref.a[i] = 1e-4 * band_gauss(&seed);
+      me.r[i] = ref.p[i] + 0.2 * band_gauss(&seed);
+      me.v[i] = 0.01 * band_gauss(&seed);
+      me.w_B[i] = 0.01 * band_gauss(&seed);
+      rv[i] = 0.1 * band_gauss(&seed);
+    }
+    att_quat_from_rotvec(rv, me.q);
+    ref.q[0] = 1.0;
+    ctrl_out o_on, o_off;
+    ctrl_step(&s_on, &on, &ref, &me, 0.1, &o_on);
+    ctrl_step(&s_off, &off, &ref, &me, 0.1, &o_off);
+    SD_CHECK(memcmp(&o_on, &o_off, sizeof o_on) == 0);
+    for (int i = 0; i < 3; i++) {
+      SD_CHECK(memcmp(&s_on.pos[i].integral, &s_off.pos[i].integral, sizeof(double)) == 0);
+      SD_CHECK(s_on.pos[i].saturated == s_off.pos[i].saturated);
+      SD_CHECK(memcmp(&s_on.att[i].integral, &s_off.att[i].integral, sizeof(double)) == 0);
+    }
+  }
+}
+
 static void ctrl_lvlh_rate(void) {
   double m, I[3][3];
   bus_inertia(&m, I);
@@ -1160,5 +1367,6 @@ SD_TEST_MAIN(SD_CASE(att_euler_to_quat), SD_CASE(att_euler_roundtrip), SD_CASE(a
              SD_CASE(pid_antiwindup), SD_CASE(pid_output_clamp), SD_CASE(ctrl_gains),
              SD_CASE(ctrl_limits), SD_CASE(ctrl_closed_loop_trapezoid),
              SD_CASE(ctrl_closed_loop_triangle), SD_CASE(ctrl_hold_disturbance),
-             SD_CASE(ctrl_step_recovery), SD_CASE(ctrl_lvlh_rate), SD_CASE(ctrl_keep_cw),
+             SD_CASE(ctrl_step_recovery), SD_CASE(ctrl_band_noise), SD_CASE(ctrl_band_offset),
+             SD_CASE(ctrl_band_truth_exact), SD_CASE(ctrl_lvlh_rate), SD_CASE(ctrl_keep_cw),
              SD_CASE(nav_truth_passthrough), SD_CASE(nav_stale_rejected))
