@@ -517,17 +517,17 @@ static int at_slot(fsw_mode m) {
 
 /* The formation-relative estimate (formest.h; estimated navigation, a role
  * past its transit) over the dock partners at their slots whose relative
- * filter runs.  On their own estimates alone two partners settle with their
+ * filter runs; returns how many it used (0: e untouched).  On their own estimates alone two partners settle with their
  * separation off by the difference of their errors (cm to dm on GNSS): a
  * latched pair's free extension lets it through to the edge, and a closing
  * edge's booms miss by it.  The tasks, the guidance's settling and the bus
  * controller use it; navigation, the broadcast, the transit and keeping keep
  * the own estimate.  Truth navigation has no relative filters: unchanged. */
 #define FSW_FORM_W_ABS 0.2
-static void formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate *e) {
-  if (s->np.mode != NAV_ESTIMATED || !s->has_role || s->transit_on) return;
+static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate *e) {
+  if (s->np.mode != NAV_ESTIMATED || !s->has_role || s->transit_on) return 0;
   const int gm = s->gs.mode;
-  if (gm == GD_IDLE || gm == GD_TRANSIT || gm == GD_UNDOCK || gm == GD_FAILED) return;
+  if (gm == GD_IDLE || gm == GD_TRANSIT || gm == GD_UNDOCK || gm == GD_FAILED) return 0;
   fe_partner fp[GD_MAX_DOCKS];
   int n = 0;
   for (int d = 0; d < s->role.n_docks; d++) {
@@ -545,6 +545,7 @@ static void formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimat
     n++;
   }
   fe_mix(FSW_FORM_W_ABS, fp, n, e->r, e->v);
+  return n;
 }
 
 /* Guidance and control of a tick with a valid estimate: the references,
@@ -554,7 +555,7 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   const scn_agent *me = &p->scn->agents[s->me];
   fsw_command *c = &out->cmd;
   nav_estimate ef = *e; /* the formation-relative estimate */
-  formation_estimate(s, in, &ef);
+  const int formed = formation_estimate(s, in, &ef) > 0;
   tsk_meas tm;
   memset(&tm, 0, sizeof tm);
   memcpy(tm.r, ef.r, sizeof tm.r);
@@ -601,9 +602,13 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
      * their separation within the goto's 3-d position tolerance tol.  A
      * transit plan or the initial hold sets none.  Latched, the loop is
      * linear: the members' estimates agree to the relative filters' mm,
-     * and a band would let each drift on its own through the latches. */
+     * and a band would let each drift on its own through the latches.
+     * Nor on the formation-relative estimate: the band is sized by the own
+     * estimate's sigmas, and the partners' relative filters that make it are
+     * mm to cm, so a band would let the pair's separation wander by the
+     * band where the mix holds it. */
     ctrl_params cp = s->cp;
-    if (s->latched_mask) cp.band_k = 0.0;
+    if (s->latched_mask || formed) cp.band_k = 0.0;
     if (!s->transit_on && ref->cur_pose >= 0 && s->tasks.task[ref->cur_pose].kind == TSK_GOTO &&
         s->tasks.task[ref->cur_pose].tol_m > 0.0)
       cp.band_max_m = s->tasks.task[ref->cur_pose].tol_m / (2.0 * sqrt(3.0));
