@@ -126,6 +126,9 @@ const char *acodec_event_kind(fsw_event_kind k) {
   case FSW_EV_PLAN: return "plan";
   case FSW_EV_NAV_TIER: return "nav_tier";
   case FSW_EV_NAV_RESEED: return "nav_reseed";
+  case FSW_EV_FDI_DETECTED: return "fdi_detected";
+  case FSW_EV_FDI_ISOLATED: return "fdi_isolated";
+  case FSW_EV_FDI_READMITTED: return "fdi_readmitted";
   }
   return "?";
 }

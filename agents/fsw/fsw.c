@@ -517,6 +517,39 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   s->have_ref = 1;
 }
 
+/* A navigation fault detection (then isolation) or re-admission as events
+ * (docs/outputs.md, "Event kinds"): the sensor, the statistic and its
+ * threshold, and what navigation falls back on. */
+static void fdi_events(const fsw_state *s, const nav_estimate *e, const nav_fdi_event *f, fsw_out *out) {
+  char who[32], d[FSW_TEXT_LEN];
+  if (f->sensor == NAV_SENSOR_VISION) snprintf(who, sizeof who, "vision of %d", (int)f->partner);
+  else snprintf(who, sizeof who, "%s", nav_sensor_name(f->sensor));
+  const fdi_params *fp = f->sensor == NAV_SENSOR_GNSS   ? &s->np.fdi_gnss
+                         : f->sensor == NAV_SENSOR_STAR ? &s->np.fdi_star
+                                                        : &s->np.fdi_vision;
+  fsw_event *ev;
+  if (f->event == FDI_EV_READMITTED) {
+    snprintf(d, sizeof d, "%s: NIS sum %.4g <= %.4g over %d fixes of %d dof (p %.2g)", who, f->stat, f->thr, f->n,
+             f->dof, fp->p_readmit);
+    if ((ev = fsw__event(out, FSW_EV_FDI_READMITTED, d)) != NULL) ev->peer = f->partner;
+    return;
+  }
+  if (f->cause == FDI_CAUSE_DROPOUT)
+    snprintf(d, sizeof d, "%s: dropout, no fix for %.3g s > %.3g s", who, f->stat, f->thr);
+  else
+    snprintf(d, sizeof d, "%s: NIS sum %.4g > %.4g over %d fixes of %d dof (p_fa %.2g)", who, f->stat, f->thr, f->n,
+             f->dof, fp->p_fa);
+  if ((ev = fsw__event(out, FSW_EV_FDI_DETECTED, d)) != NULL) ev->peer = f->partner;
+  if (f->sensor == NAV_SENSOR_GNSS)
+    snprintf(d, sizeof d, "%s not fused: position on %s", who,
+             e->n_rel_used > 0 ? "the partners' relative estimates and propagation" : "propagation alone");
+  else if (f->sensor == NAV_SENSOR_STAR)
+    snprintf(d, sizeof d, "%s not fused: attitude on the gyro alone", who);
+  else
+    snprintf(d, sizeof d, "%s not fused: tier falls back from vision when no other partner is seen", who);
+  if ((ev = fsw__event(out, FSW_EV_FDI_ISOLATED, d)) != NULL) ev->peer = f->partner;
+}
+
 /* A tier hand-over and a re-seed of estimated navigation as events, with
  * the estimate's 1-sigma position (the mean variance of the three axes). */
 static void nav_events(fsw_state *s, const nav_estimate *e, fsw_out *out) {
@@ -538,6 +571,7 @@ static void nav_events(fsw_state *s, const nav_estimate *e, fsw_out *out) {
     snprintf(d, sizeof d, "position and velocity re-seeded from GNSS after %d rejected fixes", s->np.reseed_gnss_n);
     fsw__event(out, FSW_EV_NAV_RESEED, d);
   }
+  for (int i = 0; i < e->n_fdi; i++) fdi_events(s, e, &e->fdi[i], out);
 }
 
 /* The sample a dropped one stands for (fsw_step): the last with

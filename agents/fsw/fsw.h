@@ -196,7 +196,11 @@ typedef enum fsw_event_kind {
                                             or the start of formation keeping */
   FSW_EV_PLAN,                           /* a transit planned or replanned */
   FSW_EV_NAV_TIER,                       /* estimated navigation changed its tier */
-  FSW_EV_NAV_RESEED                      /* a sensor the filter kept rejecting re-seeded it */
+  FSW_EV_NAV_RESEED,                     /* a sensor the filter kept rejecting re-seeded it */
+  FSW_EV_FDI_DETECTED,                   /* a navigation sensor failed its consistency test */
+  FSW_EV_FDI_ISOLATED,                   /* ... and is no longer fused (what navigation falls
+                                            back on) */
+  FSW_EV_FDI_READMITTED                  /* an isolated sensor consistent again, fused again */
 } fsw_event_kind;
 
 typedef struct fsw_event {

@@ -228,6 +228,17 @@ int ekf_update_gnss(ekf_state *s, const ekf_params *p, const double r_L[3], doub
                     const double *v_L, double sigma_v_mps);
 /* Star tracker q_LB (|q| within 1e-3 of 1), small-angle sigma_rad per axis. */
 int ekf_update_star(ekf_state *s, const ekf_params *p, const double q_LB[4], double sigma_rad);
+/* The innovation of ekf_update_gnss / ekf_update_star without fusing it:
+ * y = z - h(x) and S = H P H' + R (row-major), the state untouched (the
+ * fault detection of nav.h tests a sensor with it, fused or not).  GNSS: y
+ * [m, m/s] and S of dimension 6 with v_L, 3 without (y[6], S[36] suffice);
+ * star: y [rad] the rotation vector Log(q_est^-1 q_meas), S 3 x 3.  0 or the
+ * update's argument errors (EKF_EINVAL, EKF_EPARAMS, EKF_ENONFINITE,
+ * EKF_ESIGMA, EKF_EQUAT). */
+int ekf_innov_gnss(const ekf_state *s, const ekf_params *p, const double r_L[3], double sigma_r_m,
+                   const double *v_L, double sigma_v_mps, double *y, double *S);
+int ekf_innov_star(const ekf_state *s, const ekf_params *p, const double q_LB[4], double sigma_rad, double y[3],
+                   double S[9]);
 /* Vision: z_B [m] measured camera-to-target vector in body axes; p_target_L
  * [m] and P_target_L [m^2, row-major 3 x 3, symmetric PSD; zero allowed]
  * the target point's estimate; cam_B [m] camera offset in body axes;

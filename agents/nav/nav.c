@@ -20,6 +20,15 @@ const char *nav_strerror(int err) {
   }
 }
 
+const char *nav_sensor_name(nav_sensor s) {
+  switch (s) {
+  case NAV_SENSOR_GNSS: return "gnss";
+  case NAV_SENSOR_STAR: return "star";
+  case NAV_SENSOR_VISION: return "vision";
+  }
+  return "unknown";
+}
+
 void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_s) {
   memset(p, 0, sizeof *p);
   p->mode = mode;
@@ -47,6 +56,22 @@ void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_
   p->gyro_timing_s = 5e-3;
   p->reseed_star_n = 5;
   p->reseed_gnss_n = 3;
+  /* docs/physics.md, "Navigation fault detection and isolation": the
+   * windows and p_fa, and why the star tracker's fixes are capped */
+  p->fdi_enable = 1;
+  fdi_params_default(&p->fdi_gnss);
+  p->fdi_gnss.window_n = 10;
+  p->fdi_gnss.max_gap_s = 3.5;
+  fdi_params_default(&p->fdi_star);
+  p->fdi_star.window_n = 25;
+  p->fdi_star.max_gap_s = 1.5;
+  p->fdi_star.nis_cap = p->ekf.gate_3dof;
+  fdi_params_default(&p->fdi_vision);
+  p->fdi_vision.window_n = 20;
+  p->fdi_vision.max_gap_s = 2.0;
+  p->fdi_vision.nis_cap = p->ekf.gate_3dof;
+  p->fdi_vision_expect_s = 10.0;
+  p->fdi_vision_floor_m = 2e-3;
 }
 
 void nav_reset(nav_state *s) {
@@ -73,6 +98,12 @@ static int params_ok(const nav_params *p) {
   if (!(isfinite(p->rel_max_gap_s) && p->rel_max_gap_s > 0.0)) return 0;
   if (!(isfinite(p->gyro_timing_s) && p->gyro_timing_s >= 0.0)) return 0;
   if (p->reseed_star_n < 0 || p->reseed_gnss_n < 0) return 0;
+  if (p->fdi_enable != 0 && p->fdi_enable != 1) return 0;
+  if (p->fdi_enable && (fdi_params_check(&p->fdi_gnss) != FDI_OK || fdi_params_check(&p->fdi_star) != FDI_OK ||
+                        fdi_params_check(&p->fdi_vision) != FDI_OK))
+    return 0;
+  if (p->fdi_enable && !(isfinite(p->fdi_vision_expect_s) && p->fdi_vision_expect_s > 0.0)) return 0;
+  if (p->fdi_enable && !(isfinite(p->fdi_vision_floor_m) && p->fdi_vision_floor_m >= 0.0)) return 0;
   if (p->prior.valid) {
     if (!fin3(p->prior.r) || !fin3(p->prior.v) || !fin4(p->prior.q)) return 0;
     const double nq = sqrt(p->prior.q[0] * p->prior.q[0] + p->prior.q[1] * p->prior.q[1] +
@@ -292,6 +323,7 @@ static int rel_measure(nav_rel *rl, const nav_params *p, const nav_partner *b, c
       rl->P[j][2] = p->rel_sigma0_v_mps * p->rel_sigma0_v_mps;
     }
     rl->last_meas_ns = t_ns;
+    rl->start_ns = t_ns;
     return 0;
   }
   double nis = 0.0;
@@ -367,6 +399,66 @@ static void count_update(nav_state *s, nav_estimate *out, int rc) {
   else if (rc != EKF_OK) s->last_ekf_err = rc;
 }
 
+/* J = -R_LB(q) [u x] (3 x 3): how an attitude error d theta (body axes)
+ * moves the body vector u rotated into LVLH. */
+static void att_vision_jac(const double q_LB[4], const double u_B[3], double J[3][3]) {
+  const double ux[3][3] = {{0.0, -u_B[2], u_B[1]}, {u_B[2], 0.0, -u_B[0]}, {-u_B[1], u_B[0], 0.0}};
+  for (int c = 0; c < 3; c++) {
+    const double col[3] = {ux[0][c], ux[1][c], ux[2][c]};
+    double rc[3];
+    att_rotate(q_LB, col, rc);
+    for (int a = 0; a < 3; a++) J[a][c] = -rc[a];
+  }
+}
+
+/* One step of a fault-detection channel (nav.h "fdi"), initialised at its
+ * first use; a detection or re-admission goes to out->fdi.  Returns 1 when
+ * the fix may be fused: admitted, or the channel could not test it (a
+ * covariance the test refuses never blocks navigation). */
+static int fdi_run(fdi_chan *c, const fdi_params *fp, int dof, int have_fix, int expected, const double *y,
+                   const double *S, int64_t t_ns, nav_sensor sensor, int32_t partner, nav_estimate *out) {
+  if (c->dof != dof && fdi_init(c, fp, dof) != FDI_OK) return 1;
+  const fdi_in fi = {have_fix, expected, y, S};
+  fdi_out fo;
+  if (fdi_step(c, fp, &fi, &fo, t_ns) != FDI_OK) return 1;
+  if (fo.event != FDI_EV_NONE) {
+    if (out->n_fdi < NAV_MAX_FDI_EVENTS) {
+      nav_fdi_event *ev = &out->fdi[out->n_fdi++];
+      ev->sensor = sensor;
+      ev->partner = partner;
+      ev->event = fo.event;
+      ev->cause = fo.cause;
+      ev->stat = fo.stat;
+      ev->thr = fo.thr;
+      ev->n = fo.n;
+      ev->dof = dof;
+    } else {
+      out->n_fdi_dropped++;
+    }
+  }
+  return fo.fuse;
+}
+
+/* The vision channel of partner id: its own, else a free one (NULL when
+ * all NAV_FDI_MAX_VISION are taken: that partner is not monitored). */
+static fdi_chan *fdi_vis_chan(nav_fdi_state *fd, int32_t id) {
+  for (int i = 0; i < NAV_FDI_MAX_VISION; i++)
+    if (fd->vis_id[i] == id) return &fd->vis[i];
+  for (int i = 0; i < NAV_FDI_MAX_VISION; i++)
+    if (fd->vis_id[i] == 0) {
+      fd->vis_id[i] = id;
+      memset(&fd->vis[i], 0, sizeof fd->vis[i]);
+      return &fd->vis[i];
+    }
+  return NULL;
+}
+
+static void fdi_clear_all(nav_fdi_state *fd) {
+  fdi_clear_window(&fd->gnss);
+  fdi_clear_window(&fd->star);
+  for (int i = 0; i < NAV_FDI_MAX_VISION; i++) fdi_clear_window(&fd->vis[i]);
+}
+
 static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *in, nav_estimate *out) {
   /* Work on a copy: every error before the commit leaves *s untouched. */
   ekf_state f;
@@ -377,6 +469,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
   int from_sensors = 0, rc = 0, ret = NAV_OK;
   int64_t gnss_t = s->gnss_t_ns;
   int star_run = s->star_rejected_run, gnss_run = s->gnss_rejected_run;
+  nav_fdi_state fdw = s->fdi, *fd = &fdw; /* "fdi", committed with the rest */
 
   if (ready) {
     /* propagate with the previous gyro reading held (nav.h "propagate") */
@@ -416,6 +509,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
     }
     if (from_sensors) gnss_t = in->gnss_t_ns;
     star_run = gnss_run = 0;
+    fdi_clear_all(fd); /* the innovations so far were against the filter dropped */
     if (!in->gyro_valid) ret = NAV_ENOGYRO; /* no rate to control on yet */
   }
 
@@ -438,14 +532,24 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
     Pv_pri[j] = f.P[(3 + j) * 12 + 3 + j];
   }
 
-  /* GNSS: fresh fixes only */
+  /* GNSS: fresh fixes only, tested first ("fdi") */
+  int gnss_fix = 0;
   if (in->gnss_valid && !from_sensors) {
     if (in->gnss_t_ns == in->t_ns && in->gnss_t_ns > gnss_t) {
-      rc = ekf_update_gnss(&f, &p->ekf, in->gnss_r, p->ekf.sigma_gnss_r_m,
-                           p->use_gnss_velocity ? in->gnss_v : NULL, p->ekf.sigma_gnss_v_mps);
+      const double *gnss_v = p->use_gnss_velocity ? in->gnss_v : NULL;
+      int fuse = 1;
+      gnss_fix = 1;
+      if (p->fdi_enable) {
+        double y[6], S[36];
+        if (ekf_innov_gnss(&f, &p->ekf, in->gnss_r, p->ekf.sigma_gnss_r_m, gnss_v, p->ekf.sigma_gnss_v_mps, y, S) ==
+            EKF_OK)
+          fuse = fdi_run(&fd->gnss, &p->fdi_gnss, gnss_v != NULL ? 6 : 3, 1, 1, y, S, in->t_ns, NAV_SENSOR_GNSS, 0, out);
+      }
+      rc = fuse ? ekf_update_gnss(&f, &p->ekf, in->gnss_r, p->ekf.sigma_gnss_r_m, gnss_v, p->ekf.sigma_gnss_v_mps)
+                : EKF_OK;
       count_update(s, out, rc);
-      if (rc == EKF_OK) out->gnss_fused = 1;
-      gnss_run = rc == EKF_EGATE ? gnss_run + 1 : 0;
+      if (rc == EKF_OK && fuse) out->gnss_fused = 1;
+      gnss_run = rc == EKF_EGATE ? gnss_run + 1 : 0; /* an isolated sensor never re-seeds */
       if (p->reseed_gnss_n > 0 && gnss_run >= p->reseed_gnss_n) { /* "reseed": the receiver over the filter */
         /* without GNSS velocity the velocity is kept, with its initial sigma */
         const int gv = p->use_gnss_velocity;
@@ -457,16 +561,26 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
         }
         out->reseeded_pos = 1;
         gnss_run = 0;
+        fdi_clear_window(&fd->gnss);
       }
-      gnss_t = in->gnss_t_ns; /* consumed (fused or gated) */
+      gnss_t = in->gnss_t_ns; /* consumed (fused, gated or isolated) */
     } else {
-      out->gnss_stale = 1;
+      out->gnss_stale = 1; /* a stuck receiver repeats its stamp: a dropout to the test */
     }
   }
+  if (p->fdi_enable && !gnss_fix && !from_sensors)
+    (void)fdi_run(&fd->gnss, &p->fdi_gnss, p->use_gnss_velocity ? 6 : 3, 0, 1, NULL, NULL, in->t_ns,
+                  NAV_SENSOR_GNSS, 0, out);
   if (in->star_valid && !from_sensors) {
-    rc = ekf_update_star(&f, &p->ekf, in->star_q, p->ekf.sigma_star_rad);
+    int fuse = 1;
+    if (p->fdi_enable) {
+      double y[3], S[9];
+      if (ekf_innov_star(&f, &p->ekf, in->star_q, p->ekf.sigma_star_rad, y, S) == EKF_OK)
+        fuse = fdi_run(&fd->star, &p->fdi_star, 3, 1, 1, y, S, in->t_ns, NAV_SENSOR_STAR, 0, out);
+    }
+    rc = fuse ? ekf_update_star(&f, &p->ekf, in->star_q, p->ekf.sigma_star_rad) : EKF_OK;
     count_update(s, out, rc);
-    out->star_fused = rc == EKF_OK;
+    out->star_fused = rc == EKF_OK && fuse;
     star_run = rc == EKF_EGATE ? star_run + 1 : 0;
     if (p->reseed_star_n > 0 && star_run >= p->reseed_star_n) {
       rc = ekf_reseed_att(&f, &p->ekf, in->star_q, p->ekf.sigma_star_rad);
@@ -476,7 +590,10 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
       }
       out->reseeded_att = 1;
       star_run = 0;
+      fdi_clear_window(&fd->star); /* its innovations were against the attitude replaced */
     }
+  } else if (p->fdi_enable && !from_sensors) {
+    (void)fdi_run(&fd->star, &p->fdi_star, 3, 0, 1, NULL, NULL, in->t_ns, NAV_SENSOR_STAR, 0, out);
   }
   /* the own-sensor estimate (what the cubesat broadcasts) */
   ekf_estimate e;
@@ -532,7 +649,10 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
       if (r == 0) out->capture_fused = 1;
       else out->n_gated++;
     }
-    /* vision targets of this partner */
+    /* vision targets of this partner, each tested first ("fdi"): against the
+     * relative filter while it runs, else (isolated) against the broadcast */
+    fdi_chan *vc = p->fdi_enable ? fdi_vis_chan(fd, b->id) : NULL;
+    int seen = 0;
     for (int k = 0; k < in->n_vision; k++) {
       const nav_vision *m = &in->vision[k];
       double c_B[3];
@@ -553,12 +673,64 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
       for (int j = 0; j < 3; j++) zc[j] = m->p_B[j] + c_B[j];
       att_rotate(e.q_LB, zc, zL);
       for (int j = 0; j < 3; j++) rho[j] = zL[j] - off[j];
+      seen = 1;
+      if (vc != NULL) {
+        /* S: the prediction's and the camera's variances, and the own
+         * attitude error rotating the measured vector u = z + c into LVLH:
+         * d rho = -R_LB [u x] d theta, so J P_tt J' with J = -R_LB [u x]
+         * (the relative filter leaves it out: it is what vision measures
+         * well, and its gate absorbs a slew's error; the test must not) */
+        double y[3], S[9], J[3][3];
+        att_vision_jac(e.q_LB, zc, J);
+        for (int a = 0; a < 3; a++)
+          for (int c = 0; c < 3; c++) {
+            double v = 0.0;
+            for (int u = 0; u < 3; u++)
+              for (int w = 0; w < 3; w++) v += J[a][u] * f.P[(6 + u) * 12 + 6 + w] * J[c][w];
+            S[3 * a + c] = v;
+          }
+        const double R = m->sigma_m * m->sigma_m + p->fdi_vision_floor_m * p->fdi_vision_floor_m;
+        int have = 0;
+        if (rl->id == b->id && 1e-9 * (double)(in->t_ns - rl->start_ns) >= p->rel_max_gap_s) {
+          /* (in its first rel_max_gap_s a filter's own start-up guess,
+           * rel_sigma0_v_mps, rules its innovations: not tested) */
+          for (int j = 0; j < 3; j++) {
+            y[j] = rho[j] - rl->x[j][0];
+            S[4 * j] += rl->P[j][0] + R;
+          }
+          have = 1;
+        } else if (vc->isolated) {
+          for (int j = 0; j < 3; j++) {
+            y[j] = rho[j] - (b->r_L[j] + b->v_L[j] * dtb - e.r_L[j]);
+            S[4 * j] += b->P_r_diag[j] + out->P_diag[j] + R;
+          }
+          have = 1;
+        }
+        if (!fdi_run(vc, &p->fdi_vision, 3, 1, 1, have ? y : NULL, have ? S : NULL, in->t_ns, NAV_SENSOR_VISION,
+                     b->id, out)) {
+          out->n_vision_isolated++;
+          continue;
+        }
+      }
       if (rel_measure(rl, p, b, e.v_L, rho, m->sigma_m, in->t_ns) == 0) {
         out->n_vision_fused++;
       } else {
         out->n_vision_gated++;
         out->n_gated++;
       }
+    }
+    if (vc != NULL && !seen) {
+      /* a dropout: the dock partner of a capture in force (its boom points
+       * the camera at it) not seen, though seen lately and within range;
+       * any other partner may leave the cones as the booms and the bus move */
+      double bp[3];
+      extrapolate(b->r_L, b->v_L, b->t_ns, in->t_ns, bp);
+      const int docking = in->dock_port >= 0 && in->dock_port < in->n_ports && in->dock_partner == b->id &&
+                          !in->latched[in->dock_port];
+      const int expected = docking && vc->n_fix > 0 &&
+                           1e-9 * (double)(in->t_ns - vc->last_fix_ns) <= p->fdi_vision_expect_s &&
+                           dist3(bp, e.r_L) <= p->ekf.tier.vision_in_m;
+      (void)fdi_run(vc, &p->fdi_vision, 3, 0, expected, NULL, NULL, in->t_ns, NAV_SENSOR_VISION, b->id, out);
     }
     if (rl->id != b->id) continue; /* not running */
     /* where the partner's own estimate and the relative filter put us */
@@ -604,6 +776,9 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
   s->n_reseed_att += (uint64_t)out->reseeded_att;
   s->n_reseed_pos += (uint64_t)out->reseeded_pos;
   s->tier = tier;
+  s->fdi = fdw;
+  out->gnss_isolated = fdw.gnss.isolated;
+  out->star_isolated = fdw.star.isolated;
   if (in->gyro_valid) {
     memcpy(s->gyro_B, in->gyro_B, sizeof s->gyro_B);
     s->gyro_t_ns = in->t_ns;

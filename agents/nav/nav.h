@@ -15,6 +15,12 @@
  *              max_dt_s re-initialises the filter);
  *   fuse       the own GNSS (fresh fixes only) and star tracker: the EKF is
  *              the own-sensor estimate the cubesat broadcasts;
+ *   fdi        before each GNSS, star-tracker and vision fix is fused, its
+ *              innovation against the prediction enters that sensor's
+ *              consistency test (fdi.h; vision one channel per partner); a
+ *              detected sensor is isolated: its fixes are tested, never
+ *              fused, never re-seed, until the test re-admits it; the
+ *              step reports each detection and re-admission (out->fdi);
  *   reseed     a star tracker (GNSS) the filter rejected reseed_star_n
  *              (reseed_gnss_n) times in a row is believed over the filter: the
  *              attitude (position and velocity) is re-seeded from it
@@ -43,6 +49,7 @@
 #include <stdint.h>
 
 #include "ekf.h"
+#include "fdi.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -77,6 +84,18 @@ typedef enum nav_mode {
 #define NAV_MAX_PORTS 4   /* EHS ports 0..3 (swarm::MAX_EHS) */
 #define NAV_MAX_VISION 16 /* vision targets per sample (swarm::MAX_VISION) */
 #define NAV_MAX_PARTNERS 64 /* partner broadcasts per sample */
+#define NAV_FDI_MAX_VISION 16 /* partners whose vision is monitored (the first seen; the rest
+                                 are fused unmonitored) */
+#define NAV_MAX_FDI_EVENTS 8  /* fault-detection events reported per step (the rest counted) */
+
+/* The sensors the fault detection tests (nav_fdi_event.sensor). */
+typedef enum nav_sensor {
+  NAV_SENSOR_GNSS = 0,
+  NAV_SENSOR_STAR = 1,
+  NAV_SENSOR_VISION = 2 /* of one partner (nav_fdi_event.partner) */
+} nav_sensor;
+/* "gnss", "star", "vision"; "unknown" otherwise. */
+const char *nav_sensor_name(nav_sensor s);
 
 /* What a vision measurement is of (nav_vision.kind). */
 typedef enum nav_target_kind {
@@ -141,6 +160,27 @@ typedef struct nav_params {
                                (the velocity only with use_gnss_velocity; else it is kept with
                                sigma0_v_mps) from the last of them.  Default 3 (3 s); 0 never;
                                >= 0 */
+  /* Fault detection and isolation ("fdi"; docs/physics.md, "Navigation fault detection and
+   * isolation", has the choice of the windows and of p_fa): */
+  int fdi_enable;           /* 1: test, isolate, re-admit; 0: every fix fused as without it.
+                               Default 1 */
+  fdi_params fdi_gnss;      /* GNSS (6 dof with use_gnss_velocity, else 3): window 10 fixes
+                               (10 s), p_fa 1e-8, dropout after 3.5 s without a fresh fix */
+  fdi_params fdi_star;      /* star tracker (3 dof): window 25 fixes (5 s), p_fa 1e-8, each fix
+                               capped at ekf.gate_3dof (a run of refusals is the re-seed's to
+                               answer), dropout after 1.5 s */
+  fdi_params fdi_vision;    /* vision of one partner (3 dof): window 20 fixes, p_fa 1e-8, each
+                               fix capped at ekf.gate_3dof; dropout after 2 s without a fix of
+                               the dock partner of a capture in force (not latched on that
+                               port), seen within fdi_vision_expect_s, its broadcast within the
+                               cameras' range (ekf.tier.vision_in_m) */
+  double fdi_vision_expect_s; /* [s] see fdi_vision.  Default 10; > 0 */
+  double fdi_vision_floor_m;  /* [m] per axis, added in quadrature to a vision target's sigma in
+                                 its test (not in the fusion): the camera offsets and tip
+                                 targets come from quantised encoders (14-bit joints on booms
+                                 of up to 4.8 m, 1 mm extension: ~1 mm per axis over the two
+                                 tips, constant while the joints are), which the 0.1 mm sigma
+                                 of a target at 0.5 m does not cover.  Default 2e-3; >= 0 */
 } nav_params;
 
 /* Defaults above for `mode`, with the filter's mean motion n_radps [rad/s]
@@ -210,6 +250,18 @@ typedef struct nav_sample {
   int n_partners;                  /* 0..NAV_MAX_PARTNERS */
 } nav_sample;
 
+/* One detection or re-admission of the step (nav_estimate.fdi). */
+typedef struct nav_fdi_event {
+  nav_sensor sensor;
+  int32_t partner;  /* vision: the partner's id; else 0 */
+  fdi_event event;  /* FDI_EV_DETECTED (and isolated from this step on) or FDI_EV_READMITTED */
+  fdi_cause cause;  /* of a detection */
+  double stat;      /* the window's NIS sum (a dropout: the gap [s]) */
+  double thr;       /* its threshold (detection: q(n dof, 1 - p_fa); re-admission: q(N dof,
+                       p_readmit); dropout: max_gap_s) */
+  int n, dof;       /* fixes in the window, their dimension */
+} nav_fdi_event;
+
 /* The estimate handed to guidance and control. */
 typedef struct nav_estimate {
   double r[3];     /* [m] LVLH */
@@ -235,6 +287,12 @@ typedef struct nav_estimate {
   int n_partner_bad;              /* partner broadcasts skipped as broken */
   int gyro_held;                  /* 1: no gyro this sample, the last reading was held */
   int reseeded_att, reseeded_pos; /* 1: re-seeded this step ("reseed") */
+  int gnss_isolated, star_isolated; /* 1: the sensor is isolated after this step ("fdi") */
+  int n_vision_isolated;          /* vision targets tested but not fused (their partner's
+                                     vision isolated) */
+  int n_fdi;                      /* detections and re-admissions this step, in order */
+  nav_fdi_event fdi[NAV_MAX_FDI_EVENTS];
+  int n_fdi_dropped;              /* beyond NAV_MAX_FDI_EVENTS */
 } nav_estimate;
 
 /* The relative filter of one partner ("relative" above). */
@@ -242,9 +300,18 @@ typedef struct nav_rel {
   int32_t id;              /* partner agent id; 0 = slot free / filter not running */
   int64_t t_ns;            /* [ns] time of x */
   int64_t last_meas_ns;    /* [ns] time of the last fused measurement */
+  int64_t start_ns;        /* [ns] when it started (its first measurement) */
   double x[3][2];          /* per LVLH axis: relative position [m], velocity [m/s] */
   double P[3][3];          /* per axis: covariance p00 [m^2], p01 [m^2/s], p11 [m^2/s^2] */
 } nav_rel;
+
+/* The fault-detection channels ("fdi"); a channel of dof 0 is initialised
+ * at its first use. */
+typedef struct nav_fdi_state {
+  fdi_chan gnss, star;
+  int32_t vis_id[NAV_FDI_MAX_VISION]; /* partner of each vision channel, 0 free */
+  fdi_chan vis[NAV_FDI_MAX_VISION];
+} nav_fdi_state;
 
 /* Caller-allocated; treat as opaque. */
 typedef struct nav_state {
@@ -264,6 +331,7 @@ typedef struct nav_state {
   int gnss_rejected_run;    /* GNSS fixes rejected in a row */
   uint64_t n_reseed_att, n_reseed_pos; /* re-seeds so far */
   nav_rel rel[NAV_MAX_PARTNERS]; /* relative filters, one per partner in view */
+  nav_fdi_state fdi;        /* "fdi" */
 } nav_state;
 
 /* 0, or NAV_EINVAL for a null pointer or bad params (mode unknown; in

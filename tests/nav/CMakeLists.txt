@@ -11,3 +11,9 @@ add_executable(test_nav ${CMAKE_CURRENT_LIST_DIR}/test_nav.c)
 target_include_directories(test_nav PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_nav PRIVATE sd_nav)
 sd_register_cases(test_nav nav TIMEOUT 60)
+
+# Navigation fault detection (agents/nav/fdi.h) on scripted innovations.
+add_executable(test_fdi ${CMAKE_CURRENT_LIST_DIR}/test_fdi.c)
+target_include_directories(test_fdi PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_fdi PRIVATE sd_nav)
+sd_register_cases(test_fdi nav TIMEOUT 30)

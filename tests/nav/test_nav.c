@@ -249,6 +249,10 @@ typedef struct pair_opts {
   double tip_x_m;    /* [m] tip offset along the boom (|tip_B x|): 4.928 is the 4.80 m boom */
   int dock;          /* 1: each names its port 0 and the other's port 0 as the dock (capture in force) */
   int latched;       /* 1: the two tips are latched (needs sep = 2 tip_x, free drift) */
+  /* a vision fault of sat 1 (index 0) over [fault_t0_s, fault_t1_s): */
+  double vis_bias_m; /* [m] added to every camera-to-target vector's x_B */
+  int vis_drop;      /* 1: no vision targets at all */
+  double fault_t0_s, fault_t1_s;
 } pair_opts;
 
 typedef struct pair_stats {
@@ -265,6 +269,10 @@ typedef struct pair_stats {
   nav_tier tier_last[2];    /* tiers at the end */
   double range_last[2];     /* [m] the ranges they were chosen on */
   long n_vision_fused;      /* vision targets fused by the relative filters */
+  long n_fdi;               /* fault detections and re-admissions (consistent sensors: 0) */
+  long k_vis_det, k_vis_read; /* sat 1's first vision detection and re-admission after it, -1 none */
+  int vis_cause;            /* the detection's fdi_cause */
+  long n_vis_isolated;      /* sat 1's vision targets tested, not fused */
   int fail;                 /* a nav_step error */
 } pair_stats;
 
@@ -286,6 +294,7 @@ static void run_pair(uint64_t seed, const pair_opts *o, pair_stats *st) {
   S[0].tip_B[0] = o->tip_x_m;
   S[1].tip_B[0] = -o->tip_x_m; /* an EHS on sat 2's -x face */
   memset(st, 0, sizeof *st);
+  st->k_vis_det = st->k_vis_read = -1;
   const int64_t steps = (int64_t)llround(o->T_s / DT_S);
   double s_rel = 0, s_relv = 0, s_tip = 0, s_abs = 0, s_nf = 0, s_no = 0, s_rr = 0, s_rv = 0, s_hold = 0;
   long n = 0, nr = 0;
@@ -295,6 +304,10 @@ static void run_pair(uint64_t seed, const pair_opts *o, pair_stats *st) {
     for (int i = 0; i < 2; i++) {
       sat_sample(S, 2, i, k, &in[i], pb[i]);
       if (o->solo) in[i].n_partners = 0;
+      if (i == 0 && (double)k * DT_S >= o->fault_t0_s && (double)k * DT_S < o->fault_t1_s) {
+        if (o->vis_drop) in[i].n_vision = 0;
+        for (int m = 0; m < in[i].n_vision; m++) in[i].vision[m].p_B[0] += o->vis_bias_m;
+      }
       if (o->dock) {
         in[i].dock_port = 0;
         in[i].dock_partner = S[1 - i].id;
@@ -317,6 +330,17 @@ static void run_pair(uint64_t seed, const pair_opts *o, pair_stats *st) {
       st->tier_last[i] = S[i].ns.tier;
       st->range_last[i] = S[i].e.range_m;
       st->n_vision_fused += S[i].e.n_vision_fused;
+      st->n_fdi += S[i].e.n_fdi + S[i].e.n_fdi_dropped;
+      for (int q = 0; q < S[i].e.n_fdi && i == 0; q++) {
+        const nav_fdi_event *f = &S[i].e.fdi[q];
+        if (f->sensor != NAV_SENSOR_VISION || f->partner != S[1].id) continue;
+        if (f->event == FDI_EV_DETECTED && st->k_vis_det < 0) {
+          st->k_vis_det = (long)k;
+          st->vis_cause = f->cause;
+        }
+        if (f->event == FDI_EV_READMITTED && st->k_vis_det >= 0 && st->k_vis_read < 0) st->k_vis_read = (long)k;
+      }
+      if (i == 0) st->n_vis_isolated += S[i].e.n_vision_isolated;
       sat_after_nav(&S[i], k, &prev, had);
     }
     st->n_ticks++;
@@ -414,6 +438,7 @@ static void run_seeds(int seeds, const pair_opts *o, pair_stats *all) {
     all->n_rel_used += st.n_rel_used;
     all->n_gated += st.n_gated;
     all->n_capture += st.n_capture;
+    all->n_fdi += st.n_fdi;
     all->n_ticks += st.n_ticks;
     all->tier_last[0] = st.tier_last[0];
     all->tier_last[1] = st.tier_last[1];
@@ -446,7 +471,7 @@ static void print_stats(const char *name, const pair_stats *st) {
  * pair's common position, the failure of fusing the partner's estimate into
  * the own filter, would fail both the bound and the NEES). */
 static void est_pair_hold(void) {
-  const pair_opts o = {10.0, 600.0, 60.0, 1, 0, 4.928, 0, 0};
+  const pair_opts o = {10.0, 600.0, 60.0, 1, 0, 4.928, 0, 0, 0.0, 0, 0.0, 0.0};
   pair_stats all;
   run_seeds(10, &o, &all);
   print_stats("est_pair_hold (10 seeds x 600 s, 10 m, holding on the estimate)", &all);
@@ -471,13 +496,15 @@ static void est_pair_hold(void) {
   SD_CHECK(all.nees_rel_v > 0.1 && all.nees_rel_v < 1.5); /* conservative: rel_accel_noise covers a partner thrusting hard */
   /* ~0.1 % of the vision samples beyond the 99.9 % gate, a few per run */
   SD_CHECK(all.n_gated < all.n_ticks / 50);
+  /* consistent sensors: no fault detection (p_fa 1e-8 per window test) */
+  SD_CHECK(all.n_fdi == 0);
 }
 
 /* The same pair on its own sensors only (no broadcasts): the relative error
  * is then that of two independent GNSS-level estimates, and each estimate
  * alone is consistent.  Shows what the relative filters buy. */
 static void est_pair_solo(void) {
-  const pair_opts o = {10.0, 600.0, 60.0, 1, 1, 4.928, 0, 0};
+  const pair_opts o = {10.0, 600.0, 60.0, 1, 1, 4.928, 0, 0, 0.0, 0, 0.0, 0.0};
   pair_stats all;
   run_seeds(10, &o, &all);
   print_stats("est_pair_solo (own sensors only)", &all);
@@ -485,19 +512,21 @@ static void est_pair_solo(void) {
   SD_CHECK(all.n_rel_used == 0);
   SD_CHECK(all.nees_own > 1.5 && all.nees_own < 4.5);
   SD_CHECK(all.rel_rms > 0.1); /* GNSS-level: ~0.25 m */
+  SD_CHECK(all.n_fdi == 0);
 }
 
 /* Latched tips (the capture pseudo-measurement, 1 mm) on two free-drifting
  * cubesats at the CW along-track equilibrium whose tips coincide: the tip
  * relative error drops to the millimetre, the tier is CAPTURE. */
 static void est_pair_latched(void) {
-  const pair_opts o = {10.0, 120.0, 20.0, 0, 0, 5.0, 1, 1};
+  const pair_opts o = {10.0, 120.0, 20.0, 0, 0, 5.0, 1, 1, 0.0, 0, 0.0, 0.0};
   pair_stats all;
   run_seeds(5, &o, &all);
   print_stats("est_pair_latched (5 seeds x 120 s)", &all);
   SD_CHECK(!all.fail);
   SD_CHECK(all.n_capture > 0);
   SD_CHECK(all.tip_rms < 0.002);
+  SD_CHECK(all.n_fdi == 0);
   SD_CHECK(all.tier_last[0] == NAV_TIER_CAPTURE && all.tier_last[1] == NAV_TIER_CAPTURE);
 }
 
@@ -508,7 +537,7 @@ static void est_pair_latched(void) {
  * 14 cm apart -> VISION, 2 cm apart -> CAPTURE (tips within 5 cm with vision
  * valid) although the buses are 10 m apart. */
 static void est_tier_range(void) {
-  pair_opts o = {10.0, 30.0, 10.0, 0, 0, 4.928, 0, 0};
+  pair_opts o = {10.0, 30.0, 10.0, 0, 0, 4.928, 0, 0, 0.0, 0, 0.0, 0.0};
   pair_stats st;
   run_pair(3, &o, &st);
   SD_CHECK(!st.fail);
@@ -1054,7 +1083,11 @@ static int pd12(const double *P) {
  * that step, n_reseed_att 1, its covariance sigma_star^2 and the bias's
  * sigma0 uncorrelated, P PD), after which the shifted tracker is accepted.
  * GNSS likewise: 5 m along x from 10 s, re-seeded (to the fix and its
- * velocity) on the reseed_gnss_n-th refused fix. */
+ * velocity) on the reseed_gnss_n-th refused fix, with the fault detection
+ * off: with it the receiver is isolated at its first shifted fix and never
+ * re-seeds (est_fdi_gnss_bias).  The star tracker's step is the re-seed's
+ * with the detection on: its fixes enter the test capped at the gate, and
+ * five of them do not reach its threshold (no detection). */
 /* Re-seeding off (reseed_*_n = 0): a star tracker and a GNSS receiver that
  * jumped are refused for good, never believed over the filter. */
 static void est_reseed_off(void) {
@@ -1062,6 +1095,7 @@ static void est_reseed_off(void) {
   const double pose[6] = {0.0, -5.0, 0.0, 0.0, 0.0, M_PI / 2};
   sat_init(&S, 1, pose, 43, 0);
   S.np.reseed_star_n = S.np.reseed_gnss_n = 0;
+  S.np.fdi_enable = 0; /* refused for good, not isolated */
   SD_CHECK(nav_init(&S.ns, &S.np) == NAV_OK);
   nav_sample in;
   for (int64_t k = 0; k < 300; k++) {
@@ -1088,6 +1122,7 @@ static void est_reseed(void) {
     static sat S;
     const double pose[6] = {0.0, -5.0, 0.0, 0.0, 0.0, M_PI / 2};
     sat_init(&S, 1, pose, 41 + (uint64_t)kind, 0);
+    S.np.fdi_enable = kind == 0;
     const int n_need = kind == 0 ? S.np.reseed_star_n : S.np.reseed_gnss_n;
     int refused = 0, n_flag = 0, flag_ok = 0, after_ok = 0, after_n = 0;
     nav_sample in;
@@ -1151,14 +1186,117 @@ static void est_reseed(void) {
     SD_CHECK((kind == 0 ? S.ns.n_reseed_att : S.ns.n_reseed_pos) == 1);
     SD_CHECK((kind == 0 ? S.ns.n_reseed_pos : S.ns.n_reseed_att) == 0);
     SD_CHECK(after_n > 0 && after_ok >= after_n - 1);
+    SD_CHECK(S.ns.fdi.star.n_detected == 0 && S.ns.fdi.gnss.n_detected == 0);
     printf("est_reseed %s: re-seeded once, on the %d-th refused fix in a row; %d of the %d fixes after accepted\n",
            kind == 0 ? "star tracker (0.1 rad)" : "GNSS (5 m)", n_need, after_ok, after_n);
   }
 }
 
+/* Fault detection ("fdi") of the own GNSS: from 100 s to 140 s the fixes
+ * are shifted 5 m along x.  Each shifted fix adds ~(5 m)^2 / (0.25 + 0.005)
+ * m^2 ~ 98 to a full window of mean 60 (10 fixes of 6 dof) whose threshold
+ * is q(60, 1 - 1e-8) = 143: detected at the first or the second shifted fix
+ * (the first one fused), the receiver isolated: never fused, never re-seeds,
+ * the estimate within 1 m of the truth (40 s of propagation after the one
+ * shifted fix fused); when the shift ends it is re-admitted once a full window
+ * of consistent fixes (window_n) passes the median.  A dropout (no fix
+ * from 200 s to 230 s): detected at the first tick more than max_gap_s
+ * after the last fix, re-admitted likewise after they return.  No event
+ * otherwise. */
+static void est_fdi_gnss(void) {
+  static sat S;
+  const double pose[6] = {0.0, -5.0, 0.0, 0.0, 0.0, M_PI / 2};
+  sat_init(&S, 1, pose, 47, 0);
+  const int N = S.np.fdi_gnss.window_n;
+  nav_sample in;
+  int64_t k_det = -1, k_read = -1, k_drop = -1, k_back = -1, last_fix = -1, first_back = -1;
+  int n_events = 0, fused_iso = 0;
+  double worst = 0.0;
+  for (int64_t k = 0; k < 3000; k++) {
+    solo_sample(&S, k, &in);
+    const int shifted = k >= 1000 && k < 1400, dropped = k >= 2000 && k < 2300;
+    if (shifted && in.gnss_valid) in.gnss_r[0] += 5.0;
+    if (dropped) in.gnss_valid = 0;
+    if (in.gnss_valid && k < 2000) last_fix = k;
+    if (in.gnss_valid && k >= 2300 && first_back < 0) first_back = k;
+    SD_CHECK(nav_step(&S.ns, &S.np, &in, &S.e, in.t_ns) == NAV_OK && S.e.valid);
+    SD_CHECK(!S.e.reseeded_pos && !S.e.reseeded_att);
+    for (int i = 0; i < S.e.n_fdi; i++) {
+      const nav_fdi_event *f = &S.e.fdi[i];
+      n_events++;
+      SD_CHECK(f->sensor == NAV_SENSOR_GNSS && f->partner == 0 && f->dof == 6);
+      if (f->event == FDI_EV_DETECTED && f->cause == FDI_CAUSE_NIS && k_det < 0) k_det = k;
+      if (f->event == FDI_EV_DETECTED && f->cause == FDI_CAUSE_DROPOUT && k_drop < 0) k_drop = k;
+      if (f->event == FDI_EV_READMITTED && k_read < 0) k_read = k;
+      else if (f->event == FDI_EV_READMITTED && k_drop > 0) k_back = k;
+      SD_CHECK(f->event == FDI_EV_READMITTED ? f->stat <= f->thr : f->stat > f->thr);
+    }
+    if (S.e.gnss_isolated && S.e.gnss_fused) fused_iso++;
+    if (S.e.gnss_isolated) {
+      double d2 = 0.0;
+      for (int j = 0; j < 3; j++) d2 += (S.e.r_own[j] - S.x[j]) * (S.e.r_own[j] - S.x[j]);
+      worst = fmax(worst, sqrt(d2));
+    }
+    sat_truth_step(&S);
+  }
+  SD_CHECK(k_det == 1000 || k_det == 1010); /* the first or second shifted fix */
+  /* at the earliest the N-th consistent fix after the shift (a full window
+   * of them); later while the drift of the isolation exceeds its sigma */
+  SD_CHECK(k_read >= 1400 + 10 * (N - 1) && k_read < 2000);
+  SD_CHECK(fused_iso == 0);
+  SD_CHECK(worst < 1.0);
+  SD_CHECK(last_fix == 1990 && k_drop > last_fix);
+  SD_CHECK(1e-1 * (double)(k_drop - last_fix) > S.np.fdi_gnss.max_gap_s);
+  SD_CHECK(1e-1 * (double)(k_drop - last_fix - 1) <= S.np.fdi_gnss.max_gap_s + 1e-9);
+  SD_CHECK(k_back >= first_back + 10 * (N - 1) && k_back <= first_back + 10 * (N - 1) + 200);
+  SD_CHECK(n_events == 4);
+  SD_CHECK(S.ns.n_reseed_pos == 0);
+  printf("est_fdi_gnss: 5 m detected at fix %d, re-admitted %.0f s after it ended, worst error while "
+         "isolated %.3f m; dropout detected %.1f s after the last fix, re-admitted %.0f s after they returned\n",
+         (int)((k_det - 1000) / 10 + 1), 0.1 * (double)(k_read - 1400), worst, 0.1 * (double)(k_drop - last_fix), 0.1 * (double)(k_back - first_back));
+}
+
+/* Fault detection of a partner's vision (one channel per partner): sat 1's
+ * vision of sat 2, 10 m apart (sigma 4 cm per axis), docking on it (a capture
+ * in force: the vision dropout is expected to be tested).
+ *  - a 0.2 m bias on x_B from 60 s to 80 s: each biased target adds
+ *    min(16.27, ~(0.2 / 0.04)^2) = 16.27 (the cap) to a window of 20
+ *    targets of mean 3 and threshold 143: detected once 7 of them came, at
+ *    most 20 targets = 10 ticks (two targets, bus and tip, a frame) after
+ *    the onset; isolated (targets tested, not fused), re-admitted once the
+ *    bias is gone and a window is consistent (within 10 s: against the
+ *    broadcast after the relative filter restarted);
+ *  - no targets at all from 60 s to 80 s: detected as a dropout after
+ *    max_gap_s (2 s) plus a tick, re-admitted within 10 s of their return.
+ * Nothing else is detected; sat 2 sees nothing wrong. */
+static void est_fdi_vision(void) {
+  pair_opts o = {10.0, 120.0, 20.0, 1, 0, 4.928, 1, 0, 0.2, 0, 60.0, 80.0};
+  pair_stats st;
+  run_pair(5, &o, &st);
+  SD_CHECK(!st.fail);
+  SD_CHECK(st.k_vis_det >= 600 && st.k_vis_det <= 610);
+  SD_CHECK(st.vis_cause == FDI_CAUSE_NIS);
+  SD_CHECK(st.n_vis_isolated > 0);
+  SD_CHECK(st.k_vis_read >= 800 && st.k_vis_read <= 900);
+  SD_CHECK(st.n_fdi == 2);
+  printf("est_fdi_vision: 0.2 m bias detected %.1f s after its onset, re-admitted %.1f s after it ended;",
+         0.1 * (double)(st.k_vis_det - 600), 0.1 * (double)(st.k_vis_read - 800));
+  o.vis_bias_m = 0.0;
+  o.vis_drop = 1;
+  run_pair(5, &o, &st);
+  SD_CHECK(!st.fail);
+  SD_CHECK(st.vis_cause == FDI_CAUSE_DROPOUT);
+  /* the last frame at 59.9 s: a gap beyond 2 s first at 62.0 s */
+  SD_CHECK(st.k_vis_det >= 620 && st.k_vis_det <= 621);
+  SD_CHECK(st.k_vis_read >= 800 && st.k_vis_read <= 900);
+  SD_CHECK(st.n_fdi == 2);
+  printf(" dropout detected %.1f s after the last frame, re-admitted %.1f s after they returned\n",
+         0.1 * (double)(st.k_vis_det - 599), 0.1 * (double)(st.k_vis_read - 800));
+}
+
 /* Same seed -> bit-identical estimates. */
 static void est_determinism(void) {
-  const pair_opts o = {10.0, 60.0, 0.0, 1, 0, 4.928, 0, 0};
+  const pair_opts o = {10.0, 60.0, 0.0, 1, 0, 4.928, 0, 0, 0.0, 0, 0.0, 0.0};
   pair_stats a, b;
   run_pair(42, &o, &a);
   run_pair(42, &o, &b);
@@ -1167,4 +1305,4 @@ static void est_determinism(void) {
 
 SD_TEST_MAIN(SD_CASE(est_pair_hold), SD_CASE(est_ehs_camera), SD_CASE(est_pair_solo), SD_CASE(est_pair_latched), SD_CASE(est_tier_range),
              SD_CASE(truth_passthrough), SD_CASE(est_init_rules), SD_CASE(est_stale_and_gaps), SD_CASE(est_bad_inputs),
-             SD_CASE(est_tier_handover), SD_CASE(est_slew), SD_CASE(est_reseed), SD_CASE(est_reseed_off), SD_CASE(est_determinism))
+             SD_CASE(est_tier_handover), SD_CASE(est_slew), SD_CASE(est_reseed), SD_CASE(est_reseed_off), SD_CASE(est_fdi_gnss), SD_CASE(est_fdi_vision), SD_CASE(est_determinism))
