@@ -540,11 +540,10 @@ static void fdi_events(const fsw_state *s, const nav_estimate *e, const nav_fdi_
     snprintf(d, sizeof d, "%s: NIS sum %.4g > %.4g over %d fixes of %d dof (p_fa %.2g)", who, f->stat, f->thr, f->n,
              f->dof, fp->p_fa);
   if ((ev = fsw__event(out, FSW_EV_FDI_DETECTED, d)) != NULL) ev->peer = f->partner;
+  if (!f->isolated) return; /* detected, still fused (the star tracker: nav.h fdi_star) */
   if (f->sensor == NAV_SENSOR_GNSS)
     snprintf(d, sizeof d, "%s not fused: position on %s", who,
              e->n_rel_used > 0 ? "the partners' relative estimates and propagation" : "propagation alone");
-  else if (f->sensor == NAV_SENSOR_STAR)
-    snprintf(d, sizeof d, "%s not fused: attitude on the gyro alone", who);
   else
     snprintf(d, sizeof d, "%s not fused: tier falls back from vision when no other partner is seen", who);
   if ((ev = fsw__event(out, FSW_EV_FDI_ISOLATED, d)) != NULL) ev->peer = f->partner;

@@ -34,6 +34,7 @@ void fdi_params_default(fdi_params *p) {
   p->max_gap_s = 3.5;
   p->nis_cap = INFINITY;
   p->test_partial = 1;
+  p->isolate = 1;
 }
 
 int fdi_params_check(const fdi_params *p) {
@@ -44,6 +45,7 @@ int fdi_params_check(const fdi_params *p) {
   if (!(p->max_gap_s > 0.0)) return FDI_EPARAMS; /* +inf allowed, NaN not */
   if (!(p->nis_cap > 0.0)) return FDI_EPARAMS;
   if (p->test_partial != 0 && p->test_partial != 1) return FDI_EPARAMS;
+  if (p->isolate != 0 && p->isolate != 1) return FDI_EPARAMS;
   return FDI_OK;
 }
 
@@ -185,9 +187,10 @@ int fdi_step(fdi_chan *c, const fdi_params *p, const fdi_in *in, fdi_out *out, i
   if (!in->have_fix) {
     const double gap_s = 1e-9 * (double)(t_ns - c->last_fix_ns);
     if (!c->isolated && in->expected && gap_s > p->max_gap_s) {
-      c->isolated = 1;
-      c->cause = FDI_CAUSE_DROPOUT;
+      c->isolated = p->isolate;
+      c->cause = p->isolate ? FDI_CAUSE_DROPOUT : FDI_CAUSE_NONE;
       c->n_detected++;
+      c->last_fix_ns = t_ns; /* not isolated: the next gap counts from here */
       fdi_clear_window(c);
       out->event = FDI_EV_DETECTED;
       out->cause = FDI_CAUSE_DROPOUT;
@@ -212,12 +215,13 @@ int fdi_step(fdi_chan *c, const fdi_params *p, const fdi_in *in, fdi_out *out, i
   if (!c->isolated) {
     out->thr = c->thr[c->n_win - 1];
     if ((p->test_partial || c->n_win == N) && sum > out->thr) {
-      c->isolated = 1;
-      c->cause = FDI_CAUSE_NIS;
+      c->isolated = p->isolate;
+      c->cause = p->isolate ? FDI_CAUSE_NIS : FDI_CAUSE_NONE;
       c->n_detected++;
       fdi_clear_window(c);
       out->event = FDI_EV_DETECTED;
       out->cause = FDI_CAUSE_NIS;
+      out->fuse = !p->isolate;
       return FDI_OK;
     }
     out->fuse = 1;

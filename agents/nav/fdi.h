@@ -69,6 +69,10 @@ typedef struct fdi_params {
   double nis_cap;     /* each fix enters the sum as min(e_k, nis_cap): a sensor whose refusals
                          the filter answers otherwise (a re-seed) weighs no more than the
                          gate per fix.  > 0; +inf: no cap.  Default +inf */
+  int isolate;        /* 1: a detected channel is isolated until re-admitted.  0: a detection
+                         is reported and the window emptied, the channel stays admitted: for
+                         a sensor whose test cannot tell its fault from another sensor's.
+                         Default 1 */
   int test_partial;   /* 1: windows of n < N fixes (after the start, an isolation or a
                          re-admission) are tested too, against q(n dof): a large fault is
                          seen at its first fix.  0: full windows only.  Default 1 */
@@ -93,7 +97,8 @@ const char *fdi_cause_name(fdi_cause c);
 
 typedef enum fdi_event {
   FDI_EV_NONE = 0,
-  FDI_EV_DETECTED = 1,  /* detected and isolated at this step (out->cause says why) */
+  FDI_EV_DETECTED = 1,  /* detected at this step (out->cause says why), isolated from it on
+                           when params.isolate */
   FDI_EV_READMITTED = 2 /* consistent again: admitted from this fix on */
 } fdi_event;
 

@@ -66,6 +66,7 @@ void nav_params_default(nav_params *p, nav_mode mode, double n_radps, double dt_
   p->fdi_star.window_n = 25;
   p->fdi_star.max_gap_s = 1.5;
   p->fdi_star.nis_cap = p->ekf.gate_3dof;
+  p->fdi_star.isolate = 0;
   fdi_params_default(&p->fdi_vision);
   p->fdi_vision.window_n = 20;
   p->fdi_vision.max_gap_s = 2.0;
@@ -432,6 +433,7 @@ static int fdi_run(fdi_chan *c, const fdi_params *fp, int dof, int have_fix, int
       ev->thr = fo.thr;
       ev->n = fo.n;
       ev->dof = dof;
+      ev->isolated = c->isolated;
     } else {
       out->n_fdi_dropped++;
     }

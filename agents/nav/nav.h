@@ -168,7 +168,9 @@ typedef struct nav_params {
                                (10 s), p_fa 1e-8, dropout after 3.5 s without a fresh fix */
   fdi_params fdi_star;      /* star tracker (3 dof): window 25 fixes (5 s), p_fa 1e-8, each fix
                                capped at ekf.gate_3dof (a run of refusals is the re-seed's to
-                               answer), dropout after 1.5 s */
+                               answer), dropout after 1.5 s; detected, not isolated (isolate
+                               0): its innovations test the gyro as much, and a stuck gyro
+                               must not cost the star tracker */
   fdi_params fdi_vision;    /* vision of one partner (3 dof): window 20 fixes, p_fa 1e-8, each
                                fix capped at ekf.gate_3dof; dropout after 2 s without a fix of
                                the dock partner of a capture in force (not latched on that
@@ -260,6 +262,7 @@ typedef struct nav_fdi_event {
   double thr;       /* its threshold (detection: q(n dof, 1 - p_fa); re-admission: q(N dof,
                        p_readmit); dropout: max_gap_s) */
   int n, dof;       /* fixes in the window, their dimension */
+  int isolated;     /* 1: the sensor is isolated after this event */
 } nav_fdi_event;
 
 /* The estimate handed to guidance and control. */

@@ -426,7 +426,35 @@ static void fdi_cap(void) {
   SD_CHECK(o.n == 1 && o.stat < 1.0);
 }
 
+/* isolate 0: a detection is reported, the window emptied, the channel
+ * stays admitted (fuse 1) and detects again a window later; a dropout is
+ * reported once per max_gap_s. */
+static void fdi_no_isolate(void) {
+  fdi_params p;
+  fdi_params_default(&p);
+  p.isolate = 0;
+  fdi_chan c;
+  fdi_init(&c, &p, 3);
+  fdi_out o;
+  const double bad[3] = {20.0, 0.0, 0.0};
+  int n_det = 0;
+  for (int k = 1; k <= 3; k++) {
+    step_fix(&c, &p, bad, 1.0, &o, k * SEC);
+    SD_CHECK(o.fuse == 1 && !c.isolated);
+    n_det += o.event == FDI_EV_DETECTED;
+  }
+  SD_CHECK(n_det == 3 && c.n_detected == 3); /* each fix alone beyond q(3) */
+  fdi_in none = {0, 1, NULL, NULL};
+  n_det = 0;
+  for (int64_t t = 4 * SEC; t <= 4 * SEC + 10 * SEC; t += SEC / 10) {
+    fdi_step(&c, &p, &none, &o, t);
+    n_det += o.event == FDI_EV_DETECTED;
+    SD_CHECK(!c.isolated);
+  }
+  SD_CHECK(n_det == 3); /* gaps beyond 3.5 s from 3 s: at 6.6, 10.2 and 13.8 s */
+}
+
 SD_TEST_MAIN(SD_CASE(fdi_quantile_table), SD_CASE(fdi_args), SD_CASE(fdi_nis_correlated), SD_CASE(fdi_bias_bound),
              SD_CASE(fdi_bias_noisy), SD_CASE(fdi_stuck_bound), SD_CASE(fdi_noise_bound),
              SD_CASE(fdi_dropout_bound), SD_CASE(fdi_false_alarm_rate), SD_CASE(fdi_isolate_readmit),
-             SD_CASE(fdi_cap))
+             SD_CASE(fdi_cap), SD_CASE(fdi_no_isolate))
