@@ -572,6 +572,7 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *o
     return FSW_EINVAL;
   if (s->stepped && in_raw->tick <= s->last_tick) return FSW_ESTALE;
   if (!in_raw->dropped && (in_raw->n_vision < 0 || in_raw->n_vision > NAV_MAX_VISION)) return FSW_ECOUNT;
+  if (!s->stepped) s->first_tick = in_raw->tick;
   s->stepped = 1;
   s->last_tick = in_raw->tick;
   const scn_agent *me = &p->scn->agents[s->me];

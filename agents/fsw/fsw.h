@@ -289,6 +289,7 @@ typedef struct fsw_state {
   long port_task[FSW_MAX_PORTS];         /* tsk index of guid's newest action per port */
   uint32_t port_seq[FSW_MAX_PORTS];
   int station_reached;
+  gd_found found;                        /* the booms as found at a resume (gd_resume) */
   ctrl_keep_params kp;
   int keep_on;
   double keep_ref[3];                    /* [m] LVLH the structure's COM reference */
@@ -301,6 +302,7 @@ typedef struct fsw_state {
   int last_nav_err;
   nav_tier tier_announced;               /* the tier of the last nav_tier event (GNSS at start) */
   int stepped;
+  int64_t first_tick;                    /* the tick of the first sample (> 0: a restart) */
   int64_t last_tick;
   fsw_in held;                           /* the last sample with measurements (for a dropped one) */
   int have_held;

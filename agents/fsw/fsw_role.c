@@ -169,6 +169,65 @@ static long role_task(fsw_state *s, const fsw_in *in, const gd_action *ac) {
   }
 }
 
+/* A restart in the middle of the role (docs/guidance.md, "Resuming after a
+ * restart"): the first sample later than the start (a fresh process is
+ * given the tick it rejoins at), or the sensors show the role's progress
+ * (a port latched, a boom out of the folded chain).  Fills s->found. */
+static int resumed(fsw_state *s, const fsw_in *in) {
+  gd_found *f = &s->found;
+  memset(f, 0, sizeof *f);
+  f->x_folded_m = ehs_x_folded(&s->geom);
+  int seen = s->first_tick > 0;
+  for (int q = 0; q < GD_MAX_PORTS; q++) {
+    f->x_m[q] = f->x_folded_m;
+    if (q >= s->n_ports) continue;
+    f->j2_rad[q] = in->ehs_q2_rad[q];
+    f->x_m[q] = ehs_x_of_y(&s->geom, in->ehs_y_m[q]);
+    seen |= in->latched[q] != 0 || f->x_m[q] - f->x_folded_m > s->gp.resume_fold_m ||
+            fabs(f->j2_rad[q]) > s->gp.resume_fold_rad;
+  }
+  return seen;
+}
+
+/* After gd_resume, before its actions run: the event that says what was
+ * found; each deployed boom's joint chain seeded at its measured joints
+ * (an ehs task that has ended as it starts, so the next ehs task on the
+ * port -- an extension, a retraction -- starts where the boom is, not from
+ * the folded chain); a goto of the pose starts where the cubesat is. */
+static void resume_setup(fsw_state *s, const fsw_in *in, const nav_estimate *e, fsw_out *out) {
+  const gd_found *f = &s->found;
+  char lat[32] = "", dep[32] = "";
+  for (int q = 0; q < s->n_ports; q++) {
+    const int deployed =
+        f->x_m[q] - f->x_folded_m > s->gp.resume_fold_m || fabs(f->j2_rad[q]) > s->gp.resume_fold_rad;
+    if (in->latched[q]) snprintf(lat + strlen(lat), sizeof lat - strlen(lat), " %d", q);
+    if (deployed) snprintf(dep + strlen(dep), sizeof dep - strlen(dep), " %d", q);
+    if (!deployed) continue;
+    tsk_task t;
+    memset(&t, 0, sizeof t);
+    t.kind = TSK_EHS;
+    t.t0_ns = in->t_ns - 1;
+    t.T_ns = 1;
+    t.port = q;
+    t.partner_port = -1;
+    t.joints = TSK_J2 | TSK_J3 | TSK_X;
+    t.j3_rad = in->ehs_q3_rad[q];
+    t.j2_rad = f->j2_rad[q];
+    t.x_m = f->x_m[q];
+    t.ctrl = EHS_CTRL_GAIN_SCHEDULED;
+    t.tol_m = 0.02;
+    t.tol_rad = 0.5 * M_PI / 180.0;
+    if (tsk_append(&s->tasks, &t, NULL) < 0) fsw__diag(out, "resume: port %d: the task list refused the seed", q);
+  }
+  memcpy(s->transit_goal, e->r, 3 * sizeof(double));
+  att_euler_from_quat(e->q, s->transit_goal + 3);
+  char d[FSW_TEXT_LEN];
+  snprintf(d, sizeof d, "resumed at tick %lld (first sample tick %lld): latched ports%s, deployed ports%s: %s",
+           (long long)in->tick, (long long)s->first_tick, lat[0] ? lat : " none", dep[0] ? dep : " none",
+           gd_mode_name(s->go.mode));
+  fsw__event(out, FSW_EV_MODE_CHANGE, d);
+}
+
 void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const nav_estimate *e, fsw_out *out) {
   const scn_agent *me = &p->scn->agents[s->me];
   gd_meas *gm = &s->gm;
@@ -213,11 +272,13 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     gm->structure_complete = fsw__structure_state(s, in->tick, e, c, cd, &complete) == 0 && complete;
   }
   gd_out *go = &s->go;
-  const int rc = gd_step(&s->gs, gm, go);
+  const int resume = !s->gs.stepped && resumed(s, in);
+  const int rc = resume ? gd_resume(&s->gs, gm, &s->found, go) : gd_step(&s->gs, gm, go);
   if (rc < 0) {
     fsw__diag(out, "guidance: %s", gd_strerror(rc));
     return;
   }
+  if (resume) resume_setup(s, in, e, out);
   for (int i = 0; i < go->n_events; i++) {
     const gd_event *ev = &go->events[i];
     /* station counts as reached when guidance passed through it, even when

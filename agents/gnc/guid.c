@@ -43,6 +43,9 @@ void gd_default_params(gd_params *p) {
   p->approach_s = 120.0;
   p->min_transit_s = 60.0;
   p->max_retries = 1;
+  p->resume_slot_m = 0.5;
+  p->resume_fold_m = 0.02;
+  p->resume_fold_rad = 0.5 * M_PI / 180.0;
 }
 
 static int all_finite(const double *v, int n) {
@@ -61,7 +64,8 @@ static int params_ok(const gd_params *p) {
          pos_finite(p->station_max_sigma_m) && pos_finite(p->capture_k_sigma) && p->capture_k_sigma <= 100.0 &&
          pos_finite(p->capture_env_m) && pos_finite(p->capture_env_mps) && pos_finite(p->capture_margin) &&
          p->capture_margin <= 1.0 && pos_finite(p->approach_s) && pos_finite(p->min_transit_s) &&
-         p->max_retries >= 0 && p->max_retries <= 1000;
+         p->max_retries >= 0 && p->max_retries <= 1000 && isfinite(p->resume_slot_m) && p->resume_slot_m >= 0.0 &&
+         pos_finite(p->resume_fold_m) && pos_finite(p->resume_fold_rad);
 }
 
 /* Variances are finite and >= 0. */
@@ -155,6 +159,9 @@ int gd_init(gd_state *s, const gd_params *p, const gd_role *role) {
   s->p.approach_s = p->approach_s;
   s->p.min_transit_s = p->min_transit_s;
   s->p.max_retries = p->max_retries;
+  s->p.resume_slot_m = p->resume_slot_m;
+  s->p.resume_fold_m = p->resume_fold_m;
+  s->p.resume_fold_rad = p->resume_fold_rad;
   if (role != NULL) {
     s->role = *role;
     s->has_role = 1;
@@ -243,12 +250,13 @@ static gd_action *note_action(step_ctx *c, int kind, int dock) {
   return a;
 }
 
-static void act_extend(step_ctx *c, int i) {
+static gd_action *act_extend(step_ctx *c, int i) {
   const gd_dock *g = &c->s->role.docks[i];
   gd_action *a = note_action(c, GD_ACT_EXTEND, i);
   a->j2_rad = g->j2_rad;
   a->x_m = g->x_m;
   a->T_s = g->deploy_s;
+  return a;
 }
 
 static void act_capture(step_ctx *c, int i) {
@@ -632,6 +640,93 @@ int gd_step(gd_state *s, const gd_meas *m, gd_out *out) {
   c.o = out;
   pose_phase(&c);
   if (s->mode != GD_IDLE && s->mode != GD_TRANSIT && s->mode != GD_APPROACH) dock_phase(&c);
+  fill_out(s, out);
+  return GD_OK;
+}
+
+/* ---- resuming after a restart ------------------------------------------- */
+
+static int found_ok(const gd_found *f) {
+  return all_finite(f->j2_rad, GD_MAX_PORTS) && all_finite(f->x_m, GD_MAX_PORTS) && isfinite(f->x_folded_m);
+}
+
+/* Port p's boom is out of the folded chain. */
+static int deployed_boom(const gd_state *s, const gd_found *f, int p) {
+  return f->x_m[p] - f->x_folded_m > s->p.resume_fold_m || fabs(f->j2_rad[p]) > s->p.resume_fold_rad;
+}
+
+/* The share of dock i's deployment still to go, 0..1: the larger of the
+ * extension's and J2's (the deployment moves every joint on one profile). */
+static double deploy_left(const gd_state *s, const gd_found *f, int i) {
+  const gd_dock *g = &s->role.docks[i];
+  double left = 0.0;
+  const double span_x = g->x_m - f->x_folded_m;
+  if (fabs(span_x) > 1e-9) left = fmax(left, fabs(g->x_m - f->x_m[g->port]) / fabs(span_x));
+  if (fabs(g->j2_rad) > 1e-9) left = fmax(left, fabs(g->j2_rad - f->j2_rad[g->port]) / fabs(g->j2_rad));
+  return fmin(left, 1.0);
+}
+
+int gd_resume(gd_state *s, const gd_meas *m, const gd_found *f, gd_out *out) {
+  if (s == NULL || m == NULL || f == NULL || out == NULL) return GD_EINVAL;
+  memset(out, 0, sizeof *out);
+  fill_out(s, out);
+  if (!meas_ok(m)) return GD_EMEAS;
+  if (s->stepped || !found_ok(f)) return GD_ERESUME;
+  s->stepped = 1;
+  s->last_t_ns = m->t_ns;
+  if (!s->has_role) return GD_OK;
+  step_ctx c;
+  memset(&c, 0, sizeof c);
+  c.s = s;
+  c.m = m;
+  c.o = out;
+  const gd_role *r = &s->role;
+  /* what the cubesat finds: per dock, latched (to whom) or deployed */
+  int at_slot_found = 0;
+  for (int i = 0; i < r->n_docks; i++) {
+    const int p = r->docks[i].port;
+    at_slot_found |= m->latched[p] != 0 || deployed_boom(s, f, p);
+  }
+  double d2 = 0.0;
+  for (int k = 0; k < 3; k++) d2 += (m->r[k] - r->slot[k]) * (m->r[k] - r->slot[k]);
+  const int near = sqrt(d2) <= r->approach_m + s->p.resume_slot_m;
+  if (m->t_ns < r->t0_ns || (!at_slot_found && !near)) {
+    pose_phase(&c); /* nothing found of the role's progress: gd_step's start */
+    fill_out(s, out);
+    return GD_OK;
+  }
+  gd_action *a;
+  if (!at_slot_found) { /* on the approach leg: the approach, from where it is */
+    note_mode(&c, GD_APPROACH);
+    a = note_action(&c, GD_ACT_APPROACH, -1);
+    memcpy(a->pose, r->slot, sizeof a->pose);
+    a->T_s = s->p.approach_s;
+    fill_out(s, out);
+    return GD_OK;
+  }
+  note_mode(&c, GD_STATION);
+  a = note_action(&c, GD_ACT_APPROACH, -1); /* the pose reference: the slot, from where it is */
+  memcpy(a->pose, r->slot, sizeof a->pose);
+  a->T_s = s->p.approach_s;
+  for (int i = 0; i < r->n_docks; i++) {
+    const gd_dock *g = &r->docks[i];
+    const int p = g->port;
+    if (m->latched[p]) { /* right: hold; wrong: capture, which sees the wrong latch next */
+      const int right = m->latch_peer[p] == g->partner_id && m->latch_peer_port[p] == g->partner_port;
+      set_dock(&c, i, right ? GD_DOCK_HOLD : GD_DOCK_CAPTURE);
+      act_capture(&c, i);
+    } else if (deployed_boom(s, f, p)) { /* the capture again, from the boom as it is */
+      set_dock(&c, i, GD_DOCK_EXTEND);
+      act_extend(&c, i)->T_s = g->deploy_s * fmax(deploy_left(s, f, i), 0.1);
+    }
+  }
+  s->joined = compute_joined(s);
+  for (int i = 0; i < r->n_docks; i++)
+    if (s->dock[i].state == GD_DOCK_WAIT && turn(&c, i)) {
+      set_dock(&c, i, GD_DOCK_EXTEND);
+      act_extend(&c, i);
+    }
+  note_mode(&c, summary(&c));
   fill_out(s, out);
   return GD_OK;
 }

@@ -50,7 +50,7 @@ extern "C" {
   X(GD_OK, 0, "ok")                                                                                \
   X(GD_EINVAL, -1, "invalid argument (null pointer)")                                              \
   X(GD_EPARAMS, -2, "params out of range (settle_s, tolerances, sigma factors and caps, "          \
-                    "capture envelope and margin, approach_s, min_transit_s, max_retries)")        \
+                    "capture envelope and margin, approach_s, min_transit_s, max_retries, resume_*)")        \
   X(GD_ETIME, -3, "role times: t0_ns < 0, or undock_ns neither -1 nor >= t0_ns")                   \
   X(GD_ESLOT, -4, "role slot pose not finite")                                                     \
   X(GD_EDIR, -5, "role approach_dir not finite or not a unit vector")                              \
@@ -68,7 +68,8 @@ extern "C" {
                    "not exactly one TREE_CHILD dock (it could never join)")                        \
   X(GD_EMEAS, -15, "meas: r or v not finite, a variance or relative sigma not finite and >= 0, "  \
                    "n_partners out of range, or a port_task code unknown")                         \
-  X(GD_ESTALE, -16, "meas.t_ns not newer than the previous step's")
+  X(GD_ESTALE, -16, "meas.t_ns not newer than the previous step's")                             \
+  X(GD_ERESUME, -17, "gd_resume: not the first step, or found joints not finite")
 
 typedef enum gd_err {
 #define GD_ENUM_(name, val, str) name = (val),
@@ -189,6 +190,15 @@ typedef struct gd_params {
   int max_retries;        /* capture retries (failed captures and breakaways) before FAILED.
                              Default 1: two
                              attempts per dock; 0..1000 */
+  /* Resuming after a restart (gd_resume). */
+  double resume_slot_m;   /* [m] a restarted cubesat with its booms folded and no latch
+                             within approach_m + this of its slot approaches from where it
+                             is (no transit).  Default 0.5 (ten times the station
+                             tolerance: the last of a transit or the approach leg); >= 0 */
+  double resume_fold_m;   /* [m] a boom whose extension is this far beyond the folded one
+                             is deployed.  Default 0.02 (the ehs task's tolerance); > 0 */
+  double resume_fold_rad; /* [rad] or whose |J2| is beyond this.  Default 0.0087 (0.5 deg,
+                             the ehs task's angle tolerance); > 0 */
 } gd_params;
 
 void gd_default_params(gd_params *p);
@@ -332,6 +342,33 @@ void gd_reset(gd_state *s);
 /* One tick (docs/guidance.md, "The turn rule", step order).  0, or GD_EINVAL / GD_EMEAS / GD_ESTALE with the
  * state unchanged and out holding the current mode, no action, no event. */
 int gd_step(gd_state *s, const gd_meas *m, gd_out *out);
+
+/* The booms as a restarted cubesat finds them (encoders), for gd_resume. */
+typedef struct gd_found {
+  double j2_rad[GD_MAX_PORTS]; /* measured J2 of each port [rad] */
+  double x_m[GD_MAX_PORTS];    /* measured extension (eq. 1 x) of each port [m] */
+  double x_folded_m;           /* the folded extension [m] */
+} gd_found;
+
+/* The first step of a cubesat restarted in the middle of its role, in
+ * place of gd_step (docs/guidance.md, "Resuming after a restart"): the
+ * mode and the docks are rebuilt from what it measures, not from the
+ * start.  A dock whose port is latched to its partner's port goes to
+ * HOLD (with a CAPTURE action, which the latch completes at once: the
+ * port goes straight to the compliant hold); one latched to someone else
+ * to CAPTURE (the next step releases it, as for any wrong latch); one
+ * whose boom is deployed but unlatched to EXTEND (toward its target, in
+ * the share of deploy_s still to go, at least a tenth), which captures
+ * again through the gate; a folded one to WAIT.  With any dock latched or
+ * deployed the cubesat is at its slot: STATION, then the docks' summary,
+ * with an APPROACH action to the slot (the agent starts that goto where
+ * the cubesat is).  Else, within approach_m + resume_slot_m of the slot,
+ * APPROACH from where it is; else exactly gd_step's start (TRANSIT with
+ * the lateness, or IDLE before t0).  Failures start at 0 (the count died
+ * with the process).  Waiting docks then take their turn as in gd_step.
+ * 0, or GD_EINVAL, GD_EMEAS, GD_ERESUME (a step was already taken, or a
+ * found value not finite) with the state unchanged. */
+int gd_resume(gd_state *s, const gd_meas *m, const gd_found *f, gd_out *out);
 
 /* Part of the structure (JOINED: the root, or a TREE_CHILD dock in HOLD;
  * docs/guidance.md, "The turn rule"); 0 for NULL. */

@@ -779,5 +779,220 @@ static void dropped_sample(void) {
   scn_free(&scn);
 }
 
+/* ---- resuming after a restart ---------------------------------------------- */
+
+/* A chain of three at their slots, 10 m apart along x: 1 (the root) port
+ * 0 to 2's port 2, 2's port 0 to 3's port 2; the booms deploy to 4.8 m
+ * at J2 5 deg.  Agent 2, the one restarted, has a tree-child dock (to 1)
+ * and a tree-parent one (to 3). */
+static const char *const CHAIN =
+    "name: fsw-chain\nseed: 1\nduration_s: 3000\nnavigation: truth\n"
+    "agents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 3}\n"
+    "  - {id: 2, pose: [10, 0, 0, 0, 0, 0], ehs_ports: 3}\n"
+    "  - {id: 3, pose: [20, 0, 0, 0, 0, 0], ehs_ports: 3}\n"
+    "tasks:\n"
+    "  - {t: 0, agent: 1, slot: {pose: [0, 0, 0, 0, 0, 0], transit_s: 300, approach_m: 0, root: true}}\n"
+    "  - {t: 0, agent: 2, slot: {pose: [10, 0, 0, 0, 0, 0], transit_s: 300, approach_m: 0}}\n"
+    "  - {t: 0, agent: 3, slot: {pose: [20, 0, 0, 0, 0, 0], transit_s: 300, approach_m: 0}}\n"
+    "  - {t: 0, agent: 1, dock: {port: 0, partner: 2, partner_port: 2, type: tree-parent, j2_deg: 5, "
+    "extend_m: 4.8, deploy_s: 100, timeout_s: 100, current_A: 0.5}}\n"
+    "  - {t: 0, agent: 2, dock: {port: 2, partner: 1, partner_port: 0, type: tree-child, j2_deg: 5, "
+    "extend_m: 4.8, deploy_s: 100, timeout_s: 100, current_A: 0.5}}\n"
+    "  - {t: 0, agent: 2, dock: {port: 0, partner: 3, partner_port: 2, type: tree-parent, j2_deg: 5, "
+    "extend_m: 4.8, deploy_s: 100, timeout_s: 100, current_A: 0.5}}\n"
+    "  - {t: 0, agent: 3, dock: {port: 2, partner: 2, partner_port: 0, type: tree-child, j2_deg: 5, "
+    "extend_m: 4.8, deploy_s: 100, timeout_s: 100, current_A: 0.5}}\n";
+
+#define RESUME_J2 (5.0 * M_PI / 180.0)
+#define RESUME_X 4.8
+
+/* Agent 2's sample at tick k: at `pose`, at rest; each port deployed
+ * (J2 5 deg, 4.8 m) when dep[q], else folded; latched to its dock's
+ * partner when lat[q]. */
+static void chain_sensors(fsw_in *in, int64_t k, const double pose[6], const ehs_geom *g, const int dep[3],
+                          const int lat[3]) {
+  sensors(in, k, pose, g, ehs_x_folded(g));
+  for (int q = 0; q < 3; q++) {
+    if (dep[q]) {
+      in->ehs_q2_rad[q] = RESUME_J2;
+      in->ehs_y_m[q] = y_of_x(g, RESUME_X);
+    }
+    if (lat[q]) {
+      in->latched[q] = 1;
+      in->latch_peer[q] = q == 0 ? 3 : 1;
+      in->latch_peer_port[q] = q == 0 ? 2 : 0;
+    }
+  }
+}
+
+/* The Link of tick k - 1 as agent 2 gets it: 1 and 3 at their slots in
+ * modes m1, m3 (3 joined when it holds), with latch masks l1, l3. */
+static void chain_link(fsw_state *s, const fsw_params *p, int64_t k, fsw_mode m1, fsw_mode m3, int32_t l1,
+                       int32_t l3) {
+  fsw_peer_status st[2];
+  memset(st, 0, sizeof st);
+  for (int i = 0; i < 2; i++) {
+    st[i].agent = i == 0 ? 1 : 3;
+    st[i].tick = k - 1;
+    st[i].t_ns = (k - 1) * TICK_NS;
+    st[i].mode = i == 0 ? m1 : m3;
+    st[i].nav_truth = 1;
+    st[i].r_LVLH[0] = i == 0 ? 0.0 : 20.0;
+    st[i].q_LVLH_B[0] = 1.0;
+    st[i].latched_mask = i == 0 ? l1 : l3;
+    st[i].joined = i == 0 ? 1 : m3 == FSW_MODE_HOLD;
+  }
+  const fsw_link link = {k - 1, 2, st};
+  SD_CHECK(fsw_take_link(s, p, &link) == 1);
+}
+
+/* Events of o whose detail contains `text`. */
+static int n_text(const fsw_out *o, const char *text) {
+  int n = 0;
+  for (int i = 0; i < o->n_events; i++) n += strstr(o->events[i].detail, text) != NULL;
+  return n;
+}
+
+/* Restarted while latched (docs/guidance.md, "Resuming after a restart"):
+ * agent 2's first sample, at 1000 s, has both its ports latched to their
+ * partners, both booms out, the bus 1 cm and 0.02 rad of yaw off its slot,
+ * its partners in hold.  From that first tick on it holds (mode hold,
+ * joined through its tree-child dock, both docks and the slot done), with
+ * no transit (no plan, no transit or approach mode): the latched ports
+ * compliant at the joints found (no drive effort, the coil at the dock's
+ * current), the attitude held where it was found (no wheel torque), the
+ * position reference starting where the bus is (a thrust far below the
+ * limit: at most the P term on the 1 cm it is off). */
+static void resume_latched(void) {
+  scn_scenario scn = parse(CHAIN);
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 2};
+  const gd_role role = role_of(&scn, 2);
+  fsw_state *s = new_fsw(&p, NULL, 0, &role);
+  static fsw_out out;
+  const double m = folded_mass(&scn, 3), kp = m * 0.05 * 0.05; /* ctrl.h: wn 0.05 rad/s */
+  const double pose[6] = {10.01, 0.0, 0.0, 0.0, 0.0, 0.02};
+  const int dep[3] = {1, 0, 1}, lat[3] = {1, 0, 1};
+  const int64_t K = 10000;
+  int resumed = 0;
+  for (int64_t k = K; k < K + 100; k++) {
+    chain_link(s, &p, k, FSW_MODE_HOLD, FSW_MODE_HOLD, 1, 4);
+    fsw_in in;
+    chain_sensors(&in, k, pose, &g, dep, lat);
+    SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+    resumed += n_text(&out, "resumed at tick");
+    SD_CHECK(n_kind(&out, FSW_EV_PLAN) == 0);
+    SD_CHECK(n_text(&out, "-> transit") == 0 && n_text(&out, "-> approach") == 0);
+    if (k == K) SD_CHECK(n_text(&out, ": wait -> hold") == 2);
+    SD_CHECK(out.status.mode == FSW_MODE_HOLD);
+    SD_CHECK(out.status.joined == 1);
+    SD_CHECK(out.cmd.tasks_done == 3);
+    const fsw_command *c = &out.cmd;
+    for (int q = 0; q <= 2; q += 2) {
+      SD_CHECK(c->ehs_braked[q] == 0);
+      SD_CHECK_NEAR(c->ehs_f_y_N[q], 0.0, 1e-12);
+      SD_CHECK_NEAR(c->ehs_tau2_Nm[q], 0.0, 1e-12);
+      SD_CHECK_NEAR(c->ehs_tau3_Nm[q], 0.0, 1e-12);
+      SD_CHECK_NEAR(c->coil_i_A[q], 0.5, 0.0);
+    }
+    SD_CHECK(c->ehs_braked[1] == 1);
+    SD_CHECK(vec_norm(c->force_B) <= kp * 0.01 * 1.01);
+    for (int i = 0; i < 3; i++) SD_CHECK_NEAR(c->torque_B[i], 0.0, 1e-12);
+  }
+  SD_CHECK(resumed == 1);
+  del_fsw(s);
+  scn_free(&scn);
+}
+
+/* Restarted in transit: the first sample at 100 s, 14 m from the slot,
+ * booms folded, nothing latched: a transit planned from where the bus is
+ * (its reference there at the first tick) in what is left of the transit
+ * time (300 - 100 s); restarted 0.3 m from the slot (the approach leg):
+ * the approach goto from where it is, no plan. */
+static void resume_transit(void) {
+  scn_scenario scn = parse(CHAIN);
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 2};
+  const gd_role role = role_of(&scn, 2);
+  const int none[3] = {0, 0, 0};
+  static fsw_out out;
+  for (int near = 0; near <= 1; near++) {
+    fsw_state *s = new_fsw(&p, NULL, 0, &role);
+    const double far[6] = {0.0, 10.0, 0.0, 0.0, 0.0, 0.3}, close[6] = {10.3, 0.0, 0.0, 0.0, 0.0, 0.01};
+    const int64_t K = 1000;
+    for (int64_t k = K; k < K + 20; k++) {
+      chain_link(s, &p, k, FSW_MODE_STATION, FSW_MODE_TRANSIT, 0, 0);
+      fsw_in in;
+      chain_sensors(&in, k, near ? close : far, &g, none, none);
+      SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+      if (k == K) {
+        SD_CHECK(n_text(&out, "resumed at tick 1000 (first sample tick 1000)") == 1);
+        SD_CHECK(n_text(&out, near ? "idle -> approach" : "idle -> transit") == 1);
+        SD_CHECK(n_kind(&out, FSW_EV_PLAN) == (near ? 0 : 1));
+        if (!near) SD_CHECK(n_text(&out, "over 200 s") == 1);
+        SD_CHECK(out.status.pos_error_m < 1e-6); /* the reference starts where the bus is */
+        if (near) SD_CHECK(out.status.att_error_rad < 1e-6); /* (a transit flies the slot's attitude) */
+      }
+      SD_CHECK(out.status.mode == (near ? FSW_MODE_APPROACH : FSW_MODE_TRANSIT));
+      SD_CHECK(out.status.pos_error_m < 0.05);
+      for (int i = 0; i < 3; i++) SD_CHECK(fabs(out.cmd.force_B[i]) <= scn.vehicle.thrust_max_N);
+    }
+    del_fsw(s);
+  }
+  scn_free(&scn);
+}
+
+/* Restarted mid-capture: the first sample at 800 s has the tree-child
+ * boom (port 2) out at its deployment and unlatched, the other folded, the
+ * root capturing.  The dock extends again, its reference starting at the
+ * joints found (no drive effort at the first tick: no yank back to the
+ * folded chain), in a tenth of deploy_s as the boom is there already; then
+ * captures (coil on), and once the latch is made holds, joins, and its
+ * tree-parent dock takes its turn. */
+static void resume_capture(void) {
+  scn_scenario scn = parse(CHAIN);
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 2};
+  const gd_role role = role_of(&scn, 2);
+  fsw_state *s = new_fsw(&p, NULL, 0, &role);
+  static fsw_out out;
+  const double pose[6] = {10.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  const int dep[3] = {0, 0, 1}, none[3] = {0, 0, 0}, lat[3] = {0, 0, 1};
+  const int64_t K = 8000;
+  int64_t capture_k = -1, latch_k = -1, turn_k = -1;
+  for (int64_t k = K; k < K + 200; k++) {
+    chain_link(s, &p, k, FSW_MODE_CAPTURE, FSW_MODE_STATION, 0, 0);
+    fsw_in in;
+    chain_sensors(&in, k, pose, &g, dep, latch_k >= 0 && k >= latch_k ? lat : none);
+    SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+    const fsw_command *c = &out.cmd;
+    if (k == K) {
+      SD_CHECK(n_text(&out, "dock 0 port 2 partner 1: wait -> extend") == 1);
+      SD_CHECK(n_text(&out, "dock 1 port 0") == 0); /* not joined: the tree-parent dock waits */
+      SD_CHECK(out.status.mode == FSW_MODE_EXTEND);
+      SD_CHECK(c->ehs_braked[2] == 0);
+      SD_CHECK_NEAR(c->ehs_f_y_N[2], 0.0, 1e-9);
+      SD_CHECK_NEAR(c->ehs_tau2_Nm[2], 0.0, 1e-9);
+      SD_CHECK_NEAR(c->ehs_tau3_Nm[2], 0.0, 1e-9);
+    }
+    if (capture_k < 0 && n_text(&out, "dock 0 port 2 partner 1: extend -> capture")) {
+      capture_k = k;
+      latch_k = k + 5;
+    }
+    if (capture_k >= 0 && k > capture_k && (latch_k < 0 || k < latch_k)) {
+      SD_CHECK(out.status.mode == FSW_MODE_CAPTURE);
+      SD_CHECK_NEAR(c->coil_i_A[2], 0.5, 0.0);
+    }
+    if (n_text(&out, "dock 1 port 0 partner 3: wait -> extend")) turn_k = k;
+  }
+  SD_CHECK(capture_k >= K + 100 && capture_k <= K + 102); /* 10 s of extension, then the gate */
+  SD_CHECK(turn_k == latch_k);
+  SD_CHECK(out.status.joined == 1);
+  SD_CHECK(out.status.mode == FSW_MODE_EXTEND); /* the tree-parent dock deploying */
+  del_fsw(s);
+  scn_free(&scn);
+}
+
 SD_TEST_MAIN(SD_CASE(latched_hold), SD_CASE(reaction_feedforward), SD_CASE(formation_keeping),
-             SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input), SD_CASE(dropped_sample))
+             SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input), SD_CASE(dropped_sample),
+             SD_CASE(resume_latched), SD_CASE(resume_transit), SD_CASE(resume_capture))

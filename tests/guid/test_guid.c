@@ -12,6 +12,7 @@
  * the others' outputs of tick k - 1 as their broadcasts.  The checks come
  * from the rules of guid.h (the spec), never from guid's own output.
  */
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -1508,6 +1509,9 @@ static void bad_roles(void) {
   EXPECT_P(min_transit_s, 0.0);
   EXPECT_P(max_retries, -1);
   EXPECT_P(max_retries, 1001);
+  EXPECT_P(resume_slot_m, -0.1);
+  EXPECT_P(resume_fold_m, 0.0);
+  EXPECT_P(resume_fold_rad, NAN);
 #undef EXPECT_P
 #define EXPECT_R(err, stmt)                                                              \
   do {                                                                                   \
@@ -1594,7 +1598,7 @@ static void bad_roles(void) {
   SD_CHECK(gd_step(&s, &m, &o) == GD_OK);
   /* every code has its text */
   for (int e = 0; e >= GD_ESTALE; e--) SD_CHECK(strcmp(gd_strerror(e), "unknown guid error") != 0);
-  SD_CHECK(strcmp(gd_strerror(GD_ESTALE - 1), "unknown guid error") == 0);
+  SD_CHECK(strcmp(gd_strerror(GD_ERESUME - 1), "unknown guid error") == 0);
   SD_CHECK(strcmp(gd_strerror(1), "unknown guid error") == 0);
   /* no role: IDLE for ever */
   SD_CHECK(gd_init(&s, &p0, NULL) == GD_OK);
@@ -1668,8 +1672,122 @@ static void names(void) {
   SD_CHECK(gd_event_text(NULL, buf, sizeof buf) < 0);
 }
 
+/* ---- resuming after a restart (gd_resume) ----------------------------------- */
+
+/* A child (dock 0: port 2 to agent 2's port 1) with a tree-parent dock
+ * (dock 1: port 0 to agent 3's port 2), its first step at t_s. */
+static void resume_setup(drv *d, const gd_params *p, double t_s, gd_found *f) {
+  gd_role r = base_role(1);
+  r.docks[0] = mk_dock(2, 2, 1, GD_EDGE_TREE_CHILD);
+  r.docks[1] = mk_dock(0, 3, 2, GD_EDGE_TREE_PARENT);
+  r.n_docks = 2;
+  memset(d, 0, sizeof *d);
+  SD_CHECK(gd_init(&d->g, p, &r) == 0);
+  d->m.t_ns = ns_of(t_s);
+  for (int q = 0; q < GD_MAX_PORTS; q++) d->m.latch_peer_port[q] = -1;
+  set_partner(&d->m, 0, 2, 1, GD_HOLD, 1);
+  set_partner(&d->m, 1, 3, 1, GD_STATION, 0);
+  memset(f, 0, sizeof *f);
+  f->x_folded_m = 0.19;
+  for (int q = 0; q < GD_MAX_PORTS; q++) f->x_m[q] = 0.19;
+}
+
+/* docs/guidance.md, "Resuming after a restart": with nothing found and far
+ * from the slot (or before the role's start) the first step is gd_step's,
+ * state and output bit for bit; on the approach leg (within approach_m +
+ * resume_slot_m) the approach goto, beyond it the transit; a port latched
+ * to its partner holds (with a capture action), to anyone else captures
+ * and is released at the next gd_step; a boom out extends again in the
+ * share of deploy_s still to go (at least a tenth), which its partner's
+ * dock being deployed does not change; only a first step resumes, and a
+ * non-finite joint is refused. */
+static void resume(void) {
+  const gd_params p = test_params();
+  drv a, b;
+  gd_found f;
+  for (int late = 0; late <= 1; late++) { /* the equivalence, after and before t0 */
+    resume_setup(&a, &p, 100.0, &f);
+    resume_setup(&b, &p, 100.0, &f);
+    if (!late) a.g.role.t0_ns = b.g.role.t0_ns = ns_of(200.0);
+    SD_CHECK(gd_resume(&a.g, &a.m, &f, &a.o) == 0 && gd_step(&b.g, &b.m, &b.o) == 0);
+    SD_CHECK(memcmp(&a.g, &b.g, sizeof a.g) == 0 && memcmp(&a.o, &b.o, sizeof a.o) == 0);
+    SD_CHECK(a.o.mode == (late ? GD_TRANSIT : GD_IDLE));
+  }
+  /* before t0 a latch found changes nothing: idle, as at a start */
+  resume_setup(&a, &p, 100.0, &f);
+  a.g.role.t0_ns = ns_of(200.0);
+  a.m.latched[2] = 1;
+  a.m.latch_peer[2] = 2;
+  a.m.latch_peer_port[2] = 1;
+  SD_CHECK(gd_resume(&a.g, &a.m, &f, &a.o) == 0 && a.o.mode == GD_IDLE && a.o.n_actions == 0);
+  /* the approach leg: slot (10, 0, 0), approach_m 2 */
+  for (int c = 0; c < 2; c++) {
+    resume_setup(&a, &p, 100.0, &f);
+    a.m.r[0] = 10.0 + 2.0 + (c == 0 ? 0.45 : 0.55);
+    SD_CHECK(gd_resume(&a.g, &a.m, &f, &a.o) == 0);
+    const gd_action *ac = find_action(&a.o, c == 0 ? GD_ACT_APPROACH : GD_ACT_TRANSIT);
+    SD_CHECK(ac != NULL && a.o.n_actions == 1 && a.o.mode == (c == 0 ? GD_APPROACH : GD_TRANSIT));
+    if (c == 0 && ac != NULL) SD_CHECK(ac->pose[0] == 10.0 && ac->T_s == p.approach_s);
+  }
+  /* latched: to the partner (hold, joined, the tree-parent dock's turn) */
+  resume_setup(&a, &p, 100.0, &f);
+  a.m.latched[2] = 1;
+  a.m.latch_peer[2] = 2;
+  a.m.latch_peer_port[2] = 1;
+  f.x_m[2] = 1.1;
+  f.j2_rad[2] = 2.356;
+  SD_CHECK(gd_resume(&a.g, &a.m, &f, &a.o) == 0);
+  SD_CHECK(has_mode_event(&a.o, GD_IDLE, GD_STATION) && has_dock_event(&a.o, 0, GD_DOCK_WAIT, GD_DOCK_HOLD));
+  SD_CHECK(has_dock_event(&a.o, 1, GD_DOCK_WAIT, GD_DOCK_EXTEND) && a.o.joined == 1);
+  SD_CHECK(a.o.mode == GD_EXTEND && a.o.n_actions == 3);
+  SD_CHECK(a.o.actions[0].kind == GD_ACT_APPROACH && a.o.actions[1].kind == GD_ACT_CAPTURE &&
+           a.o.actions[1].port == 2 && a.o.actions[1].partner == 2 && a.o.actions[1].partner_port == 1);
+  SD_CHECK(a.o.actions[2].kind == GD_ACT_EXTEND && a.o.actions[2].port == 0 && a.o.actions[2].T_s == 5.0);
+  /* ... to someone else: capture, then released as a failed capture */
+  resume_setup(&a, &p, 100.0, &f);
+  a.m.latched[2] = 1;
+  a.m.latch_peer[2] = 3;
+  a.m.latch_peer_port[2] = 1;
+  SD_CHECK(gd_resume(&a.g, &a.m, &f, &a.o) == 0);
+  SD_CHECK(has_dock_event(&a.o, 0, GD_DOCK_WAIT, GD_DOCK_CAPTURE) && a.o.mode == GD_CAPTURE && a.o.joined == 0);
+  a.tick = 1001;
+  SD_CHECK(drv_step(&a) == 0);
+  SD_CHECK(has_dock_event(&a.o, 0, GD_DOCK_CAPTURE, GD_DOCK_RELEASE) && find_action(&a.o, GD_ACT_RELEASE) != NULL);
+  /* deployed: half way (J2 and x), at the target */
+  for (int c = 0; c < 2; c++) {
+    resume_setup(&a, &p, 100.0, &f);
+    const double frac = c == 0 ? 0.5 : 1.0;
+    f.x_m[2] = 0.19 + frac * (1.1 - 0.19);
+    f.j2_rad[2] = frac * 2.356;
+    SD_CHECK(gd_resume(&a.g, &a.m, &f, &a.o) == 0);
+    const gd_action *ac = find_action(&a.o, GD_ACT_EXTEND);
+    SD_CHECK(ac != NULL && a.o.mode == GD_EXTEND && has_dock_event(&a.o, 0, GD_DOCK_WAIT, GD_DOCK_EXTEND));
+    if (ac != NULL) SD_CHECK_NEAR(ac->T_s, c == 0 ? 2.5 : 0.5, 1e-12);
+  }
+  /* only J2 off the fold (beyond resume_fold_rad) is deployed too; within it, folded */
+  for (int c = 0; c < 2; c++) {
+    resume_setup(&a, &p, 100.0, &f);
+    a.m.r[0] = 10.0; /* at the slot, folded: the approach, no dock moves */
+    f.j2_rad[2] = c == 0 ? 0.5 * p.resume_fold_rad : 2.0 * p.resume_fold_rad;
+    SD_CHECK(gd_resume(&a.g, &a.m, &f, &a.o) == 0);
+    SD_CHECK(a.o.mode == (c == 0 ? GD_APPROACH : GD_EXTEND));
+  }
+  /* refused: not a first step; a joint not finite */
+  resume_setup(&a, &p, 100.0, &f);
+  SD_CHECK(gd_step(&a.g, &a.m, &a.o) == 0);
+  a.m.t_ns += TICK_NS;
+  gd_state before = a.g;
+  SD_CHECK(gd_resume(&a.g, &a.m, &f, &a.o) == GD_ERESUME && memcmp(&before, &a.g, sizeof before) == 0);
+  resume_setup(&a, &p, 100.0, &f);
+  f.x_m[1] = NAN;
+  before = a.g;
+  SD_CHECK(gd_resume(&a.g, &a.m, &f, &a.o) == GD_ERESUME && memcmp(&before, &a.g, sizeof before) == 0);
+  SD_CHECK(gd_resume(NULL, &a.m, &f, &a.o) == GD_EINVAL);
+  printf("resume: gd_step's start when nothing is found, approach leg, hold, wrong latch, redeploy\n");
+}
+
 SD_TEST_MAIN(SD_CASE(transit_action), SD_CASE(settle_full), SD_CASE(settle_noisy), SD_CASE(settle_outlier),
              SD_CASE(settle_zero_variance), SD_CASE(capture_gate), SD_CASE(capture_gate_timeout), SD_CASE(turn_rule), SD_CASE(capture_retry),
              SD_CASE(deploy_failed), SD_CASE(breakaway), SD_CASE(early_latch), SD_CASE(capture_done_unlatched),
              SD_CASE(joined_rule), SD_CASE(wrong_peer), SD_CASE(hexagon), SD_CASE(undock),
-             SD_CASE(bad_roles), SD_CASE(determinism), SD_CASE(names))
+             SD_CASE(bad_roles), SD_CASE(determinism), SD_CASE(names), SD_CASE(resume))
