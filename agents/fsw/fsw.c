@@ -506,7 +506,8 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     ctrl_step(&s->cs, &s->cp, &ref->pose, &m, s->dt_s, &o);
     if (keep) memcpy(o.force_B, keep_f_B, sizeof o.force_B);
     for (int i = 0; i < 3; i++) {
-      c->force_B[i] = clamp(o.force_B[i] + ff_f[i], s->cp.thrust_max_N);
+      /* resumed latched on a coarse estimate: no thrust (fsw_role.c) */
+      c->force_B[i] = s->resume_wait ? 0.0 : clamp(o.force_B[i] + ff_f[i], s->cp.thrust_max_N);
       c->torque_B[i] = clamp(o.torque_B[i] + ff_t[i], s->cp.torque_max_Nm);
       f_net[i] = c->force_B[i] - ff_f[i]; /* the feed-forward cancels the drives' reaction */
     }

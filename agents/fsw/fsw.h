@@ -290,6 +290,7 @@ typedef struct fsw_state {
   uint32_t port_seq[FSW_MAX_PORTS];
   int station_reached;
   gd_found found;                        /* the booms as found at a resume (gd_resume) */
+  int resume_wait;                       /* resumed latched: no thrust until the estimate is good */
   ctrl_keep_params kp;
   int keep_on;
   double keep_ref[3];                    /* [m] LVLH the structure's COM reference */

@@ -189,6 +189,17 @@ static int resumed(fsw_state *s, const fsw_in *in) {
   return seen;
 }
 
+/* The estimate is good enough to fly a latched cubesat on: the settling
+ * test's bounds on its uncertainty (3-d RMS velocity sigma within
+ * station_tol_mps, position sigma within station_max_sigma_m; guid.h).  A
+ * filter started at a restart from one GNSS fix has a velocity off by
+ * centimetres per second, which the velocity loop would turn into thrust at
+ * the limit, pushing on the latches, for the few ticks it takes to settle. */
+static int estimate_good(const fsw_state *s, const nav_estimate *e) {
+  const double *P = e->P_fused_diag;
+  return sqrt(P[3] + P[4] + P[5]) <= s->gp.station_tol_mps && sqrt(P[0] + P[1] + P[2]) <= s->gp.station_max_sigma_m;
+}
+
 /* After gd_resume, before its actions run: the event that says what was
  * found; each deployed boom's joint chain seeded at its measured joints
  * (an ehs task that has ended as it starts, so the next ehs task on the
@@ -219,6 +230,7 @@ static void resume_setup(fsw_state *s, const fsw_in *in, const nav_estimate *e, 
     t.tol_rad = 0.5 * M_PI / 180.0;
     if (tsk_append(&s->tasks, &t, NULL) < 0) fsw__diag(out, "resume: port %d: the task list refused the seed", q);
   }
+  s->resume_wait = lat[0] != '\0' && !estimate_good(s, e); /* latched: no thrust until it is */
   memcpy(s->transit_goal, e->r, 3 * sizeof(double));
   att_euler_from_quat(e->q, s->transit_goal + 3);
   char d[FSW_TEXT_LEN];
@@ -278,7 +290,12 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     fsw__diag(out, "guidance: %s", gd_strerror(rc));
     return;
   }
-  if (resume) resume_setup(s, in, e, out);
+  if (resume)
+    resume_setup(s, in, e, out);
+  else if (s->resume_wait && estimate_good(s, e)) {
+    s->resume_wait = 0;
+    fsw__event(out, FSW_EV_MODE_CHANGE, "resumed: the estimate settled, thrust on");
+  }
   for (int i = 0; i < go->n_events; i++) {
     const gd_event *ev = &go->events[i];
     /* station counts as reached when guidance passed through it, even when

@@ -993,6 +993,102 @@ static void resume_capture(void) {
   scn_free(&scn);
 }
 
+/* Agent 2's tip of port q in LVLH at `pose`, from its joints in `in`
+ * (the contact point: the box centre plus (x - x_folded / 2) along the
+ * boom, ehs_geom.h). */
+static void chain_tip(const scn_scenario *scn, const ehs_geom *g, const fsw_in *in, const double pose[6], int q,
+                      double tip_L[3]) {
+  double a3[3], a2[3], d[3], C[3], tip_B[3];
+  ehs_axes_B(q, in->ehs_q3_rad[q], in->ehs_q2_rad[q], a3, a2, d);
+  veh_ehs_box_centre(&scn->vehicle, q, C);
+  const double l = ehs_x_of_y(g, in->ehs_y_m[q]) - 0.5 * ehs_x_folded(g);
+  for (int i = 0; i < 3; i++) tip_B[i] = C[i] + l * d[i];
+  att_rotate(in->q_LVLH_B, tip_B, tip_L);
+  for (int i = 0; i < 3; i++) tip_L[i] += pose[i];
+}
+
+/* Restarted while latched on estimated navigation: the filter starts at
+ * the first GNSS fix (its velocity noisy by 5 cm/s) and the star tracker;
+ * while the estimate's velocity sigma (3-d) is above the settling
+ * tolerance (5 mm/s, guid.h station_tol_mps) the cubesat holds, its ports
+ * compliant, but commands no thrust (the velocity loop would turn the
+ * first fix's error into thrust at the limit against the latches); once it
+ * is within, one event says so and the thrust comes back. */
+static void resume_latched_estimated(void) {
+  char *yaml = malloc(strlen(CHAIN) + 16);
+  strcpy(yaml, CHAIN);
+  char *nv = strstr(yaml, "navigation: truth");
+  memcpy(nv, "navigation: estimated", strlen("navigation: estimated"));
+  strcpy(nv + strlen("navigation: estimated"), strstr(CHAIN, "navigation: truth") + strlen("navigation: truth"));
+  scn_scenario scn = parse(yaml);
+  free(yaml);
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 2};
+  const gd_role role = role_of(&scn, 2);
+  fsw_state *s = new_fsw(&p, NULL, 0, &role);
+  static fsw_out out;
+  const double pose[6] = {10.01, 0.0, 0.0, 0.0, 0.0, 0.02};
+  const int dep[3] = {1, 0, 1}, lat[3] = {1, 0, 1};
+  const int64_t K = 10000;
+  uint64_t x = 11;
+  int n_wait = 0, n_on = 0, thrust_after = 0;
+  for (int64_t k = K; k < K + 300; k++) {
+    fsw_in in;
+    chain_sensors(&in, k, pose, &g, dep, lat);
+    { /* the partners in hold, their latched tips where agent 2's are */
+      fsw_peer_status st[2];
+      memset(st, 0, sizeof st);
+      for (int i = 0; i < 2; i++) {
+        st[i].agent = i == 0 ? 1 : 3;
+        st[i].tick = k - 1;
+        st[i].t_ns = (k - 1) * TICK_NS;
+        st[i].mode = FSW_MODE_HOLD;
+        for (int j = 0; j < 12; j++) st[i].P_diag[j] = j < 3 ? 1e-4 : j < 6 ? 1e-6 : 1e-10; /* held, estimated */
+        st[i].r_LVLH[0] = i == 0 ? 0.0 : 20.0;
+        st[i].q_LVLH_B[0] = 1.0;
+        st[i].latched_mask = i == 0 ? 1 : 4;
+        st[i].joined = 1;
+        chain_tip(&scn, &g, &in, pose, i == 0 ? 2 : 0, st[i].tip_LVLH[i == 0 ? 0 : 2]);
+      }
+      const fsw_link link = {k - 1, 2, st};
+      SD_CHECK(fsw_take_link(s, &p, &link) == 1);
+    }
+    in.gyro_valid = 1;
+    in.star_valid = 1;
+    memcpy(in.star_q_LVLH_B, in.q_LVLH_B, sizeof in.star_q_LVLH_B);
+    if (k % 10 == 0) {
+      in.gnss_valid = 1;
+      in.gnss_t_ns = in.t_ns;
+      for (int j = 0; j < 3; j++) {
+        in.gnss_r_LVLH[j] = pose[j] + 0.5 * noise(&x);
+        in.gnss_v_LVLH[j] = 0.1 * noise(&x) + (k == K && j == 2 ? -0.05 : 0.0);
+      }
+    }
+    memset(in.r_LVLH, 0, sizeof in.r_LVLH); /* no truth in estimated navigation */
+    SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+    SD_CHECK(out.status.nav_valid == 1);
+    SD_CHECK(out.status.mode == FSW_MODE_HOLD);
+    SD_CHECK(out.cmd.ehs_braked[0] == 0 && out.cmd.ehs_braked[2] == 0);
+    const double *P = out.status.P_nav_diag;
+    const int coarse = sqrt(P[3] + P[4] + P[5]) > 0.005;
+    n_on += n_text(&out, "resumed: the estimate settled, thrust on");
+    if (n_on == 0) {
+      SD_CHECK(coarse);
+      SD_CHECK(vec_norm(out.cmd.force_B) == 0.0);
+      n_wait++;
+    } else {
+      SD_CHECK(!coarse || k > K + 1); /* turned on at the first tick within the tolerance */
+      thrust_after |= vec_norm(out.cmd.force_B) > 0.0;
+    }
+    for (int i = 0; i < 3; i++) SD_CHECK(fabs(out.cmd.force_B[i]) <= scn.vehicle.thrust_max_N);
+  }
+  SD_CHECK(n_wait >= 1 && n_on == 1 && thrust_after);
+  printf("resumed latched on estimated navigation: %d ticks without thrust\n", n_wait);
+  del_fsw(s);
+  scn_free(&scn);
+}
+
 SD_TEST_MAIN(SD_CASE(latched_hold), SD_CASE(reaction_feedforward), SD_CASE(formation_keeping),
              SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input), SD_CASE(dropped_sample),
-             SD_CASE(resume_latched), SD_CASE(resume_transit), SD_CASE(resume_capture))
+             SD_CASE(resume_latched), SD_CASE(resume_transit), SD_CASE(resume_capture),
+             SD_CASE(resume_latched_estimated))

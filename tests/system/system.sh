@@ -621,6 +621,40 @@ case_fault_hexagon_kill_restart() {
   echo "hexagon kill+restart: digest $da twice, completed $(summary .completed "$WORK/a") at $(summary .ticks "$WORK/a") ticks"
 }
 
+# The hexagon with its root (agent 3 at seed 1: two latches held) killed at
+# 1000 s and restarted 30 s later, twice: the restarted agent rebuilds its
+# role from its latches (docs/guidance.md, "Resuming after a restart") and
+# goes back to holding, no transit; the ring completes with every latch
+# held (no breakaway), each latch's tick-mean load below half the 20 N
+# holding limit, the restarted agent's actuators never saturated; the same
+# digest both times.
+case_fault_hexagon_resume_latched() {
+  with_faults "$SCENARIOS/hexagon-assembly.yaml" "$WORK/f.yaml" \
+    '[{t: 1000, kind: kill, agent: 3, restart_after_s: 30, name: "agent 3 rebooted while latched"}]'
+  local r
+  for r in a b; do
+    run_ok "$WORK/f.yaml" "$WORK/$r"
+    gaps_zero "$WORK/$r"
+    [ "$(summary .formation.complete "$WORK/$r")" = true ] || fail "run $r: formation not complete"
+    [ "$(summary .formation.edges_latched "$WORK/$r")" -eq 6 ] || fail "run $r: latches"
+    [ "$(count_events breakaway "$WORK/$r")" -eq 0 ] || fail "run $r: a breakaway"
+    [ "$(count_events collision "$WORK/$r")" -eq 0 ] || fail "run $r: a collision"
+    [ "$(count_events agent_restarted "$WORK/$r" 3)" -eq 1 ] || fail "run $r: no agent_restarted"
+    grep -q ',mode_change,3,.*resumed at tick 10300 (first sample tick 10300): latched ports 0 2, deployed ports 0 2: hold"$' \
+      "$WORK/$r/telemetry/events.csv" || fail "run $r: agent 3 did not resume in hold"
+    awk -F, '$3 == "mode_change" && $4 == 3 && $1 > 1000 && /-> (transit|approach)$/ { exit 1 }' \
+      "$WORK/$r/telemetry/events.csv" || fail "run $r: the restarted agent flew a transit or an approach"
+    [ "$(jq '.agents[] | select(.id == 3) | .saturated_s' "$WORK/$r/summary.json")" = 0 ] ||
+      fail "run $r: agent 3 saturated"
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "latch_load_N") c = i; next }
+             $c + 0 > m { m = $c + 0 } END { exit !(c && m < 10) }' "$WORK/$r/telemetry/ehs.csv" ||
+      fail "run $r: a latch load at half its holding limit"
+  done
+  local da db; da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
+  [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
+  echo "hexagon resume while latched: digest $da twice, complete at $(summary .formation.complete_at_s "$WORK/a") s, max internal load $(summary .formation.max_internal_load_N "$WORK/a") N"
+}
+
 # A restart that cannot join: the fresh process exits at once; the held
 # tick gives up after startup_s with exit 3 and says which agent.
 case_fault_restart_fails() {
@@ -673,7 +707,7 @@ case_fault_effects() {
   echo "effects: delay, dead thruster, release read back; captures $(count_events capture "$WORK/a")"
 }
 
-declare -A case_timeout_s=([fault_hexagon_kill_restart]=400 [fault_kill_hang_twice]=200 [hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
+declare -A case_timeout_s=([fault_hexagon_kill_restart]=400 [fault_hexagon_resume_latched]=400 [fault_kill_hang_twice]=200 [hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
 if [ "${1:-}" = --list ]; then
   declare -F | awk '$3 ~ /^case_/ { print substr($3, 6) }' |
     while read -r c; do echo "$c ${case_timeout_s[$c]:-120}"; done
