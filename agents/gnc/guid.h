@@ -50,7 +50,8 @@ extern "C" {
   X(GD_OK, 0, "ok")                                                                                \
   X(GD_EINVAL, -1, "invalid argument (null pointer)")                                              \
   X(GD_EPARAMS, -2, "params out of range (settle_s, tolerances, sigma factors and caps, "          \
-                    "capture envelope and margin, approach_s, min_transit_s, max_retries, resume_*)")        \
+                    "capture envelope and margin, approach_s, min_transit_s, max_retries, "        \
+                    "resume_*)")                                                                   \
   X(GD_ETIME, -3, "role times: t0_ns < 0, or undock_ns neither -1 nor >= t0_ns")                   \
   X(GD_ESLOT, -4, "role slot pose not finite")                                                     \
   X(GD_EDIR, -5, "role approach_dir not finite or not a unit vector")                              \
@@ -68,7 +69,7 @@ extern "C" {
                    "not exactly one TREE_CHILD dock (it could never join)")                        \
   X(GD_EMEAS, -15, "meas: r or v not finite, a variance or relative sigma not finite and >= 0, "  \
                    "n_partners out of range, or a port_task code unknown")                         \
-  X(GD_ESTALE, -16, "meas.t_ns not newer than the previous step's")                             \
+  X(GD_ESTALE, -16, "meas.t_ns not newer than the previous step's")                               \
   X(GD_ERESUME, -17, "gd_resume: not the first step, or found joints not finite")
 
 typedef enum gd_err {
@@ -364,7 +365,8 @@ typedef struct gd_found {
  * with an APPROACH action to the slot (the agent starts that goto where
  * the cubesat is).  Else, within approach_m + resume_slot_m of the slot,
  * APPROACH from where it is; else exactly gd_step's start (TRANSIT with
- * the lateness, or IDLE before t0).  Failures start at 0 (the count died
+ * the lateness).  Before the role's t0 it is gd_step's start whatever it
+ * finds (IDLE).  Failures start at 0 (the count died
  * with the process).  Waiting docks then take their turn as in gd_step.
  * 0, or GD_EINVAL, GD_EMEAS, GD_ERESUME (a step was already taken, or a
  * found value not finite) with the state unchanged. */
