@@ -618,7 +618,8 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     if (keep)
       for (int i = 0; i < 3; i++) o.torque_B[i] += keep_t_B[i];
     for (int i = 0; i < 3; i++) {
-      c->force_B[i] = clamp(o.force_B[i] + ff_f[i], s->cp.thrust_max_N);
+      /* resumed latched on a coarse estimate: no thrust (fsw_role.c) */
+      c->force_B[i] = s->resume_wait ? 0.0 : clamp(o.force_B[i] + ff_f[i], s->cp.thrust_max_N);
       c->torque_B[i] = clamp(o.torque_B[i] + ff_t[i], s->cp.torque_max_Nm);
       f_net[i] = c->force_B[i] - ff_f[i]; /* the feed-forward cancels the drives' reaction */
     }
@@ -717,6 +718,7 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *o
     return FSW_EINVAL;
   if (s->stepped && in_raw->tick <= s->last_tick) return FSW_ESTALE;
   if (!in_raw->dropped && (in_raw->n_vision < 0 || in_raw->n_vision > NAV_MAX_VISION)) return FSW_ECOUNT;
+  if (!s->stepped) s->first_tick = in_raw->tick;
   s->stepped = 1;
   s->last_tick = in_raw->tick;
   const scn_agent *me = &p->scn->agents[s->me];
