@@ -168,7 +168,12 @@ void ehs_ctrl_fini(ehs_ctrl_state *s);
  *       F_x = f_pre - c_x xd,     F_y = F_x dx/dy  (virtual work, at the
  *       measured y),  |F_y| <= f_y_max_N  (clamped)
  *     a small preload toward the partner tip ahead of the boom plus damping
- *     on the extension rate (latched: no preload).  Without a magnet in
+ *     on the extension rate; latched, no preload but a spring about the
+ *     extension x_l of the first latched step:
+ *       F_x = -k_x (x - x_l) - c_x xd
+ *     (its force is not cancelled on the bus: it holds the edge's length
+ *     against the buses' position loops, which hold it on their own
+ *     estimates).  Without a magnet in
  *     reach the tip creeps out at f_pre / c_x (1.3 cm/s by default, below
  *     the world's ~5 cm/s latch limit).
  *   J2, J3, impedance about the anchor angles (the joints at the first step
