@@ -706,6 +706,41 @@ static void comp_preload_jacobian(void) {
          -0.02 * 4.966568147779965, -1.1216287643732);
 }
 
+/* Latched: no preload, a spring of k_x = 1 N/m about the extension of the
+ * first latched step, F_x = -k_x (x - x_l) - c_x xd (through eq. 1's
+ * Jacobian); the anchor holds while latched and is taken again after an
+ * unlatch; unlatched, the preload is back. */
+static void comp_hold_spring(void) {
+  ehs_geom g;
+  ehs_ctrl_comp_params p;
+  ehs_ctrl_comp_state st;
+  comp_setup(&g, &p, &st);
+  SD_CHECK(p.k_x_hold_Npm == 1.0);
+  ehs_ctrl_out o;
+  st.latched = 1;
+  ehs_ctrl_meas m = meas_at_x(&g, 4.0, 0.0);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0); /* anchors x_l = 4.0 */
+  SD_CHECK_NEAR(ehs_fx_of_fy(&g, m.y, o.f_y_N), 0.0, 1e-15);
+  const double dx[] = {0.03, -0.05, 0.001};
+  for (size_t i = 0; i < 3; i++) {
+    m = meas_at_x(&g, 4.0 + dx[i], 0.01);
+    SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+    SD_CHECK_NEAR(ehs_fx_of_fy(&g, m.y, o.f_y_N), -1.0 * dx[i] - p.c_x_Nspm * 0.01, 1e-9);
+  }
+  st.latched = 0; /* unlatched: the preload, the hold anchor forgotten */
+  m = meas_at_x(&g, 4.2, 0.0);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK_NEAR(ehs_fx_of_fy(&g, m.y, o.f_y_N), 0.02, 1e-12);
+  st.latched = 1; /* latched again at 4.2: the new anchor */
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK_NEAR(ehs_fx_of_fy(&g, m.y, o.f_y_N), 0.0, 1e-12);
+  m = meas_at_x(&g, 4.1, 0.0);
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, 0.1, &o) == 0);
+  SD_CHECK_NEAR(ehs_fx_of_fy(&g, m.y, o.f_y_N), 0.1, 1e-9);
+  p.k_x_hold_Npm = -1.0;
+  SD_CHECK(ehs_ctrl_comp_params_validate(&p) != 0);
+}
+
 /* Damping opposes the rates, exactly -c_x xd on x (through the Jacobian)
  * and -d_q I qd on J2/J3; the stiffness restores toward the anchor,
  * -wn_q^2 I (q - q_anchor); the drive power of the damping is <= 0. */
@@ -1047,6 +1082,6 @@ SD_TEST_MAIN(SD_CASE(geom_eq1), SD_CASE(geom_inverse), SD_CASE(geom_jacobian),
              SD_CASE(ctrl_deploy_pid), SD_CASE(ctrl_deploy_gain_scheduled),
              SD_CASE(ctrl_deploy_mpc), SD_CASE(ctrl_deploy_mpc_extrapolated),
              SD_CASE(controller_comparison), SD_CASE(mpc_qp_exhaustive),
-             SD_CASE(mpc_constraints_active), SD_CASE(comp_preload_jacobian),
+             SD_CASE(mpc_constraints_active), SD_CASE(comp_preload_jacobian), SD_CASE(comp_hold_spring),
              SD_CASE(comp_damping_stiffness), SD_CASE(comp_limits), SD_CASE(comp_anchor_errors),
              SD_CASE(comp_closed_loop), SD_CASE(comp_magnet_dominates), SD_CASE(comp_magnet_capture))
