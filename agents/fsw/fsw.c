@@ -612,6 +612,13 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     if (!s->transit_on && ref->cur_pose >= 0 && s->tasks.task[ref->cur_pose].kind == TSK_GOTO &&
         s->tasks.task[ref->cur_pose].tol_m > 0.0)
       cp.band_max_m = s->tasks.task[ref->cur_pose].tol_m / (2.0 * sqrt(3.0));
+    /* A transit's end within the cameras' range: the approach that follows
+     * asks its tolerance, and in a ring the neighbours sit at the edge of
+     * the cameras' cones (30.4 deg of 30 from a folded boom), so a bus
+     * wandering through a band sized by the absolute sigmas (~0.2 m) lost
+     * sight of its partner for seconds (vision -> GNSS and back). */
+    if (s->transit_on && s->has_role && s->ns.tier != NAV_TIER_GNSS)
+      cp.band_max_m = fmin(cp.band_max_m, s->gp.station_tol_m / (2.0 * sqrt(3.0)));
     ctrl_out o;
     ctrl_step(&s->cs, &cp, &ref->pose, &m, s->dt_s, &o);
     if (keep) memcpy(o.force_B, keep_f_B, sizeof o.force_B);

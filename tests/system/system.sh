@@ -15,8 +15,8 @@ run_ok() { # run_ok SCENARIO OUT: a spawned run that must succeed
 # The values and the commit that set them: docs/validation.md, "Reference
 # digests".
 declare -A golden_digest=([paper-trajectory]=c74eb5bc8c2c80a5 [paper-ehs-deploy]=d5be1a8277a4259d
-  [dock-pair]=e8eada372d3cf440 [hexagon-assembly]=bedcd1e3d30c95ff [honeycomb-24]=ea6adcde534ce56e
-  [hexagon-assembly-estimated]=c73b6327afeed347)
+  [dock-pair]=82af238db46737de [hexagon-assembly]=38e418a8b12bdf89 [honeycomb-24]=ea6adcde534ce56e
+  [hexagon-assembly-estimated]=7caf08e77697b131)
 expect_digest() { # expect_digest SCENARIO_NAME RUN_DIR
   local d; d=$(summary .state_digest "$2")
   [ "$d" = "${golden_digest[$1]}" ] || fail "$1: state digest $d, expected ${golden_digest[$1]}"
