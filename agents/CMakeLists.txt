@@ -26,7 +26,7 @@ target_link_libraries(sd_nav PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 # on plain structs, no DDS.
 add_library(sd_fsw STATIC fsw/fsw.c fsw/fsw_link.c fsw/fsw_role.c)
 target_include_directories(sd_fsw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fsw)
-target_link_libraries(sd_fsw PUBLIC sd_gnc sd_ehs_ctrl sd_nav sd_transit sd_scenario sd_magnet sd_orbit
+target_link_libraries(sd_fsw PUBLIC sd_gnc sd_ehs_ctrl sd_nav sd_transit sd_scenario sd_magnet sd_orbit sd_sensors
   sd_vehicle sd_math)
 
 # The agent's one codec (acodec.h): wire samples and codes <-> the modules.

@@ -10,6 +10,7 @@
 #include "formest.h"
 #include "fsw_priv.h"
 #include "orbit.h"
+#include "sensors.h"
 #include "vec.h"
 #include "vehicle.h"
 
@@ -142,6 +143,18 @@ static int setup_control(fsw_state *s, const fsw_params *p) {
     memcpy(s->np.prior.v, me->velocity, sizeof s->np.prior.v);
     att_quat_from_euler(me->pose + 3, s->np.prior.q);
     s->np.prior.t_ns = 0;
+  }
+  if (estimated) {
+    /* fault detection's dropout tests at the rates this scenario's sensors
+     * give (3.5 fix periods of GNSS, 7.5 of the star tracker: the defaults
+     * at 1 Hz and 5 Hz); a disabled sensor is never expected */
+    sens_params sp;
+    sens_default_params(&sp);
+    for (size_t k = 0; k < scn->n_sensor_keys; k++) /* checked at load */
+      (void)sens_param_set(&sp, scn->sensor_keys[k].name, scn->sensor_keys[k].value);
+    s->np.fdi_gnss.max_gap_s = sp.gnss.enabled ? 3.5 * fmax(sp.gnss.period_s, s->dt_s) : INFINITY;
+    s->np.fdi_star.max_gap_s = sp.star.enabled ? 7.5 * fmax(sp.star.period_s, s->dt_s) : INFINITY;
+    if (!sp.vision.enabled) s->np.fdi_vision.max_gap_s = INFINITY;
   }
   if (nav_init(&s->ns, &s->np) < 0) return fail(s, FSW_ESETUP, "navigation: bad parameters");
   /* formation role: the transit planner and the keeping law */
@@ -326,6 +339,7 @@ static void nav_input(fsw_state *s, const fsw_params *p, const fsw_in *in, nav_s
   memset(ns, 0, sizeof *ns);
   ns->t_ns = in->t_ns;
   ns->valid = 1;
+  ns->dropped = in->dropped != 0;
   memcpy(ns->r, in->r_LVLH, sizeof ns->r);
   memcpy(ns->v, in->v_LVLH, sizeof ns->v);
   memcpy(ns->q, in->q_LVLH_B, sizeof ns->q);
@@ -450,9 +464,11 @@ static void wheel_watch(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw
 /* Each EHS port's joint command; the drives' reactions on the bus
  * (-tau2 a2, -tau3 a3, -F_x d at C) summed into ff_f [N] and ff_t [N m]
  * for the bus controller to cancel, as commanded (the world applies them
- * saturated and with friction: the feedback takes the rest). */
+ * saturated and with friction: the feedback takes the rest); a latched
+ * port's extension force, not cancelled, into hold_f [N] (F_x d: the bus
+ * feels -hold_f, which navigation's thrust acceleration takes in). */
 static void joint_control(fsw_state *s, const scn_agent *me, const fsw_in *in, const tsk_refs *ref, int keep,
-                          double ff_f[3], double ff_t[3], fsw_command *c) {
+                          double ff_f[3], double ff_t[3], double hold_f[3], fsw_command *c) {
   for (int q = 0; q < s->n_ports && !me->free_drift; q++) {
     if (ref->port_mode[q] == TSK_PORT_BRAKED) continue; /* no task, or released: braked */
     if (keep && ref->port_mode[q] == TSK_PORT_HOLD) continue; /* the structure kept rigid */
@@ -473,8 +489,11 @@ static void joint_control(fsw_state *s, const scn_agent *me, const fsw_in *in, c
     ehs_axes_B(q, jm.q3, jm.q2, a3, a2, d);
     /* latched, the extension's force acts between this bus and the
      * structure and holds the edge's length: not cancelled */
-    const double f_x = ref->port_mode[q] == TSK_PORT_HOLD ? 0.0 : ehs_fx_of_fy(&s->geom, jm.y, jo.f_y_N);
-    double fd[3] = {f_x * d[0], f_x * d[1], f_x * d[2]}, m_f[3];
+    const int held = ref->port_mode[q] == TSK_PORT_HOLD;
+    const double f_x = ehs_fx_of_fy(&s->geom, jm.y, jo.f_y_N);
+    for (int i = 0; i < 3; i++) hold_f[i] += held ? f_x * d[i] : 0.0;
+    const double f_ff = held ? 0.0 : f_x;
+    double fd[3] = {f_ff * d[0], f_ff * d[1], f_ff * d[2]}, m_f[3];
     vec_cross(s->arm_B[q], fd, m_f); /* the reaction -F_x d acts at C, not at the COM */
     for (int i = 0; i < 3; i++) {
       ff_t[i] += jo.tau2_Nm * a2[i] + jo.tau3_Nm * a3[i] + m_f[i];
@@ -583,8 +602,8 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   port_modes(s, me, ref, out);
   double keep_f_B[3], keep_t_B[3] = {0, 0, 0};
   const int keep = keeping(s, p, in, e, ref, keep_f_B, keep_t_B, out);
-  double ff_f[3] = {0, 0, 0}, ff_t[3] = {0, 0, 0};
-  joint_control(s, me, in, ref, keep, ff_f, ff_t, c);
+  double ff_f[3] = {0, 0, 0}, ff_t[3] = {0, 0, 0}, hold_f[3] = {0, 0, 0};
+  joint_control(s, me, in, ref, keep, ff_f, ff_t, hold_f, c);
   latched_hold(s, e, ref);
   double f_net[3] = {0, 0, 0};
   if (!me->free_drift && !me->bus_passive) {
@@ -628,7 +647,9 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
       /* resumed latched on a coarse estimate: no thrust (fsw_role.c) */
       c->force_B[i] = s->resume_wait ? 0.0 : clamp(o.force_B[i] + ff_f[i], s->cp.thrust_max_N);
       c->torque_B[i] = clamp(o.torque_B[i] + ff_t[i], s->cp.torque_max_Nm);
-      f_net[i] = c->force_B[i] - ff_f[i]; /* the feed-forward cancels the drives' reaction */
+      /* the feed-forward cancels the drives' reaction; a latched
+       * extension's is not cancelled and acts on the bus */
+      f_net[i] = c->force_B[i] - ff_f[i] - hold_f[i];
     }
   }
   s->cmd_hist[in->tick % 4].tick = in->tick;

@@ -1,6 +1,7 @@
 /* fsw_link.c — the partners' statuses (fsw.h): every Link's statuses into
  * a ring of the last FSW_STATUS_RING ticks per partner, and what navigation
  * and guidance take from them at a tick. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -140,6 +141,12 @@ int fsw__members_at(const fsw_state *s, const fsw_params *p, int64_t t, double (
         if (s->partners[j].id == p->scn->agents[i].id && s->partners[j].alive) m = ring_get(&s->partners[j], t);
     }
     if (m == NULL || m->tick != t || !m->nav_ok) return -1;
+    /* a non-finite wheel or attitude (a broken broadcast, a bad tachometer)
+     * is a member missing this tick: no dumping, rather than NaN torques */
+    for (int k = 0; k < 3; k++)
+      if (!isfinite(m->h_B[k]) || !isfinite(m->r[k])) return -1;
+    for (int k = 0; k < 4; k++)
+      if (!isfinite(m->q[k])) return -1;
     double h_L[3];
     att_rotate(m->q, m->h_B, h_L);
     if (i == s->me) memcpy(h_mine_L, h_L, 3 * sizeof *h_L);

@@ -182,6 +182,8 @@ int fdi_step(fdi_chan *c, const fdi_params *p, const fdi_in *in, fdi_out *out, i
     c->started = 1;
     c->last_fix_ns = t_ns;
   }
+  if (!in->have_fix && in->paused && t_ns > c->t_ns && c->t_ns > 0)
+    c->last_fix_ns += t_ns - c->t_ns; /* the lost step does not count toward a gap */
   c->t_ns = t_ns;
   const int N = p->window_n;
   if (!in->have_fix) {

@@ -128,6 +128,9 @@ typedef struct fdi_in {
   int expected;        /* 1: a fix is expected by now (the dropout clock counts) */
   const double *y;     /* [dof] innovation z - h(x) (the sensor's units) */
   const double *S;     /* [dof x dof] row-major, its covariance H P H' + R */
+  int paused;          /* 1 (with have_fix 0): the step's fix is known lost on the way (a
+                         dropped sample), not missed by the sensor: the dropout clock
+                         does not run over it */
 } fdi_in;
 
 typedef struct fdi_out {

@@ -432,11 +432,12 @@ static void att_vision_jac(const double q_LB[4], const double u_B[3], double J[3
  * the fix may be fused: admitted, or the channel could not test it (a
  * covariance the test refuses never blocks navigation). */
 static int fdi_run(fdi_chan *c, const fdi_params *fp, int dof, int have_fix, int expected, const double *y,
-                   const double *S, int64_t t_ns, nav_sensor sensor, int32_t partner, nav_estimate *out) {
-  if (c->dof != dof && fdi_init(c, fp, dof) != FDI_OK) return 1;
-  const fdi_in fi = {have_fix, expected, y, S};
+                   const double *S, int64_t t_ns, nav_sensor sensor, int32_t partner, int paused,
+                   nav_estimate *out) {
+  if (c->dof != dof && fdi_init(c, fp, dof) != FDI_OK) return !c->isolated;
+  const fdi_in fi = {have_fix, expected, y, S, paused};
   fdi_out fo;
-  if (fdi_step(c, fp, &fi, &fo, t_ns) != FDI_OK) return 1;
+  if (fdi_step(c, fp, &fi, &fo, t_ns) != FDI_OK) return !c->isolated; /* untested: isolation stands */
   if (fo.event != FDI_EV_NONE) {
     if (out->n_fdi < NAV_MAX_FDI_EVENTS) {
       nav_fdi_event *ev = &out->fdi[out->n_fdi++];
@@ -560,7 +561,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
         double y[6], S[36];
         if (ekf_innov_gnss(&f, &p->ekf, in->gnss_r, p->ekf.sigma_gnss_r_m, gnss_v, p->ekf.sigma_gnss_v_mps, y, S) ==
             EKF_OK)
-          fuse = fdi_run(&fd->gnss, &p->fdi_gnss, gnss_v != NULL ? 6 : 3, 1, 1, y, S, in->t_ns, NAV_SENSOR_GNSS, 0, out);
+          fuse = fdi_run(&fd->gnss, &p->fdi_gnss, gnss_v != NULL ? 6 : 3, 1, 1, y, S, in->t_ns, NAV_SENSOR_GNSS, 0, 0, out);
       }
       rc = fuse ? ekf_update_gnss(&f, &p->ekf, in->gnss_r, p->ekf.sigma_gnss_r_m, gnss_v, p->ekf.sigma_gnss_v_mps)
                 : EKF_OK;
@@ -587,13 +588,13 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
   }
   if (p->fdi_enable && !gnss_fix && !from_sensors)
     (void)fdi_run(&fd->gnss, &p->fdi_gnss, p->use_gnss_velocity ? 6 : 3, 0, 1, NULL, NULL, in->t_ns,
-                  NAV_SENSOR_GNSS, 0, out);
+                  NAV_SENSOR_GNSS, 0, in->dropped, out);
   if (in->star_valid && !from_sensors) {
     int fuse = 1;
     if (p->fdi_enable) {
       double y[3], S[9];
       if (ekf_innov_star(&f, &p->ekf, in->star_q, p->ekf.sigma_star_rad, y, S) == EKF_OK)
-        fuse = fdi_run(&fd->star, &p->fdi_star, 3, 1, 1, y, S, in->t_ns, NAV_SENSOR_STAR, 0, out);
+        fuse = fdi_run(&fd->star, &p->fdi_star, 3, 1, 1, y, S, in->t_ns, NAV_SENSOR_STAR, 0, 0, out);
     }
     rc = fuse ? ekf_update_star(&f, &p->ekf, in->star_q, p->ekf.sigma_star_rad) : EKF_OK;
     count_update(s, out, rc);
@@ -610,7 +611,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
       fdi_clear_window(&fd->star); /* its innovations were against the attitude replaced */
     }
   } else if (p->fdi_enable && !from_sensors) {
-    (void)fdi_run(&fd->star, &p->fdi_star, 3, 0, 1, NULL, NULL, in->t_ns, NAV_SENSOR_STAR, 0, out);
+    (void)fdi_run(&fd->star, &p->fdi_star, 3, 0, 1, NULL, NULL, in->t_ns, NAV_SENSOR_STAR, 0, in->dropped, out);
   }
   /* the own-sensor estimate (what the cubesat broadcasts) */
   ekf_estimate e;
@@ -724,7 +725,7 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
           have = 1;
         }
         if (!fdi_run(vc, &p->fdi_vision, 3, 1, 1, have ? y : NULL, have ? S : NULL, in->t_ns, NAV_SENSOR_VISION,
-                     b->id, out)) {
+                     b->id, 0, out)) {
           out->n_vision_isolated++;
           continue;
         }
@@ -747,7 +748,8 @@ static int step_estimated(nav_state *s, const nav_params *p, const nav_sample *i
       const int expected = docking && vc->n_fix > 0 &&
                            1e-9 * (double)(in->t_ns - vc->last_fix_ns) <= p->fdi_vision_expect_s &&
                            dist3(bp, e.r_L) <= p->ekf.tier.vision_in_m;
-      (void)fdi_run(vc, &p->fdi_vision, 3, 0, expected, NULL, NULL, in->t_ns, NAV_SENSOR_VISION, b->id, out);
+      (void)fdi_run(vc, &p->fdi_vision, 3, 0, expected, NULL, NULL, in->t_ns, NAV_SENSOR_VISION, b->id, in->dropped,
+                    out);
     }
     if (rl->id != b->id) continue; /* not running */
     /* where the partner's own estimate and the relative filter put us */

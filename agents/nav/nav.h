@@ -218,6 +218,8 @@ typedef struct nav_partner {
 typedef struct nav_sample {
   int64_t t_ns;    /* [ns of sim time] when the sample was taken */
   int valid;       /* 1 when the sample exists, else 0 */
+  int dropped;     /* 1: the sample was lost on the way and this is the last one held
+                      (no measurement in it): fault detection counts no missed fix */
   /* NAV_TRUTH: truth (ignored by NAV_ESTIMATED) */
   double r[3];     /* [m] position of the bus frame origin, LVLH */
   double v[3];     /* [m/s] d/dt of r relative to LVLH, LVLH axes */

@@ -32,7 +32,7 @@ static int step_fix(fdi_chan *c, const fdi_params *p, const double *y, double s2
   double S[FDI_MAX_DOF * FDI_MAX_DOF];
   memset(S, 0, sizeof S);
   for (int i = 0; i < c->dof; i++) S[i * c->dof + i] = s2;
-  const fdi_in in = {1, 1, y, S};
+  const fdi_in in = {1, 1, y, S, 0};
   return fdi_step(c, p, &in, o, t);
 }
 
@@ -77,7 +77,7 @@ static void fdi_args(void) {
   fdi_out o;
   const double y[3] = {0.1, 0.2, 0.3};
   const double Sbad[9] = {1, 0, 0, 0, -1, 0, 0, 0, 1}; /* not positive definite */
-  const fdi_in in = {1, 1, y, Sbad};
+  const fdi_in in = {1, 1, y, Sbad, 0};
   SD_CHECK(fdi_step(&c, &p, &in, &o, 0) == FDI_ECOV);
   SD_CHECK(c.n_fix == 0 && !c.started); /* untouched */
   const double yn[3] = {NAN, 0, 0};
@@ -95,7 +95,7 @@ static void fdi_nis_correlated(void) {
   SD_CHECK(fdi_init(&c, &p, 2) == FDI_OK);
   const double S[4] = {4.0, 1.0, 1.0, 2.0}; /* det 7, inverse (1/7) [2 -1; -1 4] */
   const double y[2] = {1.0, 2.0};
-  const fdi_in in = {1, 1, y, S};
+  const fdi_in in = {1, 1, y, S, 0};
   fdi_out o;
   SD_CHECK(fdi_step(&c, &p, &in, &o, 0) == FDI_OK);
   SD_CHECK_NEAR(o.nis, (2.0 * 1 - 2.0 * 1 * 2 + 4.0 * 4) / 7.0, 1e-12);
@@ -114,7 +114,7 @@ static void fdi_nis_correlated(void) {
     else x[col] = d / det;
   }
   SD_CHECK(fdi_init(&c, &p, 3) == FDI_OK);
-  const fdi_in in3 = {1, 1, y3, S3};
+  const fdi_in in3 = {1, 1, y3, S3, 0};
   SD_CHECK(fdi_step(&c, &p, &in3, &o, 0) == FDI_OK);
   SD_CHECK_NEAR(o.nis, y3[0] * x[0] + y3[1] * x[1] + y3[2] * x[2], 1e-12);
 }
@@ -264,7 +264,7 @@ static void fdi_dropout_bound(void) {
   SD_CHECK(!c.isolated);
   const int64_t t_last = 10 * SEC, tick = SEC / 10;
   /* not expected: no alarm however long */
-  fdi_in none = {0, 0, NULL, NULL};
+  fdi_in none = {0, 0, NULL, NULL, 0};
   for (int64_t t = t_last + tick; t <= t_last + 20 * SEC; t += tick) {
     SD_CHECK(fdi_step(&c, &p, &none, &o, t) == FDI_OK);
     SD_CHECK(o.event == FDI_EV_NONE);
@@ -328,7 +328,7 @@ static void fdi_false_alarm_rate(void) {
           y[i] = 0.0;
           for (int m = 0; m <= i; m++) y[i] += L[i][m] * w[m];
         }
-        const fdi_in in = {1, 1, y, S};
+        const fdi_in in = {1, 1, y, S, 0};
         fdi_out o;
         SD_CHECK(fdi_step(&c, &p, &in, &o, n * SEC) == FDI_OK);
         if (o.event == FDI_EV_DETECTED) alarms++;
@@ -383,7 +383,7 @@ static void fdi_isolate_readmit(void) {
   step_fix(&c, &p, ok, 1.0, &o, t += SEC);
   SD_CHECK(o.fuse == 1);
   /* after a dropout the fixes come back consistent: re-admitted after N */
-  fdi_in none = {0, 1, NULL, NULL};
+  fdi_in none = {0, 1, NULL, NULL, 0};
   int det = 0;
   for (int k = 0; k < 100 && !det; k++) {
     fdi_step(&c, &p, &none, &o, t += SEC / 10);
@@ -396,6 +396,36 @@ static void fdi_isolate_readmit(void) {
     if (o.event == FDI_EV_READMITTED) back = k;
   }
   SD_CHECK(back == N);
+}
+
+/* Lost samples (a drop fault) pause the dropout clock: 1 Hz fixes, then
+ * 3 s of steps at 10 Hz whose samples were lost (paused) and 3 s of steps
+ * without a fix (missed): no detection with max_gap 3.5 s; the same 6 s
+ * all missed is a dropout, detected within a step of max_gap. */
+static void fdi_dropout_paused(void) {
+  fdi_params p;
+  fdi_params_default(&p);
+  p.max_gap_s = 3.5;
+  const double ok[3] = {0.1, -0.2, 0.3};
+  for (int lost = 1; lost >= 0; lost--) {
+    fdi_chan c;
+    fdi_init(&c, &p, 3);
+    fdi_out o;
+    int64_t t = 0;
+    for (int k = 0; k < 5; k++) step_fix(&c, &p, ok, 1.0, &o, t += SEC);
+    const int64_t t_fix = t;
+    double det_s = -1.0;
+    for (int k = 1; k <= 60 && det_s < 0.0; k++) {
+      const fdi_in none = {0, 1, NULL, NULL, lost && k <= 30};
+      fdi_step(&c, &p, &none, &o, t += SEC / 10);
+      if (o.event == FDI_EV_DETECTED) det_s = 1e-9 * (double)(t - t_fix);
+    }
+    if (lost) {
+      SD_CHECK(det_s < 0.0 && c.n_detected == 0);
+    } else {
+      SD_CHECK(det_s > 3.5 && det_s <= 3.6 && c.cause == FDI_CAUSE_DROPOUT);
+    }
+  }
 }
 
 /* The cap: a fix enters the sum as min(e, nis_cap); a window of refusals
@@ -444,7 +474,7 @@ static void fdi_no_isolate(void) {
     n_det += o.event == FDI_EV_DETECTED;
   }
   SD_CHECK(n_det == 3 && c.n_detected == 3); /* each fix alone beyond q(3) */
-  fdi_in none = {0, 1, NULL, NULL};
+  fdi_in none = {0, 1, NULL, NULL, 0};
   n_det = 0;
   for (int64_t t = 4 * SEC; t <= 4 * SEC + 10 * SEC; t += SEC / 10) {
     fdi_step(&c, &p, &none, &o, t);
@@ -457,4 +487,4 @@ static void fdi_no_isolate(void) {
 SD_TEST_MAIN(SD_CASE(fdi_quantile_table), SD_CASE(fdi_args), SD_CASE(fdi_nis_correlated), SD_CASE(fdi_bias_bound),
              SD_CASE(fdi_bias_noisy), SD_CASE(fdi_stuck_bound), SD_CASE(fdi_noise_bound),
              SD_CASE(fdi_dropout_bound), SD_CASE(fdi_false_alarm_rate), SD_CASE(fdi_isolate_readmit),
-             SD_CASE(fdi_cap), SD_CASE(fdi_no_isolate))
+             SD_CASE(fdi_cap), SD_CASE(fdi_no_isolate), SD_CASE(fdi_dropout_paused))
