@@ -1152,13 +1152,14 @@ static void resume_latched_estimated(void) {
     SD_CHECK(out.cmd.ehs_braked[0] == 0 && out.cmd.ehs_braked[2] == 0);
     const double *P = out.status.P_nav_diag;
     const int coarse = sqrt(P[3] + P[4] + P[5]) > 0.005;
-    n_on += n_text(&out, "resumed: the estimate settled, thrust on");
+    const int on_now = n_text(&out, "resumed: the estimate settled, thrust on");
+    n_on += on_now;
     if (n_on == 0) {
       SD_CHECK(coarse);
       SD_CHECK(vec_norm(out.cmd.force_B) == 0.0);
       n_wait++;
     } else {
-      SD_CHECK(!coarse || k > K + 1); /* turned on at the first tick within the tolerance */
+      if (on_now) SD_CHECK(!coarse); /* turned on at the first tick within the tolerance */
       thrust_after |= vec_norm(out.cmd.force_B) > 0.0;
     }
     for (int i = 0; i < 3; i++) SD_CHECK(fabs(out.cmd.force_B[i]) <= scn.vehicle.thrust_max_N);
