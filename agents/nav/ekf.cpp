@@ -638,43 +638,60 @@ int ekf_propagate(ekf_state *s, const ekf_params *p, const double w_meas_B[3],
   }
 }
 
-int ekf_update_gnss(ekf_state *s, const ekf_params *p, const double r_L[3], double sigma_r_m,
-                    const double *v_L, double sigma_v_mps) {
-  try {
-    NoMallocScope guard;
-    if (!live(s) || p == nullptr || r_L == nullptr) return EKF_EINVAL;
-    if (ekf_params_check(p) != 0) return EKF_EPARAMS;
-    if (!fin3(r_L) || std::isnan(sigma_r_m) || (v_L != nullptr && (!fin3(v_L) || std::isnan(sigma_v_mps))))
-      return EKF_ENONFINITE;
-    if (!sigma_ok(sigma_r_m) || (v_L != nullptr && !sigma_ok(sigma_v_mps))) return EKF_ESIGMA;
-    if (v_L == nullptr) {
-      Vec3 y(r_L[0] - s->r_L[0], r_L[1] - s->r_L[1], r_L[2] - s->r_L[2]);
-      Mat3x12 H = Mat3x12::Zero();
-      H.block<3, 3>(0, 0) = Mat3::Identity();
-      const Mat3 R = sigma_r_m * sigma_r_m * Mat3::Identity();
-      return update_impl<3>(s, p, EKF_MEAS_GNSS, y, H, R);
-    }
-    Eigen::Matrix<double, 6, 1> y;
-    y << r_L[0] - s->r_L[0], r_L[1] - s->r_L[1], r_L[2] - s->r_L[2], v_L[0] - s->v_L[0],
-        v_L[1] - s->v_L[1], v_L[2] - s->v_L[2];
-    Eigen::Matrix<double, 6, 12> H = Eigen::Matrix<double, 6, 12>::Zero();
-    H.block<6, 6>(0, 0) = Mat6::Identity();
-    Mat6 R = Mat6::Zero();
-    R.block<3, 3>(0, 0) = sigma_r_m * sigma_r_m * Mat3::Identity();
-    R.block<3, 3>(3, 3) = sigma_v_mps * sigma_v_mps * Mat3::Identity();
-    return update_impl<6>(s, p, EKF_MEAS_GNSS, y, H, R);
-  } catch (...) {
-    return EKF_EINTERNAL;
+}  // extern "C"
+namespace {
+// The measurement models, one place for the filter's update and the fault
+// test's innovation: checks the arguments, builds y = z - h(x), H and R,
+// and hands them to f(y, H, R).
+template <class F>
+int gnss_model(const ekf_state *s, const ekf_params *p, const double r_L[3], double sigma_r_m, const double *v_L,
+               double sigma_v_mps, F &&f) {
+  if (!live(s) || p == nullptr || r_L == nullptr) return EKF_EINVAL;
+  if (ekf_params_check(p) != 0) return EKF_EPARAMS;
+  if (!fin3(r_L) || std::isnan(sigma_r_m) || (v_L != nullptr && (!fin3(v_L) || std::isnan(sigma_v_mps))))
+    return EKF_ENONFINITE;
+  if (!sigma_ok(sigma_r_m) || (v_L != nullptr && !sigma_ok(sigma_v_mps))) return EKF_ESIGMA;
+  if (v_L == nullptr) {
+    const Vec3 y(r_L[0] - s->r_L[0], r_L[1] - s->r_L[1], r_L[2] - s->r_L[2]);
+    Mat3x12 H = Mat3x12::Zero();
+    H.block<3, 3>(0, 0) = Mat3::Identity();
+    const Mat3 R = sigma_r_m * sigma_r_m * Mat3::Identity();
+    return f(y, H, R);
   }
+  Eigen::Matrix<double, 6, 1> y;
+  y << r_L[0] - s->r_L[0], r_L[1] - s->r_L[1], r_L[2] - s->r_L[2], v_L[0] - s->v_L[0], v_L[1] - s->v_L[1],
+      v_L[2] - s->v_L[2];
+  Eigen::Matrix<double, 6, 12> H = Eigen::Matrix<double, 6, 12>::Zero();
+  H.block<6, 6>(0, 0) = Mat6::Identity();
+  Mat6 R = Mat6::Zero();
+  R.block<3, 3>(0, 0) = sigma_r_m * sigma_r_m * Mat3::Identity();
+  R.block<3, 3>(3, 3) = sigma_v_mps * sigma_v_mps * Mat3::Identity();
+  return f(y, H, R);
+}
+
+// y = Log(q_hat^-1 (x) q_meas) = dtheta + nu (shortest arc).
+template <class F>
+int star_model(const ekf_state *s, const ekf_params *p, const double q_LB[4], double sigma_rad, F &&f) {
+  const int bad = attitude_args(s, p, q_LB, sigma_rad);
+  if (bad != EKF_OK) return bad;
+  double qm[4] = {q_LB[0], q_LB[1], q_LB[2], q_LB[3]};
+  att_quat_normalize(qm);
+  double qc[4], dq[4], rv[3];
+  att_quat_conj(s->q_LB, qc);
+  att_quat_mul(qc, qm, dq);
+  att_rotvec_from_quat(dq, rv);
+  const Vec3 y(rv[0], rv[1], rv[2]);
+  Mat3x12 H = Mat3x12::Zero();
+  H.block<3, 3>(0, 6) = Mat3::Identity();
+  const Mat3 R = sigma_rad * sigma_rad * Mat3::Identity();
+  return f(y, H, R);
 }
 
 // The innovation y and its covariance S = H P H' + R of a measurement,
 // the state untouched (ekf_innov_gnss, ekf_innov_star).
-}  // extern "C"
-namespace {
 template <int M>
-void innov_impl(const ekf_state *s, const Eigen::Matrix<double, M, 1> &y, const Eigen::Matrix<double, M, 12> &H,
-                const Eigen::Matrix<double, M, M> &R, double *y_out, double *S_out) {
+int innov_impl(const ekf_state *s, const Eigen::Matrix<double, M, 1> &y, const Eigen::Matrix<double, M, 12> &H,
+               const Eigen::Matrix<double, M, M> &R, double *y_out, double *S_out) {
   const Mat12 P = Eigen::Map<const RMat12>(s->P);
   Eigen::Matrix<double, M, M> S = H * P * H.transpose() + R;
   S = (0.5 * (S + S.transpose())).eval();
@@ -682,37 +699,30 @@ void innov_impl(const ekf_state *s, const Eigen::Matrix<double, M, 1> &y, const 
     y_out[i] = y(i);
     for (int j = 0; j < M; j++) S_out[i * M + j] = S(i, j);
   }
+  return EKF_OK;
 }
 }  // namespace
 extern "C" {
+
+int ekf_update_gnss(ekf_state *s, const ekf_params *p, const double r_L[3], double sigma_r_m,
+                    const double *v_L, double sigma_v_mps) {
+  try {
+    NoMallocScope guard;
+    return gnss_model(s, p, r_L, sigma_r_m, v_L, sigma_v_mps, [&](const auto &y, const auto &H, const auto &R) {
+      return update_impl(s, p, EKF_MEAS_GNSS, y, H, R);
+    });
+  } catch (...) {
+    return EKF_EINTERNAL;
+  }
+}
 
 int ekf_innov_gnss(const ekf_state *s, const ekf_params *p, const double r_L[3], double sigma_r_m,
                    const double *v_L, double sigma_v_mps, double *y, double *S) {
   try {
     NoMallocScope guard;
-    if (!live(s) || p == nullptr || r_L == nullptr || y == nullptr || S == nullptr) return EKF_EINVAL;
-    if (ekf_params_check(p) != 0) return EKF_EPARAMS;
-    if (!fin3(r_L) || std::isnan(sigma_r_m) || (v_L != nullptr && (!fin3(v_L) || std::isnan(sigma_v_mps))))
-      return EKF_ENONFINITE;
-    if (!sigma_ok(sigma_r_m) || (v_L != nullptr && !sigma_ok(sigma_v_mps))) return EKF_ESIGMA;
-    if (v_L == nullptr) {
-      Vec3 yy(r_L[0] - s->r_L[0], r_L[1] - s->r_L[1], r_L[2] - s->r_L[2]);
-      Mat3x12 H = Mat3x12::Zero();
-      H.block<3, 3>(0, 0) = Mat3::Identity();
-      const Mat3 R = sigma_r_m * sigma_r_m * Mat3::Identity();
-      innov_impl<3>(s, yy, H, R, y, S);
-      return EKF_OK;
-    }
-    Eigen::Matrix<double, 6, 1> yy;
-    yy << r_L[0] - s->r_L[0], r_L[1] - s->r_L[1], r_L[2] - s->r_L[2], v_L[0] - s->v_L[0], v_L[1] - s->v_L[1],
-        v_L[2] - s->v_L[2];
-    Eigen::Matrix<double, 6, 12> H = Eigen::Matrix<double, 6, 12>::Zero();
-    H.block<6, 6>(0, 0) = Mat6::Identity();
-    Mat6 R = Mat6::Zero();
-    R.block<3, 3>(0, 0) = sigma_r_m * sigma_r_m * Mat3::Identity();
-    R.block<3, 3>(3, 3) = sigma_v_mps * sigma_v_mps * Mat3::Identity();
-    innov_impl<6>(s, yy, H, R, y, S);
-    return EKF_OK;
+    if (y == nullptr || S == nullptr) return EKF_EINVAL;
+    return gnss_model(s, p, r_L, sigma_r_m, v_L, sigma_v_mps,
+                      [&](const auto &yy, const auto &H, const auto &R) { return innov_impl(s, yy, H, R, y, S); });
   } catch (...) {
     return EKF_EINTERNAL;
   }
@@ -723,20 +733,8 @@ int ekf_innov_star(const ekf_state *s, const ekf_params *p, const double q_LB[4]
   try {
     NoMallocScope guard;
     if (y == nullptr || S == nullptr) return EKF_EINVAL;
-    const int bad = attitude_args(s, p, q_LB, sigma_rad);
-    if (bad != EKF_OK) return bad;
-    double qm[4] = {q_LB[0], q_LB[1], q_LB[2], q_LB[3]};
-    att_quat_normalize(qm);
-    double qc[4], dq[4], rv[3];
-    att_quat_conj(s->q_LB, qc);
-    att_quat_mul(qc, qm, dq);
-    att_rotvec_from_quat(dq, rv);
-    const Vec3 yy(rv[0], rv[1], rv[2]);
-    Mat3x12 H = Mat3x12::Zero();
-    H.block<3, 3>(0, 6) = Mat3::Identity();
-    const Mat3 R = sigma_rad * sigma_rad * Mat3::Identity();
-    innov_impl<3>(s, yy, H, R, y, S);
-    return EKF_OK;
+    return star_model(s, p, q_LB, sigma_rad,
+                      [&](const auto &yy, const auto &H, const auto &R) { return innov_impl(s, yy, H, R, y, S); });
   } catch (...) {
     return EKF_EINTERNAL;
   }
@@ -745,20 +743,9 @@ int ekf_innov_star(const ekf_state *s, const ekf_params *p, const double q_LB[4]
 int ekf_update_star(ekf_state *s, const ekf_params *p, const double q_LB[4], double sigma_rad) {
   try {
     NoMallocScope guard;
-    const int bad = attitude_args(s, p, q_LB, sigma_rad);
-    if (bad != EKF_OK) return bad;
-    double qm[4] = {q_LB[0], q_LB[1], q_LB[2], q_LB[3]};
-    att_quat_normalize(qm);
-    // y = Log(q_hat^-1 (x) q_meas) = dtheta + nu (shortest arc).
-    double qc[4], dq[4], rv[3];
-    att_quat_conj(s->q_LB, qc);
-    att_quat_mul(qc, qm, dq);
-    att_rotvec_from_quat(dq, rv);
-    const Vec3 y(rv[0], rv[1], rv[2]);
-    Mat3x12 H = Mat3x12::Zero();
-    H.block<3, 3>(0, 6) = Mat3::Identity();
-    const Mat3 R = sigma_rad * sigma_rad * Mat3::Identity();
-    return update_impl<3>(s, p, EKF_MEAS_STAR, y, H, R);
+    return star_model(s, p, q_LB, sigma_rad, [&](const auto &y, const auto &H, const auto &R) {
+      return update_impl(s, p, EKF_MEAS_STAR, y, H, R);
+    });
   } catch (...) {
     return EKF_EINTERNAL;
   }
