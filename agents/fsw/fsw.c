@@ -467,8 +467,19 @@ static void wheel_watch(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw
  * saturated and with friction: the feedback takes the rest); a latched
  * port's extension force, not cancelled, into hold_f [N] (F_x d: the bus
  * feels -hold_f, which navigation's thrust acceleration takes in). */
-static void joint_control(fsw_state *s, const scn_agent *me, const fsw_in *in, const tsk_refs *ref, int keep,
+/* The extension at which port q's boom meets its formation partner's (a
+ * role's dock: its deployment target plus the standoff the capture
+ * closes), NAN when no dock of the role is on q (scripted EHS tasks: the
+ * hold stays at the latch's extension). */
+static double meeting_extension(const fsw_state *s, const scn_scenario *scn, int q) {
+  for (int d = 0; s->has_role && d < s->role.n_docks; d++)
+    if (s->role.docks[d].port == q) return s->role.docks[d].x_m + scn->formation.standoff_m;
+  return NAN;
+}
+
+static void joint_control(fsw_state *s, const scn_scenario *scn, const fsw_in *in, const tsk_refs *ref, int keep,
                           double ff_f[3], double ff_t[3], double hold_f[3], fsw_command *c) {
+  const scn_agent *me = &scn->agents[s->me];
   for (int q = 0; q < s->n_ports && !me->free_drift; q++) {
     if (ref->port_mode[q] == TSK_PORT_BRAKED) continue; /* no task, or released: braked */
     if (keep && ref->port_mode[q] == TSK_PORT_HOLD) continue; /* the structure kept rigid */
@@ -477,6 +488,7 @@ static void joint_control(fsw_state *s, const scn_agent *me, const fsw_in *in, c
                               in->ehs_q3d_radps[q], in->ehs_q2d_radps[q], in->ehs_yd_mps[q]};
     ehs_ctrl_out jo;
     s->cs_comp[q].latched = ref->port_mode[q] == TSK_PORT_HOLD;
+    s->cs_comp[q].x_hold_target_m = meeting_extension(s, scn, q);
     const int jr = is_compliant(ref->port_mode[q])
                        ? ehs_ctrl_comp_step(&s->cs_comp[q], &s->cp_comp, &jm, s->dt_s, &jo)
                        : ehs_ctrl_step(&s->es[q][k], &s->ep[q][k], &ref->joint[q], &jm, s->dt_s, &jo);
@@ -603,7 +615,7 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   double keep_f_B[3], keep_t_B[3] = {0, 0, 0};
   const int keep = keeping(s, p, in, e, ref, keep_f_B, keep_t_B, out);
   double ff_f[3] = {0, 0, 0}, ff_t[3] = {0, 0, 0}, hold_f[3] = {0, 0, 0};
-  joint_control(s, me, in, ref, keep, ff_f, ff_t, hold_f, c);
+  joint_control(s, p->scn, in, ref, keep, ff_f, ff_t, hold_f, c);
   latched_hold(s, e, ref);
   double f_net[3] = {0, 0, 0};
   if (!me->free_drift && !me->bus_passive) {

@@ -406,18 +406,19 @@ void ehs_ctrl_comp_default_params(ehs_ctrl_comp_params *p, const ehs_geom *g, do
   p->d_q_per_s = 0.25 * control_hz;
   p->hold_inertia_kgm2 = 0.3;
   p->k_x_hold_Npm = 1.0;
+  p->x_hold_rate_mps = 0.005;
 }
 
 int ehs_ctrl_comp_params_validate(const ehs_ctrl_comp_params *p) {
   if (p == NULL) return EHS_CTRL_EINVAL;
   const ehs_geom *g = &p->geom;
   const double v[] = {p->f_y_max_N, p->tau_max_Nm, p->preload_x_N, p->c_x_Nspm, p->wn_q_radps,
-                      p->d_q_per_s, p->hold_inertia_kgm2, p->k_x_hold_Npm, g->L_L, g->y_min, g->y_max};
+                      p->d_q_per_s, p->hold_inertia_kgm2, p->k_x_hold_Npm, p->x_hold_rate_mps, g->L_L, g->y_min, g->y_max};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
     if (!isfinite(v[i])) return EHS_CTRL_EINVAL;
   if (!(p->f_y_max_N > 0.0) || !(p->tau_max_Nm > 0.0)) return EHS_CTRL_EINVAL;
   if (p->preload_x_N < 0.0 || p->c_x_Nspm < 0.0 || p->wn_q_radps < 0.0 || p->d_q_per_s < 0.0 ||
-      !(p->hold_inertia_kgm2 > 0.0) || p->k_x_hold_Npm < 0.0)
+      !(p->hold_inertia_kgm2 > 0.0) || p->k_x_hold_Npm < 0.0 || p->x_hold_rate_mps < 0.0)
     return EHS_CTRL_EINVAL;
   if (p->segments < 1 || g->N < 0 || !(g->L_L > 0.0)) return EHS_CTRL_EINVAL;
   if (!(g->y_min > 0.0 && g->y_min < g->y_max && g->y_max < g->L_L)) return EHS_CTRL_EINVAL;
@@ -431,6 +432,7 @@ void ehs_ctrl_comp_reset(ehs_ctrl_comp_state *s) {
   s->latched = 0;
   s->x_held = 0;
   s->x_hold_m = 0.0;
+  s->x_hold_target_m = NAN;
 }
 
 int ehs_ctrl_comp_init(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p) {
@@ -458,12 +460,17 @@ int ehs_ctrl_comp_step(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p,
   const double dxdy = ehs_dxdy(g, m->y);
   const double x = ehs_x_of_y(g, m->y), xd = dxdy * m->yd;
   /* latched: no preload (it would only push the two buses apart), but a
-   * spring about the extension the latch was made at, which holds the
-   * edge's length against the buses' position loops (header) */
+   * spring about the hold anchor, which holds the edge's length against
+   * the buses' position loops (header): taken at the latch's extension,
+   * then carried toward the target at a bounded speed */
   if (!s->latched) s->x_held = 0;
   if (s->latched && !s->x_held) {
     s->x_held = 1;
     s->x_hold_m = x;
+  }
+  if (s->latched && isfinite(s->x_hold_target_m)) {
+    const double to_go = s->x_hold_target_m - s->x_hold_m, step = p->x_hold_rate_mps * dt;
+    s->x_hold_m += fabs(to_go) <= step ? to_go : copysign(step, to_go);
   }
   const double f_x = s->latched ? -p->k_x_hold_Npm * (x - s->x_hold_m) - p->c_x_Nspm * xd
                                 : p->preload_x_N - p->c_x_Nspm * xd;

@@ -209,8 +209,11 @@ typedef struct ehs_ctrl_comp_params {
                                 scaled by I(x) would be ~40x too high with one tick of latency
                                 (a limit cycle at the 0.2 N m limit).  Latched, I = min(I(x),
                                 this): take the bus's smallest moment */
-  double k_x_hold_Npm;       /* [N/m] 1.0: latched, the extension's stiffness about the extension
-                                the latch was made at */
+  double k_x_hold_Npm;       /* [N/m] 1.0: latched, the extension's stiffness about the hold
+                                anchor (state x_hold_m) */
+  double x_hold_rate_mps;    /* [m/s] 0.005: the anchor's speed from the extension the latch was
+                                made at toward x_hold_target_m (a 3 cm difference in 6 s,
+                                no step in the spring's force) */
 } ehs_ctrl_comp_params;
 
 typedef struct ehs_ctrl_comp_state {
@@ -220,7 +223,12 @@ typedef struct ehs_ctrl_comp_state {
   int latched;               /* set by the caller: the port's end effector is latched (hold):
                                 no J1 preload, J2/J3 gains on hold_inertia_kgm2 */
   int x_held;                /* 1 once the extension's hold anchor is taken (first latched step) */
-  double x_hold_m;           /* [m] the extension at that step */
+  double x_hold_m;           /* [m] the hold anchor: the extension at that step, then moving
+                                toward x_hold_target_m at x_hold_rate_mps */
+  double x_hold_target_m;    /* [m] set by the caller: where the latched extension belongs (a
+                                formation edge: the meeting point's extension, so the edge
+                                gets its planned length whatever the buses' spacing was at
+                                the capture); NAN: stay at the latch's extension */
 } ehs_ctrl_comp_state;
 
 /* The defaults above for geometry g, the vehicle's limits and control rate. */

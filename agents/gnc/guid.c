@@ -42,6 +42,8 @@ void gd_default_params(gd_params *p) {
   p->capture_margin = 0.5;
   p->approach_s = 120.0;
   p->min_transit_s = 60.0;
+  p->transit_max_sigma_mps = 0.01;
+  p->transit_wait_max_s = 60.0;
   p->max_retries = 1;
   p->resume_slot_m = 0.5;
   p->resume_fold_m = 0.02;
@@ -64,6 +66,7 @@ static int params_ok(const gd_params *p) {
          pos_finite(p->station_max_sigma_m) && pos_finite(p->capture_k_sigma) && p->capture_k_sigma <= 100.0 &&
          pos_finite(p->capture_env_m) && pos_finite(p->capture_env_mps) && pos_finite(p->capture_margin) &&
          p->capture_margin <= 1.0 && pos_finite(p->approach_s) && pos_finite(p->min_transit_s) &&
+         pos_finite(p->transit_max_sigma_mps) && isfinite(p->transit_wait_max_s) && p->transit_wait_max_s >= 0.0 &&
          p->max_retries >= 0 && p->max_retries <= 1000 && isfinite(p->resume_slot_m) && p->resume_slot_m >= 0.0 &&
          pos_finite(p->resume_fold_m) && pos_finite(p->resume_fold_rad);
 }
@@ -158,6 +161,8 @@ int gd_init(gd_state *s, const gd_params *p, const gd_role *role) {
   s->p.capture_margin = p->capture_margin;
   s->p.approach_s = p->approach_s;
   s->p.min_transit_s = p->min_transit_s;
+  s->p.transit_max_sigma_mps = p->transit_max_sigma_mps;
+  s->p.transit_wait_max_s = p->transit_wait_max_s;
   s->p.max_retries = p->max_retries;
   s->p.resume_slot_m = p->resume_slot_m;
   s->p.resume_fold_m = p->resume_fold_m;
@@ -526,13 +531,22 @@ static void fill_out(const gd_state *s, gd_out *o) {
   for (int i = 0; i < GD_MAX_DOCKS; i++) o->dock[i] = i < s->role.n_docks ? s->dock[i].state : GD_DOCK_WAIT;
 }
 
+/* The transit starts when the estimate's velocity is known well enough to
+ * plan from, or when it has waited its longest (gd_params); the arrival
+ * time stays the role's (the wait comes off the transit's time). */
+static int transit_may_start(const gd_state *s, const gd_meas *m) {
+  const double sv = sqrt(m->P_v[0] + m->P_v[1] + m->P_v[2]);
+  const double waited_s = (double)(m->t_ns - s->role.t0_ns) * 1e-9;
+  return sv <= s->p.transit_max_sigma_mps || waited_s >= s->p.transit_wait_max_s;
+}
+
 static void pose_phase(step_ctx *c) {
   gd_state *s = c->s;
   const gd_role *r = &s->role;
   const gd_meas *m = c->m;
   switch (s->mode) {
   case GD_IDLE:
-    if (m->t_ns >= r->t0_ns) {
+    if (m->t_ns >= r->t0_ns && transit_may_start(s, m)) {
       note_mode(c, GD_TRANSIT);
       gd_action *a = note_action(c, GD_ACT_TRANSIT, -1);
       for (int k = 0; k < 3; k++) {

@@ -741,6 +741,35 @@ static void comp_hold_spring(void) {
   SD_CHECK(ehs_ctrl_comp_params_validate(&p) != 0);
 }
 
+/* A hold target: the anchor starts at the latch's extension and moves
+ * toward the target at x_hold_rate_mps, never faster, then stays; the
+ * spring is -k (x - anchor) throughout. */
+static void comp_hold_target(void) {
+  ehs_geom g;
+  ehs_ctrl_comp_params p;
+  ehs_ctrl_comp_state st;
+  comp_setup(&g, &p, &st);
+  SD_CHECK(p.x_hold_rate_mps == 0.005);
+  const double dt = 0.1, x_l = 4.03, x_t = 4.00; /* latched 3 cm long */
+  st.latched = 1;
+  st.x_hold_target_m = x_t;
+  const ehs_ctrl_meas m = meas_at_x(&g, x_l, 0.0);
+  ehs_ctrl_out o;
+  double anchor = x_l;
+  for (int k = 1; k <= 100; k++) { /* 6 s to go at 5 mm/s; 10 s stepped */
+    SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, dt, &o) == 0);
+    anchor = fmax(x_t, x_l - p.x_hold_rate_mps * dt * k);
+    SD_CHECK_NEAR(st.x_hold_m, anchor, 1e-12);
+    SD_CHECK_NEAR(ehs_fx_of_fy(&g, m.y, o.f_y_N), -p.k_x_hold_Npm * (x_l - anchor), 1e-9);
+  }
+  SD_CHECK(st.x_hold_m == x_t); /* reached, held */
+  st.x_hold_target_m = NAN; /* no target: the anchor stays where it is */
+  SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, dt, &o) == 0);
+  SD_CHECK(st.x_hold_m == x_t);
+  p.x_hold_rate_mps = -0.001;
+  SD_CHECK(ehs_ctrl_comp_params_validate(&p) != 0);
+}
+
 /* Damping opposes the rates, exactly -c_x xd on x (through the Jacobian)
  * and -d_q I qd on J2/J3; the stiffness restores toward the anchor,
  * -wn_q^2 I (q - q_anchor); the drive power of the damping is <= 0. */
@@ -1082,6 +1111,6 @@ SD_TEST_MAIN(SD_CASE(geom_eq1), SD_CASE(geom_inverse), SD_CASE(geom_jacobian),
              SD_CASE(ctrl_deploy_pid), SD_CASE(ctrl_deploy_gain_scheduled),
              SD_CASE(ctrl_deploy_mpc), SD_CASE(ctrl_deploy_mpc_extrapolated),
              SD_CASE(controller_comparison), SD_CASE(mpc_qp_exhaustive),
-             SD_CASE(mpc_constraints_active), SD_CASE(comp_preload_jacobian), SD_CASE(comp_hold_spring),
+             SD_CASE(mpc_constraints_active), SD_CASE(comp_preload_jacobian), SD_CASE(comp_hold_spring), SD_CASE(comp_hold_target),
              SD_CASE(comp_damping_stiffness), SD_CASE(comp_limits), SD_CASE(comp_anchor_errors),
              SD_CASE(comp_closed_loop), SD_CASE(comp_magnet_dominates), SD_CASE(comp_magnet_capture))

@@ -886,17 +886,20 @@ static const char *const CHAIN =
 
 #define RESUME_J2 (5.0 * M_PI / 180.0)
 #define RESUME_X 4.8
+/* a latched boom's extension: the meeting point's (extend_m plus the
+ * default formation.standoff_m 0.07), where the hold spring's anchor is */
+#define RESUME_X_MEET (RESUME_X + 0.07)
 
 /* Agent 2's sample at tick k: at `pose`, at rest; each port deployed
  * (J2 5 deg, 4.8 m) when dep[q], else folded; latched to its dock's
- * partner when lat[q]. */
+ * partner when lat[q], a deployed one then at the meeting point. */
 static void chain_sensors(fsw_in *in, int64_t k, const double pose[6], const ehs_geom *g, const int dep[3],
                           const int lat[3]) {
   sensors(in, k, pose, g, ehs_x_folded(g));
   for (int q = 0; q < 3; q++) {
     if (dep[q]) {
       in->ehs_q2_rad[q] = RESUME_J2;
-      in->ehs_y_m[q] = y_of_x(g, RESUME_X);
+      in->ehs_y_m[q] = y_of_x(g, lat[q] ? RESUME_X_MEET : RESUME_X);
     }
     if (lat[q]) {
       in->latched[q] = 1;

@@ -185,6 +185,49 @@ static void transit_action(void) {
   }
 }
 
+/* The transit waits for the estimate's velocity: with sigma_v (3-d) above
+ * transit_max_sigma_mps it stays IDLE; it starts at the first tick sigma_v
+ * is within it, or transit_wait_max_s after t0 whatever sigma_v is, and
+ * the wait comes off its time (the arrival stays t0 + transit_s). */
+static void transit_waits_for_velocity(void) {
+  gd_params p = test_params();
+  p.transit_max_sigma_mps = 0.01;
+  p.transit_wait_max_s = 20.0;
+  const double conv_s[2] = {7.0, 1e9}; /* sigma_v within the gate at 7 s; never */
+  for (int c = 0; c < 2; c++) {
+    gd_role r = base_role(3);
+    r.t0_ns = ns_of(5.0);
+    drv d;
+    memset(&d, 0, sizeof d);
+    SD_CHECK(gd_init(&d.g, &p, &r) == 0);
+    const double start_s = c == 0 ? 5.0 + 7.0 : 5.0 + 20.0;
+    int started = 0;
+    for (d.tick = 0; d.tick <= 300 && !started;) {
+      const double t = (double)d.tick * TICK_NS * 1e-9, since = t - 5.0;
+      /* 0.006^2 per axis: sigma_v = 0.0104 > 0.01; then 0.005^2: 0.0087 */
+      const double sv_axis = since >= conv_s[c] - 1e-9 ? 0.005 : 0.006;
+      for (int k = 0; k < 3; k++) d.m.P_v[k] = sv_axis * sv_axis;
+      SD_CHECK(drv_step(&d) == 0);
+      const gd_action *a = find_action(&d.o, GD_ACT_TRANSIT);
+      if (a == NULL) {
+        SD_CHECK(d.o.mode == GD_IDLE);
+        continue;
+      }
+      started = 1;
+      SD_CHECK_NEAR(t, start_s, 1e-9);
+      SD_CHECK_NEAR(a->T_s, r.transit_s - (start_s - 5.0), 1e-9);
+    }
+    SD_CHECK(started);
+  }
+  p.transit_max_sigma_mps = 0.0;
+  gd_state g;
+  gd_role r = base_role(3);
+  SD_CHECK(gd_init(&g, &p, &r) == GD_EPARAMS);
+  p.transit_max_sigma_mps = 0.01;
+  p.transit_wait_max_s = -1.0;
+  SD_CHECK(gd_init(&g, &p, &r) == GD_EPARAMS);
+}
+
 /* ---- settle: the full settle_s, restarted by one sample out -------------- */
 
 /* Steps an APPROACH agent with approach_done from tick `from`, position
@@ -1786,7 +1829,7 @@ static void resume(void) {
   printf("resume: gd_step's start when nothing is found, approach leg, hold, wrong latch, redeploy\n");
 }
 
-SD_TEST_MAIN(SD_CASE(transit_action), SD_CASE(settle_full), SD_CASE(settle_noisy), SD_CASE(settle_outlier),
+SD_TEST_MAIN(SD_CASE(transit_action), SD_CASE(transit_waits_for_velocity), SD_CASE(settle_full), SD_CASE(settle_noisy), SD_CASE(settle_outlier),
              SD_CASE(settle_zero_variance), SD_CASE(capture_gate), SD_CASE(capture_gate_timeout), SD_CASE(turn_rule), SD_CASE(capture_retry),
              SD_CASE(deploy_failed), SD_CASE(breakaway), SD_CASE(early_latch), SD_CASE(capture_done_unlatched),
              SD_CASE(joined_rule), SD_CASE(wrong_peer), SD_CASE(hexagon), SD_CASE(undock),
