@@ -555,11 +555,13 @@ static int at_slot(fsw_mode m) {
  * controller use it; navigation, the broadcast, the transit and keeping keep
  * the own estimate.  Truth navigation has no relative filters: unchanged. */
 #define FSW_FORM_W_ABS 0.2
-static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate *e) {
+static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate *e, double sigma_r_m[3],
+                              double sigma_v_mps[3]) {
   if (s->np.mode != NAV_ESTIMATED || !s->has_role || s->transit_on) return 0;
   const int gm = s->gs.mode;
   if (gm == GD_IDLE || gm == GD_TRANSIT || gm == GD_UNDOCK || gm == GD_FAILED) return 0;
   fe_partner fp[GD_MAX_DOCKS];
+  double sr[GD_MAX_DOCKS][3], sv[GD_MAX_DOCKS][3];
   int n = 0;
   for (int d = 0; d < s->role.n_docks; d++) {
     const int32_t id = s->role.docks[d].partner_id;
@@ -570,12 +572,26 @@ static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate
       if (s->partners[j].id == id) pt = &s->partners[j];
     if (pt == NULL || !pt->has_slot) continue;
     const fsw_status_rec *st = fsw__partner_status(pt, in->tick);
-    if (st == NULL || !at_slot(st->mode) || !nav_rel_state(&s->ns, &s->np, id, fp[n].rho_L, fp[n].rhod_L))
+    if (st == NULL || !at_slot(st->mode) || !nav_rel_state(&s->ns, &s->np, id, fp[n].rho_L, fp[n].rhod_L) ||
+        !nav_rel_sigma(&s->ns, &s->np, id, sr[n], sv[n]))
       continue;
     memcpy(fp[n].slot_L, pt->slot_L, sizeof fp[n].slot_L);
     n++;
   }
   fe_mix(FSW_FORM_W_ABS, fp, n, e->r, e->v);
+  /* its sigmas, the terms taken as independent: w^2 P_own + ((1 - w) / n)^2
+   * sum_j P_rel,j per axis (the partners' slots are exact) */
+  for (int i = 0; i < 3 && n > 0; i++) {
+    const double wr = (1.0 - FSW_FORM_W_ABS) / n;
+    double pr = FSW_FORM_W_ABS * FSW_FORM_W_ABS * e->P_fused_diag[i];
+    double pv = FSW_FORM_W_ABS * FSW_FORM_W_ABS * e->P_fused_diag[3 + i];
+    for (int j = 0; j < n; j++) {
+      pr += wr * wr * sr[j][i] * sr[j][i];
+      pv += wr * wr * sv[j][i] * sv[j][i];
+    }
+    sigma_r_m[i] = sqrt(pr);
+    sigma_v_mps[i] = sqrt(pv);
+  }
   return n;
 }
 
@@ -586,7 +602,8 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   const scn_agent *me = &p->scn->agents[s->me];
   fsw_command *c = &out->cmd;
   nav_estimate ef = *e; /* the formation-relative estimate */
-  const int formed = formation_estimate(s, in, &ef) > 0;
+  double form_sr[3], form_sv[3];
+  const int formed = formation_estimate(s, in, &ef, form_sr, form_sv) > 0;
   tsk_meas tm;
   memset(&tm, 0, sizeof tm);
   memcpy(tm.r, ef.r, sizeof tm.r);
@@ -625,8 +642,8 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     memcpy(m.q, e->q, sizeof m.q);
     memcpy(m.w_B, e->w_B, sizeof m.w_B);
     for (int i = 0; i < 3; i++) { /* the noise band (ctrl.h): 0 in truth navigation */
-      m.sigma_r_m[i] = sqrt(e->P_fused_diag[i]);
-      m.sigma_v_mps[i] = sqrt(e->P_fused_diag[3 + i]);
+      m.sigma_r_m[i] = formed ? form_sr[i] : sqrt(e->P_fused_diag[i]);
+      m.sigma_v_mps[i] = formed ? form_sv[i] : sqrt(e->P_fused_diag[3 + i]);
     }
     /* The noise band is never wider than the goto in force allows: two
      * neighbours each within tol / (2 sqrt 3) per axis of their poses keep
@@ -634,12 +651,11 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
      * transit plan or the initial hold sets none.  Latched, the loop is
      * linear: the members' estimates agree to the relative filters' mm,
      * and a band would let each drift on its own through the latches.
-     * Nor on the formation-relative estimate: the band is sized by the own
-     * estimate's sigmas, and the partners' relative filters that make it are
-     * mm to cm, so a band would let the pair's separation wander by the
-     * band where the mix holds it. */
+     * On the formation-relative estimate the band is sized by that
+     * estimate's sigmas (formation_estimate), not the own absolute ones,
+     * and never wider than the station's tolerance allows. */
     ctrl_params cp = s->cp;
-    if (s->latched_mask || formed) cp.band_k = 0.0;
+    if (s->latched_mask) cp.band_k = 0.0;
     if (!s->transit_on && ref->cur_pose >= 0 && s->tasks.task[ref->cur_pose].kind == TSK_GOTO &&
         s->tasks.task[ref->cur_pose].tol_m > 0.0)
       cp.band_max_m = s->tasks.task[ref->cur_pose].tol_m / (2.0 * sqrt(3.0));
@@ -648,7 +664,7 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
      * the cameras' cones (30.4 deg of 30 from a folded boom), so a bus
      * wandering through a band sized by the absolute sigmas (~0.2 m) lost
      * sight of its partner for seconds (vision -> GNSS and back). */
-    if (s->transit_on && s->has_role && s->ns.tier != NAV_TIER_GNSS)
+    if ((s->transit_on && s->has_role && s->ns.tier != NAV_TIER_GNSS) || formed)
       cp.band_max_m = fmin(cp.band_max_m, s->gp.station_tol_m / (2.0 * sqrt(3.0)));
     ctrl_out o;
     ctrl_step(&s->cs, &cp, &ref->pose, &m, s->dt_s, &o);
