@@ -648,14 +648,16 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     /* The noise band is never wider than the goto in force allows: two
      * neighbours each within tol / (2 sqrt 3) per axis of their poses keep
      * their separation within the goto's 3-d position tolerance tol.  A
-     * transit plan or the initial hold sets none.  Latched, the loop is
-     * linear: the members' estimates agree to the relative filters' mm,
-     * and a band would let each drift on its own through the latches.
-     * On the formation-relative estimate the band is sized by that
-     * estimate's sigmas (formation_estimate), not the own absolute ones,
-     * and never wider than the station's tolerance allows. */
+     * transit plan or the initial hold sets none.  On the
+     * formation-relative estimate the band is sized by that estimate's
+     * sigmas (formation_estimate), not the own absolute ones, and is never
+     * wider than the station's tolerance allows.  Latched on the own
+     * estimate it stays as wide as that estimate's sigmas: two latched
+     * buses each on its own filter would otherwise push against each
+     * other through the latch, each toward where its filter puts its
+     * pose (the dock pair's hold: 5 g of its 9.5), while the latch and
+     * the booms hold the pair's shape. */
     ctrl_params cp = s->cp;
-    if (s->latched_mask) cp.band_k = 0.0;
     if (!s->transit_on && ref->cur_pose >= 0 && s->tasks.task[ref->cur_pose].kind == TSK_GOTO &&
         s->tasks.task[ref->cur_pose].tol_m > 0.0)
       cp.band_max_m = s->tasks.task[ref->cur_pose].tol_m / (2.0 * sqrt(3.0));
