@@ -193,7 +193,7 @@ typedef struct gd_params {
    * initial velocity wrong by the fresh filter's ~6 cm/s is flown, then
    * undone, as the filter converges.  With zero variances it starts at t0. */
   double transit_max_sigma_mps; /* [m/s] the transit starts once sigma_v (3-d) is within
-                             this.  Default 0.01 (the GNSS tier reaches it in ~30 s); > 0 */
+                             this.  Default 0.01 (the GNSS tier reaches it in ~35 s); > 0 */
   double transit_wait_max_s; /* [s] ... or this long after t0 whatever sigma_v is.  Default
                              60; >= 0 */
   int max_retries;        /* capture retries (failed captures and breakaways) before FAILED.
