@@ -578,20 +578,8 @@ static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate
     memcpy(fp[n].slot_L, pt->slot_L, sizeof fp[n].slot_L);
     n++;
   }
+  (void)fe_mix_sigma(FSW_FORM_W_ABS, sr, sv, n, e->P_fused_diag, sigma_r_m, sigma_v_mps);
   fe_mix(FSW_FORM_W_ABS, fp, n, e->r, e->v);
-  /* its sigmas, the terms taken as independent: w^2 P_own + ((1 - w) / n)^2
-   * sum_j P_rel,j per axis (the partners' slots are exact) */
-  for (int i = 0; i < 3 && n > 0; i++) {
-    const double wr = (1.0 - FSW_FORM_W_ABS) / n;
-    double pr = FSW_FORM_W_ABS * FSW_FORM_W_ABS * e->P_fused_diag[i];
-    double pv = FSW_FORM_W_ABS * FSW_FORM_W_ABS * e->P_fused_diag[3 + i];
-    for (int j = 0; j < n; j++) {
-      pr += wr * wr * sr[j][i] * sr[j][i];
-      pv += wr * wr * sv[j][i] * sv[j][i];
-    }
-    sigma_r_m[i] = sqrt(pr);
-    sigma_v_mps[i] = sqrt(pv);
-  }
   return n;
 }
 

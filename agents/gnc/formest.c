@@ -31,3 +31,20 @@ int fe_mix(double w, const fe_partner *p, int n, double r_L[3], double v_L[3]) {
   }
   return 0;
 }
+
+int fe_mix_sigma(double w, const double (*sr_L)[3], const double (*sv_L)[3], int n, const double P_own_diag[6],
+                 double sigma_r_m[3], double sigma_v_mps[3]) {
+  if (!isfinite(w) || w < 0.0 || w > 1.0 || n < 0 || P_own_diag == NULL || (n > 0 && (sr_L == NULL || sv_L == NULL)))
+    return -1;
+  const double wo = n > 0 ? w : 1.0, wp = n > 0 ? (1.0 - w) / n : 0.0;
+  for (int i = 0; i < 3; i++) {
+    double pr = wo * wo * P_own_diag[i], pv = wo * wo * P_own_diag[3 + i];
+    for (int j = 0; j < n; j++) {
+      pr += wp * wp * sr_L[j][i] * sr_L[j][i];
+      pv += wp * wp * sv_L[j][i] * sv_L[j][i];
+    }
+    sigma_r_m[i] = sqrt(pr);
+    sigma_v_mps[i] = sqrt(pv);
+  }
+  return 0;
+}

@@ -32,6 +32,15 @@ typedef struct fe_partner {
  * [0, 1] or non-finite, or n < 0: returns -1 and leaves r, v; else 0. */
 int fe_mix(double w, const fe_partner *p, int n, double r_L[3], double v_L[3]);
 
+/* The mix's standard deviations per LVLH axis, its terms taken as
+ * independent (the slots exact): sigma_r^2 = w^2 P_own + ((1 - w) / n)^2
+ * sum_j sigma_rho_j^2, and the same for v.  P_own_diag[6]: the own
+ * estimate's variances (r x y z, v x y z); sr_L[j], sv_L[j]: partner j's
+ * relative filter's sigmas.  n = 0 gives the own sigmas.  Bad w or n, or a
+ * NULL with n > 0: -1, nothing written; else 0. */
+int fe_mix_sigma(double w, const double (*sr_L)[3], const double (*sv_L)[3], int n, const double P_own_diag[6],
+                 double sigma_r_m[3], double sigma_v_mps[3]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -4,6 +4,7 @@
  * are those formest.c derives.  One ctest per case: `test_formest <case>`.
  */
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "formest.h"
@@ -92,4 +93,58 @@ static void formest_pair_at_rest(void) {
   }
 }
 
-SD_TEST_MAIN(SD_CASE(formest_no_partner), SD_CASE(formest_exact_partners), SD_CASE(formest_pair_at_rest))
+/* The mix's sigmas against the mix itself: independent Gaussian errors of
+ * the own estimate and of each partner's relative filter, pushed through
+ * fe_mix (partners on their slots), give per axis an empirical standard
+ * deviation within 2 % of fe_mix_sigma's over 40000 draws (the sampling
+ * error of a std is 1/sqrt(2N) = 0.35 %); n = 0 is the own sigma. */
+static uint64_t lcg_state = 88172645463325252ULL;
+static double uniform01(void) {
+  lcg_state ^= lcg_state << 13;
+  lcg_state ^= lcg_state >> 7;
+  lcg_state ^= lcg_state << 17;
+  return ((double)(lcg_state >> 11) + 0.5) / 9007199254740992.0;
+}
+static double gauss(void) { return sqrt(-2.0 * log(uniform01())) * cos(2.0 * M_PI * uniform01()); }
+
+static void formest_mix_sigma(void) {
+  const double w = 0.2, P_own[6] = {0.07 * 0.07, 0.05 * 0.05, 0.09 * 0.09, 1e-6, 4e-6, 9e-6};
+  const double sr[3][3] = {{0.01, 0.02, 0.015}, {0.03, 0.01, 0.02}, {0.005, 0.04, 0.01}};
+  const double sv[3][3] = {{1e-3, 2e-3, 1e-3}, {3e-3, 1e-3, 2e-3}, {2e-3, 2e-3, 4e-3}};
+  for (int n = 0; n <= 3; n++) {
+    double sig_r[3], sig_v[3];
+    SD_CHECK(fe_mix_sigma(w, sr, sv, n, P_own, sig_r, sig_v) == 0);
+    const int N = 40000;
+    double m2r[3] = {0, 0, 0}, m2v[3] = {0, 0, 0};
+    for (int k = 0; k < N; k++) {
+      fe_partner p[3];
+      double r[3], v[3];
+      for (int i = 0; i < 3; i++) {
+        r[i] = sqrt(P_own[i]) * gauss(); /* truth at 0: the own error */
+        v[i] = sqrt(P_own[3 + i]) * gauss();
+      }
+      for (int j = 0; j < n; j++)
+        for (int i = 0; i < 3; i++) { /* slot s_j, truth rho = s_j: measured with error */
+          p[j].slot_L[i] = 10.0 * (j + 1);
+          p[j].rho_L[i] = p[j].slot_L[i] + sr[j][i] * gauss();
+          p[j].rhod_L[i] = sv[j][i] * gauss();
+        }
+      SD_CHECK(fe_mix(w, p, n, r, v) == 0);
+      for (int i = 0; i < 3; i++) {
+        m2r[i] += r[i] * r[i];
+        m2v[i] += v[i] * v[i];
+      }
+    }
+    for (int i = 0; i < 3; i++) {
+      SD_CHECK_NEAR(sqrt(m2r[i] / N) / sig_r[i], 1.0, 0.02);
+      SD_CHECK_NEAR(sqrt(m2v[i] / N) / sig_v[i], 1.0, 0.02);
+    }
+    if (n == 0) SD_CHECK(sig_r[1] == 0.05 && sig_v[2] == 3e-3);
+  }
+  double a[3], b[3];
+  SD_CHECK(fe_mix_sigma(1.5, sr, sv, 1, P_own, a, b) == -1);
+  SD_CHECK(fe_mix_sigma(w, NULL, sv, 1, P_own, a, b) == -1);
+  SD_CHECK(fe_mix_sigma(w, sr, sv, -1, P_own, a, b) == -1);
+}
+
+SD_TEST_MAIN(SD_CASE(formest_no_partner), SD_CASE(formest_exact_partners), SD_CASE(formest_pair_at_rest), SD_CASE(formest_mix_sigma))
