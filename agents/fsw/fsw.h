@@ -239,6 +239,7 @@ typedef struct fsw_status_rec {          /* a partner's status of one tick */
   int64_t t_ns;
   int nav_ok;                            /* a valid estimate (a covariance, or truth) */
   double r[3], v[3], P_r[3], P_v[3], q[4];
+  double P_att[3];                       /* [rad^2] its attitude error's variances (body axes) */
   double tip[FSW_MAX_PORTS][3];
   double h_B[3];                         /* [N m s] wheels' momentum, its body axes */
   fsw_mode mode;

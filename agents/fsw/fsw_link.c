@@ -55,6 +55,7 @@ static void store_status(fsw_partner *pt, const fsw_peer_status *m) {
     r->v[i] = m->v_LVLH[i];
     r->P_r[i] = m->P_diag[i];
     r->P_v[i] = m->P_diag[3 + i];
+    r->P_att[i] = m->P_diag[6 + i];
   }
   memcpy(r->q, m->q_LVLH_B, sizeof r->q);
   memcpy(r->tip, m->tip_LVLH, sizeof r->tip);

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "att.h"
+#include "vec.h"
 #include "fsw_priv.h"
 
 fsw_mode fsw__mode_of_gd(int m) {
@@ -249,6 +250,13 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   memcpy(gm->v, e->v, sizeof gm->v);
   memcpy(gm->P_r, e->P_fused_diag, sizeof gm->P_r); /* 0 in truth navigation */
   memcpy(gm->P_v, e->P_fused_diag + 3, sizeof gm->P_v);
+  /* for the capture gate's tip-to-tip sigma: the attitude's variance and
+   * each tip's arm (encoders); 0 in truth navigation */
+  gm->att_var_rad2 = e->P_diag[6] + e->P_diag[7] + e->P_diag[8];
+  for (int q = 0; q < s->n_ports && q < GD_MAX_PORTS; q++) {
+    const double d[3] = {e->tip_L[q][0] - e->r_own[0], e->tip_L[q][1] - e->r_own[1], e->tip_L[q][2] - e->r_own[2]};
+    gm->tip_arm_m[q] = vec_norm(d);
+  }
   if (s->transit_on) {
     traj_ref tref;
     gm->transit_done = tr_ref(&s->tr, in->t_ns, &tref) == 0 && tref.done;
@@ -277,6 +285,13 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
      * (sigmas 0), else the partner's relative filter if it runs */
     if (s->np.mode != NAV_TRUTH)
       g->rel_none = !nav_rel_sigma(&s->ns, &s->np, g->id, g->rel_sigma_r_m, g->rel_sigma_v_mps);
+    if (r != NULL && s->np.mode != NAV_TRUTH) { /* its broadcast: attitude variance, tips' arms */
+      g->att_var_rad2 = r->P_att[0] + r->P_att[1] + r->P_att[2];
+      for (int q = 0; q < s->partners[i].n_ports && q < GD_MAX_PORTS; q++) {
+        const double d[3] = {r->tip[q][0] - r->r[0], r->tip[q][1] - r->r[1], r->tip[q][2] - r->r[2]};
+        g->tip_arm_m[q] = vec_norm(d);
+      }
+    }
   }
   if (s->role.keep) {
     double c[3], cd[3];

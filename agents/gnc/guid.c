@@ -39,6 +39,7 @@ void gd_default_params(gd_params *p) {
   p->capture_k_sigma = 3.0;
   p->capture_env_m = 0.015;
   p->capture_env_mps = 0.05;
+  p->capture_env_rad = 20.0 * M_PI / 180.0;
   p->capture_margin = 0.5;
   p->approach_s = 120.0;
   p->min_transit_s = 60.0;
@@ -64,7 +65,7 @@ static int params_ok(const gd_params *p) {
          p->station_k_sigma <= 100.0 && isfinite(p->station_k_sample) &&
          p->station_k_sample >= p->station_k_sigma && p->station_k_sample <= 100.0 &&
          pos_finite(p->station_max_sigma_m) && pos_finite(p->capture_k_sigma) && p->capture_k_sigma <= 100.0 &&
-         pos_finite(p->capture_env_m) && pos_finite(p->capture_env_mps) && pos_finite(p->capture_margin) &&
+         pos_finite(p->capture_env_m) && pos_finite(p->capture_env_mps) && pos_finite(p->capture_env_rad) && pos_finite(p->capture_margin) &&
          p->capture_margin <= 1.0 && pos_finite(p->approach_s) && pos_finite(p->min_transit_s) &&
          pos_finite(p->transit_max_sigma_mps) && isfinite(p->transit_wait_max_s) && p->transit_wait_max_s >= 0.0 &&
          p->max_retries >= 0 && p->max_retries <= 1000 && isfinite(p->resume_slot_m) && p->resume_slot_m >= 0.0 &&
@@ -158,6 +159,7 @@ int gd_init(gd_state *s, const gd_params *p, const gd_role *role) {
   s->p.capture_k_sigma = p->capture_k_sigma;
   s->p.capture_env_m = p->capture_env_m;
   s->p.capture_env_mps = p->capture_env_mps;
+  s->p.capture_env_rad = p->capture_env_rad;
   s->p.capture_margin = p->capture_margin;
   s->p.approach_s = p->approach_s;
   s->p.min_transit_s = p->min_transit_s;
@@ -321,20 +323,31 @@ static void latch_lost(step_ctx *c, int i) {
 
 static const gd_partner *find_partner(const gd_meas *m, int32_t id);
 
-/* The capture gate of dock i: 1 open.  ks_r_m, ks_v_mps: capture_k_sigma
- * times the relative estimate's sigma (norm of the per-axis ones), -1 when
- * there is none (no entry for the partner, or its relative filter does not
- * run).  Zero sigmas (truth navigation) always open it. */
+/* The capture gate of dock i: 1 open.  The tips' relative position is the
+ * buses' (the relative filter) plus each tip's arm turned by its bus's
+ * attitude, so its sigma is sqrt(|sigma_rel|^2 + L_own^2 var_own +
+ * L_partner^2 var_partner) with the attitude variances summed over the
+ * axes (an upper bound: only the two axes across an arm move its tip); the
+ * misalignment's is sqrt(var_own + var_partner).  ks_r_m, ks_v_mps:
+ * capture_k_sigma times the tips' position sigma and the buses' velocity
+ * one, -1 when there is no relative estimate (no entry for the partner, or
+ * its relative filter does not run).  Zero sigmas (truth navigation)
+ * always open it. */
 static int gate_open(const step_ctx *c, int i, double *ks_r_m, double *ks_v_mps) {
   const gd_params *p = &c->s->p;
-  const gd_partner *pa = find_partner(c->m, c->s->role.docks[i].partner_id);
+  const gd_dock *g = &c->s->role.docks[i];
+  const gd_partner *pa = find_partner(c->m, g->partner_id);
   if (pa == NULL || pa->rel_none) {
     *ks_r_m = *ks_v_mps = -1.0;
     return 0;
   }
-  *ks_r_m = p->capture_k_sigma * norm3(pa->rel_sigma_r_m);
+  const double sr = norm3(pa->rel_sigma_r_m), lo = c->m->tip_arm_m[g->port], lp = pa->tip_arm_m[g->partner_port];
+  const double var_tip = sr * sr + lo * lo * c->m->att_var_rad2 + lp * lp * pa->att_var_rad2;
+  const double ks_ang = p->capture_k_sigma * sqrt(c->m->att_var_rad2 + pa->att_var_rad2);
+  *ks_r_m = p->capture_k_sigma * sqrt(var_tip);
   *ks_v_mps = p->capture_k_sigma * norm3(pa->rel_sigma_v_mps);
-  return *ks_r_m <= p->capture_margin * p->capture_env_m && *ks_v_mps <= p->capture_margin * p->capture_env_mps;
+  return *ks_r_m <= p->capture_margin * p->capture_env_m && *ks_v_mps <= p->capture_margin * p->capture_env_mps &&
+         ks_ang <= p->capture_margin * p->capture_env_rad;
 }
 
 /* A deployed dock i in EXTEND (deployment done, not latched): CAPTURE when
@@ -515,10 +528,12 @@ static int summary(const step_ctx *c) {
 static int meas_ok(const gd_meas *m) {
   if (!all_finite(m->r, 3) || !all_finite(m->v, 3)) return 0;
   if (!var_ok(m->P_r, 3) || !var_ok(m->P_v, 3)) return 0;
+  if (!var_ok(&m->att_var_rad2, 1) || !var_ok(m->tip_arm_m, GD_MAX_PORTS)) return 0;
   if (m->n_partners < 0 || m->n_partners > GD_MAX_PARTNERS) return 0;
   for (int i = 0; i < m->n_partners; i++)
     if (!m->partners[i].rel_none &&
-        (!var_ok(m->partners[i].rel_sigma_r_m, 3) || !var_ok(m->partners[i].rel_sigma_v_mps, 3)))
+        (!var_ok(m->partners[i].rel_sigma_r_m, 3) || !var_ok(m->partners[i].rel_sigma_v_mps, 3) ||
+         !var_ok(&m->partners[i].att_var_rad2, 1) || !var_ok(m->partners[i].tip_arm_m, GD_MAX_PORTS)))
       return 0;
   for (int p = 0; p < GD_MAX_PORTS; p++)
     if (m->port_task[p] < GD_TASK_NONE || m->port_task[p] > GD_TASK_FAILED) return 0;

@@ -182,6 +182,8 @@ typedef struct gd_params {
   double capture_k_sigma; /* Default 3; > 0, <= 100 */
   double capture_env_m;   /* [m] capture envelope, position.  Default 0.015; > 0 */
   double capture_env_mps; /* [m/s] capture envelope, velocity.  Default 0.05; > 0 */
+  double capture_env_rad; /* [rad] capture envelope, the end effectors' misalignment.
+                             Default 20 deg; > 0 */
   double capture_margin;  /* fraction of the envelope the k sigma may take.  Default 0.5:
                              3 sigma_r <= 7.5 mm, 3 sigma_v <= 2.5 cm/s; (0, 1] */
   double approach_s;      /* [s] approach goto duration.  Default 120 (the paper's
@@ -254,6 +256,10 @@ typedef struct gd_partner {
   double rel_sigma_r_m[3]; /* [m] 1-sigma per LVLH axis of the partner's position relative
                               to this cubesat, >= 0 (read when rel_none is 0) */
   double rel_sigma_v_mps[3]; /* [m/s] the same for the relative velocity */
+  double att_var_rad2;     /* [rad^2] its attitude error's variance, summed over the axes
+                              (its broadcast covariance), >= 0 */
+  double tip_arm_m[GD_MAX_PORTS]; /* [m] its bus origin to each of its tips (its broadcast),
+                              >= 0 */
 } gd_partner;
 
 typedef struct gd_meas {
@@ -261,6 +267,9 @@ typedef struct gd_meas {
   double r[3], v[3];                   /* [m], [m/s] navigation estimate, LVLH */
   double P_r[3], P_v[3];               /* [m^2], [m^2/s^2] its variances per LVLH axis, >= 0
                                           (0: an exact estimate, truth navigation) */
+  double att_var_rad2;                 /* [rad^2] the own attitude error's variance, summed
+                                          over the axes, >= 0 */
+  double tip_arm_m[GD_MAX_PORTS];      /* [m] the own bus origin to each tip (encoders), >= 0 */
   int transit_done;                    /* nonzero: the transit's plan time is over */
   int approach_done;                   /* nonzero: the approach goto's time is over */
   int latched[GD_MAX_PORTS];           /* nonzero: port p's end effector latched */

@@ -743,6 +743,50 @@ static void capture_gate(void) {
   printf("capture gate: held at 2 cm, 8.5 mm/s, none and 2.5 mm; open at 2 mm\n");
 }
 
+/* The gate judges the tips, not the buses: with an exact bus-to-bus
+ * estimate, each tip's arm L turned by an attitude known to sigma adds
+ * L sigma to the tips' relative position (own port 2, partner's port 1),
+ * and the two attitudes' sigmas make the misalignment's, held to half the
+ * 20 deg.  Closed: own arm 5 m at 1 mrad (3 x 5 mm = 15 mm > 7.5 mm); the
+ * partner's 5 m at 1 mrad; no arms but 0.1 rad (3 x 0.1 rad = 17 deg > 10);
+ * open: both arms at 0.2 mrad (3 sqrt(2) 1 mm = 4.2 mm). */
+static void capture_gate_tips(void) {
+  const gd_params p = test_params();
+  for (int c = 0; c < 4; c++) {
+    drv d;
+    child_at_station(&d, &p, 0);
+    const gd_action ext = *find_action(&d.o, GD_ACT_EXTEND);
+    set_rel(&d.m, 0.0, 0.0);
+    gd_partner *pa = &d.m.partners[0];
+    const double arm_o = c == 0 || c == 3 ? 5.0 : 0.0, arm_p = c == 1 || c == 3 ? 5.0 : 0.0;
+    const double sig_o = c == 0 ? 1e-3 : c == 2 ? 0.1 : c == 3 ? 2e-4 : 0.0;
+    const double sig_p = c == 1 ? 1e-3 : c == 3 ? 2e-4 : 0.0;
+    d.m.tip_arm_m[2] = arm_o;
+    d.m.tip_arm_m[0] = 9.0; /* another port's arm: not this dock's */
+    d.m.att_var_rad2 = sig_o * sig_o;
+    pa->tip_arm_m[1] = arm_p;
+    pa->tip_arm_m[2] = 9.0;
+    pa->att_var_rad2 = sig_p * sig_p;
+    report(&d.m, &ext, GD_TASK_DONE);
+    SD_CHECK(drv_step(&d) == 0);
+    const int open = find_action(&d.o, GD_ACT_CAPTURE) != NULL;
+    SD_CHECK(open == (c == 3));
+    if (c < 2) {
+      SD_CHECK(has_gate_event(&d.o, 0, GD_GATE_OPEN, GD_GATE_CLOSED));
+      SD_CHECK_NEAR(d.o.events[0].k_sigma_r_m, 3.0 * 5.0 * 1e-3, 1e-12);
+    }
+  }
+  gd_state g;
+  gd_params q = p;
+  q.capture_env_rad = 0.0;
+  gd_role r = base_role(3);
+  SD_CHECK(gd_init(&g, &q, &r) == GD_EPARAMS);
+  drv d;
+  child_at_station(&d, &p, 0);
+  d.m.att_var_rad2 = -1e-6;
+  SD_CHECK(drv_step(&d) == GD_EMEAS);
+}
+
 /* A wait of capture_timeout_s at a closed gate is a failed capture: the
  * retry path (retract, wait, extend again), then FAILED beyond max_retries. */
 static void capture_gate_timeout(void) {
@@ -1830,7 +1874,7 @@ static void resume(void) {
 }
 
 SD_TEST_MAIN(SD_CASE(transit_action), SD_CASE(transit_waits_for_velocity), SD_CASE(settle_full), SD_CASE(settle_noisy), SD_CASE(settle_outlier),
-             SD_CASE(settle_zero_variance), SD_CASE(capture_gate), SD_CASE(capture_gate_timeout), SD_CASE(turn_rule), SD_CASE(capture_retry),
+             SD_CASE(settle_zero_variance), SD_CASE(capture_gate), SD_CASE(capture_gate_tips), SD_CASE(capture_gate_timeout), SD_CASE(turn_rule), SD_CASE(capture_retry),
              SD_CASE(deploy_failed), SD_CASE(breakaway), SD_CASE(early_latch), SD_CASE(capture_done_unlatched),
              SD_CASE(joined_rule), SD_CASE(wrong_peer), SD_CASE(hexagon), SD_CASE(undock),
              SD_CASE(bad_roles), SD_CASE(determinism), SD_CASE(names), SD_CASE(resume))
