@@ -555,8 +555,7 @@ static int at_slot(fsw_mode m) {
  * controller use it; navigation, the broadcast, the transit and keeping keep
  * the own estimate.  Truth navigation has no relative filters: unchanged. */
 #define FSW_FORM_W_ABS 0.2
-static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate *e, double sigma_r_m[3],
-                              double sigma_v_mps[3]) {
+static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate *e, ctrl_meas *part) {
   if (s->np.mode != NAV_ESTIMATED || !s->has_role || s->transit_on) return 0;
   const int gm = s->gs.mode;
   if (gm == GD_IDLE || gm == GD_TRANSIT || gm == GD_UNDOCK || gm == GD_FAILED) return 0;
@@ -578,7 +577,13 @@ static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate
     memcpy(fp[n].slot_L, pt->slot_L, sizeof fp[n].slot_L);
     n++;
   }
-  (void)fe_mix_sigma(FSW_FORM_W_ABS, sr, sv, n, e->P_fused_diag, sigma_r_m, sigma_v_mps);
+  if (n == 0) return 0;
+  /* the partners' part alone (w = 0) and its sigmas, for the controller */
+  memcpy(part->r_rel, e->r, sizeof part->r_rel);
+  memcpy(part->v_rel, e->v, sizeof part->v_rel);
+  (void)fe_mix(0.0, fp, n, part->r_rel, part->v_rel);
+  (void)fe_mix_sigma(0.0, sr, sv, n, e->P_fused_diag, part->sigma_rel_r_m, part->sigma_rel_v_mps);
+  part->w_rel = 1.0 - FSW_FORM_W_ABS;
   fe_mix(FSW_FORM_W_ABS, fp, n, e->r, e->v);
   return n;
 }
@@ -590,8 +595,9 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   const scn_agent *me = &p->scn->agents[s->me];
   fsw_command *c = &out->cmd;
   nav_estimate ef = *e; /* the formation-relative estimate */
-  double form_sr[3], form_sv[3];
-  const int formed = formation_estimate(s, in, &ef, form_sr, form_sv) > 0;
+  ctrl_meas m;
+  memset(&m, 0, sizeof m);
+  const int formed = formation_estimate(s, in, &ef, &m) > 0;
   tsk_meas tm;
   memset(&tm, 0, sizeof tm);
   memcpy(tm.r, ef.r, sizeof tm.r);
@@ -624,22 +630,28 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   latched_hold(s, e, ref);
   double f_net[3] = {0, 0, 0};
   if (!me->free_drift && !me->bus_passive) {
-    ctrl_meas m;
-    memcpy(m.r, ef.r, sizeof m.r);
-    memcpy(m.v, ef.v, sizeof m.v);
+    /* On the formation-relative estimate the controller gets its two
+     * parts (ctrl_meas): the own estimate at weight w, unbanded, and the
+     * partners' part at 1 - w with a band of its own sigmas.  The band
+     * answers the relative filters' noise (cm at 10 m by vision) and
+     * leaves a pair's separation within it; the own part holds the common
+     * position, which only the own estimate knows (a band on the mix
+     * would let two partners that see only each other drift together by
+     * band / w).  Off it: the own estimate, banded by its sigmas. */
+    memcpy(m.r, e->r, sizeof m.r);
+    memcpy(m.v, e->v, sizeof m.v);
     memcpy(m.q, e->q, sizeof m.q);
     memcpy(m.w_B, e->w_B, sizeof m.w_B);
     for (int i = 0; i < 3; i++) { /* the noise band (ctrl.h): 0 in truth navigation */
-      m.sigma_r_m[i] = formed ? form_sr[i] : sqrt(e->P_fused_diag[i]);
-      m.sigma_v_mps[i] = formed ? form_sv[i] : sqrt(e->P_fused_diag[3 + i]);
+      m.sigma_r_m[i] = formed ? 0.0 : sqrt(e->P_fused_diag[i]);
+      m.sigma_v_mps[i] = formed ? 0.0 : sqrt(e->P_fused_diag[3 + i]);
     }
     /* The noise band is never wider than the goto in force allows: two
      * neighbours each within tol / (2 sqrt 3) per axis of their poses keep
      * their separation within the goto's 3-d position tolerance tol.  A
      * transit plan or the initial hold sets none.  On the
-     * formation-relative estimate the band is sized by that estimate's
-     * sigmas (formation_estimate), not the own absolute ones, and is never
-     * wider than the station's tolerance allows.  Latched on the own
+     * formation-relative estimate the partners' part's band is never wider
+     * than the station's tolerance allows.  Latched on the own
      * estimate it stays as wide as that estimate's sigmas: two latched
      * buses each on its own filter would otherwise push against each
      * other through the latch, each toward where its filter puts its

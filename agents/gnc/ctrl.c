@@ -225,6 +225,9 @@ void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
   assert(ctrl_finite(m->r, 3) && ctrl_finite(m->v, 3) && ctrl_finite(m->q, 4) &&
          ctrl_finite(m->w_B, 3));
   assert(ctrl_finite(m->sigma_r_m, 3) && ctrl_finite(m->sigma_v_mps, 3) && p->band_k >= 0.0 && p->band_max_m > 0.0);
+  assert(m->w_rel >= 0.0 && m->w_rel <= 1.0);
+  assert(m->w_rel == 0.0 || (ctrl_finite(m->r_rel, 3) && ctrl_finite(m->v_rel, 3) &&
+                             ctrl_finite(m->sigma_rel_r_m, 3) && ctrl_finite(m->sigma_rel_v_mps, 3)));
   assert(ctrl_finite(ref->p, 3) && ctrl_finite(ref->v, 3) && ctrl_finite(ref->a, 3) &&
          ctrl_finite(ref->q, 4) && ctrl_finite(ref->w_B, 3) && ctrl_finite(ref->dw_B, 3));
 
@@ -238,7 +241,14 @@ void ctrl_step(ctrl_state *s, const ctrl_params *p, const traj_ref *ref,
     e_p[i] = ref->p[i] - m->r[i];                         /* [m] */
     double ed = ref->v[i] - m->v[i];                      /* [m/s] */
     const double ff = p->mass_kg * ref->a[i];             /* [N] */
-    if (ctrl_band(p, m->sigma_r_m[i], m->sigma_v_mps[i], &e_p[i], &ed)) {
+    int banded = ctrl_band(p, m->sigma_r_m[i], m->sigma_v_mps[i], &e_p[i], &ed);
+    if (m->w_rel > 0.0) { /* the second estimate's error, its own band (ctrl_meas) */
+      double e_r = ref->p[i] - m->r_rel[i], ed_r = ref->v[i] - m->v_rel[i];
+      banded |= ctrl_band(p, m->sigma_rel_r_m[i], m->sigma_rel_v_mps[i], &e_r, &ed_r);
+      e_p[i] = (1.0 - m->w_rel) * e_p[i] + m->w_rel * e_r;
+      ed = (1.0 - m->w_rel) * ed + m->w_rel * ed_r;
+    }
+    if (banded) {
       pid_params pd = p->pos; /* the band's PD: no integral action (ctrl_band) */
       pd.ki = 0.0;
       s->pos[i].integral = saved_p[i] = 0.0;

@@ -67,6 +67,18 @@ typedef struct ctrl_meas {
   double w_B[3];          /* [rad/s] body rate w.r.t. inertial, body axes */
   double sigma_r_m[3];    /* [m] 1-sigma of r per LVLH axis, >= 0 */
   double sigma_v_mps[3];  /* [m/s] 1-sigma of v per LVLH axis, >= 0 */
+  /* Optionally a second estimate of the same state, judged from other
+   * bodies (the formation-relative estimate's partner part, formest.h),
+   * weighted w_rel in [0, 1]: the position loop then acts on (1 - w_rel)
+   * times its error on (r, v) plus w_rel times its error on (r_rel,
+   * v_rel), each error given its own noise band (ctrl_step).  The noises
+   * of the two are separate: a band on the second alone answers its
+   * noise while the first, unbanded (sigmas 0), still holds what only it
+   * knows.  w_rel = 0: none (the other fields unread). */
+  double w_rel;
+  double r_rel[3], v_rel[3];     /* [m], [m/s] LVLH */
+  double sigma_rel_r_m[3];       /* [m] 1-sigma of r_rel per LVLH axis, >= 0 */
+  double sigma_rel_v_mps[3];     /* [m/s] the same of v_rel */
 } ctrl_meas;
 
 typedef struct ctrl_out {

@@ -807,6 +807,7 @@ static void run_loop(const traj_params *tp, int64_t t_end_ns, const double F_dis
     traj_ref ref;
     traj_eval(tp, t, &ref);
     ctrl_meas me;
+    memset(&me, 0, sizeof me);
     memcpy(me.r, est.r, sizeof me.r);
     memcpy(me.v, est.v, sizeof me.v);
     memcpy(me.q, est.q, sizeof me.q);
@@ -1135,6 +1136,76 @@ static void ctrl_band_truth_exact(void) {
       SD_CHECK(memcmp(&s_on.pos[i].integral, &s_off.pos[i].integral, sizeof(double)) == 0);
       SD_CHECK(s_on.pos[i].saturated == s_off.pos[i].saturated);
       SD_CHECK(memcmp(&s_on.att[i].integral, &s_off.att[i].integral, sizeof(double)) == 0);
+    }
+  }
+}
+
+/* The two-part measurement (ctrl_meas.w_rel): with zero sigmas it is the
+ * linear loop on the mix (1 - w) r + w r_rel bit for bit in force; with a
+ * band on the second part alone, a common offset X of both parts (within
+ * that band) is still answered by the first, F = -kp (1 - w) X per axis
+ * (the PD, integrator held: the band is on), where a band on the mix would
+ * answer nothing; noise of the second part within its band, the first
+ * exact at the reference, commands nothing. */
+static void ctrl_band_split(void) {
+  double mass, I[3][3];
+  bus_inertia(&mass, I);
+  ctrl_params p;
+  ctrl_default_params(&p, mass, I, 0.1, 0.2, 10.0);
+  const double w = 0.8;
+  ctrl_state s2, s1;
+  ctrl_reset(&s2);
+  ctrl_reset(&s1);
+  uint64_t seed = 777;
+  for (int k = 0; k < 500; k++) { /* (a) */
+    traj_ref ref;
+    memset(&ref, 0, sizeof ref);
+    ref.q[0] = 1.0;
+    ctrl_meas two, mix;
+    memset(&two, 0, sizeof two);
+    memset(&mix, 0, sizeof mix);
+    two.q[0] = mix.q[0] = 1.0;
+    two.w_rel = w;
+    for (int i = 0; i < 3; i++) {
+      ref.p[i] = 0.3 * band_gauss(&seed);
+      two.r[i] = ref.p[i] + 0.1 * band_gauss(&seed);
+      two.v[i] = 0.01 * band_gauss(&seed);
+      two.r_rel[i] = ref.p[i] + 0.1 * band_gauss(&seed);
+      two.v_rel[i] = 0.01 * band_gauss(&seed);
+      mix.r[i] = (1.0 - w) * two.r[i] + w * two.r_rel[i];
+      mix.v[i] = (1.0 - w) * two.v[i] + w * two.v_rel[i];
+    }
+    ctrl_out o2, o1;
+    ctrl_step(&s2, &p, &ref, &two, 0.1, &o2);
+    ctrl_step(&s1, &p, &ref, &mix, 0.1, &o1);
+    for (int i = 0; i < 3; i++) SD_CHECK_NEAR(o2.force_B[i], o1.force_B[i], 1e-12);
+  }
+  const double X[3] = {0.04, -0.03, 0.02};
+  for (int c = 0; c < 3; c++) { /* (b) the common offset, (c) the second part's noise, (d) the
+                                   first part banded, the second not: the PD on w e_rel */
+    ctrl_state st;
+    ctrl_reset(&st);
+    traj_ref ref;
+    memset(&ref, 0, sizeof ref);
+    ref.q[0] = 1.0;
+    ctrl_meas m;
+    memset(&m, 0, sizeof m);
+    m.q[0] = 1.0;
+    m.w_rel = w;
+    for (int i = 0; i < 3; i++) {
+      m.r[i] = c == 1 ? 0.0 : X[i];
+      m.r_rel[i] = c == 0 ? X[i] : 0.5 * X[i];
+      m.sigma_rel_r_m[i] = c == 2 ? 0.0 : 0.05; /* band 2 (5 cm + 40 s x 1 mm/s) = 18 cm > |X| */
+      m.sigma_rel_v_mps[i] = c == 2 ? 0.0 : 0.001;
+      m.sigma_r_m[i] = c == 2 ? 0.05 : 0.0;
+      m.sigma_v_mps[i] = c == 2 ? 0.001 : 0.0;
+    }
+    ctrl_out o;
+    ctrl_step(&st, &p, &ref, &m, 0.1, &o);
+    for (int i = 0; i < 3; i++) {
+      const double F = c == 0 ? -p.pos.kp * (1.0 - w) * X[i] : c == 1 ? 0.0 : -p.pos.kp * w * 0.5 * X[i];
+      SD_CHECK_NEAR(o.force_B[i], F, 1e-12);
+      SD_CHECK(st.pos[i].integral == 0.0);
     }
   }
 }
@@ -1585,7 +1656,7 @@ SD_TEST_MAIN(SD_CASE(att_euler_to_quat), SD_CASE(att_euler_roundtrip), SD_CASE(a
              SD_CASE(ctrl_limits), SD_CASE(ctrl_closed_loop_trapezoid),
              SD_CASE(ctrl_closed_loop_triangle), SD_CASE(ctrl_hold_disturbance),
              SD_CASE(ctrl_step_recovery), SD_CASE(ctrl_band_noise), SD_CASE(ctrl_band_offset),
-             SD_CASE(ctrl_band_truth_exact), SD_CASE(ctrl_lvlh_rate), SD_CASE(ctrl_keep_cw),
+             SD_CASE(ctrl_band_truth_exact), SD_CASE(ctrl_band_split), SD_CASE(ctrl_lvlh_rate), SD_CASE(ctrl_keep_cw),
              SD_CASE(ctrl_keep_alloc_hexagon), SD_CASE(ctrl_keep_alloc_limits),
              SD_CASE(ctrl_keep_alloc_degenerate), SD_CASE(ctrl_keep_dump_ring),
              SD_CASE(nav_truth_passthrough), SD_CASE(nav_stale_rejected))
