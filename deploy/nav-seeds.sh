@@ -38,14 +38,16 @@ for s in $seeds; do
     echo "| $s | run failed (no summary.json) | | | | | | | | |"
     continue
   fi
-  tt=$(q '.formation.complete_at_s // "-"' "$work/t$s"); te=$(q '.formation.complete_at_s // "-"' "$work/e$s")
+  # a run that failed (an agent lost to the machine's load, say) shows why, and counts as failed
+  done_at='if .completed then (.formation.complete_at_s // null | if . == null then "-" else (. * 10 | round / 10) end) else "failed: " + .reason end'
+  tt=$(q "$done_at" "$work/t$s"); te=$(q "$done_at" "$work/e$s")
   pt=$(q '[.agents[].propellant_kg] | add * 1000' "$work/t$s"); pe=$(q '[.agents[].propellant_kg] | add * 1000' "$work/e$s")
   col=$(q '[.agents[].collisions] | add' "$work/e$s")
   cap=$(q '[.latches[] | .capture_distance_m // 1e9] | max // 0 | . * 1000' "$work/e$s")
   mis=$(q '[.latches[] | .capture_misalignment_deg // 1e9] | max // 0' "$work/e$s")
   spd=$(q '[.latches[] | .capture_relative_speed_mps // 1e9] | max // 0 | . * 100' "$work/e$s")
   dg=$(q '.state_digest' "$work/e$s")
-  rt=$(awk -v a="$te" -v b="$tt" 'BEGIN { if (a == "-" || b == "-") print "-"; else printf "%.2f", a / b }')
+  rt=$(awk -v a="$te" -v b="$tt" 'BEGIN { if (a == "-" || b == "-" || a ~ /^failed/ || b ~ /^failed/) print "-"; else printf "%.2f", a / b }')
   rp=$(awk -v a="$pe" -v b="$pt" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "-" }')
   ok=$(awk -v rt="$rt" -v rp="$rp" -v c="$col" -v d="$cap" -v m="$mis" -v v="$spd" \
        'BEGIN { print (rt != "-" && rp != "-" && rt <= 1.3 && rp <= 1.5 && c == 0 && d <= 15 && m <= 20 && v <= 5) ? 1 : 0 }')
