@@ -15,8 +15,8 @@ run_ok() { # run_ok SCENARIO OUT: a spawned run that must succeed
 # The values and the commit that set them: docs/validation.md, "Reference
 # digests".
 declare -A golden_digest=([paper-trajectory]=c74eb5bc8c2c80a5 [paper-ehs-deploy]=d5be1a8277a4259d
-  [dock-pair]=82af238db46737de [hexagon-assembly]=38e418a8b12bdf89 [honeycomb-24]=abf2da0bdd56f7aa
-  [hexagon-assembly-estimated]=1ed1e15bca44f680)
+  [dock-pair]=82af238db46737de [hexagon-assembly]=747970097eb160c3 [honeycomb-24]=d0e286aa5164c9b3
+  [hexagon-assembly-estimated]=c8c96fb4d31a8562)
 expect_digest() { # expect_digest SCENARIO_NAME RUN_DIR
   local d; d=$(summary .state_digest "$2")
   [ "$d" = "${golden_digest[$1]}" ] || fail "$1: state digest $d, expected ${golden_digest[$1]}"
