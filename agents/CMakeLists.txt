@@ -5,7 +5,8 @@ add_library(sd_gnc STATIC
   gnc/ctrl.c
   gnc/tasks.c
   gnc/guid.c
-  gnc/formest.c)
+  gnc/formest.c
+  gnc/porthealth.c)
 target_include_directories(sd_gnc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gnc)
 target_link_libraries(sd_gnc PUBLIC sd_math sd_vehicle m)
 

@@ -130,6 +130,8 @@ const char *acodec_event_kind(fsw_event_kind k) {
   case FSW_EV_FDI_DETECTED: return "fdi_detected";
   case FSW_EV_FDI_ISOLATED: return "fdi_isolated";
   case FSW_EV_FDI_READMITTED: return "fdi_readmitted";
+  case FSW_EV_PORT_FAILED: return "port_failed";
+  case FSW_EV_EDGE_UNMAKEABLE: return "edge_unmakeable";
   }
   return "?";
 }
@@ -266,7 +268,10 @@ void acodec_sensors_decode(const swarm_Sensors *m, fsw_in *o) {
     o->latch_peer[p] = m->latch_peer[p];
     o->latch_peer_port[p] = m->latch_peer_port[p];
     o->tip_dist_m[p] = m->tip_dist_m[p];
+    o->coil_i_A[p] = m->coil_i_A[p];
   }
+  o->mag_valid = m->mag_valid != 0;
+  memcpy(o->mag_B_T, m->mag_B_T, sizeof o->mag_B_T);
   memcpy(o->wheel_h_B, m->wheel_h_B, sizeof o->wheel_h_B);
   o->gnss_valid = m->gnss_valid;
   o->gnss_t_ns = m->gnss_t_ns;
@@ -311,6 +316,8 @@ void acodec_status_decode(const swarm_AgentStatus *m, fsw_peer_status *o) {
   memcpy(o->wheel_h_B, m->wheel_h_B, sizeof o->wheel_h_B);
   o->latched_mask = m->latched_mask;
   o->joined = m->joined;
+  o->failed_port_mask = m->failed_port_mask;
+  o->lost_edge_mask = m->lost_edge_mask;
 }
 
 void acodec_command_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_command *c, swarm_Command *m) {
@@ -354,6 +361,8 @@ void acodec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_s
   m->nav_range_m = s->nav_range_m;
   m->latched_mask = s->latched_mask;
   m->joined = s->joined != 0;
+  m->failed_port_mask = s->failed_port_mask;
+  m->lost_edge_mask = s->lost_edge_mask;
 }
 
 void acodec_hello(int32_t agent, swarm_Command *c, swarm_AgentStatus *st) {

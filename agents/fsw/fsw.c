@@ -77,9 +77,43 @@ static int fail(fsw_state *s, int err, const char *fmt, ...) {
   return err;
 }
 
+/* Failover joints of each dock (guid.h gd_dock alt_*): from the other port
+ * of the same face, port ^ 1, to the same meeting point (the dock's own
+ * joints give it: the tip at C + (x - x_folded/2) d with J3 = 0), when
+ * this cubesat has that port, no other dock uses it, and the boom reaches
+ * (within the reach and the J2 limit); else none. */
+static void failover_joints(gd_role *r, const fsw_params *p, int n_ports) {
+  const scn_agent *me = scn_find_agent(p->scn, p->id);
+  ehs_geom g;
+  ehs_geom_for_mass(&g, p->scn->vehicle.ehs_mass_kg);
+  const double xf = ehs_x_folded(&g);
+  for (int i = 0; i < r->n_docks; i++) {
+    gd_dock *d = &r->docks[i];
+    d->alt_j2_rad = d->alt_x_m = 0.0;
+    const int q = d->port ^ 1;
+    int free = q < n_ports && me != NULL;
+    for (int j = 0; j < r->n_docks && free; j++) free = r->docks[j].port != q;
+    if (!free) continue;
+    double Cp[3], Cq[3], a3[3], a2[3], dp[3], R[3][3], w[3];
+    veh_ehs_box_centre(&p->scn->vehicle, d->port, Cp);
+    veh_ehs_box_centre(&p->scn->vehicle, q, Cq);
+    ehs_axes_B(d->port, 0.0, d->j2_rad, a3, a2, dp);
+    for (int k = 0; k < 3; k++) w[k] = Cp[k] + (d->x_m - 0.5 * xf) * dp[k] - Cq[k];
+    ehs_mount_axes(q, R);
+    const double wx = w[0] * R[0][0] + w[1] * R[1][0] + w[2] * R[2][0];
+    const double wy = w[0] * R[0][1] + w[1] * R[1][1] + w[2] * R[2][1];
+    const double j2 = atan2(wy, wx), x = vec_norm(w) + 0.5 * xf;
+    if (x > ehs_reach(&g) || fabs(j2) > EHS_J2_LIMIT_DEG * M_PI / 180.0) continue;
+    d->alt_j2_rad = j2;
+    d->alt_x_m = x;
+  }
+}
+
 /* The role's checks and the whole structure's edge count. */
 static int setup_role(fsw_state *s, const fsw_params *p, const gd_role *role) {
   s->role = *role;
+  const scn_agent *me = &p->scn->agents[s->me];
+  failover_joints(&s->role, p, me->ehs_ports);
   gd_default_params(&s->gp);
   const int rc = gd_init(&s->gs, &s->gp, &s->role);
   if (rc < 0) return fail(s, FSW_EROLE, "Plan: formation role: %s", gd_strerror(rc));
@@ -153,9 +187,20 @@ static int setup_control(fsw_state *s, const fsw_params *p) {
     for (size_t k = 0; k < scn->n_sensor_keys; k++) /* checked at load */
       (void)sens_param_set(&sp, scn->sensor_keys[k].name, scn->sensor_keys[k].value);
     s->np.fdi_gnss.max_gap_s = sp.gnss.enabled ? 3.5 * fmax(sp.gnss.period_s, s->dt_s) : INFINITY;
+    memcpy(s->mag_earth_L_T, sp.mag.earth_L_T, sizeof s->mag_earth_L_T);
+    memcpy(s->mag_pos_B_m, sp.mag.pos_B_m, sizeof s->mag_pos_B_m);
     s->np.fdi_star.max_gap_s = sp.star.enabled ? 7.5 * fmax(sp.star.period_s, s->dt_s) : INFINITY;
     if (!sp.vision.enabled) s->np.fdi_vision.max_gap_s = INFINITY;
   }
+  if (!estimated) { /* the magnetometer model of the port checks (the same keys) */
+    sens_params sp;
+    sens_default_params(&sp);
+    for (size_t k = 0; k < scn->n_sensor_keys; k++) (void)sens_param_set(&sp, scn->sensor_keys[k].name, scn->sensor_keys[k].value);
+    memcpy(s->mag_earth_L_T, sp.mag.earth_L_T, sizeof s->mag_earth_L_T);
+    memcpy(s->mag_pos_B_m, sp.mag.pos_B_m, sizeof s->mag_pos_B_m);
+  }
+  ph_default_params(&s->php);
+  if (ph_init(&s->phs, &s->php) < 0) return fail(s, FSW_ESETUP, "port health: bad parameters");
   if (nav_init(&s->ns, &s->np) < 0) return fail(s, FSW_ESETUP, "navigation: bad parameters");
   /* formation role: the transit planner and the keeping law */
   s->approach_task = -1;
@@ -461,6 +506,11 @@ static void wheel_watch(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw
   fsw__event(out, FSW_EV_WHEEL_SAT_NEAR, d);
 }
 
+/* The partner's tip this close to a capturing port's (tip proximity): the
+ * tips touch.  Below the capture envelope (15 mm), so a healthy capture
+ * has latched before it. */
+#define FSW_TOUCH_M 0.02
+
 /* Each EHS port's joint command; the drives' reactions on the bus
  * (-tau2 a2, -tau3 a3, -F_x d at C) summed into ff_f [N] and ff_t [N m]
  * for the bus controller to cancel, as commanded (the world applies them
@@ -487,6 +537,15 @@ static void joint_control(fsw_state *s, const scn_scenario *scn, const fsw_in *i
     const ehs_ctrl_meas jm = {in->ehs_q3_rad[q],    in->ehs_q2_rad[q],    in->ehs_y_m[q],
                               in->ehs_q3d_radps[q], in->ehs_q2d_radps[q], in->ehs_yd_mps[q]};
     ehs_ctrl_out jo;
+    /* a capture again after a latch of this port was lost (a breakaway, a
+     * spurious release) with the partner's tip still touching: braked, so
+     * the two buses' attitude loops hold the tips where the latch had them
+     * until the magnets latch again (compliant, the two booms turned and
+     * twisted the open chain's buses against each other through the touching
+     * tips: every wheel of the ring saturated within 20 s) */
+    if (ref->port_mode[q] == TSK_PORT_CAPTURE && s->phs.port[q].was_latched && in->tip_dist_m[q] >= 0.0 &&
+        in->tip_dist_m[q] <= FSW_TOUCH_M)
+      continue;
     s->cs_comp[q].latched = ref->port_mode[q] == TSK_PORT_HOLD;
     s->cs_comp[q].x_hold_target_m = meeting_extension(s, scn, q);
     const int jr = is_compliant(ref->port_mode[q])
@@ -588,6 +647,74 @@ static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate
   return n;
 }
 
+/* The magnet's depth behind its tip's contact face, along the boom axis
+ * (docs/physics.md, "Magnets and coils"), and the distance beyond which the
+ * world's field model leaves a magnet out (its neighbour cutoff). */
+#define FSW_MAG_DEPTH_M 0.006
+#define FSW_MAG_CUTOFF_M 1.25
+
+/* The field [T] at the magnetometer, body axes, of port q's magnet as a
+ * healthy one: its pose from the encoders, its moment polarity (m_perm + k i)
+ * along the boom axis with the measured coil current. */
+static void own_magnet_field(const fsw_state *s, const fsw_in *in, int q, double B[3]) {
+  double a3[3], a2[3], d[3], tip[3], m[3], r[3];
+  B[0] = B[1] = B[2] = 0.0;
+  int pol = 1;
+  if (mag_port_polarity(q, &pol) != MAG_OK) return;
+  ehs_axes_B(q, in->ehs_q3_rad[q], in->ehs_q2_rad[q], a3, a2, d);
+  tip_B_of(s, in, q, tip);
+  const double mm = mag_coil_moment(&s->coil, pol, in->coil_i_A[q]);
+  for (int i = 0; i < 3; i++) {
+    m[i] = mm * d[i];
+    r[i] = s->mag_pos_B_m[i] - (tip[i] - FSW_MAG_DEPTH_M * d[i]);
+  }
+  if (vec_norm(r) >= FSW_MAG_CUTOFF_M) return;
+  if (mag_dipole_field(m, r, B) != MAG_OK) B[0] = B[1] = B[2] = 0.0;
+}
+
+/* Port health of this tick (porthealth.h): each capture's outcome from the
+ * tip proximity and the latch switches, each check from the magnetometer;
+ * the outcomes and verdicts as events with their evidence. */
+static void port_health(fsw_state *s, const fsw_in *in, const nav_estimate *e, fsw_out *out) {
+  ph_in hi;
+  memset(&hi, 0, sizeof hi);
+  hi.t_ns = in->t_ns;
+  hi.n_ports = s->n_ports;
+  const double xf = ehs_x_folded(&s->geom);
+  for (int q = 0; q < s->n_ports; q++) {
+    hi.capture[q] = s->have_ref && s->last_ref.port_mode[q] == TSK_PORT_CAPTURE;
+    hi.engaged[q] = s->have_ref && is_compliant(s->last_ref.port_mode[q]);
+    hi.latched[q] = in->latched[q] != 0;
+    hi.tip_dist_m[q] = in->tip_dist_m[q];
+    hi.folded[q] = fabs(ehs_x_of_y(&s->geom, in->ehs_y_m[q]) - xf) <= s->gp.resume_fold_m &&
+                   fabs(in->ehs_q2_rad[q]) <= s->gp.resume_fold_rad;
+    own_magnet_field(s, in, q, hi.model_B_T[q]);
+  }
+  hi.mag_valid = in->mag_valid && !in->dropped;
+  memcpy(hi.mag_B_T, in->mag_B_T, sizeof hi.mag_B_T);
+  att_rotate_inv(e->q, s->mag_earth_L_T, hi.earth_B_T);
+  if (ph_step(&s->phs, &hi, &s->pho) < 0) return;
+  char d[FSW_TEXT_LEN];
+  for (int q = 0; q < s->n_ports; q++) {
+    const ph_port *pi = ph_port_info(&s->phs, q);
+    fsw_event *x = NULL;
+    if (s->pho.no_attraction[q]) {
+      snprintf(d, sizeof d, "port %d: capture with no attraction (the partner's tip within %.4f m for %.1f s, no latch): its magnet checked once folded",
+               q, pi->near_min_m, pi->dwell_s);
+      x = fsw__event(out, FSW_EV_MODE_CHANGE, d);
+    } else if (s->pho.verdict[q] && s->pho.check[q] == PH_CHECK_FAILED) {
+      snprintf(d, sizeof d, "port %d: no attraction at capture (tip within %.4f m for %.1f s); magnetometer: moment %.3f of a healthy one (field change %.3g of %.3g T)",
+               q, pi->near_min_m, pi->dwell_s, pi->f, pi->f * pi->dG_T, pi->dG_T);
+      x = fsw__event(out, FSW_EV_PORT_FAILED, d);
+    } else if (s->pho.verdict[q]) {
+      snprintf(d, sizeof d, "port %d: magnetometer check ok: moment %.3f of a healthy one (expected field change %.3g T)", q,
+               pi->f, pi->dG_T);
+      x = fsw__event(out, FSW_EV_MODE_CHANGE, d);
+    }
+    if (x != NULL) x->port = q;
+  }
+}
+
 /* Guidance and control of a tick with a valid estimate: the references,
  * the port modes, the joints and the bus. */
 static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const nav_estimate *e, tsk_refs *ref,
@@ -614,6 +741,7 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   }
   s->latched_mask = 0;
   for (int q = 0; q < s->n_ports; q++) s->latched_mask |= (in->latched[q] != 0) << q;
+  if (s->has_role && !me->free_drift) port_health(s, in, e, out);
   if (s->has_role) fsw__role_step(s, p, in, &ef, out);
   tsk_events ev;
   tsk_step(&s->tasks, in->t_ns, &tm, ref, &ev);
@@ -824,6 +952,8 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *o
   if (s->has_role) {
     st->mode = fsw__mode_of_gd(s->go.mode);
     st->joined = gd_joined(&s->gs) != 0;
+    st->failed_port_mask = s->pho.failed_mask | s->go.failed_port_mask;
+    st->lost_edge_mask = s->go.lost_edge_mask;
   }
   st->nav_range_m = -1.0;
   if (nav_ok) {

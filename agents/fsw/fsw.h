@@ -39,6 +39,7 @@
 #include "guid.h"
 #include "magnet.h"
 #include "nav.h"
+#include "porthealth.h"
 #include "scenario.h"
 #include "tasks.h"
 #include "transit.h"
@@ -140,6 +141,9 @@ typedef struct fsw_in {
   int32_t latch_peer_port[FSW_MAX_PORTS]; /* its port, -1 none */
   double tip_dist_m[FSW_MAX_PORTS];      /* [m] proximity sensor, -1 none within 0.5 m */
   double wheel_h_B[3];                   /* [N m s] the wheels' momentum (tachometers) */
+  int mag_valid;                         /* a magnetometer sample this tick */
+  double mag_B_T[3];                     /* [T] magnetometer, body axes (Earth + magnets near) */
+  double coil_i_A[FSW_MAX_PORTS];        /* [A] each coil's measured current */
 } fsw_in;
 
 /* A partner's status broadcast (idl/swarm.idl AgentStatus). */
@@ -155,6 +159,8 @@ typedef struct fsw_peer_status {
   double wheel_h_B[3];                   /* [N m s] its wheels' momentum, its body axes */
   int32_t latched_mask;
   int joined;
+  int32_t failed_port_mask;              /* bit p: its port p's end effector failed */
+  int32_t lost_edge_mask;                /* bit p: the edge planned on its port p cannot be made */
 } fsw_peer_status;
 
 /* One Link sample: the statuses of one tick (any order; own and unknown
@@ -193,6 +199,10 @@ typedef struct fsw_status {
   double wheel_h_B[3];                   /* [N m s] the wheels' momentum (fsw_in's) */
   int32_t latched_mask;                  /* bit p: port p latched */
   int joined;                            /* part of the structure (guid.h) */
+  int32_t failed_port_mask;              /* bit p: port p's end effector found failed
+                                            (porthealth.h): its edge moves to p ^ 1 ... */
+  int32_t lost_edge_mask;                /* ... unless bit p here: the edge planned on port p
+                                            cannot be made (docs/guidance.md, "Port failover") */
 } fsw_status;
 
 typedef enum fsw_event_kind {
@@ -209,7 +219,10 @@ typedef enum fsw_event_kind {
   FSW_EV_FDI_DETECTED,                   /* a navigation sensor failed its consistency test */
   FSW_EV_FDI_ISOLATED,                   /* ... and is no longer fused (what navigation falls
                                             back on) */
-  FSW_EV_FDI_READMITTED                  /* an isolated sensor consistent again, fused again */
+  FSW_EV_FDI_READMITTED,                 /* an isolated sensor consistent again, fused again */
+  FSW_EV_PORT_FAILED,                    /* a port's end effector found dead or weak */
+  FSW_EV_EDGE_UNMAKEABLE                 /* an edge whose port failed with no other port of its
+                                            face: it cannot be made */
 } fsw_event_kind;
 
 typedef struct fsw_event {
@@ -245,6 +258,7 @@ typedef struct fsw_status_rec {          /* a partner's status of one tick */
   fsw_mode mode;
   int joined;
   int32_t latched_mask;
+  int32_t failed_port_mask, lost_edge_mask;
 } fsw_status_rec;
 
 typedef struct fsw_partner {
@@ -307,6 +321,12 @@ typedef struct fsw_state {
   uint32_t port_seq[FSW_MAX_PORTS];
   int station_reached;
   gd_found found;                        /* the booms as found at a resume (gd_resume) */
+  ph_params php;                         /* port health (porthealth.h) */
+  ph_state phs;
+  ph_out pho;                            /* its output of this tick */
+  double mag_earth_L_T[3];               /* [T] the Earth field model (the scenario's
+                                            sensors.magnetometer.earth_L_T) */
+  double mag_pos_B_m[3];                 /* [m] the magnetometer in the bus (pos_B_m) */
   int resume_wait;                       /* resumed latched: no thrust until the estimate is good */
   ctrl_keep_params kp;
   int keep_on;

@@ -63,6 +63,8 @@ static void store_status(fsw_partner *pt, const fsw_peer_status *m) {
   r->mode = m->mode;
   r->joined = m->joined;
   r->latched_mask = m->latched_mask;
+  r->failed_port_mask = m->failed_port_mask;
+  r->lost_edge_mask = m->lost_edge_mask;
 }
 
 /* The statuses into the partners' rings; a partner absent from the newest

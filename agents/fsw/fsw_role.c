@@ -273,6 +273,8 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     gm->latch_peer_port[q] = in->latch_peer_port[q];
     gm->port_task[q] = port_task_status(s, q);
     gm->port_seq[q] = s->port_seq[q];
+    gm->no_attraction[q] = s->pho.no_attraction[q];
+    gm->port_check[q] = s->pho.check[q]; /* ph_check and gd_port_check share their values */
   }
   for (size_t i = 0; i < s->n_partners && gm->n_partners < GD_MAX_PARTNERS; i++) {
     const fsw_status_rec *r = fsw__partner_status(&s->partners[i], in->tick);
@@ -281,6 +283,8 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     g->valid = r != NULL;
     g->mode = r != NULL ? gd_of_mode(r->mode) : GD_IDLE;
     g->joined = r != NULL && r->joined;
+    g->failed_port_mask = r != NULL ? r->failed_port_mask : 0;
+    g->lost_edge_mask = r != NULL ? r->lost_edge_mask : 0;
     /* the relative estimate for the capture gate: exact in truth navigation
      * (sigmas 0), else the partner's relative filter if it runs */
     if (s->np.mode != NAV_TRUTH)
@@ -318,9 +322,10 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     if (ev->kind == GD_EV_MODE && ev->to == GD_STATION) s->station_reached = 1;
     char d[FSW_TEXT_LEN];
     gd_event_text(ev, d, sizeof d);
-    fsw_event *x = fsw__event(out, FSW_EV_MODE_CHANGE, d);
+    const int unmakeable = ev->kind == GD_EV_FAILOVER && ev->to < 0;
+    fsw_event *x = fsw__event(out, unmakeable ? FSW_EV_EDGE_UNMAKEABLE : FSW_EV_MODE_CHANGE, d);
     if (x == NULL) continue;
-    if (ev->kind == GD_EV_DOCK || ev->kind == GD_EV_GATE) {
+    if (ev->kind == GD_EV_DOCK || ev->kind == GD_EV_GATE || ev->kind == GD_EV_FAILOVER) {
       x->port = ev->port;
       x->peer = ev->partner;
     } else {

@@ -105,7 +105,7 @@ static int role_check(const gd_role *r) {
     if (d->type != GD_EDGE_TREE_CHILD && d->type != GD_EDGE_TREE_PARENT && d->type != GD_EDGE_CLOSING)
       return GD_ETYPE;
     if (!isfinite(d->j2_rad) || !isfinite(d->current_A) || !pos_finite(d->x_m) || !pos_finite(d->deploy_s) ||
-        !pos_finite(d->capture_timeout_s))
+        !pos_finite(d->capture_timeout_s) || !isfinite(d->alt_j2_rad) || !isfinite(d->alt_x_m) || d->alt_x_m < 0.0)
       return GD_EDOCK;
     n_child += d->type == GD_EDGE_TREE_CHILD;
   }
@@ -125,12 +125,17 @@ void gd_reset(gd_state *s) {
   for (int k = 0; k < 3; k++) s->settle_dr[k] = s->settle_v[k] = 0.0;
   s->settle_sr = s->settle_sv = 0.0;
   s->seq = 0;
+  s->failed_mask = 0;
   for (int i = 0; i < GD_MAX_DOCKS; i++) {
     s->dock[i].state = GD_DOCK_WAIT;
     s->dock[i].retry = 0;
     s->dock[i].failures = 0;
     s->dock[i].seq = 0;
     s->dock[i].gate_t0_ns = -1;
+    s->dock[i].port = i < s->role.n_docks ? s->role.docks[i].port : 0;
+    s->dock[i].partner_port = i < s->role.n_docks ? s->role.docks[i].partner_port : 0;
+    s->dock[i].suspect = 0;
+    s->dock[i].lost = 0;
   }
 }
 
@@ -215,7 +220,7 @@ static gd_event *dock_event(step_ctx *c, int i, int kind, int from, int to) {
   e->from = from;
   e->to = to;
   e->dock = i;
-  e->port = c->s->role.docks[i].port;
+  e->port = c->s->dock[i].port;
   e->partner = c->s->role.docks[i].partner_id;
   e->t_ns = c->m->t_ns;
   return e;
@@ -250,8 +255,7 @@ static gd_action *note_action(step_ctx *c, int kind, int dock) {
   a->port = -1;
   a->partner_port = -1;
   if (dock >= 0) {
-    const gd_dock *g = &c->s->role.docks[dock];
-    a->port = g->port;
+    a->port = c->s->dock[dock].port;
     c->s->dock[dock].seq = a->seq;
   }
   return a;
@@ -259,9 +263,10 @@ static gd_action *note_action(step_ctx *c, int kind, int dock) {
 
 static gd_action *act_extend(step_ctx *c, int i) {
   const gd_dock *g = &c->s->role.docks[i];
+  const int moved = c->s->dock[i].port != g->port; /* failed over: the other port's joints */
   gd_action *a = note_action(c, GD_ACT_EXTEND, i);
-  a->j2_rad = g->j2_rad;
-  a->x_m = g->x_m;
+  a->j2_rad = moved ? g->alt_j2_rad : g->j2_rad;
+  a->x_m = moved ? g->alt_x_m : g->x_m;
   a->T_s = g->deploy_s;
   return a;
 }
@@ -270,7 +275,7 @@ static void act_capture(step_ctx *c, int i) {
   const gd_dock *g = &c->s->role.docks[i];
   gd_action *a = note_action(c, GD_ACT_CAPTURE, i);
   a->partner = g->partner_id;
-  a->partner_port = g->partner_port;
+  a->partner_port = c->s->dock[i].partner_port;
   a->current_A = g->current_A;
   a->timeout_s = g->capture_timeout_s;
 }
@@ -288,7 +293,7 @@ static void act_retract(step_ctx *c, int i) {
 /* The status of the task behind dock i's newest action (guid.h, gd_meas.port_task). */
 static int task_of(const step_ctx *c, int i) {
   const gd_dock_rt *d = &c->s->dock[i];
-  const int p = c->s->role.docks[i].port;
+  const int p = d->port;
   if (d->seq == 0 || c->m->port_seq[p] != d->seq) return GD_TASK_RUNNING;
   return c->m->port_task[p] == GD_TASK_NONE ? GD_TASK_RUNNING : c->m->port_task[p];
 }
@@ -341,7 +346,8 @@ static int gate_open(const step_ctx *c, int i, double *ks_r_m, double *ks_v_mps)
     *ks_r_m = *ks_v_mps = -1.0;
     return 0;
   }
-  const double sr = norm3(pa->rel_sigma_r_m), lo = c->m->tip_arm_m[g->port], lp = pa->tip_arm_m[g->partner_port];
+  const double sr = norm3(pa->rel_sigma_r_m), lo = c->m->tip_arm_m[c->s->dock[i].port],
+               lp = pa->tip_arm_m[c->s->dock[i].partner_port];
   const double var_tip = sr * sr + lo * lo * c->m->att_var_rad2 + lp * lp * pa->att_var_rad2;
   const double ks_ang = p->capture_k_sigma * sqrt(c->m->att_var_rad2 + pa->att_var_rad2);
   *ks_r_m = p->capture_k_sigma * sqrt(var_tip);
@@ -374,13 +380,74 @@ static void deployed(step_ctx *c, int i) {
   }
 }
 
+/* A failover event of dock i: from its failed port to port `to`, -1 none. */
+static void note_failover(step_ctx *c, int i, int from, int to) {
+  gd_event *e = dock_event(c, i, GD_EV_FAILOVER, from, to);
+  if (e != NULL) e->port = from;
+}
+
+/* Dock i's port failed its check (folded, after a retraction): the retry
+ * moves to the other port of the same face when the role has its joints,
+ * that port has not failed and no other dock uses it; else the edge cannot
+ * be made (LOST). */
+static void failover(step_ctx *c, int i) {
+  gd_state *s = c->s;
+  const gd_dock *g = &s->role.docks[i];
+  gd_dock_rt *d = &s->dock[i];
+  const int p = d->port, q = g->port ^ 1;
+  int free = p == g->port && g->alt_x_m > 0.0 && !((s->failed_mask >> q) & 1);
+  for (int j = 0; j < s->role.n_docks && free; j++) free = j == i || s->dock[j].port != q;
+  d->suspect = 0;
+  d->retry = 0;
+  if (free) {
+    note_failover(c, i, p, q);
+    d->port = q;
+    set_dock(c, i, GD_DOCK_WAIT);
+  } else {
+    note_failover(c, i, p, -1);
+    d->lost = 1;
+    set_dock(c, i, GD_DOCK_LOST);
+  }
+}
+
+/* The partner's port for dock i from its broadcast: the planned one, the
+ * other of its face when the partner says the planned one failed; 1 when
+ * the partner says the edge cannot be made. */
+static int partner_port_update(step_ctx *c, int i) {
+  const gd_dock *g = &c->s->role.docks[i];
+  gd_dock_rt *d = &c->s->dock[i];
+  const gd_partner *pa = find_partner(c->m, g->partner_id);
+  if (pa == NULL || !pa->valid) return 0;
+  const int pp = g->partner_port;
+  if ((pa->lost_edge_mask >> pp) & 1) return 1;
+  if (d->state != GD_DOCK_HOLD) d->partner_port = (pa->failed_port_mask >> pp) & 1 ? pp ^ 1 : pp;
+  return 0;
+}
+
 static void dock_measure(step_ctx *c, int i) {
   const gd_dock *g = &c->s->role.docks[i];
   gd_dock_rt *d = &c->s->dock[i];
-  const int p = g->port;
+  const int p = d->port;
   const int latched = c->m->latched[p] != 0;
-  const int right = latched && c->m->latch_peer[p] == g->partner_id && c->m->latch_peer_port[p] == g->partner_port;
+  const int right = latched && c->m->latch_peer[p] == g->partner_id && c->m->latch_peer_port[p] == d->partner_port;
   const int task = task_of(c, i);
+  if (c->m->port_check[p] == GD_CHECK_FAILED) c->s->failed_mask |= 1 << p;
+  /* the other end cannot make the edge: fold and give it up */
+  if (partner_port_update(c, i) && !d->lost && !latched) {
+    if (d->state == GD_DOCK_WAIT) {
+      d->lost = 1;
+      set_dock(c, i, GD_DOCK_LOST);
+      return;
+    }
+    if (d->state == GD_DOCK_EXTEND || d->state == GD_DOCK_CAPTURE) {
+      d->lost = 1;
+      d->retry = 0;
+      set_dock(c, i, GD_DOCK_RETRACT);
+      act_retract(c, i);
+      return;
+    }
+    d->lost = d->state == GD_DOCK_RETRACT; /* a retraction in progress ends in LOST */
+  }
   switch (d->state) {
   case GD_DOCK_EXTEND:
     if (latched) { /* caught already: the capture task takes it from here */
@@ -397,7 +464,12 @@ static void dock_measure(step_ctx *c, int i) {
       set_dock(c, i, GD_DOCK_HOLD);
     else if (latched)
       capture_failed(c, i, 1);
-    else if (task == GD_TASK_FAILED)
+    else if (c->m->no_attraction[p]) { /* aligned, in range, no pull: back off, check the port */
+      d->suspect = 1; /* counted once the check has found which end failed, if neither */
+      d->retry = 1;
+      set_dock(c, i, GD_DOCK_RETRACT);
+      act_retract(c, i);
+    } else if (task == GD_TASK_FAILED)
       capture_failed(c, i, 0);
     else if (task == GD_TASK_DONE)
       latch_lost(c, i); /* latched and lost again between two steps */
@@ -414,14 +486,33 @@ static void dock_measure(step_ctx *c, int i) {
     }
     break;
   case GD_DOCK_RETRACT:
-    if (task == GD_TASK_DONE) {
+    if (task == GD_TASK_DONE && d->lost) {
+      d->retry = 0;
+      set_dock(c, i, GD_DOCK_LOST);
+    } else if (task == GD_TASK_DONE && d->retry && d->suspect) {
+      /* folded: the port's magnetometer check decides the retry's port */
+      const int ck = c->m->port_check[p];
+      if (ck == GD_CHECK_FAILED) {
+        failover(c, i); /* the port's failure, not the edge's: not counted */
+      } else if (ck == GD_CHECK_OK) {
+        /* the partner's port found failed (its broadcast moved it): its
+         * failure, not counted either; else a failed capture like any */
+        const int theirs = d->partner_port != g->partner_port;
+        d->suspect = 0;
+        d->retry = 0;
+        if (!theirs && ++d->failures > c->s->p.max_retries)
+          set_dock(c, i, GD_DOCK_FAILED);
+        else
+          set_dock(c, i, GD_DOCK_WAIT);
+      }
+    } else if (task == GD_TASK_DONE) {
       set_dock(c, i, d->retry ? GD_DOCK_WAIT : GD_DOCK_DONE);
       d->retry = 0;
     } else if (task == GD_TASK_FAILED) {
       set_dock(c, i, GD_DOCK_FAILED);
     }
     break;
-  default: /* WAIT, DONE, FAILED: nothing measured moves them */
+  default: /* WAIT, DONE, FAILED, LOST: nothing measured moves them */
     break;
   }
 }
@@ -543,7 +634,14 @@ static int meas_ok(const gd_meas *m) {
 static void fill_out(const gd_state *s, gd_out *o) {
   o->mode = s->mode;
   o->joined = s->joined;
-  for (int i = 0; i < GD_MAX_DOCKS; i++) o->dock[i] = i < s->role.n_docks ? s->dock[i].state : GD_DOCK_WAIT;
+  o->failed_port_mask = s->failed_mask;
+  o->lost_edge_mask = 0;
+  for (int i = 0; i < GD_MAX_DOCKS; i++) {
+    const int on = i < s->role.n_docks;
+    o->dock[i] = on ? s->dock[i].state : GD_DOCK_WAIT;
+    o->dock_port[i] = on ? s->dock[i].port : -1;
+    if (on && s->dock[i].state == GD_DOCK_LOST) o->lost_edge_mask |= 1 << s->role.docks[i].port;
+  }
 }
 
 /* The transit starts when the estimate's velocity is known well enough to
@@ -714,7 +812,8 @@ int gd_resume(gd_state *s, const gd_meas *m, const gd_found *f, gd_out *out) {
   int at_slot_found = 0;
   for (int i = 0; i < r->n_docks; i++) {
     const int p = r->docks[i].port;
-    at_slot_found |= m->latched[p] != 0 || deployed_boom(s, f, p);
+    at_slot_found |= m->latched[p] != 0 || deployed_boom(s, f, p) ||
+                     (r->docks[i].alt_x_m > 0.0 && m->latched[p ^ 1] != 0);
   }
   double d2 = 0.0;
   for (int k = 0; k < 3; k++) d2 += (m->r[k] - r->slot[k]) * (m->r[k] - r->slot[k]);
@@ -739,9 +838,16 @@ int gd_resume(gd_state *s, const gd_meas *m, const gd_found *f, gd_out *out) {
   a->T_s = s->p.approach_s;
   for (int i = 0; i < r->n_docks; i++) {
     const gd_dock *g = &r->docks[i];
-    const int p = g->port;
+    const int q = g->port ^ 1;
+    /* a failover made before the restart: the other port of the face holds the partner */
+    if (!m->latched[g->port] && g->alt_x_m > 0.0 && m->latched[q] && m->latch_peer[q] == g->partner_id)
+      s->dock[i].port = q;
+    const int p = s->dock[i].port;
+    partner_port_update(&c, i);
     if (m->latched[p]) { /* right: hold; wrong: capture, which sees the wrong latch next */
-      const int right = m->latch_peer[p] == g->partner_id && m->latch_peer_port[p] == g->partner_port;
+      const int right = m->latch_peer[p] == g->partner_id &&
+                        (m->latch_peer_port[p] == g->partner_port || m->latch_peer_port[p] == s->dock[i].partner_port);
+      if (right) s->dock[i].partner_port = m->latch_peer_port[p];
       set_dock(&c, i, right ? GD_DOCK_HOLD : GD_DOCK_CAPTURE);
       act_capture(&c, i);
     } else if (deployed_boom(s, f, p)) { /* the capture again, from the boom as it is */
@@ -788,6 +894,7 @@ const char *gd_dock_state_name(int st) {
   case GD_DOCK_RETRACT: return "retract";
   case GD_DOCK_DONE: return "done";
   case GD_DOCK_FAILED: return "failed";
+  case GD_DOCK_LOST: return "lost";
   default: return "?";
   }
 }
@@ -809,6 +916,15 @@ int gd_event_text(const gd_event *e, char *buf, size_t len) {
   if (e->kind == GD_EV_DOCK)
     return snprintf(buf, len, "dock %d port %d partner %d: %s -> %s", e->dock, e->port, (int)e->partner,
                     gd_dock_state_name(e->from), gd_dock_state_name(e->to));
+  if (e->kind == GD_EV_FAILOVER) {
+    if (e->to < 0)
+      return snprintf(buf, len,
+                      "dock %d port %d partner %d: port %d failed, no other port of its face: the edge "
+                      "cannot be made",
+                      e->dock, e->port, (int)e->partner, e->from);
+    return snprintf(buf, len, "dock %d port %d partner %d: port %d failed, the capture retried on port %d", e->dock,
+                    e->port, (int)e->partner, e->from, e->to);
+  }
   if (e->kind == GD_EV_GATE) {
     const char *what = e->to == GD_GATE_CLOSED  ? "closed"
                        : e->to == GD_GATE_OPEN  ? "open"

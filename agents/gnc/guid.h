@@ -42,8 +42,9 @@ extern "C" {
 #define GD_MAX_PORTS 4     /* EHS ports 0..3 (swarm::MAX_EHS) */
 #define GD_MAX_PARTNERS 64 /* partner broadcasts per gd_meas */
 #define GD_MAX_ACTIONS 8   /* per step; at most 1 pose + 1 per dock happen */
-#define GD_MAX_EVENTS 16   /* per step; at most 2 mode + 2 per dock happen (a dock's
-                              gate and state events, or a state event and its turn) */
+#define GD_MAX_EVENTS 16   /* per step; at most 2 mode + 3 per dock happen (a dock's
+                              gate and state events, a state event and its turn, or a
+                              failover, its WAIT and its turn) */
 
 /* Return codes: 0 ok, negative error (one table gives enum and strings). */
 #define GD_ERRNO_MAP(X)                                                                            \
@@ -63,8 +64,8 @@ extern "C" {
   X(GD_EPARTNER, -11, "dock partner: id <= 0 or own id, partner_port not in 0..3, or the same "    \
                       "partner port twice")                                                        \
   X(GD_ETYPE, -12, "dock type not TREE_CHILD, TREE_PARENT or CLOSING")                             \
-  X(GD_EDOCK, -13, "dock numbers: j2_rad, current_A not finite, or x_m, deploy_s, "                \
-                   "capture_timeout_s not finite and > 0")                                         \
+  X(GD_EDOCK, -13, "dock numbers: j2_rad, current_A, alt_j2_rad not finite, alt_x_m not finite "  \
+                   "and >= 0, or x_m, deploy_s, capture_timeout_s not finite and > 0")            \
   X(GD_ETREE, -14, "docking tree: a root with a TREE_CHILD dock, or a non-root with docks but "    \
                    "not exactly one TREE_CHILD dock (it could never join)")                        \
   X(GD_EMEAS, -15, "meas: r or v not finite, a variance or relative sigma not finite and >= 0, "  \
@@ -105,7 +106,11 @@ typedef enum gd_dock_state {
   GD_DOCK_RELEASE = 4, /* cancel current until unlatched */
   GD_DOCK_RETRACT = 5, /* folding the boom */
   GD_DOCK_DONE = 6,    /* undocked and folded */
-  GD_DOCK_FAILED = 7   /* failed for good */
+  GD_DOCK_FAILED = 7,  /* failed for good */
+  GD_DOCK_LOST = 8     /* the edge cannot be made: its port failed at one end and that end
+                          has no other port of the same face for it (final, folded; the
+                          mode summary counts it as done, the structure is never complete
+                          without it: the signal a re-planner acts on) */
 } gd_dock_state;
 
 /* Formation edge type at this end (the agent codec maps Task.edge_type). */
@@ -123,6 +128,14 @@ typedef enum gd_task_status {
   GD_TASK_FAILED = 3   /* tsk_status FAILED */
 } gd_task_status;
 
+/* A port's end-effector check (porthealth.h ph_check, the same values). */
+typedef enum gd_port_check {
+  GD_CHECK_NONE = 0,    /* none running */
+  GD_CHECK_PENDING = 1, /* its capture found no attraction; the magnetometer check runs */
+  GD_CHECK_OK = 2,      /* the port's magnet is there */
+  GD_CHECK_FAILED = 3   /* the port's end effector is dead or weak */
+} gd_port_check;
+
 typedef enum gd_action_kind {
   GD_ACT_TRANSIT = 1,  /* fly to pose[] (at rest) in T_s: the transit planner */
   GD_ACT_APPROACH = 2, /* goto pose[] (at rest) in T_s */
@@ -138,7 +151,9 @@ typedef enum gd_action_kind {
 typedef enum gd_event_kind {
   GD_EV_MODE = 1, /* from/to are gd_mode */
   GD_EV_DOCK = 2, /* from/to are gd_dock_state */
-  GD_EV_GATE = 3  /* from/to are gd_gate: a deployed dock's capture gate (guid.h, gd_params) */
+  GD_EV_GATE = 3, /* from/to are gd_gate: a deployed dock's capture gate (guid.h, gd_params) */
+  GD_EV_FAILOVER = 4 /* from: the dock's failed port; to: the port it is retried on, -1 none
+                        (the edge cannot be made: the dock goes to LOST) */
 } gd_event_kind;
 
 /* The capture gate of a dock in EXTEND whose deployment is done: OPEN, it
@@ -225,6 +240,12 @@ typedef struct gd_dock {
   double deploy_s;         /* deployment (and retraction) duration [s], > 0 */
   double capture_timeout_s;/* capture (and release) timeout [s], > 0 */
   double current_A;        /* capture coil current [A] (the agent checks the coil limit) */
+  /* Failover (docs/guidance.md, "Port failover"): the joints toward the same
+   * meeting point from the other port of the same face, port ^ 1.  The agent
+   * fills them when it has that port and no other dock uses it; alt_x_m 0:
+   * no other port (the edge cannot be made if this port fails). */
+  double alt_j2_rad;       /* [rad] */
+  double alt_x_m;          /* [m] > 0, or 0 none */
 } gd_dock;
 
 typedef struct gd_role {
@@ -260,6 +281,9 @@ typedef struct gd_partner {
                               (its broadcast covariance), >= 0 */
   double tip_arm_m[GD_MAX_PORTS]; /* [m] its bus origin to each of its tips (its broadcast),
                               >= 0 */
+  int32_t failed_port_mask; /* AgentStatus.failed_port_mask: bit p its port p failed; the
+                               edge planned on that port moves to p ^ 1 ... */
+  int32_t lost_edge_mask;   /* ... unless this bit p says it cannot be made */
 } gd_partner;
 
 typedef struct gd_meas {
@@ -279,6 +303,9 @@ typedef struct gd_meas {
                                           port_seq[p] is the seq of guid's newest action on
                                           p, else (and for GD_TASK_NONE) taken as RUNNING */
   uint32_t port_seq[GD_MAX_PORTS];     /* seq of the action that task was started for, 0 none */
+  int no_attraction[GD_MAX_PORTS];     /* nonzero: port p's capture found no attraction this tick
+                                          (porthealth.h): a failed capture whose port is checked */
+  int port_check[GD_MAX_PORTS];        /* gd_port_check of port p */
   int structure_complete;              /* nonzero: the whole structure is complete (KEEP needs it:
                                           every cubesat joined, as many latches as edges) */
   int n_partners;                      /* 0..GD_MAX_PARTNERS */
@@ -314,6 +341,11 @@ typedef struct gd_out {
   int mode;                /* gd_mode after this step */
   int joined;              /* part of the structure (AgentStatus.joined) */
   int dock[GD_MAX_DOCKS];  /* gd_dock_state of each dock after this step */
+  int dock_port[GD_MAX_DOCKS]; /* the port each dock uses (its own, or the other of its face
+                              after a failover) */
+  int32_t failed_port_mask; /* bit p: port p's check said it failed (the docks' view) */
+  int32_t lost_edge_mask;  /* bit p: the edge planned on port p cannot be made (its dock LOST,
+                              whichever end failed) */
   int n_actions;           /* actions[0 .. n_actions-1] */
   int n_events;            /* events[0 .. n_events-1] */
   gd_action actions[GD_MAX_ACTIONS]; /* in the order to execute */
@@ -328,6 +360,11 @@ typedef struct gd_dock_rt {
   uint32_t seq;            /* seq of the newest action on this dock's port, 0 none */
   int64_t gate_t0_ns;      /* [ns] EXTEND, deployed: when the capture gate was first found
                               closed, -1 not waiting */
+  int port;                /* the port in use: the role's, or port ^ 1 after a failover */
+  int partner_port;        /* the partner's port in use (its broadcast's failover) */
+  int suspect;             /* the last failed capture found no attraction: the retry waits
+                              for the port's check */
+  int lost;                /* the edge cannot be made: LOST once folded */
 } gd_dock_rt;
 
 /* Caller-allocated; fields readable, written only by gd_*.  No padding but
@@ -349,6 +386,8 @@ typedef struct gd_state {
   int undocking;           /* the undock has been triggered */
   int stepped;             /* a step has been accepted (last_t_ns valid) */
   uint32_t seq;            /* last action seq issued */
+  int32_t failed_mask;     /* bit p: port p found failed */
+  int32_t spare_;          /* 0 (no padding) */
   gd_dock_rt dock[GD_MAX_DOCKS];
 } gd_state;
 

@@ -797,9 +797,13 @@ int fm_disperse(const fm_dispersal *p, uint64_t seed, int n, double r_L[][3]) {
 
 /* ---- completion ------------------------------------------------------ */
 
+/* A latch of the edge (ia, pa) - (ib, pb): between the two agents, on the
+ * planned ports or on the other port of the same face at either end (the
+ * agents' port failover, docs/guidance.md: two slots share one edge). */
+static int same_face(int p, int q) { return (p < 2) == (q < 2); }
 static int latch_matches(const fm_latch *l, int ia, int pa, int ib, int pb) {
-  return (l->agent_a == ia && l->port_a == pa && l->agent_b == ib && l->port_b == pb) ||
-         (l->agent_a == ib && l->port_a == pb && l->agent_b == ia && l->port_b == pa);
+  return (l->agent_a == ia && same_face(l->port_a, pa) && l->agent_b == ib && same_face(l->port_b, pb)) ||
+         (l->agent_a == ib && same_face(l->port_a, pb) && l->agent_b == ia && same_face(l->port_b, pa));
 }
 
 int fm_complete(const fm_plan *plan, int n_agents, const int slot_of_agent[],

@@ -710,12 +710,18 @@ static void complete_cases(void) {
   /* one latch missing */
   SD_CHECK(fm_complete(&plan, 6, slot_of_agent, L + 1, 5, rc, 0.05, &st) == 0);
   SD_CHECK(st.edges_latched == 5 && st.complete == 0);
-  /* right agents, wrong port */
+  /* right agents, a port of the wrong face */
   fm_latch bad[6];
   memcpy(bad, L, sizeof bad);
-  bad[2].port_a = bad[2].port_a ^ 1;
+  bad[2].port_a = bad[2].port_a ^ 2;
   SD_CHECK(fm_complete(&plan, 6, slot_of_agent, bad, 6, rc, 0.05, &st) == 0);
   SD_CHECK(st.edges_latched == 5);
+  /* the other port of the planned face (a port failover) makes the edge */
+  memcpy(bad, L, sizeof bad);
+  bad[2].port_a = bad[2].port_a ^ 1;
+  bad[4].port_b = bad[4].port_b ^ 1;
+  SD_CHECK(fm_complete(&plan, 6, slot_of_agent, bad, 6, rc, 0.05, &st) == 1);
+  SD_CHECK(st.edges_latched == 6);
   /* agent 0 (slot 3) moved radially out by d: its two edges become
    * sqrt((s + d)^2 + s^2 - 2 s (s + d) cos 60) = sqrt(s^2 + s d + d^2) long */
   const double s = 10.0;

@@ -16,3 +16,10 @@ add_executable(test_formest test_formest.c)
 target_include_directories(test_formest PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_formest PRIVATE sd_gnc m)
 sd_register_cases(test_formest formest TIMEOUT 30)
+
+# Port health: a dead or weak end effector from the capture's outcome and
+# the magnetometer (agents/gnc/porthealth.h).
+add_executable(test_porthealth test_porthealth.c)
+target_include_directories(test_porthealth PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_porthealth PRIVATE sd_gnc m)
+sd_register_cases(test_porthealth porthealth TIMEOUT 30)

@@ -1733,8 +1733,8 @@ static void names(void) {
     SD_CHECK(strcmp(gd_mode_name(modes[i]), "?") != 0);
   }
   SD_CHECK(strcmp(gd_mode_name(1), "?") == 0 && strcmp(gd_mode_name(2), "?") == 0);
-  for (int i = 0; i < 8; i++) SD_CHECK(strcmp(gd_dock_state_name(i), "?") != 0);
-  SD_CHECK(strcmp(gd_dock_state_name(8), "?") == 0);
+  for (int i = 0; i < 9; i++) SD_CHECK(strcmp(gd_dock_state_name(i), "?") != 0);
+  SD_CHECK(strcmp(gd_dock_state_name(9), "?") == 0);
   for (int i = 1; i <= 6; i++) SD_CHECK(strcmp(gd_action_name(i), "?") != 0);
   SD_CHECK(strcmp(gd_action_name(0), "?") == 0);
   SD_CHECK(GD_EDGE_TREE_CHILD == 0 && GD_EDGE_TREE_PARENT == 1 && GD_EDGE_CLOSING == 2); /* swarm::Task.edge_type */
