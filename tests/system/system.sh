@@ -707,7 +707,32 @@ case_fault_effects() {
   echo "effects: delay, dead thruster, release read back; captures $(count_events capture "$WORK/a")"
 }
 
-declare -A case_timeout_s=([fault_hexagon_kill_restart]=400 [fault_hexagon_resume_latched]=400 [fault_kill_hang_twice]=200 [hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
+# The hexagon with agent 3's port 0 end effector dead from 780 s (seed 1:
+# agent 3 is the root, port 0 its edge to agent 5), before its first
+# capture: the capture finds no attraction, both ends retract, agent 3's
+# magnetometer check condemns its port 0 and agent 5's clears its port 2
+# (docs/guidance.md, "Port failover"); the edge is made on agent 3's port 1
+# and the ring completes, no collision, no breakaway.
+case_fault_port_failover() {
+  with_faults "$SCENARIOS/hexagon-assembly.yaml" "$WORK/f.yaml" \
+    '[{t: 780, kind: magnet, agent: 3, port: 0, mode: dead, name: "agent 3 port 0 dead"}]'
+  sed -i 's/^duration_s: .*/duration_s: 1700/' "$WORK/f.yaml"
+  run_ok "$WORK/f.yaml" "$WORK/a"
+  local E="$WORK/a/telemetry/events.csv"
+  [ "$(summary .formation.complete "$WORK/a")" = true ] || fail "formation not complete"
+  [ "$(summary .formation.edges_latched "$WORK/a")" -eq 6 ] || fail "latches"
+  [ "$(count_events collision "$WORK/a")" -eq 0 ] || fail "a collision"
+  [ "$(count_events breakaway "$WORK/a")" -eq 0 ] || fail "a breakaway"
+  [ "$(count_events port_failed "$WORK/a")" -eq 1 ] || fail "expected one port_failed"
+  grep -q ',port_failed,3,0,.*moment -\?0\.0' "$E" || fail "agent 3 port 0 not condemned by its magnetometer"
+  grep -q ',mode_change,5,2,.*port 2: magnetometer check ok' "$E" || fail "agent 5's port 2 not cleared"
+  grep -q ',mode_change,3,0,5,.*port 0 failed, the capture retried on port 1"\?$' "$E" || fail "no failover event"
+  awk -F, '$3 == "latch" && $4 == 3 && $5 == 1 && $6 == 5 && $7 == 2 { ok = 1 } END { exit !ok }' "$E" ||
+    fail "no latch of agent 3 port 1 to agent 5 port 2"
+  echo "port failover: complete at $(summary .formation.complete_at_s "$WORK/a") s, $(grep ',port_failed,' "$E" | cut -d, -f1,8- | head -1), digest $(summary .state_digest "$WORK/a")"
+}
+
+declare -A case_timeout_s=([fault_port_failover]=300 [fault_hexagon_kill_restart]=400 [fault_hexagon_resume_latched]=400 [fault_kill_hang_twice]=200 [hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
 if [ "${1:-}" = --list ]; then
   declare -F | awk '$3 ~ /^case_/ { print substr($3, 6) }' |
     while read -r c; do echo "$c ${case_timeout_s[$c]:-120}"; done
