@@ -922,6 +922,143 @@ static void breakaway(void) {
   printf("breakaway: recaptured once, failed at the second\n");
 }
 
+/* ---- port failover -------------------------------------------------------- */
+
+static int has_failover_event(const gd_out *o, int from, int to) {
+  for (int i = 0; i < o->n_events; i++)
+    if (o->events[i].kind == GD_EV_FAILOVER && o->events[i].from == from && o->events[i].to == to) return 1;
+  return 0;
+}
+
+/* A child on port 2 (partner 2's port 1) at its slot, in EXTEND; alt: the
+ * role has the joints from port 3 (the agent's failover_joints). */
+static void failover_station(drv *d, const gd_params *p, int alt) {
+  gd_role r = base_role(1);
+  r.docks[0] = mk_dock(2, 2, 1, GD_EDGE_TREE_CHILD);
+  if (alt) {
+    r.docks[0].alt_j2_rad = 2.2;
+    r.docks[0].alt_x_m = 1.2;
+  }
+  r.n_docks = 1;
+  memset(d, 0, sizeof *d);
+  SD_CHECK(gd_init(&d->g, p, &r) == 0);
+  set_partner(&d->m, 0, 2, 1, GD_HOLD, 1);
+  SD_CHECK(drive_to_station(d) == 0);
+  SD_CHECK(d->o.mode == GD_EXTEND && find_action(&d->o, GD_ACT_EXTEND) != NULL);
+}
+
+/* Deployed, capturing on port 2, the capture finds no attraction: the
+ * retraction, and the check PENDING until the boom is folded.  Returns the
+ * retraction. */
+static gd_action no_attraction_retract(drv *d) {
+  const gd_action ext = *find_action(&d->o, GD_ACT_EXTEND);
+  report(&d->m, &ext, GD_TASK_DONE);
+  SD_CHECK(drv_step(d) == 0);
+  const gd_action cap = *find_action(&d->o, GD_ACT_CAPTURE);
+  report(&d->m, &cap, GD_TASK_RUNNING);
+  SD_CHECK(drv_step(d) == 0 && d->o.dock[0] == GD_DOCK_CAPTURE);
+  d->m.no_attraction[2] = 1;
+  SD_CHECK(drv_step(d) == 0 && d->o.dock[0] == GD_DOCK_RETRACT);
+  d->m.no_attraction[2] = 0;
+  d->m.port_check[2] = GD_CHECK_PENDING;
+  const gd_action *a = find_action(&d->o, GD_ACT_RETRACT);
+  SD_CHECK(a != NULL && a->port == 2);
+  const gd_action ret = *a;
+  /* folded, the check still running: the dock waits in RETRACT */
+  report(&d->m, &ret, GD_TASK_DONE);
+  for (int k = 0; k < 5; k++) SD_CHECK(drv_step(d) == 0 && d->o.n_actions == 0 && d->o.dock[0] == GD_DOCK_RETRACT);
+  return ret;
+}
+
+/* The port's check fails: the retry moves to port 3 with the role's alt
+ * joints, the failure not counted (max_retries 0 still retries), the status
+ * says port 2 failed; the latch of port 3 to the partner's port 1 holds. */
+static void port_failover(void) {
+  gd_params p = test_params();
+  p.max_retries = 0;
+  drv d;
+  failover_station(&d, &p, 1);
+  no_attraction_retract(&d);
+  d.m.port_check[2] = GD_CHECK_FAILED;
+  SD_CHECK(drv_step(&d) == 0);
+  SD_CHECK(has_failover_event(&d.o, 2, 3));
+  SD_CHECK(has_dock_event(&d.o, 0, GD_DOCK_WAIT, GD_DOCK_EXTEND));
+  const gd_action *a = find_action(&d.o, GD_ACT_EXTEND);
+  SD_CHECK(a != NULL && a->port == 3 && a->j2_rad == 2.2 && a->x_m == 1.2);
+  SD_CHECK(d.o.dock_port[0] == 3 && d.o.failed_port_mask == 1 << 2 && d.o.lost_edge_mask == 0);
+  char buf[160];
+  for (int i = 0; i < d.o.n_events; i++)
+    if (d.o.events[i].kind == GD_EV_FAILOVER) {
+      gd_event_text(&d.o.events[i], buf, sizeof buf);
+      printf("event text: \"%s\"\n", buf);
+      SD_CHECK(strstr(buf, "port 2 failed, the capture retried on port 3") != NULL);
+    }
+  if (a == NULL) return;
+  const gd_action ext = *a;
+  report(&d.m, &ext, GD_TASK_DONE);
+  SD_CHECK(drv_step(&d) == 0);
+  a = find_action(&d.o, GD_ACT_CAPTURE);
+  SD_CHECK(a != NULL && a->port == 3 && a->partner == 2 && a->partner_port == 1);
+  if (a == NULL) return;
+  const gd_action cap = *a;
+  report(&d.m, &cap, GD_TASK_RUNNING);
+  d.m.latched[3] = 1;
+  d.m.latch_peer[3] = 2;
+  d.m.latch_peer_port[3] = 1;
+  SD_CHECK(drv_step(&d) == 0 && d.o.dock[0] == GD_DOCK_HOLD && d.o.joined == 1);
+  SD_CHECK(d.o.failed_port_mask == 1 << 2);
+}
+
+/* No other port of the face (no alt joints): the edge cannot be made, the
+ * dock LOST (final), the status's lost_edge_mask says so. */
+static void port_failover_lost(void) {
+  const gd_params p = test_params();
+  drv d;
+  failover_station(&d, &p, 0);
+  no_attraction_retract(&d);
+  d.m.port_check[2] = GD_CHECK_FAILED;
+  SD_CHECK(drv_step(&d) == 0);
+  SD_CHECK(has_failover_event(&d.o, 2, -1) && d.o.dock[0] == GD_DOCK_LOST);
+  SD_CHECK(d.o.lost_edge_mask == 1 << 2 && d.o.failed_port_mask == 1 << 2 && d.o.n_actions == 0);
+  for (int k = 0; k < 20; k++) SD_CHECK(drv_step(&d) == 0 && d.o.n_actions == 0 && d.o.dock[0] == GD_DOCK_LOST);
+}
+
+/* The own port checks OK and the partner's broadcast says its port 1
+ * failed: the retry captures its port 0, not counted against max_retries
+ * (0); a partner that says the edge cannot be made: LOST here too. */
+static void port_failover_partner(void) {
+  gd_params p = test_params();
+  p.max_retries = 0;
+  drv d;
+  failover_station(&d, &p, 1);
+  no_attraction_retract(&d);
+  d.m.partners[0].failed_port_mask = 1 << 1;
+  d.m.port_check[2] = GD_CHECK_OK;
+  SD_CHECK(drv_step(&d) == 0);
+  SD_CHECK(d.o.mode != GD_FAILED && has_dock_event(&d.o, 0, GD_DOCK_RETRACT, GD_DOCK_WAIT));
+  const gd_action *a = find_action(&d.o, GD_ACT_EXTEND);
+  SD_CHECK(a != NULL && a->port == 2 && a->j2_rad == 2.356); /* its own port, its own joints */
+  if (a == NULL) return;
+  const gd_action ext = *a;
+  report(&d.m, &ext, GD_TASK_DONE);
+  SD_CHECK(drv_step(&d) == 0);
+  a = find_action(&d.o, GD_ACT_CAPTURE);
+  SD_CHECK(a != NULL && a->port == 2 && a->partner_port == 0);
+  if (a == NULL) return;
+  const gd_action cap = *a;
+  report(&d.m, &cap, GD_TASK_RUNNING);
+  SD_CHECK(drv_step(&d) == 0 && d.o.dock[0] == GD_DOCK_CAPTURE);
+  /* the partner gives the edge up (its port 1 and no other): retract, LOST */
+  d.m.partners[0].lost_edge_mask = 1 << 1;
+  SD_CHECK(drv_step(&d) == 0 && d.o.dock[0] == GD_DOCK_RETRACT);
+  a = find_action(&d.o, GD_ACT_RETRACT);
+  SD_CHECK(a != NULL);
+  if (a == NULL) return;
+  const gd_action ret = *a;
+  report(&d.m, &ret, GD_TASK_DONE);
+  SD_CHECK(drv_step(&d) == 0 && d.o.dock[0] == GD_DOCK_LOST && d.o.lost_edge_mask == 1 << 2);
+}
+
 /* The tips meet before the deployment is over: capture at once (the task
  * is done as soon as it starts, latched), then HOLD. */
 static void early_latch(void) {
@@ -1875,6 +2012,7 @@ static void resume(void) {
 
 SD_TEST_MAIN(SD_CASE(transit_action), SD_CASE(transit_waits_for_velocity), SD_CASE(settle_full), SD_CASE(settle_noisy), SD_CASE(settle_outlier),
              SD_CASE(settle_zero_variance), SD_CASE(capture_gate), SD_CASE(capture_gate_tips), SD_CASE(capture_gate_timeout), SD_CASE(turn_rule), SD_CASE(capture_retry),
-             SD_CASE(deploy_failed), SD_CASE(breakaway), SD_CASE(early_latch), SD_CASE(capture_done_unlatched),
+             SD_CASE(deploy_failed), SD_CASE(breakaway), SD_CASE(port_failover), SD_CASE(port_failover_lost),
+             SD_CASE(port_failover_partner), SD_CASE(early_latch), SD_CASE(capture_done_unlatched),
              SD_CASE(joined_rule), SD_CASE(wrong_peer), SD_CASE(hexagon), SD_CASE(undock),
              SD_CASE(bad_roles), SD_CASE(determinism), SD_CASE(names), SD_CASE(resume))
