@@ -178,26 +178,21 @@ static int setup_control(fsw_state *s, const fsw_params *p) {
     att_quat_from_euler(me->pose + 3, s->np.prior.q);
     s->np.prior.t_ns = 0;
   }
+  /* the scenario's sensor models (keys checked at load): fault detection's
+   * dropout tests at the rates they give (3.5 fix periods of GNSS, 7.5 of
+   * the star tracker: the defaults at 1 Hz and 5 Hz; a disabled sensor is
+   * never expected), and the magnetometer's Earth field and place for the
+   * port checks (either navigation) */
+  sens_params sp;
+  sens_default_params(&sp);
+  for (size_t k = 0; k < scn->n_sensor_keys; k++)
+    (void)sens_param_set(&sp, scn->sensor_keys[k].name, scn->sensor_keys[k].value);
+  memcpy(s->mag_earth_L_T, sp.mag.earth_L_T, sizeof s->mag_earth_L_T);
+  memcpy(s->mag_pos_B_m, sp.mag.pos_B_m, sizeof s->mag_pos_B_m);
   if (estimated) {
-    /* fault detection's dropout tests at the rates this scenario's sensors
-     * give (3.5 fix periods of GNSS, 7.5 of the star tracker: the defaults
-     * at 1 Hz and 5 Hz); a disabled sensor is never expected */
-    sens_params sp;
-    sens_default_params(&sp);
-    for (size_t k = 0; k < scn->n_sensor_keys; k++) /* checked at load */
-      (void)sens_param_set(&sp, scn->sensor_keys[k].name, scn->sensor_keys[k].value);
     s->np.fdi_gnss.max_gap_s = sp.gnss.enabled ? 3.5 * fmax(sp.gnss.period_s, s->dt_s) : INFINITY;
-    memcpy(s->mag_earth_L_T, sp.mag.earth_L_T, sizeof s->mag_earth_L_T);
-    memcpy(s->mag_pos_B_m, sp.mag.pos_B_m, sizeof s->mag_pos_B_m);
     s->np.fdi_star.max_gap_s = sp.star.enabled ? 7.5 * fmax(sp.star.period_s, s->dt_s) : INFINITY;
     if (!sp.vision.enabled) s->np.fdi_vision.max_gap_s = INFINITY;
-  }
-  if (!estimated) { /* the magnetometer model of the port checks (the same keys) */
-    sens_params sp;
-    sens_default_params(&sp);
-    for (size_t k = 0; k < scn->n_sensor_keys; k++) (void)sens_param_set(&sp, scn->sensor_keys[k].name, scn->sensor_keys[k].value);
-    memcpy(s->mag_earth_L_T, sp.mag.earth_L_T, sizeof s->mag_earth_L_T);
-    memcpy(s->mag_pos_B_m, sp.mag.pos_B_m, sizeof s->mag_pos_B_m);
   }
   ph_default_params(&s->php);
   if (ph_init(&s->phs, &s->php) < 0) return fail(s, FSW_ESETUP, "port health: bad parameters");
