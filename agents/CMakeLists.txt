@@ -18,7 +18,7 @@ target_link_libraries(sd_ehs_ctrl PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 
 # Navigation: truth pass-through (nav.c) and the error-state EKF, a
 # C++/Eigen adapter behind a C header (nav/ekf.h).
-add_library(sd_nav STATIC nav/nav.c nav/fdi.c nav/ekf.cpp)
+add_library(sd_nav STATIC nav/nav.c nav/fdi.c nav/afd.c nav/ekf.cpp)
 target_include_directories(sd_nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/nav)
 target_link_libraries(sd_nav PUBLIC sd_gnc PRIVATE Eigen3::Eigen)
 

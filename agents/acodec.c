@@ -117,6 +117,19 @@ int32_t acodec_nav_tier(nav_mode mode, nav_tier tier) {
   return swarm_NAV_GNSS;
 }
 
+/* AgentStatus.actuator_fault_mask: the flight software's bits are the wire's
+ * (the detector's channel order, afd.h), checked here once. */
+_Static_assert((1 << (3 * AFD_THRUSTER + 0)) == swarm_ACT_FAULT_THRUSTER_X &&
+                   (1 << (3 * AFD_THRUSTER + 1)) == swarm_ACT_FAULT_THRUSTER_Y &&
+                   (1 << (3 * AFD_THRUSTER + 2)) == swarm_ACT_FAULT_THRUSTER_Z &&
+                   (1 << (3 * AFD_WHEEL + 0)) == swarm_ACT_FAULT_WHEEL_X &&
+                   (1 << (3 * AFD_WHEEL + 1)) == swarm_ACT_FAULT_WHEEL_Y &&
+                   (1 << (3 * AFD_WHEEL + 2)) == swarm_ACT_FAULT_WHEEL_Z && FSW_ACT_OUT == swarm_ACT_FAULT_OUT &&
+                   FSW_ACT_THRUSTERS == (swarm_ACT_FAULT_THRUSTER_X | swarm_ACT_FAULT_THRUSTER_Y |
+                                         swarm_ACT_FAULT_THRUSTER_Z) &&
+                   FSW_ACT_WHEELS == (swarm_ACT_FAULT_WHEEL_X | swarm_ACT_FAULT_WHEEL_Y | swarm_ACT_FAULT_WHEEL_Z),
+               "FSW_ACT_* and the IDL's ACT_FAULT_* differ");
+
 const char *acodec_event_kind(fsw_event_kind k) {
   switch (k) {
   case FSW_EV_TASK_STARTED: return "task_started";
@@ -130,6 +143,7 @@ const char *acodec_event_kind(fsw_event_kind k) {
   case FSW_EV_FDI_DETECTED: return "fdi_detected";
   case FSW_EV_FDI_ISOLATED: return "fdi_isolated";
   case FSW_EV_FDI_READMITTED: return "fdi_readmitted";
+  case FSW_EV_ACTUATOR_FAULT: return "actuator_fault";
   }
   return "?";
 }
@@ -311,6 +325,7 @@ void acodec_status_decode(const swarm_AgentStatus *m, fsw_peer_status *o) {
   memcpy(o->wheel_h_B, m->wheel_h_B, sizeof o->wheel_h_B);
   o->latched_mask = m->latched_mask;
   o->joined = m->joined;
+  o->actuator_fault_mask = m->actuator_fault_mask;
 }
 
 void acodec_command_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_command *c, swarm_Command *m) {
@@ -354,6 +369,7 @@ void acodec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_s
   m->nav_range_m = s->nav_range_m;
   m->latched_mask = s->latched_mask;
   m->joined = s->joined != 0;
+  m->actuator_fault_mask = s->actuator_fault_mask;
 }
 
 void acodec_hello(int32_t agent, swarm_Command *c, swarm_AgentStatus *st) {

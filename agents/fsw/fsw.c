@@ -144,6 +144,21 @@ static int setup_control(fsw_state *s, const fsw_params *p) {
     att_quat_from_euler(me->pose + 3, s->np.prior.q);
     s->np.prior.t_ns = 0;
   }
+  /* actuator fault detection: a thruster's level is the measured velocity
+   * (truth every tick; estimated, each GNSS fix: its noise, a window of 200
+   * s), a wheel's its tachometer */
+  afd_params_default(&s->ap);
+  if (estimated) {
+    sens_params sp;
+    sens_default_params(&sp);
+    for (size_t k = 0; k < scn->n_sensor_keys; k++) /* checked at load */
+      (void)sens_param_set(&sp, scn->sensor_keys[k].name, scn->sensor_keys[k].value);
+    const double per = fmax(sp.gnss.period_s, s->dt_s);
+    s->ap.thr.window_n = (int)fmin(AFD_MAX_WINDOW, fmax(8.0, floor(200.0 / per)));
+    s->ap.thr.sigma = sp.gnss.sigma_v_mps > 0.0 ? sp.gnss.sigma_v_mps : s->ap.thr.sigma;
+  }
+  if (afd_init(&s->as, &s->ap) < 0) return fail(s, FSW_ESETUP, "actuator fault detection: bad parameters");
+  for (int k = 0; k < 4; k++) s->act_hist[k].tick = -1;
   if (estimated) {
     /* fault detection's dropout tests at the rates this scenario's sensors
      * give (3.5 fix periods of GNSS, 7.5 of the star tracker: the defaults
@@ -166,7 +181,11 @@ static int setup_control(fsw_state *s, const fsw_params *p) {
   if (s->has_role) {
     s->dump_r = calloc(scn->n_agents, sizeof *s->dump_r);
     s->dump_F = calloc(scn->n_agents, sizeof *s->dump_F);
-    if (s->dump_r == NULL || s->dump_F == NULL) return fail(s, FSW_ENOMEM, "%s", fsw_strerror(FSW_ENOMEM));
+    s->keep_dm = calloc(scn->n_agents, sizeof *s->keep_dm);
+    s->take_F = calloc(scn->n_agents, sizeof *s->take_F);
+    s->keep_live = calloc(scn->n_agents, sizeof *s->keep_live);
+    if (s->dump_r == NULL || s->dump_F == NULL || s->keep_dm == NULL || s->take_F == NULL || s->keep_live == NULL)
+      return fail(s, FSW_ENOMEM, "%s", fsw_strerror(FSW_ENOMEM));
     /* half the per-axis thrust: the body axes are not LVLH's, and the
      * feedback needs the rest */
     tr_default_params(&s->trp, n_radps, 0.5 * scn->vehicle.thrust_max_N / mass);
@@ -215,6 +234,8 @@ int fsw_init(fsw_state *s, const fsw_params *p, const fsw_plan *plan) {
   if (s == NULL) return FSW_EINVAL;
   memset(s, 0, sizeof *s);
   s->link_tick = -1;
+  s->link_self_tick = -1;
+  s->act_gap_tick = -1;
   if (p == NULL || p->scn == NULL || plan == NULL || (plan->n_tasks > 0 && plan->tasks == NULL))
     return fail(s, FSW_EINVAL, "%s", fsw_strerror(FSW_EINVAL));
   s->id = p->id;
@@ -244,7 +265,12 @@ void fsw_fini(fsw_state *s) {
   free(s->nav_partners);
   free(s->dump_r);
   free(s->dump_F);
-  s->dump_r = s->dump_F = NULL;
+  free(s->keep_dm);
+  free(s->take_F);
+  free(s->keep_live);
+  s->keep_live = NULL;
+  s->dump_r = s->dump_F = s->keep_dm = s->take_F = NULL;
+  afd_fini(&s->as);
   s->partners = NULL;
   s->nav_partners = NULL;
   s->n_partners = 0;
@@ -391,6 +417,58 @@ static void port_modes(fsw_state *s, const scn_agent *me, const tsk_refs *ref, f
   }
 }
 
+/* The members whose thrusters respond, as broadcast at tick t, into
+ * s->keep_live (scenario order, as fsw__members_at); the count of those
+ * whose do not. */
+static int keep_live(fsw_state *s, const fsw_params *p, int64_t t, int n) {
+  int out = 0;
+  for (int i = 0; i < n; i++) {
+    double m_kg;
+    const fsw_status_rec *r = fsw__member_at(s, p, (size_t)i, t, &m_kg);
+    s->keep_live[i] = r == NULL || !(r->act_mask & FSW_ACT_THRUSTERS);
+    out += !s->keep_live[i];
+  }
+  return out;
+}
+
+/* A kept structure with members out of thrust (a thruster bit in their
+ * broadcast mask): the others take over their shares.  Member j's share
+ * is the keeping force m_j a_j it would apply (ctrl_keep_member_accel, from
+ * its broadcast r_j, v_j and its place when keeping began); their sum and
+ * its torque are allocated over the live members (ctrl_keep_alloc_live),
+ * each adding its own to f_L [N] LVLH; a member out applies nothing
+ * (f_L = 0).  From the broadcasts of tick t, so every live member computes
+ * the same set.  0 when every member's thrusters respond (f_L untouched:
+ * the nominal law bit for bit), 1 else. */
+static int keep_share(fsw_state *s, const fsw_params *p, int64_t t, int n, int mine, const double com[3],
+                      const double comd[3], double f_L[3]) {
+  if (keep_live(s, p, t, n) == 0) return 0;
+  memset(s->take_F[mine], 0, sizeof s->take_F[mine]);
+  if (!s->keep_live[mine]) {
+    f_L[0] = f_L[1] = f_L[2] = 0.0;
+    return 1;
+  }
+  double F[3] = {0, 0, 0}, tau[3] = {0, 0, 0};
+  for (int j = 0; j < n; j++) {
+    if (s->keep_live[j]) continue;
+    double m_kg, a[3];
+    const fsw_status_rec *r = fsw__member_at(s, p, (size_t)j, t, &m_kg);
+    if (r == NULL) continue;
+    ctrl_keep_member_accel(&s->kp, com, comd, s->keep_ref, r->r, r->v, s->keep_dm[j], a);
+    const double fj[3] = {m_kg * a[0], m_kg * a[1], m_kg * a[2]};
+    double rx[3];
+    vec_cross(r->r, fj, rx);
+    for (int k = 0; k < 3; k++) {
+      F[k] += fj[k];
+      tau[k] += rx[k];
+    }
+  }
+  if (ctrl_keep_alloc_live(&s->kp, (const double(*)[3])s->dump_r, s->keep_live, n, F, tau, s->cp.thrust_max_N,
+                           s->take_F, NULL, NULL) == CTRL_OK)
+    for (int k = 0; k < 3; k++) f_L[k] += s->take_F[mine][k];
+  return 1;
+}
+
 /* Formation keeping (guid KEEP, the structure complete): the structure is
  * flown as one body -- its latched booms braked (no drive pushes through a
  * latch, nothing to feed forward), the thrusters on its centre of mass and
@@ -409,6 +487,12 @@ static int keeping(fsw_state *s, const fsw_params *p, const fsw_in *in, const na
      * wheels and the thrusters then agree on where the structure is */
     memcpy(s->anchor_q, e->q, sizeof s->anchor_q);
     memcpy(ref->pose.q, e->q, sizeof ref->pose.q);
+    /* every member's place, for a share taken over (keep_share) */
+    for (size_t i = 0; i < p->scn->n_agents; i++) {
+      double m_kg;
+      const fsw_status_rec *r = fsw__member_at(s, p, i, in->tick - 1, &m_kg);
+      for (int k = 0; k < 3; k++) s->keep_dm[i][k] = i == s->me ? s->keep_d[k] : r != NULL ? r->r[k] - com[k] : 0.0;
+    }
     char d[96];
     snprintf(d, sizeof d, "keeping the structure: centre of mass held at (%.3f, %.3f, %.3f) m", com[0], com[1],
              com[2]);
@@ -427,10 +511,18 @@ static int keeping(fsw_state *s, const fsw_params *p, const fsw_in *in, const na
   int mine = -1;
   const int n = fsw__members_at(s, p, in->tick - 1, s->dump_r, H_L, &mine, h_L);
   memset(s->dump_F_L, 0, sizeof s->dump_F_L);
+  const int shared = n > 0 && keep_share(s, p, in->tick - 1, n, mine, com, comd, f_L);
   if (n > 0) {
     ctrl_keep_dump_torque(&s->kp, H_L, tau_L);
-    if (ctrl_keep_alloc(&s->kp, (const double(*)[3])s->dump_r, n, tau_L, s->dump_F, NULL) == CTRL_OK)
+    if (shared) {
+      /* the dumping over the members whose thrusters respond */
+      const double Fz[3] = {0, 0, 0};
+      if (ctrl_keep_alloc_live(&s->kp, (const double(*)[3])s->dump_r, s->keep_live, n, Fz, tau_L, s->kp.dump_f_max_N,
+                               s->dump_F, NULL, NULL) == CTRL_OK)
+        memcpy(s->dump_F_L, s->dump_F[mine], sizeof s->dump_F_L);
+    } else if (ctrl_keep_alloc(&s->kp, (const double(*)[3])s->dump_r, n, tau_L, s->dump_F, NULL) == CTRL_OK) {
       memcpy(s->dump_F_L, s->dump_F[mine], sizeof s->dump_F_L);
+    }
     ctrl_keep_share_torque(&s->kp, h_L, H_L, n, share_L);
   }
   for (int i = 0; i < 3; i++) f_L[i] += s->dump_F_L[i];
@@ -674,8 +766,10 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     if (keep)
       for (int i = 0; i < 3; i++) o.torque_B[i] += keep_t_B[i];
     for (int i = 0; i < 3; i++) {
-      /* resumed latched on a coarse estimate: no thrust (fsw_role.c) */
-      c->force_B[i] = s->resume_wait ? 0.0 : clamp(o.force_B[i] + ff_f[i], s->cp.thrust_max_N);
+      /* resumed latched on a coarse estimate: no thrust (fsw_role.c); out
+       * by an actuator fault: none either (actuator_watch) */
+      c->force_B[i] = s->resume_wait || (s->act_mask & FSW_ACT_OUT) ? 0.0
+                                                                    : clamp(o.force_B[i] + ff_f[i], s->cp.thrust_max_N);
       c->torque_B[i] = clamp(o.torque_B[i] + ff_t[i], s->cp.torque_max_Nm);
       /* the feed-forward cancels the drives' reaction; a latched
        * extension's is not cancelled and acts on the bus */
@@ -718,6 +812,135 @@ static void fdi_events(const fsw_state *s, const nav_estimate *e, const nav_fdi_
   else
     snprintf(d, sizeof d, "%s not fused: tier falls back from vision when no other partner is seen", who);
   if ((ev = fsw__event(out, FSW_EV_FDI_ISOLATED, d)) != NULL) ev->peer = f->partner;
+}
+
+/* Whether a cubesat with the actuator of channel c (afd.h) dead or stuck
+ * can still finish its part (docs/guidance.md, "Actuator faults"), with
+ * the reason.  A thruster: not while it must still fly itself to its slot
+ * or its goto (transit, approach; a task-driven cubesat with tasks left),
+ * for it cannot control its position along that axis; at its slot or
+ * later it goes on, holding on the other axes until latched, where the
+ * structure takes over its share.  A wheel: only latched (the structure's
+ * other wheels hold the attitude through the braked booms) or with nothing
+ * left to do: a free bus has no other torque about that axis (its
+ * thrusters act through its centre of mass), and a capture needs the
+ * attitude. */
+static int can_finish(const fsw_state *s, int c, char *why, size_t n) {
+  const int left = s->has_role ? s->go.mode != GD_KEEP && s->go.mode != GD_FAILED : s->tasks.n_done < s->tasks.n;
+  if (c / 3 == AFD_WHEEL) {
+    if (s->latched_mask || !left) {
+      snprintf(why, n, "goes on: %s", s->latched_mask ? "the structure holds the attitude" : "tasks done");
+      return 1;
+    }
+    snprintf(why, n, "out: free, no torque about body %c but its wheel", "xyz"[c % 3]);
+    return 0;
+  }
+  const int flying = s->has_role ? (s->go.mode == GD_IDLE || s->go.mode == GD_TRANSIT || s->go.mode == GD_APPROACH)
+                                 : left;
+  if (flying) {
+    snprintf(why, n, "out: %s without body %c thrust", s->has_role ? "its slot to reach" : "tasks left", "xyz"[c % 3]);
+    return 0;
+  }
+  snprintf(why, n, "goes on %s; latched, the others take its thrust", s->has_role ? "at its slot" : "tasks done");
+  return 1;
+}
+
+/* Actuator fault detection (afd.h; docs/physics.md, "Actuator fault
+ * detection") on this tick's sample, before the command of this tick: each
+ * thruster pair's and wheel's commanded effect over the last tick (the
+ * command of tick k - 1 - L, as navigation takes it) against the measured
+ * one.  A thruster's level is the measured velocity (truth, or each GNSS
+ * fix) less the CW gravity's share, in body axes; it is tested only while
+ * nothing else pushes the bus (every port braked, no coil on, no latch, no
+ * foreign tip within 0.5 m): else its window is emptied.  A wheel's level
+ * is its tachometer, away from its capacity (where the world cuts the
+ * torque).  A detection is an actuator_fault event; a thruster on a
+ * cubesat that cannot finish makes it out (FSW_ACT_OUT: no thrust). */
+static void actuator_watch(fsw_state *s, const fsw_params *p, const fsw_in *in, int measured, int nav_ok,
+                           const nav_estimate *e, fsw_out *out) {
+  afd_in ai;
+  memset(&ai, 0, sizeof ai);
+  ai.t_s = 1e-9 * (double)in->t_ns;
+  const int64_t kc = in->tick - 1 - (int64_t)p->scn->command_latency_ticks;
+  /* The world applies safe actuators (nothing) to an agent it holds lost or
+   * whose command it rejected or a fault dropped; the first it says by
+   * leaving the own status out of the Link: the effect is unknown over
+   * the next ticks (L + 2, the command of the missing tick applied L
+   * later).  A dropped or rejected command is not said: its tick looks
+   * like every actuator dead at once, which the line test refuses. */
+  if (s->uses_link && s->link_self_tick < in->tick - 1) s->act_gap_tick = in->tick;
+  const int gap = s->act_gap_tick >= 0 && in->tick - s->act_gap_tick <= 2 + (int64_t)p->scn->command_latency_ticks;
+  const int known = !gap && kc >= 0 && s->act_hist[kc % 4].tick == kc;
+  const double dt = s->dt_s;
+  if (known)
+    for (int i = 0; i < 3; i++) {
+      ai.du[i] = s->act_hist[kc % 4].force_B[i] * dt / s->mass_kg;
+      ai.du[3 + i] = -s->act_hist[kc % 4].torque_B[i] * dt;
+    }
+  /* thrusters */
+  int free_bus = known && s->act_hist[kc % 4].thr_free && nav_ok && measured;
+  for (int q = 0; q < s->n_ports && free_bus; q++) free_bus = !in->latched[q] && !(in->tip_dist_m[q] >= 0.0);
+  const int truth = s->np.mode != NAV_ESTIMATED;
+  const int have_v = measured && (truth || (in->gnss_valid && (!s->act_have_v || in->gnss_t_ns != s->act_v_t_ns)));
+  if (!free_bus) {
+    for (int i = 0; i < 3; i++) ai.pause[i] = 1;
+    s->act_have_v = 0;
+  } else if (have_v) {
+    const double *v = truth ? in->v_LVLH : in->gnss_v_LVLH;
+    if (s->act_have_v && s->act_free_prev) {
+      double dv[3], dv_B[3];
+      for (int i = 0; i < 3; i++) dv[i] = v[i] - s->act_v_prev[i] - s->act_cw[i];
+      att_rotate_inv(e->q, dv, dv_B);
+      for (int i = 0; i < 3; i++) s->act_lvl[i] += dv_B[i];
+    }
+    for (int i = 0; i < 3; i++) {
+      ai.have[i] = 1;
+      ai.y[i] = s->act_lvl[i];
+      s->act_v_prev[i] = v[i];
+      s->act_cw[i] = 0.0;
+    }
+    s->act_have_v = 1;
+    s->act_v_t_ns = truth ? in->t_ns : in->gnss_t_ns;
+  }
+  s->act_free_prev = free_bus;
+  if (free_bus && s->act_have_v) { /* CW gravity over the next tick, from this tick's estimate */
+    const double n = s->cp.n_radps;
+    const double a[3] = {3.0 * n * n * e->r[0] + 2.0 * n * e->v[1], -2.0 * n * e->v[0], -n * n * e->r[2]};
+    for (int i = 0; i < 3; i++) s->act_cw[i] += a[i] * dt;
+  }
+  /* wheels */
+  const double cap = p->scn->vehicle.wheel_capacity_Nms;
+  for (int i = 0; i < 3; i++) {
+    const int near_cap = fabs(in->wheel_h_B[i]) >= 0.999 * cap || (s->act_have_h && fabs(s->act_h_prev[i]) >= 0.999 * cap);
+    if (!known || (measured && near_cap)) ai.pause[3 + i] = 1;
+    else if (measured) {
+      ai.have[3 + i] = 1;
+      ai.y[3 + i] = in->wheel_h_B[i];
+    }
+  }
+  if (measured) {
+    memcpy(s->act_h_prev, in->wheel_h_B, sizeof s->act_h_prev);
+    s->act_have_h = 1;
+  }
+  afd_out ao;
+  if (afd_step(&s->as, &s->ap, &ai, &ao) != AFD_OK) return; /* a non-finite sample: nothing tested */
+  for (int k = 0; k < ao.n_det; k++) {
+    const afd_det *d = &ao.det[k];
+    const int c = d->chan, wheel = c / 3 == AFD_WHEEL;
+    /* the output held: a thruster's force [N], a wheel's torque on the bus [N m] (-dh/dt) */
+    const double held = wheel ? -d->out_rate : d->out_rate * s->mass_kg;
+    const double cmd = wheel ? -d->cmd_rate : d->cmd_rate * s->mass_kg;
+    char why[57], det[FSW_TEXT_LEN];
+    const int goes_on = can_finish(s, c, why, sizeof why);
+    s->act_mask |= 1 << c;
+    if (!goes_on) s->act_mask |= FSW_ACT_OUT;
+    char mode[24];
+    if (d->stuck) snprintf(mode, sizeof mode, "stuck at %.3g %s", held, wheel ? "N m" : "N");
+    else snprintf(mode, sizeof mode, "dead");
+    snprintf(det, sizeof det, "%s %c %s: S %.4g > %.4g, n %d, commanded %.3g; %s", afd_actuator_name(c),
+             "xyz"[c % 3], mode, d->stat, d->thr, d->n, cmd, why);
+    fsw__event(out, FSW_EV_ACTUATOR_FAULT, det);
+  }
 }
 
 /* A tier hand-over and a re-seed of estimated navigation as events, with
@@ -808,6 +1031,7 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *o
     s->last_nav_err = nav_rc;
   }
   if (nav_rc == NAV_OK || nav_rc == NAV_ENOGYRO) nav_events(s, &e, out); /* the step committed */
+  actuator_watch(s, p, in, !in_raw->dropped, nav_ok, &e, out);
 
   fsw_command *c = &out->cmd;
   for (int q = 0; q < FSW_MAX_PORTS; q++) c->ehs_braked[q] = 1;
@@ -846,6 +1070,14 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *o
    * step's when the step was accepted) */
   st->nav = s->np.mode;
   st->nav_tier = s->ns.tier;
+  st->actuator_fault_mask = s->act_mask;
+  /* the command as sent, for the actuator test of the tick it is applied over */
+  s->act_hist[in->tick % 4].tick = in->tick;
+  memcpy(s->act_hist[in->tick % 4].force_B, c->force_B, sizeof c->force_B);
+  memcpy(s->act_hist[in->tick % 4].torque_B, c->torque_B, sizeof c->torque_B);
+  int thr_free = 1;
+  for (int q = 0; q < s->n_ports; q++) thr_free &= c->ehs_braked[q] && c->coil_i_A[q] == 0.0;
+  s->act_hist[in->tick % 4].thr_free = thr_free;
   memcpy(st->wheel_h_B, in->wheel_h_B, sizeof st->wheel_h_B);
   /* the own broadcast as the partners take it (fsw_link.c store_status) */
   s->own.tick = in->tick;
@@ -855,5 +1087,6 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *o
   memcpy(s->own.v, st->v_est_LVLH, sizeof s->own.v);
   memcpy(s->own.q, st->q_est_LVLH_B, sizeof s->own.q);
   memcpy(s->own.h_B, st->wheel_h_B, sizeof s->own.h_B);
+  s->own.act_mask = s->act_mask;
   return FSW_OK;
 }

@@ -33,6 +33,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "afd.h"
 #include "ctrl.h"
 #include "ehs_ctrl.h"
 #include "ehs_geom.h"
@@ -51,13 +52,20 @@ extern "C" {
 #define FSW_STATUS_RING 8    /* ticks of statuses kept per partner */
 #define FSW_MAX_EVENTS 64    /* per step; at most 3 x TSK_MAX_EVENTS + GD_MAX_EVENTS +
                                 GD_MAX_ACTIONS + 1 + FSW_MAX_PORTS + 1 + 3 navigation
-                                events = 57 happen */
+                                + AFD_N_CHAN actuator events = 63 happen */
 #define FSW_MAX_DIAG 12      /* diagnostic lines per step (at most 2 + GD_MAX_ACTIONS) */
 #define FSW_TEXT_LEN 160     /* an event's detail, a diagnostic line, an error's detail */
 #define FSW_WHEEL_WARN 0.8   /* wheel_saturation_near: |h_i| beyond this fraction of the
                                 wheel's capacity; said again only after it fell below
                                 FSW_WHEEL_REARM */
 #define FSW_WHEEL_REARM 0.7
+/* AgentStatus.actuator_fault_mask (idl/swarm.idl ACT_FAULT_*): bit c the
+ * actuator fault detector's channel c (afd.h: thruster x, y, z, wheel x, y,
+ * z); FSW_ACT_OUT: this cubesat cannot finish its part (docs/guidance.md,
+ * "Actuator faults") */
+#define FSW_ACT_THRUSTERS 0x07
+#define FSW_ACT_WHEELS 0x38
+#define FSW_ACT_OUT 0x100
 
 /* Return codes: 0 ok (fsw_take_link: 1 taken), negative error. */
 #define FSW_ERRNO_MAP(X)                                                                       \
@@ -155,6 +163,7 @@ typedef struct fsw_peer_status {
   double wheel_h_B[3];                   /* [N m s] its wheels' momentum, its body axes */
   int32_t latched_mask;
   int joined;
+  int32_t actuator_fault_mask;           /* FSW_ACT_* bits */
 } fsw_peer_status;
 
 /* One Link sample: the statuses of one tick (any order; own and unknown
@@ -193,6 +202,8 @@ typedef struct fsw_status {
   double wheel_h_B[3];                   /* [N m s] the wheels' momentum (fsw_in's) */
   int32_t latched_mask;                  /* bit p: port p latched */
   int joined;                            /* part of the structure (guid.h) */
+  int32_t actuator_fault_mask;           /* FSW_ACT_* bits: the actuators found dead or stuck,
+                                            and whether this cubesat cannot finish */
 } fsw_status;
 
 typedef enum fsw_event_kind {
@@ -209,7 +220,9 @@ typedef enum fsw_event_kind {
   FSW_EV_FDI_DETECTED,                   /* a navigation sensor failed its consistency test */
   FSW_EV_FDI_ISOLATED,                   /* ... and is no longer fused (what navigation falls
                                             back on) */
-  FSW_EV_FDI_READMITTED                  /* an isolated sensor consistent again, fused again */
+  FSW_EV_FDI_READMITTED,                 /* an isolated sensor consistent again, fused again */
+  FSW_EV_ACTUATOR_FAULT                  /* a thruster pair or wheel found dead or stuck (afd.h),
+                                            and what the cubesat does about it */
 } fsw_event_kind;
 
 typedef struct fsw_event {
@@ -245,6 +258,7 @@ typedef struct fsw_status_rec {          /* a partner's status of one tick */
   fsw_mode mode;
   int joined;
   int32_t latched_mask;
+  int32_t act_mask;                      /* its actuator_fault_mask */
 } fsw_status_rec;
 
 typedef struct fsw_partner {
@@ -282,9 +296,35 @@ typedef struct fsw_state {
     int64_t tick;                        /* -1 empty */
     double f_net_B[3];                   /* [N] net commanded bus force */
   } cmd_hist[4];                         /* by tick % 4 */
+  /* actuator fault detection (afd.h; docs/physics.md, "Actuator fault detection") */
+  afd_params ap;
+  afd_state as;
+  struct {
+    int64_t tick;                        /* -1 empty */
+    double force_B[3], torque_B[3];      /* [N], [N m] the command as sent */
+    int thr_free;                        /* 1: nothing but the thrusters pushed the bus (every
+                                            port braked, no coil on, no latch, no tip near) */
+  } act_hist[4];                         /* by tick % 4 */
+  int act_have_v;                        /* a velocity measured before (the thrusters' level) */
+  int64_t act_v_t_ns;                    /* [ns] its time stamp */
+  double act_v_prev[3];                  /* [m/s] LVLH that velocity */
+  double act_cw[3];                      /* [m/s] LVLH the modelled gravity's velocity change since */
+  double act_lvl[3];                     /* [m/s] body axes the thrusters' measured level */
+  int act_free_prev;                     /* the last step's thruster test was not paused */
+  double act_h_prev[3];                  /* [N m s] the last tachometer reading */
+  int act_have_h;
+  int32_t act_mask;                      /* FSW_ACT_* of this cubesat */
+  double (*keep_dm)[3];                  /* [n_agents] [m] LVLH every member from the centre of
+                                            mass when keeping began (from their broadcasts): a
+                                            member out of thrust has its share taken over */
+  double (*take_F)[3];                   /* [n_agents] [N] LVLH the shares taken over */
+  int *keep_live;                        /* [n_agents] 1: that member's thrusters respond */
   /* partners (estimated navigation or a formation role) */
   int uses_link;
   int64_t link_tick;                     /* the newest Link taken, -1 none */
+  int64_t link_self_tick;                /* the newest Link carrying the own status, -1 none */
+  int64_t act_gap_tick;                  /* the last tick the world may not have applied our
+                                            command (the own status missing from the Link) */
   fsw_partner *partners;
   size_t n_partners;
   nav_partner *nav_partners;

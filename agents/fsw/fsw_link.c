@@ -63,6 +63,7 @@ static void store_status(fsw_partner *pt, const fsw_peer_status *m) {
   r->mode = m->mode;
   r->joined = m->joined;
   r->latched_mask = m->latched_mask;
+  r->act_mask = m->actuator_fault_mask;
 }
 
 /* The statuses into the partners' rings; a partner absent from the newest
@@ -74,6 +75,7 @@ int fsw_take_link(fsw_state *s, const fsw_params *p, const fsw_link *link) {
   s->link_tick = link->tick;
   for (size_t k = 0; k < s->n_partners; k++) s->partners[k].alive = 0;
   for (int k = 0; k < link->n_status; k++) {
+    if (link->status[k].agent == s->id) s->link_self_tick = link->tick; /* the world has us live */
     fsw_partner *pt = partner_of(s, link->status[k].agent);
     if (pt == NULL) continue; /* the own echo, or not of this scenario */
     store_status(pt, &link->status[k]);
@@ -158,4 +160,18 @@ int fsw__members_at(const fsw_state *s, const fsw_params *p, int64_t t, double (
     n++;
   }
   return n;
+}
+
+const fsw_status_rec *fsw__member_at(const fsw_state *s, const fsw_params *p, size_t i, int64_t t, double *mass_kg) {
+  if (i >= p->scn->n_agents) return NULL;
+  if (i == s->me) {
+    *mass_kg = s->mass_kg;
+    return s->own.tick == t ? &s->own : NULL;
+  }
+  for (size_t j = 0; j < s->n_partners; j++)
+    if (s->partners[j].id == p->scn->agents[i].id) {
+      *mass_kg = s->partners[j].mass_kg;
+      return s->partners[j].alive ? ring_get(&s->partners[j], t) : NULL;
+    }
+  return NULL;
 }

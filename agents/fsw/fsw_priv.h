@@ -34,6 +34,9 @@ const fsw_status_rec *fsw__partner_status(const fsw_partner *pt, int64_t k);
  * missing or has no valid estimate. */
 int fsw__members_at(const fsw_state *s, const fsw_params *p, int64_t t, double (*r)[3], double H_L[3], int *mine,
                     double h_mine_L[3]);
+/* Agent i of the scenario (the own included) as broadcast at tick t, with
+ * its folded mass; NULL when that broadcast is missing or the partner gone. */
+const fsw_status_rec *fsw__member_at(const fsw_state *s, const fsw_params *p, size_t i, int64_t t, double *mass_kg);
 
 /* ---- fsw_role.c ---- */
 /* The mode machine's mode as broadcast, and a broadcast mode as guid reads

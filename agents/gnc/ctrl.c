@@ -386,27 +386,42 @@ static void ctrl_sym_eig3(double A[3][3], double lam[3], double V[3][3]) {
   for (int i = 0; i < 3; i++) lam[i] = A[i][i];
 }
 
-int ctrl_keep_alloc(const ctrl_keep_params *p, const double (*r)[3], int n, const double tau[3], double (*F)[3],
-                    double tau_out[3]) {
-  if (p == NULL || r == NULL || tau == NULL || F == NULL || n < 1 || !(p->dump_f_max_N > 0.0) ||
-      !isfinite(p->dump_f_max_N) || !(p->dump_sv_min >= 0.0))
+/* The allocation over the live members (ctrl.h ctrl_keep_alloc_live);
+ * F_net NULL: the zero-sum set of ctrl_keep_alloc, its torque out about the
+ * centroid (the same for every point).  f_max_N the largest |F_i|. */
+static int keep_alloc(const ctrl_keep_params *p, const double (*r)[3], const int *live, int n, const double F_net[3],
+                      const double tau[3], double f_max_N, double (*F)[3], double F_out[3], double tau_out[3]) {
+  if (p == NULL || r == NULL || tau == NULL || F == NULL || n < 1 || !(f_max_N > 0.0) || !isfinite(f_max_N) ||
+      !(p->dump_sv_min >= 0.0))
     return CTRL_EINVAL;
   for (int k = 0; k < 3; k++)
-    if (!isfinite(tau[k])) return CTRL_EINVAL;
+    if (!isfinite(tau[k]) || (F_net != NULL && !isfinite(F_net[k]))) return CTRL_EINVAL;
   double g[3] = {0, 0, 0};
-  for (int i = 0; i < n; i++)
-    for (int k = 0; k < 3; k++) {
+  int n_live = 0;
+  for (int i = 0; i < n; i++) {
+    for (int k = 0; k < 3; k++)
       if (!isfinite(r[i][k])) return CTRL_EINVAL;
-      g[k] += r[i][k];
-    }
-  for (int k = 0; k < 3; k++) g[k] /= (double)n;
+    if (live != NULL && !live[i]) continue;
+    n_live++;
+    for (int k = 0; k < 3; k++) g[k] += r[i][k];
+  }
+  if (n_live < 1) return CTRL_EINVAL;
+  for (int k = 0; k < 3; k++) g[k] /= (double)n_live;
   /* J = sum (|e|^2 I - e e^T) about the centroid */
   double J[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
   for (int i = 0; i < n; i++) {
+    if (live != NULL && !live[i]) continue;
     const double e[3] = {r[i][0] - g[0], r[i][1] - g[1], r[i][2] - g[2]};
     const double e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
     for (int a = 0; a < 3; a++)
       for (int b = 0; b < 3; b++) J[a][b] += (a == b ? e2 : 0.0) - e[a] * e[b];
+  }
+  /* the torque about the centroid: a net force F_net at g makes g x F_net of tau */
+  double tg[3] = {tau[0], tau[1], tau[2]};
+  if (F_net != NULL) {
+    tg[0] -= g[1] * F_net[2] - g[2] * F_net[1];
+    tg[1] -= g[2] * F_net[0] - g[0] * F_net[2];
+    tg[2] -= g[0] * F_net[1] - g[1] * F_net[0];
   }
   double lam[3], V[3][3];
   ctrl_sym_eig3(J, lam, V);
@@ -415,29 +430,55 @@ int ctrl_keep_alloc(const ctrl_keep_params *p, const double (*r)[3], int n, cons
   double mu[3] = {0, 0, 0};
   for (int j = 0; j < 3; j++) {
     if (!(lmax > 0.0) || lam[j] <= p->dump_sv_min * lmax) continue;
-    const double c = (V[0][j] * tau[0] + V[1][j] * tau[1] + V[2][j] * tau[2]) / lam[j];
+    const double c = (V[0][j] * tg[0] + V[1][j] * tg[1] + V[2][j] * tg[2]) / lam[j];
     for (int k = 0; k < 3; k++) mu[k] += c * V[k][j];
   }
   double fmax_seen = 0.0;
   for (int i = 0; i < n; i++) {
+    if (live != NULL && !live[i]) {
+      F[i][0] = F[i][1] = F[i][2] = 0.0;
+      continue;
+    }
     const double e[3] = {r[i][0] - g[0], r[i][1] - g[1], r[i][2] - g[2]};
     F[i][0] = mu[1] * e[2] - mu[2] * e[1];
     F[i][1] = mu[2] * e[0] - mu[0] * e[2];
     F[i][2] = mu[0] * e[1] - mu[1] * e[0];
+    if (F_net != NULL)
+      for (int k = 0; k < 3; k++) F[i][k] += F_net[k] / (double)n_live;
     fmax_seen = fmax(fmax_seen, sqrt(F[i][0] * F[i][0] + F[i][1] * F[i][1] + F[i][2] * F[i][2]));
   }
-  const double k = fmax_seen > p->dump_f_max_N ? p->dump_f_max_N / fmax_seen : 1.0;
+  const double k = fmax_seen > f_max_N ? f_max_N / fmax_seen : 1.0;
   if (k < 1.0)
     for (int i = 0; i < n; i++)
       for (int j = 0; j < 3; j++) F[i][j] *= k;
+  if (F_out != NULL) {
+    F_out[0] = F_out[1] = F_out[2] = 0.0;
+    for (int i = 0; i < n; i++)
+      for (int j = 0; j < 3; j++) F_out[j] += F[i][j];
+  }
   if (tau_out != NULL) {
     tau_out[0] = tau_out[1] = tau_out[2] = 0.0;
     for (int i = 0; i < n; i++) {
-      const double e[3] = {r[i][0] - g[0], r[i][1] - g[1], r[i][2] - g[2]};
+      /* zero-sum: about the centroid; else about the origin of r */
+      const double e[3] = {r[i][0] - (F_net != NULL ? 0.0 : g[0]), r[i][1] - (F_net != NULL ? 0.0 : g[1]),
+                           r[i][2] - (F_net != NULL ? 0.0 : g[2])};
       tau_out[0] += e[1] * F[i][2] - e[2] * F[i][1];
       tau_out[1] += e[2] * F[i][0] - e[0] * F[i][2];
       tau_out[2] += e[0] * F[i][1] - e[1] * F[i][0];
     }
   }
   return CTRL_OK;
+}
+
+int ctrl_keep_alloc(const ctrl_keep_params *p, const double (*r)[3], int n, const double tau[3], double (*F)[3],
+                    double tau_out[3]) {
+  if (p == NULL) return CTRL_EINVAL;
+  return keep_alloc(p, r, NULL, n, NULL, tau, p->dump_f_max_N, F, NULL, tau_out);
+}
+
+int ctrl_keep_alloc_live(const ctrl_keep_params *p, const double (*r)[3], const int *live, int n,
+                         const double F_net[3], const double tau[3], double f_max_N, double (*F)[3], double F_out[3],
+                         double tau_out[3]) {
+  if (live == NULL || F_net == NULL) return CTRL_EINVAL;
+  return keep_alloc(p, r, live, n, F_net, tau, f_max_N, F, F_out, tau_out);
 }

@@ -193,6 +193,21 @@ void ctrl_keep_share_torque(const ctrl_keep_params *p, const double h_L[3], cons
 int ctrl_keep_alloc(const ctrl_keep_params *p, const double (*r)[3], int n, const double tau[3], double (*F)[3],
                     double tau_out[3]);
 
+/* The same allocation over the live members only (live[i] != 0; the others
+ * get F_i = 0: a member whose thrusters are dead or stuck), with a net
+ * force: the least-norm F_i with sum F_i = F_net [N] and sum r_i x F_i = tau
+ * [N m] about the origin of r.  Its solution is F_i = F_net / n_live +
+ * mu x e_i, e_i about the live members' centroid g and J mu = tau - g x
+ * F_net (the net force shared evenly, the torque about g as above).  The
+ * forces are scaled by one factor when a member's |F_i| would exceed
+ * f_max_N.  F_out and tau_out (NULL: not wanted) the force and the torque
+ * about the origin made.  0, or CTRL_EINVAL (as above, live or F_net NULL,
+ * no live member, f_max_N <= 0).  With every member live and F_net zero the
+ * forces are ctrl_keep_alloc's at f_max_N = dump_f_max_N. */
+int ctrl_keep_alloc_live(const ctrl_keep_params *p, const double (*r)[3], const int *live, int n,
+                         const double F_net[3], const double tau[3], double f_max_N, double (*F)[3], double F_out[3],
+                         double tau_out[3]);
+
 #ifdef __cplusplus
 }
 #endif

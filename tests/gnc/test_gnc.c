@@ -1376,6 +1376,90 @@ static void ctrl_keep_alloc_hexagon(void) {
   SD_CHECK(fabs(dot) < 1e-15);
 }
 
+/* A member out (its thrusters dead or stuck): the forces of the live
+ * members make the structure's net force and torque as asked, the member
+ * out gets none, and the set is the least-norm one (F_i = F/5 + mu x e_i:
+ * orthogonal to any zero-sum, torque-free change of the live members).
+ * The takeover as the flight software uses it: the six members' nominal
+ * forces f_i, member 2's share given to the others, make the same net
+ * force and torque as all six.  Every member live with no net force: the
+ * forces are ctrl_keep_alloc's bit for bit. */
+static void ctrl_keep_alloc_member_out(void) {
+  ctrl_keep_params kp;
+  ctrl_keep_default_params(&kp, 1.107e-3);
+  const double R = 10.0, o[3] = {3.0, -7.0, 2.0};
+  double r[6][3], f[6][3];
+  for (int i = 0; i < 6; i++) {
+    r[i][0] = o[0] + R * cos(i * M_PI / 3);
+    r[i][1] = o[1] + R * sin(i * M_PI / 3) + 0.1 * i; /* a slightly irregular ring */
+    r[i][2] = o[2] + 0.05 * (i % 2);
+    for (int k = 0; k < 3; k++) f[i][k] = 1e-3 * sin(1.0 + i + 2.0 * k); /* nominal forces [N] */
+  }
+  int live[6] = {1, 1, 0, 1, 1, 1};
+  /* the share of member 2: its force, and its torque about the origin */
+  double F2[3], tau2[3], F[6][3], Fm[3], tm[3];
+  memcpy(F2, f[2], sizeof F2);
+  vec_cross(r[2], f[2], tau2);
+  SD_CHECK(ctrl_keep_alloc_live(&kp, (const double(*)[3])r, live, 6, F2, tau2, 0.1, F, Fm, tm) == CTRL_OK);
+  double sf[3], st[3];
+  alloc_sums((const double(*)[3])r, (const double(*)[3])F, 6, sf, st);
+  for (int k = 0; k < 3; k++) {
+    SD_CHECK(F[2][k] == 0.0);
+    SD_CHECK_NEAR(sf[k], F2[k], 1e-17);
+    SD_CHECK_NEAR(st[k], tau2[k], 1e-15);
+    SD_CHECK_NEAR(Fm[k], F2[k], 1e-17);
+    SD_CHECK_NEAR(tm[k], tau2[k], 1e-15);
+  }
+  /* least norm: orthogonal to a radial squeeze of the live members about
+   * their centroid (sum 0, no torque) */
+  double g[3] = {0, 0, 0}, dot = 0.0;
+  for (int i = 0; i < 6; i++)
+    for (int k = 0; k < 3 && live[i]; k++) g[k] += r[i][k] / 5.0;
+  for (int i = 0; i < 6; i++)
+    if (live[i]) dot += F[i][0] * (r[i][0] - g[0]) + F[i][1] * (r[i][1] - g[1]) + F[i][2] * (r[i][2] - g[2]);
+  SD_CHECK(fabs(dot) < 1e-15);
+  /* the structure's wrench with member 2 out, its share taken over */
+  double all_f[3], all_t[3], out_f[3], out_t[3], g2[6][3];
+  alloc_sums((const double(*)[3])r, (const double(*)[3])f, 6, all_f, all_t);
+  for (int i = 0; i < 6; i++)
+    for (int k = 0; k < 3; k++) g2[i][k] = live[i] ? f[i][k] + F[i][k] : 0.0;
+  alloc_sums((const double(*)[3])r, (const double(*)[3])g2, 6, out_f, out_t);
+  printf("member 2 out: net force %.3e N (all six %.3e), torque error %.3e N m\n", vec_norm(out_f), vec_norm(all_f),
+         sqrt((out_t[0] - all_t[0]) * (out_t[0] - all_t[0]) + (out_t[1] - all_t[1]) * (out_t[1] - all_t[1]) +
+              (out_t[2] - all_t[2]) * (out_t[2] - all_t[2])));
+  for (int k = 0; k < 3; k++) {
+    SD_CHECK_NEAR(out_f[k], all_f[k], 1e-17);
+    SD_CHECK_NEAR(out_t[k], all_t[k], 1e-15);
+  }
+  /* the limit scales every live force by one factor, the one out stays 0 */
+  double Fs[6][3];
+  SD_CHECK(ctrl_keep_alloc_live(&kp, (const double(*)[3])r, live, 6, F2, tau2, 1e-5, Fs, Fm, NULL) == CTRL_OK);
+  double big = 0.0;
+  for (int i = 0; i < 6; i++) big = fmax(big, vec_norm(Fs[i]));
+  SD_CHECK_NEAR(big, 1e-5, 1e-20);
+  for (int k = 0; k < 3; k++) SD_CHECK(Fs[2][k] == 0.0);
+  const double kfac = Fs[0][0] / F[0][0];
+  for (int i = 0; i < 6; i++)
+    for (int k = 0; k < 3; k++) SD_CHECK_NEAR(Fs[i][k], kfac * F[i][k], 1e-19);
+  /* two out: a pair left takes all (it cannot turn the structure about its own line) */
+  int pair[6] = {1, 0, 0, 1, 0, 0};
+  SD_CHECK(ctrl_keep_alloc_live(&kp, (const double(*)[3])r, pair, 6, F2, tau2, 0.1, F, Fm, NULL) == CTRL_OK);
+  for (int k = 0; k < 3; k++) SD_CHECK_NEAR(Fm[k], F2[k], 1e-17);
+  /* every member live, no net force: ctrl_keep_alloc bit for bit */
+  int all[6] = {1, 1, 1, 1, 1, 1};
+  const double zero[3] = {0, 0, 0}, tq[3] = {1e-3, -2e-3, 4e-3};
+  double Fa[6][3], Fb[6][3];
+  kp.dump_f_max_N = 2e-4;
+  SD_CHECK(ctrl_keep_alloc(&kp, (const double(*)[3])r, 6, tq, Fa, NULL) == CTRL_OK);
+  SD_CHECK(ctrl_keep_alloc_live(&kp, (const double(*)[3])r, all, 6, zero, tq, kp.dump_f_max_N, Fb, NULL, NULL) ==
+           CTRL_OK);
+  SD_CHECK(memcmp(Fa, Fb, sizeof Fa) == 0);
+  /* no member live, no mask: refused */
+  int none[6] = {0, 0, 0, 0, 0, 0};
+  SD_CHECK(ctrl_keep_alloc_live(&kp, (const double(*)[3])r, none, 6, F2, tau2, 0.1, F, NULL, NULL) == CTRL_EINVAL);
+  SD_CHECK(ctrl_keep_alloc_live(&kp, (const double(*)[3])r, NULL, 6, F2, tau2, 0.1, F, NULL, NULL) == CTRL_EINVAL);
+}
+
 /* Beyond dump_f_max_N every force is scaled by one factor: the largest
  * member force is the limit, the sums keep their shape (no net force, the
  * torque along the one asked, scaled); an irregular, non-planar set of
@@ -1657,6 +1741,6 @@ SD_TEST_MAIN(SD_CASE(att_euler_to_quat), SD_CASE(att_euler_roundtrip), SD_CASE(a
              SD_CASE(ctrl_closed_loop_triangle), SD_CASE(ctrl_hold_disturbance),
              SD_CASE(ctrl_step_recovery), SD_CASE(ctrl_band_noise), SD_CASE(ctrl_band_offset),
              SD_CASE(ctrl_band_truth_exact), SD_CASE(ctrl_band_split), SD_CASE(ctrl_lvlh_rate), SD_CASE(ctrl_keep_cw),
-             SD_CASE(ctrl_keep_alloc_hexagon), SD_CASE(ctrl_keep_alloc_limits),
+             SD_CASE(ctrl_keep_alloc_hexagon), SD_CASE(ctrl_keep_alloc_member_out), SD_CASE(ctrl_keep_alloc_limits),
              SD_CASE(ctrl_keep_alloc_degenerate), SD_CASE(ctrl_keep_dump_ring),
              SD_CASE(nav_truth_passthrough), SD_CASE(nav_stale_rejected))

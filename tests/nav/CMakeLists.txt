@@ -17,3 +17,9 @@ add_executable(test_fdi ${CMAKE_CURRENT_LIST_DIR}/test_fdi.c)
 target_include_directories(test_fdi PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_fdi PRIVATE sd_nav)
 sd_register_cases(test_fdi nav TIMEOUT 30)
+
+# Actuator fault detection (agents/nav/afd.h) on scripted commands and levels.
+add_executable(test_afd ${CMAKE_CURRENT_LIST_DIR}/test_afd.c)
+target_include_directories(test_afd PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_afd PRIVATE sd_nav)
+sd_register_cases(test_afd nav TIMEOUT 30)
