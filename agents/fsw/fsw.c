@@ -852,7 +852,10 @@ static int can_finish(const fsw_state *s, int c, char *why, size_t n) {
  * one.  A thruster's level is the measured velocity (truth, or each GNSS
  * fix) less the CW gravity's share, in body axes; it is tested only while
  * nothing else pushes the bus (every port braked, no coil on, no latch, no
- * foreign tip within 0.5 m): else its window is emptied.  A wheel's level
+ * foreign tip within 0.5 m) and the bus's velocity is the vehicle's centre
+ * of mass's (every boom folded, the body rate below FSW_AFD_RATE_MAX: with
+ * a boom out the vehicle's centre of mass sits up to 0.2 m from the bus,
+ * which then swings about it as it turns): else its window is emptied.  A wheel's level
  * is its tachometer, away from its capacity (where the world cuts the
  * torque).  A detection is an actuator_fault event; a thruster on a
  * cubesat that cannot finish makes it out (FSW_ACT_OUT: no thrust). */
@@ -878,8 +881,11 @@ static void actuator_watch(fsw_state *s, const fsw_params *p, const fsw_in *in, 
       ai.du[3 + i] = -s->act_hist[kc % 4].torque_B[i] * dt;
     }
   /* thrusters */
-  int free_bus = known && s->act_hist[kc % 4].thr_free && nav_ok && measured;
-  for (int q = 0; q < s->n_ports && free_bus; q++) free_bus = !in->latched[q] && !(in->tip_dist_m[q] >= 0.0);
+  int free_bus = known && s->act_hist[kc % 4].thr_free && nav_ok && measured &&
+                 vec_norm(e->w_B) <= FSW_AFD_RATE_MAX;
+  const double x_fold = ehs_x_folded(&s->geom) + FSW_AFD_FOLD_TOL;
+  for (int q = 0; q < s->n_ports && free_bus; q++)
+    free_bus = !in->latched[q] && !(in->tip_dist_m[q] >= 0.0) && ehs_x_of_y(&s->geom, in->ehs_y_m[q]) <= x_fold;
   const int truth = s->np.mode != NAV_ESTIMATED;
   const int have_v = measured && (truth || (in->gnss_valid && (!s->act_have_v || in->gnss_t_ns != s->act_v_t_ns)));
   if (!free_bus) {

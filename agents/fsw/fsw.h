@@ -66,6 +66,12 @@ extern "C" {
 #define FSW_ACT_THRUSTERS 0x07
 #define FSW_ACT_WHEELS 0x38
 #define FSW_ACT_OUT 0x100
+/* The thruster test's conditions (fsw.c actuator_watch): the body rate at
+ * most FSW_AFD_RATE_MAX [rad/s] (a folded vehicle's centre of mass is a few
+ * cm off the bus centre: omega^2 d <= 1e-4 x 0.05 m/s^2, well below a
+ * thrust's 3e-3), every boom within FSW_AFD_FOLD_TOL [m] of folded */
+#define FSW_AFD_RATE_MAX 0.01
+#define FSW_AFD_FOLD_TOL 0.02
 
 /* Return codes: 0 ok (fsw_take_link: 1 taken), negative error. */
 #define FSW_ERRNO_MAP(X)                                                                       \

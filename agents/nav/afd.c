@@ -106,6 +106,28 @@ static void chan_test(const afd_chan *c, const afd_kind_params *kp, int kind, co
   d->stuck = fabs(d->out_rate) > fmax(3.0 * d->out_sigma, kp->s_dead);
 }
 
+/* 1 when the last n samples are the command late by L = 1 .. AFD_MAX_LAG
+ * steps for some L: S0 of y - U(k - L) within q(n - 1, 1 - p_fa). */
+static int late_response(const afd_chan *c, const afd_kind_params *kp, const afd_state *s, int kind, int n) {
+  const int N = kp->window_n;
+  for (int L = 0; L < AFD_MAX_LAG; L++) {
+    double mz = 0.0;
+    for (int i = 0; i < n; i++) {
+      const int j = (c->head - n + i + N) % N;
+      mz += c->y[j] - c->ul[j][L];
+    }
+    mz /= n;
+    double szz = 0.0;
+    for (int i = 0; i < n; i++) {
+      const int j = (c->head - n + i + N) % N;
+      const double dz = c->y[j] - c->ul[j][L] - mz;
+      szz += dz * dz;
+    }
+    if (szz / (kp->sigma * kp->sigma) <= s->thr0[kind][n]) return 1;
+  }
+  return 0;
+}
+
 /* The output of a detected window: its samples split where the fit is best
  * -- before, z constant (the actuator responded); after, y on a line (it
  * held its output) -- and the line after the split (at least 3 samples)
@@ -160,6 +182,7 @@ int afd_step(afd_state *s, const afd_params *p, const afd_in *in, afd_out *out) 
     const int kind = c / 3;
     const afd_kind_params *kp = kind == AFD_WHEEL ? &p->whl : &p->thr;
     ch->U += in->du[c];
+    ch->Uh[s->k % (AFD_MAX_LAG + 1)] = ch->U;
     if (in->pause[c]) {
       ch->n = 0;
       ch->head = 0;
@@ -170,6 +193,8 @@ int afd_step(afd_state *s, const afd_params *p, const afd_in *in, afd_out *out) 
     ch->t[ch->head] = in->t_s;
     ch->u[ch->head] = ch->U;
     ch->y[ch->head] = in->y[c];
+    for (int L = 1; L <= AFD_MAX_LAG; L++) /* before the first step: U was 0 */
+      ch->ul[ch->head][L - 1] = s->k >= L ? ch->Uh[(s->k - L) % (AFD_MAX_LAG + 1)] : 0.0;
     ch->head = (ch->head + 1) % N;
     if (ch->n < N) ch->n++;
     if (ch->detected || ch->n < s->n_min[kind]) continue;
@@ -184,7 +209,7 @@ int afd_step(afd_state *s, const afd_params *p, const afd_in *in, afd_out *out) 
         out->stat[c] = d.stat;
         out->thr[c] = d.thr;
       }
-      if (d.stat > d.thr && d.line <= d.line_thr) {
+      if (d.stat > d.thr && d.line <= d.line_thr && !late_response(ch, kp, s, kind, m)) {
         cand[n_cand++] = d;
         break;
       }
@@ -207,5 +232,6 @@ int afd_step(afd_state *s, const afd_params *p, const afd_in *in, afd_out *out) 
     out->det[out->n_det++] = cand[i];
   }
   out->mask = s->mask;
+  s->k++;
   return AFD_OK;
 }

@@ -21,12 +21,16 @@
  * A channel is detected when S0 > q(n - 1, 1 - p_fa) (the response is not
  * the commanded one: the false-alarm probability of one test is p_fa) and
  * S1 <= q(n - 2, 1 - p_line) (the output is constant: what a dead or stuck
- * actuator does, and what a late or lost command or measurement does not --
- * those follow the command late or in part) and no other wheel's S0 passes
- * its threshold at that step (a lost or late command or sample hits every
- * actuator at once; the wheels are measured finely and always commanded);
- * then the fitted s is its output (dead when |s| is within the noise of the
- * fit or below s_dead).
+ * actuator does, and what a lost command or measurement does not -- those
+ * follow the command in part) and the response is not the command late by
+ * L = 1 .. AFD_MAX_LAG steps (S0 of y - U(k - L) > q(n - 1, 1 - p_fa) for
+ * every L: a command or a sample delayed, whose level over a short window
+ * is as straight as a stuck actuator's when the command changes slowly)
+ * and no other wheel's S0 passes its threshold at that step (a lost or
+ * late command or sample hits every actuator at once; the wheels are
+ * measured finely and always commanded); then the fitted s is its output
+ * (dead when |s| is within the noise of the fit or below s_dead).  A
+ * response later than AFD_MAX_LAG steps can be taken for a stuck one.
  * A detected channel stays detected (no re-admission).  Each step tests the
  * whole window and its newest half, quarter, ... down to n_min = max(N/4,
  * 5) samples, each against its own n: a fault that began within the window
@@ -61,6 +65,7 @@ typedef enum afd_err {
 const char *afd_strerror(int err);
 
 #define AFD_MAX_WINDOW 256 /* longest window N */
+#define AFD_MAX_LAG 8      /* steps: a response this late is a late one, not a fault */
 #define AFD_N_CHAN 6       /* thruster x, y, z, wheel x, y, z */
 #define AFD_THRUSTER 0     /* channel = 3 * actuator + body axis */
 #define AFD_WHEEL 1
@@ -91,8 +96,10 @@ int afd_params_check(const afd_params *p);
 
 typedef struct afd_chan {
   double t[AFD_MAX_WINDOW], u[AFD_MAX_WINDOW], y[AFD_MAX_WINDOW]; /* ring of samples */
+  double ul[AFD_MAX_WINDOW][AFD_MAX_LAG]; /* U at 1 .. AFD_MAX_LAG steps before each sample's */
   int head, n;
   double U;                   /* the commanded effect accumulated */
+  double Uh[AFD_MAX_LAG + 1]; /* U of the last steps, by step % (AFD_MAX_LAG + 1) */
   int detected;               /* 1: dead or stuck (stays) */
 } afd_chan;
 
@@ -102,6 +109,7 @@ typedef struct afd_state {
   double thr0[2][AFD_MAX_WINDOW + 1];    /* q(n - 1, 1 - p_fa) by n, per kind */
   double thr1[2][AFD_MAX_WINDOW + 1];    /* q(n - 2, 1 - p_line) by n */
   int started;
+  int64_t k;                             /* steps taken */
   double t_s;                            /* [s] time of the last step */
   int mask;                              /* bit c: channel c detected */
 } afd_state;

@@ -241,6 +241,53 @@ static void afd_message_faults_refused(void) {
   SD_CHECK(n_det == 0);  /* ... but not a dead or stuck actuator */
 }
 
+/* A wheel commanded a slowly changing torque whose response comes L = 1 ..
+ * AFD_MAX_LAG steps late (a command delay): over a short window its level
+ * is as straight as a stuck wheel's and z = y - U moves by L dt times the
+ * command's change, so the first two tests pass; the lagged test takes it
+ * for a late response.  No detection; with the lagged test off (a lag
+ * beyond it) the same script is taken for a stuck wheel, which shows the
+ * script is one the lagged test must answer. */
+static int late_run(int lag) {
+  afd_params p;
+  afd_params_default(&p);
+  afd_state s;
+  SD_CHECK(afd_init(&s, &p) == AFD_OK);
+  rng r;
+  rng_seed(&r, 11 + (uint64_t)lag);
+  double U_hist[64] = {0};
+  int n_det = 0;
+  for (int64_t k = 0; k < 3000; k++) {
+    afd_in in;
+    memset(&in, 0, sizeof in);
+    in.t_s = (double)k * DT;
+    const double u = 2e-4 * (1.0 + 0.5 * sin(0.05 * in.t_s)); /* [N m] slowly changing */
+    in.du[3] = u * DT;
+    in.du[4] = in.du[5] = 0.0;
+    for (int c = 3; c < 6; c++) in.have[c] = 1;
+    const double U = s.ch[3].U + in.du[3];
+    U_hist[k % 64] = U;
+    in.y[3] = (k >= lag ? U_hist[(k - lag) % 64] : 0.0) + p.whl.sigma * rng_normal(&r);
+    in.y[4] = p.whl.sigma * rng_normal(&r);
+    in.y[5] = p.whl.sigma * rng_normal(&r);
+    for (int c = 0; c < 3; c++) in.pause[c] = 1;
+    afd_out o;
+    SD_CHECK(afd_step(&s, &p, &in, &o) == AFD_OK);
+    n_det += o.n_det;
+  }
+  return n_det;
+}
+static void afd_late_command_refused(void) {
+  for (int lag = 1; lag <= AFD_MAX_LAG; lag++) {
+    const int n = late_run(lag);
+    printf("command %d steps late: %d detections\n", lag, n);
+    SD_CHECK(n == 0);
+  }
+  const int beyond = late_run(4 * AFD_MAX_LAG);
+  printf("command %d steps late (beyond AFD_MAX_LAG): %d detections\n", 4 * AFD_MAX_LAG, beyond);
+  SD_CHECK(beyond > 0);
+}
+
 /* A pause empties the window: a dead stretch cut by pauses into pieces
  * shorter than the shortest window tested is never detected, and after
  * the pauses end it is. */
@@ -298,4 +345,5 @@ static void afd_bad_input(void) {
 
 SD_TEST_MAIN(SD_CASE(afd_dead_thruster), SD_CASE(afd_stuck_thruster), SD_CASE(afd_dead_wheel),
              SD_CASE(afd_stuck_wheel), SD_CASE(afd_nominal_quiet), SD_CASE(afd_false_alarm_rate),
-             SD_CASE(afd_message_faults_refused), SD_CASE(afd_pause_empties), SD_CASE(afd_bad_input))
+             SD_CASE(afd_message_faults_refused), SD_CASE(afd_late_command_refused),
+             SD_CASE(afd_pause_empties), SD_CASE(afd_bad_input))

@@ -707,6 +707,46 @@ case_fault_effects() {
   echo "effects: delay, dead thruster, release read back; captures $(count_events capture "$WORK/a")"
 }
 
+# Actuator faults found by the flight software from its commands against
+# its gyro-free measurements (docs/guidance.md, "Actuator faults"): three
+# free cubesats on 0.5 m gotos; at 5 s agent 1's y thruster pair dies and
+# agent 2's z wheel sticks at 5 mN m.  Each says so once (actuator_fault,
+# within 10 s, the right actuator and mode, "out": neither can finish),
+# agent 1 applies no thrust from two ticks after its detection, agent 3
+# (nominal) says nothing and finishes; the run fails (agent 2's goto is
+# not done) with the same digest twice.
+case_fault_actuator() {
+  local f="$WORK/act.yaml" r
+  {
+    echo "name: actuator-faults"; echo "seed: 7"; echo "duration_s: 60"; echo "navigation: truth"
+    echo "agents:"
+    for i in 1 2 3; do echo "  - {id: $i, pose: [$((3 * i - 3)), 0, 0, 0, 0, 0], ehs_ports: 1}"; done
+    echo "tasks:"
+    for i in 1 2 3; do echo "  - {t: 0, agent: $i, goto: {pose: [$((3 * i - 3)), 0.5, 0, 0, 0, 0.05], duration_s: 30}}"; done
+    echo "faults: [{t: 5, kind: actuator, agent: 1, actuator: thruster, axis: y, mode: dead},"
+    echo "  {t: 5, kind: actuator, agent: 2, actuator: wheel, axis: z, mode: stuck, value: 0.005}]"
+  } > "$f"
+  for r in a b; do
+    expect_exit 1 "$SD" run "$f" --out "$WORK/$r" --domain "$DOMAIN" --quiet --no-plots > /dev/null
+    local E="$WORK/$r/telemetry/events.csv"
+    [ "$(count_events actuator_fault "$WORK/$r")" -eq 2 ] || fail "run $r: expected 2 actuator_fault events"
+    awk -F, '$3 == "actuator_fault" && $4 == 1 && $1 > 5 && $1 <= 15 &&
+             /thruster y dead: .*out: tasks left without body y thrust/ { ok = 1 } END { exit !ok }' "$E" ||
+      fail "run $r: agent 1's dead thruster: $(grep actuator_fault "$E")"
+    awk -F, '$3 == "actuator_fault" && $4 == 2 && $1 > 5 && $1 <= 15 &&
+             /wheel z stuck at 0.005 N m: .*out: free/ { ok = 1 } END { exit !ok }' "$E" ||
+      fail "run $r: agent 2's stuck wheel: $(grep actuator_fault "$E")"
+    [ "$(count_events task_done "$WORK/$r" 3)" -eq 1 ] || fail "run $r: agent 3 did not finish"
+    # out: agent 1 commands no thrust from its detection's tick (applied L = 1 later)
+    local k; k=$(awk -F, '$3 == "actuator_fault" && $4 == 1 { print $2 }' "$E")
+    awk -F, -v k="$k" 'NR > 1 && $3 == 1 && $2 > k + 1 && ($4 != 0 || $5 != 0 || $6 != 0) { bad = 1 }
+                       END { exit bad }' "$WORK/$r/telemetry/actuators.csv" || fail "run $r: agent 1 thrusts while out"
+  done
+  local da db; da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
+  [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
+  echo "actuator faults: $(awk -F, '$3 == "actuator_fault" { printf "agent %s at %s s; ", $4, $1 }' "$WORK/a/telemetry/events.csv")digest $da twice"
+}
+
 declare -A case_timeout_s=([fault_hexagon_kill_restart]=400 [fault_hexagon_resume_latched]=400 [fault_kill_hang_twice]=200 [hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
 if [ "${1:-}" = --list ]; then
   declare -F | awk '$3 ~ /^case_/ { print substr($3, 6) }' |
