@@ -816,33 +816,33 @@ static void fdi_events(const fsw_state *s, const nav_estimate *e, const nav_fdi_
 
 /* Whether a cubesat with the actuator of channel c (afd.h) dead or stuck
  * can still finish its part (docs/guidance.md, "Actuator faults"), with
- * the reason.  A thruster: not while it must still fly itself to its slot
- * or its goto (transit, approach; a task-driven cubesat with tasks left),
- * for it cannot control its position along that axis; at its slot or
- * later it goes on, holding on the other axes until latched, where the
- * structure takes over its share.  A wheel: only latched (the structure's
- * other wheels hold the attitude through the braked booms) or with nothing
- * left to do: a free bus has no other torque about that axis (its
- * thrusters act through its centre of mass), and a capture needs the
- * attitude. */
+ * the reason.  A thruster: only latched in a formation (the structure
+ * takes over its share) or with nothing left to do; free with something
+ * left it cannot control its position along that axis: not to fly to its
+ * slot or goto, nor to hold its slot until its turn (CW gravity moves a
+ * slot off the along-track line away at 3 n^2 x: the hexagon's agent 2,
+ * dead in y at its slot, drifted 156 m).  A wheel: only latched (the
+ * structure's other wheels hold the attitude through the braked booms)
+ * or with nothing left to do: a free bus has no other torque about that
+ * axis (its thrusters act through its centre of mass), and a capture
+ * needs the attitude. */
 static int can_finish(const fsw_state *s, int c, char *why, size_t n) {
   const int left = s->has_role ? s->go.mode != GD_KEEP && s->go.mode != GD_FAILED : s->tasks.n_done < s->tasks.n;
+  const char ax = "xyz"[c % 3];
   if (c / 3 == AFD_WHEEL) {
     if (s->latched_mask || !left) {
       snprintf(why, n, "goes on: %s", s->latched_mask ? "the structure holds the attitude" : "tasks done");
       return 1;
     }
-    snprintf(why, n, "out: free, no torque about body %c but its wheel", "xyz"[c % 3]);
+    snprintf(why, n, "out: free, no torque about body %c but its wheel", ax);
     return 0;
   }
-  const int flying = s->has_role ? (s->go.mode == GD_IDLE || s->go.mode == GD_TRANSIT || s->go.mode == GD_APPROACH)
-                                 : left;
-  if (flying) {
-    snprintf(why, n, "out: %s without body %c thrust", s->has_role ? "its slot to reach" : "tasks left", "xyz"[c % 3]);
-    return 0;
+  if (!left || (s->has_role && s->latched_mask)) {
+    snprintf(why, n, "goes on: %s", left ? "latched, the others take its thrust" : "tasks done");
+    return 1;
   }
-  snprintf(why, n, "goes on %s; latched, the others take its thrust", s->has_role ? "at its slot" : "tasks done");
-  return 1;
+  snprintf(why, n, "out: %s without body %c thrust", s->has_role ? "its slot to reach or hold" : "tasks left", ax);
+  return 0;
 }
 
 /* Actuator fault detection (afd.h; docs/physics.md, "Actuator fault
