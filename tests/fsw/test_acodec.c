@@ -173,6 +173,7 @@ static void acodec_samples(void) {
   st.latched_mask = 5;
   st.joined = 1;
   st.wheel_h_B[1] = 0.375;
+  st.actuator_fault_mask = FSW_ACT_OUT | (1 << (3 * AFD_THRUSTER + 1)); /* thruster y, out */
   swarm_AgentStatus w;
   acodec_status_encode(2, 30, 3000000000, &st, &w);
   SD_CHECK(w.agent == 2 && w.tick == 30 && w.mode == swarm_MODE_EXTEND && w.nav_tier == swarm_NAV_VISION &&
@@ -182,6 +183,8 @@ static void acodec_samples(void) {
   SD_CHECK(b.agent == 2 && b.tick == 30 && b.t_ns == 3000000000 && b.mode == FSW_MODE_EXTEND && !b.nav_truth);
   SD_CHECK(b.P_diag[0] == 0.25 && b.r_LVLH[2] == -3.0 && b.latched_mask == 5 && b.joined == 1);
   SD_CHECK(w.wheel_h_B[1] == 0.375 && b.wheel_h_B[1] == 0.375 && b.wheel_h_B[0] == 0.0);
+  SD_CHECK(w.actuator_fault_mask == (swarm_ACT_FAULT_OUT | swarm_ACT_FAULT_THRUSTER_Y) &&
+           b.actuator_fault_mask == w.actuator_fault_mask);
   st.nav = NAV_TRUTH;
   acodec_status_encode(2, 30, 3000000000, &st, &w);
   acodec_status_decode(&w, &b);
