@@ -117,6 +117,19 @@ int32_t acodec_nav_tier(nav_mode mode, nav_tier tier) {
   return swarm_NAV_GNSS;
 }
 
+/* AgentStatus.actuator_fault_mask: the flight software's bits are the wire's
+ * (the detector's channel order, afd.h), checked here once. */
+_Static_assert((1 << (3 * AFD_THRUSTER + 0)) == swarm_ACT_FAULT_THRUSTER_X &&
+                   (1 << (3 * AFD_THRUSTER + 1)) == swarm_ACT_FAULT_THRUSTER_Y &&
+                   (1 << (3 * AFD_THRUSTER + 2)) == swarm_ACT_FAULT_THRUSTER_Z &&
+                   (1 << (3 * AFD_WHEEL + 0)) == swarm_ACT_FAULT_WHEEL_X &&
+                   (1 << (3 * AFD_WHEEL + 1)) == swarm_ACT_FAULT_WHEEL_Y &&
+                   (1 << (3 * AFD_WHEEL + 2)) == swarm_ACT_FAULT_WHEEL_Z && FSW_ACT_OUT == swarm_ACT_FAULT_OUT &&
+                   FSW_ACT_THRUSTERS == (swarm_ACT_FAULT_THRUSTER_X | swarm_ACT_FAULT_THRUSTER_Y |
+                                         swarm_ACT_FAULT_THRUSTER_Z) &&
+                   FSW_ACT_WHEELS == (swarm_ACT_FAULT_WHEEL_X | swarm_ACT_FAULT_WHEEL_Y | swarm_ACT_FAULT_WHEEL_Z),
+               "FSW_ACT_* and the IDL's ACT_FAULT_* differ");
+
 const char *acodec_event_kind(fsw_event_kind k) {
   switch (k) {
   case FSW_EV_TASK_STARTED: return "task_started";
@@ -132,6 +145,7 @@ const char *acodec_event_kind(fsw_event_kind k) {
   case FSW_EV_FDI_READMITTED: return "fdi_readmitted";
   case FSW_EV_PORT_FAILED: return "port_failed";
   case FSW_EV_EDGE_UNMAKEABLE: return "edge_unmakeable";
+  case FSW_EV_ACTUATOR_FAULT: return "actuator_fault";
   }
   return "?";
 }
@@ -318,6 +332,7 @@ void acodec_status_decode(const swarm_AgentStatus *m, fsw_peer_status *o) {
   o->joined = m->joined;
   o->failed_port_mask = m->failed_port_mask;
   o->lost_edge_mask = m->lost_edge_mask;
+  o->actuator_fault_mask = m->actuator_fault_mask;
 }
 
 void acodec_command_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_command *c, swarm_Command *m) {
@@ -363,6 +378,7 @@ void acodec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_s
   m->joined = s->joined != 0;
   m->failed_port_mask = s->failed_port_mask;
   m->lost_edge_mask = s->lost_edge_mask;
+  m->actuator_fault_mask = s->actuator_fault_mask;
 }
 
 void acodec_hello(int32_t agent, swarm_Command *c, swarm_AgentStatus *st) {
