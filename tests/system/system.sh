@@ -4,8 +4,10 @@
 # Environment: BIN (built executables), DOMAIN (this test's DDS domain),
 # SCENARIOS (the shipped scenarios directory).
 
-run_ok() { # run_ok SCENARIO OUT: a spawned run that must succeed
-  expect_exit 0 "$SD" run "$1" --out "$2" --domain "$DOMAIN" --quiet > /dev/null
+run_ok() { # run_ok SCENARIO OUT: a spawned run that must succeed (else its reason)
+  "$SD" run "$1" --out "$2" --domain "$DOMAIN" --quiet > /dev/null
+  local got=$?
+  [ "$got" -eq 0 ] || fail "$2: exited $got, reason: $(summary .reason "$2" 2> /dev/null || echo 'no summary')"
   [ "$(summary .completed "$2")" = true ] || fail "$2: not completed"
   [ "$(summary .reason "$2")" = success ] || fail "$2: reason $(summary .reason "$2")"
 }
@@ -611,7 +613,9 @@ case_fault_hexagon_kill_restart() {
     '[{t: 900, kind: kill, agent: 3, restart_after_s: 30, name: "agent 3 rebooted"}]'
   local r
   for r in a b; do
-    "$SD" run "$WORK/f.yaml" --out "$WORK/$r" --domain "$DOMAIN" --quiet --no-plots > /dev/null
+    # run_ok: a run that lost an agent it was not told to (the machine's
+    # load can lapse a liveliness lease) says so, not "digests differ"
+    run_ok "$WORK/f.yaml" "$WORK/$r"
     gaps_zero "$WORK/$r"
     [ "$(summary '.faults[0].name' "$WORK/$r")" = "agent 3 rebooted" ] || fail "run $r: faults[0]"
     [ "$(count_events agent_restarted "$WORK/$r" 3)" -eq 1 ] || fail "run $r: no agent_restarted"
