@@ -40,6 +40,6 @@ target_link_libraries(sd_scenario PUBLIC sd_vehicle
 
 # The formation planner: slots, assignment, port pairing, docking order,
 # the seeded dispersal of the start positions.
-add_library(sd_formation STATIC formation/formation.c)
+add_library(sd_formation STATIC formation/formation.c formation/replan.c)
 target_include_directories(sd_formation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/formation)
 target_link_libraries(sd_formation PUBLIC m PRIVATE sd_math sd_vehicle sd_orbit)

@@ -62,6 +62,7 @@ void scn_defaults(scn_scenario *s) {
   s->formation.deploy_s = 150.0;
   s->formation.capture_timeout_s = 120.0;
   s->formation.standoff_m = 0.07;
+  s->formation.grace_s = 60.0;
   s->formation.contact_m = 1.0;
   s->formation.keep = true;
   s->timeouts.startup_s = 60.0;
@@ -183,6 +184,13 @@ const char *scn_strerror(int err) {
 const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id) {
   size_t i = scn_agent_index(s, id);
   return i < s->n_agents ? &s->agents[i] : NULL;
+}
+
+int scn_is_spare(const scn_scenario *s, int32_t id) {
+  if (s == NULL || s->formation.kind == SCN_FORMATION_NONE) return 0;
+  for (size_t i = 0; i < s->formation.n_spares; i++)
+    if (s->formation.spares[i] == id) return 1;
+  return 0;
 }
 
 size_t scn_agent_index(const scn_scenario *s, int32_t id) {
@@ -347,12 +355,37 @@ static scn_err parse_agents(scn_yaml *c, const yaml_node_t *n, scn_scenario *s) 
   return SCN_OK;
 }
 
-static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, scn_formation *f) {
+/* formation.spares: a sequence of agent ids of the scenario, each once. */
+static scn_err parse_spares(scn_yaml *c, const yaml_node_t *n, const scn_scenario *s, scn_formation *f) {
+  char got[SCN_YAML_GOT_LEN];
+  const char *want = "a sequence of agent ids, e.g. [7]";
+  if (n->type != YAML_SEQUENCE_NODE) return FAIL(c, n, "formation.spares", "expected %s, got %s", want, GOT(n, got));
+  f->n_spares = 0;
+  for (yaml_node_item_t *it = n->data.sequence.items.start; it < n->data.sequence.items.top; it++) {
+    const yaml_node_t *e = scn_yaml_node(c, *it);
+    if (e == NULL) return FAIL(c, n, "formation.spares", "malformed sequence");
+    char kp[SCN_YAML_PATH_LEN];
+    snprintf(kp, sizeof kp, "formation.spares[%zu]", f->n_spares);
+    if (f->n_spares == SCN_MAX_SPARES)
+      return FAIL(c, e, kp, "expected at most %d spares, got more", SCN_MAX_SPARES);
+    uint64_t u = 0;
+    TRY(scn_yaml_uint(c, e, kp, 1, INT32_MAX, "an agent id", &u));
+    const int32_t id = (int32_t)u;
+    if (scn_agent_index(s, id) >= s->n_agents)
+      return FAIL(c, e, kp, "expected the id of an agent of the scenario, got %d", (int)id);
+    for (size_t j = 0; j < f->n_spares; j++)
+      if (f->spares[j] == id) return FAIL(c, e, kp, "expected each spare once, got %d again", (int)id);
+    f->spares[f->n_spares++] = id;
+  }
+  return SCN_OK;
+}
+
+static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, const scn_scenario *s, scn_formation *f) {
   static const char *const keys[] = {"kind",       "rings",     "spacing_m",         "plane",
                                      "centre",     "transit_s", "deploy_s",          "capture_timeout_s",
                                      "standoff_m", "planned",   "thruster_only",     "contact_m",
-                                     "keep"};
-  static const scn_yaml_keyset ks = {keys, 13, 13};
+                                     "keep",       "grace_s",   "spares"};
+  static const scn_yaml_keyset ks = {keys, 15, 15};
   const char *want = "none or a mapping {kind, spacing_m, plane, centre, ...}";
   char got[SCN_YAML_GOT_LEN];
   f->line = (uint32_t)n->start_mark.line + 1;
@@ -361,7 +394,7 @@ static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, scn_formation 
     f->kind = SCN_FORMATION_NONE;
     return SCN_OK;
   }
-  yaml_node_t *v[13];
+  yaml_node_t *v[15];
   char kp[SCN_YAML_PATH_LEN];
   TRY(scn_yaml_keys(c, n, "formation", want, &ks, v));
   if (v[0] == NULL) return scn_yaml_missing(c, n, "formation", "kind");
@@ -391,6 +424,13 @@ static scn_err parse_formation(scn_yaml *c, const yaml_node_t *n, scn_formation 
   if (v[10] != NULL) TRY(scn_yaml_bool(c, v[10], "formation.thruster_only", &f->thruster_only));
   if (v[11] != NULL) TRY(scn_yaml_num(c, v[11], "formation.contact_m", SCN_YAML_POS, &f->contact_m));
   if (v[12] != NULL) TRY(scn_yaml_bool(c, v[12], "formation.keep", &f->keep));
+  if (v[13] != NULL) {
+    TRY(scn_yaml_num(c, v[13], "formation.grace_s", SCN_YAML_NONNEG, &f->grace_s));
+    if (f->grace_s > SCN_MAX_DURATION_S)
+      return FAIL(c, v[13], "formation.grace_s", "expected a number of seconds 0..%.0f, got %g", SCN_MAX_DURATION_S,
+                  f->grace_s);
+  }
+  if (v[14] != NULL) TRY(parse_spares(c, v[14], s, f));
   return SCN_OK;
 }
 
@@ -532,7 +572,7 @@ static scn_err parse_root(scn_yaml *c, const yaml_node_t *root, scn_scenario *s)
   scn_faults_nodes *fnodes = NULL;
   scn_err r = SCN_OK;
   if (v[K_TASKS] != NULL && (r = scn_tasks_parse(c, v[K_TASKS], s, &nodes)) != SCN_OK) goto out;
-  if (v[K_FORMATION] != NULL && (r = parse_formation(c, v[K_FORMATION], &s->formation)) != SCN_OK)
+  if (v[K_FORMATION] != NULL && (r = parse_formation(c, v[K_FORMATION], s, &s->formation)) != SCN_OK)
     goto out;
   if (v[K_DISPERSAL] != NULL && (r = parse_dispersal(c, v[K_DISPERSAL], &s->dispersal)) != SCN_OK)
     goto out;

@@ -183,6 +183,8 @@ typedef struct scn_timeouts {
   double liveliness_s;         /* 1: DDS liveliness lease of agent writers */
 } scn_timeouts;
 
+#define SCN_MAX_SPARES 16 /* formation.spares: at most this many */
+
 typedef enum scn_formation_kind {
   SCN_FORMATION_NONE = 0,
   SCN_FORMATION_HEXAGON_RING = 1,
@@ -216,6 +218,12 @@ typedef struct scn_formation {
                                   hold without touching (at 0.75 m two neighbours' folded EHS
                                   boxes touched; the planner's footprint bound is 0.692 m) */
   bool planned;                /* false: tasks already generated from it */
+  double grace_s;              /* [s] 60: an agent out (lost, killed for good, unable to finish)
+                                  for this long has the formation re-planned around it
+                                  (docs/architecture.md, Re-planning); >= 0 */
+  size_t n_spares;             /* 0..SCN_MAX_SPARES */
+  int32_t spares[SCN_MAX_SPARES]; /* agent ids that start without a slot and hold their pose,
+                                  in the order given; each an agent of the scenario, once */
   uint32_t line;               /* source line of the key (errors), 0 = absent */
 } scn_formation;
 
@@ -373,6 +381,8 @@ scn_err scn_check_spawned(const scn_scenario *s, int spawned, const char *origin
 
 const scn_agent *scn_find_agent(const scn_scenario *s, int32_t id);
 size_t scn_agent_index(const scn_scenario *s, int32_t id); /* n_agents if absent */
+/* 1 when agent id is one of formation.spares (a formation on), else 0. */
+int scn_is_spare(const scn_scenario *s, int32_t id);
 size_t scn_count_tasks(const scn_scenario *s, int32_t agent);
 /* Text of a return code; "unknown scenario error" for anything else. */
 const char *scn_strerror(int err);

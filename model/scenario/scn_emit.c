@@ -267,6 +267,12 @@ char *scn_emit(const scn_scenario *s) {
     put(&b, "  thruster_only: %s\n", f->thruster_only ? "true" : "false");
     put_kv_num(&b, "  ", "contact_m", f->contact_m);
     put(&b, "  keep: %s\n", f->keep ? "true" : "false");
+    put_kv_num(&b, "  ", "grace_s", f->grace_s);
+    if (f->n_spares) {
+      put(&b, "  spares: [");
+      for (size_t i = 0; i < f->n_spares; i++) put(&b, "%s%d", i ? ", " : "", (int)f->spares[i]);
+      put(&b, "]\n");
+    }
     put(&b, "  planned: %s\n", f->planned ? "true" : "false");
   }
   if (s->n_sensor_keys) {

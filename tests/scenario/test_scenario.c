@@ -805,6 +805,60 @@ static void formation_keys(void) {
   }
 }
 
+/* formation.grace_s and formation.spares: the defaults (60 s, none), the
+ * values read and emitted back, and each bad value refused with its line,
+ * key and what was expected. */
+static void formation_spares_keys(void) {
+  static const char *const base =
+      "name: f\nseed: 3\nduration_s: 100\nnavigation: truth\n"
+      "formation: {kind: hexagon-ring, grace_s: 12.5, spares: [3, 1]}\n"
+      "agents:\n"
+      "  - {id: 1, pose: [0, 0, 0, 0, 0, 0]}\n  - {id: 2, pose: [0, 0, 0, 0, 0, 0]}\n"
+      "  - {id: 3, pose: [0, 0, 0, 0, 0, 0]}\n";
+  scn_scenario a, b, d;
+  char err[SCN_ERR_LEN];
+  SD_CHECK(parse_str(&d, k_fds, err) == SCN_OK);
+  SD_CHECK(d.formation.grace_s == 60.0 && d.formation.n_spares == 0 && !scn_is_spare(&d, 1));
+  scn_free(&d);
+  SD_CHECK(parse_str(&a, base, err) == SCN_OK);
+  SD_CHECK(a.formation.grace_s == 12.5 && a.formation.n_spares == 2);
+  SD_CHECK(a.formation.spares[0] == 3 && a.formation.spares[1] == 1); /* the order given */
+  SD_CHECK(scn_is_spare(&a, 3) && scn_is_spare(&a, 1) && !scn_is_spare(&a, 2));
+  char *t1 = scn_emit(&a);
+  SD_CHECK(t1 && strstr(t1, "  grace_s: 12.5\n  spares: [3, 1]\n") != NULL);
+  SD_CHECK(t1 && scn_parse(&b, t1, strlen(t1), "emitted", err) == SCN_OK);
+  SD_CHECK(t1 && b.formation.n_spares == 2 && b.formation.spares[0] == 3 && b.formation.grace_s == 12.5);
+  free(t1);
+  scn_free(&a);
+  scn_free(&b);
+  static const struct {
+    const char *from, *to, *want;
+  } bad[] = {
+      {"grace_s: 12.5", "grace_s: -1", "t:5: formation.grace_s: expected"},
+      {"grace_s: 12.5", "grace_s: soon", "t:5: formation.grace_s: expected"},
+      {"grace_s: 12.5", "grace_s: 1e8", "t:5: formation.grace_s: expected a number of seconds 0..10000000, got 1e+08"},
+      {"spares: [3, 1]", "spares: 3", "t:5: formation.spares: expected a sequence of agent ids, e.g. [7], got"},
+      {"spares: [3, 1]", "spares: [3, 9]", "t:5: formation.spares[1]: expected the id of an agent of the scenario, got 9"},
+      {"spares: [3, 1]", "spares: [3, 3]", "t:5: formation.spares[1]: expected each spare once, got 3 again"},
+      {"spares: [3, 1]", "spares: [0]", "t:5: formation.spares[0]: expected an agent id"},
+      {"spares: [3, 1]", "spares: [x]", "t:5: formation.spares[0]: expected an agent id"},
+  };
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    char text[2048];
+    const char *at = strstr(base, bad[k].from);
+    SD_CHECK(at != NULL);
+    if (!at) continue;
+    snprintf(text, sizeof text, "%.*s%s%s", (int)(at - base), base, bad[k].to, at + strlen(bad[k].from));
+    scn_scenario s;
+    const scn_err r = scn_parse(&s, text, strlen(text), "t", err);
+    SD_CHECK(r == SCN_ESCHEMA);
+    SD_CHECK(strncmp(err, bad[k].want, strlen(bad[k].want)) == 0);
+    if (strncmp(err, bad[k].want, strlen(bad[k].want)) != 0)
+      fprintf(stderr, "case %zu: got \"%s\", want \"%s...\"\n", k, err, bad[k].want);
+    scn_free(&s);
+  }
+}
+
 /* The resolved scenario carries the drawn positions: written over the
  * poses (as the orchestrator does, fm_disperse) they come back from the
  * emitted text bit for bit, and parsing does not draw them again. */
@@ -2022,7 +2076,7 @@ static void mass_four_ehs(void) {
 }
 
 SD_TEST_MAIN(SD_CASE(full_scenario), SD_CASE(defaults), SD_CASE(ehs_tasks), SD_CASE(dock_tasks),
-             SD_CASE(coil_constants), SD_CASE(formation_keys), SD_CASE(dispersal_resolved),
+             SD_CASE(coil_constants), SD_CASE(formation_keys), SD_CASE(formation_spares_keys), SD_CASE(dispersal_resolved),
              SD_CASE(role_tasks), SD_CASE(round_trip), SD_CASE(faults_kinds), SD_CASE(faults_edges),
              SD_CASE(faults_ticks), SD_CASE(faults_spawned), SD_CASE(faults_round_trip), SD_CASE(errors_faults),
              SD_CASE(faults_too_many),
