@@ -231,18 +231,35 @@ int acodec_plan_decode(const swarm_Plan *m, int32_t id, acodec_plan *out, char *
   }
   out->tasks = t;
   out->n_tasks = n;
+  out->revision = m->revision;
+  out->effect_tick = m->effect_tick;
+  out->structure_edges = m->structure_edges;
+  const size_t nm = m->members._length;
+  out->members = calloc(nm ? nm : 1, sizeof *out->members);
+  if (out->members == NULL) {
+    free(t);
+    out->tasks = NULL;
+    snprintf(why, why_len, "%s", acodec_strerror(ACODEC_ENOMEM));
+    return ACODEC_ENOMEM;
+  }
+  for (size_t i = 0; i < nm; i++) out->members[i] = m->members._buffer[i];
+  out->n_members = nm;
   return ACODEC_OK;
 }
 
 void acodec_plan_free(acodec_plan *p) {
   if (p == NULL) return;
   free(p->tasks);
+  free(p->members);
   p->tasks = NULL;
+  p->members = NULL;
   p->n_tasks = 0;
+  p->n_members = 0;
 }
 
 fsw_plan acodec_plan_view(const acodec_plan *p) {
-  const fsw_plan v = {p->tasks, p->n_tasks, p->has_role ? &p->role : NULL};
+  const fsw_plan v = {p->tasks, p->n_tasks, p->has_role ? &p->role : NULL, p->revision, p->effect_tick,
+                      p->structure_edges, p->members, p->n_members};
   return v;
 }
 
@@ -363,6 +380,7 @@ void acodec_status_encode(int32_t agent, int64_t tick, int64_t t_ns, const fsw_s
   m->joined = s->joined != 0;
   m->failed_port_mask = s->failed_port_mask;
   m->lost_edge_mask = s->lost_edge_mask;
+  m->plan_rev = s->plan_rev;
 }
 
 void acodec_hello(int32_t agent, swarm_Command *c, swarm_AgentStatus *st) {

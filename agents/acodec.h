@@ -40,6 +40,11 @@ typedef struct acodec_plan {
   size_t n_tasks;
   int has_role;
   gd_role role;                /* role.id is the agent's */
+  int32_t revision;            /* Plan.revision */
+  int64_t effect_tick;         /* Plan.effect_tick */
+  int structure_edges;         /* Plan.structure_edges */
+  int32_t *members;            /* owned: Plan.members */
+  size_t n_members;
 } acodec_plan;
 
 /* Decode agent `id`'s Plan.  0, or a negative acodec_err with one line in

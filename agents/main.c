@@ -129,6 +129,38 @@ static int use_plan(agent *a, const void *sample) {
   return 0;
 }
 
+/* A newer revision of this agent's Plan (a re-plan of the formation,
+ * docs/architecture.md "Re-planning around an agent that is out"): taken
+ * into the flight software, in force from its effect tick, and
+ * acknowledged at once by writing the last answer's status again with the
+ * new revision (the world holds the effect tick for it). */
+static void take_plans(agent *a, int64_t last) {
+  void *buf[1] = {NULL};
+  dds_sample_info_t si;
+  while (dds_take(a->rd_plan, buf, &si, 1, 1) > 0) {
+    const swarm_Plan *m = buf[0];
+    if (si.valid_data && m->agent == a->id && m->revision > fsw_plan_revision(&a->fsw)) {
+      acodec_plan cp;
+      char why[256];
+      if (acodec_plan_decode(m, a->id, &cp, why, sizeof why) < 0) {
+        fprintf(stderr, "swarmdock-agent %d: Plan revision %d: %s\n", a->id, (int)m->revision, why);
+      } else {
+        const fsw_plan plan = acodec_plan_view(&cp);
+        const int rc = fsw_set_plan(&a->fsw, &a->fp, &plan);
+        if (rc < 0)
+          fprintf(stderr, "swarmdock-agent %d: Plan revision %d: %s (%s)\n", a->id, (int)m->revision,
+                  fsw_strerror(rc), fsw_why(&a->fsw));
+        acodec_plan_free(&cp);
+      }
+      if (last >= 0 && fsw_uses_link(&a->fsw)) {
+        a->last_st.plan_rev = fsw_plan_revision(&a->fsw);
+        dds_write(a->wr_status, &a->last_st);
+      }
+    }
+    dds_return_loan(a->rd_plan, buf, 1);
+  }
+}
+
 /* ---- the partners' statuses -------------------------------------------- */
 
 /* The Link reader (transient-local: a reader matched late still gets the
@@ -242,6 +274,8 @@ static void tick(agent *a, const swarm_Sensors *s) {
 static int loop(agent *a) {
   dds_entity_t rc = dds_create_readcondition(a->rd_sens, DDS_ANY_STATE);
   dds_waitset_attach(a->ws, rc, rc);
+  dds_entity_t rcp = dds_create_readcondition(a->rd_plan, DDS_ANY_STATE);
+  dds_waitset_attach(a->ws, rcp, rcp);
   int64_t last = -1;
   double turn_s = sdd_now_s(), stopped_s = -1.0; /* [s] wall clock: this turn, the last stop */
   double resent_s = 0.0;                         /* [s] the last answer written again */
@@ -256,6 +290,7 @@ static int loop(agent *a) {
       swarm_Command hello;
       swarm_AgentStatus st;
       acodec_hello(a->id, &hello, &st);
+      st.plan_rev = fsw_plan_revision(&a->fsw);
       dds_write(a->wr_status, &st);
       dds_write(a->wr_cmd, &hello);
     }
@@ -266,6 +301,7 @@ static int loop(agent *a) {
       answered = 0;
     }
     turn_s = now;
+    take_plans(a, last);
     void *buf[4] = {NULL};
     dds_sample_info_t si[4];
     int n = dds_take(a->rd_sens, buf, si, 4, 4);
@@ -307,6 +343,8 @@ static int loop(agent *a) {
   }
   dds_waitset_detach(a->ws, rc);
   dds_delete(rc);
+  dds_waitset_detach(a->ws, rcp);
+  dds_delete(rcp);
   return 0;
 }
 

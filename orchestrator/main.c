@@ -204,18 +204,31 @@ typedef struct run {
   double t_start_s, t_first_s;  /* [s] wall clock at the start, at the first Truth (< 0 none) */
   int failed;                   /* the run itself failed (publish, spawn, memory, silence) */
   int world_code;               /* the world's exit code, -1 unknown */
+  dds_entity_t wr_plan;         /* the Plans (a re-plan writes them again) */
+  /* a re-plan announced by the world (replan_due), made once Truth of its
+   * agreed tick is in */
+  int replan_pending;
+  int32_t replan_rev;
+  int64_t replan_state_tick, replan_effect_tick;
+  unsigned char replan_out[FM_MAX_AGENTS];
 } run;
 
-/* Scenario (transient-local: late joiners get it) and each agent's Plan. */
-static int publish_setup(run *R) {
+/* Each agent's Plan of the plan in force: revision 0 the first (the
+ * scenario's tasks say its edges and members), else that re-plan's
+ * revision, effect tick, edges and members. */
+static int publish_plans(run *R, int32_t revision, int64_t tick, int64_t effect_tick) {
   const scn_scenario *s = &R->s;
-  dds_entity_t wr_scn = sdd_writer(&R->dds, SDD_SCENARIO);
-  dds_entity_t wr_plan = sdd_writer(&R->dds, SDD_PLAN);
-  if (wr_scn < 0 || wr_plan < 0) return -1;
-  swarm_Scenario m = {.version = swarm_SCHEMA_VERSION, .name = (char *)s->name, .seed = s->seed, .yaml = R->yaml};
-  if (dds_write(wr_scn, &m) < 0) return -1;
   swarm_Task *tasks = calloc(s->n_tasks ? s->n_tasks : 1, sizeof *tasks);
-  if (!tasks) return -1;
+  int32_t *members = calloc(s->n_agents ? s->n_agents : 1, sizeof *members);
+  if (!tasks || !members) {
+    free(tasks);
+    free(members);
+    return -1;
+  }
+  const asm_plan *a = R->assembly;
+  const int n_members = revision > 0 ? asm_members(a, s, members) : 0;
+  int edges = 0;
+  for (int e = 0; revision > 0 && e < a->plan.n_edges; e++) edges += a->edge_on[e];
   int ret = 0;
   for (size_t i = 0; i < s->n_agents && ret == 0; i++) {
     swarm_Plan p;
@@ -223,12 +236,156 @@ static int publish_setup(run *R) {
     if (r != OCODEC_OK) {
       fprintf(stderr, "swarmdock: agent %d's plan: %s\n", s->agents[i].id, ocodec_strerror(r));
       ret = -1;
-    } else if (dds_write(wr_plan, &p) < 0) {
-      ret = -1;
+      break;
     }
+    if (revision > 0) {
+      p.revision = revision;
+      p.tick = tick;
+      p.t_ns = tick * 1000000000LL / (int64_t)s->control_hz;
+      p.effect_tick = effect_tick;
+      p.structure_edges = edges;
+      p.members._buffer = members;
+      p.members._length = p.members._maximum = (uint32_t)n_members;
+      p.members._release = false;
+    }
+    if (dds_write(R->wr_plan, &p) < 0) ret = -1;
   }
   free(tasks);
+  free(members);
   return ret;
+}
+
+/* Scenario (transient-local: late joiners get it) and each agent's Plan. */
+static int publish_setup(run *R) {
+  const scn_scenario *s = &R->s;
+  dds_entity_t wr_scn = sdd_writer(&R->dds, SDD_SCENARIO);
+  R->wr_plan = sdd_writer(&R->dds, SDD_PLAN);
+  if (wr_scn < 0 || R->wr_plan < 0) return -1;
+  swarm_Scenario m = {.version = swarm_SCHEMA_VERSION, .name = (char *)s->name, .seed = s->seed, .yaml = R->yaml};
+  if (dds_write(wr_scn, &m) < 0) return -1;
+  return publish_plans(R, 0, -1, -1);
+}
+
+/* The world's replan_due ("revision=R state_tick=D effect_tick=E out=ID,..."):
+ * the re-plan is made once every agent's Truth of tick D is in. */
+static void on_replan_due(run *R, const swarm_Event *e) {
+  if (strcmp(e->kind, "replan_due") != 0 || !R->assembly || !R->assembly->on) return;
+  int rev = 0;
+  long long d = 0, eff = 0;
+  int used = 0;
+  if (sscanf(e->detail, "revision=%d state_tick=%lld effect_tick=%lld out=%n", &rev, &d, &eff, &used) != 3 || !used) {
+    fprintf(stderr, "swarmdock: replan_due: unreadable detail '%s'\n", e->detail);
+    R->failed = 1;
+    return;
+  }
+  memset(R->replan_out, 0, sizeof R->replan_out);
+  for (const char *q = e->detail + used; *q;) {
+    char *end;
+    const long id = strtol(q, &end, 10);
+    if (end == q) break;
+    const size_t i = scn_agent_index(&R->s, (int32_t)id);
+    if (i < R->s.n_agents && i < FM_MAX_AGENTS) R->replan_out[i] = 1;
+    q = *end == ',' ? end + 1 : end;
+  }
+  /* an agent out at an earlier re-plan stays out of the formation */
+  for (size_t i = 0; i < R->s.n_agents && i < FM_MAX_AGENTS; i++) R->replan_out[i] |= R->assembly->released[i];
+  R->replan_pending = 1;
+  R->replan_rev = rev;
+  R->replan_state_tick = d;
+  R->replan_effect_tick = eff;
+}
+
+/* The Truth of (tick, agent) recorded so far (the recorder sorts only at
+ * the end: the newest first, where the tick just announced is). */
+static const swarm_Truth *truth_of(const recorder *r, int64_t tick, int32_t agent) {
+  for (size_t i = r->n_truth; i-- > 0;)
+    if (r->truth[i].tick == tick && r->truth[i].agent == agent) return &r->truth[i];
+  return NULL;
+}
+
+/* The pending re-plan once Truth of its agreed tick is in: from that
+ * state (positions, velocities, the latches made) the plan replaced
+ * (asm_replan), the Plans written, and the orchestrator's replan event at
+ * the agreed tick saying what it gave. */
+static void make_replan(run *R) {
+  if (!R->replan_pending) return;
+  scn_scenario *s = &R->s;
+  const int64_t d = R->replan_state_tick;
+  size_t have = 0;
+  for (size_t i = 0; i < s->n_agents; i++) have += truth_of(&R->rec, d, s->agents[i].id) != NULL;
+  if (have < s->n_agents) return;
+  R->replan_pending = 0;
+  asm_plan *a = R->assembly;
+  double (*r)[3] = calloc(s->n_agents, sizeof *r), (*v)[3] = calloc(s->n_agents, sizeof *v);
+  unsigned char latched[FM_MAX_EDGES] = {0};
+  if (!r || !v) {
+    free(r);
+    free(v);
+    R->failed = 1;
+    return;
+  }
+  for (size_t i = 0; i < s->n_agents; i++) {
+    const swarm_Truth *tr = truth_of(&R->rec, d, s->agents[i].id);
+    memcpy(r[i], tr->r_LVLH, sizeof r[i]);
+    memcpy(v[i], tr->v_LVLH, sizeof v[i]);
+  }
+  /* a planned edge is latched when its two agents' ports hold each other */
+  for (int e = 0; e < a->plan.n_edges; e++) {
+    const fm_edge *ed = &a->plan.edge[e];
+    int ia = -1;
+    for (int i = 0; i < a->n_agents; i++)
+      if (a->slot_of_agent[i] == ed->a.slot) ia = i;
+    int ib = -1;
+    for (int i = 0; i < a->n_agents; i++)
+      if (a->slot_of_agent[i] == ed->b.slot) ib = i;
+    if (ia < 0 || ib < 0) continue;
+    const swarm_Truth *ta = truth_of(&R->rec, d, s->agents[ia].id);
+    latched[e] = ta->latch_peer[ed->a.port] == s->agents[ib].id && ta->latch_peer_port[ed->a.port] == ed->b.port;
+  }
+  char err[SCN_ERR_LEN];
+  const scn_err rc = asm_replan(a, s, R->replan_out, (const double(*)[3])r, (const double(*)[3])v, latched, d,
+                                R->replan_effect_tick, err);
+  free(r);
+  free(v);
+  if (rc != SCN_OK) {
+    fprintf(stderr, "%sswarmdock: %s\n", R->pp.tty ? "\n" : "", err);
+    fprintf(R->log, "%s\n", err);
+    R->failed = 1;
+    return;
+  }
+  if (a->revision != R->replan_rev)
+    fprintf(R->log, "re-plan: the world announced revision %d, this is revision %d\n", (int)R->replan_rev, a->revision);
+  if (publish_plans(R, a->revision, d, R->replan_effect_tick) != 0) {
+    fprintf(stderr, "swarmdock: re-plan: cannot publish the Plans\n");
+    R->failed = 1;
+    return;
+  }
+  /* the orchestrator's event: what the re-plan gave */
+  const asm_replan_rec *rr = &a->replan[a->n_replans <= ASM_MAX_REPLANS ? a->n_replans - 1 : ASM_MAX_REPLANS - 1];
+  char detail[512];
+  size_t len = (size_t)snprintf(detail, sizeof detail, "revision=%d effect_tick=%lld", a->revision,
+                                (long long)R->replan_effect_tick);
+  for (int k = 0; k < rr->n_filled && len < sizeof detail; k++)
+    len += (size_t)snprintf(detail + len, sizeof detail - len, " slot %d to spare %d (dv %.4f m/s)",
+                            rr->filled_slot[k], (int)rr->filled_id[k], rr->filled_dv_mps[k]);
+  if (len < sizeof detail)
+    len += (size_t)snprintf(detail + len, sizeof detail - len, "; edges %d, missing slots", rr->n_edges);
+  for (int k = 0; k < a->n_missing && len < sizeof detail; k++)
+    len += (size_t)snprintf(detail + len, sizeof detail - len, " %d", a->missing_slot[k]);
+  if (a->n_missing == 0 && len < sizeof detail) snprintf(detail + len, sizeof detail - len, " none");
+  swarm_Event oe;
+  memset(&oe, 0, sizeof oe);
+  oe.tick = d;
+  oe.t_ns = d * 1000000000LL / (int64_t)s->control_hz;
+  oe.kind = "replan";
+  oe.detail = detail;
+  oe.port = -1;
+  oe.peer_port = -1;
+  ocodec_event_not_mode(&oe);
+  if (rec_add_event(&R->rec, &oe) != 0) R->failed = 1;
+  progress_event(&R->pg, &R->pp, &oe);
+  fprintf(R->log, "event t=%.3f tick=%lld %s agent=0 %s\n", (double)oe.t_ns * 1e-9, (long long)oe.tick, oe.kind,
+          oe.detail);
 }
 
 /* The world, then one agent per cubesat, their output into log.txt. */
@@ -299,6 +456,7 @@ static int take(run *R, int live) {
       fprintf(R->log, "event t=%.3f tick=%lld %s agent=%d %s\n", (double)e->t_ns * 1e-9, (long long)e->tick,
               e->kind, e->agent, e->detail);
       on_fault(R, e);
+      on_replan_due(R, e);
     }
     dds_return_loan(R->rd_event, buf, n);
     got = 1;
@@ -346,6 +504,7 @@ static void record(run *R) {
      * meanwhile, and the world and agents keep the CPU. */
     dds_sleepfor(DDS_MSECS(50));
     if (take(R, 1)) heard = sdd_now_s();
+    make_replan(R);
     if (R->rec.n_truth && R->t_first_s < 0) R->t_first_s = sdd_now_s();
     show(R, 0);
     const rec_event *end_ev;

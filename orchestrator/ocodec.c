@@ -124,6 +124,8 @@ int ocodec_plan(const scn_scenario *s, int32_t agent, swarm_Task *tasks, size_t 
   out->agent = agent;
   out->version = swarm_SCHEMA_VERSION;
   out->tick = -1;
+  out->effect_tick = -1;
+  out->structure_edges = -1; /* the first plan: the scenario's docks say (ocodec.h) */
   out->tasks._buffer = tasks;
   out->tasks._length = n;
   out->tasks._maximum = n;
@@ -166,3 +168,9 @@ const int32_t ocodec_shown_modes[OCODEC_N_SHOWN_MODES] = {
 };
 
 int ocodec_is_mode(int32_t mode_to) { return mode_to != swarm_MODE_NONE; }
+
+void ocodec_event_not_mode(swarm_Event *e) {
+  if (e == NULL) return;
+  e->mode_from = swarm_MODE_NONE;
+  e->mode_to = swarm_MODE_NONE;
+}

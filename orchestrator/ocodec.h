@@ -37,9 +37,14 @@ const char *ocodec_strerror(int err);
 int ocodec_task(const scn_task *t, swarm_Task *out);
 
 /* The Plan of `agent`: its tasks of s in scenario order, encoded into
- * tasks[0..cap) which *out then refers to (tick -1: before tick 0).
- * OCODEC_ESPACE when it has more than cap. */
+ * tasks[0..cap) which *out then refers to (tick -1: before tick 0;
+ * revision 0, effect_tick -1, structure_edges -1 and no members: the first
+ * plan, whose edges and members the scenario's tasks give; a re-plan sets
+ * them).  OCODEC_ESPACE when it has more than cap. */
 int ocodec_plan(const scn_scenario *s, int32_t agent, swarm_Task *tasks, size_t cap, swarm_Plan *out);
+
+/* An Event that is not a guidance mode change: mode_from, mode_to MODE_NONE. */
+void ocodec_event_not_mode(swarm_Event *e);
 
 /* A guidance mode as the progress display names it (agents' guid.h
  * names: "transit", ..., "undock" for MODE_RELEASE); NULL for MODE_NONE

@@ -35,8 +35,16 @@ void report_verdict_of(const scn_scenario *s, const recorder *r, const asm_plan 
   const rec_event *end_ev = rec_find_event(r, "run_end");
   snprintf(reason, len, "%s",
            end_ev ? end_ev->detail : end->interrupted ? "interrupted" : "world ended without run_end");
-  /* an agent out by a scheduled kill or hang is not lost */
-  const rec_event *lost = ofault_unscheduled_loss(s, r);
+  /* an agent out by a scheduled kill or hang is not lost, nor is one a
+   * re-plan of the formation covered (it was re-planned out) */
+  const rec_event *lost = NULL;
+  for (size_t i = 0; i < r->n_ev && lost == NULL; i++) {
+    const rec_event *e = &r->ev[i];
+    if (strcmp(e->kind, "agent_lost") != 0 || ofault_out_at(s, r, e->agent, e->tick)) continue;
+    const size_t ai = scn_agent_index(s, e->agent);
+    if (a && a->on && ai < s->n_agents && ai < FM_MAX_AGENTS && a->released[ai]) continue;
+    lost = e;
+  }
   if (lost && end_ev && strcmp(reason, "interrupted"))
     snprintf(reason, len, "agent %d lost", lost->agent);
   /* every contact that is not a capture fails the run */
@@ -54,6 +62,13 @@ void report_verdict_of(const scn_scenario *s, const recorder *r, const asm_plan 
              fm->edges, fm->max_edge_error_m);
   out->completed = world_ok && !lost && !col &&
                    (!strcmp(reason, "success") || (!criteria && !strcmp(reason, "duration reached")));
+  /* a complete formation a re-plan gave slots up in: degraded, still a success */
+  if (out->completed && a && a->on && a->n_missing > 0 && !strcmp(reason, "success")) {
+    size_t n = (size_t)snprintf(reason, len, "success (degraded: slot%s", a->n_missing > 1 ? "s" : "");
+    for (int k = 0; k < a->n_missing && n < len; k++)
+      n += (size_t)snprintf(reason + n, len - n, "%s %d", k ? "," : "", a->missing_slot[k]);
+    if (n < len) snprintf(reason + n, len - n, " missing)");
+  }
   if (end->run_failed || !world_ok || (end_ev && !strcmp(end_ev->detail, "startup failed")))
     out->exit_code = end->interrupted ? REPORT_EXIT_CRITERIA : REPORT_EXIT_FAILED;
   else /* interrupted without run_end lands here too: the reason is then "interrupted" */
@@ -220,6 +235,26 @@ static void write_formation(FILE *f, const scn_scenario *s, const report_run *ru
   fprintf(f, ", \"slots\": [");
   for (size_t i = 0; i < s->n_agents; i++)
     fprintf(f, "%s{\"agent\": %d, \"slot\": %d}", i ? ", " : "", s->agents[i].id, a->slot_of_agent[i]);
+  fprintf(f, "], \"spares\": [");
+  for (size_t i = 0; i < s->formation.n_spares; i++) fprintf(f, "%s%d", i ? ", " : "", (int)s->formation.spares[i]);
+  fprintf(f, "], \"revision\": %d, \"degraded\": %s, \"missing_slots\": [", a->revision,
+          a->n_missing > 0 ? "true" : "false");
+  for (int k = 0; k < a->n_missing; k++) fprintf(f, "%s%d", k ? ", " : "", a->missing_slot[k]);
+  fprintf(f, "], \"replans\": [");
+  for (int k = 0; k < a->n_replans && k < ASM_MAX_REPLANS; k++) {
+    const asm_replan_rec *rr = &a->replan[k];
+    fprintf(f, "%s{\"revision\": %d, \"state_tick\": %lld, \"effect_tick\": %lld, \"out\": [", k ? ", " : "",
+            rr->revision, (long long)rr->state_tick, (long long)rr->effect_tick);
+    for (int j = 0; j < rr->n_out; j++) fprintf(f, "%s%d", j ? ", " : "", (int)rr->out_id[j]);
+    fprintf(f, "], \"filled\": [");
+    for (int j = 0; j < rr->n_filled; j++) {
+      fprintf(f, "%s{\"slot\": %d, \"agent\": %d, \"delta_v_mps\": ", j ? ", " : "", rr->filled_slot[j],
+              (int)rr->filled_id[j]);
+      jnum(f, rr->filled_dv_mps[j]);
+      fputc('}', f);
+    }
+    fprintf(f, "], \"missing_slots\": %d, \"edges\": %d}", rr->n_missing, rr->n_edges);
+  }
   fprintf(f, "]}");
 }
 

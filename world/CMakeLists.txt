@@ -32,6 +32,7 @@ add_library(sd_world_proc STATIC
   fapply.c
   wev.c
   wfault.c
+  wreplan.c
   wring.c)
 target_include_directories(sd_world_proc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_world_proc PUBLIC sd_world sd_scenario sd_magnet sd_sensors sd_vehicle

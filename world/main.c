@@ -42,6 +42,7 @@
 #include "sd_dds.h"
 #include "wev.h"
 #include "wfault.h"
+#include "wreplan.h"
 #include "wring.h"
 
 enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_FAILED = 3 };
@@ -62,6 +63,14 @@ typedef struct world {
   wring status_past;               /* ... AgentStatus under a status delay */
   swarm_AgentStatus *link_last;    /* [n] the status last relayed in a Link (tick -2 none) */
   unsigned char *out_told;         /* [n] its RUN_OUT Sensors is written */
+  /* re-plans (wreplan.h): the announcement, the Plans and the acknowledgements */
+  wrp_state rp;
+  dds_entity_t rd_plan;            /* every agent's Plan (formation only) */
+  int32_t *plan_rev;               /* [n] the revision of each agent's newest Plan */
+  int32_t *plan_tasks;             /* [n] its task count */
+  int32_t *ack_rev;                /* [n] the newest AgentStatus.plan_rev of each agent */
+  unsigned char *out_now;          /* [n] this tick's out (wrp_step's input) */
+  unsigned char *released;         /* [n] re-planned out, to release when the plan is in force */
   int64_t hold_tick;               /* the due tick held for an agent's return, -1 none */
   double hold_t0_s;                /* [s] wall clock when that hold began */
   int ready;                       /* every module initialised */
@@ -237,6 +246,10 @@ static void take_statuses(world *w) {
   while ((n = dds_take(w->rd_status, buf, si, MAXS, MAXS)) > 0) {
     for (int i = 0; i < n; i++) {
       const swarm_AgentStatus *m = buf[i];
+      /* a plan's acknowledgement, whatever the tick (it comes as the last
+       * status written again) */
+      const size_t ai = si[i].valid_data ? roster_index(&w->ro, m->agent) : w->ro.n;
+      if (ai < w->ro.n && w->ack_rev && m->plan_rev > w->ack_rev[ai]) w->ack_rev[ai] = m->plan_rev;
       const long k = roster_status(&w->ro, m->agent, si[i].valid_data, m->tick);
       if (k < 0) continue;
       w->status[k] = *m;
@@ -294,6 +307,89 @@ static int hold(world *w, size_t i, const char *what) {
   fprintf(stderr, "swarmdock-world: agent %d not back within %.0f s at tick %" PRId64 ": %s\n", a->id,
           limit, a->back_tick, what);
   return -2;
+}
+
+/* Every Plan sample: each agent's newest revision and its task count. */
+static void take_plans(world *w) {
+  void *buf[8] = {NULL};
+  dds_sample_info_t si[8];
+  int n;
+  while ((n = dds_take(w->rd_plan, buf, si, 8, 8)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const swarm_Plan *m = buf[i];
+      const size_t k = si[i].valid_data ? roster_index(&w->ro, m->agent) : w->ro.n;
+      if (k >= w->ro.n || m->revision < w->plan_rev[k]) continue;
+      w->plan_rev[k] = m->revision;
+      w->plan_tasks[k] = (int32_t)m->tasks._length;
+    }
+    dds_return_loan(w->rd_plan, buf, n);
+  }
+}
+
+/* The tick's out agents into the re-plan watch (wreplan.h); a re-plan due
+ * is announced (replan_due) at this tick.  Out: lost, or taken out by a
+ * process fault.  An agent whose status says it cannot finish is the same
+ * input (it would be set here). */
+static void replan_watch(world *w) {
+  if (!w->rp.on) return;
+  for (size_t i = 0; i < w->ro.n; i++) {
+    const roster_agent_state st = w->ro.agent[i].state;
+    w->out_now[i] = st == ROSTER_LOST || st == ROSTER_OUT;
+  }
+  if (!wrp_step(&w->rp, w->tick, w->out_now)) return;
+  char ids[200] = "";
+  size_t len = 0;
+  for (size_t i = 0; i < w->ro.n && len + 16 < sizeof ids; i++) {
+    if (!w->rp.due[i]) continue;
+    w->released[i] = 1;
+    len += (size_t)snprintf(ids + len, sizeof ids - len, "%s%d", len ? "," : "", w->ro.agent[i].id);
+  }
+  wev_emitf(&w->sink, WEV_REPLAN_DUE, 0, "revision=%d state_tick=%" PRId64 " effect_tick=%" PRId64 " out=%s",
+            (int)w->rp.revision, w->tick, w->rp.effect_tick, ids);
+}
+
+/* Before the effect tick's Link and Sensors: hold until the orchestrator's
+ * Plans of the revision are in and every live agent has acknowledged it
+ * (AgentStatus.plan_rev), so every agent flies it from the same tick; then
+ * the agents re-planned out are released and the task counts are the new
+ * plan's.  0, -1 interrupted, -2 not acknowledged within
+ * timeouts.startup_s (one line names the agent). */
+static int hold_replan(world *w) {
+  if (!w->rp.on || w->rp.effect_tick != w->tick) return 0;
+  const int32_t rev = w->rp.revision;
+  const double t0 = sdd_now_s(), limit = w->scn.timeouts.startup_s;
+  for (;;) {
+    take_commands(w);
+    take_statuses(w);
+    take_plans(w);
+    size_t missing = w->ro.n;
+    const char *what = "";
+    for (size_t i = 0; i < w->ro.n && missing == w->ro.n; i++) {
+      if (w->plan_rev[i] < rev) {
+        missing = i;
+        what = "no Plan of the revision from the orchestrator";
+      } else if (w->ro.agent[i].state == ROSTER_LIVE && w->ack_rev[i] < rev) {
+        missing = i;
+        what = "no acknowledgement in its AgentStatus";
+      }
+    }
+    if (missing == w->ro.n) break;
+    if (sdd_stop) return -1;
+    if (sdd_now_s() - t0 > limit) {
+      fprintf(stderr, "swarmdock-world: re-plan revision %d not in force within %.0f s at tick %" PRId64
+              ": agent %d: %s\n", (int)rev, limit, w->tick, w->ro.agent[missing].id, what);
+      return -2;
+    }
+    dds_waitset_wait(w->ws, NULL, 0, DDS_MSECS(20));
+  }
+  size_t live = 0;
+  for (size_t i = 0; i < w->ro.n; i++) {
+    w->b.roster_agent[i].n_tasks = (size_t)w->plan_tasks[i];
+    if (w->released[i]) roster_release(&w->ro, i);
+    live += w->ro.agent[i].state == ROSTER_LIVE;
+  }
+  wev_emitf(&w->sink, WEV_REPLAN_IN_FORCE, 0, "revision=%d acknowledged by %zu live agents", (int)rev, live);
+  return 0;
 }
 
 /* Before a tick's Sensors: an agent due back from a kill says hello from
@@ -487,6 +583,7 @@ static int fault_tick(world *w) {
       }
     }
   }
+  replan_watch(w);
   return 0;
 }
 
@@ -520,7 +617,8 @@ static int run(world *w, const char **reason) {
   int r = 0;
   for (;;) {
     r = hold_restarts(w);
-    if (r < 0) break; /* -1 interrupted, -2 an agent not back */
+    if (r == 0) r = hold_replan(w);
+    if (r < 0) break; /* -1 interrupted, -2 an agent not back or a re-plan not acknowledged */
     double tp = sdd_now_s();
     if (w->tick > 0) publish_link(w, w->tick - 1);
     publish_sensors(w, 0);
@@ -637,6 +735,20 @@ int main(int argc, char **argv) {
   if (r == 0 && start(&w) == 0) {
     dds_entity_t rc = dds_create_readcondition(w.rd_cmd, DDS_ANY_STATE);
     dds_waitset_attach(w.ws, rc, rc);
+    if (w.scn.formation.kind != SCN_FORMATION_NONE && !w.realtime) {
+      /* re-plans: lockstep only (the hold); a formation always has the Link */
+      const size_t n = w.ro.n;
+      w.plan_rev = calloc(n ? n : 1, sizeof *w.plan_rev);
+      w.plan_tasks = calloc(n ? n : 1, sizeof *w.plan_tasks);
+      w.ack_rev = calloc(n ? n : 1, sizeof *w.ack_rev);
+      w.out_now = calloc(n ? n : 1, 1);
+      w.released = calloc(n ? n : 1, 1);
+      const int64_t grace = (int64_t)llround(w.scn.formation.grace_s * w.scn.control_hz);
+      if (w.plan_rev && w.plan_tasks && w.ack_rev && w.out_now && w.released && wrp_init(&w.rp, n, grace, 1) == 0)
+        w.rd_plan = sdd_reader(&w.dds, SDD_PLAN);
+      else
+        w.rp.on = 0;
+    }
     if (w.b.roster.link_on) {
       w.rd_status = sdd_reader(&w.dds, SDD_AGENT_STATUS);
       w.wr_link = sdd_writer(&w.dds, SDD_LINK);
@@ -673,6 +785,12 @@ int main(int argc, char **argv) {
   wring_fini(&w.status_past);
   free(w.link_last);
   free(w.out_told);
+  wrp_fini(&w.rp);
+  free(w.plan_rev);
+  free(w.plan_tasks);
+  free(w.ack_rev);
+  free(w.out_now);
+  free(w.released);
   wbuild_fini(&w.b);
   free(w.wr_sens);
   free(w.status);

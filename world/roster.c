@@ -279,7 +279,7 @@ int roster_success(const roster *s, const roster_params *p) {
   size_t counted = 0;
   for (size_t i = 0; i < s->n; i++) {
     const roster_agent *a = &s->agent[i];
-    if (roster_out_for_good(s, i)) continue;
+    if (roster_out_for_good(s, i) || (a->released && a->state != ROSTER_LIVE)) continue;
     counted++;
     if (a->state != ROSTER_LIVE || a->tasks_done < (int32_t)p->agent[i].n_tasks) return 0;
   }
@@ -317,6 +317,10 @@ int roster_back(roster *s, size_t i, long fault) {
   if (a->state != ROSTER_OUT || a->out_fault != fault || a->back_tick < 0) return 1;
   a->state = ROSTER_DUE;
   return 0;
+}
+
+void roster_release(roster *s, size_t i) {
+  if (i < s->n) s->agent[i].released = 1;
 }
 
 int roster_out_for_good(const roster *s, size_t i) {

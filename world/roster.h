@@ -114,6 +114,7 @@ typedef struct roster_agent {
   /* this tick's command faults (roster_cmd_faults) */
   int cmd_delay_ticks;     /* the command applied is that of `need` minus this */
   int cmd_dropped;         /* the command applied is lost: safe */
+  int released;            /* re-planned out of the formation (roster_release) */
 } roster_agent;
 
 typedef struct roster_cmd_slot {
@@ -192,8 +193,14 @@ void roster_realtime(roster *s, const roster_params *p, double now_s, const wev_
 void roster_choose(roster *s, const roster_params *p, int64_t need, int64_t tick,
                    const wev_sink *out);
 /* The scenario's success holds: every agent live with all its tasks done,
- * over the agents not out for good (none when all are). */
+ * over the agents not out for good (none when all are) and not released
+ * while not live. */
 int roster_success(const roster *s, const roster_params *p);
+
+/* Agent i re-planned out of the formation: while it is not live it no
+ * longer counts for the success (a lost or killed cubesat the re-plan
+ * covers does not fail the run). */
+void roster_release(roster *s, size_t i);
 
 /* This tick's command faults of agent i, for roster_choose: the command
  * applied is that of `need` - delay_ticks (realtime: d ticks older than

@@ -31,6 +31,8 @@ typedef enum wev_kind {
   WEV_RUN_END,           /* the run ended (agent 0) */
   WEV_FAULT_INJECTED,    /* a scheduled fault starts (wfault.h) */
   WEV_FAULT_CLEARED,     /* ... ends */
+  WEV_REPLAN_DUE,        /* a re-plan announced: its agreed and effect ticks, the agents out */
+  WEV_REPLAN_IN_FORCE,   /* every live agent acknowledged it: the effect tick goes on */
   WEV_N_KINDS
 } wev_kind;
 

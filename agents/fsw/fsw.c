@@ -125,6 +125,47 @@ static int setup_role(fsw_state *s, const fsw_params *p, const gd_role *role) {
   return FSW_OK;
 }
 
+/* A spare of the scenario's formation (formation.spares). */
+static int is_spare(const scn_scenario *scn, int32_t id) {
+  if (scn->formation.kind == SCN_FORMATION_NONE) return 0;
+  for (size_t i = 0; i < scn->formation.n_spares; i++)
+    if (scn->formation.spares[i] == id) return 1;
+  return 0;
+}
+
+/* A plan revision's role, edges and members into s->next_* (checked). */
+static int take_revision(fsw_state *s, const fsw_plan *plan) {
+  if (plan->n_tasks > 0) return fail(s, FSW_EPLAN, "Plan revision %d: a formation plan carries no tasks", (int)plan->revision);
+  if (plan->role != NULL) {
+    gd_state chk;
+    gd_params gp;
+    gd_default_params(&gp);
+    const int rc = gd_init(&chk, &gp, plan->role);
+    if (rc < 0) return fail(s, FSW_EROLE, "Plan revision %d: formation role: %s", (int)plan->revision, gd_strerror(rc));
+  }
+  s->next_has_role = plan->role != NULL;
+  if (plan->role != NULL) s->next_role = *plan->role;
+  s->next_structure_edges = plan->structure_edges;
+  for (size_t j = 0; j < s->n_partners; j++) {
+    s->next_member[j] = 0;
+    for (size_t k = 0; k < plan->n_members && plan->members != NULL; k++)
+      s->next_member[j] |= plan->members[k] == s->partners[j].id;
+  }
+  s->next_effect_tick = plan->effect_tick;
+  s->next_pending = 1;
+  s->plan_rev = plan->revision;
+  return FSW_OK;
+}
+
+int fsw_set_plan(fsw_state *s, const fsw_params *p, const fsw_plan *plan) {
+  if (s == NULL || p == NULL || plan == NULL || p->scn == NULL || p->id != s->id || s->next_member == NULL)
+    return FSW_EINVAL;
+  if (plan->revision <= s->plan_rev) return FSW_ESTALE;
+  return take_revision(s, plan);
+}
+
+int32_t fsw_plan_revision(const fsw_state *s) { return s != NULL ? s->plan_rev : 0; }
+
 /* The task list: each coil current within the coil's strict limit
  * (magnet.h; the scenario refused it at load), then tsk_init. */
 static int setup_tasks(fsw_state *s, const fsw_params *p, const fsw_plan *plan) {
@@ -203,7 +244,7 @@ static int setup_control(fsw_state *s, const fsw_params *p) {
   ctrl_keep_default_params(&s->kp, n_radps);
   s->kp.dump_f_max_N = 0.1 * scn->vehicle.thrust_max_N;
   s->own.tick = -1;
-  if (s->has_role) {
+  if (s->has_role || s->spare) {
     s->dump_r = calloc(scn->n_agents, sizeof *s->dump_r);
     s->dump_F = calloc(scn->n_agents, sizeof *s->dump_F);
     if (s->dump_r == NULL || s->dump_F == NULL) return fail(s, FSW_ENOMEM, "%s", fsw_strerror(FSW_ENOMEM));
@@ -247,7 +288,7 @@ static int setup_control(fsw_state *s, const fsw_params *p) {
       return fail(s, FSW_ESETUP, "EHS compliant control: bad parameters");
     s->port_mode[q] = TSK_PORT_BRAKED;
   }
-  s->uses_link = estimated || s->has_role;
+  s->uses_link = estimated || s->has_role || s->spare;
   return s->uses_link ? fsw__partners_init(s, p) : FSW_OK;
 }
 
@@ -262,9 +303,24 @@ int fsw_init(fsw_state *s, const fsw_params *p, const fsw_plan *plan) {
   if (me == NULL) return fail(s, FSW_EAGENT, "not an agent of scenario %s", p->scn->name);
   s->me = (size_t)(me - p->scn->agents);
   mag_coil_default(&s->coil);
+  /* a formation's agent: a role, or a spare that may be given one */
+  s->spare = plan->role == NULL && is_spare(p->scn, p->id);
   int rc = plan->role != NULL ? setup_role(s, p, plan->role) : FSW_OK;
   if (rc == FSW_OK) rc = setup_tasks(s, p, plan);
   if (rc == FSW_OK) rc = setup_control(s, p);
+  if (rc == FSW_OK && (s->has_role || s->spare)) {
+    s->spare |= plan->revision > 0 && !s->has_role; /* left without a slot by a re-plan */
+    s->next_member = calloc(s->n_partners ? s->n_partners : 1, 1);
+    if (s->next_member == NULL) rc = FSW_ENOMEM;
+  }
+  /* a re-plan's plan in force from the start (a process started after it):
+   * its edges and members, the role already set up */
+  if (rc == FSW_OK && plan->revision > 0 && s->next_member != NULL) {
+    rc = take_revision(s, plan);
+    s->next_pending = 0;
+    fsw__apply_members(s);
+    s->plan_rev_in_force = plan->revision;
+  }
   if (rc == FSW_ENOMEM) fail(s, rc, "%s", fsw_strerror(rc));
   return rc;
 }
@@ -284,6 +340,8 @@ void fsw_fini(fsw_state *s) {
   free(s->nav_partners);
   free(s->dump_r);
   free(s->dump_F);
+  free(s->next_member);
+  s->next_member = NULL;
   s->dump_r = s->dump_F = NULL;
   s->partners = NULL;
   s->nav_partners = NULL;
@@ -921,6 +979,10 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *o
     s->have_held = 1;
   }
 
+  /* a plan revision whose tick has come (the world held that tick until
+   * every live agent had it, so every one applies it at the same tick) */
+  if (s->next_pending && in->tick >= s->next_effect_tick) fsw__role_replan(s, p, in, out);
+
   nav_input(s, p, in, &s->nav_in);
   if (no_sample) s->nav_in.valid = 0; /* nothing to navigate on (NAV_ENOSAMPLE) */
   nav_estimate e;
@@ -944,6 +1006,7 @@ int fsw_step(fsw_state *s, const fsw_params *p, const fsw_in *in_raw, fsw_out *o
   status_mode(s, me, &ref, &st->mode, &st->task_index);
   st->tasks_done = c->tasks_done;
   st->latched_mask = s->latched_mask;
+  st->plan_rev = s->plan_rev;
   if (s->has_role) {
     st->mode = fsw__mode_of_gd(s->go.mode);
     st->joined = gd_joined(&s->gs) != 0;

@@ -112,6 +112,13 @@ typedef struct fsw_plan {
   const tsk_task *tasks;   /* copied by fsw_init */
   size_t n_tasks;
   const gd_role *role;     /* NULL: no role */
+  /* a re-plan's (Plan.revision ..; all zero / NULL: the first plan, members
+   * and edges read from the scenario's slot and dock tasks) */
+  int32_t revision;        /* 0 the first plan */
+  int64_t effect_tick;     /* the tick it takes effect at (fsw_set_plan) */
+  int structure_edges;     /* the formation's planned edges; <= 0 with no members: the scenario's */
+  const int32_t *members;  /* agent ids holding a slot; NULL: the scenario's slot tasks */
+  size_t n_members;
 } fsw_plan;
 
 /* One Sensors sample (frames and units: idl/swarm.idl Sensors). */
@@ -203,6 +210,7 @@ typedef struct fsw_status {
                                             (porthealth.h): its edge moves to p ^ 1 ... */
   int32_t lost_edge_mask;                /* ... unless bit p here: the edge planned on port p
                                             cannot be made (docs/guidance.md, "Port failover") */
+  int32_t plan_rev;                      /* the newest plan revision taken (fsw_set_plan) */
 } fsw_status;
 
 typedef enum fsw_event_kind {
@@ -328,6 +336,15 @@ typedef struct fsw_state {
                                             sensors.magnetometer.earth_L_T) */
   double mag_pos_B_m[3];                 /* [m] the magnetometer in the bus (pos_B_m) */
   int resume_wait;                       /* resumed latched: no thrust until the estimate is good */
+  int spare;                             /* a formation spare: no slot (yet), holds its pose */
+  int32_t plan_rev;                      /* the newest revision taken */
+  int32_t plan_rev_in_force;             /* the revision flown */
+  int next_pending;                      /* a revision taken, not in force yet: */
+  int64_t next_effect_tick;
+  int next_has_role;
+  gd_role next_role;
+  int next_structure_edges;
+  unsigned char *next_member;            /* [n_partners] 1: holds a slot in it */
   ctrl_keep_params kp;
   int keep_on;
   double keep_ref[3];                    /* [m] LVLH the structure's COM reference */
@@ -358,6 +375,19 @@ typedef struct fsw_state {
  * FSW_ESETUP, FSW_ENOMEM with fsw_why() telling which; fsw_fini is safe
  * after either. */
 int fsw_init(fsw_state *s, const fsw_params *p, const fsw_plan *plan);
+/* A newer plan revision (plan->revision above the newest taken), in force
+ * from the first step of a tick >= plan->effect_tick: the role it gives
+ * (none, for a cubesat left without a slot: it holds its station at the
+ * slot it had, its docks dropped; a spare holds its pose) replaces the role
+ * in force in place, each dock kept on the same port with the same partner
+ * port keeping its state (docs/guidance.md, A new plan mid-run).  The
+ * status carries plan->revision from now on (its acknowledgement).  Only
+ * an agent of a formation (a role or a spare) takes one, and a plan of a
+ * formation carries no other tasks.  0, or FSW_EINVAL, FSW_ESTALE (not
+ * newer), FSW_EROLE (the role refused, fsw_why), FSW_EPLAN (tasks in it). */
+int fsw_set_plan(fsw_state *s, const fsw_params *p, const fsw_plan *plan);
+/* The newest plan revision taken (0 the first). */
+int32_t fsw_plan_revision(const fsw_state *s);
 /* One line on the last fsw_init error ("" none). */
 const char *fsw_why(const fsw_state *s);
 /* 1 when the partners' statuses are used (estimated navigation or a

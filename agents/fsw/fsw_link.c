@@ -140,6 +140,10 @@ int fsw__members_at(const fsw_state *s, const fsw_params *p, int64_t t, double (
       m = &s->own;
       *mine = n;
     } else {
+      int member = 1;
+      for (size_t j = 0; j < s->n_partners; j++)
+        if (s->partners[j].id == p->scn->agents[i].id) member = s->partners[j].has_slot;
+      if (!member) continue; /* not in the structure: a spare, or left out by a re-plan */
       for (size_t j = 0; j < s->n_partners && m == NULL; j++)
         if (s->partners[j].id == p->scn->agents[i].id && s->partners[j].alive) m = ring_get(&s->partners[j], t);
     }

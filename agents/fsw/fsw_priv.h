@@ -48,6 +48,13 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
  * or -1 when an agent's broadcast is missing. */
 int fsw__structure_state(const fsw_state *s, int64_t k, const nav_estimate *e, double c[3], double cd[3],
                          int *complete);
+/* The plan revision taken (s->next_*) put in force at this tick: the role
+ * replaced in place, the members and edges of the structure; one
+ * mode_change event says what changed. */
+void fsw__role_replan(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out);
+/* The partners' has_slot from s->next_member, the edges from
+ * s->next_structure_edges. */
+void fsw__apply_members(fsw_state *s);
 /* Tasks done of a role: the slot once at station, each dock latched. */
 int32_t fsw__role_tasks_done(const fsw_state *s);
 

@@ -86,6 +86,7 @@ int fsw__structure_state(const fsw_state *s, int64_t k, const nav_estimate *e, d
   for (int p = 0; p < s->n_ports; p++) ports += (s->latched_mask >> p) & 1;
   for (size_t j = 0; j < s->n_partners; j++) {
     const fsw_partner *pt = &s->partners[j];
+    if (!pt->has_slot) continue; /* a spare, or an agent the formation was re-planned without */
     const fsw_status_rec *r = fsw__partner_status(pt, k);
     if (r == NULL || !r->nav_ok) return -1;
     for (int i = 0; i < 3; i++) {
@@ -390,4 +391,45 @@ int32_t fsw__role_tasks_done(const fsw_state *s) {
   for (int d = 0; d < s->role.n_docks; d++)
     n += s->go.dock[d] == GD_DOCK_HOLD || s->go.dock[d] == GD_DOCK_DONE;
   return n;
+}
+
+void fsw__apply_members(fsw_state *s) {
+  for (size_t j = 0; j < s->n_partners; j++) s->partners[j].has_slot = s->next_member[j] != 0;
+  if (s->next_structure_edges >= 0) s->structure_edges = s->next_structure_edges;
+}
+
+void fsw__role_replan(fsw_state *s, const fsw_params *p, const fsw_in *in, fsw_out *out) {
+  (void)p;
+  s->next_pending = 0;
+  s->plan_rev_in_force = s->plan_rev;
+  fsw__apply_members(s);
+  char d[FSW_TEXT_LEN];
+  int rc = 0;
+  if (s->next_has_role && !s->has_role) { /* a spare given a slot: its role starts here */
+    s->role = s->next_role;
+    gd_default_params(&s->gp);
+    rc = gd_init(&s->gs, &s->gp, &s->role);
+    if (rc == 0) {
+      s->has_role = 1;
+      s->spare = 0;
+      s->station_reached = 0;
+    }
+    snprintf(d, sizeof d, "plan revision %d at tick %lld: spare given a slot, %d docks",
+             (int)s->plan_rev, (long long)in->tick, s->role.n_docks);
+  } else if (s->has_role) { /* the same slot; docks kept, re-typed, dropped or added */
+    gd_role r = s->next_has_role ? s->next_role : s->role;
+    if (!s->next_has_role) r.n_docks = 0; /* left without a slot: station at the one it had */
+    const int before = s->role.n_docks;
+    rc = gd_rerole(&s->gs, &r);
+    if (rc == 0) s->role = r;
+    snprintf(d, sizeof d, "plan revision %d at tick %lld: %d docks (were %d)%s", (int)s->plan_rev,
+             (long long)in->tick, s->role.n_docks, before, s->next_has_role ? "" : ", no slot any more");
+  } else {
+    snprintf(d, sizeof d, "plan revision %d at tick %lld: no slot, holding", (int)s->plan_rev, (long long)in->tick);
+  }
+  if (rc < 0) {
+    fsw__diag(out, "plan revision %d: guidance refused the role: %s", (int)s->plan_rev, gd_strerror(rc));
+    return;
+  }
+  fsw__event(out, FSW_EV_MODE_CHANGE, d);
 }

@@ -938,3 +938,22 @@ int gd_event_text(const gd_event *e, char *buf, size_t len) {
   }
   return snprintf(buf, len, "%s -> %s", gd_mode_name(e->from), gd_mode_name(e->to));
 }
+
+int gd_rerole(gd_state *s, const gd_role *role) {
+  if (s == NULL || role == NULL || !s->has_role) return GD_EINVAL;
+  const int e = role_check(role);
+  if (e != GD_OK) return e;
+  gd_dock_rt rt[GD_MAX_DOCKS];
+  for (int d = 0; d < role->n_docks; d++) {
+    rt[d] = (gd_dock_rt){GD_DOCK_WAIT, 0, 0, 0, -1};
+    for (int k = 0; k < s->role.n_docks; k++)
+      if (s->role.docks[k].port == role->docks[d].port &&
+          s->role.docks[k].partner_port == role->docks[d].partner_port)
+        rt[d] = s->dock[k];
+  }
+  for (int d = role->n_docks; d < GD_MAX_DOCKS; d++) rt[d] = (gd_dock_rt){GD_DOCK_WAIT, 0, 0, 0, -1};
+  s->role = *role;
+  memcpy(s->dock, rt, sizeof s->dock);
+  s->joined = compute_joined(s);
+  return GD_OK;
+}

@@ -428,6 +428,17 @@ typedef struct gd_found {
  * found value not finite) with the state unchanged. */
 int gd_resume(gd_state *s, const gd_meas *m, const gd_found *f, gd_out *out);
 
+/* A new role in the middle of the run (a re-plan of the formation:
+ * docs/guidance.md, "A new plan mid-run"), the mode machine kept where it
+ * is: same slot pose and times expected (the caller keeps the slot; a new
+ * slot is a new role, gd_init).  Each dock of the new role on the same port
+ * with the same partner port as a dock of the old keeps that dock's state
+ * (its partner id and edge type may change: a spare now at the other end, a
+ * tree re-rooted); any other starts in WAIT; the old docks not in it are
+ * dropped (their port's task runs out).  joined follows from the docks
+ * kept.  0, or GD_EINVAL, or role_check's error with the state unchanged. */
+int gd_rerole(gd_state *s, const gd_role *role);
+
 /* Part of the structure (JOINED: the root, or a TREE_CHILD dock in HOLD;
  * docs/guidance.md, "The turn rule"); 0 for NULL. */
 int gd_joined(const gd_state *s);

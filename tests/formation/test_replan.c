@@ -220,6 +220,33 @@ static void ring_chain_of_five(void) {
   check_without_each(plan);
 }
 
+/* Two slots out of the ring, no spare: two chains left, the larger kept
+ * (slots 1 and 3 out: {4, 5, 0} with 2 edges, not {2}); slots 1 and 4 out:
+ * two chains of two, the tie to the one with the lowest slot ({5, 0}).
+ * The agent left outside keeps no slot. */
+static void ring_two_out_largest_part(void) {
+  const fm_plan *plan = build(FM_HEXAGON_RING, 1);
+  static const struct {
+    int a, b;
+    unsigned char on[6];
+  } cases[] = {{1, 3, {1, 0, 0, 0, 1, 1}}, {1, 4, {1, 0, 0, 0, 0, 1}}, {3, 1, {1, 0, 0, 0, 1, 1}}};
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    setup u;
+    setup_make(&u, plan, 0, NULL);
+    u.out[cases[c].a] = u.out[cases[c].b] = 1;
+    fm_replan_out o;
+    SD_CHECK(fm_replan(plan, &u.in, &o) == 0);
+    int on = 0;
+    for (int s = 0; s < 6; s++) {
+      SD_CHECK(o.slot_on[s] == cases[c].on[s]);
+      SD_CHECK(o.slot_of_agent[s] == (cases[c].on[s] ? s : -1));
+      on += o.slot_on[s];
+    }
+    SD_CHECK(o.n_missing == 6 - on && o.n_order == on - 1);
+    check_order(plan, &o);
+  }
+}
+
 /* honeycomb-24 (R = 2: 24 slots, 30 edges) without each slot in turn. */
 static void honeycomb24_largest_part(void) {
   const fm_plan *plan = build(FM_HONEYCOMB, 2);
@@ -340,6 +367,6 @@ static void complete_part(void) {
   SD_CHECK(st.edges_latched == 3);
 }
 
-SD_TEST_MAIN(SD_CASE(spare_least_dv), SD_CASE(spare_slot_order), SD_CASE(ring_chain_of_five),
+SD_TEST_MAIN(SD_CASE(spare_least_dv), SD_CASE(spare_slot_order), SD_CASE(ring_chain_of_five), SD_CASE(ring_two_out_largest_part),
              SD_CASE(honeycomb24_largest_part), SD_CASE(edge_failed_opens_ring), SD_CASE(latched_out_is_passive),
              SD_CASE(deterministic), SD_CASE(errors), SD_CASE(complete_part))

@@ -79,7 +79,7 @@ static void sensors(fsw_in *in, int64_t tick, const double pose[6], const ehs_ge
 
 static fsw_state *new_fsw(const fsw_params *p, const tsk_task *tasks, size_t n, const gd_role *role) {
   fsw_state *s = malloc(sizeof *s);
-  const fsw_plan plan = {tasks, n, role};
+  const fsw_plan plan = {.tasks = tasks, .n_tasks = n, .role = role};
   const int rc = fsw_init(s, p, &plan);
   if (rc != FSW_OK) {
     fprintf(stderr, "fsw_init: %s (%s)\n", fsw_strerror(rc), fsw_why(s));
@@ -730,7 +730,7 @@ static void bad_input(void) {
   const ehs_geom g = geom_of(&scn);
   const fsw_params p = {&scn, 1};
   fsw_state *s = malloc(sizeof *s);
-  const fsw_plan none = {NULL, 0, NULL};
+  const fsw_plan none = {.tasks = NULL};
   /* init */
   SD_CHECK(fsw_init(NULL, &p, &none) == FSW_EINVAL);
   SD_CHECK(fsw_init(s, NULL, &none) == FSW_EINVAL);
@@ -739,7 +739,7 @@ static void bad_input(void) {
   SD_CHECK(fsw_init(s, &p9, &none) == FSW_EAGENT && strstr(fsw_why(s), "fsw-one") != NULL);
   fsw_fini(s);
   tsk_task t = capture_task(1, 2, 2, 0.5); /* port 1: the cubesat has port 0 only */
-  fsw_plan plan = {&t, 1, NULL};
+  fsw_plan plan = {.tasks = &t, .n_tasks = 1};
   SD_CHECK(fsw_init(s, &p, &plan) == FSW_EPLAN && fsw_why(s)[0] != 0);
   fsw_fini(s);
   t = capture_task(0, 2, 2, 100.0); /* far beyond the coil's limit */
@@ -749,7 +749,7 @@ static void bad_input(void) {
   memset(&r, 0, sizeof r);
   r.id = 1;
   r.transit_s = 10; /* approach_dir (0, 0, 0): not a unit vector */
-  const fsw_plan bad_role = {NULL, 0, &r};
+  const fsw_plan bad_role = {.role = &r};
   SD_CHECK(fsw_init(s, &p, &bad_role) == FSW_EROLE && strstr(fsw_why(s), "formation role") != NULL);
   fsw_fini(s);
   /* step */

@@ -732,7 +732,69 @@ case_fault_port_failover() {
   echo "port failover: complete at $(summary .formation.complete_at_s "$WORK/a") s, $(grep ',port_failed,' "$E" | cut -d, -f1,8- | head -1), digest $(summary .state_digest "$WORK/a")"
 }
 
-declare -A case_timeout_s=([fault_port_failover]=300 [fault_hexagon_kill_restart]=400 [fault_hexagon_resume_latched]=400 [fault_kill_hang_twice]=200 [hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
+# A hexagon variant with agent 2 (slot 3 at seed 1) killed for good at
+# 30 s, its re-plan due after grace_s 10 s (docs/architecture.md,
+# "Re-planning around an agent that is out"); liveliness 10 s so that a
+# loaded host loses no agent outside the schedule (no digest changes).
+# replan_variant SCENARIO OUT
+replan_variant() {
+  sed 's/^formation: {\(.*\)}$/formation: {\1, grace_s: 10}/' "$1" > "$2"
+  echo 'timeouts: {liveliness_s: 10}' >> "$2"
+  echo 'faults: [{t: 30, kind: kill, agent: 2, name: "agent 2 lost for good"}]' >> "$2"
+}
+
+# With a spare (hexagon-assembly-spare: agent 7): the re-plan at 40 s gives
+# slot 3 to agent 7, which docks where agent 2 should have: the whole ring,
+# every latch, twice with the same digest.
+case_replan_spare_ring() {
+  replan_variant "$SCENARIOS/hexagon-assembly-spare.yaml" "$WORK/f.yaml"
+  local r
+  for r in a b; do
+    run_ok "$WORK/f.yaml" "$WORK/$r"
+    [ "$(summary .formation.complete "$WORK/$r")" = true ] || fail "run $r: ring not complete"
+    [ "$(summary .formation.edges "$WORK/$r")" -eq 6 ] || fail "run $r: edges"
+    [ "$(summary .formation.edges_latched "$WORK/$r")" -eq 6 ] || fail "run $r: latches"
+    [ "$(summary .formation.degraded "$WORK/$r")" = false ] || fail "run $r: degraded"
+    [ "$(summary '.formation.replans[0].filled[0].agent' "$WORK/$r")" = 7 ] || fail "run $r: slot not to the spare"
+    [ "$(summary '.formation.replans[0].filled[0].slot' "$WORK/$r")" = 3 ] || fail "run $r: not slot 3"
+    [ "$(summary '.formation.slots[] | select(.agent == 7) | .slot' "$WORK/$r")" = 3 ] || fail "run $r: slots"
+    [ "$(count_events replan_due "$WORK/$r")" -eq 1 ] || fail "run $r: replan_due"
+    grep -q ',400,replan_due,0,.*revision=1 state_tick=400 effect_tick=401 out=2' "$WORK/$r/telemetry/events.csv" ||
+      fail "run $r: replan_due not at tick 400"
+    [ "$(count_events replan_in_force "$WORK/$r")" -eq 1 ] || fail "run $r: replan_in_force"
+    [ "$(awk -F, '$3 == "latch" && ($4 == 7 || $6 == 7)' "$WORK/$r/telemetry/events.csv" | wc -l)" -eq 2 ] ||
+      fail "run $r: the spare made not 2 latches"
+    [ "$(count_events collision "$WORK/$r")" -eq 0 ] || fail "run $r: a collision"
+  done
+  local da db; da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
+  [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
+  echo "re-plan with a spare: ring complete at $(summary .formation.complete_at_s "$WORK/a") s, spare dv $(summary '.formation.replans[0].filled[0].delta_v_mps' "$WORK/a") m/s, digest $da twice"
+}
+
+# Without a spare: the survivors complete the open chain of five (slot 3
+# given up, its two edges dropped), the run a degraded success (exit 0),
+# twice with the same digest.
+case_replan_degraded_chain() {
+  replan_variant "$SCENARIOS/hexagon-assembly.yaml" "$WORK/f.yaml"
+  local r
+  for r in a b; do
+    expect_exit 0 "$SD" run "$WORK/f.yaml" --out "$WORK/$r" --domain "$DOMAIN" --quiet --no-plots > /dev/null
+    [ "$(summary .completed "$WORK/$r")" = true ] || fail "run $r: not completed"
+    [ "$(summary .reason "$WORK/$r")" = "success (degraded: slot 3 missing)" ] || fail "run $r: reason $(summary .reason "$WORK/$r")"
+    [ "$(summary .formation.complete "$WORK/$r")" = true ] || fail "run $r: chain not complete"
+    [ "$(summary .formation.degraded "$WORK/$r")" = true ] || fail "run $r: not degraded"
+    [ "$(jq -c .formation.missing_slots "$WORK/$r/summary.json")" = "[3]" ] || fail "run $r: missing_slots"
+    [ "$(summary .formation.edges "$WORK/$r")" -eq 4 ] || fail "run $r: edges"
+    [ "$(summary .formation.edges_latched "$WORK/$r")" -eq 4 ] || fail "run $r: latches"
+    [ "$(count_events latch "$WORK/$r")" -eq 4 ] || fail "run $r: expected 4 latch events"
+    [ "$(count_events collision "$WORK/$r")" -eq 0 ] || fail "run $r: a collision"
+  done
+  local da db; da=$(summary .state_digest "$WORK/a"); db=$(summary .state_digest "$WORK/b")
+  [ "$da" = "$db" ] || fail "digests differ: $da vs $db"
+  echo "re-plan without a spare: chain of five complete at $(summary .formation.complete_at_s "$WORK/a") s, digest $da twice"
+}
+
+declare -A case_timeout_s=([fault_port_failover]=300 [replan_spare_ring]=300 [replan_degraded_chain]=300 [fault_hexagon_kill_restart]=400 [fault_hexagon_resume_latched]=400 [fault_kill_hang_twice]=200 [hexagon_assembly]=400 [honeycomb_24]=900 [hexagon_assembly_estimated]=600)
 if [ "${1:-}" = --list ]; then
   declare -F | awk '$3 ~ /^case_/ { print substr($3, 6) }' |
     while read -r c; do echo "$c ${case_timeout_s[$c]:-120}"; done
