@@ -277,6 +277,9 @@ typedef struct fsw_partner {
   int alive;                             /* in the newest Link (or none taken yet) */
   int has_slot;                          /* 1: the resolved scenario gives it a formation slot */
   double slot_L[3];                      /* [m] that slot's position, LVLH */
+  fsw_status_rec last;                   /* its newest status ever taken (tick -1 none): a
+                                            partner gone from the Link stays an obstacle,
+                                            propagated (CW) from it (fsw__partner_last_known) */
 } fsw_partner;
 
 typedef struct fsw_state {

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "att.h"
+#include "orbit.h"
 #include "fsw_priv.h"
 #include "vehicle.h"
 
@@ -26,6 +27,7 @@ int fsw__partners_init(fsw_state *s, const fsw_params *p) {
     veh_mass_properties(&scn->vehicle, o->ehs_ports, &pt->mass_kg, com, I);
     pt->alive = 1;
     for (int k = 0; k < FSW_STATUS_RING; k++) pt->ring[k].tick = -1;
+    pt->last.tick = -1;
     for (size_t t = 0; t < scn->n_tasks; t++)
       if (scn->tasks[t].kind == SCN_TASK_SLOT && scn->tasks[t].agent == o->id) {
         pt->has_slot = 1;
@@ -65,6 +67,7 @@ static void store_status(fsw_partner *pt, const fsw_peer_status *m) {
   r->latched_mask = m->latched_mask;
   r->failed_port_mask = m->failed_port_mask;
   r->lost_edge_mask = m->lost_edge_mask;
+  if (r->tick > pt->last.tick) pt->last = *r;
 }
 
 /* The statuses into the partners' rings; a partner absent from the newest
@@ -128,6 +131,30 @@ const fsw_status_rec *fsw__partner_status(const fsw_partner *pt, int64_t k) {
     if (r != NULL) return r;
   }
   return NULL;
+}
+
+int fsw__partner_last_known(const fsw_state *s, const fsw_partner *pt, int64_t k, fsw_status_rec *out) {
+  if (pt->alive || pt->last.tick < 0 || !pt->last.nav_ok || k - 1 <= pt->last.tick) return 0;
+  /* the free drift of a cubesat whose actuators are safe: the unforced CW
+   * solution from its last broadcast to the time of tick k - 1 (the tick a
+   * live partner's newest status would be of); attitude and tips' offsets
+   * held */
+  const double dt_s = (double)(k - 1 - pt->last.tick) * s->dt_s;
+  double x0[6], x[6];
+  for (int i = 0; i < 3; i++) {
+    x0[i] = pt->last.r[i];
+    x0[3 + i] = pt->last.v[i];
+  }
+  if (orbit_cw_propagate(s->trp.pl.n_radps, dt_s, x0, x) != 0) return 0;
+  *out = pt->last;
+  out->tick = k - 1;
+  out->t_ns = pt->last.t_ns + (int64_t)llround(dt_s * 1e9);
+  for (int i = 0; i < 3; i++) {
+    out->r[i] = x[i];
+    out->v[i] = x[3 + i];
+    for (int p = 0; p < FSW_MAX_PORTS; p++) out->tip[p][i] += x[i] - x0[i];
+  }
+  return 1;
 }
 
 int fsw__members_at(const fsw_state *s, const fsw_params *p, int64_t t, double (*r)[3], double H_L[3], int *mine,

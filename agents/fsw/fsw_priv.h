@@ -26,6 +26,10 @@ int fsw__gather_partners(fsw_state *s, int64_t k);
 /* A partner's broadcast for tick k as the guidance takes it: of tick k - 1,
  * else its newest before; NULL none, or the partner is gone. */
 const fsw_status_rec *fsw__partner_status(const fsw_partner *pt, int64_t k);
+/* A partner gone from the Link (lost or out) as last known: its newest
+ * status propagated (unforced CW) to the time of tick k - 1.  1 with *out
+ * set, 0 when it is in the Link or was never heard with a valid estimate. */
+int fsw__partner_last_known(const fsw_state *s, const fsw_partner *pt, int64_t k, fsw_status_rec *out);
 /* The members of the structure (every agent of the scenario, in its order)
  * as broadcast at tick t, the own broadcast included: their positions r
  * [m] LVLH and the sum of their wheels' momentum H_L [N m s] LVLH, added in

@@ -44,13 +44,16 @@ static int gd_of_mode(fsw_mode m) {
 
 /* The others as obstacles of the transit (transit.h tr_obstacles_from),
  * nearest first: as many as the map holds (PL_MAX_OBSTACLES; a far one
- * left out is replanned around when it comes near). */
+ * left out is replanned around when it comes near).  A partner gone from
+ * the Link stays one where it drifts (fsw__partner_last_known). */
 static int role_obstacles(const fsw_state *s, int64_t k, const double me[3], pl_obstacle *obs, int *n_obs) {
   tr_partner tp[GD_MAX_PARTNERS];
   double d2[GD_MAX_PARTNERS];
   int n = 0;
   for (size_t i = 0; i < s->n_partners && n < GD_MAX_PARTNERS; i++) {
     const fsw_status_rec *r = fsw__partner_status(&s->partners[i], k);
+    fsw_status_rec drift;
+    if (r == NULL && fsw__partner_last_known(s, &s->partners[i], k, &drift)) r = &drift;
     if (r == NULL || !r->nav_ok) continue;
     tr_partner o;
     memset(&o, 0, sizeof o);

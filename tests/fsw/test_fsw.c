@@ -18,6 +18,7 @@
 #include "att.h"
 #include "ehs_geom.h"
 #include "fsw.h"
+#include "fsw_priv.h"
 #include "sd_test.h"
 #include "vec.h"
 #include "vehicle.h"
@@ -1173,8 +1174,41 @@ static void resume_latched_estimated(void) {
   scn_free(&scn);
 }
 
+/* A partner gone from the Link is an obstacle where it drifts: its last
+ * status propagated by the unforced CW solution (closed form, Clohessy-
+ * Wiltshire with x radial, y along-track: from rest at x0, x(t) = x0 (4 -
+ * 3 cos nt), y(t) = 6 x0 (sin nt - nt)), tips moved with the bus; none
+ * while it is in the Link or when never heard. */
+static void lost_partner_drifts(void) {
+  static fsw_state s;
+  memset(&s, 0, sizeof s);
+  s.dt_s = 0.1;
+  s.trp.pl.n_radps = 1.1e-3;
+  fsw_partner pt;
+  memset(&pt, 0, sizeof pt);
+  pt.last.tick = -1;
+  fsw_status_rec out;
+  SD_CHECK(fsw__partner_last_known(&s, &pt, 100, &out) == 0); /* never heard */
+  pt.last.tick = 40;
+  pt.last.t_ns = 4000000000LL;
+  pt.last.nav_ok = 1;
+  pt.last.r[0] = 20.0;
+  pt.last.q[0] = 1.0;
+  pt.last.tip[1][0] = 20.5;
+  pt.alive = 1;
+  SD_CHECK(fsw__partner_last_known(&s, &pt, 1041, &out) == 0); /* in the Link */
+  pt.alive = 0;
+  SD_CHECK(fsw__partner_last_known(&s, &pt, 1041, &out) == 1);
+  const double t = 100.0, nt = s.trp.pl.n_radps * t;
+  SD_CHECK(out.tick == 1040 && out.t_ns == 104000000000LL);
+  SD_CHECK(fabs(out.r[0] - 20.0 * (4.0 - 3.0 * cos(nt))) < 1e-9);
+  SD_CHECK(fabs(out.r[1] - 6.0 * 20.0 * (sin(nt) - nt)) < 1e-9);
+  SD_CHECK(fabs(out.tip[1][0] - out.r[0] - 0.5) < 1e-9 && fabs(out.tip[1][1] - out.r[1]) < 1e-9);
+  SD_CHECK(out.q[0] == 1.0 && out.nav_ok == 1);
+}
+
 SD_TEST_MAIN(SD_CASE(latched_hold), SD_CASE(reaction_feedforward), SD_CASE(formation_keeping),
              SD_CASE(keeping_dump), SD_CASE(wheel_saturation_near),
              SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input), SD_CASE(dropped_sample),
              SD_CASE(resume_latched), SD_CASE(resume_transit), SD_CASE(resume_capture),
-             SD_CASE(resume_latched_estimated))
+             SD_CASE(resume_latched_estimated), SD_CASE(lost_partner_drifts))
