@@ -1,7 +1,7 @@
 # The world process's modules without DDS (world/roster.h, effect.h,
 # build.h): the roster on scripted sample sequences; the end effectors and
 # the build against the physics (phys.h, dock.h, magnet.h, vehicle.h).
-foreach(t roster effect build wfault wring fapply)
+foreach(t roster effect build wfault wring wreplan fapply)
   add_executable(test_world_${t} test_${t}.c)
   target_include_directories(test_world_${t} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_link_libraries(test_world_${t} PRIVATE sd_world_proc)
