@@ -244,6 +244,20 @@ int acodec_plan_decode(const swarm_Plan *m, int32_t id, acodec_plan *out, char *
   }
   for (size_t i = 0; i < nm; i++) out->members[i] = m->members._buffer[i];
   out->n_members = nm;
+  out->member_slot_L = NULL;
+  if (nm > 0 && m->member_slot_L._length == 3 * nm) {
+    out->member_slot_L = calloc(nm, sizeof *out->member_slot_L);
+    if (out->member_slot_L == NULL) {
+      free(t);
+      free(out->members);
+      out->tasks = NULL;
+      out->members = NULL;
+      snprintf(why, why_len, "%s", acodec_strerror(ACODEC_ENOMEM));
+      return ACODEC_ENOMEM;
+    }
+    for (size_t i = 0; i < nm; i++)
+      for (int k = 0; k < 3; k++) out->member_slot_L[i][k] = m->member_slot_L._buffer[3 * i + (size_t)k];
+  }
   return ACODEC_OK;
 }
 
@@ -251,15 +265,18 @@ void acodec_plan_free(acodec_plan *p) {
   if (p == NULL) return;
   free(p->tasks);
   free(p->members);
+  free(p->member_slot_L);
   p->tasks = NULL;
   p->members = NULL;
+  p->member_slot_L = NULL;
   p->n_tasks = 0;
   p->n_members = 0;
 }
 
 fsw_plan acodec_plan_view(const acodec_plan *p) {
   const fsw_plan v = {p->tasks, p->n_tasks, p->has_role ? &p->role : NULL, p->revision, p->effect_tick,
-                      p->structure_edges, p->members, p->n_members};
+                      p->structure_edges, p->members, p->n_members,
+                      (const double(*)[3])p->member_slot_L};
   return v;
 }
 

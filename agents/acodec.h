@@ -45,6 +45,7 @@ typedef struct acodec_plan {
   int structure_edges;         /* Plan.structure_edges */
   int32_t *members;            /* owned: Plan.members */
   size_t n_members;
+  double (*member_slot_L)[3];  /* owned: Plan.member_slot_L, n_members of them (NULL: none given) */
 } acodec_plan;
 
 /* Decode agent `id`'s Plan.  0, or a negative acodec_err with one line in

@@ -227,6 +227,16 @@ static int publish_plans(run *R, int32_t revision, int64_t tick, int64_t effect_
   }
   const asm_plan *a = R->assembly;
   const int n_members = revision > 0 ? asm_members(a, s, members) : 0;
+  double *slot_L = calloc(3 * (size_t)(n_members ? n_members : 1), sizeof *slot_L);
+  if (!slot_L) {
+    free(tasks);
+    free(members);
+    return -1;
+  }
+  for (int k = 0; k < n_members; k++) /* each member's slot: its slot task's position */
+    for (size_t t = 0; t < s->n_tasks; t++)
+      if (s->tasks[t].kind == SCN_TASK_SLOT && s->tasks[t].agent == members[k])
+        memcpy(slot_L + 3 * k, s->tasks[t].slot.pose, 3 * sizeof *slot_L);
   int edges = 0;
   for (int e = 0; revision > 0 && e < a->plan.n_edges; e++) edges += a->edge_on[e];
   int ret = 0;
@@ -247,11 +257,15 @@ static int publish_plans(run *R, int32_t revision, int64_t tick, int64_t effect_
       p.members._buffer = members;
       p.members._length = p.members._maximum = (uint32_t)n_members;
       p.members._release = false;
+      p.member_slot_L._buffer = slot_L;
+      p.member_slot_L._length = p.member_slot_L._maximum = (uint32_t)(3 * n_members);
+      p.member_slot_L._release = false;
     }
     if (dds_write(R->wr_plan, &p) < 0) ret = -1;
   }
   free(tasks);
   free(members);
+  free(slot_L);
   return ret;
 }
 

@@ -148,8 +148,12 @@ static int take_revision(fsw_state *s, const fsw_plan *plan) {
   s->next_structure_edges = plan->structure_edges;
   for (size_t j = 0; j < s->n_partners; j++) {
     s->next_member[j] = 0;
+    memcpy(s->next_slot_L[j], s->partners[j].slot_L, sizeof s->next_slot_L[j]);
     for (size_t k = 0; k < plan->n_members && plan->members != NULL; k++)
-      s->next_member[j] |= plan->members[k] == s->partners[j].id;
+      if (plan->members[k] == s->partners[j].id) {
+        s->next_member[j] = 1;
+        if (plan->member_slot_L != NULL) memcpy(s->next_slot_L[j], plan->member_slot_L[k], sizeof s->next_slot_L[j]);
+      }
   }
   s->next_effect_tick = plan->effect_tick;
   s->next_pending = 1;
@@ -311,7 +315,8 @@ int fsw_init(fsw_state *s, const fsw_params *p, const fsw_plan *plan) {
   if (rc == FSW_OK && (s->has_role || s->spare)) {
     s->spare |= plan->revision > 0 && !s->has_role; /* left without a slot by a re-plan */
     s->next_member = calloc(s->n_partners ? s->n_partners : 1, 1);
-    if (s->next_member == NULL) rc = FSW_ENOMEM;
+    s->next_slot_L = calloc(s->n_partners ? s->n_partners : 1, sizeof *s->next_slot_L);
+    if (s->next_member == NULL || s->next_slot_L == NULL) rc = FSW_ENOMEM;
   }
   /* a re-plan's plan in force from the start (a process started after it):
    * its edges and members, the role already set up */
@@ -341,7 +346,9 @@ void fsw_fini(fsw_state *s) {
   free(s->dump_r);
   free(s->dump_F);
   free(s->next_member);
+  free(s->next_slot_L);
   s->next_member = NULL;
+  s->next_slot_L = NULL;
   s->dump_r = s->dump_F = NULL;
   s->partners = NULL;
   s->nav_partners = NULL;

@@ -119,6 +119,7 @@ typedef struct fsw_plan {
   int structure_edges;     /* the formation's planned edges; <= 0 with no members: the scenario's */
   const int32_t *members;  /* agent ids holding a slot; NULL: the scenario's slot tasks */
   size_t n_members;
+  const double (*member_slot_L)[3]; /* [m] LVLH each member's slot (NULL: the scenario's) */
 } fsw_plan;
 
 /* One Sensors sample (frames and units: idl/swarm.idl Sensors). */
@@ -348,6 +349,7 @@ typedef struct fsw_state {
   gd_role next_role;
   int next_structure_edges;
   unsigned char *next_member;            /* [n_partners] 1: holds a slot in it */
+  double (*next_slot_L)[3];              /* [n_partners] [m] LVLH its slot in it (a member) */
   ctrl_keep_params kp;
   int keep_on;
   double keep_ref[3];                    /* [m] LVLH the structure's COM reference */

@@ -397,7 +397,12 @@ int32_t fsw__role_tasks_done(const fsw_state *s) {
 }
 
 void fsw__apply_members(fsw_state *s) {
-  for (size_t j = 0; j < s->n_partners; j++) s->partners[j].has_slot = s->next_member[j] != 0;
+  for (size_t j = 0; j < s->n_partners; j++) {
+    s->partners[j].has_slot = s->next_member[j] != 0;
+    /* a spare's slot, known from the plan (its formation-relative estimate
+     * and its partners' are made from the slots) */
+    if (s->partners[j].has_slot) memcpy(s->partners[j].slot_L, s->next_slot_L[j], sizeof s->partners[j].slot_L);
+  }
   if (s->next_structure_edges >= 0) s->structure_edges = s->next_structure_edges;
 }
 
