@@ -81,6 +81,27 @@ static void acodec_plan_tasks(void) {
   const fsw_plan v = acodec_plan_view(&cp);
   SD_CHECK(v.tasks == cp.tasks && v.n_tasks == 5 && v.role == NULL);
   acodec_plan_free(&cp);
+  /* a re-plan's revision, effect tick, edges, members and their slots */
+  {
+    swarm_Plan q = p;
+    int32_t ids[2] = {4, 7};
+    double sl[6] = {1, 2, 3, 4, 5, 6};
+    q.revision = 2;
+    q.effect_tick = 401;
+    q.structure_edges = 4;
+    q.members._buffer = ids;
+    q.members._length = q.members._maximum = 2;
+    q.member_slot_L._buffer = sl;
+    q.member_slot_L._length = q.member_slot_L._maximum = 6;
+    SD_CHECK(acodec_plan_decode(&q, 1, &cp, why, sizeof why) == ACODEC_OK);
+    const fsw_plan r = acodec_plan_view(&cp);
+    SD_CHECK(r.revision == 2 && r.effect_tick == 401 && r.structure_edges == 4 && r.n_members == 2);
+    SD_CHECK(r.members[1] == 7 && r.member_slot_L != NULL && r.member_slot_L[1][0] == 4 && r.member_slot_L[1][2] == 6);
+    acodec_plan_free(&cp);
+    q.member_slot_L._length = 5; /* not 3 per member: none */
+    SD_CHECK(acodec_plan_decode(&q, 1, &cp, why, sizeof why) == ACODEC_OK && cp.member_slot_L == NULL);
+    acodec_plan_free(&cp);
+  }
   /* an unknown kind names the task */
   w[2].kind = 77;
   SD_CHECK(acodec_plan_decode(&p, 1, &cp, why, sizeof why) == ACODEC_EKIND);
