@@ -945,13 +945,14 @@ int gd_rerole(gd_state *s, const gd_role *role) {
   if (e != GD_OK) return e;
   gd_dock_rt rt[GD_MAX_DOCKS];
   for (int d = 0; d < role->n_docks; d++) {
-    rt[d] = (gd_dock_rt){GD_DOCK_WAIT, 0, 0, 0, -1};
+    /* a new dock starts as gd_init starts one: on the role's ports */
+    rt[d] = (gd_dock_rt){GD_DOCK_WAIT, 0, 0, 0, -1, role->docks[d].port, role->docks[d].partner_port, 0, 0};
     for (int k = 0; k < s->role.n_docks; k++)
       if (s->role.docks[k].port == role->docks[d].port &&
           s->role.docks[k].partner_port == role->docks[d].partner_port)
         rt[d] = s->dock[k];
   }
-  for (int d = role->n_docks; d < GD_MAX_DOCKS; d++) rt[d] = (gd_dock_rt){GD_DOCK_WAIT, 0, 0, 0, -1};
+  for (int d = role->n_docks; d < GD_MAX_DOCKS; d++) rt[d] = (gd_dock_rt){GD_DOCK_WAIT, 0, 0, 0, -1, 0, 0, 0, 0};
   s->role = *role;
   memcpy(s->dock, rt, sizeof s->dock);
   s->joined = compute_joined(s);
