@@ -354,7 +354,9 @@ static void make_replan(run *R) {
       if (a->slot_of_agent[i] == ed->b.slot) ib = i;
     if (ia < 0 || ib < 0) continue;
     const swarm_Truth *ta = truth_of(&R->rec, d, s->agents[ia].id);
-    latched[e] = ta->latch_peer[ed->a.port] == s->agents[ib].id && ta->latch_peer_port[ed->a.port] == ed->b.port;
+    /* on the planned ports or the other port of the same face (port failover) */
+    for (int pa = ed->a.port & ~1; pa <= (ed->a.port | 1) && !latched[e]; pa++)
+      latched[e] = ta->latch_peer[pa] == s->agents[ib].id && (ta->latch_peer_port[pa] < 2) == (ed->b.port < 2);
   }
   char err[SCN_ERR_LEN];
   const scn_err rc = asm_replan(a, s, R->replan_out, (const double(*)[3])r, (const double(*)[3])v, latched, d,

@@ -208,9 +208,12 @@ int fm_replan(const fm_plan *plan, const fm_replan_in *in, fm_replan_out *out) {
   return fm_order_part(plan, slot_on, edge_on, root, out->order, &out->n_order, &out->n_tree);
 }
 
+/* As fm_complete's: on the planned ports or on the other port of the same
+ * face at either end (port failover). */
+static int same_face(int p, int q) { return (p < 2) == (q < 2); }
 static int latch_is(const fm_latch *l, int ia, int pa, int ib, int pb) {
-  return (l->agent_a == ia && l->port_a == pa && l->agent_b == ib && l->port_b == pb) ||
-         (l->agent_a == ib && l->port_a == pb && l->agent_b == ia && l->port_b == pa);
+  return (l->agent_a == ia && same_face(l->port_a, pa) && l->agent_b == ib && same_face(l->port_b, pb)) ||
+         (l->agent_a == ib && same_face(l->port_a, pb) && l->agent_b == ia && same_face(l->port_b, pa));
 }
 
 int fm_complete_part(const fm_plan *plan, const unsigned char edge_on[], int n_agents,

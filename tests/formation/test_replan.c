@@ -365,6 +365,12 @@ static void complete_part(void) {
   SD_CHECK(st.edges == 4 && st.edges_latched == 4);
   SD_CHECK(fm_complete_part(plan, o.edge_on, 6, o.slot_of_agent, lt, nl - 1, (const double(*)[3])u.r, 0.05, &st) == 0);
   SD_CHECK(st.edges_latched == 3);
+  /* a latch on the other port of the planned face counts (port failover);
+   * one on the other face does not */
+  lt[0].port_a ^= 1;
+  SD_CHECK(fm_complete_part(plan, o.edge_on, 6, o.slot_of_agent, lt, nl, (const double(*)[3])u.r, 0.05, &st) == 1);
+  lt[0].port_a ^= 2;
+  SD_CHECK(fm_complete_part(plan, o.edge_on, 6, o.slot_of_agent, lt, nl, (const double(*)[3])u.r, 0.05, &st) == 0);
 }
 
 SD_TEST_MAIN(SD_CASE(spare_least_dv), SD_CASE(spare_slot_order), SD_CASE(ring_chain_of_five), SD_CASE(ring_two_out_largest_part),
