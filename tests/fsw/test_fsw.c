@@ -18,6 +18,7 @@
 #include "att.h"
 #include "ehs_geom.h"
 #include "fsw.h"
+#include "fsw_priv.h"
 #include "sd_test.h"
 #include "vec.h"
 #include "vehicle.h"
@@ -79,7 +80,7 @@ static void sensors(fsw_in *in, int64_t tick, const double pose[6], const ehs_ge
 
 static fsw_state *new_fsw(const fsw_params *p, const tsk_task *tasks, size_t n, const gd_role *role) {
   fsw_state *s = malloc(sizeof *s);
-  const fsw_plan plan = {tasks, n, role};
+  const fsw_plan plan = {.tasks = tasks, .n_tasks = n, .role = role};
   const int rc = fsw_init(s, p, &plan);
   if (rc != FSW_OK) {
     fprintf(stderr, "fsw_init: %s (%s)\n", fsw_strerror(rc), fsw_why(s));
@@ -730,7 +731,7 @@ static void bad_input(void) {
   const ehs_geom g = geom_of(&scn);
   const fsw_params p = {&scn, 1};
   fsw_state *s = malloc(sizeof *s);
-  const fsw_plan none = {NULL, 0, NULL};
+  const fsw_plan none = {.tasks = NULL};
   /* init */
   SD_CHECK(fsw_init(NULL, &p, &none) == FSW_EINVAL);
   SD_CHECK(fsw_init(s, NULL, &none) == FSW_EINVAL);
@@ -739,7 +740,7 @@ static void bad_input(void) {
   SD_CHECK(fsw_init(s, &p9, &none) == FSW_EAGENT && strstr(fsw_why(s), "fsw-one") != NULL);
   fsw_fini(s);
   tsk_task t = capture_task(1, 2, 2, 0.5); /* port 1: the cubesat has port 0 only */
-  fsw_plan plan = {&t, 1, NULL};
+  fsw_plan plan = {.tasks = &t, .n_tasks = 1};
   SD_CHECK(fsw_init(s, &p, &plan) == FSW_EPLAN && fsw_why(s)[0] != 0);
   fsw_fini(s);
   t = capture_task(0, 2, 2, 100.0); /* far beyond the coil's limit */
@@ -749,7 +750,7 @@ static void bad_input(void) {
   memset(&r, 0, sizeof r);
   r.id = 1;
   r.transit_s = 10; /* approach_dir (0, 0, 0): not a unit vector */
-  const fsw_plan bad_role = {NULL, 0, &r};
+  const fsw_plan bad_role = {.role = &r};
   SD_CHECK(fsw_init(s, &p, &bad_role) == FSW_EROLE && strstr(fsw_why(s), "formation role") != NULL);
   fsw_fini(s);
   /* step */
@@ -1173,8 +1174,41 @@ static void resume_latched_estimated(void) {
   scn_free(&scn);
 }
 
+/* A partner gone from the Link is an obstacle where it drifts: its last
+ * status propagated by the unforced CW solution (closed form, Clohessy-
+ * Wiltshire with x radial, y along-track: from rest at x0, x(t) = x0 (4 -
+ * 3 cos nt), y(t) = 6 x0 (sin nt - nt)), tips moved with the bus; none
+ * while it is in the Link or when never heard. */
+static void lost_partner_drifts(void) {
+  static fsw_state s;
+  memset(&s, 0, sizeof s);
+  s.dt_s = 0.1;
+  s.trp.pl.n_radps = 1.1e-3;
+  fsw_partner pt;
+  memset(&pt, 0, sizeof pt);
+  pt.last.tick = -1;
+  fsw_status_rec out;
+  SD_CHECK(fsw__partner_last_known(&s, &pt, 100, &out) == 0); /* never heard */
+  pt.last.tick = 40;
+  pt.last.t_ns = 4000000000LL;
+  pt.last.nav_ok = 1;
+  pt.last.r[0] = 20.0;
+  pt.last.q[0] = 1.0;
+  pt.last.tip[1][0] = 20.5;
+  pt.alive = 1;
+  SD_CHECK(fsw__partner_last_known(&s, &pt, 1041, &out) == 0); /* in the Link */
+  pt.alive = 0;
+  SD_CHECK(fsw__partner_last_known(&s, &pt, 1041, &out) == 1);
+  const double t = 100.0, nt = s.trp.pl.n_radps * t;
+  SD_CHECK(out.tick == 1040 && out.t_ns == 104000000000LL);
+  SD_CHECK(fabs(out.r[0] - 20.0 * (4.0 - 3.0 * cos(nt))) < 1e-9);
+  SD_CHECK(fabs(out.r[1] - 6.0 * 20.0 * (sin(nt) - nt)) < 1e-9);
+  SD_CHECK(fabs(out.tip[1][0] - out.r[0] - 0.5) < 1e-9 && fabs(out.tip[1][1] - out.r[1]) < 1e-9);
+  SD_CHECK(out.q[0] == 1.0 && out.nav_ok == 1);
+}
+
 SD_TEST_MAIN(SD_CASE(latched_hold), SD_CASE(reaction_feedforward), SD_CASE(formation_keeping),
              SD_CASE(keeping_dump), SD_CASE(wheel_saturation_near),
              SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input), SD_CASE(dropped_sample),
              SD_CASE(resume_latched), SD_CASE(resume_transit), SD_CASE(resume_capture),
-             SD_CASE(resume_latched_estimated))
+             SD_CASE(resume_latched_estimated), SD_CASE(lost_partner_drifts))
