@@ -43,6 +43,13 @@ fsw_mode fsw__mode_of_gd(int m);
  * executed (a transit planned, tasks appended), events out. */
 void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const nav_estimate *e,
                     fsw_out *out);
+/* The capture gate's view of a partner in estimated navigation, after its
+ * rel_none and relative sigmas from the relative filter: its attitude
+ * variance (summed over the axes) and each of its n_ports tips' arm from
+ * its broadcast r.  No broadcast (NULL: none, or the partner is gone), or
+ * one without a valid estimate (nav_ok 0): rel_none 1, the gate closed,
+ * whatever the relative filter says (its tips are not known). */
+void fsw__gate_partner(gd_partner *g, const fsw_status_rec *r, int n_ports);
 /* The whole formation's centre of mass (every agent's broadcast of tick
  * k - 1 and the own estimate) and whether the structure is complete.  0,
  * or -1 when an agent's broadcast is missing. */

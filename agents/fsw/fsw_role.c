@@ -241,6 +241,24 @@ static void resume_setup(fsw_state *s, const fsw_in *in, const nav_estimate *e, 
   fsw__event(out, FSW_EV_MODE_CHANGE, d);
 }
 
+/* Each tip's arm: the bus origin r to each of the first n tips [m] (at
+ * most GD_MAX_PORTS). */
+static void tip_arms(const double (*tip)[3], const double r[3], int n, double *arm_m) {
+  for (int q = 0; q < n && q < GD_MAX_PORTS; q++) {
+    const double d[3] = {tip[q][0] - r[0], tip[q][1] - r[1], tip[q][2] - r[2]};
+    arm_m[q] = vec_norm(d);
+  }
+}
+
+void fsw__gate_partner(gd_partner *g, const fsw_status_rec *r, int n_ports) {
+  if (r == NULL || !r->nav_ok) { /* an unseen partner: its tips are not known */
+    g->rel_none = 1;
+    return;
+  }
+  g->att_var_rad2 = r->P_att[0] + r->P_att[1] + r->P_att[2];
+  tip_arms(r->tip, r->r, n_ports, g->tip_arm_m);
+}
+
 void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const nav_estimate *e, fsw_out *out) {
   const scn_agent *me = &p->scn->agents[s->me];
   gd_meas *gm = &s->gm;
@@ -253,10 +271,7 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
   /* for the capture gate's tip-to-tip sigma: the attitude's variance and
    * each tip's arm (encoders); 0 in truth navigation */
   gm->att_var_rad2 = e->P_diag[6] + e->P_diag[7] + e->P_diag[8];
-  for (int q = 0; q < s->n_ports && q < GD_MAX_PORTS; q++) {
-    const double d[3] = {e->tip_L[q][0] - e->r_own[0], e->tip_L[q][1] - e->r_own[1], e->tip_L[q][2] - e->r_own[2]};
-    gm->tip_arm_m[q] = vec_norm(d);
-  }
+  tip_arms(e->tip_L, e->r_own, s->n_ports, gm->tip_arm_m);
   if (s->transit_on) {
     traj_ref tref;
     gm->transit_done = tr_ref(&s->tr, in->t_ns, &tref) == 0 && tref.done;
@@ -285,13 +300,7 @@ void fsw__role_step(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
      * (sigmas 0), else the partner's relative filter if it runs */
     if (s->np.mode != NAV_TRUTH)
       g->rel_none = !nav_rel_sigma(&s->ns, &s->np, g->id, g->rel_sigma_r_m, g->rel_sigma_v_mps);
-    if (r != NULL && s->np.mode != NAV_TRUTH) { /* its broadcast: attitude variance, tips' arms */
-      g->att_var_rad2 = r->P_att[0] + r->P_att[1] + r->P_att[2];
-      for (int q = 0; q < s->partners[i].n_ports && q < GD_MAX_PORTS; q++) {
-        const double d[3] = {r->tip[q][0] - r->r[0], r->tip[q][1] - r->r[1], r->tip[q][2] - r->r[2]};
-        g->tip_arm_m[q] = vec_norm(d);
-      }
-    }
+    if (s->np.mode != NAV_TRUTH) fsw__gate_partner(g, r, s->partners[i].n_ports);
   }
   if (s->role.keep) {
     double c[3], cd[3];

@@ -251,7 +251,8 @@ typedef struct gd_partner {
   int mode;                /* AgentStatus.mode (unknown codes: not at its slot) */
   int joined;              /* AgentStatus.joined */
   int rel_none;            /* nonzero: no relative estimate of this partner (its relative
-                              filter does not run): the capture gate is closed.  0 with
+                              filter does not run, or its broadcast is missing or has no
+                              valid estimate): the capture gate is closed.  0 with
                               zero sigmas: an exact one (truth navigation) */
   double rel_sigma_r_m[3]; /* [m] 1-sigma per LVLH axis of the partner's position relative
                               to this cubesat, >= 0 (read when rel_none is 0) */

@@ -18,6 +18,7 @@
 #include "att.h"
 #include "ehs_geom.h"
 #include "fsw.h"
+#include "fsw_priv.h" /* fsw__gate_partner */
 #include "sd_test.h"
 #include "vec.h"
 #include "vehicle.h"
@@ -1173,8 +1174,45 @@ static void resume_latched_estimated(void) {
   scn_free(&scn);
 }
 
+/* ---- the capture gate's view of a partner ---------------------------------- */
+
+/* Estimated navigation: a partner's attitude variance and tips' arms come
+ * from its broadcast; with no broadcast (missing, or the partner gone) or
+ * one without a valid estimate (nav_ok 0, its covariance zero) its tips are
+ * not known, so the gate has no relative estimate of it (rel_none 1, closed;
+ * guid.h), even while its relative filter still runs (rel_none 0 before). */
+static void gate_partner(void) {
+  fsw_status_rec r;
+  memset(&r, 0, sizeof r);
+  r.nav_ok = 1;
+  r.r[0] = 10.0;
+  r.P_att[0] = 1e-6;
+  r.P_att[1] = 2e-6;
+  r.P_att[2] = 4e-6;
+  r.tip[0][0] = 13.0; /* port 0: 3 m along x */
+  r.tip[1][0] = 10.0;
+  r.tip[1][1] = 4.0; /* port 1: 4 m along y */
+  r.tip[2][0] = 99.0; /* beyond n_ports: not read */
+  for (int c = 0; c < 3; c++) {
+    gd_partner g;
+    memset(&g, 0, sizeof g);
+    g.rel_none = 0; /* the relative filter runs */
+    r.nav_ok = c != 1;
+    fsw__gate_partner(&g, c == 2 ? NULL : &r, 2);
+    if (c == 0) {
+      SD_CHECK(g.rel_none == 0);
+      SD_CHECK_NEAR(g.att_var_rad2, 7e-6, 1e-18);
+      SD_CHECK_NEAR(g.tip_arm_m[0], 3.0, 1e-12);
+      SD_CHECK_NEAR(g.tip_arm_m[1], 4.0, 1e-12);
+      SD_CHECK(g.tip_arm_m[2] == 0.0);
+    } else {
+      SD_CHECK(g.rel_none == 1); /* stale / invalid, or missing: closed */
+    }
+  }
+}
+
 SD_TEST_MAIN(SD_CASE(latched_hold), SD_CASE(reaction_feedforward), SD_CASE(formation_keeping),
              SD_CASE(keeping_dump), SD_CASE(wheel_saturation_near),
              SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input), SD_CASE(dropped_sample),
              SD_CASE(resume_latched), SD_CASE(resume_transit), SD_CASE(resume_capture),
-             SD_CASE(resume_latched_estimated))
+             SD_CASE(resume_latched_estimated), SD_CASE(gate_partner))
