@@ -469,7 +469,10 @@ int ehs_ctrl_comp_step(ehs_ctrl_comp_state *s, const ehs_ctrl_comp_params *p,
     s->x_hold_m = x;
   }
   if (s->latched && isfinite(s->x_hold_target_m)) {
-    const double to_go = s->x_hold_target_m - s->x_hold_m, step = p->x_hold_rate_mps * dt;
+    /* the target within the boom's travel: beyond it (a dock's extend_m
+     * near the reach plus the standoff) the spring would push all the hold */
+    const double target = fmin(fmax(s->x_hold_target_m, ehs_x_folded(g)), ehs_reach(g));
+    const double to_go = target - s->x_hold_m, step = p->x_hold_rate_mps * dt;
     s->x_hold_m += fabs(to_go) <= step ? to_go : copysign(step, to_go);
   }
   const double f_x = s->latched ? -p->k_x_hold_Npm * (x - s->x_hold_m) - p->c_x_Nspm * xd

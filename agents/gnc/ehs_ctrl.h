@@ -228,7 +228,8 @@ typedef struct ehs_ctrl_comp_state {
   double x_hold_target_m;    /* [m] set by the caller: where the latched extension belongs (a
                                 formation edge: the meeting point's extension, so the edge
                                 gets its planned length whatever the buses' spacing was at
-                                the capture); NAN: stay at the latch's extension */
+                                the capture), clamped to the boom's travel [ehs_x_folded,
+                                ehs_reach]; NAN: stay at the latch's extension */
 } ehs_ctrl_comp_state;
 
 /* The defaults above for geometry g, the vehicle's limits and control rate. */

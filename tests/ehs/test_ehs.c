@@ -766,6 +766,23 @@ static void comp_hold_target(void) {
   st.x_hold_target_m = NAN; /* no target: the anchor stays where it is */
   SD_CHECK(ehs_ctrl_comp_step(&st, &p, &m, dt, &o) == 0);
   SD_CHECK(st.x_hold_m == x_t);
+  /* a target beyond the boom's travel (extend_m 5.0 plus the 0.07 m
+   * standoff > the 5.026 m reach; below folded): the anchor stops at the
+   * travel's end, where the spring is slack at that end */
+  const double ends[2] = {ehs_reach(&g), ehs_x_folded(&g)}, targets[2] = {5.07, 0.05};
+  for (int c = 0; c < 2; c++) {
+    const double x_c = c == 0 ? 5.0 : 0.25;
+    ehs_ctrl_comp_reset(&st);
+    st.latched = 1;
+    st.x_hold_target_m = targets[c];
+    const ehs_ctrl_meas mc = meas_at_x(&g, x_c, 0.0);
+    for (int k = 0; k < 200; k++) SD_CHECK(ehs_ctrl_comp_step(&st, &p, &mc, dt, &o) == 0);
+    printf("hold target %.3f m: anchor %.4f m (travel end %.4f m)\n", targets[c], st.x_hold_m, ends[c]);
+    SD_CHECK_NEAR(st.x_hold_m, ends[c], 1e-12);
+    const ehs_ctrl_meas me = meas_at_x(&g, ends[c], 0.0);
+    SD_CHECK(ehs_ctrl_comp_step(&st, &p, &me, dt, &o) == 0);
+    SD_CHECK_NEAR(ehs_fx_of_fy(&g, me.y, o.f_y_N), 0.0, 1e-9);
+  }
   p.x_hold_rate_mps = -0.001;
   SD_CHECK(ehs_ctrl_comp_params_validate(&p) != 0);
 }
