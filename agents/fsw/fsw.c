@@ -670,6 +670,8 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
       cp.band_max_m = fmin(cp.band_max_m, s->gp.station_tol_m / (2.0 * sqrt(3.0)));
     ctrl_out o;
     ctrl_step(&s->cs, &cp, &ref->pose, &m, s->dt_s, &o);
+    s->ctrl_m = m;
+    s->ctrl_band_max_m = cp.band_max_m;
     if (keep) memcpy(o.force_B, keep_f_B, sizeof o.force_B);
     if (keep)
       for (int i = 0; i < 3; i++) o.torque_B[i] += keep_t_B[i];

@@ -273,6 +273,9 @@ typedef struct fsw_state {
   nav_sample nav_in;
   ctrl_params cp;
   ctrl_state cs;
+  ctrl_meas ctrl_m;                      /* the bus controller's measurement of the last tick
+                                            (the own and the partners' parts; for tests) */
+  double ctrl_band_max_m;                /* [m] the band's cap it was given that tick */
   ehs_ctrl_params ep[FSW_MAX_PORTS][3];  /* per port, per J1 controller kind */
   ehs_ctrl_state es[FSW_MAX_PORTS][3];
   ehs_ctrl_comp_params cp_comp;

@@ -989,6 +989,67 @@ static void resume_latched(void) {
   scn_free(&scn);
 }
 
+/* The latched booms' hold anchor: restarted latched with both booms at
+ * extend_m (4.80 m), short of their meeting point (4.87 m, RESUME_X_MEET),
+ * each port's extension force is the hold spring's, F_x = -k_x (x - a)
+ * (ehs_ctrl.h: k_x_hold_Npm 1 N/m, at rest so no damping), with the anchor
+ * a taken at the latch's extension and carried toward the meeting point at
+ * x_hold_rate_mps 5 mm/s, 0.5 mm a tick at 10 Hz, then held there.  A
+ * scripted capture (an ehs-level task, no role: no meeting point) keeps
+ * its anchor at the latch's extension: the boom pushed 3 cm out after the
+ * latch is pulled back by k_x 3 cm. */
+static void resume_meeting_anchor(void) {
+  scn_scenario scn = parse(CHAIN);
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 2};
+  const gd_role role = role_of(&scn, 2);
+  fsw_state *s = new_fsw(&p, NULL, 0, &role);
+  static fsw_out out;
+  const double pose[6] = {10.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  const int dep[3] = {1, 0, 1}, lat[3] = {1, 0, 1};
+  const double k_x = 1.0, step = 0.005 * DT_S;
+  const int64_t K = 10000;
+  for (int64_t k = K; k < K + 200; k++) {
+    chain_link(s, &p, k, FSW_MODE_HOLD, FSW_MODE_HOLD, 1, 4);
+    fsw_in in;
+    chain_sensors(&in, k, pose, &g, dep, lat);
+    in.ehs_y_m[0] = in.ehs_y_m[2] = y_of_x(&g, RESUME_X); /* latched short of the meeting point */
+    SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+    SD_CHECK(out.status.mode == FSW_MODE_HOLD);
+    const double a = fmin(RESUME_X + step * (double)(k - K + 1), RESUME_X_MEET);
+    for (int q = 0; q <= 2; q += 2) {
+      SD_CHECK(out.cmd.ehs_braked[q] == 0);
+      const double f_x = ehs_fx_of_fy(&g, in.ehs_y_m[q], out.cmd.ehs_f_y_N[q]);
+      if (k == K || k == K + 1 || k == K + 199)
+        printf("tick %lld port %d: F_x %.6f N (expected %.6f)\n", (long long)(k - K), q, f_x, -k_x * (RESUME_X - a));
+      SD_CHECK_NEAR(f_x, -k_x * (RESUME_X - a), 1e-9);
+    }
+  }
+  del_fsw(s);
+  scn_free(&scn);
+  /* a scripted capture: the anchor stays at the latch's extension */
+  scn = parse(ONE);
+  const ehs_geom g1 = geom_of(&scn);
+  const fsw_params p1 = {&scn, 1};
+  const tsk_task cap = capture_task(0, 2, 2, 0.5);
+  s = new_fsw(&p1, &cap, 1, NULL);
+  const double at[6] = {0, 0, 0, 0, 0, 0};
+  for (int k = 0; k < 60; k++) {
+    fsw_in in;
+    const double x = k < 10 ? 1.0 : 1.03;
+    sensors(&in, k, at, &g1, x);
+    in.latched[0] = 1;
+    in.latch_peer[0] = 2;
+    in.latch_peer_port[0] = 2;
+    SD_CHECK(fsw_step(s, &p1, &in, &out) == FSW_OK);
+    if (k < 2) continue; /* the capture ends at the first tick; hold from then on */
+    SD_CHECK(out.status.mode == FSW_MODE_HOLD && out.cmd.ehs_braked[0] == 0);
+    SD_CHECK_NEAR(ehs_fx_of_fy(&g1, in.ehs_y_m[0], out.cmd.ehs_f_y_N[0]), -k_x * (x - 1.0), 1e-9);
+  }
+  del_fsw(s);
+  scn_free(&scn);
+}
+
 /* Restarted in transit: the first sample at 100 s, 14 m from the slot,
  * booms folded, nothing latched: a transit planned from where the bus is
  * (its reference there at the first tick) in what is left of the transit
@@ -1092,6 +1153,57 @@ static void chain_tip(const scn_scenario *scn, const ehs_geom *g, const fsw_in *
   for (int i = 0; i < 3; i++) tip_L[i] += pose[i];
 }
 
+/* CHAIN on estimated navigation (the caller frees it). */
+static scn_scenario chain_estimated(void) {
+  char *yaml = malloc(strlen(CHAIN) + 16);
+  strcpy(yaml, CHAIN);
+  char *nv = strstr(yaml, "navigation: truth");
+  memcpy(nv, "navigation: estimated", strlen("navigation: estimated"));
+  strcpy(nv + strlen("navigation: estimated"), strstr(CHAIN, "navigation: truth") + strlen("navigation: truth"));
+  scn_scenario scn = parse(yaml);
+  free(yaml);
+  return scn;
+}
+
+/* Agent 2's tick k of a latched restart at tick K on estimated navigation:
+ * the Link of k - 1 (partners 1 and 3 in hold, estimated, their latched
+ * tips where agent 2's are), then the sample: the star tracker, and a GNSS
+ * fix a second (0.5 m, 0.1 m/s of noise; the first one's vertical velocity
+ * 5 cm/s off), no truth. */
+static void chain_estimated_in(fsw_state *s, const fsw_params *p, const ehs_geom *g, int64_t k, int64_t K,
+                               const double pose[6], uint64_t *x, fsw_in *in) {
+  const int dep[3] = {1, 0, 1}, lat[3] = {1, 0, 1};
+  chain_sensors(in, k, pose, g, dep, lat);
+  fsw_peer_status st[2];
+  memset(st, 0, sizeof st);
+  for (int i = 0; i < 2; i++) {
+    st[i].agent = i == 0 ? 1 : 3;
+    st[i].tick = k - 1;
+    st[i].t_ns = (k - 1) * TICK_NS;
+    st[i].mode = FSW_MODE_HOLD;
+    for (int j = 0; j < 12; j++) st[i].P_diag[j] = j < 3 ? 1e-4 : j < 6 ? 1e-6 : 1e-10; /* held, estimated */
+    st[i].r_LVLH[0] = i == 0 ? 0.0 : 20.0;
+    st[i].q_LVLH_B[0] = 1.0;
+    st[i].latched_mask = i == 0 ? 1 : 4;
+    st[i].joined = 1;
+    chain_tip(p->scn, g, in, pose, i == 0 ? 2 : 0, st[i].tip_LVLH[i == 0 ? 0 : 2]);
+  }
+  const fsw_link link = {k - 1, 2, st};
+  SD_CHECK(fsw_take_link(s, p, &link) == 1);
+  in->gyro_valid = 1;
+  in->star_valid = 1;
+  memcpy(in->star_q_LVLH_B, in->q_LVLH_B, sizeof in->star_q_LVLH_B);
+  if (k % 10 == 0) {
+    in->gnss_valid = 1;
+    in->gnss_t_ns = in->t_ns;
+    for (int j = 0; j < 3; j++) {
+      in->gnss_r_LVLH[j] = pose[j] + 0.5 * noise(x);
+      in->gnss_v_LVLH[j] = 0.1 * noise(x) + (k == K && j == 2 ? -0.05 : 0.0);
+    }
+  }
+  memset(in->r_LVLH, 0, sizeof in->r_LVLH); /* no truth in estimated navigation */
+}
+
 /* Restarted while latched on estimated navigation: the filter starts at
  * the first GNSS fix (its velocity noisy by 5 cm/s) and the star tracker;
  * while the estimate's velocity sigma (3-d) is above the settling
@@ -1100,56 +1212,19 @@ static void chain_tip(const scn_scenario *scn, const ehs_geom *g, const fsw_in *
  * first fix's error into thrust at the limit against the latches); once it
  * is within, one event says so and the thrust comes back. */
 static void resume_latched_estimated(void) {
-  char *yaml = malloc(strlen(CHAIN) + 16);
-  strcpy(yaml, CHAIN);
-  char *nv = strstr(yaml, "navigation: truth");
-  memcpy(nv, "navigation: estimated", strlen("navigation: estimated"));
-  strcpy(nv + strlen("navigation: estimated"), strstr(CHAIN, "navigation: truth") + strlen("navigation: truth"));
-  scn_scenario scn = parse(yaml);
-  free(yaml);
+  scn_scenario scn = chain_estimated();
   const ehs_geom g = geom_of(&scn);
   const fsw_params p = {&scn, 2};
   const gd_role role = role_of(&scn, 2);
   fsw_state *s = new_fsw(&p, NULL, 0, &role);
   static fsw_out out;
   const double pose[6] = {10.01, 0.0, 0.0, 0.0, 0.0, 0.02};
-  const int dep[3] = {1, 0, 1}, lat[3] = {1, 0, 1};
   const int64_t K = 10000;
   uint64_t x = 11;
   int n_wait = 0, n_on = 0, thrust_after = 0;
   for (int64_t k = K; k < K + 300; k++) {
     fsw_in in;
-    chain_sensors(&in, k, pose, &g, dep, lat);
-    { /* the partners in hold, their latched tips where agent 2's are */
-      fsw_peer_status st[2];
-      memset(st, 0, sizeof st);
-      for (int i = 0; i < 2; i++) {
-        st[i].agent = i == 0 ? 1 : 3;
-        st[i].tick = k - 1;
-        st[i].t_ns = (k - 1) * TICK_NS;
-        st[i].mode = FSW_MODE_HOLD;
-        for (int j = 0; j < 12; j++) st[i].P_diag[j] = j < 3 ? 1e-4 : j < 6 ? 1e-6 : 1e-10; /* held, estimated */
-        st[i].r_LVLH[0] = i == 0 ? 0.0 : 20.0;
-        st[i].q_LVLH_B[0] = 1.0;
-        st[i].latched_mask = i == 0 ? 1 : 4;
-        st[i].joined = 1;
-        chain_tip(&scn, &g, &in, pose, i == 0 ? 2 : 0, st[i].tip_LVLH[i == 0 ? 0 : 2]);
-      }
-      const fsw_link link = {k - 1, 2, st};
-      SD_CHECK(fsw_take_link(s, &p, &link) == 1);
-    }
-    in.gyro_valid = 1;
-    in.star_valid = 1;
-    memcpy(in.star_q_LVLH_B, in.q_LVLH_B, sizeof in.star_q_LVLH_B);
-    if (k % 10 == 0) {
-      in.gnss_valid = 1;
-      in.gnss_t_ns = in.t_ns;
-      for (int j = 0; j < 3; j++) {
-        in.gnss_r_LVLH[j] = pose[j] + 0.5 * noise(&x);
-        in.gnss_v_LVLH[j] = 0.1 * noise(&x) + (k == K && j == 2 ? -0.05 : 0.0);
-      }
-    }
-    memset(in.r_LVLH, 0, sizeof in.r_LVLH); /* no truth in estimated navigation */
+    chain_estimated_in(s, &p, &g, k, K, pose, &x, &in);
     SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
     SD_CHECK(out.status.nav_valid == 1);
     SD_CHECK(out.status.mode == FSW_MODE_HOLD);
@@ -1170,6 +1245,61 @@ static void resume_latched_estimated(void) {
   }
   SD_CHECK(n_wait >= 1 && n_on == 1 && thrust_after);
   printf("resumed latched on estimated navigation: %d ticks without thrust\n", n_wait);
+  del_fsw(s);
+  scn_free(&scn);
+}
+
+/* The formation-relative estimate's two parts as the bus controller gets
+ * them (fsw.c; ctrl.h ctrl_meas), on the latched restart above with both
+ * dock partners (1 and 3) at their slots and their relative filters
+ * running (the latches' capture measurement): the own estimate, unbanded
+ * (sigmas 0), at 1 - w_rel = 0.2; the partners' part at w_rel = 0.8 with
+ * the mix's sigmas of the partners alone (formest.h, w = 0: the root sum
+ * of the two relative filters' sigmas over 2); the band capped at what the
+ * station's tolerance allows two neighbours (0.05 m / (2 sqrt 3) per
+ * axis).  And the capture gate's own attitude variance: the estimate's
+ * attitude block, P_diag[6..8] summed. */
+static void formation_parts(void) {
+  scn_scenario scn = chain_estimated();
+  const ehs_geom g = geom_of(&scn);
+  const fsw_params p = {&scn, 2};
+  const gd_role role = role_of(&scn, 2);
+  fsw_state *s = new_fsw(&p, NULL, 0, &role);
+  static fsw_out out;
+  const double pose[6] = {10.01, 0.0, 0.0, 0.0, 0.0, 0.02};
+  const int64_t K = 10000;
+  uint64_t x = 11;
+  int n_formed = 0;
+  const double cap = 0.05 / (2.0 * sqrt(3.0));
+  for (int64_t k = K; k < K + 300; k++) {
+    fsw_in in;
+    chain_estimated_in(s, &p, &g, k, K, pose, &x, &in);
+    SD_CHECK(fsw_step(s, &p, &in, &out) == FSW_OK);
+    const double *P = out.status.P_diag;
+    SD_CHECK(s->gm.att_var_rad2 == P[6] + P[7] + P[8]);
+    SD_CHECK(P[6] + P[7] + P[8] != P[3] + P[4] + P[5]);
+    double sr[2][3], sv[2][3];
+    const int rel = nav_rel_sigma(&s->ns, &s->np, 1, sr[0], sv[0]) && nav_rel_sigma(&s->ns, &s->np, 3, sr[1], sv[1]);
+    const ctrl_meas *m = &s->ctrl_m;
+    if (!rel || k == K) { /* the first tick: the guidance resumes after the estimate is made */
+      SD_CHECK(m->w_rel == 0.0);
+      continue;
+    }
+    n_formed++;
+    SD_CHECK_NEAR(m->w_rel, 0.8, 1e-15);
+    SD_CHECK_NEAR(s->ctrl_band_max_m, cap, 1e-15);
+    for (int i = 0; i < 3; i++) {
+      SD_CHECK(m->sigma_r_m[i] == 0.0 && m->sigma_v_mps[i] == 0.0); /* the own part unbanded */
+      SD_CHECK_NEAR(m->sigma_rel_r_m[i], 0.5 * sqrt(sr[0][i] * sr[0][i] + sr[1][i] * sr[1][i]), 1e-15);
+      SD_CHECK_NEAR(m->sigma_rel_v_mps[i], 0.5 * sqrt(sv[0][i] * sv[0][i] + sv[1][i] * sv[1][i]), 1e-15);
+      SD_CHECK(m->sigma_rel_r_m[i] > 0.0);
+    }
+    if (n_formed == 1)
+      printf("formed at tick %lld: band cap %.5f m, partners' sigma_r %.5f %.5f %.5f m\n", (long long)(k - K),
+             s->ctrl_band_max_m, m->sigma_rel_r_m[0], m->sigma_rel_r_m[1], m->sigma_rel_r_m[2]);
+  }
+  printf("%d ticks on the two-part measurement\n", n_formed);
+  SD_CHECK(n_formed >= 250);
   del_fsw(s);
   scn_free(&scn);
 }
@@ -1215,4 +1345,4 @@ SD_TEST_MAIN(SD_CASE(latched_hold), SD_CASE(reaction_feedforward), SD_CASE(forma
              SD_CASE(keeping_dump), SD_CASE(wheel_saturation_near),
              SD_CASE(determinism), SD_CASE(nav_events), SD_CASE(bad_input), SD_CASE(dropped_sample),
              SD_CASE(resume_latched), SD_CASE(resume_transit), SD_CASE(resume_capture),
-             SD_CASE(resume_latched_estimated), SD_CASE(gate_partner))
+             SD_CASE(resume_latched_estimated), SD_CASE(resume_meeting_anchor), SD_CASE(gate_partner), SD_CASE(formation_parts))

@@ -1146,7 +1146,8 @@ static void ctrl_band_truth_exact(void) {
  * that band) is still answered by the first, F = -kp (1 - w) X per axis
  * (the PD, integrator held: the band is on), where a band on the mix would
  * answer nothing; noise of the second part within its band, the first
- * exact at the reference, commands nothing. */
+ * exact at the reference, commands nothing, also where only the band's
+ * velocity part (2 T sigma_v) holds it (15 cm > 2 sigma_r = 10 cm). */
 static void ctrl_band_split(void) {
   double mass, I[3][3];
   bus_inertia(&mass, I);
@@ -1181,8 +1182,12 @@ static void ctrl_band_split(void) {
     for (int i = 0; i < 3; i++) SD_CHECK_NEAR(o2.force_B[i], o1.force_B[i], 1e-12);
   }
   const double X[3] = {0.04, -0.03, 0.02};
-  for (int c = 0; c < 3; c++) { /* (b) the common offset, (c) the second part's noise, (d) the
-                                   first part banded, the second not: the PD on w e_rel */
+  /* (e)'s offsets: beyond 2 sigma_r (10 cm), within 2 (sigma_r + T sigma_v)
+   * (18 cm): inside the band only through its velocity term */
+  const double Y[3] = {0.15, -0.15, 0.12};
+  for (int c = 0; c < 4; c++) { /* (b) the common offset, (c) the second part's noise, (d) the
+                                   first part banded, the second not: the PD on w e_rel, (e) the
+                                   second part's noise within the band's velocity term */
     ctrl_state st;
     ctrl_reset(&st);
     traj_ref ref;
@@ -1193,8 +1198,8 @@ static void ctrl_band_split(void) {
     m.q[0] = 1.0;
     m.w_rel = w;
     for (int i = 0; i < 3; i++) {
-      m.r[i] = c == 1 ? 0.0 : X[i];
-      m.r_rel[i] = c == 0 ? X[i] : 0.5 * X[i];
+      m.r[i] = c == 1 || c == 3 ? 0.0 : X[i];
+      m.r_rel[i] = c == 0 ? X[i] : c == 3 ? Y[i] : 0.5 * X[i];
       m.sigma_rel_r_m[i] = c == 2 ? 0.0 : 0.05; /* band 2 (5 cm + 40 s x 1 mm/s) = 18 cm > |X| */
       m.sigma_rel_v_mps[i] = c == 2 ? 0.0 : 0.001;
       m.sigma_r_m[i] = c == 2 ? 0.05 : 0.0;
@@ -1203,7 +1208,7 @@ static void ctrl_band_split(void) {
     ctrl_out o;
     ctrl_step(&st, &p, &ref, &m, 0.1, &o);
     for (int i = 0; i < 3; i++) {
-      const double F = c == 0 ? -p.pos.kp * (1.0 - w) * X[i] : c == 1 ? 0.0 : -p.pos.kp * w * 0.5 * X[i];
+      const double F = c == 0 ? -p.pos.kp * (1.0 - w) * X[i] : c == 1 || c == 3 ? 0.0 : -p.pos.kp * w * 0.5 * X[i];
       SD_CHECK_NEAR(o.force_B[i], F, 1e-12);
       SD_CHECK(st.pos[i].integral == 0.0);
     }

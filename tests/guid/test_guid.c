@@ -186,12 +186,34 @@ static void transit_action(void) {
 }
 
 /* The transit waits for the estimate's velocity: with sigma_v (3-d) above
- * transit_max_sigma_mps it stays IDLE; it starts at the first tick sigma_v
- * is within it, or transit_wait_max_s after t0 whatever sigma_v is, and
- * the wait comes off its time (the arrival stays t0 + transit_s). */
+ * transit_max_sigma_mps (default 1 cm/s) it stays IDLE; it starts at the
+ * first tick sigma_v is within it (equal included), or transit_wait_max_s
+ * (default 60 s) after t0 whatever sigma_v is, and the wait comes off its
+ * time (the arrival stays t0 + transit_s). */
 static void transit_waits_for_velocity(void) {
   gd_params p = test_params();
-  p.transit_max_sigma_mps = 0.01;
+  SD_CHECK(p.transit_max_sigma_mps == 0.01 && p.transit_wait_max_s == 60.0); /* the defaults */
+  { /* the defaults: never within, so it starts 60 s after t0; sigma_v exactly at the gate starts at once */
+    for (int at = 0; at <= 1; at++) {
+      gd_role r = base_role(3);
+      r.t0_ns = ns_of(5.0);
+      r.transit_s = 300.0;
+      drv d;
+      memset(&d, 0, sizeof d);
+      SD_CHECK(gd_init(&d.g, &p, &r) == 0);
+      /* at: one axis at the gate's figure (sqrt(0.01^2) = 0.01 to the
+       * last bit); else just above it */
+      d.m.P_v[0] = at ? 0.01 * 0.01 : 0.0101 * 0.0101;
+      double start_s = -1.0;
+      for (d.tick = 0; d.tick <= 1000 && start_s < 0.0;) {
+        const double t = (double)d.tick * TICK_NS * 1e-9;
+        SD_CHECK(drv_step(&d) == 0);
+        if (find_action(&d.o, GD_ACT_TRANSIT) != NULL) start_s = t;
+      }
+      printf("transit, sigma_v %s the default gate: started at %.1f s\n", at ? "at" : "above", start_s);
+      SD_CHECK_NEAR(start_s, at ? 5.0 : 65.0, 1e-9);
+    }
+  }
   p.transit_wait_max_s = 20.0;
   const double conv_s[2] = {7.0, 1e9}; /* sigma_v within the gate at 7 s; never */
   for (int c = 0; c < 2; c++) {
@@ -748,19 +770,24 @@ static void capture_gate(void) {
  * L sigma to the tips' relative position (own port 2, partner's port 1),
  * and the two attitudes' sigmas make the misalignment's, held to half the
  * 20 deg.  Closed: own arm 5 m at 1 mrad (3 x 5 mm = 15 mm > 7.5 mm); the
- * partner's 5 m at 1 mrad; no arms but 0.1 rad (3 x 0.1 rad = 17 deg > 10);
- * open: both arms at 0.2 mrad (3 sqrt(2) 1 mm = 4.2 mm). */
+ * partner's 5 m at 1 mrad; no arms but 0.1 rad (3 x 0.1 rad = 17 deg > 10),
+ * the own attitude's, or the partner's alone;
+ * open: both arms at 0.2 mrad (3 sqrt(2) 1 mm = 4.2 mm); no arms, both
+ * attitudes at sigma 8 deg / (3 sqrt 2): 3 sigma of the misalignment 8 deg,
+ * within half the default envelope's 20 deg. */
 static void capture_gate_tips(void) {
   const gd_params p = test_params();
-  for (int c = 0; c < 4; c++) {
+  SD_CHECK(p.capture_env_rad == 20.0 * M_PI / 180.0 && p.capture_k_sigma == 3.0 && p.capture_margin == 0.5);
+  const double s8 = 8.0 * M_PI / 180.0 / (3.0 * sqrt(2.0));
+  for (int c = 0; c < 6; c++) {
     drv d;
     child_at_station(&d, &p, 0);
     const gd_action ext = *find_action(&d.o, GD_ACT_EXTEND);
     set_rel(&d.m, 0.0, 0.0);
     gd_partner *pa = &d.m.partners[0];
     const double arm_o = c == 0 || c == 3 ? 5.0 : 0.0, arm_p = c == 1 || c == 3 ? 5.0 : 0.0;
-    const double sig_o = c == 0 ? 1e-3 : c == 2 ? 0.1 : c == 3 ? 2e-4 : 0.0;
-    const double sig_p = c == 1 ? 1e-3 : c == 3 ? 2e-4 : 0.0;
+    const double sig_o = c == 0 ? 1e-3 : c == 2 ? 0.1 : c == 3 ? 2e-4 : c == 5 ? s8 : 0.0;
+    const double sig_p = c == 1 ? 1e-3 : c == 3 ? 2e-4 : c == 4 ? 0.1 : c == 5 ? s8 : 0.0;
     d.m.tip_arm_m[2] = arm_o;
     d.m.tip_arm_m[0] = 9.0; /* another port's arm: not this dock's */
     d.m.att_var_rad2 = sig_o * sig_o;
@@ -770,7 +797,7 @@ static void capture_gate_tips(void) {
     report(&d.m, &ext, GD_TASK_DONE);
     SD_CHECK(drv_step(&d) == 0);
     const int open = find_action(&d.o, GD_ACT_CAPTURE) != NULL;
-    SD_CHECK(open == (c == 3));
+    SD_CHECK(open == (c == 3 || c == 5));
     if (c < 2) {
       SD_CHECK(has_gate_event(&d.o, 0, GD_GATE_OPEN, GD_GATE_CLOSED));
       SD_CHECK_NEAR(d.o.events[0].k_sigma_r_m, 3.0 * 5.0 * 1e-3, 1e-12);
