@@ -571,9 +571,9 @@ static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate
       if (s->partners[j].id == id) pt = &s->partners[j];
     if (pt == NULL || !pt->has_slot) continue;
     const fsw_status_rec *st = fsw__partner_status(pt, in->tick);
-    if (st == NULL || !at_slot(st->mode) || !nav_rel_state(&s->ns, &s->np, id, fp[n].rho_L, fp[n].rhod_L) ||
-        !nav_rel_sigma(&s->ns, &s->np, id, sr[n], sv[n]))
+    if (st == NULL || !at_slot(st->mode) || !nav_rel_state(&s->ns, &s->np, id, fp[n].rho_L, fp[n].rhod_L))
       continue;
+    (void)nav_rel_sigma(&s->ns, &s->np, id, sr[n], sv[n]); /* runs when the state does (nav.h) */
     memcpy(fp[n].slot_L, pt->slot_L, sizeof fp[n].slot_L);
     n++;
   }
@@ -587,6 +587,11 @@ static int formation_estimate(const fsw_state *s, const fsw_in *in, nav_estimate
   fe_mix(FSW_FORM_W_ABS, fp, n, e->r, e->v);
   return n;
 }
+
+/* The noise band's cap for a 3-d position tolerance tol [m]: two
+ * neighbours each within tol / (2 sqrt 3) per axis of their poses keep
+ * their separation within tol. */
+static double pair_band(double tol_m) { return tol_m / (2.0 * sqrt(3.0)); }
 
 /* Guidance and control of a tick with a valid estimate: the references,
  * the port modes, the joints and the bus. */
@@ -660,14 +665,14 @@ static void control(fsw_state *s, const fsw_params *p, const fsw_in *in, const n
     ctrl_params cp = s->cp;
     if (!s->transit_on && ref->cur_pose >= 0 && s->tasks.task[ref->cur_pose].kind == TSK_GOTO &&
         s->tasks.task[ref->cur_pose].tol_m > 0.0)
-      cp.band_max_m = s->tasks.task[ref->cur_pose].tol_m / (2.0 * sqrt(3.0));
+      cp.band_max_m = pair_band(s->tasks.task[ref->cur_pose].tol_m);
     /* A transit's end within the cameras' range: the approach that follows
      * asks its tolerance, and in a ring the neighbours sit at the edge of
      * the cameras' cones (30.4 deg of 30 from a folded boom), so a bus
      * wandering through a band sized by the absolute sigmas (~0.2 m) lost
      * sight of its partner for seconds (vision -> GNSS and back). */
     if ((s->transit_on && s->has_role && s->ns.tier != NAV_TIER_GNSS) || formed)
-      cp.band_max_m = fmin(cp.band_max_m, s->gp.station_tol_m / (2.0 * sqrt(3.0)));
+      cp.band_max_m = fmin(cp.band_max_m, pair_band(s->gp.station_tol_m));
     ctrl_out o;
     ctrl_step(&s->cs, &cp, &ref->pose, &m, s->dt_s, &o);
     s->ctrl_m = m;

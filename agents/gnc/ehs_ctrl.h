@@ -169,8 +169,10 @@ void ehs_ctrl_fini(ehs_ctrl_state *s);
  *       measured y),  |F_y| <= f_y_max_N  (clamped)
  *     a small preload toward the partner tip ahead of the boom plus damping
  *     on the extension rate; latched, no preload but a spring about the
- *     extension x_l of the first latched step:
- *       F_x = -k_x (x - x_l) - c_x xd
+ *     hold anchor x_a, taken at the extension of the first latched step and
+ *     then carried toward x_hold_target_m (a formation dock's meeting
+ *     point) at x_hold_rate_mps:
+ *       F_x = -k_x (x - x_a) - c_x xd
  *     (its force is not cancelled on the bus: it holds the edge's length
  *     against the buses' position loops, which hold it on their own
  *     estimates).  Without a magnet in

@@ -51,7 +51,8 @@ extern "C" {
   X(GD_EINVAL, -1, "invalid argument (null pointer)")                                              \
   X(GD_EPARAMS, -2, "params out of range (settle_s, tolerances, sigma factors and caps, "          \
                     "capture envelope and margin, approach_s, min_transit_s, max_retries, "        \
-                    "resume_*)")                                                                   \
+                    "resume_*, transit_max_sigma_mps, "                                            \
+                    "transit_wait_max_s)")                                                         \
   X(GD_ETIME, -3, "role times: t0_ns < 0, or undock_ns neither -1 nor >= t0_ns")                   \
   X(GD_ESLOT, -4, "role slot pose not finite")                                                     \
   X(GD_EDIR, -5, "role approach_dir not finite or not a unit vector")                              \
