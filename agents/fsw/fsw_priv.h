@@ -1,6 +1,6 @@
 /* fsw_priv.h — what the files of the flight software share (fsw.c the
  * tick, fsw_link.c the partners' statuses, fsw_role.c the formation role).
- * Not for use outside agents/fsw/. */
+ * Not for use outside agents/fsw/ (tests/fsw's unit tests aside). */
 #ifndef SD_FSW_PRIV_H
 #define SD_FSW_PRIV_H
 
