@@ -169,8 +169,10 @@ void ehs_ctrl_fini(ehs_ctrl_state *s);
  *       measured y),  |F_y| <= f_y_max_N  (clamped)
  *     a small preload toward the partner tip ahead of the boom plus damping
  *     on the extension rate; latched, no preload but a spring about the
- *     extension x_l of the first latched step:
- *       F_x = -k_x (x - x_l) - c_x xd
+ *     hold anchor x_a, taken at the extension of the first latched step and
+ *     then carried toward x_hold_target_m (a formation dock's meeting
+ *     point) at x_hold_rate_mps:
+ *       F_x = -k_x (x - x_a) - c_x xd
  *     (its force is not cancelled on the bus: it holds the edge's length
  *     against the buses' position loops, which hold it on their own
  *     estimates).  Without a magnet in
@@ -228,7 +230,8 @@ typedef struct ehs_ctrl_comp_state {
   double x_hold_target_m;    /* [m] set by the caller: where the latched extension belongs (a
                                 formation edge: the meeting point's extension, so the edge
                                 gets its planned length whatever the buses' spacing was at
-                                the capture); NAN: stay at the latch's extension */
+                                the capture), clamped to the boom's travel [ehs_x_folded,
+                                ehs_reach]; NAN: stay at the latch's extension */
 } ehs_ctrl_comp_state;
 
 /* The defaults above for geometry g, the vehicle's limits and control rate. */

@@ -52,7 +52,8 @@ extern "C" {
   X(GD_EINVAL, -1, "invalid argument (null pointer)")                                              \
   X(GD_EPARAMS, -2, "params out of range (settle_s, tolerances, sigma factors and caps, "          \
                     "capture envelope and margin, approach_s, min_transit_s, max_retries, "        \
-                    "resume_*)")                                                                   \
+                    "resume_*, transit_max_sigma_mps, "                                            \
+                    "transit_wait_max_s)")                                                         \
   X(GD_ETIME, -3, "role times: t0_ns < 0, or undock_ns neither -1 nor >= t0_ns")                   \
   X(GD_ESLOT, -4, "role slot pose not finite")                                                     \
   X(GD_EDIR, -5, "role approach_dir not finite or not a unit vector")                              \
@@ -272,7 +273,8 @@ typedef struct gd_partner {
   int mode;                /* AgentStatus.mode (unknown codes: not at its slot) */
   int joined;              /* AgentStatus.joined */
   int rel_none;            /* nonzero: no relative estimate of this partner (its relative
-                              filter does not run): the capture gate is closed.  0 with
+                              filter does not run, or its broadcast is missing or has no
+                              valid estimate): the capture gate is closed.  0 with
                               zero sigmas: an exact one (truth navigation) */
   double rel_sigma_r_m[3]; /* [m] 1-sigma per LVLH axis of the partner's position relative
                               to this cubesat, >= 0 (read when rel_none is 0) */
