@@ -58,7 +58,35 @@ find_package(CycloneDDS REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(octomap REQUIRED)
 find_library(MATH_LIB m)
+
+# What this build is made of, for the build-info module (idl/sd_build.h):
+# every binary's --version, the identity checked at the join, summary.json's
+# build block.  The git commit is read at every build (cmake/sd_git.cmake);
+# a packager building from a tarball without .git may give it with
+# -DSD_GIT_COMMIT=<hash>.
+set(SD_GIT_COMMIT "" CACHE STRING "The git commit of a source tree without .git (default: read from git)")
+set(_sd_compiler "${CMAKE_C_COMPILER_ID}-${CMAKE_C_COMPILER_VERSION}")
+if(NOT "${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}" STREQUAL _sd_compiler)
+  string(APPEND _sd_compiler "/${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}")
+endif()
+if("${BULLET_CFLAGS_OTHER}" MATCHES "BT_USE_DOUBLE_PRECISION")
+  set(_sd_bullet_precision double)
+else()
+  set(_sd_bullet_precision single)
+endif()
+set(SD_BUILD_DEFINITIONS
+  SD_BUILD_VERSION_STR="${PROJECT_VERSION}"
+  SD_BUILD_TYPE_STR="${CMAKE_BUILD_TYPE}"
+  SD_BUILD_COMPILER_STR="${_sd_compiler}"
+  SD_BUILD_CYCLONEDDS_STR="${CycloneDDS_VERSION}"
+  SD_BUILD_BULLET_STR="${BULLET_VERSION}"
+  SD_BUILD_BULLET_PRECISION_STR="${_sd_bullet_precision}"
+  SD_BUILD_EIGEN_STR="${Eigen3_VERSION}"
+  SD_BUILD_OCTOMAP_STR="${octomap_VERSION}"
+  SD_BUILD_LIBYAML_STR="${YAML_VERSION}")
 
 # All executables side by side: `swarmdock` finds its world and agents there.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -36,7 +36,7 @@ target_include_directories(sd_agent_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sd_agent_codec PUBLIC sd_fsw sd_idl)
 
 add_executable(swarmdock-agent main.c)
-target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_agent_codec sd_fsw)
+target_link_libraries(swarmdock-agent PRIVATE sd_dds sd_build sd_agent_codec sd_fsw)
 
 # The multi-stage motion planner (FMM over an OctoMap grid, then SLQ
 # unconstrained and constrained): C++ adapters behind gnc/planner.h.

@@ -30,6 +30,7 @@
 #include "acodec.h"
 #include "fsw.h"
 #include "scenario.h"
+#include "sd_build.h"
 #include "sd_dds.h"
 
 #define EXIT_OK 0
@@ -54,7 +55,7 @@ typedef struct agent {
 
 static void usage(FILE *f) {
   fprintf(f,
-          "usage: swarmdock-agent --id K [--domain D] [--tag T] [--help]\n"
+          "usage: swarmdock-agent --id K [--domain D] [--tag T] [--help] [--version]\n"
           "  The GNC of cubesat K: waits for the Scenario and its Plan on DDS domain D\n"
           "  (default 0, discovery tag T), answers every Sensors sample with a Command\n"
           "  and an AgentStatus, and exits when the world ends the run.\n"
@@ -315,6 +316,9 @@ static int parse_args(agent *a, int argc, char **argv, uint32_t *domain, const c
     char *end;
     if (!strcmp(argv[i], "--help")) {
       usage(stdout);
+      return EXIT_OK;
+    } else if (!strcmp(argv[i], "--version")) {
+      sd_build_print_version(stdout, "swarmdock-agent");
       return EXIT_OK;
     } else if (!strcmp(argv[i], "--id") && i + 1 < argc) {
       errno = 0;

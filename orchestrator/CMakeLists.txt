@@ -14,9 +14,10 @@ add_library(sd_orch STATIC
   progress.c
   record.c
   report.c
-  rundir.c)
+  rundir.c
+  sha256.c)
 target_include_directories(sd_orch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sd_orch PUBLIC sd_idl sd_scenario sd_formation sd_orbit sd_math PRIVATE sd_sensors PkgConfig::YAML m)
+target_link_libraries(sd_orch PUBLIC sd_idl sd_build sd_scenario sd_formation sd_orbit sd_math PRIVATE sd_sensors PkgConfig::YAML m)
 
 add_executable(swarmdock main.c campaign_cmd.c)
 target_link_libraries(swarmdock PRIVATE sd_orch sd_dds)

@@ -1,6 +1,8 @@
 /* diff.c — where two runs part (diff.h). */
 #include "diff.h"
 
+#include "sd_build.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <inttypes.h>
@@ -658,19 +660,52 @@ static void report_scenario(FILE *out, const char *dir_a, const char *dir_b, con
   free(yb);
 }
 
+/* A string value of a JSON object's key, its quotes taken off ("?" none). */
+static const char *json_field(const char *obj, const char *key, char *out, size_t n) {
+  if (json_top(obj, key, out, n)) {
+    snprintf(out, n, "?");
+  } else if (out[0] == '"') {
+    const size_t l = strlen(out);
+    memmove(out, out + 1, l);
+    if (l >= 2 && out[l - 2] == '"') out[l - 2] = '\0';
+  }
+  return out;
+}
+
+/* Whether both runs share a build: their build blocks' identities
+ * (summary.json build.id, sd_build.h); when not, the facts that differ;
+ * then the hosts (a build gives the same digests on any host). */
 static void report_build(FILE *out, const char *sum_a, const char *sum_b) {
-  char ba[2048], bb[2048];
+  char ba[4096], bb[4096];
   const int ha = sum_a && !json_top(sum_a, "build", ba, sizeof ba);
   const int hb = sum_b && !json_top(sum_b, "build", bb, sizeof bb);
   if (!ha || !hb) {
     fprintf(out, "build:    not recorded (%s): cannot tell whether both runs share a build\n",
             !ha && !hb ? "no build block in either summary.json" : !ha ? "none in A's summary.json"
                                                                        : "none in B's summary.json");
-  } else if (!strcmp(ba, bb)) {
-    fprintf(out, "build:    the same %s\n", ba);
-  } else {
-    fprintf(out, "build:    DIFFERENT: A %s\n          B %s\n", ba, bb);
+    return;
   }
+  char ia[SD_BUILD_ID_LEN + 8], ib[SD_BUILD_ID_LEN + 8], va[128], vb[128], vc[128], vd[128];
+  json_field(ba, "id", ia, sizeof ia);
+  json_field(bb, "id", ib, sizeof ib);
+  if (!strcmp(ia, ib)) {
+    fprintf(out, "build:    the same: %s %s, commit %.12s, modified %s", json_field(ba, "version", va, sizeof va),
+            json_field(ba, "build_type", vb, sizeof vb), json_field(ba, "commit", vc, sizeof vc),
+            json_field(ba, "modified", vd, sizeof vd));
+  } else {
+    fprintf(out, "build:    DIFFERENT:");
+    int any = 0;
+    for (int k = 0; k < SD_BUILD_N_KEYS; k++) {
+      const char *key = sd_build_key_name((sd_build_key)k);
+      json_field(ba, key, va, sizeof va);
+      json_field(bb, key, vb, sizeof vb);
+      if (strcmp(va, vb)) fprintf(out, "%s %s %s vs %s", any++ ? "," : "", key, va, vb);
+    }
+    if (!any) fprintf(out, " identities %s vs %s", ia, ib);
+  }
+  fprintf(out, "; host %s", json_field(ba, "host", va, sizeof va));
+  if (strcmp(va, json_field(bb, "host", vb, sizeof vb))) fprintf(out, " vs %s", vb);
+  fprintf(out, "\n");
 }
 
 static const char *part_what(diff_part p) {

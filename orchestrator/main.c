@@ -25,6 +25,7 @@
 #include "report.h"
 #include "rundir.h"
 #include "scenario.h"
+#include "sd_build.h"
 #include "sd_dds.h"
 #include "procs.h"
 
@@ -46,7 +47,7 @@ static void usage(FILE *f) {
           "       swarmdock check SCENARIO.yaml\n"
           "       swarmdock campaign CAMPAIGN.yaml [--out DIR] [--jobs J] [--force] [--quiet]\n"
           "       swarmdock diff RUN_A RUN_B [--top N]\n"
-          "       swarmdock --help\n"
+          "       swarmdock --help | --version\n"
           "\n"
           "run    runs the scenario: spawns swarmdock-world and one swarmdock-agent per\n"
           "       cubesat (found beside this executable, else on PATH) on DDS domain D\n"
@@ -407,6 +408,7 @@ static int finish(run *R) {
     .completed = v.completed,
     .wall_time_s = sdd_now_s() - R->t_start_s,
     .startup_s = R->t_first_s > 0 ? R->t_first_s - R->t_start_s : 0.0,
+    .scenario_yaml = R->yaml,
   };
   int code = v.exit_code;
   char path[PATH_MAX];
@@ -541,6 +543,10 @@ int main(int argc, char **argv) {
   if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
     usage(argc < 2 ? stderr : stdout);
     return argc < 2 ? REPORT_EXIT_USAGE : REPORT_EXIT_OK;
+  }
+  if (!strcmp(argv[1], "--version")) {
+    sd_build_print_version(stdout, "swarmdock");
+    return REPORT_EXIT_OK;
   }
   options o;
   if (!strcmp(argv[1], "run") || !strcmp(argv[1], "check")) {

@@ -11,6 +11,8 @@
 
 #include "att.h"
 #include "ofault.h"
+#include "sd_build.h"
+#include "sha256.h"
 
 int report_final_errors(const scn_scenario *s, const recorder *r, int32_t agent, double *pos_m,
                         double *att_rad) {
@@ -89,6 +91,54 @@ static void jstr(FILE *f, const char *s) {
       fputc(c, f);
   }
   fputc('"', f);
+}
+
+/* The CPU model of this host (/proc/cpuinfo's first "model name"), "" when
+ * it has none. */
+static void cpu_model(char *out, size_t len) {
+  out[0] = '\0';
+  FILE *f = fopen("/proc/cpuinfo", "r");
+  if (!f) return;
+  char line[512];
+  while (fgets(line, sizeof line, f)) {
+    char *colon = strchr(line, ':');
+    if (strncmp(line, "model name", 10) || !colon) continue;
+    colon++;
+    while (*colon == ' ' || *colon == '\t') colon++;
+    colon[strcspn(colon, "\n")] = '\0';
+    snprintf(out, len, "%s", colon);
+    break;
+  }
+  fclose(f);
+}
+
+/* summary.json's build block: the orchestrator's build (every process of
+ * the run has it: the world refuses another at the join), the host it ran
+ * on and the resolved scenario's SHA-256. */
+static void write_build(FILE *f, const report_run *run) {
+  char id[SD_BUILD_ID_LEN], host[256] = "", cpu[256], hex[SHA256_HEX_LEN] = "";
+  fprintf(f, ",\n  \"build\": {\"id\": ");
+  jstr(f, sd_build_id(id));
+  for (int k = 0; k < SD_BUILD_N_KEYS; k++) {
+    fprintf(f, ", \"%s\": ", sd_build_key_name((sd_build_key)k));
+    jstr(f, sd_build_value((sd_build_key)k));
+  }
+  if (gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+  host[sizeof host - 1] = '\0';
+  cpu_model(cpu, sizeof cpu);
+  const long cores = sysconf(_SC_NPROCESSORS_ONLN);
+  fprintf(f, ",\n            \"host\": ");
+  jstr(f, host);
+  fprintf(f, ", \"cpu\": ");
+  jstr(f, cpu);
+  fprintf(f, ", \"cores\": %ld, \"scenario_sha256\": ", cores > 0 ? cores : 0);
+  if (run->scenario_yaml) {
+    sha256_hex(run->scenario_yaml, strlen(run->scenario_yaml), hex);
+    jstr(f, hex);
+  } else {
+    fprintf(f, "null");
+  }
+  fputc('}', f);
 }
 
 /* An agent_lost of agent id while it was not out by a process fault. */
@@ -350,7 +400,7 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
   const double sim_s = last ? (double)last->t_ns * 1e-9 : 0.0;
   const long long ticks = last ? (long long)last->tick : 0;
   const double loop_s = last ? last->loop_wall_s : 0.0;
-  fprintf(f, "{\n  \"schema\": 2,\n  \"scenario\": ");
+  fprintf(f, "{\n  \"schema\": 3,\n  \"scenario\": ");
   jstr(f, s->name);
   fprintf(f, ",\n  \"seed\": %llu,\n  \"completed\": %s,\n  \"reason\": ", (unsigned long long)s->seed,
           run->completed ? "true" : "false");
@@ -375,6 +425,7 @@ int report_summary(const char *dir, const scn_scenario *s, const recorder *r, co
   fprintf(f, ",\n  \"tick_overhead_us\": ");
   jnum(f, ticks && last ? (loop_s - last->physics_wall_s) / (double)ticks * 1e6 : 0.0);
   fprintf(f, ",\n  \"telemetry_gaps\": %zu", rec_telemetry_gaps(r, s));
+  write_build(f, run);
   fprintf(f, ",\n  \"agents\": [");
   for (size_t i = 0; i < s->n_agents; i++) {
     const scn_agent *a = &s->agents[i];

@@ -57,6 +57,7 @@ typedef struct report_run {
   int completed;           /* success criteria held */
   double wall_time_s;      /* the whole run */
   double startup_s;        /* start until tick 0 */
+  const char *scenario_yaml; /* the resolved scenario as written to scenario.yaml (NULL: not hashed) */
 } report_run;
 
 /* Final errors of `agent` against its last goto target (else its initial

@@ -39,4 +39,4 @@ target_link_libraries(sd_world_proc PUBLIC sd_world sd_scenario sd_magnet sd_sen
 
 # The process: DDS to and from the modules (main.c), through one codec.
 add_executable(swarmdock-world main.c wcodec.c)
-target_link_libraries(swarmdock-world PRIVATE sd_dds sd_world_proc)
+target_link_libraries(swarmdock-world PRIVATE sd_dds sd_build sd_world_proc)

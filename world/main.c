@@ -39,6 +39,7 @@
 #include "roster.h"
 #include "sample.h"
 #include "scenario.h"
+#include "sd_build.h"
 #include "sd_dds.h"
 #include "wev.h"
 #include "wfault.h"
@@ -95,7 +96,7 @@ static void warn(const char *line) { fprintf(stderr, "swarmdock-world: %s\n", li
 
 static void usage(FILE *f) {
   fprintf(f,
-          "usage: swarmdock-world [--domain D] [--tag T] [--realtime] [--help]\n"
+          "usage: swarmdock-world [--domain D] [--tag T] [--realtime] [--help] [--version]\n"
           "  Owns truth: waits for the Scenario on DDS domain D (default 0, discovery\n"
           "  tag T), steps the multibody world in lockstep with the agents (or paced\n"
           "  to the wall clock with --realtime) and publishes Sensors, Truth and Event.\n"
@@ -599,6 +600,9 @@ int main(int argc, char **argv) {
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--help")) {
       usage(stdout);
+      return EXIT_OK;
+    } else if (!strcmp(argv[i], "--version")) {
+      sd_build_print_version(stdout, "swarmdock-world");
       return EXIT_OK;
     } else if (!strcmp(argv[i], "--domain") && i + 1 < argc) {
       char *end;

@@ -329,9 +329,12 @@ static void gaps(void) {
 static void build_and_scenario(void) {
   char a[300], b[300], c[300], d[300], text[8192];
   run_spec sa = BASE, sb = BASE, sc = BASE, sd = BASE;
-  sa.build = "{\"commit\": \"abc1234\", \"compiler\": \"gcc 12.2.0\"}";
-  sb.build = "{\"commit\":\"abc1234\",\"compiler\":\"gcc 12.2.0\"}";
-  sc.build = "{\"commit\": \"fff0000\", \"compiler\": \"gcc 12.2.0\"}";
+  sa.build = "{\"id\": \"version=0.1.0 commit=abc1234\", \"version\": \"0.1.0\", \"commit\": \"abc1234\", "
+             "\"modified\": \"no\", \"build_type\": \"Release\", \"host\": \"h1\"}";
+  sb.build = "{\"id\":\"version=0.1.0 commit=abc1234\",\"version\":\"0.1.0\",\"commit\":\"abc1234\","
+             "\"modified\":\"no\",\"build_type\":\"Release\",\"host\":\"h2\"}";
+  sc.build = "{\"id\": \"version=0.1.0 commit=fff0000\", \"version\": \"0.1.0\", \"commit\": \"fff0000\", "
+             "\"modified\": \"no\", \"build_type\": \"Release\", \"host\": \"h1\"}";
   sc.seed = 2;
   sd.faults = "faults:\n  - {t: 1, kind: kill, agent: 1}";
   make_run("a", &sa, a, sizeof a);
@@ -339,9 +342,9 @@ static void build_and_scenario(void) {
   make_run("c", &sc, c, sizeof c);
   make_run("d", &sd, d, sizeof d);
   SD_CHECK(report(a, b, text, sizeof text) == 0);
-  SD_CHECK(strstr(text, "build:    the same {\"commit\":\"abc1234\",\"compiler\":\"gcc 12.2.0\"}") != NULL);
+  SD_CHECK(strstr(text, "build:    the same: 0.1.0 Release, commit abc1234, modified no; host h1 vs h2\n") != NULL);
   SD_CHECK(report(a, c, text, sizeof text) == 0); /* the truth is the same: only the notes differ */
-  SD_CHECK(strstr(text, "build:    DIFFERENT") != NULL);
+  SD_CHECK(strstr(text, "build:    DIFFERENT: commit abc1234 vs fff0000; host h1\n") != NULL);
   SD_CHECK(strstr(text, "seed 1, B \"synthetic\" seed 2") != NULL);
   SD_CHECK(strstr(text, "scenario.yaml differs in: seed (1 vs 2)") != NULL);
   SD_CHECK(report(a, d, text, sizeof text) == 0);

@@ -605,7 +605,7 @@ static void verdict_out_for_good(void) {
 
 /* faults[]: one entry per injected fault by (tick, index), its name, kind,
  * agent, port and target from its scenario entry and events, cleared_t_s
- * null while never cleared; out_s per agent; schema 2. */
+ * null while never cleared; out_s per agent; schema 3. */
 static void summary_faults(void) {
   recorder r = {0};
   scn_scenario s;
@@ -615,7 +615,7 @@ static void summary_faults(void) {
   SD_CHECK(t != NULL);
   if (!t) return;
   SD_CHECK(json_valid(t));
-  SD_CHECK(strstr(t, "\"schema\": 2,") != NULL);
+  SD_CHECK(strstr(t, "\"schema\": 3,") != NULL);
   const char *f = strstr(t, "\"faults\": [");
   SD_CHECK(f != NULL);
   static const char *const want[] = {
