@@ -90,6 +90,18 @@ set(SD_BUILD_DEFINITIONS
 
 # All executables side by side: `swarmdock` finds its world and agents there.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# The shipped scenarios and campaigns are found from the executable, at
+# SD_SHARE_REL beside its bin/ (orchestrator/share.h): in an installation
+# P/share/swarmdock, in the build tree build/share/swarmdock, whose folders
+# link to the sources'.
+include(GNUInstallDirs)
+file(RELATIVE_PATH SD_SHARE_REL /p/${CMAKE_INSTALL_BINDIR} /p/${CMAKE_INSTALL_DATADIR}/swarmdock)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/swarmdock)
+foreach(_d scenarios campaigns)
+  if(NOT EXISTS ${CMAKE_BINARY_DIR}/share/swarmdock/${_d})
+    file(CREATE_LINK ${CMAKE_SOURCE_DIR}/orchestrator/${_d} ${CMAKE_BINARY_DIR}/share/swarmdock/${_d} SYMBOLIC)
+  endif()
+endforeach()
 
 enable_testing()
 
@@ -100,3 +112,61 @@ add_subdirectory(world)
 add_subdirectory(agents)
 add_subdirectory(orchestrator)
 add_subdirectory(tests)
+
+# ---- installation (docs/install.md) ----------------------------------------
+# cmake --install build [--prefix P]: the three binaries side by side in
+# P/bin (swarmdock finds the others beside itself), the shipped scenarios and
+# campaigns in P/share/swarmdock/, the docs in P/share/doc/swarmdock/, the
+# man pages made from each binary's --help.
+include(GNUInstallDirs)
+install(TARGETS swarmdock swarmdock-world swarmdock-agent RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY orchestrator/scenarios orchestrator/campaigns DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmdock
+        FILES_MATCHING PATTERN "*.yaml")
+install(FILES README.md CHANGELOG.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md")
+set(_man ${CMAKE_BINARY_DIR}/man)
+set(_mans "")
+foreach(_p swarmdock swarmdock-world swarmdock-agent)
+  set(_others swarmdock swarmdock-world swarmdock-agent)
+  list(REMOVE_ITEM _others ${_p})
+  if(_p STREQUAL swarmdock)
+    set(_sum "run, check, compare and campaign swarmdock scenarios (the orchestrator)")
+  elseif(_p STREQUAL swarmdock-world)
+    set(_sum "the swarmdock world process: owns truth, steps the physics in lockstep")
+  else()
+    set(_sum "the flight software of one swarmdock cubesat")
+  endif()
+  add_custom_command(OUTPUT ${_man}/${_p}.1
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_man}
+    COMMAND ${CMAKE_COMMAND} -D PROG=$<TARGET_FILE:${_p}> -D NAME=${_p} -D "SUMMARY=${_sum}"
+            -D "SEE_ALSO=${_others}" -D OUT=${_man}/${_p}.1
+            -P ${CMAKE_SOURCE_DIR}/cmake/sd_man.cmake
+    DEPENDS ${_p} ${CMAKE_SOURCE_DIR}/cmake/sd_man.cmake
+    COMMENT "Man page ${_p}.1 from ${_p} --help"
+    VERBATIM)
+  list(APPEND _mans ${_man}/${_p}.1)
+endforeach()
+add_custom_target(man ALL DEPENDS ${_mans})
+install(FILES ${_mans} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
+
+# ---- the Debian package (deploy/package.sh) ------------------------------------
+# cpack -G DEB in the build directory: swarmdock_<version>_amd64.deb, what
+# `cmake --install` installs under /usr, its library dependencies declared
+# from the binaries (dpkg-shlibdeps: libddsc0, Bullet's, OctoMap's, libyaml,
+# libstdc++), none bundled.
+set(CPACK_PACKAGE_NAME swarmdock)
+set(CPACK_PACKAGE_VENDOR swarmdock)
+set(CPACK_PACKAGE_CONTACT "swarmdock maintainers <swarmdock@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "distributed simulator of CubeSat swarms that dock with extensible hook systems")
+set(CPACK_PACKAGE_DESCRIPTION "Every cubesat is its own process; a world process integrates the multibody system in
+Bullet; an orchestrator runs a scenario, records it and reports.  The processes talk over Cyclone DDS in
+lockstep: the same scenario, seed and build give the same result bit for bit.")
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+# the figures of every run (plots/*.png) are drawn by gnuplot, a program, not a library
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "gnuplot-nox | gnuplot")
+include(CPack)

@@ -257,6 +257,7 @@ static int loop(agent *a) {
       swarm_Command hello;
       swarm_AgentStatus st;
       acodec_hello(a->id, &hello, &st);
+      sd_build_id(hello.build, sizeof hello.build); /* the world refuses another build */
       dds_write(a->wr_status, &st);
       dds_write(a->wr_cmd, &hello);
     }

@@ -18,10 +18,13 @@ build=${BUILD_DIR:-$top/build}
 #   libyaml-dev                        scenario files
 #   gnuplot-nox                        plots/*.png of every run
 #   jq                                 the multi-process tests read summary.json
+#   dpkg-dev                           the Debian package (deploy/package.sh): dpkg-shlibdeps
+#                                      declares its library dependencies
+#   man-db                             the test of the installed man pages (man -l)
 #   clang libclang-rt-dev              the fuzz targets (deploy/fuzz.sh): clang and its
 #                                      libFuzzer, ASan and UBSan runtimes (libclang_rt.*)
 packages=(build-essential cmake pkg-config cyclonedds-dev cyclonedds-tools libbullet-dev
-          libeigen3-dev liboctomap-dev libyaml-dev gnuplot-nox jq clang libclang-rt-dev)
+          libeigen3-dev liboctomap-dev libyaml-dev gnuplot-nox jq dpkg-dev man-db clang libclang-rt-dev)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -41,13 +41,13 @@ const char *sd_build_value(sd_build_key k) {
   return "";
 }
 
-char *sd_build_id(char out[SD_BUILD_ID_LEN]) {
+char *sd_build_id(char *out, size_t len) {
   size_t o = 0;
-  out[0] = '\0';
-  for (int k = 0; k < SD_BUILD_N_KEYS; k++) {
-    const int w = snprintf(out + o, SD_BUILD_ID_LEN - o, "%s%s=%s", k ? " " : "", key_names[k],
+  if (len) out[0] = '\0';
+  for (int k = 0; k < SD_BUILD_N_KEYS && len; k++) {
+    const int w = snprintf(out + o, len - o, "%s%s=%s", k ? " " : "", key_names[k],
                            sd_build_value((sd_build_key)k));
-    if (w < 0 || (size_t)w >= SD_BUILD_ID_LEN - o) break; /* cut: still this build's constant text */
+    if (w < 0 || (size_t)w >= len - o) break; /* cut: still this build's constant text */
     o += (size_t)w;
   }
   return out;
@@ -72,7 +72,7 @@ static const char *find(const char *id, const char *key, size_t *len) {
 
 int sd_build_same(const char *other, char *why, size_t why_len) {
   char mine[SD_BUILD_ID_LEN];
-  sd_build_id(mine);
+  sd_build_id(mine, sizeof mine);
   if (why_len) why[0] = '\0';
   if (other && !strcmp(other, mine)) return 1;
   if (!other || !*other) {

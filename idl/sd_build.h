@@ -39,13 +39,13 @@ const char *sd_build_key_name(sd_build_key k);
 /* This build's value of k; "" out of range. */
 const char *sd_build_value(sd_build_key k);
 
-/* Room for a build identity: every key=value, space-separated.  The wire's
- * bound (Command.build, idl/swarm.idl) is BUILD_ID_LEN - 1 characters. */
-#define SD_BUILD_ID_LEN 320
+/* Room for a build identity: every key=value, space-separated; the wire's
+ * bound (Command.build, idl/swarm.idl, string<255>). */
+#define SD_BUILD_ID_LEN 256
 /* This build's identity into out, "version=0.1.0 commit=... libyaml=0.2.5":
  * two processes are of one build exactly when their identities are equal.
  * Returns out. */
-char *sd_build_id(char out[SD_BUILD_ID_LEN]);
+char *sd_build_id(char *out, size_t len);
 
 /* Whether `other` (an identity as sd_build_id writes it) is this build: 1
  * same, 0 not.  When not, `why` gets what differs, "commit 6b5aaf3c1d2e vs

@@ -15,8 +15,10 @@ add_library(sd_orch STATIC
   record.c
   report.c
   rundir.c
-  sha256.c)
+  sha256.c
+  share.c)
 target_include_directories(sd_orch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+set_source_files_properties(share.c PROPERTIES COMPILE_DEFINITIONS SHARE_REL_DIR="${SD_SHARE_REL}")
 target_link_libraries(sd_orch PUBLIC sd_idl sd_build sd_scenario sd_formation sd_orbit sd_math PRIVATE sd_sensors PkgConfig::YAML m)
 
 add_executable(swarmdock main.c campaign_cmd.c)

@@ -16,6 +16,7 @@
 #include "campaign.h"
 #include "rundir.h"
 #include "report.h"
+#include "share.h"
 
 void campaign_usage(FILE *f) {
   fprintf(f,
@@ -46,6 +47,7 @@ static void on_signal(int sig) {
 
 typedef struct camp_opts {
   const char *file, *out;
+  char path[PATH_MAX]; /* the campaign file `file` names (share.h) */
   unsigned jobs;
   uint32_t domain;
   int force, quiet, no_plots, check;
@@ -102,6 +104,13 @@ static int parse_opts(int argc, char **argv, camp_opts *o) {
     fprintf(stderr, "swarmdock: CAMPAIGN.yaml: required (see swarmdock campaign --help)\n");
     return -1;
   }
+  char err[SHARE_ERR_LEN];
+  const share_params sp = {.kind = "campaigns", .what = "campaign"};
+  if (share_resolve(&sp, o->file, o->path, sizeof o->path, err) != SHARE_OK) {
+    fprintf(stderr, "%s\n", err[0] ? err : "swarmdock: CAMPAIGN.yaml: path too long");
+    return -1;
+  }
+  o->file = o->path;
   if (!o->jobs) {
     const long n = sysconf(_SC_NPROCESSORS_ONLN);
     o->jobs = n > 0 ? (unsigned)(n > 256 ? 256 : n) : 1;

@@ -27,12 +27,14 @@
 #include "scenario.h"
 #include "sd_build.h"
 #include "sd_dds.h"
+#include "share.h"
 #include "procs.h"
 
 /* ---- the command line -------------------------------------------------- */
 
 typedef struct options {
   const char *scenario;
+  char scenario_path[PATH_MAX]; /* the file `scenario` names (share.h) */
   const char *out;
   int force, no_spawn, realtime, quiet, no_plots;
   int have_seed;
@@ -42,10 +44,10 @@ typedef struct options {
 
 static void usage(FILE *f) {
   fprintf(f,
-          "usage: swarmdock run SCENARIO.yaml [--out DIR] [--force] [--seed S] [--domain D]\n"
+          "usage: swarmdock run SCENARIO[.yaml] [--out DIR] [--force] [--seed S] [--domain D]\n"
           "                     [--no-spawn] [--realtime] [--quiet] [--no-plots]\n"
-          "       swarmdock check SCENARIO.yaml\n"
-          "       swarmdock campaign CAMPAIGN.yaml [--out DIR] [--jobs J] [--force] [--quiet]\n"
+          "       swarmdock check SCENARIO[.yaml]\n"
+          "       swarmdock campaign CAMPAIGN[.yaml] [--out DIR] [--jobs J] [--force] [--quiet]\n"
           "       swarmdock diff RUN_A RUN_B [--top N]\n"
           "       swarmdock --help | --version\n"
           "\n"
@@ -57,12 +59,17 @@ static void usage(FILE *f) {
           "       numeric suffix when taken; an existing non-empty --out needs --force).\n"
           "       --no-plots: telemetry and summary only, no figures (benches: gnuplot\n"
           "       over 54 agents takes seconds).\n"
+          "       SCENARIO: a file, or the name of a shipped scenario (hexagon-assembly,\n"
+          "       dock-pair, ...: share/swarmdock/scenarios/ of the installation) when no\n"
+          "       such file is in the current directory; the same for CAMPAIGN.\n"
           "check  validates the scenario and prints it resolved (defaults filled in).\n"
           "campaign  runs a Monte Carlo campaign of runs (swarmdock campaign --help).\n"
           "diff   compares two run directories: the first tick whose state_digests\n"
           "       differ in telemetry/truth.csv, the bodies and the N (default 10)\n"
           "       largest differing quantities there, whether build and scenario\n"
           "       agree; exit 0 identical, 1 they differ (or one is shorter), 2 bad input.\n"
+          "\n"
+          "--version  this build: version, git commit, schema, build type, libraries.\n"
           "\n"
           "exit:  0 success criteria held, 1 ran but criteria failed (or interrupted),\n"
           "       2 invalid input (one line FILE:LINE: KEY: what was expected),\n"
@@ -123,6 +130,14 @@ static int parse_options(int argc, char **argv, options *o) {
     fprintf(stderr, "swarmdock: SCENARIO.yaml: required (see --help)\n");
     return -1;
   }
+  /* a bare name that is no file here: a shipped scenario of that name */
+  char err[SHARE_ERR_LEN];
+  const share_params sp = {.kind = "scenarios", .what = "scenario"};
+  if (share_resolve(&sp, o->scenario, o->scenario_path, sizeof o->scenario_path, err) != SHARE_OK) {
+    fprintf(stderr, "%s\n", err[0] ? err : "swarmdock: SCENARIO.yaml: path too long");
+    return -1;
+  }
+  o->scenario = o->scenario_path;
   return 0;
 }
 
@@ -213,7 +228,9 @@ static int publish_setup(run *R) {
   dds_entity_t wr_scn = sdd_writer(&R->dds, SDD_SCENARIO);
   dds_entity_t wr_plan = sdd_writer(&R->dds, SDD_PLAN);
   if (wr_scn < 0 || wr_plan < 0) return -1;
-  swarm_Scenario m = {.version = swarm_SCHEMA_VERSION, .name = (char *)s->name, .seed = s->seed, .yaml = R->yaml};
+  char build[SD_BUILD_ID_LEN];
+  swarm_Scenario m = {.version = swarm_SCHEMA_VERSION, .name = (char *)s->name, .seed = s->seed, .yaml = R->yaml,
+                      .build = sd_build_id(build, sizeof build)};
   if (dds_write(wr_scn, &m) < 0) return -1;
   swarm_Task *tasks = calloc(s->n_tasks ? s->n_tasks : 1, sizeof *tasks);
   if (!tasks) return -1;
@@ -295,6 +312,8 @@ static int take(run *R, int live) {
       if (!si[i].valid_data) continue;
       const swarm_Event *e = buf[i];
       if (rec_add_event(&R->rec, e) != 0 && live) R->failed = 1;
+      /* a process of another build: the run is refused, said whatever --quiet */
+      if (!strcmp(e->kind, "build_refused")) fprintf(stderr, "%sswarmdock: %s\n", R->pp.tty ? "\n" : "", e->detail);
       if (!live) continue;
       progress_event(&R->pg, &R->pp, e);
       fprintf(R->log, "event t=%.3f tick=%lld %s agent=%d %s\n", (double)e->t_ns * 1e-9, (long long)e->tick,

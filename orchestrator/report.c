@@ -118,7 +118,7 @@ static void cpu_model(char *out, size_t len) {
 static void write_build(FILE *f, const report_run *run) {
   char id[SD_BUILD_ID_LEN], host[256] = "", cpu[256], hex[SHA256_HEX_LEN] = "";
   fprintf(f, ",\n  \"build\": {\"id\": ");
-  jstr(f, sd_build_id(id));
+  jstr(f, sd_build_id(id, sizeof id));
   for (int k = 0; k < SD_BUILD_N_KEYS; k++) {
     fprintf(f, ", \"%s\": ", sd_build_key_name((sd_build_key)k));
     jstr(f, sd_build_value((sd_build_key)k));

@@ -69,6 +69,9 @@ typedef struct world {
   wev_sink sink;                   /* the modules' events onto the Event topic */
   int64_t tick;
   int realtime;
+  char scn_build[SD_BUILD_ID_LEN]; /* the orchestrator's build identity (Scenario.build) */
+  char refused[384];               /* a process of another build: what and who, "" none */
+  int32_t refused_agent;           /* its agent id, 0 the orchestrator */
   /* [s] wall time: the stepping loop, and (beside the physics, pl.wall_s)
    * Sensors (sampling and writes), waiting for and taking Commands, Truth */
   double loop_wall_s, wall_sensors_s, wall_collect_s, wall_truth_s;
@@ -118,6 +121,7 @@ static int receive_scenario(world *w, double timeout_s) {
       const swarm_Scenario *m = buf[0];
       if (si.valid_data && m->version == swarm_SCHEMA_VERSION) {
         char err[SCN_ERR_LEN];
+        snprintf(w->scn_build, sizeof w->scn_build, "%s", m->build ? m->build : "");
         if (scn_parse(&w->scn, m->yaml, strlen(m->yaml), "Scenario", err) != SCN_OK) {
           fprintf(stderr, "swarmdock-world: %s\n", err);
           ret = -2;
@@ -203,8 +207,20 @@ static int start(world *w) {
 
 /* ---- commands and statuses -------------------------------------------- */
 
+/* One build per run (determinism assumes it): a process of another build
+ * than the world's, the orchestrator (0) or an agent's hello, is refused:
+ * the first one is kept in w->refused. */
+static void check_build(world *w, int32_t agent, const char *build) {
+  char why[160];
+  if (w->refused[0] || sd_build_same(build, why, sizeof why)) return;
+  char who[32] = "the orchestrator";
+  if (agent) snprintf(who, sizeof who, "agent %d", agent);
+  snprintf(w->refused, sizeof w->refused, "%s is of another build than the world (%s): one build per run", who, why);
+  w->refused_agent = agent;
+}
+
 /* Every pending Command sample into the roster (newest per agent, deaths,
- * strangers). */
+ * strangers); a hello of another build is refused (check_build) instead. */
 static void take_commands(world *w) {
   enum { MAXS = 64 };
   void *buf[MAXS] = {NULL};
@@ -221,6 +237,10 @@ static void take_commands(world *w) {
       in.tick = c->tick;
       in.writer = si[i].publication_handle;
       in.now_s = sdd_now_s();
+      if (in.valid && c->tick == -1) {
+        check_build(w, c->agent, c->build);
+        if (w->refused[0]) continue;
+      }
       if (in.valid) wcodec_command(c, &in.cmd, &in.tasks_done);
       roster_command(&w->ro, &w->b.roster, &in, &w->sink);
     }
@@ -305,6 +325,7 @@ static int hold_restarts(world *w) {
   for (;;) {
     take_commands(w);
     take_statuses(w);
+    if (w->refused[0]) return -3;
     const size_t i = roster_awaited_hello(&w->ro, &w->b.roster);
     if (i >= w->ro.n) return 0;
     if (sdd_stop) return -1;
@@ -437,9 +458,11 @@ static double cpu_s(void) {
 static int wait_for_agents(world *w) {
   double t0 = sdd_now_s();
   const double timeout = w->scn.timeouts.startup_s;
+  check_build(w, 0, w->scn_build);
   for (;;) {
     take_commands(w);
     take_statuses(w);
+    if (w->refused[0]) return -3;
     if (roster_join(&w->ro, &w->b.roster)) break;
     if (sdd_stop) return -1;
     if (sdd_now_s() - t0 > timeout) {
@@ -563,7 +586,7 @@ static int run(world *w, const char **reason) {
     }
   }
   w->loop_wall_s = sdd_now_s() - t_loop0;
-  if (r == -2) { /* an agent not back from a process fault within startup_s */
+  if (r == -2 || r == -3) { /* an agent not back from a process fault within startup_s, or refused */
     *reason = "startup failed";
     return -1;
   }
@@ -658,6 +681,10 @@ int main(int argc, char **argv) {
       reason = "interrupted";
       code = EXIT_OK;
     }
+  }
+  if (w.refused[0]) { /* one line, here and as an event for the orchestrator */
+    fprintf(stderr, "swarmdock-world: refused: %s\n", w.refused);
+    if (w.b.phys) wev_emitf(&w.sink, WEV_BUILD_REFUSED, w.refused_agent, "%s", w.refused);
   }
   if (w.b.phys) {
     /* The end: agents stop, the recorder gets every sample before we go. */

@@ -31,6 +31,7 @@ typedef enum wev_kind {
   WEV_RUN_END,           /* the run ended (agent 0) */
   WEV_FAULT_INJECTED,    /* a scheduled fault starts (wfault.h) */
   WEV_FAULT_CLEARED,     /* ... ends */
+  WEV_BUILD_REFUSED,     /* a process of another build than the world's (the run ends) */
   WEV_N_KINDS
 } wev_kind;
 

@@ -7,3 +7,11 @@ target_include_directories(test_build PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(test_build PRIVATE SD_TEST_PROJECT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(test_build PRIVATE sd_orch sd_build)
 sd_register_cases(test_build pkg TIMEOUT 30)
+
+# The shell cases: each its own DDS domain (80, 81), one at a time with
+# each other (both install from this build directory).
+set(_env "BIN=${CMAKE_BINARY_DIR}/bin;BUILD=${CMAKE_BINARY_DIR};SRC=${CMAKE_SOURCE_DIR}")
+add_test(NAME pkg.install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh)
+set_tests_properties(pkg.install PROPERTIES TIMEOUT 180 ENVIRONMENT "${_env};DOMAIN=80" RESOURCE_LOCK sd_install)
+add_test(NAME pkg.deb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deb.sh)
+set_tests_properties(pkg.deb PROPERTIES TIMEOUT 300 ENVIRONMENT "${_env};DOMAIN=81" RESOURCE_LOCK sd_install)

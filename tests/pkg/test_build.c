@@ -1,14 +1,18 @@
-/* test_build — the build identity (idl/sd_build.h) and the SHA-256 of the
- * run's provenance (orchestrator/sha256.h).
+/* test_build — the build identity (idl/sd_build.h), the SHA-256 of the
+ * run's provenance (orchestrator/sha256.h) and the shipped scenarios found
+ * by name (orchestrator/share.h).
  *
  * The SHA-256 cases are the FIPS 180-4 examples (NIST's "abc", the
  * two-block 448- and 896-bit messages, a million 'a') and messages at the
  * padding's edges (55, 56 and 64 bytes) as Python's hashlib hashes them. */
 #include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "sd_build.h"
 #include "sd_test.h"
 #include "sha256.h"
+#include "share.h"
 #include "swarm.h"
 
 static int hash_is(const char *msg, size_t len, const char *want) {
@@ -46,7 +50,7 @@ static void sha256_padding_edges(void) {
  * empty or with a space, the schema the IDL's and the version CMake's. */
 static void identity_has_every_fact(void) {
   char id[SD_BUILD_ID_LEN], want[64];
-  sd_build_id(id);
+  sd_build_id(id, sizeof id);
   const char *p = id;
   for (int k = 0; k < SD_BUILD_N_KEYS; k++) {
     const char *key = sd_build_key_name((sd_build_key)k), *v = sd_build_value((sd_build_key)k);
@@ -63,7 +67,8 @@ static void identity_has_every_fact(void) {
   SD_CHECK(!strcmp(sd_build_value(SD_BUILD_SCHEMA), want));
   SD_CHECK(!strcmp(sd_build_value(SD_BUILD_VERSION), SD_TEST_PROJECT_VERSION));
   /* the wire carries it whole (Command.build, string<255>) */
-  SD_CHECK(strlen(id) < 256);
+  SD_CHECK(strlen(id) < SD_BUILD_ID_LEN - 1); /* not cut */
+  SD_CHECK(SD_BUILD_ID_LEN == sizeof ((swarm_Command *)0)->build);
   const char *m = sd_build_value(SD_BUILD_MODIFIED);
   SD_CHECK(!strcmp(m, "no") || !strcmp(m, "yes") || !strcmp(m, "unknown"));
   SD_CHECK(!strcmp(m, "yes") ? strlen(sd_build_value(SD_BUILD_DIFF)) == 12 : !strcmp(sd_build_value(SD_BUILD_DIFF), "-"));
@@ -72,7 +77,7 @@ static void identity_has_every_fact(void) {
 /* Another build is told apart, with the facts that differ named. */
 static void another_build_is_named(void) {
   char id[SD_BUILD_ID_LEN], other[SD_BUILD_ID_LEN + 64], why[1024];
-  sd_build_id(id);
+  sd_build_id(id, sizeof id);
   SD_CHECK(sd_build_same(id, why, sizeof why) == 1 && why[0] == '\0');
   /* a different commit and modified flag: both named, this build's value first */
   snprintf(other, sizeof other, "version=%s commit=1f2e3d4c5b6a7980 modified=weird", sd_build_value(SD_BUILD_VERSION));
@@ -91,5 +96,45 @@ static void another_build_is_named(void) {
   SD_CHECK(sd_build_same(other, why, sizeof why) == 0 && strstr(why, "libyaml") != NULL);
 }
 
+static void touch(const char *path) {
+  FILE *f = fopen(path, "w");
+  SD_CHECK(f != NULL);
+  if (f) fclose(f);
+}
+
+/* A bare name: NAME, NAME.yaml here, then DIR/KIND/NAME(.yaml); a path is
+ * itself; a name found nowhere: the one line with the folder and its names. */
+static void shipped_by_name(void) {
+  char dir[] = "/tmp/sd-share-XXXXXX", path[512], out[1024], err[SHARE_ERR_LEN], cwd[512];
+  SD_CHECK(mkdtemp(dir) != NULL && getcwd(cwd, sizeof cwd) != NULL);
+  snprintf(path, sizeof path, "%s/scenarios", dir);
+  SD_CHECK(mkdir(path, 0700) == 0);
+  snprintf(path, sizeof path, "%s/scenarios/b-pair.yaml", dir);
+  touch(path);
+  snprintf(path, sizeof path, "%s/scenarios/a-ring.yaml", dir);
+  touch(path);
+  snprintf(path, sizeof path, "%s/here", dir);
+  SD_CHECK(mkdir(path, 0700) == 0 && chdir(path) == 0);
+  const share_params p = {.dir = dir, .kind = "scenarios", .what = "scenario"};
+  char want[600];
+  snprintf(want, sizeof want, "%s/scenarios/a-ring.yaml", dir);
+  SD_CHECK(share_resolve(&p, "a-ring", out, sizeof out, err) == SHARE_OK && !strcmp(out, want));
+  SD_CHECK(share_resolve(&p, "a-ring.yaml", out, sizeof out, err) == SHARE_OK && !strcmp(out, want));
+  touch("a-ring.yaml"); /* a file here comes first */
+  SD_CHECK(share_resolve(&p, "a-ring", out, sizeof out, err) == SHARE_OK && !strcmp(out, "a-ring.yaml"));
+  SD_CHECK(share_resolve(&p, "x/a-ring", out, sizeof out, err) == SHARE_OK && !strcmp(out, "x/a-ring"));
+  SD_CHECK(share_resolve(&p, "ring", out, sizeof out, err) == SHARE_ENOTFOUND);
+  snprintf(want, sizeof want,
+           "swarmdock: ring: no such file, nor a shipped scenario of that name in %s/scenarios (a-ring, b-pair)", dir);
+  SD_CHECK(!strcmp(err, want));
+  if (strcmp(err, want)) fprintf(stderr, "got  %s\nwant %s\n", err, want);
+  SD_CHECK(share_resolve(&p, "", out, sizeof out, err) == SHARE_EINVAL);
+  SD_CHECK(share_resolve(&p, "a-ring", out, 4, err) == SHARE_ETOOLONG);
+  remove("a-ring.yaml");
+  SD_CHECK(chdir(cwd) == 0);
+  snprintf(path, sizeof path, "rm -rf '%s'", dir);
+  SD_CHECK(system(path) == 0);
+}
+
 SD_TEST_MAIN(SD_CASE(sha256_fips_examples), SD_CASE(sha256_padding_edges), SD_CASE(identity_has_every_fact),
-             SD_CASE(another_build_is_named))
+             SD_CASE(another_build_is_named), SD_CASE(shipped_by_name))

@@ -2,7 +2,7 @@
 # Each test gets its own DDS domain (and spawned runs their own discovery
 # tag), so parallel ctest runs never see each other.
 add_executable(test_agent test_agent.c)
-target_link_libraries(test_agent PRIVATE sd_dds m)
+target_link_libraries(test_agent PRIVATE sd_dds sd_build m)
 
 find_program(JQ jq REQUIRED)
 # The cases are system.sh's case_* functions: `system.sh --list` names them

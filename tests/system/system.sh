@@ -317,6 +317,30 @@ case_formation_refused() {
   echo "$out" | grep -q "the formation has 6 slots but the scenario has 5 agents" || fail "count line: $out"
 }
 
+# One build per run: an agent whose hello is of another build (test_agent
+# says hello as its own build of version 9.9.9) is refused at the join:
+# exit 3 (startup failed), one line naming it and what differs, from the
+# orchestrator and the world, and a build_refused event; nobody joined.
+case_build_refused() {
+  local f v line code
+  f=$(scenario mixed 2 40)
+  v=$("$SD" --version | head -1 | cut -d' ' -f2)
+  "$SD" run "$f" --no-spawn --out "$WORK/r" --domain "$DOMAIN" --quiet > /dev/null 2> "$WORK/err.txt" &
+  ORCH=$!
+  start_processes 1 "test:2:--build-version 9.9.9"
+  wait "$ORCH"; code=$?
+  [ "$code" -eq 3 ] || fail "orchestrator exited $code, expected 3"
+  wait "$WORLD"; code=$?
+  [ "$code" -eq 3 ] || fail "world exited $code, expected 3"
+  line="agent 2 is of another build than the world (version $v vs 9.9.9): one build per run"
+  grep -qxF "swarmdock: $line" "$WORK/err.txt" || fail "orchestrator's line: $(cat "$WORK/err.txt")"
+  grep -qxF "swarmdock-world: refused: $line" "$WORK/world.log" || fail "world's line: $(cat "$WORK/world.log")"
+  [ "$(count_events build_refused "$WORK/r" 2)" -eq 1 ] || fail "no build_refused event of agent 2"
+  [ "$(summary .reason "$WORK/r")" = "startup failed" ] || fail "reason $(summary .reason "$WORK/r")"
+  [ "$(count_events agent_joined "$WORK/r")" -eq 0 ] || fail "an agent joined"
+  echo "refused: $line"
+}
+
 case_malformed() {
   printf 'name: bad\nseed: 1\nduration_s: 10\nagents:\n  - {id: 1, pose: [0, 0, 0, 0, 0]}\n' > "$WORK/bad.yaml"
   local out; out=$("$SD" run "$WORK/bad.yaml" --out "$WORK/r" --domain "$DOMAIN" 2>&1 >/dev/null)

@@ -4,16 +4,18 @@
  * the world waits for both), and can misbehave on purpose.
  *
  *   test_agent --id K [--domain D] [--tag T] [--sleep-ms M] [--nan-at-tick N]
- *              [--big-at-tick N]
+ *              [--big-at-tick N] [--build-version V]
  * --sleep-ms     wall-clock pause before each answer (paces a lockstep run)
  * --nan-at-tick  answers tick N with a NaN force (must be rejected)
  * --big-at-tick  answers tick N with a torque 20x the limit (must be rejected)
+ * --build-version  says hello as its own build but of version V (must be refused)
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "sd_build.h"
 #include "sd_dds.h"
 
 int main(int argc, char **argv) {
@@ -21,6 +23,7 @@ int main(int argc, char **argv) {
   unsigned domain = 0;
   const char *tag = "";
   long sleep_ms = 0, nan_at = -1, big_at = -1;
+  const char *build_version = NULL;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!strcmp(argv[i], "--id")) id = (int32_t)atol(argv[i + 1]);
     else if (!strcmp(argv[i], "--domain")) domain = (unsigned)atol(argv[i + 1]);
@@ -28,6 +31,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(argv[i], "--sleep-ms")) sleep_ms = atol(argv[i + 1]);
     else if (!strcmp(argv[i], "--nan-at-tick")) nan_at = atol(argv[i + 1]);
     else if (!strcmp(argv[i], "--big-at-tick")) big_at = atol(argv[i + 1]);
+    else if (!strcmp(argv[i], "--build-version")) build_version = argv[i + 1];
     else {
       fprintf(stderr, "test_agent: unknown option %s\n", argv[i]);
       return 2;
@@ -54,6 +58,14 @@ int main(int argc, char **argv) {
   while (!done) {
     if (last < 0) {
       swarm_Command hello = {.agent = id, .tick = -1};
+      sd_build_id(hello.build, sizeof hello.build);
+      if (build_version) { /* "version=X rest" -> "version=V rest" */
+        char rest[sizeof hello.build];
+        const char *sp = strchr(hello.build, ' ');
+        snprintf(rest, sizeof rest, "%s", sp ? sp : "");
+        if (snprintf(hello.build, sizeof hello.build, "version=%s%s", build_version, rest) >= (int)sizeof hello.build)
+          fprintf(stderr, "test_agent: --build-version: the identity was cut\n");
+      }
       swarm_AgentStatus hs = {.agent = id, .tick = -1, .task_index = -1, .q_est_LVLH_B = {1.0, 0.0, 0.0, 0.0}};
       dds_write(wr_st, &hs);
       dds_write(wr, &hello);
