@@ -52,16 +52,16 @@ refuses them at the join.  This page's build:
 ${_ver_t}.fi
 .SH FILES
 .TP
-.I share/swarmdock/scenarios/ , share/swarmdock/campaigns/
-the shipped scenarios and campaigns, beside the installation's
-.IR bin/ ;
-.B swarmdock run NAME
-finds NAME.yaml there when the current directory has no such file.
+.I share/swarmdock/scenarios/, share/swarmdock/campaigns/
+the shipped scenarios and campaigns, beside the installation's \\fIbin/\\fR:
+\\fBswarmdock run NAME\\fR finds NAME.yaml there when the current directory
+has no file NAME or NAME.yaml.
 .TP
 .I share/doc/swarmdock/docs/
-the reference, beside the installation's
-.IR bin/ : architecture.md (processes, tick protocol, command line),
-scenario.md (every scenario key), outputs.md (the run directory), campaign.md.
+the reference, beside the installation's \\fIbin/\\fR: install.md (the
+installation, the package, versioning), architecture.md (processes, tick
+protocol, builds, command line), scenario.md (every scenario key),
+outputs.md (the run directory), campaign.md.
 .SH SEE ALSO
 ${_see}
 ")

@@ -321,6 +321,7 @@ case_formation_refused() {
 # says hello as its own build of version 9.9.9) is refused at the join:
 # exit 3 (startup failed), one line naming it and what differs, from the
 # orchestrator and the world, and a build_refused event; nobody joined.
+# Then the orchestrator refused by a world of another commit.
 case_build_refused() {
   local f v line code
   f=$(scenario mixed 2 40)
@@ -338,6 +339,24 @@ case_build_refused() {
   [ "$(count_events build_refused "$WORK/r" 2)" -eq 1 ] || fail "no build_refused event of agent 2"
   [ "$(summary .reason "$WORK/r")" = "startup failed" ] || fail "reason $(summary .reason "$WORK/r")"
   [ "$(count_events agent_joined "$WORK/r")" -eq 0 ] || fail "an agent joined"
+  echo "refused: $line"
+  # a world of another build (a copy of ours with another commit in its
+  # identity) refuses the orchestrator before any agent is awaited
+  local commit fake
+  commit=$("$SD" --version | awk '$1 == "commit" { print $2 }')
+  [[ $commit =~ ^[0-9a-f]{40}$ ]] || { echo "no git commit in this build: the orchestrator's refusal not tried"; return 0; }
+  fake=$(echo "$commit" | tr '0-9a-f' '1-9a-f0')
+  LC_ALL=C sed "s/$commit/$fake/" "$BIN/swarmdock-world" > "$WORK/world-other" && chmod +x "$WORK/world-other"
+  "$WORK/world-other" --version | grep -q "^commit  *$fake\$" || fail "the world's copy is not of commit $fake"
+  "$SD" run "$f" --no-spawn --out "$WORK/r2" --domain "$DOMAIN" --quiet > /dev/null 2> "$WORK/err2.txt" &
+  ORCH=$!
+  "$WORK/world-other" --domain "$DOMAIN" 2> "$WORK/world2.log" &
+  WORLD=$!; PIDS+=("$WORLD")
+  wait "$ORCH"; code=$?
+  [ "$code" -eq 3 ] || fail "orchestrator exited $code with a world of another build, expected 3"
+  line="the orchestrator is of another build than the world (commit ${fake:0:12} vs ${commit:0:12}): one build per run"
+  grep -qxF "swarmdock: $line" "$WORK/err2.txt" || fail "orchestrator's line: $(cat "$WORK/err2.txt")"
+  [ "$(count_events build_refused "$WORK/r2" 0)" -eq 1 ] || fail "no build_refused event of the orchestrator"
   echo "refused: $line"
 }
 
