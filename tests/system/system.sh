@@ -48,6 +48,15 @@ case_one_agent() {
   # one Truth row per tick and agent, nothing lost or duplicated
   local rows; rows=$(($(wc -l < "$WORK/r/telemetry/truth.csv") - 1))
   [ "$rows" -eq $(($(summary .ticks "$WORK/r") + 1)) ] || fail "truth rows $rows"
+  # the build block: the identity --version prints, the host, the scenario's SHA-256
+  local id; id=$({ echo "version=$("$SD" --version | head -1 | cut -d' ' -f2)"
+                   "$SD" --version | tail -n +2 | awk '{ print $1 "=" $2 }'; } | paste -sd' ')
+  [ "$(summary .build.id "$WORK/r")" = "$id" ] || fail "build.id $(summary .build.id "$WORK/r"), --version $id"
+  [ "$(summary .build.commit "$WORK/r")" = "$("$SD" --version | awk '$1 == "commit" { print $2 }')" ] || fail "build.commit"
+  [ "$(summary .build.host "$WORK/r")" = "$(uname -n)" ] || fail "build.host $(summary .build.host "$WORK/r")"
+  [ "$(summary .build.cores "$WORK/r")" -ge 1 ] || fail "build.cores"
+  [ "$(summary .build.scenario_sha256 "$WORK/r")" = "$(sha256sum < "$WORK/r/scenario.yaml" | cut -d' ' -f1)" ] ||
+    fail "build.scenario_sha256 is not scenario.yaml's"
   for f in summary.json scenario.yaml log.txt telemetry/truth.csv telemetry/actuators.csv \
            telemetry/events.csv plots/forces.png plots/torques.png plots/trajectory.png; do
     [ -s "$WORK/r/$f" ] || fail "missing output $f"
