@@ -118,7 +118,6 @@ add_subdirectory(tests)
 # P/bin (swarmdock finds the others beside itself), the shipped scenarios and
 # campaigns in P/share/swarmdock/, the docs in P/share/doc/swarmdock/, the
 # man pages made from each binary's --help.
-include(GNUInstallDirs)
 install(TARGETS swarmdock swarmdock-world swarmdock-agent RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY orchestrator/scenarios orchestrator/campaigns DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmdock
         FILES_MATCHING PATTERN "*.yaml")
@@ -159,9 +158,10 @@ set(CPACK_PACKAGE_NAME swarmdock)
 set(CPACK_PACKAGE_VENDOR swarmdock)
 set(CPACK_PACKAGE_CONTACT "swarmdock maintainers <swarmdock@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "distributed simulator of CubeSat swarms that dock with extensible hook systems")
-set(CPACK_PACKAGE_DESCRIPTION "Every cubesat is its own process; a world process integrates the multibody system in
-Bullet; an orchestrator runs a scenario, records it and reports.  The processes talk over Cyclone DDS in
-lockstep: the same scenario, seed and build give the same result bit for bit.")
+set(CPACK_PACKAGE_DESCRIPTION "Every cubesat is its own process; a world process integrates the
+multibody system in Bullet; an orchestrator runs a scenario, records it
+and reports.  The processes talk over Cyclone DDS in lockstep: the same
+scenario, seed and build give the same result bit for bit.")
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
