@@ -27,6 +27,7 @@ if(WERROR)
   add_compile_options(-Werror)
 endif()
 set(_san "")
+set(_sanl "")
 if(SANITIZE_ADDRESS)
   list(APPEND _san address)
 endif()
@@ -69,6 +70,16 @@ find_library(MATH_LIB m)
 # -DSD_GIT_COMMIT=<hash>.
 set(SD_GIT_COMMIT "" CACHE STRING "The git commit of a source tree without .git (default: read from git)")
 set(_sd_compiler "${CMAKE_C_COMPILER_ID}-${CMAKE_C_COMPILER_VERSION}")
+# The compile flags beyond this file's fixed ones (a user's CMAKE_C_FLAGS,
+# e.g. -march=native, changes the digests): their text, and 12 hex digits
+# of its SHA-256 in the identity.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _sd_bt)
+set(_sd_flags_text "C: ${CMAKE_C_FLAGS} ${CMAKE_C_FLAGS_${_sd_bt}} | C++: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_sd_bt}} | sanitize: ${_sanl} | fuzz: ${SD_FUZZ}")
+string(REGEX REPLACE "  +" " " _sd_flags_text "${_sd_flags_text}")
+string(REPLACE "\"" "'" _sd_flags_text "${_sd_flags_text}")
+string(REPLACE ";" "," _sd_flags_text "${_sd_flags_text}")
+string(SHA256 _sd_flags "${_sd_flags_text}")
+string(SUBSTRING "${_sd_flags}" 0 12 _sd_flags)
 if(NOT "${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}" STREQUAL _sd_compiler)
   string(APPEND _sd_compiler "/${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}")
 endif()
@@ -81,6 +92,8 @@ set(SD_BUILD_DEFINITIONS
   SD_BUILD_VERSION_STR="${PROJECT_VERSION}"
   SD_BUILD_TYPE_STR="${CMAKE_BUILD_TYPE}"
   SD_BUILD_COMPILER_STR="${_sd_compiler}"
+  SD_BUILD_FLAGS_STR="${_sd_flags}"
+  SD_BUILD_FLAGS_TEXT_STR="${_sd_flags_text}"
   SD_BUILD_CYCLONEDDS_STR="${CycloneDDS_VERSION}"
   SD_BUILD_BULLET_STR="${BULLET_VERSION}"
   SD_BUILD_BULLET_PRECISION_STR="${_sd_bullet_precision}"

@@ -13,7 +13,7 @@ extern const char sd_build_git_commit[], sd_build_git_modified[], sd_build_git_d
 #define SD_STR(x) SD_STR_(x)
 
 static const char *const key_names[SD_BUILD_N_KEYS] = {
-  "version", "commit", "modified", "diff", "schema", "build_type", "compiler",
+  "version", "commit", "modified", "diff", "schema", "build_type", "compiler", "flags",
   "cyclonedds", "bullet", "bullet_precision", "eigen", "octomap", "libyaml",
 };
 
@@ -30,6 +30,7 @@ const char *sd_build_value(sd_build_key k) {
   case SD_BUILD_SCHEMA: return SD_STR(swarm_SCHEMA_VERSION);
   case SD_BUILD_TYPE: return SD_BUILD_TYPE_STR;
   case SD_BUILD_COMPILER: return SD_BUILD_COMPILER_STR;
+  case SD_BUILD_FLAGS: return SD_BUILD_FLAGS_STR;
   case SD_BUILD_CYCLONEDDS: return SD_BUILD_CYCLONEDDS_STR;
   case SD_BUILD_BULLET: return SD_BUILD_BULLET_STR;
   case SD_BUILD_BULLET_PRECISION: return SD_BUILD_BULLET_PRECISION_STR;
@@ -96,8 +97,11 @@ int sd_build_same(const char *other, char *why, size_t why_len) {
   return 0;
 }
 
+const char *sd_build_flags_text(void) { return SD_BUILD_FLAGS_TEXT_STR; }
+
 void sd_build_print_version(FILE *f, const char *program) {
   fprintf(f, "%s %s\n", program, sd_build_value(SD_BUILD_VERSION));
   for (int k = 1; k < SD_BUILD_N_KEYS; k++)
     fprintf(f, "%-17s %s\n", key_names[k], sd_build_value((sd_build_key)k));
+  fprintf(f, "%-17s %s\n", "flags_text", sd_build_flags_text());
 }

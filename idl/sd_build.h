@@ -25,6 +25,7 @@ typedef enum sd_build_key {
   SD_BUILD_SCHEMA,      /* SCHEMA_VERSION of idl/swarm.idl */
   SD_BUILD_TYPE,        /* CMAKE_BUILD_TYPE: Release, Debug, RelWithDebInfo, ... */
   SD_BUILD_COMPILER,    /* the C and C++ compilers, e.g. GNU-12.2.0 */
+  SD_BUILD_FLAGS,       /* 12 hex digits of the SHA-256 of sd_build_flags_text() */
   SD_BUILD_CYCLONEDDS,  /* Cyclone DDS, e.g. 0.10.2 */
   SD_BUILD_BULLET,      /* Bullet, e.g. 3.24 */
   SD_BUILD_BULLET_PRECISION, /* "double" (bullet-float64) or "single" */
@@ -39,9 +40,14 @@ const char *sd_build_key_name(sd_build_key k);
 /* This build's value of k; "" out of range. */
 const char *sd_build_value(sd_build_key k);
 
+/* The compile flags a user may set, as text (not in the identity: its
+ * hash, SD_BUILD_FLAGS, is): "C: -O3 -DNDEBUG | C++: -O3 -DNDEBUG |
+ * sanitize: | fuzz: OFF". */
+const char *sd_build_flags_text(void);
+
 /* Room for a build identity: every key=value, space-separated; the wire's
- * bound (Command.build, idl/swarm.idl, string<255>). */
-#define SD_BUILD_ID_LEN 256
+ * bound (Command.build, idl/swarm.idl, string<511>). */
+#define SD_BUILD_ID_LEN 512
 /* This build's identity into out, "version=0.1.0 commit=... libyaml=0.2.5":
  * two processes are of one build exactly when their identities are equal.
  * Returns out. */
@@ -55,7 +61,7 @@ char *sd_build_id(char *out, size_t len);
 int sd_build_same(const char *other, char *why, size_t why_len);
 
 /* `--version` of `program` on f: "PROGRAM VERSION" on the first line, then
- * one "key: value" line per fact. */
+ * one "key value" line per fact, then "flags_text" and the flags' text. */
 void sd_build_print_version(FILE *f, const char *program);
 
 #ifdef __cplusplus

@@ -123,6 +123,8 @@ static void write_build(FILE *f, const report_run *run) {
     fprintf(f, ", \"%s\": ", sd_build_key_name((sd_build_key)k));
     jstr(f, sd_build_value((sd_build_key)k));
   }
+  fprintf(f, ", \"flags_text\": ");
+  jstr(f, sd_build_flags_text());
   if (gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
   host[sizeof host - 1] = '\0';
   cpu_model(cpu, sizeof cpu);

@@ -10,7 +10,7 @@ VERSION=$("$BIN/swarmdock" --version | head -1 | cut -d' ' -f2)
 # (what summary.json's build.id must be)
 build_id() {
   { echo "version=$("$1" --version | head -1 | cut -d' ' -f2)"
-    "$1" --version | tail -n +2 | awk '{ print $1 "=" $2 }'; } | paste -sd' '
+    "$1" --version | tail -n +2 | awk '$1 != "flags_text" { print $1 "=" $2 }'; } | paste -sd' '
 }
 
 # golden NAME: the reference digest of a shipped scenario, from the system

@@ -66,9 +66,14 @@ static void identity_has_every_fact(void) {
   snprintf(want, sizeof want, "%d", (int)swarm_SCHEMA_VERSION);
   SD_CHECK(!strcmp(sd_build_value(SD_BUILD_SCHEMA), want));
   SD_CHECK(!strcmp(sd_build_value(SD_BUILD_VERSION), SD_TEST_PROJECT_VERSION));
-  /* the wire carries it whole (Command.build, string<255>) */
+  /* the wire carries it whole (Command.build, string<511>) */
   SD_CHECK(strlen(id) < SD_BUILD_ID_LEN - 1); /* not cut */
   SD_CHECK(SD_BUILD_ID_LEN == sizeof ((swarm_Command *)0)->build);
+  /* flags: the first 12 hex digits of the SHA-256 of the flags' text */
+  char hex[SHA256_HEX_LEN];
+  sha256_hex(sd_build_flags_text(), strlen(sd_build_flags_text()), hex);
+  SD_CHECK(strlen(sd_build_value(SD_BUILD_FLAGS)) == 12 && !strncmp(hex, sd_build_value(SD_BUILD_FLAGS), 12));
+  SD_CHECK(strstr(sd_build_flags_text(), "C: ") == sd_build_flags_text());
   const char *m = sd_build_value(SD_BUILD_MODIFIED);
   SD_CHECK(!strcmp(m, "no") || !strcmp(m, "yes") || !strcmp(m, "unknown"));
   SD_CHECK(!strcmp(m, "yes") ? strlen(sd_build_value(SD_BUILD_DIFF)) == 12 : !strcmp(sd_build_value(SD_BUILD_DIFF), "-"));

@@ -50,7 +50,7 @@ case_one_agent() {
   [ "$rows" -eq $(($(summary .ticks "$WORK/r") + 1)) ] || fail "truth rows $rows"
   # the build block: the identity --version prints, the host, the scenario's SHA-256
   local id; id=$({ echo "version=$("$SD" --version | head -1 | cut -d' ' -f2)"
-                   "$SD" --version | tail -n +2 | awk '{ print $1 "=" $2 }'; } | paste -sd' ')
+                   "$SD" --version | tail -n +2 | awk '$1 != "flags_text" { print $1 "=" $2 }'; } | paste -sd' ')
   [ "$(summary .build.id "$WORK/r")" = "$id" ] || fail "build.id $(summary .build.id "$WORK/r"), --version $id"
   [ "$(summary .build.commit "$WORK/r")" = "$("$SD" --version | awk '$1 == "commit" { print $2 }')" ] || fail "build.commit"
   [ "$(summary .build.host "$WORK/r")" = "$(uname -n)" ] || fail "build.host $(summary .build.host "$WORK/r")"
