@@ -3,8 +3,9 @@
 # the layout, every installed binary's --version (the build tree's
 # identity), the man pages as man renders them, the shipped scenarios and
 # campaigns found by name (a file here first, a name found nowhere exit 2
-# with one line), and the paper trajectory run from the installed binaries
-# alone with its reference digest.
+# with one line), a swarmdock alone in a folder finding the others on PATH,
+# and the paper trajectory run from the installed binaries alone with its
+# reference digest.
 # Environment: BIN, BUILD, SRC, DOMAIN (pkglib.sh).
 . "$(dirname "$0")/pkglib.sh"
 P="$WORK/prefix"
@@ -58,5 +59,11 @@ echo "$out" | grep -qF "swarmdock: no-such-scenario: no such file, nor a shipped
 out=$(sd campaign no-such-campaign 2>&1 > /dev/null); code=$?
 [ "$code" -eq 2 ] || fail "campaign no-such-campaign: exit $code ($out)"
 echo "found nowhere: $out"
+
+# a swarmdock alone in its folder finds the world and the agents on PATH
+mkdir -p "$WORK/lone" && cp "$P/bin/swarmdock" "$WORK/lone/"
+printf 'name: lone\nseed: 1\nduration_s: 20\nnavigation: truth\nagents:\n  - {id: 1, pose: [0, 0, 0, 0, 0, 0], ehs_ports: 0}\n' > lone.yaml
+PATH="$P/bin:/usr/bin:/bin" "$WORK/lone/swarmdock" run lone.yaml --out "$WORK/lone-run" --domain "$DOMAIN" --quiet --no-plots \
+  > /dev/null 2>&1 || fail "a lone swarmdock with the installed bin/ on PATH: exit $? ($(tail -3 "$WORK/lone-run/log.txt" 2>/dev/null))"
 
 installed_run "$P" paper-trajectory "$WORK/pt"
