@@ -39,6 +39,7 @@
 #include "roster.h"
 #include "sample.h"
 #include "scenario.h"
+#include "sd_build.h"
 #include "sd_dds.h"
 #include "wev.h"
 #include "wfault.h"
@@ -77,6 +78,9 @@ typedef struct world {
   wev_sink sink;                   /* the modules' events onto the Event topic */
   int64_t tick;
   int realtime;
+  char scn_build[SD_BUILD_ID_LEN]; /* the orchestrator's build identity (Scenario.build) */
+  char refused[384];               /* a process of another build: what and who, "" none */
+  int32_t refused_agent;           /* its agent id, 0 the orchestrator */
   /* [s] wall time: the stepping loop, and (beside the physics, pl.wall_s)
    * Sensors (sampling and writes), waiting for and taking Commands, Truth */
   double loop_wall_s, wall_sensors_s, wall_collect_s, wall_truth_s;
@@ -104,7 +108,7 @@ static void warn(const char *line) { fprintf(stderr, "swarmdock-world: %s\n", li
 
 static void usage(FILE *f) {
   fprintf(f,
-          "usage: swarmdock-world [--domain D] [--tag T] [--realtime] [--help]\n"
+          "usage: swarmdock-world [--domain D] [--tag T] [--realtime] [--help] [--version]\n"
           "  Owns truth: waits for the Scenario on DDS domain D (default 0, discovery\n"
           "  tag T), steps the multibody world in lockstep with the agents (or paced\n"
           "  to the wall clock with --realtime) and publishes Sensors, Truth and Event.\n"
@@ -126,6 +130,7 @@ static int receive_scenario(world *w, double timeout_s) {
       const swarm_Scenario *m = buf[0];
       if (si.valid_data && m->version == swarm_SCHEMA_VERSION) {
         char err[SCN_ERR_LEN];
+        snprintf(w->scn_build, sizeof w->scn_build, "%s", m->build ? m->build : "");
         if (scn_parse(&w->scn, m->yaml, strlen(m->yaml), "Scenario", err) != SCN_OK) {
           fprintf(stderr, "swarmdock-world: %s\n", err);
           ret = -2;
@@ -211,8 +216,20 @@ static int start(world *w) {
 
 /* ---- commands and statuses -------------------------------------------- */
 
+/* One build per run (determinism assumes it): a process of another build
+ * than the world's, the orchestrator (0) or an agent's hello, is refused:
+ * the first one is kept in w->refused. */
+static void check_build(world *w, int32_t agent, const char *build) {
+  char why[160];
+  if (w->refused[0] || sd_build_same(build, why, sizeof why)) return;
+  char who[32] = "the orchestrator";
+  if (agent) snprintf(who, sizeof who, "agent %d", agent);
+  snprintf(w->refused, sizeof w->refused, "%s is of another build than the world (%s): one build per run", who, why);
+  w->refused_agent = agent;
+}
+
 /* Every pending Command sample into the roster (newest per agent, deaths,
- * strangers). */
+ * strangers); a hello of another build is refused (check_build) instead. */
 static void take_commands(world *w) {
   enum { MAXS = 64 };
   void *buf[MAXS] = {NULL};
@@ -229,6 +246,10 @@ static void take_commands(world *w) {
       in.tick = c->tick;
       in.writer = si[i].publication_handle;
       in.now_s = sdd_now_s();
+      if (in.valid && c->tick == -1) {
+        check_build(w, c->agent, c->build);
+        if (w->refused[0]) continue;
+      }
       if (in.valid) wcodec_command(c, &in.cmd, &in.tasks_done);
       roster_command(&w->ro, &w->b.roster, &in, &w->sink);
     }
@@ -400,6 +421,7 @@ static int hold_restarts(world *w) {
   for (;;) {
     take_commands(w);
     take_statuses(w);
+    if (w->refused[0]) return -3;
     const size_t i = roster_awaited_hello(&w->ro, &w->b.roster);
     if (i >= w->ro.n) return 0;
     if (sdd_stop) return -1;
@@ -532,9 +554,11 @@ static double cpu_s(void) {
 static int wait_for_agents(world *w) {
   double t0 = sdd_now_s();
   const double timeout = w->scn.timeouts.startup_s;
+  check_build(w, 0, w->scn_build);
   for (;;) {
     take_commands(w);
     take_statuses(w);
+    if (w->refused[0]) return -3;
     if (roster_join(&w->ro, &w->b.roster)) break;
     if (sdd_stop) return -1;
     if (sdd_now_s() - t0 > timeout) {
@@ -660,7 +684,7 @@ static int run(world *w, const char **reason) {
     }
   }
   w->loop_wall_s = sdd_now_s() - t_loop0;
-  if (r == -2) { /* an agent not back from a process fault within startup_s */
+  if (r == -2 || r == -3) { /* an agent not back from a process fault within startup_s, or refused */
     *reason = "startup failed";
     return -1;
   }
@@ -697,6 +721,9 @@ int main(int argc, char **argv) {
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--help")) {
       usage(stdout);
+      return EXIT_OK;
+    } else if (!strcmp(argv[i], "--version")) {
+      sd_build_print_version(stdout, "swarmdock-world");
       return EXIT_OK;
     } else if (!strcmp(argv[i], "--domain") && i + 1 < argc) {
       char *end;
@@ -766,6 +793,10 @@ int main(int argc, char **argv) {
       reason = "interrupted";
       code = EXIT_OK;
     }
+  }
+  if (w.refused[0]) { /* one line, here and as an event for the orchestrator */
+    fprintf(stderr, "swarmdock-world: refused: %s\n", w.refused);
+    if (w.b.phys) wev_emitf(&w.sink, WEV_BUILD_REFUSED, w.refused_agent, "%s", w.refused);
   }
   if (w.b.phys) {
     /* The end: agents stop, the recorder gets every sample before we go. */

@@ -33,7 +33,8 @@ const char *wcodec_event_kind(wev_kind kind) {
       [WEV_BREAKAWAY] = "breakaway",         [WEV_UNLATCH] = "unlatch",
       [WEV_COLLISION] = "collision",         [WEV_RUN_END] = "run_end",
       [WEV_FAULT_INJECTED] = "fault_injected", [WEV_FAULT_CLEARED] = "fault_cleared",
-      [WEV_REPLAN_DUE] = "replan_due",         [WEV_REPLAN_IN_FORCE] = "replan_in_force"};
+      [WEV_REPLAN_DUE] = "replan_due",         [WEV_REPLAN_IN_FORCE] = "replan_in_force",
+      [WEV_BUILD_REFUSED] = "build_refused"};
   return (unsigned)kind < WEV_N_KINDS && names[kind] ? names[kind] : "unknown";
 }
 

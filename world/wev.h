@@ -33,6 +33,7 @@ typedef enum wev_kind {
   WEV_FAULT_CLEARED,     /* ... ends */
   WEV_REPLAN_DUE,        /* a re-plan announced: its agreed and effect ticks, the agents out */
   WEV_REPLAN_IN_FORCE,   /* every live agent acknowledged it: the effect tick goes on */
+  WEV_BUILD_REFUSED,     /* a process of another build than the world's (the run ends) */
   WEV_N_KINDS
 } wev_kind;
 

@@ -48,6 +48,15 @@ case_one_agent() {
   # one Truth row per tick and agent, nothing lost or duplicated
   local rows; rows=$(($(wc -l < "$WORK/r/telemetry/truth.csv") - 1))
   [ "$rows" -eq $(($(summary .ticks "$WORK/r") + 1)) ] || fail "truth rows $rows"
+  # the build block: the identity --version prints, the host, the scenario's SHA-256
+  local id; id=$({ echo "version=$("$SD" --version | head -1 | cut -d' ' -f2)"
+                   "$SD" --version | tail -n +2 | awk '$1 != "flags_text" { print $1 "=" $2 }'; } | paste -sd' ')
+  [ "$(summary .build.id "$WORK/r")" = "$id" ] || fail "build.id $(summary .build.id "$WORK/r"), --version $id"
+  [ "$(summary .build.commit "$WORK/r")" = "$("$SD" --version | awk '$1 == "commit" { print $2 }')" ] || fail "build.commit"
+  [ "$(summary .build.host "$WORK/r")" = "$(uname -n)" ] || fail "build.host $(summary .build.host "$WORK/r")"
+  [ "$(summary .build.cores "$WORK/r")" -ge 1 ] || fail "build.cores"
+  [ "$(summary .build.scenario_sha256 "$WORK/r")" = "$(sha256sum < "$WORK/r/scenario.yaml" | cut -d' ' -f1)" ] ||
+    fail "build.scenario_sha256 is not scenario.yaml's"
   for f in summary.json scenario.yaml log.txt telemetry/truth.csv telemetry/actuators.csv \
            telemetry/events.csv plots/forces.png plots/torques.png plots/trajectory.png; do
     [ -s "$WORK/r/$f" ] || fail "missing output $f"
@@ -315,6 +324,49 @@ case_formation_refused() {
   out=$("$SD" check "$WORK/five.yaml" 2>&1 >/dev/null); code=$?
   [ "$code" -eq 2 ] || fail "five agents: exit $code"
   echo "$out" | grep -q "the formation has 6 slots but the scenario has 5 agents" || fail "count line: $out"
+}
+
+# One build per run: an agent whose hello is of another build (test_agent
+# says hello as its own build of version 9.9.9) is refused at the join:
+# exit 3 (startup failed), one line naming it and what differs, from the
+# orchestrator and the world, and a build_refused event; nobody joined.
+# Then the orchestrator refused by a world of another commit.
+case_build_refused() {
+  local f v line code
+  f=$(scenario mixed 2 40)
+  v=$("$SD" --version | head -1 | cut -d' ' -f2)
+  "$SD" run "$f" --no-spawn --out "$WORK/r" --domain "$DOMAIN" --quiet > /dev/null 2> "$WORK/err.txt" &
+  ORCH=$!
+  start_processes 1 "test:2:--build-version 9.9.9"
+  wait "$ORCH"; code=$?
+  [ "$code" -eq 3 ] || fail "orchestrator exited $code, expected 3"
+  wait "$WORLD"; code=$?
+  [ "$code" -eq 3 ] || fail "world exited $code, expected 3"
+  line="agent 2 is of another build than the world (version $v vs 9.9.9): one build per run"
+  grep -qxF "swarmdock: $line" "$WORK/err.txt" || fail "orchestrator's line: $(cat "$WORK/err.txt")"
+  grep -qxF "swarmdock-world: refused: $line" "$WORK/world.log" || fail "world's line: $(cat "$WORK/world.log")"
+  [ "$(count_events build_refused "$WORK/r" 2)" -eq 1 ] || fail "no build_refused event of agent 2"
+  [ "$(summary .reason "$WORK/r")" = "startup failed" ] || fail "reason $(summary .reason "$WORK/r")"
+  [ "$(count_events agent_joined "$WORK/r")" -eq 0 ] || fail "an agent joined"
+  echo "refused: $line"
+  # a world of another build (a copy of ours with another commit in its
+  # identity) refuses the orchestrator before any agent is awaited
+  local commit fake
+  commit=$("$SD" --version | awk '$1 == "commit" { print $2 }')
+  [[ $commit =~ ^[0-9a-f]{40}$ ]] || { echo "no git commit in this build: the orchestrator's refusal not tried"; return 0; }
+  fake=$(echo "$commit" | tr '0-9a-f' '1-9a-f0')
+  LC_ALL=C sed "s/$commit/$fake/" "$BIN/swarmdock-world" > "$WORK/world-other" && chmod +x "$WORK/world-other"
+  "$WORK/world-other" --version | grep -q "^commit  *$fake\$" || fail "the world's copy is not of commit $fake"
+  "$SD" run "$f" --no-spawn --out "$WORK/r2" --domain "$DOMAIN" --quiet > /dev/null 2> "$WORK/err2.txt" &
+  ORCH=$!
+  "$WORK/world-other" --domain "$DOMAIN" 2> "$WORK/world2.log" &
+  WORLD=$!; PIDS+=("$WORLD")
+  wait "$ORCH"; code=$?
+  [ "$code" -eq 3 ] || fail "orchestrator exited $code with a world of another build, expected 3"
+  line="the orchestrator is of another build than the world (commit ${fake:0:12} vs ${commit:0:12}): one build per run"
+  grep -qxF "swarmdock: $line" "$WORK/err2.txt" || fail "orchestrator's line: $(cat "$WORK/err2.txt")"
+  [ "$(count_events build_refused "$WORK/r2" 0)" -eq 1 ] || fail "no build_refused event of the orchestrator"
+  echo "refused: $line"
 }
 
 case_malformed() {
