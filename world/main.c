@@ -666,14 +666,19 @@ static int run(world *w, const char **reason) {
       return -1;
     }
     w->tick++;
-    if (fault_tick(w) < 0) {
-      *reason = "physics failure";
-      return -1;
-    }
+    /* with L = 1, the answers to Sensors(k - 1) before tick k's faults:
+     * an agent a process fault takes out at k answered k - 1 as any live
+     * agent (the world waits for it), so its kill or stop, which the
+     * orchestrator makes on tick k's fault_injected, cannot land before or
+     * after that answer depending on timing */
     tq = sdd_now_s();
     if (!w->realtime && L == 1) r = collect_lockstep(w, w->tick - 1, tick_timeout);
     tp = sdd_now_s();
     w->wall_collect_s += tp - tq;
+    if (fault_tick(w) < 0) {
+      *reason = "physics failure";
+      return -1;
+    }
     w->loop_wall_s = tp - t_loop0;
     publish_truth(w);
     w->wall_truth_s += sdd_now_s() - tp;
