@@ -590,6 +590,20 @@ int fm_validate(const fm_params *p, const fm_vehicle *v, int n_agents, const int
 
 /* ---- docking order --------------------------------------------------- */
 
+int fm__closing_edge(const fm_plan *plan, const unsigned char done[], const int disc[]) {
+  int best = -1, best_key = 0;
+  for (int e = 0; e < plan->n_edges; e++) {
+    if (done[e]) continue;
+    const int da = disc[plan->edge[e].a.slot], db = disc[plan->edge[e].b.slot];
+    const int key = da > db ? da : db;
+    if (best < 0 || key < best_key) {
+      best = e;
+      best_key = key;
+    }
+  }
+  return best;
+}
+
 int fm_order(const fm_plan *plan, fm_step order[], int *n_tree) {
   if (plan == NULL || order == NULL) return FM_EINVAL;
   const int n = plan->n_slots, ne = plan->n_edges;
@@ -623,19 +637,10 @@ int fm_order(const fm_plan *plan, fm_step order[], int *n_tree) {
   const int nt = k;
   /* cycle-closing edges by the later discovery of their slots, then index
    * (selection by key: ne <= 96, at load time) */
-  int done[FM_MAX_EDGES];
-  for (int e = 0; e < ne; e++) done[e] = is_tree[e];
+  unsigned char done[FM_MAX_EDGES];
+  for (int e = 0; e < ne; e++) done[e] = is_tree[e] != 0;
   while (k < ne) {
-    int best = -1, best_key = 0;
-    for (int e = 0; e < ne; e++) {
-      if (done[e]) continue;
-      const int da = disc[plan->edge[e].a.slot], db = disc[plan->edge[e].b.slot];
-      const int key = da > db ? da : db;
-      if (best < 0 || key < best_key) {
-        best = e;
-        best_key = key;
-      }
-    }
+    const int best = fm__closing_edge(plan, done, disc);
     done[best] = 1;
     order[k].edge = best;
     order[k].anchor_slot = plan->edge[best].a.slot;

@@ -274,6 +274,12 @@ int fm_complete(const fm_plan *plan, int n_agents, const int slot_of_agent[],
                 const fm_latch latches[], int n_latches, const double r_L[][3], double tol_m,
                 fm_status *out);
 
+/* For fm_order and the re-planner (replan.h) only: the next cycle-closing
+ * edge of a docking order, among the edges not done, the one whose
+ * later-discovered end (disc: each slot's breadth-first discovery index)
+ * was discovered first, then the lowest index; -1 when every edge is done. */
+int fm__closing_edge(const fm_plan *plan, const unsigned char done[], const int disc[]);
+
 #ifdef __cplusplus
 }
 #endif

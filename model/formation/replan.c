@@ -47,16 +47,7 @@ int fm_order_part(const fm_plan *plan, const unsigned char slot_on[], const unsi
   if (found != n_slots_on) return FM_EINVAL; /* the part is not connected */
   const int nt = k;
   while (k < wanted) { /* cycle-closing edges by the later discovery of their ends, then index */
-    int best = -1, best_key = 0;
-    for (int e = 0; e < ne; e++) {
-      if (done[e]) continue;
-      const int da = disc[plan->edge[e].a.slot], db = disc[plan->edge[e].b.slot];
-      const int key = da > db ? da : db;
-      if (best < 0 || key < best_key) {
-        best = e;
-        best_key = key;
-      }
-    }
+    const int best = fm__closing_edge(plan, done, disc);
     done[best] = 1;
     order[k++] = (fm_step){best, plan->edge[best].a.slot, -1};
   }
